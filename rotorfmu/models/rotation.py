@@ -1,0 +1,94 @@
+"""Attitude: unit quaternions ``q = (qx, qy, qz, qw)``, scalar last, body to world.
+
+The rotation matrix R(q) maps body-frame vectors to the world frame. It is built from
+q / |q|, so a quaternion that has drifted off the unit sphere inside an integration
+step still gives a proper rotation (as scipy's ``Rotation.from_quat`` does).
+"""
+
+from .scalar import atan2, clip, cos, sin, sqrt
+
+
+def rotation_matrix(q):
+    """R(q) for a quaternion (qx, qy, qz, qw), normalised first."""
+    x, y, z, w = q
+    s = 2.0 / (x * x + y * y + z * z + w * w)
+    return (
+        (1.0 - s * (y * y + z * z), s * (x * y - z * w), s * (x * z + y * w)),
+        (s * (x * y + z * w), 1.0 - s * (x * x + z * z), s * (y * z - x * w)),
+        (s * (x * z - y * w), s * (y * z + x * w), 1.0 - s * (x * x + y * y)),
+    )
+
+
+def quaternion_derivative(q, w):
+    """dq/dt = 1/2 G(q)^T w for body rates w (Graf, "Quaternions and dynamics").
+
+    No norm-keeping term: the integrator renormalises after each step.
+    """
+    qx, qy, qz, qw = q
+    wx, wy, wz = w
+    return (
+        0.5 * (qw * wx - qz * wy + qy * wz),
+        0.5 * (qz * wx + qw * wy - qx * wz),
+        0.5 * (-qy * wx + qx * wy + qw * wz),
+        0.5 * (-qx * wx - qy * wy - qz * wz),
+    )
+
+
+def normalized(q):
+    """q / |q|."""
+    n = sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3])
+    return (q[0] / n, q[1] / n, q[2] / n, q[3] / n)
+
+
+def quaternion_from_matrix(m):
+    """The unit quaternion (qx, qy, qz, qw) with qw >= 0 of a rotation matrix (floats).
+
+    Shepperd's method: pick the largest of the four squared components for accuracy.
+    """
+    trace = m[0][0] + m[1][1] + m[2][2]
+    candidates = (m[0][0], m[1][1], m[2][2], trace)
+    k = max(range(4), key=lambda i: candidates[i])
+    if k == 3:
+        qw = 0.5 * sqrt(1.0 + trace)
+        f = 0.25 / qw
+        q = ((m[2][1] - m[1][2]) * f, (m[0][2] - m[2][0]) * f, (m[1][0] - m[0][1]) * f, qw)
+    elif k == 0:
+        qx = 0.5 * sqrt(1.0 + m[0][0] - m[1][1] - m[2][2])
+        f = 0.25 / qx
+        q = (qx, (m[0][1] + m[1][0]) * f, (m[0][2] + m[2][0]) * f, (m[2][1] - m[1][2]) * f)
+    elif k == 1:
+        qy = 0.5 * sqrt(1.0 - m[0][0] + m[1][1] - m[2][2])
+        f = 0.25 / qy
+        q = ((m[0][1] + m[1][0]) * f, qy, (m[1][2] + m[2][1]) * f, (m[0][2] - m[2][0]) * f)
+    else:
+        qz = 0.5 * sqrt(1.0 - m[0][0] - m[1][1] + m[2][2])
+        f = 0.25 / qz
+        q = ((m[0][2] + m[2][0]) * f, (m[1][2] + m[2][1]) * f, qz, (m[1][0] - m[0][1]) * f)
+    if q[3] < 0:
+        q = (-q[0], -q[1], -q[2], -q[3])
+    return q
+
+
+def quaternion_from_euler_zyx(yaw, pitch, roll):
+    """Quaternion of R = Rz(yaw) Ry(pitch) Rx(roll) (aerospace yaw-pitch-roll)."""
+    cy, sy = cos(0.5 * yaw), sin(0.5 * yaw)
+    cp, sp = cos(0.5 * pitch), sin(0.5 * pitch)
+    cr, sr = cos(0.5 * roll), sin(0.5 * roll)
+    return (
+        sr * cp * cy - cr * sp * sy,
+        cr * sp * cy + sr * cp * sy,
+        cr * cp * sy - sr * sp * cy,
+        cr * cp * cy + sr * sp * sy,
+    )
+
+
+def euler_zyx_from_matrix(m):
+    """(yaw, pitch, roll) of R = Rz(yaw) Ry(pitch) Rx(roll), pitch in [-pi/2, pi/2]."""
+    yaw = atan2(m[1][0], m[0][0])
+    pitch = -_asin(clip(m[2][0], -1.0, 1.0))
+    roll = atan2(m[2][1], m[2][2])
+    return yaw, pitch, roll
+
+
+def _asin(x):
+    return atan2(x, sqrt(1.0 - x * x))
