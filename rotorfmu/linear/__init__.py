@@ -1,0 +1,13 @@
+"""Trim, linearisation and control analysis of the multirotor equations.
+
+The equations are those of :mod:`rotorfmu.models`, evaluated on casadi symbols (see
+:mod:`.symbolic`); the analyses are thin, tested layers over python-control. See this
+folder's README.md for the state, the equations and a walk-through.
+"""
+
+from .operating_point import OperatingPoint
+from .linearize import allocation_matrix, jacobians, linearize, wind_input_matrix
+from .trim import TrimError, trim
+
+__all__ = ["OperatingPoint", "TrimError", "allocation_matrix", "jacobians", "linearize", "trim",
+           "wind_input_matrix"]
