@@ -11,7 +11,7 @@ import sys
 
 from ..errors import SimulationError, UserError
 
-SUBCOMMANDS = ("build", "simulate", "pack")
+SUBCOMMANDS = ("build", "simulate", "pack", "linearize")
 
 
 def _make_parser():
