@@ -1,0 +1,32 @@
+"""The units rotorfmu's FMUs use, as exponents of the SI base units (and rad).
+
+``modelDescription.xml`` declares each unit a variable uses in ``<UnitDefinitions>``;
+a unit missing here is a build error naming the variable.
+"""
+
+UNITS = {
+    "1": {},
+    "s": {"s": 1},
+    "m": {"m": 1},
+    "kg": {"kg": 1},
+    "rad": {"rad": 1},
+    "m/s": {"m": 1, "s": -1},
+    "m/s2": {"m": 1, "s": -2},
+    "rad/s": {"rad": 1, "s": -1},
+    "rad/s2": {"rad": 1, "s": -2},
+    "kg.m2": {"kg": 1, "m": 2},
+    # rotor and drag coefficients, named by what they multiply
+    "N.s2/rad2": {"kg": 1, "m": 1, "rad": -2},         # k_eta: thrust / speed^2
+    "N.m.s2/rad2": {"kg": 1, "m": 2, "rad": -2},       # k_m: yaw moment / speed^2
+    "N.s2/(m.rad)": {"kg": 1, "rad": -1},              # k_d, k_z: force / (speed * airspeed)
+    "N.s2/rad": {"kg": 1, "m": 1, "rad": -1},          # k_flap: moment / (speed * airspeed)
+    "N.s2/m2": {"kg": 1, "m": -1},                     # k_h, c_D: force / airspeed^2
+}
+
+
+def base_units(name, variable):
+    """The exponents of unit ``name``; KeyError naming ``variable`` if it is unknown."""
+    try:
+        return UNITS[name]
+    except KeyError:
+        raise KeyError(f"variable {variable}: unit {name!r} is not in rotorfmu_fmu_runtime.units.UNITS") from None
