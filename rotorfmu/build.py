@@ -1,0 +1,334 @@
+"""Build rotorfmu's FMUs from ``fmus/*_fmu.py``, once per change of their sources.
+
+For each FMU script the builder
+
+1. stages copies of :mod:`rotorfmu.models` as ``rotorfmu_models/`` and
+   :mod:`rotorfmu.fmu_runtime` as ``rotorfmu_fmu_runtime/`` (project files);
+2. runs pythonfmu 0.7.0's ``FmuBuilder.build_FMU`` in a child process (it imports the
+   script and edits ``sys.path``; the caller's interpreter stays clean) with
+   ``needsExecutionTool=false``, ``canGetAndSetFMUstate`` and ``canSerializeFMUstate``;
+   the runtime writes the model description (units, output dependencies,
+   InitialUnknowns, DefaultExperiment);
+3. post-processes the zip: a guid derived from the content hash, the generation tool,
+   and on Linux the status gate (``fmu_runtime/native/status_gate.c``, compiled with
+   ``cc``) as ``binaries/linux64/<id>.so`` in front of pythonfmu's wrapper, so that a
+   parameter error is reported as fmi2Error;
+4. validates the result with ``fmpy.validation.validate_fmu`` (zero problems or a
+   :class:`BuildError`) and moves it into place.
+
+A content hash of the script, the equations, the runtime, the gate and this module
+decides whether an FMU is up to date; it is stored as the FMU's guid.
+
+Where things are
+----------------
+FMU scripts: ``$ROTORFMU_FMU_SOURCES`` if set, else the ``fmus/`` folder of the source
+checkout this package was imported from (editable installs, the repository), else
+``fmus/`` in the current directory. A non-editable install carries no scripts: point
+``ROTORFMU_FMU_SOURCES`` at a checkout's ``fmus/``.
+
+Built FMUs: ``out_dir`` if given, else ``$ROTORFMU_FMU_DIR``, else ``<sources>/build/``
+(``fmus/build/`` in the repository).
+"""
+
+import hashlib
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+import uuid
+import warnings
+import zipfile
+from pathlib import Path
+from xml.etree import ElementTree
+
+from . import __version__
+from .errors import UserError
+
+PACKAGE = Path(__file__).resolve().parent
+MODELS = PACKAGE / "models"
+RUNTIME = PACKAGE / "fmu_runtime"
+GATE_SOURCE = RUNTIME / "native" / "status_gate.c"
+INNER_LIBRARY = "pythonfmu-export.so"
+SCRIPT_SUFFIX = "_fmu.py"
+_CLASS = re.compile(r"^class\s+([A-Za-z_][A-Za-z0-9_]*)\s*\(\s*TableSlave\s*\)", re.MULTILINE)
+_GUID = re.compile(rb'guid="\{?([0-9a-fA-F-]{36})\}?"')
+
+
+class BuildError(UserError):
+    """An FMU that could not be built, or that failed validation."""
+
+
+# --- locating sources and outputs ------------------------------------------------------
+
+def sources_dir():
+    """The folder holding the FMU scripts ``*_fmu.py``.
+
+    Returns
+    -------
+    pathlib.Path
+
+    Raises
+    ------
+    BuildError
+        If no such folder can be found (see the module docstring for the search order).
+    """
+    candidates = []
+    if os.environ.get("ROTORFMU_FMU_SOURCES"):
+        candidates.append(Path(os.environ["ROTORFMU_FMU_SOURCES"]))
+    candidates += [PACKAGE.parent / "fmus", Path.cwd() / "fmus"]
+    for folder in candidates:
+        if folder.is_dir() and any(folder.glob(f"*{SCRIPT_SUFFIX}")):
+            return folder.resolve()
+    raise BuildError("cannot find the FMU scripts (fmus/*_fmu.py); looked in "
+                     + ", ".join(str(c) for c in candidates)
+                     + ". Set ROTORFMU_FMU_SOURCES to the fmus/ folder of a rotorfmu checkout.")
+
+
+def default_out_dir():
+    """Where built FMUs go by default: ``$ROTORFMU_FMU_DIR`` or ``<sources>/build``."""
+    if os.environ.get("ROTORFMU_FMU_DIR"):
+        return Path(os.environ["ROTORFMU_FMU_DIR"])
+    return sources_dir() / "build"
+
+
+def fmu_scripts():
+    """The FMU scripts by model identifier.
+
+    Returns
+    -------
+    dict
+        Model identifier (e.g. ``"Multirotor"``) -> path of its ``*_fmu.py`` script, sorted.
+    """
+    scripts = {}
+    for script in sorted(sources_dir().glob(f"*{SCRIPT_SUFFIX}")):
+        classes = _CLASS.findall(script.read_text(encoding="utf-8"))
+        if len(classes) != 1:
+            raise BuildError(f"{script}: expected one class deriving from TableSlave, found {len(classes)}")
+        scripts[classes[0]] = script
+    return scripts
+
+
+def _identifier(name):
+    scripts = fmu_scripts()
+    if name in scripts:
+        return name
+    for identifier, script in scripts.items():
+        if name in (script.name, script.stem, script.name[:-len(SCRIPT_SUFFIX)]):
+            return identifier
+    raise BuildError(f"unknown FMU {name!r}; known FMUs: {', '.join(scripts)}")
+
+
+def fmu_path(name, out_dir=None):
+    """The path of the built FMU ``name`` (which may not exist yet).
+
+    Parameters
+    ----------
+    name : str
+        Model identifier (``"Multirotor"``) or script name (``"multirotor"``, ``"multirotor_fmu.py"``).
+    out_dir : path-like, optional
+        Build folder; default :func:`default_out_dir`.
+    """
+    return Path(out_dir or default_out_dir()) / f"{_identifier(name)}.fmu"
+
+
+# --- the content hash ------------------------------------------------------------------
+
+def _gate_available():
+    return sys.platform.startswith("linux") and shutil.which(os.environ.get("CC", "cc")) is not None
+
+
+def content_hash(name):
+    """The hash of everything an FMU is built from.
+
+    Covers the script, ``rotorfmu/models/*.py``, ``rotorfmu/fmu_runtime/**/*.py``, the
+    status gate's source and whether it can be compiled, this module, and the rotorfmu
+    and pythonfmu versions.
+
+    Returns
+    -------
+    str
+        64 hex digits.
+    """
+    import pythonfmu
+
+    digest = hashlib.sha256()
+
+    def add(label, data):
+        digest.update(label.encode() + b"\0" + len(data).to_bytes(8, "little") + data)
+
+    script = fmu_scripts()[_identifier(name)]
+    add("script", script.read_bytes())
+    for root, prefix in ((MODELS, "models"), (RUNTIME, "runtime")):
+        for path in sorted(root.rglob("*.py")):
+            add(f"{prefix}/{path.relative_to(root).as_posix()}", path.read_bytes())
+    add("gate", GATE_SOURCE.read_bytes() if _gate_available() else b"no gate")
+    add("builder", Path(__file__).read_bytes())
+    add("versions", f"rotorfmu {__version__} pythonfmu {pythonfmu.__version__}".encode())
+    return digest.hexdigest()
+
+
+def _guid(digest):
+    return "{" + str(uuid.UUID(digest[:32])) + "}"
+
+
+def _built_guid(path):
+    try:
+        with zipfile.ZipFile(path) as archive:
+            head = archive.read("modelDescription.xml")[:4096]
+    except (OSError, KeyError, zipfile.BadZipFile):
+        return None
+    match = _GUID.search(head)
+    return "{" + match.group(1).decode().lower() + "}" if match else None
+
+
+def is_up_to_date(name, out_dir=None):
+    """True if the FMU exists and was built from the current sources."""
+    return _built_guid(fmu_path(name, out_dir)) == _guid(content_hash(name))
+
+
+# --- building --------------------------------------------------------------------------
+
+_PYTHONFMU_CHILD = """
+import json, sys
+from pythonfmu.builder import FmuBuilder
+args = json.loads(sys.argv[1])
+FmuBuilder.build_FMU(args["script"], dest=args["dest"], project_files=args["project_files"],
+                     needsExecutionTool=False, canGetAndSetFMUstate=True, canSerializeFMUstate=True)
+"""
+
+
+def _stage(script, folder):
+    models = folder / "rotorfmu_models"
+    runtime = folder / "rotorfmu_fmu_runtime"
+    for source, target in ((MODELS, models), (RUNTIME, runtime)):
+        for path in sorted(source.rglob("*.py")):
+            destination = target / path.relative_to(source)
+            destination.parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(path, destination)
+    staged = folder / script.name
+    shutil.copy2(script, staged)
+    return staged, [models, runtime]
+
+
+def _run_pythonfmu(staged, project_files, dest):
+    args = json.dumps({"script": str(staged), "dest": str(dest), "project_files": [str(p) for p in project_files]})
+    env = dict(os.environ, PYTHONDONTWRITEBYTECODE="1")
+    result = subprocess.run([sys.executable, "-c", _PYTHONFMU_CHILD, args], cwd=staged.parent, env=env,
+                            capture_output=True, text=True)
+    if result.returncode != 0:
+        raise BuildError(f"pythonfmu could not build {staged.name}:\n{result.stderr.strip()}")
+
+
+def _compile_gate(folder):
+    output = folder / "status_gate.so"
+    command = [os.environ.get("CC", "cc"), "-shared", "-fPIC", "-O2", "-o", str(output), str(GATE_SOURCE), "-ldl"]
+    result = subprocess.run(command, capture_output=True, text=True)
+    if result.returncode != 0:
+        raise BuildError(f"cannot compile the status gate ({' '.join(command)}):\n{result.stderr.strip()}")
+    return output
+
+
+def _patch(raw_fmu, final_fmu, digest, identifier, gate):
+    """Copy ``raw_fmu`` to ``final_fmu`` with the guid, generation tool and gate set."""
+    with zipfile.ZipFile(raw_fmu) as source, zipfile.ZipFile(final_fmu, "w", zipfile.ZIP_DEFLATED) as target:
+        for item in source.infolist():
+            data = source.read(item.filename)
+            if item.filename == "modelDescription.xml":
+                root = ElementTree.fromstring(data)
+                root.set("guid", _guid(digest))
+                import pythonfmu
+                root.set("generationTool", f"rotorfmu {__version__} (PythonFMU {pythonfmu.__version__})")
+                ElementTree.indent(root)
+                data = ElementTree.tostring(root, encoding="UTF-8", xml_declaration=True)
+            elif gate is not None and item.filename == f"binaries/linux64/{identifier}.so":
+                target.writestr(f"binaries/linux64/{INNER_LIBRARY}", data)
+                data = gate.read_bytes()
+            target.writestr(item.filename, data)
+
+
+def _validate(path):
+    from fmpy.validation import validate_fmu
+
+    problems = validate_fmu(str(path))
+    if problems:
+        raise BuildError(f"{path.name} fails fmpy validate with {len(problems)} problem(s):\n  "
+                         + "\n  ".join(problems))
+
+
+def build_fmu(name, out_dir=None, force=False):
+    """Build one FMU if it is missing or out of date.
+
+    Parameters
+    ----------
+    name : str
+        Model identifier (``"Multirotor"``) or script name (``"multirotor"``).
+    out_dir : path-like, optional
+        Build folder; default :func:`default_out_dir`.
+    force : bool
+        Rebuild even if the FMU is up to date.
+
+    Returns
+    -------
+    pathlib.Path
+        The FMU.
+
+    Raises
+    ------
+    BuildError
+        If pythonfmu fails, the gate does not compile or the FMU fails validation.
+    """
+    identifier = _identifier(name)
+    path = fmu_path(identifier, out_dir)
+    digest = content_hash(identifier)
+    if not force and _built_guid(path) == _guid(digest):
+        return path
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory(prefix=f"rotorfmu_build_{identifier}_") as temp:
+        temp = Path(temp)
+        staged, project_files = _stage(fmu_scripts()[identifier], temp / "stage")
+        raw = temp / "raw" / f"{identifier}.fmu"
+        raw.parent.mkdir()
+        _run_pythonfmu(staged, project_files, raw)
+        gate = None
+        if _gate_available():
+            gate = _compile_gate(temp)
+        else:
+            warnings.warn(f"{identifier}: no C compiler (cc) or not Linux: the FMU is built without the status "
+                          "gate, so parameter errors show as an error log and a discarded doStep, not fmi2Error")
+        final = temp / f"{identifier}.fmu"
+        _patch(raw, final, digest, identifier, gate)
+        _validate(final)
+        partial = path.with_name(path.name + ".partial")
+        shutil.copyfile(final, partial)
+        os.replace(partial, path)
+    return path
+
+
+def build_all(out_dir=None, force=False, report=None):
+    """Build every FMU of ``fmus/*_fmu.py`` that is missing or out of date.
+
+    Parameters
+    ----------
+    out_dir : path-like, optional
+        Build folder; default :func:`default_out_dir` (``fmus/build/``).
+    force : bool
+        Rebuild all.
+    report : callable, optional
+        Called as ``report(name, path, built)`` after each FMU; ``built`` is False if it
+        was up to date.
+
+    Returns
+    -------
+    dict
+        Model identifier -> path of the FMU.
+    """
+    paths = {}
+    for identifier in fmu_scripts():
+        built = force or not is_up_to_date(identifier, out_dir)
+        paths[identifier] = build_fmu(identifier, out_dir, force=force)
+        if report is not None:
+            report(identifier, paths[identifier], built)
+    return paths
