@@ -23,7 +23,9 @@ differential rotor speeds make roll, pitch and yaw moments (the rows of the
 allocation matrix :func:`rotorfmu.models.allocation.f_to_TM`, minus their means).
 Any rotor-speed pattern that makes no moment is left out: this is the minimum-norm
 deviation from equal speeds to first order, and for n = 4 it is no restriction at all.
-Symmetric vehicles trim at equal speeds either way.
+Symmetric vehicles trim at equal speeds either way. ``method="ipopt"`` gives the exact
+minimiser of sum_i (rotor_speed_i - mean)^2 instead (for a hexarotor with its centre
+of mass 3 cm off-centre the two differ by about 1 %, 5 rad/s).
 
 Solvers
 -------
@@ -117,10 +119,10 @@ class _TrimSolver:
             "ipopt.tol": 1e-12, "ipopt.constr_viol_tol": 1e-11, "error_on_fail": False})
         self.residual = ca.Function("balance", [y, condition], [balance(speeds_y, y[n], y[n + 1])])
 
-    def solve(self, velocity, wind, yaw, guess=None):
-        """(rotor_speeds, roll, pitch, method, residual), or None if both solvers fail."""
+    def solve(self, velocity, wind, yaw, guess=None, method="auto"):
+        """(rotor_speeds, roll, pitch, method, residual, z), or None if the solvers fail."""
         condition = np.concatenate([velocity, wind, [yaw]])
-        if self.newton is not None:
+        if self.newton is not None and method in ("auto", "newton"):
             z0 = np.zeros(6)
             z0[0] = 1.0
             if guess is not None:
@@ -131,6 +133,8 @@ class _TrimSolver:
                 found = self._check(speeds, z[-2], z[-1], condition, "newton")
                 if found is not None:
                     return found + (z,)
+        if method == "newton":
+            return None
         y0 = np.concatenate([np.ones(self.n), [0.0, 0.0]])
         lower = np.concatenate([np.zeros(self.n), [-0.5 * math.pi, -0.5 * math.pi]])
         upper = np.concatenate([np.full(self.n, np.inf), [0.5 * math.pi, 0.5 * math.pi]])
@@ -169,7 +173,7 @@ def _format(a):
 
 
 def trim(vehicle, velocity=(0.0, 0.0, 0.0), wind=(0.0, 0.0, 0.0), yaw=0.0, *,
-         position=(0.0, 0.0, 0.0), aero=True):
+         position=(0.0, 0.0, 0.0), aero=True, method="auto"):
     """Rotor speeds and attitude for steady flight at a velocity, in a steady wind.
 
     Parameters
@@ -187,6 +191,8 @@ def trim(vehicle, velocity=(0.0, 0.0, 0.0), wind=(0.0, 0.0, 0.0), yaw=0.0, *,
         Copied into the operating point; the trim does not depend on it.
     aero : bool, optional
         Include RotorPy's aerodynamic terms (default True, as in RotorPy).
+    method : {"auto", "newton", "ipopt"}, optional
+        ``"auto"`` tries Newton, then IPOPT; the others use one solver only.
 
     Returns
     -------
@@ -225,8 +231,10 @@ def trim(vehicle, velocity=(0.0, 0.0, 0.0), wind=(0.0, 0.0, 0.0), yaw=0.0, *,
     yaw = float(yaw)
     if not math.isfinite(yaw):
         raise UserError(f"yaw = {yaw!r} is not finite")
+    if method not in ("auto", "newton", "ipopt"):
+        raise UserError(f"method = {method!r}; use 'auto', 'newton' or 'ipopt'")
     solver = _solver(veh)
-    found = solver.solve(velocity, wind, yaw)
+    found = solver.solve(velocity, wind, yaw, method=method)
     if found is None or not _within(veh, found[0]):
         _refuse(veh, solver, found, velocity, wind, yaw)
     speeds, roll, pitch, method, residual, _ = found
