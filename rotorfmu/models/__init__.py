@@ -15,4 +15,10 @@ multirotor  Newton-Euler rigid body with RotorPy's aerodynamic wrench, n rotors
 motors      first-order motor lag, command clipping, the within-step rotor speed
 integrators fixed-step Runge-Kutta 4
 checks      physical bounds on parameters, shared by vehicles and FMUs
+allocation  rotor thrusts <-> collective thrust and moments, n rotors; a small linear solver
+control_abstractions  RotorPy's vehicle command levels (motor speeds ... cmd_acc) -> motor speeds
+se3_control RotorPy 3.0.0's geometric SE(3) tracking controller
+trajectories  flat outputs of hover, 3-D circle, 2-D Lissajous, constant speed
+minsnap     minimum-snap piecewise 7th-order polynomials through waypoints
+wind        RotorPy's wind profiles and MIL-F-8785C Dryden turbulence, exactly discretised
 """
