@@ -501,7 +501,8 @@ class Margins:
         rad/s, where the phase is -180 deg and where |L| = 1.
     lower_gain, upper_gain : float
         The loop stays stable for gain scalings in (lower_gain, upper_gain), from all
-        crossings of the negative real axis.
+        crossings of the negative real axis, including those at w = 0 and, for a
+        discrete loop, at the Nyquist frequency pi/dt.
     stability_margin : float
         min |1 + L| over the frequency grid, the distance of the Nyquist curve from
         -1 (= 1/||S||_inf).
@@ -514,6 +515,23 @@ class Margins:
     lower_gain: float
     upper_gain: float
     stability_margin: float
+
+
+def _end_point_crossings(loop):
+    """Gains 1/|L| where the frequency response is real and negative at its ends.
+
+    A grid misses these: at w = 0 (z = 1) and, for a discrete loop, at the Nyquist
+    frequency (z = -1), where L is real. A negative real L there puts a closed-loop
+    pole on the stability boundary at gain 1/|L|.
+    """
+    points = [1.0, -1.0] if loop.isdtime(strict=True) else [0.0]
+    gains = []
+    for z in points:
+        with np.errstate(all="ignore"):
+            value = complex(np.squeeze(loop(z, warn_infinite=False)))
+        if np.isfinite(value) and value.real < 0 and abs(value.imag) <= 1e-9 * abs(value):
+            gains.append(1.0 / abs(value))
+    return gains
 
 
 def margins(loop, omega=None):
@@ -541,8 +559,8 @@ def margins(loop, omega=None):
     w = frequency_grid(loop) if omega is None else np.asarray(omega, dtype=float)
     response = control.frd(loop, w)
     gm, pm, wpc, wgc = control.margin(response)
-    all_gm = control.stability_margins(response, returnall=True)[0]
-    all_gm = np.atleast_1d(all_gm)
+    all_gm = list(np.atleast_1d(control.stability_margins(response, returnall=True)[0]))
+    all_gm += _end_point_crossings(loop)
     below = [g for g in all_gm if g < 1.0]
     above = [g for g in all_gm if g > 1.0]
     return Margins(
