@@ -1,0 +1,164 @@
+"""One FMU instance driven through the raw FMI 2.0 C functions.
+
+fmpy loads the library and instantiates (so its logger proxy formats the FMU's
+variadic messages); everything after that goes through ctypes function pointers of
+our own, with value references and values in numpy arrays passed by address, so a
+batched ``fmi2SetReal`` costs one foreign call.
+"""
+
+import ctypes
+from ctypes import byref, c_double, c_int, c_size_t, c_void_p
+from pathlib import Path
+
+from fmpy import read_model_description
+from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE
+from fmpy.fmi1 import calloc, free
+from fmpy.fmi2 import fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE
+
+from .archive import extract_cached
+
+STATUS = ("ok", "warning", "discard", "error", "fatal", "pending")
+OK, WARNING, DISCARD, ERROR, FATAL = range(5)
+
+_SIGNATURES = {
+    "fmi2SetReal": (c_int, [c_void_p, c_void_p, c_size_t, c_void_p]),
+    "fmi2GetReal": (c_int, [c_void_p, c_void_p, c_size_t, c_void_p]),
+    "fmi2SetInteger": (c_int, [c_void_p, c_void_p, c_size_t, c_void_p]),
+    "fmi2GetInteger": (c_int, [c_void_p, c_void_p, c_size_t, c_void_p]),
+    "fmi2SetBoolean": (c_int, [c_void_p, c_void_p, c_size_t, c_void_p]),
+    "fmi2GetBoolean": (c_int, [c_void_p, c_void_p, c_size_t, c_void_p]),
+    "fmi2SetString": (c_int, [c_void_p, c_void_p, c_size_t, c_void_p]),
+    "fmi2DoStep": (c_int, [c_void_p, c_double, c_double, c_int]),
+    "fmi2SetupExperiment": (c_int, [c_void_p, c_int, c_double, c_double, c_int, c_double]),
+    "fmi2EnterInitializationMode": (c_int, [c_void_p]),
+    "fmi2ExitInitializationMode": (c_int, [c_void_p]),
+    "fmi2Terminate": (c_int, [c_void_p]),
+    "fmi2FreeInstance": (None, [c_void_p]),
+    "fmi2GetFMUstate": (c_int, [c_void_p, c_void_p]),
+    "fmi2SetFMUstate": (c_int, [c_void_p, c_void_p]),
+    "fmi2FreeFMUstate": (c_int, [c_void_p, c_void_p]),
+}
+
+
+class FmuCallError(Exception):
+    """An FMI call returned discard, error or fatal.
+
+    Attributes: ``component`` (instance name), ``function``, ``status`` (int),
+    ``time`` (simulation time or None) and ``log`` (the FMU's last message, or '').
+    """
+
+    def __init__(self, component, function, status, time=None, log=""):
+        self.component, self.function, self.status, self.time, self.log = component, function, status, time, log
+        at = "" if time is None else f" at t = {time:.10g} s"
+        detail = f": {log}" if log else ""
+        super().__init__(f"component {component!r}: {function} returned {STATUS[status]}{at}{detail}")
+
+
+def load_model_description(fmu_path):
+    """Extract ``fmu_path`` into the content-addressed cache; return (folder, model description)."""
+    folder = extract_cached(fmu_path, "fmu")
+    return folder, read_model_description(str(folder / "modelDescription.xml"))
+
+
+class FmuInstance:
+    """A Co-Simulation instance called ``name`` of the FMU extracted in ``folder``.
+
+    Parameters
+    ----------
+    name : str
+        Instance name (the SSP component name).
+    folder : path-like
+        The extracted FMU.
+    model_description : fmpy.model_description.ModelDescription
+    logging_on : bool
+        Pass loggingOn=fmi2True so the FMU reports its messages; they are kept in
+        :attr:`messages` as ``(status, category, text)``.
+    """
+
+    def __init__(self, name, folder, model_description, logging_on=True):
+        self.name = name
+        self.folder = Path(folder)
+        self.model_description = model_description
+        self.logging_on = logging_on
+        self.messages = []
+        self.component = None
+        self.fatal = False
+        self._slave = FMU2Slave(guid=model_description.guid, unzipDirectory=str(folder),
+                                modelIdentifier=model_description.coSimulation.modelIdentifier, instanceName=name)
+        self._callbacks = fmi2CallbackFunctions()
+        self._callbacks.logger = fmi2CallbackLoggerTYPE(self._log)
+        self._callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+        self._callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        try:
+            from fmpy.logging import addLoggerProxy
+
+            addLoggerProxy(byref(self._callbacks))
+        except Exception:  # pragma: no cover - without the proxy the message text is unformatted
+            pass
+        self.f = {}
+        for fname, (restype, argtypes) in _SIGNATURES.items():
+            function = self._slave.dll[fname]  # item access gives a fresh pointer, fmpy's stays untouched
+            function.restype, function.argtypes = restype, argtypes
+            self.f[fname] = function
+
+    def _log(self, env, instance, status, category, message):
+        self.messages.append((status, (category or b"").decode("utf-8", "replace"),
+                              (message or b"").decode("utf-8", "replace")))
+
+    def last_message(self, min_status=WARNING):
+        """The FMU's most recent message at ``min_status`` or worse, else its last message, else ''."""
+        for status, _, text in reversed(self.messages):
+            if status >= min_status:
+                return text
+        return self.messages[-1][2] if self.messages else ""
+
+    def check(self, status, function, time=None):
+        """Raise :class:`FmuCallError` if ``status`` is discard, error or fatal."""
+        if status > WARNING:
+            if status >= FATAL:
+                self.fatal = True
+            raise FmuCallError(self.name, function, status, time, self.last_message())
+
+    def instantiate(self):
+        """fmi2Instantiate (Co-Simulation, not visible)."""
+        try:
+            self._slave.instantiate(callbacks=self._callbacks, loggingOn=self.logging_on)
+        except Exception:
+            raise FmuCallError(self.name, "fmi2Instantiate", ERROR, None, self.last_message(OK)) from None
+        self.component = self._slave.component
+        self.c = ctypes.cast(self.component, c_void_p).value
+
+    def setup_experiment(self, start_time, stop_time=None):
+        """fmi2SetupExperiment, then fmi2EnterInitializationMode."""
+        self.check(self.f["fmi2SetupExperiment"](self.c, 0, 0.0, start_time, int(stop_time is not None),
+                                                 stop_time or 0.0), "fmi2SetupExperiment", start_time)
+        self.check(self.f["fmi2EnterInitializationMode"](self.c), "fmi2EnterInitializationMode", start_time)
+
+    def exit_initialization_mode(self, time=None):
+        """fmi2ExitInitializationMode."""
+        self.check(self.f["fmi2ExitInitializationMode"](self.c), "fmi2ExitInitializationMode", time)
+
+    def get_state(self):
+        """fmi2GetFMUstate; returns the opaque state pointer (an int)."""
+        state = c_void_p()
+        self.check(self.f["fmi2GetFMUstate"](self.c, ctypes.addressof(state)), "fmi2GetFMUstate")
+        return state.value
+
+    def set_state(self, state):
+        """fmi2SetFMUstate with a pointer from :meth:`get_state`."""
+        self.check(self.f["fmi2SetFMUstate"](self.c, state), "fmi2SetFMUstate")
+
+    def free_state(self, state):
+        """fmi2FreeFMUstate."""
+        holder = c_void_p(state)
+        self.check(self.f["fmi2FreeFMUstate"](self.c, ctypes.addressof(holder)), "fmi2FreeFMUstate")
+
+    def close(self, terminate=True):
+        """fmi2Terminate (unless asked not to, or after fatal) and fmi2FreeInstance; never raises."""
+        if self.component is None:
+            return
+        if not self.fatal:
+            if terminate:
+                self.f["fmi2Terminate"](self.c)
+            self.f["fmi2FreeInstance"](self.c)
+        self.component = None
