@@ -188,6 +188,12 @@ class MinSnapTrajectory:
                 D = [knots[k][r][axis] * T ** r for k in (i, i + 1) for r in range(4)]
                 per_axis.append(tuple(sum(_M[j][b] * D[b] for b in range(8)) for j in range(8)))
             self.coefficients.append(per_axis)
+        # d^r p/dt^r = sum_j k[r][j] tau^j with k[r][j] = c_(j+r) (j+r)!/j! / T^r: per segment, axis, r.
+        self._derivative_coefficients = [
+            [[tuple(c[j + r] * _falling(j + r, r) / self.delta_t[i] ** r for j in range(DEGREE + 1 - r))
+              for r in range(7)] for c in self.coefficients[i]]
+            for i in range(m)
+        ]
 
     def _solve_knot_derivatives(self, boundary_velocity):
         """knots[k][r][axis]: derivative r (0..3) at knot k, for x, y, z, yaw."""
@@ -300,15 +306,13 @@ class MinSnapTrajectory:
 
     def segment_derivatives(self, i, tau, axis, orders=5):
         """d^r p / dt^r, r = 0 .. orders-1, of segment i's polynomial at local time tau."""
-        c = self.coefficients[i][axis]
-        T = self.delta_t[i]
         out = []
-        for r in range(orders):
+        for k in self._derivative_coefficients[i][axis][:orders]:
             s = 0.0
-            for j in range(DEGREE, r - 1, -1):  # Horner in tau
-                s = s * tau + c[j] * _falling(j, r)
-            out.append(s / T ** r)
-        return out
+            for coefficient in reversed(k):  # Horner in tau
+                s = s * tau + coefficient
+            out.append(s)
+        return out + [0.0] * (orders - len(out))
 
     def evaluate(self, t):
         """Flat outputs at time t (float)."""
