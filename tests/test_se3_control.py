@@ -199,3 +199,41 @@ def test_control_abstractions_on_symbols(mode, rng):
     s = as_lists(random_state(rng))
     np.testing.assert_allclose(np.array(fun(s["v"], s["q"], s["w"])).ravel(),
                                cmd_motor_speeds(mode, params, s["v"], s["q"], s["w"], control), rtol=1e-12)
+
+
+def test_takes_flat_outputs_of_our_trajectories(rng):
+    from rotorfmu.models.trajectories import Circle3D
+
+    quad_params = vehicles.get("hummingbird")
+    params = ControllerParams.from_quad_params(quad_params)
+    gains = SE3Gains.from_quad_params(quad_params)
+    flat = Circle3D(radius=(1.5, 1.5, 0.3), freq=(0.2, 0.2, 0.1), yaw_bool=True).evaluate(1.7)
+    s = as_lists(random_state(rng))
+    assert se3_command(params, gains, s["x"], s["v"], s["q"], s["w"], flat) == \
+        se3_command(params, gains, s["x"], s["v"], s["q"], s["w"], flat.as_dict())
+
+
+def test_closed_loop_tracks_the_circle():
+    """With our rigid body and motors (RK4, exact motor lag) the controller flies RotorPy's benchmark circle."""
+    from rotorfmu.models import motors
+    from rotorfmu.models.multirotor import MultirotorParams, hover_rotor_speed, step
+    from rotorfmu.models.trajectories import Circle3D
+
+    quad_params = vehicles.get("crazyflie")
+    body = MultirotorParams.from_quad_params(quad_params)
+    params = ControllerParams.from_quad_params(quad_params)
+    gains = SE3Gains.from_quad_params(quad_params)
+    traj = Circle3D(radius=(1.5, 1.5, 0.0), freq=(2.5 / (2 * np.pi * 1.5),) * 2 + (0.0,))
+    x, v, q, w = (1.5, 0.0, 0.0), (0.0, 2.5, 0.0), (0.0, 0.0, 0.0, 1.0), (0.0, 0.0, 0.0)
+    speeds = [hover_rotor_speed(body)] * 4
+    h, tau = 0.01, quad_params["tau_m"]
+    errors = []
+    for k in range(500):
+        flat = traj.evaluate(k * h)
+        errors.append(np.linalg.norm(np.subtract(x, flat.x)))
+        cmd = se3_command(params, gains, x, v, q, w, flat).cmd_motor_speeds
+        target = [motors.clipped_command(c, 0.0, quad_params["rotor_speed_max"]) for c in cmd]
+        speeds_dot = [motors.motor_derivative(s, c, tau) for s, c in zip(speeds, target)]
+        x, v, q, w = step(body, x, v, q, w, speeds, speeds_dot, (0.0, 0.0, 0.0), h, tau, motors.FIRST_ORDER_LAG)
+        speeds = [motors.motor_step(s, c, tau, h) for s, c in zip(speeds, target)]
+    assert max(errors) < 0.3 and max(errors[300:]) < 0.12  # 9.5 cm: no jerk feed-forward, 72 ms motors
