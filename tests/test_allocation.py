@@ -7,14 +7,14 @@ from rotorpy.controllers.quadrotor_control import SE3Control
 
 from rotorfmu import vehicles
 from rotorfmu.models import allocation
-from rotorfmu.models.control_abstractions import _geometry
+from rotorfmu.models.control_abstractions import inertia_and_rotors
 
 ROTORPY_VEHICLES = ["crazyflie", "crazyflie_brushless", "hummingbird"]
 
 
 def layout(name):
     quad_params = vehicles.get(name)
-    _, positions, directions = _geometry(quad_params)
+    _, positions, directions = inertia_and_rotors(quad_params)
     return quad_params, positions, directions
 
 

@@ -86,9 +86,9 @@ def test_hexarotor_produces_the_wrench(rng):
     quad_params = vehicles.get("hexarotor")
     params = ControllerParams.from_quad_params(quad_params)
     gains = SE3Gains.from_quad_params(quad_params)
-    from rotorfmu.models.control_abstractions import _geometry
+    from rotorfmu.models.control_abstractions import inertia_and_rotors
 
-    _, positions, directions = _geometry(quad_params)
+    _, positions, directions = inertia_and_rotors(quad_params)
     B = allocation.f_to_TM(positions, directions, quad_params["k_eta"], quad_params["k_m"])
     for _ in range(50):
         s, flat = as_lists(random_state(rng)), as_lists(random_flat(rng))

@@ -74,7 +74,7 @@ class VehicleControlParams:
     def from_quad_params(cls, quad_params):
         """Parameters from a RotorPy ``quad_params`` dict."""
         p = quad_params
-        inertia, positions, directions = _geometry(p)
+        inertia, positions, directions = inertia_and_rotors(p)
         return cls(
             mass=p["mass"], inertia=inertia, k_eta=p["k_eta"],
             allocation=TM_to_f(positions, directions, p["k_eta"], p["k_m"]),
@@ -83,8 +83,8 @@ class VehicleControlParams:
         )
 
 
-def _geometry(p):
-    """Inertia tensor, rotor positions and directions of a quad_params dict."""
+def inertia_and_rotors(p):
+    """(inertia, rotor positions, rotor directions) of a RotorPy ``quad_params`` dict, as tuples and floats."""
     inertia = (
         (p["Ixx"], p.get("Ixy", 0.0), p.get("Ixz", 0.0)),
         (p.get("Ixy", 0.0), p["Iyy"], p.get("Iyz", 0.0)),

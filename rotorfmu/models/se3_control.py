@@ -37,7 +37,7 @@ from collections import namedtuple
 from . import vec3
 from .allocation import TM_to_f, allocate
 from .control_abstractions import (
-    _geometry,
+    inertia_and_rotors,
     attitude_error,
     attitude_moment,
     desired_rotation,
@@ -77,7 +77,7 @@ class ControllerParams:
     def from_quad_params(cls, quad_params):
         """Constants from a RotorPy ``quad_params`` dict (any number of rotors)."""
         p = quad_params
-        inertia, positions, directions = _geometry(p)
+        inertia, positions, directions = inertia_and_rotors(p)
         return cls(p["mass"], inertia, p["k_eta"], TM_to_f(positions, directions, p["k_eta"], p["k_m"]))
 
 
