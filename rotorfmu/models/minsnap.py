@@ -29,9 +29,9 @@ the same matrix for x, y, z and yaw, solved here by Gaussian elimination with
 partial pivoting (:func:`.allocation.solve`).
 
 At the optimum the snap, its derivative and the 6th derivative are continuous too:
-integrating the first variation of J by parts leaves, at an interior knot, the
-jumps of d^4p, d^5p and d^6p multiplying the free variations of a, j... , which must
-vanish. So the pieces are continuous to snap (in fact to the 6th derivative) without
+integrating the first variation of J by parts (d^8p = 0 on each piece) leaves, at an
+interior knot, [d^4p] dj - [d^5p] da + [d^6p] dv, the jumps [.] times the free
+variations of jerk, acceleration and velocity there; each jump must vanish. So the pieces are continuous to snap (in fact to the 6th derivative) without
 imposing it, and the minimiser is the one RotorPy's QP seeks (its feasible set - C^4
 with the same end conditions - contains ours' optimum, and ours contains its).
 
