@@ -1,0 +1,40 @@
+"""``rotorfmu pack``: write a self-contained ``.ssp`` archive of a system."""
+
+from pathlib import Path
+
+from ..errors import UserError
+
+
+def add_parser(subparsers):
+    """Register the ``pack`` sub-command."""
+    p = subparsers.add_parser(
+        "pack", help="pack an .ssd with its FMUs and .ssv files into an .ssp",
+        description="Write an SSP archive: SystemStructure.ssd with every FMU and parameter file under "
+                    "resources/. FMUs of rotorfmu that are missing or out of date are built first.")
+    p.add_argument("system", metavar="SYSTEM.ssd")
+    p.add_argument("--out", metavar="FILE.ssp", help="archive to write (default: SYSTEM.ssp in the current folder)")
+    p.set_defaults(run=run)
+
+
+def run(args):
+    """Pack the system and check the archived SSD against the SSP 1.0 schema."""
+    import zipfile
+
+    from lxml import etree
+
+    from ..cosim import archive, schema
+    from ..cosim.provision import build_on_demand
+    from ..cosim.ssd import read_ssd
+
+    system = Path(args.system)
+    if system.suffix.lower() != ".ssd":
+        raise UserError(f"{system}: pack takes an .ssd file")
+    structure = read_ssd(system)
+    fmus = {c.name: build_on_demand(structure.resolve(c.source)) for c in structure.components}
+    out = Path(args.out) if args.out else Path(system.stem + ".ssp")
+    archive.pack(structure, out, fmus)
+    with zipfile.ZipFile(out) as z:
+        errors = schema.validate_element(etree.fromstring(z.read(archive.SSD_NAME)), f"{out}:{archive.SSD_NAME}")
+    if errors:
+        raise UserError(errors[0])
+    print(f"{out}: {len(structure.components)} components")

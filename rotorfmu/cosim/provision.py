@@ -1,0 +1,24 @@
+"""Finding the FMUs a system names, building rotorfmu's own on demand."""
+
+from pathlib import Path
+
+
+def build_on_demand(path):
+    """Return ``path``, first building it with :mod:`rotorfmu.build` if it is one of ours.
+
+    An FMU is ours when ``rotorfmu.build.fmu_path(<file stem>)`` is ``path``; it is then
+    (re)built if missing or out of date with its sources. Any other path is returned
+    unchanged, existing or not.
+    """
+    path = Path(path)
+    try:
+        from .. import build
+    except ImportError:  # pragma: no cover - build is part of the package
+        return path
+    try:
+        ours = build.fmu_path(path.stem).resolve() == path.resolve()
+    except Exception:
+        return path
+    if ours:
+        return build.build_fmu(path.stem)
+    return path
