@@ -21,13 +21,14 @@ decides whether an FMU is up to date; it is stored as the FMU's guid.
 
 Where things are
 ----------------
-FMU scripts: ``$ROTORFMU_FMU_SOURCES`` if set, else the ``fmus/`` folder of the source
-checkout this package was imported from (editable installs, the repository), else
-``fmus/`` in the current directory. A non-editable install carries no scripts: point
-``ROTORFMU_FMU_SOURCES`` at a checkout's ``fmus/``.
+FMU scripts, first found of: ``$ROTORFMU_FMU_SOURCES``; the ``fmus/`` folder of the
+source checkout this package was imported from (the repository, editable installs);
+``rotorfmu/fmu_scripts/``, which in the repository is a symbolic link to ``../fmus``
+and in a wheel (non-editable install) a copy of the scripts shipped as package data.
 
-Built FMUs: ``out_dir`` if given, else ``$ROTORFMU_FMU_DIR``, else ``<sources>/build/``
-(``fmus/build/`` in the repository).
+Built FMUs: ``out_dir`` if given, else ``$ROTORFMU_FMU_DIR``, else ``fmus/build/`` in a
+source checkout (or next to ``$ROTORFMU_FMU_SOURCES``), else the user cache
+``$XDG_CACHE_HOME/rotorfmu/fmus`` (``~/.cache/rotorfmu/fmus``) for an installed package.
 """
 
 import hashlib
@@ -63,6 +64,25 @@ class BuildError(UserError):
 
 # --- locating sources and outputs ------------------------------------------------------
 
+def _source_candidates():
+    candidates = []
+    if os.environ.get("ROTORFMU_FMU_SOURCES"):
+        candidates.append((Path(os.environ["ROTORFMU_FMU_SOURCES"]), True))
+    candidates.append((PACKAGE.parent / "fmus", True))
+    candidates.append((PACKAGE / "fmu_scripts", False))
+    return candidates
+
+
+def _find_sources():
+    candidates = _source_candidates()
+    for folder, checkout in candidates:
+        if folder.is_dir() and any(folder.glob(f"*{SCRIPT_SUFFIX}")):
+            return folder.resolve(), checkout
+    raise BuildError("cannot find the FMU scripts (*_fmu.py); looked in "
+                     + ", ".join(str(folder) for folder, _ in candidates)
+                     + ". Set ROTORFMU_FMU_SOURCES to the fmus/ folder of a rotorfmu checkout.")
+
+
 def sources_dir():
     """The folder holding the FMU scripts ``*_fmu.py``.
 
@@ -75,23 +95,23 @@ def sources_dir():
     BuildError
         If no such folder can be found (see the module docstring for the search order).
     """
-    candidates = []
-    if os.environ.get("ROTORFMU_FMU_SOURCES"):
-        candidates.append(Path(os.environ["ROTORFMU_FMU_SOURCES"]))
-    candidates += [PACKAGE.parent / "fmus", Path.cwd() / "fmus"]
-    for folder in candidates:
-        if folder.is_dir() and any(folder.glob(f"*{SCRIPT_SUFFIX}")):
-            return folder.resolve()
-    raise BuildError("cannot find the FMU scripts (fmus/*_fmu.py); looked in "
-                     + ", ".join(str(c) for c in candidates)
-                     + ". Set ROTORFMU_FMU_SOURCES to the fmus/ folder of a rotorfmu checkout.")
+    return _find_sources()[0]
 
 
 def default_out_dir():
-    """Where built FMUs go by default: ``$ROTORFMU_FMU_DIR`` or ``<sources>/build``."""
+    """Where built FMUs go by default (see the module docstring).
+
+    Returns
+    -------
+    pathlib.Path
+    """
     if os.environ.get("ROTORFMU_FMU_DIR"):
         return Path(os.environ["ROTORFMU_FMU_DIR"])
-    return sources_dir() / "build"
+    folder, checkout = _find_sources()
+    if checkout:
+        return folder / "build"
+    cache = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache")
+    return cache / "rotorfmu" / "fmus"
 
 
 def fmu_scripts():
@@ -301,7 +321,8 @@ def build_fmu(name, out_dir=None, force=False):
         final = temp / f"{identifier}.fmu"
         _patch(raw, final, digest, identifier, gate)
         _validate(final)
-        partial = path.with_name(path.name + ".partial")
+        # a private name, then an atomic rename: parallel builds never see half an FMU
+        partial = path.with_name(f".{path.name}.{os.getpid()}.partial")
         shutil.copyfile(final, partial)
         os.replace(partial, path)
     return path

@@ -5,6 +5,7 @@ equations in rotorfmu.models, a C importer of our own in a bare Python environme
 and the FMI state functions themselves.
 """
 
+import json
 import math
 import os
 import random
@@ -456,3 +457,23 @@ def test_per_step_cost_through_fmpy(instance, name, inputs, outputs, capsys):
     with capsys.disabled():
         print(f"\n{name}: {per_step * 1e6:.1f} us per setReal({len(inputs)}) + doStep + getReal({len(outputs)})")
     assert per_step < 5e-3
+
+
+def test_an_installed_package_builds_from_its_shipped_scripts(tmp_path, fmus):
+    """A copy of the package without the checkout around it, as a wheel installs it."""
+    site = tmp_path / "site"
+    shutil.copytree(Path(build.__file__).parent, site / "rotorfmu",
+                    ignore=shutil.ignore_patterns("build", "__pycache__"))
+    assert not (site / "rotorfmu" / "fmu_scripts").is_symlink()
+    code = ("from rotorfmu import build; import json; paths = build.build_all(); "
+            "print(json.dumps([str(build.sources_dir()), {k: str(v) for k, v in paths.items()}]))")
+    env = dict(os.environ, PYTHONPATH=str(site), XDG_CACHE_HOME=str(tmp_path / "cache"))
+    env.pop("ROTORFMU_FMU_DIR", None)
+    env.pop("ROTORFMU_FMU_SOURCES", None)
+    result = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, env=env, capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
+    sources, paths = json.loads(result.stdout)
+    assert sources == str(site / "rotorfmu" / "fmu_scripts")
+    for name, path in paths.items():
+        assert Path(path).parent == tmp_path / "cache" / "rotorfmu" / "fmus"
+        assert read_model_description(path).guid == read_model_description(str(fmus[name])).guid
