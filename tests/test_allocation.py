@@ -6,7 +6,7 @@ import pytest
 from rotorpy.controllers.quadrotor_control import SE3Control
 
 from rotorfmu import vehicles
-from rotorfmu.models import allocation
+from rotorfmu.models import allocation, linalg
 from rotorfmu.models.control_abstractions import inertia_and_rotors
 
 ROTORPY_VEHICLES = ["crazyflie", "crazyflie_brushless", "hummingbird"]
@@ -72,20 +72,20 @@ def test_three_rotors_least_squares():
 def test_solve_matches_numpy(n, rng):
     M = rng.normal(size=(n, n))
     b = rng.normal(size=n)
-    np.testing.assert_allclose(allocation.solve(M.tolist(), b.tolist()), np.linalg.solve(M, b), rtol=1e-9, atol=1e-10)
+    np.testing.assert_allclose(linalg.solve(M.tolist(), b.tolist()), np.linalg.solve(M, b), rtol=1e-9, atol=1e-10)
     B = rng.normal(size=(n, 3))
-    np.testing.assert_allclose(allocation.solve(M.tolist(), B.tolist()), np.linalg.solve(M, B), rtol=1e-9, atol=1e-10)
-    np.testing.assert_allclose(allocation.inverse(M.tolist()), np.linalg.inv(M), rtol=1e-9, atol=1e-10)
+    np.testing.assert_allclose(linalg.solve(M.tolist(), B.tolist()), np.linalg.solve(M, B), rtol=1e-9, atol=1e-10)
+    np.testing.assert_allclose(linalg.inverse(M.tolist()), np.linalg.inv(M), rtol=1e-9, atol=1e-10)
 
 
 def test_solve_needs_pivoting():
     # A zero leading entry: elimination without row exchanges would divide by zero.
-    assert allocation.solve([[0.0, 1.0], [1.0, 0.0]], [2.0, 3.0]) == [3.0, 2.0]
+    assert linalg.solve([[0.0, 1.0], [1.0, 0.0]], [2.0, 3.0]) == [3.0, 2.0]
 
 
 def test_singular_raises():
     with pytest.raises(ZeroDivisionError):
-        allocation.solve([[1.0, 2.0], [2.0, 4.0]], [1.0, 1.0])
+        linalg.solve([[1.0, 2.0], [2.0, 4.0]], [1.0, 1.0])
     with pytest.raises(ZeroDivisionError):  # all rotors on a line: no roll moment
         allocation.TM_to_f([(1, 0, 0), (-1, 0, 0), (2, 0, 0), (-2, 0, 0)], [1, -1, 1, -1], 1.0, 0.1)
 

@@ -25,8 +25,10 @@ The allocation TM_to_f = A maps a wanted (T, M) back to rotor thrusts:
 Everything here is pure Python on floats: the matrices are computed once per
 parameter set. Applying A (:func:`allocate`) is only + and *, so it works on casadi
 symbols too. Linear systems are solved by Gaussian elimination with partial pivoting
-(:func:`solve`), so no numpy is needed inside an FMU.
+(:func:`.linalg.solve`), so no numpy is needed inside an FMU.
 """
+
+from .linalg import inverse, matmul, transpose
 
 
 def f_to_TM(rotor_positions, rotor_directions, k_eta, k_m):
@@ -94,79 +96,3 @@ def wrench(B, thrusts):
     """(T, (Mx, My, Mz)) = B f for rotor thrusts f."""
     tm = [sum(b * f for b, f in zip(row, thrusts)) for row in B]
     return tm[0], (tm[1], tm[2], tm[3])
-
-
-# ---------------------------------------------------------------------------------
-# Small dense linear algebra (floats), enough for allocation and minimum snap.
-# ---------------------------------------------------------------------------------
-
-def transpose(M):
-    """M^T of a matrix given as a sequence of rows."""
-    return tuple(tuple(col) for col in zip(*M))
-
-
-def matmul(A, B):
-    """A B for matrices given as sequences of rows."""
-    Bt = transpose(B)
-    return tuple(tuple(sum(a * b for a, b in zip(row, col)) for col in Bt) for row in A)
-
-
-def solve(A, b):
-    """Solve A X = b by Gaussian elimination with partial pivoting.
-
-    Parameters
-    ----------
-    A : sequence of n rows of n floats
-    b : sequence of n floats, or of n rows of k floats (several right-hand sides)
-
-    Returns
-    -------
-    list
-        X, shaped like ``b``.
-
-    Raises
-    ------
-    ZeroDivisionError
-        If A is singular (a zero pivot column).
-
-    Notes
-    -----
-    Row k is swapped with the row below it whose entry in column k is largest in
-    magnitude, then eliminated from all rows below; back substitution follows. Cost
-    n^3/3 multiplications: fine for the n <= ~100 of allocation and minimum snap.
-    """
-    n = len(A)
-    vector = not isinstance(b[0], (list, tuple))
-    rhs = [[float(v)] for v in b] if vector else [[float(v) for v in row] for row in b]
-    M = [[float(v) for v in A[i]] + rhs[i] for i in range(n)]
-    width = len(M[0])
-    for k in range(n):
-        p = max(range(k, n), key=lambda i: abs(M[i][k]))
-        if M[p][k] == 0.0:
-            raise ZeroDivisionError("singular matrix in solve()")
-        if p != k:
-            M[k], M[p] = M[p], M[k]
-        pivot_row = M[k]
-        pivot = pivot_row[k]
-        for i in range(k + 1, n):
-            row = M[i]
-            factor = row[k] / pivot
-            if factor != 0.0:
-                for j in range(k, width):
-                    row[j] -= factor * pivot_row[j]
-    X = [[0.0] * (width - n) for _ in range(n)]
-    for i in range(n - 1, -1, -1):
-        row = M[i]
-        for c in range(width - n):
-            s = row[n + c]
-            for j in range(i + 1, n):
-                s -= row[j] * X[j][c]
-            X[i][c] = s / row[i]
-    return [x[0] for x in X] if vector else X
-
-
-def inverse(A):
-    """A^-1 (rows), by :func:`solve` with the identity as right-hand sides."""
-    n = len(A)
-    identity = [[1.0 if i == j else 0.0 for j in range(n)] for i in range(n)]
-    return tuple(tuple(row) for row in solve(A, identity))

@@ -95,3 +95,62 @@ def cholesky_solve(L, B):
         for c in range(k):
             X[i][c] = (Y[i][c] - sum(L[j][i] * X[j][c] for j in range(i + 1, n))) / L[i][i]
     return X
+
+
+def solve(A, b):
+    """Solve A X = b by Gaussian elimination with partial pivoting.
+
+    Parameters
+    ----------
+    A : sequence of n rows of n floats
+    b : sequence of n floats, or of n rows of k floats (several right-hand sides)
+
+    Returns
+    -------
+    list
+        X, shaped like ``b``.
+
+    Raises
+    ------
+    ZeroDivisionError
+        If A is singular (a zero pivot column).
+
+    Notes
+    -----
+    Row k is swapped with the row below it whose entry in column k is largest in
+    magnitude, then eliminated from all rows below; back substitution follows. Cost
+    n^3/3 multiplications: fine for the n <= ~100 of allocation and minimum snap.
+    """
+    n = len(A)
+    vector = not isinstance(b[0], (list, tuple))
+    rhs = [[float(v)] for v in b] if vector else [[float(v) for v in row] for row in b]
+    M = [[float(v) for v in A[i]] + rhs[i] for i in range(n)]
+    width = len(M[0])
+    for k in range(n):
+        p = max(range(k, n), key=lambda i: abs(M[i][k]))
+        if M[p][k] == 0.0:
+            raise ZeroDivisionError("singular matrix in solve()")
+        if p != k:
+            M[k], M[p] = M[p], M[k]
+        pivot_row = M[k]
+        pivot = pivot_row[k]
+        for i in range(k + 1, n):
+            row = M[i]
+            factor = row[k] / pivot
+            if factor != 0.0:
+                for j in range(k, width):
+                    row[j] -= factor * pivot_row[j]
+    X = [[0.0] * (width - n) for _ in range(n)]
+    for i in range(n - 1, -1, -1):
+        row = M[i]
+        for c in range(width - n):
+            s = row[n + c]
+            for j in range(i + 1, n):
+                s -= row[j] * X[j][c]
+            X[i][c] = s / row[i]
+    return [x[0] for x in X] if vector else X
+
+
+def inverse(A):
+    """A^-1 (rows), by :func:`solve` with the identity as right-hand sides."""
+    return solve(A, identity(len(A)))

@@ -26,7 +26,7 @@ gradient to zero gives one symmetric positive definite linear system,
     H_PP d_P = -H_PF d_F,
 
 the same matrix for x, y, z and yaw, solved here by Gaussian elimination with
-partial pivoting (:func:`.allocation.solve`).
+partial pivoting (:func:`.linalg.solve`).
 
 At the optimum the snap, its derivative and the 6th derivative are continuous too:
 integrating the first variation of J by parts (d^8p = 0 on each piece) leaves, at an
@@ -67,7 +67,7 @@ nearest end (time clipped, as RotorPy).
 import bisect
 import math
 
-from .allocation import solve
+from .linalg import solve
 from .trajectories import FlatOutput
 
 DEGREE = 7
@@ -333,7 +333,7 @@ def _active_set_qp(H, b, G, h, E=(), e=(), max_iterations=200):
     """argmin_x x^T H x - 2 b^T x s.t. G x <= h and E x = e (H symmetric positive definite).
 
     Each iteration solves the KKT system of the equalities and the working set W of
-    inequalities held as equalities, with :func:`.allocation.solve`; then drops the
+    inequalities held as equalities, with :func:`.linalg.solve`; then drops the
     member of W with the most negative multiplier, or else adds the most violated
     inequality, until x is feasible and every inequality multiplier is >= 0 (the KKT
     conditions). Without inequalities this is one solve of H x = b.
