@@ -5,9 +5,11 @@ The equations are those of :mod:`rotorfmu.models`, evaluated on casadi symbols (
 folder's README.md for the state, the equations and a walk-through.
 """
 
+from . import analysis
 from .operating_point import OperatingPoint
 from .linearize import allocation_matrix, jacobians, linearize, wind_input_matrix
+from .se3_closed_loop import se3_closed_loop
 from .trim import TrimError, trim
 
-__all__ = ["OperatingPoint", "TrimError", "allocation_matrix", "jacobians", "linearize", "trim",
-           "wind_input_matrix"]
+__all__ = ["OperatingPoint", "TrimError", "allocation_matrix", "analysis", "jacobians", "linearize",
+           "se3_closed_loop", "trim", "wind_input_matrix"]
