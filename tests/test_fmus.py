@@ -358,7 +358,7 @@ def one_step_errors(instance, rng, coupling, substeps):
     couple(motors, body)
     body.slave.doStep(0.0, H)
     motors.slave.doStep(0.0, H)
-    np.testing.assert_allclose(motors.get("rotor_speeds", 4), truth["rotor_speeds"], rtol=1e-12)
+    np.testing.assert_allclose(motors.get("rotor_speeds", 4), truth["rotor_speeds"], rtol=1e-10)  # RotorPy's rtol
     return {key: float(np.max(np.abs(np.subtract(body.get(key, n), truth[key]))))
             for key, n in (("x", 3), ("v", 3), ("q", 4), ("w", 3))}
 
