@@ -1,0 +1,129 @@
+"""The FMU runtime on its own: the variable table, and toy FMUs built through rotorfmu.build."""
+
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import pytest
+from fmpy import read_model_description, simulate_fmu
+from fmpy.validation import validate_fmu
+
+from rotorfmu import build
+from rotorfmu.fmu_runtime import INPUT, OUTPUT, PARAMETER, Table, boolean, integer, matrix, real, vector
+
+README = Path(__file__).resolve().parents[1] / "fmus" / "README.md"
+
+
+def test_table_orders_value_references_and_slices_vectors():
+    table = Table([
+        real("k", PARAMETER, "gain", "1", start=2.0),
+        *matrix(real, "r", 2, 3, PARAMETER, "positions", "m", start=[[1, 2, 3], [4, 5, 6]]),
+        integer("n", PARAMETER, "count", start=3),
+        *vector(real, "u", 3, INPUT, "input", "m"),
+        boolean("on", PARAMETER, "switch", start=True),
+        *vector(real, "y", 3, OUTPUT, "output", "m", depends=("u[{i}]",)),
+        *vector(real, "z", 2, OUTPUT, "sum", "m", depends=("u",)),
+        real("s", OUTPUT, "state", "m"),
+    ])
+    assert [v.name for v in table.variables[:8]] == ["k", "r[1,1]", "r[1,2]", "r[1,3]", "r[2,1]", "r[2,2]",
+                                                     "r[2,3]", "n"]
+    assert table.slots["k"] == 0 and table.slots["r"] == slice(1, 7) and table.slots["u"] == slice(8, 11)
+    assert table.starts()[1:7] == [1.0, 2.0, 3.0, 4.0, 5.0, 6.0]
+    assert table.variables[7].variability == "fixed" and table.variables[11].variability == "fixed"
+    assert table.variables[8].variability == "continuous" and table.variables[8].initial is None
+    y2 = table.index["y[2]"]
+    assert table.dependencies[y2] == (table.index["u[2]"],)
+    assert table.dependencies[table.index["z[1]"]] == (8, 9, 10)
+    assert table.dependencies[table.index["s"]] == ()
+    assert table.feedthrough == frozenset(range(12, 17))
+    assert table.writable["Real"] == frozenset(range(0, 7)) | {8, 9, 10}
+
+
+@pytest.mark.parametrize("variables, message", [
+    (lambda: [real("x y", PARAMETER, "bad", "m")], "not a structured FMI name"),
+    (lambda: [real("a", PARAMETER, "a", "m"), real("a", PARAMETER, "again", "m")], "appears twice"),
+    (lambda: [real("u[1]", INPUT, "u", "m"), real("k", PARAMETER, "k", "1"), real("u[2]", INPUT, "u", "m")],
+     "not contiguous"),
+    (lambda: [real("y", OUTPUT, "y", "m", depends=("nothing",))], "not in the table"),
+    (lambda: [real("k", PARAMETER, "k", "1"), real("y", OUTPUT, "y", "m", depends=("k",))], "not an input"),
+], ids=["name", "twice", "contiguous", "unknown dependency", "parameter dependency"])
+def test_table_refuses_bad_declarations(variables, message):
+    with pytest.raises(ValueError, match=message):
+        Table(variables())
+
+
+def test_integer_variable_has_no_unit():
+    with pytest.raises(ValueError, match="only Real variables have a unit"):
+        from rotorfmu.fmu_runtime.table import Variable
+        Variable("n", "Integer", PARAMETER, "count", unit="m")
+
+
+@pytest.fixture
+def toy_sources(tmp_path, monkeypatch):
+    folder = tmp_path / "fmus"
+    folder.mkdir()
+    monkeypatch.setenv("ROTORFMU_FMU_SOURCES", str(folder))
+    return folder
+
+
+def test_readme_example_builds_validates_and_runs(toy_sources):
+    text = README.read_text()
+    code = text.split("## Writing another FMU")[1].split("```python")[1].split("```")[0]
+    (toy_sources / "gain_fmu.py").write_text(code)
+    paths = build.build_all()
+    assert paths["Gain"] == toy_sources / "build" / "Gain.fmu"
+    assert validate_fmu(str(paths["Gain"])) == []
+    result = simulate_fmu(str(paths["Gain"]), stop_time=0.02, output_interval=0.01, start_values={"u[2]": 1.5})
+    assert list(result[-1])[1:] == [0.0, 3.0, 0.0]
+    md = read_model_description(str(paths["Gain"]))
+    deps = {u.variable.name: [v.name for v in u.dependencies] for u in md.outputs}
+    assert deps == {"y[1]": ["u[1]"], "y[2]": ["u[2]"], "y[3]": ["u[3]"]}
+
+
+BROKEN = '''
+from rotorfmu_fmu_runtime import OUTPUT, TableSlave, real
+
+
+class Broken(TableSlave):
+    """An FMU whose getReal raises past the runtime, as a bug would."""
+    VARIABLES = [real("y", OUTPUT, "output", "m")]
+
+    def step(self, t, h):
+        pass
+
+    def get_real(self, vrs):
+        raise RuntimeError("boom")
+'''
+
+HOST = '''
+import sys
+from fmpy import extract, read_model_description
+from fmpy.fmi1 import FMICallException
+from fmpy.fmi2 import FMU2Slave
+path = sys.argv[1]
+md = read_model_description(path)
+s = FMU2Slave(guid=md.guid, unzipDirectory=extract(path), modelIdentifier="Broken", instanceName="b")
+s.instantiate(loggingOn=False)
+s.setupExperiment(startTime=0.0)
+s.enterInitializationMode()
+s.exitInitializationMode()
+try:
+    s.getReal([0])
+except FMICallException as e:
+    print("status", e.status)
+try:
+    s.doStep(0.0, 0.01)
+except FMICallException as e:
+    print("then", e.status)
+s.freeInstance()
+print("host alive")
+'''
+
+
+def test_an_exception_escaping_into_pythonfmu_is_fatal_but_does_not_crash_the_host(toy_sources, tmp_path):
+    (toy_sources / "broken_fmu.py").write_text(textwrap.dedent(BROKEN))
+    path = build.build_fmu("Broken")
+    result = subprocess.run([sys.executable, "-c", HOST, str(path)], capture_output=True, text=True, timeout=60)
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.split("\n")[:3] == ["status 4", "then 4", "host alive"]
