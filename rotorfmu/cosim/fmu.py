@@ -7,6 +7,7 @@ batched ``fmi2SetReal`` costs one foreign call.
 """
 
 import ctypes
+import itertools
 from ctypes import byref, c_double, c_int, c_size_t, c_void_p
 from pathlib import Path
 
@@ -38,6 +39,23 @@ _SIGNATURES = {
     "fmi2SetFMUstate": (c_int, [c_void_p, c_void_p]),
     "fmi2FreeFMUstate": (c_int, [c_void_p, c_void_p]),
 }
+
+
+# fmpy's logger proxy (it formats the variadic message) keeps a single Python logger for
+# the whole process, so one module-level logger routes each message by the
+# componentEnvironment pointer every instance registers with.
+_MESSAGES = {}
+_next_id = itertools.count(1)
+
+
+def _route(env, instance, status, category, message):
+    messages = _MESSAGES.get(env or 0)
+    if messages is not None:
+        messages.append((status, (category or b"").decode("utf-8", "replace"),
+                         (message or b"").decode("utf-8", "replace")))
+
+
+_LOGGER = fmi2CallbackLoggerTYPE(_route)
 
 
 class FmuCallError(Exception):
@@ -85,8 +103,11 @@ class FmuInstance:
         self.fatal = False
         self._slave = FMU2Slave(guid=model_description.guid, unzipDirectory=str(folder),
                                 modelIdentifier=model_description.coSimulation.modelIdentifier, instanceName=name)
+        self._id = next(_next_id)
+        _MESSAGES[self._id] = self.messages
         self._callbacks = fmi2CallbackFunctions()
-        self._callbacks.logger = fmi2CallbackLoggerTYPE(self._log)
+        self._callbacks.logger = _LOGGER
+        self._callbacks.componentEnvironment = self._id
         self._callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
         self._callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
         try:
@@ -100,10 +121,6 @@ class FmuInstance:
             function = self._slave.dll[fname]  # item access gives a fresh pointer, fmpy's stays untouched
             function.restype, function.argtypes = restype, argtypes
             self.f[fname] = function
-
-    def _log(self, env, instance, status, category, message):
-        self.messages.append((status, (category or b"").decode("utf-8", "replace"),
-                              (message or b"").decode("utf-8", "replace")))
 
     def last_message(self, min_status=WARNING):
         """The FMU's most recent message at ``min_status`` or worse, else its last message, else ''."""
@@ -162,3 +179,4 @@ class FmuInstance:
                 self.f["fmi2Terminate"](self.c)
             self.f["fmi2FreeInstance"](self.c)
         self.component = None
+        _MESSAGES.pop(self._id, None)

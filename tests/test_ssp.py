@@ -1,0 +1,145 @@
+"""SSP files: what we write validates against fmpy's SSP 1.0 XSDs and reads back the same."""
+
+import zipfile
+from pathlib import Path
+
+import pytest
+from lxml import etree
+
+from rotorfmu.cosim import archive, schema, ssd, ssv, systems
+from rotorfmu.errors import UserError
+from rotorfmu.vehicles import VEHICLES
+from rotorfmu.vehicles.ssv import hover_speed, motors_parameter_set, vehicle_parameter_set
+
+REPO_SSP = Path(__file__).resolve().parents[1] / "ssp"
+SSP_FILES = sorted(REPO_SSP.rglob("*.ssd")) + sorted(REPO_SSP.rglob("*.ssv"))
+
+
+def test_schemas_are_fmpys():
+    assert (schema.schema_dir() / "SystemStructureDescription.xsd").is_file()
+
+
+@pytest.mark.parametrize("path", SSP_FILES, ids=lambda p: str(p.relative_to(REPO_SSP)))
+def test_every_file_under_ssp_validates(path):
+    assert schema.validate(path) == []
+
+
+def test_there_are_system_and_vehicle_files():
+    names = {p.relative_to(REPO_SSP).as_posix() for p in SSP_FILES}
+    assert "quadrotor.ssd" in names
+    for vehicle in ("crazyflie", "crazyflie_brushless", "hummingbird", "hexarotor"):
+        assert {f"vehicles/{vehicle}.ssv", f"vehicles/{vehicle}_motors.ssv"} <= names
+
+
+def test_committed_files_are_generated(tmp_path):
+    """Nothing drifts: regenerating the repository's ssp/ gives the committed bytes."""
+    for path in systems.write_repository_systems(tmp_path):
+        committed = REPO_SSP / path.relative_to(tmp_path)
+        assert committed.read_bytes() == path.read_bytes(), f"{committed} is stale: python -m rotorfmu.cosim.systems"
+
+
+def test_schema_rejects_what_ssp_forbids(tmp_path):
+    root = ssd.to_element(systems.quadrotor())
+    root.find(f".//{{{ssd.SSD}}}Connector").set("kind", "sideways")
+    assert any("sideways" in e for e in schema.validate_element(root))
+    inline = root.find(f".//{{{ssv.SSV}}}ParameterSet")
+    inline.attrib.pop("name")
+    assert any("name" in e for e in schema.validate_element(root))  # the inline set is checked too
+
+
+def test_ssd_round_trip(tmp_path):
+    structure = systems.quadrotor()
+    structure.components[1].step_size = 0.005
+    structure.connections[0].factor, structure.connections[0].offset = 2.0, -1.0
+    path = tmp_path / "q.ssd"
+    ssd.write_ssd(structure, path)
+    assert schema.validate(path) == []
+    back = ssd.read_ssd(path)
+    assert back.components == structure.components
+    assert back.connections == structure.connections
+    assert back.default_experiment == ssd.DefaultExperiment(0.0, 10.0, 0.01)
+    assert back.units == {k: {u: str(e) for u, e in v.items()} for k, v in structure.units.items()}
+    assert back.base_dir == tmp_path
+
+
+def test_osp_step_annotation_is_where_libcosim_reads_it():
+    root = ssd.to_element(systems.quadrotor())
+    fixed = root.find(f"{{{ssd.SSD}}}DefaultExperiment/{{{ssd.SSD}}}Annotations/{{{ssd.SSC}}}Annotation"
+                      f"/{{{ssd.OSP}}}Algorithm/{{{ssd.OSP}}}FixedStepAlgorithm")
+    assert fixed.get("baseStepSize") == "0.01"
+    assert etree.tostring(root).count(b"osp:FixedStepAlgorithm") == 1  # literal prefixes, as libcosim matches them
+
+
+def test_ssv_round_trip_all_types(tmp_path):
+    p = ssv.ParameterSet("all").add("r", 0.1).add("i", -3).add("b", True).add("s", "text").add("u", 2.5, unit="m")
+    ssv.write_ssv(p, tmp_path / "p.ssv")
+    assert schema.validate(tmp_path / "p.ssv") == []
+    back = ssv.read_ssv(tmp_path / "p.ssv")
+    assert back == p
+    assert [x.type for x in back.parameters] == ["Real", "Integer", "Boolean", "String", "Real"]
+
+
+@pytest.mark.parametrize("name", list(VEHICLES))
+def test_vehicle_parameter_sets_carry_the_dict(name):
+    params = VEHICLES[name]
+    body = vehicle_parameter_set(name).as_dict()
+    motors = motors_parameter_set(name).as_dict()
+    n = params["num_rotors"]
+    assert body["mass"] == params["mass"] and body["num_rotors"] == n == motors["num_rotors"]
+    assert body["tau_m"] == motors["tau_m"] == params["tau_m"]
+    assert motors["rotor_speed_max"] == body["rotor_speed_max"] == params["rotor_speed_max"]
+    positions = list(params["rotor_pos"].values())
+    for i in range(8):
+        for j in range(3):
+            assert body[f"rotor_pos[{i + 1},{j + 1}]"] == (float(positions[i][j]) if i < n else 0.0)
+        assert body[f"rotor_directions[{i + 1}]"] == (int(params["rotor_directions"][i]) if i < n else 0)
+    assert set(motors) == {"num_rotors", "tau_m", "rotor_speed_min", "rotor_speed_max", "motor_noise_std"}
+
+
+def test_hexarotor_has_six_rotors():
+    body = ssv.read_ssv(REPO_SSP / "vehicles" / "hexarotor.ssv").as_dict()
+    assert body["num_rotors"] == 6
+    assert body["rotor_directions[6]"] == -1 and body["rotor_directions[7]"] == 0
+
+
+def test_open_loop_command_is_hover_with_asymmetry():
+    structure = ssd.read_ssd(REPO_SSP / "quadrotor.ssd")
+    motors = structure.component("motors")
+    assert motors.bindings[0].source == "vehicles/crazyflie_motors.ssv"
+    command = motors.bindings[1].values
+    assert command.name == ""  # libcosim applies sets named "" besides the first (see rotorfmu.cosim.systems)
+    values = command.as_dict()
+    hover = hover_speed("crazyflie")
+    assert hover == pytest.approx((0.03 * 9.81 / (4 * 2.3e-8)) ** 0.5)
+    assert values["cmd_motor_speeds[2]"] == hover and values["cmd_motor_speeds[1]"] > hover
+    assert structure.component("vehicle").bindings[0].source == "vehicles/crazyflie.ssv"
+    assert [str(c) for c in structure.connections[:1]] == ["motors.rotor_speeds[1] -> vehicle.rotor_speeds[1]"]
+    assert len(structure.connections) == 8
+
+
+def test_pack_rewrites_paths_and_includes_files(tmp_path):
+    structure = ssd.read_ssd(REPO_SSP / "quadrotor.ssd")
+    fake = tmp_path / "fake.fmu"
+    fake.write_bytes(b"PK\x05\x06" + b"\0" * 18)  # an empty zip stands in for the FMUs
+    out = archive.pack(structure, tmp_path / "q.ssp", fmus={"vehicle": fake, "motors": fake})
+    with zipfile.ZipFile(out) as z:
+        names = set(z.namelist())
+        packed = ssd.from_element(etree.fromstring(z.read("SystemStructure.ssd")))
+        assert schema.validate_element(etree.fromstring(z.read("SystemStructure.ssd"))) == []
+    assert names == {"SystemStructure.ssd", "resources/fake.fmu", "resources/crazyflie.ssv",
+                     "resources/crazyflie_motors.ssv"}
+    assert [c.source for c in packed.components] == ["resources/fake.fmu"] * 2
+    assert packed.component("vehicle").bindings[0].source == "resources/crazyflie.ssv"
+
+
+def test_pack_refuses_missing_fmu(tmp_path):
+    structure = ssd.read_ssd(REPO_SSP / "quadrotor.ssd")
+    with pytest.raises(UserError, match="FMU .*nowhere.fmu not found"):
+        archive.pack(structure, tmp_path / "q.ssp", fmus={"vehicle": tmp_path / "nowhere.fmu"})
+
+
+def test_malformed_xml_is_one_user_error(tmp_path):
+    bad = tmp_path / "bad.ssd"
+    bad.write_text("<ssd:SystemStructureDescription")
+    with pytest.raises(UserError, match="not well-formed"):
+        ssd.read_ssd(bad)
