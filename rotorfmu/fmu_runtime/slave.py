@@ -64,6 +64,7 @@ class TableSlave(Fmi2Slave):
         self.slots = table.slots
         self._feedthrough = table.feedthrough
         self._readable = table.readable
+        self._real_readable = table.readable[REAL]
         self._writable = dict(table.writable)
         self._inputs = {t: frozenset(vr for vr in vrs if table.variables[vr].causality == INPUT)
                         for t, vrs in table.writable.items()}
@@ -154,6 +155,8 @@ class TableSlave(Fmi2Slave):
         self.log(message, Fmi2Status.error)
 
     def _refresh(self):
+        if not self._initialized or self._failed:
+            return
         self._dirty = False
         try:
             self.update_outputs()
@@ -164,7 +167,7 @@ class TableSlave(Fmi2Slave):
         if not self._readable[kind].issuperset(vrs):
             self._bad_references(vrs, kind, self._readable[kind], "get")
             return [_zero(kind)] * len(vrs)
-        if self._dirty and self._initialized and not self._failed and not self._feedthrough.isdisjoint(vrs):
+        if self._dirty and not self._feedthrough.isdisjoint(vrs):
             self._refresh()
         values = self.values
         return [values[vr] for vr in vrs]
@@ -187,7 +190,13 @@ class TableSlave(Fmi2Slave):
                  Fmi2Status.error)
 
     def get_real(self, vrs):
-        return self._get(vrs, REAL)
+        # the hot path of every co-simulation step, inlined
+        if not self._real_readable.issuperset(vrs):
+            return self._get(vrs, REAL)
+        if self._dirty and not self._feedthrough.isdisjoint(vrs):
+            self._refresh()
+        values = self.values
+        return [values[vr] for vr in vrs]
 
     def get_integer(self, vrs):
         return self._get(vrs, INTEGER)
@@ -196,7 +205,13 @@ class TableSlave(Fmi2Slave):
         return self._get(vrs, BOOLEAN)
 
     def set_real(self, vrs, values):
-        self._set(vrs, values, REAL)
+        if not self._writable[REAL].issuperset(vrs):
+            self._set(vrs, values, REAL)
+            return
+        own = self.values
+        for vr, x in zip(vrs, values):
+            own[vr] = x
+        self._dirty = True
 
     def set_integer(self, vrs, values):
         self._set(vrs, values, INTEGER)
