@@ -172,8 +172,6 @@ def content_hash(name):
     str
         64 hex digits.
     """
-    import pythonfmu
-
     digest = hashlib.sha256()
 
     def add(label, data):
@@ -186,8 +184,14 @@ def content_hash(name):
             add(f"{prefix}/{path.relative_to(root).as_posix()}", path.read_bytes())
     add("gate", GATE_SOURCE.read_bytes() if _gate_available() else b"no gate")
     add("builder", Path(__file__).read_bytes())
-    add("versions", f"rotorfmu {__version__} pythonfmu {pythonfmu.__version__}".encode())
+    add("versions", f"rotorfmu {__version__} pythonfmu {_pythonfmu_version()}".encode())
     return digest.hexdigest()
+
+
+def _pythonfmu_version():
+    import pythonfmu
+
+    return pythonfmu.__version__
 
 
 def _guid(digest):
@@ -259,8 +263,7 @@ def _patch(raw_fmu, final_fmu, digest, identifier, gate):
             if item.filename == "modelDescription.xml":
                 root = ElementTree.fromstring(data)
                 root.set("guid", _guid(digest))
-                import pythonfmu
-                root.set("generationTool", f"rotorfmu {__version__} (PythonFMU {pythonfmu.__version__})")
+                root.set("generationTool", f"rotorfmu {__version__} (PythonFMU {_pythonfmu_version()})")
                 ElementTree.indent(root)
                 data = ElementTree.tostring(root, encoding="UTF-8", xml_declaration=True)
             elif gate is not None and item.filename == f"binaries/linux64/{identifier}.so":
