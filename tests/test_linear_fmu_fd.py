@@ -82,4 +82,4 @@ def test_linearisation_matches_central_differences_of_the_cosimulation(plant, ve
     for exact, fd in ((Ad - np.eye(n), A_fd - np.eye(n)), (Bd, B_fd), (Wd, W_fd)):
         scale = np.abs(exact).max(axis=0)
         error = np.abs(exact - fd).max(axis=0)
-            assert np.all(error <= 1e-5 * scale + 1e-10)
+        assert np.all(error <= 1e-5 * scale + 1e-10)
