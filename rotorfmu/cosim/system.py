@@ -87,6 +87,10 @@ class System:
         raise UserError(f"no component {name!r}; components: {', '.join(c.name for c in self.components)}")
 
 
+def _a(word):
+    return f"an {word}" if word[:1] in "aeiou" else f"a {word}"
+
+
 def variable_unit(variable):
     """A variable's unit: its own, else its declared type's, else None."""
     if variable.unit:
@@ -151,7 +155,7 @@ def coerce(variable, value, where):
 def check_settable(component, variable, where):
     """Refuse a value for anything but a parameter or an input (and never a constant)."""
     if variable.causality not in SETTABLE or variable.variability == "constant":
-        raise UserError(f"{where}: {component.name}.{variable.name} is a {variable.variability} "
+        raise UserError(f"{where}: {component.name}.{variable.name} is {_a(variable.variability)} "
                         f"{variable.causality}, not a parameter or input that can be set")
 
 
@@ -347,7 +351,7 @@ def load_system(path, *, step_size=None, stop_time=None, start_time=None, fmus=N
             at = f"{where}: component {component.name!r} connector {c.name!r}"
             variable = info.variable(c.name, at)
             if variable.causality not in _KIND_OF.get(c.kind, ()):
-                raise UserError(f"{at}: declared {c.kind} but the FMU variable is a {variable.causality}")
+                raise UserError(f"{at}: declared {c.kind} but the FMU variable is {_a(variable.causality)}")
             if c.type != variable.type:
                 raise UserError(f"{at}: declared {c.type} but the FMU variable is {variable.type}")
             fmu_unit = variable_unit(variable)
@@ -372,14 +376,14 @@ def load_system(path, *, step_size=None, stop_time=None, start_time=None, fmus=N
             ends.append((by_name[element], by_name[element].variables[connector]))
         (source, output), (target, input_) = ends
         if output.causality not in SOURCE_CAUSALITIES:
-            raise UserError(f"{at}: the start {source.name}.{output.name} is a {output.causality}, not an output")
+            raise UserError(f"{at}: the start {source.name}.{output.name} is {_a(output.causality)}, not an output")
         if input_.causality != "input":
-            raise UserError(f"{at}: the end {target.name}.{input_.name} is a {input_.causality}, not an input")
+            raise UserError(f"{at}: the end {target.name}.{input_.name} is {_a(input_.causality)}, not an input")
         if output.type != input_.type:
             raise UserError(f"{at}: type mismatch, {output.type} -> {input_.type}")
         if output.type == "String":
             raise UserError(f"{at}: String connections are not supported")
-        if (connection.factor, connection.offset) == (1.0, 0.0) and not _units_agree(source, output, target, input_):
+        if not _units_agree(source, output, target, input_):  # no unit conversion: SI both ends
             raise UserError(f"{at}: unit mismatch, {variable_unit(output)!r} -> {variable_unit(input_)!r}")
         key = (target.name, input_.name)
         if key in fed:

@@ -34,8 +34,8 @@ def lag_component(values=None, connectors=None, source=None):
 def integrator_component(p0=3.0, connectors=None):
     p = ParameterSet("int_values").add("p0", p0)
     return Component("int", str(toy_dir() / "ToyIntegrator.fmu"),
-                     connectors or [Connector("a", "input", "Real", "m/s"), Connector("b", "input", "Real", "m/s"),
-                                    Connector("p", "output", "Real", "m"), Connector("d", "output", "Real", "m/s"),
+                     connectors or [Connector("a", "input", "Real", "m/s"), Connector("b", "input", "Real"),
+                                    Connector("p", "output", "Real", "m"), Connector("d", "output", "Real"),
                                     Connector("count", "output", "Integer")],
                      [ParameterBinding(values=p)])
 

@@ -56,9 +56,6 @@ class ToyLag(Fmi2Slave):
                                     getter=lambda: (self.k * self.u - self.y) / self.tau))
 
     def exit_initialization_mode(self):
-        if not self.tau > 0:
-            self.log(f"tau = {self.tau!r} violates tau > 0", Fmi2Status.error)
-            return False
         self.y = self.y0
         self._rng = random.Random(self.seed)
 
@@ -127,7 +124,7 @@ TOYS = {
 }
 
 UNITS = {"tau": "s", "y0": "m", "fail_at": "s", "noise_std": "m", "u": "m", "y": "m", "ydot": "m/s",
-         "p0": "m", "a": "m/s", "b": "m/s", "p": "m", "d": "m/s"}
+         "p0": "m", "a": "m/s", "p": "m"}  # b and d have no unit
 BASE_UNITS = {"m": {"m": "1"}, "s": {"s": "1"}, "m/s": {"m": "1", "s": "-1"}}
 
 
