@@ -406,8 +406,22 @@ class Master:
         times[:self._rows] = self._times[:self._rows]
         self._raw, self._times, self._capacity = raw, times, capacity
 
-    def step(self, n=1):
+    def step(self, n=1, until=None):
         """Advance ``n`` communication steps, recording each point.
+
+        Parameters
+        ----------
+        n : int
+            Number of steps.
+        until : callable, optional
+            ``until(k, values)`` is called after each new point t_k is recorded, with
+            ``values`` the recorded values at t_k in :attr:`names` order; a true result
+            ends the stepping there (t_k stays recorded).
+
+        Returns
+        -------
+        bool
+            True if ``until`` ended the stepping early.
 
         Raises
         ------
@@ -434,20 +448,34 @@ class Master:
                 if jacobi:
                     for rt in self._runtimes:
                         self._pull(rt, k)
+                if until is not None and until(k, self._raw[self._rows - 1, self._columns]):
+                    return True
         except FmuCallError as error:
             raise self._simulation_error(error) from None
+        return False
 
-    def run(self, stop_time=None):
-        """Run to ``stop_time`` (default: the system's) and return the :class:`Results`."""
+    def run(self, stop_time=None, until=None):
+        """Run to ``stop_time`` (default: the system's) and return the :class:`Results`.
+
+        ``until(k, values)``, if given, is asked first at the current point and then as
+        in :meth:`step`; the run ends at the first point where it is true.
+        """
         stop = self.system.stop_time if stop_time is None else float(stop_time)
         n = check_grid(self.t0, stop, self.h, "stop time")
         if not self.initialized:
             self.initialize()
+        if until is not None and self._rows and until(self.k, self._raw[self._rows - 1, self._columns]):
+            return self.results()
         if n > self.k:
             if self._capacity < n + 1:
                 self._grow(n + 1)
-            self.step(n - self.k)
+            self.step(n - self.k, until)
         return self.results()
+
+    @property
+    def names(self):
+        """The recorded ``component.variable`` names, in the order of the result columns."""
+        return list(self._names)
 
     @property
     def time(self):
