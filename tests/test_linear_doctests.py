@@ -5,7 +5,7 @@ import importlib
 
 import pytest
 
-MODULES = ["trim", "linearize", "analysis", "se3_closed_loop"]
+MODULES = ["trim", "linearize", "analysis", "se3_closed_loop", "controller"]
 
 
 @pytest.mark.parametrize("name", MODULES)
