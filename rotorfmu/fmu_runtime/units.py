@@ -12,6 +12,8 @@ UNITS = {
     "rad": {"rad": 1},
     "m/s": {"m": 1, "s": -1},
     "m/s2": {"m": 1, "s": -2},
+    "m/s3": {"m": 1, "s": -3},
+    "m/s4": {"m": 1, "s": -4},
     "rad/s": {"rad": 1, "s": -1},
     "rad/s2": {"rad": 1, "s": -2},
     "kg.m2": {"kg": 1, "m": 2},
@@ -21,6 +23,21 @@ UNITS = {
     "N.s2/(m.rad)": {"kg": 1, "rad": -1},              # k_d, k_z: force / (speed * airspeed)
     "N.s2/rad": {"kg": 1, "m": 1, "rad": -1},          # k_flap: moment / (speed * airspeed)
     "N.s2/m2": {"kg": 1, "m": -1},                     # k_h, c_D: force / airspeed^2
+    # controllers and sensors
+    "Hz": {"s": -1},
+    "1/s": {"s": -1},                                  # derivative gains
+    "1/s2": {"s": -2},                                 # proportional gains
+    "N": {"kg": 1, "m": 1, "s": -2},
+    "N.m": {"kg": 1, "m": 2, "s": -2},
+    # white-noise densities and random walks: half-integer exponents, which FMI 2's
+    # integer BaseUnit cannot state, so these units are declared by name only
+    "m/(s2.sqrt(Hz))": {},
+    "rad/(s.sqrt(Hz))": {},
+    "m/(s3.sqrt(Hz))": {},
+    "rad/(s2.sqrt(Hz))": {},
+    "m/sqrt(Hz)": {},
+    "m/(s.sqrt(Hz))": {},
+    "rad/sqrt(Hz)": {},
 }
 
 
