@@ -113,6 +113,14 @@ def loop_binding_missing_ssv(s):
     s.component("lag").bindings.append(ParameterBinding(source="missing.ssv"))
 
 
+def loop_component_step_odd(s):
+    s.component("int").step_size = 0.15
+
+
+def loop_component_step_not_dividing(s):
+    s.component("int").step_size = 0.3
+
+
 CASES = [
     (loop_missing_fmu, ["'lag'", "/nowhere/ToyLag.fmu not found"]),
     (loop_unknown_element, ["ghost.y -> int.b", "no component 'ghost'"]),
@@ -129,6 +137,8 @@ CASES = [
     (loop_binding_to_output, ["parameter 'p'", "int.p is a continuous output, not a parameter or input"]),
     (loop_binding_wrong_type, ["parameter 'seed' is Real but lag.seed is Integer"]),
     (loop_binding_missing_ssv, ["missing.ssv: no such file"]),
+    (loop_component_step_odd, ["'int'", "step size 0.15 s is neither an integer multiple nor an integer fraction"]),
+    (loop_component_step_not_dividing, ["'int'", "step size 0.3 s does not divide the simulated time 1 s"]),
 ]
 
 

@@ -143,3 +143,14 @@ def test_malformed_xml_is_one_user_error(tmp_path):
     bad.write_text("<ssd:SystemStructureDescription")
     with pytest.raises(UserError, match="not well-formed"):
         ssd.read_ssd(bad)
+
+
+def test_system_level_bindings_are_refused_not_ignored(tmp_path):
+    root = ssd.to_element(systems.quadrotor())
+    system = root.find(f"{{{ssd.SSD}}}System")
+    bindings = etree.SubElement(system, f"{{{ssd.SSD}}}ParameterBindings")
+    etree.SubElement(bindings, f"{{{ssd.SSD}}}ParameterBinding", source="x.ssv")
+    system.remove(bindings)
+    system.find(f"{{{ssd.SSD}}}Connections").addnext(bindings)  # schema order: after Connections
+    with pytest.raises(UserError, match="system-level ParameterBindings are not supported"):
+        ssd.from_element(root)

@@ -101,6 +101,7 @@ class FmuInstance:
         self.messages = []
         self.component = None
         self.fatal = False
+        self.errored = False
         self._slave = FMU2Slave(guid=model_description.guid, unzipDirectory=str(folder),
                                 modelIdentifier=model_description.coSimulation.modelIdentifier, instanceName=name)
         self._id = next(_next_id)
@@ -134,6 +135,8 @@ class FmuInstance:
         if status > WARNING:
             if status >= FATAL:
                 self.fatal = True
+            elif status == ERROR:
+                self.errored = True
             raise FmuCallError(self.name, function, status, time, self.last_message())
 
     def instantiate(self):
@@ -174,8 +177,8 @@ class FmuInstance:
         """fmi2Terminate (unless asked not to, or after fatal) and fmi2FreeInstance; never raises."""
         if self.component is None:
             return
-        if not self.fatal:
-            if terminate:
+        if not self.fatal:  # after fmi2Fatal the instance must not be touched; after fmi2Error only freed
+            if terminate and not self.errored:
                 self.f["fmi2Terminate"](self.c)
             self.f["fmi2FreeInstance"](self.c)
         self.component = None

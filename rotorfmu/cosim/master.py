@@ -151,7 +151,9 @@ class Master:
     def _collect_values(self, parameters, seed):
         values = {info.name: list(info.values) for info in self.system.components}
         if seed is not None:
-            seed = coerce(type("V", (), {"type": "Integer"})(), seed, "--seed")
+            if isinstance(seed, bool) or not float(seed).is_integer():
+                raise UserError(f"--seed {seed!r}: not an integer")
+            seed = int(seed)
             for info in self.system.components:
                 v = info.variables.get("seed")
                 if v is not None and v.type == "Integer" and v.causality == "parameter":

@@ -226,6 +226,9 @@ def from_element(root, where="system structure", base_dir=None):
         raise UserError(f"{where}: no System element")
     structure = SystemStructure(root.get("name", ""), system_name=system.get("name"),
                                 description=system.get("description"), base_dir=base_dir)
+    if system.find(q(SSD, "ParameterBindings")) is not None:
+        raise UserError(f"{where}: system-level ParameterBindings are not supported (libcosim ignores them too); "
+                        "bind parameters on the components")
     elements = system.find(q(SSD, "Elements"))
     for node in elements if elements is not None else ():
         if not isinstance(node.tag, str):

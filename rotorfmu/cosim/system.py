@@ -324,7 +324,7 @@ def load_system(path, *, step_size=None, stop_time=None, start_time=None, fmus=N
         raise UserError(f"{where}: no stop time (DefaultExperiment stopTime or --stop-time)")
     if step is None:
         raise UserError(f"{where}: no step size (OSP FixedStepAlgorithm baseStepSize or --step)")
-    check_grid(start, float(stop), float(step), where)
+    n_steps = check_grid(start, float(stop), float(step), where)
 
     components, names = [], set()
     for component in structure.components:
@@ -360,6 +360,9 @@ def load_system(path, *, step_size=None, stop_time=None, start_time=None, fmus=N
         _binding_values(structure, component, info, where)
         if component.step_size is not None:
             info.decimation, info.substeps = _step_ratio(component.name, component.step_size, float(step), where)
+            if n_steps % info.decimation:
+                raise UserError(f"{where}: component {component.name!r}: its step size {component.step_size:g} s "
+                                f"does not divide the simulated time {float(stop) - start:g} s")
         components.append(info)
 
     by_name = {c.name: c for c in components}
