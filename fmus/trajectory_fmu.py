@@ -1,0 +1,146 @@
+"""Trajectory FMU: RotorPy's reference trajectories as flat outputs of time.
+
+``kind`` picks hover, 3-D circle, 2-D Lissajous, constant speed or minimum snap
+(``rotorfmu_models.trajectories``, ``rotorfmu_models.minsnap``); each kind reads only
+its own parameters. No inputs: the outputs at a communication point t are the flat
+outputs at t (evaluated at initialisation and at the end of every doStep). The yaw
+derivatives are the true ones (RotorPy's yaw_ddot is wrong). See fmus/README.md.
+"""
+
+from rotorfmu_fmu_runtime import OUTPUT, PARAMETER, TableSlave, boolean, integer, matrix, real, vector
+from rotorfmu_models import checks
+from rotorfmu_models.minsnap import MinSnapTrajectory
+from rotorfmu_models.trajectories import Circle3D, ConstantSpeed, Hover, Lissajous2D
+
+HOVER, CIRCLE, LISSAJOUS, CONSTANT_SPEED, MIN_SNAP = range(5)
+MAX_WAYPOINTS = 32
+TWO_PI = 6.283185307179586
+
+OUTPUTS = (("x", 3, "m"), ("x_dot", 3, "m/s"), ("x_ddot", 3, "m/s2"), ("x_dddot", 3, "m/s3"),
+           ("x_ddddot", 3, "m/s4"), ("yaw", 1, "rad"), ("yaw_dot", 1, "rad/s"), ("yaw_ddot", 1, "rad/s2"))
+
+
+def _outputs():
+    out = []
+    for name, n, unit in OUTPUTS:
+        what = f"flat output {name}"
+        out += [real(name, OUTPUT, what, unit)] if n == 1 else vector(real, name, n, OUTPUT, what + ", world", unit)
+    return out
+
+
+class Trajectory(TableSlave):
+    """Reference trajectory: position, four derivatives, yaw and two derivatives."""
+
+    description = ("Reference trajectories of RotorPy 3.0.0 (hover, circle, Lissajous, constant speed, "
+                   "minimum snap through waypoints) as flat outputs, with correct yaw derivatives")
+
+    VARIABLES = [
+        integer("kind", PARAMETER, "0 hover, 1 circle, 2 Lissajous, 3 constant speed, 4 minimum snap", start=HOVER),
+        # hover
+        *vector(real, "x0", 3, PARAMETER, "hover: position to hold", "m", start=0.0),
+        # circle
+        *vector(real, "center", 3, PARAMETER, "circle: centre c", "m", start=0.0),
+        *vector(real, "radius", 3, PARAMETER, "circle: radius per axis", "m", start=1.0),
+        *vector(real, "freq", 3, PARAMETER, "circle: frequency per axis", "Hz", start=0.2),
+        boolean("yaw_bool", PARAMETER, "circle and Lissajous: sinusoidal yaw instead of 0", start=False),
+        # Lissajous
+        real("A", PARAMETER, "Lissajous: amplitude on x", "m", start=1.0),
+        real("B", PARAMETER, "Lissajous: amplitude on y", "m", start=1.0),
+        real("a", PARAMETER, "Lissajous: angular frequency on x", "rad/s", start=1.0),
+        real("b", PARAMETER, "Lissajous: angular frequency on y", "rad/s", start=1.0),
+        real("delta", PARAMETER, "Lissajous: phase of x", "rad", start=0.0),
+        real("x_offset", PARAMETER, "Lissajous: centre x", "m", start=0.0),
+        real("y_offset", PARAMETER, "Lissajous: centre y", "m", start=0.0),
+        real("height", PARAMETER, "Lissajous: height", "m", start=0.0),
+        # constant speed
+        *vector(real, "init_pos", 3, PARAMETER, "constant speed: start", "m", start=0.0),
+        real("dist", PARAMETER, "constant speed: distance", "m", start=1.0),
+        real("speed", PARAMETER, "constant speed: speed", "m/s", start=1.0),
+        integer("axis", PARAMETER, "constant speed: axis (0 x, 1 y, 2 z; RotorPy's numbering)", start=0),
+        # minimum snap
+        integer("num_waypoints", PARAMETER, "minimum snap: waypoints used (rows 1..num_waypoints)", start=2),
+        *matrix(real, "waypoints", MAX_WAYPOINTS, 3, PARAMETER, "minimum snap: waypoint", "m",
+                start=[(0.0, 0.0, 0.0), (1.0, 0.0, 0.0)] + [(0.0, 0.0, 0.0)] * (MAX_WAYPOINTS - 2)),
+        *vector(real, "yaw_angles", MAX_WAYPOINTS, PARAMETER, "minimum snap: yaw at the waypoint", "rad", start=0.0),
+        real("v_avg", PARAMETER, "minimum snap: average speed (segment time = length / v_avg)", "m/s", start=1.0),
+        *vector(real, "v_start", 3, PARAMETER, "minimum snap: velocity at the first waypoint", "m/s", start=0.0),
+        *vector(real, "v_end", 3, PARAMETER, "minimum snap: velocity at the last waypoint", "m/s", start=0.0),
+        real("v_max", PARAMETER, "minimum snap: bound on each velocity component at segment midpoints", "m/s",
+             start=3.0),
+        real("yaw_rate_max", PARAMETER, "minimum snap: bound on the yaw rate at segment midpoints", "rad/s",
+             start=TWO_PI),
+        *_outputs(),
+    ]
+
+    def setup_experiment(self, start_time, stop_time, tolerance):
+        self.start_time = start_time
+
+    def _finite(self, *names):
+        for name in names:
+            value = self.value(name)
+            if isinstance(value, list):
+                for i, c in enumerate(value, start=1):
+                    checks.finite(f"{name}[{i}]", c)
+            else:
+                checks.finite(name, value)
+
+    def check_parameters(self):
+        kind = checks.integer_between("kind", self.value("kind"), HOVER, MIN_SNAP)
+        if kind == HOVER:
+            self._finite("x0")
+        elif kind == CIRCLE:
+            self._finite("center", "radius", "freq")
+        elif kind == LISSAJOUS:
+            self._finite("A", "B", "a", "b", "delta", "x_offset", "y_offset", "height")
+        elif kind == CONSTANT_SPEED:
+            self._finite("init_pos")
+            checks.positive("dist", self.value("dist"))
+            checks.positive("speed", self.value("speed"))
+            checks.integer_between("axis", self.value("axis"), 0, 2)
+        else:
+            n = checks.integer_between("num_waypoints", self.value("num_waypoints"), 1, MAX_WAYPOINTS)
+            points = self.value("waypoints")
+            for i in range(3 * n):
+                checks.finite(f"waypoints[{i // 3 + 1},{i % 3 + 1}]", points[i])
+            for i, y in enumerate(self.value("yaw_angles")[:n], start=1):
+                checks.finite(f"yaw_angles[{i}]", y)
+            self._finite("v_start", "v_end")
+            for name in ("v_avg", "v_max", "yaw_rate_max"):
+                checks.positive(name, self.value(name))
+
+    def prepare(self):
+        v = self.value
+        kind = v("kind")
+        if kind == HOVER:
+            self.trajectory = Hover(v("x0"))
+        elif kind == CIRCLE:
+            self.trajectory = Circle3D(v("center"), v("radius"), v("freq"), v("yaw_bool"))
+        elif kind == LISSAJOUS:
+            self.trajectory = Lissajous2D(v("A"), v("B"), v("a"), v("b"), v("delta"), v("x_offset"), v("y_offset"),
+                                          v("height"), v("yaw_bool"))
+        elif kind == CONSTANT_SPEED:
+            self.trajectory = ConstantSpeed(v("init_pos"), v("dist"), v("speed"), v("axis"))
+        else:
+            n = v("num_waypoints")
+            points = v("waypoints")
+            try:
+                self.trajectory = MinSnapTrajectory([points[3 * i:3 * i + 3] for i in range(n)], v("yaw_angles")[:n],
+                                                    v("v_avg"), v("v_start"), v("v_end"), v("v_max"),
+                                                    v("yaw_rate_max"))
+            except RuntimeError as error:
+                raise checks.ParameterError("v_max", v("v_max"),
+                                            f"a trajectory through the waypoints within the rate bounds ({error})") \
+                    from None
+        s = self.slots
+        self.s_out = [s[name] for name, _, _ in OUTPUTS]
+
+    def _write(self, t):
+        values = self.values
+        for slot, value in zip(self.s_out, self.trajectory.evaluate(t)):
+            values[slot] = value
+
+    def start(self):
+        self._write(getattr(self, "start_time", 0.0))
+
+    def step(self, t, h):
+        self._write(t + h)
