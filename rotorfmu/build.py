@@ -224,6 +224,23 @@ FmuBuilder.build_FMU(args["script"], dest=args["dest"], project_files=args["proj
 """
 
 
+# Prepended to each staged script. FMUs in one process share sys.modules: the first
+# FMU to import rotorfmu_models / rotorfmu_fmu_runtime fixes where their submodules are
+# looked up, and that folder may be gone (fmpy.simulate_fmu deletes its extraction).
+# Adding this FMU's copies to the packages' search path lets later FMUs import the
+# submodules the first one did not need.
+_PREAMBLE = """\
+import os as _rotorfmu_os, sys as _rotorfmu_sys
+for _rotorfmu_package in ("rotorfmu_models", "rotorfmu_fmu_runtime"):
+    _rotorfmu_module = _rotorfmu_sys.modules.get(_rotorfmu_package)
+    _rotorfmu_own = _rotorfmu_os.path.join(_rotorfmu_os.path.dirname(_rotorfmu_os.path.abspath(__file__)),
+                                           _rotorfmu_package)
+    if _rotorfmu_module is not None and _rotorfmu_own not in _rotorfmu_module.__path__:
+        _rotorfmu_module.__path__.append(_rotorfmu_own)
+# --- the FMU script as written ---
+"""
+
+
 def _stage(script, folder):
     models = folder / "rotorfmu_models"
     runtime = folder / "rotorfmu_fmu_runtime"
@@ -232,8 +249,11 @@ def _stage(script, folder):
             destination = target / path.relative_to(source)
             destination.parent.mkdir(parents=True, exist_ok=True)
             shutil.copy2(path, destination)
+    source = script.read_text(encoding="utf-8")
+    if "from __future__" in source:
+        raise BuildError(f"{script}: 'from __future__' imports are not supported in FMU scripts")
     staged = folder / script.name
-    shutil.copy2(script, staged)
+    staged.write_text(_PREAMBLE + source, encoding="utf-8")
     return staged, [models, runtime]
 
 

@@ -127,3 +127,36 @@ def test_an_exception_escaping_into_pythonfmu_is_fatal_but_does_not_crash_the_ho
     result = subprocess.run([sys.executable, "-c", HOST, str(path)], capture_output=True, text=True, timeout=60)
     assert result.returncode == 0, result.stderr
     assert result.stdout.split("\n")[:3] == ["status 4", "then 4", "host alive"]
+
+
+SHARED = '''
+import sys
+from fmpy import extract, read_model_description, simulate_fmu
+from fmpy.fmi2 import FMU2Slave
+simulate_fmu(sys.argv[1], stop_time=0.01, output_interval=0.01)  # its extraction is deleted afterwards
+md = read_model_description(sys.argv[2])
+s = FMU2Slave(guid=md.guid, unzipDirectory=extract(sys.argv[2]), modelIdentifier="Multirotor", instanceName="m")
+s.instantiate()
+s.setupExperiment(startTime=0.0)
+s.enterInitializationMode()
+s.exitInitializationMode()
+s.doStep(0.0, 0.01)
+s.terminate()
+s.freeInstance()
+print("ok")
+'''
+
+
+def test_fmus_share_modules_even_after_the_first_fmus_folder_is_deleted(toy_sources, tmp_path):
+    """Gain imports a few runtime modules from a folder fmpy then deletes; Multirotor needs more."""
+    (toy_sources / "gain_fmu.py").write_text(
+        README.read_text().split("## Writing another FMU")[1].split("```python")[1].split("```")[0])
+    gain = build.build_fmu("Gain")
+    env = {k: v for k, v in __import__("os").environ.items() if k != "ROTORFMU_FMU_SOURCES"}
+    multirotor = subprocess.run(
+        [sys.executable, "-c", "from rotorfmu import build; import sys; print(build.build_fmu('Multirotor', sys.argv[1]))",
+         str(tmp_path / "out")], env=env, capture_output=True, text=True, check=True).stdout.strip()
+    result = subprocess.run([sys.executable, "-c", SHARED, str(gain), multirotor], capture_output=True, text=True,
+                            timeout=60)
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.strip() == "ok"
