@@ -182,3 +182,15 @@ def test_bad_requests_are_user_errors():
         trim("crazyflie", velocity=(1, 2))
     with pytest.raises(UserError, match="method"):
         trim("crazyflie", method="secant")
+
+
+def test_rotors_that_cannot_balance_the_yaw_moment_are_refused():
+    from rotorfmu.vehicles._geometry import ring
+
+    tricopter = vehicles.get("hummingbird")
+    tricopter.update(num_rotors=3, rotor_pos=ring(0.17, 3, 0.0), rotor_directions=np.array([1, -1, 1]))
+    same_way = vehicles.get("hummingbird")
+    same_way["rotor_directions"] = np.array([1, 1, 1, 1])
+    for qp in (tricopter, same_way):
+        with pytest.raises(TrimError, match="span only 2 of the 3 body moments"):
+            trim(qp)

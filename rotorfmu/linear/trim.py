@@ -234,6 +234,11 @@ def trim(vehicle, velocity=(0.0, 0.0, 0.0), wind=(0.0, 0.0, 0.0), yaw=0.0, *,
     if method not in ("auto", "newton", "ipopt"):
         raise UserError(f"method = {method!r}; use 'auto', 'newton' or 'ipopt'")
     solver = _solver(veh)
+    if solver.rank < 3:
+        raise TrimError(
+            f"no trim for {veh.label}: differential speeds of its {veh.params.num_rotors} rotors "
+            f"span only {solver.rank} of the 3 body moments (roll, pitch, yaw), so they cannot "
+            f"balance all three (a yaw moment, for instance, needs rotors spinning both ways)")
     found = solver.solve(velocity, wind, yaw, method=method)
     if found is None or not _within(veh, found[0]):
         _refuse(veh, solver, found, velocity, wind, yaw)
