@@ -67,12 +67,20 @@ def toy_sources(tmp_path, monkeypatch):
     return folder
 
 
+def readme_example():
+    return README.read_text().split("## Writing another FMU")[1].split("```python")[1].split("```")[0]
+
+
 def test_readme_example_builds_validates_and_runs(toy_sources):
-    text = README.read_text()
-    code = text.split("## Writing another FMU")[1].split("```python")[1].split("```")[0]
-    (toy_sources / "gain_fmu.py").write_text(code)
-    paths = build.build_all()
-    assert paths["Gain"] == toy_sources / "build" / "Gain.fmu"
+    (toy_sources / "gain_fmu.py").write_text(readme_example())
+    reports = []
+    paths = build.build_all(report=lambda name, path, built: reports.append((name, built)))
+    assert paths == {"Gain": toy_sources / "build" / "Gain.fmu"}
+    stamp = paths["Gain"].stat().st_mtime_ns
+    assert build.build_all(report=lambda name, path, built: reports.append((name, built))) == paths
+    assert reports == [("Gain", True), ("Gain", False)] and paths["Gain"].stat().st_mtime_ns == stamp
+    (toy_sources / "gain_fmu.py").write_text(readme_example() + "\n# changed\n")
+    assert not build.is_up_to_date("Gain")
     assert validate_fmu(str(paths["Gain"])) == []
     result = simulate_fmu(str(paths["Gain"]), stop_time=0.02, output_interval=0.01, start_values={"u[2]": 1.5})
     assert list(result[-1])[1:] == [0.0, 3.0, 0.0]
@@ -149,8 +157,7 @@ print("ok")
 
 def test_fmus_share_modules_even_after_the_first_fmus_folder_is_deleted(toy_sources, tmp_path):
     """Gain imports a few runtime modules from a folder fmpy then deletes; Multirotor needs more."""
-    (toy_sources / "gain_fmu.py").write_text(
-        README.read_text().split("## Writing another FMU")[1].split("```python")[1].split("```")[0])
+    (toy_sources / "gain_fmu.py").write_text(readme_example())
     gain = build.build_fmu("Gain")
     env = {k: v for k, v in __import__("os").environ.items() if k != "ROTORFMU_FMU_SOURCES"}
     multirotor = subprocess.run(

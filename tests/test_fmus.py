@@ -43,7 +43,7 @@ def fmu_dir(tmp_path_factory):
 
 @pytest.fixture(scope="session")
 def fmus(fmu_dir):
-    return build.build_all(out_dir=fmu_dir)
+    return {name: build.build_fmu(name, out_dir=fmu_dir) for name in NAMES}
 
 
 @pytest.fixture(scope="session")
@@ -164,12 +164,10 @@ def test_defaults_are_the_hovering_crazyflie(fmus):
 
 def test_second_build_is_up_to_date_and_leaves_files_alone(fmus, fmu_dir):
     before = {name: (path.stat().st_mtime_ns, path.read_bytes()) for name, path in fmus.items()}
-    reports = []
-    again = build.build_all(out_dir=fmu_dir, report=lambda name, path, built: reports.append((name, built)))
-    assert again == fmus
-    assert sorted(reports) == sorted((name, False) for name in fmus)
-    assert {name: (path.stat().st_mtime_ns, path.read_bytes()) for name, path in fmus.items()} == before
     assert all(build.is_up_to_date(name, fmu_dir) for name in fmus)
+    again = {name: build.build_fmu(name, out_dir=fmu_dir) for name in fmus}
+    assert again == fmus
+    assert {name: (path.stat().st_mtime_ns, path.read_bytes()) for name, path in fmus.items()} == before
 
 
 def test_fmu_path_and_names(fmus, fmu_dir):
@@ -465,7 +463,8 @@ def test_an_installed_package_builds_from_its_shipped_scripts(tmp_path, fmus):
     shutil.copytree(Path(build.__file__).parent, site / "rotorfmu",
                     ignore=shutil.ignore_patterns("build", "__pycache__"))
     assert not (site / "rotorfmu" / "fmu_scripts").is_symlink()
-    code = ("from rotorfmu import build; import json; paths = build.build_all(); "
+    code = ("from rotorfmu import build; import json; "
+            f"paths = {{name: build.build_fmu(name) for name in {list(NAMES)!r}}}; "
             "print(json.dumps([str(build.sources_dir()), {k: str(v) for k, v in paths.items()}]))")
     env = dict(os.environ, PYTHONPATH=str(site), XDG_CACHE_HOME=str(tmp_path / "cache"))
     env.pop("ROTORFMU_FMU_DIR", None)
