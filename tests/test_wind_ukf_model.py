@@ -77,4 +77,6 @@ def test_non_finite_measurement_never_reaches_the_estimate():
     before = list(estimator.mean)
     repaired = estimator.step((0, 0, 0, 1), (0, 0, 0), omega, [float("nan"), 0.0, 0.0], [0.0, 0.0, 9.81])
     assert repaired
-    assert estimator.mean == before
+    assert estimator.corrected_mean == before
+    assert all(np.isfinite(estimator.mean)) and all(np.isfinite(np.ravel(estimator.covariance)))
+    np.testing.assert_allclose(estimator.wind, before[3:6], atol=1e-12)

@@ -29,6 +29,9 @@ UNITS = {
     "1/s2": {"s": -2},                                 # proportional gains
     "N": {"kg": 1, "m": 1, "s": -2},
     "N.m": {"kg": 1, "m": 2, "s": -2},
+    # filter variances
+    "m2/s2": {"m": 2, "s": -2},
+    "m2/s4": {"m": 2, "s": -4},
     # white-noise densities and random walks: half-integer exponents, which FMI 2's
     # integer BaseUnit cannot state, so these units are declared by name only
     "m/(s2.sqrt(Hz))": {},

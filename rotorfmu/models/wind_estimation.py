@@ -82,8 +82,55 @@ class WindUKF:
         """The covariance diagonal (v then wind)."""
         return [self.covariance[i][i] for i in range(STATE_SIZE)]
 
+    def _models(self, q, w, rotor_speeds):
+        p, dt = self.params, self.dt
+        R = rotation_matrix(q)
+
+        def process(s):
+            v_dot = velocity_derivative(p, R, s[0:3], s[3:6], w, rotor_speeds)
+            return [s[0] + dt * v_dot[0], s[1] + dt * v_dot[1], s[2] + dt * v_dot[2], s[3], s[4], s[5]]
+
+        def measure(s):
+            return [s[0], s[1], s[2], *specific_force(p, R, s[0:3], s[3:6], w, rotor_speeds)]
+
+        return process, measure
+
+    def corrected(self, q, w, rotor_speeds, velocity, accel):
+        """The estimate after the measurements at this instant, without committing it.
+
+        Returns
+        -------
+        mean, covariance, repaired
+            ``repaired`` is True when the covariance had to be repaired or the update
+            was rejected for a non-finite result (the prior is then returned).
+        """
+        _, measure = self._models(q, w, rotor_speeds)
+        points, repaired = self.sigma.points(self.mean, self.covariance)
+        mean, cov, _ = ukf.update(self.sigma, self.mean, self.covariance, points, measure,
+                                  [*velocity, *accel], self.R)
+        if _finite(mean) and all(_finite(row) for row in cov):
+            return mean, cov, repaired
+        return list(self.mean), [list(row) for row in self.covariance], True
+
+    def predict(self, mean, covariance, q, w, rotor_speeds):
+        """Commit (mean, covariance) and propagate it over dt with the inputs held.
+
+        Returns
+        -------
+        bool
+            True when the covariance had to be repaired.
+        """
+        process, _ = self._models(q, w, rotor_speeds)
+        m, P, _, repaired = ukf.predict(self.sigma, mean, covariance, process, self.Q)
+        if _finite(m) and all(_finite(row) for row in P):
+            self.mean, self.covariance = m, P
+        else:
+            self.mean, self.covariance, repaired = list(mean), [list(row) for row in covariance], True
+        self.repairs += int(repaired)
+        return repaired
+
     def step(self, q, w, rotor_speeds, velocity, accel):
-        """Predict over dt with the inputs, then correct with the measurements.
+        """Correct with the measurements at t_k, then predict to t_k + dt.
 
         Parameters
         ----------
@@ -97,22 +144,11 @@ class WindUKF:
         bool
             True when the covariance had to be repaired in this step.
         """
-        p, dt = self.params, self.dt
-        R = rotation_matrix(q)
-
-        def process(s):
-            v_dot = velocity_derivative(p, R, s[0:3], s[3:6], w, rotor_speeds)
-            return [s[0] + dt * v_dot[0], s[1] + dt * v_dot[1], s[2] + dt * v_dot[2], s[3], s[4], s[5]]
-
-        def measure(s):
-            return [s[0], s[1], s[2], *specific_force(p, R, s[0:3], s[3:6], w, rotor_speeds)]
-
-        mean, cov, points, repaired = ukf.predict(self.sigma, self.mean, self.covariance, process, self.Q)
-        z = [*velocity, *accel]
-        mean, cov, _ = ukf.update(self.sigma, mean, cov, points, measure, z, self.R)
-        if all(c == c and abs(c) != float("inf") for c in mean):
-            self.mean, self.covariance = mean, cov
-        else:
-            repaired = True
+        mean, cov, repaired = self.corrected(q, w, rotor_speeds, velocity, accel)
         self.repairs += int(repaired)
-        return repaired
+        self.corrected_mean = mean
+        return self.predict(mean, cov, q, w, rotor_speeds) or repaired
+
+
+def _finite(values):
+    return all(v == v and abs(v) != float("inf") for v in values)

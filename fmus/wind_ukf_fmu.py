@@ -1,0 +1,136 @@
+"""WindUKF FMU: an unscented Kalman filter for the wind, on the vehicle's own drag model.
+
+Filter state (v, wind) in the world frame (``rotorfmu_models.wind_estimation``). At each
+communication point t_k the outputs are the estimate corrected with the measurements
+at t_k — the mocap velocity and the accelerometer — a direct feedthrough of the
+inputs; doStep commits that estimate and predicts it to t_k + h with the attitude,
+body rates and rotor speeds of t_k held. A covariance that does not factor is repaired
+by diagonal loading with a logged warning; a non-finite update is rejected (warning),
+so no NaN ever leaves the FMU. See fmus/README.md.
+"""
+
+from pythonfmu.enums import Fmi2Status
+
+from rotorfmu_fmu_runtime import INPUT, OUTPUT, PARAMETER, TableSlave, real, vector
+from rotorfmu_fmu_runtime.slots import MAX_ROTORS
+from rotorfmu_fmu_runtime.vehicle import check_vehicle, inertia, vehicle_variables
+from rotorfmu_models import checks
+from rotorfmu_models.multirotor import MultirotorParams
+from rotorfmu_models.wind_estimation import WindUKF as WindFilter
+
+MEASUREMENTS = ("q", "w", "v", "accel", "rotor_speeds")
+DRAG = ("c_Dx", "c_Dy", "c_Dz", "k_d", "k_z", "k_h", "k_flap")
+TUNING = ("Q_velocity", "Q_wind", "R_velocity", "R_accel", "P0_velocity", "P0_wind")
+
+
+class WindUKF(TableSlave):
+    """Wind estimator: UKF on (v, wind) with parasitic and rotor drag in its process model."""
+
+    description = ("Unscented Kalman filter for the world wind from mocap velocity, attitude and rates, "
+                   "the accelerometer and the rotor speeds, on the vehicle's drag model (c_D, k_d, k_z, k_h)")
+
+    VARIABLES = [
+        *vehicle_variables(),
+        real("c_Dx", PARAMETER, "parasitic drag coefficient, body x (as the filter believes)", "N.s2/m2", start=0.0),
+        real("c_Dy", PARAMETER, "parasitic drag coefficient, body y (as the filter believes)", "N.s2/m2", start=0.0),
+        real("c_Dz", PARAMETER, "parasitic drag coefficient, body z (as the filter believes)", "N.s2/m2", start=0.0),
+        real("k_d", PARAMETER, "rotor drag coefficient, in-plane (as the filter believes)", "N.s2/(m.rad)",
+             start=10.2506e-07),
+        real("k_z", PARAMETER, "rotor drag coefficient, axial (as the filter believes)", "N.s2/(m.rad)",
+             start=7.553e-07),
+        real("k_h", PARAMETER, "translational lift coefficient (as the filter believes)", "N.s2/m2", start=0.0),
+        real("k_flap", PARAMETER, "blade flapping coefficient (as the filter believes)", "N.s2/rad", start=0.0),
+        real("Q_velocity", PARAMETER, "process noise variance per step, each velocity component", "m2/s2",
+             start=1e-4),
+        real("Q_wind", PARAMETER, "process noise variance per step, each wind component", "m2/s2", start=2e-3),
+        real("R_velocity", PARAMETER, "measurement noise variance, mocap velocity", "m2/s2", start=5e-5),
+        real("R_accel", PARAMETER, "measurement noise variance, accelerometer", "m2/s4", start=1e-4),
+        *vector(real, "wind0", 3, PARAMETER, "initial wind estimate, world", "m/s", start=0.0),
+        real("P0_velocity", PARAMETER, "initial variance of each velocity component", "m2/s2", start=1e-2),
+        real("P0_wind", PARAMETER, "initial variance of each wind component", "m2/s2", start=4.0),
+        real("alpha", PARAMETER, "sigma-point spread", "1", start=0.1),
+        real("beta", PARAMETER, "prior-distribution parameter (2 for Gaussian)", "1", start=2.0),
+        real("kappa", PARAMETER, "secondary sigma-point spread", "1", start=0.0),
+        *vector(real, "q", 4, INPUT, "attitude quaternion (qx, qy, qz, qw), measured", "1",
+                start=[0.0, 0.0, 0.0, 1.0]),
+        *vector(real, "w", 3, INPUT, "body rates, measured", "rad/s"),
+        *vector(real, "v", 3, INPUT, "velocity, world, measured", "m/s"),
+        *vector(real, "accel", 3, INPUT, "accelerometer specific force, body axes", "m/s2", start=[0.0, 0.0, 9.81]),
+        *vector(real, "rotor_speeds", MAX_ROTORS, INPUT, "actual rotor speed", "rad/s"),
+        *vector(real, "wind_estimate", 3, OUTPUT, "estimated wind, world", "m/s", depends=MEASUREMENTS),
+        *vector(real, "filter_state", 6, OUTPUT, "filter state (v, wind), world", "m/s", depends=MEASUREMENTS),
+        *vector(real, "covariance", 6, OUTPUT, "diagonal of the filter covariance", "m2/s2", depends=MEASUREMENTS),
+    ]
+
+    def check_parameters(self):
+        check_vehicle(self.value)
+        for name in DRAG:
+            checks.non_negative(name, self.value(name))
+        for name in TUNING:
+            checks.positive(name, self.value(name))
+        for i, c in enumerate(self.value("wind0"), start=1):
+            checks.finite(f"wind0[{i}]", c)
+        checks.positive("alpha", self.value("alpha"))
+        checks.finite("beta", self.value("beta"))
+        n = 6
+        if self.value("alpha") ** 2 * (n + self.value("kappa")) <= 0:
+            raise checks.ParameterError("kappa", self.value("kappa"), "alpha^2 (6 + kappa) > 0")
+
+    def prepare(self):
+        v = self.value
+        n = v("num_rotors")
+        positions = v("rotor_pos")
+        self.params = MultirotorParams(
+            mass=v("mass"), inertia=inertia(v),
+            rotor_positions=[positions[3 * i:3 * i + 3] for i in range(n)],
+            rotor_directions=v("rotor_directions")[:n], k_eta=v("k_eta"), k_m=v("k_m"),
+            k_d=v("k_d"), k_z=v("k_z"), k_h=v("k_h"), k_flap=v("k_flap"),
+            c_D=(v("c_Dx"), v("c_Dy"), v("c_Dz")), gravity=v("g"))
+        self.n = n
+        s = self.slots
+        self.s_in = [s[name] for name in ("q", "w", "v", "accel")]
+        first = s["rotor_speeds"].start
+        self.s_speeds = slice(first, first + n)
+        self.s_wind, self.s_state, self.s_cov = s["wind_estimate"], s["filter_state"], s["covariance"]
+        self.posterior = None
+
+    def start(self):
+        v = self.value
+        self.filter = WindFilter(self.params, dt=0.01, Q_velocity=v("Q_velocity"), Q_wind=v("Q_wind"),
+                                 R_velocity=v("R_velocity"), R_accel=v("R_accel"), wind0=v("wind0"),
+                                 P0_velocity=v("P0_velocity"), P0_wind=v("P0_wind"),
+                                 alpha=v("alpha"), beta=v("beta"), kappa=v("kappa"))
+
+    def _measurements(self):
+        values = self.values
+        return [values[s] for s in self.s_in] + [values[self.s_speeds]]
+
+    def update_outputs(self):
+        q, w, velocity, accel, speeds = measurements = self._measurements()
+        mean, cov, repaired = self.filter.corrected(q, w, speeds, velocity, accel)
+        if repaired:
+            self.log("WindUKF: covariance repaired or a non-finite update rejected in the correction",
+                     Fmi2Status.warning)
+        self.posterior = (measurements, mean, cov)
+        values = self.values
+        values[self.s_state] = mean
+        values[self.s_wind] = mean[3:6]
+        values[self.s_cov] = [cov[i][i] for i in range(6)]
+
+    def step(self, t, h):
+        if self.posterior is None or self.posterior[0] != self._measurements():
+            self.update_outputs()
+        (q, w, _, _, speeds), mean, cov = self.posterior
+        self.filter.dt = h
+        if self.filter.predict(mean, cov, q, w, speeds):
+            self.log(f"WindUKF: covariance repaired in the prediction at t = {t!r}", Fmi2Status.warning)
+        self.posterior = None
+
+    def internal_state(self):
+        return {"mean": self.filter.mean, "covariance": self.filter.covariance, "repairs": self.filter.repairs}
+
+    def restore_internal_state(self, data):
+        self.start()
+        self.filter.mean = list(data["mean"])
+        self.filter.covariance = [list(row) for row in data["covariance"]]
+        self.filter.repairs = data["repairs"]
