@@ -29,9 +29,12 @@ DEFAULT = Path(__file__).resolve().parents[1] / "ssp" / "quadrotor.ssd"
 
 
 def floor_loop(system, master, steps):
-    """Seconds for ``steps`` bare set/doStep/get rounds on fresh instances of the system's FMUs."""
-    plan = []
-    instances = []
+    """Seconds for ``steps`` bare set/doStep/get rounds on fresh instances of the system's FMUs.
+
+    Per component and variable type: one set of the inputs the master sets, one doStep,
+    one get of the outputs the master reads (all of them in one call).
+    """
+    plan, instances, keep = [], [], []
     for rt in master._runtimes:
         info = rt.info
         inst = FmuInstance("floor_" + info.name, info.folder, info.model_description, logging_on=False)
@@ -43,25 +46,28 @@ def floor_loop(system, master, steps):
         inst.setup_experiment(system.start_time)
         master._set_values(fake, inputs=True)
         inst.exit_initialization_mode()
-        in_vr = np.concatenate([b.vr for b in rt.inputs if b.type == "Real"] or [np.zeros(0, np.uint32)])
-        out_vr = np.concatenate([b.vr for b in rt.reads_a + rt.reads_b if b.type == "Real"])
-        in_val, out_val = np.zeros(len(in_vr)), np.zeros(len(out_vr))
-        inst.f["fmi2GetReal"](inst.c, out_vr.ctypes.data, len(out_vr), out_val.ctypes.data)
-        for b in rt.inputs:  # start from the values the master would hand over
-            if b.type == "Real":
-                in_val[:] = [master.get(f"{info.name}.{v.name}") for v in b.variables]
-        plan.append((inst.c, inst.f["fmi2SetReal"], inst.f["fmi2DoStep"], inst.f["fmi2GetReal"],
-                     in_vr.ctypes.data, len(in_vr), in_val.ctypes.data, out_vr.ctypes.data, len(out_vr),
-                     out_val.ctypes.data, in_vr, out_vr, in_val, out_val))
+        calls_before, calls_after = [], []
+        for setter, batches, calls in ((True, rt.inputs, calls_before), (False, rt.reads_a + rt.reads_b, calls_after)):
+            for t in ("Real", "Integer", "Boolean"):
+                group = [b for b in batches if b.type == t]
+                if not group:
+                    continue
+                vr = np.concatenate([b.vr for b in group])
+                values = np.concatenate([b.values for b in group])  # start from what the master holds
+                keep += [vr, values]
+                name = ("fmi2Set" if setter else "fmi2Get") + t
+                calls.append((inst.f[name], vr.ctypes.data, len(vr), values.ctypes.data))
+        plan.append((inst.c, inst.f["fmi2DoStep"], calls_before, calls_after))
     t0, h = system.start_time, system.step_size
     start = time.perf_counter()
     for k in range(steps):
         t = t0 + k * h
-        for c, set_real, do_step, get_real, ivr, ni, ival, ovr, no, oval, *_ in plan:
-            if ni:
-                set_real(c, ivr, ni, ival)
+        for c, do_step, before, after in plan:
+            for f, vr, n, values in before:
+                f(c, vr, n, values)
             do_step(c, t, h, 1)
-            get_real(c, ovr, no, oval)
+            for f, vr, n, values in after:
+                f(c, vr, n, values)
     elapsed = time.perf_counter() - start
     for inst in instances:
         inst.close()

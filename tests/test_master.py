@@ -138,9 +138,10 @@ def test_batched_calls(loop_ssd, algorithm):
         counts.clear()
         m.step(5)
     assert counts[("lag", "fmi2SetReal")] == 5 and counts[("int", "fmi2SetReal")] == 5
-    # Gauss-Seidel reads states after the step and feedthrough outputs (ydot, d) after the inputs are set
-    reads = 10 if algorithm == "gauss-seidel" else 5
-    assert counts[("lag", "fmi2GetReal")] == reads and counts[("int", "fmi2GetReal")] == reads
+    # Gauss-Seidel visits lag first, so int.p (a state lag needs) is read after int's step;
+    # everything else is read at the component's visit, after its inputs are set
+    assert counts[("lag", "fmi2GetReal")] == 5
+    assert counts[("int", "fmi2GetReal")] == (10 if algorithm == "gauss-seidel" else 5)
     assert counts[("int", "fmi2GetInteger")] == 5
 
 

@@ -3,11 +3,13 @@
 Communication points are t_k = t0 + k h (never accumulated). At each of them:
 
 ``gauss-seidel`` (default)
-    every component's state outputs (those without declared dependencies) are read
-    after its step; then the components are visited in the topological order of the
-    connections that leave feedthrough outputs: each gets its inputs from the current
-    outputs, and its feedthrough outputs are read. Then every component steps
-    t_k -> t_k+1. A controller's command at t_k therefore sees the state at t_k.
+    the components are visited in the topological order of the connections that
+    leave feedthrough outputs: each gets its inputs from the current outputs, then
+    its outputs are read. (A state output, one without declared dependencies, that a
+    component earlier in the order consumes is read right after its step instead; an
+    algebraic loop would make that impossible and is refused when loading.) Then
+    every component steps t_k -> t_k+1. A controller's command at t_k therefore sees
+    the state at t_k.
 ``jacobi``
     all outputs are read after the step, then all inputs are set, then all
     components step: one step of delay per feedthrough connection. Initialisation
@@ -21,8 +23,9 @@ communication points, and its connections transfer when both ends are due
 inputs held.
 
 Value references are batched: per component, per variable type, one set call for
-its connected inputs and one get call per read phase (two only for a component
-whose state outputs and feedthrough outputs are both needed, in Gauss-Seidel).
+its connected inputs and one get call, two only in Gauss-Seidel for a component
+whose state outputs an earlier component needs and whose other outputs are read
+at its visit.
 """
 
 import math
@@ -72,8 +75,8 @@ class _Runtime:
         self.name = info.name
         self.instance = instance
         self.c = None
-        self.reads_a = []   # after the step: outputs without dependencies (all outputs in Jacobi)
-        self.reads_b = []   # at the visit, after the inputs are set: feedthrough outputs, recorded others
+        self.reads_a = []   # right after the step: all outputs in Jacobi, states needed early in Gauss-Seidel
+        self.reads_b = []   # at the visit, after the inputs are set (Gauss-Seidel)
         self.inputs = []    # connected inputs
         self.transfers = []  # (dst values, dst selector, src values, src selector, factor, offset, every)
         self.decimation = info.decimation
@@ -139,6 +142,8 @@ class Master:
             instance = FmuInstance(instance_prefix + info.name, info.folder, info.model_description, logging_on)
             self._runtimes.append(_Runtime(info, instance))
         self._by_name = {rt.name: rt for rt in self._runtimes}
+        self._single_rate = all(rt.decimation == 1 and rt.substeps == 1 for rt in self._runtimes)
+        self._plan_steps = None
         self._ordered = [self._by_name[name] for name in system.order]
         self._plan()
         self._rows = 0
@@ -191,23 +196,33 @@ class Master:
         recorded = {}
         for name, v in self._record_names:
             recorded.setdefault(name, {})[v.name] = v
+        # Gauss-Seidel reads an output at its component's visit, after the inputs are set,
+        # unless a component visited no later needs it first: such (state) outputs are
+        # read right after the step.
+        position = {name: i for i, name in enumerate(self.system.order)}
+        early = {(link.source.name, link.output.name) for link in self.system.links
+                 if position[link.target.name] <= position[link.source.name]}
         for rt in self._runtimes:
             info = rt.info
             wanted = {**sources.get(rt.name, {}), **recorded.get(rt.name, {})}
             ordered = [v for v in info.model_description.modelVariables if v.name in wanted]
             state, late = [], []
             for v in ordered:
-                if jacobi or v.causality in ("parameter", "calculatedParameter"):
-                    state.append(v)
-                elif v.causality == "output":
-                    (late if info.feedthrough.get(v.name) else state).append(v)
-                else:
-                    late.append(v)  # recorded inputs and locals: read at the visit
+                (state if jacobi or (rt.name, v.name) in early else late).append(v)
             rt.reads_a = [_Batch(rt.instance, t, vs) for t, vs in _by_type(state)]
             rt.reads_b = [_Batch(rt.instance, t, vs) for t, vs in _by_type(late)]
             connected = [link.input for link in self.system.links if link.target is info]
             connected = [v for v in info.model_description.modelVariables if v in connected]
             rt.inputs = [_Batch(rt.instance, t, vs, setter=True) for t, vs in _by_type(connected)]
+        # Real outputs are read straight into one vector, so recording a point is one copy.
+        real = [b for rt in self._runtimes for b in rt.reads_a + rt.reads_b if b.type == "Real"]
+        self._current = np.zeros(sum(b.n for b in real))
+        offset = 0
+        for b in real:
+            b.values = self._current[offset:offset + b.n]
+            b.val_addr = b.values.ctypes.data
+            b.column = offset
+            offset += b.n
         where_read = {}
         for rt in self._runtimes:
             for batch in rt.reads_a + rt.reads_b:
@@ -235,15 +250,19 @@ class Master:
                 rt.transfers.append((dst_batch.values, _selector(di), src_batch.values, _selector(si),
                                      None if plain else np.array(factors), None if plain else np.array(offsets), every))
         # raw record columns: every read batch of every component, in order
-        self._raw_slices = []
+        self._raw_slices = []  # the non-Real batches, copied one by one after the Real vector
         columns = {}
-        width = 0
+        self._real_width = width = len(self._current)
         for rt in self._runtimes:
             for batch in rt.reads_a + rt.reads_b:
-                self._raw_slices.append((batch, slice(width, width + batch.n)))
+                if batch.type == "Real":
+                    start = batch.column
+                else:
+                    start = width
+                    self._raw_slices.append((batch, slice(width, width + batch.n)))
+                    width += batch.n
                 for name, i in batch.index.items():
-                    columns[(rt.name, name)] = width + i
-                width += batch.n
+                    columns[(rt.name, name)] = start + i
         self._raw_width = width
         self._columns = np.array([columns[(name, v.name)] for name, v in self._record_names], dtype=np.intp)
         self._names = [f"{name}.{v.name}" for name, v in self._record_names]
@@ -394,6 +413,7 @@ class Master:
         if self._rows >= self._capacity:
             self._grow(self._rows + 1)
         row = self._raw[self._rows]
+        row[:self._real_width] = self._current
         for batch, columns in self._raw_slices:
             row[columns] = batch.values
         self._times[self._rows] = self.t0 + k * self.h
@@ -434,6 +454,8 @@ class Master:
             self.initialize()
         jacobi = self.algorithm == "jacobi"
         try:
+            if self._single_rate:
+                return (self._step_jacobi if jacobi else self._step_gauss_seidel)(n, until)
             for _ in range(n):
                 k = self.k
                 self._do_steps(k)
@@ -454,6 +476,94 @@ class Master:
                     return True
         except FmuCallError as error:
             raise self._simulation_error(error) from None
+        return False
+
+    # Single-rate fast paths: the same calls as above, without the per-component
+    # method calls and decimation tests (they are most of the master's overhead).
+
+    def _fast_plan(self):
+        def calls(rt, batches):
+            return [(b.function, b.vr_addr, b.n, b.val_addr, b.name) for b in batches]
+
+        def pulls(rt):
+            return [t[:6] for t in rt.transfers]
+
+        self._plan_steps = [(rt.c, rt.do_step, calls(rt, rt.inputs), rt) for rt in self._runtimes]
+        self._plan_reads = [(rt.c, calls(rt, rt.reads_a), rt) for rt in self._runtimes if rt.reads_a]
+        self._plan_visits = [(rt.c, pulls(rt), calls(rt, rt.inputs), calls(rt, rt.reads_b), rt) for rt in self._ordered]
+        self._plan_pulls = [p for rt in self._runtimes for p in pulls(rt)]
+
+    def _step_jacobi(self, n, until):
+        if self._plan_steps is None:
+            self._fast_plan()
+        t0, h, fail = self.t0, self.h, self._fail
+        steps, reads, transfers = self._plan_steps, self._plan_reads, self._plan_pulls
+        for _ in range(n):
+            k = self.k
+            t = t0 + k * h
+            for c, do_step, pushes, rt in steps:
+                for f, vr, m, values, name in pushes:
+                    status = f(c, vr, m, values)
+                    if status > 1:
+                        fail(rt, name, status, t)
+                status = do_step(c, t, h, 1)
+                if status > 1:
+                    fail(rt, "fmi2DoStep", status, t)
+            k += 1
+            t = t0 + k * h
+            for c, batch_calls, rt in reads:
+                for f, vr, m, values, name in batch_calls:
+                    status = f(c, vr, m, values)
+                    if status > 1:
+                        fail(rt, name, status, t)
+            self.k = k
+            self._record(k)
+            for dst, dsel, src, ssel, factor, offset in transfers:
+                if factor is None:
+                    dst[dsel] = src[ssel]
+                else:
+                    dst[dsel] = src[ssel] * factor + offset
+            if until is not None and until(k, self._raw[self._rows - 1, self._columns]):
+                return True
+        return False
+
+    def _step_gauss_seidel(self, n, until):
+        if self._plan_steps is None:
+            self._fast_plan()
+        t0, h, fail = self.t0, self.h, self._fail
+        steps, reads, visits = self._plan_steps, self._plan_reads, self._plan_visits
+        for _ in range(n):
+            k = self.k
+            t = t0 + k * h
+            for c, do_step, _, rt in steps:
+                status = do_step(c, t, h, 1)
+                if status > 1:
+                    fail(rt, "fmi2DoStep", status, t)
+            k += 1
+            t = t0 + k * h
+            for c, batch_calls, rt in reads:
+                for f, vr, m, values, name in batch_calls:
+                    status = f(c, vr, m, values)
+                    if status > 1:
+                        fail(rt, name, status, t)
+            for c, transfers, pushes, late, rt in visits:
+                for dst, dsel, src, ssel, factor, offset in transfers:
+                    if factor is None:
+                        dst[dsel] = src[ssel]
+                    else:
+                        dst[dsel] = src[ssel] * factor + offset
+                for f, vr, m, values, name in pushes:
+                    status = f(c, vr, m, values)
+                    if status > 1:
+                        fail(rt, name, status, t)
+                for f, vr, m, values, name in late:
+                    status = f(c, vr, m, values)
+                    if status > 1:
+                        fail(rt, name, status, t)
+            self.k = k
+            self._record(k)
+            if until is not None and until(k, self._raw[self._rows - 1, self._columns]):
+                return True
         return False
 
     def run(self, stop_time=None, until=None):
