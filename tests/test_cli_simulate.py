@@ -212,7 +212,7 @@ def test_default_system_is_the_quadrotor(tmp_path):
 def test_pack_writes_a_self_contained_archive(tmp_path):
     import zipfile
 
-    result = rotorfmu("pack", REPO / "ssp" / "quadrotor.ssd", "--out", tmp_path / "q.ssp", cwd=tmp_path)
+    result = rotorfmu("pack", REPO / "ssp" / "quadrotor_plant.ssd", "--out", tmp_path / "q.ssp", cwd=tmp_path)
     assert result.returncode == 0, result.stderr
     with zipfile.ZipFile(tmp_path / "q.ssp") as z:
         assert {"SystemStructure.ssd", "resources/Multirotor.fmu", "resources/Motors.fmu",

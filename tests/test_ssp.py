@@ -103,7 +103,7 @@ def test_hexarotor_has_six_rotors():
 
 
 def test_open_loop_command_is_hover_with_asymmetry():
-    structure = ssd.read_ssd(REPO_SSP / "quadrotor.ssd")
+    structure = ssd.read_ssd(REPO_SSP / "quadrotor_plant.ssd")
     motors = structure.component("motors")
     assert motors.bindings[0].source == "vehicles/crazyflie_motors.ssv"
     command = motors.bindings[1].values
@@ -118,7 +118,7 @@ def test_open_loop_command_is_hover_with_asymmetry():
 
 
 def test_pack_rewrites_paths_and_includes_files(tmp_path):
-    structure = ssd.read_ssd(REPO_SSP / "quadrotor.ssd")
+    structure = ssd.read_ssd(REPO_SSP / "quadrotor_plant.ssd")
     fake = tmp_path / "fake.fmu"
     fake.write_bytes(b"PK\x05\x06" + b"\0" * 18)  # an empty zip stands in for the FMUs
     out = archive.pack(structure, tmp_path / "q.ssp", fmus={"vehicle": fake, "motors": fake})
