@@ -1,0 +1,287 @@
+"""``Environment``: RotorPy's simulation front end, running an SSP system on rotorfmu's master.
+
+A RotorPy 3.0.0 script runs after changing its imports::
+
+    from rotorfmu import Environment, Multirotor, SE3Control
+    from rotorfmu.vehicles import crazyflie
+    from rotorfmu.trajectories import ThreeDCircularTraj
+
+    env = Environment(vehicle=Multirotor(crazyflie), controller=SE3Control(crazyflie),
+                      trajectory=ThreeDCircularTraj(), sim_rate=100)
+    results = env.run(t_final=10)
+    results["state"]["x"]          # (1001, 3)
+
+The Environment's objects describe FMU components and their parameters; ``run`` wires
+them into an SSP system (:mod:`rotorfmu.frontend.system`) and runs it on the master
+(:class:`rotorfmu.cosim.Master`) with the exit checks as its per-point hook
+(:mod:`rotorfmu.frontend.exits`). There is one engine: no Python-side simulation loop.
+Systems of the same structure are loaded once per process; a new Environment only
+sets start values. See ``docs/porting-from-rotorpy.md`` for what differs from RotorPy.
+"""
+
+import math
+import time as _clock
+import warnings
+
+import numpy as np
+
+from .errors import SimulationError, UserError
+from .estimators import resolve as _resolve_estimator
+from .frontend.arguments import flag, number
+from .frontend.controller import SE3Control
+from .frontend.convert import rotorpy_results
+from .frontend.exits import ExitMonitor, ExitStatus
+from .frontend.system import Layout, cached_system, column_index, recorded
+from .frontend.system import structure as _structure
+from .frontend.vehicle import Multirotor
+from .sensors import Imu, MotionCapture
+from .wind import NoWind
+from .world import World
+
+DEFAULT_MOCAP_PARAMS = {"pos_noise_density": 0.0005 * np.ones((3,)), "vel_noise_density": 0.0010 * np.ones((3,)),
+                        "att_noise_density": 0.0005 * np.ones((3,)), "rate_noise_density": 0.0005 * np.ones((3,)),
+                        "vel_artifact_max": 5, "vel_artifact_prob": 0.001, "rate_artifact_max": 1,
+                        "rate_artifact_prob": 0.0002}
+SEEDED = ("motors", "wind", "imu", "mocap")
+
+
+def _expect(obj, component, what, where):
+    if getattr(obj, "component", None) != component or not hasattr(obj, "fmu_parameters" if component not in
+                                                                    ("vehicle",) else "vehicle_parameters"):
+        raise UserError(f"Environment {where}: expected {what}, got {type(obj).__module__}.{type(obj).__name__}")
+    return obj
+
+
+def steps(t_final, sim_rate):
+    """The number of steps of 1/sim_rate in t_final, or a UserError if it is not a whole number."""
+    n = round(t_final * sim_rate)
+    if abs(n - t_final * sim_rate) > 1e-9 * max(1.0, t_final * sim_rate):
+        raise UserError(f"t_final = {t_final!r} s is not a multiple of the step 1/sim_rate = {1 / sim_rate!r} s")
+    return n
+
+
+class Environment:
+    """A vehicle, its controller, a trajectory, wind, sensors and a world (RotorPy's arguments).
+
+    Parameters
+    ----------
+    vehicle : Multirotor
+    controller : SE3Control
+    trajectory : a :mod:`rotorfmu.trajectories` object
+    wind_profile : a :mod:`rotorfmu.wind` object, optional
+        Default :class:`~rotorfmu.wind.NoWind`.
+    imu : Imu, optional
+        Default RotorPy's: noise densities 0.038^2 and 0.01^2, sampled at ``sim_rate``.
+    mocap : MotionCapture, optional
+        Default RotorPy's Environment mocap (velocity density 0.001), no artifacts.
+    world : World, optional
+        Bounds and blocks for the collision check; default unbounded free space
+        (RotorPy's default ±3 m world is never checked either).
+    estimator : None or NullEstimator
+    camera : None
+        Not supported; must be None.
+    sim_rate : float
+        Communication points per second, Hz (> 0).
+    safety_margin : float
+        Radius of the collision ball about the vehicle, m.
+
+    Raises
+    ------
+    UserError
+        For a bad argument, naming it.
+    """
+
+    def __init__(self, vehicle, controller, trajectory, wind_profile=None, imu=None, mocap=None, world=None,
+                 estimator=None, camera=None, sim_rate=100, safety_margin=0.25):
+        self.sim_rate = number(sim_rate, "sim_rate", positive=True)
+        self.vehicle = vehicle
+        if not isinstance(vehicle, Multirotor):
+            raise UserError(f"Environment vehicle: expected rotorfmu.Multirotor, got "
+                            f"{type(vehicle).__module__}.{type(vehicle).__name__}")
+        if not isinstance(controller, SE3Control):
+            raise UserError(f"Environment controller: expected rotorfmu.SE3Control, got "
+                            f"{type(controller).__module__}.{type(controller).__name__}")
+        if controller.num_rotors != vehicle.num_rotors:
+            raise UserError(f"Environment: the controller's quad_params have {controller.num_rotors} rotors, "
+                            f"the vehicle's {vehicle.num_rotors}")
+        self.controller = controller
+        self.trajectory = _expect(trajectory, "trajectory", "a rotorfmu.trajectories object", "trajectory")
+        self.wind_profile = _expect(NoWind() if wind_profile is None else wind_profile, "wind",
+                                    "a rotorfmu.wind object", "wind_profile")
+        self.imu = _expect(Imu(p_BS=np.zeros(3,), R_BS=np.eye(3), sampling_rate=self.sim_rate) if imu is None else imu,
+                           "imu", "a rotorfmu.sensors.Imu", "imu")
+        self.mocap = _expect(MotionCapture(sampling_rate=self.sim_rate, mocap_params=DEFAULT_MOCAP_PARAMS,
+                                           with_artifacts=False) if mocap is None else mocap,
+                             "mocap", "a rotorfmu.sensors.MotionCapture", "mocap")
+        if world is not None and not isinstance(world, World):
+            raise UserError(f"Environment world: expected rotorfmu.world.World, got {type(world).__name__}")
+        self.world = world
+        self.estimator = _resolve_estimator(estimator)
+        if camera is not None:
+            raise UserError("Environment camera: cameras are not supported by rotorfmu; pass camera=None")
+        self.camera = None
+        self.safety_margin = number(safety_margin, "safety_margin", nonnegative=True)
+        self.result = None
+
+    # ------------------------------------------------------------------ the system
+
+    def layout(self, use_mocap=False):
+        """The :class:`~rotorfmu.frontend.system.Layout` of this environment's system."""
+        return Layout(self.vehicle.num_rotors, self.vehicle.needs_abstraction, bool(use_mocap))
+
+    def parameter_values(self, seed=None):
+        """``{component: {variable: value}}``: every FMU parameter this environment sets.
+
+        Parameters
+        ----------
+        seed : int, optional
+            Seeds of the stochastic components are ``seed``, ``seed + 1``, ...; by default
+            they are drawn from numpy's global generator, so ``np.random.seed`` makes a
+            run reproducible, as in RotorPy.
+        """
+        if seed is None:
+            seeds = [int(s) for s in np.random.randint(0, 2 ** 31 - len(SEEDED), size=len(SEEDED))]
+        else:
+            base = int(number(seed, "seed"))
+            seeds = [(base + i) % (2 ** 31 - 1) for i in range(len(SEEDED))]
+        values = {"trajectory": self.trajectory.fmu_parameters(), "controller": self.controller.fmu_parameters(),
+                  "motors": self.vehicle.motors_parameters(), "vehicle": self.vehicle.vehicle_parameters(),
+                  "wind": self.wind_profile.fmu_parameters(), "imu": self.imu.fmu_parameters(),
+                  "mocap": self.mocap.fmu_parameters()}
+        if self.vehicle.needs_abstraction:
+            values["abstraction"] = self.vehicle.abstraction_parameters()
+        for component, s in zip(SEEDED, seeds):
+            values[component]["seed"] = s
+        return values
+
+    def system_structure(self, t_final=10, use_mocap=False, seed=None):
+        """This environment's system as an SSP structure with inline parameter bindings.
+
+        Write it with :func:`rotorfmu.cosim.ssd.write_ssd` or pack it with
+        :func:`rotorfmu.cosim.archive.pack`; ``rotorfmu simulate`` runs it. (With a
+        ``cmd_ctbr``-style control abstraction the controller's ``cmd_w`` is not in the
+        SSD: see :func:`rotorfmu.frontend.system._with_rate_command`.)
+        """
+        return _structure(self.layout(use_mocap), sim_rate=self.sim_rate, t_final=t_final,
+                          values=self.parameter_values(seed))
+
+    # ------------------------------------------------------------------ running
+
+    def run(self, t_final=10, use_mocap=False, terminate=False, plot=False, plot_mocap=True, plot_estimator=True,
+            plot_imu=True, plot_camera=True, animate_bool=False, animate_wind=False, verbose=False, fname=None,
+            seed=None):
+        """Simulate from t = 0 to ``t_final`` (or an earlier exit) and return RotorPy's results dict.
+
+        Parameters
+        ----------
+        t_final : float
+            s; a multiple of 1/sim_rate. Points t_k = k / sim_rate, k = 0 .. t_final sim_rate.
+        use_mocap : bool
+            The controller reads the mocap measurements instead of the true state.
+        terminate : None, False or callable
+            None: stop when hovering at the trajectory's end (RotorPy's check); False:
+            never before t_final; callable: ``terminate(t, state)`` returning an
+            ExitStatus (or None) at each point.
+        plot : bool
+            Save RotorPy-like figures as PNG files (``<fname or 'rotorfmu'>_*.png``);
+            their paths are in :attr:`figures`.
+        plot_mocap, plot_estimator, plot_imu, plot_camera : bool
+            Which optional figures.
+        animate_bool, animate_wind : bool
+            Animation is not available: True warns and does nothing.
+        verbose : bool
+            Print the simulated and wall time and the exit status.
+        fname : str, optional
+            Prefix of the figure files.
+        seed : int, optional
+            See :meth:`parameter_values`.
+
+        Returns
+        -------
+        dict
+            ``time``, ``state``, ``control``, ``flat``, ``imu_measurements``, ``imu_gt``,
+            ``mocap_measurements``, ``state_estimate``, ``exit`` (see the porting guide).
+
+        Raises
+        ------
+        UserError
+            Bad arguments, or parameters an FMU refuses.
+        SimulationError
+            An FMU failed mid-run; ``error.results`` is the results dict up to then.
+        """
+        from .cosim.master import Master
+
+        t_final = number(t_final, "t_final", nonnegative=True)
+        n_final = steps(t_final, self.sim_rate)
+        use_mocap = flag(use_mocap, "use_mocap")
+        if not (terminate is None or terminate is False or callable(terminate)):
+            raise UserError(f"terminate = {terminate!r}: expected None, False or a function of (time, state)")
+        start = _clock.time()
+        layout = self.layout(use_mocap)
+        system = cached_system(layout, self.sim_rate, t_final)
+        values = self.parameter_values(seed)
+        parameters = {f"{c}.{name}": v for c, group in values.items() for name, v in group.items()}
+        names = [name for _, group in recorded(layout) for name in group]
+        index = column_index(layout)
+        monitor = ExitMonitor({"x": index[("state", "x")], "v": index[("state", "v")], "q": index[("state", "q")],
+                               "w": index[("state", "w")], "wind": index[("state", "wind")],
+                               "rotor_speeds": index[("state", "rotor_speeds")],
+                               "cmd": index[("control", "cmd_motor_speeds")]},
+                              n_final, self.sim_rate, self.world, self.safety_margin, terminate, self.trajectory,
+                              self.vehicle.initial_state["x"])
+        failure = None
+        with Master(system, parameters=parameters, record=names) as master:
+            try:
+                results = master.run(n_final / self.sim_rate, until=monitor)
+            except SimulationError as error:
+                failure, results = error, error.results
+        status = monitor.status
+        if failure is not None:
+            last = results.values[-1] if len(results) else np.array([np.nan])
+            status = ExitStatus.NAN_VALUE if np.isnan(last).any() else ExitStatus.INF_VALUE \
+                if not np.isfinite(last).all() else None
+        self.result = rotorpy_results(results.values, layout, self.sim_rate, status,
+                                      self.estimator.state_estimate(len(results)))
+        if failure is not None:
+            raise SimulationError(str(failure), self.result) from None
+        if verbose:
+            print('-------------------RESULTS-----------------------')
+            print('SIM TIME -- %3.2f seconds | WALL TIME -- %3.2f seconds' %
+                  (min(t_final, self.result["time"][-1]), _clock.time() - start))
+            print('EXIT STATUS -- ' + status.value)
+        if animate_bool or animate_wind:
+            warnings.warn("Environment.run: animation is not available in rotorfmu; animate_bool is ignored",
+                          stacklevel=2)
+        self.figures = []
+        if plot:
+            from .frontend.plots import plot_results
+
+            self.figures = plot_results(self.result, self.world, prefix=fname or "rotorfmu", plot_mocap=plot_mocap,
+                                        plot_imu=plot_imu)
+        return self.result
+
+    def save_to_csv(self, savepath=None):
+        """Write the last results as CSV (RotorPy's columns, see :func:`rotorfmu.results_to_dataframe`).
+
+        Parameters
+        ----------
+        savepath : str, optional
+            Default ``rotorpy_simulation_results.csv`` (RotorPy's); ``.csv`` is appended if missing.
+
+        Raises
+        ------
+        UserError
+            If nothing has been run yet.
+        """
+        from .results import results_to_dataframe
+
+        if self.result is None:
+            raise UserError("Environment.save_to_csv: no results yet; call run() first")
+        savepath = "rotorpy_simulation_results.csv" if savepath is None else str(savepath)
+        if ".csv" not in savepath:
+            savepath += ".csv"
+        results_to_dataframe(self.result).to_csv(savepath)
+        return savepath
+
+
+__all__ = ["Environment", "ExitStatus"]

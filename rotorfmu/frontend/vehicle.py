@@ -1,0 +1,167 @@
+"""``Multirotor``: RotorPy's vehicle, described for the Multirotor, Motors and
+ControlAbstraction FMUs.
+
+``Multirotor(quad_params, initial_state=..., control_abstraction=..., aero=...,
+enable_ground=..., integrator_kwargs=...)`` takes RotorPy 3.0.0's arguments.
+``integrator_kwargs`` is accepted and ignored: the body is integrated by fixed-step RK4
+with the exact first-order motor response (4.7e-8 m from RotorPy at rtol 1e-10 on the
+benchmark circle), so there is no tolerance to set. ``enable_ground=True`` warns: the
+FMU has no ground contact model yet.
+"""
+
+import copy
+import warnings
+
+import numpy as np
+
+from ..errors import UserError
+from ..models.checks import MAX_ROTORS
+from ..models.control_abstractions import MODES
+from ..models.multirotor import GRAVITY
+from ..vehicles import validate
+from .arguments import choice, flag, indexed, indexed_matrix, vector
+
+ROTORPY_HOVER_SPEED = 1788.53  # RotorPy's default initial rotor speed, whatever the vehicle
+RIGID_BODY = ("mass", "Ixx", "Iyy", "Izz", "Ixy", "Ixz", "Iyz")
+MULTIROTOR_REALS = ("c_Dx", "c_Dy", "c_Dz", "k_d", "k_z", "k_h", "k_flap", "tau_m", "rotor_speed_min",
+                    "rotor_speed_max")
+# RotorPy's defaults for keys a quad_params dict may omit
+OPTIONAL = {"c_Dx": 0.0, "c_Dy": 0.0, "c_Dz": 0.0, "k_d": 0.0, "k_z": 0.0, "k_h": 0.0, "k_flap": 0.0,
+            "motor_noise_std": 0.0, "k_w": 1.0, "k_v": 10.0, "kp_att": 3000.0, "kd_att": 360.0,
+            "Ixy": 0.0, "Ixz": 0.0, "Iyz": 0.0}
+STATE_KEYS = {"x": 3, "v": 3, "q": 4, "w": 3}
+
+
+def default_initial_state():
+    """RotorPy's default initial state (rotor speeds 1788.53 rad/s, four rotors)."""
+    return {"x": np.array([0, 0, 0]), "v": np.zeros(3,), "q": np.array([0, 0, 0, 1]), "w": np.zeros(3,),
+            "wind": np.array([0, 0, 0]), "rotor_speeds": np.array([ROTORPY_HOVER_SPEED] * 4)}
+
+
+def rotor_positions(quad_params):
+    """The rotor positions of ``quad_params`` as a list of 3-tuples (dict or sequence form)."""
+    positions = quad_params["rotor_pos"]
+    rows = list(positions.values()) if isinstance(positions, dict) else list(positions)
+    return [vector(r, 3, f"quad_params['rotor_pos'][{i}]") for i, r in enumerate(rows)]
+
+
+def checked_params(quad_params, owner):
+    """A deep copy of ``quad_params`` with RotorPy's defaults filled in, validated."""
+    if not isinstance(quad_params, dict):
+        raise UserError(f"{owner}: quad_params must be a dict of RotorPy vehicle parameters, "
+                        f"got {type(quad_params).__name__}")
+    missing = [k for k in ("mass", "Ixx", "Iyy", "Izz", "num_rotors", "rotor_pos", "rotor_directions", "k_eta",
+                           "k_m", "tau_m", "rotor_speed_min", "rotor_speed_max") if k not in quad_params]
+    if missing:
+        raise UserError(f"{owner}: quad_params lacks {', '.join(missing)}")
+    p = copy.deepcopy(quad_params)
+    for key, value in OPTIONAL.items():
+        p.setdefault(key, value)
+    validate(p)
+    n = int(p["num_rotors"])
+    if n > MAX_ROTORS:
+        raise UserError(f"{owner}: num_rotors = {n} violates num_rotors <= {MAX_ROTORS}")
+    if len(rotor_positions(p)) != n or len(p["rotor_directions"]) != n:
+        raise UserError(f"{owner}: quad_params has {len(rotor_positions(p))} rotor positions and "
+                        f"{len(p['rotor_directions'])} directions for num_rotors = {n}")
+    return p
+
+
+def body_parameters(p):
+    """Mass, inertia, rotor layout, k_eta, k_m and g: the parameters every vehicle-aware FMU shares."""
+    n = int(p["num_rotors"])
+    positions = rotor_positions(p) + [(0.0, 0.0, 0.0)] * (MAX_ROTORS - n)
+    directions = [int(d) for d in p["rotor_directions"]] + [0] * (MAX_ROTORS - n)
+    out = {name: float(p[name]) for name in RIGID_BODY}
+    out.update({"num_rotors": n, **indexed_matrix("rotor_pos", positions), **indexed("rotor_directions", directions),
+                "k_eta": float(p["k_eta"]), "k_m": float(p["k_m"]), "g": GRAVITY})
+    return out
+
+
+class Multirotor:
+    """A multirotor vehicle: rigid body, motors and (optionally) a low-level control loop.
+
+    Parameters
+    ----------
+    quad_params : dict
+        RotorPy's vehicle parameters (``rotorfmu.vehicles.crazyflie`` etc.).
+    initial_state : dict
+        ``x`` (3,), ``v`` (3,), ``q`` (4,) as (qx, qy, qz, qw), ``w`` (3,), ``rotor_speeds``
+        (num_rotors,); ``wind`` is accepted and, as in RotorPy, overwritten.
+    control_abstraction : str
+        What the controller commands: one of ``cmd_motor_speeds``, ``cmd_motor_thrusts``,
+        ``cmd_ctbm``, ``cmd_ctbr``, ``cmd_ctatt``, ``cmd_vel``, ``cmd_acc``. Anything but
+        motor speeds inserts the ControlAbstraction FMU.
+    aero : bool
+        Aerodynamic wrench (rotor drag, induced thrust, flapping, parasitic drag).
+    enable_ground : bool
+        Not modelled yet; True warns.
+    integrator_kwargs : dict, optional
+        Accepted for compatibility and ignored (see the module docstring).
+
+    Raises
+    ------
+    UserError
+        For a bad parameter, initial state or control abstraction, naming it.
+    """
+
+    component = "vehicle"
+
+    def __init__(self, quad_params, initial_state=None, control_abstraction="cmd_motor_speeds", aero=True,
+                 enable_ground=False, integrator_kwargs=None):
+        self.quad_params = checked_params(quad_params, "Multirotor")
+        self.num_rotors = int(self.quad_params["num_rotors"])
+        self.control_abstraction = choice(control_abstraction, MODES, "Multirotor control_abstraction")
+        self.aero = flag(aero, "Multirotor aero")
+        self.enable_ground = flag(enable_ground, "Multirotor enable_ground")
+        if self.enable_ground:
+            warnings.warn("Multirotor(enable_ground=True): rotorfmu has no ground contact model yet; "
+                          "the vehicle flies as with enable_ground=False", stacklevel=2)
+        self.integrator_kwargs = integrator_kwargs
+        self.initial_state = self._initial_state(default_initial_state() if initial_state is None else initial_state)
+        for key in ("mass", "k_eta", "k_m", "tau_m", "rotor_speed_min", "rotor_speed_max", "k_w", "k_v",
+                    "kp_att", "kd_att"):
+            setattr(self, key, self.quad_params[key])
+
+    def _initial_state(self, state):
+        if not isinstance(state, dict):
+            raise UserError(f"Multirotor initial_state must be a dict, got {type(state).__name__}")
+        out = {}
+        for key, n in {**STATE_KEYS, "rotor_speeds": self.num_rotors}.items():
+            if key not in state:
+                raise UserError(f"Multirotor initial_state lacks {key!r}")
+            out[key] = np.array(vector(state[key], n, f"Multirotor initial_state['{key}']"))
+        if not np.any(out["q"]):
+            raise UserError("Multirotor initial_state['q'] = [0, 0, 0, 0] is not a rotation")
+        out["wind"] = np.array(vector(state.get("wind", np.zeros(3)), 3, "Multirotor initial_state['wind']"))
+        return out
+
+    @property
+    def needs_abstraction(self):
+        """True if the controller's command goes through the ControlAbstraction FMU."""
+        return self.control_abstraction != "cmd_motor_speeds"
+
+    def vehicle_parameters(self):
+        """The Multirotor FMU's parameters: body, aerodynamics, initial state."""
+        p = self.quad_params
+        out = {k: v for k, v in body_parameters(p).items() if k not in ("k_eta", "k_m")}
+        out.update({"k_eta": float(p["k_eta"]), "k_m": float(p["k_m"])})
+        out.update({name: float(p[name]) for name in MULTIROTOR_REALS})
+        s = self.initial_state
+        out.update({"aero": self.aero, "substeps": 1, "rotor_coupling": 2, **indexed("x0", s["x"]),
+                    **indexed("v0", s["v"]), **indexed("q0", s["q"]), **indexed("w0", s["w"])})
+        return out
+
+    def motors_parameters(self):
+        """The Motors FMU's parameters: lag, range, noise, initial speeds."""
+        p = self.quad_params
+        speeds = list(self.initial_state["rotor_speeds"]) + [0.0] * (MAX_ROTORS - self.num_rotors)
+        return {"num_rotors": self.num_rotors, "tau_m": float(p["tau_m"]),
+                "rotor_speed_min": float(p["rotor_speed_min"]), "rotor_speed_max": float(p["rotor_speed_max"]),
+                "motor_noise_std": abs(float(p["motor_noise_std"])), **indexed("rotor_speeds0", speeds)}
+
+    def abstraction_parameters(self):
+        """The ControlAbstraction FMU's parameters (the vehicle's low-level gains)."""
+        p = self.quad_params
+        return {"control_abstraction": MODES.index(self.control_abstraction), **body_parameters(p),
+                **{k: float(p[k]) for k in ("k_w", "k_v", "kp_att", "kd_att")}}
