@@ -1,12 +1,14 @@
 """The master on the open-loop quadrotor plant (Multirotor + Motors FMUs)."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
 from rotorfmu.cosim import Master, load_system, simulate
+from rotorfmu.cosim.provision import build_on_demand
 from rotorfmu.errors import UserError
 from rotorfmu.vehicles.ssv import hover_speed
-from support import systems
 
 QUADROTOR = Path(__file__).resolve().parents[1] / "ssp" / "quadrotor_plant.ssd"
 HOVER = hover_speed("crazyflie")
@@ -14,8 +16,8 @@ TAU_M = 0.072
 
 
 @pytest.fixture(scope="module")
-def plant(tmp_path_factory):
-    return load_system(systems.plant_ssd(tmp_path_factory.mktemp("plant")), stop_time=1.0)
+def plant():
+    return load_system(QUADROTOR, stop_time=1.0, resolve_fmu=build_on_demand)
 
 
 def test_plant_loads_with_its_bindings(plant):

@@ -3,10 +3,19 @@
 import numpy as np
 
 
-def _find(results, suffix):
-    """Names of the columns ``<component>.<suffix>[i]`` of the first component that has them."""
+def _vehicle(results):
+    """The component with both a position ``x`` and an attitude ``q`` (the vehicle), else None."""
     for name in results.names:
-        if name.endswith(f".{suffix}[1]"):
+        component, _, variable = name.partition(".")
+        if variable == "x[1]" and f"{component}.q[1]" in results:
+            return component
+    return None
+
+
+def _find(results, suffix, component=None):
+    """Names of the columns ``<component>.<suffix>[i]`` (of ``component`` or the first that has them)."""
+    for name in results.names:
+        if name.endswith(f".{suffix}[1]") and (component is None or name.startswith(component + ".")):
             prefix = name[: -len("[1]")]
             return [n for n in results.names if n.startswith(prefix + "[") and n[len(prefix) + 1:-1].isdigit()]
     return []
@@ -35,10 +44,11 @@ def plot_results(results, path, title=None):
 
     t = results.time
     panels = []
-    position = _find(results, "x")
+    vehicle = _vehicle(results)
+    position = _find(results, "x", vehicle)
     if position:
         panels.append(("position (m)", [(n.split(".", 1)[1], results[n]) for n in position]))
-    quaternion = _find(results, "q")
+    quaternion = _find(results, "q", vehicle)
     if len(quaternion) == 4:
         angles = euler_angles(np.column_stack([results[n] for n in quaternion]))
         panels.append(("attitude (deg)", [(label, np.degrees(a)) for label, a in zip(("roll", "pitch", "yaw"), angles)]))
