@@ -57,17 +57,18 @@ def run_libcosim(ssp, observed, steps):
     return {key: real_samples(observer, index, ref, steps + 1) for key, (index, ref) in refs.items()}
 
 
-@pytest.fixture(scope="module")
-def quadrotor_ssp(tmp_path_factory):
-    structure = read_ssd(QUADROTOR)
+SYSTEMS = [QUADROTOR, QUADROTOR.with_name("quadrotor_plant.ssd")]
+
+
+@pytest.mark.parametrize("ssd", SYSTEMS, ids=lambda p: p.stem)
+def test_quadrotor_in_libcosim_matches_jacobi(ssd, tmp_path):
+    """The default system (and the open-loop plant), packed, runs unchanged in libcosim; vehicle position within 1e-6 m."""
+    structure = read_ssd(ssd)
     fmus = {c.name: build_on_demand(structure.resolve(c.source)) for c in structure.components}
-    return archive.pack(structure, tmp_path_factory.mktemp("ssp") / "quadrotor.ssp", fmus)
-
-
-def test_quadrotor_in_libcosim_matches_jacobi(quadrotor_ssp):
+    ssp = archive.pack(structure, tmp_path / f"{ssd.stem}.ssp", fmus)
     names = [f"vehicle.x[{i}]" for i in (1, 2, 3)]
-    theirs = run_libcosim(quadrotor_ssp, {"vehicle": [n.split(".")[1] for n in names]}, steps=200)
-    with Master(quadrotor_ssp, algorithm="jacobi", record=names, instance_prefix="rotorfmu_") as master:
+    theirs = run_libcosim(ssp, {"vehicle": [n.split(".")[1] for n in names]}, steps=200)
+    with Master(ssp, algorithm="jacobi", record=names, instance_prefix="rotorfmu_") as master:
         ours = master.run(2.0)
     for n in names:
         steps, times, _ = theirs[n]
@@ -75,7 +76,8 @@ def test_quadrotor_in_libcosim_matches_jacobi(quadrotor_ssp):
         np.testing.assert_allclose(times, ours.time, atol=1e-12)
     difference = max(np.max(np.abs(theirs[n][2] - ours[n])) for n in names)
     assert difference < 1e-6
-    assert np.max(np.abs(ours["vehicle.x[2]"])) > 0.1  # the open-loop vehicle really moved
+    moved = np.max(np.abs(np.column_stack([ours[n] - ours[n][0] for n in names])))
+    assert moved > 0.1  # the vehicle really moved
 
 
 @pytest.mark.parametrize("int_step", [None, 0.2], ids=["single-rate", "int-every-2-steps"])
