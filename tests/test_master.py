@@ -75,10 +75,11 @@ def test_multirate_substeps(tmp_path):
     assert list(r["int.count"]) == [4 * k for k in range(11)]
 
 
-def test_multirate_decimation_holds_between_steps(tmp_path):
+@pytest.mark.parametrize("algorithm", ["gauss-seidel", "jacobi"])
+def test_multirate_decimation_holds_between_steps(tmp_path, algorithm):
     structure = systems.loop_structure()
     structure.component("int").step_size = 2 * H
-    r = simulate(systems.write(structure, tmp_path), algorithm="jacobi")
+    r = simulate(systems.write(structure, tmp_path), algorithm=algorithm)
     count = r["int.count"]
     assert list(count) == [k // 2 for k in range(11)]
     p = r["int.p"]
