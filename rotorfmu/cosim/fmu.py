@@ -6,6 +6,7 @@ our own, with value references and values in numpy arrays passed by address, so 
 batched ``fmi2SetReal`` costs one foreign call.
 """
 
+import collections
 import ctypes
 import itertools
 from ctypes import byref, c_double, c_int, c_size_t, c_void_p
@@ -90,7 +91,7 @@ class FmuInstance:
     model_description : fmpy.model_description.ModelDescription
     logging_on : bool
         Pass loggingOn=fmi2True so the FMU reports its messages; they are kept in
-        :attr:`messages` as ``(status, category, text)``.
+        :attr:`messages` as ``(status, category, text)`` (the latest 200).
     """
 
     def __init__(self, name, folder, model_description, logging_on=True):
@@ -98,7 +99,7 @@ class FmuInstance:
         self.folder = Path(folder)
         self.model_description = model_description
         self.logging_on = logging_on
-        self.messages = []
+        self.messages = collections.deque(maxlen=200)  # the latest are the ones a failure needs
         self.component = None
         self.fatal = False
         self.errored = False
