@@ -166,6 +166,7 @@ def loop_ssd(tmp_path_factory):
     (["--stop-time", "soon"], ["--stop-time 'soon': not a number"]),
     (["--seed", "x"], ["--seed 'x': not an integer"]),
     (["--step", "-0.1"], ["must be a positive number"]),
+    (["--algorithm", "newton"], ["unknown algorithm 'newton'", "gauss-seidel, jacobi"]),
 ], ids=lambda v: "_".join(v) if isinstance(v, list) and v and v[0].startswith("--") else None)
 def test_bad_option_is_refused(loop_ssd, tmp_path, args, fragments):
     refused(rotorfmu("simulate", loop_ssd, *args, "--out", tmp_path / "r.csv"), *fragments)

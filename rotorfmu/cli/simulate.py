@@ -16,7 +16,7 @@ def add_parser(subparsers):
     p.add_argument("system", nargs="?", metavar="SYSTEM", help=f"system file (default: {DEFAULT_SYSTEM})")
     p.add_argument("--stop-time", metavar="T", help="stop time in s (default: the system's DefaultExperiment)")
     p.add_argument("--step", metavar="H", help="base communication step in s (default: the system's)")
-    p.add_argument("--algorithm", choices=("gauss-seidel", "jacobi"), default="gauss-seidel",
+    p.add_argument("--algorithm", default="gauss-seidel", metavar="{gauss-seidel,jacobi}",
                    help="gauss-seidel (feedthrough resolved at each point, default) or jacobi (libcosim's)")
     p.add_argument("--set", action="append", default=[], metavar="COMPONENT.VARIABLE=VALUE",
                    help="set a parameter or input start value (repeatable)")
