@@ -145,7 +145,7 @@ class Environment:
             base = int(number(seed, "seed"))
             seeds = [(base + i) % (2 ** 31 - 1) for i in range(len(SEEDED))]
         values = {"trajectory": self.trajectory.fmu_parameters(), "controller": self.controller.fmu_parameters(),
-                  "motors": self.vehicle.motors_parameters(), "vehicle": self.vehicle.vehicle_parameters(),
+                  "motors": self.vehicle.motors_parameters(), "vehicle": self.vehicle.vehicle_parameters(1.0 / self.sim_rate),
                   "wind": self.wind_profile.fmu_parameters(), "imu": self.imu.fmu_parameters(),
                   "mocap": self.mocap.fmu_parameters()}
         if self.vehicle.needs_abstraction:
