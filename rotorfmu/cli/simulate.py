@@ -5,6 +5,7 @@ from pathlib import Path
 from ..errors import SimulationError, UserError
 
 DEFAULT_SYSTEM = Path(__file__).resolve().parents[2] / "ssp" / "quadrotor.ssd"
+DEFAULT_OUT, DEFAULT_PLOT = "results.csv", "results.png"
 
 
 def add_parser(subparsers):
@@ -21,8 +22,11 @@ def add_parser(subparsers):
     p.add_argument("--set", action="append", default=[], metavar="COMPONENT.VARIABLE=VALUE",
                    help="set a parameter or input start value (repeatable)")
     p.add_argument("--seed", metavar="N", help="set the Integer parameter 'seed' of every component that has one")
-    p.add_argument("--out", metavar="results.csv", help="write the results as CSV (header: time, component.variable)")
-    p.add_argument("--plot", metavar="results.png", help="save a figure of position, attitude and rotor speeds")
+    p.add_argument("--out", metavar="results.csv",
+                   help="write the results as CSV (header: time, component.variable); with neither --out nor "
+                        f"--plot, {DEFAULT_OUT} and {DEFAULT_PLOT} in the current folder")
+    p.add_argument("--plot", metavar="results.png",
+                   help="save a figure of position (and desired), attitude, rotor speeds and wind")
     p.set_defaults(run=run)
 
 
@@ -56,6 +60,8 @@ def run(args):
     step = _number(args.step, "--step")
     seed = _number(args.seed, "--seed", int)
     parameters = parse_assignments(args.set)
+    if not args.out and not args.plot:
+        args.out, args.plot = DEFAULT_OUT, DEFAULT_PLOT
     try:
         results = simulate(system, stop_time=stop_time, step_size=step, algorithm=args.algorithm,
                            parameters=parameters, seed=seed, resolve_fmu=build_on_demand)
