@@ -138,11 +138,23 @@ def _connect(source, target, spec, target_prefix=""):
     return out
 
 
-def _initial_state(x0, v0):
+def substeps_for(vehicle, step_size):
+    """RK4 sub-steps per communication step: each at most tau_m / 2 (1 for the Crazyflies, 4 for the hummingbird).
+
+    The rotor speed inside a step is exact (rotor_coupling 2), but a motor time constant
+    short against the step makes the attitude dynamics fast; at tau_m = 5 ms and 10 ms
+    steps one RK4 step leaves 1.1e-4 m against RotorPy on the circle, four leave 7e-7 m.
+    """
+    return max(1, math.ceil(2.0 * step_size / get(vehicle)["tau_m"] - 1e-9))
+
+
+def _initial_state(x0, v0, substeps=1):
     values = ParameterSet("")  # applied by libcosim too, after the vehicle's file (module docstring)
     for name, vector in (("x0", x0), ("v0", v0)):
         for i, c in enumerate(vector, start=1):
             values.add(f"{name}[{i}]", float(c), "Real")
+    if substeps != 1:
+        values.add("substeps", int(substeps), "Integer")
     return values
 
 
@@ -153,13 +165,14 @@ def _hover_start(vehicle, n):
     return values
 
 
-def _plant_components(vehicle, n, fmu_dir, ssv_dir, x0, v0, extra_vehicle_inputs=()):
+def _plant_components(vehicle, n, fmu_dir, ssv_dir, x0, v0, step_size, extra_vehicle_inputs=()):
     body_ssv, motors_ssv = (f"{ssv_dir}/{p.name}" for p in ssv_paths(".", vehicle))
     body = Component("vehicle", f"{fmu_dir}/Multirotor.fmu",
                      _vector("rotor_speeds", n, "input", "rad/s") + _vector("rotor_speeds_dot", n, "input", "rad/s2")
                      + list(extra_vehicle_inputs) + _connectors(STATE, "output")
                      + _vector("v_dot", 3, "output", "m/s2") + _vector("w_dot", 3, "output", "rad/s2"),
-                     [ParameterBinding(source=body_ssv), ParameterBinding(values=_initial_state(x0, v0))])
+                     [ParameterBinding(source=body_ssv),
+                      ParameterBinding(values=_initial_state(x0, v0, substeps_for(vehicle, step_size)))])
     motors = Component("motors", f"{fmu_dir}/Motors.fmu",
                        _vector("cmd_motor_speeds", n, "input", "rad/s") + _vector("rotor_speeds", n, "output", "rad/s")
                        + _vector("rotor_speeds_dot", n, "output", "rad/s2"),
@@ -198,7 +211,7 @@ def closed_loop_quadrotor(vehicle="crazyflie", *, stop_time=10.0, step_size=0.01
     ``imu``, ``mocap`` wired as ``docs/architecture.md`` says. The vehicle starts on the
     circle at (radius, 0, 0) with its velocity (0, speed, 0) and hover rotor speeds;
     no wind (kind 0); IMU and mocap at RotorPy's Environment default noise, sampled at
-    the communication rate.
+    the communication rate. The vehicle takes :func:`substeps_for` RK4 sub-steps.
 
     Parameters
     ----------
@@ -219,7 +232,7 @@ def closed_loop_quadrotor(vehicle="crazyflie", *, stop_time=10.0, step_size=0.01
     rate = 1.0 / step_size
     wind_in = _vector("wind", 3, "input", "m/s")
     (body, motors), connections = _plant_components(vehicle, n, fmu_dir, ssv_dir, (radius, 0.0, 0.0),
-                                                    (0.0, speed, 0.0), wind_in)
+                                                    (0.0, speed, 0.0), step_size, wind_in)
     controller = Component("controller", f"{fmu_dir}/SE3Controller.fmu",
                            _connectors(STATE, "input") + _connectors(FLAT_OUTPUTS, "input", "flat_")
                            + _vector("cmd_motor_speeds", n, "output", "rad/s"),
@@ -267,7 +280,7 @@ def lqr_quadrotor(vehicle="crazyflie", design=None, *, offset=(0.5, 0.0, 0.0), s
         design = hover_lqr(vehicle)
     n, m = design.K.shape
     x0 = [float(a + b) for a, b in zip(design.s0[:3], offset)]
-    (body, motors), connections = _plant_components(vehicle, n, fmu_dir, ssv_dir, x0, design.s0[3:6])
+    (body, motors), connections = _plant_components(vehicle, n, fmu_dir, ssv_dir, x0, design.s0[3:6], step_size)
     inputs = _connectors(STATE, "input") + (_vector("rotor_speeds", n, "input", "rad/s") if m > 12 else [])
     controller = Component("controller", f"{fmu_dir}/LinearController.fmu",
                            inputs + _vector("cmd_motor_speeds", n, "output", "rad/s"),
