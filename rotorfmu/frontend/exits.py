@@ -65,6 +65,13 @@ def hover_exit(trajectory, x0):
     return check
 
 
+def _columns(*slices):
+    """One slice if the slices follow each other (a cheap view), else an index array."""
+    if all(a.stop == b.start for a, b in zip(slices, slices[1:])):
+        return slice(slices[0].start, slices[-1].stop)
+    return np.concatenate([np.arange(s.start, s.stop) for s in slices])
+
+
 class ExitMonitor:
     """The master's ``until`` hook: records why and where the run ended.
 
@@ -93,10 +100,9 @@ class ExitMonitor:
         self.sim_rate = sim_rate
         self.world = world
         self.margin = margin
-        self.safety = np.concatenate([np.arange(index["v"].start, index["v"].stop),
-                                      np.arange(index["w"].start, index["w"].stop)])
+        self.safety = _columns(index["v"], index["w"])
         self.limits = np.array([OVER_SPEED_LIMIT] * 3 + [OVER_SPIN_LIMIT] * 3)
-        self.finite = np.concatenate([np.arange(index[k].start, index[k].stop) for k in ("x", "v", "q", "w", "cmd")])
+        self.finite = _columns(*(index[k] for k in ("x", "v", "w", "q", "cmd")))
         if terminate is None:
             hover = hover_exit(trajectory, x0)
             self.normal = lambda t, values: hover(t, values[index["x"]], values[index["v"]], values[index["q"]])
@@ -130,7 +136,7 @@ class ExitMonitor:
             if len(self.world.path_collisions(path, self.margin)):
                 return ExitStatus.COLLISION
         checked = values[self.finite]
-        if not np.isfinite(checked).all():
+        if not math.isfinite(checked.sum()):
             return ExitStatus.NAN_VALUE if np.isnan(checked).any() else ExitStatus.INF_VALUE
         if self.normal is not None:
             status = self.normal(k / self.sim_rate, values)

@@ -110,10 +110,13 @@ def recorded(layout):
     Keys are ``(group, name)`` pairs of RotorPy's results dict, e.g. ``("state", "x")``.
     """
     n = layout.num_rotors
-    groups = [(("state", name), [f"vehicle.{v}" for v in _vec(name, size)]) for name, size in STATE]
+    # x, v, w, q, then the motor commands: the exit checks read contiguous columns
+    groups = [(("state", name), [f"vehicle.{v}" for v in _vec(name, size)])
+              for name, size in (("x", 3), ("v", 3), ("w", 3), ("q", 4))]
+    groups.append((("control", "cmd_motor_speeds"), [f"controller.{v}" for v in _vec("cmd_motor_speeds", n)]))
     groups.append((("state", "wind"), [f"wind.{v}" for v in _vec("wind", 3)]))
     groups.append((("state", "rotor_speeds"), [f"motors.{v}" for v in _vec("rotor_speeds", n)]))
-    for name, size in command_sizes(n).items():
+    for name, size in list(command_sizes(n).items())[1:]:
         groups.append((("control", name), [f"controller.{v}" for v in _names(name, size)]))
     for name in FLAT_VECTORS:
         groups.append((("flat", name), [f"trajectory.{v}" for v in _vec(name, 3)]))
