@@ -145,7 +145,7 @@ class Environment:
             base = int(number(seed, "seed"))
             seeds = [(base + i) % (2 ** 31 - 1) for i in range(len(SEEDED))]
         values = {"trajectory": self.trajectory.fmu_parameters(), "controller": self.controller.fmu_parameters(),
-                  "motors": self.vehicle.motors_parameters(), "vehicle": self.vehicle.vehicle_parameters(1.0 / self.sim_rate),
+                  "motors": self.vehicle.motors_parameters(), "vehicle": self.vehicle.vehicle_parameters(1.0 / self.sim_rate, self._loop_rate()),
                   "wind": self.wind_profile.fmu_parameters(), "imu": self.imu.fmu_parameters(),
                   "mocap": self.mocap.fmu_parameters()}
         if self.vehicle.needs_abstraction:
@@ -153,6 +153,10 @@ class Environment:
         for component, s in zip(SEEDED, seeds):
             values[component]["seed"] = s
         return values
+
+    def _loop_rate(self):
+        kd_att = number(self.controller.kd_att, "SE3Control kd_att")
+        return max(kd_att, self.vehicle.loop_rate())
 
     def system_structure(self, t_final=10, use_mocap=False, seed=None):
         """This environment's system as an SSP structure with inline parameter bindings.

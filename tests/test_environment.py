@@ -151,6 +151,14 @@ def test_terminate_callable_and_false():
     assert len(environment().run(t_final=2, terminate=False)["time"]) == 201
 
 
+def test_a_controller_returning_nan_exits_with_nan_value():
+    controller = SE3Control(crazyflie)
+    controller.kp_pos = np.full(3, 1e300)
+    env = Environment(vehicle=Multirotor(crazyflie), controller=controller, trajectory=HoverTraj(x0=[1e10, 0, 0]))
+    results = env.run(t_final=1)
+    assert results["exit"] is ExitStatus.NAN_VALUE and len(results["time"]) == 1
+
+
 def test_non_finite_values_exit_as_nan_and_inf():
     from rotorfmu.frontend.exits import ExitMonitor
 

@@ -4,7 +4,8 @@ ControlAbstraction FMUs.
 ``Multirotor(quad_params, initial_state=..., control_abstraction=..., aero=...,
 enable_ground=..., integrator_kwargs=...)`` takes RotorPy 3.0.0's arguments.
 ``integrator_kwargs`` is accepted and ignored: the body is integrated by fixed-step RK4
-(ceil(step / tau_m) sub-steps) with the exact first-order motor response (4.7e-8 m from
+(sub-steps from the motor time constant and the loop gains, :meth:`Multirotor.substeps`)
+with the exact first-order motor response (4.7e-8 m from
 RotorPy at rtol 1e-10 on the benchmark circle), so there is no tolerance to set. ``enable_ground=True`` warns: the
 FMU has no ground contact model yet.
 """
@@ -142,24 +143,38 @@ class Multirotor:
         """True if the controller's command goes through the ControlAbstraction FMU."""
         return self.control_abstraction != "cmd_motor_speeds"
 
-    def vehicle_parameters(self, step=0.01):
+    def vehicle_parameters(self, step=0.01, loop_rate=0.0):
         """The Multirotor FMU's parameters: body, aerodynamics, initial state.
 
-        ``step`` (s) sets the RK4 sub-steps: ceil(step / tau_m), so that no sub-step is
-        longer than the motor time constant.
+        ``step`` (s) and ``loop_rate`` (1/s) set the RK4 sub-steps (:meth:`substeps`).
         """
         p = self.quad_params
         out = {k: v for k, v in body_parameters(p).items() if k not in ("k_eta", "k_m")}
         out.update({"k_eta": float(p["k_eta"]), "k_m": float(p["k_m"])})
         out.update({name: float(p[name]) for name in MULTIROTOR_REALS})
         s = self.initial_state
-        out.update({"aero": self.aero, "substeps": self.substeps(step), "rotor_coupling": 2, **indexed("x0", s["x"]),
+        out.update({"aero": self.aero, "substeps": self.substeps(step, loop_rate), "rotor_coupling": 2, **indexed("x0", s["x"]),
                     **indexed("v0", s["v"]), **indexed("q0", s["q"]), **indexed("w0", s["w"])})
         return out
 
-    def substeps(self, step):
-        """RK4 sub-steps per communication step of ``step`` s: ceil(step / tau_m), at least 1."""
-        return max(1, math.ceil(step / float(self.quad_params["tau_m"]) - 1e-9))
+    def substeps(self, step, loop_rate=0.0):
+        """RK4 sub-steps per communication step of ``step`` s.
+
+        ceil(step / tau_m), so that no sub-step is longer than the motor time constant,
+        and ceil(step * loop_rate) for the fastest gain of the feedback (1/s): a sampled
+        loop with gain x step near or above 1 amplifies integration errors, and RK4's
+        error falls 16-fold per halving of the sub-step.
+        """
+        motor = step / float(self.quad_params["tau_m"])
+        return max(1, math.ceil(motor - 1e-9), math.ceil(step * loop_rate - 1e-9))
+
+    def loop_rate(self):
+        """The fastest gain (1/s) of the vehicle-side loop of the control abstraction."""
+        if self.control_abstraction == "cmd_ctbr":
+            return float(self.quad_params["k_w"])
+        if self.control_abstraction in ("cmd_ctatt", "cmd_vel", "cmd_acc"):
+            return float(self.quad_params["kd_att"])
+        return 0.0
 
     def motors_parameters(self):
         """The Motors FMU's parameters: lag, range, noise, initial speeds."""
