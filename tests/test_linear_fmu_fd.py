@@ -1,6 +1,6 @@
 """A, B and B_w against central differences of the FMU co-simulation itself.
 
-One communication step h of the plant system (Multirotor + Motors FMUs, ssp/quadrotor.ssd,
+One communication step h of the plant system (Multirotor + Motors FMUs, ssp/quadrotor_plant.ssd,
 run by rotorfmu's master) is the flow of the 16-state model over h, so its central
 differences must equal expm(A h) and the zero-order-hold input matrices computed from
 the casadi linearisation (issue 5: to 1e-5 relative; measured about 2e-9).
@@ -15,7 +15,7 @@ from scipy.spatial.transform import Rotation
 
 from rotorfmu.linear import jacobians, trim
 
-QUADROTOR = Path(__file__).resolve().parents[1] / "ssp" / "quadrotor.ssd"
+QUADROTOR = Path(__file__).resolve().parents[1] / "ssp" / "quadrotor_plant.ssd"
 OUTPUTS = ([f"vehicle.{v}[{i}]" for v, n in (("x", 3), ("v", 3), ("q", 4), ("w", 3)) for i in range(1, n + 1)]
            + [f"motors.rotor_speeds[{i}]" for i in range(1, 5)])
 
