@@ -19,7 +19,6 @@ Systems of the same structure are loaded once per process; a new Environment onl
 sets start values. See ``docs/porting-from-rotorpy.md`` for what differs from RotorPy.
 """
 
-import math
 import time as _clock
 import warnings
 
@@ -46,8 +45,7 @@ SEEDED = ("motors", "wind", "imu", "mocap")
 
 
 def _expect(obj, component, what, where):
-    if getattr(obj, "component", None) != component or not hasattr(obj, "fmu_parameters" if component not in
-                                                                    ("vehicle",) else "vehicle_parameters"):
+    if getattr(obj, "component", None) != component or not hasattr(obj, "fmu_parameters"):
         raise UserError(f"Environment {where}: expected {what}, got {type(obj).__module__}.{type(obj).__name__}")
     return obj
 
@@ -108,8 +106,9 @@ class Environment:
         self.trajectory = _expect(trajectory, "trajectory", "a rotorfmu.trajectories object", "trajectory")
         self.wind_profile = _expect(NoWind() if wind_profile is None else wind_profile, "wind",
                                     "a rotorfmu.wind object", "wind_profile")
-        self.imu = _expect(Imu(p_BS=np.zeros(3,), R_BS=np.eye(3), sampling_rate=self.sim_rate) if imu is None else imu,
-                           "imu", "a rotorfmu.sensors.Imu", "imu")
+        if imu is None:
+            imu = Imu(p_BS=np.zeros(3,), R_BS=np.eye(3), sampling_rate=self.sim_rate)
+        self.imu = _expect(imu, "imu", "a rotorfmu.sensors.Imu", "imu")
         self.mocap = _expect(MotionCapture(sampling_rate=self.sim_rate, mocap_params=DEFAULT_MOCAP_PARAMS,
                                            with_artifacts=False) if mocap is None else mocap,
                              "mocap", "a rotorfmu.sensors.MotionCapture", "mocap")

@@ -3,7 +3,8 @@
 import numpy as np
 
 _HEADERS = (
-    ["time", "x", "y", "z", "xdot", "ydot", "zdot", "qx", "qy", "qz", "qw", "wx", "wy", "wz", "windx", "windy", "windz"],
+    ["time", "x", "y", "z", "xdot", "ydot", "zdot", "qx", "qy", "qz", "qw", "wx", "wy", "wz",
+     "windx", "windy", "windz"],
     ["xdes", "ydes", "zdes", "xdotdes", "ydotdes", "zdotdes", "xddotdes", "yddotdes", "zddotdes", "xdddotdes",
      "ydddotdes", "zdddotdes", "xddddotdes", "yddddotdes", "zddddotdes", "yawdes", "yawdotdes",
      "ax", "ay", "az", "ax_gt", "ay_gt", "az_gt", "gx", "gy", "gz",

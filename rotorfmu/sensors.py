@@ -56,7 +56,8 @@ class Imu:
     def __init__(self, accelerometer_params=_ACCEL, gyroscope_params=_GYRO, R_BS=np.eye(3), p_BS=np.zeros(3,),
                  sampling_rate=500, gravity_vector=np.array([0, 0, -9.81])):
         a, g = accelerometer_params, gyroscope_params
-        self.accel_bias = np.array(vector(_get(a, "initial_bias", "accelerometer_params"), 3, "accelerometer initial_bias"))
+        self.accel_bias = np.array(vector(_get(a, "initial_bias", "accelerometer_params"), 3,
+                                          "accelerometer initial_bias"))
         self.accel_variance = np.array(vector(_get(a, "noise_density", "accelerometer_params"), 3,
                                               "accelerometer noise_density", nonnegative=True))
         self.accel_random_walk = np.array(vector(_get(a, "random_walk", "accelerometer_params"), 3,

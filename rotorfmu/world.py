@@ -26,7 +26,8 @@ def _extents(value, where):
     except (TypeError, ValueError):
         raise UserError(f"{where}: extents {value!r} are not numbers") from None
     if e.shape != (6,) or not np.all(np.isfinite(e)):
-        raise UserError(f"{where}: extents must be 6 finite numbers [xmin, xmax, ymin, ymax, zmin, zmax], got {value!r}")
+        raise UserError(f"{where}: extents must be 6 finite numbers [xmin, xmax, ymin, ymax, zmin, zmax], "
+                        f"got {value!r}")
     if np.any(e[1::2] < e[0::2]):
         raise UserError(f"{where}: extents {e.tolist()} have a maximum below its minimum")
     return e

@@ -2,13 +2,12 @@
 
 import subprocess
 import sys
-import warnings
 
 import numpy as np
 import pytest
 
 from rotorfmu import Environment, ExitStatus, Multirotor, SE3Control, results_to_dataframe
-from rotorfmu.errors import SimulationError, UserError
+from rotorfmu.errors import UserError
 from rotorfmu.sensors import Imu, MotionCapture
 from rotorfmu.trajectories import HoverTraj, MinSnap, ThreeDCircularTraj
 from rotorfmu.vehicles import crazyflie, hummingbird
@@ -30,8 +29,10 @@ def environment(trajectory=None, initial_state=None, params=crazyflie, **kwargs)
 
 
 def test_import_rotorfmu_is_cheap():
-    code = "import sys, rotorfmu; print(sorted(m for m in ('numpy', 'rotorfmu.environment', 'fmpy') if m in sys.modules))"
-    assert subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.strip() == "[]"
+    code = ("import sys, rotorfmu\n"
+            "print(sorted(m for m in ('numpy', 'rotorfmu.environment', 'fmpy') if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "[]"
 
 
 def test_results_have_rotorpy_keys_shapes_and_exact_times():
@@ -50,7 +51,7 @@ def test_results_have_rotorpy_keys_shapes_and_exact_times():
             assert results[group][key].shape == ((n,) if width is None else (n, width)), (group, key)
     assert results["state_estimate"]["filter_state"].shape == (n, 0)
     assert results["exit"] is ExitStatus.TIMEOUT
-    np.testing.assert_allclose(results["imu_gt"]["accel"][0], [0, 0, 9.81], atol=0.5)  # specific force in hover-ish start
+    np.testing.assert_allclose(results["imu_gt"]["accel"][0], [0, 0, 9.81], atol=0.5)  # specific force, near hover
 
 
 def test_exit_status_is_rotorpys():
@@ -82,7 +83,7 @@ def test_hummingbird_without_aero_and_the_hexarotor_run():
     s = state(speeds=np.sqrt(hexarotor["mass"] * 9.81 / (n * hexarotor["k_eta"])))
     s["rotor_speeds"] = np.full(n, s["rotor_speeds"][0])
     results = environment(HoverTraj(), params=hexarotor, initial_state=s).run(t_final=1)
-    assert results["state"]["rotor_speeds"].shape == (101, n) and results["control"]["cmd_motor_speeds"].shape == (101, n)
+    assert results["state"]["rotor_speeds"].shape == results["control"]["cmd_motor_speeds"].shape == (101, n)
     assert np.linalg.norm(results["state"]["x"][-1]) < 1e-3
 
 
@@ -98,7 +99,8 @@ def test_collision_with_a_block_ends_the_run_where_rotorpy_does():
 
     from rotorfmu.trajectories import ConstantSpeed
 
-    data = {"bounds": {"extents": [-3, 3, -3, 3, -3, 3]}, "blocks": [{"extents": [1, 1.2, -1, 1, -1, 1], "color": [1, 0, 0]}]}
+    data = {"bounds": {"extents": [-3, 3, -3, 3, -3, 3]},
+            "blocks": [{"extents": [1, 1.2, -1, 1, -1, 1], "color": [1, 0, 0]}]}
     theirs = REnvironment(vehicle=RMultirotor(quad_params, initial_state=state()), controller=RSE3Control(quad_params),
                           trajectory=RConstantSpeed(init_pos=np.zeros(3), dist=2, speed=1), world=RWorld(data),
                           sim_rate=100).run(t_final=3)

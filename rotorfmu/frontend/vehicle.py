@@ -149,12 +149,12 @@ class Multirotor:
         ``step`` (s) and ``loop_rate`` (1/s) set the RK4 sub-steps (:meth:`substeps`).
         """
         p = self.quad_params
-        out = {k: v for k, v in body_parameters(p).items() if k not in ("k_eta", "k_m")}
-        out.update({"k_eta": float(p["k_eta"]), "k_m": float(p["k_m"])})
+        out = body_parameters(p)
         out.update({name: float(p[name]) for name in MULTIROTOR_REALS})
         s = self.initial_state
-        out.update({"aero": self.aero, "substeps": self.substeps(step, loop_rate), "rotor_coupling": 2, **indexed("x0", s["x"]),
-                    **indexed("v0", s["v"]), **indexed("q0", s["q"]), **indexed("w0", s["w"])})
+        out.update({"aero": self.aero, "substeps": self.substeps(step, loop_rate), "rotor_coupling": 2,
+                    **indexed("x0", s["x"]), **indexed("v0", s["v"]), **indexed("q0", s["q"]),
+                    **indexed("w0", s["w"])})
         return out
 
     def substeps(self, step, loop_rate=0.0):
