@@ -6,12 +6,14 @@ at t_k — the mocap velocity and the accelerometer — a direct feedthrough of 
 inputs; doStep commits that estimate and predicts it to t_k + h with the attitude,
 body rates and rotor speeds of t_k held. A covariance that does not factor is repaired
 by diagonal loading with a logged warning; a non-finite update is rejected (warning),
-so no NaN ever leaves the FMU. See fmus/README.md.
+so no NaN ever leaves the FMU. Outputs: ``wind_estimate[3]``, ``filter_state[6]``, the
+covariance diagonal ``covariance[6]`` and the full ``covariance_matrix[i,j]``. See
+fmus/README.md.
 """
 
 from pythonfmu.enums import Fmi2Status
 
-from rotorfmu_fmu_runtime import INPUT, OUTPUT, PARAMETER, TableSlave, real, vector
+from rotorfmu_fmu_runtime import INPUT, OUTPUT, PARAMETER, TableSlave, matrix, real, vector
 from rotorfmu_fmu_runtime.slots import MAX_ROTORS
 from rotorfmu_fmu_runtime.vehicle import check_vehicle, inertia, vehicle_variables
 from rotorfmu_models import checks
@@ -60,6 +62,8 @@ class WindUKF(TableSlave):
         *vector(real, "wind_estimate", 3, OUTPUT, "estimated wind, world", "m/s", depends=MEASUREMENTS),
         *vector(real, "filter_state", 6, OUTPUT, "filter state (v, wind), world", "m/s", depends=MEASUREMENTS),
         *vector(real, "covariance", 6, OUTPUT, "diagonal of the filter covariance", "m2/s2", depends=MEASUREMENTS),
+        *matrix(real, "covariance_matrix", 6, 6, OUTPUT, "filter covariance of (v, wind)", "m2/s2",
+                depends=MEASUREMENTS),
     ]
 
     def check_parameters(self):
@@ -92,6 +96,7 @@ class WindUKF(TableSlave):
         first = s["rotor_speeds"].start
         self.s_speeds = slice(first, first + n)
         self.s_wind, self.s_state, self.s_cov = s["wind_estimate"], s["filter_state"], s["covariance"]
+        self.s_matrix = s["covariance_matrix"]
         self.posterior = None
 
     def start(self):
@@ -116,6 +121,7 @@ class WindUKF(TableSlave):
         values[self.s_state] = mean
         values[self.s_wind] = mean[3:6]
         values[self.s_cov] = [cov[i][i] for i in range(6)]
+        values[self.s_matrix] = [c for row in cov for c in row]
 
     def step(self, t, h):
         if self.posterior is None or self.posterior[0] != self._measurements():

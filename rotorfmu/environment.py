@@ -73,9 +73,10 @@ class Environment:
     mocap : MotionCapture, optional
         Default RotorPy's Environment mocap (velocity density 0.001), no artifacts.
     world : World, optional
-        Bounds and blocks for the collision check; default unbounded free space
+        Bounds and blocks for the collision check (a ``rotorpy.world.World`` is taken
+        as its JSON data); default unbounded free space
         (RotorPy's default ±3 m world is never checked either).
-    estimator : None or NullEstimator
+    estimator : None, NullEstimator or rotorfmu.estimators.WindUKF
     camera : None
         Not supported; must be None.
     sim_rate : float
@@ -113,9 +114,14 @@ class Environment:
                                            with_artifacts=False) if mocap is None else mocap,
                              "mocap", "a rotorfmu.sensors.MotionCapture", "mocap")
         if world is not None and not isinstance(world, World):
-            raise UserError(f"Environment world: expected rotorfmu.world.World, got {type(world).__name__}")
+            if not isinstance(getattr(world, "world", None), dict):
+                raise UserError(f"Environment world: expected rotorfmu.world.World, got {type(world).__name__}")
+            world = World(world.world)  # e.g. rotorpy.world.World: the same JSON data
         self.world = world
         self.estimator = _resolve_estimator(estimator)
+        if getattr(self.estimator, "num_rotors", vehicle.num_rotors) != vehicle.num_rotors:
+            raise UserError(f"Environment: the estimator's quad_params have {self.estimator.num_rotors} rotors, "
+                            f"the vehicle's {vehicle.num_rotors}")
         if camera is not None:
             raise UserError("Environment camera: cameras are not supported by rotorfmu; pass camera=None")
         self.camera = None
@@ -126,7 +132,8 @@ class Environment:
 
     def layout(self, use_mocap=False):
         """The :class:`~rotorfmu.frontend.system.Layout` of this environment's system."""
-        return Layout(self.vehicle.num_rotors, self.vehicle.needs_abstraction, bool(use_mocap))
+        estimator = getattr(self.estimator, "measurements", "") if self.estimator.fmu_component() else ""
+        return Layout(self.vehicle.num_rotors, self.vehicle.needs_abstraction, bool(use_mocap), estimator)
 
     def parameter_values(self, seed=None):
         """``{component: {variable: value}}``: every FMU parameter this environment sets.
@@ -149,6 +156,8 @@ class Environment:
                   "mocap": self.mocap.fmu_parameters()}
         if self.vehicle.needs_abstraction:
             values["abstraction"] = self.vehicle.abstraction_parameters()
+        if self.estimator.fmu_component():
+            values["estimator"] = self.estimator.fmu_parameters()
         for component, s in zip(SEEDED, seeds):
             values[component]["seed"] = s
         return values

@@ -1,15 +1,19 @@
 """Estimators for :class:`rotorfmu.Environment`.
 
-Only the null estimator runs today: ``results['state_estimate']`` then holds empty
-``filter_state`` and ``covariance`` arrays of shape (N, 0), as RotorPy's. An estimator
-that runs in the simulation will be an FMU (a wind UKF is planned); the extension
-point is :meth:`NullEstimator.fmu_component`: an estimator returns the component it
-adds to the system (None for none) and the results it contributes.
+With the null estimator ``results['state_estimate']`` holds empty ``filter_state`` and
+``covariance`` arrays of shape (N, 0), as RotorPy's. :class:`WindUKF` adds the
+``estimator`` component (the WindUKF FMU) to the system: it reads the mocap attitude,
+body rates and velocity (or the true state), the IMU accelerometer and the motors'
+rotor speeds, and fills ``filter_state`` (N, 6) = (v, wind) in the world frame and
+``covariance`` (N, 6, 6). The extension point is :meth:`NullEstimator.fmu_component`:
+an estimator returns the component it adds to the system (None for none).
 """
 
 import numpy as np
 
 from .errors import UserError
+from .frontend.arguments import flag, indexed, number, vector
+from .frontend.vehicle import body_parameters, checked_params
 
 
 class NullEstimator:
@@ -26,14 +30,79 @@ class NullEstimator:
         return {"filter_state": np.zeros((n_points, 0)), "covariance": np.zeros((n_points, 0))}
 
 
+class WindUKF:
+    """rotorfmu's wind UKF: (v, wind) in the world frame on the vehicle's own drag model.
+
+    Unlike RotorPy's ``WindUKF`` (Euler angles, body velocity and wind, parasitic drag
+    only), the process model is the vehicle's translational dynamics with parasitic
+    drag c_D, rotor drag k_d, k_z and translational lift k_h (:mod:`rotorfmu.models.wind_estimation`),
+    so the wind is observable on the Crazyflie too. See ``rotorfmu/estimation/README.md``.
+
+    Parameters
+    ----------
+    quad_params : dict
+        The vehicle as the filter believes it to be: mass, geometry, k_eta and the drag
+        coefficients (e.g. from :func:`rotorfmu.estimation.calibrate`).
+    Q_velocity, Q_wind : float
+        Process noise variances per 1/sim_rate step of each velocity and wind component.
+    R_velocity, R_accel : float
+        Measurement noise variances: mocap velocity (m2/s2), accelerometer (m2/s4).
+    wind0 : array_like, shape (3,)
+        Initial wind estimate, world frame, m/s.
+    P0_velocity, P0_wind : float
+        Initial variances.
+    alpha, beta, kappa : float
+        Scaled sigma-point parameters.
+    use_mocap : bool
+        Read attitude, body rates and velocity from the mocap (default) or from the
+        vehicle's true state.
+    """
+
+    component = "estimator"
+
+    def __init__(self, quad_params, Q_velocity=1e-4, Q_wind=2e-3, R_velocity=5e-5, R_accel=1e-4,
+                 wind0=(0.0, 0.0, 0.0), P0_velocity=1e-2, P0_wind=4.0, alpha=0.1, beta=2.0, kappa=0.0,
+                 use_mocap=True):
+        self.quad_params = checked_params(quad_params, "WindUKF")
+        self.num_rotors = int(self.quad_params["num_rotors"])
+        self.tuning = {name: number(value, f"WindUKF {name}", positive=True) for name, value in
+                       (("Q_velocity", Q_velocity), ("Q_wind", Q_wind), ("R_velocity", R_velocity),
+                        ("R_accel", R_accel), ("P0_velocity", P0_velocity), ("P0_wind", P0_wind),
+                        ("alpha", alpha))}
+        self.tuning["beta"] = number(beta, "WindUKF beta")
+        self.tuning["kappa"] = number(kappa, "WindUKF kappa")
+        if alpha ** 2 * (6 + kappa) <= 0:
+            raise UserError(f"WindUKF kappa = {kappa!r} violates alpha^2 (6 + kappa) > 0")
+        self.wind0 = np.array(vector(wind0, 3, "WindUKF wind0"))
+        self.use_mocap = flag(use_mocap, "WindUKF use_mocap")
+        self.measurements = "mocap" if self.use_mocap else "state"
+
+    def fmu_component(self):
+        """The FMU component this estimator adds: ``"estimator"``."""
+        return self.component
+
+    def state_estimate(self, n_points):
+        """Placeholder arrays; a run replaces them by the recorded (N, 6) and (N, 6, 6) estimates."""
+        return NullEstimator().state_estimate(n_points)
+
+    def fmu_parameters(self):
+        """The WindUKF FMU's parameters, ``{name: value}``."""
+        p = self.quad_params
+        drag = {name: float(p[name]) for name in ("c_Dx", "c_Dy", "c_Dz", "k_d", "k_z", "k_h", "k_flap")}
+        return {**body_parameters(p), **drag, **self.tuning, **indexed("wind0", self.wind0)}
+
+
 def resolve(estimator):
-    """The estimator to use for ``estimator=`` (None or a null estimator), else a UserError."""
+    """The estimator to use for ``estimator=`` (None, a null estimator or a :class:`WindUKF`), else a UserError."""
+    if isinstance(estimator, WindUKF):
+        return estimator
     if estimator is None or isinstance(estimator, NullEstimator):
         return estimator or NullEstimator()
     if type(estimator).__name__ == "NullEstimator":  # rotorpy.estimators.nullestimator.NullEstimator
         return NullEstimator()
-    raise UserError(f"estimator={type(estimator).__name__}: rotorfmu runs only the null estimator so far "
-                    "(estimator=None or rotorfmu.estimators.NullEstimator())")
+    raise UserError(f"estimator={type(estimator).__name__}: rotorfmu runs the null estimator and its own "
+                    "wind UKF (estimator=None, rotorfmu.estimators.NullEstimator() or "
+                    "rotorfmu.estimators.WindUKF(quad_params))")
 
 
-__all__ = ["NullEstimator"]
+__all__ = ["NullEstimator", "WindUKF"]

@@ -20,7 +20,9 @@ def rotorpy_results(values, layout, sim_rate, exit_status, state_estimate):
     sim_rate : float
     exit_status : ExitStatus
     state_estimate : dict
-        ``filter_state`` and ``covariance`` arrays with N rows.
+        ``filter_state`` and ``covariance`` arrays with N rows, used when the layout
+        records no estimator (else the recorded ``filter_state`` (N, n) and
+        ``covariance`` (N, n, n)).
 
     Returns
     -------
@@ -30,11 +32,16 @@ def rotorpy_results(values, layout, sim_rate, exit_status, state_estimate):
     """
     index = column_index(layout)
     n_points = len(values)
-    groups = {"state": {}, "control": {}, "flat": {}, "imu": {}, "mocap": {}}
+    groups = {"state": {}, "control": {}, "flat": {}, "imu": {}, "mocap": {}, "state_estimate": {}}
     for (group, name), columns in index.items():
         block = values[:, columns]
         groups[group][name] = block[:, 0].copy() if block.shape[1] == 1 else block.copy()
     imu = groups.pop("imu")
+    estimate = groups.pop("state_estimate")
+    if estimate:
+        n = estimate["filter_state"].shape[1]
+        state_estimate = {"filter_state": estimate["filter_state"],
+                          "covariance": estimate["covariance"].reshape(n_points, n, n)}
     return {
         "time": np.arange(n_points) / float(sim_rate),
         "state": groups["state"],

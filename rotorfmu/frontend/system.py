@@ -12,6 +12,8 @@ Components: ``trajectory`` (Trajectory) -> ``controller`` (SE3Controller) ->
 [``abstraction`` (ControlAbstraction)] -> ``motors`` (Motors) -> ``vehicle``
 (Multirotor); ``wind`` (Wind) <-> ``vehicle``; ``vehicle`` -> ``imu`` (IMU), ``mocap``
 (Mocap); with ``use_mocap`` the controller reads the mocap outputs, else the vehicle's.
+With an estimator, ``estimator`` (WindUKF) reads q, w, v from ``mocap`` (or the
+vehicle), ``imu.accel`` and ``motors.rotor_speeds``.
 """
 
 import hashlib
@@ -29,7 +31,8 @@ from ..cosim.ssv import ParameterSet
 from ..cosim.system import Link, load_system, variable_unit
 
 SCRIPTS = {"trajectory": "trajectory", "controller": "se3_controller", "abstraction": "control_abstraction",
-           "motors": "motors", "vehicle": "multirotor", "wind": "wind", "imu": "imu", "mocap": "mocap"}
+           "motors": "motors", "vehicle": "multirotor", "wind": "wind", "imu": "imu", "mocap": "mocap",
+           "estimator": "wind_ukf"}
 FLAT_VECTORS = ("x", "x_dot", "x_ddot", "x_dddot", "x_ddddot")
 FLAT_SCALARS = ("yaw", "yaw_dot", "yaw_ddot")
 STATE = (("x", 3), ("v", 3), ("q", 4), ("w", 3))
@@ -40,17 +43,19 @@ MOCAP_OUTPUTS = (("x_measured", 3), ("v_measured", 3), ("q_measured", 4), ("w_me
 
 @dataclass(frozen=True)
 class Layout:
-    """What decides a system's structure: rotor count, low-level loop, controller feedback."""
+    """What decides a system's structure: rotor count, low-level loop, controller feedback,
+    estimator (``""`` none; ``"mocap"`` or ``"state"``: where the WindUKF reads q, w, v)."""
 
     num_rotors: int
     abstraction: bool
     use_mocap: bool
+    estimator: str = ""
 
     @property
     def components(self):
         """Component names in the SSD's order."""
         names = ["trajectory", "controller"] + (["abstraction"] if self.abstraction else [])
-        return names + ["motors", "vehicle", "wind", "imu", "mocap"]
+        return names + ["motors", "vehicle", "wind", "imu", "mocap"] + (["estimator"] if self.estimator else [])
 
 
 def _vec(name, n):
@@ -101,6 +106,13 @@ def connections(layout):
         connect("vehicle", _vec(name, size), "imu", _vec(name, size))
     for name, size in STATE:
         connect("vehicle", _vec(name, size), "mocap", _vec(name, size))
+    if layout.estimator:
+        for (name, size), (measured, _) in zip(STATE, MOCAP_OUTPUTS):
+            if name != "x":
+                source = ("mocap", measured) if layout.estimator == "mocap" else ("vehicle", name)
+                connect(source[0], _vec(source[1], size), "estimator", _vec(name, size))
+        connect("imu", _vec("accel", 3), "estimator", _vec("accel", 3))
+        connect("motors", _vec("rotor_speeds", n), "estimator", _vec("rotor_speeds", n))
     return links
 
 
@@ -126,6 +138,10 @@ def recorded(layout):
         groups.append((("imu", name), [f"imu.{v}" for v in _vec(name, 3)]))
     for name, size in MOCAP_OUTPUTS:
         groups.append((("mocap", name[0]), [f"mocap.{v}" for v in _vec(name, size)]))
+    if layout.estimator:
+        groups.append((("state_estimate", "filter_state"), [f"estimator.{v}" for v in _vec("filter_state", 6)]))
+        groups.append((("state_estimate", "covariance"),
+                       [f"estimator.covariance_matrix[{i},{j}]" for i in range(1, 7) for j in range(1, 7)]))
     return groups
 
 
