@@ -310,3 +310,33 @@ def test_master_until_hook_stops_and_includes_the_point():
     assert calls[0] == (0, len(names)) and calls[-1][0] == 7 and len(results) == 8
     with Master(system, record=names) as master:
         assert len(master.run(until=lambda k, values: True)) == 1
+
+
+def test_python_side_objects_evaluate_like_rotorpys(rng):
+    from rotorpy.controllers.quadrotor_control import SE3Control as RSE3Control
+    from rotorpy.trajectories.minsnap import MinSnap as RMinSnap
+    from rotorpy.vehicles.crazyflie_params import quad_params
+
+    state_ = {"x": rng.normal(size=3), "v": rng.normal(size=3), "w": rng.normal(size=3),
+              "q": (lambda q: q / np.linalg.norm(q))(rng.normal(size=4))}
+    points = np.array([[0, 0, 0], [1, 0, 0.5], [1, 1, 1]])
+    ours, theirs = MinSnap(points, v_avg=1.2), RMinSnap(points, v_avg=1.2, verbose=False)
+    flat = ThreeDCircularTraj(radius=[1, 0.5, 0.2]).update(0.7)
+    expected = RSE3Control(quad_params).update(0.7, state_, flat)
+    for key, value in SE3Control(crazyflie).update(0.7, state_, flat).items():
+        np.testing.assert_allclose(value, expected[key], rtol=1e-9, atol=1e-12, err_msg=key)
+    for t in (0.3, 1.1, 5.0):
+        np.testing.assert_allclose(ours.update(t)["x"], theirs.update(t)["x"], atol=1e-6)
+
+
+def test_verbose_prints_rotorpys_summary(capsys):
+    environment().run(t_final=0.2, verbose=True)
+    out = capsys.readouterr().out
+    assert "SIM TIME -- 0.20 seconds" in out and "EXIT STATUS -- Timeout" in out
+
+
+def test_a_rotorpy_world_is_taken_as_data():
+    from rotorpy.world import World as RWorld
+
+    results = environment(ThreeDCircularTraj(), world=RWorld.empty((-0.5, 0.5, -0.5, 0.5, -0.5, 0.5))).run(t_final=3)
+    assert results["exit"] is ExitStatus.COLLISION
