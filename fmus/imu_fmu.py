@@ -7,12 +7,12 @@ not rotate the gyro). The IMU samples at ``sampling_rate``
 each bias walks once per sample that fell due and one white-noise vector is drawn
 per sensor; the outputs are then recomputed from the current inputs plus that stored
 noise whenever the inputs change, and hold until the next sample. With a seeded
-``random.Random`` whose state is part of the FMU state. See fmus/README.md.
+``random.Random`` stream of its own (``rotorfmu_fmu_runtime.noise``) whose state is
+part of the FMU state. See fmus/README.md.
 """
 
-import random
-
 from rotorfmu_fmu_runtime import INPUT, OUTPUT, PARAMETER, TableSlave, integer, matrix, real, vector
+from rotorfmu_fmu_runtime.noise import generator, get_state, set_state
 from rotorfmu_fmu_runtime.sampling import SampleClock
 from rotorfmu_models import checks
 from rotorfmu_models.imu import angular_rate, bias_walk, noisy, specific_force, white_noise_sigma
@@ -96,7 +96,7 @@ class IMU(TableSlave):
         self.sigma_a = [white_noise_sigma(d, rate) for d in v("accel_noise_density")]
         self.sigma_g = [white_noise_sigma(d, rate) for d in v("gyro_noise_density")]
         self.walk_a, self.walk_g = v("accel_random_walk"), v("gyro_random_walk")
-        self.rng = random.Random(v("seed"))
+        self.rng = generator("IMU", v("seed"))
         self.clock = SampleClock(getattr(self, "start_time", 0.0), rate)
         s = self.slots
         self.s_in = [s[name] for name in ACCEL_INPUTS]
@@ -138,14 +138,12 @@ class IMU(TableSlave):
         values[s_gyro_true] = g_true
 
     def internal_state(self):
-        version, internal, gauss_next = self.rng.getstate()
-        return {"rng": [version, list(internal), gauss_next], "taken": self.clock.taken,
+        return {"rng": get_state(self.rng), "taken": self.clock.taken,
                 "start_time": self.clock.start_time, "live": self.live, "noise": list(self.noise),
                 "bias": [list(self.bias_a), list(self.bias_g)]}
 
     def restore_internal_state(self, data):
-        version, internal, gauss_next = data["rng"]
-        self.rng.setstate((version, tuple(internal), gauss_next))
+        set_state(self.rng, data["rng"])
         self.clock.start_time, self.clock.taken = data["start_time"], data["taken"]
         self.live, self.noise = data["live"], list(data["noise"])
         self.bias_a, self.bias_g = (tuple(b) for b in data["bias"])

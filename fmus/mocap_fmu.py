@@ -5,12 +5,12 @@ white noise of density N scaled by sqrt(f_s / 2), the attitude perturbed by a sm
 random body-frame rotation, and optional velocity and rate spikes. Sampling as the
 IMU (``rotorfmu_fmu_runtime.sampling``): noise and spikes are drawn once per sample,
 the outputs follow the inputs plus that stored noise and hold between samples.
-Seeded ``random.Random``, its state part of the FMU state. See fmus/README.md.
+A seeded stream of its own (``rotorfmu_fmu_runtime.noise``), its state part of the
+FMU state. See fmus/README.md.
 """
 
-import random
-
 from rotorfmu_fmu_runtime import INPUT, OUTPUT, PARAMETER, TableSlave, boolean, integer, real, vector
+from rotorfmu_fmu_runtime.noise import generator, get_state, set_state
 from rotorfmu_fmu_runtime.sampling import SampleClock
 from rotorfmu_models import checks
 from rotorfmu_models.imu import white_noise_sigma
@@ -71,7 +71,7 @@ class Mocap(TableSlave):
         rate = v("sampling_rate")
         self.sigma = [[white_noise_sigma(d, rate) for d in v(name)] for name in DENSITIES]
         self.artifacts = v("with_artifacts")
-        self.rng = random.Random(v("seed"))
+        self.rng = generator("Mocap", v("seed"))
         self.clock = SampleClock(getattr(self, "start_time", 0.0), rate)
         s = self.slots
         self.s_in = [s[name] for name in ("x", "v", "q", "w")]
@@ -111,14 +111,12 @@ class Mocap(TableSlave):
         values[s_wm] = [a + s * e + p for a, s, e, p in zip(w, s_w, n[9:12], w_spike)]
 
     def internal_state(self):
-        version, internal, gauss_next = self.rng.getstate()
-        return {"rng": [version, list(internal), gauss_next], "taken": self.clock.taken,
+        return {"rng": get_state(self.rng), "taken": self.clock.taken,
                 "start_time": self.clock.start_time, "live": self.live, "noise": list(self.noise),
                 "spikes": self.spikes}
 
     def restore_internal_state(self, data):
-        version, internal, gauss_next = data["rng"]
-        self.rng.setstate((version, tuple(internal), gauss_next))
+        set_state(self.rng, data["rng"])
         self.clock.start_time, self.clock.taken = data["start_time"], data["taken"]
         self.live, self.noise = data["live"], list(data["noise"])
         self.spikes = [list(s) for s in data["spikes"]]

@@ -6,12 +6,12 @@ profile. The profile is evaluated at the communication point plus ``lead_time``
 (0 by default; 1/sim_rate reproduces RotorPy's loop, which samples the wind for the
 step [t_k, t_k+1] at t_k+1). The tunnel depends on the position input, so ``wind``
 is a direct feedthrough of ``x``. Dryden gusts and the random ladder draw from a
-``random.Random(seed)`` whose state is part of the FMU state. See fmus/README.md.
+``random.Random`` stream of its own (``rotorfmu_fmu_runtime.noise``) whose
+state is part of the FMU state. See fmus/README.md.
 """
 
-import random
-
 from rotorfmu_fmu_runtime import INPUT, OUTPUT, PARAMETER, TableSlave, boolean, integer, real, vector
+from rotorfmu_fmu_runtime.noise import generator, get_state, set_state
 from rotorfmu_models import checks
 from rotorfmu_models.wind import DrydenTurbulence, LadderWind, sinusoid_wind, wind_tunnel
 
@@ -93,7 +93,7 @@ class Wind(TableSlave):
         self.kind = v("kind")
         self.mean = tuple(v("mean"))
         self.lead = v("lead_time")
-        self.rng = random.Random(v("seed"))
+        self.rng = generator("Wind", v("seed"))
         self.s_x, self.s_wind = self.slots["x"], self.slots["wind"]
         self.profile = (0.0, 0.0, 0.0)
         if self.kind == LADDER:
@@ -140,8 +140,7 @@ class Wind(TableSlave):
         values[self.s_wind] = [m + p for m, p in zip(self.mean, profile)]
 
     def internal_state(self):
-        version, internal, gauss_next = self.rng.getstate()
-        data = {"rng": [version, list(internal), gauss_next], "profile": list(self.profile)}
+        data = {"rng": get_state(self.rng), "profile": list(self.profile)}
         if self.kind == LADDER:
             data["ladder"] = [list(self.ladder.index), list(self.ladder.timer)]
         elif self.kind == DRYDEN:
@@ -149,8 +148,7 @@ class Wind(TableSlave):
         return data
 
     def restore_internal_state(self, data):
-        version, internal, gauss_next = data["rng"]
-        self.rng.setstate((version, tuple(internal), gauss_next))
+        set_state(self.rng, data["rng"])
         self.profile = tuple(data["profile"])
         if self.kind == LADDER:
             self.ladder.index, self.ladder.timer = (list(a) for a in data["ladder"])

@@ -346,7 +346,7 @@ def test_dryden_is_the_exact_filter_on_the_seeded_gaussians(instance):
     params = dict(sigma=[1.5, 1.0, 0.5], airspeed=4.0, altitude=3.0, heading=0.4)
     inst = instance("Wind", kind=4, mean=[2.0, 0.0, 0.0], seed=11, **params).init()
     ours = wind_series(inst, 200)
-    rng = random.Random(11)
+    rng = random.Random("Wind:11")  # each FMU seeds its own stream
     truth = DrydenTurbulence(params["sigma"], params["airspeed"], params["altitude"], H, lambda: rng.gauss(0.0, 1.0),
                              heading=0.4)
     theirs = [truth.wind()] + [truth.advance(H) for _ in range(200)]
@@ -415,7 +415,7 @@ def test_imu_noise_is_drawn_once_per_sample_from_the_seed(instance, rng):
     inst = instance("IMU", seed=7, accel_bias0=[0.1, 0.0, -0.1]).init()
     sigma_a = imu_model.white_noise_sigma(0.038 ** 2, 100.0)
     sigma_g = imu_model.white_noise_sigma(0.01 ** 2, 100.0)
-    draws = random.Random(7)
+    draws = random.Random("IMU:7")
     u = imu_inputs(rng)
     inst.set(**u)
     n = [draws.gauss(0.0, 1.0) for _ in range(6)]
@@ -484,7 +484,7 @@ def test_mocap_noise_is_the_seeded_gaussians(instance, rng):
     inst = instance("Mocap", seed=4).init()
     state = random_state(rng)
     inst.set(**state)
-    draws = random.Random(4)
+    draws = random.Random("Mocap:4")
     n = [draws.gauss(0.0, 1.0) for _ in range(12)]
     sigma = {k: imu_model.white_noise_sigma(d, 100.0) for k, d in (("x", 0.0005), ("v", 0.0010), ("q", 0.0005),
                                                                       ("w", 0.0005))}
@@ -539,3 +539,19 @@ def test_linear_controller_on_twelve_states_ignores_rotor_speeds(instance, rng):
     inst.set(x=[0.1, 0.0, 0.0])
     np.testing.assert_allclose(inst.get("cmd_motor_speeds", 4), np.array([100.0, 200.0, 300.0, 400.0]) - 0.1 * K[:, 0],
                                rtol=1e-14)
+
+
+def test_one_seed_gives_each_fmu_its_own_stream(instance, rng):
+    """A master's --seed sets every seed alike; the IMU's and the mocap's noise must still be independent."""
+    imu = instance("IMU", seed=1, accel_noise_density=[1.0] * 3, gyro_noise_density=[1.0] * 3).init()
+    mocap = instance("Mocap", seed=1, **{name: [1.0] * 3 for name in ("pos_noise_density", "vel_noise_density",
+                                                                      "att_noise_density", "rate_noise_density")})
+    mocap.init()
+    a, b = [], []
+    for _ in range(300):
+        a.append(np.array(imu.get("accel", 3)) - imu.get("accel_true", 3))
+        b.append(mocap.get("x_measured", 3))
+        imu.step(H)
+        mocap.step(H)
+    a, b = np.ravel(a), np.ravel(b)
+    assert abs(np.corrcoef(a, b)[0, 1]) < 0.15
