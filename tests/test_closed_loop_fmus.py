@@ -555,3 +555,19 @@ def test_one_seed_gives_each_fmu_its_own_stream(instance, rng):
         mocap.step(H)
     a, b = np.ravel(a), np.ravel(b)
     assert abs(np.corrcoef(a, b)[0, 1]) < 0.15
+
+
+def test_imu_faster_than_the_grid_walks_its_bias_once_per_sample(instance, rng):
+    """500 Hz on a 100 Hz grid: five bias walks per step, one white-noise draw for the point."""
+    inst = instance("IMU", seed=9, sampling_rate=500.0, accel_noise_density=[0.0] * 3, gyro_noise_density=[0.0] * 3,
+                    accel_random_walk=[0.5, 0.2, 0.1], gyro_random_walk=[0.0] * 3).init()
+    inst.set(**imu_inputs(rng))
+    inst.step(H)
+    draws = random.Random("IMU:9")
+    [draws.gauss(0.0, 1.0) for _ in range(6)]  # sample 0: white noise only
+    bias = (0.0, 0.0, 0.0)
+    for _ in range(5):
+        bias = imu_model.bias_walk(bias, (0.5, 0.2, 0.1), 500.0, lambda: draws.gauss(0.0, 1.0))
+        [draws.gauss(0.0, 1.0) for _ in range(3)]  # the gyro's walk
+    np.testing.assert_allclose(np.array(inst.get("accel", 3)) - inst.get("accel_true", 3), bias, rtol=1e-9,
+                               atol=1e-15)
