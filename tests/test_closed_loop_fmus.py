@@ -571,3 +571,21 @@ def test_imu_faster_than_the_grid_walks_its_bias_once_per_sample(instance, rng):
         [draws.gauss(0.0, 1.0) for _ in range(3)]  # the gyro's walk
     np.testing.assert_allclose(np.array(inst.get("accel", 3)) - inst.get("accel_true", 3), bias, rtol=1e-9,
                                atol=1e-15)
+
+
+def test_a_later_start_time_is_where_time_and_samples_start(fmus):
+    """setupExperiment's start time: the trajectory is evaluated there, sensor samples count from there."""
+    f = 0.3
+    inst = Instance(fmus["Trajectory"], start_time=2.0, kind=1, radius=[1.0, 1.0, 0.0], freq=[f, f, 0.0]).init()
+    reference = ThreeDCircularTraj(radius=np.array([1.0, 1.0, 0.0]), freq=np.array([f, f, 0.0]))
+    np.testing.assert_allclose(inst.get("x", 3), reference.update(2.0)["x"], rtol=1e-14, atol=1e-15)
+    inst.step(H)
+    np.testing.assert_allclose(inst.get("x", 3), reference.update(2.0 + H)["x"], rtol=1e-14, atol=1e-15)
+    inst.free()
+    imu = Instance(fmus["IMU"], start_time=2.0, sampling_rate=50.0).init()
+    seen = []
+    for _ in range(4):
+        seen.append(imu.get("accel", 3))
+        imu.step(H)
+    imu.free()
+    assert [seen[k] != seen[k - 1] for k in (1, 2, 3)] == [False, True, False]
