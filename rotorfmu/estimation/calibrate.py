@@ -1,0 +1,118 @@
+"""Drag calibration: fly a known trajectory in still air and fit the drag model to it.
+
+The paper's procedure, through :class:`rotorfmu.Environment`: a minimum-snap flight out
+and back along each axis (0 -> d x -> 0 -> d y -> 0 -> d z -> 0 at ``v_avg``, by default
+5 m at 2 m/s: 15 s), SE(3)
+control, the IMU and the mocap with their default noise. The drag coefficients are then
+fitted by :func:`.fit.fit_drag` from what a real vehicle would record: the mocap
+velocity, attitude and body rates, the rotor speeds and the accelerometer. Nothing of
+the simulated vehicle's drag reaches the fit except through those measurements.
+"""
+
+import copy
+
+import numpy as np
+
+from ..errors import SimulationError
+from ..models.multirotor import MultirotorParams, hover_rotor_speed
+from .fit import COEFFICIENTS, fit_drag
+
+
+class CalibrationError(SimulationError):
+    """The calibration flight did not end normally (the vehicle diverged)."""
+
+
+def calibration_waypoints(distance=5.0):
+    """0 -> d x -> 0 -> d y -> 0 -> d z -> 0, shape (7, 3)."""
+    d = float(distance)
+    return np.array([[0, 0, 0], [d, 0, 0], [0, 0, 0], [0, d, 0], [0, 0, 0], [0, 0, d], [0, 0, 0]], dtype=float)
+
+
+def hover_state(quad_params, x=(0.0, 0.0, 0.0)):
+    """An initial state at rest at ``x`` with the rotors at the hover speed of ``quad_params``."""
+    omega = hover_rotor_speed(MultirotorParams.from_quad_params(quad_params))
+    return {"x": np.array(x, dtype=float), "v": np.zeros(3), "q": np.array([0.0, 0.0, 0.0, 1.0]), "w": np.zeros(3),
+            "wind": np.zeros(3), "rotor_speeds": np.full(int(quad_params["num_rotors"]), omega)}
+
+
+def fly_calibration(quad_params, distance=5.0, v_avg=2.0, seed=0, sim_rate=100):
+    """Fly the calibration trajectory in still air; RotorPy's results dict.
+
+    The flight lasts the trajectory's duration (6 d / v_avg) rounded up to a step.
+
+    Raises
+    ------
+    CalibrationError
+        If the flight ends in anything but a timeout (over-speed, NaN, ...).
+    """
+    from .. import Environment, Multirotor, SE3Control
+    from ..frontend.exits import ExitStatus
+    from ..trajectories import MinSnap
+
+    trajectory = MinSnap(calibration_waypoints(distance), v_avg=v_avg)
+    t_final = np.ceil(trajectory.t_keyframes[-1] * sim_rate - 1e-9) / sim_rate
+    env = Environment(vehicle=Multirotor(quad_params, initial_state=hover_state(quad_params)),
+                      controller=SE3Control(quad_params), trajectory=trajectory, sim_rate=sim_rate)
+    try:
+        results = env.run(t_final=t_final, seed=seed)
+    except SimulationError as error:
+        raise CalibrationError(f"calibration flight failed: {error}", error.results) from None
+    if results["exit"] is not ExitStatus.TIMEOUT:
+        raise CalibrationError(f"calibration flight ended at t = {results['time'][-1]:.2f} s: "
+                               f"{results['exit'].name}", results)
+    return results
+
+
+def fit_flight(quad_params, results, skip=1):
+    """Fit the drag coefficients to a flight's measurements (every ``skip``-th sample).
+
+    Returns
+    -------
+    dict
+        The coefficients (RotorPy's names) and ``rms_residual`` (m/s^2).
+    """
+    mocap, rows = results["mocap_measurements"], slice(None, None, skip)
+    return fit_drag(MultirotorParams.from_quad_params(quad_params), mocap["v"][rows], mocap["q"][rows],
+                    mocap["w"][rows], results["state"]["rotor_speeds"][rows], results["imu_measurements"]["accel"][rows])
+
+
+def calibrate(quad_params, *, distance=5.0, v_avg=2.0, seed=0, sim_rate=100, skip=1, info=False):
+    """Fly the calibration trajectory in still air and fit the drag coefficients.
+
+    Parameters
+    ----------
+    quad_params : dict
+        The vehicle that flies (RotorPy's keys). Its mass, inertia, geometry and k_eta
+        are taken as known; its drag coefficients are what the flight measures.
+    distance : float
+        Length of each out-and-back leg, m (the paper's 5).
+    v_avg : float
+        Average speed of the minimum-snap time allocation, m/s. The paper flies at 1
+        (30 s); the default 2 (15 s, peaks of about 3-4 m/s) separates the quadratic
+        parasitic drag from the linear rotor drag better and costs half the time.
+    seed : int
+        Seed of the flight's sensor noise.
+    sim_rate : float
+        Hz.
+    skip : int
+        Fit every ``skip``-th sample.
+    info : bool
+        Also return the fit's details (coefficients, ``rms_residual``) and the flight.
+
+    Returns
+    -------
+    dict or (dict, dict, dict)
+        A copy of ``quad_params`` with ``c_Dx``, ``c_Dy``, ``c_Dz``, ``k_d``, ``k_z``,
+        ``k_h`` replaced by the fitted values — the parameters to give the filter; with
+        ``info``, also the fit and the flight's results.
+
+    Raises
+    ------
+    CalibrationError
+        If the vehicle does not complete the flight.
+    """
+    results = fly_calibration(quad_params, distance, v_avg, seed, sim_rate)
+    fitted = fit_flight(quad_params, results, skip)
+    believed = copy.deepcopy(quad_params)
+    believed.update({name: fitted[name] for name in COEFFICIENTS})
+    return (believed, fitted, results) if info else believed
