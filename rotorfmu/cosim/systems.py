@@ -139,13 +139,16 @@ def _connect(source, target, spec, target_prefix=""):
 
 
 def substeps_for(vehicle, step_size):
-    """RK4 sub-steps per communication step: each at most tau_m / 2 (1 for the Crazyflies, 4 for the hummingbird).
+    """RK4 sub-steps per communication step under SE(3) control, the front end's rule.
 
-    The rotor speed inside a step is exact (rotor_coupling 2), but a motor time constant
-    short against the step makes the attitude dynamics fast; at tau_m = 5 ms and 10 ms
-    steps one RK4 step leaves 1.1e-4 m against RotorPy on the circle, four leave 7e-7 m.
+    max(ceil(h / tau_m), ceil(h kd_att)) (``docs/porting-from-rotorpy.md``): no sub-step
+    longer than the motor time constant, and more where the sampled attitude loop is
+    fast. The Crazyflie 1, the hummingbird 2 (tau_m = 5 ms: one RK4 step leaves 1.1e-4 m
+    against RotorPy on the circle, two 9.8e-6 m), the Crazyflie brushless 4.
     """
-    return max(1, math.ceil(2.0 * step_size / get(vehicle)["tau_m"] - 1e-9))
+    p = get(vehicle)
+    kd_att = float(p.get("kd_att", SE3_ATTITUDE_GAINS["kd_att"]))
+    return max(1, math.ceil(step_size / p["tau_m"] - 1e-9), math.ceil(step_size * kd_att - 1e-9))
 
 
 def _initial_state(x0, v0, substeps=1):
