@@ -15,6 +15,8 @@ import traceback
 
 import pandas as pd
 
+from ..errors import UserError
+
 
 def _run_one(trial, seed):
     start = time.perf_counter()
@@ -54,7 +56,18 @@ class ProgressBar:
         self.stream.flush()
 
 
-def run_study(trial, trials, seed=0, *, workers=None, scheduler=None, progress=True):
+def connect(scheduler, timeout=10.0):
+    """A dask ``Client`` of the scheduler at ``scheduler``, or a UserError if it cannot be reached."""
+    from dask.distributed import Client
+
+    try:
+        return Client(scheduler, timeout=timeout)
+    except Exception as error:  # noqa: BLE001 - OSError, TimeoutError, ValueError for a bad address, ...
+        reason = str(error).strip().splitlines()[0] if str(error).strip() else type(error).__name__
+        raise UserError(f"cannot reach a dask scheduler at {scheduler!r} within {timeout:g} s: {reason}") from None
+
+
+def run_study(trial, trials, seed=0, *, workers=None, scheduler=None, progress=True, connect_timeout=10.0):
     """Run ``trial(seed + i)`` for i = 0 .. trials - 1 on dask; one row per trial.
 
     Parameters
@@ -72,18 +85,25 @@ def run_study(trial, trials, seed=0, *, workers=None, scheduler=None, progress=T
         Address of an existing dask scheduler; then ``workers`` is ignored.
     progress : bool
         Show a progress bar on stderr.
+    connect_timeout : float
+        Seconds to wait for ``scheduler``.
 
     Returns
     -------
     pandas.DataFrame
         Sorted by seed, with ``status`` ("ok" or "failed"), ``reason``, ``seed`` and
         ``wall_time`` beside the trial's own columns.
+
+    Raises
+    ------
+    UserError
+        If ``scheduler`` cannot be reached.
     """
     from dask.distributed import Client, LocalCluster, as_completed
 
     seeds = [seed + i for i in range(trials)]
     if scheduler is not None:
-        client, cluster = Client(scheduler), None
+        client, cluster = connect(scheduler, connect_timeout), None
     else:
         n = workers or os.cpu_count() or 1
         cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
