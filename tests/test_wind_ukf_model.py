@@ -7,9 +7,9 @@ import pytest
 
 from rotorfmu import vehicles
 from rotorfmu.models import linalg, ukf
-from rotorfmu.models.multirotor import MultirotorParams, hover_rotor_speed
+from rotorfmu.models.multirotor import MultirotorParams, body_wrench, hover_rotor_speed
 from rotorfmu.models.rotation import quaternion_from_euler_zyx, rotation_matrix
-from rotorfmu.models.wind_estimation import WindUKF, specific_force
+from rotorfmu.models.wind_estimation import HeldInputForce, WindUKF, specific_force
 
 
 @pytest.mark.parametrize("name", ["crazyflie", "hummingbird"])
@@ -80,3 +80,18 @@ def test_non_finite_measurement_never_reaches_the_estimate():
     assert estimator.corrected_mean == before
     assert all(np.isfinite(estimator.mean)) and all(np.isfinite(np.ravel(estimator.covariance)))
     np.testing.assert_allclose(estimator.wind, before[3:6], atol=1e-12)
+
+
+@pytest.mark.parametrize("aero", [True, False])
+def test_held_input_force_is_body_wrench_regrouped(rng, aero):
+    """The filter's per-step force model equals the simulation's body force, to rounding."""
+    quad_params = vehicles.get("hummingbird")
+    quad_params.update(c_Dx=0.011, c_Dy=0.004, c_Dz=0.02, k_d=3.1e-4, k_z=5.5e-4, k_h=4e-3)
+    params = MultirotorParams.from_quad_params(quad_params, aero=aero)
+    for _ in range(20):
+        w = rng.normal(scale=2.0, size=3)
+        omega = rng.uniform(300, 700, size=4)
+        force = HeldInputForce(params, w, omega)
+        for airspeed in rng.normal(scale=4.0, size=(5, 3)):
+            expected = np.array(body_wrench(params, w, omega, airspeed)[0]) / params.mass
+            np.testing.assert_allclose(force(*airspeed), expected, rtol=1e-12, atol=1e-12)

@@ -16,6 +16,8 @@ factorisation fails, the covariance is repaired (diagonal loading until it facto
 and the repair is reported to the caller, which logs it.
 """
 
+from operator import mul
+
 from .linalg import add, cholesky, cholesky_solve, scale, sub, symmetrized, transpose
 
 
@@ -70,23 +72,24 @@ def robust_cholesky(matrix, max_tries=30):
 
 def weighted_mean(weights, vectors):
     """sum_i w_i v_i."""
-    n = len(vectors[0])
-    return [sum(w * v[k] for w, v in zip(weights, vectors)) for k in range(n)]
+    return [sum(map(mul, weights, component)) for component in zip(*vectors)]
 
 
 def weighted_cross_covariance(weights, a, a_mean, b, b_mean):
     """sum_i w_i (a_i - a_mean)(b_i - b_mean)^T."""
-    rows, cols = len(a_mean), len(b_mean)
-    total = [[0.0] * cols for _ in range(rows)]
-    for w, ai, bi in zip(weights, a, b):
-        da = sub(ai, a_mean)
-        db = sub(bi, b_mean)
-        for r in range(rows):
-            wr = w * da[r]
-            row = total[r]
-            for c in range(cols):
-                row[c] += wr * db[c]
-    return total
+    # one column per component, across the points: every entry is one C-level dot product
+    weighted = [[w * (x - m) for w, x in zip(weights, column)] for column, m in zip(zip(*a), a_mean)]
+    if a is b and a_mean is b_mean:
+        deviations = [[x - m for x in column] for column, m in zip(zip(*b), b_mean)]
+        n = len(deviations)
+        total = [[0.0] * n for _ in range(n)]
+        for r in range(n):
+            row = weighted[r]
+            for c in range(r, n):
+                total[r][c] = total[c][r] = sum(map(mul, row, deviations[c]))
+        return total
+    deviations = [[x - m for x in column] for column, m in zip(zip(*b), b_mean)]
+    return [[sum(map(mul, row, column)) for column in deviations] for row in weighted]
 
 
 def predict(sigma, mean, covariance, process, process_noise):
@@ -115,5 +118,6 @@ def update(sigma, mean, covariance, points, measure, measurement, measurement_no
 
 def outer_product_sum(K, S):
     """K S K^T."""
-    KS = [[sum(k * s for k, s in zip(row, col)) for col in transpose(S)] for row in K]
-    return [[sum(a * b for a, b in zip(r1, r2)) for r2 in K] for r1 in KS]
+    columns = list(zip(*S))
+    KS = [[sum(map(mul, row, col)) for col in columns] for row in K]
+    return [[sum(map(mul, r1, r2)) for r2 in K] for r1 in KS]

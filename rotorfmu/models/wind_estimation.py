@@ -16,7 +16,14 @@ of mass, which sees the wind through the drag forces:
 
 Because the rotor drag -omega_i diag(k_d, k_d, k_z) v_i is there, the wind is
 observable even on a vehicle without parasitic drag (the Crazyflie).
+
+Within one step q, w and the rotor speeds are held, so the body force is a fixed
+quadratic in the body airspeed; :class:`HeldInputForce` gathers its coefficients once
+per step (the same sums as :func:`.multirotor.body_wrench`, regrouped), and the 2 x 13
+sigma points of a step each cost a handful of multiplications.
 """
+
+import math
 
 from . import ukf, vec3
 from .linalg import diagonal
@@ -40,6 +47,50 @@ def specific_force(p, R, v, wind, w, rotor_speeds):
     body_airspeed = vec3.transpose_matvec(R, vec3.sub(v, wind))
     force_body, _ = body_wrench(p, w, rotor_speeds, body_airspeed)
     return tuple(f / p.mass for f in force_body)
+
+
+class HeldInputForce:
+    """F_B(v_B) / m for body rates and rotor speeds held: body_wrench's force, regrouped.
+
+    With c_i = w x r_i, S = sum omega_i and n rotors:
+
+        F_x / m = -k_d (S v_x + sum omega_i c_ix) / m - |v_B| c_Dx v_x / m
+        F_y / m = -k_d (S v_y + sum omega_i c_iy) / m - |v_B| c_Dy v_y / m
+        F_z / m = (sum k_eta omega_i^2 - k_z (S v_z + sum omega_i c_iz)
+                   + k_h sum ((v_x + c_ix)^2 + (v_y + c_iy)^2)) / m - |v_B| c_Dz v_z / m
+    """
+
+    def __init__(self, p, w, rotor_speeds):
+        inv_m = 1.0 / p.mass
+        thrust = total = sx = sy = sz = cx = cy = cc = 0.0
+        for r, omega in zip(p.rotor_positions, rotor_speeds):
+            c = vec3.cross(w, r)
+            thrust += p.k_eta * omega * omega
+            total += omega
+            sx += omega * c[0]
+            sy += omega * c[1]
+            sz += omega * c[2]
+            cx += c[0]
+            cy += c[1]
+            cc += c[0] * c[0] + c[1] * c[1]
+        self.aero = p.aero
+        if not p.aero:
+            self.f0 = (0.0, 0.0, thrust * inv_m)
+            return
+        self.f0 = (-p.k_d * sx * inv_m, -p.k_d * sy * inv_m, (thrust - p.k_z * sz + p.k_h * cc) * inv_m)
+        self.linear = (-p.k_d * total * inv_m, -p.k_d * total * inv_m, -p.k_z * total * inv_m)
+        self.lift = (p.k_h * p.num_rotors * inv_m, 2.0 * p.k_h * cx * inv_m, 2.0 * p.k_h * cy * inv_m)
+        self.c_D = tuple(c * inv_m for c in p.c_D)
+
+    def __call__(self, vx, vy, vz):
+        """(F_x, F_y, F_z) / m at the body airspeed (vx, vy, vz), m/s^2."""
+        if not self.aero:
+            return self.f0
+        f0, k, (kh, khx, khy), c_D = self.f0, self.linear, self.lift, self.c_D
+        speed = math.sqrt(vx * vx + vy * vy + vz * vz)
+        return (f0[0] + (k[0] - speed * c_D[0]) * vx,
+                f0[1] + (k[1] - speed * c_D[1]) * vy,
+                f0[2] + (k[2] - speed * c_D[2]) * vz + kh * (vx * vx + vy * vy) + khx * vx + khy * vy)
 
 
 class WindUKF:
@@ -83,15 +134,22 @@ class WindUKF:
         return [self.covariance[i][i] for i in range(STATE_SIZE)]
 
     def _models(self, q, w, rotor_speeds):
-        p, dt = self.params, self.dt
-        R = rotation_matrix(q)
+        dt = self.dt
+        (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = rotation_matrix(q)
+        force = HeldInputForce(self.params, w, rotor_speeds)
+        gx, gy, gz = (g / self.params.mass for g in self.params.weight)
+
+        def body_airspeed(s):
+            ax, ay, az = s[0] - s[3], s[1] - s[4], s[2] - s[5]
+            return r00 * ax + r10 * ay + r20 * az, r01 * ax + r11 * ay + r21 * az, r02 * ax + r12 * ay + r22 * az
 
         def process(s):
-            v_dot = velocity_derivative(p, R, s[0:3], s[3:6], w, rotor_speeds)
-            return [s[0] + dt * v_dot[0], s[1] + dt * v_dot[1], s[2] + dt * v_dot[2], s[3], s[4], s[5]]
+            fx, fy, fz = force(*body_airspeed(s))
+            return [s[0] + dt * (gx + r00 * fx + r01 * fy + r02 * fz), s[1] + dt * (gy + r10 * fx + r11 * fy + r12 * fz),
+                    s[2] + dt * (gz + r20 * fx + r21 * fy + r22 * fz), s[3], s[4], s[5]]
 
         def measure(s):
-            return [s[0], s[1], s[2], *specific_force(p, R, s[0:3], s[3:6], w, rotor_speeds)]
+            return [s[0], s[1], s[2], *force(*body_airspeed(s))]
 
         return process, measure
 
@@ -151,4 +209,4 @@ class WindUKF:
 
 
 def _finite(values):
-    return all(v == v and abs(v) != float("inf") for v in values)
+    return all(map(math.isfinite, values))
