@@ -231,13 +231,14 @@ def cached_system(layout, sim_rate, t_final):
     """The loaded :class:`~rotorfmu.cosim.system.System` of ``layout`` with the given step and stop time.
 
     The SSD is written once into ``<cache>/environment/<hash of its text>/system.ssd``
-    and loaded once per process (per layout and FMU files).
+    and loaded once per process and layout.
     """
-    fmus = fmu_paths()
-    stamp = tuple((c, str(p), p.stat().st_mtime_ns, p.stat().st_size) for c, p in sorted(fmus.items()))
-    key = (layout, stamp)
+    # FMUs rebuilt while the process runs are not picked up: pythonfmu FMUs of one process
+    # share sys.modules, so mixing FMUs built from different sources is unsafe.
+    key = layout
     system = _SYSTEMS.get(key)
     if system is None:
+        fmus = fmu_paths()
         text = etree.tostring(to_element(structure(layout, fmus=fmus)), xml_declaration=True, encoding="UTF-8",
                               pretty_print=True)
         path = cache_root() / "environment" / hashlib.sha256(text).hexdigest()[:20] / "system.ssd"
