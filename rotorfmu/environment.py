@@ -92,8 +92,29 @@ class Environment:
 
     def __init__(self, vehicle, controller, trajectory, wind_profile=None, imu=None, mocap=None, world=None,
                  estimator=None, camera=None, sim_rate=100, safety_margin=0.25):
-        self.sim_rate = number(sim_rate, "sim_rate", positive=True)
+        self.sim_rate = sim_rate = number(sim_rate, "sim_rate", positive=True)
         self.vehicle = vehicle
+        self.controller = controller
+        self.trajectory = trajectory
+        self.wind_profile = NoWind() if wind_profile is None else wind_profile
+        self.imu = Imu(p_BS=np.zeros(3,), R_BS=np.eye(3), sampling_rate=sim_rate) if imu is None else imu
+        self.mocap = MotionCapture(sampling_rate=sim_rate, mocap_params=DEFAULT_MOCAP_PARAMS,
+                                   with_artifacts=False) if mocap is None else mocap
+        self.world = world
+        self.estimator = _resolve_estimator(estimator)
+        if camera is not None:
+            raise UserError("Environment camera: cameras are not supported by rotorfmu; pass camera=None")
+        self.camera = None
+        self.safety_margin = safety_margin
+        self._check()
+        self.safety_margin = number(safety_margin, "safety_margin", nonnegative=True)
+        self.result = None
+
+    def _check(self):
+        """Check the attributes (also at each run: RotorPy scripts may replace them)."""
+        self.sim_rate = number(self.sim_rate, "sim_rate", positive=True)
+        self.safety_margin = number(self.safety_margin, "safety_margin", nonnegative=True)
+        vehicle, controller = self.vehicle, self.controller
         if not isinstance(vehicle, Multirotor):
             raise UserError(f"Environment vehicle: expected rotorfmu.Multirotor, got "
                             f"{type(vehicle).__module__}.{type(vehicle).__name__}")
@@ -103,30 +124,18 @@ class Environment:
         if controller.num_rotors != vehicle.num_rotors:
             raise UserError(f"Environment: the controller's quad_params have {controller.num_rotors} rotors, "
                             f"the vehicle's {vehicle.num_rotors}")
-        self.controller = controller
-        self.trajectory = _expect(trajectory, "trajectory", "a rotorfmu.trajectories object", "trajectory")
-        self.wind_profile = _expect(NoWind() if wind_profile is None else wind_profile, "wind",
-                                    "a rotorfmu.wind object", "wind_profile")
-        if imu is None:
-            imu = Imu(p_BS=np.zeros(3,), R_BS=np.eye(3), sampling_rate=self.sim_rate)
-        self.imu = _expect(imu, "imu", "a rotorfmu.sensors.Imu", "imu")
-        self.mocap = _expect(MotionCapture(sampling_rate=self.sim_rate, mocap_params=DEFAULT_MOCAP_PARAMS,
-                                           with_artifacts=False) if mocap is None else mocap,
-                             "mocap", "a rotorfmu.sensors.MotionCapture", "mocap")
-        if world is not None and not isinstance(world, World):
-            if not isinstance(getattr(world, "world", None), dict):
-                raise UserError(f"Environment world: expected rotorfmu.world.World, got {type(world).__name__}")
-            world = World(world.world)  # e.g. rotorpy.world.World: the same JSON data
-        self.world = world
-        self.estimator = _resolve_estimator(estimator)
+        _expect(self.trajectory, "trajectory", "a rotorfmu.trajectories object", "trajectory")
+        _expect(self.wind_profile, "wind", "a rotorfmu.wind object", "wind_profile")
+        _expect(self.imu, "imu", "a rotorfmu.sensors.Imu", "imu")
+        _expect(self.mocap, "mocap", "a rotorfmu.sensors.MotionCapture", "mocap")
+        if self.world is not None and not isinstance(self.world, World):
+            if not isinstance(getattr(self.world, "world", None), dict):
+                raise UserError(f"Environment world: expected rotorfmu.world.World, got {type(self.world).__name__}")
+            self.world = World(self.world.world)  # e.g. rotorpy.world.World: the same JSON data
+        self.estimator = _resolve_estimator(self.estimator)
         if getattr(self.estimator, "num_rotors", vehicle.num_rotors) != vehicle.num_rotors:
             raise UserError(f"Environment: the estimator's quad_params have {self.estimator.num_rotors} rotors, "
                             f"the vehicle's {vehicle.num_rotors}")
-        if camera is not None:
-            raise UserError("Environment camera: cameras are not supported by rotorfmu; pass camera=None")
-        self.camera = None
-        self.safety_margin = number(safety_margin, "safety_margin", nonnegative=True)
-        self.result = None
 
     # ------------------------------------------------------------------ the system
 
@@ -223,6 +232,7 @@ class Environment:
         """
         from .cosim.master import Master
 
+        self._check()
         t_final = number(t_final, "t_final", nonnegative=True)
         n_final = steps(t_final, self.sim_rate)
         use_mocap = flag(use_mocap, "use_mocap")

@@ -340,3 +340,17 @@ def test_a_rotorpy_world_is_taken_as_data():
 
     results = environment(ThreeDCircularTraj(), world=RWorld.empty((-0.5, 0.5, -0.5, 0.5, -0.5, 0.5))).run(t_final=3)
     assert results["exit"] is ExitStatus.COLLISION
+
+
+def test_attributes_replaced_after_construction_are_used_and_checked():
+    env = environment(HoverTraj())
+    env.vehicle.initial_state = state(x=(0.2, 0, 0))  # RotorPy's examples set it this way
+    env.trajectory = ThreeDCircularTraj(radius=[0.2, 0.2, 0])
+    results = env.run(t_final=0.5)
+    assert np.array_equal(results["state"]["x"][0], [0.2, 0, 0])
+    np.testing.assert_allclose(results["flat"]["x"][0], [0.2, 0, 0])
+    with pytest.raises(UserError, match="rotor_speeds"):
+        env.vehicle.initial_state = {**state(), "rotor_speeds": np.ones(2)}
+    env.sim_rate = -1
+    with pytest.raises(UserError, match="sim_rate"):
+        env.run(t_final=0.5)

@@ -120,10 +120,19 @@ class Multirotor:
             warnings.warn("Multirotor(enable_ground=True): rotorfmu has no ground contact model yet; "
                           "the vehicle flies as with enable_ground=False", stacklevel=2)
         self.integrator_kwargs = integrator_kwargs
-        self.initial_state = self._initial_state(default_initial_state() if initial_state is None else initial_state)
+        self.initial_state = default_initial_state() if initial_state is None else initial_state
         for key in ("mass", "k_eta", "k_m", "tau_m", "rotor_speed_min", "rotor_speed_max", "k_w", "k_v",
                     "kp_att", "kd_att"):
             setattr(self, key, self.quad_params[key])
+
+    @property
+    def initial_state(self):
+        """The initial state dict (arrays); assigning a new dict checks it (RotorPy scripts do)."""
+        return self._initial
+
+    @initial_state.setter
+    def initial_state(self, state):
+        self._initial = self._initial_state(state)
 
     def _initial_state(self, state):
         if not isinstance(state, dict):
