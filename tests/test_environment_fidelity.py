@@ -118,6 +118,10 @@ def test_position_matches_rotorpy(case):
     np.testing.assert_allclose(ours["time"], expected["time"][:n], atol=1e-9)
     error = np.linalg.norm(ours["state"]["x"] - expected["state"]["x"][:n], axis=1).max()
     print(f"{case}: max |x - x_rotorpy| = {error:.2e} m")
+    assert np.abs(ours["state"]["v"] - expected["state"]["v"][:n]).max() <= 10 * TOLERANCE
+    accel = expected["imu_gt"]["accel"][:n]
+    assert np.abs(ours["imu_gt"]["accel"] - accel).max() <= 1e-2 * np.abs(accel).max()
+    np.testing.assert_array_equal(ours["state"]["wind"], expected["state"]["wind"][:n])  # steady winds
     assert error <= TOLERANCE
     for key in ("cmd_motor_speeds", "cmd_thrust"):
         scale = np.abs(expected["control"][key]).max()
