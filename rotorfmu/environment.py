@@ -26,7 +26,7 @@ import numpy as np
 
 from .errors import SimulationError, UserError
 from .estimators import resolve as _resolve_estimator
-from .frontend.arguments import flag, number
+from .frontend.arguments import choice, flag, number
 from .frontend.controller import SE3Control
 from .frontend.convert import rotorpy_results
 from .frontend.exits import ExitMonitor, ExitStatus
@@ -83,6 +83,9 @@ class Environment:
         Communication points per second, Hz (> 0).
     safety_margin : float
         Radius of the collision ball about the vehicle, m.
+    wind_sampling : {"start", "end"}
+        rotorfmu's own: the wind acting over [t_k, t_k+1] is sampled at t_k ("start",
+        the default) or, as RotorPy does, at t_k+1 ("end").
 
     Raises
     ------
@@ -91,7 +94,7 @@ class Environment:
     """
 
     def __init__(self, vehicle, controller, trajectory, wind_profile=None, imu=None, mocap=None, world=None,
-                 estimator=None, camera=None, sim_rate=100, safety_margin=0.25):
+                 estimator=None, camera=None, sim_rate=100, safety_margin=0.25, wind_sampling="start"):
         self.sim_rate = sim_rate = number(sim_rate, "sim_rate", positive=True)
         self.vehicle = vehicle
         self.controller = controller
@@ -106,6 +109,7 @@ class Environment:
             raise UserError("Environment camera: cameras are not supported by rotorfmu; pass camera=None")
         self.camera = None
         self.safety_margin = safety_margin
+        self.wind_sampling = wind_sampling
         self._check()
         self.safety_margin = number(safety_margin, "safety_margin", nonnegative=True)
         self.result = None
@@ -114,6 +118,7 @@ class Environment:
         """Check the attributes (also at each run: RotorPy scripts may replace them)."""
         self.sim_rate = number(self.sim_rate, "sim_rate", positive=True)
         self.safety_margin = number(self.safety_margin, "safety_margin", nonnegative=True)
+        choice(self.wind_sampling, ("start", "end"), "wind_sampling")
         vehicle, controller = self.vehicle, self.controller
         if not isinstance(vehicle, Multirotor):
             raise UserError(f"Environment vehicle: expected rotorfmu.Multirotor, got "
@@ -161,7 +166,9 @@ class Environment:
             seeds = [(base + i) % (2 ** 31 - 1) for i in range(len(SEEDED))]
         values = {"trajectory": self.trajectory.fmu_parameters(), "controller": self.controller.fmu_parameters(),
                   "motors": self.vehicle.motors_parameters(), "vehicle": self.vehicle.vehicle_parameters(1.0 / self.sim_rate, self._loop_rate()),
-                  "wind": self.wind_profile.fmu_parameters(), "imu": self.imu.fmu_parameters(),
+                  "wind": {**self.wind_profile.fmu_parameters(),
+                           "lead_time": 1.0 / self.sim_rate if self.wind_sampling == "end" else 0.0},
+                  "imu": self.imu.fmu_parameters(),
                   "mocap": self.mocap.fmu_parameters()}
         if self.vehicle.needs_abstraction:
             values["abstraction"] = self.vehicle.abstraction_parameters()

@@ -354,3 +354,14 @@ def test_attributes_replaced_after_construction_are_used_and_checked():
     env.sim_rate = -1
     with pytest.raises(UserError, match="sim_rate"):
         env.run(t_final=0.5)
+
+
+def test_wind_sampling_end_is_rotorpys_timing():
+    wind = SinusoidWind(amplitudes=[1, 0.5, 0.2], frequencies=[0.5, 1, 0.3])
+    start = environment(wind_profile=wind).run(t_final=0.5)["state"]["wind"]
+    end = environment(wind_profile=wind, wind_sampling="end").run(t_final=0.5)["state"]["wind"]
+    t = np.arange(51) / 100
+    np.testing.assert_allclose(start, [wind.update(s, None) for s in t], atol=1e-12)
+    np.testing.assert_allclose(end, [wind.update(s + 0.01, None) for s in t], atol=1e-12)
+    with pytest.raises(UserError, match="wind_sampling"):
+        environment(wind_sampling="middle")

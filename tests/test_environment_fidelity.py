@@ -30,7 +30,7 @@ def rotorpy_namespace():
     from rotorpy.vehicles.crazyfliebrushless_params import quad_params as crazyflie_brushless
     from rotorpy.vehicles.hummingbird_params import quad_params as hummingbird
     from rotorpy.vehicles.multirotor import Multirotor
-    from rotorpy.wind.default_winds import ConstantWind, NoWind
+    from rotorpy.wind.default_winds import ConstantWind, NoWind, SinusoidWind
 
     return types.SimpleNamespace(**locals())
 
@@ -40,13 +40,13 @@ def rotorfmu_namespace():
     from rotorfmu.sensors import Imu, MotionCapture
     from rotorfmu.trajectories import ConstantSpeed, HoverTraj, MinSnap, ThreeDCircularTraj, TwoDLissajous
     from rotorfmu.vehicles import crazyflie, crazyflie_brushless, hummingbird
-    from rotorfmu.wind import ConstantWind, NoWind
+    from rotorfmu.wind import ConstantWind, NoWind, SinusoidWind
 
     return types.SimpleNamespace(**locals())
 
 
 def scenario(ns, vehicle="crazyflie", trajectory="circle", wind=None, control_abstraction="cmd_motor_speeds",
-             use_mocap=False, t_final=10.0, x0=None, v0=None, sim_rate=100):
+             use_mocap=False, t_final=10.0, x0=None, v0=None, sim_rate=100, environment_options=None):
     """The script a user writes; ``ns`` supplies every class (rotorpy's or rotorfmu's)."""
     quad_params = getattr(ns, vehicle)
     hover = np.sqrt(quad_params["mass"] * 9.81 / (quad_params["num_rotors"] * quad_params["k_eta"]))
@@ -71,10 +71,19 @@ def scenario(ns, vehicle="crazyflie", trajectory="circle", wind=None, control_ab
              "rate_noise_density": np.zeros(3), "vel_artifact_max": 5, "vel_artifact_prob": 0.001,
              "rate_artifact_max": 1, "rate_artifact_prob": 0.0002}
     env = ns.Environment(vehicle=vehicle_obj, controller=ns.SE3Control(quad_params), trajectory=traj,
-                         wind_profile=ns.NoWind() if wind is None else ns.ConstantWind(*wind),
+                         wind_profile=wind_profile(ns, wind),
                          mocap=ns.MotionCapture(sampling_rate=sim_rate, mocap_params=quiet, with_artifacts=False),
-                         sim_rate=sim_rate)
+                         sim_rate=sim_rate, **(environment_options or {}))
     return env.run(t_final=t_final, use_mocap=use_mocap)
+
+def wind_profile(ns, wind):
+    if wind is None:
+        return ns.NoWind()
+    if wind == "sinusoid":
+        return ns.SinusoidWind(amplitudes=np.array([1.0, 0.5, 0.2]), frequencies=np.array([0.5, 1.0, 0.3]),
+                               phase=np.array([0.0, 0.1, 0.0]))
+    return ns.ConstantWind(*wind)
+
 
 
 CASES = {
@@ -117,12 +126,24 @@ def test_position_matches_rotorpy(case):
     assert ours["exit"].name == expected["exit"].name == "TIMEOUT"
     np.testing.assert_allclose(ours["time"], expected["time"][:n], atol=1e-9)
     error = np.linalg.norm(ours["state"]["x"] - expected["state"]["x"][:n], axis=1).max()
+    assert error <= TOLERANCE
     print(f"{case}: max |x - x_rotorpy| = {error:.2e} m")
     assert np.abs(ours["state"]["v"] - expected["state"]["v"][:n]).max() <= 10 * TOLERANCE
     accel = expected["imu_gt"]["accel"][:n]
     assert np.abs(ours["imu_gt"]["accel"] - accel).max() <= 1e-2 * np.abs(accel).max()
     np.testing.assert_array_equal(ours["state"]["wind"], expected["state"]["wind"][:n])  # steady winds
-    assert error <= TOLERANCE
     for key in ("cmd_motor_speeds", "cmd_thrust"):
         scale = np.abs(expected["control"][key]).max()
+
+
+def test_unsteady_wind_with_rotorpys_sampling_time():
+    """Ours samples the wind at t_k by default; wind_sampling="end" is RotorPy's t_k+1."""
+    kwargs = dict(wind="sinusoid", x0=[1.5, 0, 0], v0=[0, 2.5, 0], t_final=5.0)
+    expected = scenario(rotorpy_namespace(), **kwargs)
+    ours = scenario(rotorfmu_namespace(), environment_options={"wind_sampling": "end"}, **kwargs)
+    error = np.linalg.norm(ours["state"]["x"] - expected["state"]["x"][:501], axis=1).max()
+    print(f"sinusoid wind sampled at t_k+1: max |x - x_rotorpy| = {error:.2e} m")
+    assert error <= TOLERANCE
+    ours = scenario(rotorfmu_namespace(), **kwargs)
+    assert np.linalg.norm(ours["state"]["x"] - expected["state"]["x"][:501], axis=1).max() > TOLERANCE
         assert np.abs(ours["control"][key] - expected["control"][key][:n]).max() <= 1e-2 * scale
