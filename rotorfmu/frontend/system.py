@@ -21,10 +21,10 @@ import os
 from dataclasses import dataclass, replace
 from pathlib import Path
 
-from ..cosim.archive import cache_root
-from ..cosim.fmu import load_model_description
 from lxml import etree
 
+from ..cosim.archive import cache_root
+from ..cosim.fmu import load_model_description
 from ..cosim.ssd import (Component, Connection, Connector, DefaultExperiment, ParameterBinding, SystemStructure,
                          to_element)
 from ..cosim.ssv import ParameterSet
@@ -36,7 +36,6 @@ SCRIPTS = {"trajectory": "trajectory", "controller": "se3_controller", "abstract
 FLAT_VECTORS = ("x", "x_dot", "x_ddot", "x_dddot", "x_ddddot")
 FLAT_SCALARS = ("yaw", "yaw_dot", "yaw_ddot")
 STATE = (("x", 3), ("v", 3), ("q", 4), ("w", 3))
-COMMANDS = ("cmd_motor_speeds", "cmd_motor_thrusts", "cmd_thrust", "cmd_moment", "cmd_q", "cmd_w", "cmd_v", "cmd_acc")
 IMU_OUTPUTS = ("accel", "gyro", "accel_true", "gyro_true")
 MOCAP_OUTPUTS = (("x_measured", 3), ("v_measured", 3), ("q_measured", 4), ("w_measured", 3))
 
@@ -157,14 +156,16 @@ def column_index(layout):
 _FMUS = {}
 
 
-def fmu_paths():
-    """``{component: FMU path}``, each FMU built if missing or out of date (once per process)."""
-    if not _FMUS:
-        from .. import build
+def fmu_paths(components=None):
+    """``{component: FMU path}`` for ``components`` (default all), each FMU built if missing
+    or out of date (once per process)."""
+    from .. import build
 
-        for component, script in SCRIPTS.items():
-            _FMUS[component] = Path(build.build_fmu(script))
-    return dict(_FMUS)
+    wanted = list(SCRIPTS) if components is None else list(components)
+    for component in wanted:
+        if component not in _FMUS:
+            _FMUS[component] = Path(build.build_fmu(SCRIPTS[component]))
+    return {component: _FMUS[component] for component in wanted}
 
 
 def _descriptions(paths):
@@ -184,7 +185,7 @@ def structure(layout, *, sim_rate=100.0, t_final=10.0, values=None, fmus=None):
     fmus : dict, optional
         ``{component: FMU path}``; default :func:`fmu_paths`.
     """
-    fmus = fmus or fmu_paths()
+    fmus = fmus or fmu_paths(layout.components)
     descriptions = _descriptions({c: fmus[c] for c in layout.components})
     links = connections(layout)
     used = {c: [] for c in layout.components}
@@ -238,7 +239,7 @@ def cached_system(layout, sim_rate, t_final):
     key = layout
     system = _SYSTEMS.get(key)
     if system is None:
-        fmus = fmu_paths()
+        fmus = fmu_paths(layout.components)
         text = etree.tostring(to_element(structure(layout, fmus=fmus)), xml_declaration=True, encoding="UTF-8",
                               pretty_print=True)
         path = cache_root() / "environment" / hashlib.sha256(text).hexdigest()[:20] / "system.ssd"
