@@ -6,13 +6,12 @@ Modules
 arguments   coercion of user arguments (vectors, numbers, names) with errors that name them
 vehicle     ``Multirotor``: the vehicle, its motors and its control abstraction
 controller  ``SE3Control``: RotorPy 3.0.0's geometric controller
-estimators  ``NullEstimator`` and the extension point for estimators
 exits       ``ExitStatus`` and the per-point exit checks (RotorPy's, plus NaN)
 system      the system builder: layout -> SSD, parameter values, cached loaded systems
 convert     master results -> RotorPy's results dict
 plots       RotorPy-like figures saved to files
 
 The user-facing names live in :mod:`rotorfmu.environment`, :mod:`rotorfmu.trajectories`,
-:mod:`rotorfmu.wind`, :mod:`rotorfmu.sensors`, :mod:`rotorfmu.world` and
-:mod:`rotorfmu.results`.
+:mod:`rotorfmu.wind`, :mod:`rotorfmu.sensors`, :mod:`rotorfmu.world`,
+:mod:`rotorfmu.estimators` and :mod:`rotorfmu.results`.
 """
