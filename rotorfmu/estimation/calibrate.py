@@ -18,8 +18,24 @@ from ..models.multirotor import MultirotorParams, hover_rotor_speed
 from .fit import COEFFICIENTS, fit_drag
 
 
+FLY_AWAY_DISTANCE = 20.0  # m, RotorPy's FLY_AWAY threshold (which RotorPy defines but never checks)
+
+
 class CalibrationError(SimulationError):
     """The calibration flight did not end normally (the vehicle diverged)."""
+
+
+def fly_away(results, limit=FLY_AWAY_DISTANCE):
+    """``"FLY_AWAY ..."`` if the position error from the desired path ever exceeded ``limit`` m, else None.
+
+    Catches a vehicle that cannot hold itself up but falls slower than the 20 m/s of
+    OVER_SPEED (rotor drag gives it a terminal velocity).
+    """
+    error = np.linalg.norm(results["state"]["x"] - results["flat"]["x"], axis=1)
+    k = int(np.argmax(error > limit)) if np.any(error > limit) else None
+    if k is None:
+        return None
+    return f"FLY_AWAY: position error {error[k]:.1f} m > {limit:g} m at t = {results['time'][k]:.2f} s"
 
 
 def calibration_waypoints(distance=5.0):
@@ -43,7 +59,8 @@ def fly_calibration(quad_params, distance=5.0, v_avg=2.0, seed=0, sim_rate=100):
     Raises
     ------
     CalibrationError
-        If the flight ends in anything but a timeout (over-speed, NaN, ...).
+        If the flight ends in anything but a timeout (over-speed, NaN, ...), or the
+        vehicle strays more than 20 m from the path (:func:`fly_away`).
     """
     from .. import Environment, Multirotor, SE3Control
     from ..frontend.exits import ExitStatus
@@ -60,6 +77,9 @@ def fly_calibration(quad_params, distance=5.0, v_avg=2.0, seed=0, sim_rate=100):
     if results["exit"] is not ExitStatus.TIMEOUT:
         raise CalibrationError(f"calibration flight ended at t = {results['time'][-1]:.2f} s: "
                                f"{results['exit'].name}", results)
+    away = fly_away(results)
+    if away:
+        raise CalibrationError(f"calibration flight: {away}", results)
     return results
 
 

@@ -8,6 +8,7 @@ runs the trials (pythonfmu FMUs share one interpreter lock, so threads would not
 help); ``scheduler=ADDRESS`` uses an existing dask cluster instead.
 """
 
+import logging
 import os
 import sys
 import time
@@ -91,8 +92,8 @@ def run_study(trial, trials, seed=0, *, workers=None, scheduler=None, progress=T
     Returns
     -------
     pandas.DataFrame
-        Sorted by seed, with ``status`` ("ok" or "failed"), ``reason``, ``seed`` and
-        ``wall_time`` beside the trial's own columns.
+        Sorted by seed: ``seed``, the trial's own columns, ``status`` ("ok" or
+        "failed"), ``reason`` and ``wall_time``.
 
     Raises
     ------
@@ -106,8 +107,8 @@ def run_study(trial, trials, seed=0, *, workers=None, scheduler=None, progress=T
         client, cluster = connect(scheduler, connect_timeout), None
     else:
         n = workers or os.cpu_count() or 1
-        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
-                               silence_logs=40)
+        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0",
+                               silence_logs=logging.CRITICAL)
         client = Client(cluster)
     bar = ProgressBar(trials) if progress else None
     rows = []
@@ -122,4 +123,13 @@ def run_study(trial, trials, seed=0, *, workers=None, scheduler=None, progress=T
         client.close()
         if cluster is not None:
             cluster.close()
-    return pd.DataFrame(rows).sort_values("seed").reset_index(drop=True)
+    return _table(rows)
+
+
+def _table(rows):
+    """Rows sorted by seed; columns: seed, the trials' own (in the order an ok trial gives them), status, reason, wall_time."""
+    meta = ["status", "reason", "wall_time"]
+    columns = ["seed"]
+    for row in sorted(rows, key=lambda r: (r["status"] != "ok", r["seed"])):
+        columns += [k for k in row if k not in columns and k not in meta]
+    return pd.DataFrame(rows, columns=columns + meta).sort_values("seed").reset_index(drop=True)

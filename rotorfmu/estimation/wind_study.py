@@ -21,7 +21,7 @@ import numpy as np
 
 from .. import vehicles
 from ..errors import SimulationError
-from .calibrate import calibrate, hover_state
+from .calibrate import calibrate, fly_away, hover_state
 from .fit import COEFFICIENTS
 
 #: The filter's tuning, the same for every trial: chosen on seeds 1000 + i (Hummingbird),
@@ -64,7 +64,8 @@ def hover_in_gusts(truth, believed, mean, sigma, seed, tuning=None, hover_time=H
     Raises
     ------
     TrialFailed
-        If the flight ends before ``hover_time`` (over-speed, NaN, ...).
+        If the flight ends before ``hover_time`` (over-speed, NaN, ...) or the vehicle
+        strays more than 20 m from the hover point.
     """
     from .. import Environment, Multirotor, SE3Control
     from ..estimators import WindUKF
@@ -82,6 +83,9 @@ def hover_in_gusts(truth, believed, mean, sigma, seed, tuning=None, hover_time=H
         raise TrialFailed(f"hover: {error}") from None
     if results["exit"] is not ExitStatus.TIMEOUT:
         raise TrialFailed(f"hover: vehicle diverged, {results['exit'].name} at t = {results['time'][-1]:.2f} s")
+    away = fly_away(results)
+    if away:
+        raise TrialFailed(f"hover: vehicle diverged, {away}")
     return results
 
 
