@@ -10,7 +10,6 @@ import types
 import numpy as np
 import pytest
 
-pytest.importorskip("rotorpy")
 
 TOLERANCE = 1e-4  # m
 CIRCLE_FREQ = 2.5 / (2 * np.pi * 1.5)
@@ -55,6 +54,9 @@ def scenario(ns, vehicle="crazyflie", trajectory="circle", wind=None, control_ab
                                                 freq=np.array([CIRCLE_FREQ, CIRCLE_FREQ, 0])),
         "hover": lambda: ns.HoverTraj(x0=np.array([0.3, -0.2, 0.5])),
         "lissajous": lambda: ns.TwoDLissajous(A=1, B=0.5, a=1.2, b=2.4, delta=0.3, height=1.0),
+        "lissajous with yaw": lambda: ns.TwoDLissajous(A=1, B=0.5, a=1.2, b=2.4, height=1.0, yaw_bool=True),
+        "circle with yaw": lambda: ns.ThreeDCircularTraj(center=np.array([0, 0, 1]), radius=np.array([1, 1, 0.3]),
+                                                         freq=np.array([0.2, 0.2, 0.1]), yaw_bool=True),
         "minsnap": lambda: ns.MinSnap(points=np.array([[0, 0, 0], [1, 0, 0.5], [1, 1, 1], [0, 1, 0.5]]),
                                       yaw_angles=np.array([0, 0.3, -0.2, 0.5]), v_avg=1.0, verbose=False),
         "constant_speed": lambda: ns.ConstantSpeed(init_pos=np.array([0, 0, 0]), dist=2, speed=1.5, axis=1),
@@ -76,6 +78,7 @@ def scenario(ns, vehicle="crazyflie", trajectory="circle", wind=None, control_ab
                          sim_rate=sim_rate, **(environment_options or {}))
     return env.run(t_final=t_final, use_mocap=use_mocap)
 
+
 def wind_profile(ns, wind):
     if wind is None:
         return ns.NoWind()
@@ -83,7 +86,6 @@ def wind_profile(ns, wind):
         return ns.SinusoidWind(amplitudes=np.array([1.0, 0.5, 0.2]), frequencies=np.array([0.5, 1.0, 0.3]),
                                phase=np.array([0.0, 0.1, 0.0]))
     return ns.ConstantWind(*wind)
-
 
 
 CASES = {
@@ -100,6 +102,9 @@ CASES = {
                                         t_final=5.0),
     "circle in wind": dict(wind=(2.0, 1.0, 0.0), x0=[1.5, 0, 0], v0=[0, 2.5, 0], t_final=6.0),
     "constant speed": dict(trajectory="constant_speed", t_final=3.0),
+    # RotorPy's yaw_ddot is wrong, ours right; the SE(3) law uses yaw and yaw_dot only
+    "circle with yaw": dict(trajectory="circle with yaw", t_final=5.0),
+    "lissajous with yaw, hummingbird": dict(vehicle="hummingbird", trajectory="lissajous with yaw", t_final=5.0),
     "noise-free mocap feedback": dict(use_mocap=True, x0=[1.5, 0, 0], v0=[0, 2.5, 0], t_final=4.0),
     # the Crazyflie's k_w = 200 makes its rate loop marginal at 100 Hz (k_w h = 2)
     "cmd_ctbr hummingbird": dict(vehicle="hummingbird", control_abstraction="cmd_ctbr", trajectory="hover",
@@ -126,14 +131,15 @@ def test_position_matches_rotorpy(case):
     assert ours["exit"].name == expected["exit"].name == "TIMEOUT"
     np.testing.assert_allclose(ours["time"], expected["time"][:n], atol=1e-9)
     error = np.linalg.norm(ours["state"]["x"] - expected["state"]["x"][:n], axis=1).max()
-    assert error <= TOLERANCE
     print(f"{case}: max |x - x_rotorpy| = {error:.2e} m")
+    assert error <= TOLERANCE
     assert np.abs(ours["state"]["v"] - expected["state"]["v"][:n]).max() <= 10 * TOLERANCE
     accel = expected["imu_gt"]["accel"][:n]
     assert np.abs(ours["imu_gt"]["accel"] - accel).max() <= 1e-2 * np.abs(accel).max()
     np.testing.assert_array_equal(ours["state"]["wind"], expected["state"]["wind"][:n])  # steady winds
     for key in ("cmd_motor_speeds", "cmd_thrust"):
         scale = np.abs(expected["control"][key]).max()
+        assert np.abs(ours["control"][key] - expected["control"][key][:n]).max() <= 1e-2 * scale
 
 
 def test_unsteady_wind_with_rotorpys_sampling_time():
@@ -146,4 +152,3 @@ def test_unsteady_wind_with_rotorpys_sampling_time():
     assert error <= TOLERANCE
     ours = scenario(rotorfmu_namespace(), **kwargs)
     assert np.linalg.norm(ours["state"]["x"] - expected["state"]["x"][:501], axis=1).max() > TOLERANCE
-        assert np.abs(ours["control"][key] - expected["control"][key][:n]).max() <= 1e-2 * scale

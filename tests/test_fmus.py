@@ -234,8 +234,7 @@ def test_unknown_value_reference_is_an_error_not_a_crash(instance):
 
 @pytest.fixture(scope="session")
 def c_importer(tmp_path_factory):
-    if shutil.which("cc") is None:
-        pytest.skip("no C compiler")
+    assert shutil.which("cc"), "the C importer test needs the system C compiler (cc)"
     folder = tmp_path_factory.mktemp("c")
     exe = folder / "importer"
     subprocess.run(["cc", "-O1", "-o", str(exe), str(HERE / "c" / "importer.c"), "-ldl"], check=True)

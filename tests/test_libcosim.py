@@ -2,59 +2,34 @@
 and rotorfmu's Jacobi master reproduces libcosim's results.
 """
 
+import json
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-libcosim = pytest.importorskip("libcosimpy.CosimExecution")
-from libcosimpy.CosimEnums import CosimVariableType  # noqa: E402
-from libcosimpy.CosimLogging import CosimLogLevel, log_output_level  # noqa: E402
-from libcosimpy.CosimObserver import CosimObserver  # noqa: E402
+from rotorfmu.cosim import Master, archive
+from rotorfmu.cosim.provision import build_on_demand
+from rotorfmu.cosim.ssd import read_ssd
+from support import systems
 
-from rotorfmu.cosim import Master, archive  # noqa: E402
-from rotorfmu.cosim.provision import build_on_demand  # noqa: E402
-from rotorfmu.cosim.ssd import read_ssd  # noqa: E402
-from support import systems  # noqa: E402
-
-QUADROTOR = Path(__file__).resolve().parents[1] / "ssp" / "quadrotor.ssd"
-
-
-def real_samples(observer, index, ref, count):
-    """(step numbers, times in s, values) of a time series, as many as libcosim has.
-
-    libcosimpy 0.0.6's own reader trims its result by counting zero step numbers,
-    which drops a sample whenever step 0 is included; this calls the C function and
-    trusts the count it returns.
-    """
-    from ctypes import POINTER, c_double, c_int, c_int64, c_size_t, c_uint32
-
-    from libcosimpy._internal import libcosimc, wrap_function
-
-    get = wrap_function(lib=libcosimc(), funcname="cosim_observer_slave_get_real_samples",
-                        argtypes=[POINTER(CosimObserver), c_int, c_uint32, c_int64, c_size_t, c_double * count,
-                                  c_int64 * count, c_int64 * count], restype=c_int64)
-    values, steps, times = (c_double * count)(), (c_int64 * count)(), (c_int64 * count)()
-    n = get(observer._CosimObserver__ptr, index, ref, 0, count, values, steps, times)
-    assert n >= 0
-    return np.array(steps[:n]), np.array(times[:n]) * 1e-9, np.array(values[:n])
+HERE = Path(__file__).resolve().parent
+QUADROTOR = HERE.parent / "ssp" / "quadrotor.ssd"
 
 
 def run_libcosim(ssp, observed, steps):
-    """Run ``ssp`` in libcosim for ``steps`` base steps; ``{"component.name": (step numbers, times, values)}``."""
-    log_output_level(CosimLogLevel.ERROR)
-    execution = libcosim.CosimExecution.from_ssp_file(str(ssp))
-    observer = CosimObserver.create_time_series()
-    execution.add_observer(observer)
-    refs = {}
-    for component, names in observed.items():
-        index = execution.slave_index_from_instance_name(component)
-        by_name = {v.name.decode(): v.reference for v in execution.slave_variables(index)}
-        for name in names:
-            refs[f"{component}.{name}"] = (index, by_name[name])
-            observer.start_time_series(index, by_name[name], CosimVariableType.REAL)
-    assert execution.step(steps)
-    return {key: real_samples(observer, index, ref, steps + 1) for key, (index, ref) in refs.items()}
+    """Run ``ssp`` in libcosim (its own process) for ``steps`` base steps.
+
+    Returns ``{"component.name": (step numbers, times, values)}`` as arrays.
+    """
+    keys = [f"{component}.{name}" for component, names in observed.items() for name in names]
+    done = subprocess.run([sys.executable, "-m", "support.libcosim_run", str(ssp), str(steps), *keys],
+                          cwd=HERE, capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    series = json.loads(done.stdout)
+    return {key: tuple(np.array(part) for part in series[key]) for key in keys}
 
 
 SYSTEMS = [QUADROTOR, QUADROTOR.with_name("quadrotor_plant.ssd")]

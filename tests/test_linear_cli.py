@@ -50,11 +50,7 @@ def test_no_trim_is_a_user_error():
 
 
 def test_main_prints_one_line_and_exits_2(capsys):
-    try:
-        cli = importlib.import_module("rotorfmu.cli")
-        cli._make_parser()
-    except ImportError as error:  # other sub-commands not written yet
-        pytest.skip(f"the full command line does not import yet: {error}")
+    cli = importlib.import_module("rotorfmu.cli")
     assert cli.main(["linearize", "--speed", "200"]) == 2
     err = capsys.readouterr().err
     assert err.startswith("rotorfmu: error: no trim for crazyflie") and err.count("\n") == 1

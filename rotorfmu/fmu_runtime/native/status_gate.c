@@ -91,6 +91,7 @@ static struct {
     fmi2Status (*getIntegerStatus)(fmi2Component, const fmi2StatusKind, fmi2Integer *);
     fmi2Status (*getBooleanStatus)(fmi2Component, const fmi2StatusKind, fmi2Boolean *);
     fmi2Status (*getStringStatus)(fmi2Component, const fmi2StatusKind, fmi2String *);
+    void (*releaseGlobalState)(void);
 } inner;
 
 typedef struct {
@@ -182,6 +183,7 @@ static int load_inner(const fmi2CallbackFunctions *host, fmi2String instanceName
     RESOLVE(getIntegerStatus, fmi2GetIntegerStatus);
     RESOLVE(getBooleanStatus, fmi2GetBooleanStatus);
     RESOLVE(getStringStatus, fmi2GetStringStatus);
+    RESOLVE(releaseGlobalState, finalizePythonInterpreter);
 #undef RESOLVE
     inner.handle = handle;
     return 1;
@@ -229,6 +231,8 @@ EXPORT fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, 
                                      fmi2String fmuResourceLocation, const fmi2CallbackFunctions *functions,
                                      fmi2Boolean visible, fmi2Boolean loggingOn) {
     if (!load_inner(functions, instanceName)) return NULL;
+    int (*is_initialized)(void) = (int (*)(void))dlsym(RTLD_DEFAULT, "Py_IsInitialized");
+    int host_python_running = is_initialized && is_initialized();
     Gate *gate = calloc(1, sizeof(Gate));
     if (!gate) return NULL;
     if (functions) gate->host = *functions;
@@ -239,6 +243,13 @@ EXPORT fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, 
     gate->loggingOn = loggingOn;
     gate->component = inner.instantiate(instanceName, fmuType, fmuGUID, fmuResourceLocation, &gate->callbacks,
                                         visible, 1);
+    /* The wrapper keeps its interpreter state in a global shared_ptr that is destroyed
+       twice at process exit (its static destructor, then its fini function reading the
+       freed block): a heap corruption that aborts some hosts at exit. When the host
+       runs Python already, that state owns nothing (its destructor does not finalize),
+       so it is let go right away and both exit paths find it empty. When the wrapper
+       started Python itself, the state must live on. */
+    if (gate->component && inner.releaseGlobalState && host_python_running) inner.releaseGlobalState();
     if (!gate->component) {
         free(gate->instanceName);
         free(gate);
