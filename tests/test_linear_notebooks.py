@@ -1,4 +1,4 @@
-"""Notebooks 01 and 02 run from top to bottom without error (their run time is printed)."""
+"""Notebooks 01, 02 and 03 run from top to bottom without error (their run time is printed)."""
 
 import time
 from pathlib import Path
@@ -10,7 +10,8 @@ import pytest
 NOTEBOOKS = Path(__file__).resolve().parent.parent / "notebooks"
 
 
-@pytest.mark.parametrize("name", ["01_hover_trim_and_linearisation", "02_lqr_design_and_margins"])
+@pytest.mark.parametrize("name", ["01_hover_trim_and_linearisation", "02_lqr_design_and_margins",
+                                  "03_controller_fmu_in_ssp"])
 def test_notebook_runs(name, tmp_path, monkeypatch):
     monkeypatch.setenv("MPLBACKEND", "Agg")
     notebook = nbformat.read(NOTEBOOKS / f"{name}.ipynb", as_version=4)
