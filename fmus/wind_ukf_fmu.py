@@ -4,7 +4,8 @@ Filter state (v, wind) in the world frame (``rotorfmu_models.wind_estimation``).
 communication point t_k the outputs are the estimate corrected with the measurements
 at t_k — the mocap velocity and the accelerometer — a direct feedthrough of the
 inputs; doStep commits that estimate and predicts it to t_k + h with the attitude,
-body rates and rotor speeds of t_k held. A covariance that does not factor is repaired
+body rates of t_k held and the rotor speeds following the motors' first-order response
+from ``rotor_speeds`` and ``rotor_speeds_dot`` (time constant ``tau_m``; 0 holds them). A covariance that does not factor is repaired
 by diagonal loading with a logged warning; a non-finite update is rejected (warning),
 so no NaN ever leaves the FMU. Outputs: ``wind_estimate[3]``, ``filter_state[6]``, the
 covariance diagonal ``covariance[6]`` and the full ``covariance_matrix[i,j]``. See
@@ -42,6 +43,8 @@ class WindUKF(TableSlave):
              start=7.553e-07),
         real("k_h", PARAMETER, "translational lift coefficient (as the filter believes)", "N.s2/m2", start=0.0),
         real("k_flap", PARAMETER, "blade flapping coefficient (as the filter believes)", "N.s2/rad", start=0.0),
+        real("tau_m", PARAMETER, "motor time constant for the rotor speeds inside a prediction step (0: held)", "s",
+             start=0.0),
         real("Q_velocity", PARAMETER, "process noise variance per step, each velocity component", "m2/s2",
              start=1e-4),
         real("Q_wind", PARAMETER, "process noise variance per step, each wind component", "m2/s2", start=2e-3),
@@ -59,6 +62,7 @@ class WindUKF(TableSlave):
         *vector(real, "v", 3, INPUT, "velocity, world, measured", "m/s"),
         *vector(real, "accel", 3, INPUT, "accelerometer specific force, body axes", "m/s2", start=[0.0, 0.0, 9.81]),
         *vector(real, "rotor_speeds", MAX_ROTORS, INPUT, "actual rotor speed", "rad/s"),
+        *vector(real, "rotor_speeds_dot", MAX_ROTORS, INPUT, "rotor acceleration (the prediction only)", "rad/s2"),
         *vector(real, "wind_estimate", 3, OUTPUT, "estimated wind, world", "m/s", depends=MEASUREMENTS),
         *vector(real, "filter_state", 6, OUTPUT, "filter state (v, wind), world", "m/s", depends=MEASUREMENTS),
         *vector(real, "covariance", 6, OUTPUT, "diagonal of the filter covariance", "m2/s2", depends=MEASUREMENTS),
@@ -68,7 +72,7 @@ class WindUKF(TableSlave):
 
     def check_parameters(self):
         check_vehicle(self.value)
-        for name in DRAG:
+        for name in DRAG + ("tau_m",):
             checks.non_negative(name, self.value(name))
         for name in TUNING:
             checks.positive(name, self.value(name))
@@ -95,6 +99,8 @@ class WindUKF(TableSlave):
         self.s_in = [s[name] for name in ("q", "w", "v", "accel")]
         first = s["rotor_speeds"].start
         self.s_speeds = slice(first, first + n)
+        first = s["rotor_speeds_dot"].start
+        self.s_speeds_dot = slice(first, first + n)
         self.s_wind, self.s_state, self.s_cov = s["wind_estimate"], s["filter_state"], s["covariance"]
         self.s_matrix = s["covariance_matrix"]
         self.posterior = None
@@ -104,7 +110,7 @@ class WindUKF(TableSlave):
         self.filter = WindFilter(self.params, dt=0.01, Q_velocity=v("Q_velocity"), Q_wind=v("Q_wind"),
                                  R_velocity=v("R_velocity"), R_accel=v("R_accel"), wind0=v("wind0"),
                                  P0_velocity=v("P0_velocity"), P0_wind=v("P0_wind"),
-                                 alpha=v("alpha"), beta=v("beta"), kappa=v("kappa"))
+                                 alpha=v("alpha"), beta=v("beta"), kappa=v("kappa"), tau_m=v("tau_m"))
 
     def _measurements(self):
         values = self.values
@@ -128,7 +134,7 @@ class WindUKF(TableSlave):
             self.update_outputs()
         (q, w, _, _, speeds), mean, cov = self.posterior
         self.filter.dt = h
-        if self.filter.predict(mean, cov, q, w, speeds):
+        if self.filter.predict(mean, cov, q, w, speeds, self.values[self.s_speeds_dot]):
             self.log(f"WindUKF: covariance repaired in the prediction at t = {t!r}", Fmi2Status.warning)
         self.posterior = None
 

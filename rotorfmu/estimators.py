@@ -88,7 +88,7 @@ class WindUKF:
     def fmu_parameters(self):
         """The WindUKF FMU's parameters, ``{name: value}``."""
         p = self.quad_params
-        drag = {name: float(p[name]) for name in ("c_Dx", "c_Dy", "c_Dz", "k_d", "k_z", "k_h", "k_flap")}
+        drag = {name: float(p[name]) for name in ("c_Dx", "c_Dy", "c_Dz", "k_d", "k_z", "k_h", "k_flap", "tau_m")}
         return {**body_parameters(p), **drag, **self.tuning, **indexed("wind0", self.wind0)}
 
 

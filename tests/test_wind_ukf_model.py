@@ -9,7 +9,7 @@ from rotorfmu import vehicles
 from rotorfmu.models import linalg, ukf
 from rotorfmu.models.multirotor import MultirotorParams, body_wrench, hover_rotor_speed
 from rotorfmu.models.rotation import quaternion_from_euler_zyx, rotation_matrix
-from rotorfmu.models.wind_estimation import HeldInputForce, WindUKF, specific_force
+from rotorfmu.models.wind_estimation import HeldInputForce, WindUKF, specific_force, step_averaged_speeds
 
 
 @pytest.mark.parametrize("name", ["crazyflie", "hummingbird"])
@@ -95,3 +95,38 @@ def test_held_input_force_is_body_wrench_regrouped(rng, aero):
         for airspeed in rng.normal(scale=4.0, size=(5, 3)):
             expected = np.array(body_wrench(params, w, omega, airspeed)[0]) / params.mass
             np.testing.assert_allclose(force(*airspeed), expected, rtol=1e-12, atol=1e-12)
+
+
+def test_prediction_follows_the_motor_response_inside_the_step():
+    """Rotors spinning up within a step: the averaged prediction matches the vehicle's exact
+    motor coupling; holding the speeds would read the extra thrust as a gust."""
+    from rotorfmu.models import motors
+    from rotorfmu.models.multirotor import step as vehicle_step
+
+    quad_params = vehicles.get("hummingbird")
+    params = MultirotorParams.from_quad_params(quad_params)
+    tau, h = quad_params["tau_m"], 0.01
+    omega = [hover_rotor_speed(params)] * 4
+    target = [1400.0, 300.0, 1400.0, 300.0]
+    omega_dot = [(c - o) / tau for c, o in zip(target, omega)]
+    q, w, v, wind = (0.0, 0.0, 0.0, 1.0), (0.0, 0.0, 0.0), (1.0, -0.5, 0.2), (2.0, 0.0, 0.0)
+    _, v_true, _, _ = vehicle_step(params, (0, 0, 0), v, q, w, omega, omega_dot, wind, h, tau, motors.FIRST_ORDER_LAG,
+                                   substeps=8)
+    errors = {}
+    for label, dot in (("averaged", omega_dot), ("held", None)):
+        estimator = WindUKF(params, h, tau_m=tau)
+        process, _ = estimator._models(q, w, omega, dot)
+        errors[label] = np.abs(np.subtract(process([*v, *wind])[0:3], v_true)).max()
+    assert errors["averaged"] < 1e-3 < 0.1 < errors["held"], errors
+
+
+def test_step_averaged_speeds_are_the_means_of_the_response():
+    tau, h = 0.005, 0.01
+    omega, omega_dot = [400.0, 900.0], [2e5, -8e4]
+    means, squares = step_averaged_speeds(omega, omega_dot, tau, h)
+    s = np.linspace(0.0, h, 200001)
+    for i in range(2):
+        response = omega[i] + tau * omega_dot[i] * (1 - np.exp(-s / tau))
+        assert means[i] == pytest.approx(np.trapezoid(response, s) / h, rel=1e-9)
+        assert squares[i] == pytest.approx(np.trapezoid(response ** 2, s) / h, rel=1e-9)
+    assert step_averaged_speeds(omega, None, tau, h) == (omega, [o * o for o in omega])

@@ -13,7 +13,7 @@ Components: ``trajectory`` (Trajectory) -> ``controller`` (SE3Controller) ->
 (Multirotor); ``wind`` (Wind) <-> ``vehicle``; ``vehicle`` -> ``imu`` (IMU), ``mocap``
 (Mocap); with ``use_mocap`` the controller reads the mocap outputs, else the vehicle's.
 With an estimator, ``estimator`` (WindUKF) reads q, w, v from ``mocap`` (or the
-vehicle), ``imu.accel`` and ``motors.rotor_speeds``.
+vehicle), ``imu.accel`` and ``motors.rotor_speeds`` and ``rotor_speeds_dot``.
 """
 
 import hashlib
@@ -112,6 +112,7 @@ def connections(layout):
                 connect(source[0], _vec(source[1], size), "estimator", _vec(name, size))
         connect("imu", _vec("accel", 3), "estimator", _vec("accel", 3))
         connect("motors", _vec("rotor_speeds", n), "estimator", _vec("rotor_speeds", n))
+        connect("motors", _vec("rotor_speeds_dot", n), "estimator", _vec("rotor_speeds_dot", n))
     return links
 
 

@@ -9,6 +9,12 @@ rotor drag k_d, k_z — and a random walk for the wind:
     v_{k+1}    = v_k + dt (g_W + R F_B(v_B, w, omega) / m),   v_B = R^T (v_k - wind_k)
     wind_{k+1} = wind_k + process noise
 
+In the prediction F_B is averaged over the step with the rotor speeds following the
+motors' first-order response from omega_k and d omega/dt_k (time constant tau_m),
+omega_i(s) = omega_i + tau_m omega_i' (1 - exp(-s / tau_m)): the means of omega_i and
+omega_i^2 over the step replace omega_i and omega_i^2 (:func:`step_averaged_speeds`).
+A motor swinging to its limit within a step then does not read as a wind gust.
+
 Measurements: the mocap velocity and the accelerometer's specific force at the centre
 of mass, which sees the wind through the drag forces:
 
@@ -49,6 +55,31 @@ def specific_force(p, R, v, wind, w, rotor_speeds):
     return tuple(f / p.mass for f in force_body)
 
 
+def step_averaged_speeds(rotor_speeds, rotor_speeds_dot, tau_m, h):
+    """Means over [0, h] of omega_i(s) and omega_i(s)^2 under the first-order motor response.
+
+    omega_i(s) = omega_i + a_i E(s), a_i = tau_m omega_i', E(s) = 1 - exp(-s / tau_m):
+    mean E = 1 - r (1 - e^-h/tau), mean E^2 = 1 - 2 r (1 - e^-h/tau) + r/2 (1 - e^-2h/tau),
+    r = tau_m / h. With no derivatives or tau_m = 0 the speeds are held.
+
+    Returns
+    -------
+    means, mean_squares : lists
+    """
+    if rotor_speeds_dot is None or not tau_m > 0 or not h > 0:
+        return list(rotor_speeds), [omega * omega for omega in rotor_speeds]
+    r = tau_m / h
+    decay = 1.0 - math.exp(-h / tau_m)
+    e1 = 1.0 - r * decay
+    e2 = 1.0 - 2.0 * r * decay + 0.5 * r * (1.0 - math.exp(-2.0 * h / tau_m))
+    means, squares = [], []
+    for omega, omega_dot in zip(rotor_speeds, rotor_speeds_dot):
+        a = tau_m * omega_dot
+        means.append(omega + a * e1)
+        squares.append(omega * omega + 2.0 * omega * a * e1 + a * a * e2)
+    return means, squares
+
+
 class HeldInputForce:
     """F_B(v_B) / m for body rates and rotor speeds held: body_wrench's force, regrouped.
 
@@ -58,14 +89,18 @@ class HeldInputForce:
         F_y / m = -k_d (S v_y + sum omega_i c_iy) / m - |v_B| c_Dy v_y / m
         F_z / m = (sum k_eta omega_i^2 - k_z (S v_z + sum omega_i c_iz)
                    + k_h sum ((v_x + c_ix)^2 + (v_y + c_iy)^2)) / m - |v_B| c_Dz v_z / m
+
+    ``squares`` (optional) replaces omega_i^2 in the thrust (a step's mean square).
     """
 
-    def __init__(self, p, w, rotor_speeds):
+    def __init__(self, p, w, rotor_speeds, squares=None):
         inv_m = 1.0 / p.mass
         thrust = total = sx = sy = sz = cx = cy = cc = 0.0
-        for r, omega in zip(p.rotor_positions, rotor_speeds):
+        if squares is None:
+            squares = [omega * omega for omega in rotor_speeds]
+        for r, omega, square in zip(p.rotor_positions, rotor_speeds, squares):
             c = vec3.cross(w, r)
-            thrust += p.k_eta * omega * omega
+            thrust += p.k_eta * square
             total += omega
             sx += omega * c[0]
             sy += omega * c[1]
@@ -110,12 +145,15 @@ class WindUKF:
         Initial wind estimate, m/s; P0_wind its variance.
     alpha, beta, kappa : float
         Sigma-point spread parameters.
+    tau_m : float
+        Motor time constant, s, for the rotor speeds inside a prediction step (0: held).
     """
 
     def __init__(self, params, dt, Q_velocity=1e-4, Q_wind=2e-3, R_velocity=5e-5, R_accel=1e-4,
-                 wind0=(0.0, 0.0, 0.0), P0_velocity=1e-2, P0_wind=4.0, alpha=0.1, beta=2.0, kappa=0.0):
+                 wind0=(0.0, 0.0, 0.0), P0_velocity=1e-2, P0_wind=4.0, alpha=0.1, beta=2.0, kappa=0.0, tau_m=0.0):
         self.params = params
         self.dt = dt
+        self.tau_m = float(tau_m)
         self.sigma = ukf.SigmaPoints(STATE_SIZE, alpha, beta, kappa)
         self.Q = diagonal([Q_velocity] * 3 + [Q_wind] * 3)
         self.R = diagonal([R_velocity] * 3 + [R_accel] * 3)
@@ -133,10 +171,15 @@ class WindUKF:
         """The covariance diagonal (v then wind)."""
         return [self.covariance[i][i] for i in range(STATE_SIZE)]
 
-    def _models(self, q, w, rotor_speeds):
+    def _models(self, q, w, rotor_speeds, rotor_speeds_dot=None):
         dt = self.dt
         (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = rotation_matrix(q)
         force = HeldInputForce(self.params, w, rotor_speeds)
+        if rotor_speeds_dot is None:
+            step_force = force
+        else:
+            step_force = HeldInputForce(self.params, w, *step_averaged_speeds(rotor_speeds, rotor_speeds_dot,
+                                                                            self.tau_m, dt))
         gx, gy, gz = (g / self.params.mass for g in self.params.weight)
 
         def body_airspeed(s):
@@ -144,7 +187,7 @@ class WindUKF:
             return r00 * ax + r10 * ay + r20 * az, r01 * ax + r11 * ay + r21 * az, r02 * ax + r12 * ay + r22 * az
 
         def process(s):
-            fx, fy, fz = force(*body_airspeed(s))
+            fx, fy, fz = step_force(*body_airspeed(s))
             return [s[0] + dt * (gx + r00 * fx + r01 * fy + r02 * fz), s[1] + dt * (gy + r10 * fx + r11 * fy + r12 * fz),
                     s[2] + dt * (gz + r20 * fx + r21 * fy + r22 * fz), s[3], s[4], s[5]]
 
@@ -170,15 +213,18 @@ class WindUKF:
             return mean, cov, repaired
         return list(self.mean), [list(row) for row in self.covariance], True
 
-    def predict(self, mean, covariance, q, w, rotor_speeds):
-        """Commit (mean, covariance) and propagate it over dt with the inputs held.
+    def predict(self, mean, covariance, q, w, rotor_speeds, rotor_speeds_dot=None):
+        """Commit (mean, covariance) and propagate it over dt.
+
+        q and w are held; the rotor speeds follow the motor response from
+        ``rotor_speeds_dot`` (:func:`step_averaged_speeds`), or are held without it.
 
         Returns
         -------
         bool
             True when the covariance had to be repaired.
         """
-        process, _ = self._models(q, w, rotor_speeds)
+        process, _ = self._models(q, w, rotor_speeds, rotor_speeds_dot)
         m, P, _, repaired = ukf.predict(self.sigma, mean, covariance, process, self.Q)
         if _finite(m) and all(_finite(row) for row in P):
             self.mean, self.covariance = m, P
@@ -187,7 +233,7 @@ class WindUKF:
         self.repairs += int(repaired)
         return repaired
 
-    def step(self, q, w, rotor_speeds, velocity, accel):
+    def step(self, q, w, rotor_speeds, velocity, accel, rotor_speeds_dot=None):
         """Correct with the measurements at t_k, then predict to t_k + dt.
 
         Parameters
@@ -196,6 +242,7 @@ class WindUKF:
         rotor_speeds : actual rotor speeds, rad/s
         velocity : mocap world velocity, m/s
         accel : accelerometer specific force, body axes, m/s^2
+        rotor_speeds_dot : rotor accelerations, rad/s^2, optional
 
         Returns
         -------
@@ -205,7 +252,7 @@ class WindUKF:
         mean, cov, repaired = self.corrected(q, w, rotor_speeds, velocity, accel)
         self.repairs += int(repaired)
         self.corrected_mean = mean
-        return self.predict(mean, cov, q, w, rotor_speeds) or repaired
+        return self.predict(mean, cov, q, w, rotor_speeds, rotor_speeds_dot) or repaired
 
 
 def _finite(values):
