@@ -22,6 +22,7 @@ the command.
 import math
 from pathlib import Path
 
+from ..models.integrators import rk4_substeps
 from ..vehicles import VEHICLES, get
 from ..vehicles.ssv import hover_speed, ssv_paths, vehicle_parameter_set, write_vehicle_ssvs
 from .ssd import (Component, Connection, Connector, DefaultExperiment, ParameterBinding, SystemStructure,
@@ -139,16 +140,15 @@ def _connect(source, target, spec, target_prefix=""):
 
 
 def substeps_for(vehicle, step_size):
-    """RK4 sub-steps per communication step under SE(3) control, the front end's rule.
+    """RK4 sub-steps per communication step under SE(3) control: the front end's rule.
 
-    max(ceil(h / tau_m), ceil(h kd_att)) (``docs/porting-from-rotorpy.md``): no sub-step
-    longer than the motor time constant, and more where the sampled attitude loop is
-    fast. The Crazyflie 1, the hummingbird 2 (tau_m = 5 ms: one RK4 step leaves 1.1e-4 m
-    against RotorPy on the circle, two 9.8e-6 m), the Crazyflie brushless 4.
+    :func:`rotorfmu.models.integrators.rk4_substeps` with the vehicle's motor time
+    constant and its attitude rate gain kd_att as the fastest loop gain (the Crazyflie 1,
+    the Hummingbird and the Crazyflie brushless 4).
     """
     p = get(vehicle)
     kd_att = float(p.get("kd_att", SE3_ATTITUDE_GAINS["kd_att"]))
-    return max(1, math.ceil(step_size / p["tau_m"] - 1e-9), math.ceil(step_size * kd_att - 1e-9))
+    return rk4_substeps(float(p["tau_m"]), step_size, kd_att)
 
 
 def _initial_state(x0, v0, substeps=1):

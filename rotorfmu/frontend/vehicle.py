@@ -4,14 +4,14 @@ ControlAbstraction FMUs.
 ``Multirotor(quad_params, initial_state=..., control_abstraction=..., aero=...,
 enable_ground=..., integrator_kwargs=...)`` takes RotorPy 3.0.0's arguments.
 ``integrator_kwargs`` is accepted and ignored: the body is integrated by fixed-step RK4
-(sub-steps from the motor time constant and the loop gains, :func:`rk4_substeps`)
+(sub-steps from the motor time constant and the loop gains,
+:func:`rotorfmu.models.integrators.rk4_substeps`)
 with the exact first-order motor response (4.7e-8 m from
 RotorPy at rtol 1e-10 on the benchmark circle), so there is no tolerance to set. ``enable_ground=True`` warns: the
 FMU has no ground contact model yet.
 """
 
 import copy
-import math
 import warnings
 
 import numpy as np
@@ -19,6 +19,7 @@ import numpy as np
 from ..errors import UserError
 from ..models.checks import MAX_ROTORS
 from ..models.control_abstractions import MODES
+from ..models.integrators import rk4_substeps
 from ..models.multirotor import GRAVITY
 from ..vehicles import validate
 from .arguments import choice, flag, indexed, indexed_matrix, vector
@@ -32,27 +33,6 @@ OPTIONAL = {"c_Dx": 0.0, "c_Dy": 0.0, "c_Dz": 0.0, "k_d": 0.0, "k_z": 0.0, "k_h"
             "motor_noise_std": 0.0, "k_w": 1.0, "k_v": 10.0, "kp_att": 3000.0, "kd_att": 360.0,
             "Ixy": 0.0, "Ixz": 0.0, "Iyz": 0.0}
 STATE_KEYS = {"x": 3, "v": 3, "q": 4, "w": 3}
-
-
-def rk4_substeps(tau_m, step, loop_rate=0.0):
-    """RK4 sub-steps of the Multirotor FMU per communication step: max(ceil(2 step / tau_m), ceil(step loop_rate)).
-
-    At least two sub-steps per motor time constant, so the rotor speed's exponential is
-    resolved (the Hummingbird, tau_m = 5 ms, at 100 Hz: 4 sub-steps, 4e-6 m from
-    RotorPy where 2 gave 6e-5 m); and at least one per 1/loop_rate for the fastest gain
-    of the feedback (1/s): a sampled loop with gain x step near or above 1 amplifies
-    integration errors, and RK4's error falls 16-fold per halving of the sub-step.
-
-    Parameters
-    ----------
-    tau_m : float
-        Motor time constant, s.
-    step : float
-        Communication step, s.
-    loop_rate : float
-        Fastest feedback gain, 1/s (e.g. the SE(3) controller's kd_att).
-    """
-    return max(1, math.ceil(2.0 * step / tau_m - 1e-9), math.ceil(step * loop_rate - 1e-9))
 
 
 def default_initial_state():
