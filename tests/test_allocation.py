@@ -7,7 +7,7 @@ from rotorpy.controllers.quadrotor_control import SE3Control
 
 from rotorfmu import vehicles
 from rotorfmu.models import allocation, linalg
-from rotorfmu.models.control_abstractions import inertia_and_rotors
+from rotorfmu.models.multirotor import inertia_and_rotors
 
 ROTORPY_VEHICLES = ["crazyflie", "crazyflie_brushless", "hummingbird"]
 

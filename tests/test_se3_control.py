@@ -86,7 +86,7 @@ def test_hexarotor_produces_the_wrench(rng):
     quad_params = vehicles.get("hexarotor")
     params = ControllerParams.from_quad_params(quad_params)
     gains = SE3Gains.from_quad_params(quad_params)
-    from rotorfmu.models.control_abstractions import inertia_and_rotors
+    from rotorfmu.models.multirotor import inertia_and_rotors
 
     _, positions, directions = inertia_and_rotors(quad_params)
     B = allocation.f_to_TM(positions, directions, quad_params["k_eta"], quad_params["k_m"])

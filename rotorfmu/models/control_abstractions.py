@@ -40,6 +40,7 @@ import math
 
 from . import vec3
 from .allocation import TM_to_f, allocate
+from .multirotor import inertia_and_rotors
 from .rotation import rotation_matrix
 from .scalar import cos, sin, sqrt
 
@@ -81,20 +82,6 @@ class VehicleControlParams:
             k_w=p.get("k_w", 1.0), k_v=p.get("k_v", 10.0),
             kp_att=p.get("kp_att", 3000.0), kd_att=p.get("kd_att", 360.0),
         )
-
-
-def inertia_and_rotors(p):
-    """(inertia, rotor positions, rotor directions) of a RotorPy ``quad_params`` dict, as tuples and floats."""
-    inertia = (
-        (p["Ixx"], p.get("Ixy", 0.0), p.get("Ixz", 0.0)),
-        (p.get("Ixy", 0.0), p["Iyy"], p.get("Iyz", 0.0)),
-        (p.get("Ixz", 0.0), p.get("Iyz", 0.0), p["Izz"]),
-    )
-    rotor_pos = p["rotor_pos"]
-    positions = [rotor_pos[key] for key in rotor_pos] if isinstance(rotor_pos, dict) else rotor_pos
-    positions = [tuple(float(c) for c in r) for r in positions]
-    directions = [float(d) for d in p["rotor_directions"]]
-    return inertia, positions, directions
 
 
 # ---------------------------------------------------------------------------------

@@ -68,23 +68,29 @@ class MultirotorParams:
         Missing aerodynamic coefficients default to 0, as in RotorPy.
         """
         p = quad_params
-        inertia = (
-            (p["Ixx"], p.get("Ixy", 0.0), p.get("Ixz", 0.0)),
-            (p.get("Ixy", 0.0), p["Iyy"], p.get("Iyz", 0.0)),
-            (p.get("Ixz", 0.0), p.get("Iyz", 0.0), p["Izz"]),
-        )
-        rotor_pos = p["rotor_pos"]
-        positions = [rotor_pos[key] for key in rotor_pos] if isinstance(rotor_pos, dict) else rotor_pos
+        inertia, positions, directions = inertia_and_rotors(p)
         return cls(
-            mass=p["mass"], inertia=inertia,
-            rotor_positions=[tuple(r) for r in positions],
-            rotor_directions=list(p["rotor_directions"]),
+            mass=p["mass"], inertia=inertia, rotor_positions=positions, rotor_directions=directions,
             k_eta=p["k_eta"], k_m=p["k_m"],
             k_d=p.get("k_d", 0.0), k_z=p.get("k_z", 0.0),
             k_h=p.get("k_h", 0.0), k_flap=p.get("k_flap", 0.0),
             c_D=(p.get("c_Dx", 0.0), p.get("c_Dy", 0.0), p.get("c_Dz", 0.0)),
             aero=aero,
         )
+
+
+def inertia_and_rotors(p):
+    """(inertia, rotor positions, rotor directions) of a RotorPy ``quad_params`` dict, as tuples and floats."""
+    inertia = (
+        (p["Ixx"], p.get("Ixy", 0.0), p.get("Ixz", 0.0)),
+        (p.get("Ixy", 0.0), p["Iyy"], p.get("Iyz", 0.0)),
+        (p.get("Ixz", 0.0), p.get("Iyz", 0.0), p["Izz"]),
+    )
+    rotor_pos = p["rotor_pos"]
+    positions = [rotor_pos[key] for key in rotor_pos] if isinstance(rotor_pos, dict) else rotor_pos
+    positions = [tuple(float(c) for c in r) for r in positions]
+    directions = [float(d) for d in p["rotor_directions"]]
+    return inertia, positions, directions
 
 
 def body_wrench(p, body_rates, rotor_speeds, body_airspeed):

@@ -37,13 +37,13 @@ from collections import namedtuple
 from . import vec3
 from .allocation import TM_to_f, allocate
 from .control_abstractions import (
-    inertia_and_rotors,
     attitude_error,
     attitude_moment,
     desired_rotation,
     motor_speeds_from_thrusts,
     signed_sqrt,
 )
+from .multirotor import inertia_and_rotors
 from .rotation import quaternion_from_matrix, rotation_matrix
 from .scalar import sqrt
 
