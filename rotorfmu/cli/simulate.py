@@ -71,7 +71,8 @@ def run(args):
         raise
     _write(results, args, system)
     print(f"{system.name}: {len(results)} points, t = {results.time[0]:g} .. {results.time[-1]:g} s, "
-          f"{len(results.names)} variables, {args.algorithm}" + (f" -> {args.out}" if args.out else ""))
+          f"{len(results.names)} variables, {args.algorithm}"
+          + (f" -> {', '.join(str(p) for p in (args.out, args.plot) if p)}" if args.out or args.plot else ""))
 
 
 def _write(results, args, system):
