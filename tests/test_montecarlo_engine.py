@@ -48,3 +48,16 @@ def test_progress_bar_reaches_the_total():
         bar.update(failed)
     assert "3/3 trials, 1 failed" in out.getvalue()
     assert out.getvalue().endswith("\n")
+
+
+def test_an_existing_scheduler_runs_the_same_study():
+    import logging
+
+    from dask.distributed import LocalCluster
+
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=":0",
+                      silence_logs=logging.CRITICAL) as cluster:
+        remote = run_study(functools.partial(noisy_trial, fail_on=(12,)), 6, seed=10,
+                           scheduler=cluster.scheduler_address, progress=False)
+    local = run_study(functools.partial(noisy_trial, fail_on=(12,)), 6, seed=10, workers=1, progress=False)
+    assert remote.drop(columns="wall_time").fillna(-1).equals(local.drop(columns="wall_time").fillna(-1))
