@@ -58,8 +58,9 @@ class SE3Controller(TableSlave):
         *vector(real, "cmd_moment", 3, OUTPUT, "body moment command", "N.m", depends=ALL),
         *vector(real, "cmd_q", 4, OUTPUT, "desired attitude quaternion (qx, qy, qz, qw)", "1",
                 depends=POSITION_LOOP + ("flat_yaw",)),
-        *vector(real, "cmd_w", 3, OUTPUT, "angular acceleration command -kp_att e_R - kd_att e_w (RotorPy's name)",
-                "rad/s2", depends=ALL),
+        *vector(real, "cmd_w", 3, OUTPUT,
+                "body-rate command -kp_att e_R - kd_att e_w, RotorPy's cmd_w (its cmd_ctbr mode takes it as "
+                "body rates; by its gains it is an angular acceleration)", "rad/s", depends=ALL),
         *vector(real, "cmd_v", 3, OUTPUT, "velocity command -0.1 kp_pos (x - x_d) + x_dot_d", "m/s",
                 depends=("x", "flat_x", "flat_x_dot")),
         *vector(real, "cmd_acc", 3, OUTPUT, "acceleration command F_des / m", "m/s2", depends=POSITION_LOOP),

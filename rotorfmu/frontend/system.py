@@ -28,7 +28,7 @@ from ..cosim.fmu import load_model_description
 from ..cosim.ssd import (Component, Connection, Connector, DefaultExperiment, ParameterBinding, SystemStructure,
                          to_element)
 from ..cosim.ssv import ParameterSet
-from ..cosim.system import Link, load_system, variable_unit
+from ..cosim.system import load_system, variable_unit
 
 SCRIPTS = {"trajectory": "trajectory", "controller": "se3_controller", "abstraction": "control_abstraction",
            "motors": "motors", "vehicle": "multirotor", "wind": "wind", "imu": "imu", "mocap": "mocap",
@@ -90,8 +90,7 @@ def connections(layout):
             connect("vehicle", _vec(name, size), "controller", _vec(name, size))
     if layout.abstraction:
         for name, size in command_sizes(n).items():
-            if name != "cmd_w":
-                connect("controller", _names(name, size), "abstraction", _names(name, size))
+            connect("controller", _names(name, size), "abstraction", _names(name, size))
         for name, size in STATE:
             connect("vehicle", _vec(name, size), "abstraction", _vec(name, size))
         connect("abstraction", _vec("motor_speeds_command", n), "motors", _vec("cmd_motor_speeds", n))
@@ -249,20 +248,5 @@ def cached_system(layout, sim_rate, t_final):
             partial = path.with_name(f".system.{os.getpid()}.partial")
             partial.write_bytes(text)
             partial.replace(path)
-        system = _SYSTEMS[key] = _with_rate_command(load_system(path, step_size=0.01, stop_time=10.0), layout)
+        system = _SYSTEMS[key] = load_system(path, step_size=0.01, stop_time=10.0)
     return replace(system, step_size=1.0 / float(sim_rate), stop_time=float(t_final))
-
-
-def _with_rate_command(system, layout):
-    """Add controller.cmd_w -> abstraction.cmd_w, which the SSD cannot carry.
-
-    RotorPy's cmd_ctbr takes SE3Control's ``cmd_w`` (-kp_att e_R - kd_att e_w, which
-    the SE3Controller FMU declares in rad/s2) as a body-rate command (rad/s); the
-    loader refuses such a unit mismatch, so the link is added to the loaded system.
-    """
-    if not layout.abstraction:
-        return system
-    controller, abstraction = system.component("controller"), system.component("abstraction")
-    for name in _vec("cmd_w", 3):
-        system.links.append(Link(controller, controller.variables[name], abstraction, abstraction.variables[name]))
-    return system
