@@ -20,12 +20,11 @@ import numpy as np
 import pytest
 from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException
-from fmpy.fmi2 import (FMU2Slave, calloc, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
-                       fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, free)
 from fmpy.validation import validate_fmu
 from rotorpy.vehicles.multirotor import Multirotor as RotorPyMultirotor
 
 from rotorfmu import build, vehicles
+from support.fmi import Instance
 from rotorfmu.models.multirotor import MultirotorParams, rigid_body_derivative
 
 HERE = Path(__file__).resolve().parent
@@ -52,70 +51,17 @@ def unzipped(fmus, tmp_path_factory):
     return {name: extract(str(path), unzipdir=str(root / name)) for name, path in fmus.items()}
 
 
-class Instance:
-    """One FMU instance driven through fmpy's FMU2Slave, variables by name, log captured."""
-
-    def __init__(self, fmus, unzipped, name, instance_name="instance", **parameters):
-        self.md = read_model_description(str(fmus[name]))
-        self.variables = {v.name: v for v in self.md.modelVariables}
-        self.logs = []
-        self._callbacks = fmi2CallbackFunctions()
-        self._callbacks.logger = fmi2CallbackLoggerTYPE(self._log)
-        self._callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-        self._callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-        self.slave = FMU2Slave(guid=self.md.guid, unzipDirectory=unzipped[name],
-                               modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=instance_name)
-        self.slave.instantiate(callbacks=self._callbacks, loggingOn=True)
-        self.slave.setupExperiment(startTime=0.0)
-        self.slave.enterInitializationMode()
-        self.set(**parameters)
-
-    def _log(self, env, instance, status, category, message):
-        self.logs.append((status, message.decode()))
-
-    def vrs(self, names):
-        return [self.variables[n].valueReference for n in names]
-
-    def set(self, **values):
-        for name, value in values.items():
-            if name in self.variables:
-                names, values_ = [name], [value]
-            else:
-                names = [n for n in self.variables if n.startswith(name + "[")][:len(value)]
-                values_ = list(value)
-            kind = self.variables[names[0]].type
-            setter = {"Real": self.slave.setReal, "Integer": self.slave.setInteger,
-                      "Boolean": self.slave.setBoolean}[kind]
-            setter(self.vrs(names), [{"Real": float, "Integer": int, "Boolean": bool}[kind](v) for v in values_])
-
-    def get(self, base, n=None):
-        if n is None:
-            return self.slave.getReal(self.vrs([base]))[0]
-        return self.slave.getReal(self.vrs([f"{base}[{i}]" for i in range(1, n + 1)]))
-
-    def init(self):
-        self.slave.exitInitializationMode()
-        return self
-
-    def free(self):
-        self.slave.terminate()
-        self.slave.freeInstance()
-
-
 @pytest.fixture
 def instance(fmus, unzipped):
     made = []
 
     def make(name, **parameters):
-        made.append(Instance(fmus, unzipped, name, f"{name}_{len(made)}", **parameters))
+        made.append(Instance(fmus[name], **parameters))
         return made[-1]
 
     yield make
     for inst in made:
-        try:
-            inst.free()
-        except FMICallException:
-            inst.slave.freeInstance()
+        inst.free()
 
 
 # --- (a) validation and the build ------------------------------------------------------

@@ -33,7 +33,7 @@ import math
 import numpy as np
 
 from ..errors import SimulationError, UserError
-from .fmu import FATAL, STATUS, FmuCallError, FmuInstance
+from .fmu import STATUS, FmuCallError, FmuInstance
 from .results import Results
 from .state import SystemState
 from .system import SETTABLE, check_grid, check_settable, coerce, load_system

@@ -48,6 +48,10 @@ class Instance:
     def _log(self, env, instance, status, category, message):
         self.logs.append((status, message.decode()))
 
+    def vrs(self, names):
+        """The value references of ``names``."""
+        return [self.variables[n].valueReference for n in names]
+
     def names(self, base):
         """Element names of a vector or matrix ``base`` (or [base] for a scalar)."""
         if base in self.variables:

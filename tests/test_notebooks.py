@@ -1,0 +1,38 @@
+"""The coursework notebooks run from top to bottom without error (their run time is printed)."""
+
+import time
+from pathlib import Path
+
+import nbclient
+import nbformat
+import pytest
+
+NOTEBOOKS = Path(__file__).resolve().parent.parent / "notebooks"
+
+
+def execute(name, folder):
+    """Run notebook ``name`` with ``folder`` as its working directory; the executed notebook."""
+    notebook = nbformat.read(NOTEBOOKS / f"{name}.ipynb", as_version=4)
+    start = time.perf_counter()
+    nbclient.NotebookClient(notebook, timeout=120, kernel_name="python3",
+                            resources={"metadata": {"path": str(folder)}}).execute()
+    print(f"{name}: {time.perf_counter() - start:.1f} s")
+    errors = [o for c in notebook.cells if c.cell_type == "code" for o in c.outputs if o.output_type == "error"]
+    assert not errors
+    return notebook
+
+
+@pytest.mark.parametrize("name", ["01_hover_trim_and_linearisation", "02_lqr_design_and_margins",
+                                  "03_controller_fmu_in_ssp"])
+def test_notebook_runs(name, tmp_path, monkeypatch):
+    monkeypatch.setenv("MPLBACKEND", "Agg")
+    execute(name, tmp_path)
+
+
+def test_wind_estimation_notebook_runs_its_study(tmp_path, monkeypatch):
+    """Notebook 04: calibration, the UKF in the loop, a 4-trial study on 2 workers."""
+    monkeypatch.setenv("MPLBACKEND", "Agg")
+    notebook = execute("04_wind_estimation_monte_carlo", tmp_path)
+    text = "".join(o.get("text", "") for c in notebook.cells if c.cell_type == "code" for o in c.outputs)
+    assert "4 trials (4 ok, 0 failed)" in text
+    assert (tmp_path / "wind_ukf_mc.png").is_file()
