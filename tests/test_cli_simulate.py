@@ -4,7 +4,6 @@ Every bad input must be refused before the run with one line on stderr, exit cod
 and no traceback; an FMU failing mid-run exits 1 and keeps the results so far.
 """
 
-import copy
 import subprocess
 import sys
 from pathlib import Path
@@ -14,7 +13,7 @@ import pytest
 
 from rotorfmu.cosim import Results
 from rotorfmu.cosim.ssd import Connection, Connector, ParameterBinding
-from rotorfmu.cosim.ssv import ParameterSet, write_ssv
+from rotorfmu.cosim.ssv import ParameterSet
 from support import systems
 
 REPO = Path(__file__).resolve().parents[1]

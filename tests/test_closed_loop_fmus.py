@@ -33,7 +33,6 @@ from rotorfmu.models.minsnap import MinSnapTrajectory
 from rotorfmu.models.mocap import perturb_attitude
 from rotorfmu.models.se3_control import ControllerParams, SE3Gains, se3_command
 from rotorfmu.models.wind import DrydenTurbulence
-from rotorfmu.vehicles.ssv import vehicle_parameter_set
 
 from support.fmi import Instance
 

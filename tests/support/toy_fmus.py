@@ -13,7 +13,6 @@ They are test fixtures, not models of the project: the plant FMUs are built by
 ``rotorfmu.build``.
 """
 
-import re
 import shutil
 import zipfile
 from pathlib import Path
