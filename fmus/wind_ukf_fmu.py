@@ -16,13 +16,12 @@ from pythonfmu.enums import Fmi2Status
 
 from rotorfmu_fmu_runtime import INPUT, OUTPUT, PARAMETER, TableSlave, matrix, real, vector
 from rotorfmu_fmu_runtime.slots import MAX_ROTORS
-from rotorfmu_fmu_runtime.vehicle import check_vehicle, inertia, vehicle_variables
+from rotorfmu_fmu_runtime.vehicle import (check_drag, check_vehicle, drag_variables, multirotor_params,
+                                          vehicle_variables)
 from rotorfmu_models import checks
-from rotorfmu_models.multirotor import MultirotorParams
 from rotorfmu_models.wind_estimation import WindUKF as WindFilter
 
 MEASUREMENTS = ("q", "w", "v", "accel", "rotor_speeds")
-DRAG = ("c_Dx", "c_Dy", "c_Dz", "k_d", "k_z", "k_h", "k_flap")
 TUNING = ("Q_velocity", "Q_wind", "R_velocity", "R_accel", "P0_velocity", "P0_wind")
 
 
@@ -34,15 +33,7 @@ class WindUKF(TableSlave):
 
     VARIABLES = [
         *vehicle_variables(),
-        real("c_Dx", PARAMETER, "parasitic drag coefficient, body x (as the filter believes)", "N.s2/m2", start=0.0),
-        real("c_Dy", PARAMETER, "parasitic drag coefficient, body y (as the filter believes)", "N.s2/m2", start=0.0),
-        real("c_Dz", PARAMETER, "parasitic drag coefficient, body z (as the filter believes)", "N.s2/m2", start=0.0),
-        real("k_d", PARAMETER, "rotor drag coefficient, in-plane (as the filter believes)", "N.s2/(m.rad)",
-             start=10.2506e-07),
-        real("k_z", PARAMETER, "rotor drag coefficient, axial (as the filter believes)", "N.s2/(m.rad)",
-             start=7.553e-07),
-        real("k_h", PARAMETER, "translational lift coefficient (as the filter believes)", "N.s2/m2", start=0.0),
-        real("k_flap", PARAMETER, "blade flapping coefficient (as the filter believes)", "N.s2/rad", start=0.0),
+        *drag_variables(" (as the filter believes)"),
         real("tau_m", PARAMETER, "motor time constant for the rotor speeds inside a prediction step (0: held)", "s",
              start=0.0),
         real("Q_velocity", PARAMETER, "process noise variance per step, each velocity component", "m2/s2",
@@ -72,8 +63,8 @@ class WindUKF(TableSlave):
 
     def check_parameters(self):
         check_vehicle(self.value)
-        for name in DRAG + ("tau_m",):
-            checks.non_negative(name, self.value(name))
+        check_drag(self.value)
+        checks.non_negative("tau_m", self.value("tau_m"))
         for name in TUNING:
             checks.positive(name, self.value(name))
         for i, c in enumerate(self.value("wind0"), start=1):
@@ -85,16 +76,8 @@ class WindUKF(TableSlave):
             raise checks.ParameterError("kappa", self.value("kappa"), "alpha^2 (6 + kappa) > 0")
 
     def prepare(self):
-        v = self.value
-        n = v("num_rotors")
-        positions = v("rotor_pos")
-        self.params = MultirotorParams(
-            mass=v("mass"), inertia=inertia(v),
-            rotor_positions=[positions[3 * i:3 * i + 3] for i in range(n)],
-            rotor_directions=v("rotor_directions")[:n], k_eta=v("k_eta"), k_m=v("k_m"),
-            k_d=v("k_d"), k_z=v("k_z"), k_h=v("k_h"), k_flap=v("k_flap"),
-            c_D=(v("c_Dx"), v("c_Dy"), v("c_Dz")), gravity=v("g"))
-        self.n = n
+        self.params = multirotor_params(self.value)
+        n = self.n = self.params.num_rotors
         s = self.slots
         self.s_in = [s[name] for name in ("q", "w", "v", "accel")]
         first = s["rotor_speeds"].start

@@ -12,14 +12,17 @@ from .table import PARAMETER, integer, matrix, real, vector
 if __package__ and __package__.startswith("rotorfmu."):
     from ..models import checks
     from ..models.allocation import TM_to_f
+    from ..models.multirotor import MultirotorParams
 else:
     from rotorfmu_models import checks
     from rotorfmu_models.allocation import TM_to_f
+    from rotorfmu_models.multirotor import MultirotorParams
 
 GRAVITY = 9.81
 _ARM = 0.043 * 0.70710678118
 QUAD_X = [(_ARM, _ARM, 0.0), (_ARM, -_ARM, 0.0), (-_ARM, -_ARM, 0.0), (-_ARM, _ARM, 0.0)]
 INERTIA = ("Ixx", "Iyy", "Izz", "Ixy", "Ixz", "Iyz")
+DRAG = ("c_Dx", "c_Dy", "c_Dz", "k_d", "k_z", "k_h", "k_flap")
 
 
 def vehicle_variables():
@@ -82,3 +85,34 @@ def allocation(value):
     positions = value("rotor_pos")
     return TM_to_f([positions[3 * i:3 * i + 3] for i in range(n)], value("rotor_directions")[:n],
                    value("k_eta"), value("k_m"))
+
+
+def drag_variables(note=""):
+    """The aerodynamic coefficients c_D, k_d, k_z, k_h, k_flap (Crazyflie defaults); ``note`` ends each description."""
+    return [
+        real("c_Dx", PARAMETER, f"parasitic drag coefficient, body x{note}", "N.s2/m2", start=0.0),
+        real("c_Dy", PARAMETER, f"parasitic drag coefficient, body y{note}", "N.s2/m2", start=0.0),
+        real("c_Dz", PARAMETER, f"parasitic drag coefficient, body z{note}", "N.s2/m2", start=0.0),
+        real("k_d", PARAMETER, f"rotor drag coefficient, in-plane{note}", "N.s2/(m.rad)", start=10.2506e-07),
+        real("k_z", PARAMETER, f"rotor drag coefficient, axial{note}", "N.s2/(m.rad)", start=7.553e-07),
+        real("k_h", PARAMETER, f"induced inflow (translational lift) coefficient{note}", "N.s2/m2", start=0.0),
+        real("k_flap", PARAMETER, f"blade flapping moment coefficient{note}", "N.s2/rad", start=0.0),
+    ]
+
+
+def check_drag(value):
+    """Require every drag coefficient to be finite and >= 0."""
+    for name in DRAG:
+        checks.non_negative(name, value(name))
+
+
+def multirotor_params(value, aero=True):
+    """The :class:`MultirotorParams` of the vehicle and drag parameters (active rotors only)."""
+    n = value("num_rotors")
+    positions = value("rotor_pos")
+    return MultirotorParams(
+        mass=value("mass"), inertia=inertia(value),
+        rotor_positions=[positions[3 * i:3 * i + 3] for i in range(n)],
+        rotor_directions=value("rotor_directions")[:n], k_eta=value("k_eta"), k_m=value("k_m"),
+        k_d=value("k_d"), k_z=value("k_z"), k_h=value("k_h"), k_flap=value("k_flap"),
+        c_D=(value("c_Dx"), value("c_Dy"), value("c_Dz")), aero=aero, gravity=value("g"))
