@@ -15,8 +15,8 @@ from rotorfmu.models.control_abstractions import (
     signed_sqrt,
     smooth_signed_sqrt,
 )
-from rotorfmu.models.rotation import rotation_matrix
-from rotorfmu.models.se3_control import ControllerParams, SE3Gains, quaternion_of, se3_command
+from rotorfmu.models.rotation import quaternion_from_matrix, rotation_matrix
+from rotorfmu.models.se3_control import ControllerParams, SE3Gains, se3_command
 
 ROTORPY_VEHICLES = ["crazyflie", "crazyflie_brushless", "hummingbird"]
 KEYS = ["cmd_motor_speeds", "cmd_motor_thrusts", "cmd_thrust", "cmd_moment", "cmd_q", "cmd_w", "cmd_v", "cmd_acc"]
@@ -131,11 +131,11 @@ def test_quaternion_of_on_symbols_all_branches(rotation, rng):
     from scipy.spatial.transform import Rotation
 
     M = ca.SX.sym("M", 3, 3)
-    fun = ca.Function("q", [M], [ca.vertcat(*quaternion_of([[M[i, j] for j in range(3)] for i in range(3)]))])
+    fun = ca.Function("q", [M], [ca.vertcat(*quaternion_from_matrix([[M[i, j] for j in range(3)] for i in range(3)]))])
     for _ in range(10):
         R = Rotation.from_rotvec(rng.normal(scale=0.3, size=3)).as_matrix() @ rotation
         q = np.array(fun(R)).ravel()
-        np.testing.assert_allclose(q, quaternion_of(R.tolist()), atol=1e-14)
+        np.testing.assert_allclose(q, quaternion_from_matrix(R.tolist()), atol=1e-14)
         np.testing.assert_allclose(np.array(rotation_matrix(q)), R, atol=1e-14)
 
 

@@ -40,33 +40,48 @@ def normalized(q):
     return (q[0] / n, q[1] / n, q[2] / n, q[3] / n)
 
 
-def quaternion_from_matrix(m):
-    """The unit quaternion (qx, qy, qz, qw) with qw >= 0 of a rotation matrix (floats).
-
-    Shepperd's method: pick the largest of the four squared components for accuracy.
-    """
-    trace = m[0][0] + m[1][1] + m[2][2]
-    candidates = (m[0][0], m[1][1], m[2][2], trace)
-    k = max(range(4), key=lambda i: candidates[i])
+def _shepperd(m, k):
+    """The quaternion of R computed from its largest squared component: k = 0, 1, 2 (qx, qy, qz) or 3 (qw)."""
     if k == 3:
-        qw = 0.5 * sqrt(1.0 + trace)
+        qw = 0.5 * sqrt(1.0 + m[0][0] + m[1][1] + m[2][2])
         f = 0.25 / qw
-        q = ((m[2][1] - m[1][2]) * f, (m[0][2] - m[2][0]) * f, (m[1][0] - m[0][1]) * f, qw)
-    elif k == 0:
+        return ((m[2][1] - m[1][2]) * f, (m[0][2] - m[2][0]) * f, (m[1][0] - m[0][1]) * f, qw)
+    if k == 0:
         qx = 0.5 * sqrt(1.0 + m[0][0] - m[1][1] - m[2][2])
         f = 0.25 / qx
-        q = (qx, (m[0][1] + m[1][0]) * f, (m[0][2] + m[2][0]) * f, (m[2][1] - m[1][2]) * f)
-    elif k == 1:
+        return (qx, (m[0][1] + m[1][0]) * f, (m[0][2] + m[2][0]) * f, (m[2][1] - m[1][2]) * f)
+    if k == 1:
         qy = 0.5 * sqrt(1.0 - m[0][0] + m[1][1] - m[2][2])
         f = 0.25 / qy
-        q = ((m[0][1] + m[1][0]) * f, qy, (m[1][2] + m[2][1]) * f, (m[0][2] - m[2][0]) * f)
-    else:
-        qz = 0.5 * sqrt(1.0 - m[0][0] - m[1][1] + m[2][2])
-        f = 0.25 / qz
-        q = ((m[0][2] + m[2][0]) * f, (m[1][2] + m[2][1]) * f, qz, (m[1][0] - m[0][1]) * f)
-    if q[3] < 0:
-        q = (-q[0], -q[1], -q[2], -q[3])
-    return q
+        return ((m[0][1] + m[1][0]) * f, qy, (m[1][2] + m[2][1]) * f, (m[0][2] - m[2][0]) * f)
+    qz = 0.5 * sqrt(1.0 - m[0][0] - m[1][1] + m[2][2])
+    f = 0.25 / qz
+    return ((m[0][2] + m[2][0]) * f, (m[1][2] + m[2][1]) * f, qz, (m[1][0] - m[0][1]) * f)
+
+
+def quaternion_from_matrix(m):
+    """The unit quaternion (qx, qy, qz, qw) with qw >= 0 of a rotation matrix.
+
+    Shepperd's method: the formula built on the largest of the four squared components
+    (from the trace and the diagonal) is the accurate one. On floats only that branch is
+    evaluated; on casadi symbols all four are, and ``casadi.if_else`` picks one.
+    """
+    trace = m[0][0] + m[1][1] + m[2][2]
+    if isinstance(trace, (int, float)):
+        candidates = (m[0][0], m[1][1], m[2][2], trace)
+        q = _shepperd(m, max(range(4), key=lambda i: candidates[i]))
+        return q if q[3] >= 0 else tuple(-c for c in q)
+    import casadi as ca
+
+    use_trace = ca.logic_and(ca.logic_and(trace >= m[0][0], trace >= m[1][1]), trace >= m[2][2])
+    use_x = ca.logic_and(m[0][0] >= m[1][1], m[0][0] >= m[2][2])
+    use_y = m[1][1] >= m[2][2]
+    branches = [_shepperd(m, k) for k in range(4)]
+    q = [ca.if_else(use_trace, branches[3][i], ca.if_else(use_x, branches[0][i],
+                                                          ca.if_else(use_y, branches[1][i], branches[2][i])))
+         for i in range(4)]
+    sign = ca.if_else(q[3] < 0, -1.0, 1.0)
+    return tuple(sign * c for c in q)
 
 
 def quaternion_from_euler_zyx(yaw, pitch, roll):

@@ -45,7 +45,6 @@ from .control_abstractions import (
 )
 from .multirotor import inertia_and_rotors
 from .rotation import quaternion_from_matrix, rotation_matrix
-from .scalar import sqrt
 
 GRAVITY = 9.81
 
@@ -155,40 +154,4 @@ def se3_command(params, gains, x, v, q, w, flat, speed_map=signed_sqrt):
     speeds = motor_speeds_from_thrusts(thrusts, params.k_eta, speed_map)
     cmd_v = tuple(-gains.kp_vel[i] * pos_err[i] + v_d[i] for i in range(3))
     cmd_acc = tuple(f / m for f in F_des)
-    return SE3Command(speeds, thrusts, u1, u2, quaternion_of(R_d), cmd_w, cmd_v, cmd_acc)
-
-
-def quaternion_of(m):
-    """(qx, qy, qz, qw) of a rotation matrix; floats or casadi symbols.
-
-    On floats this is :func:`.rotation.quaternion_from_matrix` (qw >= 0). On symbols
-    the same four Shepperd branches are chosen with ``casadi.if_else``.
-    """
-    if isinstance(m[0][0], (int, float)):
-        return quaternion_from_matrix(m)
-    import casadi as ca
-
-    trace = m[0][0] + m[1][1] + m[2][2]
-    branches = []
-    qw = 0.5 * sqrt(1.0 + trace)
-    branches.append(((m[2][1] - m[1][2]) * 0.25 / qw, (m[0][2] - m[2][0]) * 0.25 / qw,
-                     (m[1][0] - m[0][1]) * 0.25 / qw, qw))
-    qx = 0.5 * sqrt(1.0 + m[0][0] - m[1][1] - m[2][2])
-    branches.append((qx, (m[0][1] + m[1][0]) * 0.25 / qx, (m[0][2] + m[2][0]) * 0.25 / qx,
-                     (m[2][1] - m[1][2]) * 0.25 / qx))
-    qy = 0.5 * sqrt(1.0 - m[0][0] + m[1][1] - m[2][2])
-    branches.append(((m[0][1] + m[1][0]) * 0.25 / qy, qy, (m[1][2] + m[2][1]) * 0.25 / qy,
-                     (m[0][2] - m[2][0]) * 0.25 / qy))
-    qz = 0.5 * sqrt(1.0 - m[0][0] - m[1][1] + m[2][2])
-    branches.append(((m[0][2] + m[2][0]) * 0.25 / qz, (m[1][2] + m[2][1]) * 0.25 / qz, qz,
-                     (m[1][0] - m[0][1]) * 0.25 / qz))
-    # Pick the branch with the largest of (trace, m00, m11, m22), then make qw >= 0.
-    use_trace = ca.logic_and(ca.logic_and(trace >= m[0][0], trace >= m[1][1]), trace >= m[2][2])
-    use_x = ca.logic_and(m[0][0] >= m[1][1], m[0][0] >= m[2][2])
-    use_y = m[1][1] >= m[2][2]
-    q = [ca.if_else(use_trace, branches[0][i],
-                    ca.if_else(use_x, branches[1][i],
-                               ca.if_else(use_y, branches[2][i], branches[3][i])))
-         for i in range(4)]
-    sign = ca.if_else(q[3] < 0, -1.0, 1.0)
-    return tuple(sign * c for c in q)
+    return SE3Command(speeds, thrusts, u1, u2, quaternion_from_matrix(R_d), cmd_w, cmd_v, cmd_acc)
