@@ -47,17 +47,6 @@ def fmus():
     return build.build_all()
 
 
-@pytest.fixture
-def instance(fmus):
-    made = []
-
-    def make(name, **parameters):
-        made.append(Instance(fmus[name], **parameters))
-        return made[-1]
-
-    yield make
-    for inst in made:
-        inst.free()
 
 
 def random_state(rng, scale=1.0):

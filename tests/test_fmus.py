@@ -24,7 +24,6 @@ from fmpy.validation import validate_fmu
 from rotorpy.vehicles.multirotor import Multirotor as RotorPyMultirotor
 
 from rotorfmu import build, vehicles
-from support.fmi import Instance
 from rotorfmu.models.multirotor import MultirotorParams, rigid_body_derivative
 
 HERE = Path(__file__).resolve().parent
@@ -51,17 +50,6 @@ def unzipped(fmus, tmp_path_factory):
     return {name: extract(str(path), unzipdir=str(root / name)) for name, path in fmus.items()}
 
 
-@pytest.fixture
-def instance(fmus, unzipped):
-    made = []
-
-    def make(name, **parameters):
-        made.append(Instance(fmus[name], **parameters))
-        return made[-1]
-
-    yield make
-    for inst in made:
-        inst.free()
 
 
 # --- (a) validation and the build ------------------------------------------------------

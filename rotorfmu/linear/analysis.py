@@ -593,19 +593,22 @@ def _boundary(stable_at, start, stop, points=400, iterations=60):
     return 0.0 if stop < start else math.inf
 
 
+def _split_at(sys, K, channel):
+    """(A - B_o K_o, B_j K_j, discrete?): the closed loop with every channel but ``channel`` closed, and that channel's term."""
+    j = input_index(sys, channel)
+    A, B = np.asarray(sys.A, dtype=float), np.asarray(sys.B, dtype=float)
+    K = np.asarray(K, dtype=float)
+    others = [i for i in range(B.shape[1]) if i != j]
+    return A - B[:, others] @ K[others, :], np.outer(B[:, j], K[j, :]), sys.isdtime(strict=True)
+
+
 def gain_range_by_eigenvalues(sys, K, channel, low=1e-4, high=1e4):
     """(lower, upper): the loop at ``channel`` scaled by k is stable for lower < k < upper.
 
     Closed-loop eigenvalues of A - B_o K_o - k B_j K_j, scanned geometrically from k = 1
     and bisected: an independent check of :func:`margins`' gain limits.
     """
-    j = input_index(sys, channel)
-    A, B = np.asarray(sys.A, dtype=float), np.asarray(sys.B, dtype=float)
-    K = np.asarray(K, dtype=float)
-    others = [i for i in range(B.shape[1]) if i != j]
-    Ac = A - B[:, others] @ K[others, :]
-    BK = np.outer(B[:, j], K[j, :])
-    discrete = sys.isdtime(strict=True)
+    Ac, BK, discrete = _split_at(sys, K, channel)
 
     def stable_at(k):
         return _stable(Ac - k * BK, discrete)
@@ -622,13 +625,7 @@ def phase_margin_by_eigenvalues(sys, K, channel, points=3600):
     eigenvalues of the complex closed-loop matrix A - B_o K_o - exp(-+ i phi) B_j K_j
     are checked: an independent check of :func:`margins`' phase margin.
     """
-    j = input_index(sys, channel)
-    A, B = np.asarray(sys.A, dtype=float), np.asarray(sys.B, dtype=float)
-    K = np.asarray(K, dtype=float)
-    others = [i for i in range(B.shape[1]) if i != j]
-    Ac = A - B[:, others] @ K[others, :]
-    BK = np.outer(B[:, j], K[j, :])
-    discrete = sys.isdtime(strict=True)
+    Ac, BK, discrete = _split_at(sys, K, channel)
     best = math.inf
     for sign in (-1.0, 1.0):
         def stable_at(phi, sign=sign):
