@@ -15,7 +15,7 @@ from rotorfmu_fmu_runtime.slots import MAX_ROTORS
 from rotorfmu_fmu_runtime.vehicle import (check_drag, check_vehicle, drag_variables, multirotor_params,
                                           vehicle_variables)
 from rotorfmu_models import checks, motors
-from rotorfmu_models.multirotor import GRAVITY, rigid_body_derivative, step
+from rotorfmu_models.multirotor import GRAVITY, GROUND_HEIGHT, rigid_body_derivative, step
 
 # Crazyflie 2.x (rotorfmu.vehicles.crazyflie, RotorPy 3.0.0), hovering; tests compare them.
 HOVER = math.sqrt(0.03 * GRAVITY / (4 * 2.3e-08))
@@ -58,6 +58,10 @@ class Multirotor(TableSlave):
         *vector(real, "v_dot", 3, OUTPUT, "acceleration, world", "m/s2", depends=("rotor_speeds", "wind")),
         *vector(real, "w_dot", 3, OUTPUT, "angular acceleration, body", "rad/s2",
                 depends=("rotor_speeds", "wind")),
+        # added after the first release of the table, at its end so that no value reference moves
+        boolean("enable_ground", PARAMETER, "ground contact at z <= 0.001 m (RotorPy's model)", start=False),
+        real("ground_friction_beta", PARAMETER, "horizontal velocity damping per step on the ground", "1",
+             start=0.3),
     ]
 
     def check_parameters(self):
@@ -66,6 +70,9 @@ class Multirotor(TableSlave):
         check_drag(v)
         checks.positive("tau_m", v("tau_m"))
         checks.speed_range(v("rotor_speed_min"), v("rotor_speed_max"))
+        beta = checks.finite("ground_friction_beta", v("ground_friction_beta"))
+        if not 0.0 <= beta <= 1.0:
+            raise checks.ParameterError("ground_friction_beta", beta, "0 <= ground_friction_beta <= 1")
         checks.integer_between("substeps", v("substeps"), 1, 10000)
         checks.integer_between("rotor_coupling", v("rotor_coupling"), 0, 2)
         for name in ("x0", "v0", "q0", "w0"):
@@ -80,6 +87,7 @@ class Multirotor(TableSlave):
         self.tau_m = self.value("tau_m")
         self.coupling = self.value("rotor_coupling")
         self.substeps = self.value("substeps")
+        self.ground_friction = self.value("ground_friction_beta") if self.value("enable_ground") else None
         s = self.slots
         self.s_x, self.s_v, self.s_q, self.s_w = s["x"], s["v"], s["q"], s["w"]
         self.s_v_dot, self.s_w_dot = s["v_dot"], s["w_dot"]
@@ -102,7 +110,7 @@ class Multirotor(TableSlave):
         values = self.values
         x, v, q, w = step(self.params, values[self.s_x], values[self.s_v], values[self.s_q], values[self.s_w],
                           values[self.s_speeds], values[self.s_speeds_dot], values[self.s_wind],
-                          h, self.tau_m, self.coupling, self.substeps)
+                          h, self.tau_m, self.coupling, self.substeps, self.ground_friction)
         values[self.s_x] = x
         values[self.s_v] = v
         values[self.s_q] = q
@@ -110,8 +118,10 @@ class Multirotor(TableSlave):
 
     def update_outputs(self):
         values = self.values
+        on_ground = self.ground_friction is not None and values[self.s_x][2] <= GROUND_HEIGHT
         _, v_dot, _, w_dot = rigid_body_derivative(self.params, values[self.s_v], values[self.s_q],
-                                                   values[self.s_w], values[self.s_speeds], values[self.s_wind])
+                                                   values[self.s_w], values[self.s_speeds], values[self.s_wind],
+                                                   on_ground)
         values[self.s_v_dot] = v_dot
         values[self.s_w_dot] = w_dot
 

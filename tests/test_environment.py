@@ -216,8 +216,6 @@ def test_rotorpys_null_estimator_and_warnings():
     from rotorpy.estimators.nullestimator import NullEstimator
 
     assert environment(estimator=NullEstimator()).run(t_final=0.1)["state_estimate"]["covariance"].shape == (11, 0)
-    with pytest.warns(UserWarning, match="ground"):
-        Multirotor(crazyflie, enable_ground=True)
     with pytest.warns(UserWarning, match="animation"):
         environment().run(t_final=0.1, animate_bool=True)
 

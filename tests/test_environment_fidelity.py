@@ -45,7 +45,8 @@ def rotorfmu_namespace():
 
 
 def scenario(ns, vehicle="crazyflie", trajectory="circle", wind=None, control_abstraction="cmd_motor_speeds",
-             use_mocap=False, t_final=10.0, x0=None, v0=None, sim_rate=100, environment_options=None):
+             use_mocap=False, t_final=10.0, x0=None, v0=None, sim_rate=100, environment_options=None,
+             enable_ground=False, omega0=None):
     """The script a user writes; ``ns`` supplies every class (rotorpy's or rotorfmu's)."""
     quad_params = getattr(ns, vehicle)
     hover = np.sqrt(quad_params["mass"] * 9.81 / (quad_params["num_rotors"] * quad_params["k_eta"]))
@@ -60,15 +61,18 @@ def scenario(ns, vehicle="crazyflie", trajectory="circle", wind=None, control_ab
         "minsnap": lambda: ns.MinSnap(points=np.array([[0, 0, 0], [1, 0, 0.5], [1, 1, 1], [0, 1, 0.5]]),
                                       yaw_angles=np.array([0, 0.3, -0.2, 0.5]), v_avg=1.0, verbose=False),
         "constant_speed": lambda: ns.ConstantSpeed(init_pos=np.array([0, 0, 0]), dist=2, speed=1.5, axis=1),
+        "climb": lambda: ns.HoverTraj(x0=np.array([0.5, 0, 1])),
+        "below ground": lambda: ns.HoverTraj(x0=np.array([0.3, 0, -0.5])),
     }
     traj = trajectories[trajectory]()
     start = traj.update(0.0)
     x0 = start["x"] if x0 is None else x0
     v0 = start["x_dot"] if v0 is None else v0
     initial_state = {"x": np.array(x0, dtype=float), "v": np.array(v0, dtype=float), "q": np.array([0, 0, 0, 1]),
-                     "w": np.zeros(3), "wind": np.zeros(3), "rotor_speeds": np.full(4, hover)}
+                     "w": np.zeros(3), "wind": np.zeros(3), "rotor_speeds": np.full(4, omega0 or hover)}
     vehicle_obj = ns.Multirotor(quad_params, initial_state=initial_state, control_abstraction=control_abstraction,
-                                aero=True, integrator_kwargs={"method": "RK45", "rtol": 1e-10, "atol": 1e-12})
+                                aero=True, enable_ground=enable_ground,
+                                integrator_kwargs={"method": "RK45", "rtol": 1e-10, "atol": 1e-12})
     quiet = {"pos_noise_density": np.zeros(3), "vel_noise_density": np.zeros(3), "att_noise_density": np.zeros(3),
              "rate_noise_density": np.zeros(3), "vel_artifact_max": 5, "vel_artifact_prob": 0.001,
              "rate_artifact_max": 1, "rate_artifact_prob": 0.0002}
@@ -118,6 +122,11 @@ CASES = {
     "cmd_ctbm hummingbird": dict(vehicle="hummingbird", control_abstraction="cmd_ctbm", trajectory="circle",
                                  x0=[1.5, 0, 0], v0=[0, 2.5, 0], t_final=4.0),
     "cmd_motor_thrusts": dict(control_abstraction="cmd_motor_thrusts", trajectory="lissajous", t_final=4.0),
+    # RotorPy's ground contact: spinning up on the ground, and a descent that lands and sits
+    "take-off from the ground": dict(trajectory="climb", x0=[0, 0, 0], v0=[0, 0, 0], omega0=1000.0,
+                                     enable_ground=True, t_final=4.0),
+    "landing on the ground": dict(trajectory="below ground", x0=[0, 0, 0.3], v0=[0.5, 0, 0], enable_ground=True,
+                                  t_final=4.0),
 }
 
 

@@ -202,3 +202,33 @@ def test_vehicles_carry_rotorpy_values():
                     np.testing.assert_array_equal(ours[key][rotor], value[rotor])
             else:
                 np.testing.assert_array_equal(ours[key], value)
+
+
+def test_ground_contact_equals_rotorpys_handler(rng):
+    """After a step on the ground: z = 0, no downward speed, damped v_xy, w = 0, level at RotorPy's heading."""
+    from scipy.spatial.transform import Rotation
+
+    from rotorfmu.models.multirotor import ground_contact
+
+    oracle = RotorPyMultirotor(vehicles.get("crazyflie"), enable_ground=True)
+    for _ in range(50):
+        q = Rotation.random(random_state=int(rng.integers(1 << 31))).as_quat()
+        state = {"x": np.array([0.3, -0.2, 0.0005]), "v": rng.normal(size=3), "q": q.copy(), "w": rng.normal(size=3),
+                 "wind": np.zeros(3), "rotor_speeds": np.zeros(4)}
+        x, v, q_level, w = ground_contact(state["x"], state["v"], q, oracle.ground_friction_beta)
+        expected = oracle._handle_vehicle_on_ground({k: np.array(val, dtype=float) for k, val in state.items()})
+        expected = expected if expected is not None else state
+        np.testing.assert_allclose(x, expected["x"], atol=1e-15)
+        np.testing.assert_allclose(v, expected["v"], atol=1e-15)
+        assert min(np.abs(np.subtract(q_level, expected["q"])).max(), np.abs(np.add(q_level, expected["q"])).max()) < 1e-12
+        np.testing.assert_array_equal(w, np.zeros(3))
+
+
+def test_ground_normal_force_cancels_a_net_downward_force():
+    params = MultirotorParams.from_quad_params(vehicles.get("crazyflie"))
+    _, v_dot, _, _ = rigid_body_derivative(params, (0, 0, 0), (0, 0, 0, 1), (0, 0, 0), [1000.0] * 4, (0, 0, 0),
+                                           on_ground=True)
+    assert v_dot[2] == 0.0
+    _, v_dot, _, _ = rigid_body_derivative(params, (0, 0, 0), (0, 0, 0, 1), (0, 0, 0), [2400.0] * 4, (0, 0, 0),
+                                           on_ground=True)
+    assert v_dot[2] > 0.0  # thrust beyond the weight lifts off

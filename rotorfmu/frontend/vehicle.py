@@ -7,12 +7,12 @@ enable_ground=..., integrator_kwargs=...)`` takes RotorPy 3.0.0's arguments.
 (sub-steps from the motor time constant and the loop gains,
 :func:`rotorfmu.models.integrators.rk4_substeps`)
 with the exact first-order motor response (4.7e-8 m from
-RotorPy at rtol 1e-10 on the benchmark circle), so there is no tolerance to set. ``enable_ground=True`` warns: the
-FMU has no ground contact model yet.
+RotorPy at rtol 1e-10 on the benchmark circle), so there is no tolerance to set.
+``enable_ground=True`` switches on RotorPy's ground contact in the Multirotor FMU, with
+``quad_params['ground_friction_beta']`` (default 0.3) clamped to [0.1, 0.5] as RotorPy does.
 """
 
 import copy
-import warnings
 
 import numpy as np
 
@@ -98,7 +98,7 @@ class Multirotor:
     aero : bool
         Aerodynamic wrench (rotor drag, induced thrust, flapping, parasitic drag).
     enable_ground : bool
-        Not modelled yet; True warns.
+        RotorPy's ground contact: a normal force at z <= 1 mm, then level, damped, at rest.
     integrator_kwargs : dict, optional
         Accepted for compatibility and ignored (see the module docstring).
 
@@ -117,9 +117,8 @@ class Multirotor:
         self.control_abstraction = choice(control_abstraction, MODES, "Multirotor control_abstraction")
         self.aero = flag(aero, "Multirotor aero")
         self.enable_ground = flag(enable_ground, "Multirotor enable_ground")
-        if self.enable_ground:
-            warnings.warn("Multirotor(enable_ground=True): rotorfmu has no ground contact model yet; "
-                          "the vehicle flies as with enable_ground=False", stacklevel=2)
+        beta = float(self.quad_params.get("ground_friction_beta", 0.3))
+        self.ground_friction_beta = min(0.5, max(0.1, beta))
         self.integrator_kwargs = integrator_kwargs
         self.initial_state = default_initial_state() if initial_state is None else initial_state
         for key in ("mass", "k_eta", "k_m", "tau_m", "rotor_speed_min", "rotor_speed_max", "k_w", "k_v",
@@ -163,6 +162,7 @@ class Multirotor:
         out.update({name: float(p[name]) for name in MULTIROTOR_REALS})
         s = self.initial_state
         out.update({"aero": self.aero, "substeps": self.substeps(step, loop_rate), "rotor_coupling": 2,
+                    "enable_ground": self.enable_ground, "ground_friction_beta": self.ground_friction_beta,
                     **indexed("x0", s["x"]), **indexed("v0", s["v"]), **indexed("q0", s["q"]),
                     **indexed("w0", s["w"])})
         return out

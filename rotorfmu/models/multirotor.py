@@ -23,15 +23,21 @@ Motion (the state is x, v in the world frame, q body to world, w body rates):
     dv/dt = (m g_W + R F_B) / m,        g_W = (0, 0, -g)
     dq/dt = 1/2 G(q)^T w
     dw/dt = J^-1 (M_B - w x J w)        J the full inertia tensor
+
+Ground contact (RotorPy's, optional): on the ground (z <= 0.001 m) a normal force
+cancels a net downward force; after each step a vehicle on the ground is put on it
+(z = 0, no downward speed), its horizontal velocity is damped by (1 - beta), its body
+rates are zeroed and its attitude is flattened to its heading.
 """
 
 from . import vec3
 from .integrators import rk4
 from .motors import rotor_speed_in_step
 from .rotation import normalized, quaternion_derivative, rotation_matrix
-from .scalar import norm3
+from .scalar import atan2, cos, norm3, sin
 
 GRAVITY = 9.81
+GROUND_HEIGHT = 0.001  # m: at or below it the vehicle is on the ground
 
 
 class MultirotorParams:
@@ -132,7 +138,7 @@ def body_wrench(p, body_rates, rotor_speeds, body_airspeed):
     return force, moment
 
 
-def rigid_body_derivative(p, v, q, w, rotor_speeds, wind):
+def rigid_body_derivative(p, v, q, w, rotor_speeds, wind, on_ground=False):
     """Time derivative of the rigid-body state (x, v, q, w).
 
     Parameters
@@ -148,6 +154,9 @@ def rigid_body_derivative(p, v, q, w, rotor_speeds, wind):
         Actual rotor speeds, rad/s.
     wind : 3-sequence
         World wind velocity, m/s.
+    on_ground : bool
+        Whether the vehicle stands on the ground: a normal force then cancels a net
+        downward force (floats only).
 
     Returns
     -------
@@ -156,8 +165,10 @@ def rigid_body_derivative(p, v, q, w, rotor_speeds, wind):
     R = rotation_matrix(q)
     body_airspeed = vec3.transpose_matvec(R, vec3.sub(v, wind))
     force_body, moment_body = body_wrench(p, w, rotor_speeds, body_airspeed)
-    force_world = vec3.matvec(R, force_body)
-    v_dot = tuple(f / p.mass for f in vec3.add(p.weight, force_world))
+    force_world = vec3.add(p.weight, vec3.matvec(R, force_body))
+    if on_ground and force_world[2] < 0:
+        force_world = (force_world[0], force_world[1], 0.0)
+    v_dot = tuple(f / p.mass for f in force_world)
     gyroscopic = vec3.cross(w, vec3.matvec(p.inertia, w))
     w_dot = vec3.matvec(p.inertia_inverse, vec3.sub(moment_body, gyroscopic))
     return tuple(v), v_dot, quaternion_derivative(q, w), w_dot
@@ -169,23 +180,40 @@ def hover_rotor_speed(p):
 
 
 def step(p, x, v, q, w, rotor_speeds, rotor_speeds_dot, wind, h, tau_m,
-         coupling, substeps=1):
+         coupling, substeps=1, ground_friction=None):
     """Advance the rigid body by h with fixed-step RK4; the quaternion is renormalised.
 
     The rotor speeds inside the step follow ``coupling`` (see :mod:`.motors`) from
-    their values and derivatives at the step's start; the wind is held.
+    their values and derivatives at the step's start; the wind is held. With
+    ``ground_friction`` (beta) given, the ground contact of the module text applies.
 
     Returns
     -------
     x, v, q, w : tuples of 3, 3, 4, 3
     """
     n = p.num_rotors
+    ground = ground_friction is not None
 
     def derivative(s, y):
         speeds = [rotor_speed_in_step(coupling, rotor_speeds[i], rotor_speeds_dot[i], tau_m, s)
                   for i in range(n)]
-        x_dot, v_dot, q_dot, w_dot = rigid_body_derivative(p, y[3:6], y[6:10], y[10:13], speeds, wind)
+        on_ground = ground and y[2] <= GROUND_HEIGHT
+        x_dot, v_dot, q_dot, w_dot = rigid_body_derivative(p, y[3:6], y[6:10], y[10:13], speeds, wind, on_ground)
         return [*x_dot, *v_dot, *q_dot, *w_dot]
 
     y = rk4(derivative, 0.0, [*x, *v, *q, *w], h, substeps)
-    return tuple(y[0:3]), tuple(y[3:6]), normalized(y[6:10]), tuple(y[10:13])
+    x, v, q, w = tuple(y[0:3]), tuple(y[3:6]), normalized(y[6:10]), tuple(y[10:13])
+    if ground and x[2] <= GROUND_HEIGHT:
+        x, v, q, w = ground_contact(x, v, q, ground_friction)
+    return x, v, q, w
+
+
+def ground_contact(x, v, q, beta):
+    """A vehicle on the ground after a step: z = 0, v_z >= 0, v_xy damped by (1 - beta), w = 0, level at its heading.
+
+    The heading is the last angle of R = Rx(a) Ry(b) Rz(c), as RotorPy takes it.
+    """
+    R = rotation_matrix(q)
+    heading = atan2(-R[0][1], R[0][0])
+    level = (0.0, 0.0, sin(0.5 * heading), cos(0.5 * heading))
+    return ((x[0], x[1], 0.0), ((1.0 - beta) * v[0], (1.0 - beta) * v[1], max(v[2], 0.0)), level, (0.0, 0.0, 0.0))
