@@ -10,7 +10,7 @@ derivatives are the true ones (RotorPy's yaw_ddot is wrong). See fmus/README.md.
 from rotorfmu_fmu_runtime import OUTPUT, PARAMETER, TableSlave, boolean, integer, matrix, real, vector
 from rotorfmu_models import checks
 from rotorfmu_models.minsnap import MinSnapTrajectory
-from rotorfmu_models.trajectories import Circle3D, ConstantSpeed, Hover, Lissajous2D
+from rotorfmu_models.trajectories import Circle3D, ConstantSpeed, ForwardYaw, Hover, Lissajous2D
 
 HOVER, CIRCLE, LISSAJOUS, CONSTANT_SPEED, MIN_SNAP = range(5)
 MAX_WAYPOINTS = 32
@@ -70,6 +70,12 @@ class Trajectory(TableSlave):
         real("yaw_rate_max", PARAMETER, "minimum snap: bound on the yaw rate at segment midpoints", "rad/s",
              start=TWO_PI),
         *_outputs(),
+        # added after the first release of the table, at its end so that no value reference moves
+        integer("yaw_mode", PARAMETER, "0 the kind's own yaw; face the direction of travel: 1 with RotorPy's "
+                "backward-difference yaw rate (yaw_traj='forward'), 2 with the exact yaw rate and acceleration",
+                start=0),
+        real("yaw_speed_threshold", PARAMETER, "forward yaw: below this horizontal speed the heading is held",
+             "m/s", start=1e-2),
     ]
 
     def setup_experiment(self, start_time, stop_time, tolerance):
@@ -85,6 +91,8 @@ class Trajectory(TableSlave):
                 checks.finite(name, value)
 
     def check_parameters(self):
+        checks.integer_between("yaw_mode", self.value("yaw_mode"), 0, 2)
+        checks.non_negative("yaw_speed_threshold", self.value("yaw_speed_threshold"))
         kind = checks.integer_between("kind", self.value("kind"), HOVER, MIN_SNAP)
         if kind == HOVER:
             self._finite("x0")
@@ -131,12 +139,17 @@ class Trajectory(TableSlave):
                 raise checks.ParameterError("v_max", v("v_max"),
                                             f"a trajectory through the waypoints within the rate bounds ({error})") \
                     from None
+        mode = v("yaw_mode")
+        self.forward = ForwardYaw(v("yaw_speed_threshold"), exact=mode == 2) if mode else None
         s = self.slots
         self.s_out = [s[name] for name, _, _ in OUTPUTS]
 
     def _write(self, t):
+        flat = self.trajectory.evaluate(t)
+        if self.forward is not None:
+            flat = self.forward.apply(flat, t)
         values = self.values
-        for slot, value in zip(self.s_out, self.trajectory.evaluate(t)):
+        for slot, value in zip(self.s_out, flat):
             values[slot] = value
 
     def start(self):
@@ -144,3 +157,11 @@ class Trajectory(TableSlave):
 
     def step(self, t, h):
         self._write(t + h)
+
+    def internal_state(self):
+        return {"heading": self.forward.heading, "previous": self.forward.previous} if self.forward else None
+
+    def restore_internal_state(self, data):
+        if self.forward is not None:
+            self.forward.heading = data["heading"]
+            self.forward.previous = tuple(data["previous"]) if data["previous"] is not None else None

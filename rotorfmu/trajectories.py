@@ -10,8 +10,9 @@ x_ddot, x_dddot, x_ddddot, yaw, yaw_dot, yaw_ddot`` as numpy arrays and floats, 
 the same equations (:mod:`rotorfmu.models.trajectories`, :mod:`rotorfmu.models.minsnap`)
 the FMU runs. Deliberate differences from RotorPy 3.0.0: ``yaw_ddot`` is the true
 second derivative where RotorPy's is wrong (circle and Lissajous with ``yaw_bool``),
-and the circle's vertical jerk has the right sign. ``yaw_traj`` other than None is not
-supported yet.
+and the circle's vertical jerk has the right sign. ``yaw_traj='forward'`` (or a
+:class:`ForwardYaw`) faces the direction of travel with RotorPy's backward-difference
+yaw rate, or with the exact one (``ForwardYaw(exact=True)``).
 """
 
 import math
@@ -28,9 +29,35 @@ KINDS = {"hover": 0, "circle": 1, "lissajous": 2, "constant_speed": 3, "minsnap"
 _FLAT_KEYS = ("x", "x_dot", "x_ddot", "x_dddot", "x_ddddot", "yaw", "yaw_dot", "yaw_ddot")
 
 
-def _no_yaw_traj(yaw_traj, owner):
-    if yaw_traj is not None:
-        raise UserError(f"{owner}: yaw_traj={yaw_traj!r} is not supported by rotorfmu yet; use yaw_traj=None")
+class ForwardYaw:
+    """Face the direction of travel (RotorPy 3.0.0's ``ForwardYaw``).
+
+    Pass it, or the string ``'forward'``, as ``yaw_traj`` of a trajectory.
+
+    Parameters
+    ----------
+    speed_threshold : float
+        Below this horizontal speed (m/s) the last heading is held.
+    exact : bool
+        False (default): RotorPy's yaw rate, a backward difference between communication
+        points (0 at the first), and zero yaw acceleration — the same numbers as RotorPy.
+        True: the exact yaw rate and acceleration of the heading.
+    """
+
+    def __init__(self, speed_threshold=1e-2, exact=False):
+        self.speed_threshold = number(speed_threshold, "ForwardYaw speed_threshold", nonnegative=True)
+        self.exact = flag(exact, "ForwardYaw exact")
+
+
+def _yaw_traj(yaw_traj, owner):
+    """The ForwardYaw of ``yaw_traj`` (None, 'forward' or a ForwardYaw), or None."""
+    if yaw_traj is None:
+        return None
+    if isinstance(yaw_traj, str) and yaw_traj == "forward":
+        return ForwardYaw()
+    if isinstance(yaw_traj, ForwardYaw):
+        return yaw_traj
+    raise UserError(f"{owner}: yaw_traj={yaw_traj!r}; expected None, 'forward' or rotorfmu.trajectories.ForwardYaw")
 
 
 def _as_dict(flat):
@@ -51,19 +78,32 @@ class _Trajectory:
     component = "trajectory"
     _periodic = False
 
+    _yaw = None  # a ForwardYaw to face the direction of travel
+    _heading = None  # its state for update(), made on first use
+
     def update(self, t):
         """The flat outputs at time ``t`` (s) as RotorPy's dict."""
         t = float(t)
         if not math.isfinite(t):
-            return _nan_flat() if self._periodic else _as_dict(self._model.evaluate(self._t_end()))
-        return _as_dict(self._model.evaluate(t))
+            return _nan_flat() if self._periodic else _as_dict(self._flat(self._t_end()))
+        return _as_dict(self._flat(t))
+
+    def _flat(self, t):
+        flat = self._model.evaluate(t)
+        if self._yaw is not None:
+            if self._heading is None:
+                self._heading = _models.ForwardYaw(self._yaw.speed_threshold, self._yaw.exact)
+            flat = self._heading.apply(flat, t)
+        return flat
 
     def _t_end(self):
         return 0.0
 
     def fmu_parameters(self):
         """The Trajectory FMU's parameters for this trajectory, ``{name: value}``."""
-        return {"kind": KINDS[self._kind], **self._parameters()}
+        yaw = {} if self._yaw is None else {"yaw_mode": 2 if self._yaw.exact else 1,
+                                            "yaw_speed_threshold": self._yaw.speed_threshold}
+        return {"kind": KINDS[self._kind], **self._parameters(), **yaw}
 
 
 class HoverTraj(_Trajectory):
@@ -73,14 +113,14 @@ class HoverTraj(_Trajectory):
     ----------
     x0 : array_like, shape (3,)
         Position to hold, m.
-    yaw_traj : None
-        Only None is supported.
+    yaw_traj : None, 'forward' or ForwardYaw
+        Face the direction of travel instead (:class:`ForwardYaw`).
     """
 
     _kind = "hover"
 
     def __init__(self, x0=np.array([0, 0, 0]), yaw_traj=None):
-        _no_yaw_traj(yaw_traj, "HoverTraj")
+        self._yaw = _yaw_traj(yaw_traj, "HoverTraj")
         self.x0 = np.array(vector(x0, 3, "HoverTraj x0"))
         self._model = _models.Hover(self.x0)
 
@@ -97,8 +137,8 @@ class ThreeDCircularTraj(_Trajectory):
         Centre (m), radius per axis (m), frequency per axis (Hz).
     yaw_bool : bool
         Command psi = 0.4 pi sin 2.5 t.
-    yaw_traj : None
-        Only None is supported.
+    yaw_traj : None, 'forward' or ForwardYaw
+        Face the direction of travel instead (:class:`ForwardYaw`).
     """
 
     _kind = "circle"
@@ -106,7 +146,7 @@ class ThreeDCircularTraj(_Trajectory):
 
     def __init__(self, center=np.array([0, 0, 0]), radius=np.array([1, 1, 1]), freq=np.array([0.2, 0.2, 0.2]),
                  yaw_bool=False, yaw_traj=None):
-        _no_yaw_traj(yaw_traj, "ThreeDCircularTraj")
+        self._yaw = _yaw_traj(yaw_traj, "ThreeDCircularTraj")
         self.center = np.array(vector(center, 3, "ThreeDCircularTraj center"))
         self.radius = np.array(vector(radius, 3, "ThreeDCircularTraj radius"))
         self.freq = np.array(vector(freq, 3, "ThreeDCircularTraj freq"))
@@ -133,15 +173,15 @@ class TwoDLissajous(_Trajectory):
         m.
     yaw_bool : bool
         Command psi = pi/4 sin pi t.
-    yaw_traj : None
-        Only None is supported.
+    yaw_traj : None, 'forward' or ForwardYaw
+        Face the direction of travel instead (:class:`ForwardYaw`).
     """
 
     _kind = "lissajous"
     _periodic = True
 
     def __init__(self, A=1, B=1, a=1, b=1, delta=0, x_offset=0, y_offset=0, height=0, yaw_bool=False, yaw_traj=None):
-        _no_yaw_traj(yaw_traj, "TwoDLissajous")
+        self._yaw = _yaw_traj(yaw_traj, "TwoDLissajous")
         values = dict(A=A, B=B, a=a, b=b, delta=delta, x_offset=x_offset, y_offset=y_offset, height=height)
         for key, value in values.items():
             setattr(self, key, number(value, f"TwoDLissajous {key}"))
@@ -166,14 +206,14 @@ class ConstantSpeed(_Trajectory):
     axis : {0, 1, 2}
     repeat : bool
         Accepted and, as in RotorPy, without effect.
-    yaw_traj : None
-        Only None is supported.
+    yaw_traj : None, 'forward' or ForwardYaw
+        Face the direction of travel instead (:class:`ForwardYaw`).
     """
 
     _kind = "constant_speed"
 
     def __init__(self, init_pos, dist=1, speed=1, axis=0, repeat=False, yaw_traj=None):
-        _no_yaw_traj(yaw_traj, "ConstantSpeed")
+        self._yaw = _yaw_traj(yaw_traj, "ConstantSpeed")
         self.init_pos = np.array(vector(init_pos, 3, "ConstantSpeed init_pos"))
         self.dist = number(dist, "ConstantSpeed dist", positive=True)
         self.speed = number(speed, "ConstantSpeed speed", positive=True)
@@ -249,4 +289,4 @@ class MinSnap(_Trajectory):
                 "v_max": self.v_max, "yaw_rate_max": self.yaw_rate_max}
 
 
-__all__ = ["HoverTraj", "ThreeDCircularTraj", "TwoDLissajous", "ConstantSpeed", "MinSnap"]
+__all__ = ["HoverTraj", "ThreeDCircularTraj", "TwoDLissajous", "ConstantSpeed", "MinSnap", "ForwardYaw"]

@@ -191,7 +191,7 @@ def test_non_finite_values_exit_as_nan_and_inf():
     (lambda: Multirotor(crazyflie, initial_state={**state(), "rotor_speeds": np.ones(3)}), "rotor_speeds"),
     (lambda: Multirotor(crazyflie, initial_state={"x": np.zeros(3)}), "'v'"),
     (lambda: HoverTraj(x0=[0, 0]), "x0"),
-    (lambda: ThreeDCircularTraj(yaw_traj="forward"), "yaw_traj"),
+    (lambda: ThreeDCircularTraj(yaw_traj="backward"), "yaw_traj='backward'; expected None, 'forward'"),
     (lambda: MinSnap(np.zeros((40, 3)) + np.arange(40)[:, None]), "waypoints"),
     (lambda: ConstantWind(1, np.nan, 0), "ConstantWind"),
     (lambda: LadderWind(Nstep=[0, 1, 1]), "Nstep"),

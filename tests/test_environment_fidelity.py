@@ -62,6 +62,10 @@ def scenario(ns, vehicle="crazyflie", trajectory="circle", wind=None, control_ab
                                       yaw_angles=np.array([0, 0.3, -0.2, 0.5]), v_avg=1.0, verbose=False),
         "constant_speed": lambda: ns.ConstantSpeed(init_pos=np.array([0, 0, 0]), dist=2, speed=1.5, axis=1),
         "climb": lambda: ns.HoverTraj(x0=np.array([0.5, 0, 1])),
+        "circle facing forward": lambda: ns.ThreeDCircularTraj(center=np.array([0, 0, 0]), radius=np.array([1.5, 1.5, 0]),
+                                                               freq=np.array([CIRCLE_FREQ, CIRCLE_FREQ, 0]),
+                                                               yaw_traj="forward"),
+        "lissajous facing forward": lambda: ns.TwoDLissajous(A=1, B=0.5, a=1.2, b=2.4, height=1.0, yaw_traj="forward"),
         "below ground": lambda: ns.HoverTraj(x0=np.array([0.3, 0, -0.5])),
     }
     traj = trajectories[trajectory]()
@@ -122,6 +126,9 @@ CASES = {
     "cmd_ctbm hummingbird": dict(vehicle="hummingbird", control_abstraction="cmd_ctbm", trajectory="circle",
                                  x0=[1.5, 0, 0], v0=[0, 2.5, 0], t_final=4.0),
     "cmd_motor_thrusts": dict(control_abstraction="cmd_motor_thrusts", trajectory="lissajous", t_final=4.0),
+    # RotorPy 3.0.0's ForwardYaw (yaw along the velocity, backward-difference yaw rate)
+    "circle facing forward": dict(trajectory="circle facing forward", t_final=5.0),
+    "lissajous facing forward": dict(trajectory="lissajous facing forward", t_final=5.0),
     # RotorPy's ground contact: spinning up on the ground, and a descent that lands and sits
     "take-off from the ground": dict(trajectory="climb", x0=[0, 0, 0], v0=[0, 0, 0], omega0=1000.0,
                                      enable_ground=True, t_final=4.0),

@@ -119,3 +119,46 @@ def test_smooth_trajectories_on_symbols(cls, kwargs):
 
 def test_as_dict_has_rotorpy_keys():
     assert set(Hover().evaluate(0.0).as_dict()) == set(HoverTraj().update(0.0))
+
+
+def test_forward_yaw_backward_difference_equals_rotorpys():
+    """RotorPy 3.0.0's ForwardYaw, call by call: heading along the velocity, held when slow, differenced rate."""
+    from rotorpy.trajectories.yaw_controllers import ForwardYaw as RotorPyForwardYaw
+
+    from rotorfmu.models.trajectories import Circle3D, ForwardYaw
+
+    circle = Circle3D((0.0, 0.0, 0.0), (1.5, 1.0, 0.0), (0.3, 0.3, 0.0), False)
+    ours, theirs = ForwardYaw(), RotorPyForwardYaw()
+    for k in range(400):
+        t = 0.01 * k
+        flat = circle.evaluate(t)
+        mine = ours.apply(flat, t)
+        expected = theirs.update(t, np.array(flat.x_dot))
+        assert mine.yaw == pytest.approx(expected["yaw"], abs=1e-14)
+        assert mine.yaw_dot == pytest.approx(expected["yaw_dot"], abs=1e-9)
+        assert mine.yaw_ddot == expected["yaw_ddot"] == 0.0
+
+
+def test_forward_yaw_exact_derivatives_match_finite_differences():
+    from rotorfmu.models.trajectories import ForwardYaw, Lissajous2D
+
+    curve = Lissajous2D(1.0, 0.5, 1.2, 2.4, 0.3, 0.0, 0.0, 1.0, False)
+    exact = ForwardYaw(exact=True)
+    h = 1e-5
+    for t in np.linspace(0.1, 5.0, 40):
+        yaws = [exact.apply(curve.evaluate(s), s).yaw for s in (t - h, t + h)]
+        mid = exact.apply(curve.evaluate(t), t)
+        rate = np.angle(np.exp(1j * (yaws[1] - yaws[0]))) / (2 * h)
+        assert mid.yaw_dot == pytest.approx(rate, rel=1e-5, abs=1e-6)
+        rates = [exact.apply(curve.evaluate(s), s).yaw_dot for s in (t - h, t + h)]
+        assert mid.yaw_ddot == pytest.approx((rates[1] - rates[0]) / (2 * h), rel=1e-4, abs=1e-4)
+
+
+def test_forward_yaw_holds_the_heading_when_slow():
+    from rotorfmu.models.trajectories import ConstantSpeed, ForwardYaw
+
+    line = ConstantSpeed((0.0, 0.0, 0.0), 1.0, 1.0, 1)  # along y for 1 s, then still
+    forward = ForwardYaw(exact=True)
+    assert forward.apply(line.evaluate(0.5), 0.5).yaw == pytest.approx(np.pi / 2)
+    held = forward.apply(line.evaluate(3.0), 3.0)
+    assert held.yaw == pytest.approx(np.pi / 2) and held.yaw_dot == 0.0

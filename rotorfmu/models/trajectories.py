@@ -41,9 +41,10 @@ The circle and the Lissajous curve are branch-free in t and evaluate on casadi
 symbols; hover and constant speed are for floats (they branch on t).
 """
 
+import math
 from collections import namedtuple
 
-from .scalar import cos, sin
+from .scalar import atan2, cos, sin
 
 PI = 3.141592653589793
 
@@ -196,3 +197,49 @@ class ConstantSpeed:
         else:
             x, x_dot = self.p2, _ZERO
         return FlatOutput(x, x_dot, _ZERO, _ZERO, _ZERO, 0.0, 0.0, 0.0)
+
+
+class ForwardYaw:
+    """Face the direction of travel: psi = atan2(y_dot, x_dot) (RotorPy's ``yaw_traj='forward'``).
+
+    Below ``speed_threshold`` (m/s) of horizontal speed the last heading is held. The
+    derivatives come one of two ways:
+
+    - ``exact=False`` (RotorPy 3.0.0's): psi_dot is the backward difference of psi between
+      two calls, wrapped to (-pi, pi], 0 at the first call; psi_ddot = 0.
+    - ``exact=True``: with s^2 = x_dot^2 + y_dot^2,
+
+          psi_dot  = (x_dot y_ddot - y_dot x_ddot) / s^2
+          psi_ddot = (x_dot y_dddot - y_dot x_dddot) / s^2 - 2 psi_dot (x_dot x_ddot + y_dot y_ddot) / s^2
+
+      and 0 while the heading is held.
+
+    The held heading and the previous call are the object's state (floats only).
+    """
+
+    def __init__(self, speed_threshold=1e-2, exact=False):
+        self.speed_threshold = float(speed_threshold)
+        self.exact = bool(exact)
+        self.heading = 0.0
+        self.previous = None  # (t, psi) of the last call, for the backward difference
+
+    def apply(self, flat, t):
+        """``flat`` (a :class:`FlatOutput` at time t) with its yaw and yaw derivatives replaced."""
+        vx, vy = flat.x_dot[0], flat.x_dot[1]
+        s2 = vx * vx + vy * vy
+        moving = s2 > self.speed_threshold * self.speed_threshold
+        if moving:
+            self.heading = atan2(vy, vx)
+        if self.exact:
+            yaw_dot = yaw_ddot = 0.0
+            if moving:
+                ax, ay, jx, jy = flat.x_ddot[0], flat.x_ddot[1], flat.x_dddot[0], flat.x_dddot[1]
+                yaw_dot = (vx * ay - vy * ax) / s2
+                yaw_ddot = (vx * jy - vy * jx) / s2 - 2.0 * yaw_dot * (vx * ax + vy * ay) / s2
+        else:
+            yaw_dot, yaw_ddot = 0.0, 0.0
+            if self.previous is not None and t > self.previous[0]:
+                turn = (self.heading - self.previous[1] + math.pi) % (2.0 * math.pi) - math.pi
+                yaw_dot = turn / (t - self.previous[0])
+            self.previous = (t, self.heading)
+        return flat._replace(yaw=self.heading, yaw_dot=yaw_dot, yaw_ddot=yaw_ddot)
