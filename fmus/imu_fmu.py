@@ -78,12 +78,9 @@ class IMU(TableSlave):
 
     def check_parameters(self):
         checks.positive("sampling_rate", self.value("sampling_rate"))
-        for name in ("accel_noise_density", "accel_random_walk", "gyro_noise_density", "gyro_random_walk"):
-            for i, c in enumerate(self.value(name), start=1):
-                checks.non_negative(f"{name}[{i}]", c)
-        for name in ("accel_bias0", "gyro_bias0", "p_BS", "gravity"):
-            for i, c in enumerate(self.value(name), start=1):
-                checks.finite(f"{name}[{i}]", c)
+        self.check_each(checks.non_negative, "accel_noise_density", "accel_random_walk", "gyro_noise_density",
+                        "gyro_random_walk")
+        self.check_each(checks.finite, "accel_bias0", "gyro_bias0", "p_BS", "gravity")
         check_rotation("R_BS", self.value("R_BS"))
 
     def prepare(self):

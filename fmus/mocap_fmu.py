@@ -56,9 +56,7 @@ class Mocap(TableSlave):
 
     def check_parameters(self):
         checks.positive("sampling_rate", self.value("sampling_rate"))
-        for name in DENSITIES:
-            for i, c in enumerate(self.value(name), start=1):
-                checks.non_negative(f"{name}[{i}]", c)
+        self.check_each(checks.non_negative, *DENSITIES)
         for name in ("vel_artifact_prob", "rate_artifact_prob"):
             p = checks.non_negative(name, self.value(name))
             if p > 1:

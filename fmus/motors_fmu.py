@@ -49,8 +49,7 @@ class Motors(TableSlave):
         checks.positive("tau_m", self.value("tau_m"))
         checks.speed_range(self.value("rotor_speed_min"), self.value("rotor_speed_max"))
         checks.non_negative("motor_noise_std", self.value("motor_noise_std"))
-        for i, w in enumerate(self.value("rotor_speeds0"), start=1):
-            checks.finite(f"rotor_speeds0[{i}]", w)
+        self.check_each(checks.finite, "rotor_speeds0")
 
     def prepare(self):
         self.n = self.value("num_rotors")

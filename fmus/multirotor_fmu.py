@@ -75,9 +75,7 @@ class Multirotor(TableSlave):
             raise checks.ParameterError("ground_friction_beta", beta, "0 <= ground_friction_beta <= 1")
         checks.integer_between("substeps", v("substeps"), 1, 10000)
         checks.integer_between("rotor_coupling", v("rotor_coupling"), 0, 2)
-        for name in ("x0", "v0", "q0", "w0"):
-            for i, c in enumerate(v(name), start=1):
-                checks.finite(f"{name}[{i}]", c)
+        self.check_each(checks.finite, "x0", "v0", "q0", "w0")
         if sum(c * c for c in v("q0")) == 0:
             raise checks.ParameterError("q0", v("q0"), "q0 is a nonzero quaternion")
 

@@ -68,13 +68,7 @@ class SE3Controller(TableSlave):
 
     def check_parameters(self):
         check_vehicle(self.value)
-        for name in GAINS:
-            values = self.value(name)
-            if isinstance(values, list):
-                for i, k in enumerate(values, start=1):
-                    checks.non_negative(f"{name}[{i}]", k)
-            else:
-                checks.non_negative(name, values)
+        self.check_each(checks.non_negative, *GAINS)
 
     def prepare(self):
         v = self.value

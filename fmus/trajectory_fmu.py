@@ -81,27 +81,18 @@ class Trajectory(TableSlave):
     def setup_experiment(self, start_time, stop_time, tolerance):
         self.start_time = start_time
 
-    def _finite(self, *names):
-        for name in names:
-            value = self.value(name)
-            if isinstance(value, list):
-                for i, c in enumerate(value, start=1):
-                    checks.finite(f"{name}[{i}]", c)
-            else:
-                checks.finite(name, value)
-
     def check_parameters(self):
         checks.integer_between("yaw_mode", self.value("yaw_mode"), 0, 2)
         checks.non_negative("yaw_speed_threshold", self.value("yaw_speed_threshold"))
         kind = checks.integer_between("kind", self.value("kind"), HOVER, MIN_SNAP)
         if kind == HOVER:
-            self._finite("x0")
+            self.check_each(checks.finite, "x0")
         elif kind == CIRCLE:
-            self._finite("center", "radius", "freq")
+            self.check_each(checks.finite, "center", "radius", "freq")
         elif kind == LISSAJOUS:
-            self._finite("A", "B", "a", "b", "delta", "x_offset", "y_offset", "height")
+            self.check_each(checks.finite, "A", "B", "a", "b", "delta", "x_offset", "y_offset", "height")
         elif kind == CONSTANT_SPEED:
-            self._finite("init_pos")
+            self.check_each(checks.finite, "init_pos")
             checks.positive("dist", self.value("dist"))
             checks.positive("speed", self.value("speed"))
             checks.integer_between("axis", self.value("axis"), 0, 2)
@@ -112,7 +103,7 @@ class Trajectory(TableSlave):
                 checks.finite(f"waypoints[{i // 3 + 1},{i % 3 + 1}]", points[i])
             for i, y in enumerate(self.value("yaw_angles")[:n], start=1):
                 checks.finite(f"yaw_angles[{i}]", y)
-            self._finite("v_start", "v_end")
+            self.check_each(checks.finite, "v_start", "v_end")
             for name in ("v_avg", "v_max", "yaw_rate_max"):
                 checks.positive(name, self.value(name))
 

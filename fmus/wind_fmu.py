@@ -57,33 +57,28 @@ class Wind(TableSlave):
     def setup_experiment(self, start_time, stop_time, tolerance):
         self.start_time = start_time
 
-    def _vectors(self, check, *names):
-        for name in names:
-            for i, c in enumerate(self.value(name), start=1):
-                check(f"{name}[{i}]", c)
-
     def check_parameters(self):
         kind = checks.integer_between("kind", self.value("kind"), NONE, TUNNEL)
-        self._vectors(checks.finite, "mean")
+        self.check_each(checks.finite, "mean")
         checks.finite("lead_time", self.value("lead_time"))
         if kind == SINUSOID:
-            self._vectors(checks.finite, "amplitudes", "frequencies", "phase")
+            self.check_each(checks.finite, "amplitudes", "frequencies", "phase")
         elif kind == LADDER:
-            self._vectors(checks.finite, "min", "max")
-            self._vectors(checks.positive, "duration")
+            self.check_each(checks.finite, "min", "max")
+            self.check_each(checks.positive, "duration")
             for i, (low, high) in enumerate(zip(self.value("min"), self.value("max")), start=1):
                 if high < low:
                     raise checks.ParameterError(f"max[{i}]", high, f"max[{i}] >= min[{i}] = {low!r}")
             for i, n in enumerate(self.value("nsteps"), start=1):
                 checks.integer_between(f"nsteps[{i}]", n, 1, 1000000)
         elif kind == DRYDEN:
-            self._vectors(checks.non_negative, "sigma")
+            self.check_each(checks.non_negative, "sigma")
             checks.positive("airspeed", self.value("airspeed"))
             checks.positive("altitude", self.value("altitude"))
             checks.finite("heading", self.value("heading"))
         elif kind == TUNNEL:
             checks.finite("mag", self.value("mag"))
-            self._vectors(checks.finite, "direction")
+            self.check_each(checks.finite, "direction")
             if not any(self.value("direction")):
                 raise checks.ParameterError("direction", self.value("direction"), "direction is a nonzero vector")
             checks.non_negative("radius", self.value("radius"))

@@ -65,10 +65,8 @@ class WindUKF(TableSlave):
         check_vehicle(self.value)
         check_drag(self.value)
         checks.non_negative("tau_m", self.value("tau_m"))
-        for name in TUNING:
-            checks.positive(name, self.value(name))
-        for i, c in enumerate(self.value("wind0"), start=1):
-            checks.finite(f"wind0[{i}]", c)
+        self.check_each(checks.positive, *TUNING)
+        self.check_each(checks.finite, "wind0")
         checks.positive("alpha", self.value("alpha"))
         checks.finite("beta", self.value("beta"))
         n = 6

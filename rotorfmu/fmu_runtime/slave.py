@@ -115,6 +115,16 @@ class TableSlave(Fmi2Slave):
         """The value of a scalar or the list of values of a vector, by base name."""
         return self.values[self.slots[name]]
 
+    def check_each(self, check, *names):
+        """Apply ``check(name, value)`` (e.g. ``checks.finite``) to each scalar or element ``name[i]``."""
+        for name in names:
+            value = self.value(name)
+            if isinstance(value, list):
+                for i, c in enumerate(value, start=1):
+                    check(f"{name}[{i}]", c)
+            else:
+                check(name, value)
+
     # --- FMI calls -----------------------------------------------------------------
 
     def to_xml(self, model_options=None):
