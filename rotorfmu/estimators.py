@@ -13,7 +13,8 @@ import numpy as np
 
 from .errors import UserError
 from .frontend.arguments import flag, indexed, number, vector
-from .frontend.vehicle import body_parameters, checked_params
+from .frontend.vehicle import checked_params
+from .vehicles import fmu_parameters
 
 
 class NullEstimator:
@@ -87,9 +88,7 @@ class WindUKF:
 
     def fmu_parameters(self):
         """The WindUKF FMU's parameters, ``{name: value}``."""
-        p = self.quad_params
-        drag = {name: float(p[name]) for name in ("c_Dx", "c_Dy", "c_Dz", "k_d", "k_z", "k_h", "k_flap", "tau_m")}
-        return {**body_parameters(p), **drag, **self.tuning, **indexed("wind0", self.wind0)}
+        return {**fmu_parameters.estimator(self.quad_params), **self.tuning, **indexed("wind0", self.wind0)}
 
 
 def resolve(estimator):

@@ -24,7 +24,7 @@ from rotorpy.wind.default_winds import ConstantWind, LadderWind, SinusoidWind
 from rotorpy.wind.spatial_winds import WindTunnel
 
 from rotorfmu import build, vehicles
-from rotorfmu.cosim.systems import controller_parameter_set
+from rotorfmu.vehicles.ssv import controller_parameter_set
 from rotorfmu.linear import trim
 from rotorfmu.linear.controller import LinearStateFeedback
 from rotorfmu.linear.export import hover_lqr, parameter_set, read_gain

@@ -22,7 +22,7 @@ from rotorfmu import build, vehicles
 from rotorfmu.cosim import Results, load_system, simulate
 from rotorfmu.cosim.ssd import write_ssd
 from rotorfmu.cosim.ssv import read_ssv
-from rotorfmu.cosim.systems import closed_loop_quadrotor
+from rotorfmu.systems.repository import closed_loop_quadrotor
 from rotorfmu.linear import analysis
 from rotorfmu.linear.export import hover_lqr, read_gain
 from rotorfmu.vehicles.ssv import hover_speed

@@ -6,7 +6,8 @@ from pathlib import Path
 import pytest
 from lxml import etree
 
-from rotorfmu.cosim import archive, schema, ssd, ssv, systems
+from rotorfmu.cosim import archive, schema, ssd, ssv
+from rotorfmu.systems import repository as systems
 from rotorfmu.errors import UserError
 from rotorfmu.vehicles import VEHICLES
 from rotorfmu.vehicles.ssv import hover_speed, motors_parameter_set, vehicle_parameter_set
@@ -35,7 +36,7 @@ def test_committed_files_are_generated(tmp_path):
     """Nothing drifts: regenerating the repository's ssp/ gives the committed bytes."""
     for path in systems.write_repository_systems(tmp_path):
         committed = REPO_SSP / path.relative_to(tmp_path)
-        assert committed.read_bytes() == path.read_bytes(), f"{committed} is stale: python -m rotorfmu.cosim.systems"
+        assert committed.read_bytes() == path.read_bytes(), f"{committed} is stale: python -m rotorfmu.systems"
 
 
 def test_schema_rejects_what_ssp_forbids(tmp_path):
@@ -107,7 +108,7 @@ def test_open_loop_command_is_hover_with_asymmetry():
     motors = structure.component("motors")
     assert motors.bindings[0].source == "vehicles/crazyflie_motors.ssv"
     command = motors.bindings[1].values
-    assert command.name == ""  # libcosim applies sets named "" besides the first (see rotorfmu.cosim.systems)
+    assert command.name == ""  # libcosim applies sets named "" besides the first (see rotorfmu.systems.repository)
     values = command.as_dict()
     hover = hover_speed("crazyflie")
     assert hover == pytest.approx((0.03 * 9.81 / (4 * 2.3e-8)) ** 0.5)

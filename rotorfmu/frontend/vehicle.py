@@ -20,14 +20,12 @@ from ..errors import UserError
 from ..models.checks import MAX_ROTORS
 from ..models.control_abstractions import MODES
 from ..models.integrators import rk4_substeps
-from ..models.multirotor import GRAVITY
-from ..vehicles import validate
-from .arguments import choice, flag, indexed, indexed_matrix, vector
+from ..vehicles import fmu_parameters, validate
+from .arguments import choice, flag, indexed, vector
 
 ROTORPY_HOVER_SPEED = 1788.53  # RotorPy's default initial rotor speed, whatever the vehicle
-RIGID_BODY = ("mass", "Ixx", "Iyy", "Izz", "Ixy", "Ixz", "Iyz")
-MULTIROTOR_REALS = ("c_Dx", "c_Dy", "c_Dz", "k_d", "k_z", "k_h", "k_flap", "tau_m", "rotor_speed_min",
-                    "rotor_speed_max")
+RIGID_BODY = fmu_parameters.RIGID_BODY
+MULTIROTOR_REALS = fmu_parameters.DRAG + fmu_parameters.MOTOR_RANGE
 # RotorPy's defaults for keys a quad_params dict may omit
 OPTIONAL = {"c_Dx": 0.0, "c_Dy": 0.0, "c_Dz": 0.0, "k_d": 0.0, "k_z": 0.0, "k_h": 0.0, "k_flap": 0.0,
             "motor_noise_std": 0.0, "k_w": 1.0, "k_v": 10.0, "kp_att": 3000.0, "kd_att": 360.0,
@@ -71,14 +69,9 @@ def checked_params(quad_params, owner):
 
 
 def body_parameters(p):
-    """Mass, inertia, rotor layout, k_eta, k_m and g: the parameters every vehicle-aware FMU shares."""
-    n = int(p["num_rotors"])
-    positions = rotor_positions(p) + [(0.0, 0.0, 0.0)] * (MAX_ROTORS - n)
-    directions = [int(d) for d in p["rotor_directions"]] + [0] * (MAX_ROTORS - n)
-    out = {name: float(p[name]) for name in RIGID_BODY}
-    out.update({"num_rotors": n, **indexed_matrix("rotor_pos", positions), **indexed("rotor_directions", directions),
-                "k_eta": float(p["k_eta"]), "k_m": float(p["k_m"]), "g": GRAVITY})
-    return out
+    """Mass, inertia, rotor layout, k_eta, k_m and g: the parameters every vehicle-aware FMU shares
+    (:func:`rotorfmu.vehicles.fmu_parameters.body`)."""
+    return fmu_parameters.body(p)
 
 
 class Multirotor:
@@ -157,9 +150,7 @@ class Multirotor:
 
         ``step`` (s) and ``loop_rate`` (1/s) set the RK4 sub-steps (:meth:`substeps`).
         """
-        p = self.quad_params
-        out = body_parameters(p)
-        out.update({name: float(p[name]) for name in MULTIROTOR_REALS})
+        out = fmu_parameters.multirotor(self.quad_params)
         s = self.initial_state
         out.update({"aero": self.aero, "substeps": self.substeps(step, loop_rate), "rotor_coupling": 2,
                     "enable_ground": self.enable_ground, "ground_friction_beta": self.ground_friction_beta,
@@ -181,14 +172,10 @@ class Multirotor:
 
     def motors_parameters(self):
         """The Motors FMU's parameters: lag, range, noise, initial speeds."""
-        p = self.quad_params
-        speeds = list(self.initial_state["rotor_speeds"]) + [0.0] * (MAX_ROTORS - self.num_rotors)
-        return {"num_rotors": self.num_rotors, "tau_m": float(p["tau_m"]),
-                "rotor_speed_min": float(p["rotor_speed_min"]), "rotor_speed_max": float(p["rotor_speed_max"]),
-                "motor_noise_std": abs(float(p["motor_noise_std"])), **indexed("rotor_speeds0", speeds)}
+        speeds = [float(w) for w in self.initial_state["rotor_speeds"]] + [0.0] * (MAX_ROTORS - self.num_rotors)
+        return {**fmu_parameters.motors(self.quad_params), **indexed("rotor_speeds0", speeds)}
 
     def abstraction_parameters(self):
         """The ControlAbstraction FMU's parameters (the vehicle's low-level gains)."""
-        p = self.quad_params
-        return {"control_abstraction": MODES.index(self.control_abstraction), **body_parameters(p),
-                **{k: float(p[k]) for k in ("k_w", "k_v", "kp_att", "kd_att")}}
+        return {"control_abstraction": MODES.index(self.control_abstraction),
+                **fmu_parameters.abstraction(self.quad_params)}

@@ -8,7 +8,7 @@ as ``K[i,j]``, ``s0[j]`` and ``u0[i]`` of ``fmus/linear_controller_fmu.py``:
 
     cmd_motor_speeds = u0 - K_rotor (s - s0)
 
-:func:`rotorfmu.cosim.systems.lqr_quadrotor` builds ``ssp/quadrotor_lqr.ssd`` on it.
+:func:`rotorfmu.systems.repository.lqr_quadrotor` builds ``ssp/quadrotor_lqr.ssd`` on it.
 Numbers are rounded to :data:`DIGITS` significant digits so that regenerating the file
 gives the same bytes on any machine; use :func:`read_gain` to get back exactly what
 the FMU runs.

@@ -1,7 +1,8 @@
-"""Vehicle parameter sets as SSP ``.ssv`` files for the Multirotor and Motors FMUs.
+"""Vehicle parameter sets as SSP ``.ssv`` files for the Multirotor, Motors and SE3Controller FMUs.
 
-Both files come from the one ``quad_params`` dict of a vehicle, so the vehicle body
-and its motors cannot drift apart (``tau_m`` and the speed range are in both). The
+The files come from the one ``quad_params`` dict of a vehicle through the one mapping
+:mod:`rotorfmu.vehicles.fmu_parameters`, so the vehicle body, its motors and the
+controller's belief cannot drift apart (``tau_m`` and the speed range are in two). The
 names are the FMU variable names of ``docs/architecture.md``: vectors ``x[i]``,
 matrices ``rotor_pos[i,j]`` (1-based), and every one of the ``MAX_ROTORS`` slots is
 written so that a six-rotor set leaves nothing of a four-rotor default behind.
@@ -14,12 +15,11 @@ its FMU has.
 import math
 from pathlib import Path
 
-from ..models.checks import MAX_ROTORS
 from ..models.multirotor import GRAVITY
+from . import fmu_parameters
 
-MULTIROTOR_REALS = ("mass", "Ixx", "Iyy", "Izz", "Ixy", "Ixz", "Iyz", "c_Dx", "c_Dy", "c_Dz",
-                    "k_eta", "k_m", "k_d", "k_z", "k_h", "k_flap", "tau_m", "rotor_speed_min", "rotor_speed_max")
-MOTORS_REALS = ("tau_m", "rotor_speed_min", "rotor_speed_max", "motor_noise_std")
+MULTIROTOR_REALS = fmu_parameters.RIGID_BODY + fmu_parameters.DRAG + ("k_eta", "k_m") + fmu_parameters.MOTOR_RANGE
+MOTORS_REALS = fmu_parameters.MOTOR_RANGE + ("motor_noise_std",)
 
 
 def _params(vehicle):
@@ -28,9 +28,14 @@ def _params(vehicle):
     return get(vehicle) if isinstance(vehicle, str) else vehicle
 
 
-def _rotor_positions(quad_params):
-    positions = quad_params["rotor_pos"]
-    return list(positions.values()) if isinstance(positions, dict) else list(positions)
+def parameter_set(name, values):
+    """``{FMU variable: value}`` as a :class:`rotorfmu.cosim.ssv.ParameterSet` (types from the values)."""
+    from ..cosim.ssv import ParameterSet
+
+    result = ParameterSet(name)
+    for key, value in values.items():
+        result.add(key, value)
+    return result
 
 
 def vehicle_parameter_set(vehicle, name=None):
@@ -39,36 +44,22 @@ def vehicle_parameter_set(vehicle, name=None):
     Returns
     -------
     rotorfmu.cosim.ssv.ParameterSet
+        :func:`rotorfmu.vehicles.fmu_parameters.multirotor` of the vehicle.
     """
-    from ..cosim.ssv import ParameterSet
-
-    p = _params(vehicle)
-    result = ParameterSet(name or (vehicle if isinstance(vehicle, str) else "vehicle"))
-    for key in MULTIROTOR_REALS:
-        result.add(key, float(p.get(key, 0.0)), "Real")
-    n = int(p["num_rotors"])
-    result.add("num_rotors", n, "Integer")
-    positions = _rotor_positions(p)
-    for i in range(MAX_ROTORS):
-        for j in range(3):
-            result.add(f"rotor_pos[{i + 1},{j + 1}]", float(positions[i][j]) if i < n else 0.0, "Real")
-    directions = list(p["rotor_directions"])
-    for i in range(MAX_ROTORS):
-        result.add(f"rotor_directions[{i + 1}]", int(directions[i]) if i < n else 0, "Integer")
-    return result
+    return parameter_set(name or (vehicle if isinstance(vehicle, str) else "vehicle"),
+                         fmu_parameters.multirotor(_params(vehicle)))
 
 
 def motors_parameter_set(vehicle, name=None):
     """The Motors FMU's parameters of ``vehicle``: rotor count, lag, speed range, noise."""
-    from ..cosim.ssv import ParameterSet
-
-    p = _params(vehicle)
     default = f"{vehicle}_motors" if isinstance(vehicle, str) else "motors"
-    result = ParameterSet(name or default)
-    result.add("num_rotors", int(p["num_rotors"]), "Integer")
-    for key in MOTORS_REALS:
-        result.add(key, float(p.get(key, 0.0)), "Real")
-    return result
+    return parameter_set(name or default, fmu_parameters.motors(_params(vehicle)))
+
+
+def controller_parameter_set(vehicle, name=None):
+    """The SE3Controller FMU's vehicle parameters of ``vehicle``: body, kp_att and kd_att (RotorPy's defaults)."""
+    default = f"{vehicle}_controller" if isinstance(vehicle, str) else "controller"
+    return parameter_set(name or default, fmu_parameters.controller(_params(vehicle)))
 
 
 def hover_speed(vehicle, gravity=GRAVITY):
@@ -84,7 +75,7 @@ def ssv_paths(out_dir, name):
 
 
 def write_vehicle_ssvs(out_dir, vehicles=None):
-    """Write ``<name>.ssv`` and ``<name>_motors.ssv`` for each vehicle; return the paths.
+    """Write ``<name>.ssv``, ``<name>_motors.ssv`` and ``<name>_controller.ssv`` for each vehicle; return the paths.
 
     Parameters
     ----------
@@ -103,5 +94,7 @@ def write_vehicle_ssvs(out_dir, vehicles=None):
         body, motors = ssv_paths(out_dir, name)
         write_ssv(vehicle_parameter_set(name), body)
         write_ssv(motors_parameter_set(name), motors)
-        written += [body, motors]
+        controller = out_dir / f"{name}_controller.ssv"
+        write_ssv(controller_parameter_set(name), controller)
+        written += [body, motors, controller]
     return written
