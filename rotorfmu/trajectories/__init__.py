@@ -19,10 +19,10 @@ import math
 
 import numpy as np
 
-from .errors import UserError
-from .frontend.arguments import flag, indexed, indexed_matrix, integer, number, vector
-from .models import minsnap as _minsnap
-from .models import trajectories as _models
+from ..errors import UserError
+from ..frontend.arguments import flag, indexed, indexed_matrix, integer, number, vector
+from ..models import minsnap as _minsnap
+from ..models import trajectories as _models
 
 MAX_WAYPOINTS = 32
 KINDS = {"hover": 0, "circle": 1, "lissajous": 2, "constant_speed": 3, "minsnap": 4}
@@ -228,6 +228,20 @@ class ConstantSpeed(_Trajectory):
         return {**indexed("init_pos", self.init_pos), "dist": self.dist, "speed": self.speed, "axis": self.axis}
 
 
+def _rotorpy_polynomials(model):
+    """RotorPy's ``x_poly`` (m, 3, 8) and ``yaw_poly`` (m, 1, 8): per segment, highest power first, in the
+    time since the segment's start (s); one waypoint gives RotorPy's (1, 3, 6) constant."""
+    if not model.coefficients:
+        x_poly = np.zeros((1, 3, 6))
+        x_poly[0, :, -1] = model.points[0]
+        yaw_poly = np.zeros((1, 1, 6))
+        yaw_poly[0, 0, -1] = model.yaw[0]
+        return x_poly, yaw_poly
+    polys = np.array([[[c[j] / T ** j for j in range(len(c))][::-1] for c in axes]
+                      for axes, T in zip(model.coefficients, model.delta_t)])
+    return polys[:, :3, :], polys[:, 3:, :]
+
+
 class MinSnap(_Trajectory):
     """Minimum-snap piecewise 7th-order polynomials through waypoints (our own solver).
 
@@ -249,6 +263,14 @@ class MinSnap(_Trajectory):
         Boundary velocities, m/s.
     verbose : bool
         Accepted; the solver prints nothing.
+
+    Attributes
+    ----------
+    t_keyframes, delta_t : ndarray
+        Waypoint times and segment durations, s.
+    x_poly, yaw_poly : ndarray, shape (m, 3, 8) and (m, 1, 8)
+        RotorPy's polynomial coefficients per segment, highest power first, in the time
+        since the segment's start (``np.polyval(x_poly[i, axis], t - t_keyframes[i])``).
     """
 
     _kind = "minsnap"
@@ -276,6 +298,7 @@ class MinSnap(_Trajectory):
                                                  self.v_max, self.yaw_rate_max)
         self.t_keyframes = np.array(self._model.t_keyframes)
         self.delta_t = np.array(self._model.delta_t)
+        self.x_poly, self.yaw_poly = _rotorpy_polynomials(self._model)
 
     def _t_end(self):
         return self._model.t_keyframes[-1]

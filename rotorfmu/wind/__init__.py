@@ -24,8 +24,8 @@ import math
 
 import numpy as np
 
-from .frontend.arguments import flag, indexed, integer, number, vector
-from .models import wind as _models
+from ..frontend.arguments import flag, indexed, integer, number, vector
+from ..models import wind as _models
 
 KINDS = {"none": 0, "constant": 1, "sinusoid": 2, "ladder": 3, "dryden": 4, "tunnel": 5}
 

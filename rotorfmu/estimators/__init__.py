@@ -11,9 +11,9 @@ an estimator returns the component it adds to the system (None for none).
 
 import numpy as np
 
-from .errors import UserError
-from .frontend.arguments import flag, indexed, number, vector
-from .frontend.vehicle import body_parameters, checked_params
+from ..errors import UserError
+from ..frontend.arguments import flag, indexed, number, vector
+from ..frontend.vehicle import body_parameters, checked_params
 
 
 class NullEstimator:

@@ -14,7 +14,7 @@ by N(0, rw)/sqrt(f_s/2)); the noise comes from each FMU's own seeded generator.
 
 import numpy as np
 
-from .frontend.arguments import flag, indexed, indexed_matrix, matrix, number, vector
+from ..frontend.arguments import flag, indexed, indexed_matrix, matrix, number, vector
 
 _ACCEL = {"initial_bias": np.array([0., 0., 0.]), "noise_density": (0.038 ** 2) * np.ones(3,),
           "random_walk": np.zeros(3,)}
@@ -26,7 +26,7 @@ _MOCAP = {"pos_noise_density": 0.0005 * np.ones((3,)), "vel_noise_density": 0.00
 
 
 def _get(params, key, owner):
-    from .errors import UserError
+    from ..errors import UserError
 
     try:
         return params[key]

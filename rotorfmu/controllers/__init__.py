@@ -1,0 +1,3 @@
+"""``rotorpy.controllers``: controllers: RotorPy's SE(3) controller in :mod:`.quadrotor_control`."""
+
+

@@ -1,0 +1,5 @@
+"""``rotorpy.sensors.imu``: RotorPy's IMU, :class:`rotorfmu.sensors.Imu`."""
+
+from . import Imu
+
+__all__ = ["Imu"]
