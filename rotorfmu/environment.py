@@ -19,6 +19,7 @@ Systems of the same structure are loaded once per process; a new Environment onl
 sets start values. See ``docs/porting-from-rotorpy.md`` for what differs from RotorPy.
 """
 
+import math
 import time as _clock
 import warnings
 
@@ -48,6 +49,21 @@ def _expect(obj, component, what, where):
     if getattr(obj, "component", None) != component or not hasattr(obj, "fmu_parameters"):
         raise UserError(f"Environment {where}: expected {what}, got {type(obj).__module__}.{type(obj).__name__}")
     return obj
+
+
+TIME_GRIDS = ("rotorpy", "exact")
+
+
+def rotorpy_times(t_final, sim_rate):
+    """RotorPy's sample times for a run to ``t_final``: 0, dt, dt + dt, ... (accumulated in floating point,
+    dt = 1/sim_rate) up to and including the first that reaches ``t_final``.
+
+    For 10 s at 100 Hz that is 1002 samples, the 1001st at 9.999999999999831 s.
+    """
+    dt = 1.0 / sim_rate
+    n = int(math.ceil(t_final * sim_rate)) + 2
+    times = np.concatenate(([0.0], np.cumsum(np.full(n, dt))))  # cumsum adds one after another, as RotorPy's loop
+    return times[:int(np.argmax(times >= t_final)) + 1]
 
 
 def steps(t_final, sim_rate):
@@ -197,13 +213,13 @@ class Environment:
 
     def run(self, t_final=10, use_mocap=False, terminate=False, plot=False, plot_mocap=True, plot_estimator=True,
             plot_imu=True, plot_camera=True, animate_bool=False, animate_wind=False, verbose=False, fname=None,
-            seed=None):
+            seed=None, time_grid="rotorpy"):
         """Simulate from t = 0 to ``t_final`` (or an earlier exit) and return RotorPy's results dict.
 
         Parameters
         ----------
         t_final : float
-            s; a multiple of 1/sim_rate. Points t_k = k / sim_rate, k = 0 .. t_final sim_rate.
+            s (>= 0). See ``time_grid``.
         use_mocap : bool
             The controller reads the mocap measurements instead of the true state.
         terminate : None, False or callable
@@ -223,6 +239,12 @@ class Environment:
             Prefix of the figure files.
         seed : int, optional
             See :meth:`parameter_values`.
+        time_grid : {"rotorpy", "exact"}
+            ``"rotorpy"`` (default): RotorPy's samples for any ``t_final``: the times
+            accumulate dt = 1/sim_rate and the run goes on to the first sample at or
+            past ``t_final`` (10 s at 100 Hz: 1002 samples). The states are those at
+            k dt. ``"exact"``: t_k = k / sim_rate exactly, k = 0 .. t_final sim_rate, and
+            ``t_final`` must be a multiple of 1/sim_rate (10 s at 100 Hz: 1001 samples).
 
         Returns
         -------
@@ -241,13 +263,18 @@ class Environment:
 
         self._check()
         t_final = number(t_final, "t_final", nonnegative=True)
-        n_final = steps(t_final, self.sim_rate)
+        choice(time_grid, TIME_GRIDS, "time_grid")
+        if time_grid == "exact":
+            n_final, times = steps(t_final, self.sim_rate), None
+        else:
+            times = rotorpy_times(t_final, self.sim_rate)
+            n_final = len(times) - 1
         use_mocap = flag(use_mocap, "use_mocap")
         if not (terminate is None or terminate is False or callable(terminate)):
             raise UserError(f"terminate = {terminate!r}: expected None, False or a function of (time, state)")
         start = _clock.time()
         layout = self.layout(use_mocap)
-        system = cached_system(layout, self.sim_rate, t_final)
+        system = cached_system(layout, self.sim_rate, n_final / self.sim_rate)
         values = self.parameter_values(seed)
         parameters = {f"{c}.{name}": v for c, group in values.items() for name, v in group.items()}
         names = [name for _, group in recorded(layout) for name in group]
@@ -258,6 +285,7 @@ class Environment:
                                "cmd": index[("control", "cmd_motor_speeds")]},
                               n_final, self.sim_rate, self.world, self.safety_margin, terminate, self.trajectory,
                               self.vehicle.initial_state["x"])
+        monitor.times = times
         failure = None
         with Master(system, parameters=parameters, record=names) as master:
             try:
@@ -271,6 +299,8 @@ class Environment:
                 if not np.isfinite(last).all() else None
         self.result = rotorpy_results(results.values, layout, self.sim_rate, status,
                                       self.estimator.state_estimate(len(results)))
+        if times is not None:
+            self.result["time"] = times[:len(self.result["time"])].copy()
         if failure is not None:
             raise SimulationError(str(failure), self.result) from None
         if verbose:

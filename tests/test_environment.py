@@ -36,7 +36,7 @@ def test_import_rotorfmu_is_cheap():
 
 
 def test_results_have_rotorpy_keys_shapes_and_exact_times():
-    results = environment(ThreeDCircularTraj()).run(t_final=2)
+    results = environment(ThreeDCircularTraj()).run(t_final=2, time_grid="exact")
     n = 201
     assert np.array_equal(results["time"], np.arange(n) / 100.0)
     shapes = {"state": dict(x=3, v=3, q=4, w=3, wind=3, rotor_speeds=4),
@@ -134,7 +134,7 @@ def test_over_speed_mid_flight_keeps_partial_results():
 
 def test_terminate_none_is_rotorpys_hover_at_the_end():
     results = environment(HoverTraj()).run(t_final=5, terminate=None)
-    assert results["exit"] is ExitStatus.COMPLETE and results["time"][-1] == 1.0  # starts there: at least 1 s
+    assert results["exit"] is ExitStatus.COMPLETE and results["time"][-1] == pytest.approx(1.0)  # starts there: at least 1 s
     results = environment(HoverTraj(x0=[0.1, 0, 0])).run(t_final=5, terminate=None)
     assert results["exit"] is ExitStatus.COMPLETE and 0.5 < results["time"][-1] < 5
     assert np.linalg.norm(results["state"]["x"][-1] - [0.1, 0, 0]) < 0.02
@@ -150,7 +150,7 @@ def test_terminate_callable_and_false():
     results = environment().run(t_final=2, terminate=stop)
     assert results["exit"] is ExitStatus.COMPLETE and len(results["time"]) == 51
     assert seen[0] == (0.0, {"x", "v", "q", "w", "wind", "rotor_speeds"})
-    assert len(environment().run(t_final=2, terminate=False)["time"]) == 201
+    assert len(environment().run(t_final=2, terminate=False, time_grid="exact")["time"]) == 201
 
 
 def test_a_controller_returning_nan_exits_with_nan_value():
@@ -182,7 +182,8 @@ def test_non_finite_values_exit_as_nan_and_inf():
     (lambda: Multirotor(crazyflie, control_abstraction="cmd_warp"), "control_abstraction"),
     (lambda: environment(sim_rate=0), "sim_rate"),
     (lambda: environment(sim_rate=-100), "sim_rate"),
-    (lambda: environment().run(t_final=0.015), "t_final"),
+    (lambda: environment().run(t_final=0.015, time_grid="exact"), "t_final"),
+    (lambda: environment().run(t_final=1, time_grid="rotorfmu"), "time_grid"),
     (lambda: environment().run(t_final=-1), "t_final"),
     (lambda: environment().run(terminate="soon"), "terminate"),
     (lambda: environment(estimator=object()), "estimator"),
@@ -215,7 +216,7 @@ def test_rotorpy_objects_are_refused_by_name():
 def test_rotorpys_null_estimator_and_warnings():
     from rotorpy.estimators.nullestimator import NullEstimator
 
-    assert environment(estimator=NullEstimator()).run(t_final=0.1)["state_estimate"]["covariance"].shape == (11, 0)
+    assert environment(estimator=NullEstimator()).run(t_final=0.1, time_grid="exact")["state_estimate"]["covariance"].shape == (11, 0)
     with pytest.warns(UserWarning, match="animation"):
         environment().run(t_final=0.1, animate_bool=True)
 

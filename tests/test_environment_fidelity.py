@@ -142,10 +142,10 @@ def test_position_matches_rotorpy(case):
     kwargs = CASES[case]
     expected = scenario(rotorpy_namespace(), **kwargs)
     ours = scenario(rotorfmu_namespace(), **kwargs)
-    n = round(kwargs.get("t_final", 10.0) * kwargs.get("sim_rate", 100)) + 1
+    n = len(expected["time"])  # RotorPy's grid: 1002 samples for 10 s at 100 Hz
     assert ours["time"].shape == (n,) and ours["state"]["x"].shape == (n, 3)
     assert ours["exit"].name == expected["exit"].name == "TIMEOUT"
-    np.testing.assert_allclose(ours["time"], expected["time"][:n], atol=1e-9)
+    np.testing.assert_array_equal(ours["time"], expected["time"])
     error = np.linalg.norm(ours["state"]["x"] - expected["state"]["x"][:n], axis=1).max()
     print(f"{case}: max |x - x_rotorpy| = {error:.2e} m")
     assert error <= TOLERANCE
@@ -163,8 +163,8 @@ def test_unsteady_wind_with_rotorpys_sampling_time():
     kwargs = dict(wind="sinusoid", x0=[1.5, 0, 0], v0=[0, 2.5, 0], t_final=5.0)
     expected = scenario(rotorpy_namespace(), **kwargs)
     ours = scenario(rotorfmu_namespace(), environment_options={"wind_sampling": "end"}, **kwargs)
-    error = np.linalg.norm(ours["state"]["x"] - expected["state"]["x"][:501], axis=1).max()
+    error = np.linalg.norm(ours["state"]["x"] - expected["state"]["x"], axis=1).max()
     print(f"sinusoid wind sampled at t_k+1: max |x - x_rotorpy| = {error:.2e} m")
     assert error <= TOLERANCE
     ours = scenario(rotorfmu_namespace(), **kwargs)
-    assert np.linalg.norm(ours["state"]["x"] - expected["state"]["x"][:501], axis=1).max() > TOLERANCE
+    assert np.linalg.norm(ours["state"]["x"] - expected["state"]["x"], axis=1).max() > TOLERANCE

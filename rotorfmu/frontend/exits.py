@@ -116,6 +116,7 @@ class ExitMonitor:
         self.status = None
         self.k = None
         self._previous_x = None
+        self.times = None  # the sample times, if not k / sim_rate (RotorPy's accumulated grid)
 
     def __call__(self, k, values):
         """Return True (and set :attr:`status`, :attr:`k`) if the run ends at point k."""
@@ -139,7 +140,7 @@ class ExitMonitor:
         if not math.isfinite(checked.sum()):
             return ExitStatus.NAN_VALUE if np.isnan(checked).any() else ExitStatus.INF_VALUE
         if self.normal is not None:
-            status = self.normal(k / self.sim_rate, values)
+            status = self.normal(k / self.sim_rate if self.times is None else float(self.times[k]), values)
             if status:
                 return status
         if k >= self.n_final:
