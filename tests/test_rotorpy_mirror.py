@@ -1,0 +1,165 @@
+"""RotorPy 3.0.0's module tree under rotorfmu: the names a script imports, and the helpers it calls, against RotorPy."""
+
+import importlib
+
+import numpy as np
+import pytest
+
+# RotorPy module -> names a script imports from it
+TREE = {
+    "environments": ["Environment"],
+    "simulate": ["ExitStatus", "merge_dicts"],
+    "world": ["World"],
+    "vehicles.multirotor": ["Multirotor"],
+    "vehicles.crazyflie_params": ["quad_params"],
+    "vehicles.crazyfliebrushless_params": ["quad_params"],
+    "vehicles.hummingbird_params": ["quad_params"],
+    "controllers.quadrotor_control": ["SE3Control"],
+    "trajectories.hover_traj": ["HoverTraj"],
+    "trajectories.circular_traj": ["ThreeDCircularTraj"],
+    "trajectories.lissajous_traj": ["TwoDLissajous"],
+    "trajectories.speed_traj": ["ConstantSpeed"],
+    "trajectories.minsnap": ["MinSnap"],
+    "trajectories.yaw_controllers": ["ForwardYaw"],
+    "wind.default_winds": ["NoWind", "ConstantWind", "SinusoidWind", "LadderWind"],
+    "wind.spatial_winds": ["WindTunnel"],
+    "sensors.imu": ["Imu"],
+    "sensors.external_mocap": ["MotionCapture"],
+    "estimators.nullestimator": ["NullEstimator"],
+    "utils.postprocessing": ["unpack_sim_data"],
+    "utils.occupancy_map": ["OccupancyMap"],
+}
+
+
+@pytest.mark.parametrize("module", list(TREE))
+def test_rotorpy_module_tree_is_mirrored(module):
+    ours = importlib.import_module(f"rotorfmu.{module}")
+    theirs = importlib.import_module(f"rotorpy.{module}")
+    for name in TREE[module]:
+        assert hasattr(theirs, name), (module, name)  # the table lists RotorPy's own names
+        assert hasattr(ours, name), (module, name)
+
+
+def test_todays_names_keep_working():
+    from rotorfmu.estimators import NullEstimator, WindUKF  # noqa: F401
+    from rotorfmu.sensors import Imu, MotionCapture  # noqa: F401
+    from rotorfmu.trajectories import ForwardYaw, HoverTraj, MinSnap, ThreeDCircularTraj  # noqa: F401
+    from rotorfmu.wind import ConstantWind, DrydenGust, NoWind, WindTunnel  # noqa: F401
+    import rotorfmu
+    from rotorfmu.frontend.vehicle import Multirotor as Described
+
+    assert issubclass(rotorfmu.Multirotor, Described)
+
+
+def _state(x, wind=(0.0, 0.0, 0.0), speeds=469.2):
+    return {"x": np.array(x, dtype=float), "v": np.zeros(3), "q": np.array([0, 0, 0, 1.0]), "w": np.zeros(3),
+            "wind": np.array(wind, dtype=float), "rotor_speeds": np.full(4, speeds)}
+
+
+@pytest.mark.parametrize("mode", ["cmd_motor_speeds", "cmd_ctbr", "cmd_vel"])
+def test_multirotor_step_and_statedot_match_rotorpy(mode):
+    """A script's own loop (RotorPy's multi-vehicle example style) on the hummingbird in a steady wind."""
+    from rotorpy.controllers.quadrotor_control import SE3Control as TheirController
+    from rotorpy.trajectories.circular_traj import ThreeDCircularTraj as TheirCircle
+    from rotorpy.vehicles.multirotor import Multirotor as TheirVehicle
+
+    from rotorfmu.controllers.quadrotor_control import SE3Control
+    from rotorfmu.vehicles.hummingbird_params import quad_params
+    from rotorfmu.vehicles.multirotor import Multirotor
+
+    tight = {"method": "RK45", "rtol": 1e-10, "atol": 1e-12}
+    vehicles = Multirotor(quad_params, control_abstraction=mode), TheirVehicle(quad_params, control_abstraction=mode,
+                                                                               integrator_kwargs=tight)
+    controllers = SE3Control(quad_params), TheirController(quad_params)
+    circle = TheirCircle()
+    states = [_state([1.0, 0, 0], wind=(0.5, -0.2, 0)), _state([1.0, 0, 0], wind=(0.5, -0.2, 0))]
+    dt, worst, worst_accel = 0.01, 0.0, 0.0
+    for k in range(150):
+        flat = circle.update(k * dt)
+        controls = [c.update(k * dt, s, flat) for c, s in zip(controllers, states)]
+        accels = [v.statedot(states[1], controls[1], dt) for v in vehicles]  # the same state and command
+        states = [v.step(s, u, dt) for v, s, u in zip(vehicles, states, controls)]
+        worst = max(worst, np.abs(states[0]["x"] - states[1]["x"]).max())
+        worst_accel = max(worst_accel, np.abs(accels[0]["vdot"] - accels[1]["vdot"]).max(),
+                          np.abs(accels[0]["wdot"] - accels[1]["wdot"]).max())
+    assert set(states[0]) == set(states[1])
+    assert worst < 1e-6 and worst_accel < 1e-9
+    np.testing.assert_allclose(states[0]["rotor_speeds"], states[1]["rotor_speeds"], atol=1e-4)
+    np.testing.assert_allclose(np.linalg.norm(states[0]["q"]), 1.0, atol=1e-12)
+
+
+def test_minsnap_polynomials_are_rotorpys():
+    from rotorpy.trajectories.minsnap import MinSnap as TheirMinSnap
+
+    from rotorfmu.trajectories.minsnap import MinSnap
+
+    points = np.array([[0, 0, 0], [1, 2, 1], [3, 1, 0.5], [2, -1, 1.0]])
+    yaws = [0, 0.5, 1, 0.2]
+    ours, theirs = MinSnap(points, yaw_angles=yaws, v_avg=1.2), TheirMinSnap(points, yaw_angles=yaws, v_avg=1.2,
+                                                                             verbose=False)
+    assert ours.x_poly.shape == theirs.x_poly.shape == (3, 3, 8) and ours.yaw_poly.shape == (3, 1, 8)
+    np.testing.assert_allclose(ours.x_poly, theirs.x_poly, atol=1e-9)
+    np.testing.assert_allclose(ours.yaw_poly, theirs.yaw_poly, atol=1e-9)
+    t = 0.3 + ours.t_keyframes[1]
+    np.testing.assert_allclose(np.polyval(ours.x_poly[1, 0], t - ours.t_keyframes[1]), ours.update(t)["x"][0])
+
+
+def test_occupancy_map_is_rotorpys():
+    from rotorpy.utils.occupancy_map import OccupancyMap as TheirMap
+    from rotorpy.world import World as TheirWorld
+
+    from rotorfmu.utils.occupancy_map import OccupancyMap
+    from rotorfmu.world import World
+
+    np.random.seed(3)
+    world = World.random_forest([10, 10, 4], 0.5, 3, 8)
+    for resolution, margin in (([0.5, 0.5, 0.5], 0.1), ([0.2, 0.3, 0.25], 0.3)):
+        ours, theirs = OccupancyMap(world, resolution, margin), TheirMap(TheirWorld(world.world), resolution, margin)
+        assert ours.map.shape == theirs.map.shape and ours.map.any()
+        assert np.array_equal(ours.map, theirs.map)
+        for point in ([1.0, 1.0, 1.0], [5.2, 3.3, 0.5], [-1.0, 0, 0]):
+            assert ours.is_occupied_metric(point) == theirs.is_occupied_metric(point)
+
+
+def test_merge_dicts_stacks_like_rotorpys():
+    from rotorpy.simulate import merge_dicts as theirs
+
+    from rotorfmu.simulate import merge_dicts
+
+    dicts = [{"x": np.arange(3) + k, "t": float(k)} for k in range(4)]
+    ours = merge_dicts(dicts)
+    for key, value in theirs(dicts).items():
+        np.testing.assert_array_equal(ours[key], value)
+
+
+def _rotorpy_loop_times(t_final, dt):
+    """RotorPy's loop, as simulate() runs it: check, then t += dt."""
+    times = [0]
+    while not times[-1] >= t_final:
+        times.append(times[-1] + dt)
+    return np.array(times, dtype=float)
+
+
+@pytest.mark.parametrize("t_final", [10.0, 1.234, 0.0])
+def test_rotorpy_time_grid(t_final):
+    from rotorfmu.environment import rotorpy_times
+
+    times = rotorpy_times(t_final, 100)
+    np.testing.assert_array_equal(times, _rotorpy_loop_times(t_final, 1 / 100))
+    if t_final == 10.0:
+        assert len(times) == 1002
+
+
+def test_run_accepts_any_t_final_with_rotorpys_samples():
+    from rotorfmu.environments import Environment
+    from rotorfmu.trajectories.minsnap import MinSnap
+    from rotorfmu.vehicles.crazyflie_params import quad_params
+    from rotorfmu.controllers.quadrotor_control import SE3Control
+    from rotorfmu.vehicles.multirotor import Multirotor
+
+    trajectory = MinSnap(np.array([[0, 0, 0], [0.7, 0.2, 0.1]]), v_avg=1.0)
+    env = Environment(vehicle=Multirotor(quad_params), controller=SE3Control(quad_params), trajectory=trajectory)
+    results = env.run(t_final=trajectory.t_keyframes[-1])
+    np.testing.assert_array_equal(results["time"], _rotorpy_loop_times(trajectory.t_keyframes[-1], 0.01))
+    assert results["state"]["x"].shape == (len(results["time"]), 3)
+    assert len(env.run(t_final=1, time_grid="exact")["time"]) == 101
