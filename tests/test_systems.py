@@ -27,7 +27,7 @@ def test_simulate_and_environment_fly_the_same_circle_to_1e12_m(tmp_path):
              "rotor_speeds": [hover_speed("crazyflie")] * 4}
     env = Environment(Multirotor(crazyflie, initial_state=state), SE3Control(crazyflie),
                       ThreeDCircularTraj(center=[0, 0, 0], radius=[r, r, 0], freq=[f, f, 0]), sim_rate=100)
-    x = env.run(t_final=2)["state"]["x"]
+    x = env.run(t_final=2, time_grid="exact")["state"]["x"]
     assert x.shape == (201, 3)
     ours = np.column_stack([cli[f"vehicle.x[{i}]"] for i in (1, 2, 3)])
     assert np.max(np.abs(ours - x)) <= 1e-12

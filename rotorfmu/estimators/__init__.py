@@ -11,10 +11,10 @@ an estimator returns the component it adds to the system (None for none).
 
 import numpy as np
 
-from .errors import UserError
-from .frontend.arguments import flag, indexed, number, vector
-from .frontend.vehicle import checked_params
-from .vehicles import fmu_parameters
+from ..errors import UserError
+from ..frontend.arguments import flag, indexed, number, vector
+from ..frontend.vehicle import checked_params
+from ..vehicles.fmu_parameters import estimator as estimator_parameters
 
 
 class NullEstimator:
@@ -88,7 +88,7 @@ class WindUKF:
 
     def fmu_parameters(self):
         """The WindUKF FMU's parameters, ``{name: value}``."""
-        return {**fmu_parameters.estimator(self.quad_params), **self.tuning, **indexed("wind0", self.wind0)}
+        return {**estimator_parameters(self.quad_params), **self.tuning, **indexed("wind0", self.wind0)}
 
 
 def resolve(estimator):
