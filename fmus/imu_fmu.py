@@ -73,9 +73,6 @@ class IMU(TableSlave):
                 depends=("w",)),
     ]
 
-    def setup_experiment(self, start_time, stop_time, tolerance):
-        self.start_time = start_time
-
     def check_parameters(self):
         checks.positive("sampling_rate", self.value("sampling_rate"))
         self.check_each(checks.non_negative, "accel_noise_density", "accel_random_walk", "gyro_noise_density",
@@ -94,7 +91,7 @@ class IMU(TableSlave):
         self.sigma_g = [white_noise_sigma(d, rate) for d in v("gyro_noise_density")]
         self.walk_a, self.walk_g = v("accel_random_walk"), v("gyro_random_walk")
         self.rng = generator("IMU", v("seed"))
-        self.clock = SampleClock(getattr(self, "start_time", 0.0), rate)
+        self.clock = SampleClock(self.start_time, rate)
         s = self.slots
         self.s_in = [s[name] for name in ACCEL_INPUTS]
         self.s_out = [s[name] for name in ("accel", "gyro", "accel_true", "gyro_true")]

@@ -51,9 +51,6 @@ class Mocap(TableSlave):
         *vector(real, "w_measured", 3, OUTPUT, "measured body rates", "rad/s", depends=("w",)),
     ]
 
-    def setup_experiment(self, start_time, stop_time, tolerance):
-        self.start_time = start_time
-
     def check_parameters(self):
         checks.positive("sampling_rate", self.value("sampling_rate"))
         self.check_each(checks.non_negative, *DENSITIES)
@@ -70,7 +67,7 @@ class Mocap(TableSlave):
         self.sigma = [[white_noise_sigma(d, rate) for d in v(name)] for name in DENSITIES]
         self.artifacts = v("with_artifacts")
         self.rng = generator("Mocap", v("seed"))
-        self.clock = SampleClock(getattr(self, "start_time", 0.0), rate)
+        self.clock = SampleClock(self.start_time, rate)
         s = self.slots
         self.s_in = [s[name] for name in ("x", "v", "q", "w")]
         self.s_out = [s[name] for name in ("x_measured", "v_measured", "q_measured", "w_measured")]

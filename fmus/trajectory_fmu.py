@@ -78,9 +78,6 @@ class Trajectory(TableSlave):
              "m/s", start=1e-2),
     ]
 
-    def setup_experiment(self, start_time, stop_time, tolerance):
-        self.start_time = start_time
-
     def check_parameters(self):
         checks.integer_between("yaw_mode", self.value("yaw_mode"), 0, 2)
         checks.non_negative("yaw_speed_threshold", self.value("yaw_speed_threshold"))
@@ -144,7 +141,7 @@ class Trajectory(TableSlave):
             values[slot] = value
 
     def start(self):
-        self._write(getattr(self, "start_time", 0.0))
+        self._write(self.start_time)
 
     def step(self, t, h):
         self._write(t + h)

@@ -54,9 +54,6 @@ class Wind(TableSlave):
         *vector(real, "wind", 3, OUTPUT, "wind velocity, world", "m/s", depends=("x",)),
     ]
 
-    def setup_experiment(self, start_time, stop_time, tolerance):
-        self.start_time = start_time
-
     def check_parameters(self):
         kind = checks.integer_between("kind", self.value("kind"), NONE, TUNNEL)
         self.check_each(checks.finite, "mean")
@@ -109,7 +106,7 @@ class Wind(TableSlave):
         return (0.0, 0.0, 0.0)
 
     def start(self):
-        t0 = getattr(self, "start_time", 0.0)
+        t0 = self.start_time
         if self.kind == LADDER and self.lead != 0.0:
             self.ladder.update(t0)  # RotorPy's first call, at t0, starts the ladder's timers
         if self.kind == DRYDEN:

@@ -38,6 +38,7 @@ import re
 import shutil
 import subprocess
 import sys
+import sysconfig
 import tempfile
 import uuid
 import warnings
@@ -53,6 +54,9 @@ MODELS = PACKAGE / "models"
 RUNTIME = PACKAGE / "fmu_runtime"
 GATE_SOURCE = RUNTIME / "native" / "status_gate.c"
 INNER_LIBRARY = "pythonfmu-export.so"
+PYTHON_RECORD = "resources/rotorfmu_python.txt"
+# Every archive entry gets this time stamp, so that the same sources give the same bytes.
+ZIP_TIME = (1980, 1, 1, 0, 0, 0)
 SCRIPT_SUFFIX = "_fmu.py"
 _CLASS = re.compile(r"^class\s+([A-Za-z_][A-Za-z0-9_]*)\s*\(\s*TableSlave\s*\)", re.MULTILINE)
 _GUID = re.compile(rb'guid="\{?([0-9a-fA-F-]{36})\}?"')
@@ -185,7 +189,43 @@ def content_hash(name):
     add("gate", GATE_SOURCE.read_bytes() if _gate_available() else b"no gate")
     add("builder", Path(__file__).read_bytes())
     add("versions", f"rotorfmu {__version__} pythonfmu {_pythonfmu_version()}".encode())
+    add("python", python_record().encode())
     return digest.hexdigest()
+
+
+def _libpython():
+    """The shared libpython of this interpreter, or None if it has none (a static build)."""
+    names = [sysconfig.get_config_var(key) for key in ("INSTSONAME", "LDLIBRARY")]
+    folders = [sysconfig.get_config_var("LIBDIR"), sysconfig.get_config_var("LIBPL")]
+    multiarch = sysconfig.get_config_var("MULTIARCH")
+    if multiarch and folders[0]:
+        folders.insert(1, os.path.join(folders[0], multiarch))
+    for name in names:
+        if not name or not name.endswith((".so", ".dylib")) and ".so." not in name:
+            continue
+        for folder in folders:
+            if folder and os.path.isfile(os.path.join(folder, name)):
+                return os.path.realpath(os.path.join(folder, name))
+    return None
+
+
+def python_record():
+    """The text of ``resources/rotorfmu_python.txt``: the Python the status gate loads.
+
+    ``library`` is the shared libpython of the interpreter that builds the FMUs (the
+    one whose standard library the FMU scripts were written against), ``home`` its
+    prefix (the gate derives the home from the library it loaded, and uses this one if
+    it cannot), ``version`` its X.Y. ``ROTORFMU_LIBPYTHON`` and ``ROTORFMU_PYTHONHOME``
+    override the first two when the FMU runs.
+
+    Returns
+    -------
+    str
+    """
+    library = _libpython() or ""
+    return ("# The Python that binaries/*/<model>.so (rotorfmu's status gate) loads when its host runs none.\n"
+            "# Override at run time with ROTORFMU_LIBPYTHON and ROTORFMU_PYTHONHOME.\n"
+            f"library={library}\nhome={sys.base_prefix}\nversion={sys.version_info[0]}.{sys.version_info[1]}\n")
 
 
 def _pythonfmu_version():
@@ -275,21 +315,42 @@ def _compile_gate(folder):
     return output
 
 
+def _entry(name, executable=False):
+    info = zipfile.ZipInfo(name, date_time=ZIP_TIME)
+    info.compress_type = zipfile.ZIP_DEFLATED
+    info.create_system = 3  # Unix, so that the permissions below are read
+    info.external_attr = (0o100755 if executable else 0o100644) << 16
+    return info
+
+
 def _patch(raw_fmu, final_fmu, digest, identifier, gate):
-    """Copy ``raw_fmu`` to ``final_fmu`` with the guid, generation tool and gate set."""
-    with zipfile.ZipFile(raw_fmu) as source, zipfile.ZipFile(final_fmu, "w", zipfile.ZIP_DEFLATED) as target:
+    """Copy ``raw_fmu`` to ``final_fmu`` with the guid, generation tool, gate and Python record set.
+
+    Entries are written sorted by name with fixed time stamps and permissions, and the
+    model description carries no generation date, so equal sources give equal bytes.
+    """
+    entries = {}
+    with zipfile.ZipFile(raw_fmu) as source:
         for item in source.infolist():
+            if item.is_dir():
+                continue
             data = source.read(item.filename)
             if item.filename == "modelDescription.xml":
                 root = ElementTree.fromstring(data)
                 root.set("guid", _guid(digest))
                 root.set("generationTool", f"rotorfmu {__version__} (PythonFMU {_pythonfmu_version()})")
+                root.attrib.pop("generationDateAndTime", None)
                 ElementTree.indent(root)
                 data = ElementTree.tostring(root, encoding="UTF-8", xml_declaration=True)
             elif gate is not None and item.filename == f"binaries/linux64/{identifier}.so":
-                target.writestr(f"binaries/linux64/{INNER_LIBRARY}", data)
+                entries[f"binaries/linux64/{INNER_LIBRARY}"] = data
                 data = gate.read_bytes()
-            target.writestr(item.filename, data)
+            entries[item.filename] = data
+    entries[PYTHON_RECORD] = python_record().encode()
+    entries["sources/status_gate.c"] = GATE_SOURCE.read_bytes()
+    with zipfile.ZipFile(final_fmu, "w") as target:
+        for name in sorted(entries):
+            target.writestr(_entry(name, executable=name.startswith("binaries/")), entries[name])
 
 
 def _validate(path):

@@ -1,4 +1,8 @@
 import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -25,3 +29,20 @@ def instance(fmus):
     yield make
     for inst in made:
         inst.free()
+
+
+@pytest.fixture(scope="session")
+def c_importer(tmp_path_factory):
+    """The C importer and the environment it runs in: a bare venv's python and Debian's
+    /usr/bin first on PATH, no LD_PRELOAD (the status gate loads the FMU's Python itself)."""
+    assert shutil.which("cc"), "the C importer test needs the system C compiler (cc)"
+    folder = tmp_path_factory.mktemp("c")
+    exe = folder / "importer"
+    subprocess.run(["cc", "-O1", "-o", str(exe), str(Path(__file__).resolve().parent / "c" / "importer.c"), "-ldl", "-lm"], check=True)
+    bare = folder / "bare"
+    subprocess.run([sys._base_executable, "-m", "venv", "--without-pip", str(bare)], check=True)
+    env = {"PATH": f"/usr/bin:{bare / 'bin'}:/bin", "HOME": str(folder)}
+    probe = subprocess.run([str(bare / "bin" / "python"), "-c", "import pythonfmu"], env=env,
+                           capture_output=True, text=True)
+    assert probe.returncode != 0, "the bare venv must not see pythonfmu or any other package"
+    return exe, env

@@ -134,7 +134,11 @@ def test_an_exception_escaping_into_pythonfmu_is_fatal_but_does_not_crash_the_ho
     path = build.build_fmu("Broken")
     result = subprocess.run([sys.executable, "-c", HOST, str(path)], capture_output=True, text=True, timeout=60)
     assert result.returncode == 0, result.stderr
-    assert result.stdout.split("\n")[:3] == ["status 4", "then 4", "host alive"]
+    lines = result.stdout.split("\n")
+    # the fatal message reaches fmpy's default logger although logging is off
+    assert any(line.startswith("[FATAL]") and "boom" in result.stdout for line in lines)
+    assert [line for line in lines if line.startswith(("status", "then", "host"))] == ["status 4", "then 4",
+                                                                                      "host alive"]
 
 
 SHARED = '''

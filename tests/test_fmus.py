@@ -166,22 +166,6 @@ def test_unknown_value_reference_is_an_error_not_a_crash(instance):
 
 # --- (c) a C importer in a bare Python --------------------------------------------------
 
-@pytest.fixture(scope="session")
-def c_importer(tmp_path_factory):
-    assert shutil.which("cc"), "the C importer test needs the system C compiler (cc)"
-    folder = tmp_path_factory.mktemp("c")
-    exe = folder / "importer"
-    subprocess.run(["cc", "-O1", "-o", str(exe), str(HERE / "c" / "importer.c"), "-ldl"], check=True)
-    bare = folder / "bare"
-    subprocess.run([sys._base_executable, "-m", "venv", "--without-pip", str(bare)], check=True)
-    libpython = Path(sysconfig.get_config_var("LIBDIR")) / sysconfig.get_config_var("LDLIBRARY")
-    env = {"PATH": f"{bare / 'bin'}:/usr/bin:/bin", "LD_PRELOAD": str(libpython), "HOME": str(folder)}
-    probe = subprocess.run([str(bare / "bin" / "python"), "-c", "import pythonfmu"], env=env,
-                           capture_output=True, text=True)
-    assert probe.returncode != 0, "the bare venv must not see pythonfmu or any other package"
-    return exe, env
-
-
 def run_c(c_importer, directory, name, *args):
     exe, env = c_importer
     return subprocess.run([str(exe), directory, name, *args], env=env, capture_output=True, text=True, timeout=60)

@@ -8,7 +8,6 @@ direct dependencies on inputs (1-based indices into ModelVariables, ``""`` for
 outputs of the state) and whose ``<InitialUnknowns>`` list every calculated output.
 """
 
-import datetime
 from xml.etree.ElementTree import Element, SubElement
 
 from .table import OUTPUT, REAL
@@ -61,7 +60,6 @@ def model_description(slave, table, model_options=None, guid="{00000000-0000-000
         "modelName": slave.modelName,
         "guid": guid,
         "generationTool": generation_tool,
-        "generationDateAndTime": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
         "variableNamingConvention": "structured",
         "numberOfEventIndicators": "0",
     }

@@ -28,6 +28,10 @@ Feedthrough outputs are recomputed when they are read after an input was set or 
 step was taken, never more often: setters only mark the outputs dirty.
 """
 
+import json
+import math
+import sys
+
 from pythonfmu import Fmi2Slave
 from pythonfmu.default_experiment import DefaultExperiment
 from pythonfmu.enums import Fmi2Causality, Fmi2Initial, Fmi2Status, Fmi2Variability
@@ -39,6 +43,8 @@ from .table import BOOLEAN, INPUT, INTEGER, REAL, Table
 
 _PYTHONFMU_TYPES = {REAL: Real, INTEGER: Integer, BOOLEAN: Boolean}
 STATE_FORMAT = "rotorfmu-state-1"
+# A communication point within this (relative to max(1, |t|)) of the FMU's time is that time.
+TIME_TOLERANCE = 1e-9
 
 
 class TableSlave(Fmi2Slave):
@@ -59,6 +65,9 @@ class TableSlave(Fmi2Slave):
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
+        _forget_older_copies_of(self.resources)
+        self.start_time = 0.0
+        self.time = 0.0
         table = self.table()
         self.values = table.starts()
         self.slots = table.slots
@@ -130,6 +139,11 @@ class TableSlave(Fmi2Slave):
     def to_xml(self, model_options=None):
         return model_description(self, self.table(), model_options)
 
+    def setup_experiment(self, start_time, stop_time=None, tolerance=None):
+        """Record the start time t0 (``self.start_time``); the FMU's time starts there."""
+        self.start_time = float(start_time)
+        self.time = self.start_time
+
     def exit_initialization_mode(self):
         try:
             self.check_parameters()
@@ -146,6 +160,13 @@ class TableSlave(Fmi2Slave):
         self._writable = self._inputs
 
     def do_step(self, current_time, step_size):
+        if not step_size > 0.0 or math.isinf(step_size):
+            self.log(f"doStep refused: step size {step_size!r} is not a finite number > 0", Fmi2Status.error)
+            return False
+        if not abs(current_time - self.time) <= TIME_TOLERANCE * max(1.0, abs(self.time)):
+            self.log(f"doStep refused: communication point {current_time!r} is not the FMU's time {self.time!r} "
+                     "(steps must follow each other; restore an FMU state to go back)", Fmi2Status.error)
+            return False
         if not self._initialized:
             self.log("doStep called before a successful exitInitializationMode", Fmi2Status.error)
             return False
@@ -157,6 +178,7 @@ class TableSlave(Fmi2Slave):
         except Exception as error:  # noqa: BLE001
             self._fail(f"doStep at t = {current_time!r}: {type(error).__name__}: {error}")
             return False
+        self.time = current_time + step_size
         self._dirty = True
         return True
 
@@ -229,6 +251,15 @@ class TableSlave(Fmi2Slave):
     def set_boolean(self, vrs, values):
         self._set(vrs, [bool(x) for x in values], BOOLEAN)
 
+    def get_string(self, vrs):
+        if vrs:
+            self._bad_references(vrs, "String", frozenset(), "get")
+        return [""] * len(vrs)
+
+    def set_string(self, vrs, values):
+        if vrs:
+            self._bad_references(vrs, "String", frozenset(), "set")
+
     # --- FMU state -----------------------------------------------------------------
 
     def _get_fmu_state(self):
@@ -238,13 +269,27 @@ class TableSlave(Fmi2Slave):
             "initialized": self._initialized,
             "failed": self._failed,
             "internal": self.internal_state() if self._initialized else None,
+            "time": self.time,
+            "start_time": self.start_time,
         }
+
+    @staticmethod
+    def _fmu_state_from_bytes(data):
+        # pythonfmu turns an exception here into fmi2Fatal; None tells the status gate
+        # that the bytes are not a state of this FMU (fmi2Error)
+        try:
+            state = json.loads(bytes(data).decode("utf-8"))
+        except (ValueError, TypeError):
+            return None
+        return state if isinstance(state, dict) and state.get("format") == STATE_FORMAT else None
 
     def _set_fmu_state(self, state):
         try:
             if state.get("format") != STATE_FORMAT or len(state["values"]) != len(self.values):
                 raise ValueError("not a state of this FMU")
             self.values[:] = state["values"]
+            self.time = float(state.get("time", self.time))
+            self.start_time = float(state.get("start_time", self.start_time))
             self._initialized = bool(state["initialized"])
             self._failed = bool(state["failed"])
             self._writable = self._inputs if self._initialized else dict(self.table().writable)
@@ -254,6 +299,14 @@ class TableSlave(Fmi2Slave):
             self._dirty = True
         except Exception as error:  # noqa: BLE001
             self._fail(f"setFMUstate: {type(error).__name__}: {error}")
+
+
+def _forget_older_copies_of(resources):
+    # pythonfmu puts the resources folder at the front of sys.path at every
+    # fmi2Instantiate; keep that one entry only, so the path does not grow per instance
+    if resources is None or sys.path[:1] != [resources]:
+        return
+    sys.path[1:] = [entry for entry in sys.path[1:] if entry != resources]
 
 
 def _zero(kind):
