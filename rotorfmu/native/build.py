@@ -1,0 +1,234 @@
+"""Build native FMUs: C generated from :mod:`rotorfmu.models` by casadi over one shared C runtime.
+
+For each FMU (see :data:`MODELS`) the builder
+
+1. reads the twin's variable table from its pythonfmu script (:mod:`.twins`);
+2. builds the casadi Functions of the model module (:mod:`.models`) and writes them as
+   C (``<id>_equations.c``, casadi's code generator: no main, with header, double,
+   int);
+3. writes ``<id>_vars.h`` (:mod:`.cgen`) and copies the hand-written runtime
+   (``c/rf_*.c``) and model file (``c/<model>_model.c``) beside it, into ``sources/``;
+4. compiles them with ``cc`` into ``binaries/linux64/<id>.so`` (libc and libm only),
+   writes ``modelDescription.xml`` (:mod:`.description`) listing the sources, zips,
+   and validates with fmpy (zero problems or :class:`BuildError`).
+
+The guid is a hash of everything the FMU is built from (the twin's script, the
+equations, the runtime, this package, casadi's version); an FMU whose guid matches is
+up to date and is not rebuilt. Native FMUs go to ``<out>/native/`` beside the pythonfmu
+ones (``fmus/build/native/`` in a checkout).
+"""
+
+import hashlib
+import importlib
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import uuid
+import zipfile
+from pathlib import Path
+from xml.etree import ElementTree
+
+from .. import __version__
+from .. import build as python_build
+from ..build import BuildError
+from . import cgen, symbolic, twins
+from .description import derivative_variables, native_description
+
+PACKAGE = Path(__file__).resolve().parent
+C_DIR = PACKAGE / "c"
+RUNTIME_FILES = ("rf_model.h", "rf_fmi2.c", "rf_runtime.c", "rf_vehicle.h", "rf_vehicle.c")
+RUNTIME_SOURCES = ("rf_fmi2.c", "rf_runtime.c", "rf_vehicle.c")
+
+# model identifier -> module of rotorfmu.native.models
+MODELS = {
+    "Multirotor": "multirotor",
+    "Motors": "motors",
+}
+
+
+def model_module(identifier):
+    """The module of :mod:`rotorfmu.native.models` that generates ``identifier``."""
+    if identifier not in MODELS:
+        raise BuildError(f"no native FMU {identifier!r}; native FMUs: {', '.join(MODELS)}")
+    return importlib.import_module(f"{__package__}.models.{MODELS[identifier]}")
+
+
+def fmi_headers():
+    """The folder of the FMI 2.0 / 3.0 C headers (fmpy ships the standard's)."""
+    import fmpy
+
+    folder = Path(fmpy.__file__).parent / "c-code"
+    if not (folder / "fmi2Functions.h").is_file():
+        raise BuildError(f"the FMI headers are missing from {folder} (fmpy's c-code)")
+    return folder
+
+
+def default_out_dir():
+    """``native/`` under the pythonfmu FMUs' build folder."""
+    return python_build.default_out_dir() / "native"
+
+
+def fmu_path(identifier, out_dir=None):
+    """Where the native FMU ``identifier`` is (or will be) built."""
+    model_module(identifier)
+    return Path(out_dir or default_out_dir()) / f"{identifier}.fmu"
+
+
+def content_hash(identifier):
+    """Hash of every input of the native FMU (64 hex digits)."""
+    import casadi
+
+    digest = hashlib.sha256()
+
+    def add(label, data):
+        digest.update(label.encode() + b"\0" + len(data).to_bytes(8, "little") + data)
+
+    add("script", twins.script_path(identifier).read_bytes())
+    for root, prefix in ((python_build.MODELS, "models"), (python_build.RUNTIME, "runtime"), (PACKAGE, "native")):
+        for path in sorted(root.rglob("*")):
+            if path.suffix in (".py", ".c", ".h") and "__pycache__" not in path.parts:
+                add(f"{prefix}/{path.relative_to(root).as_posix()}", path.read_bytes())
+    add("versions", f"rotorfmu {__version__} casadi {casadi.__version__}".encode())
+    return digest.hexdigest()
+
+
+def _guid(digest):
+    return "{" + str(uuid.UUID(digest[:32])) + "}"
+
+
+def is_up_to_date(identifier, out_dir=None):
+    """True if the native FMU exists and was built from the current sources."""
+    return python_build._built_guid(fmu_path(identifier, out_dir)) == _guid(content_hash(identifier))
+
+
+def _check_vehicle_block(table):
+    """The C vehicle checks address the vehicle block by offsets from ``mass`` (rf_vehicle.h)."""
+    if "mass" not in table.slots:
+        return
+    order = ["mass", "Ixx", "Iyy", "Izz", "Ixy", "Ixz", "Iyz", "num_rotors"] + table.names("rotor_pos") \
+        + table.names("rotor_directions") + ["k_eta", "k_m", "g"]
+    first = table.index["mass"]
+    if [table.variables[first + k].name for k in range(len(order))] != order:
+        raise BuildError("the vehicle parameters are not in the order rf_vehicle.h expects")
+    if "c_Dx" in table.slots:
+        drag = ["c_Dx", "c_Dy", "c_Dz", "k_d", "k_z", "k_h", "k_flap"]
+        first = table.index["c_Dx"]
+        if [table.variables[first + k].name for k in range(len(drag))] != drag:
+            raise BuildError("the drag parameters are not in the order rf_vehicle.h expects")
+
+
+def write_sources(identifier, folder, guid):
+    """Generate and copy all C sources of ``identifier`` into ``folder``; return the files to compile."""
+    module = model_module(identifier)
+    twin = twins.twin(identifier)
+    table = twin.table()
+    _check_vehicle_block(table)
+    folder.mkdir(parents=True, exist_ok=True)
+    values = symbolic.Values(table)
+    work = symbolic.generate(module.functions(values), folder, f"{identifier}_equations")
+    variables = list(table.variables)
+    computed = set(table.feedthrough)
+    states = tuple(getattr(module, "STATE_VARIABLES", ()))
+    if states:
+        derivatives = derivative_variables(table, states)
+        computed.update(range(len(variables), len(variables) + len(derivatives)))
+        variables += derivatives
+    (folder / f"{identifier}_vars.h").write_text(cgen.vars_header(identifier, guid, variables, computed, work))
+    for name in RUNTIME_FILES + (module.MODEL_FILE,):
+        shutil.copyfile(C_DIR / name, folder / name)
+    return list(RUNTIME_SOURCES) + [module.MODEL_FILE, f"{identifier}_equations.c"]
+
+
+def compile_binary(sources_dir, files, output):
+    """``cc`` the sources into a shared library exporting only the FMI functions."""
+    compiler = os.environ.get("CC", "cc")
+    if shutil.which(compiler) is None:
+        raise BuildError(f"no C compiler ({compiler}): native FMUs need one (set CC)")
+    command = [compiler, "-shared", "-fPIC", "-O2", "-fvisibility=hidden", "-std=c99",
+               "-I", str(sources_dir), "-I", str(fmi_headers()), "-o", str(output),
+               *(str(sources_dir / f) for f in files), "-lm"]
+    result = subprocess.run(command, capture_output=True, text=True)
+    if result.returncode != 0:
+        raise BuildError(f"cannot compile {output.name}:\n{result.stderr.strip()[-4000:]}")
+
+
+def build_native_fmu(identifier, out_dir=None, force=False):
+    """Build one native FMU if it is missing or out of date.
+
+    Parameters
+    ----------
+    identifier : str
+        Model identifier of the twin (``"Multirotor"``, ...).
+    out_dir : path-like, optional
+        Default :func:`default_out_dir`.
+    force : bool
+        Rebuild even if up to date.
+
+    Returns
+    -------
+    pathlib.Path
+        The FMU.
+
+    Raises
+    ------
+    BuildError
+        If generation or compilation fails, or the FMU fails fmpy's validation.
+    """
+    path = fmu_path(identifier, out_dir)
+    digest = content_hash(identifier)
+    guid = _guid(digest)
+    if not force and python_build._built_guid(path) == guid:
+        return path
+    if not sys.platform.startswith("linux"):
+        raise BuildError("native FMUs are built on Linux here; elsewhere compile the sources/ of a built one")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    module = model_module(identifier)
+    twin = twins.twin(identifier)
+    with tempfile.TemporaryDirectory(prefix=f"rotorfmu_native_{identifier}_") as temp:
+        root = Path(temp) / "fmu"
+        sources = root / "sources"
+        files = write_sources(identifier, sources, guid)
+        binary = root / "binaries" / "linux64" / f"{identifier}.so"
+        binary.parent.mkdir(parents=True)
+        compile_binary(sources, files, binary)
+        description = native_description(twin, identifier, guid, files, getattr(module, "STATE_VARIABLES", ()),
+                                         generation_tool=f"rotorfmu {__version__} (native, casadi)")
+        ElementTree.indent(description)
+        (root / "modelDescription.xml").write_bytes(
+            ElementTree.tostring(description, encoding="UTF-8", xml_declaration=True))
+        archive = Path(temp) / f"{identifier}.fmu"
+        with zipfile.ZipFile(archive, "w", zipfile.ZIP_DEFLATED) as z:
+            for item in sorted(root.rglob("*")):
+                if item.is_file():
+                    z.write(item, item.relative_to(root).as_posix())
+        python_build._validate(archive)
+        partial = path.with_name(f".{path.name}.{os.getpid()}.partial")
+        shutil.copyfile(archive, partial)
+        os.replace(partial, path)
+    return path
+
+
+def build_all_native(out_dir=None, force=False, report=None):
+    """Build every native FMU that is missing or out of date.
+
+    Parameters
+    ----------
+    out_dir : path-like, optional
+    force : bool
+    report : callable, optional
+        ``report(identifier, path, built)`` after each FMU.
+
+    Returns
+    -------
+    dict
+        Model identifier -> path.
+    """
+    paths = {}
+    for identifier in MODELS:
+        built = force or not is_up_to_date(identifier, out_dir)
+        paths[identifier] = build_native_fmu(identifier, out_dir, force=force)
+        if report is not None:
+            report(identifier, paths[identifier], built)
+    return paths

@@ -1,0 +1,540 @@
+/*
+ * rf_fmi2.c: the FMI 2.0 interface (Co-Simulation and Model Exchange) of rotorfmu's
+ * native FMUs, shared by all of them. It keeps the bookkeeping of TableSlave
+ * (rotorfmu/fmu_runtime/slave.py): values by value reference, parameters writable
+ * until exitInitializationMode and inputs always, parameter checks at
+ * exitInitializationMode (fmi2Error naming the culprit), feedthrough outputs
+ * recomputed lazily when read after an input changed, and an FMU state that holds
+ * the values and the model's hidden state (its noise generator included).
+ * The equations are in the model file (<id>_model.c), see rf_model.h.
+ */
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "fmi2Functions.h"
+#include "rf_model.h"
+
+#define RF_STATE_MAGIC 0x52464d55u /* "RFMU" */
+
+typedef struct {
+    char *name;
+    fmi2CallbackFunctions callbacks;
+    int logging_on;
+    fmi2Type type;
+    double start_time;
+} rf_env;
+
+typedef struct {
+    uint32_t magic;
+    int32_t n_variables;
+    uint64_t state_size;
+    double time;
+    int32_t initialized, failed;
+} rf_state_header;
+
+static const rf_model *M = &rf_the_model;
+
+#define ENV(inst) ((rf_env *)(inst)->env)
+
+void rf_log(rf_instance *inst, int status, const char *format, ...) {
+    static const char *categories[] = {"logAll", "logStatusWarning", "logStatusDiscard", "logStatusError",
+                                       "logStatusFatal"};
+    rf_env *env = ENV(inst);
+    char message[1024];
+    va_list args;
+    if (!env->callbacks.logger || (!env->logging_on && status < RF_ERROR)) return;
+    va_start(args, format);
+    vsnprintf(message, sizeof message, format, args);
+    va_end(args);
+    env->callbacks.logger(env->callbacks.componentEnvironment, env->name, (fmi2Status)status,
+                          categories[status < 0 ? 0 : status > 4 ? 4 : status], "%s", message);
+}
+
+static void reset_values(rf_instance *inst) {
+    int i;
+    for (i = 0; i < M->n_variables; i++) inst->v[i] = M->variables[i].start;
+    memset(inst->state, 0, M->state_size);
+    inst->initialized = inst->failed = 0;
+    inst->dirty = 1;
+}
+
+static void refresh(rf_instance *inst) {
+    if (!inst->dirty || !inst->initialized || inst->failed) return;
+    inst->dirty = 0;
+    if (M->outputs) M->outputs(inst);
+    if (M->n_states && M->derivatives) M->derivatives(inst);
+}
+
+static fmi2Status fail(rf_instance *inst, int status) {
+    if (status >= RF_ERROR) inst->failed = 1;
+    return (fmi2Status)status;
+}
+
+/* --- inquiry, instantiation ------------------------------------------------------ */
+
+const char *fmi2GetTypesPlatform(void) { return fmi2TypesPlatform; }
+const char *fmi2GetVersion(void) { return fmi2Version; }
+
+fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean loggingOn, size_t n, const fmi2String categories[]) {
+    (void)n;
+    (void)categories;
+    ENV((rf_instance *)c)->logging_on = loggingOn != 0;
+    return fmi2OK;
+}
+
+fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid, fmi2String resources,
+                              const fmi2CallbackFunctions *callbacks, fmi2Boolean visible, fmi2Boolean loggingOn) {
+    rf_instance *inst;
+    rf_env *env;
+    (void)resources;
+    (void)visible;
+    if (!callbacks || !callbacks->logger) return NULL;
+    if (!name) name = "?";
+    if (guid && strcmp(guid, M->guid) != 0) {
+        callbacks->logger(callbacks->componentEnvironment, name, fmi2Error, "logStatusError",
+                          "fmi2Instantiate: guid %s does not match this FMU's %s", guid, M->guid);
+        return NULL;
+    }
+    if (type == fmi2ModelExchange && M->n_states == 0) {
+        callbacks->logger(callbacks->componentEnvironment, name, fmi2Error, "logStatusError",
+                          "fmi2Instantiate: %s has no Model Exchange interface", M->identifier);
+        return NULL;
+    }
+    inst = calloc(1, sizeof *inst);
+    env = calloc(1, sizeof *env);
+    if (!inst || !env) goto nomemory;
+    inst->model = M;
+    inst->env = env;
+    inst->v = calloc((size_t)M->n_variables, sizeof(double));
+    inst->state = calloc(1, M->state_size ? M->state_size : 1);
+    env->name = malloc(strlen(name) + 1);
+    if (!inst->v || !inst->state || !env->name) goto nomemory;
+    strcpy(env->name, name);
+    env->callbacks = *callbacks;
+    env->logging_on = loggingOn != 0;
+    env->type = type;
+    reset_values(inst);
+    return inst;
+nomemory:
+    callbacks->logger(callbacks->componentEnvironment, name, fmi2Fatal, "logStatusFatal", "out of memory");
+    if (inst) {
+        free(inst->v);
+        free(inst->state);
+    }
+    if (env) free(env->name);
+    free(env);
+    free(inst);
+    return NULL;
+}
+
+void fmi2FreeInstance(fmi2Component c) {
+    rf_instance *inst = c;
+    if (!inst) return;
+    free(ENV(inst)->name);
+    free(inst->env);
+    free(inst->v);
+    free(inst->state);
+    free(inst);
+}
+
+fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined, fmi2Real tolerance,
+                               fmi2Real startTime, fmi2Boolean stopTimeDefined, fmi2Real stopTime) {
+    rf_instance *inst = c;
+    (void)toleranceDefined;
+    (void)tolerance;
+    (void)stopTimeDefined;
+    (void)stopTime;
+    ENV(inst)->start_time = startTime;
+    inst->time = startTime;
+    return fmi2OK;
+}
+
+fmi2Status fmi2EnterInitializationMode(fmi2Component c) {
+    (void)c;
+    return fmi2OK;
+}
+
+fmi2Status fmi2ExitInitializationMode(fmi2Component c) {
+    rf_instance *inst = c;
+    int status = M->check ? M->check(inst) : RF_OK;
+    if (status >= RF_ERROR) return fail(inst, status);
+    if (M->start) M->start(inst);
+    inst->initialized = 1;
+    inst->dirty = 1;
+    return (fmi2Status)status;
+}
+
+fmi2Status fmi2Terminate(fmi2Component c) {
+    (void)c;
+    return fmi2OK;
+}
+
+fmi2Status fmi2Reset(fmi2Component c) {
+    rf_instance *inst = c;
+    reset_values(inst);
+    inst->time = ENV(inst)->start_time;
+    return fmi2OK;
+}
+
+/* --- values ---------------------------------------------------------------------- */
+
+static int bad_reference(rf_instance *inst, const fmi2ValueReference vr[], size_t nvr, char type, int set) {
+    size_t i;
+    for (i = 0; i < nvr; i++) {
+        const rf_variable *var = vr[i] < (fmi2ValueReference)M->n_variables ? &M->variables[vr[i]] : NULL;
+        int ok = var && var->type == type;
+        if (ok && set) {
+            ok = var->causality == RF_INPUT || (!inst->initialized && var->causality == RF_PARAMETER);
+        }
+        if (!ok) {
+            rf_log(inst, RF_ERROR, "cannot %s %s value reference %u (%s)%s", set ? "set" : "get",
+                   type == RF_REAL ? "Real" : type == RF_INTEGER ? "Integer" : "Boolean", (unsigned)vr[i],
+                   var ? var->name : "not in the table",
+                   set && var && var->type == type && inst->initialized ? " after initialisation" : "");
+            return 1;
+        }
+    }
+    return 0;
+}
+
+static void refresh_if_needed(rf_instance *inst, const fmi2ValueReference vr[], size_t nvr) {
+    size_t i;
+    if (!inst->dirty) return;
+    for (i = 0; i < nvr; i++)
+        if (M->variables[vr[i]].feedthrough) {
+            refresh(inst);
+            return;
+        }
+}
+
+fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[]) {
+    rf_instance *inst = c;
+    size_t i;
+    if (bad_reference(inst, vr, nvr, RF_REAL, 0)) return fmi2Error;
+    refresh_if_needed(inst, vr, nvr);
+    for (i = 0; i < nvr; i++) value[i] = inst->v[vr[i]];
+    return fmi2OK;
+}
+
+fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Integer value[]) {
+    rf_instance *inst = c;
+    size_t i;
+    if (bad_reference(inst, vr, nvr, RF_INTEGER, 0)) return fmi2Error;
+    refresh_if_needed(inst, vr, nvr);
+    for (i = 0; i < nvr; i++) value[i] = (fmi2Integer)inst->v[vr[i]];
+    return fmi2OK;
+}
+
+fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Boolean value[]) {
+    rf_instance *inst = c;
+    size_t i;
+    if (bad_reference(inst, vr, nvr, RF_BOOLEAN, 0)) return fmi2Error;
+    refresh_if_needed(inst, vr, nvr);
+    for (i = 0; i < nvr; i++) value[i] = inst->v[vr[i]] != 0.0;
+    return fmi2OK;
+}
+
+fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2String value[]) {
+    (void)value;
+    if (nvr == 0) return fmi2OK;
+    rf_log(c, RF_ERROR, "cannot get String value reference %u: this FMU has no String variables", (unsigned)vr[0]);
+    return fmi2Error;
+}
+
+fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Real value[]) {
+    rf_instance *inst = c;
+    size_t i;
+    if (bad_reference(inst, vr, nvr, RF_REAL, 1)) return fmi2Error;
+    for (i = 0; i < nvr; i++) inst->v[vr[i]] = value[i];
+    inst->dirty = 1;
+    return fmi2OK;
+}
+
+fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Integer value[]) {
+    rf_instance *inst = c;
+    size_t i;
+    if (bad_reference(inst, vr, nvr, RF_INTEGER, 1)) return fmi2Error;
+    for (i = 0; i < nvr; i++) inst->v[vr[i]] = value[i];
+    inst->dirty = 1;
+    return fmi2OK;
+}
+
+fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Boolean value[]) {
+    rf_instance *inst = c;
+    size_t i;
+    if (bad_reference(inst, vr, nvr, RF_BOOLEAN, 1)) return fmi2Error;
+    for (i = 0; i < nvr; i++) inst->v[vr[i]] = value[i] ? 1.0 : 0.0;
+    inst->dirty = 1;
+    return fmi2OK;
+}
+
+fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2String value[]) {
+    (void)value;
+    if (nvr == 0) return fmi2OK;
+    rf_log(c, RF_ERROR, "cannot set String value reference %u: this FMU has no String variables", (unsigned)vr[0]);
+    return fmi2Error;
+}
+
+/* --- FMU state ------------------------------------------------------------------- */
+
+static size_t state_bytes(void) {
+    return sizeof(rf_state_header) + (size_t)M->n_variables * sizeof(double) + M->state_size;
+}
+
+static void save(const rf_instance *inst, unsigned char *blob) {
+    rf_state_header header;
+    header.magic = RF_STATE_MAGIC;
+    header.n_variables = M->n_variables;
+    header.state_size = M->state_size;
+    header.time = inst->time;
+    header.initialized = inst->initialized;
+    header.failed = inst->failed;
+    memcpy(blob, &header, sizeof header);
+    memcpy(blob + sizeof header, inst->v, (size_t)M->n_variables * sizeof(double));
+    memcpy(blob + sizeof header + (size_t)M->n_variables * sizeof(double), inst->state, M->state_size);
+}
+
+static fmi2Status restore(rf_instance *inst, const unsigned char *blob, size_t size) {
+    rf_state_header header;
+    if (!blob || size < sizeof header) goto bad;
+    memcpy(&header, blob, sizeof header);
+    if (header.magic != RF_STATE_MAGIC || header.n_variables != M->n_variables ||
+        header.state_size != M->state_size || size != state_bytes())
+        goto bad;
+    memcpy(inst->v, blob + sizeof header, (size_t)M->n_variables * sizeof(double));
+    memcpy(inst->state, blob + sizeof header + (size_t)M->n_variables * sizeof(double), M->state_size);
+    inst->time = header.time;
+    inst->initialized = header.initialized;
+    inst->failed = header.failed;
+    inst->dirty = 1;
+    return fmi2OK;
+bad:
+    rf_log(inst, RF_ERROR, "setFMUstate: not a state of this FMU (%s)", M->identifier);
+    return fmi2Error;
+}
+
+fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *state) {
+    unsigned char *blob = *state ? *state : malloc(state_bytes());
+    if (!blob) return fmi2Error;
+    save(c, blob);
+    *state = blob;
+    return fmi2OK;
+}
+
+fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate state) { return restore(c, state, state_bytes()); }
+
+fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *state) {
+    (void)c;
+    if (state) {
+        free(*state);
+        *state = NULL;
+    }
+    return fmi2OK;
+}
+
+fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate state, size_t *size) {
+    (void)c;
+    (void)state;
+    *size = state_bytes();
+    return fmi2OK;
+}
+
+fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate state, fmi2Byte bytes[], size_t size) {
+    if (size < state_bytes()) {
+        rf_log(c, RF_ERROR, "serializeFMUstate: %zu bytes given, %zu needed", size, state_bytes());
+        return fmi2Error;
+    }
+    memcpy(bytes, state, state_bytes());
+    return fmi2OK;
+}
+
+fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte bytes[], size_t size, fmi2FMUstate *state) {
+    rf_instance scratch;
+    unsigned char *blob;
+    (void)scratch;
+    if (size != state_bytes()) {
+        rf_log(c, RF_ERROR, "deSerializeFMUstate: %zu bytes are not a state of %s", size, M->identifier);
+        return fmi2Error;
+    }
+    blob = malloc(size);
+    if (!blob) return fmi2Error;
+    memcpy(blob, bytes, size);
+    free(*state);
+    *state = blob;
+    return fmi2OK;
+}
+
+fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference unknown[], size_t nUnknown,
+                                        const fmi2ValueReference known[], size_t nKnown, const fmi2Real dKnown[],
+                                        fmi2Real dUnknown[]) {
+    (void)unknown; (void)nUnknown; (void)known; (void)nKnown; (void)dKnown; (void)dUnknown;
+    rf_log(c, RF_ERROR, "fmi2GetDirectionalDerivative is not provided (providesDirectionalDerivative=false)");
+    return fmi2Error;
+}
+
+/* --- Co-Simulation ----------------------------------------------------------------- */
+
+fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
+                                       const fmi2Integer order[], const fmi2Real value[]) {
+    (void)vr; (void)nvr; (void)order; (void)value;
+    rf_log(c, RF_ERROR, "fmi2SetRealInputDerivatives: canInterpolateInputs is false");
+    return fmi2Error;
+}
+
+fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
+                                        const fmi2Integer order[], fmi2Real value[]) {
+    (void)vr; (void)nvr; (void)order; (void)value;
+    rf_log(c, RF_ERROR, "fmi2GetRealOutputDerivatives: maxOutputDerivativeOrder is 0");
+    return fmi2Error;
+}
+
+fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean noSetFMUStatePriorToCurrentPoint) {
+    rf_instance *inst = c;
+    int status;
+    (void)noSetFMUStatePriorToCurrentPoint;
+    if (!inst->initialized) {
+        rf_log(inst, RF_ERROR, "doStep called before a successful exitInitializationMode");
+        return fmi2Error;
+    }
+    if (inst->failed) {
+        rf_log(inst, RF_ERROR, "doStep called after an error");
+        return fmi2Error;
+    }
+    status = M->step(inst, t, h);
+    inst->dirty = 1;
+    inst->time = t + h;
+    return status >= RF_ERROR ? fail(inst, status) : (fmi2Status)status;
+}
+
+fmi2Status fmi2CancelStep(fmi2Component c) {
+    rf_log(c, RF_ERROR, "fmi2CancelStep: doStep never returns fmi2Pending");
+    return fmi2Error;
+}
+
+fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind s, fmi2Status *value) {
+    (void)s; (void)value;
+    rf_log(c, RF_ERROR, "fmi2GetStatus: doStep never returns fmi2Pending");
+    return fmi2Discard;
+}
+
+fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *value) {
+    rf_instance *inst = c;
+    if (s == fmi2LastSuccessfulTime) {
+        *value = inst->time;
+        return fmi2OK;
+    }
+    return fmi2Discard;
+}
+
+fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind s, fmi2Integer *value) {
+    (void)c; (void)s; (void)value;
+    return fmi2Discard;
+}
+
+fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boolean *value) {
+    rf_instance *inst = c;
+    if (s == fmi2Terminated) {
+        *value = inst->failed;
+        return fmi2OK;
+    }
+    return fmi2Discard;
+}
+
+fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s, fmi2String *value) {
+    (void)c; (void)s; (void)value;
+    return fmi2Discard;
+}
+
+/* --- Model Exchange ---------------------------------------------------------------- */
+
+fmi2Status fmi2EnterEventMode(fmi2Component c) {
+    (void)c;
+    return fmi2OK;
+}
+
+fmi2Status fmi2NewDiscreteStates(fmi2Component c, fmi2EventInfo *info) {
+    (void)c;
+    info->newDiscreteStatesNeeded = fmi2False;
+    info->terminateSimulation = fmi2False;
+    info->nominalsOfContinuousStatesChanged = fmi2False;
+    info->valuesOfContinuousStatesChanged = fmi2False;
+    info->nextEventTimeDefined = fmi2False;
+    info->nextEventTime = 0.0;
+    return fmi2OK;
+}
+
+fmi2Status fmi2EnterContinuousTimeMode(fmi2Component c) {
+    (void)c;
+    return fmi2OK;
+}
+
+fmi2Status fmi2CompletedIntegratorStep(fmi2Component c, fmi2Boolean noSetFMUStatePriorToCurrentPoint,
+                                       fmi2Boolean *enterEventMode, fmi2Boolean *terminateSimulation) {
+    (void)c;
+    (void)noSetFMUStatePriorToCurrentPoint;
+    *enterEventMode = fmi2False;
+    *terminateSimulation = fmi2False;
+    return fmi2OK;
+}
+
+fmi2Status fmi2SetTime(fmi2Component c, fmi2Real time) {
+    rf_instance *inst = c;
+    inst->time = time;
+    inst->dirty = 1;
+    return fmi2OK;
+}
+
+fmi2Status fmi2SetContinuousStates(fmi2Component c, const fmi2Real x[], size_t nx) {
+    rf_instance *inst = c;
+    size_t i;
+    if (nx != (size_t)M->n_states) {
+        rf_log(inst, RF_ERROR, "fmi2SetContinuousStates: %zu states given, the FMU has %d", nx, M->n_states);
+        return fmi2Error;
+    }
+    for (i = 0; i < nx; i++) inst->v[M->state_vrs[i]] = x[i];
+    inst->dirty = 1;
+    return fmi2OK;
+}
+
+fmi2Status fmi2GetContinuousStates(fmi2Component c, fmi2Real x[], size_t nx) {
+    rf_instance *inst = c;
+    size_t i;
+    if (nx != (size_t)M->n_states) {
+        rf_log(inst, RF_ERROR, "fmi2GetContinuousStates: %zu states asked for, the FMU has %d", nx, M->n_states);
+        return fmi2Error;
+    }
+    for (i = 0; i < nx; i++) x[i] = inst->v[M->state_vrs[i]];
+    return fmi2OK;
+}
+
+fmi2Status fmi2GetDerivatives(fmi2Component c, fmi2Real dx[], size_t nx) {
+    rf_instance *inst = c;
+    size_t i;
+    if (nx != (size_t)M->n_states) {
+        rf_log(inst, RF_ERROR, "fmi2GetDerivatives: %zu derivatives asked for, the FMU has %d", nx, M->n_states);
+        return fmi2Error;
+    }
+    if (!inst->initialized || inst->failed) {
+        rf_log(inst, RF_ERROR, "fmi2GetDerivatives before a successful exitInitializationMode");
+        return fmi2Error;
+    }
+    refresh(inst);
+    for (i = 0; i < nx; i++) dx[i] = inst->v[M->derivative_vrs[i]];
+    return fmi2OK;
+}
+
+fmi2Status fmi2GetEventIndicators(fmi2Component c, fmi2Real indicators[], size_t ni) {
+    (void)c;
+    (void)indicators;
+    return ni == 0 ? fmi2OK : fmi2Error;
+}
+
+fmi2Status fmi2GetNominalsOfContinuousStates(fmi2Component c, fmi2Real nominals[], size_t nx) {
+    size_t i;
+    (void)c;
+    for (i = 0; i < nx; i++) nominals[i] = 1.0;
+    return fmi2OK;
+}

@@ -1,0 +1,141 @@
+/*
+ * rf_runtime.c: what every native model file uses besides the FMI calls: parameter
+ * checks worded as rotorfmu.models.checks words them, and the noise generator.
+ */
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "rf_model.h"
+
+/* Python's repr of a number: the shortest decimal that reads back to the same double. */
+void rf_repr(double value, char type, char *out, size_t size) {
+    int digits;
+    if (type == RF_INTEGER) {
+        snprintf(out, size, "%.0f", value);
+        return;
+    }
+    if (type == RF_BOOLEAN) {
+        snprintf(out, size, "%s", value != 0.0 ? "True" : "False");
+        return;
+    }
+    if (isnan(value)) {
+        snprintf(out, size, "nan");
+        return;
+    }
+    if (isinf(value)) {
+        snprintf(out, size, value > 0 ? "inf" : "-inf");
+        return;
+    }
+    for (digits = 1; digits <= 17; digits++) {
+        snprintf(out, size, "%.*g", digits, value);
+        if (strtod(out, NULL) == value) break;
+    }
+    if (!strpbrk(out, ".e")) strncat(out, ".0", size - strlen(out) - 1);
+}
+
+int rf_violates(rf_instance *inst, const char *name, double value, char type, const char *bound_format, ...) {
+    char text[64], bound[512];
+    va_list args;
+    va_start(args, bound_format);
+    vsnprintf(bound, sizeof bound, bound_format, args);
+    va_end(args);
+    rf_repr(value, type, text, sizeof text);
+    rf_log(inst, RF_ERROR, "%s = %s violates %s", name, text, bound);
+    return RF_ERROR;
+}
+
+static const rf_variable *var(rf_instance *inst, int vr) { return &inst->model->variables[vr]; }
+
+int rf_check_finite_named(rf_instance *inst, const char *name, double value) {
+    if (!isfinite(value)) return rf_violates(inst, name, value, RF_REAL, "%s is a finite number", name);
+    return RF_OK;
+}
+
+int rf_check_finite(rf_instance *inst, int vr) { return rf_check_finite_named(inst, var(inst, vr)->name, inst->v[vr]); }
+
+int rf_check_positive(rf_instance *inst, int vr) {
+    const char *name = var(inst, vr)->name;
+    if (rf_check_finite(inst, vr)) return RF_ERROR;
+    if (!(inst->v[vr] > 0)) return rf_violates(inst, name, inst->v[vr], RF_REAL, "%s > 0", name);
+    return RF_OK;
+}
+
+int rf_check_non_negative(rf_instance *inst, int vr) {
+    const char *name = var(inst, vr)->name;
+    if (rf_check_finite(inst, vr)) return RF_ERROR;
+    if (inst->v[vr] < 0) return rf_violates(inst, name, inst->v[vr], RF_REAL, "%s >= 0", name);
+    return RF_OK;
+}
+
+int rf_check_integer_between(rf_instance *inst, int vr, int lower, int upper) {
+    const char *name = var(inst, vr)->name;
+    double value = inst->v[vr];
+    if (!(value >= lower && value <= upper))
+        return rf_violates(inst, name, value, RF_INTEGER, "%d <= %s <= %d", lower, name, upper);
+    return RF_OK;
+}
+
+int rf_check_each_finite(rf_instance *inst, int first_vr, int count, const char *base) {
+    int i;
+    (void)base;
+    for (i = 0; i < count; i++)
+        if (rf_check_finite(inst, first_vr + i)) return RF_ERROR;
+    return RF_OK;
+}
+
+/* --- xoshiro256** seeded by splitmix64 ---------------------------------------------- */
+
+static uint64_t splitmix64(uint64_t *x) {
+    uint64_t z = (*x += 0x9e3779b97f4a7c15ull);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+    return z ^ (z >> 31);
+}
+
+static uint64_t rotl(uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
+
+static uint64_t next(rf_rng *rng) {
+    uint64_t *s = rng->s;
+    uint64_t result = rotl(s[1] * 5, 7) * 9, t = s[1] << 17;
+    s[2] ^= s[0];
+    s[3] ^= s[1];
+    s[1] ^= s[2];
+    s[0] ^= s[3];
+    s[2] ^= t;
+    s[3] = rotl(s[3], 45);
+    return result;
+}
+
+void rf_rng_seed(rf_rng *rng, const char *stream, int64_t seed) {
+    /* FNV-1a of the stream name, then the seed: "<stream>:<seed>" as in fmu_runtime/noise.py */
+    uint64_t x = 0xcbf29ce484222325ull;
+    const unsigned char *c;
+    int i;
+    for (c = (const unsigned char *)stream; *c; c++) x = (x ^ *c) * 0x100000001b3ull;
+    x ^= (uint64_t)seed * 0x9e3779b97f4a7c15ull;
+    for (i = 0; i < 4; i++) rng->s[i] = splitmix64(&x);
+    rng->has_spare = 0;
+    rng->spare = 0.0;
+}
+
+double rf_rng_uniform(rf_rng *rng) { return (double)(next(rng) >> 11) * 0x1.0p-53; }
+
+double rf_rng_normal(rf_rng *rng, double mean, double std) {
+    double u, v, s, f;
+    if (rng->has_spare) {
+        rng->has_spare = 0;
+        return mean + std * rng->spare;
+    }
+    do {
+        u = 2.0 * rf_rng_uniform(rng) - 1.0;
+        v = 2.0 * rf_rng_uniform(rng) - 1.0;
+        s = u * u + v * v;
+    } while (s >= 1.0 || s == 0.0);
+    f = sqrt(-2.0 * log(s) / s);
+    rng->spare = v * f;
+    rng->has_spare = 1;
+    return mean + std * u * f;
+}
