@@ -1,4 +1,4 @@
-"""``rotorfmu build [--out DIR] [--force]``: build the FMUs that are missing or out of date."""
+"""``rotorfmu build [--native] [--out DIR] [--force]``: build the FMUs that are missing or out of date."""
 
 from .. import build
 
@@ -11,6 +11,8 @@ def add_parser(subparsers):
     parser.add_argument("--out", metavar="DIR", default=None,
                         help="folder for the .fmu files (default: fmus/build, or $ROTORFMU_FMU_DIR)")
     parser.add_argument("--force", action="store_true", help="rebuild even the FMUs that are up to date")
+    parser.add_argument("--native", action="store_true",
+                        help="build the native C FMUs (rotorfmu.native; default folder fmus/build/native)")
     parser.set_defaults(run=run)
     return parser
 
@@ -20,4 +22,9 @@ def run(args):
     def report(name, path, built):
         print(f"{name:<12} {'built' if built else 'up to date':<10} {path}")
 
+    if getattr(args, "native", False):
+        from ..native.build import build_all_native
+
+        build_all_native(out_dir=args.out, force=args.force, report=report)
+        return
     build.build_all(out_dir=args.out, force=args.force, report=report)

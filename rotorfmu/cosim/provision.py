@@ -21,4 +21,9 @@ def build_on_demand(path):
         return path
     if ours:
         return build.build_fmu(path.stem)
+    if path.parent.name == "native":  # rotorfmu.native's FMUs live in <build folder>/native/
+        from ..native.provision import build_native_on_demand, is_native_path
+
+        if is_native_path(path):
+            return build_native_on_demand(path)
     return path

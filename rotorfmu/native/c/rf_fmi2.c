@@ -43,14 +43,21 @@ void rf_log(rf_instance *inst, int status, const char *format, ...) {
     static const char *categories[] = {"logAll", "logStatusWarning", "logStatusDiscard", "logStatusError",
                                        "logStatusFatal"};
     rf_env *env = ENV(inst);
-    char message[1024];
+    char message[1024], escaped[2048];
+    size_t i, j;
     va_list args;
     if (!env->callbacks.logger || (!env->logging_on && status < RF_ERROR)) return;
     va_start(args, format);
     vsnprintf(message, sizeof message, format, args);
     va_end(args);
+    /* the message is the logger's format string (FMI 2.0, 2.1.5): a literal % is doubled */
+    for (i = j = 0; message[i] && j + 2 < sizeof escaped; i++) {
+        if (message[i] == '%') escaped[j++] = '%';
+        escaped[j++] = message[i];
+    }
+    escaped[j] = '\0';
     env->callbacks.logger(env->callbacks.componentEnvironment, env->name, (fmi2Status)status,
-                          categories[status < 0 ? 0 : status > 4 ? 4 : status], "%s", message);
+                          categories[status < 0 ? 0 : status > 4 ? 4 : status], escaped);
 }
 
 static void reset_values(rf_instance *inst) {
@@ -95,12 +102,12 @@ fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid, f
     if (!name) name = "?";
     if (guid && strcmp(guid, M->guid) != 0) {
         callbacks->logger(callbacks->componentEnvironment, name, fmi2Error, "logStatusError",
-                          "fmi2Instantiate: guid %s does not match this FMU's %s", guid, M->guid);
+                          "fmi2Instantiate: the guid does not match this FMU's");
         return NULL;
     }
     if (type == fmi2ModelExchange && M->n_states == 0) {
         callbacks->logger(callbacks->componentEnvironment, name, fmi2Error, "logStatusError",
-                          "fmi2Instantiate: %s has no Model Exchange interface", M->identifier);
+                          "fmi2Instantiate: this FMU has no Model Exchange interface");
         return NULL;
     }
     inst = calloc(1, sizeof *inst);

@@ -10,9 +10,11 @@
 
 #include "rf_model.h"
 
-/* Python's repr of a number: the shortest decimal that reads back to the same double. */
+/* Python's repr of a number: the shortest decimal that reads back to the same double,
+   in fixed notation for exponents -4..15 and in Python's exponent notation otherwise. */
 void rf_repr(double value, char type, char *out, size_t size) {
-    int digits;
+    char buffer[40], digits[20], *p;
+    int precision, exponent, n = 0, i;
     if (type == RF_INTEGER) {
         snprintf(out, size, "%.0f", value);
         return;
@@ -21,19 +23,50 @@ void rf_repr(double value, char type, char *out, size_t size) {
         snprintf(out, size, "%s", value != 0.0 ? "True" : "False");
         return;
     }
-    if (isnan(value)) {
-        snprintf(out, size, "nan");
+    if (isnan(value) || isinf(value)) {
+        snprintf(out, size, "%s", isnan(value) ? "nan" : value > 0 ? "inf" : "-inf");
         return;
     }
-    if (isinf(value)) {
-        snprintf(out, size, value > 0 ? "inf" : "-inf");
+    if (value == 0.0) {
+        snprintf(out, size, "%s", signbit(value) ? "-0.0" : "0.0");
         return;
     }
-    for (digits = 1; digits <= 17; digits++) {
-        snprintf(out, size, "%.*g", digits, value);
-        if (strtod(out, NULL) == value) break;
+    for (precision = 0; precision < 17; precision++) {
+        snprintf(buffer, sizeof buffer, "%.*e", precision, value);
+        if (strtod(buffer, NULL) == value) break;
     }
-    if (!strpbrk(out, ".e")) strncat(out, ".0", size - strlen(out) - 1);
+    for (p = buffer; *p && *p != 'e'; p++)
+        if (*p >= '0' && *p <= '9') digits[n++] = *p;
+    digits[n] = '\0';
+    exponent = atoi(p + 1);
+    p = out;
+#define PUT(c) do { if ((size_t)(p - out) + 1 < size) *p++ = (c); } while (0)
+    if (value < 0) PUT('-');
+    if (exponent >= -4 && exponent < 16) {
+        if (exponent < 0) {
+            PUT('0');
+            PUT('.');
+            for (i = 0; i < -exponent - 1; i++) PUT('0');
+            for (i = 0; i < n; i++) PUT(digits[i]);
+        } else {
+            for (i = 0; i <= exponent; i++) PUT(i < n ? digits[i] : '0');
+            PUT('.');
+            if (n > exponent + 1)
+                for (i = exponent + 1; i < n; i++) PUT(digits[i]);
+            else
+                PUT('0');
+        }
+        *p = '\0';
+    } else {
+        PUT(digits[0]);
+        if (n > 1) {
+            PUT('.');
+            for (i = 1; i < n; i++) PUT(digits[i]);
+        }
+        *p = '\0';
+        snprintf(p, size - (size_t)(p - out), "e%+03d", exponent);
+    }
+#undef PUT
 }
 
 int rf_violates(rf_instance *inst, const char *name, double value, char type, const char *bound_format, ...) {

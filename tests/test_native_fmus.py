@@ -1,0 +1,251 @@
+"""Native FMUs (rotorfmu.native): C generated from the equations, checked against their pythonfmu twins."""
+
+import subprocess
+import zipfile
+from pathlib import Path
+
+import fmpy
+import numpy as np
+import pytest
+from fmpy.validation import validate_fmu
+
+from rotorfmu import build
+from rotorfmu.cosim import Master, load_system, simulate
+from rotorfmu.cosim.provision import build_on_demand
+from rotorfmu.native import build as native_build
+from rotorfmu.native.provision import resolve_native
+from support.fmi import Instance
+
+ROOT = Path(__file__).resolve().parents[1]
+PLANT = ROOT / "ssp" / "quadrotor_plant.ssd"
+HOVER = 1788.5505426121624
+PLANT_FMUS = ("Multirotor", "Motors")
+
+
+@pytest.fixture(scope="module")
+def native():
+    return {name: native_build.build_native_fmu(name) for name in PLANT_FMUS}
+
+
+@pytest.fixture(scope="module")
+def twins():
+    return {name: build.build_fmu(name) for name in PLANT_FMUS}
+
+
+@pytest.fixture
+def pair(native, twins):
+    """``pair(name, **parameters)``: a native and a pythonfmu instance set alike, freed after the test."""
+    made = []
+
+    def make(name, **parameters):
+        made.append((Instance(native[name], **parameters), Instance(twins[name], **parameters)))
+        return made[-1]
+
+    yield make
+    for a, b in made:
+        a.free()
+        b.free()
+
+
+@pytest.mark.parametrize("name", PLANT_FMUS)
+def test_binary_links_libc_and_libm_only(native, name, tmp_path):
+    with zipfile.ZipFile(native[name]) as z:
+        z.extract(f"binaries/linux64/{name}.so", tmp_path)
+        members = z.namelist()
+    library = tmp_path / "binaries" / "linux64" / f"{name}.so"
+    needed = subprocess.run(["ldd", str(library)], capture_output=True, text=True, check=True).stdout
+    libraries = {line.split()[0] for line in needed.splitlines() if line.strip()}
+    assert {lib.split(".so")[0] for lib in libraries} <= {"linux-vdso", "libm", "libc", "/lib64/ld-linux-x86-64"}
+    symbols = subprocess.run(["nm", "-D", str(library)], capture_output=True, text=True, check=True).stdout
+    assert "python" not in symbols.lower() and "Py_" not in symbols
+    exported = [line.split()[-1] for line in symbols.splitlines() if " T " in line]
+    assert exported and all(s.startswith("fmi2") for s in exported)
+    assert f"sources/{name}_equations.c" in members and "sources/rf_fmi2.c" in members
+    assert validate_fmu(str(native[name])) == []
+
+
+@pytest.mark.parametrize("name", PLANT_FMUS)
+def test_variables_are_the_twins(native, twins, name):
+    a = fmpy.read_model_description(str(native[name]))
+    b = fmpy.read_model_description(str(twins[name]))
+    key = [(v.name, v.valueReference, v.type, v.causality, v.variability, v.unit, v.start, v.description)
+           for v in b.modelVariables]
+    assert [(v.name, v.valueReference, v.type, v.causality, v.variability, v.unit, v.start, v.description)
+            for v in a.modelVariables][:len(key)] == key
+    assert a.coSimulation.canGetAndSetFMUstate and not a.coSimulation.needsExecutionTool
+
+
+def test_plant_system_on_native_fmus_equals_pythonfmu(native):
+    python = load_system(PLANT, stop_time=1.0, resolve_fmu=build_on_demand)
+    c = load_system(PLANT, stop_time=1.0, resolve_fmu=resolve_native)
+    assert [x.fmu.parent.name for x in c.components] == ["native", "native"]
+    parameters = {"motors.cmd_motor_speeds[3]": 2100.0, "motors.cmd_motor_speeds[1]": 1700.0,
+                  "vehicle.substeps": 3, "vehicle.c_Dx": 1e-3, "vehicle.k_flap": 1e-9, "vehicle.Ixy": 1e-7}
+    a, b = simulate(python, parameters=parameters), simulate(c, parameters=parameters)
+    assert abs(a["vehicle.x[2]"][-1]) > 0.1  # the vehicle moves
+    for name in ("vehicle.x[1]", "vehicle.x[2]", "vehicle.x[3]", "vehicle.q[1]", "vehicle.w[3]", "vehicle.v_dot[3]",
+                 "motors.rotor_speeds[3]", "motors.rotor_speeds_dot[1]"):
+        np.testing.assert_allclose(b[name], a[name], rtol=0, atol=1e-12, err_msg=name)
+
+
+def _run(inst, steps, **inputs):
+    inst.init()
+    for _ in range(steps):
+        inst.set(**inputs)
+        inst.step(0.01)
+    return inst
+
+
+@pytest.mark.parametrize("coupling, aero", [(0, True), (1, False), (2, True)])
+def test_couplings_and_six_rotors_equal_the_twin(pair, coupling, aero):
+    hexa = dict(num_rotors=6, rotor_directions=[1, -1, 1, -1, 1, -1],
+                rotor_pos=[0.1, 0.0, 0.0, 0.05, 0.0866, 0.0, -0.05, 0.0866, 0.0, -0.1, 0.0, 0.0,
+                           -0.05, -0.0866, 0.0, 0.05, -0.0866, 0.0])
+    inputs = dict(rotor_speeds=[1500.0, 1510.0, 1490.0, 1500.0, 1520.0, 1480.0],
+                  rotor_speeds_dot=[100.0 * (i - 2) for i in range(6)], wind=[1.0, -0.5, 0.2])
+    a, b = pair("Multirotor", rotor_coupling=coupling, substeps=2, aero=aero, k_h=1e-4, **hexa)
+    _run(a, 30, **inputs), _run(b, 30, **inputs)
+    for name in ("x", "v", "q", "w", "v_dot", "w_dot"):
+        np.testing.assert_allclose(a.get(name), b.get(name), rtol=1e-13, atol=1e-14, err_msg=name)
+
+
+BAD = [
+    ("Multirotor", {"mass": -1.0}),
+    ("Multirotor", {"tau_m": 0.0}),
+    ("Multirotor", {"num_rotors": 9}),
+    ("Multirotor", {"num_rotors": 6}),
+    ("Multirotor", {"rotor_directions": [1, 0]}),
+    ("Multirotor", {"Ixy": 1e-4}),
+    ("Multirotor", {"k_d": -1e-7}),
+    ("Multirotor", {"rotor_speed_max": -3.0}),
+    ("Multirotor", {"substeps": 0}),
+    ("Multirotor", {"rotor_coupling": 3}),
+    ("Multirotor", {"q0": [0.0, 0.0, 0.0, 0.0]}),
+    ("Multirotor", {"x0": [0.0, float("nan")]}),
+    ("Multirotor", {"ground_friction_beta": 1.5}),
+    ("Multirotor", {"rotor_pos": [0.1, 0.1, 0.0, 0.1, 0.1, 0.0, -0.1, -0.1, 0.0, -0.1, -0.1, 0.0]}),
+    ("Motors", {"num_rotors": 2}),
+    ("Motors", {"motor_noise_std": -1.0}),
+    ("Motors", {"rotor_speed_min": 3000.0}),
+    ("Motors", {"rotor_speeds0": [0.0, float("inf")]}),
+]
+
+
+@pytest.mark.parametrize("name, bad", BAD, ids=[f"{n}-{next(iter(b))}" for n, b in BAD])
+def test_parameter_errors_are_the_twins(pair, name, bad):
+    a, b = pair(name, **bad)
+    for inst in (a, b):
+        with pytest.raises(Exception):
+            inst.init()
+    assert a.errors() == b.errors() and len(a.errors()) == 1
+
+
+def test_ground_contact_is_refused_by_name(native):
+    inst = Instance(native["Multirotor"], enable_ground=True)
+    with pytest.raises(Exception):
+        inst.init()
+    assert inst.errors()[0].startswith("enable_ground = True violates")
+    inst.free()
+
+
+def test_setting_a_parameter_after_initialisation_is_an_error(native):
+    inst = Instance(native["Motors"]).init()
+    with pytest.raises(Exception):
+        inst.set(tau_m=0.1)
+    assert "tau_m" in inst.errors()[0] and "after initialisation" in inst.errors()[0]
+    inst.free()
+
+
+def test_motor_noise_mean_and_variance(native):
+    """With tau_m << h each step's speed is the command plus one fresh draw: their sample moments."""
+    std, steps = 7.0, 2500
+    inst = Instance(native["Motors"], tau_m=1e-6, motor_noise_std=std, seed=11).init()
+    draws = []
+    for _ in range(steps):
+        inst.step(0.01)
+        draws += [s - HOVER for s in inst.get("rotor_speeds", 4)]
+    draws = np.array(draws)
+    n = draws.size
+    assert abs(draws.mean()) < 4 * std / np.sqrt(n)
+    assert abs(draws.var() / std**2 - 1) < 4 * np.sqrt(2 / n)
+    lag1 = np.corrcoef(draws[:-4], draws[4:])[0, 1]  # the same rotor one step later
+    assert abs(lag1) < 4 / np.sqrt(n)
+    inst.free()
+
+
+def test_seeds_and_state_restore_the_generator(native):
+    def run(seed, restore=False):
+        inst = Instance(native["Motors"], motor_noise_std=5.0, seed=seed).init()
+        inst.step(0.01, 7)
+        if restore:
+            state = inst.slave.getFMUstate()
+            first = [inst.step(0.01).get("rotor_speeds", 4) for _ in range(5)]
+            inst.slave.setFMUstate(state)
+            inst.k -= 5
+            second = [inst.step(0.01).get("rotor_speeds", 4) for _ in range(5)]
+            inst.slave.freeFMUstate(state)
+            inst.free()
+            return first, second
+        out = [inst.step(0.01).get("rotor_speeds", 4) for _ in range(5)]
+        inst.free()
+        return out
+
+    assert run(1) == run(1) and run(1) != run(2)
+    first, second = run(3, restore=True)
+    assert first == second
+
+
+def test_model_exchange_agrees_with_co_simulation_under_asymmetric_thrust(native):
+    """CVode (rtol 1e-10) on the ME interface against the CS doStep's RK4, 1 s, one rotor 2 % up, one 1 % down."""
+    speeds = {f"rotor_speeds[{i}]": HOVER * f for i, f in zip((1, 2, 3, 4), (1.02, 1.0, 0.99, 1.0))}
+    out = ["x[1]", "x[2]", "x[3]"]
+    me = fmpy.simulate_fmu(str(native["Multirotor"]), fmi_type="ModelExchange", solver="CVode",
+                           relative_tolerance=1e-10, stop_time=1.0, output_interval=0.01, start_values=speeds,
+                           output=out)
+    cs = fmpy.simulate_fmu(str(native["Multirotor"]), fmi_type="CoSimulation", stop_time=1.0, output_interval=0.01,
+                           start_values={**speeds, "substeps": 4}, output=out)
+    assert len(me) == len(cs) == 101
+    assert abs(cs["x[2]"][-1]) > 1.0  # it tumbles away
+    assert max(np.max(np.abs(me[k] - cs[k])) for k in out) < 1e-6
+
+
+def test_source_fmu_compiles_with_fmpy(native, tmp_path):
+    """fmpy's build_platform_binary (CMake) compiles sources/ into a binary that runs like ours."""
+    from fmpy.build import build_platform_binary
+
+    unzipped = tmp_path / "motors"
+    with zipfile.ZipFile(native["Motors"]) as z:
+        z.extractall(unzipped)
+    (unzipped / "binaries" / "linux64" / "Motors.so").unlink()
+    (tmp_path / "cmake").mkdir()
+    build_platform_binary(unzipped, build_dir=tmp_path / "cmake")
+    assert (unzipped / "binaries" / "linux64" / "Motors.so").is_file()
+    result = fmpy.simulate_fmu(str(unzipped), stop_time=0.1, output_interval=0.01,
+                               start_values={"cmd_motor_speeds[2]": 2000.0}, output=["rotor_speeds[2]"])
+    expected = 2000.0 + (HOVER - 2000.0) * np.exp(-result["time"] / 0.072)
+    np.testing.assert_allclose(result["rotor_speeds[2]"], expected, rtol=1e-12)
+
+
+def test_master_saves_and_restores_native_plant_state(native):
+    plant = load_system(PLANT, stop_time=0.5, resolve_fmu=resolve_native)
+    with Master(plant, parameters={"motors.motor_noise_std": 5.0}, seed=3) as m:
+        m.step(20)
+        s = m.save_state()
+        first = m.run().values.copy()
+        m.restore_state(s)
+        second = m.run().values.copy()
+    assert np.array_equal(first, second)
+
+
+def test_cli_builds_native_fmus(native, capsys):
+    from rotorfmu.cli import main
+
+    assert main(["build", "--native"]) in (0, None)
+    lines = capsys.readouterr().out.splitlines()
+    assert {line.split()[0] for line in lines} >= set(PLANT_FMUS)
+    assert all("up to date" in line for line in lines if line.split()[0] in PLANT_FMUS)
+
+
+def test_a_system_naming_native_fmus_builds_them_on_demand(native):
+    path = native["Motors"]
+    assert build_on_demand(path) == path
