@@ -11,7 +11,7 @@ import sys
 
 from ..errors import SimulationError, UserError
 
-SUBCOMMANDS = ("build", "simulate", "pack", "linearize", "montecarlo")
+SUBCOMMANDS = ("build", "simulate", "pack", "linearize", "montecarlo", "sweep")
 
 
 def _make_parser():

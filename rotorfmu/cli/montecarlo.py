@@ -1,4 +1,4 @@
-"""``rotorfmu montecarlo wind-ukf``: the wind-UKF Monte Carlo study on dask."""
+"""``rotorfmu montecarlo wind-ukf``: the wind-UKF Monte Carlo study on the study engine (dask)."""
 
 import functools
 import os
@@ -36,61 +36,36 @@ def add_parser(subparsers):
     p.set_defaults(run=run)
 
 
-def _integer(text, option, low):
-    try:
-        value = int(text)
-    except (TypeError, ValueError):
-        raise UserError(f"{option} {text!r}: not an integer") from None
-    if value < low:
-        raise UserError(f"{option} {value}: must be at least {low}")
-    return value
-
-
-def _seconds(text, option):
-    try:
-        value = float(text)
-    except (TypeError, ValueError):
-        raise UserError(f"{option} {text!r}: not a number") from None
-    if not value > 0 or value == float("inf"):
-        raise UserError(f"{option} {text!r}: must be a positive number of seconds")
-    return value
-
-
-def _writable(path, option):
-    folder = os.path.dirname(os.path.abspath(path))
-    if not os.path.isdir(folder):
-        raise UserError(f"{option} {path}: the folder {folder} does not exist")
-
-
 def run(args):
     """Check the arguments, run the study, write the CSV and the figure, print a summary."""
     from .. import vehicles
     from ..estimation import run_study, wind_ukf_trial
     from ..estimation.report import box_plot, describe
     from ..frontend.system import fmu_paths
+    from ..studies import StudyInterrupted
+    from ..studies.output import check_outputs, write_csv
+    from .sweep import cluster_options, integer, interrupted
 
     if args.study not in STUDIES:
         raise UserError(f"unknown study {args.study!r}; known studies: {', '.join(STUDIES)}")
-    trials = _integer(args.trials, "--trials", 1)
-    seed = _integer(args.seed, "--seed", 0)
-    if args.workers is not None and args.scheduler is not None:
-        raise UserError("--workers and --scheduler exclude each other: the scheduler's cluster has its own workers")
-    workers = _integer(args.workers, "--workers", 1) if args.workers is not None else None
-    timeout = _seconds(args.timeout, "--timeout")
+    trials = integer(args.trials, "--trials", 1)
+    seed = integer(args.seed, "--seed", 0)
+    workers, _, timeout = cluster_options(args)
     vehicles.get(args.vehicle)  # a UserError naming the known vehicles
     if not args.out and not args.plot:
         args.out, args.plot = DEFAULT_OUT, DEFAULT_PLOT
-    for path, option in ((args.out, "--out"), (args.plot, "--plot")):
-        if path:
-            _writable(path, option)
+    check_outputs([(args.out, "--out"), (args.plot, "--plot")])
     if args.scheduler is None:
         fmu_paths()  # build missing FMUs once here, not in every worker at the same time
     start = time.perf_counter()
-    frame = run_study(functools.partial(wind_ukf_trial, vehicle=args.vehicle), trials, seed, workers=workers,
-                      scheduler=args.scheduler, progress=not args.no_progress, connect_timeout=timeout)
+    try:
+        frame = run_study(functools.partial(wind_ukf_trial, vehicle=args.vehicle), trials, seed, workers=workers,
+                          scheduler=args.scheduler, progress=not args.no_progress, connect_timeout=timeout)
+    except StudyInterrupted as stop:
+        interrupted(stop.table, stop.total, args.out, "trials")
     elapsed = time.perf_counter() - start
     if args.out:
-        frame.to_csv(args.out, index=False)
+        write_csv(frame, args.out)
     if args.plot:
         box_plot(frame, args.plot)
     where = f"scheduler {args.scheduler}" if args.scheduler else f"{workers or os.cpu_count() or 1} local workers"

@@ -1,0 +1,268 @@
+"""The study engine: a list of independent trials on dask, one row each, nothing lost.
+
+A trial is a picklable function and the keyword arguments of one call. The engine
+runs them on a dask cluster (a ``LocalCluster`` of single-threaded worker processes,
+or an existing scheduler) and gathers one row per trial: the trial's arguments, what
+it returned, ``status`` ("ok" or "failed") and ``reason``. The guarantees:
+
+- a trial that raises is a failed row with the exception as its reason;
+- a trial whose worker process dies (a crash in an FMU, ``os._exit``, the kernel's OOM
+  killer) is a failed row with reason ``worker died ...``; the study goes on;
+- at most one trial runs on each worker thread at a time, so a dying worker takes
+  down no other trial, and the table does not depend on the worker count;
+- a scheduler that cannot be reached, or has no worker within the timeout, is a
+  :class:`~rotorfmu.errors.UserError` (one line);
+- Ctrl-C (KeyboardInterrupt) raises :class:`StudyInterrupted` carrying the table of
+  the finished trials;
+- a tqdm progress bar on stderr.
+"""
+
+import logging
+import os
+import time
+import traceback
+
+import pandas as pd
+
+from ..errors import UserError
+
+META = ("status", "reason", "wall_time")
+
+
+class StudyInterrupted(KeyboardInterrupt):
+    """A study stopped by the user; :attr:`table` holds the trials finished before.
+
+    Attributes
+    ----------
+    table : pandas.DataFrame
+        The rows of the finished trials, in the study's order.
+    total : int
+        The number of trials the study had.
+    """
+
+    def __init__(self, table, total):
+        super().__init__(f"interrupted after {len(table)} of {total} trials")
+        self.table = table
+        self.total = total
+
+
+def _reason(error):
+    frames = traceback.extract_tb(error.__traceback__)
+    where = f" ({os.path.basename(frames[-1].filename)}:{frames[-1].lineno})" if frames else ""
+    return f"{type(error).__name__}: {error}{where}"
+
+
+def _call(function, arguments):
+    """Run one trial on a worker: its row (never raises for a failing trial)."""
+    start = time.perf_counter()
+    try:
+        row = dict(function(**arguments))
+        row.setdefault("status", "ok")
+        row.setdefault("reason", "")
+    except Exception as error:  # noqa: BLE001 - a failed trial is data, not a crash
+        row = {"status": "failed", "reason": _reason(error)}
+    row["wall_time"] = time.perf_counter() - start
+    return row
+
+
+class ProgressBar:
+    """A tqdm bar on stderr (or ``stream``): ``done/total trials, k failed``."""
+
+    def __init__(self, total, label="trials", stream=None, disable=False):
+        from tqdm import tqdm
+
+        self.failed = 0
+        self._bar = tqdm(total=total, unit=label, file=stream, disable=disable, dynamic_ncols=True,
+                         bar_format="{l_bar}{bar}| {n_fmt}/{total_fmt} {unit}{postfix} [{elapsed}<{remaining}]")
+
+    def update(self, failed=False):
+        """One more trial finished (``failed``: it failed)."""
+        if failed:
+            self.failed += 1
+            self._bar.set_postfix_str(f"{self.failed} failed", refresh=False)
+        self._bar.update(1)
+        if self._bar.n == self._bar.total:
+            self.close()
+
+    def close(self):
+        """End the bar's line."""
+        self._bar.close()
+
+
+def connect(scheduler, timeout=10.0):
+    """A dask ``Client`` of the scheduler at ``scheduler`` with at least one worker, or a UserError.
+
+    Parameters
+    ----------
+    scheduler : str
+        ``tcp://host:port`` (any address dask accepts).
+    timeout : float
+        Seconds to wait for the scheduler, then as long again for a first worker.
+    """
+    from dask.distributed import Client
+
+    try:
+        client = Client(scheduler, timeout=timeout)
+    except Exception as error:  # noqa: BLE001 - OSError, TimeoutError, ValueError for a bad address, ...
+        reason = str(error).strip().splitlines()[0] if str(error).strip() else type(error).__name__
+        raise UserError(f"cannot reach a dask scheduler at {scheduler!r} within {timeout:g} s: {reason}") from None
+    try:
+        client.wait_for_workers(1, timeout=timeout)
+    except Exception:  # noqa: BLE001 - dask raises TimeoutError (of asyncio or of builtins, by version)
+        client.close()
+        raise UserError(f"the dask scheduler at {scheduler!r} has no workers (none joined within {timeout:g} s)") \
+            from None
+    return client
+
+
+def _ignore_interrupts(dask_worker=None):
+    """In a worker process (main thread): leave Ctrl-C to the client, which stops the study."""
+    import signal
+    import threading
+
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _quiet_on_interrupt():
+    """A dask worker plugin: the local workers (also those restarted after a death) ignore SIGINT.
+
+    The terminal sends Ctrl-C to the whole process group; the client ends the study
+    and the cluster, so the workers need not print their own tracebacks.
+    """
+    from distributed.diagnostics.plugin import WorkerPlugin
+
+    class QuietOnInterrupt(WorkerPlugin):
+        name = "rotorfmu-quiet-on-interrupt"
+
+        def setup(self, worker):
+            worker.loop.add_callback(_ignore_interrupts)
+
+    return QuietOnInterrupt()
+
+
+def _local_client(workers):
+    import dask
+    from dask.distributed import Client, LocalCluster
+
+    # A trial that kills its worker is not retried on another one: it would kill that one too.
+    with dask.config.set({"distributed.scheduler.allowed-failures": 0}):
+        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0",
+                               silence_logs=logging.CRITICAL)
+    client = Client(cluster)
+    client.register_plugin(_quiet_on_interrupt())
+    return client, cluster
+
+
+def _died(error):
+    """The reason of a trial whose worker died (dask's KilledWorker)."""
+    text = str(error).strip().splitlines()[0] if str(error).strip() else ""
+    worker = text.rsplit("worker ", 1)[-1].rstrip(".") if "worker " in text else "its worker"
+    return f"worker died (KilledWorker): the process running the trial exited ({worker})"
+
+
+def run_trials(function, trials, *, workers=None, scheduler=None, progress=True, label="trials",
+               connect_timeout=10.0, timing=True):
+    """Run ``function(**arguments)`` for every ``arguments`` in ``trials`` on dask; one row per trial.
+
+    Parameters
+    ----------
+    function : callable
+        ``function(**arguments) -> dict`` of the trial's results. Must be picklable (a
+        module-level function or a ``functools.partial`` of one).
+    trials : list of dict
+        The arguments of each trial; they become the first columns of its row.
+    workers : int, optional
+        Worker processes of the local cluster (default: one per core).
+    scheduler : str, optional
+        Address of an existing dask scheduler; then ``workers`` is ignored.
+    progress : bool
+        Show a progress bar on stderr.
+    label : str
+        What the progress bar counts.
+    connect_timeout : float
+        Seconds to wait for ``scheduler`` and for its first worker.
+    timing : bool
+        Add the ``wall_time`` column (s per trial; the only column that depends on the machine).
+
+    Returns
+    -------
+    pandas.DataFrame
+        In the order of ``trials``: the arguments, ``status`` ("ok" or "failed"),
+        ``reason``, the trial's own columns (in the order an ok trial gives them) and
+        ``wall_time``.
+
+    Raises
+    ------
+    UserError
+        If ``scheduler`` cannot be reached or has no workers.
+    StudyInterrupted
+        On KeyboardInterrupt, with the finished trials' table.
+    """
+    from dask.distributed import as_completed
+    from distributed import KilledWorker
+
+    trials = [dict(t) for t in trials]
+    keys = list(dict.fromkeys(k for t in trials for k in t))
+    if scheduler is not None:
+        client, cluster = connect(scheduler, connect_timeout), None
+    else:
+        client, cluster = _local_client(workers or os.cpu_count() or 1)
+    bar = ProgressBar(len(trials), label, disable=not progress)
+    rows = {}
+    try:
+        slots = max(1, sum(client.nthreads().values()))
+        pending = iter(enumerate(trials))
+        running = as_completed()
+        index = {}
+
+        def submit():
+            for i, arguments in pending:
+                future = client.submit(_call, function, arguments, pure=False, key=f"trial-{i}-{os.getpid()}-{id(rows)}")
+                index[future.key] = i
+                running.add(future)
+                return
+
+        for _ in range(slots):
+            submit()
+        for future in running:
+            i = index.pop(future.key)
+            try:
+                row = future.result()
+            except KilledWorker as error:
+                row = {"status": "failed", "reason": _died(error)}
+            except Exception as error:  # noqa: BLE001 - e.g. a trial whose result cannot be unpickled
+                row = {"status": "failed", "reason": _reason(error)}
+            future.release()
+            rows[i] = {**trials[i], **row}
+            bar.update(failed=row["status"] != "ok")
+            submit()
+    except KeyboardInterrupt:
+        bar.close()
+        _shutdown(client, cluster)
+        raise StudyInterrupted(table(rows, keys, timing), len(trials)) from None
+    bar.close()
+    _shutdown(client, cluster)
+    return table(rows, keys, timing)
+
+
+def _shutdown(client, cluster):
+    # the workers' own complaints about a vanishing scheduler are not the user's business
+    for name in ("distributed", "tornado", "asyncio"):
+        logging.getLogger(name).setLevel(logging.CRITICAL)
+    try:
+        client.close()
+    finally:
+        if cluster is not None:
+            cluster.close()
+
+
+def table(rows, keys, timing=True):
+    """The study's DataFrame from ``{index: row}``: rows by index; columns the keys, ``status``,
+    ``reason``, the trials' own (in the order an ok trial gives them, then those of failed
+    ones), then ``wall_time`` (with ``timing``)."""
+    ordered = [rows[i] for i in sorted(rows)]
+    columns = list(keys) + ["status", "reason"]
+    for row in sorted(ordered, key=lambda r: r["status"] != "ok"):
+        columns += [k for k in row if k not in columns and k not in META]
+    return pd.DataFrame(ordered, columns=columns + (["wall_time"] if timing else [])).reset_index(drop=True)

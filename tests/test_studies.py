@@ -1,0 +1,57 @@
+"""The study engine on real dask: a worker killed by its trial, no workers, one table for any worker count."""
+
+import logging
+import os
+
+import numpy as np
+import pytest
+
+from rotorfmu.errors import UserError
+from rotorfmu.studies import connect, run_trials
+
+
+def trial(seed, kill=()):
+    """Seeded numbers; for a seed in ``kill`` the worker process exits on the spot (no exception, no cleanup)."""
+    if seed in kill:
+        os._exit(7)
+    gen = np.random.default_rng(seed)
+    return {"pid": os.getpid(), "draw": float(gen.uniform())}
+
+
+def killer(seed):
+    return trial(seed, kill=(2,))
+
+
+TRIALS = [{"seed": s} for s in range(5)]
+
+
+@pytest.fixture(scope="module")
+def two_workers():
+    return run_trials(killer, TRIALS, workers=2, progress=False)
+
+
+def test_a_trial_that_kills_its_worker_is_a_failed_row_and_the_study_goes_on(two_workers):
+    assert list(two_workers["seed"]) == [0, 1, 2, 3, 4]
+    assert list(two_workers["status"]) == ["ok", "ok", "failed", "ok", "ok"]
+    assert two_workers["reason"][2].startswith("worker died (KilledWorker)")
+    assert np.isnan(two_workers["draw"][2])
+    for i in (0, 1, 3, 4):
+        assert two_workers["draw"][i] == np.random.default_rng(i).uniform()
+    assert os.getpid() not in set(two_workers["pid"].dropna())  # the trials ran in worker processes
+
+
+def test_the_table_does_not_depend_on_the_worker_count(two_workers):
+    one = run_trials(killer, TRIALS, workers=1, progress=False, timing=False)
+    assert "wall_time" not in one
+    columns = ["seed", "draw", "status", "reason"]
+    assert one[columns].fillna(-1).equals(two_workers[columns].fillna(-1))
+
+
+def test_a_scheduler_without_workers_is_one_error_within_the_timeout():
+    from dask.distributed import LocalCluster
+
+    with LocalCluster(n_workers=0, processes=True, dashboard_address=":0", silence_logs=logging.CRITICAL) as cluster:
+        with pytest.raises(UserError, match=r"has no workers \(none joined within 1 s\)"):
+            connect(cluster.scheduler_address, timeout=1)
+        with pytest.raises(UserError, match="has no workers"):
+            run_trials(killer, TRIALS, scheduler=cluster.scheduler_address, connect_timeout=1, progress=False)
