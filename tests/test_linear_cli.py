@@ -54,3 +54,48 @@ def test_main_prints_one_line_and_exits_2(capsys):
     assert cli.main(["linearize", "--speed", "200"]) == 2
     err = capsys.readouterr().err
     assert err.startswith("rotorfmu: error: no trim for crazyflie") and err.count("\n") == 1
+
+
+def test_json_carries_the_matrices_and_integrators_are_zero(capsys):
+    _run(["linearize", "--json"])
+    data = json.loads(capsys.readouterr().out)
+    A, B, C, D = (data[k] for k in "ABCD")
+    assert (len(A), len(A[0])) == (16, 16) and (len(B), len(B[0])) == (16, 4)
+    assert (len(C), len(C[0])) == (16, 16) and (len(D), len(D[0])) == (16, 4)
+    assert data["states"][:3] == ["x", "y", "z"] and data["outputs"] == data["states"]
+    assert data["inputs"] == [f"cmd_rotor_speed{i}" for i in range(1, 5)]
+    assert A[3][7] == pytest.approx(9.81, abs=1e-3)          # d vx'/d pitch = g
+    integrator = data["modes"][0]
+    assert integrator["kind"] == "integrator" and integrator["eigenvalue"] == [0.0, 0.0]
+    assert integrator["damping"] is None and integrator["multiplicity"] == 6
+
+
+def test_mat_file_has_the_model_and_the_operating_point(tmp_path, capsys):
+    import scipy.io
+
+    path = tmp_path / "cf.mat"
+    _run(["linearize", "--speed", "2", "--mat", str(path)])
+    assert f"wrote {path}" in capsys.readouterr().out
+    mat = scipy.io.loadmat(path)
+    assert mat["A"].shape == (16, 16) and mat["B"].shape == (16, 4) and mat["D"].shape == (16, 4)
+    assert [str(s[0]) for s in mat["states"].ravel()][:3] == ["x", "y", "z"]
+    point = mat["operating_point"][0, 0]
+    assert float(point["v"][0, 0]) == pytest.approx(2.0)
+    assert mat["x0"].shape == (16, 1)
+
+
+def test_mat_to_a_missing_folder_is_one_line(capsys):
+    cli = importlib.import_module("rotorfmu.cli")
+    assert cli.main(["linearize", "--mat", "/nonexistent-folder/x.mat"]) == 2
+    assert "--mat /nonexistent-folder/x.mat: cannot write it" in capsys.readouterr().err
+
+
+def test_a_closed_pipe_ends_quietly():
+    import subprocess
+    import sys
+
+    process = subprocess.Popen([sys.executable, "-m", "rotorfmu", "linearize", "--json"],
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    process.stdout.close()          # the reader has gone before the first byte
+    err = process.stderr.read().decode()
+    assert process.wait() == 0 and "Traceback" not in err and err == ""

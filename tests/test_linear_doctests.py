@@ -5,7 +5,8 @@ import importlib
 
 import pytest
 
-MODULES = ["trim", "linearize", "analysis", "se3_closed_loop", "controller"]
+MODULES = ["trim", "linearize", "analysis", "se3_closed_loop", "controller", "estimation", "integral", "sweep",
+           "transfer"]
 
 
 @pytest.mark.parametrize("name", MODULES)

@@ -9,6 +9,9 @@ at the scales of a multirotor (rotor speeds ~1e3 rad/s next to angles ~1e-1 rad)
 - :func:`controllability`, :func:`observability` use a staircase (orthogonalised
   Krylov) rank and the PBH test on a balanced model; the Kalman matrix rank is
   reported only to show how wrong it is.
+- :func:`kalman`, :func:`lqg` (estimation), :func:`lqi` (integral action) and
+  :func:`sweep` (modes across forward speed) live in their own modules and are
+  re-exported here.
 - :func:`margins` computes gain and phase margins from a frequency response,
   ``control.margin(control.frd(L, w))``: on discrete loops python-control 0.10's
   ``margin(L)`` is wrong. :func:`gain_range_by_eigenvalues` and
@@ -21,7 +24,11 @@ from dataclasses import dataclass
 
 import control
 import numpy as np
-import scipy.linalg
+
+from . import feedback
+from .checks import (DesignError, balance, reachable_basis, require_detectable, require_stabilisable, require_stable,
+                     spectral_projector, unreachable_modes, weights_square_root)
+from .feedback import DISTURBANCE_INPUTS
 
 # --------------------------------------------------------------------------- modes
 
@@ -31,6 +38,10 @@ _GROUPS = (
     (("roll", "pitch", "yaw"), "attitude"),
     (("wx", "wy", "wz"), "body rate"),
 )
+
+
+_INTEGRATOR = 1e-7
+"""|s| below which an eigenvalue is an integrator (shown as exactly 0, no damping)."""
 
 
 @dataclass(frozen=True)
@@ -48,7 +59,7 @@ class Mode:
     natural_frequency : float
         |s|, rad/s.
     damping : float
-        -Re(s)/|s| (nan for s = 0).
+        -Re(s)/|s| (nan for an integrator, s = 0: it has no damping).
     participation : dict
         State name -> participation (diagonal of the spectral projector, summing to
         the number of eigenvalues in the group), the largest first.
@@ -69,7 +80,7 @@ class Mode:
         """``"integrator"``, ``"real"``, ``"oscillatory"``, or ``"unstable ..."``."""
         s = self.eigenvalue
         tol = 1e-9 * max(1.0, abs(s))
-        if abs(s) < 1e-7:
+        if abs(s) < _INTEGRATOR:
             return "integrator"
         base = "oscillatory" if abs(s.imag) > tol else "real"
         return f"unstable {base}" if s.real > tol else base
@@ -86,6 +97,16 @@ class Mode:
         return f"{value:>24} x{self.multiplicity}  {self.kind}{extra}: {self.label}"
 
 
+def _rotor_list(rotor):
+    """``rotor_speed1..4`` for a run of consecutive rotors, ``rotor_speed1, 3`` otherwise."""
+    numbers = [int(s[len("rotor_speed"):]) for s in rotor]
+    if len(numbers) == 1:
+        return rotor[0]
+    if numbers == list(range(numbers[0], numbers[0] + len(numbers))):
+        return f"rotor_speed{numbers[0]}..{numbers[-1]}"
+    return "rotor_speed" + ", ".join(str(k) for k in numbers)
+
+
 def _label(names):
     rotor = [s for s in names if s.startswith("rotor_speed")]
     parts = [s for s in names if not s.startswith("rotor_speed")]
@@ -94,7 +115,7 @@ def _label(names):
         if any(s in group for s in parts) and what not in kinds:
             kinds.append(what)
     if rotor:
-        parts.append(rotor[0] if len(rotor) == 1 else f"{rotor[0]}..{rotor[-1][len('rotor_speed'):]}")
+        parts.append(_rotor_list(rotor))
         kinds.append("motor lag")
     text = ", ".join(parts)
     return f"{text} ({', '.join(kinds)})" if kinds else text
@@ -112,19 +133,6 @@ def _clusters(eigenvalues, tol):
         left = [k for k in left if k not in members]
         groups.append(members)
     return groups
-
-
-def _spectral_projector(A, inside):
-    """Projector onto the invariant subspace of the eigenvalues for which inside(s) is True."""
-    T, Z, k = scipy.linalg.schur(A.astype(complex), output="complex", sort=inside)
-    n = A.shape[0]
-    if k == n:
-        return np.eye(n)
-    X = scipy.linalg.solve_sylvester(T[:k, :k], -T[k:, k:], -T[:k, k:])
-    M = np.zeros((n, n), dtype=complex)
-    M[:k, :k] = np.eye(k)
-    M[:k, k:] = -X
-    return Z @ M @ Z.conj().T
 
 
 def modes(sys, threshold=0.2):
@@ -167,7 +175,7 @@ def modes(sys, threshold=0.2):
         def inside(z, centre=centre):
             return abs(z - centre) <= tol or abs(z - np.conj(centre)) <= tol
 
-        weights = np.real(np.diag(_spectral_projector(A, inside)))
+        weights = np.real(np.diag(spectral_projector(A, inside)))
         order = np.argsort(-np.abs(weights))
         top = abs(weights[order[0]])
         participation = {names[i]: float(weights[i]) for i in order if abs(weights[i]) >= threshold * top}
@@ -178,10 +186,13 @@ def modes(sys, threshold=0.2):
             s = complex(s.real, abs(s.imag))
         pair = abs(s.imag) > 1e-9 * max(1.0, abs(s))
         multiplicity = len(members) // 2 if pair else len(members)
+        if abs(s) < _INTEGRATOR:
+            s, pair = 0j, False  # rounding leaves -7.9e-18; an integrator is exactly 0
+        s = complex(s.real if abs(s.real) > 1e-12 * abs(s) else 0.0, s.imag if pair else 0.0)
         wn = abs(s)
         result.append(Mode(
             eigenvalue=s, multiplicity=multiplicity,
-            time_constant=math.inf if abs(s.real) < 1e-12 else -1.0 / s.real,
+            time_constant=math.inf if s.real == 0.0 else -1.0 / s.real,
             natural_frequency=wn, damping=-s.real / wn if wn > 0 else math.nan,
             participation=participation, label=_label(labelled)))
     result.sort(key=lambda m: (-m.eigenvalue.real, m.eigenvalue.imag))
@@ -221,41 +232,9 @@ class RankTest:
         return self.rank == self.n
 
 
-def _balance(A, B, C):
-    """Diagonal similarity D^-1 A D that equalises row and column norms (scipy)."""
-    _, (scale, _) = scipy.linalg.matrix_balance(A, permute=False, separate=True)
-    Dinv = 1.0 / scale
-    return (Dinv[:, None] * A * scale[None, :], Dinv[:, None] * B, C * scale[None, :])
-
-
 def staircase_rank(A, B, rtol=1e-9):
-    """Dimension of the controllable subspace by an orthogonalised block Krylov sequence.
-
-    Starting from an orthonormal basis of range(B), each step multiplies the newest
-    directions by A, removes (twice, for accuracy) their components along the basis
-    so far, and keeps the singular directions above ``rtol`` times the norms: the
-    staircase form of Van Dooren without forming A^k B.
-    """
-    A = np.asarray(A, dtype=float)
-    B = np.asarray(B, dtype=float)
-    n = A.shape[0]
-    scale = max(np.linalg.norm(A, 2), np.linalg.norm(B, 2), 1e-300)
-
-    def new_directions(W, basis):
-        for _ in range(2):
-            if basis.shape[1]:
-                W = W - basis @ (basis.T @ W)
-        if W.size == 0:
-            return W[:, :0]
-        U, S, _ = np.linalg.svd(W, full_matrices=False)
-        return U[:, S > rtol * scale]
-
-    basis = new_directions(B / np.linalg.norm(B, 2) * scale if np.any(B) else B, np.zeros((n, 0)))
-    newest = basis
-    while newest.shape[1] and basis.shape[1] < n:
-        newest = new_directions(A @ newest, basis)
-        basis = np.hstack([basis, newest])
-    return basis.shape[1]
+    """Dimension of the controllable subspace (:func:`~rotorfmu.linear.checks.reachable_basis`)."""
+    return reachable_basis(A, B, rtol).shape[1]
 
 
 def pbh(A, B, rtol=1e-8):
@@ -279,7 +258,7 @@ def pbh(A, B, rtol=1e-8):
 
 def _rank_test(A, B):
     n = A.shape[0]
-    Ab, Bb, _ = _balance(A, B, np.zeros((0, n)))
+    Ab, Bb, _ = balance(A, B, np.zeros((0, n)))
     Bb = Bb / np.maximum(np.linalg.norm(Bb, axis=0), 1e-300)
     margin, bad = pbh(Ab, Bb)
     kalman = int(np.linalg.matrix_rank(control.ctrb(A, B)))
@@ -365,19 +344,51 @@ class StateFeedback:
 
 
 def closed_loop(sys, K):
-    """x' = (A - B K) x + B K r, with the state references r as inputs ``<state>_ref``.
+    """x' = (A - B K) x + B K r [+ B_d d], with the state references r as inputs ``<state>_ref``.
 
-    Continuous or discrete (u[k] = -K (x[k] - r[k])). The outputs are the plant's.
+    Continuous or discrete (u[k] = -K (x[k] - r[k])). The outputs are the plant's. The
+    disturbance inputs (:data:`DISTURBANCE_INPUTS`, rows of K that are zero) stay
+    inputs, after the references.
     """
     A, B, C = (np.asarray(m, dtype=float) for m in (sys.A, sys.B, sys.C))
+    D = np.asarray(sys.D, dtype=float)
     K = np.asarray(K, dtype=float)
+    d = [i for i, u in enumerate(sys.input_labels) if u in DISTURBANCE_INPUTS and not np.any(K[i])]
     Acl = A - B @ K
-    return control.ss(Acl, B @ K, C - np.asarray(sys.D) @ K, np.asarray(sys.D) @ K, sys.dt,
-                      states=list(sys.state_labels), inputs=[f"{s}_ref" for s in sys.state_labels],
+    return control.ss(Acl, np.hstack([B @ K, B[:, d]]), C - D @ K, np.hstack([D @ K, D[:, d]]), sys.dt,
+                      states=list(sys.state_labels),
+                      inputs=[f"{s}_ref" for s in sys.state_labels] + [sys.input_labels[i] for i in d],
                       outputs=list(sys.output_labels), name=f"{sys.name} closed loop")
 
 
-def lqr(sys, state_limits, input_limits):
+def split_inputs(sys, input_limits, disturbances=None):
+    """(control input indices, disturbance input indices) of a plant for a design.
+
+    An input is a disturbance if it is named in ``disturbances`` or in
+    :data:`DISTURBANCE_INPUTS` and has no limit; every other input needs a limit.
+    """
+    names = list(sys.input_labels)
+    extra = set(disturbances or ())
+    unknown = sorted(extra - set(names))
+    if unknown:
+        raise DesignError(f"disturbances {unknown} are not inputs of the plant; inputs are {names}")
+    control_inputs, disturbance_inputs, missing = [], [], []
+    for i, name in enumerate(names):
+        if name in input_limits:
+            control_inputs.append(i)
+        elif name in extra or name in DISTURBANCE_INPUTS:
+            disturbance_inputs.append(i)
+        else:
+            missing.append(name)
+    if missing:
+        raise DesignError(f"inputs {missing} have no limit: give each a limit in input_limits "
+                          f"(Bryson's rule) or name it in disturbances=[...]")
+    if not control_inputs:
+        raise DesignError("no control input has a limit")
+    return control_inputs, disturbance_inputs
+
+
+def lqr(sys, state_limits, input_limits, disturbances=None):
     """LQR with Bryson-rule weights, continuous or discrete (python-control lqr/dlqr).
 
     Parameters
@@ -386,11 +397,22 @@ def lqr(sys, state_limits, input_limits):
         Plant with named states and inputs (e.g. from :func:`~rotorfmu.linear.linearize`).
     state_limits, input_limits : dict
         Name -> acceptable deviation; Q = diag(1/x_max^2), R = diag(1/u_max^2).
-        Every input needs a limit.
+        Every control input needs a limit.
+    disturbances : sequence of str, optional
+        Inputs that are disturbances, not controls (the wind inputs ``wind_x``,
+        ``wind_y``, ``wind_z`` are by default): they get no limit, and their rows of K
+        are zero.
 
     Returns
     -------
     StateFeedback
+
+    Raises
+    ------
+    DesignError
+        If a mode that does not decay is out of reach of the inputs (not
+        stabilisable) or seen by no weighted state (not detectable through Q), naming
+        it and its states; or if the result is not strictly stable.
 
     Examples
     --------
@@ -406,21 +428,40 @@ def lqr(sys, state_limits, input_limits):
     >>> bool(max(design.poles.real) < 0)
     True
     """
-    Q = bryson_weights(sys.state_labels, state_limits)
-    R = bryson_weights(sys.input_labels, input_limits)
+    controls, _ = split_inputs(sys, input_limits, disturbances)
+    names = list(sys.state_labels)
+    Q = bryson_weights(names, state_limits)
+    R = bryson_weights([sys.input_labels[i] for i in controls], input_limits)
     if np.any(np.diag(R) == 0):
-        missing = [s for s, r in zip(sys.input_labels, np.diag(R)) if r == 0]
-        raise ValueError(f"every input needs a limit; missing {missing}")
-    solve = control.dlqr if sys.isdtime() else control.lqr
-    K, _, poles = solve(np.asarray(sys.A), np.asarray(sys.B), Q, R)
-    K = np.asarray(K)
+        raise DesignError("every control input needs a finite limit; "
+                          f"infinite: {[sys.input_labels[i] for i, r in zip(controls, np.diag(R)) if r == 0]}")
+    A = np.asarray(sys.A, dtype=float)
+    B = np.asarray(sys.B, dtype=float)[:, controls]
+    discrete = sys.isdtime(strict=True)
+    require_stabilisable(A, B, names, discrete, "the inputs",
+                         "no feedback can make it decay (is an actuator missing?)")
+    require_detectable(A, weights_square_root(Q), names, discrete, "the state weights",
+                       "give one of these states a limit in state_limits, or the design leaves it drifting")
+    solve = control.dlqr if discrete else control.lqr
+    Kc, _, poles = solve(A, B, Q, R)
+    K = np.zeros((sys.ninputs, sys.nstates))
+    K[controls, :] = np.asarray(Kc)
+    require_stable(poles, discrete, "the LQR closed loop")
     return StateFeedback(K=K, closed_loop=closed_loop(sys, K), poles=np.asarray(poles), Q=Q, R=R)
 
 
-def place(sys, poles):
+def place(sys, poles, allow_unstable=False):
     """Pole placement (python-control ``place``, scipy's robust method).
 
-    Each pole may be repeated at most as many times as there are inputs.
+    Each pole may be repeated at most as many times as there are inputs. Inputs
+    named in :data:`DISTURBANCE_INPUTS` are not used (their rows of K are zero).
+
+    Raises
+    ------
+    DesignError
+        If a mode is out of reach of the inputs (naming it: its pole cannot be
+        moved), if a requested pole is not strictly stable (unless
+        ``allow_unstable``), or if the placement misses.
 
     Examples
     --------
@@ -433,16 +474,32 @@ def place(sys, poles):
     >>> np.allclose(np.sort(design.poles.real), np.sort(poles))
     True
     """
+    names = list(sys.state_labels)
+    discrete = sys.isdtime(strict=True)
+    controls = [i for i, s in enumerate(sys.input_labels) if s not in DISTURBANCE_INPUTS]
+    wanted = np.sort_complex(np.asarray(poles, dtype=complex).ravel())
+    if len(wanted) != sys.nstates:
+        raise DesignError(f"place: {len(wanted)} poles for {sys.nstates} states")
+    if not allow_unstable:
+        require_stable(wanted, discrete, "the requested pole set")
+    A = np.asarray(sys.A, dtype=float)
+    B = np.asarray(sys.B, dtype=float)[:, controls]
+    hidden = unreachable_modes(A, B, names, discrete, only_unstable=False)
+    if hidden:
+        raise DesignError("place: the inputs cannot move " + "; ".join(m.describe(discrete) for m in hidden)
+                          + ": pole placement needs every mode reachable (use lqr, which only needs "
+                            "the non-decaying ones)")
     with warnings.catch_warnings():
         # scipy's YT iteration warns when it stops improving robustness; the poles
         # themselves are checked below.
         warnings.filterwarnings("ignore", message="Convergence was not reached")
-        K = np.asarray(control.place(np.asarray(sys.A), np.asarray(sys.B), poles))
+        Kc = np.asarray(control.place(A, B, poles))
+    K = np.zeros((sys.ninputs, sys.nstates))
+    K[controls, :] = Kc
     cl = closed_loop(sys, K)
     achieved = np.linalg.eigvals(cl.A)
-    wanted = np.sort_complex(np.asarray(poles, dtype=complex))
     if not np.allclose(np.sort_complex(achieved), wanted, rtol=1e-6, atol=1e-8):
-        raise ValueError(f"pole placement missed: wanted {wanted}, got {np.sort_complex(achieved)}")
+        raise DesignError(f"pole placement missed: wanted {wanted}, got {np.sort_complex(achieved)}")
     return StateFeedback(K=K, closed_loop=cl, poles=achieved)
 
 
@@ -465,19 +522,15 @@ def loop_at_input(sys, K, channel):
     other inputs), in python-control's negative-feedback convention: the closed
     loop is stable iff 1 + L has no unstable zeros. Discrete plants give a discrete L.
 
+    ``K`` may also be any design with a dynamic controller (LQI, LQG) or the
+    controller itself: see :func:`rotorfmu.linear.feedback.loop_at_input`.
+
     Returns
     -------
     control.StateSpace
         SISO, input ``<name>_in``, output ``<name>_out``.
     """
-    j = input_index(sys, channel)
-    A, B = np.asarray(sys.A, dtype=float), np.asarray(sys.B, dtype=float)
-    K = np.asarray(K, dtype=float)
-    others = [i for i in range(B.shape[1]) if i != j]
-    Ac = A - B[:, others] @ K[others, :]
-    name = sys.input_labels[j]
-    return control.ss(Ac, B[:, [j]], K[[j], :], np.zeros((1, 1)), sys.dt,
-                      inputs=[f"{name}_in"], outputs=[f"{name}_out"], name=f"loop at {name}")
+    return feedback.loop_at_input(sys, K, channel)
 
 
 def frequency_grid(loop, points=4000, low=1e-3, high=1e4):
@@ -687,3 +740,26 @@ def step_specs(design, state, T=None, settling=0.02, rise=(0.1, 0.9)):
     peaks = {name: float(np.max(np.abs(y[k]))) for k, name in enumerate(cl.output_labels)}
     return {"rise_time": info["RiseTime"], "settling_time": info["SettlingTime"],
             "overshoot": info["Overshoot"], "peaks": peaks}
+
+
+# ------------------------------------------------- designs in their own modules
+
+_ELSEWHERE = {"kalman": "estimation", "lqg": "estimation", "Estimator": "estimation", "LQGDesign": "estimation",
+              "lqi": "integral", "LQIDesign": "integral", "closed_loop_with": "feedback",
+              "controller_of": "feedback", "sweep": "sweep", "plot_sweep": "sweep",
+              "transfer_function": "transfer", "minimal_channel": "transfer", "subsystem": "transfer",
+              "DesignError": "checks"}
+
+
+def __getattr__(name):
+    # imported on first use: those modules build on this one
+    module = _ELSEWHERE.get(name)
+    if module is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    import importlib
+
+    return getattr(importlib.import_module(f"{__package__}.{module}"), name)
+
+
+def __dir__():
+    return sorted(list(globals()) + list(_ELSEWHERE))
