@@ -9,6 +9,7 @@ import argparse
 import importlib
 import sys
 
+from .. import __version__
 from ..errors import SimulationError, UserError
 
 SUBCOMMANDS = ("build", "simulate", "pack", "linearize", "montecarlo")
@@ -19,6 +20,7 @@ def _make_parser():
         prog="rotorfmu",
         description="Multirotor FMUs, SSP systems and their co-simulation.",
     )
+    parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND")
     for name in SUBCOMMANDS:
         module = importlib.import_module(f"{__name__}.{name}")

@@ -3,8 +3,9 @@
 from pathlib import Path
 
 from ..errors import SimulationError, UserError
+from ..paths import default_system
 
-DEFAULT_SYSTEM = Path(__file__).resolve().parents[2] / "ssp" / "quadrotor.ssd"
+DEFAULT_SYSTEM = default_system()
 DEFAULT_OUT, DEFAULT_PLOT = "results.csv", "results.png"
 
 

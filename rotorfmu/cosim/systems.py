@@ -23,13 +23,14 @@ import math
 from pathlib import Path
 
 from ..models.integrators import rk4_substeps
+from ..paths import systems_dir
 from ..vehicles import VEHICLES, get
 from ..vehicles.ssv import hover_speed, ssv_paths, vehicle_parameter_set, write_vehicle_ssvs
 from .ssd import (Component, Connection, Connector, DefaultExperiment, ParameterBinding, SystemStructure,
                   write_ssd)
 from .ssv import ParameterSet, write_ssv
 
-REPOSITORY_SSP = Path(__file__).resolve().parents[2] / "ssp"
+REPOSITORY_SSP = systems_dir()
 UNITS = {"m": {"m": 1}, "m/s": {"m": 1, "s": -1}, "m/s2": {"m": 1, "s": -2}, "1": {},
          "rad/s": {"rad": 1, "s": -1}, "rad/s2": {"rad": 1, "s": -2}}
 # Relative command offsets per rotor: rotors 1 and 4 (the left side of RotorPy's
