@@ -4,9 +4,9 @@
 #
 #   .ci/install_smoke.sh [wheel|sdist]    (default: wheel)
 #
-# Run with the CI venv active: `python -m build` comes from it, and the fresh venv takes
-# the dependencies from it (a .pth line naming its site-packages) so that nothing is
-# downloaded twice; rotorfmu itself comes only from the distribution under test.
+# Run with the CI venv active (`python -m build` is installed into it). The fresh venv gets
+# the distribution with its declared dependencies and nothing else, so a dependency missing
+# from pyproject.toml fails here (about 40 s of pip on two cores, then the checks).
 set -euo pipefail
 kind="${1:-wheel}"
 root="$(cd "$(dirname "$0")/.." && pwd)"
@@ -23,11 +23,8 @@ case "$kind" in
 esac
 echo "built $(cd "$work/dist" && ls | tr '\n' ' ')"
 
-deps="$(python -c 'import sysconfig; print(sysconfig.get_paths()["purelib"])')"
 python -m venv "$work/venv"
-venv_site="$("$work/venv/bin/python" -c 'import sysconfig; print(sysconfig.get_paths()["purelib"])')"
-echo "$deps" >"$venv_site/zz_rotorfmu_ci_dependencies.pth"
-"$work/venv/bin/python" -m pip install --quiet --no-deps "${dist[0]}"
+"$work/venv/bin/python" -m pip install --quiet "${dist[0]}" >"$work/pip.log" 2>&1 || { cat "$work/pip.log"; exit 1; }
 "$work/venv/bin/python" -m pip check
 
 mkdir "$work/empty"
