@@ -1,0 +1,55 @@
+"""Packaging: one version, the shipped systems, and the FMU folder they name.
+
+The installed wheel itself is exercised by ``.ci/install_smoke.sh`` (a fresh venv, an
+empty folder); these tests check, in the checkout, what that relies on.
+"""
+
+import glob
+import subprocess
+import sys
+from importlib.metadata import version
+from pathlib import Path
+
+import pytest
+
+import rotorfmu
+from rotorfmu import build
+from rotorfmu.cosim.provision import build_on_demand
+from rotorfmu.paths import default_system, shipped_fmu_dir, systems_dir
+
+tomllib = pytest.importorskip("tomllib")  # the standard library from Python 3.11 on
+REPO = Path(__file__).resolve().parents[1]
+PYPROJECT = tomllib.loads((REPO / "pyproject.toml").read_text(encoding="utf-8"))
+
+
+def test_version_has_one_source():
+    assert "version" not in PYPROJECT["project"] and "version" in PYPROJECT["project"]["dynamic"]
+    assert PYPROJECT["tool"]["setuptools"]["dynamic"]["version"] == {"attr": "rotorfmu.__version__"}
+    out = subprocess.run([sys.executable, "-m", "rotorfmu", "--version"], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == f"rotorfmu {rotorfmu.__version__}"
+    assert version("rotorfmu") == rotorfmu.__version__
+
+
+def test_systems_dir_is_the_repositorys_ssp():
+    assert (REPO / "rotorfmu" / "ssp").is_symlink()
+    assert systems_dir() == (REPO / "ssp").resolve()
+    assert default_system() == (REPO / "ssp" / "quadrotor.ssd").resolve()
+    assert shipped_fmu_dir() == (REPO / "fmus" / "build").resolve()
+
+
+def test_package_data_ships_every_file_under_ssp():
+    patterns = PYPROJECT["tool"]["setuptools"]["package-data"]["rotorfmu"]
+    package = REPO / "rotorfmu"
+    shipped = {Path(p) for pattern in patterns if pattern.startswith("ssp/")
+               for p in glob.glob(pattern, root_dir=package, recursive=True)}
+    present = {p.relative_to(package) for p in (package / "ssp").rglob("*") if p.is_file()}
+    assert present and present == shipped, sorted(map(str, present ^ shipped))
+
+
+def test_the_shipped_systems_fmu_folder_stands_for_rotorfmus(tmp_path, monkeypatch):
+    monkeypatch.setenv("ROTORFMU_FMU_DIR", str(tmp_path))
+    named = shipped_fmu_dir() / "Motors.fmu"
+    built = build_on_demand(named)
+    assert built == tmp_path / "Motors.fmu" == build.fmu_path("Motors") and built.is_file()
+    stranger = shipped_fmu_dir() / "NotOurs.fmu"
+    assert build_on_demand(stranger) == stranger
