@@ -110,7 +110,7 @@ def environment():
     sim = Environment(vehicle=Multirotor(crazyflie, initial_state=start), controller=SE3Control(crazyflie),
                       trajectory=HoverTraj())
     result = sim.run(t_final=1.0)
-    assert len(result["time"]) == 101, len(result["time"])
+    assert abs(result["time"][-1] - 1.0) < 0.011, result["time"][-1]
     assert np.abs(result["state"]["x"]).max() < 1e-3, "hover drifted"
 
 
