@@ -12,7 +12,7 @@ import sys
 from .. import __version__
 from ..errors import SimulationError, UserError
 
-SUBCOMMANDS = ("build", "simulate", "pack", "linearize", "montecarlo")
+SUBCOMMANDS = ("build", "simulate", "pack", "linearize", "montecarlo", "sweep")
 
 
 def _make_parser():
