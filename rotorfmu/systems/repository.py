@@ -23,6 +23,7 @@ import math
 from pathlib import Path
 
 from ..models.integrators import rk4_substeps
+from ..paths import systems_dir
 from ..vehicles import VEHICLES, get
 from ..vehicles.fmu_parameters import SE3_ATTITUDE_GAINS, indexed
 from ..vehicles.ssv import hover_speed, ssv_paths, write_vehicle_ssvs
@@ -31,7 +32,7 @@ from .components import ComponentDescription
 from .ports import VEHICLE_OUTPUTS, ports
 from .quadrotor import DEFAULT_SENSORS, IMU_DEFAULTS, MOCAP_DEFAULTS, SCRIPTS, system_connections
 
-REPOSITORY_SSP = Path(__file__).resolve().parents[2] / "ssp"
+REPOSITORY_SSP = systems_dir()
 # Relative command offsets per rotor: rotors 1 and 4 (the left side of RotorPy's
 # quad-X) a little faster, so the vehicle rolls right and drifts to -y.
 OPEN_LOOP_ASYMMETRY = (1e-4, 0.0, 0.0, 1e-4)
