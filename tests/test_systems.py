@@ -78,3 +78,17 @@ def test_unknown_port_in_a_rule_is_a_user_error():
     rule = Rule("vehicle", "wind", PortGroup("typo", ("positon",)))
     with pytest.raises(UserError, match="no variable 'positon'"):
         connect([rule], {"vehicle": ports("multirotor"), "wind": ports("wind")})
+
+
+def test_the_figure_finds_the_vehicle_by_its_component_name_not_by_its_variables(tmp_path):
+    from rotorfmu.cosim.plots import plot_results
+    from rotorfmu.systems.plots import quadrotor_panels
+
+    names = [f"{c}.{v}[{i}]" for c in ("vehicle", "body") for v, n in (("x", 3), ("q", 4)) for i in range(1, n + 1)]
+    values = np.tile([1.0, 2.0, 3.0, 0.0, 0.0, 0.0, 1.0] * 2, (5, 1))
+    results = Results(np.arange(5) * 0.1, names, values)
+    panels = dict(quadrotor_panels(results))
+    assert [label for label, *_ in panels["position (m)"]] == ["x[1]", "x[2]", "x[3]"]
+    renamed = Results(results.time, [n.replace("vehicle.", "craft.") for n in names], values)
+    assert dict(quadrotor_panels(renamed))["position (m)"] == []  # "body" and "craft" have x and q: no guess
+    assert plot_results(renamed, tmp_path / "generic.png").stat().st_size > 1000

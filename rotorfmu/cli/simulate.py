@@ -80,6 +80,6 @@ def _write(results, args, system):
     if args.out:
         results.to_csv(args.out)
     if args.plot and len(results):
-        from ..cosim.plots import plot_results
+        from ..systems.plots import plot_results
 
         plot_results(results, args.plot, title=system.name)

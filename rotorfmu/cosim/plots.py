@@ -1,34 +1,21 @@
-"""Figures of a run: position (and desired), attitude, rotor speeds and wind, against time."""
+"""Figures of a run: panels of recorded variables against time, as the caller names them.
+
+The engine does not know what the components are: :func:`plot_results` draws the
+panels it is given (:mod:`rotorfmu.systems.plots` names the quadrotor's: position and
+desired position, attitude, rotor speeds, wind), and without any, the first recorded
+columns.
+"""
 
 import numpy as np
 
 
-def _vehicle(results):
-    """The component with both a position ``x`` and an attitude ``q`` (the vehicle), else None."""
-    for name in results.names:
-        component, _, variable = name.partition(".")
-        if variable == "x[1]" and f"{component}.q[1]" in results:
-            return component
-    return None
-
-
-def _reference(results, vehicle):
-    """The component with a position ``x`` and its derivative ``x_dot`` but no attitude (a trajectory), else None."""
-    for name in results.names:
-        component, _, variable = name.partition(".")
-        if variable == "x[1]" and component != vehicle and f"{component}.x_dot[1]" in results \
-                and f"{component}.q[1]" not in results:
-            return component
-    return None
-
-
-def _find(results, suffix, component=None):
-    """Names of the columns ``<component>.<suffix>[i]`` (of ``component`` or the first that has them)."""
-    for name in results.names:
-        if name.endswith(f".{suffix}[1]") and (component is None or name.startswith(component + ".")):
-            prefix = name[: -len("[1]")]
-            return [n for n in results.names if n.startswith(prefix + "[") and n[len(prefix) + 1:-1].isdigit()]
-    return []
+def columns(results, component, base):
+    """The recorded names ``<component>.<base>[i]`` (or ``<component>.<base>``) in order; [] if none."""
+    scalar = f"{component}.{base}"
+    if scalar in results.names:
+        return [scalar]
+    prefix = scalar + "["
+    return [n for n in results.names if n.startswith(prefix) and n[len(prefix):-1].replace(",", "").isdigit()]
 
 
 def euler_angles(q):
@@ -40,14 +27,21 @@ def euler_angles(q):
     return roll, pitch, yaw
 
 
-def plot_results(results, path, title=None):
+def plot_results(results, path, title=None, panels=None):
     """Save a figure of ``results`` to ``path`` (PNG via matplotlib's Agg backend).
 
-    Panels: position ``x[1..3]`` (with a trajectory's ``x[1..3]`` dashed as the desired
-    position), attitude (roll, pitch, yaw from ``q[1..4]``), the rotor speeds
-    ``rotor_speeds[i]`` and the wind ``wind[1..3]``; panels whose variables were not
-    recorded are left out, and a results set with none of them gets one panel of its
-    first columns.
+    Parameters
+    ----------
+    results : rotorfmu.cosim.results.Results
+    path : path-like
+    title : str, optional
+    panels : list of (str, list), optional
+        ``(y label, lines)`` per panel, each line ``(label, values[, matplotlib style])``;
+        panels without lines are left out. Default: one panel of the first 8 columns.
+
+    Returns
+    -------
+    path
     """
     import matplotlib
 
@@ -55,29 +49,9 @@ def plot_results(results, path, title=None):
     import matplotlib.pyplot as plt
 
     t = results.time
-    panels = []
-    vehicle = _vehicle(results)
-    position = _find(results, "x", vehicle)
-    if position:
-        lines = [(n.split(".", 1)[1], results[n]) for n in position]
-        reference = _reference(results, vehicle)
-        if reference is not None:
-            lines += [(f"{n.split('.', 1)[1]} desired", results[n], "--")
-                      for n in _find(results, "x", reference)]
-        panels.append(("position (m)", lines))
-    quaternion = _find(results, "q", vehicle)
-    if len(quaternion) == 4:
-        angles = euler_angles(np.column_stack([results[n] for n in quaternion]))
-        panels.append(("attitude (deg)", [(label, np.degrees(a)) for label, a in zip(("roll", "pitch", "yaw"), angles)]))
-    rotors = _find(results, "rotor_speeds")
-    rotors = [n for n in rotors if np.any(results[n] != 0.0)]  # unused rotor slots stay at 0
-    if rotors:
-        panels.append(("rotor speed (rad/s)", [(n.split(".", 1)[1], results[n]) for n in rotors]))
-    wind = _find(results, "wind")
-    if wind:
-        panels.append(("wind (m/s)", [(n.split(".", 1)[1], results[n]) for n in wind]))
+    panels = [(label, lines) for label, lines in (panels or []) if lines]
     if not panels:
-        panels.append(("value", [(n, results[n]) for n in results.names[:8]]))
+        panels = [("value", [(n, results[n]) for n in results.names[:8]])]
     fig, axes = plt.subplots(len(panels), 1, sharex=True, figsize=(8, 2.6 * len(panels)), squeeze=False)
     for ax, (label, lines) in zip(axes[:, 0], panels):
         colours = {}

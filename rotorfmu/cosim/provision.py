@@ -26,8 +26,8 @@ def build_on_demand(path):
     if ours:
         return build.build_fmu(path.stem)
     if path.parent.name == "native":  # rotorfmu.native's FMUs live in <build folder>/native/
-        from ..native.provision import build_native_on_demand, is_native_path
+        from ..native import build as native
 
-        if is_native_path(path):
-            return build_native_on_demand(path)
+        if native.is_native_path(path):
+            return native.build_native_fmu(path.stem)
     return path

@@ -232,3 +232,14 @@ def build_all_native(out_dir=None, force=False, report=None):
         if report is not None:
             report(identifier, paths[identifier], built)
     return paths
+
+
+def is_native_path(path):
+    """True if ``path`` is where :mod:`rotorfmu.native.build` puts a native FMU of ours."""
+    path = Path(path)
+    if path.stem not in MODELS:
+        return False
+    try:
+        return fmu_path(path.stem).resolve() == path.resolve()
+    except Exception:
+        return False

@@ -5,17 +5,7 @@ from pathlib import Path
 from .. import build as python_build
 from ..cosim.provision import build_on_demand
 from . import build
-
-
-def is_native_path(path):
-    """True if ``path`` is where :mod:`rotorfmu.native.build` puts a native FMU of ours."""
-    path = Path(path)
-    if path.stem not in build.MODELS:
-        return False
-    try:
-        return build.fmu_path(path.stem).resolve() == path.resolve()
-    except Exception:
-        return False
+from .build import is_native_path
 
 
 def build_native_on_demand(path):
