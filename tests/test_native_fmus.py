@@ -20,16 +20,17 @@ ROOT = Path(__file__).resolve().parents[1]
 PLANT = ROOT / "ssp" / "quadrotor_plant.ssd"
 HOVER = 1788.5505426121624
 PLANT_FMUS = ("Multirotor", "Motors")
+ALL = tuple(native_build.MODELS)
 
 
 @pytest.fixture(scope="module")
 def native():
-    return {name: native_build.build_native_fmu(name) for name in PLANT_FMUS}
+    return {name: native_build.build_native_fmu(name) for name in ALL}
 
 
 @pytest.fixture(scope="module")
 def twins():
-    return {name: build.build_fmu(name) for name in PLANT_FMUS}
+    return {name: build.build_fmu(name) for name in ALL}
 
 
 @pytest.fixture
@@ -47,7 +48,7 @@ def pair(native, twins):
         b.free()
 
 
-@pytest.mark.parametrize("name", PLANT_FMUS)
+@pytest.mark.parametrize("name", ALL)
 def test_binary_links_libc_and_libm_only(native, name, tmp_path):
     with zipfile.ZipFile(native[name]) as z:
         z.extract(f"binaries/linux64/{name}.so", tmp_path)
@@ -64,7 +65,7 @@ def test_binary_links_libc_and_libm_only(native, name, tmp_path):
     assert validate_fmu(str(native[name])) == []
 
 
-@pytest.mark.parametrize("name", PLANT_FMUS)
+@pytest.mark.parametrize("name", ALL)
 def test_variables_are_the_twins(native, twins, name):
     a = fmpy.read_model_description(str(native[name]))
     b = fmpy.read_model_description(str(twins[name]))
@@ -128,6 +129,20 @@ BAD = [
     ("Motors", {"motor_noise_std": -1.0}),
     ("Motors", {"rotor_speed_min": 3000.0}),
     ("Motors", {"rotor_speeds0": [0.0, float("inf")]}),
+    ("SE3Controller", {"kp_att": -1.0}),
+    ("SE3Controller", {"kd_pos": [4.0, float("nan")]}),
+    ("SE3Controller", {"k_eta": 0.0}),
+    ("Trajectory", {"kind": 7}),
+    ("Trajectory", {"kind": 1, "radius": [1.0, float("inf")]}),
+    ("Trajectory", {"yaw_mode": 5}),
+    ("IMU", {"sampling_rate": 0.0}),
+    ("IMU", {"gyro_random_walk": [0.0, -1.0]}),
+    ("IMU", {"R_BS": [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, -1.0]}),
+    ("IMU", {"R_BS": [1.0, 0.1, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]}),
+    ("Mocap", {"vel_artifact_prob": 2.0}),
+    ("Mocap", {"att_noise_density": [-1.0]}),
+    ("Wind", {"kind": 6}),
+    ("Wind", {"kind": 2, "phase": [float("nan")]}),
 ]
 
 
@@ -249,3 +264,132 @@ def test_cli_builds_native_fmus(native, capsys):
 def test_a_system_naming_native_fmus_builds_them_on_demand(native):
     path = native["Motors"]
     assert build_on_demand(path) == path
+
+
+NATIVE_SYSTEM = ROOT / "ssp" / "quadrotor_native.ssd"
+
+
+def test_native_system_is_the_default_system_on_native_fmus():
+    from rotorfmu.native.systems import native_text
+
+    assert NATIVE_SYSTEM.read_text() == native_text((ROOT / "ssp" / "quadrotor.ssd").read_text())
+
+
+def test_native_system_flies_the_circle_as_the_pythonfmu_system(native, twins):
+    ours = load_system(NATIVE_SYSTEM)
+    assert {c.name: c.fmu.parent.name for c in ours.components} == {
+        "vehicle": "native", "motors": "native", "controller": "native", "trajectory": "native", "wind": "native",
+        "imu": "native", "mocap": "native"}
+    a, b = simulate(ROOT / "ssp" / "quadrotor.ssd"), simulate(ours)
+    assert a.time[-1] == b.time[-1] == 10.0
+    xa = np.column_stack([a[f"vehicle.x[{i}]"] for i in (1, 2, 3)])
+    xb = np.column_stack([b[f"vehicle.x[{i}]"] for i in (1, 2, 3)])
+    assert np.max(np.linalg.norm(xa[:, :2], axis=1)) > 1.4  # it flew the circle
+    assert np.max(np.linalg.norm(xa - xb, axis=1)) < 1e-9
+
+
+def test_controller_equals_the_twin_at_random_states(pair, rng):
+    a, b = pair("SE3Controller")
+    a.init(), b.init()
+    for _ in range(20):
+        q = rng.normal(size=4)
+        inputs = dict(x=rng.normal(size=3), v=rng.normal(size=3), q=q / np.linalg.norm(q), w=rng.normal(size=3),
+                      flat_x=rng.normal(size=3), flat_x_dot=rng.normal(size=3), flat_x_ddot=rng.normal(size=3),
+                      flat_yaw=rng.uniform(-3, 3), flat_yaw_dot=rng.normal())
+        for inst in (a, b):
+            inst.set(**inputs)
+        for name in ("cmd_motor_speeds", "cmd_motor_thrusts", "cmd_moment", "cmd_w", "cmd_v", "cmd_acc"):
+            np.testing.assert_allclose(a.get(name), b.get(name), rtol=1e-11, atol=1e-12, err_msg=name)
+        qa, qb = np.array(a.get("cmd_q")), np.array(b.get("cmd_q"))
+        assert min(np.max(np.abs(qa - qb)), np.max(np.abs(qa + qb))) < 1e-12
+
+
+@pytest.mark.parametrize("parameters", [dict(kind=1, yaw_bool=True, radius=[1.5, 0.5, 0.2], freq=[0.2, 0.3, 0.1],
+                                             center=[0.1, 0.2, 1.0]),
+                                        dict(kind=2, yaw_bool=True, A=2.0, B=0.5, a=0.7, b=1.3, delta=0.3,
+                                             height=1.0),
+                                        dict(kind=0, x0=[1.0, 2.0, 3.0])], ids=["circle", "lissajous", "hover"])
+def test_trajectory_equals_the_twin(native, twins, parameters):
+    a = Instance(native["Trajectory"], start_time=0.5, **parameters).init()
+    b = Instance(twins["Trajectory"], start_time=0.5, **parameters).init()
+    names = ("x", "x_dot", "x_ddot", "x_dddot", "x_ddddot", "yaw", "yaw_dot", "yaw_ddot")
+    for _ in range(50):
+        for name in names:
+            np.testing.assert_allclose(a.get(name), b.get(name), rtol=1e-14, atol=1e-14, err_msg=name)
+        a.step(0.037), b.step(0.037)
+    a.free(), b.free()
+
+
+def test_sensors_without_noise_equal_the_twins(pair, rng):
+    quiet_imu = dict(accel_noise_density=[0.0] * 3, gyro_noise_density=[0.0] * 3, p_BS=[0.01, -0.02, 0.005],
+                     accel_bias0=[0.1, 0.0, -0.1], sampling_rate=50.0,
+                     R_BS=[0.0, -1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0])
+    quiet_mocap = dict(pos_noise_density=[0.0] * 3, vel_noise_density=[0.0] * 3, att_noise_density=[0.0] * 3,
+                       rate_noise_density=[0.0] * 3, sampling_rate=50.0)
+    imu, mocap = pair("IMU", **quiet_imu), pair("Mocap", **quiet_mocap)
+    for inst in (*imu, *mocap):
+        inst.init()
+    for k in range(12):
+        q = rng.normal(size=4)
+        state = dict(q=q / np.linalg.norm(q), w=rng.normal(size=3))
+        for inst in imu:
+            inst.set(**state, v_dot=[0.1 * k, 0.0, 0.2], w_dot=[1.0, -2.0, 0.5])
+        for inst in mocap:
+            inst.set(**state, x=[k, 1.0, 2.0], v=[0.5, 0.0, -k])
+        for name in ("accel", "gyro", "accel_true", "gyro_true"):
+            np.testing.assert_allclose(imu[0].get(name), imu[1].get(name), rtol=1e-13, atol=1e-14, err_msg=name)
+        for name in ("x_measured", "v_measured", "q_measured", "w_measured"):
+            np.testing.assert_allclose(mocap[0].get(name), mocap[1].get(name), rtol=1e-13, atol=1e-14,
+                                       err_msg=name)
+        for inst in (*imu, *mocap):
+            inst.step(0.01)  # at 50 Hz every other point takes a sample: the outputs hold in between
+
+
+def test_imu_noise_mean_and_variance(native):
+    """Hovering level: accel = (0, 0, g) + sigma n with sigma = density sqrt(f_s / 2)."""
+    density, rate, samples = 0.002, 100.0, 3000
+    inst = Instance(native["IMU"], accel_noise_density=[density] * 3, gyro_noise_density=[0.0] * 3,
+                    sampling_rate=rate, seed=5).init()
+    errors = []
+    for _ in range(samples):
+        errors.append(np.array(inst.get("accel")) - [0.0, 0.0, 9.81])
+        inst.step(0.01)
+    errors = np.array(errors)
+    sigma = density * np.sqrt(rate / 2)
+    n = len(errors)
+    assert np.all(np.abs(errors.mean(axis=0)) < 4 * sigma / np.sqrt(n))
+    assert np.all(np.abs(errors.var(axis=0) / sigma**2 - 1) < 4 * np.sqrt(2 / n))
+    assert abs(np.corrcoef(errors[:, 0], errors[:, 1])[0, 1]) < 4 / np.sqrt(n)
+    inst.free()
+
+
+def test_mocap_streams_differ_from_the_imus_for_one_seed(native):
+    """Each FMU seeds its generator with its own stream name: one --seed, independent noise."""
+    imu = Instance(native["IMU"], accel_noise_density=[1.0] * 3, seed=1).init()
+    mocap = Instance(native["Mocap"], pos_noise_density=[1.0] * 3, seed=1).init()
+    a = np.array(imu.get("accel")) - [0.0, 0.0, 9.81]
+    b = np.array(mocap.get("x_measured"))
+    assert not np.allclose(a / np.sqrt(50.0), b / np.sqrt(50.0))
+    imu.free(), mocap.free()
+
+
+def test_wind_sinusoid_equals_the_twin(pair):
+    a, b = pair("Wind", kind=2, mean=[1.0, 0.0, -0.5], amplitudes=[1.0, 2.0, 0.5], frequencies=[0.5, 0.2, 1.0],
+                phase=[0.0, 0.3, 0.1], lead_time=0.01)
+    a.init(), b.init()
+    for _ in range(40):
+        np.testing.assert_allclose(a.get("wind"), b.get("wind"), rtol=1e-14, atol=1e-15)
+        a.step(0.01), b.step(0.01)
+
+
+@pytest.mark.parametrize("name, parameters, culprit", [
+    ("Trajectory", {"kind": 4}, "kind = 4 violates kind in (0, 1, 2) for the native Trajectory"),
+    ("Trajectory", {"kind": 1, "yaw_mode": 1}, "yaw_mode = 1 violates yaw_mode = 0"),
+    ("Wind", {"kind": 4}, "kind = 4 violates kind in (0, 1, 2) for the native Wind"),
+])
+def test_what_the_native_fmus_do_not_model_is_refused_by_name(native, name, parameters, culprit):
+    inst = Instance(native[name], **parameters)
+    with pytest.raises(Exception):
+        inst.init()
+    assert inst.errors()[0].startswith(culprit)
+    inst.free()

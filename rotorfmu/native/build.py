@@ -38,13 +38,18 @@ from .description import derivative_variables, native_description
 
 PACKAGE = Path(__file__).resolve().parent
 C_DIR = PACKAGE / "c"
-RUNTIME_FILES = ("rf_model.h", "rf_fmi2.c", "rf_runtime.c", "rf_vehicle.h", "rf_vehicle.c")
+RUNTIME_FILES = ("rf_model.h", "rf_fmi2.c", "rf_runtime.c", "rf_vehicle.h", "rf_vehicle.c", "rf_sampling.h")
 RUNTIME_SOURCES = ("rf_fmi2.c", "rf_runtime.c", "rf_vehicle.c")
 
 # model identifier -> module of rotorfmu.native.models
 MODELS = {
     "Multirotor": "multirotor",
     "Motors": "motors",
+    "SE3Controller": "se3_controller",
+    "Trajectory": "trajectory",
+    "IMU": "imu",
+    "Mocap": "mocap",
+    "Wind": "wind",
 }
 
 
@@ -135,7 +140,9 @@ def write_sources(identifier, folder, guid):
         derivatives = derivative_variables(table, states)
         computed.update(range(len(variables), len(variables) + len(derivatives)))
         variables += derivatives
-    (folder / f"{identifier}_vars.h").write_text(cgen.vars_header(identifier, guid, variables, computed, work))
+    constants = module.constants(values) if hasattr(module, "constants") else None
+    (folder / f"{identifier}_vars.h").write_text(cgen.vars_header(identifier, guid, variables, computed, work,
+                                                                  constants))
     for name in RUNTIME_FILES + (module.MODEL_FILE,):
         shutil.copyfile(C_DIR / name, folder / name)
     return list(RUNTIME_SOURCES) + [module.MODEL_FILE, f"{identifier}_equations.c"]

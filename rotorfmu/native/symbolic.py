@@ -58,3 +58,27 @@ def generate(functions, folder, basename):
     generator.generate(str(folder) + "/")
     return (max(f.sz_iw() for f in functions), max(f.sz_w() for f in functions),
             max(f.sz_arg() for f in functions), max(f.sz_res() for f in functions))
+
+
+def block(V, assignments):
+    """The values of a contiguous run of the table's variables, as one list of expressions.
+
+    ``assignments`` maps base names to their new expressions (a list for a vector; a
+    shorter list fills the first elements). The run spans the lowest to the highest
+    value reference named; elements not assigned keep their start value.
+
+    Returns
+    -------
+    (int, list)
+        The first value reference and the expressions, in value-reference order.
+    """
+    table = V.table
+    slots = {}
+    for base, expressions in assignments.items():
+        slot = table.slots[base]
+        first = slot if isinstance(slot, int) else slot.start
+        expressions = expressions if isinstance(expressions, (list, tuple)) else [expressions]
+        for k, e in enumerate(expressions):
+            slots[first + k] = e
+    first, last = min(slots), max(slots)
+    return first, [slots.get(vr, table.variables[vr].start) for vr in range(first, last + 1)]

@@ -77,6 +77,8 @@ int rf_check_positive(rf_instance *inst, int vr);
 int rf_check_non_negative(rf_instance *inst, int vr);
 int rf_check_integer_between(rf_instance *inst, int vr, int lower, int upper);
 int rf_check_each_finite(rf_instance *inst, int first_vr, int count, const char *base);
+int rf_check_each_non_negative(rf_instance *inst, int first_vr, int count);
+int rf_check_each_positive(rf_instance *inst, int first_vr, int count);
 
 /* The portable noise generator: xoshiro256** (Blackman and Vigna), seeded through
    splitmix64 from the FMU's seed and its stream name; normals by Marsaglia's polar

@@ -119,6 +119,20 @@ int rf_check_each_finite(rf_instance *inst, int first_vr, int count, const char 
     return RF_OK;
 }
 
+int rf_check_each_non_negative(rf_instance *inst, int first_vr, int count) {
+    int i;
+    for (i = 0; i < count; i++)
+        if (rf_check_non_negative(inst, first_vr + i)) return RF_ERROR;
+    return RF_OK;
+}
+
+int rf_check_each_positive(rf_instance *inst, int first_vr, int count) {
+    int i;
+    for (i = 0; i < count; i++)
+        if (rf_check_positive(inst, first_vr + i)) return RF_ERROR;
+    return RF_OK;
+}
+
 /* --- xoshiro256** seeded by splitmix64 ---------------------------------------------- */
 
 static uint64_t splitmix64(uint64_t *x) {

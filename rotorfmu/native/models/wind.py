@@ -1,0 +1,28 @@
+"""The native Wind: kinds none, constant and sinusoid of :mod:`rotorfmu.models.wind` on symbols.
+
+``Wind_profile(v, t)`` is the time-dependent part at time t (the sinusoid, zero
+otherwise) and ``Wind_outputs(v, profile)`` the output (``mean`` + profile; zero for
+kind none). The ladder, Dryden and tunnel kinds are evaluated on floats by the
+equations (timers and levels, a series in the discretisation, a branch on the
+position), so the native Wind refuses them by name; the pythonfmu twin has them.
+"""
+
+import casadi as ca
+
+from ...models.wind import sinusoid_wind
+from ..symbolic import function
+
+IDENTIFIER = "Wind"
+MODEL_FILE = "wind_model.c"
+NONE, CONSTANT, SINUSOID = 0, 1, 2
+
+
+def functions(V):
+    t = ca.SX.sym("t")
+    profile = ca.SX.sym("profile", 3)
+    kind = V("kind")
+    wave = sinusoid_wind(t + V("lead_time"), V("amplitudes"), V("frequencies"), V("phase"))
+    profile_now = [ca.if_else(kind == SINUSOID, c, 0.0) for c in wave]
+    wind = [ca.if_else(kind == NONE, 0.0, m + profile[i]) for i, m in enumerate(V("mean"))]
+    return [function("Wind_profile", [V.symbol, t], [profile_now], ["v", "t"], ["profile"]),
+            function("Wind_outputs", [V.symbol, profile], [wind], ["v", "profile"], ["wind"])]
