@@ -47,7 +47,7 @@ from pathlib import Path
 from xml.etree import ElementTree
 
 from . import __version__
-from .errors import UserError
+from . import errors
 
 PACKAGE = Path(__file__).resolve().parent
 MODELS = PACKAGE / "models"
@@ -62,8 +62,7 @@ _CLASS = re.compile(r"^class\s+([A-Za-z_][A-Za-z0-9_]*)\s*\(\s*TableSlave\s*\)",
 _GUID = re.compile(rb'guid="\{?([0-9a-fA-F-]{36})\}?"')
 
 
-class BuildError(UserError):
-    """An FMU that could not be built, or that failed validation."""
+BuildError = errors.BuildError  # an FMU that could not be built, or that failed validation (rotorfmu.errors)
 
 
 # --- locating sources and outputs ------------------------------------------------------
@@ -142,7 +141,7 @@ def _identifier(name):
     for identifier, script in scripts.items():
         if name in (script.name, script.stem, script.name[:-len(SCRIPT_SUFFIX)]):
             return identifier
-    raise BuildError(f"unknown FMU {name!r}; known FMUs: {', '.join(scripts)}")
+    raise errors.UnknownNameError(f"unknown FMU {name!r}; known FMUs: {', '.join(scripts)}")
 
 
 def fmu_path(name, out_dir=None):

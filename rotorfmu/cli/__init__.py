@@ -10,7 +10,7 @@ import importlib
 import sys
 
 from .. import __version__
-from ..errors import SimulationError, UserError
+from ..errors import Error
 
 SUBCOMMANDS = ("build", "simulate", "pack", "linearize", "montecarlo", "sweep")
 
@@ -37,11 +37,8 @@ def main(argv=None):
         return 2
     try:
         args.run(args)
-    except UserError as error:
-        print(f"rotorfmu: error: {error}", file=sys.stderr)
-        return error.exit_code
-    except SimulationError as error:
-        print(f"rotorfmu: simulation stopped: {error}", file=sys.stderr)
+    except Error as error:  # UserError, SimulationError, BuildError, ...: each says its exit code and label
+        print(f"rotorfmu: {error.label}: {error}", file=sys.stderr)
         return error.exit_code
     except KeyboardInterrupt:
         print("rotorfmu: interrupted", file=sys.stderr)

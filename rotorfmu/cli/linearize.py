@@ -118,7 +118,7 @@ def _emit(text):
 
 def run(args):
     """Trim, linearise, print; raise UserError if there is no trim."""
-    from ..linear import linearize, trim
+    from ..linear import TrimError, linearize, trim
     from ..linear.analysis import controllability, modes
 
     for name, value in (("--speed", args.speed), ("--yaw", args.yaw), ("--wind", sum(args.wind))):
@@ -130,7 +130,10 @@ def run(args):
     chatter = []
     try:
         with _captured(chatter):
-            op = trim(args.vehicle, velocity=velocity, wind=tuple(args.wind), yaw=yaw)
+            try:
+                op = trim(args.vehicle, velocity=velocity, wind=tuple(args.wind), yaw=yaw)
+            except TrimError as error:  # the numerical library's ValueError: here the user's request
+                raise UserError(str(error)) from None
             sys_ = linearize(args.vehicle, op, motors=motors, wind_input=getattr(args, "wind_inputs", False))
     finally:
         if getattr(args, "verbose", False) and chatter and chatter[0].strip():

@@ -54,7 +54,7 @@ _BALANCE_ROWS = (3, 4, 5, 9, 10, 11)  # dv/dt and dw/dt in the 12-state derivati
 _TOLERANCE = 1e-9                     # m/s^2 and rad/s^2 left in the balance
 
 
-class TrimError(UserError):
+class TrimError(ValueError):
     """No steady flight exists at the requested condition.
 
     Attributes

@@ -33,6 +33,7 @@ from xml.etree import ElementTree
 from .. import __version__
 from .. import build as python_build
 from ..build import BuildError
+from ..errors import ToolchainError, UnknownNameError
 from . import cgen, symbolic, twins
 from .description import derivative_variables, native_description
 
@@ -56,7 +57,7 @@ MODELS = {
 def model_module(identifier):
     """The module of :mod:`rotorfmu.native.models` that generates ``identifier``."""
     if identifier not in MODELS:
-        raise BuildError(f"no native FMU {identifier!r}; native FMUs: {', '.join(MODELS)}")
+        raise UnknownNameError(f"no native FMU {identifier!r}; native FMUs: {', '.join(MODELS)}")
     return importlib.import_module(f"{__package__}.models.{MODELS[identifier]}")
 
 
@@ -152,7 +153,7 @@ def compile_binary(sources_dir, files, output):
     """``cc`` the sources into a shared library exporting only the FMI functions."""
     compiler = os.environ.get("CC", "cc")
     if shutil.which(compiler) is None:
-        raise BuildError(f"no C compiler ({compiler}): native FMUs need one (set CC)")
+        raise ToolchainError(f"no C compiler ({compiler}): native FMUs need one (set CC)")
     command = [compiler, "-shared", "-fPIC", "-O2", "-fvisibility=hidden", "-std=c99",
                "-I", str(sources_dir), "-I", str(fmi_headers()), "-o", str(output),
                *(str(sources_dir / f) for f in files), "-lm"]
