@@ -22,7 +22,7 @@ SSD = Path(__file__).resolve().parents[1] / "ssp" / "quadrotor.ssd"
 
 def rotorfmu(*args, cwd):
     return subprocess.run([sys.executable, "-m", "rotorfmu", *map(str, args)], capture_output=True, text=True,
-                          cwd=cwd, timeout=300)
+                          cwd=cwd, timeout=300, check=False)
 
 
 @pytest.fixture(scope="module")

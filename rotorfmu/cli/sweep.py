@@ -90,11 +90,10 @@ def interrupted(table, total, out, what):
 def run(args):
     """Check everything, run the sweep, write the CSV and the figure, print a summary."""
     from ..cli.simulate import parse_assignments
-    from ..studies import StudyInterrupted
+    from ..studies import StudyInterrupted, sweep
     from ..studies.design import parse_range
     from ..studies.output import check_outputs, write_csv
     from ..studies.plots import sweep_plot
-    from ..studies import sweep
 
     system = Path(args.system)
     if not system.is_file():

@@ -1,0 +1,21 @@
+"""Reinforcement learning on rotorfmu's FMU systems (RotorPy's ``rotorpy.learning``).
+
+:class:`QuadrotorEnv` is a ``gymnasium.Env`` with RotorPy's arguments, spaces, action
+scaling, rewards and ends; the modules mirror RotorPy's names
+(:mod:`.quadrotor_environments`, :mod:`.quadrotor_reward_functions`).
+"""
+
+from .quadrotor_environments import (
+                                         DEFAULT_RESET_OPTIONS,
+                                         QuadrotorEnv,
+                                         make_default_env,
+)
+from .quadrotor_reward_functions import (
+                                         hover_reward,
+                                         hover_reward_positive,
+                                         vec_hover_reward,
+                                         vec_hover_reward_positive,
+)
+
+__all__ = ["DEFAULT_RESET_OPTIONS", "QuadrotorEnv", "hover_reward", "hover_reward_positive", "make_default_env",
+           "vec_hover_reward", "vec_hover_reward_positive"]

@@ -1,0 +1,167 @@
+"""rotorfmu.learning.QuadrotorEnv: gymnasium's checker, seeded rollouts, AsyncVectorEnv, RotorPy's vehicle as truth."""
+
+import copy
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+from rotorfmu.errors import UserError
+from rotorfmu.learning import QuadrotorEnv, hover_reward, vec_hover_reward
+from rotorfmu.vehicles import crazyflie
+
+
+def rollout(env, seed, steps=200):
+    observation, _ = env.reset(seed=seed)
+    env.action_space.seed(seed)
+    observations, rewards = [observation], []
+    for _ in range(steps):
+        observation, reward, terminated, truncated, _ = env.step(env.action_space.sample())
+        observations.append(observation)
+        rewards.append(reward)
+        if terminated or truncated:
+            observation, _ = env.reset()
+            observations.append(observation)
+    return np.array(observations), np.array(rewards)
+
+
+@pytest.fixture(scope="module")
+def env():
+    e = QuadrotorEnv(control_mode="cmd_ctbr", max_time=1.0)
+    yield e
+    e.close()
+
+
+@pytest.mark.filterwarnings("ignore:.*Box observation space m:UserWarning")  # RotorPy's unbounded layout
+def test_gymnasiums_environment_checker_passes():
+    for mode in ("cmd_ctbr", "cmd_vel"):
+        e = QuadrotorEnv(control_mode=mode)
+        check_env(e, skip_render_check=True)
+        assert e.observation_space.shape == (13,) and e.observation_space.dtype == np.float32
+        assert e.action_space.shape == ((3,) if mode == "cmd_vel" else (4,))
+        e.close()
+
+
+def test_two_rollouts_with_one_seed_are_identical_and_resets_reuse_the_saved_system(env):
+    first, rewards = rollout(env, seed=5)
+    master = env._master
+    second, rewards_again = rollout(env, seed=5)
+    np.testing.assert_array_equal(first, second)
+    np.testing.assert_array_equal(rewards, rewards_again)
+    other, _ = rollout(env, seed=6)
+    assert not np.array_equal(first[0], other[0])
+    # 200 steps of 1 s episodes: resets restored one saved FMU state, never new instances
+    assert env._master is master and len(env._saved) == 1
+    fresh = QuadrotorEnv(control_mode="cmd_ctbr", max_time=1.0)
+    np.testing.assert_array_equal(rollout(fresh, seed=5)[0], first)
+    fresh.close()
+
+
+def test_random_starts_follow_rotorpys_reset_options(env):
+    observation, _ = env.reset(seed=1)
+    assert np.all(np.abs(observation[:3]) <= 2) and np.any(observation[:3] != 0)
+    np.testing.assert_array_equal(observation[3:], [0, 0, 0, 0, 0, 0, 1, 0, 0, 0])
+    observation, _ = env.reset(seed=1, options={"pos_bound": 0.5, "vel_bound": 1.0})
+    assert np.all(np.abs(observation[:6]) <= 1.0) and np.any(observation[3:6] != 0)
+    observation, _ = env.reset(options={"initial_states": "deterministic"})
+    np.testing.assert_array_equal(observation[:3], [0, 0, 0])
+    with pytest.raises(UserError, match="initial_states 'sideways'"):
+        env.reset(options={"initial_states": "sideways"})
+
+
+def test_a_2_process_async_vector_env_steps_like_the_single_env():
+    def make():
+        return QuadrotorEnv(control_mode="cmd_ctbr", max_time=1.0)
+
+    vector = gym.vector.AsyncVectorEnv([make, make])
+    try:
+        observations, _ = vector.reset(seed=[3, 4])
+        assert observations.shape == (2, 13)
+        actions = np.random.default_rng(0).uniform(-1, 1, (20, 2, 4)).astype(np.float32)
+        for a in actions:
+            observations, rewards, *_ = vector.step(a)
+        assert observations.shape == (2, 13) and rewards.shape == (2,)
+    finally:
+        vector.close()
+    single = make()
+    single.reset(seed=3)
+    for a in actions:
+        observation = single.step(a[0])[0]
+    np.testing.assert_array_equal(observation, observations[0])
+    single.close()
+
+
+ROTORPY_STATE = {"x": np.zeros(3), "v": np.zeros(3), "q": np.array([0.0, 0, 0, 1]), "w": np.zeros(3),
+                 "wind": np.zeros(3)}
+
+
+@pytest.mark.parametrize("mode, control", [
+    ("cmd_motor_speeds", lambda env, a: {"cmd_motor_speeds": env.rotor_speed_min + (a + 1) / 2
+                                         * (env.rotor_speed_max - env.rotor_speed_min)}),
+    ("cmd_ctbr", lambda env, a: {"cmd_thrust": 4 * (env.min_thrust + (a[0] + 1) / 2 * (env.max_thrust - env.min_thrust)),
+                                 "cmd_w": np.array([7, 7, 3]) * a[1:]}),
+    ("cmd_vel", lambda env, a: {"cmd_v": 2.0 * a}),
+])
+def test_the_vehicle_flies_as_rotorpys_multirotor_under_the_same_scaled_actions(mode, control):
+    """RotorPy's own vehicle (scipy RK45 at rtol 1e-10) stepped with RotorPy's scaling of the same actions."""
+    from rotorpy.vehicles.multirotor import Multirotor
+
+    env = QuadrotorEnv(control_mode=mode, max_time=2.0)
+    observation, _ = env.reset(options={"initial_states": "deterministic"})
+    hover = np.full(4, env.hover_speed)
+    truth = Multirotor(copy.deepcopy(crazyflie), initial_state={**ROTORPY_STATE, "rotor_speeds": hover},
+                       control_abstraction=mode, integrator_kwargs={"method": "RK45", "rtol": 1e-10, "atol": 1e-12})
+    state = {**copy.deepcopy(ROTORPY_STATE), "rotor_speeds": hover.copy()}
+    rng = np.random.default_rng(2)
+    size = env.action_space.shape[0]
+    for k in range(100):
+        a = np.clip(0.2 * rng.normal(size=size) + (0.1 if mode == "cmd_motor_speeds" else 0.0), -1, 1)
+        a = a.astype(np.float32)
+        np.testing.assert_allclose(env.rescale_action(a), np.concatenate(list(control(env, a.astype(float)).values()),
+                                                                         axis=None), rtol=1e-12)
+        observation, *_ = env.step(a)
+        state = truth.step(state, control(env, a.astype(float)), env.t_step)
+    env.close()
+    assert np.max(np.abs(observation[:3] - state["x"])) < 2e-6  # float32 observations: 2.4e-7 m at 3 m
+    assert np.max(np.abs(observation[3:6] - state["v"])) < 5e-6
+    assert np.max(np.abs(observation[6:10] - state["q"])) < 1e-5
+
+
+def test_episodes_end_on_rotorpys_conditions():
+    env = QuadrotorEnv(control_mode="cmd_motor_speeds", max_time=0.5)
+    env.reset(options={"initial_states": "deterministic"})
+    steps, truncated = 0, False
+    while not truncated:
+        _, _, terminated, truncated, info = env.step(np.zeros(4, dtype=np.float32) - 0.03)
+        steps += 1
+        assert not terminated
+    assert steps == 50 and info["t"] == pytest.approx(0.5)
+    env.close()
+    env = QuadrotorEnv(control_mode="cmd_motor_speeds", max_time=5.0)
+    env.reset(options={"initial_states": "deterministic"})
+    for steps in range(1, 1000):  # full throttle: up through the world's ceiling at z = 4 m
+        observation, _, terminated, truncated, info = env.step(np.ones(4, dtype=np.float32))
+        if terminated or truncated:
+            break
+    assert terminated and info["exit"] == "OUT_OF_BOUNDS" and observation[2] > 4.0 and steps < 200
+    env.close()
+
+
+def test_rewards_are_rotorpys():
+    o = np.zeros(13)
+    o[:3], o[3:6], o[10:13] = [3, 4, 0], [0, 0, 2], [1, 0, 0]
+    a = np.array([0.6, 0.8, 0, 0])
+    assert hover_reward(o, a) == pytest.approx(-(5 + 0.1 * 2 + 1e-5))
+    np.testing.assert_allclose(vec_hover_reward(np.stack([o, o]), np.stack([a, a])), 2 - (5 + 0.2 + 1e-5))
+
+
+def test_bad_arguments_name_the_culprit():
+    with pytest.raises(UserError, match="control_mode 'cmd_warp'"):
+        QuadrotorEnv(control_mode="cmd_warp")
+    with pytest.raises(UserError, match="render_mode '3D' is pending"):
+        QuadrotorEnv(render_mode="3D")
+    with pytest.raises(UserError, match="sim_rate"):
+        QuadrotorEnv(sim_rate=0)
+    with pytest.raises(UserError, match="before reset"):
+        QuadrotorEnv().step(np.zeros(3, dtype=np.float32))
