@@ -11,7 +11,6 @@ state and the command. See fmus/README.md.
 from rotorfmu_fmu_runtime import INPUT, OUTPUT, PARAMETER, TableSlave, integer, real, vector
 from rotorfmu_fmu_runtime.slots import MAX_ROTORS
 from rotorfmu_fmu_runtime.vehicle import allocation, check_vehicle, inertia, vehicle_variables
-from rotorfmu_models import checks
 from rotorfmu_models.control_abstractions import MODES, VehicleControlParams, cmd_motor_speeds
 
 COMMANDS = ("cmd_motor_speeds", "cmd_motor_thrusts", "cmd_thrust", "cmd_moment", "cmd_q", "cmd_w", "cmd_v",
@@ -28,12 +27,12 @@ class ControlAbstraction(TableSlave):
     VARIABLES = [
         integer("control_abstraction", PARAMETER,
                 "0 cmd_motor_speeds, 1 cmd_motor_thrusts, 2 cmd_ctbm, 3 cmd_ctbr, 4 cmd_ctatt, 5 cmd_vel, 6 cmd_acc",
-                start=0),
+                start=0, min=0, max=len(MODES) - 1),
         *vehicle_variables(),
-        real("k_w", PARAMETER, "body-rate gain of cmd_ctbr", "1/s", start=1.0),
-        real("k_v", PARAMETER, "velocity gain of cmd_vel", "1/s", start=10.0),
-        real("kp_att", PARAMETER, "attitude gain of cmd_ctatt, cmd_vel, cmd_acc", "1/s2", start=3000.0),
-        real("kd_att", PARAMETER, "body-rate damping of cmd_ctatt, cmd_vel, cmd_acc", "1/s", start=360.0),
+        real("k_w", PARAMETER, "body-rate gain of cmd_ctbr", "1/s", start=1.0, min=0.0),
+        real("k_v", PARAMETER, "velocity gain of cmd_vel", "1/s", start=10.0, min=0.0),
+        real("kp_att", PARAMETER, "attitude gain of cmd_ctatt, cmd_vel, cmd_acc", "1/s2", start=3000.0, min=0.0),
+        real("kd_att", PARAMETER, "body-rate damping of cmd_ctatt, cmd_vel, cmd_acc", "1/s", start=360.0, min=0.0),
         *vector(real, "x", 3, INPUT, "position, world (not used by any abstraction)", "m"),
         *vector(real, "v", 3, INPUT, "velocity, world", "m/s"),
         *vector(real, "q", 4, INPUT, "attitude quaternion (qx, qy, qz, qw), body to world", "1",
@@ -53,10 +52,7 @@ class ControlAbstraction(TableSlave):
     ]
 
     def check_parameters(self):
-        checks.integer_between("control_abstraction", self.value("control_abstraction"), 0, len(MODES) - 1)
         check_vehicle(self.value)
-        for name in GAINS:
-            checks.non_negative(name, self.value(name))
 
     def prepare(self):
         v = self.value

@@ -43,16 +43,16 @@ class IMU(TableSlave):
                    "applied consistently), white noise, bias random walk, own sampling rate, seeded")
 
     VARIABLES = [
-        real("sampling_rate", PARAMETER, "samples per second", "Hz", start=100.0),
+        real("sampling_rate", PARAMETER, "samples per second", "Hz", start=100.0, above=0.0),
         *vector(real, "accel_noise_density", 3, PARAMETER, "accelerometer white-noise density", "m/(s2.sqrt(Hz))",
-                start=0.038 ** 2),
+                start=0.038 ** 2, min=0.0),
         *vector(real, "accel_random_walk", 3, PARAMETER, "accelerometer bias random-walk density",
-                "m/(s3.sqrt(Hz))", start=0.0),
+                "m/(s3.sqrt(Hz))", start=0.0, min=0.0),
         *vector(real, "accel_bias0", 3, PARAMETER, "accelerometer bias at t0", "m/s2", start=0.0),
         *vector(real, "gyro_noise_density", 3, PARAMETER, "gyroscope white-noise density", "rad/(s.sqrt(Hz))",
-                start=0.01 ** 2),
+                start=0.01 ** 2, min=0.0),
         *vector(real, "gyro_random_walk", 3, PARAMETER, "gyroscope bias random-walk density", "rad/(s2.sqrt(Hz))",
-                start=0.0),
+                start=0.0, min=0.0),
         *vector(real, "gyro_bias0", 3, PARAMETER, "gyroscope bias at t0", "rad/s", start=0.0),
         *matrix(real, "R_BS", 3, 3, PARAMETER, "sensor axes in body coordinates (columns)", "1",
                 start=[(1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0)]),
@@ -74,9 +74,6 @@ class IMU(TableSlave):
     ]
 
     def check_parameters(self):
-        checks.positive("sampling_rate", self.value("sampling_rate"))
-        self.check_each(checks.non_negative, "accel_noise_density", "accel_random_walk", "gyro_noise_density",
-                        "gyro_random_walk")
         self.check_each(checks.finite, "accel_bias0", "gyro_bias0", "p_BS", "gravity")
         check_rotation("R_BS", self.value("R_BS"))
 

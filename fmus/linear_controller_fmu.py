@@ -28,7 +28,7 @@ class LinearController(TableSlave):
                    "velocity, ZYX Euler angles, body rates, optionally rotor speeds), rotor-speed commands")
 
     VARIABLES = [
-        integer("num_rotors", PARAMETER, "number of rotor commands (rows of K used)", start=4),
+        integer("num_rotors", PARAMETER, "number of rotor commands (rows of K used)", start=4, min=3, max=MAX_ROTORS),
         integer("num_states", PARAMETER, "12 (rigid body) or 12 + num_rotors (with rotor speeds)", start=RIGID),
         *matrix(real, "K", MAX_ROTORS, MAX_STATES, PARAMETER,
                 "gain: rotor command i per unit of state j (s = x, v, roll, pitch, yaw, w, rotor speeds)", "1",
@@ -48,7 +48,7 @@ class LinearController(TableSlave):
     ]
 
     def check_parameters(self):
-        n = checks.integer_between("num_rotors", self.value("num_rotors"), 3, MAX_ROTORS)
+        n = self.value("num_rotors")
         m = self.value("num_states")
         if m not in (RIGID, RIGID + n) or m > MAX_STATES:
             raise checks.ParameterError("num_states", m, f"num_states is {RIGID} or {RIGID} + num_rotors = {RIGID + n}"

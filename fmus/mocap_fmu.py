@@ -12,7 +12,6 @@ FMU state. See fmus/README.md.
 from rotorfmu_fmu_runtime import INPUT, OUTPUT, PARAMETER, TableSlave, boolean, integer, real, vector
 from rotorfmu_fmu_runtime.noise import generator, get_state, set_state
 from rotorfmu_fmu_runtime.sampling import SampleClock
-from rotorfmu_models import checks
 from rotorfmu_models.imu import white_noise_sigma
 from rotorfmu_models.mocap import perturb_attitude, spike
 
@@ -26,18 +25,18 @@ class Mocap(TableSlave):
                    "optional spikes (RotorPy 3.0.0's MotionCapture), own sampling rate, seeded")
 
     VARIABLES = [
-        real("sampling_rate", PARAMETER, "samples per second", "Hz", start=100.0),
-        *vector(real, "pos_noise_density", 3, PARAMETER, "position noise density", "m/sqrt(Hz)", start=0.0005),
-        *vector(real, "vel_noise_density", 3, PARAMETER, "velocity noise density", "m/(s.sqrt(Hz))", start=0.0010),
+        real("sampling_rate", PARAMETER, "samples per second", "Hz", start=100.0, above=0.0),
+        *vector(real, "pos_noise_density", 3, PARAMETER, "position noise density", "m/sqrt(Hz)", start=0.0005, min=0.0),
+        *vector(real, "vel_noise_density", 3, PARAMETER, "velocity noise density", "m/(s.sqrt(Hz))", start=0.0010, min=0.0),
         *vector(real, "att_noise_density", 3, PARAMETER, "attitude noise density (body rotation vector)",
-                "rad/sqrt(Hz)", start=0.0005),
+                "rad/sqrt(Hz)", start=0.0005, min=0.0),
         *vector(real, "rate_noise_density", 3, PARAMETER, "body-rate noise density", "rad/(s.sqrt(Hz))",
-                start=0.0005),
+                start=0.0005, min=0.0),
         boolean("with_artifacts", PARAMETER, "add occasional velocity and rate spikes", start=False),
-        real("vel_artifact_prob", PARAMETER, "probability of a velocity spike per sample", "1", start=0.001),
-        real("vel_artifact_max", PARAMETER, "largest velocity spike per axis", "m/s", start=5.0),
-        real("rate_artifact_prob", PARAMETER, "probability of a rate spike per sample", "1", start=0.0002),
-        real("rate_artifact_max", PARAMETER, "largest rate spike per axis", "rad/s", start=1.0),
+        real("vel_artifact_prob", PARAMETER, "probability of a velocity spike per sample", "1", start=0.001, min=0.0, max=1.0),
+        real("vel_artifact_max", PARAMETER, "largest velocity spike per axis", "m/s", start=5.0, min=0.0),
+        real("rate_artifact_prob", PARAMETER, "probability of a rate spike per sample", "1", start=0.0002, min=0.0, max=1.0),
+        real("rate_artifact_max", PARAMETER, "largest rate spike per axis", "rad/s", start=1.0, min=0.0),
         integer("seed", PARAMETER, "seed of the noise generator", start=0),
         *vector(real, "x", 3, INPUT, "position, world", "m"),
         *vector(real, "v", 3, INPUT, "velocity, world", "m/s"),
@@ -50,16 +49,6 @@ class Mocap(TableSlave):
                 start=[0.0, 0.0, 0.0, 1.0]),
         *vector(real, "w_measured", 3, OUTPUT, "measured body rates", "rad/s", depends=("w",)),
     ]
-
-    def check_parameters(self):
-        checks.positive("sampling_rate", self.value("sampling_rate"))
-        self.check_each(checks.non_negative, *DENSITIES)
-        for name in ("vel_artifact_prob", "rate_artifact_prob"):
-            p = checks.non_negative(name, self.value(name))
-            if p > 1:
-                raise checks.ParameterError(name, p, f"{name} <= 1")
-        for name in ("vel_artifact_max", "rate_artifact_max"):
-            checks.non_negative(name, self.value(name))
 
     def prepare(self):
         v = self.value

@@ -28,12 +28,12 @@ class Motors(TableSlave):
                    "additive Gaussian speed noise, clipping; RotorPy 3.0.0 semantics")
 
     VARIABLES = [
-        integer("num_rotors", PARAMETER, "number of motors used (slots 1..num_rotors)", start=4),
-        real("tau_m", PARAMETER, "motor time constant", "s", start=0.072),
-        real("rotor_speed_min", PARAMETER, "lowest rotor speed", "rad/s", start=0.0),
+        integer("num_rotors", PARAMETER, "number of motors used (slots 1..num_rotors)", start=4, min=3, max=MAX_ROTORS),
+        real("tau_m", PARAMETER, "motor time constant", "s", start=0.072, above=0.0),
+        real("rotor_speed_min", PARAMETER, "lowest rotor speed", "rad/s", start=0.0, min=0.0),
         real("rotor_speed_max", PARAMETER, "highest rotor speed", "rad/s", start=2500.0),
         real("motor_noise_std", PARAMETER, "standard deviation of the speed noise added per step", "rad/s",
-             start=0.0),
+             start=0.0, min=0.0),
         integer("seed", PARAMETER, "seed of the noise generator", start=0),
         *vector(real, "rotor_speeds0", MAX_ROTORS, PARAMETER, "initial rotor speed", "rad/s",
                 start=[HOVER] * 4 + [0.0] * EMPTY),
@@ -45,10 +45,7 @@ class Motors(TableSlave):
     ]
 
     def check_parameters(self):
-        checks.integer_between("num_rotors", self.value("num_rotors"), 3, MAX_ROTORS)
-        checks.positive("tau_m", self.value("tau_m"))
         checks.speed_range(self.value("rotor_speed_min"), self.value("rotor_speed_max"))
-        checks.non_negative("motor_noise_std", self.value("motor_noise_std"))
         self.check_each(checks.finite, "rotor_speeds0")
 
     def prepare(self):

@@ -32,15 +32,15 @@ class Multirotor(TableSlave):
     VARIABLES = [
         *vehicle_variables(),
         *drag_variables(),
-        real("tau_m", PARAMETER, "motor time constant (for rotor_coupling 2)", "s", start=0.072),
-        real("rotor_speed_min", PARAMETER, "lowest rotor speed (checked here; Motors clips)", "rad/s", start=0.0),
+        real("tau_m", PARAMETER, "motor time constant (for rotor_coupling 2)", "s", start=0.072, above=0.0),
+        real("rotor_speed_min", PARAMETER, "lowest rotor speed (checked here; Motors clips)", "rad/s", start=0.0, min=0.0),
         real("rotor_speed_max", PARAMETER, "highest rotor speed (checked here; Motors clips)", "rad/s",
              start=2500.0),
         boolean("aero", PARAMETER, "aerodynamic wrench on (rotor drag, flapping, parasitic drag)", start=True),
-        integer("substeps", PARAMETER, "RK4 sub-steps per doStep", start=1),
+        integer("substeps", PARAMETER, "RK4 sub-steps per doStep", start=1, min=1, max=10000),
         integer("rotor_coupling", PARAMETER,
                 "rotor speed inside a step: 0 zero-order hold, 1 linear, 2 first-order lag",
-                start=motors.FIRST_ORDER_LAG),
+                start=motors.FIRST_ORDER_LAG, min=0, max=2),
         *vector(real, "x0", 3, PARAMETER, "initial position, world", "m", start=0.0),
         *vector(real, "v0", 3, PARAMETER, "initial velocity, world", "m/s", start=0.0),
         *vector(real, "q0", 4, PARAMETER, "initial attitude quaternion (qx, qy, qz, qw), body to world", "1",
@@ -61,20 +61,14 @@ class Multirotor(TableSlave):
         # added after the first release of the table, at its end so that no value reference moves
         boolean("enable_ground", PARAMETER, "ground contact at z <= 0.001 m (RotorPy's model)", start=False),
         real("ground_friction_beta", PARAMETER, "horizontal velocity damping per step on the ground", "1",
-             start=0.3),
+             start=0.3, min=0.0, max=1.0),
     ]
 
     def check_parameters(self):
         v = self.value
         check_vehicle(v)
         check_drag(v)
-        checks.positive("tau_m", v("tau_m"))
         checks.speed_range(v("rotor_speed_min"), v("rotor_speed_max"))
-        beta = checks.finite("ground_friction_beta", v("ground_friction_beta"))
-        if not 0.0 <= beta <= 1.0:
-            raise checks.ParameterError("ground_friction_beta", beta, "0 <= ground_friction_beta <= 1")
-        checks.integer_between("substeps", v("substeps"), 1, 10000)
-        checks.integer_between("rotor_coupling", v("rotor_coupling"), 0, 2)
         self.check_each(checks.finite, "x0", "v0", "q0", "w0")
         if sum(c * c for c in v("q0")) == 0:
             raise checks.ParameterError("q0", v("q0"), "q0 is a nonzero quaternion")

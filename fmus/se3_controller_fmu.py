@@ -9,7 +9,6 @@ Defaults: the Crazyflie with RotorPy 3.0.0's gains. See fmus/README.md.
 from rotorfmu_fmu_runtime import INPUT, OUTPUT, PARAMETER, TableSlave, real, vector
 from rotorfmu_fmu_runtime.slots import MAX_ROTORS
 from rotorfmu_fmu_runtime.vehicle import allocation, check_vehicle, inertia, vehicle_variables
-from rotorfmu_models import checks
 from rotorfmu_models.se3_control import ControllerParams, SE3Gains, se3_command
 
 STATE = ("x", "v", "q", "w")
@@ -41,10 +40,10 @@ class SE3Controller(TableSlave):
 
     VARIABLES = [
         *vehicle_variables(),
-        *vector(real, "kp_pos", 3, PARAMETER, "position gain", "1/s2", start=[6.5, 6.5, 15.0]),
-        *vector(real, "kd_pos", 3, PARAMETER, "velocity gain", "1/s", start=[4.0, 4.0, 9.0]),
-        real("kp_att", PARAMETER, "attitude gain (times the inertia)", "1/s2", start=310.0),
-        real("kd_att", PARAMETER, "body-rate gain (times the inertia)", "1/s", start=57.0),
+        *vector(real, "kp_pos", 3, PARAMETER, "position gain", "1/s2", start=[6.5, 6.5, 15.0], min=0.0),
+        *vector(real, "kd_pos", 3, PARAMETER, "velocity gain", "1/s", start=[4.0, 4.0, 9.0], min=0.0),
+        real("kp_att", PARAMETER, "attitude gain (times the inertia)", "1/s2", start=310.0, min=0.0),
+        real("kd_att", PARAMETER, "body-rate gain (times the inertia)", "1/s", start=57.0, min=0.0),
         *vector(real, "x", 3, INPUT, "position, world", "m"),
         *vector(real, "v", 3, INPUT, "velocity, world", "m/s"),
         *vector(real, "q", 4, INPUT, "attitude quaternion (qx, qy, qz, qw), body to world", "1",
@@ -68,7 +67,6 @@ class SE3Controller(TableSlave):
 
     def check_parameters(self):
         check_vehicle(self.value)
-        self.check_each(checks.non_negative, *GAINS)
 
     def prepare(self):
         v = self.value

@@ -35,7 +35,7 @@ class Trajectory(TableSlave):
                    "minimum snap through waypoints) as flat outputs, with correct yaw derivatives")
 
     VARIABLES = [
-        integer("kind", PARAMETER, "0 hover, 1 circle, 2 Lissajous, 3 constant speed, 4 minimum snap", start=HOVER),
+        integer("kind", PARAMETER, "0 hover, 1 circle, 2 Lissajous, 3 constant speed, 4 minimum snap", start=HOVER, min=HOVER, max=MIN_SNAP),
         # hover
         *vector(real, "x0", 3, PARAMETER, "hover: position to hold", "m", start=0.0),
         # circle
@@ -73,15 +73,13 @@ class Trajectory(TableSlave):
         # added after the first release of the table, at its end so that no value reference moves
         integer("yaw_mode", PARAMETER, "0 the kind's own yaw; face the direction of travel: 1 with RotorPy's "
                 "backward-difference yaw rate (yaw_traj='forward'), 2 with the exact yaw rate and acceleration",
-                start=0),
+                start=0, min=0, max=2),
         real("yaw_speed_threshold", PARAMETER, "forward yaw: below this horizontal speed the heading is held",
-             "m/s", start=1e-2),
+             "m/s", start=1e-2, min=0.0),
     ]
 
     def check_parameters(self):
-        checks.integer_between("yaw_mode", self.value("yaw_mode"), 0, 2)
-        checks.non_negative("yaw_speed_threshold", self.value("yaw_speed_threshold"))
-        kind = checks.integer_between("kind", self.value("kind"), HOVER, MIN_SNAP)
+        kind = self.value("kind")
         if kind == HOVER:
             self.check_each(checks.finite, "x0")
         elif kind == CIRCLE:

@@ -25,7 +25,7 @@ class Wind(TableSlave):
                    "turbulence (MIL-F-8785C, exact discretisation, Gaussian, seeded)")
 
     VARIABLES = [
-        integer("kind", PARAMETER, "0 none, 1 constant, 2 sinusoid, 3 ladder, 4 Dryden, 5 wind tunnel", start=NONE),
+        integer("kind", PARAMETER, "0 none, 1 constant, 2 sinusoid, 3 ladder, 4 Dryden, 5 wind tunnel", start=NONE, min=NONE, max=TUNNEL),
         *vector(real, "mean", 3, PARAMETER, "mean wind added to the profile (constant: the wind), world", "m/s",
                 start=0.0),
         real("lead_time", PARAMETER, "the profile is evaluated at the communication point plus this", "s", start=0.0),
@@ -55,7 +55,7 @@ class Wind(TableSlave):
     ]
 
     def check_parameters(self):
-        kind = checks.integer_between("kind", self.value("kind"), NONE, TUNNEL)
+        kind = self.value("kind")
         self.check_each(checks.finite, "mean")
         checks.finite("lead_time", self.value("lead_time"))
         if kind == SINUSOID:

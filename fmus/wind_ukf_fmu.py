@@ -35,16 +35,16 @@ class WindUKF(TableSlave):
         *vehicle_variables(),
         *drag_variables(" (as the filter believes)"),
         real("tau_m", PARAMETER, "motor time constant for the rotor speeds inside a prediction step (0: held)", "s",
-             start=0.0),
+             start=0.0, min=0.0),
         real("Q_velocity", PARAMETER, "process noise variance per step, each velocity component", "m2/s2",
-             start=1e-4),
-        real("Q_wind", PARAMETER, "process noise variance per step, each wind component", "m2/s2", start=2e-3),
-        real("R_velocity", PARAMETER, "measurement noise variance, mocap velocity", "m2/s2", start=5e-5),
-        real("R_accel", PARAMETER, "measurement noise variance, accelerometer", "m2/s4", start=1e-4),
+             start=1e-4, above=0.0),
+        real("Q_wind", PARAMETER, "process noise variance per step, each wind component", "m2/s2", start=2e-3, above=0.0),
+        real("R_velocity", PARAMETER, "measurement noise variance, mocap velocity", "m2/s2", start=5e-5, above=0.0),
+        real("R_accel", PARAMETER, "measurement noise variance, accelerometer", "m2/s4", start=1e-4, above=0.0),
         *vector(real, "wind0", 3, PARAMETER, "initial wind estimate, world", "m/s", start=0.0),
-        real("P0_velocity", PARAMETER, "initial variance of each velocity component", "m2/s2", start=1e-2),
-        real("P0_wind", PARAMETER, "initial variance of each wind component", "m2/s2", start=4.0),
-        real("alpha", PARAMETER, "sigma-point spread", "1", start=0.1),
+        real("P0_velocity", PARAMETER, "initial variance of each velocity component", "m2/s2", start=1e-2, above=0.0),
+        real("P0_wind", PARAMETER, "initial variance of each wind component", "m2/s2", start=4.0, above=0.0),
+        real("alpha", PARAMETER, "sigma-point spread", "1", start=0.1, above=0.0),
         real("beta", PARAMETER, "prior-distribution parameter (2 for Gaussian)", "1", start=2.0),
         real("kappa", PARAMETER, "secondary sigma-point spread", "1", start=0.0),
         *vector(real, "q", 4, INPUT, "attitude quaternion (qx, qy, qz, qw), measured", "1",
@@ -64,10 +64,7 @@ class WindUKF(TableSlave):
     def check_parameters(self):
         check_vehicle(self.value)
         check_drag(self.value)
-        checks.non_negative("tau_m", self.value("tau_m"))
-        self.check_each(checks.positive, *TUNING)
         self.check_each(checks.finite, "wind0")
-        checks.positive("alpha", self.value("alpha"))
         checks.finite("beta", self.value("beta"))
         n = 6
         if self.value("alpha") ** 2 * (n + self.value("kappa")) <= 0:

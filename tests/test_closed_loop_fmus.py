@@ -126,7 +126,7 @@ def test_feedthrough_dependencies_order_the_loop(fmus):
     ("IMU", {"R_BS": [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, -1.0]}, "violates R_BS is a rotation matrix"),
     ("IMU", {"gyro_noise_density[3]": -1e-4}, "gyro_noise_density[3] = -0.0001 violates gyro_noise_density[3] >= 0"),
     ("Mocap", {"sampling_rate": 0.0}, "sampling_rate = 0.0 violates sampling_rate > 0"),
-    ("Mocap", {"vel_artifact_prob": 1.5}, "vel_artifact_prob = 1.5 violates vel_artifact_prob <= 1"),
+    ("Mocap", {"vel_artifact_prob": 1.5}, "vel_artifact_prob = 1.5 violates 0 <= vel_artifact_prob <= 1"),
     ("LinearController", {"num_states": 13}, "num_states = 13 violates num_states is 12 or 12 + num_rotors = 16"),
 ])
 def test_bad_parameter_is_fmi2error_naming_the_variable(instance, name, parameters, message):

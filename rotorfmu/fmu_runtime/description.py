@@ -36,6 +36,10 @@ def _start(variable):
     return str(variable.start)
 
 
+def _bound(variable, value):
+    return repr(float(value)) if variable.type == REAL else str(int(value))
+
+
 def model_description(slave, table, model_options=None, guid="{00000000-0000-0000-0000-000000000000}",
                       generation_tool="rotorfmu_fmu_runtime (PythonFMU)"):
     """The model description of ``slave`` as an ``xml.etree`` element.
@@ -97,7 +101,10 @@ def model_description(slave, table, model_options=None, guid="{00000000-0000-000
 
     variables = SubElement(root, "ModelVariables")
     for vr, v in enumerate(table.variables):
-        node_attrib = {"name": v.name, "valueReference": str(vr), "description": v.description,
+        text = v.description
+        if v.min_strict or v.max_strict:
+            text = f"{text} (strict bound: {v.bound_text()}; FMI's min/max include the bound, the FMU does not)"
+        node_attrib = {"name": v.name, "valueReference": str(vr), "description": text,
                        "causality": v.causality, "variability": v.variability}
         if v.initial is not None:
             node_attrib["initial"] = v.initial
@@ -105,6 +112,10 @@ def model_description(slave, table, model_options=None, guid="{00000000-0000-000
         type_attrib = {}
         if v.unit is not None:
             type_attrib["unit"] = v.unit
+        if v.min is not None:
+            type_attrib["min"] = _bound(v, v.min)
+        if v.max is not None:
+            type_attrib["max"] = _bound(v, v.max)
         if v.initial != "calculated":
             type_attrib["start"] = _start(v)
         SubElement(node, v.type, type_attrib)

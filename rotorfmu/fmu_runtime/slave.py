@@ -52,7 +52,8 @@ class TableSlave(Fmi2Slave):
 
     VARIABLES = ()
     description = None
-    default_experiment = DefaultExperiment(start_time=0.0, step_size=0.01)
+    # the default system's experiment (ssp/quadrotor.ssd): 10 s at 100 Hz
+    default_experiment = DefaultExperiment(start_time=0.0, stop_time=10.0, step_size=0.01)
 
     @classmethod
     def table(cls):
@@ -77,6 +78,7 @@ class TableSlave(Fmi2Slave):
         self._writable = dict(table.writable)
         self._inputs = {t: frozenset(vr for vr in vrs if table.variables[vr].causality == INPUT)
                         for t, vrs in table.writable.items()}
+        self._bounded = [(vr, v) for vr, v in enumerate(table.variables) if v.min is not None or v.max is not None]
         self._initialized = False
         self._failed = False
         self._dirty = True
@@ -144,8 +146,19 @@ class TableSlave(Fmi2Slave):
         self.start_time = float(start_time)
         self.time = self.start_time
 
+    def check_declared_bounds(self):
+        """Raise ParameterError for the first parameter outside the bounds its variable declares."""
+        values = self.values
+        for vr, v in self._bounded:
+            value = values[vr]
+            if v.type == REAL and not math.isfinite(value):
+                raise ParameterError(v.name, value, f"{v.name} is a finite number")
+            if not v.admits(value):
+                raise ParameterError(v.name, value, v.bound_text())
+
     def exit_initialization_mode(self):
         try:
+            self.check_declared_bounds()
             self.check_parameters()
             self.prepare()
             self.start()

@@ -14,6 +14,13 @@ vector as one slice of the value list::
 ``depends`` names the inputs an output depends on directly (feedthrough), either by
 base name (every element) or element by element. Outputs without it depend on the
 state only.
+
+Parameters may declare bounds: ``min``/``max`` (inclusive) or ``above``/``below``
+(strict), e.g. ``real("mass", ..., above=0.0)``. The runtime enforces them at
+exitInitializationMode with the message of :mod:`rotorfmu.models.checks`
+(``mass = -1.0 violates mass > 0``), and the model description declares them as
+``min``/``max`` (a strict bound is said in the variable's description), so what tools
+are told and what the FMU refuses are one declaration.
 """
 
 import re
@@ -50,13 +57,23 @@ class Variable:
     variability : str, optional
         Default: ``fixed`` for parameters, ``continuous`` for other Reals, ``discrete``
         for other Integers and Booleans.
+    min, max : float or int, optional
+        Inclusive bounds of a parameter (Real or Integer).
+    above, below : float or int, optional
+        Strict bounds, in place of ``min`` / ``max``.
+
+    Attributes
+    ----------
+    min, max : float, int or None
+        The bounds as FMI declares them; ``min_strict`` / ``max_strict`` say whether
+        the bound itself is excluded.
     """
 
     __slots__ = ("name", "base", "type", "causality", "variability", "initial", "unit",
-                 "description", "start", "depends")
+                 "description", "start", "depends", "min", "max", "min_strict", "max_strict")
 
     def __init__(self, name, type, causality, description, unit=None, start=None, depends=(),
-                 variability=None):
+                 variability=None, min=None, max=None, above=None, below=None):
         match = _NAME.match(name)
         if match is None:
             raise ValueError(f"variable name {name!r} is not a structured FMI name like x or x[1]")
@@ -78,9 +95,49 @@ class Variable:
         self.description = description
         self.start = _default_start(type) if start is None else _coerce(type, start, name)
         self.depends = tuple(depends)
+        self.min, self.min_strict = _bound(name, type, causality, "min", min, "above", above)
+        self.max, self.max_strict = _bound(name, type, causality, "max", max, "below", below)
+        if self.min is not None and self.max is not None and self.max < self.min:
+            raise ValueError(f"variable {name}: max {self.max!r} < min {self.min!r}")
+        if (self.min is not None or self.max is not None) and not self.admits(self.start):
+            raise ValueError(f"variable {name}: start {self.start!r} violates {self.bound_text()}")
+
+    def admits(self, value):
+        """True if ``value`` is within the declared bounds (NaN never is)."""
+        if self.min is not None and not (value > self.min if self.min_strict else value >= self.min):
+            return False
+        if self.max is not None and not (value < self.max if self.max_strict else value <= self.max):
+            return False
+        return True
+
+    def bound_text(self):
+        """The declared bounds as a condition, ``mass > 0`` or ``0 <= beta <= 1``; None without bounds."""
+        low = f"{_number(self.min)} {'<' if self.min_strict else '<='} " if self.min is not None else ""
+        high = f" {'<' if self.max_strict else '<='} {_number(self.max)}" if self.max is not None else ""
+        if not low and not high:
+            return None
+        if low and not high:
+            return f"{self.name} {'>' if self.min_strict else '>='} {_number(self.min)}"
+        return f"{low}{self.name}{high}"
 
     def __repr__(self):
         return f"Variable({self.name!r}, {self.type}, {self.causality}, start={self.start!r})"
+
+
+def _bound(name, type, causality, inclusive_key, inclusive, strict_key, strict):
+    if inclusive is not None and strict is not None:
+        raise ValueError(f"variable {name}: give {inclusive_key} or {strict_key}, not both")
+    value = inclusive if strict is None else strict
+    if value is None:
+        return None, False
+    if causality != PARAMETER or type not in (REAL, INTEGER):
+        raise ValueError(f"variable {name}: only Real and Integer parameters have bounds")
+    return _coerce(type, value, name), strict is not None
+
+
+def _number(value):
+    """``0`` for 0.0, ``2500`` for 2500.0, ``0.5`` for 0.5: bounds as checks.py writes them."""
+    return repr(int(value)) if float(value).is_integer() else repr(value)
 
 
 def _default_variability(type, causality):
@@ -103,14 +160,14 @@ def _coerce(type, value, name):
     return bool(value)
 
 
-def real(name, causality, description, unit, start=None, depends=(), variability=None):
-    """A Real variable; see :class:`Variable`."""
-    return Variable(name, REAL, causality, description, unit, start, depends, variability)
+def real(name, causality, description, unit, start=None, depends=(), variability=None, **bounds):
+    """A Real variable; see :class:`Variable` (``bounds``: min, max, above, below)."""
+    return Variable(name, REAL, causality, description, unit, start, depends, variability, **bounds)
 
 
-def integer(name, causality, description, start=None, depends=(), variability=None):
-    """An Integer variable; see :class:`Variable`."""
-    return Variable(name, INTEGER, causality, description, None, start, depends, variability)
+def integer(name, causality, description, start=None, depends=(), variability=None, **bounds):
+    """An Integer variable; see :class:`Variable` (``bounds``: min, max, above, below)."""
+    return Variable(name, INTEGER, causality, description, None, start, depends, variability, **bounds)
 
 
 def boolean(name, causality, description, start=None, depends=(), variability=None):

@@ -29,21 +29,21 @@ def vehicle_variables():
     """The parameter variables: mass, inertia, rotors, k_eta, k_m, g (Crazyflie defaults)."""
     empty = MAX_ROTORS - 4
     return [
-        real("mass", PARAMETER, "vehicle mass", "kg", start=0.03),
+        real("mass", PARAMETER, "vehicle mass", "kg", start=0.03, above=0.0),
         real("Ixx", PARAMETER, "moment of inertia about body x", "kg.m2", start=1.43e-5),
         real("Iyy", PARAMETER, "moment of inertia about body y", "kg.m2", start=1.43e-5),
         real("Izz", PARAMETER, "moment of inertia about body z", "kg.m2", start=2.89e-5),
         real("Ixy", PARAMETER, "product of inertia xy", "kg.m2", start=0.0),
         real("Ixz", PARAMETER, "product of inertia xz", "kg.m2", start=0.0),
         real("Iyz", PARAMETER, "product of inertia yz", "kg.m2", start=0.0),
-        integer("num_rotors", PARAMETER, "number of rotors used (slots 1..num_rotors)", start=4),
+        integer("num_rotors", PARAMETER, "number of rotors used (slots 1..num_rotors)", start=4, min=3, max=MAX_ROTORS),
         *matrix(real, "rotor_pos", MAX_ROTORS, 3, PARAMETER, "rotor hub position in the body frame", "m",
                 start=QUAD_X + [(0.0, 0.0, 0.0)] * empty),
         *vector(integer, "rotor_directions", MAX_ROTORS, PARAMETER,
-                "rotor spin direction (+1 or -1; 0 for an unused slot)", start=[1, -1, 1, -1] + [0] * empty),
-        real("k_eta", PARAMETER, "thrust coefficient", "N.s2/rad2", start=2.3e-08),
-        real("k_m", PARAMETER, "yaw moment coefficient", "N.m.s2/rad2", start=7.8e-10),
-        real("g", PARAMETER, "gravitational acceleration", "m/s2", start=GRAVITY),
+                "rotor spin direction (+1 or -1; 0 for an unused slot)", start=[1, -1, 1, -1] + [0] * empty, min=-1, max=1),
+        real("k_eta", PARAMETER, "thrust coefficient", "N.s2/rad2", start=2.3e-08, above=0.0),
+        real("k_m", PARAMETER, "yaw moment coefficient", "N.m.s2/rad2", start=7.8e-10, min=0.0),
+        real("g", PARAMETER, "gravitational acceleration", "m/s2", start=GRAVITY, above=0.0),
     ]
 
 
@@ -90,13 +90,13 @@ def allocation(value):
 def drag_variables(note=""):
     """The aerodynamic coefficients c_D, k_d, k_z, k_h, k_flap (Crazyflie defaults); ``note`` ends each description."""
     return [
-        real("c_Dx", PARAMETER, f"parasitic drag coefficient, body x{note}", "N.s2/m2", start=0.0),
-        real("c_Dy", PARAMETER, f"parasitic drag coefficient, body y{note}", "N.s2/m2", start=0.0),
-        real("c_Dz", PARAMETER, f"parasitic drag coefficient, body z{note}", "N.s2/m2", start=0.0),
-        real("k_d", PARAMETER, f"rotor drag coefficient, in-plane{note}", "N.s2/(m.rad)", start=10.2506e-07),
-        real("k_z", PARAMETER, f"rotor drag coefficient, axial{note}", "N.s2/(m.rad)", start=7.553e-07),
-        real("k_h", PARAMETER, f"induced inflow (translational lift) coefficient{note}", "N.s2/m2", start=0.0),
-        real("k_flap", PARAMETER, f"blade flapping moment coefficient{note}", "N.s2/rad", start=0.0),
+        real("c_Dx", PARAMETER, f"parasitic drag coefficient, body x{note}", "N.s2/m2", start=0.0, min=0.0),
+        real("c_Dy", PARAMETER, f"parasitic drag coefficient, body y{note}", "N.s2/m2", start=0.0, min=0.0),
+        real("c_Dz", PARAMETER, f"parasitic drag coefficient, body z{note}", "N.s2/m2", start=0.0, min=0.0),
+        real("k_d", PARAMETER, f"rotor drag coefficient, in-plane{note}", "N.s2/(m.rad)", start=10.2506e-07, min=0.0),
+        real("k_z", PARAMETER, f"rotor drag coefficient, axial{note}", "N.s2/(m.rad)", start=7.553e-07, min=0.0),
+        real("k_h", PARAMETER, f"induced inflow (translational lift) coefficient{note}", "N.s2/m2", start=0.0, min=0.0),
+        real("k_flap", PARAMETER, f"blade flapping moment coefficient{note}", "N.s2/rad", start=0.0, min=0.0),
     ]
 
 
