@@ -26,9 +26,9 @@ static int check(rf_instance *inst) {
         return RF_ERROR;
     for (i = 0; i < 2; i++) {
         const char *name = inst->model->variables[probabilities[i]].name;
-        if (rf_check_non_negative(inst, probabilities[i])) return RF_ERROR;
-        if (inst->v[probabilities[i]] > 1)
-            return rf_violates(inst, name, inst->v[probabilities[i]], RF_REAL, "%s <= 1", name);
+        if (rf_check_finite(inst, probabilities[i])) return RF_ERROR;
+        if (!(inst->v[probabilities[i]] >= 0 && inst->v[probabilities[i]] <= 1))
+            return rf_violates(inst, name, inst->v[probabilities[i]], RF_REAL, "0 <= %s <= 1", name);
     }
     if (rf_check_non_negative(inst, VR_vel_artifact_max) || rf_check_non_negative(inst, VR_rate_artifact_max))
         return RF_ERROR;
