@@ -36,6 +36,9 @@ from .frontend.system import structure as _structure
 from .frontend.vehicle import Multirotor
 from .sensors import Imu, MotionCapture
 from .wind import NoWind
+from .systems.components import Sensor
+from .systems.ports import ports
+from .systems.quadrotor import DEFAULT_SENSORS
 from .world import World
 
 DEFAULT_MOCAP_PARAMS = {"pos_noise_density": 0.0005 * np.ones((3,)), "vel_noise_density": 0.0010 * np.ones((3,)),
@@ -93,8 +96,10 @@ class Environment:
         as its JSON data); default unbounded free space
         (RotorPy's default ±3 m world is never checked either).
     estimator : None, NullEstimator or rotorfmu.estimators.WindUKF
-    camera : None
-        Not supported; must be None.
+    camera : None or a sensor
+        None, or a sensor of rotorfmu's protocol (an object with a ``sensor`` attribute,
+        a :class:`rotorfmu.systems.Sensor`, and ``fmu_parameters()``): its FMU joins the
+        system, reads the vehicle's outputs and fills ``results[sensor.results]``.
     sim_rate : float
         Communication points per second, Hz (> 0).
     safety_margin : float
@@ -102,6 +107,8 @@ class Environment:
     wind_sampling : {"start", "end"}
         rotorfmu's own: the wind acting over [t_k, t_k+1] is sampled at t_k ("start",
         the default) or, as RotorPy does, at t_k+1 ("end").
+    sensors : sequence of sensors
+        rotorfmu's own: further sensors of the protocol described under ``camera``.
 
     Raises
     ------
@@ -110,7 +117,7 @@ class Environment:
     """
 
     def __init__(self, vehicle, controller, trajectory, wind_profile=None, imu=None, mocap=None, world=None,
-                 estimator=None, camera=None, sim_rate=100, safety_margin=0.25, wind_sampling="start"):
+                 estimator=None, camera=None, sim_rate=100, safety_margin=0.25, wind_sampling="start", sensors=()):
         self.sim_rate = sim_rate = number(sim_rate, "sim_rate", positive=True)
         self.vehicle = vehicle
         self.controller = controller
@@ -121,9 +128,8 @@ class Environment:
                                    with_artifacts=False) if mocap is None else mocap
         self.world = world
         self.estimator = _resolve_estimator(estimator)
-        if camera is not None:
-            raise UserError("Environment camera: cameras are not supported by rotorfmu; pass camera=None")
-        self.camera = None
+        self.camera = camera
+        self.sensors = tuple(sensors)
         self.safety_margin = safety_margin
         self.wind_sampling = wind_sampling
         self._check()
@@ -154,16 +160,27 @@ class Environment:
                 raise UserError(f"Environment world: expected rotorfmu.world.World, got {type(self.world).__name__}")
             self.world = World(self.world.world)  # e.g. rotorpy.world.World: the same JSON data
         self.estimator = _resolve_estimator(self.estimator)
+        self._extra_sensors()
         if getattr(self.estimator, "num_rotors", vehicle.num_rotors) != vehicle.num_rotors:
             raise UserError(f"Environment: the estimator's quad_params have {self.estimator.num_rotors} rotors, "
                             f"the vehicle's {vehicle.num_rotors}")
 
     # ------------------------------------------------------------------ the system
 
+    def _extra_sensors(self):
+        """The sensors beyond the IMU and the mocap (``camera`` and ``sensors``), checked."""
+        extra = ([] if self.camera is None else [("camera", self.camera)]) + [("sensors", s) for s in self.sensors]
+        for where, sensor in extra:
+            if not isinstance(getattr(sensor, "sensor", None), Sensor) or not hasattr(sensor, "fmu_parameters"):
+                raise UserError(f"Environment {where}: expected a rotorfmu sensor (with .sensor and "
+                                f".fmu_parameters()), got {type(sensor).__module__}.{type(sensor).__name__}")
+        return [sensor for _, sensor in extra]
+
     def layout(self, use_mocap=False):
         """The :class:`~rotorfmu.frontend.system.Layout` of this environment's system."""
         estimator = getattr(self.estimator, "measurements", "") if self.estimator.fmu_component() else ""
-        return Layout(self.vehicle.num_rotors, self.vehicle.needs_abstraction, bool(use_mocap), estimator)
+        return Layout(self.vehicle.num_rotors, self.vehicle.needs_abstraction, bool(use_mocap), estimator,
+                      DEFAULT_SENSORS + tuple(s.sensor for s in self._extra_sensors()))
 
     def parameter_values(self, seed=None):
         """``{component: {variable: value}}``: every FMU parameter this environment sets.
@@ -175,11 +192,15 @@ class Environment:
             they are drawn from numpy's global generator, so ``np.random.seed`` makes a
             run reproducible, as in RotorPy.
         """
+        extra = self._extra_sensors()
+        seeded = SEEDED + tuple(s.sensor.name for s in extra if ports(s.sensor.fmu).has("seed", "parameter"))
         if seed is None:
             seeds = [int(s) for s in np.random.randint(0, 2 ** 31 - len(SEEDED), size=len(SEEDED))]
+            if len(seeded) > len(SEEDED):
+                seeds += [int(s) for s in np.random.randint(0, 2 ** 31 - len(seeded), size=len(seeded) - len(SEEDED))]
         else:
             base = int(number(seed, "seed"))
-            seeds = [(base + i) % (2 ** 31 - 1) for i in range(len(SEEDED))]
+            seeds = [(base + i) % (2 ** 31 - 1) for i in range(len(seeded))]
         values = {"trajectory": self.trajectory.fmu_parameters(), "controller": self.controller.fmu_parameters(),
                   "motors": self.vehicle.motors_parameters(), "vehicle": self.vehicle.vehicle_parameters(1.0 / self.sim_rate, self._loop_rate()),
                   "wind": {**self.wind_profile.fmu_parameters(),
@@ -190,7 +211,9 @@ class Environment:
             values["abstraction"] = self.vehicle.abstraction_parameters()
         if self.estimator.fmu_component():
             values["estimator"] = self.estimator.fmu_parameters()
-        for component, s in zip(SEEDED, seeds):
+        for sensor in extra:
+            values[sensor.sensor.name] = dict(sensor.fmu_parameters())
+        for component, s in zip(seeded, seeds):
             values[component]["seed"] = s
         return values
 

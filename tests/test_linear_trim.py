@@ -79,7 +79,7 @@ def test_crazyflie_forward_flight_at_5_m_s_matches_hand_derived_rotor_drag_balan
     assert op.pitch == pytest.approx(theta, rel=1e-10)
     assert op.roll == pytest.approx(0.0, abs=1e-12)
     np.testing.assert_allclose(op.rotor_speeds, omega, rtol=1e-11)
-    # and the figures of ../shared/reference/control.md, section 2
+    # and the hand-computed figures of this trim: pitch 7.11 deg, mean rotor speed 1791.85 rad/s
     assert math.degrees(op.pitch) == pytest.approx(7.11, abs=0.005)
     assert op.rotor_speeds.mean() == pytest.approx(1791.85, abs=0.005)
 

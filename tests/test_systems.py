@@ -9,7 +9,7 @@ import pytest
 from rotorfmu import Environment, Multirotor, SE3Control
 from rotorfmu.cli import main
 from rotorfmu.cosim.results import Results
-from rotorfmu.systems import quadrotor, repository
+from rotorfmu.systems import Sensor, quadrotor, repository
 from rotorfmu.systems.ports import STATE, ports
 from rotorfmu.trajectories import ThreeDCircularTraj
 from rotorfmu.vehicles import crazyflie
@@ -92,3 +92,30 @@ def test_the_figure_finds_the_vehicle_by_its_component_name_not_by_its_variables
     renamed = Results(results.time, [n.replace("vehicle.", "craft.") for n in names], values)
     assert dict(quadrotor_panels(renamed))["position (m)"] == []  # "body" and "craft" have x and q: no guess
     assert plot_results(renamed, tmp_path / "generic.png").stat().st_size > 1000
+
+
+class _Tracker:
+    """A front-end sensor class as docs/architecture.md's worked example writes one (on the Mocap FMU)."""
+
+    sensor = Sensor("tracker", "mocap", "tracker_measurements")
+
+    def fmu_parameters(self):
+        return {"sampling_rate": 100.0, **{f"pos_noise_density[{i}]": 1e-3 for i in (1, 2, 3)}}
+
+
+def test_an_environment_runs_a_further_sensor_and_returns_its_measurements():
+    env = Environment(Multirotor(crazyflie), SE3Control(crazyflie), ThreeDCircularTraj(), sim_rate=100,
+                      sensors=[_Tracker()])
+    results = env.run(t_final=0.5, seed=3, time_grid="exact")
+    measured, true = results["tracker_measurements"]["x_measured"], results["state"]["x"]
+    sigma = 1e-3 * math.sqrt(100 / 2)  # density x sqrt(f_s / 2)
+    assert measured.shape == true.shape == (51, 3)
+    assert 0.5 * sigma < np.std(measured - true) < 2 * sigma
+    assert results["mocap_measurements"]["x"].shape == (51, 3)  # the default sensors stay
+
+
+def test_a_sensor_without_the_protocol_is_refused_by_name():
+    from rotorfmu.errors import UserError
+
+    with pytest.raises(UserError, match="Environment sensors: expected a rotorfmu sensor"):
+        Environment(Multirotor(crazyflie), SE3Control(crazyflie), ThreeDCircularTraj(), sensors=[object()])

@@ -1,6 +1,6 @@
 """An LQR design written as the LinearController FMU's parameter set.
 
-The hover design of ``../shared/reference/control.md`` §3 (Bryson's rule on the
+The hover design of ``rotorfmu/linear/README.md`` (Bryson's rule on the
 16-state model with virtual wrench inputs: 0.1 m, 0.5 m/s, 0.2 rad, 2 rad/s;
 0.3 m g thrust, 2e-4 N m roll and pitch moment, 2e-5 N m yaw moment), turned into a
 rotor-speed gain K_rotor = G^+ K by :func:`.controller.rotor_speed_gain`, and written

@@ -1,0 +1,57 @@
+"""Generated documentation does not drift, and references point at files of this repository."""
+
+import re
+from pathlib import Path
+
+from rotorfmu.systems import docs
+
+ROOT = Path(__file__).resolve().parents[1]
+OUTSIDE = ("../" + "shared/", "DESIGN" + ".md")  # the session's design notes, not part of the repository
+# a path a reader is told to create, not one that exists
+EXAMPLES = {"fmus/gain_fmu.py": "fmus/README.md's worked example of writing another FMU"}
+_PATH = re.compile(r"(?<![\w/.\-])((?:rotorfmu|fmus|docs|tests|ssp|benchmarks|notebooks|examples)/[\w./\-]*[\w/])")
+
+
+def test_the_variable_tables_are_what_the_fmus_say():
+    for path, text in docs.render().items():
+        assert path.read_text() == text, f"{path.relative_to(ROOT)} is stale: python -m rotorfmu.systems.docs"
+
+
+def test_every_fmu_has_its_table_and_every_table_its_fmu():
+    identifiers = set(docs.model_descriptions())
+    readme = set(re.findall(r"<!-- fmu-variables (\w+): begin", docs.README.read_text()))
+    summaries = set(re.findall(r"<!-- fmu-summary (\w+): begin", docs.ARCHITECTURE.read_text()))
+    assert readme == identifiers
+    assert summaries <= identifiers
+
+
+def test_a_table_row_is_the_fmus_variable():
+    """One row read back: the Multirotor's v_dot, its value references and its feedthrough."""
+    row = next(line for line in docs.README.read_text().splitlines() if "`v_dot[1..3]`" in line)
+    assert row.startswith("| 101-103 | `v_dot[1..3]` | output | Real | m/s2 | calculated |")
+    assert row.endswith("depends on rotor_speeds, wind |")
+
+
+def _documents():
+    yield from (ROOT / "README.md", ROOT / "fmus" / "README.md", *sorted((ROOT / "docs").glob("*.md")))
+    for folder in ("rotorfmu", "fmus", "tests", "benchmarks"):
+        for path in sorted((ROOT / folder).rglob("*")):
+            relative = path.relative_to(ROOT).parts
+            if path.suffix in (".py", ".md") and "fmu_scripts" not in relative and "build" not in relative[:-1] \
+                    and "ssp" not in relative[1:]:
+                yield path
+
+
+def test_references_point_at_files_of_this_repository():
+    missing = []
+    for document in _documents():
+        text = document.read_text()
+        assert not any(o in text for o in OUTSIDE), f"{document} refers outside the repository"
+        for match in _PATH.finditer(text):
+            reference = match.group(1).rstrip(".")
+            if text[match.end():match.end() + 1] in "*<{" or "RotorPy's" in text[max(0, match.start() - 12):
+                                                                                   match.start()]:
+                continue  # a pattern (fmus/*.py, ssp/vehicles/<name>.ssv) or one of RotorPy's files
+            if not (ROOT / reference).exists() and reference not in EXAMPLES:
+                missing.append(f"{document.relative_to(ROOT)}: {reference}")
+    assert not missing, "references to files that are not in the repository:\n" + "\n".join(missing)
