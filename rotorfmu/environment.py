@@ -32,6 +32,8 @@ from .frontend.controller import SE3Control
 from .frontend.convert import rotorpy_results
 from .frontend.exits import ExitMonitor, ExitStatus
 from .frontend.system import Layout, cached_system, column_index, recorded
+from .frontend.user_components import adapter as user_adapter
+from .frontend.user_components import is_user_component
 from .frontend.system import structure as _structure
 from .frontend.vehicle import Multirotor
 from .sensors import Imu, MotionCapture
@@ -99,9 +101,17 @@ class Environment:
         Communication points per second, Hz (> 0).
     safety_margin : float
         Radius of the collision ball about the vehicle, m.
-    wind_sampling : {"start", "end"}
-        rotorfmu's own: the wind acting over [t_k, t_k+1] is sampled at t_k ("start",
-        the default) or, as RotorPy does, at t_k+1 ("end").
+    wind_sampling : {None, "start", "end"}
+        rotorfmu's own: the wind acting over [t_k, t_k+1] is sampled at t_k ("start")
+        or, as RotorPy does, at t_k+1 ("end"). None (default): "end" for a user-written
+        wind object (it is called as RotorPy calls it), "start" for rotorfmu's winds.
+
+    Notes
+    -----
+    ``controller``, ``trajectory`` and ``wind_profile`` may be user-written objects with
+    RotorPy's template methods (``update(t, state, flat_output)``, ``update(t)``,
+    ``update(t, position)``), RotorPy's own included: they run in the master's process
+    in place of the FMU of the same name (:mod:`rotorfmu.frontend.user_components`).
 
     Raises
     ------
@@ -110,7 +120,7 @@ class Environment:
     """
 
     def __init__(self, vehicle, controller, trajectory, wind_profile=None, imu=None, mocap=None, world=None,
-                 estimator=None, camera=None, sim_rate=100, safety_margin=0.25, wind_sampling="start"):
+                 estimator=None, camera=None, sim_rate=100, safety_margin=0.25, wind_sampling=None):
         self.sim_rate = sim_rate = number(sim_rate, "sim_rate", positive=True)
         self.vehicle = vehicle
         self.controller = controller
@@ -134,19 +144,25 @@ class Environment:
         """Check the attributes (also at each run: RotorPy scripts may replace them)."""
         self.sim_rate = number(self.sim_rate, "sim_rate", positive=True)
         self.safety_margin = number(self.safety_margin, "safety_margin", nonnegative=True)
-        choice(self.wind_sampling, ("start", "end"), "wind_sampling")
+        if self.wind_sampling is not None:
+            choice(self.wind_sampling, ("start", "end"), "wind_sampling")
         vehicle, controller = self.vehicle, self.controller
         if not isinstance(vehicle, Multirotor):
             raise UserError(f"Environment vehicle: expected rotorfmu.Multirotor, got "
                             f"{type(vehicle).__module__}.{type(vehicle).__name__}")
-        if not isinstance(controller, SE3Control):
-            raise UserError(f"Environment controller: expected rotorfmu.SE3Control, got "
+        if not isinstance(controller, SE3Control) and not is_user_component(controller, "controller"):
+            raise UserError(f"Environment controller: expected rotorfmu.SE3Control or an object with "
+                            f"update(t, state, flat_output), got "
                             f"{type(controller).__module__}.{type(controller).__name__}")
-        if controller.num_rotors != vehicle.num_rotors:
+        if isinstance(controller, SE3Control) and controller.num_rotors != vehicle.num_rotors:
             raise UserError(f"Environment: the controller's quad_params have {controller.num_rotors} rotors, "
                             f"the vehicle's {vehicle.num_rotors}")
-        _expect(self.trajectory, "trajectory", "a rotorfmu.trajectories object", "trajectory")
-        _expect(self.wind_profile, "wind", "a rotorfmu.wind object", "wind_profile")
+        if not is_user_component(self.trajectory, "trajectory"):
+            _expect(self.trajectory, "trajectory", "a rotorfmu.trajectories object or one with update(t)",
+                    "trajectory")
+        if not is_user_component(self.wind_profile, "wind"):
+            _expect(self.wind_profile, "wind", "a rotorfmu.wind object or one with update(t, position)",
+                    "wind_profile")
         _expect(self.imu, "imu", "a rotorfmu.sensors.Imu", "imu")
         _expect(self.mocap, "mocap", "a rotorfmu.sensors.MotionCapture", "mocap")
         if self.world is not None and not isinstance(self.world, World):
@@ -180,10 +196,12 @@ class Environment:
         else:
             base = int(number(seed, "seed"))
             seeds = [(base + i) % (2 ** 31 - 1) for i in range(len(SEEDED))]
-        values = {"trajectory": self.trajectory.fmu_parameters(), "controller": self.controller.fmu_parameters(),
+        users = self.user_components()
+        values = {"trajectory": {} if "trajectory" in users else self.trajectory.fmu_parameters(),
+                  "controller": {} if "controller" in users else self.controller.fmu_parameters(),
                   "motors": self.vehicle.motors_parameters(), "vehicle": self.vehicle.vehicle_parameters(1.0 / self.sim_rate, self._loop_rate()),
-                  "wind": {**self.wind_profile.fmu_parameters(),
-                           "lead_time": 1.0 / self.sim_rate if self.wind_sampling == "end" else 0.0},
+                  "wind": {**({} if "wind" in users else self.wind_profile.fmu_parameters()),
+                           "lead_time": 1.0 / self.sim_rate if self._wind_sampling() == "end" else 0.0},
                   "imu": self.imu.fmu_parameters(),
                   "mocap": self.mocap.fmu_parameters()}
         if self.vehicle.needs_abstraction:
@@ -195,8 +213,26 @@ class Environment:
         return values
 
     def _loop_rate(self):
-        kd_att = number(self.controller.kd_att, "SE3Control kd_att")
-        return max(kd_att, self.vehicle.loop_rate())
+        # a user-written controller's gains are unknown: the vehicle's own attitude gain stands in
+        kd_att = getattr(self.controller, "kd_att", self.vehicle.quad_params["kd_att"])
+        return max(number(kd_att, "controller kd_att"), self.vehicle.loop_rate())
+
+    def _wind_sampling(self):
+        if self.wind_sampling is not None:
+            return self.wind_sampling
+        return "end" if "wind" in self.user_components() else "start"
+
+    def user_components(self):
+        """``{component: object}``: the user-written objects, which run in-process in place of their FMUs."""
+        objects = {"controller": self.controller, "trajectory": self.trajectory, "wind": self.wind_profile}
+        return {name: obj for name, obj in objects.items()
+                if not (name == "controller" and isinstance(obj, SE3Control)) and is_user_component(obj, name)}
+
+    def _adapters(self, system):
+        users = self.user_components()
+        descriptions = {info.name: info.model_description for info in system.components}
+        return {name: user_adapter(name, descriptions[name], obj, self.vehicle.num_rotors)
+                for name, obj in users.items()}
 
     def system_structure(self, t_final=10, use_mocap=False, seed=None):
         """This environment's system as an SSP structure with inline parameter bindings.
@@ -287,7 +323,9 @@ class Environment:
                               self.vehicle.initial_state["x"])
         monitor.times = times
         failure = None
-        with Master(system, parameters=parameters, record=names) as master:
+        adapters = self._adapters(system)
+        options = {"components": adapters} if adapters else {}
+        with Master(system, parameters=parameters, record=names, **options) as master:
             try:
                 results = master.run(n_final / self.sim_rate, until=monitor)
             except SimulationError as error:
@@ -299,6 +337,9 @@ class Environment:
                 if not np.isfinite(last).all() else None
         self.result = rotorpy_results(results.values, layout, self.sim_rate, status,
                                       self.estimator.state_estimate(len(results)))
+        if "controller" in adapters:  # RotorPy's results carry the keys the controller returned
+            keys = adapters["controller"].keys
+            self.result["control"] = {k: v for k, v in self.result["control"].items() if k in keys}
         if times is not None:
             self.result["time"] = times[:len(self.result["time"])].copy()
         if failure is not None:

@@ -206,11 +206,12 @@ def test_bad_input_names_the_culprit(make, culprit):
         make()
 
 
-def test_rotorpy_objects_are_refused_by_name():
-    from rotorpy.trajectories.hover_traj import HoverTraj as RHoverTraj
-
-    with pytest.raises(UserError, match="trajectory: expected a rotorfmu.trajectories object, got rotorpy"):
-        environment(RHoverTraj())
+def test_objects_without_the_template_method_are_refused_by_name():
+    with pytest.raises(UserError, match="trajectory: expected a rotorfmu.trajectories object or one with "
+                                        r"update\(t\), got builtins.object"):
+        environment(object())
+    with pytest.raises(UserError, match="wind_profile: expected .* got builtins.int"):
+        environment(wind_profile=3)
 
 
 def test_rotorpys_null_estimator_and_warnings():

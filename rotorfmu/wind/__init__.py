@@ -21,12 +21,16 @@ Deliberate differences from RotorPy 3.0.0:
 """
 
 import math
+import warnings
 
 import numpy as np
 
 from ..frontend.arguments import flag, indexed, integer, number, vector
 from ..models import wind as _models
 
+# m/s: RMS gust speeds above this are not MIL-F-8785C turbulence (severe is about 4 m/s near the ground), but
+# RotorPy-sized gains (its wind example draws 30-60), for which rotorfmu.wind.dryden_winds.DrydenGust is meant
+MIL_SIGMA_PLAUSIBLE = 10.0
 KINDS = {"none": 0, "constant": 1, "sinusoid": 2, "ladder": 3, "dryden": 4, "tunnel": 5}
 
 
@@ -137,6 +141,10 @@ class LadderWind(_Wind):
 class DrydenGust(_Wind):
     """Mean wind plus MIL-F-8785C Dryden turbulence (see the module docstring).
 
+    ``sig_wind`` is the RMS gust speed; RotorPy's ``DrydenGust``, whose ``sig_wind`` is a
+    filter gain, is :class:`rotorfmu.wind.dryden_winds.DrydenGust` (a ``sig_wind`` above
+    10 m/s here warns of the mix-up).
+
     Parameters
     ----------
     dt : float
@@ -160,6 +168,11 @@ class DrydenGust(_Wind):
         self.avg_wind = np.array(vector(avg_wind, 3, "DrydenGust avg_wind"))
         self.sig_wind = np.array(vector(sig_wind, 3, "DrydenGust sig_wind", nonnegative=True))
         self.altitude = number(altitude, "DrydenGust altitude", positive=True)
+        if np.any(self.sig_wind > MIL_SIGMA_PLAUSIBLE):
+            warnings.warn(f"rotorfmu.wind.DrydenGust: sig_wind = {self.sig_wind.tolist()} m/s is the RMS gust speed "
+                          f"(MIL-F-8785C; above {MIL_SIGMA_PLAUSIBLE:g} m/s is beyond severe turbulence). RotorPy's "
+                          "sig_wind is a filter gain (30 gives gusts under 1 m/s RMS): for RotorPy's meaning use "
+                          "rotorfmu.wind.dryden_winds.DrydenGust", UserWarning, stacklevel=2)
         if airspeed is None:
             airspeed = max(float(np.linalg.norm(self.avg_wind)), 1.0)
         self.airspeed = number(airspeed, "DrydenGust airspeed", positive=True)

@@ -1,0 +1,143 @@
+"""``rotorpy.wind.dryden_winds``: RotorPy's Dryden gusts, with RotorPy's meaning of ``sig_wind``.
+
+RotorPy 3.0.0's model, per axis: the gust is the output of
+
+    H(s) = alpha (1 + b s) / (1 + c s)^2,   alpha = sigma sqrt(2 L / (pi V)),
+    b = 2 sqrt(3) L / V,   c = 2 L / V,   V = 1 m/s,
+
+discretised with the bilinear (Tustin) transform s = (2/dt)(1 - 1/z)/(1 + 1/z) and
+driven by one U(-1, 1) sample per step (numpy's global generator, drawn x, y, z in
+turn), from rest; a step longer than 0.05 s is split. The length scales are
+L_z = altitude and L_x = L_y = L_z / (0.177 + 0.000823 L_z')^1.2 with L_z' the
+altitude in feet. Every ``update`` advances the filters by ``dt``, whatever ``t``.
+
+So ``sig_wind`` is a gain, not the gust's RMS speed: at dt = 0.01 s and 2 m altitude a
+``sig_wind`` of 30 m/s gives gusts of well under 1 m/s RMS (see
+``tests/test_dryden_rotorpy.py`` for the measured statistics). rotorfmu's
+:class:`rotorfmu.wind.DrydenGust` is MIL-F-8785C turbulence whose ``sig_wind`` *is* the
+RMS speed; it warns when given RotorPy-sized intensities.
+
+These objects have RotorPy's ``update(t, position)`` and run in an
+:class:`~rotorfmu.Environment` in-process, in place of the Wind FMU, called as RotorPy
+calls them (:mod:`rotorfmu.frontend.user_components`).
+"""
+
+import math
+
+import numpy as np
+
+from ..frontend.arguments import number, vector
+
+MAX_SUBSTEP = 0.05  # s: RotorPy's longest filter step
+FEET = 3.281  # ft per m, RotorPy's
+
+
+def length_scales(altitude):
+    """RotorPy's (L_x, L_y, L_z) in m for ``altitude`` m (MIL-F-8785C's low-altitude scales)."""
+    lz_ft = FEET * altitude
+    lx = lz_ft / (0.177 + 0.000823 * lz_ft) ** 1.2 / FEET
+    return lx, lx, altitude
+
+
+class TustinGust:
+    """One axis: H(s) = alpha (1 + b s) / (1 + c s)^2 by the bilinear transform, white U(-1, 1) input.
+
+    Parameters
+    ----------
+    sigma : float
+        The gain RotorPy calls the turbulence intensity, m/s.
+    length : float
+        Scale length L, m.
+    airspeed : float
+        V, m/s (RotorPy: 1).
+    """
+
+    def __init__(self, sigma, length, airspeed=1.0):
+        self.alpha = sigma * math.sqrt(2.0 * length / (math.pi * airspeed))
+        self.b = 2.0 * math.sqrt(3.0) * length / airspeed
+        self.c = 2.0 * length / airspeed
+        self.inputs = [0.0, 0.0]   # u_k-1, u_k-2
+        self.outputs = [0.0, 0.0]  # y_k-1, y_k-2
+
+    def _step(self, dt, u):
+        k = 2.0 / dt
+        # numerator alpha ((1 + bk) + 2 z^-1 + (1 - bk) z^-2), denominator ((1 + ck) + (1 - ck) z^-1)^2
+        n0, n1, n2 = self.alpha * (1.0 + self.b * k), 2.0 * self.alpha, self.alpha * (1.0 - self.b * k)
+        p, m = 1.0 + self.c * k, 1.0 - self.c * k
+        d0, d1, d2 = p * p, 2.0 * p * m, m * m
+        y = (n0 * u + n1 * self.inputs[0] + n2 * self.inputs[1] - d1 * self.outputs[0] - d2 * self.outputs[1]) / d0
+        self.inputs = [u, self.inputs[0]]
+        self.outputs = [y, self.outputs[0]]
+        return y
+
+    def advance(self, dt, draw=lambda: np.random.uniform(-1, 1)):
+        """The gust after ``dt`` s (split into steps of at most 0.05 s), one input draw per step."""
+        if dt <= MAX_SUBSTEP:
+            return self._step(dt, draw())
+        t, y = 0.0, 0.0
+        while t < dt:
+            h = min(MAX_SUBSTEP, dt - t)
+            y = self._step(h, draw())
+            t += h
+        return y
+
+
+class DrydenGust:
+    """RotorPy's ``DrydenGust``: mean wind plus Tustin-discretised Dryden filters (see the module text).
+
+    Parameters
+    ----------
+    dt : float
+        s: how far each :meth:`update` advances the filters (set it to 1/sim_rate).
+    avg_wind : array_like, shape (3,)
+        Mean wind, world frame, m/s.
+    sig_wind : array_like, shape (3,)
+        RotorPy's turbulence gains per axis, m/s (not the RMS gust speed).
+    altitude : float
+        m; sets the scale lengths.
+    """
+
+    def __init__(self, dt=1 / 500, avg_wind=np.array([0, 0, 0]), sig_wind=np.array([1, 1, 1]), altitude=2.0):
+        self.dt = number(dt, "DrydenGust dt", positive=True)
+        self.avg_wind = np.array(vector(avg_wind, 3, "DrydenGust avg_wind"))
+        self.sig_wind = np.array(vector(sig_wind, 3, "DrydenGust sig_wind", nonnegative=True))
+        self.altitude = number(altitude, "DrydenGust altitude", positive=True)
+        self.gusts = [TustinGust(s, L) for s, L in zip(self.sig_wind, length_scales(self.altitude))]
+
+    def _next(self):
+        return self.avg_wind + np.array([g.advance(self.dt) for g in self.gusts])
+
+    def update(self, t, position):
+        """Advance by ``dt`` and return the world-frame wind, m/s (``t`` and ``position`` unused, as RotorPy's)."""
+        return self._next()
+
+
+class DrydenGustLP(DrydenGust):
+    """RotorPy's ``DrydenGustLP``: :class:`DrydenGust` through a first-order low pass of time constant ``tau``.
+
+    w_k = (1 - dt/tau) w_k-1 + (dt/tau) dryden_k, from w_0 = one Dryden sample. (RotorPy
+    3.0.0 redefines this name later in its file as a torch class that fails to build;
+    this is the documented model.)
+
+    Parameters
+    ----------
+    dt, avg_wind, sig_wind, altitude
+        As :class:`DrydenGust`.
+    tau : float
+        s (> 0).
+    """
+
+    def __init__(self, dt=1 / 500, avg_wind=np.array([0, 0, 0]), sig_wind=np.array([1, 1, 1]), altitude=2.0,
+                 tau=0.1):
+        super().__init__(dt, avg_wind, sig_wind, altitude)
+        self.tau = number(tau, "DrydenGustLP tau", positive=True)
+        self.prev_wind = self._next()
+
+    def update(self, t, position):
+        """Advance by ``dt`` and return the low-passed world-frame wind, m/s."""
+        a = self.dt / self.tau
+        self.prev_wind = (1.0 - a) * self.prev_wind + a * self._next()
+        return self.prev_wind.copy()
+
+
+__all__ = ["DrydenGust", "DrydenGustLP", "TustinGust", "length_scales"]
