@@ -19,9 +19,9 @@ Systems of the same structure are loaded once per process; a new Environment onl
 sets start values. See ``docs/porting-from-rotorpy.md`` for what differs from RotorPy.
 """
 
+import inspect
 import math
 import time as _clock
-import warnings
 
 import numpy as np
 
@@ -268,11 +268,15 @@ class Environment:
         plot_mocap, plot_estimator, plot_imu, plot_camera : bool
             Which optional figures.
         animate_bool, animate_wind : bool
-            Animation is not available: True warns and does nothing.
+            Save a 3-D animation of the flight (vehicle, path, world; with
+            ``animate_wind`` the wind arrow) to ``fname`` (.mp4 or .gif; default
+            ``rotorfmu_animation.mp4``, or .gif without ffmpeg); its path is in
+            :attr:`animation`. Nothing is shown on screen.
         verbose : bool
             Print the simulated and wall time and the exit status.
         fname : str, optional
-            Prefix of the figure files.
+            Prefix of the figure files, and the animation's file (``.mp4`` appended
+            without a suffix).
         seed : int, optional
             See :meth:`parameter_values`.
         time_grid : {"rotorpy", "exact"}
@@ -325,6 +329,9 @@ class Environment:
         failure = None
         adapters = self._adapters(system)
         options = {"components": adapters} if adapters else {}
+        if adapters and "components" not in inspect.signature(Master).parameters:
+            raise UserError(f"Environment: user-written {', '.join(adapters)} need the master's in-process "
+                            "components, which this installation lacks")
         with Master(system, parameters=parameters, record=names, **options) as master:
             try:
                 results = master.run(n_final / self.sim_rate, until=monitor)
@@ -349,9 +356,13 @@ class Environment:
             print('SIM TIME -- %3.2f seconds | WALL TIME -- %3.2f seconds' %
                   (min(t_final, self.result["time"][-1]), _clock.time() - start))
             print('EXIT STATUS -- ' + status.value)
-        if animate_bool or animate_wind:
-            warnings.warn("Environment.run: animation is not available in rotorfmu; animate_bool is ignored",
-                          stacklevel=2)
+        self.animation = None
+        if animate_bool:
+            from .utils.animate import animate_results, default_animation_file
+
+            self.animation = animate_results(self.result, self.world, default_animation_file(fname), animate_wind)
+            if verbose:
+                print(f"ANIMATION -- {self.animation}")
         self.figures = []
         if plot:
             from .frontend.plots import plot_results

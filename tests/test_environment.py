@@ -214,12 +214,11 @@ def test_objects_without_the_template_method_are_refused_by_name():
         environment(wind_profile=3)
 
 
-def test_rotorpys_null_estimator_and_warnings():
+def test_rotorpys_null_estimator():
     from rotorpy.estimators.nullestimator import NullEstimator
 
-    assert environment(estimator=NullEstimator()).run(t_final=0.1, time_grid="exact")["state_estimate"]["covariance"].shape == (11, 0)
-    with pytest.warns(UserWarning, match="animation"):
-        environment().run(t_final=0.1, animate_bool=True)
+    results = environment(estimator=NullEstimator()).run(t_final=0.1, time_grid="exact")
+    assert results["state_estimate"]["covariance"].shape == (11, 0)
 
 
 # ------------------------------------------------------------------ noise, seeds, wiring

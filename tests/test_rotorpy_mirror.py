@@ -28,6 +28,10 @@ TREE = {
     "estimators.nullestimator": ["NullEstimator"],
     "utils.postprocessing": ["unpack_sim_data"],
     "utils.occupancy_map": ["OccupancyMap"],
+    "utils.plotter": ["Plotter", "plot_map"],
+    "utils.animate": ["animate"],
+    "utils.shapes": ["Quadrotor", "Cuboid"],
+    "wind.dryden_winds": ["DrydenGust", "DrydenGustLP"],
 }
 
 

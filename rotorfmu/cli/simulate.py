@@ -27,6 +27,8 @@ def add_parser(subparsers):
                         f"--plot, {DEFAULT_OUT} and {DEFAULT_PLOT} in the current folder")
     p.add_argument("--plot", metavar="results.png",
                    help="save a figure of position (and desired), attitude, rotor speeds and wind")
+    p.add_argument("--animate", metavar="FILE",
+                   help="save a 3-D animation of the vehicle's flight (.mp4 or .gif; needs vehicle.x and vehicle.q)")
     p.set_defaults(run=run)
 
 
@@ -60,6 +62,8 @@ def run(args):
     step = _number(args.step, "--step")
     seed = _number(args.seed, "--seed", int)
     parameters = parse_assignments(args.set)
+    if getattr(args, "animate", None) and Path(args.animate).suffix.lower() not in (".mp4", ".gif"):
+        raise UserError(f"--animate {args.animate}: an animation is saved as .mp4 or .gif")
     if not args.out and not args.plot:
         args.out, args.plot = DEFAULT_OUT, DEFAULT_PLOT
     try:
@@ -70,9 +74,14 @@ def run(args):
             _write(error.results, args, system)
         raise
     _write(results, args, system)
+    if getattr(args, "animate", None):
+        from ..utils.animate import animate_master_results
+
+        animate_master_results(results, args.animate)
     print(f"{system.name}: {len(results)} points, t = {results.time[0]:g} .. {results.time[-1]:g} s, "
           f"{len(results.names)} variables, {args.algorithm}"
-          + (f" -> {', '.join(str(p) for p in (args.out, args.plot) if p)}" if args.out or args.plot else ""))
+          + (f" -> {', '.join(str(p) for p in (args.out, args.plot, getattr(args, 'animate', None)) if p)}"
+             if args.out or args.plot else ""))
 
 
 def _write(results, args, system):
