@@ -194,3 +194,11 @@ def test_rotors_that_cannot_balance_the_yaw_moment_are_refused():
     for qp in (tricopter, same_way):
         with pytest.raises(TrimError, match="span only 2 of the 3 body moments"):
             trim(qp)
+
+
+def test_high_speed_trim_follows_the_branch_from_hover():
+    """At 29.5 m/s the hover guess lands on a branch with negative rotor speeds; the
+    trim continues from hover instead (the refusal used to quote 29.50 m/s as the limit)."""
+    op = trim("hummingbird", velocity=(29.5, 0.0, 0.0))
+    assert op.rotor_speeds.min() >= 0.0 and op.residual < 1e-9
+    assert np.degrees(op.pitch) == pytest.approx(79.0, abs=0.1)

@@ -240,6 +240,8 @@ def trim(vehicle, velocity=(0.0, 0.0, 0.0), wind=(0.0, 0.0, 0.0), yaw=0.0, *,
             f"span only {solver.rank} of the 3 body moments (roll, pitch, yaw), so they cannot "
             f"balance all three (a yaw moment, for instance, needs rotors spinning both ways)")
     found = solver.solve(velocity, wind, yaw, method=method)
+    if (found is None or not _within(veh, found[0])) and method != "ipopt":
+        found = _continued(veh, solver, velocity, wind, yaw) or found
     if found is None or not _within(veh, found[0]):
         _refuse(veh, solver, found, velocity, wind, yaw)
     speeds, roll, pitch, method, residual, _ = found
@@ -248,6 +250,22 @@ def trim(vehicle, velocity=(0.0, 0.0, 0.0), wind=(0.0, 0.0, 0.0), yaw=0.0, *,
         x=position, v=velocity, q=q, w=np.zeros(3), rotor_speeds=np.asarray(speeds, dtype=float),
         wind=wind, euler=np.array([roll, pitch, yaw]), vehicle=veh.name, method=method,
         residual=residual)
+
+
+def _continued(veh, solver, velocity, wind, yaw, steps=12):
+    """Newton by continuation from hover along the airspeed: the trim on the branch that
+    starts at hover, which the hover guess can miss at high speed (it may land on a
+    branch with negative rotor speeds). None if the branch leaves the limits."""
+    airspeed = velocity - wind
+    if not np.linalg.norm(airspeed) > 0:
+        return None
+    guess = None
+    for fraction in np.linspace(0.0, 1.0, steps + 1)[1:]:
+        found = solver.solve(wind + fraction * airspeed, wind, yaw, guess, method="newton")
+        if found is None or found[5] is None or not _within(veh, found[0]):
+            return None
+        guess = found[5]
+    return found
 
 
 def _within(veh, speeds):
