@@ -100,8 +100,8 @@ def test_lqi_removes_the_steady_wind_offset(plant):
     outputs, inputs = list(cl.output_labels), list(cl.input_labels)
     assert abs(steady[outputs.index("x"), inputs.index("wind_x")]) < 1e-9
     plain = lqr(plant, STATE_LIMITS, INPUT_LIMITS).closed_loop
-    offset = np.squeeze(plain.dcgain())[list(plain.output_labels).index("x"), 12]
-    assert abs(offset) > 1e-3                            # without integrals: 1.6 mm per m/s
+    offset = np.squeeze(plain.dcgain())[list(plain.output_labels).index("x"), list(plain.input_labels).index("wind_x")]
+    assert offset == pytest.approx(0.0388, abs=5e-4)     # without integrals: 3.9 cm per m/s (RotorPy: 3.88 cm)
     assert design.controller.state_labels == ["int_x", "int_y", "int_z", "int_yaw"]
 
 

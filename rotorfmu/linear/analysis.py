@@ -334,6 +334,8 @@ class StateFeedback:
         Closed-loop eigenvalues.
     Q, R : ndarray or None
         LQR weights (None for pole placement).
+    plant : control.StateSpace or None
+        The plant it was designed on (its input names say what K commands).
     """
 
     K: np.ndarray
@@ -341,6 +343,7 @@ class StateFeedback:
     poles: np.ndarray
     Q: object = None
     R: object = None
+    plant: object = None
 
 
 def closed_loop(sys, K):
@@ -447,7 +450,7 @@ def lqr(sys, state_limits, input_limits, disturbances=None):
     K = np.zeros((sys.ninputs, sys.nstates))
     K[controls, :] = np.asarray(Kc)
     require_stable(poles, discrete, "the LQR closed loop")
-    return StateFeedback(K=K, closed_loop=closed_loop(sys, K), poles=np.asarray(poles), Q=Q, R=R)
+    return StateFeedback(K=K, closed_loop=closed_loop(sys, K), poles=np.asarray(poles), Q=Q, R=R, plant=sys)
 
 
 def place(sys, poles, allow_unstable=False):
@@ -500,7 +503,7 @@ def place(sys, poles, allow_unstable=False):
     achieved = np.linalg.eigvals(cl.A)
     if not np.allclose(np.sort_complex(achieved), wanted, rtol=1e-6, atol=1e-8):
         raise DesignError(f"pole placement missed: wanted {wanted}, got {np.sort_complex(achieved)}")
-    return StateFeedback(K=K, closed_loop=cl, poles=achieved)
+    return StateFeedback(K=K, closed_loop=cl, poles=achieved, plant=sys)
 
 
 # ------------------------------------------------------------------ margins

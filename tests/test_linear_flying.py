@@ -1,0 +1,126 @@
+"""Any design flies: LinearStateFeedback in Python, as the LinearController FMU, on RotorPy's plant."""
+
+import numpy as np
+import pytest
+from fmpy.fmi1 import FMICallException
+
+from rotorfmu import build, vehicles
+from rotorfmu.linear import LinearStateFeedback, linearize, trim
+from rotorfmu.linear.analysis import kalman, lqg, lqi, lqr
+
+MG = 0.03 * 9.81
+STATE_LIMITS = {"x": 0.1, "y": 0.1, "z": 0.1, "vx": 0.5, "vy": 0.5, "vz": 0.5,
+                "roll": 0.2, "pitch": 0.2, "yaw": 0.2, "wx": 2.0, "wy": 2.0, "wz": 2.0}
+INPUT_LIMITS = {"thrust": 0.3 * MG, "Mx": 2e-4, "My": 2e-4, "Mz": 2e-5}
+INTEGRALS = {"x": 0.05, "y": 0.05, "z": 0.05, "yaw": 0.1}
+POSE = ["x", "y", "z", "roll", "pitch", "yaw"]
+
+
+@pytest.fixture(scope="module")
+def fmus():
+    return {"LinearController": build.build_fmu("LinearController")}
+
+
+@pytest.fixture(scope="module")
+def hover():
+    op = trim("crazyflie")
+    return op, linearize("crazyflie", op, inputs="wrench", wind_input=True)
+
+
+def _designs(plant):
+    state_feedback = lqr(plant, STATE_LIMITS, INPUT_LIMITS)
+    noise = {"wind_x": 1.0, "wind_y": 1.0, "wind_z": 1.0, "wx": 1.0, "wy": 1.0, "wz": 1.0}
+    return {"lqr": state_feedback, "lqi": lqi(plant, STATE_LIMITS, INPUT_LIMITS, INTEGRALS),
+            "lqg": lqg(plant, state_feedback, kalman(plant, POSE, noise, {y: 1e-4 for y in POSE}))}
+
+
+def _random_state(rng, op):
+    q = np.array([0.0, 0.0, 0.0, 1.0]) + rng.normal(size=4) * 0.05
+    return {"x": op.x + rng.normal(size=3) * 0.1, "v": op.v + rng.normal(size=3) * 0.1, "q": q / np.linalg.norm(q),
+            "w": rng.normal(size=3) * 0.2, "rotor_speeds": op.rotor_speeds + rng.normal(size=4) * 10}
+
+
+def _unclipped(law, state, t):
+    return law.op.rotor_speeds + law.Cc @ law.xc + law.Dc @ law.deviation(state, t)
+
+
+@pytest.mark.parametrize("kind", ["lqr", "lqi", "lqg"])
+def test_fmu_runs_the_same_law_as_python(kind, hover, instance, rng):
+    op, plant = hover
+    law = LinearStateFeedback("crazyflie", op, _designs(plant)[kind])
+    assert law.num_controller_states == {"lqr": 0, "lqi": 4, "lqg": 16}[kind]
+    inst = instance("LinearController", **{k: v for k, v in _flat(law.fmu_parameters(sample_period=0.01)).items()})
+    inst.init()
+    for k in range(20):
+        state = _random_state(rng, op)
+        inst.set(**{key: state[key] for key in ("x", "v", "q", "w", "rotor_speeds")})
+        law.update(0.01 * k, state)
+        np.testing.assert_allclose(inst.get("cmd_motor_speeds", 4), _unclipped(law, state, 0.01 * k), rtol=1e-11)
+        inst.step(0.01)
+    if kind != "lqr":
+        assert np.any(np.abs(law.xc) > 0)
+        Ad, Bd = law.transition(0.01)                       # the state after the last step
+        expected = Ad @ law.xc + Bd @ law.deviation(state, 0.19)
+        np.testing.assert_allclose(inst.get("controller_state", law.num_controller_states), expected,
+                                   rtol=1e-9, atol=1e-12)
+
+
+def _flat(values):
+    """{base: value} for Instance.set: scalars as they are, vectors and matrices as lists in order."""
+    out = {}
+    for name, value in values.items():
+        base = name.split("[")[0]
+        if "[" in name:
+            out.setdefault(base, []).append(value)
+        else:
+            out[name] = value
+    return out
+
+
+def test_fmu_refuses_a_step_it_was_not_designed_for(hover, instance):
+    op, plant = hover
+    law = LinearStateFeedback("crazyflie", op, _designs(plant)["lqi"])
+    inst = instance("LinearController", **_flat(law.fmu_parameters(sample_period=0.01))).init()
+    with pytest.raises(FMICallException):
+        inst.step(0.02)
+    assert any("sample_period = 0.01 s, not 0.02 s" in message for _, message in inst.logs)
+
+
+def test_forward_flight_reference_moves_with_the_trim(instance):
+    op = trim("crazyflie", velocity=(2.0, 0.0, 0.0))
+    plant = linearize("crazyflie", op, inputs="wrench")
+    law = LinearStateFeedback("crazyflie", op, lqr(plant, STATE_LIMITS, INPUT_LIMITS))
+    inst = instance("LinearController", **_flat(law.fmu_parameters())).init()
+    state = op.rotorpy_state()
+    for k in range(5):
+        state["x"] = op.x + op.v * 0.01 * k              # on the moving reference: the trim command
+        inst.set(**{key: state[key] for key in ("x", "v", "q", "w", "rotor_speeds")})
+        np.testing.assert_allclose(inst.get("cmd_motor_speeds", 4), op.rotor_speeds, rtol=1e-12)
+        np.testing.assert_allclose(law.command(state, 0.01 * k), op.rotor_speeds, rtol=1e-12)
+        inst.step(0.01)
+    assert law.s0_dot[:3].tolist() == [2.0, 0.0, 0.0]
+
+
+def test_a_gain_and_its_design_fly_the_same(hover):
+    op, plant = hover
+    design = lqr(plant, STATE_LIMITS, INPUT_LIMITS)
+    by_design = LinearStateFeedback("crazyflie", op, design)
+    by_gain = LinearStateFeedback("crazyflie", op, design.K[:4])      # the wrench rows
+    np.testing.assert_allclose(by_design.K_rotor, by_gain.K_rotor, rtol=1e-12)
+
+
+def test_lqi_holds_hover_in_a_crosswind_on_rotorpys_own_plant(hover):
+    """RotorPy's Multirotor (its own RK45) in a 1 m/s crosswind: LQR is 3.88 cm off, LQI returns."""
+    from rotorpy.vehicles.multirotor import Multirotor
+
+    op, plant = hover
+    law = LinearStateFeedback("crazyflie", op, _designs(plant)["lqi"])
+    vehicle = Multirotor(vehicles.get("crazyflie"), initial_state=op.rotorpy_state())
+    state = op.rotorpy_state()
+    for k in range(501):
+        state["wind"] = np.array([0.0, 1.0, 0.0])
+        control = law.update(0.01 * k, state)
+        if k == 100:
+            assert state["x"][1] > 0.005                   # blown off first
+        state = vehicle.step(state, control, 0.01)
+    assert np.linalg.norm(state["x"] - op.x) < 1e-4
