@@ -22,6 +22,7 @@ sets start values. See ``docs/porting-from-rotorpy.md`` for what differs from Ro
 import math
 import time as _clock
 import warnings
+from dataclasses import replace
 
 import numpy as np
 
@@ -43,6 +44,11 @@ DEFAULT_MOCAP_PARAMS = {"pos_noise_density": 0.0005 * np.ones((3,)), "vel_noise_
                         "vel_artifact_max": 5, "vel_artifact_prob": 0.001, "rate_artifact_max": 1,
                         "rate_artifact_prob": 0.0002}
 SEEDED = ("motors", "wind", "imu", "mocap")
+
+
+def _state_feedback(controller):
+    """True for a :class:`rotorfmu.linear.LinearStateFeedback` (the LinearController FMU)."""
+    return getattr(controller, "fmu", None) == "linear_controller" and hasattr(controller, "fmu_parameters")
 
 
 def _expect(obj, component, what, where):
@@ -80,7 +86,10 @@ class Environment:
     Parameters
     ----------
     vehicle : Multirotor
-    controller : SE3Control
+    controller : SE3Control or rotorfmu.linear.LinearStateFeedback
+        A LinearStateFeedback (any linear design) runs as the LinearController FMU and
+        holds its trim (moving with it at forward flight); the trajectory is then only
+        recorded.
     trajectory : a :mod:`rotorfmu.trajectories` object
     wind_profile : a :mod:`rotorfmu.wind` object, optional
         Default :class:`~rotorfmu.wind.NoWind`.
@@ -139,9 +148,13 @@ class Environment:
         if not isinstance(vehicle, Multirotor):
             raise UserError(f"Environment vehicle: expected rotorfmu.Multirotor, got "
                             f"{type(vehicle).__module__}.{type(vehicle).__name__}")
-        if not isinstance(controller, SE3Control):
-            raise UserError(f"Environment controller: expected rotorfmu.SE3Control, got "
+        if not isinstance(controller, SE3Control) and not _state_feedback(controller):
+            raise UserError(f"Environment controller: expected rotorfmu.SE3Control or "
+                            f"rotorfmu.linear.LinearStateFeedback, got "
                             f"{type(controller).__module__}.{type(controller).__name__}")
+        if _state_feedback(controller) and vehicle.needs_abstraction:
+            raise UserError("Environment: a LinearStateFeedback commands rotor speeds; the vehicle's "
+                            "control_abstraction must be 'cmd_motor_speeds'")
         if controller.num_rotors != vehicle.num_rotors:
             raise UserError(f"Environment: the controller's quad_params have {controller.num_rotors} rotors, "
                             f"the vehicle's {vehicle.num_rotors}")
@@ -163,7 +176,10 @@ class Environment:
     def layout(self, use_mocap=False):
         """The :class:`~rotorfmu.frontend.system.Layout` of this environment's system."""
         estimator = getattr(self.estimator, "measurements", "") if self.estimator.fmu_component() else ""
-        return Layout(self.vehicle.num_rotors, self.vehicle.needs_abstraction, bool(use_mocap), estimator)
+        layout = Layout(self.vehicle.num_rotors, self.vehicle.needs_abstraction, bool(use_mocap), estimator)
+        if _state_feedback(self.controller):
+            layout = replace(layout, controller="linear_controller")
+        return layout
 
     def parameter_values(self, seed=None):
         """``{component: {variable: value}}``: every FMU parameter this environment sets.
@@ -180,7 +196,9 @@ class Environment:
         else:
             base = int(number(seed, "seed"))
             seeds = [(base + i) % (2 ** 31 - 1) for i in range(len(SEEDED))]
-        values = {"trajectory": self.trajectory.fmu_parameters(), "controller": self.controller.fmu_parameters(),
+        controller = (self.controller.fmu_parameters(sample_period=1.0 / self.sim_rate)
+                      if _state_feedback(self.controller) else self.controller.fmu_parameters())
+        values = {"trajectory": self.trajectory.fmu_parameters(), "controller": controller,
                   "motors": self.vehicle.motors_parameters(), "vehicle": self.vehicle.vehicle_parameters(1.0 / self.sim_rate, self._loop_rate()),
                   "wind": {**self.wind_profile.fmu_parameters(),
                            "lead_time": 1.0 / self.sim_rate if self.wind_sampling == "end" else 0.0},
@@ -195,6 +213,8 @@ class Environment:
         return values
 
     def _loop_rate(self):
+        if _state_feedback(self.controller):
+            return max(self.controller.loop_rate(), self.vehicle.loop_rate())
         kd_att = number(self.controller.kd_att, "SE3Control kd_att")
         return max(kd_att, self.vehicle.loop_rate())
 

@@ -124,3 +124,60 @@ def test_lqi_holds_hover_in_a_crosswind_on_rotorpys_own_plant(hover):
             assert state["x"][1] > 0.005                   # blown off first
         state = vehicle.step(state, control, 0.01)
     assert np.linalg.norm(state["x"] - op.x) < 1e-4
+
+
+# --- in Environment and as an SSP system --------------------------------------------------
+
+def _environment(op, law, wind=(0.0, 0.0, 0.0), vehicle="crazyflie"):
+    from rotorfmu import Environment, Multirotor
+    from rotorfmu.trajectories import HoverTraj
+    from rotorfmu.wind import ConstantWind
+
+    return Environment(vehicle=Multirotor(vehicles.get(vehicle), initial_state=op.rotorpy_state()), controller=law,
+                       trajectory=HoverTraj(x0=op.x), wind_profile=ConstantWind(*wind), sim_rate=100)
+
+
+def test_lqi_flown_by_environment_holds_its_hover_point_in_a_crosswind(hover):
+    """The issue's criterion: within 1 mm of the hover point after 10 s in a 1 m/s crosswind
+    (measured 2.8e-11 m; the LQR alone stays 3.88 cm off, as on RotorPy's plant)."""
+    op, plant = hover
+    law = LinearStateFeedback("crazyflie", op, _designs(plant)["lqi"])
+    results = _environment(op, law, wind=(0.0, 1.0, 0.0)).run(t_final=10)
+    x = results["state"]["x"]
+    assert x[100, 1] > 0.005                       # the wind blew it off first
+    assert np.linalg.norm(x[-1] - op.x) < 1e-3
+    assert np.isnan(results["control"]["cmd_thrust"]).all()   # a state feedback has no thrust command
+    plain = _environment(op, LinearStateFeedback("crazyflie", op, _designs(plant)["lqr"]),
+                         wind=(0.0, 1.0, 0.0)).run(t_final=3)
+    assert plain["state"]["x"][-1, 1] == pytest.approx(0.0388, abs=5e-4)
+
+
+def test_forward_flight_design_flies_along_with_its_trim():
+    op = trim("crazyflie", velocity=(2.0, 0.0, 0.0))
+    plant = linearize("crazyflie", op, inputs="wrench")
+    law = LinearStateFeedback("crazyflie", op, lqr(plant, STATE_LIMITS, INPUT_LIMITS))
+    results = _environment(op, law).run(t_final=3)
+    t, x = results["time"], results["state"]["x"]
+    np.testing.assert_allclose(x[:, 0], op.x[0] + 2.0 * t, atol=1e-6)      # not pulled back to x_op
+    assert np.abs(x[:, 1:]).max() < 1e-6
+
+
+def test_a_state_feedback_environment_is_an_ssp_system(hover, tmp_path):
+    from rotorfmu.cosim.archive import pack
+    from rotorfmu.cosim.master import simulate
+
+    op, plant = hover
+    law = LinearStateFeedback("crazyflie", op, _designs(plant)["lqi"])
+    env = _environment(op, law, wind=(0.0, 1.0, 0.0))
+    results = env.run(t_final=1)
+    structure = env.system_structure(t_final=1, seed=1)
+    assert "LinearController" in {c.source.rsplit("/", 1)[-1].split(".")[0] for c in structure.components}
+    replay = simulate(pack(structure, tmp_path / "lqi.ssp"))
+    np.testing.assert_allclose(replay["vehicle.x[2]"], results["state"]["x"][:, 1], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(replay["controller.controller_state[2]"][-1], law_state_after(law, results), atol=1e-12)
+
+
+def law_state_after(law, results):
+    """int y dt at the last point, from the recorded flight (the integral the FMU held)."""
+    y = results["state"]["x"][:-1, 1] - law.s0[1]
+    return 0.01 * float(np.sum(y))

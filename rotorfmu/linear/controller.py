@@ -147,6 +147,7 @@ class LinearStateFeedback:
     """
 
     component = "controller"
+    fmu = "linear_controller"
 
     def __init__(self, vehicle, op, design, inputs=None):
         veh = Vehicle(vehicle)

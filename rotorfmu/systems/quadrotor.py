@@ -38,7 +38,7 @@ MOCAP_DEFAULTS = {"pos_noise_density": 0.0005, "vel_noise_density": 0.0010, "att
                   "rate_noise_density": 0.0005}
 
 RULES = (
-    Rule("trajectory", "controller", FLAT_OUTPUTS, target_name="flat_{}"),
+    Rule("trajectory", "controller", FLAT_OUTPUTS, target_name="flat_{}", unless=("state_feedback",)),
     Rule("vehicle", "controller", STATE, unless=("mocap_feedback",)),
     Rule("mocap", "controller", STATE, source_name="{}_measured", when=("mocap_feedback",)),
     Rule("controller", "abstraction", COMMANDS),
@@ -68,6 +68,7 @@ class Layout:
     use_mocap: bool
     estimator: str = ""
     sensors: tuple = DEFAULT_SENSORS
+    controller: str = SCRIPTS["controller"]  # or "linear_controller": a state feedback about a trim
 
     @property
     def components(self):
@@ -84,6 +85,7 @@ class Layout:
     def scripts(self):
         """``{component: FMU script}``."""
         extra = {s.name: s.fmu for s in self.sensors}
+        extra["controller"] = self.controller
         return {c: extra.get(c) or SCRIPTS[c] for c in self.components}
 
 
@@ -93,6 +95,8 @@ def _flags(layout):
         flags.add("mocap_feedback")
     if layout.estimator == "mocap":
         flags.add("estimator_mocap")
+    if layout.controller != SCRIPTS["controller"]:
+        flags.add("state_feedback")  # the controller follows its trim, not the trajectory
     return flags
 
 
@@ -112,7 +116,8 @@ def _records(layout):
     out.append((("control", "cmd_motor_speeds"), "controller", "cmd_motor_speeds"))
     out.append((("state", "wind"), "wind", "wind"))
     out.append((("state", "rotor_speeds"), "motors", "rotor_speeds"))
-    out += [(("control", b), "controller", b) for b in COMMANDS.bases[1:]]
+    commanded = ports(layout.scripts()["controller"])
+    out += [(("control", b), "controller", b) for b in COMMANDS.bases[1:] if commanded.has(b, "output")]
     out += [(("flat", b), "trajectory", b) for b in FLAT_OUTPUTS]
     for sensor in layout.sensors:
         out += [(sensor.destination(b), sensor.name, b) for b in ports(sensor.fmu).bases("output")]

@@ -6,7 +6,7 @@ quantities, (N,) scalars, with N = k_end + 1 points at exactly t_k = k / sim_rat
 
 import numpy as np
 
-from .quadrotor import column_index
+from .quadrotor import column_index, command_sizes
 
 
 def rotorpy_results(values, layout, sim_rate, exit_status, state_estimate):
@@ -29,13 +29,18 @@ def rotorpy_results(values, layout, sim_rate, exit_status, state_estimate):
     dict
         ``time``, ``state``, ``control``, ``flat``, ``imu_measurements``, ``imu_gt``,
         ``mocap_measurements``, ``state_estimate``, ``exit``, and one entry per further
-        sensor (its :attr:`~rotorfmu.systems.components.Sensor.results` key).
+        sensor (its :attr:`~rotorfmu.systems.components.Sensor.results` key). Commands a
+        controller does not produce (a state feedback gives only ``cmd_motor_speeds``)
+        are NaN.
     """
     n_points = len(values)
     groups = {"state": {}, "control": {}, "flat": {}}
     for (group, name), columns in column_index(layout).items():
         block = values[:, columns]
         groups.setdefault(group, {})[name] = block[:, 0].copy() if block.shape[1] == 1 else block.copy()
+    for base, size in command_sizes(layout.num_rotors).items():
+        if base not in groups["control"]:  # a state feedback commands the rotor speeds only
+            groups["control"][base] = np.full((n_points,) if size == 1 else (n_points, size), np.nan)
     estimate = groups.pop("state_estimate", None)
     if estimate:
         n = estimate["filter_state"].shape[1]
