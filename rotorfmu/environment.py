@@ -22,6 +22,7 @@ sets start values. See ``docs/porting-from-rotorpy.md`` for what differs from Ro
 import inspect
 import math
 import time as _clock
+from dataclasses import replace
 
 import numpy as np
 
@@ -45,6 +46,11 @@ DEFAULT_MOCAP_PARAMS = {"pos_noise_density": 0.0005 * np.ones((3,)), "vel_noise_
                         "vel_artifact_max": 5, "vel_artifact_prob": 0.001, "rate_artifact_max": 1,
                         "rate_artifact_prob": 0.0002}
 SEEDED = ("motors", "wind", "imu", "mocap")
+
+
+def _state_feedback(controller):
+    """True for a :class:`rotorfmu.linear.LinearStateFeedback` (the LinearController FMU)."""
+    return getattr(controller, "fmu", None) == "linear_controller" and hasattr(controller, "fmu_parameters")
 
 
 def _expect(obj, component, what, where):
@@ -82,7 +88,10 @@ class Environment:
     Parameters
     ----------
     vehicle : Multirotor
-    controller : SE3Control
+    controller : SE3Control or rotorfmu.linear.LinearStateFeedback
+        A LinearStateFeedback (any linear design) runs as the LinearController FMU and
+        holds its trim (moving with it at forward flight); the trajectory is then only
+        recorded.
     trajectory : a :mod:`rotorfmu.trajectories` object
     wind_profile : a :mod:`rotorfmu.wind` object, optional
         Default :class:`~rotorfmu.wind.NoWind`.
@@ -150,11 +159,15 @@ class Environment:
         if not isinstance(vehicle, Multirotor):
             raise UserError(f"Environment vehicle: expected rotorfmu.Multirotor, got "
                             f"{type(vehicle).__module__}.{type(vehicle).__name__}")
-        if not isinstance(controller, SE3Control) and not is_user_component(controller, "controller"):
-            raise UserError(f"Environment controller: expected rotorfmu.SE3Control or an object with "
-                            f"update(t, state, flat_output), got "
-                            f"{type(controller).__module__}.{type(controller).__name__}")
-        if isinstance(controller, SE3Control) and controller.num_rotors != vehicle.num_rotors:
+        builtin = isinstance(controller, SE3Control) or _state_feedback(controller)
+        if not builtin and not is_user_component(controller, "controller"):
+            raise UserError(f"Environment controller: expected rotorfmu.SE3Control, "
+                            f"rotorfmu.linear.LinearStateFeedback or an object with update(t, state, flat_output), "
+                            f"got {type(controller).__module__}.{type(controller).__name__}")
+        if _state_feedback(controller) and vehicle.needs_abstraction:
+            raise UserError("Environment: a LinearStateFeedback commands rotor speeds; the vehicle's "
+                            "control_abstraction must be 'cmd_motor_speeds'")
+        if builtin and controller.num_rotors != vehicle.num_rotors:
             raise UserError(f"Environment: the controller's quad_params have {controller.num_rotors} rotors, "
                             f"the vehicle's {vehicle.num_rotors}")
         if not is_user_component(self.trajectory, "trajectory"):
@@ -179,7 +192,10 @@ class Environment:
     def layout(self, use_mocap=False):
         """The :class:`~rotorfmu.frontend.system.Layout` of this environment's system."""
         estimator = getattr(self.estimator, "measurements", "") if self.estimator.fmu_component() else ""
-        return Layout(self.vehicle.num_rotors, self.vehicle.needs_abstraction, bool(use_mocap), estimator)
+        layout = Layout(self.vehicle.num_rotors, self.vehicle.needs_abstraction, bool(use_mocap), estimator)
+        if _state_feedback(self.controller):
+            layout = replace(layout, controller="linear_controller")
+        return layout
 
     def parameter_values(self, seed=None):
         """``{component: {variable: value}}``: every FMU parameter this environment sets.
@@ -197,8 +213,11 @@ class Environment:
             base = int(number(seed, "seed"))
             seeds = [(base + i) % (2 ** 31 - 1) for i in range(len(SEEDED))]
         users = self.user_components()
+        controller = ({} if "controller" in users else
+                      self.controller.fmu_parameters(sample_period=1.0 / self.sim_rate)
+                      if _state_feedback(self.controller) else self.controller.fmu_parameters())
         values = {"trajectory": {} if "trajectory" in users else self.trajectory.fmu_parameters(),
-                  "controller": {} if "controller" in users else self.controller.fmu_parameters(),
+                  "controller": controller,
                   "motors": self.vehicle.motors_parameters(), "vehicle": self.vehicle.vehicle_parameters(1.0 / self.sim_rate, self._loop_rate()),
                   "wind": {**({} if "wind" in users else self.wind_profile.fmu_parameters()),
                            "lead_time": 1.0 / self.sim_rate if self._wind_sampling() == "end" else 0.0},
@@ -213,6 +232,8 @@ class Environment:
         return values
 
     def _loop_rate(self):
+        if _state_feedback(self.controller):
+            return max(self.controller.loop_rate(), self.vehicle.loop_rate())
         # a user-written controller's gains are unknown: the vehicle's own attitude gain stands in
         kd_att = getattr(self.controller, "kd_att", self.vehicle.quad_params["kd_att"])
         return max(number(kd_att, "controller kd_att"), self.vehicle.loop_rate())
@@ -224,9 +245,10 @@ class Environment:
 
     def user_components(self):
         """``{component: object}``: the user-written objects, which run in-process in place of their FMUs."""
-        objects = {"controller": self.controller, "trajectory": self.trajectory, "wind": self.wind_profile}
-        return {name: obj for name, obj in objects.items()
-                if not (name == "controller" and isinstance(obj, SE3Control)) and is_user_component(obj, name)}
+        objects = {"trajectory": self.trajectory, "wind": self.wind_profile}
+        if not (isinstance(self.controller, SE3Control) or _state_feedback(self.controller)):
+            objects["controller"] = self.controller
+        return {name: obj for name, obj in objects.items() if is_user_component(obj, name)}
 
     def _adapters(self, system):
         users = self.user_components()
