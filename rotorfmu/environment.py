@@ -33,9 +33,9 @@ from .frontend.controller import SE3Control
 from .frontend.convert import rotorpy_results
 from .frontend.exits import ExitMonitor, ExitStatus
 from .frontend.system import Layout, cached_system, column_index, recorded
+from .frontend.system import structure as _structure
 from .frontend.user_components import adapter as user_adapter
 from .frontend.user_components import is_user_component
-from .frontend.system import structure as _structure
 from .frontend.vehicle import Multirotor
 from .sensors import Imu, MotionCapture
 from .wind import NoWind

@@ -39,7 +39,7 @@ class Quadrotor:
         self.up = ax.plot([], [], [], color="tab:green", lw=1)[0]
         self.arrow = ax.plot([], [], [], color="tab:purple", lw=2)[0] if wind else None
 
-    def transform(self, position, rotation, wind=np.zeros(3)):
+    def transform(self, position, rotation, wind=(0.0, 0.0, 0.0)):
         """Place the vehicle at ``position`` (3,) with body-to-world ``rotation`` (3, 3); returns the artists."""
         p, R = np.asarray(position, dtype=float), np.asarray(rotation, dtype=float)
         for arm, disc, r in zip(self.arms, self.discs, self.rotors):
@@ -68,7 +68,7 @@ class Cuboid:
         ax.add_collection3d(self.collection)
         self.transform(np.zeros(3))
 
-    def transform(self, position, rotation=np.eye(3)):
+    def transform(self, position, rotation=((1, 0, 0), (0, 1, 0), (0, 0, 1))):
         """Place the box's negative corner at ``position``, rotated by ``rotation`` about it."""
         unit = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [0, 0, 1], [1, 0, 1], [1, 1, 1], [0, 1, 1]])
         corners = np.asarray(position, dtype=float) + (unit * self.size) @ np.asarray(rotation).T

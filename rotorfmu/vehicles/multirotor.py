@@ -116,8 +116,9 @@ class Multirotor(_Vehicle):
         speeds = s["rotor_speeds"]
         speeds_dot = tuple(_motors.motor_derivative(w, c, tau) for w, c in zip(speeds, target))
         beta = self.ground_friction_beta if self.enable_ground else None
+        substeps = self.substeps(h, max(float(p["kd_att"]), self.loop_rate()))
         x, v, q, w = _body.step(body, s["x"], s["v"], s["q"], s["w"], speeds, speeds_dot, s["wind"], h, tau,
-                                _motors.FIRST_ORDER_LAG, self.substeps(h, max(float(p["kd_att"]), self.loop_rate())), beta)
+                                _motors.FIRST_ORDER_LAG, substeps, beta)
         rotor_speeds = np.array([_motors.motor_step(w0, c, tau, h) for w0, c in zip(speeds, target)])
         noise = abs(float(p["motor_noise_std"]))
         if noise:
