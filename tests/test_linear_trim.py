@@ -155,7 +155,7 @@ def test_a_vehicle_three_times_too_heavy_raises_and_says_by_how_much():
     ratio = qp["mass"] * G / max_thrust
     with pytest.raises(TrimError) as caught:
         trim(qp)
-    assert isinstance(caught.value, UserError)
+    assert isinstance(caught.value, ValueError)
     assert caught.value.thrust_ratio == pytest.approx(ratio, rel=1e-10)
     assert f"{ratio:.2f}x the maximum thrust" in str(caught.value)
     assert "rotor_speed_max = 2500" in str(caught.value)

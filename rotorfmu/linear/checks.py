@@ -14,11 +14,9 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
-from ..errors import UserError
-
-
-class DesignError(UserError, ValueError):
-    """A design problem that has no (stabilising) solution, with the reason."""
+class DesignError(ValueError):
+    """A design problem that has no (stabilising) solution, with the reason (a numerical
+    library's ``ValueError``, like :class:`~rotorfmu.linear.TrimError`)."""
 
 
 @dataclass(frozen=True)
