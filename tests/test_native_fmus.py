@@ -1,5 +1,6 @@
 """Native FMUs (rotorfmu.native): C generated from the equations, checked against their pythonfmu twins."""
 
+import shutil
 import subprocess
 import zipfile
 from pathlib import Path
@@ -224,6 +225,10 @@ def test_model_exchange_agrees_with_co_simulation_under_asymmetric_thrust(native
     assert max(np.max(np.abs(me[k] - cs[k])) for k in out) < 1e-6
 
 
+needs_cmake = pytest.mark.skipif(shutil.which("cmake") is None, reason="fmpy's build_platform_binary needs CMake")
+
+
+@needs_cmake
 def test_source_fmu_compiles_with_fmpy(native, tmp_path):
     """fmpy's build_platform_binary (CMake) compiles sources/ into a binary that runs like ours."""
     from fmpy.build import build_platform_binary
@@ -393,3 +398,56 @@ def test_what_the_native_fmus_do_not_model_is_refused_by_name(native, name, para
         inst.init()
     assert inst.errors()[0].startswith(culprit)
     inst.free()
+
+
+@pytest.fixture(scope="module")
+def native3():
+    return {name: native_build.build_native_fmu(name, fmi_version=3) for name in ALL}
+
+
+@pytest.mark.parametrize("name", ALL)
+def test_fmi3_archives_validate_and_carry_a_build_description(native3, name):
+    assert validate_fmu(str(native3[name])) == []
+    with zipfile.ZipFile(native3[name]) as z:
+        members = z.namelist()
+    assert f"binaries/x86_64-linux/{name}.so" in members and "sources/buildDescription.xml" in members
+    md = fmpy.read_model_description(str(native3[name]))
+    assert md.fmiVersion == "3.0" and md.coSimulation is not None
+    assert (md.modelExchange is not None) == (name == "Multirotor")
+
+
+def test_fmi3_co_simulation_and_model_exchange_run_in_fmpy(native, native3):
+    speeds = {f"rotor_speeds[{i}]": HOVER * f for i, f in zip((1, 2, 3, 4), (1.02, 1.0, 0.99, 1.0))}
+    out = ["x[1]", "x[2]", "x[3]", "q[4]"]
+    cs2 = fmpy.simulate_fmu(str(native["Multirotor"]), stop_time=1.0, output_interval=0.01, start_values=speeds,
+                            output=out)
+    cs3 = fmpy.simulate_fmu(str(native3["Multirotor"]), stop_time=1.0, output_interval=0.01, start_values=speeds,
+                            output=out)
+    me3 = fmpy.simulate_fmu(str(native3["Multirotor"]), fmi_type="ModelExchange", solver="CVode",
+                            relative_tolerance=1e-10, stop_time=1.0, output_interval=0.01, start_values=speeds,
+                            output=out)
+    for k in out:
+        assert np.array_equal(cs2[k], cs3[k])  # one source, two interfaces
+        assert np.max(np.abs(me3[k] - cs3[k])) < 1e-6
+
+
+def test_fmi3_closed_loop_components_run_in_fmpy(native3):
+    r = fmpy.simulate_fmu(str(native3["Trajectory"]), stop_time=2.0, output_interval=0.1,
+                          start_values={"kind": 1, "radius[1]": 1.5}, output=["x[1]", "time"])
+    np.testing.assert_allclose(r["x[1]"], 1.5 * np.cos(2 * np.pi * 0.2 * r["time"]), rtol=0, atol=1e-14)
+
+
+@needs_cmake
+def test_fmi3_source_fmu_compiles_with_fmpy(native3, tmp_path):
+    from fmpy.build import build_platform_binary
+
+    unzipped = tmp_path / "motors3"
+    with zipfile.ZipFile(native3["Motors"]) as z:
+        z.extractall(unzipped)
+    (unzipped / "binaries" / "x86_64-linux" / "Motors.so").unlink()
+    (tmp_path / "cmake").mkdir()
+    build_platform_binary(unzipped, build_dir=tmp_path / "cmake")
+    result = fmpy.simulate_fmu(str(unzipped), stop_time=0.1, output_interval=0.01,
+                               start_values={"cmd_motor_speeds[2]": 2000.0}, output=["rotor_speeds[2]"])
+    expected = 2000.0 + (HOVER - 2000.0) * np.exp(-result["time"] / 0.072)
+    np.testing.assert_allclose(result["rotor_speeds[2]"], expected, rtol=1e-12)

@@ -13,6 +13,8 @@ def add_parser(subparsers):
     parser.add_argument("--force", action="store_true", help="rebuild even the FMUs that are up to date")
     parser.add_argument("--native", action="store_true",
                         help="build the native C FMUs (rotorfmu.native; default folder fmus/build/native)")
+    parser.add_argument("--fmi-version", type=int, choices=(2, 3), default=2,
+                        help="with --native: FMI 2.0 (default) or 3.0 (default folder fmus/build/native/fmi3)")
     parser.set_defaults(run=run)
     return parser
 
@@ -25,6 +27,6 @@ def run(args):
     if getattr(args, "native", False):
         from ..native.build import build_all_native
 
-        build_all_native(out_dir=args.out, force=args.force, report=report)
+        build_all_native(out_dir=args.out, force=args.force, report=report, fmi_version=args.fmi_version)
         return
     build.build_all(out_dir=args.out, force=args.force, report=report)

@@ -35,11 +35,16 @@ from .. import build as python_build
 from ..build import BuildError
 from . import cgen, symbolic, twins
 from .description import derivative_variables, native_description
+from .description3 import build_description, fmi3_description
 
 PACKAGE = Path(__file__).resolve().parent
 C_DIR = PACKAGE / "c"
-RUNTIME_FILES = ("rf_model.h", "rf_fmi2.c", "rf_runtime.c", "rf_vehicle.h", "rf_vehicle.c", "rf_sampling.h")
-RUNTIME_SOURCES = ("rf_fmi2.c", "rf_runtime.c", "rf_vehicle.c")
+RUNTIME_FILES = ("rf_model.h", "rf_core.h", "rf_core.c", "rf_runtime.c", "rf_vehicle.h", "rf_vehicle.c",
+                 "rf_sampling.h")
+RUNTIME_SOURCES = ("rf_core.c", "rf_runtime.c", "rf_vehicle.c")
+INTERFACE = {2: "rf_fmi2.c", 3: "rf_fmi3.c"}
+PLATFORM = {2: "linux64", 3: "x86_64-linux"}
+FMI_VERSIONS = (2, 3)
 
 # model identifier -> module of rotorfmu.native.models
 MODELS = {
@@ -70,18 +75,25 @@ def fmi_headers():
     return folder
 
 
-def default_out_dir():
-    """``native/`` under the pythonfmu FMUs' build folder."""
-    return python_build.default_out_dir() / "native"
+def default_out_dir(fmi_version=2):
+    """``native/`` under the pythonfmu FMUs' build folder (FMI 3.0: ``native/fmi3/``)."""
+    folder = python_build.default_out_dir() / "native"
+    return folder if fmi_version == 2 else folder / "fmi3"
 
 
-def fmu_path(identifier, out_dir=None):
+def fmu_path(identifier, out_dir=None, fmi_version=2):
     """Where the native FMU ``identifier`` is (or will be) built."""
     model_module(identifier)
-    return Path(out_dir or default_out_dir()) / f"{identifier}.fmu"
+    _check_version(fmi_version)
+    return Path(out_dir or default_out_dir(fmi_version)) / f"{identifier}.fmu"
 
 
-def content_hash(identifier):
+def _check_version(fmi_version):
+    if fmi_version not in FMI_VERSIONS:
+        raise BuildError(f"fmi_version = {fmi_version!r} violates fmi_version in {FMI_VERSIONS}")
+
+
+def content_hash(identifier, fmi_version=2):
     """Hash of every input of the native FMU (64 hex digits)."""
     import casadi
 
@@ -95,7 +107,7 @@ def content_hash(identifier):
         for path in sorted(root.rglob("*")):
             if path.suffix in (".py", ".c", ".h") and "__pycache__" not in path.parts:
                 add(f"{prefix}/{path.relative_to(root).as_posix()}", path.read_bytes())
-    add("versions", f"rotorfmu {__version__} casadi {casadi.__version__}".encode())
+    add("versions", f"rotorfmu {__version__} casadi {casadi.__version__} FMI {fmi_version}".encode())
     return digest.hexdigest()
 
 
@@ -103,9 +115,23 @@ def _guid(digest):
     return "{" + str(uuid.UUID(digest[:32])) + "}"
 
 
-def is_up_to_date(identifier, out_dir=None):
+def _built_token(path):
+    """The guid (FMI 2.0) or instantiation token (FMI 3.0) of a built FMU, or None."""
+    import re
+
+    try:
+        with zipfile.ZipFile(path) as archive:
+            head = archive.read("modelDescription.xml")[:4096]
+    except (OSError, KeyError, zipfile.BadZipFile):
+        return None
+    match = re.search(rb'(?:guid|instantiationToken)="(\{[0-9a-fA-F-]{36}\})"', head)
+    return match.group(1).decode().lower() if match else None
+
+
+def is_up_to_date(identifier, out_dir=None, fmi_version=2):
     """True if the native FMU exists and was built from the current sources."""
-    return python_build._built_guid(fmu_path(identifier, out_dir)) == _guid(content_hash(identifier))
+    return (_built_token(fmu_path(identifier, out_dir, fmi_version))
+            == _guid(content_hash(identifier, fmi_version)))
 
 
 def _check_vehicle_block(table):
@@ -124,7 +150,7 @@ def _check_vehicle_block(table):
             raise BuildError("the drag parameters are not in the order rf_vehicle.h expects")
 
 
-def write_sources(identifier, folder, guid):
+def write_sources(identifier, folder, guid, fmi_version=2):
     """Generate and copy all C sources of ``identifier`` into ``folder``; return the files to compile."""
     module = model_module(identifier)
     twin = twins.twin(identifier)
@@ -143,9 +169,9 @@ def write_sources(identifier, folder, guid):
     constants = module.constants(values) if hasattr(module, "constants") else None
     (folder / f"{identifier}_vars.h").write_text(cgen.vars_header(identifier, guid, variables, computed, work,
                                                                   constants))
-    for name in RUNTIME_FILES + (module.MODEL_FILE,):
+    for name in RUNTIME_FILES + (INTERFACE[fmi_version], module.MODEL_FILE):
         shutil.copyfile(C_DIR / name, folder / name)
-    return list(RUNTIME_SOURCES) + [module.MODEL_FILE, f"{identifier}_equations.c"]
+    return [INTERFACE[fmi_version], *RUNTIME_SOURCES, module.MODEL_FILE, f"{identifier}_equations.c"]
 
 
 def compile_binary(sources_dir, files, output):
@@ -161,7 +187,7 @@ def compile_binary(sources_dir, files, output):
         raise BuildError(f"cannot compile {output.name}:\n{result.stderr.strip()[-4000:]}")
 
 
-def build_native_fmu(identifier, out_dir=None, force=False):
+def build_native_fmu(identifier, out_dir=None, force=False, fmi_version=2):
     """Build one native FMU if it is missing or out of date.
 
     Parameters
@@ -172,6 +198,10 @@ def build_native_fmu(identifier, out_dir=None, force=False):
         Default :func:`default_out_dir`.
     force : bool
         Rebuild even if up to date.
+    fmi_version : {2, 3}
+        FMI 2.0 (``binaries/linux64``, default) or FMI 3.0 (``binaries/x86_64-linux``,
+        ``sources/buildDescription.xml``); both Co-Simulation, and Model Exchange where
+        the model has continuous states.
 
     Returns
     -------
@@ -183,10 +213,10 @@ def build_native_fmu(identifier, out_dir=None, force=False):
     BuildError
         If generation or compilation fails, or the FMU fails fmpy's validation.
     """
-    path = fmu_path(identifier, out_dir)
-    digest = content_hash(identifier)
+    path = fmu_path(identifier, out_dir, fmi_version)
+    digest = content_hash(identifier, fmi_version)
     guid = _guid(digest)
-    if not force and python_build._built_guid(path) == guid:
+    if not force and _built_token(path) == guid:
         return path
     if not sys.platform.startswith("linux"):
         raise BuildError("native FMUs are built on Linux here; elsewhere compile the sources/ of a built one")
@@ -196,12 +226,18 @@ def build_native_fmu(identifier, out_dir=None, force=False):
     with tempfile.TemporaryDirectory(prefix=f"rotorfmu_native_{identifier}_") as temp:
         root = Path(temp) / "fmu"
         sources = root / "sources"
-        files = write_sources(identifier, sources, guid)
-        binary = root / "binaries" / "linux64" / f"{identifier}.so"
+        files = write_sources(identifier, sources, guid, fmi_version)
+        binary = root / "binaries" / PLATFORM[fmi_version] / f"{identifier}.so"
         binary.parent.mkdir(parents=True)
         compile_binary(sources, files, binary)
         description = native_description(twin, identifier, guid, files, getattr(module, "STATE_VARIABLES", ()),
                                          generation_tool=f"rotorfmu {__version__} (native, casadi)")
+        if fmi_version == 3:
+            description = fmi3_description(description)
+            build = build_description(identifier, files)
+            ElementTree.indent(build)
+            (sources / "buildDescription.xml").write_bytes(
+                ElementTree.tostring(build, encoding="UTF-8", xml_declaration=True))
         ElementTree.indent(description)
         (root / "modelDescription.xml").write_bytes(
             ElementTree.tostring(description, encoding="UTF-8", xml_declaration=True))
@@ -217,7 +253,7 @@ def build_native_fmu(identifier, out_dir=None, force=False):
     return path
 
 
-def build_all_native(out_dir=None, force=False, report=None):
+def build_all_native(out_dir=None, force=False, report=None, fmi_version=2):
     """Build every native FMU that is missing or out of date.
 
     Parameters
@@ -226,6 +262,7 @@ def build_all_native(out_dir=None, force=False, report=None):
     force : bool
     report : callable, optional
         ``report(identifier, path, built)`` after each FMU.
+    fmi_version : {2, 3}
 
     Returns
     -------
@@ -234,8 +271,8 @@ def build_all_native(out_dir=None, force=False, report=None):
     """
     paths = {}
     for identifier in MODELS:
-        built = force or not is_up_to_date(identifier, out_dir)
-        paths[identifier] = build_native_fmu(identifier, out_dir, force=force)
+        built = force or not is_up_to_date(identifier, out_dir, fmi_version)
+        paths[identifier] = build_native_fmu(identifier, out_dir, force=force, fmi_version=fmi_version)
         if report is not None:
             report(identifier, paths[identifier], built)
     return paths

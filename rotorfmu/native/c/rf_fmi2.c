@@ -15,9 +15,7 @@
 #include <string.h>
 
 #include "fmi2Functions.h"
-#include "rf_model.h"
-
-#define RF_STATE_MAGIC 0x52464d55u /* "RFMU" */
+#include "rf_core.h"
 
 typedef struct {
     char *name;
@@ -27,15 +25,7 @@ typedef struct {
     double start_time;
 } rf_env;
 
-typedef struct {
-    uint32_t magic;
-    int32_t n_variables;
-    uint64_t state_size;
-    double time;
-    int32_t initialized, failed;
-} rf_state_header;
-
-static const rf_model *M = &rf_the_model;
+#define M rf_M
 
 #define ENV(inst) ((rf_env *)(inst)->env)
 
@@ -58,26 +48,6 @@ void rf_log(rf_instance *inst, int status, const char *format, ...) {
     escaped[j] = '\0';
     env->callbacks.logger(env->callbacks.componentEnvironment, env->name, (fmi2Status)status,
                           categories[status < 0 ? 0 : status > 4 ? 4 : status], escaped);
-}
-
-static void reset_values(rf_instance *inst) {
-    int i;
-    for (i = 0; i < M->n_variables; i++) inst->v[i] = M->variables[i].start;
-    memset(inst->state, 0, M->state_size);
-    inst->initialized = inst->failed = 0;
-    inst->dirty = 1;
-}
-
-static void refresh(rf_instance *inst) {
-    if (!inst->dirty || !inst->initialized || inst->failed) return;
-    inst->dirty = 0;
-    if (M->outputs) M->outputs(inst);
-    if (M->n_states && M->derivatives) M->derivatives(inst);
-}
-
-static fmi2Status fail(rf_instance *inst, int status) {
-    if (status >= RF_ERROR) inst->failed = 1;
-    return (fmi2Status)status;
 }
 
 /* --- inquiry, instantiation ------------------------------------------------------ */
@@ -113,24 +83,18 @@ fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid, f
     inst = calloc(1, sizeof *inst);
     env = calloc(1, sizeof *env);
     if (!inst || !env) goto nomemory;
-    inst->model = M;
     inst->env = env;
-    inst->v = calloc((size_t)M->n_variables, sizeof(double));
-    inst->state = calloc(1, M->state_size ? M->state_size : 1);
     env->name = malloc(strlen(name) + 1);
-    if (!inst->v || !inst->state || !env->name) goto nomemory;
+    if (!rf_allocate(inst) || !env->name) goto nomemory;
     strcpy(env->name, name);
     env->callbacks = *callbacks;
     env->logging_on = loggingOn != 0;
     env->type = type;
-    reset_values(inst);
+    rf_reset(inst);
     return inst;
 nomemory:
     callbacks->logger(callbacks->componentEnvironment, name, fmi2Fatal, "logStatusFatal", "out of memory");
-    if (inst) {
-        free(inst->v);
-        free(inst->state);
-    }
+    if (inst) rf_release(inst);
     if (env) free(env->name);
     free(env);
     free(inst);
@@ -142,8 +106,7 @@ void fmi2FreeInstance(fmi2Component c) {
     if (!inst) return;
     free(ENV(inst)->name);
     free(inst->env);
-    free(inst->v);
-    free(inst->state);
+    rf_release(inst);
     free(inst);
 }
 
@@ -165,13 +128,7 @@ fmi2Status fmi2EnterInitializationMode(fmi2Component c) {
 }
 
 fmi2Status fmi2ExitInitializationMode(fmi2Component c) {
-    rf_instance *inst = c;
-    int status = M->check ? M->check(inst) : RF_OK;
-    if (status >= RF_ERROR) return fail(inst, status);
-    if (M->start) M->start(inst);
-    inst->initialized = 1;
-    inst->dirty = 1;
-    return (fmi2Status)status;
+    return (fmi2Status)rf_exit_initialization(c);
 }
 
 fmi2Status fmi2Terminate(fmi2Component c) {
@@ -181,47 +138,18 @@ fmi2Status fmi2Terminate(fmi2Component c) {
 
 fmi2Status fmi2Reset(fmi2Component c) {
     rf_instance *inst = c;
-    reset_values(inst);
+    rf_reset(inst);
     inst->time = ENV(inst)->start_time;
     return fmi2OK;
 }
 
 /* --- values ---------------------------------------------------------------------- */
 
-static int bad_reference(rf_instance *inst, const fmi2ValueReference vr[], size_t nvr, char type, int set) {
-    size_t i;
-    for (i = 0; i < nvr; i++) {
-        const rf_variable *var = vr[i] < (fmi2ValueReference)M->n_variables ? &M->variables[vr[i]] : NULL;
-        int ok = var && var->type == type;
-        if (ok && set) {
-            ok = var->causality == RF_INPUT || (!inst->initialized && var->causality == RF_PARAMETER);
-        }
-        if (!ok) {
-            rf_log(inst, RF_ERROR, "cannot %s %s value reference %u (%s)%s", set ? "set" : "get",
-                   type == RF_REAL ? "Real" : type == RF_INTEGER ? "Integer" : "Boolean", (unsigned)vr[i],
-                   var ? var->name : "not in the table",
-                   set && var && var->type == type && inst->initialized ? " after initialisation" : "");
-            return 1;
-        }
-    }
-    return 0;
-}
-
-static void refresh_if_needed(rf_instance *inst, const fmi2ValueReference vr[], size_t nvr) {
-    size_t i;
-    if (!inst->dirty) return;
-    for (i = 0; i < nvr; i++)
-        if (M->variables[vr[i]].feedthrough) {
-            refresh(inst);
-            return;
-        }
-}
-
 fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[]) {
     rf_instance *inst = c;
     size_t i;
-    if (bad_reference(inst, vr, nvr, RF_REAL, 0)) return fmi2Error;
-    refresh_if_needed(inst, vr, nvr);
+    if (rf_bad_reference(inst, vr, nvr, RF_REAL, 0)) return fmi2Error;
+    rf_refresh_for(inst, vr, nvr);
     for (i = 0; i < nvr; i++) value[i] = inst->v[vr[i]];
     return fmi2OK;
 }
@@ -229,8 +157,8 @@ fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nv
 fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Integer value[]) {
     rf_instance *inst = c;
     size_t i;
-    if (bad_reference(inst, vr, nvr, RF_INTEGER, 0)) return fmi2Error;
-    refresh_if_needed(inst, vr, nvr);
+    if (rf_bad_reference(inst, vr, nvr, RF_INTEGER, 0)) return fmi2Error;
+    rf_refresh_for(inst, vr, nvr);
     for (i = 0; i < nvr; i++) value[i] = (fmi2Integer)inst->v[vr[i]];
     return fmi2OK;
 }
@@ -238,8 +166,8 @@ fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t
 fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Boolean value[]) {
     rf_instance *inst = c;
     size_t i;
-    if (bad_reference(inst, vr, nvr, RF_BOOLEAN, 0)) return fmi2Error;
-    refresh_if_needed(inst, vr, nvr);
+    if (rf_bad_reference(inst, vr, nvr, RF_BOOLEAN, 0)) return fmi2Error;
+    rf_refresh_for(inst, vr, nvr);
     for (i = 0; i < nvr; i++) value[i] = inst->v[vr[i]] != 0.0;
     return fmi2OK;
 }
@@ -254,7 +182,7 @@ fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t 
 fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Real value[]) {
     rf_instance *inst = c;
     size_t i;
-    if (bad_reference(inst, vr, nvr, RF_REAL, 1)) return fmi2Error;
+    if (rf_bad_reference(inst, vr, nvr, RF_REAL, 1)) return fmi2Error;
     for (i = 0; i < nvr; i++) inst->v[vr[i]] = value[i];
     inst->dirty = 1;
     return fmi2OK;
@@ -263,7 +191,7 @@ fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nv
 fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Integer value[]) {
     rf_instance *inst = c;
     size_t i;
-    if (bad_reference(inst, vr, nvr, RF_INTEGER, 1)) return fmi2Error;
+    if (rf_bad_reference(inst, vr, nvr, RF_INTEGER, 1)) return fmi2Error;
     for (i = 0; i < nvr; i++) inst->v[vr[i]] = value[i];
     inst->dirty = 1;
     return fmi2OK;
@@ -272,7 +200,7 @@ fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t
 fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Boolean value[]) {
     rf_instance *inst = c;
     size_t i;
-    if (bad_reference(inst, vr, nvr, RF_BOOLEAN, 1)) return fmi2Error;
+    if (rf_bad_reference(inst, vr, nvr, RF_BOOLEAN, 1)) return fmi2Error;
     for (i = 0; i < nvr; i++) inst->v[vr[i]] = value[i] ? 1.0 : 0.0;
     inst->dirty = 1;
     return fmi2OK;
@@ -287,51 +215,17 @@ fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t 
 
 /* --- FMU state ------------------------------------------------------------------- */
 
-static size_t state_bytes(void) {
-    return sizeof(rf_state_header) + (size_t)M->n_variables * sizeof(double) + M->state_size;
-}
-
-static void save(const rf_instance *inst, unsigned char *blob) {
-    rf_state_header header;
-    header.magic = RF_STATE_MAGIC;
-    header.n_variables = M->n_variables;
-    header.state_size = M->state_size;
-    header.time = inst->time;
-    header.initialized = inst->initialized;
-    header.failed = inst->failed;
-    memcpy(blob, &header, sizeof header);
-    memcpy(blob + sizeof header, inst->v, (size_t)M->n_variables * sizeof(double));
-    memcpy(blob + sizeof header + (size_t)M->n_variables * sizeof(double), inst->state, M->state_size);
-}
-
-static fmi2Status restore(rf_instance *inst, const unsigned char *blob, size_t size) {
-    rf_state_header header;
-    if (!blob || size < sizeof header) goto bad;
-    memcpy(&header, blob, sizeof header);
-    if (header.magic != RF_STATE_MAGIC || header.n_variables != M->n_variables ||
-        header.state_size != M->state_size || size != state_bytes())
-        goto bad;
-    memcpy(inst->v, blob + sizeof header, (size_t)M->n_variables * sizeof(double));
-    memcpy(inst->state, blob + sizeof header + (size_t)M->n_variables * sizeof(double), M->state_size);
-    inst->time = header.time;
-    inst->initialized = header.initialized;
-    inst->failed = header.failed;
-    inst->dirty = 1;
-    return fmi2OK;
-bad:
-    rf_log(inst, RF_ERROR, "setFMUstate: not a state of this FMU (%s)", M->identifier);
-    return fmi2Error;
-}
-
 fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *state) {
-    unsigned char *blob = *state ? *state : malloc(state_bytes());
+    unsigned char *blob = *state ? *state : malloc(rf_state_bytes());
     if (!blob) return fmi2Error;
-    save(c, blob);
+    rf_save(c, blob);
     *state = blob;
     return fmi2OK;
 }
 
-fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate state) { return restore(c, state, state_bytes()); }
+fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate state) {
+    return (fmi2Status)rf_restore(c, state, rf_state_bytes());
+}
 
 fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *state) {
     (void)c;
@@ -345,24 +239,22 @@ fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *state) {
 fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate state, size_t *size) {
     (void)c;
     (void)state;
-    *size = state_bytes();
+    *size = rf_state_bytes();
     return fmi2OK;
 }
 
 fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate state, fmi2Byte bytes[], size_t size) {
-    if (size < state_bytes()) {
-        rf_log(c, RF_ERROR, "serializeFMUstate: %zu bytes given, %zu needed", size, state_bytes());
+    if (size < rf_state_bytes()) {
+        rf_log(c, RF_ERROR, "serializeFMUstate: %zu bytes given, %zu needed", size, rf_state_bytes());
         return fmi2Error;
     }
-    memcpy(bytes, state, state_bytes());
+    memcpy(bytes, state, rf_state_bytes());
     return fmi2OK;
 }
 
 fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte bytes[], size_t size, fmi2FMUstate *state) {
-    rf_instance scratch;
     unsigned char *blob;
-    (void)scratch;
-    if (size != state_bytes()) {
+    if (size != rf_state_bytes()) {
         rf_log(c, RF_ERROR, "deSerializeFMUstate: %zu bytes are not a state of %s", size, M->identifier);
         return fmi2Error;
     }
@@ -399,21 +291,8 @@ fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReferenc
 }
 
 fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean noSetFMUStatePriorToCurrentPoint) {
-    rf_instance *inst = c;
-    int status;
     (void)noSetFMUStatePriorToCurrentPoint;
-    if (!inst->initialized) {
-        rf_log(inst, RF_ERROR, "doStep called before a successful exitInitializationMode");
-        return fmi2Error;
-    }
-    if (inst->failed) {
-        rf_log(inst, RF_ERROR, "doStep called after an error");
-        return fmi2Error;
-    }
-    status = M->step(inst, t, h);
-    inst->dirty = 1;
-    inst->time = t + h;
-    return status >= RF_ERROR ? fail(inst, status) : (fmi2Status)status;
+    return (fmi2Status)rf_do_step(c, t, h);
 }
 
 fmi2Status fmi2CancelStep(fmi2Component c) {
@@ -528,7 +407,7 @@ fmi2Status fmi2GetDerivatives(fmi2Component c, fmi2Real dx[], size_t nx) {
         rf_log(inst, RF_ERROR, "fmi2GetDerivatives before a successful exitInitializationMode");
         return fmi2Error;
     }
-    refresh(inst);
+    rf_refresh(inst);
     for (i = 0; i < nx; i++) dx[i] = inst->v[M->derivative_vrs[i]];
     return fmi2OK;
 }

@@ -1,0 +1,26 @@
+/*
+ * rf_core.h: what the FMI 2.0 and FMI 3.0 interfaces (rf_fmi2.c, rf_fmi3.c) share:
+ * the values, the parameter checks at initialisation, the lazy outputs and the FMU
+ * state, over the model of rf_model.h. rf_log is the interface's.
+ */
+#ifndef RF_CORE_H
+#define RF_CORE_H
+
+#include "rf_model.h"
+
+extern const rf_model *const rf_M;
+
+int rf_allocate(rf_instance *inst);       /* values and hidden state; 0 if out of memory */
+void rf_release(rf_instance *inst);
+void rf_reset(rf_instance *inst);         /* start values, not initialised */
+void rf_refresh(rf_instance *inst);       /* recompute outputs and derivatives if dirty */
+void rf_refresh_for(rf_instance *inst, const unsigned int vr[], size_t nvr);
+int rf_exit_initialization(rf_instance *inst);  /* checks, start; RF_OK or worse */
+int rf_do_step(rf_instance *inst, double t, double h);
+/* 1 (after logging) if a value reference is not of `type` or, for set, not writable now */
+int rf_bad_reference(rf_instance *inst, const unsigned int vr[], size_t nvr, char type, int set);
+size_t rf_state_bytes(void);
+void rf_save(const rf_instance *inst, unsigned char *blob);
+int rf_restore(rf_instance *inst, const unsigned char *blob, size_t size);
+
+#endif

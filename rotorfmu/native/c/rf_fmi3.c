@@ -1,0 +1,552 @@
+/*
+ * rf_fmi3.c: the FMI 3.0 interface (Co-Simulation and Model Exchange) of rotorfmu's
+ * native FMUs, over the same core (rf_core.c) and model files as rf_fmi2.c. The
+ * twin's Real, Integer and Boolean variables are Float64, Int32 and Boolean; the
+ * value reference after the model's last variable is the independent variable time.
+ * Types the FMUs do not have, clocks and dependencies are refused with fmi3Error.
+ */
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "fmi3Functions.h"
+#include "rf_core.h"
+
+#define M rf_M
+#define TIME_VR ((fmi3ValueReference)M->n_variables)
+
+typedef struct {
+    char *name;
+    fmi3InstanceEnvironment environment;
+    fmi3LogMessageCallback log;
+    int logging_on, model_exchange;
+} rf_env;
+
+#define ENV(inst) ((rf_env *)(inst)->env)
+
+void rf_log(rf_instance *inst, int status, const char *format, ...) {
+    static const char *categories[] = {"logAll", "logStatusWarning", "logStatusDiscard", "logStatusError",
+                                       "logStatusFatal"};
+    rf_env *env = ENV(inst);
+    char message[1024];
+    va_list args;
+    if (!env->log || (!env->logging_on && status < RF_ERROR)) return;
+    va_start(args, format);
+    vsnprintf(message, sizeof message, format, args);
+    va_end(args);
+    env->log(env->environment, (fmi3Status)status, categories[status < 0 ? 0 : status > 4 ? 4 : status], message);
+}
+
+const char *fmi3GetVersion(void) { return fmi3Version; }
+
+fmi3Status fmi3SetDebugLogging(fmi3Instance instance, fmi3Boolean loggingOn, size_t nCategories,
+                               const fmi3String categories[]) {
+    (void)nCategories;
+    (void)categories;
+    ENV((rf_instance *)instance)->logging_on = loggingOn;
+    return fmi3OK;
+}
+
+static fmi3Instance instantiate(fmi3String name, fmi3String token, fmi3Boolean loggingOn,
+                                fmi3InstanceEnvironment environment, fmi3LogMessageCallback log, int exchange) {
+    rf_instance *inst;
+    rf_env *env;
+    if (!name) name = "?";
+    if (token && strcmp(token, M->guid) != 0) {
+        if (log) log(environment, fmi3Error, "logStatusError", "instantiate: the instantiation token does not match");
+        return NULL;
+    }
+    if (exchange && M->n_states == 0) {
+        if (log) log(environment, fmi3Error, "logStatusError", "instantiate: this FMU has no Model Exchange interface");
+        return NULL;
+    }
+    inst = calloc(1, sizeof *inst);
+    env = calloc(1, sizeof *env);
+    if (!inst || !env) goto nomemory;
+    inst->env = env;
+    env->name = malloc(strlen(name) + 1);
+    if (!rf_allocate(inst) || !env->name) goto nomemory;
+    strcpy(env->name, name);
+    env->environment = environment;
+    env->log = log;
+    env->logging_on = loggingOn;
+    env->model_exchange = exchange;
+    rf_reset(inst);
+    return inst;
+nomemory:
+    if (log) log(environment, fmi3Fatal, "logStatusFatal", "out of memory");
+    if (inst) rf_release(inst);
+    if (env) free(env->name);
+    free(env);
+    free(inst);
+    return NULL;
+}
+
+fmi3Instance fmi3InstantiateModelExchange(fmi3String instanceName, fmi3String instantiationToken,
+                                          fmi3String resourcePath, fmi3Boolean visible, fmi3Boolean loggingOn,
+                                          fmi3InstanceEnvironment instanceEnvironment,
+                                          fmi3LogMessageCallback logMessage) {
+    (void)resourcePath;
+    (void)visible;
+    return instantiate(instanceName, instantiationToken, loggingOn, instanceEnvironment, logMessage, 1);
+}
+
+fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String instantiationToken,
+                                         fmi3String resourcePath, fmi3Boolean visible, fmi3Boolean loggingOn,
+                                         fmi3Boolean eventModeUsed, fmi3Boolean earlyReturnAllowed,
+                                         const fmi3ValueReference requiredIntermediateVariables[],
+                                         size_t nRequiredIntermediateVariables,
+                                         fmi3InstanceEnvironment instanceEnvironment,
+                                         fmi3LogMessageCallback logMessage,
+                                         fmi3IntermediateUpdateCallback intermediateUpdate) {
+    (void)resourcePath; (void)visible; (void)eventModeUsed; (void)earlyReturnAllowed;
+    (void)requiredIntermediateVariables; (void)nRequiredIntermediateVariables; (void)intermediateUpdate;
+    return instantiate(instanceName, instantiationToken, loggingOn, instanceEnvironment, logMessage, 0);
+}
+
+fmi3Instance fmi3InstantiateScheduledExecution(fmi3String instanceName, fmi3String instantiationToken,
+                                               fmi3String resourcePath, fmi3Boolean visible,
+                                               fmi3Boolean loggingOn, fmi3InstanceEnvironment instanceEnvironment,
+                                               fmi3LogMessageCallback logMessage, fmi3ClockUpdateCallback clockUpdate,
+                                               fmi3LockPreemptionCallback lockPreemption,
+                                               fmi3UnlockPreemptionCallback unlockPreemption) {
+    (void)instanceName; (void)instantiationToken; (void)resourcePath; (void)visible; (void)loggingOn;
+    (void)clockUpdate; (void)lockPreemption; (void)unlockPreemption;
+    if (logMessage) logMessage(instanceEnvironment, fmi3Error, "logStatusError", "no Scheduled Execution interface");
+    return NULL;
+}
+
+void fmi3FreeInstance(fmi3Instance instance) {
+    rf_instance *inst = instance;
+    if (!inst) return;
+    free(ENV(inst)->name);
+    free(inst->env);
+    rf_release(inst);
+    free(inst);
+}
+
+fmi3Status fmi3EnterInitializationMode(fmi3Instance instance, fmi3Boolean toleranceDefined, fmi3Float64 tolerance,
+                                       fmi3Float64 startTime, fmi3Boolean stopTimeDefined, fmi3Float64 stopTime) {
+    (void)toleranceDefined; (void)tolerance; (void)stopTimeDefined; (void)stopTime;
+    ((rf_instance *)instance)->time = startTime;
+    return fmi3OK;
+}
+
+fmi3Status fmi3ExitInitializationMode(fmi3Instance instance) {
+    return (fmi3Status)rf_exit_initialization(instance);
+}
+
+fmi3Status fmi3EnterEventMode(fmi3Instance instance) {
+    (void)instance;
+    return fmi3OK;
+}
+
+fmi3Status fmi3Terminate(fmi3Instance instance) {
+    (void)instance;
+    return fmi3OK;
+}
+
+fmi3Status fmi3Reset(fmi3Instance instance) {
+    rf_reset(instance);
+    return fmi3OK;
+}
+
+/* --- values ---------------------------------------------------------------------- */
+
+static int time_only(const fmi3ValueReference vr[], size_t nvr) {
+    size_t i;
+    for (i = 0; i < nvr; i++)
+        if (vr[i] != TIME_VR) return 0;
+    return nvr > 0;
+}
+
+fmi3Status fmi3GetFloat64(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, fmi3Float64 values[],
+                          size_t nValues) {
+    rf_instance *inst = instance;
+    size_t i;
+    if (nValues < nvr) return fmi3Error;
+    for (i = 0; i < nvr; i++)
+        if (vr[i] == TIME_VR) break;
+    if (i < nvr) {  /* time among them: one by one */
+        for (i = 0; i < nvr; i++) {
+            if (vr[i] == TIME_VR) values[i] = inst->time;
+            else if (fmi3GetFloat64(instance, &vr[i], 1, &values[i], 1) != fmi3OK) return fmi3Error;
+        }
+        return fmi3OK;
+    }
+    if (rf_bad_reference(inst, vr, nvr, RF_REAL, 0)) return fmi3Error;
+    rf_refresh_for(inst, vr, nvr);
+    for (i = 0; i < nvr; i++) values[i] = inst->v[vr[i]];
+    return fmi3OK;
+}
+
+fmi3Status fmi3GetInt32(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, fmi3Int32 values[],
+                        size_t nValues) {
+    rf_instance *inst = instance;
+    size_t i;
+    if (nValues < nvr || rf_bad_reference(inst, vr, nvr, RF_INTEGER, 0)) return fmi3Error;
+    rf_refresh_for(inst, vr, nvr);
+    for (i = 0; i < nvr; i++) values[i] = (fmi3Int32)inst->v[vr[i]];
+    return fmi3OK;
+}
+
+fmi3Status fmi3GetBoolean(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, fmi3Boolean values[],
+                          size_t nValues) {
+    rf_instance *inst = instance;
+    size_t i;
+    if (nValues < nvr || rf_bad_reference(inst, vr, nvr, RF_BOOLEAN, 0)) return fmi3Error;
+    rf_refresh_for(inst, vr, nvr);
+    for (i = 0; i < nvr; i++) values[i] = inst->v[vr[i]] != 0.0;
+    return fmi3OK;
+}
+
+fmi3Status fmi3SetFloat64(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,
+                          const fmi3Float64 values[], size_t nValues) {
+    rf_instance *inst = instance;
+    size_t i;
+    if (time_only(vr, nvr)) {
+        rf_log(inst, RF_ERROR, "cannot set the independent variable time");
+        return fmi3Error;
+    }
+    if (nValues < nvr || rf_bad_reference(inst, vr, nvr, RF_REAL, 1)) return fmi3Error;
+    for (i = 0; i < nvr; i++) inst->v[vr[i]] = values[i];
+    inst->dirty = 1;
+    return fmi3OK;
+}
+
+fmi3Status fmi3SetInt32(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, const fmi3Int32 values[],
+                        size_t nValues) {
+    rf_instance *inst = instance;
+    size_t i;
+    if (nValues < nvr || rf_bad_reference(inst, vr, nvr, RF_INTEGER, 1)) return fmi3Error;
+    for (i = 0; i < nvr; i++) inst->v[vr[i]] = values[i];
+    inst->dirty = 1;
+    return fmi3OK;
+}
+
+fmi3Status fmi3SetBoolean(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,
+                          const fmi3Boolean values[], size_t nValues) {
+    rf_instance *inst = instance;
+    size_t i;
+    if (nValues < nvr || rf_bad_reference(inst, vr, nvr, RF_BOOLEAN, 1)) return fmi3Error;
+    for (i = 0; i < nvr; i++) inst->v[vr[i]] = values[i] ? 1.0 : 0.0;
+    inst->dirty = 1;
+    return fmi3OK;
+}
+
+static fmi3Status no_such_type(fmi3Instance instance, size_t nvr, const char *type) {
+    if (nvr == 0) return fmi3OK;
+    rf_log(instance, RF_ERROR, "this FMU has no %s variables", type);
+    return fmi3Error;
+}
+
+#define RF_UNUSED_TYPE(T, C)                                                                                       \
+    fmi3Status fmi3Get##T(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, C values[],           \
+                          size_t nValues) {                                                                        \
+        (void)vr; (void)values; (void)nValues;                                                                     \
+        return no_such_type(instance, nvr, #T);                                                                    \
+    }                                                                                                              \
+    fmi3Status fmi3Set##T(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, const C values[],     \
+                          size_t nValues) {                                                                        \
+        (void)vr; (void)values; (void)nValues;                                                                     \
+        return no_such_type(instance, nvr, #T);                                                                    \
+    }
+
+RF_UNUSED_TYPE(Float32, fmi3Float32)
+RF_UNUSED_TYPE(Int8, fmi3Int8)
+RF_UNUSED_TYPE(UInt8, fmi3UInt8)
+RF_UNUSED_TYPE(Int16, fmi3Int16)
+RF_UNUSED_TYPE(UInt16, fmi3UInt16)
+RF_UNUSED_TYPE(UInt32, fmi3UInt32)
+RF_UNUSED_TYPE(Int64, fmi3Int64)
+RF_UNUSED_TYPE(UInt64, fmi3UInt64)
+RF_UNUSED_TYPE(String, fmi3String)
+
+fmi3Status fmi3GetBinary(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, size_t valueSizes[],
+                         fmi3Binary values[], size_t nValues) {
+    (void)vr; (void)valueSizes; (void)values; (void)nValues;
+    return no_such_type(instance, nvr, "Binary");
+}
+
+fmi3Status fmi3SetBinary(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, const size_t valueSizes[],
+                         const fmi3Binary values[], size_t nValues) {
+    (void)vr; (void)valueSizes; (void)values; (void)nValues;
+    return no_such_type(instance, nvr, "Binary");
+}
+
+fmi3Status fmi3GetClock(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, fmi3Clock values[]) {
+    (void)vr; (void)values;
+    return no_such_type(instance, nvr, "Clock");
+}
+
+fmi3Status fmi3SetClock(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, const fmi3Clock values[]) {
+    (void)vr; (void)values;
+    return no_such_type(instance, nvr, "Clock");
+}
+
+static fmi3Status refused(fmi3Instance instance, const char *what) {
+    rf_log(instance, RF_ERROR, "%s is not provided by this FMU", what);
+    return fmi3Error;
+}
+
+fmi3Status fmi3GetNumberOfVariableDependencies(fmi3Instance instance, fmi3ValueReference valueReference,
+                                               size_t *nDependencies) {
+    (void)valueReference; (void)nDependencies;
+    return refused(instance, "fmi3GetNumberOfVariableDependencies (see the model description)");
+}
+
+fmi3Status fmi3GetVariableDependencies(fmi3Instance instance, fmi3ValueReference dependent,
+                                       size_t elementIndicesOfDependent[], fmi3ValueReference independents[],
+                                       size_t elementIndicesOfIndependents[], fmi3DependencyKind dependencyKinds[],
+                                       size_t nDependencies) {
+    (void)dependent; (void)elementIndicesOfDependent; (void)independents; (void)elementIndicesOfIndependents;
+    (void)dependencyKinds; (void)nDependencies;
+    return refused(instance, "fmi3GetVariableDependencies (see the model description)");
+}
+
+/* --- FMU state ------------------------------------------------------------------- */
+
+fmi3Status fmi3GetFMUState(fmi3Instance instance, fmi3FMUState *state) {
+    unsigned char *blob = *state ? *state : malloc(rf_state_bytes());
+    if (!blob) return fmi3Error;
+    rf_save(instance, blob);
+    *state = blob;
+    return fmi3OK;
+}
+
+fmi3Status fmi3SetFMUState(fmi3Instance instance, fmi3FMUState state) {
+    return (fmi3Status)rf_restore(instance, state, rf_state_bytes());
+}
+
+fmi3Status fmi3FreeFMUState(fmi3Instance instance, fmi3FMUState *state) {
+    (void)instance;
+    if (state) {
+        free(*state);
+        *state = NULL;
+    }
+    return fmi3OK;
+}
+
+fmi3Status fmi3SerializedFMUStateSize(fmi3Instance instance, fmi3FMUState state, size_t *size) {
+    (void)instance;
+    (void)state;
+    *size = rf_state_bytes();
+    return fmi3OK;
+}
+
+fmi3Status fmi3SerializeFMUState(fmi3Instance instance, fmi3FMUState state, fmi3Byte serializedState[],
+                                 size_t size) {
+    if (size < rf_state_bytes()) return refused(instance, "serializing into a buffer this small");
+    memcpy(serializedState, state, rf_state_bytes());
+    return fmi3OK;
+}
+
+fmi3Status fmi3DeserializeFMUState(fmi3Instance instance, const fmi3Byte serializedState[], size_t size,
+                                   fmi3FMUState *state) {
+    unsigned char *blob;
+    if (size != rf_state_bytes()) return refused(instance, "deserializing a state of another size");
+    blob = malloc(size);
+    if (!blob) return fmi3Error;
+    memcpy(blob, serializedState, size);
+    free(*state);
+    *state = blob;
+    return fmi3OK;
+}
+
+fmi3Status fmi3GetDirectionalDerivative(fmi3Instance instance, const fmi3ValueReference unknowns[], size_t nUnknowns,
+                                        const fmi3ValueReference knowns[], size_t nKnowns, const fmi3Float64 seed[],
+                                        size_t nSeed, fmi3Float64 sensitivity[], size_t nSensitivity) {
+    (void)unknowns; (void)nUnknowns; (void)knowns; (void)nKnowns; (void)seed; (void)nSeed; (void)sensitivity;
+    (void)nSensitivity;
+    return refused(instance, "fmi3GetDirectionalDerivative");
+}
+
+fmi3Status fmi3GetAdjointDerivative(fmi3Instance instance, const fmi3ValueReference unknowns[], size_t nUnknowns,
+                                    const fmi3ValueReference knowns[], size_t nKnowns, const fmi3Float64 seed[],
+                                    size_t nSeed, fmi3Float64 sensitivity[], size_t nSensitivity) {
+    (void)unknowns; (void)nUnknowns; (void)knowns; (void)nKnowns; (void)seed; (void)nSeed; (void)sensitivity;
+    (void)nSensitivity;
+    return refused(instance, "fmi3GetAdjointDerivative");
+}
+
+fmi3Status fmi3EnterConfigurationMode(fmi3Instance instance) { return refused(instance, "configuration mode"); }
+fmi3Status fmi3ExitConfigurationMode(fmi3Instance instance) { return refused(instance, "configuration mode"); }
+
+fmi3Status fmi3GetIntervalDecimal(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,
+                                  fmi3Float64 intervals[], fmi3IntervalQualifier qualifiers[]) {
+    (void)vr; (void)intervals; (void)qualifiers;
+    return no_such_type(instance, nvr, "Clock");
+}
+
+fmi3Status fmi3GetIntervalFraction(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,
+                                   fmi3UInt64 counters[], fmi3UInt64 resolutions[],
+                                   fmi3IntervalQualifier qualifiers[]) {
+    (void)vr; (void)counters; (void)resolutions; (void)qualifiers;
+    return no_such_type(instance, nvr, "Clock");
+}
+
+fmi3Status fmi3GetShiftDecimal(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,
+                               fmi3Float64 shifts[]) {
+    (void)vr; (void)shifts;
+    return no_such_type(instance, nvr, "Clock");
+}
+
+fmi3Status fmi3GetShiftFraction(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,
+                                fmi3UInt64 counters[], fmi3UInt64 resolutions[]) {
+    (void)vr; (void)counters; (void)resolutions;
+    return no_such_type(instance, nvr, "Clock");
+}
+
+fmi3Status fmi3SetIntervalDecimal(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,
+                                  const fmi3Float64 intervals[]) {
+    (void)vr; (void)intervals;
+    return no_such_type(instance, nvr, "Clock");
+}
+
+fmi3Status fmi3SetIntervalFraction(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,
+                                   const fmi3UInt64 counters[], const fmi3UInt64 resolutions[]) {
+    (void)vr; (void)counters; (void)resolutions;
+    return no_such_type(instance, nvr, "Clock");
+}
+
+fmi3Status fmi3SetShiftDecimal(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,
+                               const fmi3Float64 shifts[]) {
+    (void)vr; (void)shifts;
+    return no_such_type(instance, nvr, "Clock");
+}
+
+fmi3Status fmi3SetShiftFraction(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,
+                                const fmi3UInt64 counters[], const fmi3UInt64 resolutions[]) {
+    (void)vr; (void)counters; (void)resolutions;
+    return no_such_type(instance, nvr, "Clock");
+}
+
+fmi3Status fmi3EvaluateDiscreteStates(fmi3Instance instance) {
+    (void)instance;
+    return fmi3OK;
+}
+
+fmi3Status fmi3UpdateDiscreteStates(fmi3Instance instance, fmi3Boolean *discreteStatesNeedUpdate,
+                                    fmi3Boolean *terminateSimulation, fmi3Boolean *nominalsOfContinuousStatesChanged,
+                                    fmi3Boolean *valuesOfContinuousStatesChanged, fmi3Boolean *nextEventTimeDefined,
+                                    fmi3Float64 *nextEventTime) {
+    (void)instance;
+    if (discreteStatesNeedUpdate) *discreteStatesNeedUpdate = fmi3False;
+    if (terminateSimulation) *terminateSimulation = fmi3False;
+    if (nominalsOfContinuousStatesChanged) *nominalsOfContinuousStatesChanged = fmi3False;
+    if (valuesOfContinuousStatesChanged) *valuesOfContinuousStatesChanged = fmi3False;
+    if (nextEventTimeDefined) *nextEventTimeDefined = fmi3False;
+    if (nextEventTime) *nextEventTime = 0.0;
+    return fmi3OK;
+}
+
+/* --- Model Exchange ---------------------------------------------------------------- */
+
+fmi3Status fmi3EnterContinuousTimeMode(fmi3Instance instance) {
+    (void)instance;
+    return fmi3OK;
+}
+
+fmi3Status fmi3CompletedIntegratorStep(fmi3Instance instance, fmi3Boolean noSetFMUStatePriorToCurrentPoint,
+                                       fmi3Boolean *enterEventMode, fmi3Boolean *terminateSimulation) {
+    (void)instance;
+    (void)noSetFMUStatePriorToCurrentPoint;
+    *enterEventMode = fmi3False;
+    *terminateSimulation = fmi3False;
+    return fmi3OK;
+}
+
+fmi3Status fmi3SetTime(fmi3Instance instance, fmi3Float64 time) {
+    rf_instance *inst = instance;
+    inst->time = time;
+    inst->dirty = 1;
+    return fmi3OK;
+}
+
+fmi3Status fmi3SetContinuousStates(fmi3Instance instance, const fmi3Float64 states[], size_t n) {
+    rf_instance *inst = instance;
+    size_t i;
+    if (n != (size_t)M->n_states) return refused(instance, "setting a number of states other than the FMU's");
+    for (i = 0; i < n; i++) inst->v[M->state_vrs[i]] = states[i];
+    inst->dirty = 1;
+    return fmi3OK;
+}
+
+fmi3Status fmi3GetContinuousStateDerivatives(fmi3Instance instance, fmi3Float64 derivatives[], size_t n) {
+    rf_instance *inst = instance;
+    size_t i;
+    if (n != (size_t)M->n_states) return refused(instance, "getting a number of derivatives other than the FMU's");
+    if (!inst->initialized || inst->failed) return refused(instance, "derivatives before a successful initialisation");
+    rf_refresh(inst);
+    for (i = 0; i < n; i++) derivatives[i] = inst->v[M->derivative_vrs[i]];
+    return fmi3OK;
+}
+
+fmi3Status fmi3GetEventIndicators(fmi3Instance instance, fmi3Float64 eventIndicators[], size_t n) {
+    (void)instance;
+    (void)eventIndicators;
+    return n == 0 ? fmi3OK : fmi3Error;
+}
+
+fmi3Status fmi3GetContinuousStates(fmi3Instance instance, fmi3Float64 states[], size_t n) {
+    rf_instance *inst = instance;
+    size_t i;
+    if (n != (size_t)M->n_states) return refused(instance, "getting a number of states other than the FMU's");
+    for (i = 0; i < n; i++) states[i] = inst->v[M->state_vrs[i]];
+    return fmi3OK;
+}
+
+fmi3Status fmi3GetNominalsOfContinuousStates(fmi3Instance instance, fmi3Float64 nominals[], size_t n) {
+    size_t i;
+    (void)instance;
+    for (i = 0; i < n; i++) nominals[i] = 1.0;
+    return fmi3OK;
+}
+
+fmi3Status fmi3GetNumberOfEventIndicators(fmi3Instance instance, size_t *n) {
+    (void)instance;
+    *n = 0;
+    return fmi3OK;
+}
+
+fmi3Status fmi3GetNumberOfContinuousStates(fmi3Instance instance, size_t *n) {
+    (void)instance;
+    *n = (size_t)M->n_states;
+    return fmi3OK;
+}
+
+/* --- Co-Simulation ----------------------------------------------------------------- */
+
+fmi3Status fmi3EnterStepMode(fmi3Instance instance) {
+    (void)instance;
+    return fmi3OK;
+}
+
+fmi3Status fmi3GetOutputDerivatives(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,
+                                    const fmi3Int32 orders[], fmi3Float64 values[], size_t nValues) {
+    (void)vr; (void)nvr; (void)orders; (void)values; (void)nValues;
+    return refused(instance, "fmi3GetOutputDerivatives (maxOutputDerivativeOrder is 0)");
+}
+
+fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 currentCommunicationPoint, fmi3Float64 communicationStepSize,
+                      fmi3Boolean noSetFMUStatePriorToCurrentPoint, fmi3Boolean *eventHandlingNeeded,
+                      fmi3Boolean *terminateSimulation, fmi3Boolean *earlyReturn, fmi3Float64 *lastSuccessfulTime) {
+    rf_instance *inst = instance;
+    int status;
+    (void)noSetFMUStatePriorToCurrentPoint;
+    status = rf_do_step(inst, currentCommunicationPoint, communicationStepSize);
+    if (eventHandlingNeeded) *eventHandlingNeeded = fmi3False;
+    if (terminateSimulation) *terminateSimulation = fmi3False;
+    if (earlyReturn) *earlyReturn = fmi3False;
+    if (lastSuccessfulTime) *lastSuccessfulTime = status >= RF_ERROR ? currentCommunicationPoint : inst->time;
+    return (fmi3Status)status;
+}
+
+fmi3Status fmi3ActivateModelPartition(fmi3Instance instance, fmi3ValueReference clockReference,
+                                      fmi3Float64 activationTime) {
+    (void)clockReference;
+    (void)activationTime;
+    return refused(instance, "Scheduled Execution");
+}
