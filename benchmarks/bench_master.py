@@ -92,7 +92,6 @@ def master_loop(system, algorithm, steps):
     """Seconds for ``steps`` master steps (initialisation excluded), and the master."""
     master = Master(system, algorithm=algorithm)
     master.initialize()
-    master._grow(steps + 1)
     start = time.perf_counter()
     master.step(steps)
     return time.perf_counter() - start, master

@@ -126,15 +126,13 @@ def test_batched_calls(loop_ssd, algorithm):
     """One set per FMU and type per step; one get per read phase (Jacobi has one phase)."""
     counts = {}
     with Master(loop_ssd, algorithm=algorithm) as m:
-        for rt in m._runtimes:
-            for batch in rt.batches():
-                original = batch.function
-
-                def counted(*args, _f=original, _key=(rt.name, batch.name)):
+        for rt in m._runtimes:  # the schedule binds the instance's functions when it is compiled
+            for name, original in list(rt.instance.f.items()):
+                def counted(*args, _f=original, _key=(rt.name, name)):
                     counts[_key] = counts.get(_key, 0) + 1
                     return _f(*args)
 
-                batch.function = counted
+                rt.instance.f[name] = counted
         m.initialize()
         counts.clear()
         m.step(5)

@@ -12,15 +12,18 @@ import itertools
 from ctypes import byref, c_double, c_int, c_size_t, c_void_p
 from pathlib import Path
 
+import numpy as np
 from fmpy import read_model_description
 from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE
 from fmpy.fmi1 import calloc, free
 from fmpy.fmi2 import fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE
 
+from ..errors import UserError
 from .archive import extract_cached
 
 STATUS = ("ok", "warning", "discard", "error", "fatal", "pending")
 OK, WARNING, DISCARD, ERROR, FATAL = range(5)
+DTYPE = {"Real": np.float64, "Integer": np.int32, "Boolean": np.int32}  # fmi2Boolean is an int
 
 _SIGNATURES = {
     "fmi2SetReal": (c_int, [c_void_p, c_void_p, c_size_t, c_void_p]),
@@ -60,17 +63,26 @@ _LOGGER = fmi2CallbackLoggerTYPE(_route)
 
 
 class FmuCallError(Exception):
-    """An FMI call returned discard, error or fatal.
+    """An FMI call returned discard, error or fatal, or an in-process component's hook raised.
 
-    Attributes: ``component`` (instance name), ``function``, ``status`` (int),
-    ``time`` (simulation time or None) and ``log`` (the FMU's last message, or '').
+    Attributes: ``component`` (instance name), ``function`` (the FMI function or the
+    hook), ``status`` (int), ``time`` (simulation time or None), ``log`` (the FMU's last
+    message, or the exception's text) and ``exception`` (what the hook raised, or None).
     """
 
-    def __init__(self, component, function, status, time=None, log=""):
+    def __init__(self, component, function, status, time=None, log="", exception=None):
         self.component, self.function, self.status, self.time, self.log = component, function, status, time, log
+        self.exception = exception
         at = "" if time is None else f" at t = {time:.10g} s"
         detail = f": {log}" if log else ""
-        super().__init__(f"component {component!r}: {function} returned {STATUS[status]}{at}{detail}")
+        super().__init__(f"component {component!r}: {self.reason}{at}{detail}")
+
+    @property
+    def reason(self):
+        """``"fmi2DoStep returned error"`` or, for a hook, ``"do_step raised ValueError"``."""
+        if self.exception is not None:
+            return f"{self.function} raised {type(self.exception).__name__}"
+        return f"{self.function} returned {STATUS[self.status]}"
 
 
 def load_model_description(fmu_path):
@@ -103,8 +115,12 @@ class FmuInstance:
         self.component = None
         self.fatal = False
         self.errored = False
-        self._slave = FMU2Slave(guid=model_description.guid, unzipDirectory=str(folder),
-                                modelIdentifier=model_description.coSimulation.modelIdentifier, instanceName=name)
+        try:
+            self._slave = FMU2Slave(guid=model_description.guid, unzipDirectory=str(folder),
+                                    modelIdentifier=model_description.coSimulation.modelIdentifier,
+                                    instanceName=name)
+        except OSError as error:  # a missing, truncated or foreign binary
+            raise UserError(f"component {name!r}: cannot load the FMU's binary: {error}") from None
         self._id = next(_next_id)
         _MESSAGES[self._id] = self.messages
         self._callbacks = fmi2CallbackFunctions()
@@ -123,6 +139,40 @@ class FmuInstance:
             function = self._slave.dll[fname]  # item access gives a fresh pointer, fmpy's stays untouched
             function.restype, function.argtypes = restype, argtypes
             self.f[fname] = function
+
+    @staticmethod
+    def vr_argument(vrs):
+        """How a value-reference array is passed to the functions of :attr:`f`: by address."""
+        return vrs.ctypes.data
+
+    @staticmethod
+    def values_argument(values):
+        """How a value array is passed to the functions of :attr:`f`: by address."""
+        return values.ctypes.data
+
+    @property
+    def can_save_state(self):
+        """Whether the FMU can get and set its state."""
+        return bool(self.model_description.coSimulation.canGetAndSetFMUstate)
+
+    def set(self, type_, vrs, values, time=None):
+        """Set the variables ``vrs`` (value references) of FMI type ``type_`` to ``values``."""
+        vrs = np.asarray(vrs, dtype=np.uint32)
+        if type_ == "String":
+            texts = (ctypes.c_char_p * len(vrs))(*[str(v).encode() for v in values])
+            status = self.f["fmi2SetString"](self.c, vrs.ctypes.data, len(vrs), ctypes.addressof(texts))
+        else:
+            array = np.array([float(v) if type_ == "Real" else int(v) for v in values], dtype=DTYPE[type_])
+            status = self.f["fmi2Set" + type_](self.c, vrs.ctypes.data, len(vrs), array.ctypes.data)
+        self.check(status, "fmi2Set" + type_, time)
+
+    def get(self, type_, vrs, time=None):
+        """The values of the variables ``vrs`` of FMI type ``type_`` (Real, Integer or Boolean), an array."""
+        vrs = np.asarray(vrs, dtype=np.uint32)
+        values = np.zeros(len(vrs), dtype=DTYPE[type_])
+        self.check(self.f["fmi2Get" + type_](self.c, vrs.ctypes.data, len(vrs), values.ctypes.data),
+                   "fmi2Get" + type_, time)
+        return values
 
     def last_message(self, min_status=WARNING):
         """The FMU's most recent message at ``min_status`` or worse, else its last message, else ''."""

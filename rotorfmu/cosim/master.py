@@ -26,6 +26,14 @@ Value references are batched: per component, per variable type, one set call for
 its connected inputs and one get call, two only in Gauss-Seidel for a component
 whose state outputs an earlier component needs and whose other outputs are read
 at its visit.
+
+The calls of a step are compiled once, when the components are instantiated
+(:mod:`.schedule`); there is one stepping loop per algorithm. A component can be an
+in-process Python object in place of its FMU (``components=``, see
+:mod:`.inprocess`): the same schedule drives it. Rows are handed to recorders in
+chunks as they are produced (:mod:`.results`); a non-finite output stops the run,
+naming the component, the variable and the time; SIGINT and SIGTERM stop it at the
+current point (:mod:`.interrupts`).
 """
 
 import math
@@ -33,31 +41,38 @@ import math
 import numpy as np
 
 from ..errors import SimulationError, UserError
-from .fmu import STATUS, FmuCallError, FmuInstance
-from .results import Results
+from .fmu import DTYPE, STATUS, WARNING, FmuCallError, FmuInstance
+from .inprocess_instance import InProcessInstance
+from .interrupts import Interrupted, SignalGuard
+from .results import MemoryRecorder, Results
+from .schedule import Transfer, compile_schedule
 from .state import SystemState
 from .system import SETTABLE, check_grid, check_settable, coerce, load_system
 
 ALGORITHMS = ("gauss-seidel", "jacobi")
-_DTYPE = {"Real": np.float64, "Integer": np.int32, "Boolean": np.int32}
-_GET = {"Real": "fmi2GetReal", "Integer": "fmi2GetInteger", "Boolean": "fmi2GetBoolean"}
-_SET = {"Real": "fmi2SetReal", "Integer": "fmi2SetInteger", "Boolean": "fmi2SetBoolean"}
+CHUNK = 256  # rows handed to the recorders at a time
+_GET = {t: "fmi2Get" + t for t in DTYPE}
+_SET = {t: "fmi2Set" + t for t in DTYPE}
 
 
 class _Batch:
-    """Value references of one type and a buffer for their values, for one FMI call."""
+    """Value references of one type of one component, and a buffer for their values."""
 
-    def __init__(self, instance, type_, variables, setter=False):
+    def __init__(self, type_, variables, setter=False):
         self.type = type_
         self.variables = list(variables)
         self.index = {v.name: i for i, v in enumerate(self.variables)}
         self.vr = np.array([v.valueReference for v in self.variables], dtype=np.uint32)
-        self.values = np.zeros(len(self.variables), dtype=_DTYPE[type_])
+        self.values = np.zeros(len(self.variables), dtype=DTYPE[type_])
         self.n = len(self.variables)
-        self.vr_addr = self.vr.ctypes.data
-        self.val_addr = self.values.ctypes.data
-        self.function = instance.f[(_SET if setter else _GET)[type_]]
         self.name = (_SET if setter else _GET)[type_]
+
+
+class _Link:
+    """A transfer and how often it happens (when both ends are due)."""
+
+    def __init__(self, transfer, every):
+        self.transfer, self.every = transfer, every
 
 
 def _selector(indices):
@@ -68,20 +83,18 @@ def _selector(indices):
 
 
 class _Runtime:
-    """The master's view of one component: instance, batches and transfers."""
+    """The master's view of one component: its instance, batches and transfers."""
 
     def __init__(self, info, instance):
         self.info = info
         self.name = info.name
         self.instance = instance
-        self.c = None
         self.reads_a = []   # right after the step: all outputs in Jacobi, states needed early in Gauss-Seidel
         self.reads_b = []   # at the visit, after the inputs are set (Gauss-Seidel)
         self.inputs = []    # connected inputs
-        self.transfers = []  # (dst values, dst selector, src values, src selector, factor, offset, every)
+        self.transfers = []  # _Link into this component's inputs
         self.decimation = info.decimation
         self.substeps = info.substeps
-        self.do_step = instance.f["fmi2DoStep"]
 
     def batches(self):
         return self.reads_a + self.reads_b + self.inputs
@@ -104,11 +117,25 @@ class Master:
     algorithm : {"gauss-seidel", "jacobi"}
     parameters : dict, optional
         ``{"component.variable": value}`` applied after the SSP bindings; values may be
-        numbers or text (as from the command line).
+        numbers or text (as from the command line). A connected input is refused (its
+        value comes from the connection).
     seed : int, optional
         Sets the Integer parameter ``seed`` of every component that has one.
     record : list of str, optional
         ``"component.variable"`` names to record; default every output.
+    components : dict, optional
+        ``{component name: object}``: in-process components
+        (:class:`~rotorfmu.cosim.inprocess.InProcessComponent` or any object with its
+        hooks) run in place of those components' FMUs, with the FMUs' ports and wiring.
+        The master calls their ``close`` when it closes.
+    max_points : int, optional
+        Keep at most about this many rows in memory (evenly thinned, the last one
+        always kept): memory stays bounded however long the run. Default: every row.
+    writers : list, optional
+        Recorders that also receive every row as it is produced, in chunks
+        (``write(times, values)``, e.g. :class:`~rotorfmu.cosim.results.CsvWriter`).
+    check_finite : bool
+        Stop the run when a Real output the master reads is NaN or infinite.
     logging_on : bool
         Ask the FMUs to log (their messages name what failed).
     instance_prefix : str
@@ -124,32 +151,49 @@ class Master:
     """
 
     def __init__(self, system, *, algorithm="gauss-seidel", parameters=None, seed=None, record=None,
-                 logging_on=True, instance_prefix="", **load_options):
+                 components=None, max_points=None, writers=(), check_finite=True, logging_on=True,
+                 instance_prefix="", **load_options):
         if algorithm not in ALGORITHMS:
             raise UserError(f"unknown algorithm {algorithm!r}; choose one of {', '.join(ALGORITHMS)}")
         if not hasattr(system, "components"):
             system = load_system(system, **load_options)
+        if not system.components:
+            raise UserError(f"{system.path}: the system has no components")
         self.system = system
         self.algorithm = algorithm
         self.t0, self.h = system.start_time, system.step_size
         self.k = 0
         self.initialized = False
+        self.check_finite = check_finite
         self._states = []
         self._values = self._collect_values(parameters or {}, seed)
         self._record_names = self._record_list(record)
+        components = dict(components or {})
+        for name in components:
+            system.component(name)  # a UserError for an unknown name
         self._runtimes = []
-        for info in system.components:
-            instance = FmuInstance(instance_prefix + info.name, info.folder, info.model_description, logging_on)
-            self._runtimes.append(_Runtime(info, instance))
+        try:
+            for info in system.components:
+                if info.name in components:
+                    instance = InProcessInstance(info.name, components[info.name], info.model_description)
+                else:
+                    instance = FmuInstance(instance_prefix + info.name, info.folder, info.model_description,
+                                           logging_on)
+                self._runtimes.append(_Runtime(info, instance))
+        except BaseException:
+            self.close()
+            raise
         self._by_name = {rt.name: rt for rt in self._runtimes}
-        self._single_rate = all(rt.decimation == 1 and rt.substeps == 1 for rt in self._runtimes)
-        self._plan_steps = None
         self._ordered = [self._by_name[name] for name in system.order]
+        self._schedule = None
+        self._guard = SignalGuard()
         self._plan()
+        self._memory = MemoryRecorder(len(self._names), max_points)
+        self._writers = list(writers)
+        self._chunk = np.empty((CHUNK, self._raw_width))
+        self._chunk_time = np.empty(CHUNK)
+        self._fill = 0
         self._rows = 0
-        self._capacity = 0
-        self._raw = np.empty((0, self._raw_width))
-        self._times = np.empty(0)
 
     # ------------------------------------------------------------ set-up
 
@@ -162,7 +206,8 @@ class Master:
             for info in self.system.components:
                 v = info.variables.get("seed")
                 if v is not None and v.type == "Integer" and v.causality == "parameter":
-                    values[info.name].append((v, seed, "--seed"))
+                    values[info.name].append((v, coerce(v, seed, "--seed"), "--seed"))
+        fed = {(link.target.name, link.input.name): link for link in self.system.links}
         for key, value in parameters.items():
             where = f"--set {key}"
             name, dot, variable_name = key.partition(".")
@@ -171,24 +216,29 @@ class Master:
             info = self.system.component(name)
             variable = info.variable(variable_name, where)
             check_settable(info, variable, where)
+            link = fed.get((info.name, variable.name))
+            if link is not None:
+                raise UserError(f"{where}: this input is connected ({link}); its value comes from "
+                                f"{link.source.name}.{link.output.name}")
             values[info.name].append((variable, coerce(variable, value, where), where))
         return values
 
     def _record_list(self, record):
         if record is None:
             return [(info.name, v) for info in self.system.components for v in info.model_description.modelVariables
-                    if v.causality == "output" and v.type in _DTYPE]
+                    if v.causality == "output" and v.type in DTYPE]
         result = []
         for key in record:
             name, _, variable_name = key.partition(".")
             info = self.system.component(name)
             variable = info.variable(variable_name, f"record {key}")
-            if variable.type not in _DTYPE:
+            if variable.type not in DTYPE:
                 raise UserError(f"record {key}: {variable.type} variables cannot be recorded")
             result.append((info.name, variable))
         return result
 
     def _plan(self):
+        """Batches, buffers, transfers and record columns (the schedule is compiled at instantiation)."""
         jacobi = self.algorithm == "jacobi"
         sources = {}
         for link in self.system.links:
@@ -209,48 +259,47 @@ class Master:
             state, late = [], []
             for v in ordered:
                 (state if jacobi or (rt.name, v.name) in early else late).append(v)
-            rt.reads_a = [_Batch(rt.instance, t, vs) for t, vs in _by_type(state)]
-            rt.reads_b = [_Batch(rt.instance, t, vs) for t, vs in _by_type(late)]
+            rt.reads_a = [_Batch(t, vs) for t, vs in _by_type(state)]
+            rt.reads_b = [_Batch(t, vs) for t, vs in _by_type(late)]
             connected = [link.input for link in self.system.links if link.target is info]
             connected = [v for v in info.model_description.modelVariables if v in connected]
-            rt.inputs = [_Batch(rt.instance, t, vs, setter=True) for t, vs in _by_type(connected)]
+            rt.inputs = [_Batch(t, vs, setter=True) for t, vs in _by_type(connected)]
         # Real outputs are read straight into one vector, so recording a point is one copy.
-        real = [b for rt in self._runtimes for b in rt.reads_a + rt.reads_b if b.type == "Real"]
-        self._current = np.zeros(sum(b.n for b in real))
+        real = [(rt, b) for rt in self._runtimes for b in rt.reads_a + rt.reads_b if b.type == "Real"]
+        self._current = np.zeros(sum(b.n for _, b in real))
+        self._owner = []  # per entry of _current: (visiting position, component, variable)
         offset = 0
-        for b in real:
+        rank = {name: i for i, name in enumerate(self.system.order if not jacobi else
+                                                 [rt.name for rt in self._runtimes])}
+        for rt, b in real:
             b.values = self._current[offset:offset + b.n]
-            b.val_addr = b.values.ctypes.data
             b.column = offset
             offset += b.n
+            self._owner += [(rank[rt.name], rt.name, v.name) for v in b.variables]
         where_read = {}
         for rt in self._runtimes:
             for batch in rt.reads_a + rt.reads_b:
                 for name, i in batch.index.items():
                     where_read[(rt.name, name)] = (batch, i)
         for rt in self._runtimes:
-            pairs = {}
+            groups = {}
             for link in self.system.links:
                 if link.target is not rt.info:
                     continue
                 src_batch, si = where_read[(link.source.name, link.output.name)]
                 dst_batch = next(b for b in rt.inputs if link.input.name in b.index)
                 every = math.lcm(self._by_name[link.source.name].decimation, rt.decimation)
-                key = (id(dst_batch), id(src_batch), every)
-                entry = pairs.setdefault(key, [dst_batch, src_batch, every, [], [], [], []])
-                entry[3].append(dst_batch.index[link.input.name])
-                entry[4].append(si)
-                entry[5].append(link.factor)
-                entry[6].append(link.offset)
-            for dst_batch, src_batch, every, di, si, factors, offsets in pairs.values():
-                order = np.argsort(di, kind="stable")
-                di, si = [di[i] for i in order], [si[i] for i in order]
-                factors, offsets = [factors[i] for i in order], [offsets[i] for i in order]
+                group = groups.setdefault((id(dst_batch), id(src_batch), every), (dst_batch, src_batch, every, []))
+                group[3].append((dst_batch.index[link.input.name], si, link.factor, link.offset))
+            for dst_batch, src_batch, every, entries in groups.values():
+                entries.sort(key=lambda e: e[0])
+                di, si, factors, offsets = (list(column) for column in zip(*entries))
                 plain = all(f == 1.0 for f in factors) and all(o == 0.0 for o in offsets)
-                rt.transfers.append((dst_batch.values, _selector(di), src_batch.values, _selector(si),
-                                     None if plain else np.array(factors), None if plain else np.array(offsets), every))
-        # raw record columns: every read batch of every component, in order
-        self._raw_slices = []  # the non-Real batches, copied one by one after the Real vector
+                transfer = Transfer(dst_batch.values, _selector(di), src_batch.values, _selector(si),
+                                    None if plain else np.array(factors), None if plain else np.array(offsets))
+                rt.transfers.append(_Link(transfer, every))
+        # raw record columns: the Real vector, then every non-Real read batch
+        self._raw_slices = []
         columns = {}
         self._real_width = width = len(self._current)
         for rt in self._runtimes:
@@ -259,7 +308,7 @@ class Master:
                     start = batch.column
                 else:
                     start = width
-                    self._raw_slices.append((batch, slice(width, width + batch.n)))
+                    self._raw_slices.append((batch.values, slice(width, width + batch.n)))
                     width += batch.n
                 for name, i in batch.index.items():
                     columns[(rt.name, name)] = start + i
@@ -270,14 +319,23 @@ class Master:
 
     # ------------------------------------------------------------ failures
 
-    def _fail(self, rt, function, status, time):
-        rt.instance.check(status, function, time)
-
     def _simulation_error(self, error):
         at = f" at t = {error.time:.10g} s" if error.time is not None else ""
         log = f": {error.log}" if error.log else ""
-        message = f"component {error.component!r} failed{at} ({error.function} returned {STATUS[error.status]}){log}"
-        return SimulationError(message, self.results())
+        return SimulationError(f"component {error.component!r} failed{at} ({error.reason}){log}", self.results())
+
+    def _non_finite(self, k):
+        """The SimulationError for the first non-finite output at t_k, in visiting order."""
+        bad = np.flatnonzero(~np.isfinite(self._current))
+        _, component, variable = min(self._owner[i] for i in bad)
+        value = self._current[bad[[self._owner[i][1:] for i in bad].index((component, variable))]]
+        return SimulationError(f"component {component!r} output {variable} is {value} at t = "
+                               f"{self.t0 + k * self.h:.10g} s (non-finite)", self.results(f"{component}.{variable} "
+                                                                                         "non-finite"))
+
+    def _interrupted(self):
+        return Interrupted(self._guard.received, self.time,
+                           self.results(f"interrupted at t = {self.time:.10g} s"))
 
     # ------------------------------------------------------------ initialisation
 
@@ -286,42 +344,29 @@ class Master:
         for variable, value, _ in self._values[rt.name]:
             if (variable.causality == "input") == inputs:
                 by_type.setdefault(variable.type, {})[variable.valueReference] = value
-        inst = rt.instance
         for t, entries in by_type.items():
-            vrs = np.array(list(entries), dtype=np.uint32)
-            if t == "String":
-                import ctypes
+            rt.instance.set(t, list(entries), list(entries.values()), self.t0)
 
-                texts = (ctypes.c_char_p * len(entries))(*[str(v).encode() for v in entries.values()])
-                status = inst.f["fmi2SetString"](rt.c, vrs.ctypes.data, len(vrs), ctypes.addressof(texts))
-                name = "fmi2SetString"
-            else:
-                values = np.array([float(v) if t == "Real" else int(v) for v in entries.values()], dtype=_DTYPE[t])
-                status = inst.f[_SET[t]](rt.c, vrs.ctypes.data, len(vrs), values.ctypes.data)
-                name = _SET[t]
-            self._fail(rt, name, status, self.t0)
+    def _arrive(self, phase, t):
+        """The calls at t of ``phase``: reads, then visits (Gauss-Seidel) or transfers (Jacobi)."""
+        warning = WARNING
+        for f, c, vr, n, values, name, inst in phase.reads:
+            status = f(c, vr, n, values)
+            if status > warning:
+                inst.check(status, name, t)
+        for transfers, pushes, reads in phase.visits:
+            _move(transfers)
+            for f, c, vr, n, values, name, inst in pushes + reads:
+                status = f(c, vr, n, values)
+                if status > warning:
+                    inst.check(status, name, t)
 
-    def _read(self, rt, batches, time):
-        c = rt.c
-        for b in batches:
-            status = b.function(c, b.vr_addr, b.n, b.val_addr)
-            if status > 1:
-                self._fail(rt, b.name, status, time)
-
-    def _pull(self, rt, k):
-        for dst, dsel, src, ssel, factor, offset, every in rt.transfers:
-            if k % every == 0:
-                if factor is None:
-                    dst[dsel] = src[ssel]
-                else:
-                    dst[dsel] = src[ssel] * factor + offset
-
-    def _push(self, rt, time):
-        c = rt.c
-        for b in rt.inputs:
-            status = b.function(c, b.vr_addr, b.n, b.val_addr)
-            if status > 1:
-                self._fail(rt, b.name, status, time)
+    def _push_all(self, phase, t):
+        warning = WARNING
+        for f, c, vr, n, values, name, inst in phase.pushes:
+            status = f(c, vr, n, values)
+            if status > warning:
+                inst.check(status, name, t)
 
     def initialize(self):
         """Instantiate, apply the parameter values and initialise every component.
@@ -330,103 +375,80 @@ class Master:
         ------
         UserError
             If a component refuses its parameters (the FMU's message is included).
+        Interrupted
+            On SIGINT or SIGTERM during the initialisation.
         """
         if self.initialized:
             return
-        try:
-            for rt in self._runtimes:
-                rt.instance.instantiate()
-                rt.c = rt.instance.c
-                self._set_values(rt, inputs=False)
-                rt.instance.setup_experiment(self.t0, None)
-                self._set_values(rt, inputs=True)
+        t0 = self.t0
+        with self._guard:
+            try:
+                for rt in self._runtimes:
+                    rt.instance.instantiate()
+                    self._set_values(rt, inputs=False)
+                    rt.instance.setup_experiment(t0, None)
+                    self._set_values(rt, inputs=True)
+                self._schedule = compile_schedule(self._runtimes, self._ordered, self.h,
+                                                  self.algorithm == "jacobi")
+                start = self._schedule.start
+                if self.algorithm == "jacobi":  # libcosim's: N rounds in initialisation mode
+                    for _ in range(len(self._runtimes)):
+                        self._arrive(start, t0)
+                        _move(start.transfers)
+                        self._push_all(start, t0)
+                else:
+                    self._arrive(start, t0)
+                for rt in self._runtimes:
+                    rt.instance.exit_initialization_mode(t0)
+                self._arrive(start, t0)
+            except FmuCallError as error:
+                self.close()
+                raise UserError(f"component {error.component!r} failed to initialise ({error.reason})"
+                                + (f": {error.log}" if error.log else "")) from None
+            self.k = 0
+            self.initialized = True
+            self._record(0)
             if self.algorithm == "jacobi":
-                for _ in range(len(self._runtimes)):
-                    for rt in self._runtimes:
-                        self._read(rt, rt.reads_a, self.t0)
-                    for rt in self._runtimes:
-                        self._pull(rt, 0)
-                        self._push(rt, self.t0)
-                for rt in self._runtimes:
-                    rt.instance.exit_initialization_mode(self.t0)
-                for rt in self._runtimes:
-                    self._read(rt, rt.reads_a, self.t0)
-            else:
-                for rt in self._runtimes:
-                    self._read(rt, rt.reads_a, self.t0)
-                for rt in self._ordered:
-                    self._pull(rt, 0)
-                    self._push(rt, self.t0)
-                    self._read(rt, rt.reads_b, self.t0)
-                for rt in self._runtimes:
-                    rt.instance.exit_initialization_mode(self.t0)
-                self._communicate_gs(0)
-        except FmuCallError as error:
-            self.close()
-            raise UserError(f"component {error.component!r} failed to initialise "
-                            f"({error.function} returned {STATUS[error.status]})"
-                            + (f": {error.log}" if error.log else "")) from None
-        self.k = 0
-        self.initialized = True
-        self._rows = 0
-        self._record(0)
-        if self.algorithm == "jacobi":
-            for rt in self._runtimes:
-                self._pull(rt, 0)
+                _move(start.transfers)
+            if self._guard.received:
+                raise self._interrupted()
 
-    # ------------------------------------------------------------ stepping
-
-    def _communicate_gs(self, k):
-        time = self.t0 + k * self.h
-        for rt in self._runtimes:
-            if k % rt.decimation == 0 and rt.reads_a:
-                self._read(rt, rt.reads_a, time)
-        for rt in self._ordered:
-            if k % rt.decimation == 0:
-                self._pull(rt, k)
-                self._push(rt, time)
-                if rt.reads_b:
-                    self._read(rt, rt.reads_b, time)
-
-    def _do_steps(self, k):
-        time = self.t0 + k * self.h
-        for rt in self._runtimes:
-            m = rt.decimation
-            if k % m:
-                continue
-            if self.algorithm == "jacobi":
-                self._push(rt, time)
-            n = rt.substeps
-            if n == 1:
-                status = rt.do_step(rt.c, time, self.h * m, 1)
-                if status > 1:
-                    self._fail(rt, "fmi2DoStep", status, time)
-            else:
-                h = self.h / n
-                for j in range(n):
-                    t = time + j * h
-                    status = rt.do_step(rt.c, t, h, 1)
-                    if status > 1:
-                        self._fail(rt, "fmi2DoStep", status, t)
+    # ------------------------------------------------------------ recording
 
     def _record(self, k):
-        if self._rows >= self._capacity:
-            self._grow(self._rows + 1)
-        row = self._raw[self._rows]
+        fill = self._fill
+        row = self._chunk[fill]
         row[:self._real_width] = self._current
-        for batch, columns in self._raw_slices:
-            row[columns] = batch.values
-        self._times[self._rows] = self.t0 + k * self.h
+        for values, columns in self._raw_slices:
+            row[columns] = values
+        self._chunk_time[fill] = self.t0 + k * self.h
         self._rows += 1
+        self._fill = fill = fill + 1
+        if fill == CHUNK:
+            self._flush()
 
-    def _grow(self, needed):
-        remaining = max(0, round((self.system.stop_time - self.t0) / self.h) - self.k) + 1
-        capacity = max(needed, self._rows + remaining, 2 * self._capacity, 16)
-        raw = np.empty((capacity, self._raw_width))
-        raw[:self._rows] = self._raw[:self._rows]
-        times = np.empty(capacity)
-        times[:self._rows] = self._times[:self._rows]
-        self._raw, self._times, self._capacity = raw, times, capacity
+    def _flush(self):
+        """Hand the rows of the chunk to the recorders."""
+        fill = self._fill
+        if not fill:
+            return
+        time, values = self._chunk_time[:fill], self._chunk[:fill][:, self._columns]
+        self._fill = 0
+        self._memory.write(time, values)
+        for writer in self._writers:
+            writer.write(time, values)
+
+    def _last_values(self):
+        """The recorded values at the latest point, in :attr:`names` order."""
+        if self._fill:
+            return self._chunk[self._fill - 1, self._columns]
+        return self._memory.arrays()[1][-1]
+
+    def add_writer(self, writer):
+        """Also hand every row recorded from now on to ``writer`` (``write(times, values)``)."""
+        self._writers.append(writer)
+
+    # ------------------------------------------------------------ stepping
 
     def step(self, n=1, until=None):
         """Advance ``n`` communication steps, recording each point.
@@ -448,122 +470,105 @@ class Master:
         Raises
         ------
         SimulationError
-            If an FMU fails; its ``results`` hold the points up to the last good one.
+            If an FMU fails, an in-process component raises or an output is not
+            finite; its ``results`` hold the points up to then.
+        Interrupted
+            On SIGINT or SIGTERM: the run stops at the current point, its ``results``
+            hold every point so far.
         """
         if not self.initialized:
             self.initialize()
-        jacobi = self.algorithm == "jacobi"
-        try:
-            if self._single_rate:
-                return (self._step_jacobi if jacobi else self._step_gauss_seidel)(n, until)
-            for _ in range(n):
-                k = self.k
-                self._do_steps(k)
-                k += 1
-                if jacobi:
-                    time = self.t0 + k * self.h
-                    for rt in self._runtimes:
-                        if k % rt.decimation == 0:
-                            self._read(rt, rt.reads_a, time)
-                else:
-                    self._communicate_gs(k)
-                self.k = k
-                self._record(k)
-                if jacobi:
-                    for rt in self._runtimes:
-                        self._pull(rt, k)
-                if until is not None and until(k, self._raw[self._rows - 1, self._columns]):
-                    return True
-        except FmuCallError as error:
-            raise self._simulation_error(error) from None
-        return False
+        loop = self._run_jacobi if self.algorithm == "jacobi" else self._run_gauss_seidel
+        if self.k == 0 and self.check_finite and not np.isfinite(self._current).all():
+            raise self._non_finite(0)  # the initial point (``until`` has seen it first in run)
+        with self._guard:
+            try:
+                ended = loop(n, until)
+            except FmuCallError as error:
+                raise self._simulation_error(error) from None
+            if self._guard.received:
+                raise self._interrupted()
+        return ended
 
-    # Single-rate fast paths: the same calls as above, without the per-component
-    # method calls and decimation tests (they are most of the master's overhead).
-
-    def _fast_plan(self):
-        def calls(rt, batches):
-            return [(b.function, b.vr_addr, b.n, b.val_addr, b.name) for b in batches]
-
-        def pulls(rt):
-            return [t[:6] for t in rt.transfers]
-
-        self._plan_steps = [(rt.c, rt.do_step, calls(rt, rt.inputs), rt) for rt in self._runtimes]
-        self._plan_reads = [(rt.c, calls(rt, rt.reads_a), rt) for rt in self._runtimes if rt.reads_a]
-        self._plan_visits = [(rt.c, pulls(rt), calls(rt, rt.inputs), calls(rt, rt.reads_b), rt) for rt in self._ordered]
-        self._plan_pulls = [p for rt in self._runtimes for p in pulls(rt)]
-
-    def _step_jacobi(self, n, until):
-        if self._plan_steps is None:
-            self._fast_plan()
-        t0, h, fail = self.t0, self.h, self._fail
-        steps, reads, transfers = self._plan_steps, self._plan_reads, self._plan_pulls
+    def _run_gauss_seidel(self, n, until):
+        phases, period = self._schedule.phases, self._schedule.period
+        t0, h, warning = self.t0, self.h, WARNING
+        guard, record, finite = self._guard, self._record, self.check_finite
+        current, all_finite = self._current, np.isfinite
         for _ in range(n):
             k = self.k
+            _, steps, reads, visits, _ = phases[k % period]
             t = t0 + k * h
-            for c, do_step, pushes, rt in steps:
-                for f, vr, m, values, name in pushes:
-                    status = f(c, vr, m, values)
-                    if status > 1:
-                        fail(rt, name, status, t)
-                status = do_step(c, t, h, 1)
-                if status > 1:
-                    fail(rt, "fmi2DoStep", status, t)
+            for do_step, c, offset, step, inst in steps:
+                status = do_step(c, t + offset, step, 1)
+                if status > warning:
+                    inst.check(status, "fmi2DoStep", t + offset)
             k += 1
             t = t0 + k * h
-            for c, batch_calls, rt in reads:
-                for f, vr, m, values, name in batch_calls:
-                    status = f(c, vr, m, values)
-                    if status > 1:
-                        fail(rt, name, status, t)
-            self.k = k
-            self._record(k)
-            for dst, dsel, src, ssel, factor, offset in transfers:
-                if factor is None:
-                    dst[dsel] = src[ssel]
-                else:
-                    dst[dsel] = src[ssel] * factor + offset
-            if until is not None and until(k, self._raw[self._rows - 1, self._columns]):
-                return True
-        return False
-
-    def _step_gauss_seidel(self, n, until):
-        if self._plan_steps is None:
-            self._fast_plan()
-        t0, h, fail = self.t0, self.h, self._fail
-        steps, reads, visits = self._plan_steps, self._plan_reads, self._plan_visits
-        for _ in range(n):
-            k = self.k
-            t = t0 + k * h
-            for c, do_step, _, rt in steps:
-                status = do_step(c, t, h, 1)
-                if status > 1:
-                    fail(rt, "fmi2DoStep", status, t)
-            k += 1
-            t = t0 + k * h
-            for c, batch_calls, rt in reads:
-                for f, vr, m, values, name in batch_calls:
-                    status = f(c, vr, m, values)
-                    if status > 1:
-                        fail(rt, name, status, t)
-            for c, transfers, pushes, late, rt in visits:
+            for f, c, vr, m, values, name, inst in reads:
+                status = f(c, vr, m, values)
+                if status > warning:
+                    inst.check(status, name, t)
+            for transfers, pushes, late in visits:
                 for dst, dsel, src, ssel, factor, offset in transfers:
                     if factor is None:
                         dst[dsel] = src[ssel]
                     else:
                         dst[dsel] = src[ssel] * factor + offset
-                for f, vr, m, values, name in pushes:
+                for f, c, vr, m, values, name, inst in pushes:
                     status = f(c, vr, m, values)
-                    if status > 1:
-                        fail(rt, name, status, t)
-                for f, vr, m, values, name in late:
+                    if status > warning:
+                        inst.check(status, name, t)
+                for f, c, vr, m, values, name, inst in late:
                     status = f(c, vr, m, values)
-                    if status > 1:
-                        fail(rt, name, status, t)
+                    if status > warning:
+                        inst.check(status, name, t)
             self.k = k
-            self._record(k)
-            if until is not None and until(k, self._raw[self._rows - 1, self._columns]):
+            record(k)
+            if until is not None and until(k, self._last_values()):
                 return True
+            if finite and not all_finite(current).all():
+                raise self._non_finite(k)
+            if guard.received:
+                return False
+        return False
+
+    def _run_jacobi(self, n, until):
+        phases, period = self._schedule.phases, self._schedule.period
+        t0, h, warning = self.t0, self.h, WARNING
+        guard, record, finite = self._guard, self._record, self.check_finite
+        current, all_finite = self._current, np.isfinite
+        for _ in range(n):
+            k = self.k
+            pushes, steps, reads, _, transfers = phases[k % period]
+            t = t0 + k * h
+            for f, c, vr, m, values, name, inst in pushes:
+                status = f(c, vr, m, values)
+                if status > warning:
+                    inst.check(status, name, t)
+            for do_step, c, offset, step, inst in steps:
+                status = do_step(c, t + offset, step, 1)
+                if status > warning:
+                    inst.check(status, "fmi2DoStep", t + offset)
+            k += 1
+            t = t0 + k * h
+            for f, c, vr, m, values, name, inst in reads:
+                status = f(c, vr, m, values)
+                if status > warning:
+                    inst.check(status, name, t)
+            self.k = k
+            record(k)
+            for dst, dsel, src, ssel, factor, offset in transfers:
+                if factor is None:
+                    dst[dsel] = src[ssel]
+                else:
+                    dst[dsel] = src[ssel] * factor + offset
+            if until is not None and until(k, self._last_values()):
+                return True
+            if finite and not all_finite(current).all():
+                raise self._non_finite(k)
+            if guard.received:
+                return False
         return False
 
     def run(self, stop_time=None, until=None):
@@ -576,11 +581,9 @@ class Master:
         n = check_grid(self.t0, stop, self.h, "stop time")
         if not self.initialized:
             self.initialize()
-        if until is not None and self._rows and until(self.k, self._raw[self._rows - 1, self._columns]):
+        if until is not None and self._rows and until(self.k, self._last_values()):
             return self.results()
         if n > self.k:
-            if self._capacity < n + 1:
-                self._grow(n + 1)
             self.step(n - self.k, until)
         return self.results()
 
@@ -590,14 +593,25 @@ class Master:
         return list(self._names)
 
     @property
+    def types(self):
+        """The FMI type of each recorded column."""
+        return list(self._types)
+
+    @property
+    def rows(self):
+        """How many points have been recorded (kept in memory or not)."""
+        return self._rows
+
+    @property
     def time(self):
         """The current communication point t_k."""
         return self.t0 + self.k * self.h
 
-    def results(self):
-        """The points recorded so far as :class:`Results`."""
-        raw = self._raw[:self._rows]
-        return Results(self._times[:self._rows].copy(), self._names, raw[:, self._columns], self._types, self.algorithm)
+    def results(self, partial=None):
+        """The points recorded so far (kept in memory) as :class:`Results`; ``partial`` says why they end early."""
+        self._flush()
+        time, values = self._memory.arrays()
+        return Results(time, self._names, values, self._types, self.algorithm, partial)
 
     # ------------------------------------------------------------ direct access
 
@@ -609,11 +623,9 @@ class Master:
         return rt, rt.info.variable(variable_name, key)
 
     def get(self, key):
-        """The current value of ``"component.variable"``, read from the FMU."""
+        """The current value of ``"component.variable"``, read from the component."""
         rt, v = self._lookup(key)
-        batch = _Batch(rt.instance, v.type, [v])
-        self._read(rt, [batch], self.time)
-        value = batch.values[0]
+        value = rt.instance.get(v.type, [v.valueReference], self.time)[0]
         return float(value) if v.type == "Real" else bool(value) if v.type == "Boolean" else int(value)
 
     def set(self, key, value):
@@ -621,13 +633,11 @@ class Master:
         rt, v = self._lookup(key)
         if v.causality not in SETTABLE:
             raise UserError(f"{key} is a {v.causality}, not an input or parameter")
-        batch = _Batch(rt.instance, v.type, [v], setter=True)
-        batch.values[0] = coerce(v, value, key)
+        value = coerce(v, value, key)
         for b in rt.inputs:
             if v.name in b.index:
-                b.values[b.index[v.name]] = batch.values[0]
-        status = batch.function(rt.c, batch.vr_addr, 1, batch.val_addr)
-        self._fail(rt, batch.name, status, self.time)
+                b.values[b.index[v.name]] = value
+        rt.instance.set(v.type, [v.valueReference], [value], self.time)
 
     # ------------------------------------------------------------ system state
 
@@ -637,7 +647,7 @@ class Master:
             self.initialize()
         state = SystemState(self.k, rows=self._rows)
         for rt in self._runtimes:
-            if not rt.info.model_description.coSimulation.canGetAndSetFMUstate:
+            if not rt.instance.can_save_state:
                 raise UserError(f"component {rt.name!r}: {rt.info.fmu.name} cannot get and set its FMU state")
             state.fmu_states[rt.name] = rt.instance.get_state()
             state.buffers.extend(b.values.copy() for b in rt.batches())
@@ -645,15 +655,28 @@ class Master:
         return state
 
     def restore_state(self, state):
-        """Return to ``state``: FMU states, buffers, the step index; later recorded points are dropped."""
+        """Return to ``state``: component states, buffers, the step index; later recorded points are dropped.
+
+        Points already handed to a writer cannot be taken back: restoring before them
+        is refused.
+        """
         if state.freed:
             raise ValueError("this system state has been freed")
+        written = self._rows - self._fill
+        if state.rows < written and self._writers:
+            raise UserError(f"restore_state: points up to row {written} are already written; "
+                            f"the state is at row {state.rows}")
         buffers = iter(state.buffers)
         for rt in self._runtimes:
             rt.instance.set_state(state.fmu_states[rt.name])
             for b in rt.batches():
                 b.values[:] = next(buffers)
         self.k = state.step
+        if state.rows >= written:
+            self._fill = state.rows - written
+        else:
+            self._fill = 0
+            self._memory.truncate(state.rows)
         self._rows = state.rows
 
     def free_state(self, state):
@@ -670,7 +693,7 @@ class Master:
     # ------------------------------------------------------------ teardown
 
     def close(self):
-        """Free every state and FMU instance (terminate first where the FMU is still healthy)."""
+        """Free every state and instance (terminate first where the FMU is still healthy)."""
         for state in list(self._states):
             try:
                 self.free_state(state)
@@ -688,8 +711,16 @@ class Master:
         return False
 
 
+def _move(transfers):
+    for dst, dsel, src, ssel, factor, offset in transfers:
+        if factor is None:
+            dst[dsel] = src[ssel]
+        else:
+            dst[dsel] = src[ssel] * factor + offset
+
+
 def simulate(system, *, stop_time=None, step_size=None, algorithm="gauss-seidel", parameters=None, seed=None,
-             record=None, fmus=None, resolve_fmu=None, logging_on=True):
+             record=None, fmus=None, resolve_fmu=None, components=None, logging_on=True):
     """Load ``system`` (path or :class:`System`), run it and return the :class:`Results`.
 
     Parameters are those of :func:`load_system` and :class:`Master`.
@@ -699,10 +730,13 @@ def simulate(system, *, stop_time=None, step_size=None, algorithm="gauss-seidel"
     UserError
         Bad input, refused before the run.
     SimulationError
-        An FMU failed mid-run; ``error.results`` holds the points up to the last good one.
+        A component failed mid-run, or an output was not finite; ``error.results``
+        holds the points up to then.
+    Interrupted
+        SIGINT or SIGTERM; ``error.results`` holds the points up to then.
     """
     if not hasattr(system, "components"):
         system = load_system(system, step_size=step_size, stop_time=stop_time, fmus=fmus, resolve_fmu=resolve_fmu)
     with Master(system, algorithm=algorithm, parameters=parameters, seed=seed, record=record,
-                logging_on=logging_on) as master:
+                components=components, logging_on=logging_on) as master:
         return master.run(stop_time)

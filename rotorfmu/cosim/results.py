@@ -1,8 +1,22 @@
-"""Recorded time series of a run: a time vector and one column per ``component.variable``."""
+"""Recorded time series of a run: a time vector and one column per ``component.variable``.
 
+The master hands its rows, in chunks, to recorders as it goes: :class:`MemoryRecorder`
+keeps them (every row, or an evenly thinned bounded set), :class:`CsvWriter` streams
+them to a file written aside and renamed into place when the run ends, so memory stays
+flat in simulated time and a file under the final name is never half written.
+"""
+
+import csv
+import io
+import os
+import tempfile
 from pathlib import Path
 
 import numpy as np
+
+from ..errors import UserError
+
+PARTIAL_MARK = "# partial: "
 
 
 class Results:
@@ -20,14 +34,17 @@ class Results:
         FMI type of each column (``Real``, ``Integer``, ``Boolean``).
     algorithm : str
         The master algorithm that produced them.
+    partial : str, optional
+        Why the run ended early (the results stop there), or None for a complete run.
     """
 
-    def __init__(self, time, names, values, types=None, algorithm=None):
+    def __init__(self, time, names, values, types=None, algorithm=None, partial=None):
         self.time = np.asarray(time, dtype=float)
         self.names = list(names)
         self.values = np.asarray(values, dtype=float).reshape(len(self.time), len(self.names))
         self.types = list(types) if types is not None else ["Real"] * len(self.names)
         self.algorithm = algorithm
+        self.partial = partial
         self._index = {name: i for i, name in enumerate(self.names)}
 
     def __len__(self):
@@ -67,20 +84,206 @@ class Results:
         return frame
 
     def to_csv(self, path):
-        """Write a CSV file: header ``time`` then the names; reals to full precision."""
-        integer = [t in ("Integer", "Boolean") for t in self.types]
-        with open(Path(path), "w", newline="") as f:
-            f.write(",".join(["time"] + self.names) + "\n")
-            for t, row in zip(self.time, self.values):
-                cells = [repr(float(t))]
-                cells += [str(int(v)) if is_int else repr(float(v)) for v, is_int in zip(row, integer)]
-                f.write(",".join(cells) + "\n")
-        return Path(path)
+        """Write a CSV file: header ``time`` then the names (quoted where needed); reals to full precision.
+
+        The file is written aside and renamed into place; a partial result ends with a
+        comment line ``# partial: <why>``.
+        """
+        writer = CsvWriter(path, self.names, self.types)
+        try:
+            writer.write(self.time, self.values)
+        except BaseException:
+            writer.discard()
+            raise
+        return writer.close(self.partial)
 
     @classmethod
     def read_csv(cls, path):
-        """Read a CSV written by :meth:`to_csv` (all columns as floats)."""
-        with open(path) as f:
-            header = f.readline().strip().split(",")
-        data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
-        return cls(data[:, 0], header[1:], data[:, 1:])
+        """Read a CSV written by :meth:`to_csv` (all columns as floats; ``partial`` from its last line)."""
+        with open(path, newline="") as f:
+            header = next(csv.reader(f))
+            partial = None
+            for line in f:
+                if line.startswith(PARTIAL_MARK):
+                    partial = line[len(PARTIAL_MARK):].strip()
+        data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2, comments="#")
+        data = data.reshape(-1, len(header))
+        return cls(data[:, 0], header[1:], data[:, 1:], partial=partial)
+
+
+class MemoryRecorder:
+    """Keeps the rows in memory: all of them, or at most about ``max_points`` evenly spaced.
+
+    With ``max_points`` the kept rows are every s-th one, s doubling whenever the
+    store is full, so memory is bounded whatever the simulated time (the last row is
+    always added by :meth:`results`).
+    """
+
+    def __init__(self, width, max_points=None, reserve=1024):
+        self.max_points = max_points
+        self.stride = 1
+        self.seen = 0  # rows offered so far
+        self._n = 0
+        capacity = reserve if max_points is None else min(reserve, max_points)
+        self._time = np.empty(max(capacity, 1))
+        self._values = np.empty((max(capacity, 1), width))
+        self._last = None
+
+    def __len__(self):
+        return self._n
+
+    def write(self, time, values):
+        """Take a chunk of rows (times, values)."""
+        first = self.seen
+        self.seen += len(time)
+        if len(time):
+            self._last = (float(time[-1]), values[-1].copy())
+        if self.max_points is not None:
+            index = np.arange(first, first + len(time))
+            keep = index % self.stride == 0
+            while self._n + np.count_nonzero(keep) > self.max_points:
+                self._thin()
+                keep = index % self.stride == 0
+            time, values = time[keep], values[keep]
+        need = self._n + len(time)
+        if need > len(self._time):
+            capacity = max(need, 2 * len(self._time))
+            if self.max_points is not None:
+                capacity = max(need, min(capacity, self.max_points))
+            grown_time = np.empty(capacity)
+            grown_time[:self._n] = self._time[:self._n]
+            grown = np.empty((capacity, self._values.shape[1]))
+            grown[:self._n] = self._values[:self._n]
+            self._time, self._values = grown_time, grown
+        self._time[self._n:need] = time
+        self._values[self._n:need] = values
+        self._n = need
+
+    def _thin(self):
+        """Keep every other stored row (those on the doubled stride)."""
+        self.stride *= 2
+        kept = slice(0, self._n, 2)
+        n = len(range(0, self._n, 2))
+        self._time[:n] = self._time[kept]
+        self._values[:n] = self._values[kept]
+        self._n = n
+
+    def truncate(self, rows):
+        """Forget the rows from index ``rows`` on (only when every row is kept)."""
+        if self.max_points is not None:
+            raise ValueError("a thinned recorder cannot be truncated")
+        self._n = min(self._n, rows)
+        self.seen = self._n
+
+    def arrays(self):
+        """Copies of the kept (time, values); a thinned store also gets the last row."""
+        time, values = self._time[:self._n], self._values[:self._n]
+        if self.max_points is not None and self._last is not None and (not self._n or time[-1] != self._last[0]):
+            return np.append(time, self._last[0]), np.vstack([values, self._last[1]])
+        return time.copy(), values.copy()
+
+
+def check_output_path(path, option):
+    """Refuse an output path that cannot be written, before anything runs; return it as a Path.
+
+    The folder must exist and the name fit; a folder under that name is refused. The
+    real test of writability is :class:`CsvWriter` creating its file aside at once.
+    """
+    path = Path(path)
+    folder = path.parent if str(path.parent) else Path(".")
+    if path.name in ("", ".", ".."):
+        raise UserError(f"{option} {path}: not a file name")
+    if path.is_dir():
+        raise UserError(f"{option} {path}: is a folder")
+    if not folder.is_dir():
+        raise UserError(f"{option} {path}: folder {folder} does not exist")
+    try:
+        limit = os.pathconf(folder, "PC_NAME_MAX")
+    except (OSError, ValueError):
+        limit = 255
+    if len(os.fsencode(path.name)) > limit:
+        raise UserError(f"{option} {path}: file name longer than {limit} bytes")
+    return path
+
+
+def write_aside(path, option):
+    """Open a new file beside ``path`` (same folder, hidden name); return (file, its path).
+
+    Raises a UserError naming ``option`` if the folder cannot be written.
+    """
+    path = check_output_path(path, option)
+    folder = path.parent if str(path.parent) else Path(".")
+    try:
+        fd, aside = tempfile.mkstemp(prefix=".rotorfmu-", suffix=path.suffix + ".part", dir=folder)
+    except OSError as error:
+        raise UserError(f"{option} {path}: cannot write in {folder}: {error.strerror or error}") from None
+    return os.fdopen(fd, "w", newline=""), Path(aside)
+
+
+class CsvWriter:
+    """Streams rows to the CSV file ``path``: written aside, renamed into place by :meth:`close`.
+
+    The header is ``time`` then the names, quoted where a name holds a comma or a quote;
+    reals are written to full precision (``repr``), Integer and Boolean columns as
+    integers. A partial run ends the file with ``# partial: <why>``.
+
+    Parameters
+    ----------
+    path : path-like
+    names, types : lists of str
+        The columns after ``time`` and their FMI types.
+    option : str
+        How the user named the path (for messages), e.g. ``"--out"``.
+    """
+
+    def __init__(self, path, names, types, option="results file"):
+        self.path = Path(path)
+        self.option = option
+        self._file, self.aside = write_aside(self.path, option)
+        self._integer = [i for i, t in enumerate(types) if t in ("Integer", "Boolean")]
+        self.rows = 0
+        header = io.StringIO()
+        csv.writer(header, lineterminator="\n").writerow(["time"] + list(names))
+        self._put(header.getvalue())
+
+    def _put(self, text):
+        try:
+            self._file.write(text)
+        except OSError as error:
+            self.discard()
+            raise UserError(f"{self.option} {self.path}: cannot write: {error.strerror or error}") from None
+
+    def write(self, time, values):
+        """Append rows: ``time`` shape (n,), ``values`` shape (n, columns)."""
+        integer = self._integer
+        lines = []
+        for t, row in zip(time.tolist(), values.tolist()):
+            for i in integer:
+                row[i] = int(row[i])
+            lines.append(",".join(map(repr, [t] + row)))
+        if lines:
+            self._put("\n".join(lines) + "\n")
+        self.rows += len(lines)
+
+    def close(self, partial=None):
+        """Finish the file (with the partial note if any) and rename it to :attr:`path`; return it."""
+        if partial:
+            self._put(PARTIAL_MARK + " ".join(str(partial).split()) + "\n")
+        try:
+            self._file.close()
+            os.replace(self.aside, self.path)
+        except OSError as error:
+            self.discard()
+            raise UserError(f"{self.option} {self.path}: cannot write: {error.strerror or error}") from None
+        return self.path
+
+    def discard(self):
+        """Drop the file written aside (the final name is left as it was)."""
+        try:
+            self._file.close()
+        except OSError:
+            pass
+        try:
+            os.unlink(self.aside)
+        except OSError:
+            pass

@@ -1,0 +1,68 @@
+"""Stopping a run cleanly on SIGINT (Ctrl-C) or SIGTERM.
+
+Most of rotorfmu's FMUs run Python inside the master's process: a KeyboardInterrupt
+raised in the middle of one of their calls would kill that FMU (pythonfmu reports
+fmi2Fatal) and blame it for the user's Ctrl-C. While the master steps, these signals
+only set a flag; the master looks at it after each communication point and stops
+there with :class:`Interrupted`, every point computed so far kept.
+"""
+
+import signal
+import threading
+
+SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
+
+class Interrupted(KeyboardInterrupt):
+    """A run stopped by a signal at a communication point.
+
+    It is a KeyboardInterrupt, so ``except Exception`` does not swallow it.
+
+    Attributes
+    ----------
+    signum : int
+        The signal (``signal.SIGINT`` or ``signal.SIGTERM``).
+    time : float
+        The last communication point computed (and recorded).
+    results : object
+        What was recorded up to ``time`` (:class:`~rotorfmu.cosim.results.Results`, or
+        RotorPy's results dict from :meth:`rotorfmu.Environment.run`).
+    exit_code : int
+        128 + the signal number: 130 for SIGINT, 143 for SIGTERM (the shell's convention).
+    """
+
+    def __init__(self, signum, time, results=None):
+        self.signum, self.time, self.results = signum, time, results
+        self.exit_code = 128 + int(signum)
+        super().__init__(f"interrupted at t = {time:.10g} s ({signal.Signals(signum).name})")
+
+
+class SignalGuard:
+    """While active (a context manager), SIGINT and SIGTERM set :attr:`received` instead of acting.
+
+    Only in the main thread (elsewhere Python delivers no signals); a signal the
+    process ignores stays ignored. Guards nest: the innermost records the signal.
+    """
+
+    def __init__(self):
+        self.received = 0
+        self._previous = {}
+
+    def _handler(self, signum, frame):
+        self.received = signum
+
+    def __enter__(self):
+        if threading.current_thread() is threading.main_thread():
+            for sig in SIGNALS:
+                previous = signal.getsignal(sig)
+                if previous is signal.SIG_IGN:
+                    continue
+                self._previous[sig] = previous
+                signal.signal(sig, self._handler)
+        return self
+
+    def __exit__(self, *exc):
+        for sig, previous in self._previous.items():
+            signal.signal(sig, previous if previous is not None else signal.SIG_DFL)
+        self._previous.clear()
+        return False
