@@ -235,8 +235,17 @@ class Environment:
         UserError
             Bad arguments, or parameters an FMU refuses.
         SimulationError
-            An FMU failed mid-run; ``error.results`` is the results dict up to then.
+            An FMU failed mid-run, or an output was not finite where the exit checks do
+            not look; ``error.results`` is the results dict up to then (its ``exit`` is
+            RotorPy's status, e.g. ``NAN_VALUE``; the message names the component, the
+            variable and the time).
+        rotorfmu.cosim.interrupts.Interrupted
+            Ctrl-C (SIGINT) or SIGTERM: the run stops at the current step and raises
+            (a KeyboardInterrupt, so a script does not go on with partial data
+            unawares); ``error.results`` and :attr:`result` are the results dict up to
+            that step.
         """
+        from .cosim.interrupts import Interrupted
         from .cosim.master import Master
 
         self._check()
@@ -258,12 +267,14 @@ class Environment:
                                "cmd": index[("control", "cmd_motor_speeds")]},
                               n_final, self.sim_rate, self.world, self.safety_margin, terminate, self.trajectory,
                               self.vehicle.initial_state["x"])
-        failure = None
+        failure = interrupted = None
         with Master(system, parameters=parameters, record=names) as master:
             try:
                 results = master.run(n_final / self.sim_rate, until=monitor)
             except SimulationError as error:
                 failure, results = error, error.results
+            except Interrupted as error:
+                interrupted, results = error, error.results
         status = monitor.status
         if failure is not None:
             last = results.values[-1] if len(results) else np.array([np.nan])
@@ -273,6 +284,8 @@ class Environment:
                                       self.estimator.state_estimate(len(results)))
         if failure is not None:
             raise SimulationError(str(failure), self.result) from None
+        if interrupted is not None:
+            raise Interrupted(interrupted.signum, interrupted.time, self.result) from None
         if verbose:
             print('-------------------RESULTS-----------------------')
             print('SIM TIME -- %3.2f seconds | WALL TIME -- %3.2f seconds' %

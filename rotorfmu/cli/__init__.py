@@ -1,8 +1,12 @@
 """The ``rotorfmu`` command line: a thin layer over the library.
 
 Each sub-command lives in its own module of this package with two functions,
-``add_parser(subparsers)`` and ``run(args)``. User mistakes raise
-:class:`rotorfmu.errors.UserError`, which becomes one line on stderr and exit code 2.
+``add_parser(subparsers)`` and ``run(args)``. Whatever ends a command becomes one
+line on stderr and the exit code the exception carries (its ``exit_code``): a user
+mistake (:class:`rotorfmu.errors.UserError`) 2, a run that stopped early
+(:class:`rotorfmu.errors.SimulationError`) 1, SIGINT 130 and SIGTERM 143
+(:class:`rotorfmu.cosim.interrupts.Interrupted`); a closed stdout (``| head``) ends
+quietly.
 """
 
 import argparse
@@ -11,7 +15,7 @@ import sys
 
 from ..errors import SimulationError, UserError
 
-SUBCOMMANDS = ("build", "simulate", "pack", "linearize", "montecarlo")
+SUBCOMMANDS = ("build", "simulate", "pack", "linearize", "montecarlo", "cache")
 
 
 def _make_parser():
@@ -33,18 +37,33 @@ def main(argv=None):
     if args.command is None:
         parser.print_help()
         return 2
+    from ..cosim.interrupts import Interrupted
+
     try:
         args.run(args)
+        sys.stdout.flush()
     except UserError as error:
-        print(f"rotorfmu: error: {error}", file=sys.stderr)
-        return error.exit_code
+        print(f"rotorfmu: error: {_one_line(error)}", file=sys.stderr)
+        return getattr(error, "exit_code", 2)
     except SimulationError as error:
-        print(f"rotorfmu: simulation stopped: {error}", file=sys.stderr)
+        print(f"rotorfmu: simulation stopped: {_one_line(error)}", file=sys.stderr)
+        return getattr(error, "exit_code", 1)
+    except Interrupted as error:
+        print(f"rotorfmu: {_one_line(error)}", file=sys.stderr)
         return error.exit_code
     except KeyboardInterrupt:
         print("rotorfmu: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # the reader went away (| head): stop quietly, no traceback at exit either
+        import os
+
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 141
     return 0
+
+
+def _one_line(error):
+    return " ".join(str(error).split())
 
 
 if __name__ == "__main__":

@@ -15,9 +15,36 @@ def add_parser(subparsers):
     return parser
 
 
+def check_out_dir(out):
+    """Refuse, before building, a ``--out`` that is a file, has no parent folder or cannot be written."""
+    import tempfile
+    from pathlib import Path
+
+    from ..errors import UserError
+
+    out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise UserError(f"--out {out}: is a file, not a folder")
+    if not out.exists():
+        if not out.parent.is_dir():
+            raise UserError(f"--out {out}: folder {out.parent} does not exist")
+        try:
+            out.mkdir()
+        except OSError as error:
+            raise UserError(f"--out {out}: cannot create the folder: {error.strerror or error}") from None
+    try:
+        with tempfile.TemporaryFile(dir=out):
+            pass
+    except OSError as error:
+        raise UserError(f"--out {out}: cannot write in it: {error.strerror or error}") from None
+    return out
+
+
 def run(args):
     """Build, printing one line per FMU."""
     def report(name, path, built):
         print(f"{name:<12} {'built' if built else 'up to date':<10} {path}")
 
+    if args.out is not None:
+        check_out_dir(args.out)
     build.build_all(out_dir=args.out, force=args.force, report=report)

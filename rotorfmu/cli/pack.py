@@ -32,7 +32,7 @@ def run(args):
     structure = read_ssd(system)
     fmus = {c.name: build_on_demand(structure.resolve(c.source)) for c in structure.components}
     out = Path(args.out) if args.out else Path(system.stem + ".ssp")
-    archive.pack(structure, out, fmus)
+    archive.pack(structure, out, fmus, source=system)  # refuses an --out that is an input
     with zipfile.ZipFile(out) as z:
         errors = schema.validate_element(etree.fromstring(z.read(archive.SSD_NAME)), f"{out}:{archive.SSD_NAME}")
     if errors:

@@ -1,11 +1,22 @@
-"""``rotorfmu simulate``: run an SSP system with rotorfmu's master."""
+"""``rotorfmu simulate``: run an SSP system with rotorfmu's master.
 
+Everything is checked before the run: the system, the values, the output paths (an
+output never replaces an input). Rows are streamed to the CSV as they are computed,
+into a file written aside and renamed at the end; a run that stops early (a component
+fails, an output is not finite, SIGINT or SIGTERM) keeps every row, marks the file as
+partial and says so in one line.
+"""
+
+import math
+import sys
 from pathlib import Path
 
 from ..errors import SimulationError, UserError
 
 DEFAULT_SYSTEM = Path(__file__).resolve().parents[2] / "ssp" / "quadrotor.ssd"
 DEFAULT_OUT, DEFAULT_PLOT = "results.csv", "results.png"
+PLOT_POINTS = 20000  # rows kept in memory for the figure (evenly thinned)
+PROGRESS_DELAY = 2.0  # s of wall time before the progress bar shows
 
 
 def add_parser(subparsers):
@@ -13,20 +24,23 @@ def add_parser(subparsers):
     p = subparsers.add_parser(
         "simulate", help="run an SSP system (.ssd or .ssp)",
         description="Run an SSP system with rotorfmu's fixed-step master. FMUs of rotorfmu that are missing "
-                    "or out of date are built first.")
+                    "or out of date are built first. Exit status: 0 done, 1 the run stopped early (a component "
+                    "failed or an output was not finite; the rows so far are kept), 2 a mistake in the input "
+                    "(nothing was run), 130 / 143 interrupted by SIGINT / SIGTERM (the rows so far are kept).")
     p.add_argument("system", nargs="?", metavar="SYSTEM", help=f"system file (default: {DEFAULT_SYSTEM})")
     p.add_argument("--stop-time", metavar="T", help="stop time in s (default: the system's DefaultExperiment)")
     p.add_argument("--step", metavar="H", help="base communication step in s (default: the system's)")
     p.add_argument("--algorithm", default="gauss-seidel", metavar="{gauss-seidel,jacobi}",
                    help="gauss-seidel (feedthrough resolved at each point, default) or jacobi (libcosim's)")
     p.add_argument("--set", action="append", default=[], metavar="COMPONENT.VARIABLE=VALUE",
-                   help="set a parameter or input start value (repeatable)")
+                   help="set a parameter or an unconnected input's start value (repeatable)")
     p.add_argument("--seed", metavar="N", help="set the Integer parameter 'seed' of every component that has one")
     p.add_argument("--out", metavar="results.csv",
                    help="write the results as CSV (header: time, component.variable); with neither --out nor "
                         f"--plot, {DEFAULT_OUT} and {DEFAULT_PLOT} in the current folder")
     p.add_argument("--plot", metavar="results.png",
                    help="save a figure of position (and desired), attitude, rotor speeds and wind")
+    p.add_argument("--quiet", action="store_true", help="no progress bar and no summary line")
     p.set_defaults(run=run)
 
 
@@ -34,9 +48,12 @@ def _number(text, option, kind=float):
     if text is None:
         return None
     try:
-        return kind(text)
+        value = kind(text)
     except ValueError:
         raise UserError(f"{option} {text!r}: not {'an integer' if kind is int else 'a number'}") from None
+    if kind is float and not math.isfinite(value):
+        raise UserError(f"{option} {text!r}: not a finite number")
+    return value
 
 
 def parse_assignments(items):
@@ -50,35 +67,114 @@ def parse_assignments(items):
     return result
 
 
-def run(args):
-    """Run the system, write the CSV and the figure, print a one-line summary."""
-    from ..cosim.master import simulate
-    from ..cosim.provision import build_on_demand
+class _Progress:
+    """A tqdm bar of simulated time on stderr, fed by the master's row chunks."""
 
-    system = Path(args.system) if args.system else DEFAULT_SYSTEM
+    def __init__(self, start, stop, name):
+        from tqdm import tqdm
+
+        self.start = start
+        self.bar = tqdm(total=stop - start, file=sys.stderr, delay=PROGRESS_DELAY, leave=False, desc=name,
+                        bar_format="{desc}: {percentage:3.0f}%|{bar}| t = {postfix} [{elapsed}<{remaining}]",
+                        postfix=f"{start:g} s")
+
+    def write(self, time, values):
+        if len(time):
+            self.bar.postfix = f"{time[-1]:.6g} s"
+            self.bar.update(time[-1] - self.start - self.bar.n)
+
+    def close(self):
+        self.bar.close()
+
+
+def run(args):
+    """Check, run, stream the CSV, save the figure, print a one-line summary."""
+    from ..cosim.interrupts import Interrupted, SignalGuard
+    from ..cosim.master import Master
+    from ..cosim.provision import build_on_demand
+    from ..cosim.files import check_output_path
+    from ..cosim.results import CsvWriter
+    from ..cosim.system import check_grid, load_system
+    from .outputs import check_disk_space, check_plot_path, refuse_inputs, system_inputs
+
+    system_path = Path(args.system) if args.system else DEFAULT_SYSTEM
     stop_time = _number(args.stop_time, "--stop-time")
     step = _number(args.step, "--step")
     seed = _number(args.seed, "--seed", int)
     parameters = parse_assignments(args.set)
     if not args.out and not args.plot:
         args.out, args.plot = DEFAULT_OUT, DEFAULT_PLOT
+    out = check_output_path(args.out, "--out") if args.out else None
+    plot = check_plot_path(args.plot) if args.plot else None
+    refuse_inputs({"--out": out, "--plot": plot}, {"the system file": system_path})
+    system = load_system(system_path, stop_time=stop_time, step_size=step, resolve_fmu=build_on_demand)
+    refuse_inputs({"--out": out, "--plot": plot}, system_inputs(system))
+    points = check_grid(system.start_time, system.stop_time, system.step_size, str(system_path)) + 1
+    with Master(system, algorithm=args.algorithm, parameters=parameters, seed=seed, max_points=PLOT_POINTS) as master:
+        with SignalGuard() as guard:
+            writer = CsvWriter(out, master.names, master.types, "--out") if out else None
+            if writer and writer.aside is not None:  # a file (not a device or pipe)
+                try:
+                    check_disk_space(out, points, len(master.names))
+                except UserError:
+                    writer.discard()
+                    raise
+            progress = None
+            if not args.quiet and sys.stderr.isatty():
+                progress = _Progress(system.start_time, system.stop_time, system_path.name)
+                master.add_writer(progress)
+            if writer:
+                master.add_writer(writer)
+            stopped = None
+            try:
+                master.run()
+            except (SimulationError, Interrupted) as error:
+                stopped = error
+            except BaseException:
+                if writer:
+                    writer.discard()
+                raise
+            finally:
+                if progress:
+                    progress.close()
+            if stopped is None and guard.received:  # a signal between the run and here
+                stopped = Interrupted(guard.received, master.time)
+            note = None if stopped is None else str(stopped)
+            results = master.results(note)
+            written = [str(writer.close(note))] if writer else []
+            if plot and len(results):
+                written.append(str(_save_plot(results, plot, system_path.name)))
+        if stopped is not None:
+            kept = f"{master.rows} point{'s' if master.rows != 1 else ''} kept"
+            detail = kept + (f" in {', '.join(written)}" if written else "") + (" (marked partial)" if writer else "")
+            if isinstance(stopped, Interrupted):
+                raise Interrupted(stopped.signum, stopped.time, results, detail) from None
+            error = SimulationError(f"{stopped}; {detail}", results)
+            error.exit_code = getattr(stopped, "exit_code", 1)
+            raise error from None
+    if not args.quiet:
+        print(f"{system_path.name}: {master.rows} points, t = {system.start_time:g} .. {master.time:g} s, "
+              f"{len(master.names)} variables, {args.algorithm}" + (f" -> {', '.join(written)}" if written else ""))
+
+
+def _save_plot(results, path, title):
+    """The figure, saved aside and renamed into place."""
+    import os
+
+    from ..cosim.plots import plot_results
+    from ..cosim.files import write_aside
+
+    handle, aside, target = write_aside(path, "--plot")
+    handle.close()
     try:
-        results = simulate(system, stop_time=stop_time, step_size=step, algorithm=args.algorithm,
-                           parameters=parameters, seed=seed, resolve_fmu=build_on_demand)
-    except SimulationError as error:
-        if error.results is not None:
-            _write(error.results, args, system)
-        raise
-    _write(results, args, system)
-    print(f"{system.name}: {len(results)} points, t = {results.time[0]:g} .. {results.time[-1]:g} s, "
-          f"{len(results.names)} variables, {args.algorithm}"
-          + (f" -> {', '.join(str(p) for p in (args.out, args.plot) if p)}" if args.out or args.plot else ""))
-
-
-def _write(results, args, system):
-    if args.out:
-        results.to_csv(args.out)
-    if args.plot and len(results):
-        from ..cosim.plots import plot_results
-
-        plot_results(results, args.plot, title=system.name)
+        if aside is None:  # a device or a pipe: written in place
+            plot_results(results, path, title=title)
+        else:
+            plot_results(results, aside, title=title)
+            os.replace(aside, target)
+    except OSError as error:
+        raise UserError(f"--plot {path}: cannot write: {error.strerror or error}") from None
+    finally:
+        if aside is not None and aside.exists():
+            aside.unlink()
+    return path

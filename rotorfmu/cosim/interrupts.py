@@ -31,17 +31,19 @@ class Interrupted(KeyboardInterrupt):
         128 + the signal number: 130 for SIGINT, 143 for SIGTERM (the shell's convention).
     """
 
-    def __init__(self, signum, time, results=None):
+    def __init__(self, signum, time, results=None, detail=""):
         self.signum, self.time, self.results = signum, time, results
         self.exit_code = 128 + int(signum)
-        super().__init__(f"interrupted at t = {time:.10g} s ({signal.Signals(signum).name})")
+        super().__init__(f"interrupted at t = {time:.10g} s ({signal.Signals(signum).name})"
+                         + (f"; {detail}" if detail else ""))
 
 
 class SignalGuard:
     """While active (a context manager), SIGINT and SIGTERM set :attr:`received` instead of acting.
 
     Only in the main thread (elsewhere Python delivers no signals); a signal the
-    process ignores stays ignored. Guards nest: the innermost records the signal.
+    process ignores stays ignored. Guards nest and share what they received: an inner
+    guard starts with the outer one's signal and hands its own back on exit.
     """
 
     def __init__(self):
@@ -52,17 +54,24 @@ class SignalGuard:
         self.received = signum
 
     def __enter__(self):
+        self.received = 0
         if threading.current_thread() is threading.main_thread():
             for sig in SIGNALS:
                 previous = signal.getsignal(sig)
                 if previous is signal.SIG_IGN:
                     continue
+                outer = getattr(previous, "__self__", None)
+                if isinstance(outer, SignalGuard) and outer.received:
+                    self.received = self.received or outer.received
                 self._previous[sig] = previous
                 signal.signal(sig, self._handler)
         return self
 
     def __exit__(self, *exc):
         for sig, previous in self._previous.items():
+            outer = getattr(previous, "__self__", None)
+            if isinstance(outer, SignalGuard) and self.received:
+                outer.received = outer.received or self.received
             signal.signal(sig, previous if previous is not None else signal.SIG_DFL)
         self._previous.clear()
         return False

@@ -218,8 +218,8 @@ class Master:
             check_settable(info, variable, where)
             link = fed.get((info.name, variable.name))
             if link is not None:
-                raise UserError(f"{where}: this input is connected ({link}); its value comes from "
-                                f"{link.source.name}.{link.output.name}")
+                raise UserError(f"{where}: the input is connected ({link}), the connection would overwrite "
+                                f"it; set the source {link.source.name}.{link.output.name}'s parameters instead")
             values[info.name].append((variable, coerce(variable, value, where), where))
         return values
 

@@ -9,12 +9,12 @@ flat in simulated time and a file under the final name is never half written.
 import csv
 import io
 import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
 from ..errors import UserError
+from .files import write_aside
 
 PARTIAL_MARK = "# partial: "
 
@@ -183,43 +183,6 @@ class MemoryRecorder:
         return time.copy(), values.copy()
 
 
-def check_output_path(path, option):
-    """Refuse an output path that cannot be written, before anything runs; return it as a Path.
-
-    The folder must exist and the name fit; a folder under that name is refused. The
-    real test of writability is :class:`CsvWriter` creating its file aside at once.
-    """
-    path = Path(path)
-    folder = path.parent if str(path.parent) else Path(".")
-    if path.name in ("", ".", ".."):
-        raise UserError(f"{option} {path}: not a file name")
-    if path.is_dir():
-        raise UserError(f"{option} {path}: is a folder")
-    if not folder.is_dir():
-        raise UserError(f"{option} {path}: folder {folder} does not exist")
-    try:
-        limit = os.pathconf(folder, "PC_NAME_MAX")
-    except (OSError, ValueError):
-        limit = 255
-    if len(os.fsencode(path.name)) > limit:
-        raise UserError(f"{option} {path}: file name longer than {limit} bytes")
-    return path
-
-
-def write_aside(path, option):
-    """Open a new file beside ``path`` (same folder, hidden name); return (file, its path).
-
-    Raises a UserError naming ``option`` if the folder cannot be written.
-    """
-    path = check_output_path(path, option)
-    folder = path.parent if str(path.parent) else Path(".")
-    try:
-        fd, aside = tempfile.mkstemp(prefix=".rotorfmu-", suffix=path.suffix + ".part", dir=folder)
-    except OSError as error:
-        raise UserError(f"{option} {path}: cannot write in {folder}: {error.strerror or error}") from None
-    return os.fdopen(fd, "w", newline=""), Path(aside)
-
-
 class CsvWriter:
     """Streams rows to the CSV file ``path``: written aside, renamed into place by :meth:`close`.
 
@@ -239,7 +202,7 @@ class CsvWriter:
     def __init__(self, path, names, types, option="results file"):
         self.path = Path(path)
         self.option = option
-        self._file, self.aside = write_aside(self.path, option)
+        self._file, self.aside, self._target = write_aside(self.path, option)  # aside None: a device
         self._integer = [i for i, t in enumerate(types) if t in ("Integer", "Boolean")]
         self.rows = 0
         header = io.StringIO()
@@ -271,7 +234,8 @@ class CsvWriter:
             self._put(PARTIAL_MARK + " ".join(str(partial).split()) + "\n")
         try:
             self._file.close()
-            os.replace(self.aside, self.path)
+            if self.aside is not None:
+                os.replace(self.aside, self._target)
         except OSError as error:
             self.discard()
             raise UserError(f"{self.option} {self.path}: cannot write: {error.strerror or error}") from None
@@ -283,7 +247,8 @@ class CsvWriter:
             self._file.close()
         except OSError:
             pass
-        try:
-            os.unlink(self.aside)
-        except OSError:
-            pass
+        if self.aside is not None:
+            try:
+                os.unlink(self.aside)
+            except OSError:
+                pass

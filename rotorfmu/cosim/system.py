@@ -12,12 +12,15 @@ import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from fmpy import platform as fmpy_platform, sharedLibraryExtension
+
 from ..errors import UserError
 from . import archive, ssv
 from .fmu import load_model_description
 from .ssd import read_ssd
 
 TYPES = ("Real", "Integer", "Boolean", "String")
+INTEGER_RANGE = (-(2 ** 31), 2 ** 31 - 1)  # fmi2Integer is a C int
 SOURCE_CAUSALITIES = ("output", "parameter", "calculatedParameter")
 SETTABLE = ("parameter", "input")
 _KIND_OF = {"input": ("input",), "output": ("output",), "parameter": ("parameter",),
@@ -133,11 +136,16 @@ def coerce(variable, value, where):
         if isinstance(value, bool):
             raise UserError(f"{where}: {value!r} is not an integer")
         if isinstance(value, float) and value.is_integer():
-            return int(value)
-        try:
-            return int(str(value).strip())
-        except ValueError:
-            raise UserError(f"{where}: {value!r} is not an integer") from None
+            number = int(value)
+        else:
+            try:
+                number = int(str(value).strip())
+            except ValueError:
+                raise UserError(f"{where}: {value!r} is not an integer") from None
+        low, high = INTEGER_RANGE
+        if not low <= number <= high:
+            raise UserError(f"{where}: {value!r} is outside the Integer range {low} .. {high}")
+        return number
     if t == "Boolean":
         if isinstance(value, bool):
             return value
@@ -196,6 +204,8 @@ def _feedthrough(md):
 
 
 def _step_ratio(component, step, base, where):
+    if not (isinstance(step, (int, float)) and math.isfinite(step) and step > 0):
+        raise UserError(f"{where}: component {component!r}: step size {step!r} must be a positive number")
     ratio = step / base
     for kind, value in (("decimation", ratio), ("substeps", 1.0 / ratio)):
         n = round(value)
@@ -209,6 +219,9 @@ def check_grid(start, stop, step, where):
     """The number of base steps from start to stop, or a UserError if the step does not divide it."""
     if not step > 0 or not math.isfinite(step):
         raise UserError(f"{where}: step size {step!r} must be a positive number")
+    for name, value in (("start", start), ("stop", stop)):
+        if not math.isfinite(value):
+            raise UserError(f"{where}: {name} time {value!r} is not a finite number")
     if not stop >= start:
         raise UserError(f"{where}: stop time {stop!r} is before the start time {start!r}")
     n = round((stop - start) / step)
@@ -326,6 +339,8 @@ def load_system(path, *, step_size=None, stop_time=None, start_time=None, fmus=N
         raise UserError(f"{where}: no step size (OSP FixedStepAlgorithm baseStepSize or --step)")
     n_steps = check_grid(start, float(stop), float(step), where)
 
+    if not structure.components:
+        raise UserError(f"{where}: the system has no components")
     components, names = [], set()
     for component in structure.components:
         if component.name in names:
@@ -346,6 +361,10 @@ def load_system(path, *, step_size=None, stop_time=None, start_time=None, fmus=N
             raise UserError(f"{where}: component {component.name!r}: {fmu} is not a readable FMU: {error}") from None
         if md.fmiVersion != "2.0" or md.coSimulation is None:
             raise UserError(f"{where}: component {component.name!r}: {fmu.name} is not an FMI 2.0 Co-Simulation FMU")
+        binary = folder / "binaries" / fmpy_platform / (md.coSimulation.modelIdentifier + sharedLibraryExtension)
+        if not binary.is_file():
+            raise UserError(f"{where}: component {component.name!r}: {fmu.name} has no binary for {fmpy_platform} "
+                            f"(binaries/{fmpy_platform}/{binary.name})")
         info = ComponentInfo(component.name, fmu, folder, md, {v.name: v for v in md.modelVariables}, _feedthrough(md))
         for c in component.connectors:
             at = f"{where}: component {component.name!r} connector {c.name!r}"
