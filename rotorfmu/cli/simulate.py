@@ -15,7 +15,7 @@ from ..errors import SimulationError, UserError
 
 DEFAULT_SYSTEM = Path(__file__).resolve().parents[2] / "ssp" / "quadrotor.ssd"
 DEFAULT_OUT, DEFAULT_PLOT = "results.csv", "results.png"
-PLOT_POINTS = 20000  # rows kept in memory for the figure (evenly thinned)
+PLOT_POINTS = 5000  # rows kept in memory for the figure (evenly thinned)
 PROGRESS_DELAY = 2.0  # s of wall time before the progress bar shows
 
 
@@ -105,12 +105,15 @@ def run(args):
     if not args.out and not args.plot:
         args.out, args.plot = DEFAULT_OUT, DEFAULT_PLOT
     out = check_output_path(args.out, "--out") if args.out else None
-    plot = check_plot_path(args.plot) if args.plot else None
+    plot = check_output_path(args.plot, "--plot") if args.plot else None
     refuse_inputs({"--out": out, "--plot": plot}, {"the system file": system_path})
+    if plot:
+        check_plot_path(plot)
     system = load_system(system_path, stop_time=stop_time, step_size=step, resolve_fmu=build_on_demand)
     refuse_inputs({"--out": out, "--plot": plot}, system_inputs(system))
     points = check_grid(system.start_time, system.stop_time, system.step_size, str(system_path)) + 1
-    with Master(system, algorithm=args.algorithm, parameters=parameters, seed=seed, max_points=PLOT_POINTS) as master:
+    keep = PLOT_POINTS if plot else 2  # rows kept in memory: what the figure needs, else the last
+    with Master(system, algorithm=args.algorithm, parameters=parameters, seed=seed, max_points=keep) as master:
         with SignalGuard() as guard:
             writer = CsvWriter(out, master.names, master.types, "--out") if out else None
             if writer and writer.aside is not None:  # a file (not a device or pipe)

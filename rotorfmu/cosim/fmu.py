@@ -9,6 +9,7 @@ batched ``fmi2SetReal`` costs one foreign call.
 import collections
 import ctypes
 import itertools
+import struct
 from ctypes import byref, c_double, c_int, c_size_t, c_void_p
 from pathlib import Path
 
@@ -83,6 +84,49 @@ class FmuCallError(Exception):
         if self.exception is not None:
             return f"{self.function} raised {type(self.exception).__name__}"
         return f"{self.function} returned {STATUS[self.status]}"
+
+
+def _elf_extent(path):
+    """The bytes an ELF file's own headers say it holds (None if it is no ELF file)."""
+    with open(path, "rb") as f:
+        head = f.read(64)
+        if head[:4] != b"\x7fELF" or len(head) < 52:
+            return None
+        order = "<" if head[5] == 1 else ">"
+        if head[4] == 2:  # 64-bit
+            phoff, shoff = struct.unpack_from(order + "QQ", head, 32)
+            phentsize, phnum, shentsize, shnum = struct.unpack_from(order + "HHHH", head, 54)
+            segment = (order + "I4xQ16xQ", 0)  # p_type, p_offset, p_filesz
+        else:
+            phoff, shoff = struct.unpack_from(order + "II", head, 28)
+            phentsize, phnum, shentsize, shnum = struct.unpack_from(order + "HHHH", head, 42)
+            segment = (order + "II8xI", 0)
+        extent = max(shoff + shnum * shentsize, phoff + phnum * phentsize)
+        f.seek(phoff)
+        table = f.read(phnum * phentsize)
+        for i in range(phnum):
+            entry = table[i * phentsize:(i + 1) * phentsize]
+            if len(entry) < struct.calcsize(segment[0]):
+                break
+            _, offset, size = struct.unpack_from(segment[0], entry)
+            extent = max(extent, offset + size)
+    return extent
+
+
+def check_binaries(folder, platform, where):
+    """Refuse a shared library of the FMU in ``folder`` shorter than its ELF headers say.
+
+    Loading a truncated library does not fail cleanly: the process dies of SIGBUS.
+    """
+    for library in sorted((Path(folder) / "binaries" / platform).glob("*.so")):
+        try:
+            extent = _elf_extent(library)
+            size = library.stat().st_size
+        except (OSError, struct.error):
+            continue
+        if extent is not None and size < extent:
+            raise UserError(f"{where}: binary {library.name} is truncated ({size} of {extent} bytes); "
+                            "rebuild or re-download the FMU")
 
 
 def load_model_description(fmu_path):

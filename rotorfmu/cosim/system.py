@@ -16,7 +16,7 @@ from fmpy import platform as fmpy_platform, sharedLibraryExtension
 
 from ..errors import UserError
 from . import archive, ssv
-from .fmu import load_model_description
+from .fmu import check_binaries, load_model_description
 from .ssd import read_ssd
 
 TYPES = ("Real", "Integer", "Boolean", "String")
@@ -365,6 +365,7 @@ def load_system(path, *, step_size=None, stop_time=None, start_time=None, fmus=N
         if not binary.is_file():
             raise UserError(f"{where}: component {component.name!r}: {fmu.name} has no binary for {fmpy_platform} "
                             f"(binaries/{fmpy_platform}/{binary.name})")
+        check_binaries(folder, fmpy_platform, f"{where}: component {component.name!r}: {fmu.name}")
         info = ComponentInfo(component.name, fmu, folder, md, {v.name: v for v in md.modelVariables}, _feedthrough(md))
         for c in component.connectors:
             at = f"{where}: component {component.name!r} connector {c.name!r}"
