@@ -305,26 +305,27 @@ def test_a_signal_stops_at_the_step_and_keeps_every_row(loop_dir, tmp_path, sign
 
 # ------------------------------------------------------------------ 2. memory flat in simulated time
 
-def test_peak_memory_is_flat_in_simulated_time(loop_dir, tmp_path):
-    """Python-level peak (numpy included) of a CLI run, 300 s simulated against 30 s.
+@pytest.mark.parametrize("keep", [2, 200], ids=["csv only", "csv and a bounded figure"])
+def test_peak_memory_is_flat_in_simulated_time(loop_dir, tmp_path, keep):
+    """Peak allocations (numpy included) while the master runs as the CLI runs it, 300 s against 30 s.
 
-    A first run imports everything, so the peaks are those of the runs themselves:
-    keeping the rows in memory would make the longer one several times the shorter.
+    Measured from the start of the run, so what loading costs does not hide what the
+    run costs: rows kept in memory would make the longer run about ten times the shorter.
     """
-    from rotorfmu.cli import main
+    from rotorfmu.cosim import Master
+    from rotorfmu.cosim.results import CsvWriter
 
-    def run(stop):
-        return main(["simulate", str(loop_dir / "loop.ssd"), "--stop-time", stop, "--quiet",
-                     "--out", str(tmp_path / f"r{stop}.csv")])
-
-    assert run("1") == 0
     peaks = {}
-    for stop in ("30", "300"):
-        tracemalloc.start()
-        try:
-            assert run(stop) == 0
-            peaks[stop] = tracemalloc.get_traced_memory()[1]
-        finally:
-            tracemalloc.stop()
+    for stop in (30.0, 300.0):
+        with Master(loop_dir / "loop.ssd", stop_time=stop, max_points=keep) as master:
+            master.add_writer(CsvWriter(tmp_path / f"r{stop:g}.csv", master.names, master.types))
+            master.initialize()
+            tracemalloc.start()
+            try:
+                master.run()
+                peaks[stop] = tracemalloc.get_traced_memory()[1]
+            finally:
+                tracemalloc.stop()
+            master._writers[0].close()
     assert len(Results.read_csv(tmp_path / "r300.csv")) == 3001
-    assert peaks["300"] < 1.3 * peaks["30"], peaks
+    assert peaks[300.0] < 1.3 * peaks[30.0], peaks
