@@ -13,9 +13,10 @@ import argparse
 import importlib
 import sys
 
+from .. import __version__
 from ..errors import SimulationError, UserError
 
-SUBCOMMANDS = ("build", "simulate", "pack", "linearize", "montecarlo", "cache")
+SUBCOMMANDS = ("build", "simulate", "pack", "linearize", "montecarlo", "sweep", "cache")
 
 
 def _make_parser():
@@ -23,6 +24,7 @@ def _make_parser():
         prog="rotorfmu",
         description="Multirotor FMUs, SSP systems and their co-simulation.",
     )
+    parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND")
     for name in SUBCOMMANDS:
         module = importlib.import_module(f"{__name__}.{name}")

@@ -12,8 +12,9 @@ import sys
 from pathlib import Path
 
 from ..errors import SimulationError, UserError
+from ..paths import default_system
 
-DEFAULT_SYSTEM = Path(__file__).resolve().parents[2] / "ssp" / "quadrotor.ssd"
+DEFAULT_SYSTEM = default_system()
 DEFAULT_OUT, DEFAULT_PLOT = "results.csv", "results.png"
 PLOT_POINTS = 5000  # rows kept in memory for the figure (evenly thinned)
 PROGRESS_DELAY = 2.0  # s of wall time before the progress bar shows
@@ -164,7 +165,7 @@ def _save_plot(results, path, title):
     """The figure, saved aside and renamed into place."""
     import os
 
-    from ..cosim.plots import plot_results
+    from ..systems.plots import plot_results
     from ..cosim.files import write_aside
 
     handle, aside, target = write_aside(path, "--plot")
