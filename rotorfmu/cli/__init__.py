@@ -14,7 +14,7 @@ import importlib
 import sys
 
 from .. import __version__
-from ..errors import SimulationError, UserError
+from ..errors import Error
 
 SUBCOMMANDS = ("build", "simulate", "pack", "linearize", "montecarlo", "sweep", "cache")
 
@@ -44,12 +44,9 @@ def main(argv=None):
     try:
         args.run(args)
         sys.stdout.flush()
-    except UserError as error:
-        print(f"rotorfmu: error: {_one_line(error)}", file=sys.stderr)
-        return getattr(error, "exit_code", 2)
-    except SimulationError as error:
-        print(f"rotorfmu: simulation stopped: {_one_line(error)}", file=sys.stderr)
-        return getattr(error, "exit_code", 1)
+    except Error as error:  # UserError, SimulationError, BuildError, ...: each says its exit code and label
+        print(f"rotorfmu: {error.label}: {_one_line(error)}", file=sys.stderr)
+        return error.exit_code
     except Interrupted as error:
         print(f"rotorfmu: {_one_line(error)}", file=sys.stderr)
         return error.exit_code
