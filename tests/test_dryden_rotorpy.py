@@ -71,3 +71,23 @@ def test_rotorpy_sized_sigma_on_the_mil_model_warns():
         warnings.simplefilter("error")
         MilDryden(dt=0.01, sig_wind=[1, 1, 0.5])
         DrydenGust(dt=0.01, sig_wind=SIGMA)
+
+
+def test_rotorpys_dryden_in_an_environment_is_a_gust_not_a_gale():
+    """The issue's case: RotorPy's wind example's sig_wind in RotorPy's meaning; the vehicle holds its hover."""
+    from rotorfmu.controllers.quadrotor_control import SE3Control
+    from rotorfmu.environments import Environment
+    from rotorfmu.trajectories.hover_traj import HoverTraj
+    from rotorfmu.vehicles.hummingbird_params import quad_params
+    from rotorfmu.vehicles.multirotor import Multirotor
+
+    np.random.seed(0)
+    x0 = {"x": np.zeros(3), "v": np.zeros(3), "q": np.array([0, 0, 0, 1.0]), "w": np.zeros(3), "wind": np.zeros(3),
+          "rotor_speeds": np.full(4, 469.2)}
+    env = Environment(vehicle=Multirotor(quad_params, initial_state=x0), controller=SE3Control(quad_params),
+                      trajectory=HoverTraj(), sim_rate=100,
+                      wind_profile=DrydenGust(dt=0.01, avg_wind=[1.0, -0.5, 0], sig_wind=SIGMA))
+    results = env.run(t_final=3)
+    gust = results["state"]["wind"] - [1.0, -0.5, 0]
+    assert results["exit"].name == "TIMEOUT" and 0 < np.abs(gust).max() < 3.0
+    assert np.linalg.norm(results["state"]["x"], axis=1).max() < 0.5

@@ -109,3 +109,102 @@ def test_trajectory_adapter_and_bad_objects():
     from rotorfmu.trajectories import HoverTraj
 
     assert not is_user_component(HoverTraj(), "trajectory") and is_user_component(Line(), "trajectory")
+
+
+# ---------------------------------------------------------------------------------------------------------------
+# Scripts with user-written classes, run in rotorfmu and in RotorPy 3.0.0
+
+
+class FigureEight:
+    """x = (a sin wt, b sin 2wt, h + c (1 - cos wt)) with derivatives up to snap, yaw following a slow sine."""
+
+    def __init__(self, a=1.0, b=0.5, c=0.2, h=0.0, w=1.2):
+        self.a, self.b, self.c, self.h, self.w = a, b, c, h, w
+
+    def update(self, t):
+        w = self.w
+        out = {}
+        for order, key in enumerate(("x", "x_dot", "x_ddot", "x_dddot", "x_ddddot")):
+            def d(fn, k, amplitude, order=order):  # order-th derivative of amplitude * fn(k w t)
+                phase = order * np.pi / 2
+                return amplitude * (k * w) ** order * fn(k * w * t + phase)
+            z = self.h + self.c if order == 0 else 0.0
+            out[key] = np.array([d(np.sin, 1, self.a), d(np.sin, 2, self.b), z - d(np.cos, 1, self.c)])
+        out["yaw"], out["yaw_dot"], out["yaw_ddot"] = 0.3 * np.sin(0.5 * t), 0.15 * np.cos(0.5 * t), \
+            -0.075 * np.sin(0.5 * t)
+        return out
+
+
+class IntegralCtattController:
+    """PID position loop to a thrust vector, then cmd_thrust and cmd_q for the vehicle's cmd_ctatt abstraction.
+
+    The integral is the controller's state: it advances once per call, so calling it other than once per step
+    would change the flight.
+    """
+
+    def __init__(self, mass, dt):
+        self.mass, self.dt = mass, dt
+        self.integral = np.zeros(3)
+
+    def update(self, t, state, flat_output):
+        from scipy.spatial.transform import Rotation
+
+        error = state["x"] - flat_output["x"]
+        self.integral += error * self.dt
+        acc = (flat_output["x_ddot"] - 6.0 * error - 4.0 * (state["v"] - flat_output["x_dot"])
+               - 1.5 * self.integral + np.array([0, 0, 9.81]))
+        force = self.mass * acc
+        R = Rotation.from_quat(state["q"]).as_matrix()
+        b3 = force / np.linalg.norm(force)
+        heading = np.array([np.cos(flat_output["yaw"]), np.sin(flat_output["yaw"]), 0.0])
+        b2 = np.cross(b3, heading)
+        b2 /= np.linalg.norm(b2)
+        R_d = np.column_stack((np.cross(b2, b3), b2, b3))
+        # RotorPy's Environment needs cmd_motor_speeds and cmd_moment in every command (its Plotter reads them,
+        # plot or not); cmd_ctatt ignores them
+        return {"cmd_thrust": float(force @ R[:, 2]), "cmd_q": Rotation.from_matrix(R_d).as_quat(),
+                "cmd_motor_speeds": np.zeros(4), "cmd_moment": np.zeros(3)}
+
+
+class SwirlWind:
+    """A wind that grows call by call and swirls with the position: stateful and unsteady."""
+
+    def __init__(self):
+        self.calls = 0
+
+    def update(self, t, position):
+        self.calls += 1
+        ramp = min(self.calls, 200) / 200.0
+        return np.array([0.8 * ramp + 0.3 * np.sin(1.5 * t), -0.4 * position[0], 0.1 * np.cos(position[1])])
+
+
+def fly(namespace, t_final=4.0):
+    Environment, Multirotor, params = namespace
+    x0 = {"x": np.array([0.0, 0, 0]), "v": np.array([1.2, 1.2, 0]), "q": np.array([0, 0, 0, 1.0]),
+          "w": np.zeros(3), "wind": np.zeros(3), "rotor_speeds": np.full(4, 1788.53)}
+    tight = {"method": "RK45", "rtol": 1e-10, "atol": 1e-12}
+    vehicle = Multirotor(params, initial_state=x0, control_abstraction="cmd_ctatt", integrator_kwargs=tight)
+    env = Environment(vehicle=vehicle, controller=IntegralCtattController(params["mass"], 0.01),
+                      trajectory=FigureEight(), wind_profile=SwirlWind(), sim_rate=100)
+    return env.run(t_final=t_final)
+
+
+def test_user_written_controller_trajectory_and_wind_agree_with_rotorpy():
+    from rotorpy.environments import Environment as TheirEnvironment
+    from rotorpy.vehicles.crazyflie_params import quad_params
+    from rotorpy.vehicles.multirotor import Multirotor as TheirMultirotor
+
+    from rotorfmu.environments import Environment
+    from rotorfmu.vehicles.multirotor import Multirotor
+
+    theirs = fly((TheirEnvironment, TheirMultirotor, quad_params))
+    ours = fly((Environment, Multirotor, quad_params))
+    assert ours["time"].shape == theirs["time"].shape and ours["exit"].name == theirs["exit"].name == "TIMEOUT"
+    error = np.linalg.norm(ours["state"]["x"] - theirs["state"]["x"], axis=1).max()
+    print(f"user-written controller, trajectory and wind: max |x - x_rotorpy| = {error:.2e} m")
+    assert error < 1e-4
+    # the last sample: RotorPy repeats the previous step's wind, rotorfmu asks the profile once more
+    assert np.abs(ours["state"]["wind"][:-1] - theirs["state"]["wind"][:-1]).max() < 1e-6
+    assert set(ours["control"]) == set(theirs["control"]) == {"cmd_thrust", "cmd_q", "cmd_motor_speeds", "cmd_moment"}
+    np.testing.assert_allclose(ours["control"]["cmd_thrust"], theirs["control"]["cmd_thrust"], atol=1e-4)
+    np.testing.assert_allclose(ours["flat"]["yaw_ddot"], theirs["flat"]["yaw_ddot"], atol=1e-12)
