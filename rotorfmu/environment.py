@@ -41,11 +41,11 @@ from .sensors import Imu, MotionCapture
 from .wind import NoWind
 from .systems.components import Sensor
 from .systems.ports import ports
-from .systems.quadrotor import DEFAULT_SENSORS
+from .systems.quadrotor import DEFAULT_SENSORS, MOCAP_DEFAULTS
 from .world import World
 
-DEFAULT_MOCAP_PARAMS = {"pos_noise_density": 0.0005 * np.ones((3,)), "vel_noise_density": 0.0010 * np.ones((3,)),
-                        "att_noise_density": 0.0005 * np.ones((3,)), "rate_noise_density": 0.0005 * np.ones((3,)),
+# RotorPy's Environment mocap: the densities of the default system (rotorfmu.systems.quadrotor)
+DEFAULT_MOCAP_PARAMS = {**{key: density * np.ones((3,)) for key, density in MOCAP_DEFAULTS.items()},
                         "vel_artifact_max": 5, "vel_artifact_prob": 0.001, "rate_artifact_max": 1,
                         "rate_artifact_prob": 0.0002}
 SEEDED = ("motors", "wind", "imu", "mocap")

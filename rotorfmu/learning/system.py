@@ -3,7 +3,7 @@
 ::
 
     abstraction (ControlAbstraction)  . . .  motors (Motors) -> vehicle (Multirotor) <-> wind (Wind)
-          ^ v, q, w  <------------------------------------------ vehicle
+          ^ x, v, q, w  <--------------------------------------- vehicle
 
 The abstraction's command inputs (``cmd_thrust``, ``cmd_w[1]``, ...) are the action;
 its output ``motor_speeds_command`` is not connected to the motors: the environment
@@ -17,17 +17,13 @@ import os
 from lxml import etree
 
 from ..cosim.archive import cache_root
-from ..cosim.ssd import (
-    Component,
-    Connection,
-    Connector,
-    DefaultExperiment,
-    SystemStructure,
-    to_element,
-)
-from ..cosim.system import load_system, variable_unit
+from ..cosim.ssd import to_element
+from ..cosim.system import load_system
 from ..frontend.system import fmu_paths
 from ..models.checks import MAX_ROTORS
+from ..systems.assembly import assemble
+from ..systems.components import ComponentDescription
+from ..systems.quadrotor import SCRIPTS, system_connections
 
 COMPONENTS = ("abstraction", "motors", "vehicle", "wind")
 COMMANDS = {"cmd_motor_speeds": None, "cmd_motor_thrusts": None, "cmd_thrust": 1, "cmd_moment": 3, "cmd_q": 4,
@@ -45,15 +41,16 @@ def command_inputs(name, n):
 
 
 def connections(n):
-    """The links ``(source, output, target, input)`` of the system for ``n`` rotors."""
-    links = []
-    for name in ("rotor_speeds", "rotor_speeds_dot"):
-        links += [("motors", v, "vehicle", v) for v in _vec(name, n)]
-    links += [("wind", v, "vehicle", v) for v in _vec("wind", 3)]
-    links += [("vehicle", v, "wind", v) for v in _vec("x", 3)]
-    for name, size in (("v", 3), ("q", 4), ("w", 3)):
-        links += [("vehicle", v, "abstraction", v) for v in _vec(name, size)]
-    return links
+    """The links ``(source, output, target, input)`` of the system for ``n`` rotors.
+
+    The quadrotor's wiring rules (:data:`rotorfmu.systems.quadrotor.RULES`) over these
+    components, with the motor command carried by the environment (flag ``carried_command``).
+    """
+    return system_connections(_scripts(), {"carried_command"}, n)
+
+
+def _scripts():
+    return {c: SCRIPTS[c] for c in COMPONENTS}
 
 
 def recorded(n):
@@ -72,31 +69,15 @@ def learning_system(num_rotors, sim_rate, max_time):
         raise ValueError(f"num_rotors = {num_rotors} outside 1 .. {MAX_ROTORS}")
     system = _SYSTEMS.get(num_rotors)
     if system is None:
-        from ..cosim.fmu import load_model_description
-
         fmus = fmu_paths(COMPONENTS)
-        links = connections(num_rotors)
-        used = {c: set() for c in COMPONENTS}
-        for src, out, dst, inp in links:
-            used[src].add(out)
-            used[dst].add(inp)
-        for key in recorded(num_rotors):
-            component, _, variable = key.partition(".")
-            used[component].add(variable)
-        for name in COMMANDS:
-            used["abstraction"].update(command_inputs(name, num_rotors))
-        used["abstraction"].update(_vec("motor_speeds_command", num_rotors))
-        used["motors"].update(_vec("cmd_motor_speeds", num_rotors))
-        components = []
-        for name in COMPONENTS:
-            md = load_model_description(fmus[name])[1]
-            connectors = [Connector(v.name, v.causality, v.type, variable_unit(v)) for v in md.modelVariables
-                          if v.name in used[name]]
-            components.append(Component(name, str(fmus[name].resolve()), connectors, []))
-        structure = SystemStructure("rotorfmu_learning", components, [Connection(*link) for link in links],
-                                    DefaultExperiment(0.0, 10.0, 0.01), {}, system_name="learning",
-                                    description="rotorfmu.learning.QuadrotorEnv: control abstraction, motors, "
-                                                "vehicle, wind")
+        exposed = recorded(num_rotors) + [f"abstraction.{v}" for name in COMMANDS
+                                          for v in command_inputs(name, num_rotors)]
+        exposed += [f"abstraction.{v}" for v in _vec("motor_speeds_command", num_rotors)]
+        exposed += [f"motors.{v}" for v in _vec("cmd_motor_speeds", num_rotors)]
+        structure = assemble([ComponentDescription(c, s) for c, s in _scripts().items()], connections(num_rotors),
+                             recorded=exposed, name="rotorfmu_learning", system_name="learning",
+                             description="rotorfmu.learning.QuadrotorEnv: control abstraction, motors, vehicle, wind",
+                             experiment=(0.0, 10.0, 0.01), fmu_source=lambda d, _: str(fmus[d.name].resolve()))
         text = etree.tostring(to_element(structure), xml_declaration=True, encoding="UTF-8", pretty_print=True)
         path = cache_root() / "learning" / hashlib.sha256(text).hexdigest()[:20] / "system.ssd"
         if not path.is_file():

@@ -15,10 +15,12 @@ by N(0, rw)/sqrt(f_s/2)); the noise comes from each FMU's own seeded generator.
 import numpy as np
 
 from ..frontend.arguments import flag, indexed, indexed_matrix, matrix, number, vector
+from ..systems.quadrotor import IMU_DEFAULTS
 
-_ACCEL = {"initial_bias": np.array([0., 0., 0.]), "noise_density": (0.038 ** 2) * np.ones(3,),
+# RotorPy's Imu defaults, the densities of the default system (rotorfmu.systems.quadrotor)
+_ACCEL = {"initial_bias": np.array([0., 0., 0.]), "noise_density": IMU_DEFAULTS["accel_noise_density"] * np.ones(3,),
           "random_walk": np.zeros(3,)}
-_GYRO = {"initial_bias": np.array([0., 0., 0.]), "noise_density": (0.01 ** 2) * np.ones(3,),
+_GYRO = {"initial_bias": np.array([0., 0., 0.]), "noise_density": IMU_DEFAULTS["gyro_noise_density"] * np.ones(3,),
          "random_walk": np.zeros(3,)}
 _MOCAP = {"pos_noise_density": 0.0005 * np.ones((3,)), "vel_noise_density": 0.005 * np.ones((3,)),
           "att_noise_density": 0.0005 * np.ones((3,)), "rate_noise_density": 0.0005 * np.ones((3,)),

@@ -43,7 +43,8 @@ RULES = (
     Rule("mocap", "controller", STATE, source_name="{}_measured", when=("mocap_feedback",)),
     Rule("controller", "abstraction", COMMANDS),
     Rule("vehicle", "abstraction", STATE),
-    Rule("abstraction", "motors", MOTOR_COMMAND, source_name="motor_speeds_command"),
+    # unless the front end carries the command across itself (rotorfmu.learning: the action acts over [t_k, t_k+1])
+    Rule("abstraction", "motors", MOTOR_COMMAND, source_name="motor_speeds_command", unless=("carried_command",)),
     Rule("controller", "motors", MOTOR_COMMAND, unless=("abstraction",)),
     Rule("motors", "vehicle", ROTOR_SPEEDS),
     Rule("motors", "controller", ROTOR_SPEEDS, optional=True),  # a state-feedback controller's rotor speeds
