@@ -12,6 +12,8 @@ from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
 
+from ..models.trajectories import FlatOutput
+
 
 @dataclass(frozen=True)
 class PortGroup:
@@ -31,8 +33,7 @@ STATE = PortGroup("state", ("x", "v", "q", "w"))
 ACCELERATIONS = PortGroup("accelerations", ("v_dot", "w_dot"))
 VEHICLE_OUTPUTS = STATE + ACCELERATIONS
 POSITION = PortGroup("position", ("x",))
-FLAT_OUTPUTS = PortGroup("flat outputs", ("x", "x_dot", "x_ddot", "x_dddot", "x_ddddot", "yaw", "yaw_dot",
-                                          "yaw_ddot"))
+FLAT_OUTPUTS = PortGroup("flat outputs", FlatOutput._fields)  # the equations' own: x .. x_ddddot, yaw .. yaw_ddot
 ROTOR_SPEEDS = PortGroup("rotor speeds", ("rotor_speeds", "rotor_speeds_dot"))
 MOTOR_COMMAND = PortGroup("motor command", ("cmd_motor_speeds",))
 COMMANDS = PortGroup("commands", ("cmd_motor_speeds", "cmd_motor_thrusts", "cmd_thrust", "cmd_moment", "cmd_q",

@@ -26,7 +26,7 @@ from ..models import trajectories as _models
 
 MAX_WAYPOINTS = 32
 KINDS = {"hover": 0, "circle": 1, "lissajous": 2, "constant_speed": 3, "minsnap": 4}
-_FLAT_KEYS = ("x", "x_dot", "x_ddot", "x_dddot", "x_ddddot", "yaw", "yaw_dot", "yaw_ddot")
+_FLAT_KEYS = _models.FlatOutput._fields  # x, x_dot, ..., yaw_ddot: the equations' flat outputs
 
 
 class ForwardYaw:
