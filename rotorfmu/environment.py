@@ -103,7 +103,11 @@ class Environment:
         Bounds and blocks for the collision check (a ``rotorpy.world.World`` is taken
         as its JSON data); default unbounded free space
         (RotorPy's default ±3 m world is never checked either).
-    estimator : None, NullEstimator or rotorfmu.estimators.WindUKF
+    estimator : None, NullEstimator, rotorfmu.estimators.WindUKF, or an object with RotorPy's ``step``
+        rotorfmu's WindUKF runs as an FMU in the loop; an object with RotorPy's
+        ``step(state, control, imu_measurement, mocap_measurement)`` (RotorPy's
+        ``WindUKF``/``WindEKF``, :mod:`rotorfmu.estimators.wind_ukf`, ``.wind_ekf``) is called
+        as RotorPy calls it, on the recorded flight (:class:`~rotorfmu.estimators.StepEstimator`).
     camera : None
         Not supported; must be None.
     sim_rate : float
@@ -377,6 +381,8 @@ class Environment:
                 if not np.isfinite(last).all() else None
         self.result = rotorpy_results(results.values, layout, self.sim_rate, status,
                                       self.estimator.state_estimate(len(results)))
+        if hasattr(self.estimator, "replay"):  # a RotorPy-style estimator, over the recorded flight
+            self.result["state_estimate"] = self.estimator.replay(self.result)
         if "controller" in adapters:  # RotorPy's results carry the keys the controller returned
             keys = adapters["controller"].keys
             self.result["control"] = {k: v for k, v in self.result["control"].items() if k in keys}

@@ -26,6 +26,8 @@ TREE = {
     "sensors.imu": ["Imu"],
     "sensors.external_mocap": ["MotionCapture"],
     "estimators.nullestimator": ["NullEstimator"],
+    "estimators.wind_ukf": ["WindUKF"],
+    "estimators.wind_ekf": ["WindEKF"],
     "utils.postprocessing": ["unpack_sim_data"],
     "utils.occupancy_map": ["OccupancyMap"],
     "utils.plotter": ["Plotter", "plot_map"],

@@ -91,17 +91,63 @@ class WindUKF:
         return {**estimator_parameters(self.quad_params), **self.tuning, **indexed("wind0", self.wind0)}
 
 
+class StepEstimator:
+    """A RotorPy-style estimator (``step(state, control, imu, mocap)`` -> dict), run over the recorded flight.
+
+    RotorPy's loop never feeds an estimate back, so calling ``step`` on the recorded
+    samples in RotorPy's order gives RotorPy's estimates: ``step(state_0, control_0,
+    imu_0, mocap_0)``, then ``step(state_k+1, control_k, imu_k, mocap_k+1)``. The dicts it
+    returns are stacked as RotorPy's ``merge_dicts`` does.
+
+    Parameters
+    ----------
+    obj : object
+        The user's estimator (e.g. :class:`rotorfmu.estimators.wind_ukf.WindUKF`).
+    """
+
+    component = None
+
+    def __init__(self, obj):
+        self.obj = obj
+
+    def fmu_component(self):
+        """No FMU component: None."""
+        return None
+
+    def state_estimate(self, n_points):
+        """Placeholder arrays, replaced by :meth:`replay`."""
+        return NullEstimator().state_estimate(n_points)
+
+    def replay(self, result):
+        """``{key: (N, ...) array}``: the estimator's outputs over ``result`` (RotorPy's results dict)."""
+        n = len(result["time"])
+
+        def sample(group, k):
+            return {key: np.array(value[k]) for key, value in group.items()}
+
+        outputs = []
+        for k in range(n):
+            j = max(k - 1, 0)  # the command and IMU sample of the step that led to k (k = 0: the first)
+            outputs.append(self.obj.step(sample(result["state"], k), sample(result["control"], j),
+                                         sample(result["imu_measurements"], j),
+                                         sample(result["mocap_measurements"], k)))
+        return {key: np.array([o[key] for o in outputs]) for key in outputs[0]} if outputs else {}
+
+
 def resolve(estimator):
-    """The estimator to use for ``estimator=`` (None, a null estimator or a :class:`WindUKF`), else a UserError."""
-    if isinstance(estimator, WindUKF):
+    """The estimator to use for ``estimator=``: None, a null estimator, a :class:`WindUKF`, or an object with
+    RotorPy's ``step`` (wrapped in a :class:`StepEstimator`); else a UserError."""
+    if isinstance(estimator, (WindUKF, StepEstimator)):
         return estimator
     if estimator is None or isinstance(estimator, NullEstimator):
         return estimator or NullEstimator()
     if type(estimator).__name__ == "NullEstimator":  # rotorpy.estimators.nullestimator.NullEstimator
         return NullEstimator()
-    raise UserError(f"estimator={type(estimator).__name__}: rotorfmu runs the null estimator and its own "
-                    "wind UKF (estimator=None, rotorfmu.estimators.NullEstimator() or "
-                    "rotorfmu.estimators.WindUKF(quad_params))")
+    if callable(getattr(estimator, "step", None)):
+        return StepEstimator(estimator)
+    raise UserError(f"estimator={type(estimator).__name__}: expected None, a NullEstimator, "
+                    "rotorfmu.estimators.WindUKF(quad_params) or an object with RotorPy's "
+                    "step(state, control, imu_measurement, mocap_measurement)")
 
 
-__all__ = ["NullEstimator", "WindUKF"]
+__all__ = ["NullEstimator", "WindUKF", "StepEstimator"]
