@@ -1,4 +1,7 @@
-"""``rotorpy.estimators.nullestimator``: the estimator that estimates nothing, :class:`rotorfmu.estimators.NullEstimator`."""
+"""``rotorpy.estimators.nullestimator``: the estimator that estimates nothing.
+
+:class:`rotorfmu.estimators.NullEstimator`.
+"""
 
 from . import NullEstimator
 
