@@ -2,8 +2,9 @@
 
 Sorting the eigenvalues at each speed mixes modes up where two cross. :func:`sweep`
 tracks them by continuity instead: the eigenvalues at each speed are matched to
-those at the previous one by the assignment that moves them least in total
-(scipy's ``linear_sum_assignment`` on |s_i - s_j|). Each track keeps the label its
+those at the previous one by the assignment (scipy's ``linear_sum_assignment``) that
+moves them least and keeps the same states taking part (participation factors, the
+products of left and right eigenvectors). Each track keeps the label its
 mode had at the first speed, and each row also carries the label at its own speed.
 """
 
@@ -12,6 +13,7 @@ import warnings
 
 import numpy as np
 import pandas as pd
+import scipy.linalg
 from scipy.optimize import linear_sum_assignment
 
 from .analysis import modes
@@ -20,14 +22,25 @@ from .trim import TrimError, trim
 
 
 def _labelled(sys):
-    """Each eigenvalue of sys (with conjugates) and the label of the mode it belongs to."""
+    """Eigenvalues of sys (with conjugates), their participation vectors and mode labels."""
     found = modes(sys)
-    lam = np.linalg.eigvals(np.asarray(sys.A, dtype=float))
+    lam, left, right = scipy.linalg.eig(np.asarray(sys.A, dtype=float), left=True, right=True)
+    share = np.abs(left.conj() * right).T                 # participation factors, one row per eigenvalue
+    share /= np.maximum(share.sum(axis=1, keepdims=True), 1e-300)
     labels = []
     for z in lam:
         best = min(found, key=lambda m: min(abs(z - m.eigenvalue), abs(z - np.conj(m.eigenvalue))))
         labels.append(best.label)
-    return lam, labels
+    return lam, share, labels
+
+
+def _matching(previous, lam, previous_share, share):
+    """The order of ``lam`` that continues ``previous``: least eigenvalue movement, and
+    among equal movements the same states taking part (two modes of different states
+    can cross on the real axis, where the eigenvalues alone cannot tell them apart)."""
+    scale = 1.0 + np.abs(previous)[:, None] + np.abs(lam)[None, :]
+    cost = np.abs(previous[:, None] - lam[None, :]) / scale + (1.0 - previous_share @ share.T)
+    return linear_sum_assignment(cost)[1]
 
 
 def sweep(vehicle, speeds, wind=(0.0, 0.0, 0.0), direction=(1.0, 0.0, 0.0), *, yaw=0.0, motors=True):
@@ -76,16 +89,15 @@ def sweep(vehicle, speeds, wind=(0.0, 0.0, 0.0), direction=(1.0, 0.0, 0.0), *, y
         except TrimError as error:
             skipped.append((speed, str(error)))
             continue
-        lam, labels = _labelled(linearize(vehicle, op, motors=motors))
+        lam, share, labels = _labelled(linearize(vehicle, op, motors=motors))
         if previous is None:
             order = np.arange(len(lam))
-            names = labels
+            names = [labels[i] for i in order]
         else:
-            cost = np.abs(previous[:, None] - lam[None, :])
-            _, order = linear_sum_assignment(cost)
-        lam = lam[order]
+            order = _matching(previous, lam, previous_share, share)
+        lam, share = lam[order], share[order]
         labels = [labels[i] for i in order]
-        previous = lam
+        previous, previous_share = lam, share
         scale = max(1.0, float(np.max(np.abs(lam))))
         for track, (s, label) in enumerate(zip(lam, labels)):
             if s.imag < -1e-9 * scale:
