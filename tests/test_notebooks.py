@@ -23,7 +23,7 @@ def execute(name, folder):
 
 
 @pytest.mark.parametrize("name", ["01_hover_trim_and_linearisation", "02_lqr_design_and_margins",
-                                  "03_controller_fmu_in_ssp"])
+                                  "03_controller_fmu_in_ssp", "05_estimation_and_lqg"])
 def test_notebook_runs(name, tmp_path, monkeypatch):
     monkeypatch.setenv("MPLBACKEND", "Agg")
     execute(name, tmp_path)
