@@ -216,7 +216,7 @@ def test_pack_writes_a_self_contained_archive(tmp_path):
     assert result.returncode == 0, result.stderr
     with zipfile.ZipFile(tmp_path / "q.ssp") as z:
         assert {"SystemStructure.ssd", "resources/Multirotor.fmu", "resources/Motors.fmu",
-                "resources/crazyflie.ssv", "resources/crazyflie_motors.ssv"} == set(z.namelist())
+                "resources/parameters/vehicle.ssv", "resources/parameters/motors.ssv"} == set(z.namelist())
     run = rotorfmu("simulate", tmp_path / "q.ssp", "--stop-time", "0.1", "--out", tmp_path / "p.csv", cwd=tmp_path)
     assert run.returncode == 0, run.stderr
 

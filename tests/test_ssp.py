@@ -127,10 +127,19 @@ def test_pack_rewrites_paths_and_includes_files(tmp_path):
         names = set(z.namelist())
         packed = ssd.from_element(etree.fromstring(z.read("SystemStructure.ssd")))
         assert schema.validate_element(etree.fromstring(z.read("SystemStructure.ssd"))) == []
-    assert names == {"SystemStructure.ssd", "resources/fake.fmu", "resources/crazyflie.ssv",
-                     "resources/crazyflie_motors.ssv"}
+        vehicle = ssv.from_element(etree.fromstring(z.read("resources/parameters/vehicle.ssv")))
+    assert names == {"SystemStructure.ssd", "resources/fake.fmu", "resources/parameters/vehicle.ssv",
+                     "resources/parameters/motors.ssv"}
     assert [c.source for c in packed.components] == ["resources/fake.fmu"] * 2
-    assert packed.component("vehicle").bindings[0].source == "resources/crazyflie.ssv"
+    # one binding per component, one parameter set named alike everywhere (what Ecos applies)
+    assert [[b.source for b in c.bindings] for c in packed.components] == [
+        ["resources/parameters/vehicle.ssv"], ["resources/parameters/motors.ssv"]]
+    assert vehicle.name == archive.PARAMETER_SET
+    expected = {}
+    for binding in structure.component("vehicle").bindings:
+        values = ssv.read_ssv(structure.resolve(binding.source)) if binding.source else binding.values
+        expected.update(values.as_dict())
+    assert vehicle.as_dict() == expected
 
 
 def test_pack_refuses_missing_fmu(tmp_path):

@@ -4,13 +4,19 @@ from pathlib import Path
 
 from ..errors import UserError
 
+# rotorfmu.cosim.archive.PARAMETER_SET, restated so that the CLI starts without lxml (a test compares them)
+PARAMETER_SET = "default"
+
 
 def add_parser(subparsers):
     """Register the ``pack`` sub-command."""
     p = subparsers.add_parser(
         "pack", help="pack an .ssd with its FMUs and .ssv files into an .ssp",
-        description="Write an SSP archive: SystemStructure.ssd with every FMU and parameter file under "
-                    "resources/. FMUs of rotorfmu that are missing or out of date are built first.")
+        description="Write an SSP archive: SystemStructure.ssd with every FMU under resources/ and each "
+                    "component's parameter values as one parameter set, resources/parameters/<component>.ssv, "
+                    f"named '{PARAMETER_SET}' in every component: libcosim applies it as it is, Ecos when told "
+                    f"(ecos simulate --path FILE.ssp --parameterSet {PARAMETER_SET}). FMUs of rotorfmu that are "
+                    "missing or out of date are built first.")
     p.add_argument("system", metavar="SYSTEM.ssd")
     p.add_argument("--out", metavar="FILE.ssp", help="archive to write (default: SYSTEM.ssp in the current folder)")
     p.set_defaults(run=run)
@@ -37,4 +43,4 @@ def run(args):
         errors = schema.validate_element(etree.fromstring(z.read(archive.SSD_NAME)), f"{out}:{archive.SSD_NAME}")
     if errors:
         raise UserError(errors[0])
-    print(f"{out}: {len(structure.components)} components")
+    print(f"{out}: {len(structure.components)} components, parameter set '{PARAMETER_SET}'")

@@ -11,13 +11,47 @@ import zipfile
 from pathlib import Path
 
 from ..errors import UserError
-from .ssd import read_ssd, to_element
+from . import ssv
 from ._xml import write
+from .ssd import ParameterBinding, read_ssd, to_element
 
 SSD_NAME = "SystemStructure.ssd"
+# The name of the one parameter set a packed archive holds (Ecos applies the set it is
+# told to: ``ecos simulate system.ssp --parameterSet default``; libcosim applies all).
+PARAMETER_SET = "default"
 
 
-def pack(structure, out, fmus=None):
+def merged_parameters(structure, component, name=PARAMETER_SET):
+    """All values bound to ``component``, in binding order, as one parameter set.
+
+    Bindings from ``.ssv`` files and inline values are read in the order the SSD lists
+    them, their ``prefix`` applied; a name bound twice keeps its place and takes the
+    last value (what every SSP engine does when it applies the bindings in order).
+
+    Returns
+    -------
+    ssv.ParameterSet or None
+        None if nothing is bound.
+    """
+    merged = {}
+    for binding in component.bindings:
+        if binding.source is not None:
+            path = structure.resolve(binding.source)
+            if not path.is_file():
+                raise UserError(f"component {component.name!r}: parameter file {path} not found")
+            values = ssv.read_ssv(path)
+        else:
+            values = binding.values
+        for p in values.parameters:
+            merged[binding.prefix + p.name] = ssv.Parameter(binding.prefix + p.name, p.type, p.value, p.unit)
+    if not merged:
+        return None
+    result = ssv.ParameterSet(name)
+    result.parameters.extend(merged.values())
+    return result
+
+
+def pack(structure, out, fmus=None, parameter_set=PARAMETER_SET):
     """Write ``structure`` and everything it references into the archive ``out``.
 
     Parameters
@@ -28,12 +62,18 @@ def pack(structure, out, fmus=None):
         The ``.ssp`` file to write.
     fmus : dict, optional
         ``{component name: FMU path}`` overriding where a component's FMU is taken from.
+    parameter_set : str
+        The name of the parameter set every component's values go into.
 
     Returns
     -------
     pathlib.Path
-        ``out``. Component sources become ``resources/<file>.fmu`` and ``.ssv`` bindings
-        ``resources/<file>.ssv``; different files with one name get numbered.
+        ``out``. Component sources become ``resources/<file>.fmu``; different files with
+        one name get numbered. Each component's bindings (``.ssv`` files and inline
+        values) become one file ``resources/parameters/<component>.ssv`` holding one
+        parameter set named ``parameter_set``, bound once: a layout that libcosim
+        applies as it is and Ecos applies when told the set's name (it keeps one set
+        per name and component, so values spread over several sets would be lost).
     """
     fmus = fmus or {}
     packed = copy.deepcopy(structure)
@@ -57,15 +97,17 @@ def pack(structure, out, fmus=None):
         if not fmu.is_file():
             raise UserError(f"component {component.name!r}: FMU {fmu} not found")
         component.source = place(fmu)
-        for binding in component.bindings:
-            if binding.source is not None:
-                ssv_path = structure.resolve(binding.source)
-                if not ssv_path.is_file():
-                    raise UserError(f"component {component.name!r}: parameter file {ssv_path} not found")
-                binding.source = place(ssv_path)
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory() as tmp:
+        for component, original in zip(packed.components, structure.components):
+            values = merged_parameters(structure, original, parameter_set)
+            component.bindings = []
+            if values is not None:
+                local = Path(tmp) / "parameters" / f"{component.name}.ssv"
+                local.parent.mkdir(exist_ok=True)
+                ssv.write_ssv(values, local)
+                component.bindings = [ParameterBinding(source=place(local, "resources/parameters"))]
         ssd_file = Path(tmp) / SSD_NAME
         write(to_element(packed), ssd_file)
         partial = out.with_name(out.name + ".part")

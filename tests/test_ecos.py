@@ -1,0 +1,151 @@
+"""The packed default system in Ecos (ecospy 0.7.2, C++), a host nobody here wrote.
+
+Three ways: ecospy's API in a Python process (the FMUs use that Python), Ecos's own
+command-line host (a C++ process: the status gate loads the FMUs' Python itself), and
+Ecos's out-of-process mode (each FMU in a ``proxyfmu`` process, C++ too). The last two
+run without LD_PRELOAD, with Debian's /usr/bin first on PATH. Truth: rotorfmu's Jacobi
+master, which is libcosim's and Ecos's scheme.
+
+Ecos 0.7.2's own faults, worked around here: its wheel's binaries lack the exec bit;
+its CSV writer crashes (exit 139, native C FMUs too) in out-of-process mode, so that
+mode is read through ecospy's API; its CSV header splits matrix names at their comma.
+"""
+
+import json
+import shutil
+import subprocess
+import sys
+import zipfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+from lxml import etree
+
+from rotorfmu.cosim import Master, archive
+from rotorfmu.cosim.provision import build_on_demand
+from rotorfmu.cosim.ssd import read_ssd
+
+ROOT = Path(__file__).resolve().parents[1]
+NAMES = [f"vehicle.x[{i}]" for i in (1, 2, 3)]
+STEPS = 200
+H = 0.01
+
+ECOSPY = """
+import json, sys
+from ecospy import EcosSimulation
+names = json.loads(sys.argv[3])
+with EcosSimulation(ssp_path=sys.argv[1], step_size=0.01) as sim:
+    sim.init(parameter_set=sys.argv[2])
+    rows = []
+    for k in range(int(sys.argv[4]) + 1):
+        if k:
+            sim.step()
+        rows.append([sim.get_time()] + [sim.get_real(n.replace(".", "::", 1)) for n in names])
+print(json.dumps(rows))
+"""
+
+
+@pytest.fixture(scope="module")
+def packed(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("ecos")
+    structure = read_ssd(ROOT / "ssp" / "quadrotor.ssd")
+    fmus = {c.name: build_on_demand(structure.resolve(c.source)) for c in structure.components}
+    return archive.pack(structure, folder / "quadrotor.ssp", fmus)
+
+
+@pytest.fixture(scope="module")
+def jacobi(packed):
+    with Master(packed, algorithm="jacobi", record=NAMES, instance_prefix="rotorfmu_") as master:
+        results = master.run(STEPS * H)
+    return results.time, np.column_stack([results[n] for n in NAMES])
+
+
+@pytest.fixture(scope="module")
+def ecos_binaries(tmp_path_factory):
+    """Ecos's CLI and proxyfmu, copied with the exec bit the wheel does not set."""
+    import ecospy
+
+    source = Path(ecospy.__file__).parent / "binaries"
+    folder = tmp_path_factory.mktemp("ecos_bin")
+    for name in ("ecos", "proxyfmu", "libecosc.so"):
+        shutil.copy(source / name, folder / name)
+        (folder / name).chmod(0o755)
+    return folder
+
+
+def plain_env(tmp_path, binaries):
+    """No LD_PRELOAD, no PYTHONHOME, Debian's /usr/bin first: nothing that tells the FMUs where Python is."""
+    return {"PATH": f"/usr/bin:/bin:{binaries}", "HOME": str(tmp_path)}
+
+
+def compare(jacobi, times, positions):
+    ours_t, ours = jacobi
+    index = np.searchsorted(ours_t, times - 1e-9)
+    np.testing.assert_allclose(ours_t[index], times, atol=1e-9)
+    return float(np.max(np.abs(ours[index] - positions)))
+
+
+def run_ecospy(ssp, env=None):
+    done = subprocess.run([sys.executable, "-c", ECOSPY, str(ssp), archive.PARAMETER_SET, json.dumps(NAMES),
+                           str(STEPS)], capture_output=True, text=True, timeout=300, env=env)
+    assert done.returncode == 0, (done.stdout + done.stderr)[-3000:]
+    return np.array(json.loads(done.stdout.splitlines()[-1]))
+
+
+def test_ecospy_in_process_agrees_with_jacobi_to_1e_9(packed, jacobi):
+    rows = run_ecospy(packed)
+    difference = compare(jacobi, rows[:, 0], rows[:, 1:])
+    assert difference < 1e-9, difference
+    assert np.max(np.abs(rows[:, 1:] - rows[0, 1:])) > 0.5  # it flew the circle, not a hover
+
+
+def read_ecos_csv(path):
+    # Ecos separates with ", "; matrix names such as rotor_pos[1,1] hold a bare ","
+    rows = [line.rstrip("\n").split(", ") for line in Path(path).read_text().splitlines() if line.strip()]
+    header = [h.strip() for h in rows[0]]
+    columns = [header.index(f"{n.replace('.', '::', 1)}[REAL]") for n in NAMES]
+    data = np.array([[float(r[1])] + [float(r[c]) for c in columns] for r in rows[1:]])
+    return data[:, 0], data[:, 1:]
+
+
+def run_cli(binaries, ssp, folder):
+    folder.mkdir()
+    done = subprocess.run([str(binaries / "ecos"), "simulate", "--path", str(ssp), "--stepSize", str(H),
+                           "--stopTime", str(STEPS * H), "--parameterSet", archive.PARAMETER_SET],
+                          cwd=folder, env=plain_env(folder, binaries), capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, (done.stdout + done.stderr)[-3000:]
+    return read_ecos_csv(next(folder.glob("*.csv")))
+
+
+def test_ecos_command_line_host_without_ld_preload(packed, jacobi, ecos_binaries, tmp_path):
+    times, positions = run_cli(ecos_binaries, packed, tmp_path / "cli")
+    assert np.max(np.abs(positions - positions[0])) > 0.5  # not the all-zero run of an unloaded Python
+    assert compare(jacobi, times, positions) < 1e-6  # the CSV holds 6 decimals
+
+
+def proxied(ssp, out):
+    """A copy of the archive whose components run out of process (Ecos's proxyfmu:// sources)."""
+    with zipfile.ZipFile(ssp) as source, zipfile.ZipFile(out, "w") as target:
+        for item in source.infolist():
+            data = source.read(item.filename)
+            if item.filename == archive.SSD_NAME:
+                root = etree.fromstring(data)
+                for component in root.iter("{*}Component"):
+                    component.set("source", f"proxyfmu://localhost?file={component.get('source')}")
+                data = etree.tostring(root, xml_declaration=True, encoding="UTF-8")
+            target.writestr(item, data)
+    return out
+
+
+def test_ecos_out_of_process_without_ld_preload(packed, jacobi, ecos_binaries, tmp_path):
+    ssp = proxied(packed, tmp_path / "proxied.ssp")
+    rows = run_ecospy(ssp, env=plain_env(tmp_path, ecos_binaries))  # proxyfmu is found on PATH
+    assert np.max(np.abs(rows[:, 1:] - rows[0, 1:])) > 0.5
+    assert compare(jacobi, rows[:, 0], rows[:, 1:]) < 1e-9
+
+
+def test_pack_names_the_parameter_set_ecos_needs():
+    from rotorfmu.cli import pack
+
+    assert pack.PARAMETER_SET == archive.PARAMETER_SET
