@@ -19,9 +19,10 @@ Systems of the same structure are loaded once per process; a new Environment onl
 sets start values. See ``docs/porting-from-rotorpy.md`` for what differs from RotorPy.
 """
 
+import inspect
 import math
 import time as _clock
-import warnings
+from dataclasses import replace
 
 import numpy as np
 
@@ -33,6 +34,8 @@ from .frontend.convert import rotorpy_results
 from .frontend.exits import ExitMonitor, ExitStatus
 from .frontend.system import Layout, cached_system, column_index, recorded
 from .frontend.system import structure as _structure
+from .frontend.user_components import adapter as user_adapter
+from .frontend.user_components import is_user_component
 from .frontend.vehicle import Multirotor
 from .sensors import Imu, MotionCapture
 from .wind import NoWind
@@ -43,6 +46,11 @@ DEFAULT_MOCAP_PARAMS = {"pos_noise_density": 0.0005 * np.ones((3,)), "vel_noise_
                         "vel_artifact_max": 5, "vel_artifact_prob": 0.001, "rate_artifact_max": 1,
                         "rate_artifact_prob": 0.0002}
 SEEDED = ("motors", "wind", "imu", "mocap")
+
+
+def _state_feedback(controller):
+    """True for a :class:`rotorfmu.linear.LinearStateFeedback` (the LinearController FMU)."""
+    return getattr(controller, "fmu", None) == "linear_controller" and hasattr(controller, "fmu_parameters")
 
 
 def _expect(obj, component, what, where):
@@ -80,7 +88,10 @@ class Environment:
     Parameters
     ----------
     vehicle : Multirotor
-    controller : SE3Control
+    controller : SE3Control or rotorfmu.linear.LinearStateFeedback
+        A LinearStateFeedback (any linear design) runs as the LinearController FMU and
+        holds its trim (moving with it at forward flight); the trajectory is then only
+        recorded.
     trajectory : a :mod:`rotorfmu.trajectories` object
     wind_profile : a :mod:`rotorfmu.wind` object, optional
         Default :class:`~rotorfmu.wind.NoWind`.
@@ -99,9 +110,17 @@ class Environment:
         Communication points per second, Hz (> 0).
     safety_margin : float
         Radius of the collision ball about the vehicle, m.
-    wind_sampling : {"start", "end"}
-        rotorfmu's own: the wind acting over [t_k, t_k+1] is sampled at t_k ("start",
-        the default) or, as RotorPy does, at t_k+1 ("end").
+    wind_sampling : {None, "start", "end"}
+        rotorfmu's own: the wind acting over [t_k, t_k+1] is sampled at t_k ("start")
+        or, as RotorPy does, at t_k+1 ("end"). None (default): "end" for a user-written
+        wind object (it is called as RotorPy calls it), "start" for rotorfmu's winds.
+
+    Notes
+    -----
+    ``controller``, ``trajectory`` and ``wind_profile`` may be user-written objects with
+    RotorPy's template methods (``update(t, state, flat_output)``, ``update(t)``,
+    ``update(t, position)``), RotorPy's own included: they run in the master's process
+    in place of the FMU of the same name (:mod:`rotorfmu.frontend.user_components`).
 
     Raises
     ------
@@ -110,7 +129,7 @@ class Environment:
     """
 
     def __init__(self, vehicle, controller, trajectory, wind_profile=None, imu=None, mocap=None, world=None,
-                 estimator=None, camera=None, sim_rate=100, safety_margin=0.25, wind_sampling="start"):
+                 estimator=None, camera=None, sim_rate=100, safety_margin=0.25, wind_sampling=None):
         self.sim_rate = sim_rate = number(sim_rate, "sim_rate", positive=True)
         self.vehicle = vehicle
         self.controller = controller
@@ -134,19 +153,29 @@ class Environment:
         """Check the attributes (also at each run: RotorPy scripts may replace them)."""
         self.sim_rate = number(self.sim_rate, "sim_rate", positive=True)
         self.safety_margin = number(self.safety_margin, "safety_margin", nonnegative=True)
-        choice(self.wind_sampling, ("start", "end"), "wind_sampling")
+        if self.wind_sampling is not None:
+            choice(self.wind_sampling, ("start", "end"), "wind_sampling")
         vehicle, controller = self.vehicle, self.controller
         if not isinstance(vehicle, Multirotor):
             raise UserError(f"Environment vehicle: expected rotorfmu.Multirotor, got "
                             f"{type(vehicle).__module__}.{type(vehicle).__name__}")
-        if not isinstance(controller, SE3Control):
-            raise UserError(f"Environment controller: expected rotorfmu.SE3Control, got "
-                            f"{type(controller).__module__}.{type(controller).__name__}")
-        if controller.num_rotors != vehicle.num_rotors:
+        builtin = isinstance(controller, SE3Control) or _state_feedback(controller)
+        if not builtin and not is_user_component(controller, "controller"):
+            raise UserError(f"Environment controller: expected rotorfmu.SE3Control, "
+                            f"rotorfmu.linear.LinearStateFeedback or an object with update(t, state, flat_output), "
+                            f"got {type(controller).__module__}.{type(controller).__name__}")
+        if _state_feedback(controller) and vehicle.needs_abstraction:
+            raise UserError("Environment: a LinearStateFeedback commands rotor speeds; the vehicle's "
+                            "control_abstraction must be 'cmd_motor_speeds'")
+        if builtin and controller.num_rotors != vehicle.num_rotors:
             raise UserError(f"Environment: the controller's quad_params have {controller.num_rotors} rotors, "
                             f"the vehicle's {vehicle.num_rotors}")
-        _expect(self.trajectory, "trajectory", "a rotorfmu.trajectories object", "trajectory")
-        _expect(self.wind_profile, "wind", "a rotorfmu.wind object", "wind_profile")
+        if not is_user_component(self.trajectory, "trajectory"):
+            _expect(self.trajectory, "trajectory", "a rotorfmu.trajectories object or one with update(t)",
+                    "trajectory")
+        if not is_user_component(self.wind_profile, "wind"):
+            _expect(self.wind_profile, "wind", "a rotorfmu.wind object or one with update(t, position)",
+                    "wind_profile")
         _expect(self.imu, "imu", "a rotorfmu.sensors.Imu", "imu")
         _expect(self.mocap, "mocap", "a rotorfmu.sensors.MotionCapture", "mocap")
         if self.world is not None and not isinstance(self.world, World):
@@ -163,7 +192,10 @@ class Environment:
     def layout(self, use_mocap=False):
         """The :class:`~rotorfmu.frontend.system.Layout` of this environment's system."""
         estimator = getattr(self.estimator, "measurements", "") if self.estimator.fmu_component() else ""
-        return Layout(self.vehicle.num_rotors, self.vehicle.needs_abstraction, bool(use_mocap), estimator)
+        layout = Layout(self.vehicle.num_rotors, self.vehicle.needs_abstraction, bool(use_mocap), estimator)
+        if _state_feedback(self.controller):
+            layout = replace(layout, controller="linear_controller")
+        return layout
 
     def parameter_values(self, seed=None):
         """``{component: {variable: value}}``: every FMU parameter this environment sets.
@@ -180,10 +212,15 @@ class Environment:
         else:
             base = int(number(seed, "seed"))
             seeds = [(base + i) % (2 ** 31 - 1) for i in range(len(SEEDED))]
-        values = {"trajectory": self.trajectory.fmu_parameters(), "controller": self.controller.fmu_parameters(),
+        users = self.user_components()
+        controller = ({} if "controller" in users else
+                      self.controller.fmu_parameters(sample_period=1.0 / self.sim_rate)
+                      if _state_feedback(self.controller) else self.controller.fmu_parameters())
+        values = {"trajectory": {} if "trajectory" in users else self.trajectory.fmu_parameters(),
+                  "controller": controller,
                   "motors": self.vehicle.motors_parameters(), "vehicle": self.vehicle.vehicle_parameters(1.0 / self.sim_rate, self._loop_rate()),
-                  "wind": {**self.wind_profile.fmu_parameters(),
-                           "lead_time": 1.0 / self.sim_rate if self.wind_sampling == "end" else 0.0},
+                  "wind": {**({} if "wind" in users else self.wind_profile.fmu_parameters()),
+                           "lead_time": 1.0 / self.sim_rate if self._wind_sampling() == "end" else 0.0},
                   "imu": self.imu.fmu_parameters(),
                   "mocap": self.mocap.fmu_parameters()}
         if self.vehicle.needs_abstraction:
@@ -195,8 +232,29 @@ class Environment:
         return values
 
     def _loop_rate(self):
-        kd_att = number(self.controller.kd_att, "SE3Control kd_att")
-        return max(kd_att, self.vehicle.loop_rate())
+        if _state_feedback(self.controller):
+            return max(self.controller.loop_rate(), self.vehicle.loop_rate())
+        # a user-written controller's gains are unknown: the vehicle's own attitude gain stands in
+        kd_att = getattr(self.controller, "kd_att", self.vehicle.quad_params["kd_att"])
+        return max(number(kd_att, "controller kd_att"), self.vehicle.loop_rate())
+
+    def _wind_sampling(self):
+        if self.wind_sampling is not None:
+            return self.wind_sampling
+        return "end" if "wind" in self.user_components() else "start"
+
+    def user_components(self):
+        """``{component: object}``: the user-written objects, which run in-process in place of their FMUs."""
+        objects = {"trajectory": self.trajectory, "wind": self.wind_profile}
+        if not (isinstance(self.controller, SE3Control) or _state_feedback(self.controller)):
+            objects["controller"] = self.controller
+        return {name: obj for name, obj in objects.items() if is_user_component(obj, name)}
+
+    def _adapters(self, system):
+        users = self.user_components()
+        descriptions = {info.name: info.model_description for info in system.components}
+        return {name: user_adapter(name, descriptions[name], obj, self.vehicle.num_rotors)
+                for name, obj in users.items()}
 
     def system_structure(self, t_final=10, use_mocap=False, seed=None):
         """This environment's system as an SSP structure with inline parameter bindings.
@@ -232,11 +290,15 @@ class Environment:
         plot_mocap, plot_estimator, plot_imu, plot_camera : bool
             Which optional figures.
         animate_bool, animate_wind : bool
-            Animation is not available: True warns and does nothing.
+            Save a 3-D animation of the flight (vehicle, path, world; with
+            ``animate_wind`` the wind arrow) to ``fname`` (.mp4 or .gif; default
+            ``rotorfmu_animation.mp4``, or .gif without ffmpeg); its path is in
+            :attr:`animation`. Nothing is shown on screen.
         verbose : bool
             Print the simulated and wall time and the exit status.
         fname : str, optional
-            Prefix of the figure files.
+            Prefix of the figure files, and the animation's file (``.mp4`` appended
+            without a suffix).
         seed : int, optional
             See :meth:`parameter_values`.
         time_grid : {"rotorpy", "exact"}
@@ -257,8 +319,17 @@ class Environment:
         UserError
             Bad arguments, or parameters an FMU refuses.
         SimulationError
-            An FMU failed mid-run; ``error.results`` is the results dict up to then.
+            An FMU failed mid-run, or an output was not finite where the exit checks do
+            not look; ``error.results`` is the results dict up to then (its ``exit`` is
+            RotorPy's status, e.g. ``NAN_VALUE``; the message names the component, the
+            variable and the time).
+        rotorfmu.cosim.interrupts.Interrupted
+            Ctrl-C (SIGINT) or SIGTERM: the run stops at the current step and raises
+            (a KeyboardInterrupt, so a script does not go on with partial data
+            unawares); ``error.results`` and :attr:`result` are the results dict up to
+            that step.
         """
+        from .cosim.interrupts import Interrupted
         from .cosim.master import Master
 
         self._check()
@@ -286,12 +357,19 @@ class Environment:
                               n_final, self.sim_rate, self.world, self.safety_margin, terminate, self.trajectory,
                               self.vehicle.initial_state["x"])
         monitor.times = times
-        failure = None
-        with Master(system, parameters=parameters, record=names) as master:
+        failure = interrupted = None
+        adapters = self._adapters(system)
+        options = {"components": adapters} if adapters else {}
+        if adapters and "components" not in inspect.signature(Master).parameters:
+            raise UserError(f"Environment: user-written {', '.join(adapters)} need the master's in-process "
+                            "components, which this installation lacks")
+        with Master(system, parameters=parameters, record=names, **options) as master:
             try:
                 results = master.run(n_final / self.sim_rate, until=monitor)
             except SimulationError as error:
                 failure, results = error, error.results
+            except Interrupted as error:
+                interrupted, results = error, error.results
         status = monitor.status
         if failure is not None:
             last = results.values[-1] if len(results) else np.array([np.nan])
@@ -299,18 +377,27 @@ class Environment:
                 if not np.isfinite(last).all() else None
         self.result = rotorpy_results(results.values, layout, self.sim_rate, status,
                                       self.estimator.state_estimate(len(results)))
+        if "controller" in adapters:  # RotorPy's results carry the keys the controller returned
+            keys = adapters["controller"].keys
+            self.result["control"] = {k: v for k, v in self.result["control"].items() if k in keys}
         if times is not None:
             self.result["time"] = times[:len(self.result["time"])].copy()
         if failure is not None:
             raise SimulationError(str(failure), self.result) from None
+        if interrupted is not None:
+            raise Interrupted(interrupted.signum, interrupted.time, self.result) from None
         if verbose:
             print('-------------------RESULTS-----------------------')
             print('SIM TIME -- %3.2f seconds | WALL TIME -- %3.2f seconds' %
                   (min(t_final, self.result["time"][-1]), _clock.time() - start))
             print('EXIT STATUS -- ' + status.value)
-        if animate_bool or animate_wind:
-            warnings.warn("Environment.run: animation is not available in rotorfmu; animate_bool is ignored",
-                          stacklevel=2)
+        self.animation = None
+        if animate_bool:
+            from .utils.animate import animate_results, default_animation_file
+
+            self.animation = animate_results(self.result, self.world, default_animation_file(fname), animate_wind)
+            if verbose:
+                print(f"ANIMATION -- {self.animation}")
         self.figures = []
         if plot:
             from .frontend.plots import plot_results

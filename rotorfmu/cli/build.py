@@ -13,8 +13,35 @@ def add_parser(subparsers):
     parser.add_argument("--force", action="store_true", help="rebuild even the FMUs that are up to date")
     parser.add_argument("--native", action="store_true",
                         help="build the native C FMUs (rotorfmu.native; default folder fmus/build/native)")
+    parser.add_argument("--fmi-version", type=int, choices=(2, 3), default=2,
+                        help="with --native: FMI 2.0 (default) or 3.0 (default folder fmus/build/native/fmi3)")
     parser.set_defaults(run=run)
     return parser
+
+
+def check_out_dir(out):
+    """Refuse, before building, a ``--out`` that is a file, has no parent folder or cannot be written."""
+    import tempfile
+    from pathlib import Path
+
+    from ..errors import UserError
+
+    out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise UserError(f"--out {out}: is a file, not a folder")
+    if not out.exists():
+        if not out.parent.is_dir():
+            raise UserError(f"--out {out}: folder {out.parent} does not exist")
+        try:
+            out.mkdir()
+        except OSError as error:
+            raise UserError(f"--out {out}: cannot create the folder: {error.strerror or error}") from None
+    try:
+        with tempfile.TemporaryFile(dir=out):
+            pass
+    except OSError as error:
+        raise UserError(f"--out {out}: cannot write in it: {error.strerror or error}") from None
+    return out
 
 
 def run(args):
@@ -22,9 +49,11 @@ def run(args):
     def report(name, path, built):
         print(f"{name:<12} {'built' if built else 'up to date':<10} {path}")
 
+    if args.out is not None:
+        check_out_dir(args.out)
     if getattr(args, "native", False):
         from ..native.build import build_all_native
 
-        build_all_native(out_dir=args.out, force=args.force, report=report)
+        build_all_native(out_dir=args.out, force=args.force, report=report, fmi_version=args.fmi_version)
         return
     build.build_all(out_dir=args.out, force=args.force, report=report)
