@@ -179,3 +179,9 @@ def test_the_gate_compiles_from_the_shipped_source_alone(all_fmus, tmp_path):
     subprocess.run([cc, "-shared", "-fPIC", "-O2", "-o", str(out), str(tmp_path / "sources" / "status_gate.c"),
                     "-ldl"], check=True)
     assert out.stat().st_size > 0
+
+
+def test_build_force_is_byte_reproducible(tmp_path):
+    first = build.build_fmu("Motors", out_dir=tmp_path / "a", force=True).read_bytes()
+    second = build.build_fmu("Motors", out_dir=tmp_path / "b", force=True).read_bytes()
+    assert first == second
