@@ -58,6 +58,7 @@ def _expect(obj, component, what, where):
 
 
 TIME_GRIDS = ("rotorpy", "exact")
+FMU_KINDS = ("pythonfmu", "native")
 
 
 def rotorpy_times(t_final, sim_rate):
@@ -111,6 +112,11 @@ class Environment:
     wind_sampling : {"start", "end"}
         rotorfmu's own: the wind acting over [t_k, t_k+1] is sampled at t_k ("start",
         the default) or, as RotorPy does, at t_k+1 ("end").
+    fmus : {"pythonfmu", "native"}
+        rotorfmu's own: run on the pythonfmu FMUs (default) or on their native C twins
+        (:mod:`rotorfmu.native`, built on demand); a component whose native twin does not
+        model its parameters (e.g. a minimum-snap trajectory) stays on its pythonfmu FMU,
+        with a warning naming it.
 
     Raises
     ------
@@ -119,7 +125,8 @@ class Environment:
     """
 
     def __init__(self, vehicle, controller, trajectory, wind_profile=None, imu=None, mocap=None, world=None,
-                 estimator=None, camera=None, sim_rate=100, safety_margin=0.25, wind_sampling="start"):
+                 estimator=None, camera=None, sim_rate=100, safety_margin=0.25, wind_sampling="start",
+                 fmus="pythonfmu"):
         self.sim_rate = sim_rate = number(sim_rate, "sim_rate", positive=True)
         self.vehicle = vehicle
         self.controller = controller
@@ -135,6 +142,7 @@ class Environment:
         self.camera = None
         self.safety_margin = safety_margin
         self.wind_sampling = wind_sampling
+        self.fmus = fmus
         self._check()
         self.safety_margin = number(safety_margin, "safety_margin", nonnegative=True)
         self.result = None
@@ -144,6 +152,7 @@ class Environment:
         self.sim_rate = number(self.sim_rate, "sim_rate", positive=True)
         self.safety_margin = number(self.safety_margin, "safety_margin", nonnegative=True)
         choice(self.wind_sampling, ("start", "end"), "wind_sampling")
+        choice(getattr(self, "fmus", "pythonfmu"), FMU_KINDS, "fmus")
         vehicle, controller = self.vehicle, self.controller
         if not isinstance(vehicle, Multirotor):
             raise UserError(f"Environment vehicle: expected rotorfmu.Multirotor, got "
@@ -211,6 +220,14 @@ class Environment:
         for component, s in zip(SEEDED, seeds):
             values[component]["seed"] = s
         return values
+
+    def _native_fmus(self, layout, values):
+        """With ``fmus="native"``: ``{component: native FMU}`` for each component its native twin can run."""
+        if getattr(self, "fmus", "pythonfmu") != "native":
+            return None
+        from .native.coverage import native_fmus
+
+        return native_fmus(layout.scripts(), values)
 
     def _loop_rate(self):
         if _state_feedback(self.controller):
@@ -294,8 +311,8 @@ class Environment:
             raise UserError(f"terminate = {terminate!r}: expected None, False or a function of (time, state)")
         start = _clock.time()
         layout = self.layout(use_mocap)
-        system = cached_system(layout, self.sim_rate, n_final / self.sim_rate)
         values = self.parameter_values(seed)
+        system = cached_system(layout, self.sim_rate, n_final / self.sim_rate, fmus=self._native_fmus(layout, values))
         parameters = {f"{c}.{name}": v for c, group in values.items() for name, v in group.items()}
         names = [name for _, group in recorded(layout) for name in group]
         index = column_index(layout)

@@ -46,6 +46,8 @@ RUNTIME_SOURCES = ("rf_core.c", "rf_runtime.c", "rf_vehicle.c")
 INTERFACE = {2: "rf_fmi2.c", 3: "rf_fmi3.c"}
 PLATFORM = {2: "linux64", 3: "x86_64-linux"}
 FMI_VERSIONS = (2, 3)
+# modules of this package that run systems on native FMUs rather than make them
+NOT_BUILT_FROM = ("coverage.py", "provision.py", "systems.py")
 
 # model identifier -> module of rotorfmu.native.models
 MODELS = {
@@ -106,7 +108,8 @@ def content_hash(identifier, fmi_version=2):
     add("script", twins.script_path(identifier).read_bytes())
     for root, prefix in ((python_build.MODELS, "models"), (python_build.RUNTIME, "runtime"), (PACKAGE, "native")):
         for path in sorted(root.rglob("*")):
-            if path.suffix in (".py", ".c", ".h") and "__pycache__" not in path.parts:
+            if path.suffix in (".py", ".c", ".h") and "__pycache__" not in path.parts \
+                    and not (root == PACKAGE and path.name in NOT_BUILT_FROM):
                 add(f"{prefix}/{path.relative_to(root).as_posix()}", path.read_bytes())
     add("versions", f"rotorfmu {__version__} casadi {casadi.__version__} FMI {fmi_version}".encode())
     return digest.hexdigest()

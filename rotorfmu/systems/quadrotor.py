@@ -187,11 +187,13 @@ def structure(layout, *, sim_rate=100.0, t_final=10.0, values=None, fmus=None):
 _SYSTEMS = {}
 
 
-def cached_system(layout, sim_rate, t_final):
+def cached_system(layout, sim_rate, t_final, fmus=None):
     """The loaded :class:`~rotorfmu.cosim.system.System` of ``layout`` with the given step and stop time.
 
     The SSD is written once into ``<cache>/environment/<hash of its text>/system.ssd``
-    and loaded once per process and layout.
+    and loaded once per process and layout. ``fmus`` (``{component: FMU path}``, e.g. the
+    native twins of :func:`rotorfmu.native.coverage.native_fmus`) replaces the default
+    FMUs of those components.
     """
     from lxml import etree
 
@@ -201,9 +203,11 @@ def cached_system(layout, sim_rate, t_final):
 
     # FMUs rebuilt while the process runs are not picked up: pythonfmu FMUs of one process
     # share sys.modules, so mixing FMUs built from different sources is unsafe.
-    system = _SYSTEMS.get(layout)
+    key = (layout, tuple(sorted((c, str(p)) for c, p in fmus.items()))) if fmus else layout
+    system = _SYSTEMS.get(key)
     if system is None:
-        text = etree.tostring(to_element(structure(layout)), xml_declaration=True, encoding="UTF-8",
+        paths = {**fmu_paths(layout.components, layout), **fmus} if fmus else None
+        text = etree.tostring(to_element(structure(layout, fmus=paths)), xml_declaration=True, encoding="UTF-8",
                               pretty_print=True)
         path = cache_root() / "environment" / hashlib.sha256(text).hexdigest()[:20] / "system.ssd"
         if not path.is_file():
@@ -211,5 +215,5 @@ def cached_system(layout, sim_rate, t_final):
             partial = path.with_name(f".system.{os.getpid()}.partial")
             partial.write_bytes(text)
             partial.replace(path)
-        system = _SYSTEMS[layout] = load_system(path, step_size=0.01, stop_time=10.0)
+        system = _SYSTEMS[key] = load_system(path, step_size=0.01, stop_time=10.0)
     return replace(system, step_size=1.0 / float(sim_rate), stop_time=float(t_final))

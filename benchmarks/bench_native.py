@@ -1,0 +1,103 @@
+"""Native FMUs against pythonfmu FMUs: cost per component-step and the paper's circle end to end.
+
+Run: python benchmarks/bench_native.py [--steps 1000] [--repeats 5]
+
+1. Cost per component-step (Gauss-Seidel, 7 components, 100 Hz), the same system on
+   the pythonfmu FMUs (``ssp/quadrotor.ssd``) and on their native twins
+   (``ssp/quadrotor_native.ssd``): through rotorfmu's master, and through bare ctypes
+   calls on fresh instances replaying the master's inputs (``bench_master.floor_loop``:
+   one set per type, one doStep, one get of what the master reads).
+2. End to end: ``Environment(...) + run(t_final=10)`` on the paper's circle
+   (``bench_environment.circle``: Crazyflie, SE(3), radius 1.5 m at 2.5 m/s, default
+   noisy sensors), RotorPy 3.0.0 with its default integrator against rotorfmu with
+   ``fmus="pythonfmu"`` and ``fmus="native"``, FMUs built beforehand, one warm-up run
+   each, medians of alternating runs. Target: native at most 0.03 of RotorPy's time.
+3. Where the native run's time goes: the master's own Python is the master time
+   minus the bare-call floor of part 1.
+"""
+
+import argparse
+import functools
+import statistics
+import sys
+import time
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE))
+
+import bench_environment as environment  # noqa: E402
+import bench_master as master_bench  # noqa: E402
+
+from rotorfmu.cosim import load_system  # noqa: E402
+
+SSP = HERE.parent / "ssp"
+TARGET = 0.03
+
+
+def per_component_step(path, steps, repeats):
+    """Median master and floor costs in us per component-step."""
+    system = load_system(path)
+    n = len(system.components)
+    log = master_bench.input_log(system, "gauss-seidel", steps)
+    masters, floors = [], []
+    for _ in range(repeats):
+        elapsed, master = master_bench.master_loop(system, "gauss-seidel", steps)
+        floors.append(master_bench.floor_loop(system, master, steps, log))
+        master.close()
+        masters.append(elapsed)
+    scale = 1e6 / (steps * n)
+    return statistics.median(masters) * scale, statistics.median(floors) * scale
+
+
+def end_to_end(repeats):
+    """Median wall times of the circle: RotorPy, rotorfmu on pythonfmu FMUs, rotorfmu on native FMUs."""
+    python = environment.rotorfmu_namespace()
+    native = environment.rotorfmu_namespace()
+    native.Environment = functools.partial(native.Environment, fmus="native")
+    runs = {"rotorpy": environment.rotorpy_namespace(), "pythonfmu": python, "native": native}
+    times = {name: [] for name in runs}
+    for name, ns in runs.items():
+        environment.circle(ns)  # warm-up: imports, FMU builds, extraction
+    for repeat in range(repeats):
+        for name in (list(runs) if repeat % 2 == 0 else list(runs)[::-1]):
+            start = time.perf_counter()
+            environment.circle(runs[name])
+            times[name].append(time.perf_counter() - start)
+    return {name: statistics.median(t) for name, t in times.items()}
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--steps", type=int, default=1000)
+    parser.add_argument("--repeats", type=int, default=5)
+    args = parser.parse_args(argv)
+    print(f"1. cost per component-step, us (7 components, {args.steps} steps, median of {args.repeats})")
+    print(f"   {'FMUs':10s} {'master':>8s} {'bare ctypes':>12s} {'master/bare':>12s}")
+    costs = {}
+    for name, path in (("pythonfmu", SSP / "quadrotor.ssd"), ("native", SSP / "quadrotor_native.ssd")):
+        m, f = costs[name] = per_component_step(path, args.steps, args.repeats)
+        print(f"   {name:10s} {m:8.2f} {f:12.2f} {m / f:12.2f}")
+    print(f"   native / pythonfmu: master {costs['native'][0] / costs['pythonfmu'][0]:.3f}, "
+          f"bare {costs['native'][1] / costs['pythonfmu'][1]:.3f}")
+
+    print(f"2. paper circle end to end, Environment(...) + run(t_final=10), s (median of {args.repeats})")
+    t = end_to_end(args.repeats)
+    for name in ("rotorpy", "pythonfmu", "native"):
+        print(f"   {name:10s} {t[name]:8.3f}   {t[name] / t['rotorpy']:6.4f} of RotorPy's")
+    ratio = t["native"] / t["rotorpy"]
+    print(f"   native: {ratio:.4f} of RotorPy's time, target <= {TARGET}: {'met' if ratio <= TARGET else 'NOT met'}")
+
+    m, f = costs["native"]
+    steps_time = m * 7 * args.steps / 1e6
+    print("3. where the native run's time goes (per 10 s flight)")
+    print(f"   FMU calls (bare ctypes floor)  {f * 7 * args.steps / 1e3:7.1f} ms")
+    print(f"   master's own Python            {(m - f) * 7 * args.steps / 1e3:7.1f} ms  "
+          f"({(m - f) / m:.0%} of the stepping)")
+    print(f"   Environment outside stepping   {(t['native'] - steps_time) * 1e3:7.1f} ms "
+          "(building the system, initialisation, results)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,66 @@
+"""Which parameter values the native FMUs model, and the FMUs a front-end system runs on.
+
+A native FMU refuses at exitInitializationMode what it does not model (see
+``rotorfmu/native/README.md``); :func:`unsupported` says so before a run, so that
+:func:`native_fmus` can run that component on its pythonfmu twin instead, with a warning.
+"""
+
+import warnings
+
+from .. import build as python_build
+from . import build
+
+# identifier -> [(parameter, values the native FMU models, what it lacks)]
+_LIMITS = {
+    "Multirotor": [("enable_ground", (False, 0), "ground contact")],
+    "Trajectory": [("kind", (0, 1, 2), "constant speed and minimum snap"), ("yaw_mode", (0,), "forward yaw")],
+    "Wind": [("kind", (0, 1, 2), "ladder, Dryden and tunnel")],
+}
+
+
+def unsupported(identifier, values):
+    """Why the native ``identifier`` cannot run with parameters ``values`` (name -> value), or None."""
+    if identifier not in build.MODELS:
+        return "no native twin"
+    for name, allowed, lacking in _LIMITS.get(identifier, ()):
+        if name in values and values[name] not in allowed:
+            return f"{name} = {values[name]!r}: the native {identifier} has no {lacking}"
+    return None
+
+
+_BUILT = {}
+
+
+def _built(identifier):
+    """The native FMU, built on demand once per process (as the front end's systems are cached)."""
+    if identifier not in _BUILT:
+        _BUILT[identifier] = build.build_native_fmu(identifier)
+    return _BUILT[identifier]
+
+
+def native_fmus(scripts, values, warn=True):
+    """``{component: native FMU path}`` for the components whose native twin models their parameters.
+
+    Parameters
+    ----------
+    scripts : dict
+        ``{component: FMU script name}`` (``Layout.scripts()``).
+    values : dict
+        ``{component: {parameter: value}}`` the run sets.
+    warn : bool
+        Warn, naming the component and the reason, for each one left on its pythonfmu FMU.
+
+    Returns
+    -------
+    dict
+        The native FMUs, built on demand (checked once per process).
+    """
+    chosen = {}
+    for component, script in scripts.items():
+        identifier = python_build._identifier(script)
+        reason = unsupported(identifier, values.get(component, {}))
+        if reason is None:
+            chosen[component] = _built(identifier)
+        elif warn:
+            warnings.warn(f"fmus='native': component {component!r} runs its pythonfmu FMU ({reason})", stacklevel=3)
+    return chosen
