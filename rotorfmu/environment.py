@@ -39,6 +39,9 @@ from .frontend.user_components import is_user_component
 from .frontend.vehicle import Multirotor
 from .sensors import Imu, MotionCapture
 from .wind import NoWind
+from .systems.components import Sensor
+from .systems.ports import ports
+from .systems.quadrotor import DEFAULT_SENSORS
 from .world import World
 
 DEFAULT_MOCAP_PARAMS = {"pos_noise_density": 0.0005 * np.ones((3,)), "vel_noise_density": 0.0010 * np.ones((3,)),
@@ -60,6 +63,7 @@ def _expect(obj, component, what, where):
 
 
 TIME_GRIDS = ("rotorpy", "exact")
+FMU_KINDS = ("pythonfmu", "native")
 
 
 def rotorpy_times(t_final, sim_rate):
@@ -108,8 +112,10 @@ class Environment:
         ``step(state, control, imu_measurement, mocap_measurement)`` (RotorPy's
         ``WindUKF``/``WindEKF``, :mod:`rotorfmu.estimators.wind_ukf`, ``.wind_ekf``) is called
         as RotorPy calls it, on the recorded flight (:class:`~rotorfmu.estimators.StepEstimator`).
-    camera : None
-        Not supported; must be None.
+    camera : None or a sensor
+        None, or a sensor of rotorfmu's protocol (an object with a ``sensor`` attribute,
+        a :class:`rotorfmu.systems.Sensor`, and ``fmu_parameters()``): its FMU joins the
+        system, reads the vehicle's outputs and fills ``results[sensor.results]``.
     sim_rate : float
         Communication points per second, Hz (> 0).
     safety_margin : float
@@ -118,6 +124,13 @@ class Environment:
         rotorfmu's own: the wind acting over [t_k, t_k+1] is sampled at t_k ("start")
         or, as RotorPy does, at t_k+1 ("end"). None (default): "end" for a user-written
         wind object (it is called as RotorPy calls it), "start" for rotorfmu's winds.
+    sensors : sequence of sensors
+        rotorfmu's own: further sensors of the protocol described under ``camera``.
+    fmus : {"pythonfmu", "native"}
+        rotorfmu's own: run on the pythonfmu FMUs (default) or on their native C twins
+        (:mod:`rotorfmu.native`, built on demand); a component whose native twin does not
+        model its parameters (e.g. a minimum-snap trajectory) stays on its pythonfmu FMU,
+        with a warning naming it.
 
     Notes
     -----
@@ -133,7 +146,8 @@ class Environment:
     """
 
     def __init__(self, vehicle, controller, trajectory, wind_profile=None, imu=None, mocap=None, world=None,
-                 estimator=None, camera=None, sim_rate=100, safety_margin=0.25, wind_sampling=None):
+                 estimator=None, camera=None, sim_rate=100, safety_margin=0.25, wind_sampling=None,
+                 sensors=(), fmus="pythonfmu"):
         self.sim_rate = sim_rate = number(sim_rate, "sim_rate", positive=True)
         self.vehicle = vehicle
         self.controller = controller
@@ -144,11 +158,11 @@ class Environment:
                                    with_artifacts=False) if mocap is None else mocap
         self.world = world
         self.estimator = _resolve_estimator(estimator)
-        if camera is not None:
-            raise UserError("Environment camera: cameras are not supported by rotorfmu; pass camera=None")
-        self.camera = None
+        self.camera = camera
+        self.sensors = tuple(sensors)
         self.safety_margin = safety_margin
         self.wind_sampling = wind_sampling
+        self.fmus = fmus
         self._check()
         self.safety_margin = number(safety_margin, "safety_margin", nonnegative=True)
         self.result = None
@@ -159,6 +173,7 @@ class Environment:
         self.safety_margin = number(self.safety_margin, "safety_margin", nonnegative=True)
         if self.wind_sampling is not None:
             choice(self.wind_sampling, ("start", "end"), "wind_sampling")
+        choice(getattr(self, "fmus", "pythonfmu"), FMU_KINDS, "fmus")
         vehicle, controller = self.vehicle, self.controller
         if not isinstance(vehicle, Multirotor):
             raise UserError(f"Environment vehicle: expected rotorfmu.Multirotor, got "
@@ -187,16 +202,27 @@ class Environment:
                 raise UserError(f"Environment world: expected rotorfmu.world.World, got {type(self.world).__name__}")
             self.world = World(self.world.world)  # e.g. rotorpy.world.World: the same JSON data
         self.estimator = _resolve_estimator(self.estimator)
+        self._extra_sensors()
         if getattr(self.estimator, "num_rotors", vehicle.num_rotors) != vehicle.num_rotors:
             raise UserError(f"Environment: the estimator's quad_params have {self.estimator.num_rotors} rotors, "
                             f"the vehicle's {vehicle.num_rotors}")
 
     # ------------------------------------------------------------------ the system
 
+    def _extra_sensors(self):
+        """The sensors beyond the IMU and the mocap (``camera`` and ``sensors``), checked."""
+        extra = ([] if self.camera is None else [("camera", self.camera)]) + [("sensors", s) for s in self.sensors]
+        for where, sensor in extra:
+            if not isinstance(getattr(sensor, "sensor", None), Sensor) or not hasattr(sensor, "fmu_parameters"):
+                raise UserError(f"Environment {where}: expected a rotorfmu sensor (with .sensor and "
+                                f".fmu_parameters()), got {type(sensor).__module__}.{type(sensor).__name__}")
+        return [sensor for _, sensor in extra]
+
     def layout(self, use_mocap=False):
         """The :class:`~rotorfmu.frontend.system.Layout` of this environment's system."""
         estimator = getattr(self.estimator, "measurements", "") if self.estimator.fmu_component() else ""
-        layout = Layout(self.vehicle.num_rotors, self.vehicle.needs_abstraction, bool(use_mocap), estimator)
+        layout = Layout(self.vehicle.num_rotors, self.vehicle.needs_abstraction, bool(use_mocap), estimator,
+                        DEFAULT_SENSORS + tuple(s.sensor for s in self._extra_sensors()))
         if _state_feedback(self.controller):
             layout = replace(layout, controller="linear_controller")
         return layout
@@ -211,11 +237,15 @@ class Environment:
             they are drawn from numpy's global generator, so ``np.random.seed`` makes a
             run reproducible, as in RotorPy.
         """
+        extra = self._extra_sensors()
+        seeded = SEEDED + tuple(s.sensor.name for s in extra if ports(s.sensor.fmu).has("seed", "parameter"))
         if seed is None:
             seeds = [int(s) for s in np.random.randint(0, 2 ** 31 - len(SEEDED), size=len(SEEDED))]
+            if len(seeded) > len(SEEDED):
+                seeds += [int(s) for s in np.random.randint(0, 2 ** 31 - len(seeded), size=len(seeded) - len(SEEDED))]
         else:
             base = int(number(seed, "seed"))
-            seeds = [(base + i) % (2 ** 31 - 1) for i in range(len(SEEDED))]
+            seeds = [(base + i) % (2 ** 31 - 1) for i in range(len(seeded))]
         users = self.user_components()
         controller = ({} if "controller" in users else
                       self.controller.fmu_parameters(sample_period=1.0 / self.sim_rate)
@@ -231,9 +261,19 @@ class Environment:
             values["abstraction"] = self.vehicle.abstraction_parameters()
         if self.estimator.fmu_component():
             values["estimator"] = self.estimator.fmu_parameters()
-        for component, s in zip(SEEDED, seeds):
+        for sensor in extra:
+            values[sensor.sensor.name] = dict(sensor.fmu_parameters())
+        for component, s in zip(seeded, seeds):
             values[component]["seed"] = s
         return values
+
+    def _native_fmus(self, layout, values):
+        """With ``fmus="native"``: ``{component: native FMU}`` for each component its native twin can run."""
+        if getattr(self, "fmus", "pythonfmu") != "native":
+            return None
+        from .native.coverage import native_fmus
+
+        return native_fmus(layout.scripts(), values)
 
     def _loop_rate(self):
         if _state_feedback(self.controller):
@@ -349,8 +389,8 @@ class Environment:
             raise UserError(f"terminate = {terminate!r}: expected None, False or a function of (time, state)")
         start = _clock.time()
         layout = self.layout(use_mocap)
-        system = cached_system(layout, self.sim_rate, n_final / self.sim_rate)
         values = self.parameter_values(seed)
+        system = cached_system(layout, self.sim_rate, n_final / self.sim_rate, fmus=self._native_fmus(layout, values))
         parameters = {f"{c}.{name}": v for c, group in values.items() for name, v in group.items()}
         names = [name for _, group in recorded(layout) for name in group]
         index = column_index(layout)
