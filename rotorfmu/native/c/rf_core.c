@@ -1,10 +1,12 @@
 /* rf_core.c: see rf_core.h. The bookkeeping of TableSlave (rotorfmu/fmu_runtime/slave.py). */
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "rf_core.h"
 
 #define RF_STATE_MAGIC 0x52464d55u /* "RFMU" */
+#define RF_TIME_TOLERANCE 1e-9      /* relative, as fmu_runtime/slave.py's TIME_TOLERANCE */
 
 const rf_model *const rf_M = &rf_the_model;
 
@@ -24,8 +26,13 @@ int rf_allocate(rf_instance *inst) {
 }
 
 void rf_release(rf_instance *inst) {
+    size_t i;
+    for (i = 0; i < inst->n_live; i++) free(inst->live_states[i]);
+    free(inst->live_states);
     free(inst->v);
     free(inst->state);
+    inst->live_states = NULL;
+    inst->n_live = inst->live_capacity = 0;
     inst->v = NULL;
     inst->state = NULL;
 }
@@ -69,6 +76,19 @@ int rf_exit_initialization(rf_instance *inst) {
 
 int rf_do_step(rf_instance *inst, double t, double h) {
     int status;
+    char a[64], b[64];
+    if (!(h > 0.0) || isinf(h)) {
+        rf_repr(h, RF_REAL, a, sizeof a);
+        rf_log(inst, RF_ERROR, "doStep refused: step size %s is not a finite number > 0", a);
+        return RF_ERROR;
+    }
+    if (!(fabs(t - inst->time) <= RF_TIME_TOLERANCE * fmax(1.0, fabs(inst->time)))) {
+        rf_repr(t, RF_REAL, a, sizeof a);
+        rf_repr(inst->time, RF_REAL, b, sizeof b);
+        rf_log(inst, RF_ERROR, "doStep refused: communication point %s is not the FMU's time %s (steps must follow "
+               "each other; restore an FMU state to go back)", a, b);
+        return RF_ERROR;
+    }
     if (!inst->initialized) {
         rf_log(inst, RF_ERROR, "doStep called before a successful exitInitializationMode");
         return RF_ERROR;
@@ -119,13 +139,56 @@ void rf_save(const rf_instance *inst, unsigned char *blob) {
     memcpy(blob + sizeof header + (size_t)rf_M->n_variables * sizeof(double), inst->state, rf_M->state_size);
 }
 
+int rf_is_state(const unsigned char *bytes, size_t size) {
+    rf_state_header header;
+    if (!bytes || size != rf_state_bytes()) return 0;
+    memcpy(&header, bytes, sizeof header);
+    return header.magic == RF_STATE_MAGIC && header.n_variables == rf_M->n_variables &&
+           header.state_size == rf_M->state_size && (header.initialized == 0 || header.initialized == 1) &&
+           (header.failed == 0 || header.failed == 1);
+}
+
+void *rf_state_new(rf_instance *inst) {
+    void *blob;
+    if (inst->n_live == inst->live_capacity) {
+        size_t capacity = inst->live_capacity ? 2 * inst->live_capacity : 4;
+        void **grown = realloc(inst->live_states, capacity * sizeof *grown);
+        if (!grown) goto nomemory;
+        inst->live_states = grown;
+        inst->live_capacity = capacity;
+    }
+    blob = malloc(rf_state_bytes());
+    if (!blob) goto nomemory;
+    inst->live_states[inst->n_live++] = blob;
+    return blob;
+nomemory:
+    rf_log(inst, RF_ERROR, "out of memory for an FMU state");
+    return NULL;
+}
+
+int rf_state_known(rf_instance *inst, const void *state, const char *call) {
+    size_t i;
+    for (i = 0; i < inst->n_live; i++)
+        if (inst->live_states[i] == state) return 1;
+    rf_log(inst, RF_ERROR, "%s: %p is not a live FMU state of this instance (freed already, or never returned by "
+           "fmi2GetFMUstate or fmi2DeSerializeFMUstate)", call, state);
+    return 0;
+}
+
+void rf_state_free(rf_instance *inst, void *state) {
+    size_t i;
+    for (i = 0; i < inst->n_live; i++)
+        if (inst->live_states[i] == state) {
+            free(state);
+            inst->live_states[i] = inst->live_states[--inst->n_live];
+            return;
+        }
+}
+
 int rf_restore(rf_instance *inst, const unsigned char *blob, size_t size) {
     rf_state_header header;
-    if (!blob || size != rf_state_bytes()) goto bad;
+    if (!rf_is_state(blob, size)) goto bad;
     memcpy(&header, blob, sizeof header);
-    if (header.magic != RF_STATE_MAGIC || header.n_variables != rf_M->n_variables ||
-        header.state_size != rf_M->state_size)
-        goto bad;
     memcpy(inst->v, blob + sizeof header, (size_t)rf_M->n_variables * sizeof(double));
     memcpy(inst->state, blob + sizeof header + (size_t)rf_M->n_variables * sizeof(double), rf_M->state_size);
     inst->time = header.time;

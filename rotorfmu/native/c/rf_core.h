@@ -22,5 +22,10 @@ int rf_bad_reference(rf_instance *inst, const unsigned int vr[], size_t nvr, cha
 size_t rf_state_bytes(void);
 void rf_save(const rf_instance *inst, unsigned char *blob);
 int rf_restore(rf_instance *inst, const unsigned char *blob, size_t size);
+/* FMU states of an instance: handed out (get, deserialise), checked (set, serialise, free) */
+void *rf_state_new(rf_instance *inst);                      /* NULL (logged) if out of memory */
+int rf_state_known(rf_instance *inst, const void *state, const char *call);  /* 0 after logging */
+void rf_state_free(rf_instance *inst, void *state);
+int rf_is_state(const unsigned char *bytes, size_t size);   /* bytes that rf_save wrote for this FMU */
 
 #endif

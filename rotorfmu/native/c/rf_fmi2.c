@@ -70,7 +70,7 @@ fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid, f
     (void)visible;
     if (!callbacks || !callbacks->logger) return NULL;
     if (!name) name = "?";
-    if (guid && strcmp(guid, M->guid) != 0) {
+    if (guid && *guid && strcmp(guid, M->guid) != 0) { /* an importer that passes none is not checked */
         callbacks->logger(callbacks->componentEnvironment, name, fmi2Error, "logStatusError",
                           "fmi2Instantiate: the guid does not match this FMU's");
         return NULL;
@@ -216,36 +216,40 @@ fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t 
 /* --- FMU state ------------------------------------------------------------------- */
 
 fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *state) {
-    unsigned char *blob = *state ? *state : malloc(rf_state_bytes());
+    rf_instance *inst = c;
+    unsigned char *blob;
+    if (!state) return fmi2Error;
+    if (*state && !rf_state_known(inst, *state, "fmi2GetFMUstate")) return fmi2Error;
+    blob = *state ? *state : rf_state_new(inst);
     if (!blob) return fmi2Error;
-    rf_save(c, blob);
+    rf_save(inst, blob);
     *state = blob;
     return fmi2OK;
 }
 
 fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate state) {
+    if (!rf_state_known(c, state, "fmi2SetFMUstate")) return fmi2Error;
     return (fmi2Status)rf_restore(c, state, rf_state_bytes());
 }
 
 fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *state) {
-    (void)c;
-    if (state) {
-        free(*state);
-        *state = NULL;
-    }
+    if (!state || !*state) return fmi2OK; /* FMI: freeing NULL is ignored */
+    if (!rf_state_known(c, *state, "fmi2FreeFMUstate")) return fmi2Error;
+    rf_state_free(c, *state);
+    *state = NULL;
     return fmi2OK;
 }
 
 fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate state, size_t *size) {
-    (void)c;
-    (void)state;
+    if (!rf_state_known(c, state, "fmi2SerializedFMUstateSize")) return fmi2Error;
     *size = rf_state_bytes();
     return fmi2OK;
 }
 
 fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate state, fmi2Byte bytes[], size_t size) {
+    if (!rf_state_known(c, state, "fmi2SerializeFMUstate")) return fmi2Error;
     if (size < rf_state_bytes()) {
-        rf_log(c, RF_ERROR, "serializeFMUstate: %zu bytes given, %zu needed", size, rf_state_bytes());
+        rf_log(c, RF_ERROR, "fmi2SerializeFMUstate: %zu bytes given, %zu needed", size, rf_state_bytes());
         return fmi2Error;
     }
     memcpy(bytes, state, rf_state_bytes());
@@ -253,15 +257,20 @@ fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate state, fmi2Byte b
 }
 
 fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte bytes[], size_t size, fmi2FMUstate *state) {
+    rf_instance *inst = c;
     unsigned char *blob;
-    if (size != rf_state_bytes()) {
-        rf_log(c, RF_ERROR, "deSerializeFMUstate: %zu bytes are not a state of %s", size, M->identifier);
+    if (!state || (!bytes && size)) {
+        rf_log(inst, RF_ERROR, "fmi2DeSerializeFMUstate: NULL pointer");
         return fmi2Error;
     }
-    blob = malloc(size);
+    if (*state && !rf_state_known(inst, *state, "fmi2DeSerializeFMUstate")) return fmi2Error;
+    if (!rf_is_state((const unsigned char *)bytes, size)) {
+        rf_log(inst, RF_ERROR, "fmi2DeSerializeFMUstate: the %zu bytes are not a serialised state of this FMU", size);
+        return fmi2Error;
+    }
+    blob = *state ? *state : rf_state_new(inst);
     if (!blob) return fmi2Error;
     memcpy(blob, bytes, size);
-    free(*state);
     *state = blob;
     return fmi2OK;
 }

@@ -54,7 +54,7 @@ static fmi3Instance instantiate(fmi3String name, fmi3String token, fmi3Boolean l
     rf_instance *inst;
     rf_env *env;
     if (!name) name = "?";
-    if (token && strcmp(token, M->guid) != 0) {
+    if (token && *token && strcmp(token, M->guid) != 0) {
         if (log) log(environment, fmi3Error, "logStatusError", "instantiate: the instantiation token does not match");
         return NULL;
     }
@@ -309,35 +309,39 @@ fmi3Status fmi3GetVariableDependencies(fmi3Instance instance, fmi3ValueReference
 /* --- FMU state ------------------------------------------------------------------- */
 
 fmi3Status fmi3GetFMUState(fmi3Instance instance, fmi3FMUState *state) {
-    unsigned char *blob = *state ? *state : malloc(rf_state_bytes());
+    rf_instance *inst = instance;
+    unsigned char *blob;
+    if (!state) return fmi3Error;
+    if (*state && !rf_state_known(inst, *state, "fmi3GetFMUState")) return fmi3Error;
+    blob = *state ? *state : rf_state_new(inst);
     if (!blob) return fmi3Error;
-    rf_save(instance, blob);
+    rf_save(inst, blob);
     *state = blob;
     return fmi3OK;
 }
 
 fmi3Status fmi3SetFMUState(fmi3Instance instance, fmi3FMUState state) {
+    if (!rf_state_known(instance, state, "fmi3SetFMUState")) return fmi3Error;
     return (fmi3Status)rf_restore(instance, state, rf_state_bytes());
 }
 
 fmi3Status fmi3FreeFMUState(fmi3Instance instance, fmi3FMUState *state) {
-    (void)instance;
-    if (state) {
-        free(*state);
-        *state = NULL;
-    }
+    if (!state || !*state) return fmi3OK;
+    if (!rf_state_known(instance, *state, "fmi3FreeFMUState")) return fmi3Error;
+    rf_state_free(instance, *state);
+    *state = NULL;
     return fmi3OK;
 }
 
 fmi3Status fmi3SerializedFMUStateSize(fmi3Instance instance, fmi3FMUState state, size_t *size) {
-    (void)instance;
-    (void)state;
+    if (!rf_state_known(instance, state, "fmi3SerializedFMUStateSize")) return fmi3Error;
     *size = rf_state_bytes();
     return fmi3OK;
 }
 
 fmi3Status fmi3SerializeFMUState(fmi3Instance instance, fmi3FMUState state, fmi3Byte serializedState[],
                                  size_t size) {
+    if (!rf_state_known(instance, state, "fmi3SerializeFMUState")) return fmi3Error;
     if (size < rf_state_bytes()) return refused(instance, "serializing into a buffer this small");
     memcpy(serializedState, state, rf_state_bytes());
     return fmi3OK;
@@ -345,12 +349,17 @@ fmi3Status fmi3SerializeFMUState(fmi3Instance instance, fmi3FMUState state, fmi3
 
 fmi3Status fmi3DeserializeFMUState(fmi3Instance instance, const fmi3Byte serializedState[], size_t size,
                                    fmi3FMUState *state) {
+    rf_instance *inst = instance;
     unsigned char *blob;
-    if (size != rf_state_bytes()) return refused(instance, "deserializing a state of another size");
-    blob = malloc(size);
+    if (!state) return fmi3Error;
+    if (*state && !rf_state_known(inst, *state, "fmi3DeserializeFMUState")) return fmi3Error;
+    if (!rf_is_state((const unsigned char *)serializedState, size)) {
+        rf_log(inst, RF_ERROR, "fmi3DeserializeFMUState: the %zu bytes are not a serialised state of this FMU", size);
+        return fmi3Error;
+    }
+    blob = *state ? *state : rf_state_new(inst);
     if (!blob) return fmi3Error;
     memcpy(blob, serializedState, size);
-    free(*state);
     *state = blob;
     return fmi3OK;
 }

@@ -55,6 +55,8 @@ struct rf_instance {
     double time;
     int initialized, failed, dirty;
     void *env;                   /* framework-private: logger, callbacks, name */
+    void **live_states;          /* FMU states handed out and not yet freed */
+    size_t n_live, live_capacity;
 };
 
 /* The one model of this FMU, defined by <id>_model.c. */

@@ -1,0 +1,110 @@
+"""Native FMUs in hosts with no Python anywhere: the plain C importer (tests/c/importer.c) in a
+bare environment, Ecos's C++ command-line host, and libcosim (C++), against our master.
+
+Truth: the hover the FMUs start in, the twins' own messages for parameter errors and bad
+calls, the resident set size of the host, and rotorfmu's Jacobi master (libcosim's and
+Ecos's scheme) on the same packed system.
+"""
+
+import math
+import subprocess
+
+import numpy as np
+import pytest
+from fmpy import extract, read_model_description
+
+from rotorfmu.cosim import Master, archive
+from rotorfmu.cosim.provision import build_on_demand
+from rotorfmu.cosim.ssd import read_ssd
+from rotorfmu.native import build as native_build
+from test_ecos import compare, ecos_binaries, run_cli  # noqa: F401 - ecos_binaries is a fixture
+from test_libcosim import run_libcosim
+
+ROOT = __import__("pathlib").Path(__file__).resolve().parents[1]
+NATIVE_SYSTEM = ROOT / "ssp" / "quadrotor_native.ssd"
+ALL = tuple(native_build.MODELS)
+
+
+@pytest.fixture(scope="module")
+def unzipped(tmp_path_factory):
+    root = tmp_path_factory.mktemp("native hosts")
+    return {name: extract(str(native_build.build_native_fmu(name)), unzipdir=str(root / name)) for name in ALL}
+
+
+def vr(directory, name):
+    return next(v.valueReference for v in read_model_description(directory).modelVariables if v.name == name)
+
+
+def run_c(c_importer, directory, name, *args):
+    exe, env = c_importer
+    return subprocess.run([str(exe), directory, name, *args], env=env, capture_output=True, text=True, timeout=120)
+
+
+def test_every_native_fmu_runs_in_the_c_host_without_python(c_importer, unzipped):
+    for name, directory in unzipped.items():
+        outputs = [v for v in read_model_description(directory).modelVariables
+                   if v.causality == "output" and v.type == "Real"]
+        result = run_c(c_importer, directory, name, "100", "-p", str(outputs[0].valueReference))
+        assert result.returncode == 0, f"{name}: {result.stderr}"
+        assert math.isfinite(float(result.stdout.split()[-1])), name
+
+
+def test_c_host_reads_the_hover_back_and_the_parameter_message(c_importer, unzipped):
+    d = unzipped["Multirotor"]
+    result = run_c(c_importer, d, "Multirotor", "100", *[a for i in range(1, 5) for a in ("-p", str(vr(d, f"q[{i}]")))])
+    assert result.returncode == 0, result.stderr
+    assert [float(line.split()[1]) for line in result.stdout.splitlines()] == pytest.approx([0, 0, 0, 1], abs=1e-12)
+    result = run_c(c_importer, d, "Multirotor", "0", "-s", f"{vr(d, 'mass')}=-1.0", "-e")
+    assert result.returncode == 0, result.stderr
+    assert "mass = -1.0 violates mass > 0" in result.stderr
+
+
+@pytest.mark.parametrize("name", ["Multirotor", "Motors", "IMU"])
+def test_c_host_bad_calls_are_fmi2error_with_the_twins_messages(c_importer, unzipped, name):
+    result = run_c(c_importer, unzipped[name], name, "3", "-b")
+    assert result.returncode == 0, result.stderr
+    for h in ("-0.01", "0.0", "nan", "inf"):
+        assert f"step size {h} is not a finite number > 0" in result.stderr
+    assert "communication point 0.5 is not the FMU's time 0.0" in result.stderr
+    assert "is not a live FMU state of this instance" in result.stderr
+    assert "are not a serialised state of this FMU" in result.stderr
+
+
+def test_c_host_memory_stays_flat_over_1000_instances(c_importer, unzipped):
+    result = run_c(c_importer, unzipped["Multirotor"], "Multirotor", "0", "-c", "1000")
+    assert result.returncode == 0, result.stderr
+    rss = [int(line.split()[-2]) for line in result.stdout.splitlines() if line.startswith("rss")]
+    assert rss[1] - rss[0] < 256, f"resident set grew {rss[1] - rss[0]} kB from cycle 100 to 1000"
+
+
+@pytest.fixture(scope="module")
+def packed(tmp_path_factory):
+    structure = read_ssd(NATIVE_SYSTEM)
+    fmus = {c.name: build_on_demand(structure.resolve(c.source)) for c in structure.components}
+    assert all(p.parent.name == "native" for p in fmus.values())
+    return archive.pack(structure, tmp_path_factory.mktemp("native ssp") / "quadrotor_native.ssp", fmus)
+
+
+NAMES = [f"vehicle.x[{i}]" for i in (1, 2, 3)]
+
+
+@pytest.fixture(scope="module")
+def jacobi(packed):
+    with Master(packed, algorithm="jacobi", record=NAMES, instance_prefix="rotorfmu_") as master:
+        results = master.run(2.0)
+    return results.time, np.column_stack([results[n] for n in NAMES])
+
+
+def test_native_system_in_ecos_command_line_host(packed, jacobi, ecos_binaries, tmp_path):  # noqa: F811
+    times, positions = run_cli(ecos_binaries, packed, tmp_path / "cli")
+    assert np.max(np.abs(positions - positions[0])) > 0.5
+    assert compare(jacobi, times, positions) < 1e-6  # the CSV holds 6 decimals
+
+
+def test_native_system_in_libcosim(packed, jacobi):
+    theirs = run_libcosim(packed, {"vehicle": [n.split(".")[1] for n in NAMES]}, steps=200)
+    times, ours = jacobi
+    for k, n in enumerate(NAMES):
+        steps, _, values = theirs[n]
+        assert list(steps) == list(range(201))
+        assert np.max(np.abs(values - ours[:, k])) < 1e-9
