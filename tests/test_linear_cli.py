@@ -99,3 +99,25 @@ def test_a_closed_pipe_ends_quietly():
     process.stdout.close()          # the reader has gone before the first byte
     err = process.stderr.read().decode()
     assert process.wait() == 0 and "Traceback" not in err and err == ""
+
+
+def test_solver_chatter_is_captured_and_shown_only_with_verbose(monkeypatch, capfd):
+    """casadi's solvers print from C (file descriptor 1), past Python's sys.stdout."""
+    import os
+
+    from rotorfmu import linear
+
+    real_trim = linear.trim
+
+    def chatty_trim(*args, **kwargs):
+        os.write(1, b"EXIT: Optimal Solution Found.\n")
+        return real_trim(*args, **kwargs)
+
+    monkeypatch.setattr(linear, "trim", chatty_trim)
+    _run(["linearize", "--json"])
+    out, err = capfd.readouterr()
+    assert "EXIT" not in out and "EXIT" not in err
+    json.loads(out)                                  # stdout is still exactly the JSON
+    _run(["linearize", "--json", "--verbose"])
+    out, err = capfd.readouterr()
+    assert "EXIT" not in out and "casadi:\nEXIT: Optimal Solution Found." in err
