@@ -36,3 +36,13 @@ def test_wind_estimation_notebook_runs_its_study(tmp_path, monkeypatch):
     text = "".join(o.get("text", "") for c in notebook.cells if c.cell_type == "code" for o in c.outputs)
     assert "4 trials (4 ok, 0 failed)" in text
     assert (tmp_path / "wind_ukf_mc.png").is_file()
+
+
+def test_design_sweep_notebook_runs_its_sweeps(tmp_path, monkeypatch):
+    """Notebook 06: two sweeps of the circle (mass x kp_att, kp_att x kd_att) on one 2-worker cluster."""
+    monkeypatch.setenv("MPLBACKEND", "Agg")
+    notebook = execute("06_design_sweep", tmp_path)
+    text = "".join(o.get("text", "") for c in notebook.cells if c.cell_type == "code" for o in c.outputs)
+    assert "12 runs in" in text and "9 runs in" in text and "{'ok': 12}" in text
+    for name in ("06_mass_kp_att.png", "06_mass_lines.png", "06_attitude_gains.png"):
+        assert (tmp_path / name).stat().st_size > 10_000
