@@ -43,8 +43,9 @@ components (motor noise, Dryden gusts) restart from their saved generator state,
 every episode from the same start sees the same noise.
 
 ``render_mode="console"`` prints the time, the position and the reward at each step,
-as RotorPy does. ``render_mode="3D"`` is pending: it is meant to draw with
-``rotorfmu.utils.animate``, which this version does not have yet.
+as RotorPy does; ``render_mode="3D"`` draws the vehicle in the world with RotorPy's
+shapes (``rotorfmu.utils.shapes``, the animation code; where that module is missing,
+``3D`` is refused as pending).
 """
 
 import math
@@ -69,6 +70,14 @@ SPEED_LIMIT, SPIN_LIMIT = 100.0, 100.0  # RotorPy's environment: m/s, rad/s per 
 WORLD_BOUND = 4.0  # m, RotorPy's default free-space world
 SAVED_SYSTEMS = 8
 STATE_KEYS = (("x", 3), ("v", 3), ("q", 4), ("w", 3))
+
+
+def _have_shapes():
+    try:
+        from ..utils.shapes import Quadrotor  # noqa: F401 - the animation code of RotorPy's utils
+    except ImportError:
+        return False
+    return True
 
 
 def minmax_scale(action, low, high):
@@ -128,8 +137,8 @@ class QuadrotorEnv(gym.Env):
             raise UserError(f"QuadrotorEnv control_mode {control_mode!r}: choose one of {', '.join(CONTROL_MODES)}")
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise UserError(f"QuadrotorEnv render_mode {render_mode!r}: choose None, 'console' or '3D'")
-        if render_mode == "3D":
-            raise UserError("QuadrotorEnv render_mode '3D' is pending: it draws with rotorfmu.utils.animate, which "
+        if render_mode == "3D" and not _have_shapes():
+            raise UserError("QuadrotorEnv render_mode '3D' is pending: it draws with rotorfmu.utils.shapes, which "
                             "this version does not have; use None or 'console'")
         if not (isinstance(sim_rate, (int, float)) and sim_rate > 0 and math.isfinite(sim_rate)):
             raise UserError(f"QuadrotorEnv sim_rate = {sim_rate!r}: must be a positive number (Hz)")
@@ -180,6 +189,7 @@ class QuadrotorEnv(gym.Env):
         self.t = 0.0
         self.k = 0
         self.reward = 0.0
+        self.fig = self.ax = self._drawing = None
 
     # ------------------------------------------------------------------ set-up
 
@@ -206,8 +216,8 @@ class QuadrotorEnv(gym.Env):
         return [f"abstraction.{name}" for name in names]
 
     def _parameters(self, state):
-        vehicle = Multirotor(self.quad_params, initial_state=state, control_abstraction=self.vehicle.control_abstraction,
-                           aero=self.aero)
+        vehicle = Multirotor(self.quad_params, initial_state=state,
+                             control_abstraction=self.vehicle.control_abstraction, aero=self.aero)
         values = {"vehicle": vehicle.vehicle_parameters(self.t_step, vehicle.loop_rate()),
                   "motors": vehicle.motors_parameters(), "abstraction": vehicle.abstraction_parameters(),
                   "wind": {**self.wind_profile.fmu_parameters(), "lead_time": 0.0}}
@@ -251,6 +261,8 @@ class QuadrotorEnv(gym.Env):
         self._master = master
         self._row = row.copy()
         self.t, self.k, self.reward = 0.0, 0, 0.0
+        if self.render_mode is not None:
+            self.render()
         return self._observation(), {"t": 0.0}
 
     def _initial_of(self, options):
@@ -311,7 +323,7 @@ class QuadrotorEnv(gym.Env):
         info = {"t": self.t}
         if terminated:
             info["exit"] = status
-        if self.render_mode == "console":
+        if self.render_mode is not None:
             self.render()
         return observation, self.reward, terminated, truncated, info
 
@@ -350,18 +362,60 @@ class QuadrotorEnv(gym.Env):
         return out
 
     def render(self):
-        """``console``: one line of time, position and reward (RotorPy's format)."""
+        """Draw the current state.
+
+        ``console``: one line of time, position and reward (RotorPy's format). ``3D``: the
+        vehicle (:class:`rotorfmu.utils.shapes.Quadrotor`, with the wind as an arrow) in
+        the world, in :attr:`fig`, redrawn ``render_fps`` times per simulated second, as
+        RotorPy's environment draws it; with an interactive matplotlib backend the figure
+        is shown as it goes.
+        """
         if self.render_mode == "console":
             x = self.state["x"]
             print(f"Time: {self.t:3.2f} \t Position: ({x[0]:3.2f}, {x[1]:3.2f}, {x[2]:3.2f}) \t "
                   f"Reward: {self.reward:3.2f}")
+        elif self.render_mode == "3D":
+            self._draw()
+
+    def _draw(self):
+        import matplotlib
+        import matplotlib.pyplot as plt
+        from scipy.spatial.transform import Rotation
+
+        from ..utils.shapes import Quadrotor
+
+        frame = self.k * self.metadata["render_fps"] / self.sim_rate
+        if self.k and abs(frame - round(frame)) > 1e-9:
+            return
+        if self.fig is None:
+            self.fig = plt.figure("QuadrotorEnv")
+            self.ax = self.fig.add_subplot(projection="3d")
+            self.world.draw(self.ax)
+            extents = np.asarray(self.world.world["bounds"]["extents"], dtype=float)
+            self.ax.set_xlim(*extents[0:2])
+            self.ax.set_ylim(*extents[2:4])
+            self.ax.set_zlim(*extents[4:6])
+            size = 0.04 * float(np.max(extents[1::2] - extents[0::2]))
+            self._drawing = Quadrotor(self.ax, arm_length=size, rotor_radius=0.6 * size, n_rotors=self.num_rotors,
+                                      wind=True)
+            self._title = self.ax.set_title("")
+        state = self.state
+        self._drawing.transform(state["x"], Rotation.from_quat(state["q"]).as_matrix(), state["wind"])
+        self._title.set_text(f"t = {self.t:.2f} s")
+        if matplotlib.get_backend().lower() != "agg":
+            plt.pause(1e-9)
 
     def close(self):
-        """Free the FMU systems."""
+        """Free the FMU systems (and the 3D figure)."""
         for master, _, _ in self._saved.values():
             master.close()
         self._saved.clear()
         self._master = None
+        if self.fig is not None:
+            import matplotlib.pyplot as plt
+
+            plt.close(self.fig)
+            self.fig = None
 
 
 def make_default_env(control_mode="cmd_ctbr", quad_params=crazyflie, **kwargs):
