@@ -22,6 +22,7 @@ sets start values. See ``docs/porting-from-rotorpy.md`` for what differs from Ro
 import math
 import time as _clock
 import warnings
+from dataclasses import replace
 
 import numpy as np
 
@@ -43,6 +44,11 @@ DEFAULT_MOCAP_PARAMS = {"pos_noise_density": 0.0005 * np.ones((3,)), "vel_noise_
                         "vel_artifact_max": 5, "vel_artifact_prob": 0.001, "rate_artifact_max": 1,
                         "rate_artifact_prob": 0.0002}
 SEEDED = ("motors", "wind", "imu", "mocap")
+
+
+def _state_feedback(controller):
+    """True for a :class:`rotorfmu.linear.LinearStateFeedback` (the LinearController FMU)."""
+    return getattr(controller, "fmu", None) == "linear_controller" and hasattr(controller, "fmu_parameters")
 
 
 def _expect(obj, component, what, where):
@@ -80,7 +86,10 @@ class Environment:
     Parameters
     ----------
     vehicle : Multirotor
-    controller : SE3Control
+    controller : SE3Control or rotorfmu.linear.LinearStateFeedback
+        A LinearStateFeedback (any linear design) runs as the LinearController FMU and
+        holds its trim (moving with it at forward flight); the trajectory is then only
+        recorded.
     trajectory : a :mod:`rotorfmu.trajectories` object
     wind_profile : a :mod:`rotorfmu.wind` object, optional
         Default :class:`~rotorfmu.wind.NoWind`.
@@ -139,9 +148,13 @@ class Environment:
         if not isinstance(vehicle, Multirotor):
             raise UserError(f"Environment vehicle: expected rotorfmu.Multirotor, got "
                             f"{type(vehicle).__module__}.{type(vehicle).__name__}")
-        if not isinstance(controller, SE3Control):
-            raise UserError(f"Environment controller: expected rotorfmu.SE3Control, got "
+        if not isinstance(controller, SE3Control) and not _state_feedback(controller):
+            raise UserError(f"Environment controller: expected rotorfmu.SE3Control or "
+                            f"rotorfmu.linear.LinearStateFeedback, got "
                             f"{type(controller).__module__}.{type(controller).__name__}")
+        if _state_feedback(controller) and vehicle.needs_abstraction:
+            raise UserError("Environment: a LinearStateFeedback commands rotor speeds; the vehicle's "
+                            "control_abstraction must be 'cmd_motor_speeds'")
         if controller.num_rotors != vehicle.num_rotors:
             raise UserError(f"Environment: the controller's quad_params have {controller.num_rotors} rotors, "
                             f"the vehicle's {vehicle.num_rotors}")
@@ -163,7 +176,10 @@ class Environment:
     def layout(self, use_mocap=False):
         """The :class:`~rotorfmu.frontend.system.Layout` of this environment's system."""
         estimator = getattr(self.estimator, "measurements", "") if self.estimator.fmu_component() else ""
-        return Layout(self.vehicle.num_rotors, self.vehicle.needs_abstraction, bool(use_mocap), estimator)
+        layout = Layout(self.vehicle.num_rotors, self.vehicle.needs_abstraction, bool(use_mocap), estimator)
+        if _state_feedback(self.controller):
+            layout = replace(layout, controller="linear_controller")
+        return layout
 
     def parameter_values(self, seed=None):
         """``{component: {variable: value}}``: every FMU parameter this environment sets.
@@ -180,7 +196,9 @@ class Environment:
         else:
             base = int(number(seed, "seed"))
             seeds = [(base + i) % (2 ** 31 - 1) for i in range(len(SEEDED))]
-        values = {"trajectory": self.trajectory.fmu_parameters(), "controller": self.controller.fmu_parameters(),
+        controller = (self.controller.fmu_parameters(sample_period=1.0 / self.sim_rate)
+                      if _state_feedback(self.controller) else self.controller.fmu_parameters())
+        values = {"trajectory": self.trajectory.fmu_parameters(), "controller": controller,
                   "motors": self.vehicle.motors_parameters(), "vehicle": self.vehicle.vehicle_parameters(1.0 / self.sim_rate, self._loop_rate()),
                   "wind": {**self.wind_profile.fmu_parameters(),
                            "lead_time": 1.0 / self.sim_rate if self.wind_sampling == "end" else 0.0},
@@ -195,6 +213,8 @@ class Environment:
         return values
 
     def _loop_rate(self):
+        if _state_feedback(self.controller):
+            return max(self.controller.loop_rate(), self.vehicle.loop_rate())
         kd_att = number(self.controller.kd_att, "SE3Control kd_att")
         return max(kd_att, self.vehicle.loop_rate())
 
@@ -257,8 +277,17 @@ class Environment:
         UserError
             Bad arguments, or parameters an FMU refuses.
         SimulationError
-            An FMU failed mid-run; ``error.results`` is the results dict up to then.
+            An FMU failed mid-run, or an output was not finite where the exit checks do
+            not look; ``error.results`` is the results dict up to then (its ``exit`` is
+            RotorPy's status, e.g. ``NAN_VALUE``; the message names the component, the
+            variable and the time).
+        rotorfmu.cosim.interrupts.Interrupted
+            Ctrl-C (SIGINT) or SIGTERM: the run stops at the current step and raises
+            (a KeyboardInterrupt, so a script does not go on with partial data
+            unawares); ``error.results`` and :attr:`result` are the results dict up to
+            that step.
         """
+        from .cosim.interrupts import Interrupted
         from .cosim.master import Master
 
         self._check()
@@ -286,12 +315,14 @@ class Environment:
                               n_final, self.sim_rate, self.world, self.safety_margin, terminate, self.trajectory,
                               self.vehicle.initial_state["x"])
         monitor.times = times
-        failure = None
+        failure = interrupted = None
         with Master(system, parameters=parameters, record=names) as master:
             try:
                 results = master.run(n_final / self.sim_rate, until=monitor)
             except SimulationError as error:
                 failure, results = error, error.results
+            except Interrupted as error:
+                interrupted, results = error, error.results
         status = monitor.status
         if failure is not None:
             last = results.values[-1] if len(results) else np.array([np.nan])
@@ -303,6 +334,8 @@ class Environment:
             self.result["time"] = times[:len(self.result["time"])].copy()
         if failure is not None:
             raise SimulationError(str(failure), self.result) from None
+        if interrupted is not None:
+            raise Interrupted(interrupted.signum, interrupted.time, self.result) from None
         if verbose:
             print('-------------------RESULTS-----------------------')
             print('SIM TIME -- %3.2f seconds | WALL TIME -- %3.2f seconds' %
