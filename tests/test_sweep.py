@@ -101,7 +101,8 @@ def test_latin_hypercube_api_with_a_failing_run_one_worker(tmp_path):
     assert list(broken["status"]) == ["ok", "failed"] and broken["reason"][1]
 
 
-def test_ctrl_c_keeps_the_finished_runs_and_exits_130(tmp_path):
+@pytest.mark.parametrize("signum, code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
+def test_ctrl_c_or_sigterm_keeps_the_finished_runs(signum, code, tmp_path):
     process = subprocess.Popen([sys.executable, "-m", "rotorfmu", "sweep", str(SSD), "--vary",
                                 "vehicle.mass=0.027:0.033:8", "--stop-time", "4", "--workers", "1",
                                 "--out", "int.csv"], cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
@@ -112,14 +113,18 @@ def test_ctrl_c_keeps_the_finished_runs_and_exits_130(tmp_path):
     deadline = time.monotonic() + 120
     while b"2/8" not in b"".join(chunks) and process.poll() is None and time.monotonic() < deadline:
         time.sleep(0.05)
-    os.killpg(process.pid, signal.SIGINT)  # what the terminal does on Ctrl-C: the whole group
+    if signum == signal.SIGINT:
+        os.killpg(process.pid, signum)  # what the terminal does on Ctrl-C: the whole group
+    else:
+        process.send_signal(signum)  # what `timeout` or a batch system does: the command only
     process.wait(60)
     reader.join(10)
     stderr = b"".join(chunks).decode()
-    assert process.returncode == 130, stderr
+    assert process.returncode == code, stderr
     assert "Traceback" not in stderr
     last = stderr.strip().splitlines()[-1]
-    assert last.startswith("rotorfmu: interrupted after ") and last.endswith("of 8 runs; the finished ones are in int.csv")
+    assert last.startswith("rotorfmu: interrupted after ")
+    assert last.endswith("of 8 runs; the finished ones are in int.csv")
     frame = pd.read_csv(tmp_path / "int.csv")
     assert 2 <= len(frame) < 8 and set(frame["status"]) == {"ok"}
     assert f"after {len(frame)} of 8" in last

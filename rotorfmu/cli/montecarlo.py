@@ -62,7 +62,7 @@ def run(args):
         frame = run_study(functools.partial(wind_ukf_trial, vehicle=args.vehicle), trials, seed, workers=workers,
                           scheduler=args.scheduler, progress=not args.no_progress, connect_timeout=timeout)
     except StudyInterrupted as stop:
-        interrupted(stop.table, stop.total, args.out, "trials")
+        interrupted(stop, args.out, "trials")
     elapsed = time.perf_counter() - start
     if args.out:
         write_csv(frame, args.out)

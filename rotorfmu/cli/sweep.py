@@ -76,15 +76,16 @@ def cluster_options(args):
     return workers, args.scheduler, seconds(args.timeout, "--timeout")
 
 
-def interrupted(table, total, out, what):
-    """Write the finished rows, say so in one line, exit 130."""
+def interrupted(stop, out, what):
+    """Write the finished rows of the stopped study ``stop``, say so in one line, exit 130 (SIGINT) or 143 (SIGTERM)."""
     from ..studies.output import write_csv
 
+    table = stop.table
     if out and len(table):
         write_csv(table, out)
     kept = f"; the finished ones are in {out}" if out and len(table) else ""
-    print(f"rotorfmu: interrupted after {len(table)} of {total} {what}{kept}", file=sys.stderr)
-    raise SystemExit(130)
+    print(f"rotorfmu: interrupted after {len(table)} of {stop.total} {what}{kept}", file=sys.stderr)
+    raise SystemExit(128 + stop.signum)
 
 
 def run(args):
@@ -128,7 +129,7 @@ def run(args):
                       parameters=fixed, algorithm=args.algorithm, workers=workers, scheduler=scheduler,
                       progress=not args.no_progress, connect_timeout=timeout)
     except StudyInterrupted as stop:
-        interrupted(stop.table, stop.total, args.out, "runs")
+        interrupted(stop, args.out, "runs")
     elapsed = time.perf_counter() - start
     if args.out:
         write_csv(frame, args.out)

@@ -12,13 +12,15 @@ it returned, ``status`` ("ok" or "failed") and ``reason``. The guarantees:
   down no other trial, and the table does not depend on the worker count;
 - a scheduler that cannot be reached, or has no worker within the timeout, is a
   :class:`~rotorfmu.errors.UserError` (one line);
-- Ctrl-C (KeyboardInterrupt) raises :class:`StudyInterrupted` carrying the table of
-  the finished trials;
+- Ctrl-C (KeyboardInterrupt) or SIGTERM raises :class:`StudyInterrupted` carrying the
+  table of the finished trials;
 - a tqdm progress bar on stderr.
 """
 
 import logging
 import os
+import signal
+import threading
 import time
 import traceback
 
@@ -38,12 +40,23 @@ class StudyInterrupted(KeyboardInterrupt):
         The rows of the finished trials, in the study's order.
     total : int
         The number of trials the study had.
+    signum : int
+        The signal that stopped it (SIGINT for Ctrl-C, or SIGTERM).
     """
 
-    def __init__(self, table, total):
+    def __init__(self, table, total, signum=signal.SIGINT):
         super().__init__(f"interrupted after {len(table)} of {total} trials")
         self.table = table
         self.total = total
+        self.signum = int(signum)
+
+
+class _Terminated(KeyboardInterrupt):
+    """SIGTERM, raised in the main thread while the study waits for its trials."""
+
+
+def _raise_terminated(signum, frame):
+    raise _Terminated()
 
 
 def _reason(error):
@@ -210,6 +223,8 @@ def run_trials(function, trials, *, workers=None, scheduler=None, progress=True,
         client, cluster = _local_client(workers or os.cpu_count() or 1)
     bar = ProgressBar(len(trials), label, disable=not progress)
     rows = {}
+    main = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGTERM, _raise_terminated) if main else None
     try:
         slots = max(1, sum(client.nthreads().values()))
         pending = iter(enumerate(trials))
@@ -218,7 +233,7 @@ def run_trials(function, trials, *, workers=None, scheduler=None, progress=True,
 
         def submit():
             for i, arguments in pending:
-                future = client.submit(_call, function, arguments, pure=False, key=f"trial-{i}-{os.getpid()}-{id(rows)}")
+                future = client.submit(_call, function, arguments, pure=False)
                 index[future.key] = i
                 running.add(future)
                 return
@@ -237,10 +252,14 @@ def run_trials(function, trials, *, workers=None, scheduler=None, progress=True,
             rows[i] = {**trials[i], **row}
             bar.update(failed=row["status"] != "ok")
             submit()
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as stop:
         bar.close()
         _shutdown(client, cluster)
-        raise StudyInterrupted(table(rows, keys, timing), len(trials)) from None
+        signum = signal.SIGTERM if isinstance(stop, _Terminated) else signal.SIGINT
+        raise StudyInterrupted(table(rows, keys, timing), len(trials), signum) from None
+    finally:
+        if main:
+            signal.signal(signal.SIGTERM, previous if previous is not None else signal.SIG_DFL)
     bar.close()
     _shutdown(client, cluster)
     return table(rows, keys, timing)

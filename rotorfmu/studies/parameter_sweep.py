@@ -118,7 +118,8 @@ def check_names(system, names, values_of):
 
 
 def points(vary, samples=None, seed=None):
-    """The sweep's points: the grid of ``vary`` (``{name: (start, stop, n)}``), or ``samples`` Latin-hypercube points."""
+    """The sweep's points: the grid of ``vary`` (``{name: (start, stop, n)}``), or ``samples`` points
+    of a Latin hypercube over ``{name: (start, stop)}``."""
     if not vary:
         raise UserError("sweep: nothing to vary; give at least one COMPONENT.VARIABLE=START:STOP:N")
     if samples is None:
