@@ -42,6 +42,8 @@ def add_parser(subparsers):
     p.add_argument("--plot", metavar="results.png",
                    help="save a figure of position (and desired), attitude, rotor speeds and wind")
     p.add_argument("--quiet", action="store_true", help="no progress bar and no summary line")
+    p.add_argument("--animate", metavar="FILE",
+                   help="save a 3-D animation of the vehicle's flight (.mp4 or .gif; needs vehicle.x and vehicle.q)")
     p.set_defaults(run=run)
 
 
@@ -103,6 +105,9 @@ def run(args):
     step = _number(args.step, "--step")
     seed = _number(args.seed, "--seed", int)
     parameters = parse_assignments(args.set)
+    animation = getattr(args, "animate", None)
+    if animation and Path(animation).suffix.lower() not in (".mp4", ".gif"):
+        raise UserError(f"--animate {animation}: an animation is saved as .mp4 or .gif")
     if not args.out and not args.plot:
         args.out, args.plot = DEFAULT_OUT, DEFAULT_PLOT
     out = check_output_path(args.out, "--out") if args.out else None
@@ -114,6 +119,8 @@ def run(args):
     refuse_inputs({"--out": out, "--plot": plot}, system_inputs(system))
     points = check_grid(system.start_time, system.stop_time, system.step_size, str(system_path)) + 1
     keep = PLOT_POINTS if plot else 2  # rows kept in memory: what the figure needs, else the last
+    if animation:
+        keep = None  # every point: the animation samples them at 30 frames per second
     with Master(system, algorithm=args.algorithm, parameters=parameters, seed=seed, max_points=keep) as master:
         with SignalGuard() as guard:
             writer = CsvWriter(out, master.names, master.types, "--out") if out else None
@@ -148,6 +155,10 @@ def run(args):
             written = [str(writer.close(note))] if writer else []
             if plot and len(results):
                 written.append(str(_save_plot(results, plot, system_path.name)))
+            if animation and len(results):
+                from ..utils.animate import animate_master_results
+
+                written.append(animate_master_results(results, animation))
         if stopped is not None:
             kept = f"{master.rows} point{'s' if master.rows != 1 else ''} kept"
             detail = kept + (f" in {', '.join(written)}" if written else "") + (" (marked partial)" if writer else "")
