@@ -99,7 +99,8 @@ ROTORPY_STATE = {"x": np.zeros(3), "v": np.zeros(3), "q": np.array([0.0, 0, 0, 1
 @pytest.mark.parametrize("mode, control", [
     ("cmd_motor_speeds", lambda env, a: {"cmd_motor_speeds": env.rotor_speed_min + (a + 1) / 2
                                          * (env.rotor_speed_max - env.rotor_speed_min)}),
-    ("cmd_ctbr", lambda env, a: {"cmd_thrust": 4 * (env.min_thrust + (a[0] + 1) / 2 * (env.max_thrust - env.min_thrust)),
+    ("cmd_ctbr", lambda env, a: {"cmd_thrust": 4 * (env.min_thrust + (a[0] + 1) / 2
+                                                    * (env.max_thrust - env.min_thrust)),
                                  "cmd_w": np.array([7, 7, 3]) * a[1:]}),
     ("cmd_vel", lambda env, a: {"cmd_v": 2.0 * a}),
 ])
@@ -115,7 +116,7 @@ def test_the_vehicle_flies_as_rotorpys_multirotor_under_the_same_scaled_actions(
     state = {**copy.deepcopy(ROTORPY_STATE), "rotor_speeds": hover.copy()}
     rng = np.random.default_rng(2)
     size = env.action_space.shape[0]
-    for k in range(100):
+    for _ in range(100):
         a = np.clip(0.2 * rng.normal(size=size) + (0.1 if mode == "cmd_motor_speeds" else 0.0), -1, 1)
         a = a.astype(np.float32)
         np.testing.assert_allclose(env.rescale_action(a), np.concatenate(list(control(env, a.astype(float)).values()),
@@ -140,10 +141,10 @@ def test_episodes_end_on_rotorpys_conditions():
     env.close()
     env = QuadrotorEnv(control_mode="cmd_motor_speeds", max_time=5.0)
     env.reset(options={"initial_states": "deterministic"})
-    for steps in range(1, 1000):  # full throttle: up through the world's ceiling at z = 4 m
+    steps, terminated, truncated = 0, False, False
+    while not (terminated or truncated):  # full throttle: up through the world's ceiling at z = 4 m
         observation, _, terminated, truncated, info = env.step(np.ones(4, dtype=np.float32))
-        if terminated or truncated:
-            break
+        steps += 1
     assert terminated and info["exit"] == "OUT_OF_BOUNDS" and observation[2] > 4.0 and steps < 200
     env.close()
 
@@ -159,9 +160,33 @@ def test_rewards_are_rotorpys():
 def test_bad_arguments_name_the_culprit():
     with pytest.raises(UserError, match="control_mode 'cmd_warp'"):
         QuadrotorEnv(control_mode="cmd_warp")
-    with pytest.raises(UserError, match="render_mode '3D' is pending"):
-        QuadrotorEnv(render_mode="3D")
+    with pytest.raises(UserError, match="render_mode 'human'"):
+        QuadrotorEnv(render_mode="human")
     with pytest.raises(UserError, match="sim_rate"):
         QuadrotorEnv(sim_rate=0)
     with pytest.raises(UserError, match="before reset"):
         QuadrotorEnv().step(np.zeros(3, dtype=np.float32))
+
+
+def test_render_3d_draws_the_vehicle_where_it_is(monkeypatch, capsys):
+    """RotorPy's shapes (rotorfmu.utils.shapes) in the world's axes, redrawn render_fps times per second."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from rotorfmu.wind import ConstantWind
+
+    env = QuadrotorEnv(control_mode="cmd_vel", render_mode="3D", render_fps=10, wind_profile=ConstantWind(1, 0, 0))
+    env.reset(seed=2)
+    for _ in range(10):  # 10 fps at 100 Hz: a frame every 10 steps
+        env.step(np.array([0.5, 0.2, 0.3], dtype=np.float32))
+    arm = np.array(env._drawing.arms[0].get_data_3d())[:, 0]
+    np.testing.assert_allclose(arm, env.state["x"], atol=1e-12)
+    assert env.ax.get_title() == "t = 0.10 s" and env.ax.get_xlim() == (-4.0, 4.0)
+    wind = np.array(env._drawing.arrow.get_data_3d())
+    np.testing.assert_allclose(wind[:, 1] - wind[:, 0], [1, 0, 0], atol=1e-12)
+    env.close()
+    console = QuadrotorEnv(render_mode="console")
+    console.reset(seed=0)
+    console.step(np.zeros(3, dtype=np.float32))
+    assert capsys.readouterr().out.splitlines()[-1].startswith("Time: 0.01 \t Position: (")
+    console.close()

@@ -43,9 +43,9 @@ components (motor noise, Dryden gusts) restart from their saved generator state,
 every episode from the same start sees the same noise.
 
 ``render_mode="console"`` prints the time, the position and the reward at each step,
-as RotorPy does; ``render_mode="3D"`` draws the vehicle in the world with RotorPy's
-shapes (``rotorfmu.utils.shapes``, the animation code; where that module is missing,
-``3D`` is refused as pending).
+as RotorPy does; ``render_mode="3D"`` draws the vehicle and the wind arrow in the
+world with the animation code's shapes (:class:`rotorfmu.utils.shapes.Quadrotor`),
+``render_fps`` times per simulated second, into :attr:`QuadrotorEnv.fig`.
 """
 
 import math
@@ -70,14 +70,6 @@ SPEED_LIMIT, SPIN_LIMIT = 100.0, 100.0  # RotorPy's environment: m/s, rad/s per 
 WORLD_BOUND = 4.0  # m, RotorPy's default free-space world
 SAVED_SYSTEMS = 8
 STATE_KEYS = (("x", 3), ("v", 3), ("q", 4), ("w", 3))
-
-
-def _have_shapes():
-    try:
-        from ..utils.shapes import Quadrotor  # noqa: F401 - the animation code of RotorPy's utils
-    except ImportError:
-        return False
-    return True
 
 
 def minmax_scale(action, low, high):
@@ -137,9 +129,6 @@ class QuadrotorEnv(gym.Env):
             raise UserError(f"QuadrotorEnv control_mode {control_mode!r}: choose one of {', '.join(CONTROL_MODES)}")
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise UserError(f"QuadrotorEnv render_mode {render_mode!r}: choose None, 'console' or '3D'")
-        if render_mode == "3D" and not _have_shapes():
-            raise UserError("QuadrotorEnv render_mode '3D' is pending: it draws with rotorfmu.utils.shapes, which "
-                            "this version does not have; use None or 'console'")
         if not (isinstance(sim_rate, (int, float)) and sim_rate > 0 and math.isfinite(sim_rate)):
             raise UserError(f"QuadrotorEnv sim_rate = {sim_rate!r}: must be a positive number (Hz)")
         if not (isinstance(max_time, (int, float)) and max_time > 0 and math.isfinite(max_time)):
