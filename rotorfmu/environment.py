@@ -423,11 +423,15 @@ class Environment:
                                       self.estimator.state_estimate(len(results)))
         if hasattr(self.estimator, "replay"):  # a RotorPy-style estimator, over the recorded flight
             self.result["state_estimate"] = self.estimator.replay(self.result)
+        if times is not None:
+            self.result["time"] = times[:len(self.result["time"])].copy()
+        for sensor in self._extra_sensors():  # a sensor may shape its recorded outputs as RotorPy's keys
+            key = sensor.sensor.results
+            if hasattr(sensor, "postprocess") and key in self.result:
+                self.result[key] = sensor.postprocess(self.result[key], self.result)
         if "controller" in adapters:  # RotorPy's results carry the keys the controller returned
             keys = adapters["controller"].keys
             self.result["control"] = {k: v for k, v in self.result["control"].items() if k in keys}
-        if times is not None:
-            self.result["time"] = times[:len(self.result["time"])].copy()
         if failure is not None:
             raise SimulationError(str(failure), self.result) from None
         if interrupted is not None:
