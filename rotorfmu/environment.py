@@ -200,7 +200,7 @@ class Environment:
         if self.world is not None and not isinstance(self.world, World):
             if not isinstance(getattr(self.world, "world", None), dict):
                 raise UserError(f"Environment world: expected rotorfmu.world.World, got {type(self.world).__name__}")
-            self.world = World(self.world.world)  # e.g. rotorpy.world.World: the same JSON data
+            self.world = World.from_rotorpy(self.world)  # e.g. rotorpy.world.World: its data and features
         self.estimator = _resolve_estimator(self.estimator)
         self._extra_sensors()
         if getattr(self.estimator, "num_rotors", vehicle.num_rotors) != vehicle.num_rotors:
@@ -262,6 +262,8 @@ class Environment:
         if self.estimator.fmu_component():
             values["estimator"] = self.estimator.fmu_parameters()
         for sensor in extra:
+            if hasattr(sensor, "bind_world"):  # a camera sees the environment's world
+                sensor.bind_world(self.world)
             values[sensor.sensor.name] = dict(sensor.fmu_parameters())
         for component, s in zip(seeded, seeds):
             values[component]["seed"] = s

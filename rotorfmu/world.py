@@ -51,7 +51,16 @@ class World:
     Parameters
     ----------
     world_data : dict
-        ``{"bounds": {"extents": [...]}, "blocks": [{"extents": [...], "color": ...}, ...]}``.
+        ``{"bounds": {"extents": [...]}, "blocks": [{"extents": [...], "color": ...}, ...]}``,
+        optionally ``"features"``: visual features for a camera
+        (:mod:`rotorfmu.world_features`: embedded ``points`` or ``mode='regular'``).
+    add_features : bool
+        Generate features on the blocks' faces (RotorPy's ``regular`` mode) when the
+        data has no ``features`` section.
+    feature_mode, feature_spacing
+        RotorPy's: ``'regular'`` only, grid spacing (m).
+    **ignored
+        RotorPy's other feature options (random and edge modes), accepted.
 
     Raises
     ------
@@ -59,7 +68,7 @@ class World:
         For missing or malformed bounds or blocks.
     """
 
-    def __init__(self, world_data):
+    def __init__(self, world_data, add_features=False, feature_mode="regular", feature_spacing=0.2, **ignored):
         if not isinstance(world_data, dict) or "bounds" not in world_data:
             raise UserError("world: expected a dict with 'bounds' (and optionally 'blocks')")
         bounds = world_data["bounds"]
@@ -70,6 +79,42 @@ class World:
         blocks = world_data.get("blocks", []) or []
         self.block_extents = np.array([_extents(b.get("extents") if isinstance(b, dict) else None,
                                                 f"world block {i}") for i, b in enumerate(blocks)]).reshape(-1, 6)
+        self._surface_features = self._feature_colors = None
+        config = world_data.get("features")
+        if config is None and add_features:
+            config = {"mode": feature_mode, "feature_spacing": feature_spacing}
+        if config is not None:
+            from .world_features import features_from_config
+
+            self._surface_features, self._feature_colors = features_from_config(blocks, config)
+
+    def get_surface_features(self):
+        """The (N, 3) visual features, m, or None (RotorPy's)."""
+        return self._surface_features
+
+    def get_feature_colors(self):
+        """The (N, 3) RGB colours of the features in [0, 1], or None."""
+        return self._feature_colors
+
+    def get_feature_descriptors(self):
+        """Descriptor vectors: rotorfmu's worlds carry none (None)."""
+        return None
+
+    def get_block_bounding_boxes(self):
+        """The blocks' extents as a list of (xmin, xmax, ymin, ymax, zmin, zmax) tuples."""
+        return [tuple(float(c) for c in e) for e in self.block_extents]
+
+    @classmethod
+    def from_rotorpy(cls, world):
+        """A rotorfmu World from a RotorPy World object: its data, and its generated features embedded."""
+        data = dict(world.world)
+        getter = getattr(world, "get_surface_features", None)
+        features = getter() if getter is not None else None
+        if features is not None and "features" not in data:
+            colors = world.get_feature_colors() if hasattr(world, "get_feature_colors") else None
+            data["features"] = {"points": np.asarray(features).tolist(),
+                                "colors": None if colors is None else np.asarray(colors).tolist()}
+        return cls(data)
 
     @classmethod
     def from_file(cls, filename):

@@ -1,0 +1,178 @@
+"""``rotorpy.sensors.camera``: RotorPy's ``PinholeCamera``, the Camera FMU in an Environment.
+
+::
+
+    world = World.from_file("room.json")            # with a "features" section, or World(data, add_features=True)
+    env = Environment(vehicle, controller, trajectory, world=world, camera=PinholeCamera(frame_rate=10))
+    frames = env.run(t_final=5)["camera_measurements"]
+    frames["projected"]      # (K, N, 2) pixels of all N features, K frames at frame_rate
+    frames["visible_mask"]   # (K, N) in the image, in front of the camera and not hidden by a block
+    frames["image"]          # (K, H, W, 3) uint8: each visible feature splatted in its colour
+
+The FMU (:mod:`rotorfmu.models.camera`) computes pixels, depths and visibility at every
+step; the frames RotorPy's simulate() keeps (the first, then one per 1/frame_rate, or
+every step) and the images are made from them after the run. RotorPy's visual-noise
+injection (``noise_params``) and descriptor vectors are not available.
+"""
+
+import numpy as np
+
+from ..errors import UserError
+from ..frontend.arguments import indexed, indexed_matrix, number
+from ..models import camera as _model
+from ..systems import Sensor
+
+MAX_FEATURES = 256
+MAX_BLOCKS = 64
+DEFAULT_INTRINSICS = {"fx": 500.0, "fy": 500.0, "width": 640, "height": 480, "cx": 320.0, "cy": 240.0,
+                      "dist_coeffs": np.zeros(5)}
+DEFAULT_EXTRINSICS = {"position": np.zeros(3), "orientation": np.array([0.0, 0.0, 0.0, 1.0])}
+
+
+class PinholeCamera:
+    """RotorPy's pinhole camera (OpenCV model, block occlusion), on the vehicle.
+
+    Parameters
+    ----------
+    intrinsics : dict, optional
+        ``fx, fy, width, height, cx, cy, dist_coeffs`` (k1, k2, p1, p2, k3).
+    extrinsics : dict, optional
+        ``position`` (3,) in the body frame, ``orientation`` (4,) the body-to-camera
+        quaternion (qx, qy, qz, qw).
+    near_plane : float
+        Nearest depth seen, m.
+    frame_rate : float, optional
+        Frames kept per second; None: every step.
+    splat_radius : int
+        Half-width in pixels of a feature's square in the image.
+    noise_params : None
+        RotorPy's visual noise; must be None.
+    feature_output : {'all', 'rgb', 'descriptors'}
+        Whether colours are returned ('descriptors': none; rotorfmu's worlds carry no
+        descriptor vectors).
+    """
+
+    sensor = Sensor("camera", "camera", "camera_measurements")
+
+    def __init__(self, intrinsics=None, extrinsics=None, near_plane=0.05, frame_rate=None, splat_radius=1,
+                 noise_params=None, feature_output="all"):
+        intrinsics = dict(DEFAULT_INTRINSICS if intrinsics is None else intrinsics)
+        extrinsics = dict(DEFAULT_EXTRINSICS if extrinsics is None else extrinsics)
+        self.intrinsics, self.extrinsics = intrinsics, extrinsics
+        self.fx, self.fy = (number(intrinsics[k], f"PinholeCamera {k}", positive=True) for k in ("fx", "fy"))
+        self.cx, self.cy = (number(intrinsics[k], f"PinholeCamera {k}") for k in ("cx", "cy"))
+        self.width, self.height = (int(number(intrinsics[k], f"PinholeCamera {k}", positive=True))
+                                   for k in ("width", "height"))
+        self.dist_coeffs = np.asarray(intrinsics.get("dist_coeffs", np.zeros(5)), dtype=float)
+        if self.dist_coeffs.shape != (5,):
+            raise UserError(f"PinholeCamera intrinsics['dist_coeffs'] has shape {self.dist_coeffs.shape}; expected (5,)")
+        self.p_BC = np.asarray(extrinsics["position"], dtype=float)
+        q = np.asarray(extrinsics["orientation"], dtype=float)
+        if self.p_BC.shape != (3,) or q.shape != (4,) or not np.linalg.norm(q) > 0:
+            raise UserError("PinholeCamera extrinsics: 'position' must be (3,) and 'orientation' a (4,) quaternion")
+        self.q_BC = q / np.linalg.norm(q)
+        self.near_plane = number(near_plane, "PinholeCamera near_plane", nonnegative=True)
+        if frame_rate is not None:
+            number(frame_rate, "PinholeCamera frame_rate", positive=True)
+        self.frame_rate = frame_rate
+        self.splat_radius = int(number(splat_radius, "PinholeCamera splat_radius", nonnegative=True))
+        if noise_params is not None:
+            raise UserError("PinholeCamera noise_params: rotorfmu's camera has no visual noise; pass None")
+        if feature_output not in ("all", "rgb", "descriptors"):
+            raise UserError(f"PinholeCamera feature_output = {feature_output!r}; expected 'all', 'rgb' or 'descriptors'")
+        self.feature_output = feature_output
+        self.world = None
+
+    # ------------------------------------------------------------------ in an Environment
+    def bind_world(self, world):
+        """The world whose features and blocks the camera sees (the Environment's)."""
+        self.world = world
+
+    def _scene(self, world):
+        from ..world import World
+
+        if world is None:
+            raise UserError("PinholeCamera: the Environment needs a world= with visual features")
+        if not isinstance(world, World):
+            world = World.from_rotorpy(world)
+        features = world.get_surface_features()
+        features = np.zeros((0, 3)) if features is None else np.asarray(features, dtype=float).reshape(-1, 3)
+        if len(features) > MAX_FEATURES:
+            raise UserError(f"PinholeCamera: the world has {len(features)} features, which violates at most "
+                            f"{MAX_FEATURES} (the FMU's capacity); use a larger feature_spacing")
+        if len(world.block_extents) > MAX_BLOCKS:
+            raise UserError(f"PinholeCamera: {len(world.block_extents)} blocks violates at most {MAX_BLOCKS}")
+        colors = world.get_feature_colors()
+        colors = np.full(features.shape, 0.6) if colors is None else np.clip(np.asarray(colors, float), 0, 1)
+        return world, features, colors
+
+    def fmu_parameters(self):
+        """The Camera FMU's parameters, ``{name: value}`` (the bound world's features and blocks)."""
+        world, features, _ = self._scene(self.world)
+        blocks = [tuple(e) for e in world.block_extents]
+        return {"fx": self.fx, "fy": self.fy, "cx": self.cx, "cy": self.cy, "width": self.width,
+                "height": self.height, **indexed("dist_coeffs", self.dist_coeffs), **indexed("p_BC", self.p_BC),
+                **indexed("q_BC", self.q_BC), "near_plane": self.near_plane, "num_features": len(features),
+                **indexed_matrix("features", [tuple(f) for f in features] + [(0.0,) * 3] * (MAX_FEATURES - len(features))),
+                "num_blocks": len(blocks),
+                **indexed_matrix("block_extents", blocks + [(0.0,) * 6] * (MAX_BLOCKS - len(blocks)))}
+
+    def frame_indices(self, time):
+        """The samples RotorPy's simulate() captures: the first, then each at or past the next frame time."""
+        if self.frame_rate is None:
+            return np.arange(len(time))
+        period, next_time, kept = 1.0 / self.frame_rate, -np.inf, []
+        for k, t in enumerate(time):
+            if t >= next_time - 1e-9:
+                kept.append(k)
+                next_time = t + period
+        return np.array(kept, dtype=int)
+
+    def postprocess(self, measurements, result):
+        """RotorPy's ``camera_measurements`` from the recorded outputs (frames at ``frame_rate``)."""
+        _, features, colors = self._scene(self.world)
+        n = len(features)
+        frames = self.frame_indices(result["time"])
+        projected = np.asarray(measurements["projected"])[frames, :2 * n].reshape(len(frames), n, 2)
+        depth = np.asarray(measurements["depth"]).reshape(len(result["time"]), -1)[frames, :n]
+        visible = np.asarray(measurements["visible"]).reshape(len(result["time"]), -1)[frames, :n] > 0.5
+        return self._pack(result["time"][frames], projected, depth, visible, features, colors)
+
+    def _pack(self, times, projected, depth, visible, features, colors):
+        with_colors = self.feature_output in ("all", "rgb")
+        images = np.stack([self.splat(p, m, colors) for p, m in zip(projected, visible)]) if len(times) else \
+            np.zeros((0, self.height, self.width, 3), dtype=np.uint8)
+        return {"time": np.asarray(times, dtype=float), "image": images, "visible_mask": visible,
+                "projected": projected, "depth": depth,
+                "colors": np.broadcast_to(colors, (len(times),) + colors.shape).copy() if with_colors else None,
+                "descriptors": None,
+                "keypoints": [p[m] for p, m in zip(projected, visible)],
+                "keypoint_depths": [d[m] for d, m in zip(depth, visible)],
+                "visible_features": [features[m] for m in visible],
+                "visible_colors": [colors[m] for m in visible] if with_colors else None,
+                "visible_descriptors": None}
+
+    def splat(self, pixels, visible, colors, background=0.9):
+        """One uint8 image (H, W, 3): each visible feature a (2 r + 1)^2 square of its colour on grey."""
+        image = np.full((self.height, self.width, 3), background, dtype=np.float32)
+        r = self.splat_radius
+        for (u, v), color in zip(pixels[visible], colors[visible]):
+            row, col = int(np.clip(np.round(v), 0, self.height - 1)), int(np.clip(np.round(u), 0, self.width - 1))
+            image[max(row - r, 0):row + r + 1, max(col - r, 0):col + r + 1] = color
+        return np.round(np.clip(image, 0, 1) * 255).astype(np.uint8)
+
+    # ------------------------------------------------------------------ outside a simulation
+    def measurement(self, state, world, **render_kwargs):
+        """RotorPy's ``measurement``: one frame's dict at ``state`` (``x``, ``q``) in ``world`` (image as float)."""
+        world, features, colors = self._scene(world)
+        pixels, depth, visible = _model.observe(state["x"], state["q"], features, world.get_block_bounding_boxes(),
+                                                (self.fx, self.fy, self.cx, self.cy, self.width, self.height,
+                                                 self.dist_coeffs), self.p_BC, self.q_BC, self.near_plane)
+        frame = self._pack([0.0], pixels[None], depth[None], visible[None], features, colors)
+        out = {k: (v[0] if isinstance(v, (list, np.ndarray)) and k != "descriptors" else v) for k, v in frame.items()
+               if k != "time"}
+        out["image"] = frame["image"][0].astype(np.float32) / 255.0
+        return out
+
+
+__all__ = ["PinholeCamera"]

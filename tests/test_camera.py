@@ -1,0 +1,90 @@
+"""RotorPy's pinhole camera as the Camera FMU: against RotorPy 3.0.0's PinholeCamera."""
+
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+from rotorfmu.errors import UserError
+from rotorfmu.sensors.camera import PinholeCamera
+from rotorfmu.world import World
+
+# two pillars, the nearer hiding part of the farther; features on both
+DATA = {"bounds": {"extents": [-4, 4, -4, 4, 0, 3]},
+        "blocks": [{"extents": [1.5, 1.9, -0.3, 0.3, 0, 1.6], "color": [1, 0, 0]},
+                   {"extents": [3.0, 3.6, -1.0, 1.0, 0, 2.0], "color": [0, 0, 1]}]}
+INTRINSICS = {"fx": 80.0, "fy": 80.0, "width": 96, "height": 64, "cx": 48.0, "cy": 32.0,
+              "dist_coeffs": np.array([-0.05, 0.01, 0.001, -0.002, 0.0])}
+# camera looking along body +x (camera z = body x, camera x = -body y, camera y = -body z), 5 cm ahead
+EXTRINSICS = {"position": np.array([0.05, 0.0, 0.0]),
+              "orientation": Rotation.from_matrix([[0, -1, 0], [0, 0, -1], [1, 0, 0]]).as_quat()}
+
+
+def worlds():
+    from rotorpy.world import World as TheirWorld
+
+    theirs = TheirWorld(DATA, add_features=True, feature_spacing=0.35, seed=1)
+    return World.from_rotorpy(theirs), theirs
+
+
+def test_one_frame_is_rotorpys():
+    from rotorpy.sensors.camera import PinholeCamera as TheirCamera
+
+    ours_world, their_world = worlds()
+    ours, theirs = PinholeCamera(INTRINSICS, EXTRINSICS), TheirCamera(INTRINSICS, EXTRINSICS)
+    rng = np.random.default_rng(2)
+    seen = 0
+    for _ in range(20):
+        state = {"x": np.array([rng.uniform(-0.5, 0.5), rng.uniform(-0.5, 0.5), rng.uniform(0.5, 1.5)]),
+                 "q": Rotation.from_euler("zyx", rng.normal(0, [0.3, 0.1, 0.1])).as_quat()}
+        a, b = ours.measurement(state, ours_world), theirs.measurement(state, their_world)
+        np.testing.assert_allclose(a["projected"], b["projected"], rtol=1e-12, atol=1e-9)
+        np.testing.assert_allclose(a["depth"], b["depth"], rtol=1e-12, atol=1e-12)
+        np.testing.assert_array_equal(a["visible_mask"], b["visible_mask"])
+        np.testing.assert_allclose(a["keypoints"], b["keypoints"], atol=1e-9)
+        seen += b["visible_mask"].sum()
+        hidden = (b["depth"] > 0.05) & ~b["visible_mask"]
+        assert hidden.any()  # some in front of the camera are out of the image or occluded
+    assert seen > 100
+
+
+def test_an_environment_records_rotorpys_camera_measurements():
+    from rotorpy.sensors.camera import PinholeCamera as TheirCamera
+
+    from rotorfmu.controllers.quadrotor_control import SE3Control
+    from rotorfmu.environments import Environment
+    from rotorfmu.trajectories.lissajous_traj import TwoDLissajous
+    from rotorfmu.vehicles.crazyflie_params import quad_params
+    from rotorfmu.vehicles.multirotor import Multirotor
+
+    ours_world, their_world = worlds()
+    camera = PinholeCamera(INTRINSICS, EXTRINSICS, frame_rate=20)
+    x0 = {"x": np.array([0, 0, 1.0]), "v": np.zeros(3), "q": np.array([0, 0, 0, 1.0]), "w": np.zeros(3),
+          "wind": np.zeros(3), "rotor_speeds": np.full(4, 1788.53)}
+    env = Environment(vehicle=Multirotor(quad_params, initial_state=x0), controller=SE3Control(quad_params),
+                      trajectory=TwoDLissajous(A=0.5, B=0.5, height=1.0, yaw_bool=True), world=ours_world,
+                      camera=camera, safety_margin=0.05)
+    results = env.run(t_final=1.0)
+    frames = results["camera_measurements"]
+    n = len(ours_world.get_surface_features())
+    assert frames["time"].shape == (21,) and frames["projected"].shape == (21, n, 2)
+    assert frames["image"].shape == (21, 64, 96, 3) and frames["image"].dtype == np.uint8
+    theirs = TheirCamera(INTRINSICS, EXTRINSICS)
+    index = np.searchsorted(results["time"], frames["time"])
+    for k, i in enumerate(index):
+        b = theirs.measurement({"x": results["state"]["x"][i], "q": results["state"]["q"][i]}, their_world)
+        np.testing.assert_allclose(frames["projected"][k], b["projected"], atol=1e-9)
+        np.testing.assert_array_equal(frames["visible_mask"][k], b["visible_mask"])
+        assert len(frames["keypoints"][k]) == b["visible_mask"].sum()
+    assert frames["visible_mask"].any(axis=1).all()
+    red = (frames["image"][..., 0] > 200) & (frames["image"][..., 2] < 80)
+    assert red.any()  # the near pillar's features are drawn in its colour
+
+
+def test_bad_camera_input_is_named():
+    with pytest.raises(UserError, match="noise_params"):
+        PinholeCamera(noise_params={"feature_rate": 3})
+    with pytest.raises(UserError, match="dist_coeffs"):
+        PinholeCamera({**INTRINSICS, "dist_coeffs": [0, 0]})
+    crowded = World(DATA, add_features=True, feature_spacing=0.05)
+    with pytest.raises(UserError, match="at most 256"):
+        PinholeCamera().measurement({"x": np.zeros(3), "q": np.array([0, 0, 0, 1.0])}, crowded)
