@@ -181,3 +181,30 @@ def law_state_after(law, results):
     """int y dt at the last point, from the recorded flight (the integral the FMU held)."""
     y = results["state"]["x"][:-1, 1] - law.s0[1]
     return 0.01 * float(np.sum(y))
+
+
+def test_lqg_flown_by_environment_returns_from_an_offset_like_its_sampled_linear_loop(hover):
+    """The 16-state estimator runs inside the LinearController FMU: from 5 cm off in x the
+    nonlinear flight follows the sampled-data linear loop (ZOH plant, the FMU's Ad, Bd)."""
+    from rotorfmu import Environment, Multirotor
+    from rotorfmu.linear.analysis import discretize
+    from rotorfmu.trajectories import HoverTraj
+
+    op, plant = hover
+    law = LinearStateFeedback("crazyflie", op, _designs(plant)["lqg"])
+    start = op.rotorpy_state()
+    start["x"] = op.x + np.array([0.05, 0.0, 0.0])
+    env = Environment(vehicle=Multirotor(vehicles.get("crazyflie"), initial_state=start), controller=law,
+                      trajectory=HoverTraj(), sim_rate=100)
+    x = env.run(t_final=3)["state"]["x"][:301, 0]
+    rotor_plant = discretize(linearize("crazyflie", op), 0.01)        # commanded rotor speeds in
+    A, B = np.asarray(rotor_plant.A), np.asarray(rotor_plant.B)
+    Ad, Bd = law.transition(0.01)
+    s, xc, linear = np.zeros(16), np.zeros(16), []
+    s[0] = 0.05
+    for _ in range(301):
+        linear.append(s[0])
+        u = law.Cc @ xc + law.Dc @ s
+        s, xc = A @ s + B @ u, Ad @ xc + Bd @ s
+    assert abs(x[-1]) < 0.1 * 0.05
+    assert np.max(np.abs(x - np.array(linear))) < 0.01 * 0.05
