@@ -6,11 +6,11 @@ folder's README.md for the state, the equations and a walk-through.
 """
 
 from . import analysis
-from .operating_point import OperatingPoint
 from .controller import LinearStateFeedback
 from .linearize import allocation_matrix, jacobians, linearize, wind_input_matrix
+from .operating_point import OperatingPoint
 from .se3_closed_loop import se3_closed_loop
 from .trim import TrimError, trim
 
-__all__ = ["LinearStateFeedback", "OperatingPoint", "TrimError", "allocation_matrix", "analysis", "jacobians", "linearize",
-           "se3_closed_loop", "trim", "wind_input_matrix"]
+__all__ = ["LinearStateFeedback", "OperatingPoint", "TrimError", "allocation_matrix", "analysis", "jacobians",
+           "linearize", "se3_closed_loop", "trim", "wind_input_matrix"]

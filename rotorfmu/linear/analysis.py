@@ -26,8 +26,17 @@ import control
 import numpy as np
 
 from . import feedback
-from .checks import (DesignError, balance, reachable_basis, require_detectable, require_stabilisable, require_stable,
-                     spectral_projector, unreachable_modes, weights_square_root)
+from .checks import (
+    DesignError,
+    balance,
+    reachable_basis,
+    require_detectable,
+    require_stabilisable,
+    require_stable,
+    spectral_projector,
+    unreachable_modes,
+    weights_square_root,
+)
 from .feedback import DISTURBANCE_INPUTS
 
 # --------------------------------------------------------------------------- modes
@@ -650,7 +659,7 @@ def _boundary(stable_at, start, stop, points=400, iterations=60):
 
 
 def _split_at(sys, K, channel):
-    """(A - B_o K_o, B_j K_j, discrete?): the closed loop with every channel but ``channel`` closed, and that channel's term."""
+    """(A - B_o K_o, B_j K_j, discrete?): the loop with all channels but ``channel`` closed, and that channel's term."""
     j = input_index(sys, channel)
     A, B = np.asarray(sys.A, dtype=float), np.asarray(sys.B, dtype=float)
     K = np.asarray(K, dtype=float)

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
+
 class DesignError(ValueError):
     """A design problem that has no (stabilising) solution, with the reason (a numerical
     library's ``ValueError``, like :class:`~rotorfmu.linear.TrimError`)."""

@@ -21,8 +21,14 @@ import control
 import numpy as np
 import scipy.linalg
 
-from .checks import (DesignError, require_detectable, require_positive_definite, require_stabilisable, require_stable,
-                     weights_square_root)
+from .checks import (
+    DesignError,
+    require_detectable,
+    require_positive_definite,
+    require_stabilisable,
+    require_stable,
+    weights_square_root,
+)
 from .feedback import DISTURBANCE_INPUTS, closed_loop_with, controller_of
 
 
@@ -160,7 +166,7 @@ def kalman(sys, outputs=None, process_noise=None, measurement_noise=None):
     >>> kalman(plant, ["x", "y", "z"], noise, {"x": 1e-4, "y": 1e-4, "z": 1e-4})  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    rotorfmu.linear.checks.DesignError: kalman: not detectable: the outputs x, y, z do not see the integrator (s = 0) in yaw; ...
+    rotorfmu.linear.checks.DesignError: kalman: not detectable: the outputs x, y, z do not see ... in yaw; ...
     >>> pose = ["x", "y", "z", "roll", "pitch", "yaw"]
     >>> filt = kalman(plant, pose, noise, {y: 1e-4 for y in pose})
     >>> bool(filt.poles.real.max() < 0), filt.L.shape
@@ -193,10 +199,12 @@ def kalman(sys, outputs=None, process_noise=None, measurement_noise=None):
     require_stable(poles, discrete, "kalman: the estimator")
     inputs = [u for u in sys.input_labels if u not in DISTURBANCE_INPUTS]
     B = np.asarray(sys.B, dtype=float)[:, [list(sys.input_labels).index(u) for u in inputs]]
-    system = control.ss(A - L @ C, np.hstack([B, L]), np.eye(len(names)), np.zeros((len(names), len(inputs) + len(outputs))),
-                        sys.dt, states=[f"{s}_hat" for s in names], inputs=inputs + [f"{y}_meas" for y in outputs],
+    system = control.ss(A - L @ C, np.hstack([B, L]), np.eye(len(names)),
+                        np.zeros((len(names), len(inputs) + len(outputs))), sys.dt,
+                        states=[f"{s}_hat" for s in names], inputs=inputs + [f"{y}_meas" for y in outputs],
                         outputs=[f"{s}_hat" for s in names], name=f"{sys.name} Kalman filter")
-    return Estimator(L=L, P=0.5 * (P + P.T), poles=poles, system=system, outputs=tuple(outputs), G=G, W=W, V=V, C=C)
+    return Estimator(L=L, P=0.5 * (P + P.T), poles=poles, system=system, outputs=tuple(outputs),
+                     G=G, W=W, V=V, C=C)
 
 
 @dataclass(frozen=True)

@@ -94,7 +94,7 @@ def closed_loop_with(sys, design):
     ctrl = controller_of(design, sys)
     A, Bu, Bd, disturbances = _plant_matrices(sys, ctrl)
     Ac, Bc, Cc, Dc = _blocks(ctrl)
-    n, nc = A.shape[0], Ac.shape[0]
+    nc = Ac.shape[0]
     C = np.asarray(sys.C, dtype=float)
     D = np.asarray(sys.D, dtype=float)
     inputs = list(sys.input_labels)

@@ -81,7 +81,7 @@ def sweep(vehicle, speeds, wind=(0.0, 0.0, 0.0), direction=(1.0, 0.0, 0.0), *, y
     if direction.shape != (3,) or not np.linalg.norm(direction) > 0:
         raise ValueError(f"direction = {direction!r} is not a non-zero 3-vector")
     direction = direction / np.linalg.norm(direction)
-    rows, previous, names, skipped = [], None, None, []
+    rows, previous, previous_share, names, skipped = [], None, None, None, []
     for speed in speeds:
         speed = float(speed)
         try:

@@ -42,8 +42,8 @@ def minimal_channel(sys, input, output, rtol=1e-9):
         A, b, c = balance(A, b, c)
         R = reachable_basis(A, b, rtol)
         A, b, c = R.T @ A @ R, R.T @ b, c @ R
-        O = reachable_basis(A.T, c.T, rtol)
-        A, b, c = O.T @ A @ O, O.T @ b, c @ O
+        seen = reachable_basis(A.T, c.T, rtol)
+        A, b, c = seen.T @ A @ seen, seen.T @ b, c @ seen
     return control.ss(A, b, c, d, sys.dt, inputs=[inputs[j]], outputs=[outputs[i]],
                       name=f"{outputs[i]} from {inputs[j]}")
 
