@@ -2,8 +2,11 @@
 
 For each FMU script the builder
 
-1. stages copies of :mod:`rotorfmu.models` as ``rotorfmu_models/`` and
-   :mod:`rotorfmu.fmu_runtime` as ``rotorfmu_fmu_runtime/`` (project files);
+1. stages copies of :mod:`rotorfmu.models` as ``rotorfmu_models_<tag>/`` and
+   :mod:`rotorfmu.fmu_runtime` as ``rotorfmu_fmu_runtime_<tag>/`` (project files), and
+   the script as ``<name>_fmu_<tag>.py``, its imports renamed to match; ``<tag>`` comes
+   from the content hash, so every build carries its own equations under its own names
+   and FMUs of different builds run side by side in one process;
 2. runs pythonfmu 0.7.0's ``FmuBuilder.build_FMU`` in a child process (it imports the
    script and edits ``sys.path``; the caller's interpreter stays clean) with
    ``needsExecutionTool=false``, ``canGetAndSetFMUstate`` and ``canSerializeFMUstate``;
@@ -263,11 +266,11 @@ FmuBuilder.build_FMU(args["script"], dest=args["dest"], project_files=args["proj
 """
 
 
-# Prepended to each staged script. FMUs in one process share sys.modules: the first
-# FMU to import rotorfmu_models / rotorfmu_fmu_runtime fixes where their submodules are
-# looked up, and that folder may be gone (fmpy.simulate_fmu deletes its extraction).
-# Adding this FMU's copies to the packages' search path lets later FMUs import the
-# submodules the first one did not need.
+# Prepended to each staged script. Two copies of one build's FMU in a process (fmpy
+# extracts an FMU afresh for each simulate_fmu and deletes the folder afterwards) share
+# its packages in sys.modules: the first copy fixes where their submodules are looked up,
+# and that folder may be gone. Adding this copy's folders to the packages' search path
+# lets it import the submodules the first one did not need.
 _PREAMBLE = """\
 import os as _rotorfmu_os, sys as _rotorfmu_sys
 for _rotorfmu_package in ("rotorfmu_models", "rotorfmu_fmu_runtime"):
@@ -280,19 +283,39 @@ for _rotorfmu_package in ("rotorfmu_models", "rotorfmu_fmu_runtime"):
 """
 
 
-def _stage(script, folder):
-    models = folder / "rotorfmu_models"
-    runtime = folder / "rotorfmu_fmu_runtime"
+_VENDORED = re.compile(r"\b(rotorfmu_models|rotorfmu_fmu_runtime)\b")
+
+
+def build_tag(digest):
+    """The suffix of one build's package and module names: 12 hex digits of its content hash."""
+    return digest[:12]
+
+
+def _per_build(text, tag):
+    return _VENDORED.sub(lambda m: f"{m.group(1)}_{tag}", text)
+
+
+def _stage(script, folder, digest):
+    """Stage the script and its vendored packages under names of this build alone.
+
+    ``rotorfmu_models`` becomes ``rotorfmu_models_<tag>``, ``rotorfmu_fmu_runtime``
+    ``rotorfmu_fmu_runtime_<tag>`` and the script ``<name>_fmu_<tag>.py`` (``tag``: see
+    :func:`build_tag`), and the imports in the script and the runtime are renamed to
+    match, so FMUs from different builds in one process each run their own equations.
+    """
+    tag = build_tag(digest)
+    models = folder / f"rotorfmu_models_{tag}"
+    runtime = folder / f"rotorfmu_fmu_runtime_{tag}"
     for source, target in ((MODELS, models), (RUNTIME, runtime)):
         for path in sorted(source.rglob("*.py")):
             destination = target / path.relative_to(source)
             destination.parent.mkdir(parents=True, exist_ok=True)
-            shutil.copy2(path, destination)
+            destination.write_text(_per_build(path.read_text(encoding="utf-8"), tag), encoding="utf-8")
     source = script.read_text(encoding="utf-8")
     if "from __future__" in source:
         raise BuildError(f"{script}: 'from __future__' imports are not supported in FMU scripts")
-    staged = folder / script.name
-    staged.write_text(_PREAMBLE + source, encoding="utf-8")
+    staged = folder / f"{script.stem}_{tag}.py"
+    staged.write_text(_per_build(_PREAMBLE + source, tag), encoding="utf-8")
     return staged, [models, runtime]
 
 
@@ -391,7 +414,7 @@ def build_fmu(name, out_dir=None, force=False):
     path.parent.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(prefix=f"rotorfmu_build_{identifier}_") as temp:
         temp = Path(temp)
-        staged, project_files = _stage(fmu_scripts()[identifier], temp / "stage")
+        staged, project_files = _stage(fmu_scripts()[identifier], temp / "stage", digest)
         raw = temp / "raw" / f"{identifier}.fmu"
         raw.parent.mkdir()
         _run_pythonfmu(staged, project_files, raw)

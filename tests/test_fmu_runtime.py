@@ -1,5 +1,6 @@
 """The FMU runtime on its own: the variable table, and toy FMUs built through rotorfmu.build."""
 
+import shutil
 import subprocess
 import sys
 import textwrap
@@ -171,3 +172,59 @@ def test_fmus_share_modules_even_after_the_first_fmus_folder_is_deleted(toy_sour
                             timeout=60)
     assert result.returncode == 0, result.stderr
     assert result.stdout.strip() == "ok"
+
+
+SCALED = '''
+from rotorfmu_fmu_runtime import INPUT, OUTPUT, TableSlave, real
+from rotorfmu_models.toy_gain import gain
+
+
+class Scaled(TableSlave):
+    """y = gain(u), the equation living in the vendored models."""
+    VARIABLES = [real("u", INPUT, "input", "1"), real("y", OUTPUT, "output", "1", depends=("u",))]
+
+    def step(self, t, h):
+        pass
+
+    def update_outputs(self):
+        self.values[1] = gain(self.values[0])
+'''
+
+TWO_BUILDS = '''
+import sys
+from fmpy import extract, read_model_description
+from fmpy.fmi2 import FMU2Slave
+outputs = []
+slaves = []
+for path in sys.argv[1:]:
+    md = read_model_description(path)
+    s = FMU2Slave(guid=md.guid, unzipDirectory=extract(path), modelIdentifier="Scaled", instanceName=path)
+    s.instantiate()
+    s.setupExperiment(startTime=0.0)
+    s.enterInitializationMode()
+    s.exitInitializationMode()
+    slaves.append(s)
+for s in slaves:  # both alive at once, each set and read after the other was loaded
+    s.setReal([0], [2.0])
+    outputs.append(s.getReal([1])[0])
+for s in slaves:
+    s.terminate()
+    s.freeInstance()
+print(outputs)
+'''
+
+
+def test_two_builds_with_different_equations_run_side_by_side(toy_sources, tmp_path, monkeypatch):
+    """An old FMU beside a fresh one: each runs the equations it was built with."""
+    (toy_sources / "scaled_fmu.py").write_text(SCALED)
+    paths = []
+    for k in (3.0, 5.0):
+        models = tmp_path / f"models_{k:g}"
+        shutil.copytree(build.MODELS, models)
+        (models / "toy_gain.py").write_text(f"def gain(u):\n    return {k!r} * u\n")
+        monkeypatch.setattr(build, "MODELS", models)
+        paths.append(build.build_fmu("Scaled", out_dir=tmp_path / f"out_{k:g}"))
+    result = subprocess.run([sys.executable, "-c", TWO_BUILDS, *map(str, paths)], capture_output=True, text=True,
+                            timeout=60)
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.strip().splitlines()[-1] == "[6.0, 10.0]"
