@@ -451,3 +451,25 @@ def test_fmi3_source_fmu_compiles_with_fmpy(native3, tmp_path):
                                start_values={"cmd_motor_speeds[2]": 2000.0}, output=["rotor_speeds[2]"])
     expected = 2000.0 + (HOVER - 2000.0) * np.exp(-result["time"] / 0.072)
     np.testing.assert_allclose(result["rotor_speeds[2]"], expected, rtol=1e-12)
+
+
+def _just_outside(v):
+    """A value just outside the first declared bound of a twin's variable."""
+    step = 1 if v.type == "Integer" else 1e-3 * max(1.0, abs(v.min if v.min is not None else v.max))
+    if v.min is not None:
+        return v.min if v.min_strict else v.min - step
+    return v.max if v.max_strict else v.max + step
+
+
+@pytest.mark.parametrize("name", ALL)
+def test_declared_bounds_come_from_the_twins_table_with_its_messages(native, twins, name):
+    from rotorfmu.native.twins import twin
+
+    bounded = [v for v in twin(name).table().variables if v.min is not None or v.max is not None]
+    for v in bounded:
+        a, b = Instance(native[name], **{v.name: _just_outside(v)}), Instance(twins[name], **{v.name: _just_outside(v)})
+        for inst in (a, b):
+            with pytest.raises(Exception):
+                inst.init()
+        assert a.errors() == b.errors() and len(a.errors()) == 1, v.name
+        a.free(), b.free()

@@ -56,10 +56,16 @@ def vars_header(identifier, guid, variables, computed, work, constants=None):
     for base in first:
         lines.append(f"#define VR_{base} {first[base]}")
         lines.append(f"#define N_{base} {count[base]}")
-    lines += ["", "static const rf_variable rf_variables[RF_N_VARIABLES] = {"]
+    lines += ["", "#include <stddef.h>", "", "static const rf_variable rf_variables[RF_N_VARIABLES] = {"]
     for vr, v in enumerate(variables):
         start = float(v.start) if not isinstance(v.start, bool) else float(int(v.start))
+        low, high = getattr(v, "min", None), getattr(v, "max", None)
+        text = v.bound_text() if (low is not None or high is not None) else None
+        bounds = (f"{int(low is not None)}, {int(bool(getattr(v, 'min_strict', False)))}, "
+                  f"{int(high is not None)}, {int(bool(getattr(v, 'max_strict', False)))}, "
+                  f"{c_double(0.0 if low is None else low)}, {c_double(0.0 if high is None else high)}, "
+                  f"{c_string(text) if text else 'NULL'}")
         lines.append(f"    {{{c_string(v.name)}, {_TYPE[v.type]}, {_CAUSALITY[v.causality]}, "
-                     f"{int(vr in computed)}, {c_double(start)}}},  /* {vr} */")
+                     f"{int(vr in computed)}, {c_double(start)}, {bounds}}},  /* {vr} */")
     lines += ["};", "", f"#endif /* {guard} */", ""]
     return "\n".join(lines)

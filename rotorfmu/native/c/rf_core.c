@@ -63,7 +63,8 @@ void rf_refresh_for(rf_instance *inst, const unsigned int vr[], size_t nvr) {
 }
 
 int rf_exit_initialization(rf_instance *inst) {
-    int status = rf_M->check ? rf_M->check(inst) : RF_OK;
+    int status = rf_check_declared_bounds(inst);
+    if (status < RF_ERROR && rf_M->check) status = rf_M->check(inst);
     if (status >= RF_ERROR) {
         inst->failed = 1;
         return status;

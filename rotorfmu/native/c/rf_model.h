@@ -25,6 +25,10 @@ typedef struct {
     char causality;     /* RF_PARAMETER, RF_INPUT, RF_OUTPUT, RF_LOCAL */
     char feedthrough;   /* an output that depends on an input */
     double start;
+    /* the bounds the twin's table declares (min/max, or strict above/below) */
+    char has_min, min_strict, has_max, max_strict;
+    double min, max;
+    const char *bound_text;  /* "mass > 0", "0 <= beta <= 1": the table's own wording, or NULL */
 } rf_variable;
 
 typedef struct rf_instance rf_instance;
@@ -74,6 +78,7 @@ void rf_log(rf_instance *inst, int status, const char *format, ...)
 void rf_repr(double value, char type, char *out, size_t size);
 int rf_violates(rf_instance *inst, const char *name, double value, char type, const char *bound_format, ...);
 int rf_check_finite(rf_instance *inst, int vr);
+int rf_check_declared_bounds(rf_instance *inst);  /* every parameter against its table's bounds, in order */
 int rf_check_finite_named(rf_instance *inst, const char *name, double value);
 int rf_check_positive(rf_instance *inst, int vr);
 int rf_check_non_negative(rf_instance *inst, int vr);

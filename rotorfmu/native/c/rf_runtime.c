@@ -89,6 +89,22 @@ int rf_check_finite_named(rf_instance *inst, const char *name, double value) {
 
 int rf_check_finite(rf_instance *inst, int vr) { return rf_check_finite_named(inst, var(inst, vr)->name, inst->v[vr]); }
 
+int rf_check_declared_bounds(rf_instance *inst) {
+    int vr;
+    for (vr = 0; vr < inst->model->n_variables; vr++) {
+        const rf_variable *v = var(inst, vr);
+        double value = inst->v[vr];
+        int low_ok, high_ok;
+        if (!v->has_min && !v->has_max) continue;
+        if (v->type == RF_REAL && !isfinite(value))
+            return rf_violates(inst, v->name, value, v->type, "%s is a finite number", v->name);
+        low_ok = !v->has_min || (v->min_strict ? value > v->min : value >= v->min);
+        high_ok = !v->has_max || (v->max_strict ? value < v->max : value <= v->max);
+        if (!low_ok || !high_ok) return rf_violates(inst, v->name, value, v->type, "%s", v->bound_text);
+    }
+    return RF_OK;
+}
+
 int rf_check_positive(rf_instance *inst, int vr) {
     const char *name = var(inst, vr)->name;
     if (rf_check_finite(inst, vr)) return RF_ERROR;
