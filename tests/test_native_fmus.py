@@ -473,3 +473,20 @@ def test_declared_bounds_come_from_the_twins_table_with_its_messages(native, twi
                 inst.init()
         assert a.errors() == b.errors() and len(a.errors()) == 1, v.name
         a.free(), b.free()
+
+
+@pytest.mark.parametrize("mode", range(7))
+def test_control_abstraction_equals_the_twin_in_every_mode(pair, rng, mode):
+    a, b = pair("ControlAbstraction", control_abstraction=mode, k_w=2.0, kp_att=2500.0)
+    a.init(), b.init()
+    for _ in range(10):
+        q, cmd_q = rng.normal(size=4), rng.normal(size=4)
+        inputs = dict(v=rng.normal(size=3), q=q / np.linalg.norm(q), w=rng.normal(size=3),
+                      cmd_motor_speeds=rng.uniform(1000, 2000, 4), cmd_motor_thrusts=rng.uniform(0.01, 0.1, 4),
+                      cmd_thrust=rng.uniform(0.2, 0.4), cmd_moment=1e-4 * rng.normal(size=3),
+                      cmd_q=cmd_q / np.linalg.norm(cmd_q), cmd_w=rng.normal(size=3), cmd_v=rng.normal(size=3),
+                      cmd_acc=rng.normal(size=3) + [0, 0, 9.81])
+        for inst in (a, b):
+            inst.set(**inputs)
+        np.testing.assert_allclose(a.get("motor_speeds_command"), b.get("motor_speeds_command"), rtol=1e-11,
+                                   atol=1e-9)

@@ -58,6 +58,7 @@ MODELS = {
     "IMU": "imu",
     "Mocap": "mocap",
     "Wind": "wind",
+    "ControlAbstraction": "control_abstraction",
 }
 
 
