@@ -144,6 +144,13 @@ BAD = [
     ("Mocap", {"att_noise_density": [-1.0]}),
     ("Wind", {"kind": 6}),
     ("Wind", {"kind": 2, "phase": [float("nan")]}),
+    ("Wind", {"kind": 3, "max": [1.0, -2.0]}),
+    ("Wind", {"kind": 3, "duration": [1.0, 0.0]}),
+    ("Wind", {"kind": 3, "nsteps": [5, 0]}),
+    ("Wind", {"kind": 4, "airspeed": 0.0}),
+    ("Wind", {"kind": 4, "sigma": [1.0, -1.0]}),
+    ("Wind", {"kind": 5, "direction": [0.0, 0.0, 0.0]}),
+    ("Wind", {"kind": 5, "radius": -1.0}),
 ]
 
 
@@ -390,7 +397,6 @@ def test_wind_sinusoid_equals_the_twin(pair):
 @pytest.mark.parametrize("name, parameters, culprit", [
     ("Trajectory", {"kind": 4}, "kind = 4 violates kind in (0, 1, 2) for the native Trajectory"),
     ("Trajectory", {"kind": 1, "yaw_mode": 1}, "yaw_mode = 1 violates yaw_mode = 0"),
-    ("Wind", {"kind": 4}, "kind = 4 violates kind in (0, 1, 2) for the native Wind"),
 ])
 def test_what_the_native_fmus_do_not_model_is_refused_by_name(native, name, parameters, culprit):
     inst = Instance(native[name], **parameters)
@@ -490,3 +496,74 @@ def test_control_abstraction_equals_the_twin_in_every_mode(pair, rng, mode):
             inst.set(**inputs)
         np.testing.assert_allclose(a.get("motor_speeds_command"), b.get("motor_speeds_command"), rtol=1e-11,
                                    atol=1e-9)
+
+
+@pytest.mark.parametrize("parameters", [
+    dict(kind=3, min=[-1.0, 0.0, -0.5], max=[1.0, 2.0, 0.5], duration=[0.1, 0.25, 0.07], nsteps=[5, 3, 1],
+         lead_time=0.01, mean=[0.5, 0.0, 0.0]),
+    dict(kind=5, mag=3.0, direction=[1.0, 1.0, 0.0], radius=0.5, mean=[0.0, 0.0, 0.1]),
+    dict(kind=1, mean=[1.0, -2.0, 0.3]),
+], ids=["ladder", "tunnel", "constant"])
+def test_deterministic_winds_equal_the_twin(pair, parameters):
+    a, b = pair("Wind", **parameters)
+    a.init(), b.init()
+    for k in range(80):
+        x = [0.05 * k - 1.0, 0.6 - 0.03 * k, 0.2]
+        a.set(x=x), b.set(x=x)
+        np.testing.assert_allclose(a.get("wind"), b.get("wind"), rtol=1e-15, atol=1e-15, err_msg=str(k))
+        a.step(0.01), b.step(0.01)
+
+
+def test_dryden_statistics_and_spectrum_follow_the_transfer_functions(native):
+    """Variance sigma^2, the longitudinal autocorrelation sigma^2 exp(-tau/T), and the Welch spectrum of the
+    u and w gusts against the Dryden PSDs of rotorfmu.models.wind (their shaping filters' transfer functions)."""
+    from scipy.signal import welch
+
+    from rotorfmu.models.wind import dryden_psd, dryden_scale_lengths
+
+    sigma, airspeed, altitude, h, steps = [1.0, 0.7, 0.5], 20.0, 2.0, 0.01, 200000
+    inst = Instance(native["Wind"], kind=4, sigma=sigma, airspeed=airspeed, altitude=altitude, seed=3).init()
+    vr = [inst.variables[f"wind[{i}]"].valueReference for i in (1, 2, 3)]
+    series = np.empty((steps, 3))
+    for k in range(steps):
+        series[k] = inst.slave.getReal(vr)
+        inst.slave.doStep(currentCommunicationPoint=k * h, communicationStepSize=h)
+    inst.free()
+    T = np.array(dryden_scale_lengths(altitude)) / airspeed
+    variance = series.var(axis=0)
+    np.testing.assert_allclose(variance, np.square(sigma), rtol=0.08)
+    u = series[:, 0] - series[:, 0].mean()
+    for lag in (5, 20, 50):
+        r = np.mean(u[:-lag] * u[lag:]) / sigma[0] ** 2
+        assert abs(r - np.exp(-lag * h / T[0])) < 0.06, (lag, r)
+    f, P = welch(series, fs=1 / h, nperseg=4096, axis=0)
+    omega = 2 * np.pi * f
+    for axis, component in ((0, "u"), (1, "v"), (2, "w")):
+        band = (omega > 0.6) & (omega < 30.0)
+        theory = np.array([dryden_psd(component, w, sigma[axis], T[axis]) for w in omega[band]])
+        measured = P[band, axis] / (2 * np.pi)  # (m/s)^2/Hz -> (m/s)^2/(rad/s)
+        # averaged over bands of 0.6 to 30 rad/s, the estimate is within 12 % of the transfer function's
+        edges = np.geomspace(0.6, 30.0, 7)
+        for lo, hi in zip(edges[:-1], edges[1:]):
+            sel = (omega[band] >= lo) & (omega[band] < hi)
+            ratio = measured[sel].mean() / theory[sel].mean()
+            assert abs(ratio - 1) < 0.12, (component, lo, ratio)
+
+
+@pytest.mark.parametrize("name, parameters, output", [
+    ("Wind", dict(kind=4, sigma=[1.0, 1.0, 1.0], airspeed=5.0), "wind"),
+    ("Wind", dict(kind=3, random_flag=True, duration=[0.02, 0.03, 0.05], nsteps=[7, 7, 7]), "wind"),
+    ("IMU", dict(accel_random_walk=[0.1] * 3, gyro_noise_density=[0.01] * 3), "accel"),
+    ("Mocap", dict(with_artifacts=True, vel_artifact_prob=0.5), "v_measured"),
+], ids=["dryden", "random ladder", "imu", "mocap"])
+def test_a_restored_state_replays_the_noise_bit_for_bit(native, name, parameters, output):
+    inst = Instance(native[name], seed=7, **parameters).init()
+    inst.step(0.01, 5)
+    state = inst.slave.getFMUstate()
+    first = [inst.step(0.01).get(output) for _ in range(8)]
+    inst.slave.setFMUstate(state)
+    inst.k -= 8
+    second = [inst.step(0.01).get(output) for _ in range(8)]
+    inst.slave.freeFMUstate(state)
+    inst.free()
+    assert first == second and len({tuple(x) for x in first}) > 1

@@ -14,7 +14,6 @@ from . import build
 _LIMITS = {
     "Multirotor": [("enable_ground", (False, 0), "ground contact")],
     "Trajectory": [("kind", (0, 1, 2), "constant speed and minimum snap"), ("yaw_mode", (0,), "forward yaw")],
-    "Wind": [("kind", (0, 1, 2), "ladder, Dryden and tunnel")],
 }
 
 

@@ -1,10 +1,10 @@
-"""The native Wind: kinds none, constant and sinusoid of :mod:`rotorfmu.models.wind` on symbols.
+"""The native Wind: the sinusoid of :mod:`rotorfmu.models.wind` on symbols, and the output sum.
 
-``Wind_profile(v, t)`` is the time-dependent part at time t (the sinusoid, zero
-otherwise) and ``Wind_outputs(v, profile)`` the output (``mean`` + profile; zero for
-kind none). The ladder, Dryden and tunnel kinds are evaluated on floats by the
-equations (timers and levels, a series in the discretisation, a branch on the
-position), so the native Wind refuses them by name; the pythonfmu twin has them.
+``Wind_profile(v, t)`` is the sinusoid at time t (zero for other kinds) and
+``Wind_outputs(v, profile)`` the output (``mean`` + profile; zero for kind none). The
+ladder, Dryden and tunnel kinds branch and loop on numbers (timers and levels, a series
+evaluated to convergence, a branch on the position), which casadi cannot trace: the
+model file ``c/wind_model.c`` restates them from the equations.
 """
 
 import casadi as ca
