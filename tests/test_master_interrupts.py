@@ -95,13 +95,15 @@ def test_progress_bar_on_a_terminal_and_quiet(loop_ssd, tmp_path, monkeypatch):
             return True
 
     monkeypatch.setattr(simulate, "PROGRESS_DELAY", 0.0)
+    monkeypatch.setattr(simulate, "PROGRESS_INTERVAL", 0.0)
     for quiet in (False, True):
         terminal = Terminal()
         monkeypatch.setattr("sys.stderr", terminal)
-        args = ["simulate", str(loop_ssd), "--stop-time", "20", "--out", str(tmp_path / "r.csv")]
+        args = ["simulate", str(loop_ssd), "--stop-time", "100", "--out", str(tmp_path / "r.csv")]
         assert main(args + (["--quiet"] if quiet else [])) == 0
         shown = terminal.getvalue()
         if quiet:
             assert shown == ""
         else:
-            assert "loop.ssd:" in shown and "%|" in shown and "t = 20 s" in shown
+            assert "system.ssd:  26%|" in shown and "| t = 25.5 of 100 s" in shown, shown  # after 256 rows
+            assert shown.endswith("\r"), shown  # and the bar is cleared for the summary line

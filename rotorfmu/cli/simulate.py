@@ -18,6 +18,7 @@ DEFAULT_SYSTEM = default_system()
 DEFAULT_OUT, DEFAULT_PLOT = "results.csv", "results.png"
 PLOT_POINTS = 5000  # rows kept in memory for the figure (evenly thinned)
 PROGRESS_DELAY = 2.0  # s of wall time before the progress bar shows
+PROGRESS_INTERVAL = 0.5  # s between its updates, at least
 
 
 def add_parser(subparsers):
@@ -74,15 +75,14 @@ class _Progress:
     def __init__(self, start, stop, name):
         from tqdm import tqdm
 
-        self.start = start
-        self.bar = tqdm(total=stop - start, file=sys.stderr, delay=PROGRESS_DELAY, leave=False, desc=name,
-                        bar_format="{desc}: {percentage:3.0f}%|{bar}| t = {postfix} [{elapsed}<{remaining}]",
-                        postfix=f"{start:g} s")
+        self.bar = tqdm(total=stop, initial=start, file=sys.stderr, delay=PROGRESS_DELAY, leave=False, desc=name,
+                        mininterval=PROGRESS_INTERVAL,
+                        bar_format="{desc}: {percentage:3.0f}%|{bar}| t = {n:.6g} of {total:.6g} s "
+                                   "[{elapsed}<{remaining}]")
 
     def write(self, time, values):
         if len(time):
-            self.bar.postfix = f"{time[-1]:.6g} s"
-            self.bar.update(time[-1] - self.start - self.bar.n)
+            self.bar.update(time[-1] - self.bar.n)
 
     def close(self):
         self.bar.close()
