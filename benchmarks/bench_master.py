@@ -12,7 +12,10 @@ Usage::
 
     python benchmarks/bench_master.py [SYSTEM] [--steps N] [--repeats R]
 
-Prints medians over R repeats, in microseconds per component-step, and the ratio.
+Prints medians over R repeats, in microseconds per component-step, and the ratio. The
+clock is this process's CPU time by default (``--clock cpu``): on a machine shared with
+other work it is far steadier than the wall clock (``--clock wall``), and the master and
+the floor are both single-threaded.
 """
 
 import argparse
@@ -44,6 +47,10 @@ def input_log(system, algorithm, steps):
     return {key: np.array(rows) for key, rows in logs.items()}
 
 
+CLOCKS = {"cpu": time.process_time, "wall": time.perf_counter}
+clock = CLOCKS["cpu"]
+
+
 def floor_loop(system, master, steps, inputs):
     """Seconds for ``steps`` bare set/doStep/get rounds on fresh instances of the system's FMUs."""
     plan, instances, keep = [], [], []
@@ -73,7 +80,7 @@ def floor_loop(system, master, steps, inputs):
                 gets.append((inst.f["fmi2Get" + t], vr.ctypes.data, len(vr), values.ctypes.data))
         plan.append((inst.c, inst.f["fmi2DoStep"], sets, gets))
     t0, h = system.start_time, system.step_size
-    start = time.perf_counter()
+    start = clock()
     for k in range(steps):
         t = t0 + k * h
         for c, do_step, sets, gets in plan:
@@ -82,7 +89,7 @@ def floor_loop(system, master, steps, inputs):
             do_step(c, t, h, 1)
             for f, vr, n, values in gets:
                 f(c, vr, n, values)
-    elapsed = time.perf_counter() - start
+    elapsed = clock() - start
     for inst in instances:
         inst.close()
     return elapsed
@@ -92,9 +99,9 @@ def master_loop(system, algorithm, steps):
     """Seconds for ``steps`` master steps (initialisation excluded), and the master."""
     master = Master(system, algorithm=algorithm)
     master.initialize()
-    start = time.perf_counter()
+    start = clock()
     master.step(steps)
-    return time.perf_counter() - start, master
+    return clock() - start, master
 
 
 def main(argv=None):
@@ -102,11 +109,14 @@ def main(argv=None):
     parser.add_argument("system", nargs="?", default=str(DEFAULT))
     parser.add_argument("--steps", type=int, default=1000)
     parser.add_argument("--repeats", type=int, default=7)
+    parser.add_argument("--clock", choices=sorted(CLOCKS), default="cpu")
     args = parser.parse_args(argv)
+    global clock
+    clock = CLOCKS[args.clock]
     system = load_system(args.system, resolve_fmu=build_on_demand)
     n = len(system.components)
     print(f"{Path(args.system).name}: {n} components, {args.steps} steps of {system.step_size:g} s, "
-          f"median of {args.repeats} repeats (us per component-step)")
+          f"median of {args.repeats} repeats (us of {args.clock} time per component-step)")
     algorithms = ("gauss-seidel", "jacobi")
     logs = {a: input_log(system, a, args.steps) for a in algorithms}
     masters = {a: [] for a in algorithms}

@@ -90,7 +90,7 @@ class Failing(InProcessComponent):
     def compute_outputs(self, t):
         if self.hook == "get_values" and t >= self.at:
             raise ZeroDivisionError("division by zero in the user's code")
-        self.set("p", self.get("p0") + t)
+        self.set("p", float("inf") if self.hook == "inf" and t >= self.at else self.get("p0") + t)
 
     def advance(self, t, h):
         if self.hook == "do_step" and t >= self.at:
@@ -150,3 +150,15 @@ def test_bad_components_are_refused(loop_system):
     other = loop_system.component("lag").model_description  # another FMU's ports
     with pytest.raises(UserError, match=r"components\['int'\]: InProcessComponent's variable"):
         Master(loop_system, components={"int": InProcessComponent(other)})
+
+
+def test_a_non_finite_output_ends_the_results_at_its_first_point(loop_system):
+    """The check runs a chunk of rows at a time: the run may go on a little, the results do not."""
+    obj = Failing(loop_system.component("int").model_description, "inf", at=30.05)
+    with pytest.raises(SimulationError) as caught:
+        with Master(loop_system, components={"int": obj}) as m:
+            m.run(100.0)
+    assert str(caught.value) == "component 'int' output p is inf at t = 30.1 s (non-finite)"
+    results = caught.value.results
+    assert len(results) == 302 and results.time[-1] == pytest.approx(30.1) and np.isinf(results["int.p"][-1])
+    assert np.isfinite(results.values[:-1]).all() and results.partial == "int.p non-finite at t = 30.1 s"

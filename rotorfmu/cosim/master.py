@@ -36,6 +36,7 @@ naming the component, the variable and the time; SIGINT and SIGTERM stop it at t
 current point (:mod:`.interrupts`).
 """
 
+import itertools
 import math
 
 import numpy as np
@@ -193,6 +194,7 @@ class Master:
         self._chunk = np.empty((CHUNK, self._raw_width))
         self._chunk_time = np.empty(CHUNK)
         self._fill = 0
+        self._verified = 0  # rows of the chunk checked for non-finite values
         self._rows = 0
 
     # ------------------------------------------------------------ set-up
@@ -267,15 +269,18 @@ class Master:
         # Real outputs are read straight into one vector, so recording a point is one copy.
         real = [(rt, b) for rt in self._runtimes for b in rt.reads_a + rt.reads_b if b.type == "Real"]
         self._current = np.zeros(sum(b.n for _, b in real))
-        self._owner = []  # per entry of _current: (visiting position, component, variable)
+        # per entry of _current: (when it is read in a step, component, variable): the first
+        # non-finite value read is the likeliest source of the others
+        self._owner = []
         offset = 0
-        rank = {name: i for i, name in enumerate(self.system.order if not jacobi else
-                                                 [rt.name for rt in self._runtimes])}
+        runtime_rank = {rt.name: i for i, rt in enumerate(self._runtimes)}
+        visit_rank = {name: i for i, name in enumerate(self.system.order)}
         for rt, b in real:
             b.values = self._current[offset:offset + b.n]
             b.column = offset
             offset += b.n
-            self._owner += [(rank[rt.name], rt.name, v.name) for v in b.variables]
+            when = (0, runtime_rank[rt.name]) if any(b is a for a in rt.reads_a) else (1, visit_rank[rt.name])
+            self._owner += [(when, rt.name, v.name) for v in b.variables]
         where_read = {}
         for rt in self._runtimes:
             for batch in rt.reads_a + rt.reads_b:
@@ -324,14 +329,31 @@ class Master:
         log = f": {error.log}" if error.log else ""
         return SimulationError(f"component {error.component!r} failed{at} ({error.reason}){log}", self.results())
 
-    def _non_finite(self, k):
-        """The SimulationError for the first non-finite output at t_k, in visiting order."""
-        bad = np.flatnonzero(~np.isfinite(self._current))
-        _, component, variable = min(self._owner[i] for i in bad)
-        value = self._current[bad[[self._owner[i][1:] for i in bad].index((component, variable))]]
-        return SimulationError(f"component {component!r} output {variable} is {value} at t = "
-                               f"{self.t0 + k * self.h:.10g} s (non-finite)", self.results(f"{component}.{variable} "
-                                                                                         "non-finite"))
+    def _verify(self, last=True):
+        """Raise for the first row of the chunk not yet verified whose Real outputs are not all finite.
+
+        The rows after it are dropped: the results end at the first non-finite point.
+        Checked a chunk at a time (one vectorised test) rather than at every point;
+        ``last=False`` leaves the latest row out (``until`` ended the run on it: its
+        verdict on that row stands, as RotorPy's exit checks do on a NaN).
+        """
+        start, end = self._verified, self._fill - (0 if last else 1)
+        if not self.check_finite or end <= start:
+            self._verified = self._fill
+            return
+        finite = np.isfinite(self._chunk[start:end, :self._real_width])
+        if finite.all():
+            self._verified = self._fill
+            return
+        bad = start + int(np.flatnonzero(~finite.all(axis=1))[0])
+        self._rows -= self._fill - (bad + 1)
+        self._fill = self._verified = bad + 1
+        row = self._chunk[bad, :self._real_width]
+        _, component, variable = min(self._owner[i] for i in np.flatnonzero(~np.isfinite(row)))
+        value = row[self._owner.index(next(o for o in self._owner if o[1:] == (component, variable)))]
+        time = self._chunk_time[bad]
+        raise SimulationError(f"component {component!r} output {variable} is {value} at t = {time:.10g} s "
+                              "(non-finite)", self.results(f"{component}.{variable} non-finite at t = {time:.10g} s"))
 
     def _interrupted(self):
         return Interrupted(self._guard.received, self.time,
@@ -428,12 +450,13 @@ class Master:
             self._flush()
 
     def _flush(self):
-        """Hand the rows of the chunk to the recorders."""
+        """Hand the rows of the chunk to the recorders (verified first)."""
+        self._verify()
         fill = self._fill
         if not fill:
             return
         time, values = self._chunk_time[:fill], self._chunk[:fill][:, self._columns]
-        self._fill = 0
+        self._fill = self._verified = 0
         self._memory.write(time, values)
         for writer in self._writers:
             writer.write(time, values)
@@ -479,25 +502,28 @@ class Master:
         if not self.initialized:
             self.initialize()
         loop = self._run_jacobi if self.algorithm == "jacobi" else self._run_gauss_seidel
-        if self.k == 0 and self.check_finite and not np.isfinite(self._current).all():
-            raise self._non_finite(0)  # the initial point (``until`` has seen it first in run)
         with self._guard:
             try:
                 ended = loop(n, until)
             except FmuCallError as error:
+                self._verify()  # a non-finite output before the failure is its likely cause
                 raise self._simulation_error(error) from None
+            self._verify(last=not ended)
             if self._guard.received:
                 raise self._interrupted()
         return ended
 
-    def _run_gauss_seidel(self, n, until):
+    def _phases(self, n):
+        """The phases of the next ``n`` steps, from the current point on."""
         phases, period = self._schedule.phases, self._schedule.period
+        first = self.k % period
+        return itertools.islice(itertools.cycle(phases[first:] + phases[:first]), n)
+
+    def _run_gauss_seidel(self, n, until):
         t0, h, warning = self.t0, self.h, WARNING
-        guard, record, finite = self._guard, self._record, self.check_finite
-        current, all_finite = self._current, np.isfinite
-        for _ in range(n):
+        guard, record = self._guard, self._record
+        for _, steps, reads, visits, _ in self._phases(n):
             k = self.k
-            _, steps, reads, visits, _ = phases[k % period]
             t = t0 + k * h
             for do_step, c, offset, step, inst in steps:
                 status = do_step(c, t + offset, step, 1)
@@ -527,20 +553,15 @@ class Master:
             record(k)
             if until is not None and until(k, self._last_values()):
                 return True
-            if finite and not all_finite(current).all():
-                raise self._non_finite(k)
             if guard.received:
                 return False
         return False
 
     def _run_jacobi(self, n, until):
-        phases, period = self._schedule.phases, self._schedule.period
         t0, h, warning = self.t0, self.h, WARNING
-        guard, record, finite = self._guard, self._record, self.check_finite
-        current, all_finite = self._current, np.isfinite
-        for _ in range(n):
+        guard, record = self._guard, self._record
+        for pushes, steps, reads, _, transfers in self._phases(n):
             k = self.k
-            pushes, steps, reads, _, transfers = phases[k % period]
             t = t0 + k * h
             for f, c, vr, m, values, name, inst in pushes:
                 status = f(c, vr, m, values)
@@ -565,8 +586,6 @@ class Master:
                     dst[dsel] = src[ssel] * factor + offset
             if until is not None and until(k, self._last_values()):
                 return True
-            if finite and not all_finite(current).all():
-                raise self._non_finite(k)
             if guard.received:
                 return False
         return False
@@ -582,6 +601,7 @@ class Master:
         if not self.initialized:
             self.initialize()
         if until is not None and self._rows and until(self.k, self._last_values()):
+            self._verify(last=False)
             return self.results()
         if n > self.k:
             self.step(n - self.k, until)
@@ -678,6 +698,7 @@ class Master:
             self._fill = 0
             self._memory.truncate(state.rows)
         self._rows = state.rows
+        self._verified = min(self._verified, self._fill)
 
     def free_state(self, state):
         """Release the FMU states held by ``state``."""
