@@ -155,6 +155,25 @@ def test_bad_step_size_hint(tmp_path, hint):
              "component 'int': step size", "must be a positive number")
 
 
+def test_non_finite_linear_transformation(tmp_path):
+    s = systems.loop_structure()
+    s.connections[0].factor = float("nan")
+    one_line(rotorfmu("simulate", _write(s, tmp_path), "--out", tmp_path / "r.csv"), 2,
+             "connection lag.ydot -> int.a: LinearTransformation factor nan is not a finite number")
+
+
+@pytest.mark.parametrize("args, code, fragments", [
+    (["--set", "vehicle.mass=1e308"], 1, ["component 'vehicle' output v_dot[3] is -inf at t = 0 s",
+                                          "1 point kept in", "(marked partial)"]),
+    (["--set", "vehicle.wind[1]=3"], 2, ["--set vehicle.wind[1]: the input is connected (wind.wind[1] -> "
+                                         "vehicle.wind[1])"]),
+], ids=["huge mass", "connected wind"])
+def test_the_quadrotor_attacks(tmp_path, args, code, fragments):
+    one_line(rotorfmu("simulate", "--stop-time", "0.1", *args, "--out", tmp_path / "r.csv", cwd=tmp_path),
+             code, *fragments)
+    assert (tmp_path / "r.csv").exists() == (code == 1)
+
+
 def test_empty_system(tmp_path):
     s = SystemStructure("empty", [], [], DefaultExperiment(0.0, 1.0, 0.1))
     one_line(rotorfmu("simulate", _write(s, tmp_path), "--out", tmp_path / "r.csv"), 2, "the system has no components")

@@ -408,6 +408,9 @@ def load_system(path, *, step_size=None, stop_time=None, start_time=None, fmus=N
             raise UserError(f"{at}: String connections are not supported")
         if not _units_agree(source, output, target, input_):  # no unit conversion: SI both ends
             raise UserError(f"{at}: unit mismatch, {variable_unit(output)!r} -> {variable_unit(input_)!r}")
+        for what, value in (("factor", connection.factor), ("offset", connection.offset)):
+            if not (isinstance(value, (int, float)) and math.isfinite(value)):
+                raise UserError(f"{at}: LinearTransformation {what} {value!r} is not a finite number")
         key = (target.name, input_.name)
         if key in fed:
             raise UserError(f"{at}: input {target.name}.{input_.name} is already fed by {fed[key]}")
