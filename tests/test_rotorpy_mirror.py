@@ -26,8 +26,14 @@ TREE = {
     "sensors.imu": ["Imu"],
     "sensors.external_mocap": ["MotionCapture"],
     "estimators.nullestimator": ["NullEstimator"],
+    "estimators.wind_ukf": ["WindUKF"],
+    "estimators.wind_ekf": ["WindEKF"],
     "utils.postprocessing": ["unpack_sim_data"],
     "utils.occupancy_map": ["OccupancyMap"],
+    "utils.plotter": ["Plotter", "plot_map"],
+    "utils.animate": ["animate"],
+    "utils.shapes": ["Quadrotor", "Cuboid"],
+    "wind.dryden_winds": ["DrydenGust", "DrydenGustLP"],
 }
 
 
