@@ -9,6 +9,7 @@ kept). No input is ever overwritten.
 import hashlib
 import math
 import os
+import re
 import resource
 import signal
 import subprocess
@@ -246,8 +247,8 @@ def test_archive_referring_outside_itself_is_refused_and_leaves_nothing(loop_dir
     with zipfile.ZipFile(good) as z:
         entries = {name: z.read(name) for name in z.namelist()}
     text = entries["SystemStructure.ssd"].decode()
-    assert 'source="resources/lag.ssv"' in text
-    entries["SystemStructure.ssd"] = text.replace('source="resources/lag.ssv"', f'source="{reference}"').encode()
+    packed = re.search(r'source="(resources/[^"]*lag\.ssv)"', text).group(1)  # the lag's parameters, packed
+    entries["SystemStructure.ssd"] = text.replace(f'source="{packed}"', f'source="{reference}"').encode()
     ssp = _ssp(tmp_path / "evil.ssp", entries.pop("SystemStructure.ssd"), entries.items())
     cache = tmp_path / "cache"
     one_line(rotorfmu("simulate", ssp, "--out", tmp_path / "r.csv", env={"ROTORFMU_CACHE": str(cache)}), 2,
