@@ -9,6 +9,7 @@ kept). No input is ever overwritten.
 import hashlib
 import math
 import os
+import re
 import resource
 import signal
 import subprocess
@@ -155,6 +156,25 @@ def test_bad_step_size_hint(tmp_path, hint):
              "component 'int': step size", "must be a positive number")
 
 
+def test_non_finite_linear_transformation(tmp_path):
+    s = systems.loop_structure()
+    s.connections[0].factor = float("nan")
+    one_line(rotorfmu("simulate", _write(s, tmp_path), "--out", tmp_path / "r.csv"), 2,
+             "connection lag.ydot -> int.a: LinearTransformation factor nan is not a finite number")
+
+
+@pytest.mark.parametrize("args, code, fragments", [
+    (["--set", "vehicle.mass=1e308"], 1, ["component 'vehicle' output v_dot[3] is -inf at t = 0 s",
+                                          "1 point kept in", "(marked partial)"]),
+    (["--set", "vehicle.wind[1]=3"], 2, ["--set vehicle.wind[1]: the input is connected (wind.wind[1] -> "
+                                         "vehicle.wind[1])"]),
+], ids=["huge mass", "connected wind"])
+def test_the_quadrotor_attacks(tmp_path, args, code, fragments):
+    one_line(rotorfmu("simulate", "--stop-time", "0.1", *args, "--out", tmp_path / "r.csv", cwd=tmp_path),
+             code, *fragments)
+    assert (tmp_path / "r.csv").exists() == (code == 1)
+
+
 def test_empty_system(tmp_path):
     s = SystemStructure("empty", [], [], DefaultExperiment(0.0, 1.0, 0.1))
     one_line(rotorfmu("simulate", _write(s, tmp_path), "--out", tmp_path / "r.csv"), 2, "the system has no components")
@@ -227,8 +247,8 @@ def test_archive_referring_outside_itself_is_refused_and_leaves_nothing(loop_dir
     with zipfile.ZipFile(good) as z:
         entries = {name: z.read(name) for name in z.namelist()}
     text = entries["SystemStructure.ssd"].decode()
-    assert 'source="resources/lag.ssv"' in text
-    entries["SystemStructure.ssd"] = text.replace('source="resources/lag.ssv"', f'source="{reference}"').encode()
+    packed = re.search(r'source="(resources/[^"]*lag\.ssv)"', text).group(1)  # the lag's parameters, packed
+    entries["SystemStructure.ssd"] = text.replace(f'source="{packed}"', f'source="{reference}"').encode()
     ssp = _ssp(tmp_path / "evil.ssp", entries.pop("SystemStructure.ssd"), entries.items())
     cache = tmp_path / "cache"
     one_line(rotorfmu("simulate", ssp, "--out", tmp_path / "r.csv", env={"ROTORFMU_CACHE": str(cache)}), 2,
