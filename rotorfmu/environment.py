@@ -63,6 +63,7 @@ def _expect(obj, component, what, where):
 
 
 TIME_GRIDS = ("rotorpy", "exact")
+FMU_KINDS = ("pythonfmu", "native")
 
 
 def rotorpy_times(t_final, sim_rate):
@@ -106,7 +107,11 @@ class Environment:
         Bounds and blocks for the collision check (a ``rotorpy.world.World`` is taken
         as its JSON data); default unbounded free space
         (RotorPy's default ±3 m world is never checked either).
-    estimator : None, NullEstimator or rotorfmu.estimators.WindUKF
+    estimator : None, NullEstimator, rotorfmu.estimators.WindUKF, or an object with RotorPy's ``step``
+        rotorfmu's WindUKF runs as an FMU in the loop; an object with RotorPy's
+        ``step(state, control, imu_measurement, mocap_measurement)`` (RotorPy's
+        ``WindUKF``/``WindEKF``, :mod:`rotorfmu.estimators.wind_ukf`, ``.wind_ekf``) is called
+        as RotorPy calls it, on the recorded flight (:class:`~rotorfmu.estimators.StepEstimator`).
     camera : None or a sensor
         None, or a sensor of rotorfmu's protocol (an object with a ``sensor`` attribute,
         a :class:`rotorfmu.systems.Sensor`, and ``fmu_parameters()``): its FMU joins the
@@ -121,6 +126,11 @@ class Environment:
         wind object (it is called as RotorPy calls it), "start" for rotorfmu's winds.
     sensors : sequence of sensors
         rotorfmu's own: further sensors of the protocol described under ``camera``.
+    fmus : {"pythonfmu", "native"}
+        rotorfmu's own: run on the pythonfmu FMUs (default) or on their native C twins
+        (:mod:`rotorfmu.native`, built on demand); a component whose native twin does not
+        model its parameters (e.g. a minimum-snap trajectory) stays on its pythonfmu FMU,
+        with a warning naming it.
 
     Notes
     -----
@@ -137,7 +147,7 @@ class Environment:
 
     def __init__(self, vehicle, controller, trajectory, wind_profile=None, imu=None, mocap=None, world=None,
                  estimator=None, camera=None, sim_rate=100, safety_margin=0.25, wind_sampling=None,
-                 sensors=()):
+                 sensors=(), fmus="pythonfmu"):
         self.sim_rate = sim_rate = number(sim_rate, "sim_rate", positive=True)
         self.vehicle = vehicle
         self.controller = controller
@@ -152,6 +162,7 @@ class Environment:
         self.sensors = tuple(sensors)
         self.safety_margin = safety_margin
         self.wind_sampling = wind_sampling
+        self.fmus = fmus
         self._check()
         self.safety_margin = number(safety_margin, "safety_margin", nonnegative=True)
         self.result = None
@@ -162,6 +173,7 @@ class Environment:
         self.safety_margin = number(self.safety_margin, "safety_margin", nonnegative=True)
         if self.wind_sampling is not None:
             choice(self.wind_sampling, ("start", "end"), "wind_sampling")
+        choice(getattr(self, "fmus", "pythonfmu"), FMU_KINDS, "fmus")
         vehicle, controller = self.vehicle, self.controller
         if not isinstance(vehicle, Multirotor):
             raise UserError(f"Environment vehicle: expected rotorfmu.Multirotor, got "
@@ -188,7 +200,7 @@ class Environment:
         if self.world is not None and not isinstance(self.world, World):
             if not isinstance(getattr(self.world, "world", None), dict):
                 raise UserError(f"Environment world: expected rotorfmu.world.World, got {type(self.world).__name__}")
-            self.world = World(self.world.world)  # e.g. rotorpy.world.World: the same JSON data
+            self.world = World.from_rotorpy(self.world)  # e.g. rotorpy.world.World: its data and features
         self.estimator = _resolve_estimator(self.estimator)
         self._extra_sensors()
         if getattr(self.estimator, "num_rotors", vehicle.num_rotors) != vehicle.num_rotors:
@@ -250,10 +262,20 @@ class Environment:
         if self.estimator.fmu_component():
             values["estimator"] = self.estimator.fmu_parameters()
         for sensor in extra:
+            if hasattr(sensor, "bind_world"):  # a camera sees the environment's world
+                sensor.bind_world(self.world)
             values[sensor.sensor.name] = dict(sensor.fmu_parameters())
         for component, s in zip(seeded, seeds):
             values[component]["seed"] = s
         return values
+
+    def _native_fmus(self, layout, values):
+        """With ``fmus="native"``: ``{component: native FMU}`` for each component its native twin can run."""
+        if getattr(self, "fmus", "pythonfmu") != "native":
+            return None
+        from .native.coverage import native_fmus
+
+        return native_fmus(layout.scripts(), values)
 
     def _loop_rate(self):
         if _state_feedback(self.controller):
@@ -369,8 +391,8 @@ class Environment:
             raise UserError(f"terminate = {terminate!r}: expected None, False or a function of (time, state)")
         start = _clock.time()
         layout = self.layout(use_mocap)
-        system = cached_system(layout, self.sim_rate, n_final / self.sim_rate)
         values = self.parameter_values(seed)
+        system = cached_system(layout, self.sim_rate, n_final / self.sim_rate, fmus=self._native_fmus(layout, values))
         parameters = {f"{c}.{name}": v for c, group in values.items() for name, v in group.items()}
         names = [name for _, group in recorded(layout) for name in group]
         index = column_index(layout)
@@ -401,11 +423,17 @@ class Environment:
                 if not np.isfinite(last).all() else None
         self.result = rotorpy_results(results.values, layout, self.sim_rate, status,
                                       self.estimator.state_estimate(len(results)))
+        if hasattr(self.estimator, "replay"):  # a RotorPy-style estimator, over the recorded flight
+            self.result["state_estimate"] = self.estimator.replay(self.result)
+        if times is not None:
+            self.result["time"] = times[:len(self.result["time"])].copy()
+        for sensor in self._extra_sensors():  # a sensor may shape its recorded outputs as RotorPy's keys
+            key = sensor.sensor.results
+            if hasattr(sensor, "postprocess") and key in self.result:
+                self.result[key] = sensor.postprocess(self.result[key], self.result)
         if "controller" in adapters:  # RotorPy's results carry the keys the controller returned
             keys = adapters["controller"].keys
             self.result["control"] = {k: v for k, v in self.result["control"].items() if k in keys}
-        if times is not None:
-            self.result["time"] = times[:len(self.result["time"])].copy()
         if failure is not None:
             raise SimulationError(str(failure), self.result) from None
         if interrupted is not None:
