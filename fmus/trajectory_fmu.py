@@ -1,18 +1,17 @@
 """Trajectory FMU: RotorPy's reference trajectories as flat outputs of time.
 
-``kind`` picks hover, 3-D circle, 2-D Lissajous, constant speed or minimum snap
-(``rotorfmu_models.trajectories``, ``rotorfmu_models.minsnap``); each kind reads only
-its own parameters. No inputs: the outputs at a communication point t are the flat
+``kind`` picks hover, 3-D circle, 2-D Lissajous, constant speed or minimum snap: entry
+``kind`` of the registry ``rotorfmu_models.kinds.TRAJECTORIES`` checks the parameters it
+reads and makes the trajectory (``rotorfmu_models.trajectories``,
+``rotorfmu_models.minsnap``). No inputs: the outputs at a communication point t are the flat
 outputs at t (evaluated at initialisation and at the end of every doStep). The yaw
 derivatives are the true ones (RotorPy's yaw_ddot is wrong). See fmus/README.md.
 """
 
 from rotorfmu_fmu_runtime import OUTPUT, PARAMETER, TableSlave, boolean, integer, matrix, real, vector
-from rotorfmu_models import checks
-from rotorfmu_models.minsnap import MinSnapTrajectory
-from rotorfmu_models.trajectories import Circle3D, ConstantSpeed, ForwardYaw, Hover, Lissajous2D
+from rotorfmu_models.kinds import TRAJECTORIES, numbered
+from rotorfmu_models.trajectories import ForwardYaw
 
-HOVER, CIRCLE, LISSAJOUS, CONSTANT_SPEED, MIN_SNAP = range(5)
 MAX_WAYPOINTS = 32
 TWO_PI = 6.283185307179586
 
@@ -35,7 +34,7 @@ class Trajectory(TableSlave):
                    "minimum snap through waypoints) as flat outputs, with correct yaw derivatives")
 
     VARIABLES = [
-        integer("kind", PARAMETER, "0 hover, 1 circle, 2 Lissajous, 3 constant speed, 4 minimum snap", start=HOVER, min=HOVER, max=MIN_SNAP),
+        integer("kind", PARAMETER, numbered(TRAJECTORIES), start=0, min=0, max=len(TRAJECTORIES) - 1),
         # hover
         *vector(real, "x0", 3, PARAMETER, "hover: position to hold", "m", start=0.0),
         # circle
@@ -79,52 +78,11 @@ class Trajectory(TableSlave):
     ]
 
     def check_parameters(self):
-        kind = self.value("kind")
-        if kind == HOVER:
-            self.check_each(checks.finite, "x0")
-        elif kind == CIRCLE:
-            self.check_each(checks.finite, "center", "radius", "freq")
-        elif kind == LISSAJOUS:
-            self.check_each(checks.finite, "A", "B", "a", "b", "delta", "x_offset", "y_offset", "height")
-        elif kind == CONSTANT_SPEED:
-            self.check_each(checks.finite, "init_pos")
-            checks.positive("dist", self.value("dist"))
-            checks.positive("speed", self.value("speed"))
-            checks.integer_between("axis", self.value("axis"), 0, 2)
-        else:
-            n = checks.integer_between("num_waypoints", self.value("num_waypoints"), 1, MAX_WAYPOINTS)
-            points = self.value("waypoints")
-            for i in range(3 * n):
-                checks.finite(f"waypoints[{i // 3 + 1},{i % 3 + 1}]", points[i])
-            for i, y in enumerate(self.value("yaw_angles")[:n], start=1):
-                checks.finite(f"yaw_angles[{i}]", y)
-            self.check_each(checks.finite, "v_start", "v_end")
-            for name in ("v_avg", "v_max", "yaw_rate_max"):
-                checks.positive(name, self.value(name))
+        TRAJECTORIES[self.value("kind")].check(self.value)
 
     def prepare(self):
         v = self.value
-        kind = v("kind")
-        if kind == HOVER:
-            self.trajectory = Hover(v("x0"))
-        elif kind == CIRCLE:
-            self.trajectory = Circle3D(v("center"), v("radius"), v("freq"), v("yaw_bool"))
-        elif kind == LISSAJOUS:
-            self.trajectory = Lissajous2D(v("A"), v("B"), v("a"), v("b"), v("delta"), v("x_offset"), v("y_offset"),
-                                          v("height"), v("yaw_bool"))
-        elif kind == CONSTANT_SPEED:
-            self.trajectory = ConstantSpeed(v("init_pos"), v("dist"), v("speed"), v("axis"))
-        else:
-            n = v("num_waypoints")
-            points = v("waypoints")
-            try:
-                self.trajectory = MinSnapTrajectory([points[3 * i:3 * i + 3] for i in range(n)], v("yaw_angles")[:n],
-                                                    v("v_avg"), v("v_start"), v("v_end"), v("v_max"),
-                                                    v("yaw_rate_max"))
-            except RuntimeError as error:
-                raise checks.ParameterError("v_max", v("v_max"),
-                                            f"a trajectory through the waypoints within the rate bounds ({error})") \
-                    from None
+        self.trajectory = TRAJECTORIES[v("kind")].make(v)
         mode = v("yaw_mode")
         self.forward = ForwardYaw(v("yaw_speed_threshold"), exact=mode == 2) if mode else None
         s = self.slots

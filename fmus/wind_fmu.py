@@ -1,7 +1,9 @@
 """Wind FMU: RotorPy's wind profiles and MIL-F-8785C Dryden turbulence (seeded).
 
-``kind`` picks none, constant, sinusoid, ladder, Dryden or RotorPy's wind tunnel
-(``rotorfmu_models.wind``). For every kind but none the output is ``mean`` plus the
+``kind`` picks none, constant, sinusoid, ladder, Dryden or RotorPy's wind tunnel: entry
+``kind`` of the registry ``rotorfmu_models.kinds.WINDS`` checks the parameters it reads
+and makes the profile (one class per kind, ``rotorfmu_models.wind``), which this FMU
+steps. For every kind but none the output is ``mean`` plus the
 profile. The profile is evaluated at the communication point plus ``lead_time``
 (0 by default; 1/sim_rate reproduces RotorPy's loop, which samples the wind for the
 step [t_k, t_k+1] at t_k+1). The tunnel depends on the position input, so ``wind``
@@ -13,9 +15,7 @@ state is part of the FMU state. See fmus/README.md.
 from rotorfmu_fmu_runtime import INPUT, OUTPUT, PARAMETER, TableSlave, boolean, integer, real, vector
 from rotorfmu_fmu_runtime.noise import generator, get_state, set_state
 from rotorfmu_models import checks
-from rotorfmu_models.wind import DrydenTurbulence, LadderWind, sinusoid_wind, wind_tunnel
-
-NONE, CONSTANT, SINUSOID, LADDER, DRYDEN, TUNNEL = range(6)
+from rotorfmu_models.kinds import WINDS, numbered
 
 
 class Wind(TableSlave):
@@ -25,7 +25,7 @@ class Wind(TableSlave):
                    "turbulence (MIL-F-8785C, exact discretisation, Gaussian, seeded)")
 
     VARIABLES = [
-        integer("kind", PARAMETER, "0 none, 1 constant, 2 sinusoid, 3 ladder, 4 Dryden, 5 wind tunnel", start=NONE, min=NONE, max=TUNNEL),
+        integer("kind", PARAMETER, numbered(WINDS), start=0, min=0, max=len(WINDS) - 1),
         *vector(real, "mean", 3, PARAMETER, "mean wind added to the profile (constant: the wind), world", "m/s",
                 start=0.0),
         real("lead_time", PARAMETER, "the profile is evaluated at the communication point plus this", "s", start=0.0),
@@ -55,94 +55,32 @@ class Wind(TableSlave):
     ]
 
     def check_parameters(self):
-        kind = self.value("kind")
         self.check_each(checks.finite, "mean")
         checks.finite("lead_time", self.value("lead_time"))
-        if kind == SINUSOID:
-            self.check_each(checks.finite, "amplitudes", "frequencies", "phase")
-        elif kind == LADDER:
-            self.check_each(checks.finite, "min", "max")
-            self.check_each(checks.positive, "duration")
-            for i, (low, high) in enumerate(zip(self.value("min"), self.value("max")), start=1):
-                if high < low:
-                    raise checks.ParameterError(f"max[{i}]", high, f"max[{i}] >= min[{i}] = {low!r}")
-            for i, n in enumerate(self.value("nsteps"), start=1):
-                checks.integer_between(f"nsteps[{i}]", n, 1, 1000000)
-        elif kind == DRYDEN:
-            self.check_each(checks.non_negative, "sigma")
-            checks.positive("airspeed", self.value("airspeed"))
-            checks.positive("altitude", self.value("altitude"))
-            checks.finite("heading", self.value("heading"))
-        elif kind == TUNNEL:
-            checks.finite("mag", self.value("mag"))
-            self.check_each(checks.finite, "direction")
-            if not any(self.value("direction")):
-                raise checks.ParameterError("direction", self.value("direction"), "direction is a nonzero vector")
-            checks.non_negative("radius", self.value("radius"))
+        WINDS[self.value("kind")].check(self.value)
 
     def prepare(self):
         v = self.value
-        self.kind = v("kind")
         self.mean = tuple(v("mean"))
         self.lead = v("lead_time")
         self.rng = generator("Wind", v("seed"))
+        self.profile = WINDS[v("kind")].make(v, self.rng)
         self.s_x, self.s_wind = self.slots["x"], self.slots["wind"]
-        self.profile = (0.0, 0.0, 0.0)
-        if self.kind == LADDER:
-            randint = self.rng.randrange if v("random_flag") else None
-            self.ladder = LadderWind(v("min"), v("max"), v("duration"), v("nsteps"), randint)
-        elif self.kind == DRYDEN:
-            gauss = self.rng.gauss
-            self.dryden = DrydenTurbulence(v("sigma"), v("airspeed"), v("altitude"), 0.01, lambda: gauss(0.0, 1.0),
-                                           heading=v("heading"))
-
-    def _profile(self, t):
-        """The time-dependent part at communication point t (advances ladder and Dryden states)."""
-        kind, v = self.kind, self.value
-        if kind == SINUSOID:
-            return sinusoid_wind(t + self.lead, v("amplitudes"), v("frequencies"), v("phase"))
-        if kind == LADDER:
-            return self.ladder.update(t + self.lead)
-        return (0.0, 0.0, 0.0)
 
     def start(self):
-        t0 = self.start_time
-        if self.kind == LADDER and self.lead != 0.0:
-            self.ladder.update(t0)  # RotorPy's first call, at t0, starts the ladder's timers
-        if self.kind == DRYDEN:
-            self.profile = self.dryden.wind()
-        else:
-            self.profile = self._profile(t0)
+        self.profile.start(self.start_time, self.lead)
 
     def step(self, t, h):
-        if self.kind == DRYDEN:
-            self.profile = self.dryden.advance(h)
-        else:
-            self.profile = self._profile(t + h)
+        self.profile.advance(t, h, self.lead)
 
     def update_outputs(self):
         values = self.values
-        if self.kind == NONE:
-            values[self.s_wind] = [0.0, 0.0, 0.0]
-            return
-        profile = self.profile
-        if self.kind == TUNNEL:
-            v = self.value
-            profile = wind_tunnel(values[self.s_x], v("mag"), v("direction"), v("radius"))
-        values[self.s_wind] = [m + p for m, p in zip(self.mean, profile)]
+        wind = self.profile.at(values[self.s_x])
+        values[self.s_wind] = [m + w for m, w in zip(self.mean, wind)] if self.profile.adds_mean else list(wind)
 
     def internal_state(self):
-        data = {"rng": get_state(self.rng), "profile": list(self.profile)}
-        if self.kind == LADDER:
-            data["ladder"] = [list(self.ladder.index), list(self.ladder.timer)]
-        elif self.kind == DRYDEN:
-            data["dryden"] = list(self.dryden.state)
-        return data
+        return {"rng": get_state(self.rng), "profile": self.profile.state()}
 
     def restore_internal_state(self, data):
         set_state(self.rng, data["rng"])
-        self.profile = tuple(data["profile"])
-        if self.kind == LADDER:
-            self.ladder.index, self.ladder.timer = (list(a) for a in data["ladder"])
-        elif self.kind == DRYDEN:
-            self.dryden.state = list(data["dryden"])
+        self.profile.restore(data["profile"])

@@ -47,6 +47,20 @@ def integer_between(name, value, lower, upper):
     return value
 
 
+def each(check, value, *names):
+    """Apply ``check(name, x)`` to each named scalar and to each element ``name[i]`` of a vector.
+
+    ``value(name)`` reads a parameter: a number, or a list for a vector.
+    """
+    for name in names:
+        x = value(name)
+        if isinstance(x, (list, tuple)):
+            for i, c in enumerate(x, start=1):
+                check(f"{name}[{i}]", c)
+        else:
+            check(name, x)
+
+
 def positive_definite_inertia(Ixx, Iyy, Izz, Ixy=0.0, Ixz=0.0, Iyz=0.0):
     """Require the inertia tensor to be symmetric positive definite (Sylvester's test)."""
     for name, value in (("Ixx", Ixx), ("Iyy", Iyy), ("Izz", Izz), ("Ixy", Ixy), ("Ixz", Ixz), ("Iyz", Iyz)):

@@ -377,3 +377,120 @@ class DrydenTurbulence:
             Pw[1][0] * w1 + Pw[1][1] * w2 + Lw[1][0] * n[3] + Lw[1][1] * n[4],
         ]
         return self.wind()
+
+
+# ---------------------------------------------------------------------------------
+# One class per kind, as a co-simulation steps it (registry: models/kinds.py)
+# ---------------------------------------------------------------------------------
+
+class WindProfile:
+    """The time- (and position-) dependent part of the wind, stepped from point to point.
+
+    The wind at a communication point t_k is ``mean + at(x)`` (``at(x)`` alone if
+    ``adds_mean`` is false), the profile evaluated at t_k + lead (``lead`` is the Wind
+    FMU's ``lead_time``). ``start(t0, lead)`` sets the profile at the first point,
+    ``advance(t, h, lead)`` moves it from t to t + h; ``state``/``restore`` carry
+    whatever the profile remembers (JSON-safe). This base class is zero at all times.
+    """
+
+    adds_mean = True
+
+    def __init__(self):
+        self.current = (0.0, 0.0, 0.0)
+
+    def start(self, t0, lead):
+        """Set the profile at the first communication point t0."""
+
+    def advance(self, t, h, lead):
+        """Move the profile from t to t + h."""
+
+    def at(self, position):
+        """The profile at the vehicle's position (world, m)."""
+        return self.current
+
+    def state(self):
+        """What the profile remembers, JSON-safe."""
+        return {"current": list(self.current)}
+
+    def restore(self, data):
+        """Restore what :meth:`state` returned."""
+        self.current = tuple(data["current"])
+
+
+class NoWindProfile(WindProfile):
+    """w = 0, whatever the mean."""
+
+    adds_mean = False
+
+
+class ConstantWindProfile(WindProfile):
+    """w = mean."""
+
+
+class SinusoidWindProfile(WindProfile):
+    """w_k = A_k sin(2 pi f_k (t + p_k)) (:func:`sinusoid_wind`)."""
+
+    def __init__(self, amplitudes, frequencies, phase):
+        super().__init__()
+        self.amplitudes, self.frequencies, self.phase = tuple(amplitudes), tuple(frequencies), tuple(phase)
+
+    def start(self, t0, lead):
+        self.current = sinusoid_wind(t0 + lead, self.amplitudes, self.frequencies, self.phase)
+
+    def advance(self, t, h, lead):
+        self.start(t + h, lead)
+
+
+class LadderWindProfile(WindProfile):
+    """RotorPy's ladder (:class:`LadderWind`), sampled at the communication points."""
+
+    def __init__(self, ladder):
+        super().__init__()
+        self.ladder = ladder
+
+    def start(self, t0, lead):
+        if lead != 0.0:
+            self.ladder.update(t0)  # RotorPy's first call, at t0, starts the timers
+        self.current = self.ladder.update(t0 + lead)
+
+    def advance(self, t, h, lead):
+        self.current = self.ladder.update(t + h + lead)
+
+    def state(self):
+        return {"current": list(self.current), "index": list(self.ladder.index), "timer": list(self.ladder.timer)}
+
+    def restore(self, data):
+        self.current = tuple(data["current"])
+        self.ladder.index, self.ladder.timer = list(data["index"]), list(data["timer"])
+
+
+class DrydenWindProfile(WindProfile):
+    """Dryden turbulence (:class:`DrydenTurbulence`), its exact discretisation over each step."""
+
+    def __init__(self, turbulence):
+        super().__init__()
+        self.turbulence = turbulence
+
+    def start(self, t0, lead):
+        self.current = self.turbulence.wind()
+
+    def advance(self, t, h, lead):
+        self.current = self.turbulence.advance(h)
+
+    def state(self):
+        return {"current": list(self.current), "filter": list(self.turbulence.state)}
+
+    def restore(self, data):
+        self.current = tuple(data["current"])
+        self.turbulence.state = list(data["filter"])
+
+
+class WindTunnelProfile(WindProfile):
+    """RotorPy's wind tunnel (:func:`wind_tunnel`): it depends on the position only."""
+
+    def __init__(self, mag, direction, radius):
+        super().__init__()
+        self.mag, self.direction, self.radius = mag, tuple(direction), radius
+
+    def at(self, position):
+        return wind_tunnel(position, self.mag, self.direction, self.radius)
