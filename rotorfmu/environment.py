@@ -39,7 +39,7 @@ from .frontend.user_components import is_user_component
 from .frontend.vehicle import Multirotor
 from .sensors import Imu, MotionCapture
 from .wind import NoWind
-from .systems.components import Sensor
+from .systems.components import ComponentDescription, Sensor
 from .systems.ports import ports
 from .systems.quadrotor import DEFAULT_SENSORS, MOCAP_DEFAULTS
 from .world import World
@@ -302,13 +302,25 @@ class Environment:
         return {name: user_adapter(name, descriptions[name], obj, self.vehicle.num_rotors)
                 for name, obj in users.items()}
 
+    def component_descriptions(self, use_mocap=False, seed=None):
+        """What each object of this environment yields: one component per FMU.
+
+        Returns
+        -------
+        list of rotorfmu.systems.ComponentDescription
+            Name, FMU script and parameter values keyed on the FMU's variable names, in
+            the system's order (see :meth:`parameter_values` for ``seed``).
+        """
+        values = self.parameter_values(seed)
+        return [ComponentDescription(name, script, dict(values.get(name, {})))
+                for name, script in self.layout(use_mocap).scripts().items()]
+
     def system_structure(self, t_final=10, use_mocap=False, seed=None):
         """This environment's system as an SSP structure with inline parameter bindings.
 
         Write it with :func:`rotorfmu.cosim.ssd.write_ssd` or pack it with
-        :func:`rotorfmu.cosim.archive.pack`; ``rotorfmu simulate`` runs it. (With a
-        ``cmd_ctbr``-style control abstraction the controller's ``cmd_w`` is not in the
-        SSD: see :func:`rotorfmu.frontend.system._with_rate_command`.)
+        :func:`rotorfmu.cosim.archive.pack`; ``rotorfmu simulate`` runs it. The wiring is
+        :data:`rotorfmu.systems.quadrotor.RULES` over :meth:`component_descriptions`.
         """
         return _structure(self.layout(use_mocap), sim_rate=self.sim_rate, t_final=t_final,
                           values=self.parameter_values(seed))

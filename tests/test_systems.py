@@ -119,3 +119,13 @@ def test_a_sensor_without_the_protocol_is_refused_by_name():
 
     with pytest.raises(UserError, match="Environment sensors: expected a rotorfmu sensor"):
         Environment(Multirotor(crazyflie), SE3Control(crazyflie), ThreeDCircularTraj(), sensors=[object()])
+
+
+def test_each_environment_object_yields_its_component_description():
+    env = Environment(Multirotor(crazyflie), SE3Control(crazyflie), ThreeDCircularTraj(), sensors=[_Tracker()])
+    described = {d.name: d for d in env.component_descriptions(seed=1)}
+    assert list(described) == env.layout().components
+    assert described["vehicle"].fmu == "multirotor" and described["vehicle"].parameters["mass"] == crazyflie["mass"]
+    assert described["tracker"].fmu == "mocap" and described["tracker"].parameters["seed"] == 1 + 4
+    for d in described.values():  # every value names a variable of its FMU
+        assert set(d.parameters) <= set(ports(d.fmu).variables), d.name
