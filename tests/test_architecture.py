@@ -181,3 +181,14 @@ def test_function_local_imports_are_seen(tmp_path):
     """The parser finds an import inside a function (the hiding place of the old cycles)."""
     found = dict(imports(PACKAGE / "cosim" / "provision.py"))
     assert "rotorfmu.build" in found
+
+
+def test_fmu_scripts_import_only_the_vendored_packages():
+    """fmus/*_fmu.py run inside an FMU without rotorfmu installed: no import of rotorfmu itself."""
+    wrong = []
+    for path in sorted((ROOT / "fmus").glob("*_fmu.py")):
+        for node in ast.walk(ast.parse(path.read_text(), str(path))):
+            names = [a.name for a in node.names] if isinstance(node, ast.Import) else \
+                [node.module or ""] if isinstance(node, ast.ImportFrom) and not node.level else []
+            wrong += [f"{path.name}:{node.lineno}: {n}" for n in names if n == "rotorfmu" or n.startswith("rotorfmu.")]
+    assert not wrong, wrong

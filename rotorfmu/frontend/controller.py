@@ -3,6 +3,7 @@
 import numpy as np
 
 from ..models.se3_control import ControllerParams, SE3Gains, se3_command
+from ..vehicles.fmu_parameters import SE3_ATTITUDE_GAINS
 from .arguments import indexed, number, vector
 from .vehicle import body_parameters, checked_params
 
@@ -27,8 +28,8 @@ class SE3Control:
         self.num_rotors = int(self.quad_params["num_rotors"])
         self.kp_pos = np.array([6.5, 6.5, 15])
         self.kd_pos = np.array([4.0, 4.0, 9])
-        self.kp_att = quad_params.get("kp_att", 310)
-        self.kd_att = quad_params.get("kd_att", 57.0)
+        self.kp_att = quad_params.get("kp_att", SE3_ATTITUDE_GAINS["kp_att"])
+        self.kd_att = quad_params.get("kd_att", SE3_ATTITUDE_GAINS["kd_att"])
         self.kp_vel = 0.1 * self.kp_pos
 
     def _gains(self):
