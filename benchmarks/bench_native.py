@@ -33,6 +33,7 @@ from rotorfmu.cosim import load_system  # noqa: E402
 
 SSP = HERE.parent / "ssp"
 TARGET = 0.03
+FLIGHT_STEPS = 1000  # the circle: 10 s at 100 Hz
 
 
 def per_component_step(path, steps, repeats):
@@ -89,10 +90,10 @@ def main(argv=None):
     print(f"   native: {ratio:.4f} of RotorPy's time, target <= {TARGET}: {'met' if ratio <= TARGET else 'NOT met'}")
 
     m, f = costs["native"]
-    steps_time = m * 7 * args.steps / 1e6
+    steps_time = m * 7 * FLIGHT_STEPS / 1e6
     print("3. where the native run's time goes (per 10 s flight)")
-    print(f"   FMU calls (bare ctypes floor)  {f * 7 * args.steps / 1e3:7.1f} ms")
-    print(f"   master's own Python            {(m - f) * 7 * args.steps / 1e3:7.1f} ms  "
+    print(f"   FMU calls (bare ctypes floor)  {f * 7 * FLIGHT_STEPS / 1e3:7.1f} ms")
+    print(f"   master's own Python            {(m - f) * 7 * FLIGHT_STEPS / 1e3:7.1f} ms  "
           f"({(m - f) / m:.0%} of the stepping)")
     print(f"   Environment outside stepping   {(t['native'] - steps_time) * 1e3:7.1f} ms "
           "(building the system, initialisation, results)")

@@ -28,6 +28,7 @@ def unsupported(identifier, values):
 
 
 _BUILT = {}
+_IDENTIFIERS = {}
 
 
 def _built(identifier):
@@ -56,7 +57,9 @@ def native_fmus(scripts, values, warn=True):
     """
     chosen = {}
     for component, script in scripts.items():
-        identifier = python_build._identifier(script)
+        if script not in _IDENTIFIERS:
+            _IDENTIFIERS[script] = python_build._identifier(script)
+        identifier = _IDENTIFIERS[script]
         reason = unsupported(identifier, values.get(component, {}))
         if reason is None:
             chosen[component] = _built(identifier)
