@@ -567,3 +567,13 @@ def test_a_restored_state_replays_the_noise_bit_for_bit(native, name, parameters
     inst.slave.freeFMUstate(state)
     inst.free()
     assert first == second and len({tuple(x) for x in first}) > 1
+
+
+def test_the_shipped_systems_native_folder_stands_for_the_native_build_folder(tmp_path, monkeypatch):
+    from rotorfmu.paths import shipped_fmu_dir
+
+    monkeypatch.setenv("ROTORFMU_FMU_DIR", str(tmp_path))
+    built = build_on_demand(shipped_fmu_dir() / "native" / "Motors.fmu")
+    assert built == tmp_path / "native" / "Motors.fmu" == native_build.fmu_path("Motors") and built.is_file()
+    stranger = shipped_fmu_dir() / "native" / "NotOurs.fmu"
+    assert build_on_demand(stranger) == stranger

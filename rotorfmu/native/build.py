@@ -284,11 +284,19 @@ def build_all_native(out_dir=None, force=False, report=None, fmi_version=2):
 
 
 def is_native_path(path):
-    """True if ``path`` is where :mod:`rotorfmu.native.build` puts a native FMU of ours."""
+    """True if ``path`` is where :mod:`rotorfmu.native.build` puts a native FMU of ours.
+
+    That is :func:`fmu_path`, or ``native/`` of the folder the shipped systems name
+    (:func:`rotorfmu.paths.shipped_fmu_dir`), which in an installed package stands for it
+    (``ssp/quadrotor_native.ssd`` names ``../fmus/build/native/<id>.fmu``).
+    """
+    from ..paths import shipped_fmu_dir
+
     path = Path(path)
     if path.stem not in MODELS:
         return False
     try:
-        return fmu_path(path.stem).resolve() == path.resolve()
+        return (fmu_path(path.stem).resolve() == path.resolve()
+                or path.resolve().parent == (shipped_fmu_dir() / "native").resolve())
     except Exception:
         return False
