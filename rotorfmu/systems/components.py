@@ -35,6 +35,11 @@ class Sensor:
     and lands in RotorPy's results dict as ``results[group][name]``, by default
     ``group = results`` and ``name`` the output's base name.
 
+    A front-end sensor object carries one as its ``sensor`` attribute, with
+    ``fmu_parameters()`` (``{FMU variable: value}``) and optionally ``bind_world(world)``
+    and ``postprocess(measurements, results)``; see "Adding a sensor" in
+    ``docs/architecture.md``.
+
     Attributes
     ----------
     name : str
