@@ -23,6 +23,7 @@ def test_every_fmu_has_its_table_and_every_table_its_fmu():
     summaries = set(re.findall(r"<!-- fmu-summary (\w+): begin", docs.ARCHITECTURE.read_text()))
     assert readme == identifiers
     assert summaries <= identifiers
+    assert "<!-- wiring quadrotor: begin" in docs.ARCHITECTURE.read_text()  # the rules' table
 
 
 def test_a_table_row_is_the_fmus_variable():

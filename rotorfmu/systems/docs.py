@@ -11,7 +11,8 @@ Run after changing an FMU's variables (or merging someone who did)::
 ``fmus/README.md`` holds the full table of each FMU (value reference, name, causality,
 type, unit, start, range, description) between ``<!-- fmu-variables <Id>: begin -->``
 and ``<!-- fmu-variables <Id>: end -->``; ``docs/architecture.md`` a summary by
-causality between ``<!-- fmu-summary <Id>: begin -->`` and ``... end -->``. An FMU of
+causality between ``<!-- fmu-summary <Id>: begin -->`` and ``... end -->``, and the
+quadrotor's wiring rules between ``<!-- wiring quadrotor: begin -->`` and ``... end -->``. An FMU of
 ``fmus/*_fmu.py`` with no table yet gets a new section in ``fmus/README.md`` before the
 line ``<!-- fmu-variables: new FMUs go above -->``.
 """
@@ -137,6 +138,25 @@ def summary_table(model_description):
     return "\n".join(rows)
 
 
+def wiring_table(rules=None):
+    """The wiring rules (default :data:`rotorfmu.systems.quadrotor.RULES`) as a markdown table."""
+    from .quadrotor import RULES
+    from .wiring import SENSORS
+
+    rows = ["| from | to | ports | when |", "|---|---|---|---|"]
+    for rule in RULES if rules is None else rules:
+        pairs = []
+        for base in rule.group:
+            out, into = rule.source_name.format(base), rule.target_name.format(base)
+            pairs.append(f"`{out}`" if out == into else f"`{out}` -> `{into}`")
+        when = [f"{flag}" for flag in rule.when] + [f"not {flag}" for flag in rule.unless]
+        if rule.optional or rule.target == SENSORS:
+            when.append("the ports both FMUs have")
+        target = "each sensor" if rule.target == SENSORS else rule.target
+        rows.append(f"| {rule.source} | {target} | {', '.join(pairs)} | {'; '.join(when)} |")
+    return "\n".join(rows)
+
+
 def _markers(kind, identifier):
     return (f"<!-- {kind} {identifier}: begin (python -m rotorfmu.systems.docs writes this table) -->",
             f"<!-- {kind} {identifier}: end -->")
@@ -183,6 +203,7 @@ def render():
             readme = readme.rstrip("\n") + "\n\n" + section
     architecture, _ = replace_tables(ARCHITECTURE.read_text(), "fmu-summary",
                                      {i: summary_table(md) for i, (_, md) in mds.items()})
+    architecture, _ = replace_tables(architecture, "wiring", {"quadrotor": wiring_table()})
     return {README: readme, ARCHITECTURE: architecture}
 
 
