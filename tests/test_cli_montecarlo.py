@@ -25,6 +25,10 @@ def rotorfmu(*args, cwd=None):
     (["wind-ukf", "--scheduler", "nonsense::address"], "cannot reach a dask scheduler"),
     (["wind-ukf", "--out", "/no/such/folder/mc.csv"], "does not exist"),
     (["wind-kalman"], "unknown study 'wind-kalman'"),
+    (["wind-ukf", "--gusts", "von-karman"], "--gusts 'von-karman': expected one of mil-f-8785c, rotorpy"),
+    (["wind-ukf", "--filter", "ekf"], "--filter 'ekf': expected one of ours, rotorpy, both"),
+    (["wind-ukf", "--mismatch", "-0.1"], "--mismatch"),
+    (["wind-ukf", "--mismatch", "1"], "--mismatch 1: must be below 1"),
 ])
 def test_bad_input_is_one_line_and_exit_2(args, message, capsys):
     assert main(["montecarlo", *args]) == 2

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from rotorfmu.wind.dryden_winds import DrydenGust, DrydenGustLP
+from support.rotorpy_gusts import rotorpy_dryden_gust
 
 SIGMA = np.array([30.0, 45.0, 60.0])  # RotorPy's wind example draws U(30, 60)
 
@@ -18,7 +19,7 @@ def series(make, n, seed):
 
 @pytest.mark.parametrize("dt", [0.01, 0.1])  # 0.1 s: RotorPy's 0.05 s sub-steps
 def test_same_draws_give_rotorpys_gusts(dt):
-    from rotorpy.wind.dryden_winds import DrydenGust as TheirGust
+    TheirGust = rotorpy_dryden_gust()  # RotorPy's own class, with or without torch installed
 
     ours = series(lambda: DrydenGust(dt=dt, avg_wind=[1, -2, 0], sig_wind=SIGMA, altitude=3.0), 2000, 7)
     theirs = series(lambda: TheirGust(dt=dt, avg_wind=np.array([1, -2, 0]), sig_wind=SIGMA, altitude=3.0), 2000, 7)
@@ -32,7 +33,7 @@ def autocorrelation(x, lag):
 
 def test_statistics_match_rotorpys_on_independent_draws():
     """Different seeds: RMS and correlation time of RotorPy's sig_wind meaning (gusts of 1-3 m/s RMS at sigma 30-60)."""
-    from rotorpy.wind.dryden_winds import DrydenGust as TheirGust
+    TheirGust = rotorpy_dryden_gust()  # RotorPy's own class, with or without torch installed
 
     # at 0.5 m altitude the scale lengths are 0.5 m and 3.9 m: correlation times of 1-8 s, so 1000 s of gusts
     # give the RMS to about 10 %
@@ -48,7 +49,7 @@ def test_statistics_match_rotorpys_on_independent_draws():
 
 
 def test_low_pass_is_rotorpys_documented_filter():
-    from rotorpy.wind.dryden_winds import DrydenGust as TheirGust
+    TheirGust = rotorpy_dryden_gust()  # RotorPy's own class, with or without torch installed
 
     tau, dt = 0.2, 0.01
     ours = series(lambda: DrydenGustLP(dt=dt, sig_wind=SIGMA, tau=tau), 500, 3)

@@ -28,6 +28,15 @@ def add_parser(subparsers):
                    help="how long to wait for --scheduler (default 10 s)")
     p.add_argument("--vehicle", default="hummingbird", metavar="NAME",
                    help="vehicle parameter set (default hummingbird; crazyflie, ...)")
+    p.add_argument("--gusts", default="mil-f-8785c", metavar="MODEL",
+                   help="gust model: mil-f-8785c (default; standard deviations U(0.6, 1.0) m/s) or rotorpy "
+                        "(RotorPy's Dryden discretisation with its sig U(30, 60), as its wind example)")
+    p.add_argument("--filter", default="ours", metavar="WHICH",
+                   help="filter scored: ours (default), rotorpy (RotorPy 3.0.0's own WindUKF, needs filterpy) or "
+                        "both (both on the same flights, printed side by side)")
+    p.add_argument("--mismatch", default="0", metavar="F",
+                   help="the filter's mass, inertia, k_eta, k_m off the truth by U(1-F, 1+F), and blade flapping, "
+                        "motor noise and IMU bias walk on in the truth (default 0: none)")
     p.add_argument("--out", metavar="mc.csv", help="CSV, one row per trial (drawn parameters, rmse_x, rmse_y, "
                                                    f"rmse_z, status, reason); with neither --out nor --plot, "
                                                    f"{DEFAULT_OUT} and {DEFAULT_PLOT}")
@@ -40,7 +49,9 @@ def run(args):
     """Check the arguments, run the study, write the CSV and the figure, print a summary."""
     from .. import vehicles
     from ..estimation import run_study, wind_ukf_trial
-    from ..estimation.report import box_plot, describe
+    from ..estimation.report import box_plot, by_filter, describe
+    from ..estimation.wind_study import FILTERS, GUSTS
+    from ..frontend.arguments import number
     from ..frontend.system import fmu_paths
     from ..studies import StudyInterrupted
     from ..studies.output import check_outputs, write_csv
@@ -52,6 +63,17 @@ def run(args):
     seed = integer(args.seed, "--seed", 0)
     workers, _, timeout = cluster_options(args)
     vehicles.get(args.vehicle)  # a UserError naming the known vehicles
+    if args.gusts not in GUSTS:
+        raise UserError(f"--gusts {args.gusts!r}: expected one of {', '.join(GUSTS)}")
+    if args.filter not in FILTERS:
+        raise UserError(f"--filter {args.filter!r}: expected one of {', '.join(FILTERS)}")
+    mismatch = number(args.mismatch, "--mismatch", nonnegative=True)
+    if mismatch >= 1:
+        raise UserError(f"--mismatch {args.mismatch}: must be below 1 (a factor within 1 +- F must stay positive)")
+    if args.filter != "ours":
+        from ..estimation.wind_study import rotorpy_filter
+
+        rotorpy_filter(vehicles.get(args.vehicle), [0, 0, 0])  # a UserError if RotorPy or filterpy is missing
     if not args.out and not args.plot:
         args.out, args.plot = DEFAULT_OUT, DEFAULT_PLOT
     check_outputs([(args.out, "--out"), (args.plot, "--plot")])
@@ -59,15 +81,25 @@ def run(args):
         fmu_paths()  # build missing FMUs once here, not in every worker at the same time
     start = time.perf_counter()
     try:
-        frame = run_study(functools.partial(wind_ukf_trial, vehicle=args.vehicle), trials, seed, workers=workers,
+        trial = functools.partial(wind_ukf_trial, vehicle=args.vehicle, gusts=args.gusts, filter=args.filter,
+                                  mismatch=mismatch)
+        frame = run_study(trial, trials, seed, workers=workers,
                           scheduler=args.scheduler, progress=not args.no_progress, connect_timeout=timeout)
     except StudyInterrupted as stop:
         interrupted(stop, args.out, "trials")
     elapsed = time.perf_counter() - start
+    frame = by_filter(frame)
     if args.out:
         write_csv(frame, args.out)
     if args.plot:
         box_plot(frame, args.plot)
     where = f"scheduler {args.scheduler}" if args.scheduler else f"{workers or os.cpu_count() or 1} local workers"
     outputs = " and ".join(p for p in (args.out, args.plot) if p)
-    print(f"{args.vehicle}: {describe(frame)}; {elapsed:.1f} s on {where} -> {outputs}")
+    setting = f"{args.gusts} gusts, mismatch {mismatch:g}"
+    if "filter" in frame and frame["filter"].nunique() > 1:
+        for name in sorted(frame["filter"].unique()):
+            print(f"{args.vehicle} filter {name}: {describe(frame[frame['filter'] == name])}; {setting}")
+        print(f"{elapsed:.1f} s on {where} -> {outputs}")
+    else:
+        print(f"{args.vehicle}: {describe(frame)}; filter {args.filter}, {setting}; {elapsed:.1f} s on {where} "
+              f"-> {outputs}")

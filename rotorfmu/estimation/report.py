@@ -6,6 +6,24 @@ AXES = ("x", "y", "z")
 THRESHOLD = 0.5
 
 
+def by_filter(frame):
+    """The table with one row per trial and filter: a ``filter="both"`` row becomes an ``ours`` and a ``rotorpy`` row.
+
+    RotorPy's RMSEs (``rotorpy_rmse_*``) move into ``rmse_*`` of its row; other tables pass unchanged.
+    """
+    import pandas as pd
+
+    theirs = [f"rotorpy_rmse_{a}" for a in AXES]
+    if "filter" not in frame or not set(theirs) <= set(frame.columns):
+        return frame
+    both = frame["filter"] == "both"
+    ours = frame[both].drop(columns=theirs).assign(filter="ours")
+    rotorpy = frame[both].drop(columns=[f"rmse_{a}" for a in AXES]).rename(
+        columns=dict(zip(theirs, (f"rmse_{a}" for a in AXES)))).assign(filter="rotorpy")
+    rest = frame[~both].drop(columns=theirs)
+    return pd.concat([rest, ours, rotorpy]).sort_values(["seed", "filter"], kind="stable").reset_index(drop=True)
+
+
 def summary(frame, threshold=THRESHOLD):
     """Counts and the fraction of per-axis RMSEs under ``threshold``.
 
@@ -51,21 +69,37 @@ def box_plot(frame, path, threshold=THRESHOLD, title=None):
 
     s = summary(frame, threshold)
     ok = frame[frame["status"] == "ok"]
-    data = [ok[f"rmse_{a}"].to_numpy(dtype=float) for a in AXES]
-    fig, ax = plt.subplots(figsize=(6.4, 4.4))
-    if len(ok):
-        ax.boxplot(data, tick_labels=[f"wind {a}" for a in AXES], widths=0.5, showfliers=False)
+    groups = sorted(set(ok["filter"])) if "filter" in ok and len(ok) else [None]
+    data, labels = [], []
+    for group in groups:
+        rows = ok if group is None else ok[ok["filter"] == group]
+        for a in AXES:
+            values = rows[f"rmse_{a}"].to_numpy(dtype=float)
+            data.append(values[np.isfinite(values)])
+            labels.append(f"wind {a}" if group is None else f"{group}\n{a}")
+    fig, ax = plt.subplots(figsize=(6.4 if len(groups) == 1 else 8.0, 4.4))
+    if len(ok) and any(len(d) for d in data):
+        ax.boxplot(data, tick_labels=labels, widths=0.5, showfliers=False)
         jitter = np.random.default_rng(0)
+        colours = ("tab:blue", "tab:orange", "tab:green")
         for i, values in enumerate(data, start=1):
-            ax.plot(i + 0.28 + 0.06 * jitter.standard_normal(len(values)), values, ".", color="tab:blue", alpha=0.5,
-                    markersize=4)
+            ax.plot(i + 0.28 + 0.06 * jitter.standard_normal(len(values)), values, ".",
+                    color=colours[(i - 1) // 3 % 3], alpha=0.5, markersize=4)
         ax.set_yscale("log")
         ax.set_ylim(top=max(2 * threshold, float(np.max(np.concatenate(data))) * 1.5))
     ax.axhline(threshold, color="tab:red", linestyle="--", label=f"{threshold:g} m/s")
-    ax.set_ylabel("RMSE of the wind estimate, m/s (world frame)")
+    ax.set_ylabel("RMSE of the wind estimate, m/s" + (" (world frame)" if groups == [None] or groups == ["ours"]
+                                                       else " (ours: world, RotorPy's: body frame)"))
     vehicle = ", ".join(sorted(set(frame["vehicle"].dropna()))) if "vehicle" in frame else ""
-    ax.set_title(title or f"Wind UKF, {vehicle}: {s['trials']} trials, {s['failed']} failed, "
-                          f"{100 * s['fraction_under']:.1f} % of RMSEs < {threshold:g} m/s", fontsize=10)
+    if groups == [None]:
+        default = (f"Wind UKF, {vehicle}: {s['trials']} trials, {s['failed']} failed, "
+                   f"{100 * s['fraction_under']:.1f} % of RMSEs < {threshold:g} m/s")
+    else:
+        parts = [f"{g} {100 * summary(frame[frame['filter'] == g], threshold)['fraction_under']:.1f} %"
+                 for g in groups]
+        n = summary(frame[frame["filter"] == groups[0]], threshold)["trials"]
+        default = f"Wind UKF, {vehicle}: {n} trials; RMSEs < {threshold:g} m/s: " + ", ".join(parts)
+    ax.set_title(title or default, fontsize=10)
     ax.legend(loc="upper left")
     ax.grid(True, which="both", axis="y", alpha=0.3)
     fig.tight_layout()

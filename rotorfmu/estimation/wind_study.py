@@ -4,10 +4,16 @@ A trial with seed s draws from ``numpy.random.default_rng(s)``, in this order:
 
 - the vehicle: mass x U(0.75, 1.25), each of c_Dx, c_Dy, c_Dz x U(0, 2), k_d and k_z
   x U(0, 10) (RotorPy's ``examples/wind_filter_example.py``);
-- the wind: a mean per world axis U(-3, 3) m/s and gust standard deviations
-  (sigma_u, sigma_v, sigma_w) U(0.6, 1.0) m/s of :class:`rotorfmu.wind.DrydenGust`
-  (whose ``sig_wind`` is the gust standard deviation; RotorPy's ``sig`` U(30, 60) gave
-  about 0.6 - 1.0 m/s).
+- the wind: a mean per world axis U(-3, 3) m/s and gust intensities. With
+  ``gusts="mil-f-8785c"`` (the default) they are standard deviations
+  (sigma_u, sigma_v, sigma_w) U(0.6, 1.0) m/s of :class:`rotorfmu.wind.DrydenGust`;
+  with ``gusts="rotorpy"`` they are RotorPy's ``sig`` U(30, 60), the filter gains of
+  RotorPy's Tustin-discretised Dryden model (:class:`rotorfmu.wind.dryden_winds.DrydenGust`),
+  exactly as RotorPy's ``examples/wind_filter_example.py`` draws and generates them.
+- with ``mismatch`` F > 0, from a second generator ``default_rng([s, 16])`` (so the
+  draws above do not change): the factors by which the filter's mass, inertia, k_eta
+  and k_m are off the truth, each U(1 - F, 1 + F); see :data:`UNMODELLED` for what the
+  truth then adds that no filter models.
 
 Then it flies the calibration trajectory in still air (:func:`.calibrate.calibrate`),
 and hovers for 10 s in the Dryden wind with the UKF in the loop at 100 Hz, the filter
@@ -21,7 +27,7 @@ import numpy as np
 
 from .. import vehicles
 from ..errors import SimulationError
-from .calibrate import calibrate, fly_away, hover_state
+from .calibrate import fit_flight, fly_away, fly_calibration, hover_state
 from .fit import COEFFICIENTS
 
 #: The filter's tuning, the same for every trial: chosen on seeds 1000 + i (Hummingbird),
@@ -33,6 +39,20 @@ FACTOR_RANGES = {"mass": (0.75, 1.25), "c_Dx": (0.0, 2.0), "c_Dy": (0.0, 2.0), "
                  "k_d": (0.0, 10.0), "k_z": (0.0, 10.0)}
 MEAN_WIND = 3.0
 SIGMA_RANGE = (0.6, 1.0)
+#: The gust models of the study and the range their intensities are drawn from.
+GUSTS = {"mil-f-8785c": SIGMA_RANGE, "rotorpy": (30.0, 60.0)}
+#: The filters a trial can score: rotorfmu's WindUKF FMU, RotorPy 3.0.0's own WindUKF, or both on one flight.
+FILTERS = ("ours", "rotorpy", "both")
+#: The believed parameters a mismatch puts off the truth (inertia: Ixx, Iyy, Izz by one factor).
+MISMATCHED = ("mass", "inertia", "k_eta", "k_m")
+#: What the truth adds under a mismatch: blade flapping k_flap = 0.5 k_d r (nominal k_d, rotor radius r),
+#: motor noise of 0.5 % of the hover speed per step, and IMU bias random walks (per sqrt(s)); translational
+#: lift k_h is on in every trial (our filter fits it; RotorPy's does not model it).
+UNMODELLED = {"k_flap_per_k_d_radius": 0.5, "motor_noise_per_hover_speed": 0.005, "accel_random_walk": 0.01,
+              "gyro_random_walk": 0.001}
+#: RotorPy's example's settings of its WindUKF (examples/wind_filter_example.py).
+ROTORPY_UKF = {"Q": 0.1 * np.diag(np.concatenate([0.5 * np.ones(3), 0.7 * np.ones(3), 0.3 * np.ones(3)])),
+               "P0": np.eye(9), "alpha": 1e-3, "beta": 2.0, "kappa": -1.0}
 HOVER_TIME = 10.0
 SIM_RATE = 100
 
@@ -41,13 +61,115 @@ class TrialFailed(RuntimeError):
     """A trial that could not be scored (the vehicle diverged, the estimate went bad)."""
 
 
-def draw(seed):
-    """The trial's random draws: ``{"<name>_factor": ..., "wind_mean": (3,), "wind_sigma": (3,)}``."""
+def draw(seed, gusts="mil-f-8785c", mismatch=0.0):
+    """The trial's random draws.
+
+    Returns
+    -------
+    dict
+        ``"<name>_factor"`` for :data:`DRAWN`, ``"wind_mean"`` (3,), ``"wind_sigma"`` (3,)
+        (in the meaning of ``gusts``) and ``"<name>_error"`` for :data:`MISMATCHED`
+        (believed / true - 1; zeros without a mismatch).
+    """
     gen = np.random.default_rng(seed)
     factors = {f"{name}_factor": float(gen.uniform(*FACTOR_RANGES[name])) for name in DRAWN}
     mean = gen.uniform(-MEAN_WIND, MEAN_WIND, size=3)
-    sigma = gen.uniform(*SIGMA_RANGE, size=3)
-    return {**factors, "wind_mean": mean, "wind_sigma": sigma}
+    sigma = gen.uniform(*GUSTS[gusts], size=3)
+    unit = np.random.default_rng([seed, 16]).uniform(-1.0, 1.0, size=len(MISMATCHED))
+    errors = {f"{name}_error": float(mismatch * u) for name, u in zip(MISMATCHED, unit)}
+    return {**factors, "wind_mean": mean, "wind_sigma": sigma, **errors}
+
+
+def believed_params(truth, draws):
+    """``truth`` as the filter believes it: mass, inertia, k_eta, k_m times (1 + their drawn errors)."""
+    params = dict(truth)
+    scale = {name: 1.0 + draws.get(f"{name}_error", 0.0) for name in MISMATCHED}
+    params["mass"] = float(truth["mass"]) * scale["mass"]
+    for key in ("Ixx", "Iyy", "Izz", "Ixy", "Iyz", "Ixz"):
+        if key in truth:
+            params[key] = float(truth[key]) * scale["inertia"]
+    params["k_eta"] = float(truth["k_eta"]) * scale["k_eta"]
+    params["k_m"] = float(truth["k_m"]) * scale["k_m"]
+    return params
+
+
+def with_unmodelled(truth, nominal):
+    """``truth`` with blade flapping and motor noise on (:data:`UNMODELLED`; ``nominal``: the vehicle's set)."""
+    from ..models.multirotor import MultirotorParams, hover_rotor_speed
+
+    params = dict(truth)
+    params["k_flap"] = UNMODELLED["k_flap_per_k_d_radius"] * float(nominal["k_d"]) * float(nominal["rotor_radius"])
+    omega = hover_rotor_speed(MultirotorParams.from_quad_params(truth))
+    params["motor_noise_std"] = UNMODELLED["motor_noise_per_hover_speed"] * omega
+    return params
+
+
+def walking_imu():
+    """RotorPy's default IMU at the study's rate with the bias random walks of :data:`UNMODELLED`."""
+    from ..sensors import Imu
+    from ..systems.quadrotor import IMU_DEFAULTS
+
+    def params(density, walk):
+        return {"initial_bias": np.zeros(3), "noise_density": density * np.ones(3), "random_walk": walk * np.ones(3)}
+
+    return Imu(accelerometer_params=params(IMU_DEFAULTS["accel_noise_density"], UNMODELLED["accel_random_walk"]),
+               gyroscope_params=params(IMU_DEFAULTS["gyro_noise_density"], UNMODELLED["gyro_random_walk"]),
+               sampling_rate=SIM_RATE)
+
+
+def rotorpy_filter(believed, wind0):
+    """RotorPy 3.0.0's own ``WindUKF`` as its wind example sets it up (started at the true mean ``wind0``).
+
+    Raises
+    ------
+    UserError
+        If RotorPy or filterpy (which RotorPy's WindUKF needs) is not installed.
+    """
+    from ..errors import UserError
+
+    try:
+        import filterpy.kalman  # noqa: F401  (RotorPy's wind_ukf swallows this ImportError)
+        from rotorpy.estimators.wind_ukf import WindUKF as RotorPyWindUKF
+    except ImportError as error:
+        raise UserError(f"--filter rotorpy needs RotorPy 3.0.0 and filterpy installed ({error})") from None
+    xhat0 = np.concatenate([np.zeros(3), 0.01 * np.ones(3), np.asarray(wind0, float)])
+    return RotorPyWindUKF(believed, Q=ROTORPY_UKF["Q"], xhat0=xhat0, P0=ROTORPY_UKF["P0"].copy(), dt=1 / SIM_RATE,
+                          alpha=ROTORPY_UKF["alpha"], beta=ROTORPY_UKF["beta"], kappa=ROTORPY_UKF["kappa"])
+
+
+def rotorpy_drag_fit(flight, mass):
+    """RotorPy's example's calibration on ``flight``: per body axis c_D = m A, A v_b^2 fitted to |a - (0, 0, T/m)|.
+
+    v_b is the true velocity in the body frame, a the accelerometer and T the commanded
+    thrust; the least-squares A of the one-parameter parabola is sum(v^2 y) / sum(v^4)
+    (what RotorPy's ``curve_fit`` converges to). The parabola lumps rotor drag into c_D,
+    which is what lets RotorPy's drag-only filter see the wind.
+    """
+    from scipy.spatial.transform import Rotation
+
+    rotations = Rotation.from_quat(flight["state"]["q"]).as_matrix()
+    v_body = np.einsum("nji,nj->ni", rotations, flight["state"]["v"])
+    accel = np.array(flight["imu_measurements"]["accel"], dtype=float)
+    accel[:, 2] -= np.ravel(flight["control"]["cmd_thrust"]) / mass
+    squared = v_body ** 2
+    gains = np.sum(squared * np.abs(accel), axis=0) / np.sum(squared ** 2, axis=0)
+    return {name: float(mass * a) for name, a in zip(("c_Dx", "c_Dy", "c_Dz"), gains)}
+
+
+def body_wind(results):
+    """The true wind in the body frame, (N, 3), RotorPy's scoring frame."""
+    from scipy.spatial.transform import Rotation
+
+    rotations = Rotation.from_quat(results["state"]["q"]).as_matrix()
+    return np.einsum("nji,nj->ni", rotations, results["state"]["wind"])
+
+
+def rotorpy_rmse(filter_state, results):
+    """Per body axis, the RMSE of RotorPy's wind estimate (its states 6..8) against the true body wind, m/s."""
+    error = np.asarray(filter_state, float)[:, 6:9] - body_wind(results)
+    if not np.all(np.isfinite(error)):
+        return np.full(3, np.nan)
+    return np.sqrt(np.mean(error ** 2, axis=0))
 
 
 def randomised(quad_params, draws):
@@ -58,8 +180,13 @@ def randomised(quad_params, draws):
     return params
 
 
-def hover_in_gusts(truth, believed, mean, sigma, seed, tuning=None, hover_time=HOVER_TIME):
+def hover_in_gusts(truth, believed, mean, sigma, seed, tuning=None, hover_time=HOVER_TIME, gusts="mil-f-8785c",
+                   estimator=None, imu=None):
     """Hover ``truth`` in Dryden gusts with a WindUKF believing ``believed``; the results dict.
+
+    ``gusts="rotorpy"`` generates them with RotorPy's model (numpy's global generator
+    seeded with ``seed``, as RotorPy's example seeds it); ``estimator`` replaces our
+    WindUKF (e.g. RotorPy's own, an object with ``step``); ``imu`` the default IMU.
 
     Raises
     ------
@@ -72,11 +199,17 @@ def hover_in_gusts(truth, believed, mean, sigma, seed, tuning=None, hover_time=H
     from ..frontend.exits import ExitStatus
     from ..trajectories import HoverTraj
     from ..wind import DrydenGust
+    from ..wind.dryden_winds import DrydenGust as RotorPyDrydenGust
 
+    if gusts == "rotorpy":
+        np.random.seed(seed)
+        wind = RotorPyDrydenGust(dt=1 / SIM_RATE, avg_wind=mean, sig_wind=sigma)
+    else:
+        wind = DrydenGust(dt=1 / SIM_RATE, avg_wind=mean, sig_wind=sigma)
+    if estimator is None:
+        estimator = WindUKF(believed, **(TUNING if tuning is None else tuning))
     env = Environment(vehicle=Multirotor(truth, initial_state=hover_state(truth)), controller=SE3Control(truth),
-                      trajectory=HoverTraj(), sim_rate=SIM_RATE,
-                      wind_profile=DrydenGust(dt=1 / SIM_RATE, avg_wind=mean, sig_wind=sigma),
-                      estimator=WindUKF(believed, **(TUNING if tuning is None else tuning)))
+                      trajectory=HoverTraj(), sim_rate=SIM_RATE, wind_profile=wind, estimator=estimator, imu=imu)
     try:
         results = env.run(t_final=hover_time, seed=seed)
     except SimulationError as error:
@@ -98,7 +231,7 @@ def wind_rmse(results):
 
 
 def wind_ukf_trial(seed, vehicle="hummingbird", tuning=None, overrides=None, hover_time=HOVER_TIME,
-                   calibration=None):
+                   calibration=None, gusts="mil-f-8785c", filter="ours", mismatch=0.0):
     """One trial of the protocol (see the module docstring); a row of the study's table.
 
     Parameters
@@ -114,32 +247,72 @@ def wind_ukf_trial(seed, vehicle="hummingbird", tuning=None, overrides=None, hov
     hover_time : float
         Length of the scored hover, s.
     calibration : dict, optional
-        Keyword arguments of :func:`.calibrate.calibrate` (``distance``, ``v_avg``).
+        Keyword arguments of :func:`.calibrate.fly_calibration` (``distance``, ``v_avg``).
+    gusts : {"mil-f-8785c", "rotorpy"}
+        The gust model and its intensity draw (:data:`GUSTS`).
+    filter : {"ours", "rotorpy", "both"}
+        Which filter to score; ``"both"`` runs RotorPy's WindUKF over the very flight
+        our WindUKF ran in (RotorPy's estimate never feeds back).
+    mismatch : float
+        F in [0, 1): the filter's mass, inertia, k_eta, k_m off by U(1 - F, 1 + F), and
+        with F > 0 the unmodelled effects of :data:`UNMODELLED` on in the truth.
 
     Returns
     -------
     dict
-        ``vehicle``; the drawn factors and the true coefficients (``mass``, ``c_Dx`` ..);
-        the fitted ones (``c_Dx_fit`` ..); ``wind_mean_x`` .. and ``sigma_x`` ..;
-        ``rmse_x``, ``rmse_y``, ``rmse_z`` (m/s, world axes).
+        ``vehicle``, ``gusts``, ``filter``, ``mismatch``; the drawn factors and the true
+        coefficients (``mass``, ``c_Dx`` ..); the drawn filter errors (``mass_error`` ..);
+        the fitted coefficients (``c_Dx_fit`` ..); ``wind_mean_x`` .. and ``sigma_u`` ..;
+        ``rmse_x``, ``rmse_y``, ``rmse_z`` (m/s: world axes for ours, body axes for
+        RotorPy's, each filter's own frame); with ``filter="both"`` ours in ``rmse_*``
+        and RotorPy's in ``rotorpy_rmse_*`` (:func:`.report.by_filter` splits them).
 
     Raises
     ------
     TrialFailed, CalibrationError
         If the vehicle diverges in either flight.
     """
-    draws = {**draw(seed), **(overrides or {})}
-    truth = randomised(vehicles.get(vehicle), draws)
-    believed, fitted, _ = calibrate(truth, seed=10 * seed, sim_rate=SIM_RATE, info=True, **(calibration or {}))
+    from ..estimators import StepEstimator
+
+    if gusts not in GUSTS:
+        raise ValueError(f"gusts={gusts!r}: expected one of {', '.join(GUSTS)}")
+    if filter not in FILTERS:
+        raise ValueError(f"filter={filter!r}: expected one of {', '.join(FILTERS)}")
+    if not 0.0 <= mismatch < 1.0:
+        raise ValueError(f"mismatch={mismatch!r}: expected 0 <= F < 1")
+    draws = {**draw(seed, gusts, mismatch), **(overrides or {})}
+    nominal = vehicles.get(vehicle)
+    truth = randomised(nominal, draws)
+    if mismatch > 0:
+        truth = with_unmodelled(truth, nominal)
+    belief = believed_params(truth, draws)
+    flight = fly_calibration(truth, seed=10 * seed, sim_rate=SIM_RATE, **(calibration or {}))
+    fitted = fit_flight(belief, flight)
+    believed = {**belief, **{name: fitted[name] for name in COEFFICIENTS}}
     mean, sigma = np.asarray(draws["wind_mean"], float), np.asarray(draws["wind_sigma"], float)
-    results = hover_in_gusts(truth, believed, mean, sigma, 10 * seed + 5, tuning, hover_time)
-    rmse = wind_rmse(results)
-    row = {"vehicle": vehicle}
+    theirs = None
+    if filter != "ours":
+        theirs = rotorpy_filter({**belief, **rotorpy_drag_fit(flight, belief["mass"])}, mean)
+    results = hover_in_gusts(truth, believed, mean, sigma, 10 * seed + 5, tuning, hover_time, gusts,
+                             estimator=theirs if filter == "rotorpy" else None,
+                             imu=walking_imu() if mismatch > 0 else None)
+    if filter == "rotorpy":
+        rmse = rotorpy_rmse(results["state_estimate"]["filter_state"], results)
+    else:
+        rmse = wind_rmse(results)
+    row = {"vehicle": vehicle, "gusts": gusts, "filter": filter, "mismatch": float(mismatch)}
     row.update({f"{name}_factor": draws[f"{name}_factor"] for name in DRAWN})
     row.update({name: truth[name] for name in DRAWN})
+    row.update({f"{name}_error": draws[f"{name}_error"] for name in MISMATCHED})
+    row.update({"k_flap": float(truth["k_flap"]), "motor_noise_std": float(truth["motor_noise_std"]),
+                "accel_random_walk": UNMODELLED["accel_random_walk"] if mismatch > 0 else 0.0,
+                "gyro_random_walk": UNMODELLED["gyro_random_walk"] if mismatch > 0 else 0.0})
     row.update({f"{name}_fit": fitted[name] for name in COEFFICIENTS})
     row.update({f"wind_mean_{a}": float(m) for a, m in zip("xyz", mean)})
     row.update({f"sigma_{a}": float(s) for a, s in zip("uvw", sigma)})
     row.update({f"gust_std_{a}": float(s) for a, s in zip("xyz", np.std(results["state"]["wind"], axis=0))})
     row.update({f"rmse_{a}": float(r) for a, r in zip("xyz", rmse)})
+    if filter == "both":
+        replayed = StepEstimator(theirs).replay(results)["filter_state"]
+        row.update({f"rotorpy_rmse_{a}": float(r) for a, r in zip("xyz", rotorpy_rmse(replayed, results))})
     return row
