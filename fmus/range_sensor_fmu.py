@@ -23,7 +23,8 @@ class RangeSensor(TableSlave):
 
     VARIABLES = [
         real("sampling_rate", PARAMETER, "samples per second", "Hz", start=100.0, above=0.0),
-        real("angular_resolution", PARAMETER, "angle between rays, degrees (RotorPy's unit)", "1", start=10.0, above=0.0),
+        real("angular_resolution", PARAMETER, "angle between rays, degrees (RotorPy's unit)", "1", start=10.0,
+             above=0.0),
         real("angular_fov", PARAMETER, "field of view about the heading, degrees", "1", start=360.0, min=0.0),
         real("Dmin", PARAMETER, "smallest range reported", "m", start=0.025, min=0.0),
         real("Dmax", PARAMETER, "largest range reported", "m", start=100.0, above=0.0),

@@ -14,6 +14,7 @@ TREE = {
     "vehicles.crazyflie_params": ["quad_params"],
     "vehicles.crazyfliebrushless_params": ["quad_params"],
     "vehicles.hummingbird_params": ["quad_params"],
+    "vehicles.px4_sihsim_quadx_params": ["quad_params"],
     "controllers.quadrotor_control": ["SE3Control"],
     "trajectories.hover_traj": ["HoverTraj"],
     "trajectories.circular_traj": ["ThreeDCircularTraj"],
@@ -25,6 +26,8 @@ TREE = {
     "wind.spatial_winds": ["WindTunnel"],
     "sensors.imu": ["Imu"],
     "sensors.external_mocap": ["MotionCapture"],
+    "sensors.camera": ["PinholeCamera"],
+    "sensors.range_sensors": ["TwoDRangeSensor"],
     "estimators.nullestimator": ["NullEstimator"],
     "estimators.wind_ukf": ["WindUKF"],
     "estimators.wind_ekf": ["WindEKF"],
@@ -35,6 +38,20 @@ TREE = {
     "utils.shapes": ["Quadrotor", "Cuboid"],
     "wind.dryden_winds": ["DrydenGust", "DrydenGustLP"],
 }
+
+
+def test_the_px4_parameters_are_rotorpys():
+    from rotorpy.vehicles.px4_sihsim_quadx_params import quad_params as theirs
+
+    from rotorfmu.vehicles.px4_sihsim_quadx_params import quad_params as ours
+
+    assert set(ours) == set(theirs)
+    for key, value in theirs.items():
+        if isinstance(value, dict):
+            for k in value:
+                np.testing.assert_array_equal(ours[key][k], value[k])
+        else:
+            np.testing.assert_array_equal(ours[key], value)
 
 
 @pytest.mark.parametrize("module", list(TREE))

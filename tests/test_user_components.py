@@ -208,3 +208,31 @@ def test_user_written_controller_trajectory_and_wind_agree_with_rotorpy():
     assert set(ours["control"]) == set(theirs["control"]) == {"cmd_thrust", "cmd_q", "cmd_motor_speeds", "cmd_moment"}
     np.testing.assert_allclose(ours["control"]["cmd_thrust"], theirs["control"]["cmd_thrust"], atol=1e-4)
     np.testing.assert_allclose(ours["flat"]["yaw_ddot"], theirs["flat"]["yaw_ddot"], atol=1e-12)
+
+
+def test_a_user_wind_exports_as_a_valid_fmu_that_calls_it_as_rotorpy(tmp_path):
+    import fmpy
+    from fmpy.validation import validate_fmu
+
+    from rotorfmu.frontend.export_component import export_component
+
+    path = export_component(SwirlWind(), "wind", tmp_path)
+    assert path.name == "SwirlWind.fmu" and validate_fmu(str(path)) == []
+    ports = {v.name for v in fmpy.read_model_description(str(path)).modelVariables}
+    assert {"x[1]", "x[2]", "x[3]", "wind[1]", "wind[2]", "wind[3]", "lead_time"} <= ports
+    out = fmpy.simulate_fmu(str(path), stop_time=0.05, output_interval=0.01, output=["wind[1]", "wind[2]"],
+                            start_values={"x[1]": 0.7, "lead_time": 0.01})
+    reference = SwirlWind()
+    reference.update(0.0, np.array([0.7, 0, 0]))  # RotorPy's first call
+    expected = [reference.update(0.01 * (k + 1), np.array([0.7, 0, 0])) for k in range(6)]
+    np.testing.assert_allclose(out["wind[1]"], [w[0] for w in expected], atol=1e-12)
+    np.testing.assert_allclose(out["wind[2]"], -0.28, atol=1e-12)
+
+
+def test_export_refuses_what_it_cannot_package(tmp_path):
+    from rotorfmu.frontend.export_component import export_component
+
+    with pytest.raises(UserError, match="component 'imu'"):
+        export_component(SwirlWind(), "imu", tmp_path)
+    with pytest.raises(UserError, match="has no method update"):
+        export_component(object(), "wind", tmp_path)

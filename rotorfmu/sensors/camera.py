@@ -65,7 +65,8 @@ class PinholeCamera:
                                    for k in ("width", "height"))
         self.dist_coeffs = np.asarray(intrinsics.get("dist_coeffs", np.zeros(5)), dtype=float)
         if self.dist_coeffs.shape != (5,):
-            raise UserError(f"PinholeCamera intrinsics['dist_coeffs'] has shape {self.dist_coeffs.shape}; expected (5,)")
+            raise UserError(f"PinholeCamera intrinsics['dist_coeffs'] has shape {self.dist_coeffs.shape}; "
+                            "expected (5,)")
         self.p_BC = np.asarray(extrinsics["position"], dtype=float)
         q = np.asarray(extrinsics["orientation"], dtype=float)
         if self.p_BC.shape != (3,) or q.shape != (4,) or not np.linalg.norm(q) > 0:
@@ -79,7 +80,8 @@ class PinholeCamera:
         if noise_params is not None:
             raise UserError("PinholeCamera noise_params: rotorfmu's camera has no visual noise; pass None")
         if feature_output not in ("all", "rgb", "descriptors"):
-            raise UserError(f"PinholeCamera feature_output = {feature_output!r}; expected 'all', 'rgb' or 'descriptors'")
+            raise UserError(f"PinholeCamera feature_output = {feature_output!r}; "
+                            "expected 'all', 'rgb' or 'descriptors'")
         self.feature_output = feature_output
         self.world = None
 
@@ -113,7 +115,8 @@ class PinholeCamera:
         return {"fx": self.fx, "fy": self.fy, "cx": self.cx, "cy": self.cy, "width": self.width,
                 "height": self.height, **indexed("dist_coeffs", self.dist_coeffs), **indexed("p_BC", self.p_BC),
                 **indexed("q_BC", self.q_BC), "near_plane": self.near_plane, "num_features": len(features),
-                **indexed_matrix("features", [tuple(f) for f in features] + [(0.0,) * 3] * (MAX_FEATURES - len(features))),
+                **indexed_matrix("features", [tuple(f) for f in features]
+                                 + [(0.0,) * 3] * (MAX_FEATURES - len(features))),
                 "num_blocks": len(blocks),
                 **indexed_matrix("block_extents", blocks + [(0.0,) * 6] * (MAX_BLOCKS - len(blocks)))}
 
