@@ -266,7 +266,8 @@ class Environment:
                 sensor.bind_world(self.world)
             values[sensor.sensor.name] = dict(sensor.fmu_parameters())
         for component, s in zip(seeded, seeds):
-            values[component]["seed"] = s
+            if component not in users:  # a user-written wind has no seed
+                values[component]["seed"] = s
         return values
 
     def _native_fmus(self, layout, values):
@@ -315,15 +316,35 @@ class Environment:
         return [ComponentDescription(name, script, dict(values.get(name, {})))
                 for name, script in self.layout(use_mocap).scripts().items()]
 
-    def system_structure(self, t_final=10, use_mocap=False, seed=None):
+    def system_structure(self, t_final=10, use_mocap=False, seed=None, fmus=None):
         """This environment's system as an SSP structure with inline parameter bindings.
 
         Write it with :func:`rotorfmu.cosim.ssd.write_ssd` or pack it with
         :func:`rotorfmu.cosim.archive.pack`; ``rotorfmu simulate`` runs it. The wiring is
         :data:`rotorfmu.systems.quadrotor.RULES` over :meth:`component_descriptions`.
+
+        Parameters
+        ----------
+        fmus : dict, optional
+            ``{component: FMU path}`` in place of rotorfmu's FMUs; a user-written component
+            needs one (:func:`rotorfmu.frontend.export_component.export_component`).
+
+        Raises
+        ------
+        UserError
+            If a user-written component has no FMU in ``fmus``.
         """
-        return _structure(self.layout(use_mocap), sim_rate=self.sim_rate, t_final=t_final,
-                          values=self.parameter_values(seed))
+        from .frontend.system import fmu_paths
+
+        fmus = dict(fmus or {})
+        missing = [name for name in self.user_components() if name not in fmus]
+        if missing:
+            raise UserError(f"Environment.system_structure: the {', '.join(missing)} is user-written; export it "
+                            "with rotorfmu.frontend.export_component.export_component and pass fmus={name: path}")
+        layout = self.layout(use_mocap)
+        paths = {**fmu_paths(layout.components, layout), **fmus}
+        return _structure(layout, sim_rate=self.sim_rate, t_final=t_final, values=self.parameter_values(seed),
+                          fmus=paths)
 
     # ------------------------------------------------------------------ running
 

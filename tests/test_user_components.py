@@ -236,3 +236,29 @@ def test_export_refuses_what_it_cannot_package(tmp_path):
         export_component(SwirlWind(), "imu", tmp_path)
     with pytest.raises(UserError, match="has no method update"):
         export_component(object(), "wind", tmp_path)
+
+
+def test_a_system_with_an_exported_user_wind_replays_the_environment(tmp_path):
+    from rotorfmu.controllers.quadrotor_control import SE3Control
+    from rotorfmu.cosim.archive import pack
+    from rotorfmu.cosim.master import simulate
+    from rotorfmu.environments import Environment
+    from rotorfmu.frontend.export_component import export_component
+    from rotorfmu.trajectories.circular_traj import ThreeDCircularTraj
+    from rotorfmu.vehicles.crazyflie_params import quad_params
+    from rotorfmu.vehicles.multirotor import Multirotor
+
+    def env():
+        return Environment(vehicle=Multirotor(quad_params), controller=SE3Control(quad_params),
+                           trajectory=ThreeDCircularTraj(), wind_profile=SwirlWind())
+
+    results = env().run(t_final=1, seed=5, time_grid="exact")
+    with pytest.raises(UserError, match="wind is user-written; export it"):
+        env().system_structure(t_final=1, seed=5)
+    wind_fmu = export_component(SwirlWind(), "wind", tmp_path)
+    archive = pack(env().system_structure(t_final=1, seed=5, fmus={"wind": wind_fmu}), tmp_path / "flight.ssp")
+    replay = simulate(archive)
+    assert len(replay) == 101
+    for i in range(3):
+        np.testing.assert_allclose(replay[f"vehicle.x[{i + 1}]"], results["state"]["x"][:, i], rtol=0, atol=1e-12)
+        np.testing.assert_allclose(replay[f"wind.wind[{i + 1}]"], results["state"]["wind"][:, i], atol=1e-12)
