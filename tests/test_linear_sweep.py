@@ -49,3 +49,11 @@ def test_plot_has_a_legend(table, tmp_path):
     legend = fig.axes[0].get_legend()
     assert legend is not None and any("vz" in t.get_text() for t in legend.get_texts())
     fig.savefig(tmp_path / "sweep.png")
+
+
+def test_direction_and_wind_set_the_trim():
+    sideways = sweep("hummingbird", [4.0], direction=(0.0, 2.0, 0.0))
+    assert sideways.roll_deg.iloc[0] < -1.0 and abs(sideways.pitch_deg.iloc[0]) < 1e-6   # leaning into +y
+    headwind = sweep("hummingbird", [0.0], wind=(-4.0, 0.0, 0.0))
+    forward = sweep("hummingbird", [4.0])
+    np.testing.assert_allclose(np.sort(headwind.real), np.sort(forward.real), atol=1e-9)  # airspeed is what counts

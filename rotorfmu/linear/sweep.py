@@ -67,7 +67,7 @@ def sweep(vehicle, speeds, wind=(0.0, 0.0, 0.0), direction=(1.0, 0.0, 0.0), *, y
         ``track`` (integer, the same mode at every speed), ``mode`` (the track's label
         at the first speed), ``label`` (at this speed), ``real``, ``imag`` (rad/s),
         ``natural_frequency`` (rad/s), ``damping`` (NaN for an integrator),
-        ``time_constant`` (s, inf for an integrator), ``pitch_deg`` and ``mean_rotor_speed``
+        ``time_constant`` (s, inf for an integrator), ``roll_deg``, ``pitch_deg`` and ``mean_rotor_speed``
         of the trim. Speeds without a trim are left out with a warning.
 
     Examples
@@ -110,7 +110,8 @@ def sweep(vehicle, speeds, wind=(0.0, 0.0, 0.0), direction=(1.0, 0.0, 0.0), *, y
                          "natural_frequency": 0.0 if integrator else float(wn),
                          "damping": math.nan if integrator else float(-s.real / wn),
                          "time_constant": math.inf if integrator or s.real == 0 else float(-1.0 / s.real),
-                         "pitch_deg": math.degrees(op.pitch), "mean_rotor_speed": float(np.mean(op.rotor_speeds))})
+                         "roll_deg": math.degrees(op.roll), "pitch_deg": math.degrees(op.pitch),
+                         "mean_rotor_speed": float(np.mean(op.rotor_speeds))})
     if skipped:
         warnings.warn(f"sweep: no trim at {len(skipped)} speed(s) {[s for s, _ in skipped]} m/s, left out; "
                       f"first: {skipped[0][1]}", stacklevel=2)
