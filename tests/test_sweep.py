@@ -128,3 +128,17 @@ def test_ctrl_c_or_sigterm_keeps_the_finished_runs(signum, code, tmp_path):
     frame = pd.read_csv(tmp_path / "int.csv")
     assert 2 <= len(frame) < 8 and set(frame["status"]) == {"ok"}
     assert f"after {len(frame)} of 8" in last
+
+
+def test_a_scheduler_without_workers_is_one_line_and_exit_2(capsys, tmp_path, monkeypatch):
+    import logging
+
+    monkeypatch.chdir(tmp_path)
+    from dask.distributed import LocalCluster
+
+    with LocalCluster(n_workers=0, processes=True, dashboard_address=":0", silence_logs=logging.CRITICAL) as cluster:
+        code = main(["sweep", str(SSD), "--vary", "vehicle.mass=0.03:0.04:2", "--scheduler",
+                     cluster.scheduler_address, "--timeout", "1", "--no-progress"])
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and len(lines) == 1 and "has no workers (none joined within 1 s)" in lines[0], lines
+    assert not list(tmp_path.iterdir())
