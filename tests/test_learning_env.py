@@ -70,6 +70,27 @@ def test_random_starts_follow_rotorpys_reset_options(env):
         env.reset(options={"initial_states": "sideways"})
 
 
+def test_random_vehicle_parameters_reach_the_fmus():
+    """RotorPy's params='random': the drawn mass and k_eta hover with the thrust that hovers them, not the nominal."""
+    # a random start within 0 m: level, at rest, the rotors at the drawn vehicle's hover speed
+    env = QuadrotorEnv(control_mode="cmd_ctbr", reset_options={"params": "random", "pos_bound": 0})
+    env.reset(seed=11)
+    drawn = dict(env.quad_params)
+    assert 0.027 <= drawn["mass"] <= 0.033 and 2.1e-8 <= drawn["k_eta"] <= 2.5e-8
+    assert drawn["mass"] != crazyflie["mass"] and env.max_thrust == drawn["k_eta"] * drawn["rotor_speed_max"] ** 2
+    hover = 2 * (drawn["mass"] * 9.81 - 4 * env.min_thrust) / (4 * env.max_thrust - 4 * env.min_thrust) - 1
+    for _ in range(100):
+        observation, *_ = env.step(np.array([hover, 0, 0, 0], dtype=np.float32))
+    assert np.max(np.abs(observation[:6])) < 1e-6  # 1 s of hover: the FMUs fly the drawn vehicle
+    env.reset(seed=11)
+    assert all(env.quad_params[k] == drawn[k] for k in ("mass", "k_eta")) and len(env._saved) == 1
+    env.reset(seed=12)
+    assert env.quad_params["mass"] != drawn["mass"] and len(env._saved) == 2
+    with pytest.raises(UserError, match="unknown parameter 'wingspan'"):
+        env.reset(options={"params": "random", "randomization_ranges": {"wingspan": [1, 2]}})
+    env.close()
+
+
 def test_a_2_process_async_vector_env_steps_like_the_single_env():
     def make():
         return QuadrotorEnv(control_mode="cmd_ctbr", max_time=1.0)

@@ -2,9 +2,10 @@
 
 :class:`QuadrotorEnv` is a ``gymnasium.Env`` with RotorPy's arguments, spaces, action
 scaling, rewards and ends; the modules mirror RotorPy's names
-(:mod:`.quadrotor_environments`, :mod:`.quadrotor_reward_functions`).
+(:mod:`.quadrotor_environments`, :mod:`.quadrotor_reward_functions`, :mod:`.learning_utils`).
 """
 
+from .learning_utils import crazyflie_randomizations, randomized_params
 from .quadrotor_environments import (
                                          DEFAULT_RESET_OPTIONS,
                                          QuadrotorEnv,
@@ -17,5 +18,5 @@ from .quadrotor_reward_functions import (
                                          vec_hover_reward_positive,
 )
 
-__all__ = ["DEFAULT_RESET_OPTIONS", "QuadrotorEnv", "hover_reward", "hover_reward_positive", "make_default_env",
-           "vec_hover_reward", "vec_hover_reward_positive"]
+__all__ = ["DEFAULT_RESET_OPTIONS", "QuadrotorEnv", "crazyflie_randomizations", "hover_reward", "hover_reward_positive",
+           "make_default_env", "randomized_params", "vec_hover_reward", "vec_hover_reward_positive"]

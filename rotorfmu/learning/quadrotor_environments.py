@@ -33,7 +33,10 @@ world's bounds (default world: +-4 m, RotorPy's) - or the state is not finite;
 instantiating the FMUs again: the system is saved once right after initialisation.
 RotorPy's ``reset_options``: ``initial_states`` ``'random'`` (position uniform in
 +-``pos_bound``, velocity uniform in +-``vel_bound``, level, at rest, rotors at the
-hover speed), ``'deterministic'`` (the ``initial_state`` argument) or a state dict.
+hover speed), ``'deterministic'`` (the ``initial_state`` argument) or a state dict;
+``params`` ``'fixed'`` or ``'random'`` (RotorPy's domain randomisation over
+``randomization_ranges``, :mod:`.learning_utils`; the action scaling follows the drawn
+vehicle, and each drawn vehicle is a new saved system).
 The dynamics do not depend on where the vehicle is (no ground, wind not spatial), so
 a start elsewhere is the saved state translated: the position offset is added to
 what the FMUs report. A start with another velocity, attitude, body rate or rotor
@@ -59,10 +62,12 @@ from gymnasium import spaces
 from ..errors import UserError
 from ..frontend.vehicle import Multirotor, rotor_positions
 from ..vehicles import crazyflie
+from .learning_utils import crazyflie_randomizations, randomized_params
 from .quadrotor_reward_functions import hover_reward
 from .system import command_inputs, learning_system, recorded
 
-DEFAULT_RESET_OPTIONS = {"initial_states": "random", "pos_bound": 2, "vel_bound": 0, "params": "fixed"}
+DEFAULT_RESET_OPTIONS = {"initial_states": "random", "pos_bound": 2, "vel_bound": 0, "params": "fixed",
+                         "randomization_ranges": crazyflie_randomizations}
 CONTROL_MODES = ("cmd_motor_speeds", "cmd_motor_thrusts", "cmd_ctbr", "cmd_ctbm", "cmd_vel", "cmd_ctatt")
 MAX_BODY_RATES = np.array([7.0, 7.0, 3.0])  # rad/s, RotorPy's hand-picked limits
 MAX_VELOCITY = 2.0  # m/s per axis (RotorPy's 4 / sqrt(4))
@@ -148,20 +153,12 @@ class QuadrotorEnv(gym.Env):
         self._translatable = not isinstance(self.wind_profile, WindTunnel)
 
         self.vehicle = Multirotor(quad_params, control_abstraction=control_mode, aero=self.aero)
-        self.quad_params = p = self.vehicle.quad_params
+        self.nominal_params = self.vehicle.quad_params
         self.num_rotors = n = self.vehicle.num_rotors
-        self.hover_speed = math.sqrt(p["mass"] * 9.81 / (n * p["k_eta"]))
+        self._use_params(self.nominal_params)
         if initial_state is None:
             initial_state = self._hover([0.0, 0.0, 0.0])
         self.initial_state = self._checked(initial_state)
-
-        # RotorPy's action scaling
-        self.rotor_speed_min, self.rotor_speed_max = float(p["rotor_speed_min"]), float(p["rotor_speed_max"])
-        self.min_thrust = p["k_eta"] * self.rotor_speed_min ** 2
-        self.max_thrust = p["k_eta"] * self.rotor_speed_max ** 2
-        r1 = rotor_positions(p)[0]
-        self.max_moment = np.array([self.max_thrust * abs(r1[1]), self.max_thrust * abs(r1[0]),
-                                    p["k_m"] * self.rotor_speed_max ** 2])
 
         self.observation_space = spaces.Box(low=-np.inf, high=np.inf, shape=(13,), dtype=np.float32)
         self.action_space = spaces.Box(low=-1, high=1, shape=(3 if control_mode == "cmd_vel" else 4,),
@@ -181,6 +178,17 @@ class QuadrotorEnv(gym.Env):
         self.fig = self.ax = self._drawing = None
 
     # ------------------------------------------------------------------ set-up
+
+    def _use_params(self, p):
+        """Make ``p`` the vehicle of the coming episode: RotorPy's action scaling follows it."""
+        self.quad_params = p
+        self.hover_speed = math.sqrt(p["mass"] * 9.81 / (self.num_rotors * p["k_eta"]))
+        self.rotor_speed_min, self.rotor_speed_max = float(p["rotor_speed_min"]), float(p["rotor_speed_max"])
+        self.min_thrust = p["k_eta"] * self.rotor_speed_min ** 2
+        self.max_thrust = p["k_eta"] * self.rotor_speed_max ** 2
+        r1 = rotor_positions(p)[0]
+        self.max_moment = np.array([self.max_thrust * abs(r1[1]), self.max_thrust * abs(r1[0]),
+                                    p["k_m"] * self.rotor_speed_max ** 2])
 
     def _checked(self, state):
         """``state`` as arrays, checked as :class:`~rotorfmu.Multirotor` checks an initial state."""
@@ -220,7 +228,9 @@ class QuadrotorEnv(gym.Env):
 
         offset = state["x"] if self._translatable else np.zeros(3)
         base = dict(state, x=state["x"] - offset)
-        key = tuple(np.concatenate([base[k] for k, _ in STATE_KEYS] + [base["rotor_speeds"]]).round(15))
+        drawn = [float(self.quad_params[k]) for k in ("mass", "k_eta", "k_m", "Ixx", "Iyy", "Izz", "tau_m",
+                                                       "motor_noise_std")]
+        key = tuple(np.concatenate([base[k] for k, _ in STATE_KEYS] + [base["rotor_speeds"], drawn]).round(15))
         entry = self._saved.get(key)
         if entry is None:
             master = Master(self._system, parameters=self._parameters(base), record=recorded(self.num_rotors))
@@ -244,6 +254,7 @@ class QuadrotorEnv(gym.Env):
         """
         super().reset(seed=seed)
         options = {**self.reset_options, **(options or {})}
+        self._use_params(self._params_of(options))
         state = self._initial_of(options)
         (master, saved, row), self._offset = self._start(state)
         master.restore_state(saved)
@@ -253,6 +264,19 @@ class QuadrotorEnv(gym.Env):
         if self.render_mode is not None:
             self.render()
         return self._observation(), {"t": 0.0}
+
+    def _params_of(self, options):
+        kind = options.get("params", "fixed")
+        if kind == "fixed":
+            return self.nominal_params
+        if kind != "random":
+            raise UserError(f"QuadrotorEnv reset: params {kind!r}: expected 'fixed' or 'random'")
+        try:
+            params = randomized_params(self.nominal_params, options.get("randomization_ranges",
+                                                                        crazyflie_randomizations), self.np_random)
+        except ValueError as error:
+            raise UserError(f"QuadrotorEnv reset: {error}") from None
+        return Multirotor(params).quad_params  # checked as any vehicle's
 
     def _initial_of(self, options):
         kind = options.get("initial_states", "random")
