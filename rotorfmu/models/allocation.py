@@ -3,7 +3,7 @@
 All n rotors thrust along body z. Rotor i sits at r_i = (r_ix, r_iy, r_iz) in the body
 frame, spins in direction d_i = +1 or -1, and makes a thrust f_i. Its yaw reaction
 moment is d_i k_m w_i^2 = d_i (k_m / k_eta) f_i. The collective thrust T and the body
-moment M = (Mx, My, Mz) are then linear in f = (f_1, ..., f_n):
+moment M = (Mx, My, Mz) are then linear in f = (f_1, ..., f_n)::
 
     [ T  ]   [    1        1     ...     1    ]   [ f_1 ]
     [ Mx ] = [   r_1y     r_2y   ...    r_ny  ]   [ f_2 ]
@@ -23,7 +23,7 @@ The allocation TM_to_f = A maps a wanted (T, M) back to rotor thrusts:
   wrench (a tricopter of co-planar rotors, for instance, has no independent yaw).
 
 Everything here is pure Python on floats: the matrices are computed once per
-parameter set. Applying A (:func:`allocate`) is only + and *, so it works on casadi
+parameter set. Applying A (:func:`allocate`) is only ``+`` and ``*``, so it works on casadi
 symbols too. Linear systems are solved by Gaussian elimination with partial pivoting
 (:func:`.linalg.solve`), so no numpy is needed inside an FMU.
 """
@@ -86,7 +86,7 @@ def TM_to_f(rotor_positions, rotor_directions, k_eta, k_m):
 def allocate(A, thrust, moment):
     """Rotor thrusts f = A (T, M) for a collective thrust T and a body moment M.
 
-    Works on floats and casadi symbols (only + and *).
+    Works on floats and casadi symbols (only ``+`` and ``*``).
     """
     tm = (thrust, moment[0], moment[1], moment[2])
     return tuple(row[0] * tm[0] + row[1] * tm[1] + row[2] * tm[2] + row[3] * tm[3] for row in A)
