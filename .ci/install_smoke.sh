@@ -13,7 +13,7 @@ root="$(cd "$(dirname "$0")/.." && pwd)"
 work="$(mktemp -d "${TMPDIR:-/tmp}/rotorfmu-install.XXXXXX")"
 trap 'rm -rf "$work"' EXIT
 
-python -m pip install --quiet build
+python -m pip install --quiet build >"$work/pip.log" 2>&1 || { cat "$work/pip.log"; exit 1; }
 # python -m build makes the sdist first and the wheel from that sdist.
 python -m build --outdir "$work/dist" "$root" >"$work/build.log" 2>&1 || { cat "$work/build.log"; exit 1; }
 case "$kind" in

@@ -12,15 +12,15 @@ vehicle is the FMU system of :mod:`rotorfmu.learning.system`, run by
 **Action** (``Box(-1, 1, (4,), float32)``, ``(3,)`` for ``cmd_vel``), scaled as RotorPy
 scales it (clipped to the range), with T_min/max = n k_eta omega_min/max^2:
 
-=================== =====================================================================
-``cmd_motor_speeds`` rotor speeds in [rotor_speed_min, rotor_speed_max]
+===================== =====================================================================
+``cmd_motor_speeds``  rotor speeds in [rotor_speed_min, rotor_speed_max]
 ``cmd_motor_thrusts`` rotor thrusts in [k_eta omega_min^2, k_eta omega_max^2]
-``cmd_ctbm``         thrust in [T_min, T_max]; moments within +-(f_max |r1_y|, f_max |r1_x|,
-                     k_m omega_max^2)
-``cmd_ctbr``         thrust in [T_min, T_max]; body rates within +-(7, 7, 3) rad/s
-``cmd_ctatt``        thrust in [T_min, T_max]; attitude from xyz Euler angles in +-pi
-``cmd_vel``          world velocity within +-2 m/s per axis
-=================== =====================================================================
+``cmd_ctbm``          thrust in [T_min, T_max]; moments within +-(f_max |r1_y|, f_max |r1_x|,
+                      k_m omega_max^2)
+``cmd_ctbr``          thrust in [T_min, T_max]; body rates within +-(7, 7, 3) rad/s
+``cmd_ctatt``         thrust in [T_min, T_max]; attitude from xyz Euler angles in +-pi
+``cmd_vel``           world velocity within +-2 m/s per axis
+===================== =====================================================================
 
 **Reward**: ``reward_fn(observation, action)``, default RotorPy's :func:`hover_reward`.
 
