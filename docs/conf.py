@@ -59,13 +59,20 @@ autodoc_typehints = "none"
 numpydoc_show_class_members = False
 numpydoc_class_members_toctree = False
 
+# Literal blocks in docstrings are equations and tables in plain text, not Python.
+highlight_language = "text"
+
 html_theme = "furo"
 html_title = f"rotorfmu {release}"
 
 
-# The docstrings write norms and absolute values as in the papers, |v|; reStructuredText
-# would read |v| as a substitution. Escape such pairs in prose, leaving inline literals,
-# roles, tables, literal blocks (after "::") and directives as they are.
+# The docstrings are written to read as plain text: equations as indented blocks after a
+# paragraph, norms and absolute values as |v|. reStructuredText would reflow those blocks
+# as quotes and read |v| as a substitution, so before numpydoc sees a docstring: a block
+# indented deeper than the paragraph before it (after a blank line) becomes a literal
+# block (the paragraph ends in "::", which renders as ":" or as nothing), and |...|
+# pairs in prose are escaped (inline literals, roles, tables, literal blocks and
+# directives are left as they are).
 _LITERAL = re.compile(r"(``.*?``|`[^`]*`)")
 _TABLE_OR_LINE_BLOCK = re.compile(r"\s*(\| |\|$|\+[-=])")
 _BARS = re.compile(r"(?<![\\|])\|(?=\S)([^|]*?\S)\|(?!\|)")
@@ -75,19 +82,29 @@ def _indent(line):
     return len(line) - len(line.lstrip())
 
 
-def _escape_bars(app, what, name, obj, options, lines):
+def _opens_indented_block(lines, i):
+    following = [line for line in lines[i + 1:i + 3]]
+    return (len(following) == 2 and not following[0].strip() and following[1].strip()
+            and _indent(following[1]) > _indent(lines[i]))
+
+
+def _plain_text_to_rst(app, what, name, obj, options, lines):
     block = None  # indentation of the line that opened a literal block or directive
     for i, line in enumerate(lines):
         if block is not None:
             if not line.strip() or _indent(line) > block:
                 continue
             block = None
-        if line.rstrip().endswith("::") or line.lstrip().startswith(".. "):
-            block = _indent(line)
+        stripped = line.rstrip()
+        if (stripped and not stripped.endswith("::") and not line.lstrip().startswith(".. ")
+                and not _TABLE_OR_LINE_BLOCK.match(line) and _opens_indented_block(lines, i)):
+            line = lines[i] = stripped + (":" if stripped.endswith(":") else " ::")
         if "|" in line and not _TABLE_OR_LINE_BLOCK.match(line):
             parts = _LITERAL.split(line)
             lines[i] = "".join(part if k % 2 else _BARS.sub(r"\\|\1\\|", part) for k, part in enumerate(parts))
+        if line.rstrip().endswith("::") or line.lstrip().startswith(".. "):
+            block = _indent(line)
 
 
 def setup(app):
-    app.connect("autodoc-process-docstring", _escape_bars, priority=400)
+    app.connect("autodoc-process-docstring", _plain_text_to_rst, priority=400)

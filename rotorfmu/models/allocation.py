@@ -3,7 +3,7 @@
 All n rotors thrust along body z. Rotor i sits at r_i = (r_ix, r_iy, r_iz) in the body
 frame, spins in direction d_i = +1 or -1, and makes a thrust f_i. Its yaw reaction
 moment is d_i k_m w_i^2 = d_i (k_m / k_eta) f_i. The collective thrust T and the body
-moment M = (Mx, My, Mz) are then linear in f = (f_1, ..., f_n)::
+moment M = (Mx, My, Mz) are then linear in f = (f_1, ..., f_n):
 
     [ T  ]   [    1        1     ...     1    ]   [ f_1 ]
     [ Mx ] = [   r_1y     r_2y   ...    r_ny  ]   [ f_2 ]

@@ -4,7 +4,7 @@ A RotorPy ``Multirotor`` accepts a controller's command at one of seven levels
 (``control_abstraction``) and turns it into commanded rotor speeds with its own
 low-level laws (RotorPy 3.0.0, ``Multirotor.get_cmd_motor_speeds``). With the state
 (v, q, w) - world velocity, attitude quaternion (qx, qy, qz, qw) body to world, body
-rates - and R = R(q), J the inertia, m the mass, g e3 = (0, 0, g)::
+rates - and R = R(q), J the inertia, m the mass, g e3 = (0, 0, g):
 
     cmd_motor_speeds    w_c = cmd_motor_speeds                       (passed through)
     cmd_motor_thrusts   w_c = sgn(f) sqrt(|f| / k_eta),   f = cmd_motor_thrusts

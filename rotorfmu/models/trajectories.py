@@ -31,7 +31,7 @@ Hover (``HoverTraj``)
     With ``yaw_bool``: psi = pi/4 sin pi t, psi' = pi^2/4 cos pi t,
     psi'' = -pi^3/4 sin pi t. (RotorPy returns pi^3/4 cos pi t for psi''.)
 
-Constant speed (``ConstantSpeed``), along axis e_k from p1::
+Constant speed (``ConstantSpeed``), along axis e_k from p1:
 
     x = p1 + s t e_k, x_dot = s e_k       for t <= T = dist / s
     x = p2 = p1 + s T e_k, x_dot = 0      after (a velocity step; RotorPy's

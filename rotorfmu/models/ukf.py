@@ -1,7 +1,7 @@
 """The unscented Kalman filter (Julier and Uhlmann; Wan and van der Merwe's scaled sigma points).
 
 State mean m (n) and covariance P (n x n), process y = f(m), measurement z = h(m),
-additive noise covariances Q and R. With lambda = alpha^2 (n + kappa) - n::
+additive noise covariances Q and R. With lambda = alpha^2 (n + kappa) - n:
 
     sigma points   X_0 = m,  X_i = m + [sqrt((n + lambda) P)]_i,  X_{n+i} = m - [...]_i
     weights        W_0^m = lambda / (n + lambda),  W_0^c = W_0^m + 1 - alpha^2 + beta,

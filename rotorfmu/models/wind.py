@@ -3,7 +3,7 @@
 Every profile gives the wind velocity in the world frame (m/s) at a time t (s) and,
 for the spatial one, a position x (m).
 
-Deterministic profiles (RotorPy 3.0.0, ``rotorpy/wind``)::
+Deterministic profiles (RotorPy 3.0.0, ``rotorpy/wind``):
 
     none        w = 0
     constant    w = (w_x, w_y, w_z)

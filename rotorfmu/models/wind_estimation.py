@@ -83,7 +83,7 @@ def step_averaged_speeds(rotor_speeds, rotor_speeds_dot, tau_m, h):
 class HeldInputForce:
     """F_B(v_B) / m for body rates and rotor speeds held: body_wrench's force, regrouped.
 
-    With c_i = w x r_i, S = sum omega_i and n rotors::
+    With c_i = w x r_i, S = sum omega_i and n rotors:
 
         F_x / m = -k_d (S v_x + sum omega_i c_ix) / m - |v_B| c_Dx v_x / m
         F_y / m = -k_d (S v_y + sum omega_i c_iy) / m - |v_B| c_Dy v_y / m
