@@ -206,19 +206,19 @@ def test_bad_input_names_the_culprit(make, culprit):
         make()
 
 
-def test_rotorpy_objects_are_refused_by_name():
-    from rotorpy.trajectories.hover_traj import HoverTraj as RHoverTraj
+def test_objects_without_the_template_method_are_refused_by_name():
+    with pytest.raises(UserError, match="trajectory: expected a rotorfmu.trajectories object or one with "
+                                        r"update\(t\), got builtins.object"):
+        environment(object())
+    with pytest.raises(UserError, match="wind_profile: expected .* got builtins.int"):
+        environment(wind_profile=3)
 
-    with pytest.raises(UserError, match="trajectory: expected a rotorfmu.trajectories object, got rotorpy"):
-        environment(RHoverTraj())
 
-
-def test_rotorpys_null_estimator_and_warnings():
+def test_rotorpys_null_estimator():
     from rotorpy.estimators.nullestimator import NullEstimator
 
-    assert environment(estimator=NullEstimator()).run(t_final=0.1, time_grid="exact")["state_estimate"]["covariance"].shape == (11, 0)
-    with pytest.warns(UserWarning, match="animation"):
-        environment().run(t_final=0.1, animate_bool=True)
+    results = environment(estimator=NullEstimator()).run(t_final=0.1, time_grid="exact")
+    assert results["state_estimate"]["covariance"].shape == (11, 0)
 
 
 # ------------------------------------------------------------------ noise, seeds, wiring

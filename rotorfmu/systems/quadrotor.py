@@ -38,7 +38,7 @@ MOCAP_DEFAULTS = {"pos_noise_density": 0.0005, "vel_noise_density": 0.0010, "att
                   "rate_noise_density": 0.0005}
 
 RULES = (
-    Rule("trajectory", "controller", FLAT_OUTPUTS, target_name="flat_{}"),
+    Rule("trajectory", "controller", FLAT_OUTPUTS, target_name="flat_{}", unless=("state_feedback",)),
     Rule("vehicle", "controller", STATE, unless=("mocap_feedback",)),
     Rule("mocap", "controller", STATE, source_name="{}_measured", when=("mocap_feedback",)),
     Rule("controller", "abstraction", COMMANDS),
@@ -68,6 +68,7 @@ class Layout:
     use_mocap: bool
     estimator: str = ""
     sensors: tuple = DEFAULT_SENSORS
+    controller: str = SCRIPTS["controller"]  # or "linear_controller": a state feedback about a trim
 
     @property
     def components(self):
@@ -84,6 +85,7 @@ class Layout:
     def scripts(self):
         """``{component: FMU script}``."""
         extra = {s.name: s.fmu for s in self.sensors}
+        extra["controller"] = self.controller
         return {c: extra.get(c) or SCRIPTS[c] for c in self.components}
 
 
@@ -93,6 +95,8 @@ def _flags(layout):
         flags.add("mocap_feedback")
     if layout.estimator == "mocap":
         flags.add("estimator_mocap")
+    if layout.controller != SCRIPTS["controller"]:
+        flags.add("state_feedback")  # the controller follows its trim, not the trajectory
     return flags
 
 
@@ -112,7 +116,8 @@ def _records(layout):
     out.append((("control", "cmd_motor_speeds"), "controller", "cmd_motor_speeds"))
     out.append((("state", "wind"), "wind", "wind"))
     out.append((("state", "rotor_speeds"), "motors", "rotor_speeds"))
-    out += [(("control", b), "controller", b) for b in COMMANDS.bases[1:]]
+    commanded = ports(layout.scripts()["controller"])
+    out += [(("control", b), "controller", b) for b in COMMANDS.bases[1:] if commanded.has(b, "output")]
     out += [(("flat", b), "trajectory", b) for b in FLAT_OUTPUTS]
     for sensor in layout.sensors:
         out += [(sensor.destination(b), sensor.name, b) for b in ports(sensor.fmu).bases("output")]
@@ -182,11 +187,13 @@ def structure(layout, *, sim_rate=100.0, t_final=10.0, values=None, fmus=None):
 _SYSTEMS = {}
 
 
-def cached_system(layout, sim_rate, t_final):
+def cached_system(layout, sim_rate, t_final, fmus=None):
     """The loaded :class:`~rotorfmu.cosim.system.System` of ``layout`` with the given step and stop time.
 
     The SSD is written once into ``<cache>/environment/<hash of its text>/system.ssd``
-    and loaded once per process and layout.
+    and loaded once per process and layout. ``fmus`` (``{component: FMU path}``, e.g. the
+    native twins of :func:`rotorfmu.native.coverage.native_fmus`) replaces the default
+    FMUs of those components.
     """
     from lxml import etree
 
@@ -196,9 +203,11 @@ def cached_system(layout, sim_rate, t_final):
 
     # FMUs rebuilt while the process runs are not picked up: pythonfmu FMUs of one process
     # share sys.modules, so mixing FMUs built from different sources is unsafe.
-    system = _SYSTEMS.get(layout)
+    key = (layout, tuple(sorted((c, str(p)) for c, p in fmus.items()))) if fmus else layout
+    system = _SYSTEMS.get(key)
     if system is None:
-        text = etree.tostring(to_element(structure(layout)), xml_declaration=True, encoding="UTF-8",
+        paths = {**fmu_paths(layout.components, layout), **fmus} if fmus else None
+        text = etree.tostring(to_element(structure(layout, fmus=paths)), xml_declaration=True, encoding="UTF-8",
                               pretty_print=True)
         path = cache_root() / "environment" / hashlib.sha256(text).hexdigest()[:20] / "system.ssd"
         if not path.is_file():
@@ -206,5 +215,5 @@ def cached_system(layout, sim_rate, t_final):
             partial = path.with_name(f".system.{os.getpid()}.partial")
             partial.write_bytes(text)
             partial.replace(path)
-        system = _SYSTEMS[layout] = load_system(path, step_size=0.01, stop_time=10.0)
+        system = _SYSTEMS[key] = load_system(path, step_size=0.01, stop_time=10.0)
     return replace(system, step_size=1.0 / float(sim_rate), stop_time=float(t_final))
