@@ -52,8 +52,8 @@ def test_references_point_at_files_of_this_repository():
             if text[match.end():match.end() + 1] in "*<{" or "RotorPy's" in text[max(0, match.start() - 12):
                                                                                    match.start()]:
                 continue  # a pattern (fmus/*.py, ssp/vehicles/<name>.ssv) or one of RotorPy's files
-            if reference.startswith("fmus/build"):
-                continue  # what rotorfmu build writes
+            if reference.startswith(("fmus/build", "docs/_build")):
+                continue  # what rotorfmu build and sphinx-build write
             if not (ROOT / reference).exists() and reference not in EXAMPLES:
                 missing.append(f"{document.relative_to(ROOT)}: {reference}")
     assert not missing, "references to files that are not in the repository:\n" + "\n".join(missing)
