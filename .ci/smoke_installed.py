@@ -2,7 +2,8 @@
 
 Checks that the rotorfmu imported is the installed one (not a checkout), then runs the
 command line (``--version``, ``build``, ``simulate`` of the default system, ``pack``,
-``linearize``, ``montecarlo`` with two trials) and the RotorPy-style ``Environment``.
+``linearize``, ``montecarlo`` with two trials), a native FMU built from the shipped C
+sources, and the RotorPy-style ``Environment``.
 Prints one line per check and a summary (worded so that it is not read as the test
 suite's closing line); exits non-zero on any failure.
 """
@@ -59,6 +60,15 @@ def build():
 
     built = sorted(p.stem for p in default_out_dir().glob("*.fmu"))
     assert built == sorted(fmu_scripts()), f"built {built}, expected {sorted(fmu_scripts())}"
+
+
+@check
+def native_fmu():
+    from rotorfmu.cosim.provision import build_on_demand
+    from rotorfmu.paths import shipped_fmu_dir
+
+    built = build_on_demand(shipped_fmu_dir() / "native" / "Motors.fmu")
+    assert built.is_file() and "site-packages" not in built.parts, built
 
 
 @check

@@ -5,6 +5,7 @@ empty folder); these tests check, in the checkout, what that relies on.
 """
 
 import glob
+import os
 import subprocess
 import sys
 from importlib.metadata import version
@@ -37,13 +38,33 @@ def test_systems_dir_is_the_repositorys_ssp():
     assert shipped_fmu_dir() == (REPO / "fmus" / "build").resolve()
 
 
-def test_package_data_ships_every_file_under_ssp():
-    patterns = PYPROJECT["tool"]["setuptools"]["package-data"]["rotorfmu"]
-    package = REPO / "rotorfmu"
-    shipped = {Path(p) for pattern in patterns if pattern.startswith("ssp/")
-               for p in glob.glob(pattern, root_dir=package, recursive=True)}
-    present = {p.relative_to(package) for p in (package / "ssp").rglob("*") if p.is_file()}
-    assert present and present == shipped, sorted(map(str, present ^ shipped))
+def _shipped_data():
+    """The files under rotorfmu/ that the package-data patterns select (as setuptools globs them)."""
+    shipped = set()
+    for package, patterns in PYPROJECT["tool"]["setuptools"]["package-data"].items():
+        folders = [REPO / "rotorfmu"] if package == "*" else [REPO / package.replace(".", "/")]
+        if package == "*":
+            folders = sorted({p.parent for p in (REPO / "rotorfmu").rglob("__init__.py")})
+        for folder in folders:
+            for pattern in patterns:
+                shipped |= {(folder / p).relative_to(REPO) for p in glob.glob(pattern, root_dir=folder, recursive=True)}
+    return shipped
+
+
+def test_package_data_ships_every_data_file():
+    """Every file the package needs besides its modules (systems, FMU scripts, C sources) ships."""
+    needed = set()
+    for folder, _, files in os.walk(REPO / "rotorfmu", followlinks=True):  # rotorfmu/ssp is a link
+        for name in files:
+            relative = (Path(folder) / name).relative_to(REPO)
+            if (Path(name).suffix not in (".py", ".pyc") and name != "README.md"
+                    and "build" not in relative.parts and "__pycache__" not in relative.parts):
+                needed.add(relative)
+    for script in (REPO / "fmus").glob("*_fmu.py"):
+        needed.add(Path("rotorfmu", "fmu_scripts", script.name))
+    assert any(p.parts[1] == "ssp" for p in needed) and any(p.parts[1] == "native" for p in needed)
+    missing = needed - _shipped_data()
+    assert not missing, sorted(map(str, missing))
 
 
 def test_the_shipped_systems_fmu_folder_stands_for_rotorfmus(tmp_path, monkeypatch):
@@ -53,3 +74,5 @@ def test_the_shipped_systems_fmu_folder_stands_for_rotorfmus(tmp_path, monkeypat
     assert built == tmp_path / "Motors.fmu" == build.fmu_path("Motors") and built.is_file()
     stranger = shipped_fmu_dir() / "NotOurs.fmu"
     assert build_on_demand(stranger) == stranger
+    native = build_on_demand(shipped_fmu_dir() / "native" / "Motors.fmu")
+    assert native == tmp_path / "native" / "Motors.fmu" and native.is_file()

@@ -28,6 +28,7 @@ def build_on_demand(path):
     if path.parent.name == "native":  # rotorfmu.native's FMUs live in <build folder>/native/
         from ..native import build as native
 
-        if native.is_native_path(path):
+        shipped = path.stem in native.MODELS and path.resolve().parent == shipped_fmu_dir().resolve() / "native"
+        if native.is_native_path(path) or shipped:
             return native.build_native_fmu(path.stem)
     return path
