@@ -322,6 +322,32 @@ def _entry(name, executable=False):
     return info
 
 
+LICENSE_ENTRY = "documentation/licenses/LICENSE.txt"
+
+
+def license_text():
+    """rotorfmu's licence with the notices of the pythonfmu parts every FMU carries.
+
+    Read from the ``LICENSE`` of the source checkout this package was imported from, or
+    else from the installed distribution's metadata. Every built FMU carries it as
+    ``documentation/licenses/LICENSE.txt``.
+
+    Returns
+    -------
+    str or None
+        None if neither is found.
+    """
+    checkout = PACKAGE.parent
+    if (checkout / "pyproject.toml").is_file() and (checkout / "LICENSE").is_file():
+        return (checkout / "LICENSE").read_text(encoding="utf-8")
+    from importlib.metadata import PackageNotFoundError, distribution
+
+    try:
+        return distribution("rotorfmu").read_text("licenses/LICENSE")
+    except PackageNotFoundError:
+        return None
+
+
 def _patch(raw_fmu, final_fmu, digest, identifier, gate):
     """Copy ``raw_fmu`` to ``final_fmu`` with the guid, generation tool, gate and Python record set.
 
@@ -347,6 +373,9 @@ def _patch(raw_fmu, final_fmu, digest, identifier, gate):
             entries[item.filename] = data
     entries[PYTHON_RECORD] = python_record().encode()
     entries["sources/status_gate.c"] = GATE_SOURCE.read_bytes()
+    notices = license_text()
+    if notices is not None:
+        entries[LICENSE_ENTRY] = notices.encode()
     with zipfile.ZipFile(final_fmu, "w") as target:
         for name in sorted(entries):
             target.writestr(_entry(name, executable=name.startswith("binaries/")), entries[name])

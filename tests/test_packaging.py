@@ -8,6 +8,7 @@ import glob
 import os
 import subprocess
 import sys
+import zipfile
 from importlib.metadata import version
 from pathlib import Path
 
@@ -72,6 +73,9 @@ def test_the_shipped_systems_fmu_folder_stands_for_rotorfmus(tmp_path, monkeypat
     named = shipped_fmu_dir() / "Motors.fmu"
     built = build_on_demand(named)
     assert built == tmp_path / "Motors.fmu" == build.fmu_path("Motors") and built.is_file()
+    with zipfile.ZipFile(built) as fmu:
+        notices = fmu.read(build.LICENSE_ENTRY).decode()
+    assert notices == (REPO / "LICENSE").read_text() and "pythonfmu" in notices and "MIT License" in notices
     stranger = shipped_fmu_dir() / "NotOurs.fmu"
     assert build_on_demand(stranger) == stranger
     native = build_on_demand(shipped_fmu_dir() / "native" / "Motors.fmu")

@@ -183,7 +183,7 @@ def step(p, x, v, q, w, rotor_speeds, rotor_speeds_dot, wind, h, tau_m,
          coupling, substeps=1, ground_friction=None):
     """Advance the rigid body by h with fixed-step RK4; the quaternion is renormalised.
 
-    The rotor speeds inside the step follow ``coupling`` (see :mod:`~rotorfmu.models.motors`) from
+    The rotor speeds inside the step follow ``coupling`` (see :mod:`.motors`) from
     their values and derivatives at the step's start; the wind is held. With
     ``ground_friction`` (beta) given, the ground contact of the module text applies.
 

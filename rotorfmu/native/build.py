@@ -3,13 +3,13 @@
 For each FMU (see :data:`MODELS`) the builder
 
 1. reads the twin's variable table from its pythonfmu script (:mod:`.twins`);
-2. builds the casadi Functions of the model module (:mod:`~rotorfmu.native.models`) and writes them as
+2. builds the casadi Functions of the model module (:mod:`.models`) and writes them as
    C (``<id>_equations.c``, casadi's code generator: no main, with header, double,
    int);
 3. writes ``<id>_vars.h`` (:mod:`.cgen`) and copies the hand-written runtime
    (``c/rf_*.c``) and model file (``c/<model>_model.c``) beside it, into ``sources/``;
 4. compiles them with ``cc`` into ``binaries/linux64/<id>.so`` (libc and libm only),
-   writes ``modelDescription.xml`` (:mod:`~rotorfmu.native.description`) listing the sources, zips,
+   writes ``modelDescription.xml`` (:mod:`.description`) listing the sources, zips,
    and validates with fmpy (zero problems or :class:`BuildError`).
 
 The guid is a hash of everything the FMU is built from (the twin's script, the
