@@ -41,11 +41,11 @@ from .sensors import Imu, MotionCapture
 from .wind import NoWind
 from .systems.components import Sensor
 from .systems.ports import ports
-from .systems.quadrotor import DEFAULT_SENSORS
+from .systems.quadrotor import DEFAULT_SENSORS, MOCAP_DEFAULTS
 from .world import World
 
-DEFAULT_MOCAP_PARAMS = {"pos_noise_density": 0.0005 * np.ones((3,)), "vel_noise_density": 0.0010 * np.ones((3,)),
-                        "att_noise_density": 0.0005 * np.ones((3,)), "rate_noise_density": 0.0005 * np.ones((3,)),
+# RotorPy's Environment mocap: the densities of the default system (rotorfmu.systems.quadrotor)
+DEFAULT_MOCAP_PARAMS = {**{key: density * np.ones((3,)) for key, density in MOCAP_DEFAULTS.items()},
                         "vel_artifact_max": 5, "vel_artifact_prob": 0.001, "rate_artifact_max": 1,
                         "rate_artifact_prob": 0.0002}
 SEEDED = ("motors", "wind", "imu", "mocap")
@@ -200,7 +200,7 @@ class Environment:
         if self.world is not None and not isinstance(self.world, World):
             if not isinstance(getattr(self.world, "world", None), dict):
                 raise UserError(f"Environment world: expected rotorfmu.world.World, got {type(self.world).__name__}")
-            self.world = World(self.world.world)  # e.g. rotorpy.world.World: the same JSON data
+            self.world = World.from_rotorpy(self.world)  # e.g. rotorpy.world.World: its data and features
         self.estimator = _resolve_estimator(self.estimator)
         self._extra_sensors()
         if getattr(self.estimator, "num_rotors", vehicle.num_rotors) != vehicle.num_rotors:
@@ -262,6 +262,8 @@ class Environment:
         if self.estimator.fmu_component():
             values["estimator"] = self.estimator.fmu_parameters()
         for sensor in extra:
+            if hasattr(sensor, "bind_world"):  # a camera sees the environment's world
+                sensor.bind_world(self.world)
             values[sensor.sensor.name] = dict(sensor.fmu_parameters())
         for component, s in zip(seeded, seeds):
             values[component]["seed"] = s
@@ -423,11 +425,15 @@ class Environment:
                                       self.estimator.state_estimate(len(results)))
         if hasattr(self.estimator, "replay"):  # a RotorPy-style estimator, over the recorded flight
             self.result["state_estimate"] = self.estimator.replay(self.result)
+        if times is not None:
+            self.result["time"] = times[:len(self.result["time"])].copy()
+        for sensor in self._extra_sensors():  # a sensor may shape its recorded outputs as RotorPy's keys
+            key = sensor.sensor.results
+            if hasattr(sensor, "postprocess") and key in self.result:
+                self.result[key] = sensor.postprocess(self.result[key], self.result)
         if "controller" in adapters:  # RotorPy's results carry the keys the controller returned
             keys = adapters["controller"].keys
             self.result["control"] = {k: v for k, v in self.result["control"].items() if k in keys}
-        if times is not None:
-            self.result["time"] = times[:len(self.result["time"])].copy()
         if failure is not None:
             raise SimulationError(str(failure), self.result) from None
         if interrupted is not None:
