@@ -86,15 +86,17 @@ def compare(jacobi, times, positions):
     return float(np.max(np.abs(ours[index] - positions)))
 
 
-def run_ecospy(ssp, env=None):
+def run_ecospy(ssp, cwd, env=None):
+    """Ecos (and its proxyfmu processes) write ``logs/`` into the working folder: ``cwd`` keeps it out of the
+    checkout."""
     done = subprocess.run([sys.executable, "-c", ECOSPY, str(ssp), archive.PARAMETER_SET, json.dumps(NAMES),
-                           str(STEPS)], capture_output=True, text=True, timeout=300, env=env)
+                           str(STEPS)], cwd=cwd, capture_output=True, text=True, timeout=300, env=env)
     assert done.returncode == 0, (done.stdout + done.stderr)[-3000:]
     return np.array(json.loads(done.stdout.splitlines()[-1]))
 
 
-def test_ecospy_in_process_agrees_with_jacobi_to_1e_9(packed, jacobi):
-    rows = run_ecospy(packed)
+def test_ecospy_in_process_agrees_with_jacobi_to_1e_9(packed, jacobi, tmp_path):
+    rows = run_ecospy(packed, tmp_path)
     difference = compare(jacobi, rows[:, 0], rows[:, 1:])
     assert difference < 1e-9, difference
     assert np.max(np.abs(rows[:, 1:] - rows[0, 1:])) > 0.5  # it flew the circle, not a hover
@@ -140,7 +142,7 @@ def proxied(ssp, out):
 
 def test_ecos_out_of_process_without_ld_preload(packed, jacobi, ecos_binaries, tmp_path):
     ssp = proxied(packed, tmp_path / "proxied.ssp")
-    rows = run_ecospy(ssp, env=plain_env(tmp_path, ecos_binaries))  # proxyfmu is found on PATH
+    rows = run_ecospy(ssp, tmp_path, env=plain_env(tmp_path, ecos_binaries))  # proxyfmu is found on PATH
     assert np.max(np.abs(rows[:, 1:] - rows[0, 1:])) > 0.5
     assert compare(jacobi, rows[:, 0], rows[:, 1:]) < 1e-9
 
