@@ -152,13 +152,14 @@ def main():
                  ("RotorPy QuadrotorEnv, num_envs 2", lambda: rotorpy_vec(short, 2))]
     except ImportError as error:
         print(f"RotorPy's QuadrotorEnv cannot run here ({error}); RotorPy's Environment instead")
-        rows += [("RotorPy Environment (Multirotor.step + SE3Control)", lambda: rotorpy_environment(args.steps))]
+    # for reference: RotorPy's non-learning loop (numpy Multirotor.step with scipy's RK45 and SE3Control)
+    rows += [("RotorPy Environment (Multirotor.step + SE3Control)", lambda: rotorpy_environment(args.steps))]
     results = {}
     for label, run in rows:
         results[label] = statistics.median(run() for _ in range(args.repeats))
         print(f"{label:55s} {results[label]:9.0f} steps/s")
     ours = results["rotorfmu QuadrotorEnv, 1 env"]
-    theirs = next(v for k, v in results.items() if k.startswith("RotorPy") and "2" not in k)
+    theirs = next(v for k, v in results.items() if k.startswith("RotorPy") and "num_envs 2" not in k)
     print(f"single environment: rotorfmu / RotorPy = {ours / theirs:.1f}x (goal >= 3x)")
     print("where a rotorfmu step goes (us):")
     for key, us in where_the_time_goes(args.steps).items():
