@@ -7,8 +7,9 @@ it returned, ``status`` ("ok" or "failed") and ``reason``. The guarantees:
 
 - a trial that raises is a failed row with the exception as its reason;
 - a trial whose worker process dies (a crash in an FMU, ``os._exit``, the kernel's OOM
-  killer) is a failed row with reason ``worker died ...``; the study goes on;
-- at most one trial runs on each worker thread at a time, so a dying worker takes
+  killer) is run once more on a fresh worker, and if that worker dies too, it is a
+  failed row with reason ``worker died ...``; the study goes on;
+- at most one trial is given to each worker thread at a time, so a dying worker takes
   down no other trial, and the table does not depend on the worker count;
 - a scheduler that cannot be reached, or has no worker within the timeout, is a
   :class:`~rotorfmu.errors.UserError` (one line);
@@ -158,8 +159,10 @@ def _local_client(workers):
     import dask
     from dask.distributed import Client, LocalCluster
 
-    # A trial that kills its worker is not retried on another one: it would kill that one too.
-    with dask.config.set({"distributed.scheduler.allowed-failures": 0}):
+    # The engine retries a trial whose worker died itself (once); dask need not. One task
+    # per worker thread, so that a dying worker takes no other trial with it.
+    with dask.config.set({"distributed.scheduler.allowed-failures": 0,
+                          "distributed.scheduler.worker-saturation": 1.0}):
         cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0",
                                silence_logs=logging.CRITICAL)
     client = Client(cluster)
@@ -168,10 +171,9 @@ def _local_client(workers):
 
 
 def _died(error):
-    """The reason of a trial whose worker died (dask's KilledWorker)."""
-    text = str(error).strip().splitlines()[0] if str(error).strip() else ""
-    worker = text.rsplit("worker ", 1)[-1].rstrip(".") if "worker " in text else "its worker"
-    return f"worker died (KilledWorker): the process running the trial exited ({worker})"
+    """The reason of a trial whose worker died twice (dask's KilledWorker; no address, so
+    that the table does not depend on the cluster)."""
+    return "worker died (KilledWorker): the process running the trial exited, on two workers in turn"
 
 
 def run_trials(function, trials, *, workers=None, scheduler=None, progress=True, label="trials",
@@ -229,14 +231,16 @@ def run_trials(function, trials, *, workers=None, scheduler=None, progress=True,
         slots = max(1, sum(client.nthreads().values()))
         pending = iter(enumerate(trials))
         running = as_completed()
-        index = {}
+        index, deaths = {}, {}
 
-        def submit():
-            for i, arguments in pending:
-                future = client.submit(_call, function, arguments, pure=False)
-                index[future.key] = i
-                running.add(future)
-                return
+        def submit(i=None):
+            if i is None:
+                i, _ = next(pending, (None, None))
+                if i is None:
+                    return
+            future = client.submit(_call, function, trials[i], pure=False)
+            index[future.key] = i
+            running.add(future)
 
         for _ in range(slots):
             submit()
@@ -245,6 +249,13 @@ def run_trials(function, trials, *, workers=None, scheduler=None, progress=True,
             try:
                 row = future.result()
             except KilledWorker as error:
+                # Its worker died. Run it once more, alone on a fresh worker: a trial that was
+                # only beside the culprit then succeeds, the culprit kills that worker too.
+                deaths[i] = deaths.get(i, 0) + 1
+                future.release()
+                if deaths[i] == 1:
+                    submit(i)
+                    continue
                 row = {"status": "failed", "reason": _died(error)}
             except Exception as error:  # noqa: BLE001 - e.g. a trial whose result cannot be unpickled
                 row = {"status": "failed", "reason": _reason(error)}
