@@ -169,3 +169,14 @@ def test_both_becomes_one_row_per_filter(both, tmp_path):
     assert list(frame["filter"]) == ["ours", "rotorpy"] and "rotorpy_rmse_x" not in frame
     assert frame["rmse_x"].tolist() == [both["rmse_x"], both["rotorpy_rmse_x"]]
     assert box_plot(frame, tmp_path / "both.png").stat().st_size > 10_000
+
+
+def test_a_failed_trial_of_both_filters_is_a_failure_of_each():
+    rows = pd.DataFrame([{"seed": 1, "status": "ok", "reason": "", "filter": "both", "rmse_x": 0.1, "rmse_y": 0.1,
+                          "rmse_z": 0.1, "rotorpy_rmse_x": 0.7, "rotorpy_rmse_y": 0.2, "rotorpy_rmse_z": 0.3},
+                         {"seed": 2, "status": "failed", "reason": "FLY_AWAY"}])
+    frame = by_filter(rows, "both")
+    assert sorted(zip(frame["seed"], frame["filter"], frame["status"])) == [
+        (1, "ours", "ok"), (1, "rotorpy", "ok"), (2, "ours", "failed"), (2, "rotorpy", "failed")]
+    assert summary(frame[frame["filter"] == "rotorpy"])["under"] == 2
+    assert summary(frame[frame["filter"] == "ours"])["fraction_under"] == 0.5

@@ -88,7 +88,7 @@ def run(args):
     except StudyInterrupted as stop:
         interrupted(stop, args.out, "trials")
     elapsed = time.perf_counter() - start
-    frame = by_filter(frame)
+    frame = by_filter(frame, args.filter)
     if args.out:
         write_csv(frame, args.out)
     if args.plot:

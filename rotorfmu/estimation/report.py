@@ -6,16 +6,23 @@ AXES = ("x", "y", "z")
 THRESHOLD = 0.5
 
 
-def by_filter(frame):
+def by_filter(frame, requested="both"):
     """The table with one row per trial and filter: a ``filter="both"`` row becomes an ``ours`` and a ``rotorpy`` row.
 
-    RotorPy's RMSEs (``rotorpy_rmse_*``) move into ``rmse_*`` of its row; other tables pass unchanged.
+    RotorPy's RMSEs (``rotorpy_rmse_*``) move into ``rmse_*`` of its row. A failed trial
+    (no ``filter`` of its own) is a failed row of the ``requested`` filter, or of each
+    filter when ``requested`` is ``"both"``. Other tables pass unchanged.
     """
     import pandas as pd
 
     theirs = [f"rotorpy_rmse_{a}" for a in AXES]
-    if "filter" not in frame or not set(theirs) <= set(frame.columns):
+    if "filter" in frame:
+        frame = frame.assign(filter=frame["filter"].fillna(requested))
+    if "filter" not in frame or requested != "both":
         return frame
+    for column in theirs + [f"rmse_{a}" for a in AXES]:
+        if column not in frame:
+            frame = frame.assign(**{column: float("nan")})
     both = frame["filter"] == "both"
     ours = frame[both].drop(columns=theirs).assign(filter="ours")
     rotorpy = frame[both].drop(columns=[f"rmse_{a}" for a in AXES]).rename(
@@ -88,8 +95,8 @@ def box_plot(frame, path, threshold=THRESHOLD, title=None):
         ax.set_yscale("log")
         ax.set_ylim(top=max(2 * threshold, float(np.max(np.concatenate(data))) * 1.5))
     ax.axhline(threshold, color="tab:red", linestyle="--", label=f"{threshold:g} m/s")
-    ax.set_ylabel("RMSE of the wind estimate, m/s" + (" (world frame)" if groups == [None] or groups == ["ours"]
-                                                       else " (ours: world, RotorPy's: body frame)"))
+    ax.set_ylabel("RMSE of the wind estimate, m/s")
+    ax.set_xlabel("world frame" if groups in ([None], ["ours"]) else "ours: world frame; RotorPy's: body frame")
     vehicle = ", ".join(sorted(set(frame["vehicle"].dropna()))) if "vehicle" in frame else ""
     if groups == [None]:
         default = (f"Wind UKF, {vehicle}: {s['trials']} trials, {s['failed']} failed, "

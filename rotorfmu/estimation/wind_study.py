@@ -262,7 +262,8 @@ def wind_ukf_trial(seed, vehicle="hummingbird", tuning=None, overrides=None, hov
     dict
         ``vehicle``, ``gusts``, ``filter``, ``mismatch``; the drawn factors and the true
         coefficients (``mass``, ``c_Dx`` ..); the drawn filter errors (``mass_error`` ..);
-        the fitted coefficients (``c_Dx_fit`` ..); ``wind_mean_x`` .. and ``sigma_u`` ..;
+        the fitted coefficients (``c_Dx_fit`` ..; RotorPy's calibration ``rotorpy_c_Dx_fit`` ..
+        when its filter runs); ``wind_mean_x`` .. and ``sigma_u`` ..;
         ``rmse_x``, ``rmse_y``, ``rmse_z`` (m/s: world axes for ours, body axes for
         RotorPy's, each filter's own frame); with ``filter="both"`` ours in ``rmse_*``
         and RotorPy's in ``rotorpy_rmse_*`` (:func:`.report.by_filter` splits them).
@@ -290,9 +291,10 @@ def wind_ukf_trial(seed, vehicle="hummingbird", tuning=None, overrides=None, hov
     fitted = fit_flight(belief, flight)
     believed = {**belief, **{name: fitted[name] for name in COEFFICIENTS}}
     mean, sigma = np.asarray(draws["wind_mean"], float), np.asarray(draws["wind_sigma"], float)
-    theirs = None
+    theirs, their_fit = None, {}
     if filter != "ours":
-        theirs = rotorpy_filter({**belief, **rotorpy_drag_fit(flight, belief["mass"])}, mean)
+        their_fit = rotorpy_drag_fit(flight, belief["mass"])
+        theirs = rotorpy_filter({**belief, **their_fit}, mean)
     results = hover_in_gusts(truth, believed, mean, sigma, 10 * seed + 5, tuning, hover_time, gusts,
                              estimator=theirs if filter == "rotorpy" else None,
                              imu=walking_imu() if mismatch > 0 else None)
@@ -308,6 +310,7 @@ def wind_ukf_trial(seed, vehicle="hummingbird", tuning=None, overrides=None, hov
                 "accel_random_walk": UNMODELLED["accel_random_walk"] if mismatch > 0 else 0.0,
                 "gyro_random_walk": UNMODELLED["gyro_random_walk"] if mismatch > 0 else 0.0})
     row.update({f"{name}_fit": fitted[name] for name in COEFFICIENTS})
+    row.update({f"rotorpy_{name}_fit": value for name, value in their_fit.items()})
     row.update({f"wind_mean_{a}": float(m) for a, m in zip("xyz", mean)})
     row.update({f"sigma_{a}": float(s) for a, s in zip("uvw", sigma)})
     row.update({f"gust_std_{a}": float(s) for a, s in zip("xyz", np.std(results["state"]["wind"], axis=0))})
