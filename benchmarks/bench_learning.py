@@ -1,7 +1,8 @@
 """Environment steps per second: rotorfmu's QuadrotorEnv beside RotorPy's, measured in the same run.
 
 Ours: :class:`rotorfmu.learning.QuadrotorEnv` (Crazyflie, ``cmd_ctbr``, 100 Hz, 5 s
-episodes), alone and as a 2-process ``gymnasium.vector.AsyncVectorEnv``. RotorPy's:
+episodes), alone and as a 2-process ``gymnasium.vector.AsyncVectorEnv``, and alone on the
+native C twins of the FMUs (``fmus="native"``). RotorPy's:
 ``rotorpy.learning.quadrotor_environments.QuadrotorEnv`` (torch-batched, CPU, one torch
 thread) with ``num_envs`` 1 and 2, the same vehicle, mode and rate; if torch,
 torchdiffeq, roma or stable-baselines3 are missing, RotorPy's ``Environment`` (one
@@ -33,10 +34,10 @@ def actions(steps, n_envs, size, seed=0):
     return np.clip(a, -1, 1).astype(np.float32)
 
 
-def ours_single(steps):
+def ours_single(steps, fmus="pythonfmu"):
     from rotorfmu.learning import QuadrotorEnv
 
-    env = QuadrotorEnv(control_mode="cmd_ctbr", max_time=5)
+    env = QuadrotorEnv(control_mode="cmd_ctbr", max_time=5, fmus=fmus)
     env.reset(seed=0)
     sequence = actions(steps, 1, 4)[:, 0]
     for a in sequence[:50]:
@@ -140,7 +141,8 @@ def main():
     parser.add_argument("--repeats", type=int, default=3)
     args = parser.parse_args()
     rows = [("rotorfmu QuadrotorEnv, 1 env", lambda: ours_single(args.steps)),
-            ("rotorfmu QuadrotorEnv, AsyncVectorEnv of 2 processes", lambda: ours_async(args.steps))]
+            ("rotorfmu QuadrotorEnv, AsyncVectorEnv of 2 processes", lambda: ours_async(args.steps)),
+            ("rotorfmu QuadrotorEnv, 1 env, native FMUs", lambda: ours_single(args.steps, "native"))]
     try:
         import roma  # noqa: F401
         import stable_baselines3  # noqa: F401

@@ -150,6 +150,19 @@ def test_the_vehicle_flies_as_rotorpys_multirotor_under_the_same_scaled_actions(
     assert np.max(np.abs(observation[6:10] - state["q"])) < 1e-5
 
 
+def test_the_native_fmus_give_the_same_episodes():
+    """fmus='native': the C twins of the four FMUs, the same rollouts (float32 observations) and resets."""
+    python, native = (QuadrotorEnv(control_mode="cmd_ctbr", max_time=1.0, fmus=kind)
+                      for kind in ("pythonfmu", "native"))
+    assert "native" in str(native._system.component("vehicle").fmu)
+    first, rewards = rollout(python, seed=8, steps=150)
+    second, rewards_native = rollout(native, seed=8, steps=150)
+    np.testing.assert_allclose(second, first, atol=1e-6)
+    np.testing.assert_allclose(rewards_native, rewards, atol=1e-6)
+    python.close()
+    native.close()
+
+
 def test_episodes_end_on_rotorpys_conditions():
     env = QuadrotorEnv(control_mode="cmd_motor_speeds", max_time=0.5)
     env.reset(options={"initial_states": "deterministic"})

@@ -119,6 +119,9 @@ class QuadrotorEnv(gym.Env):
         Frames per second of the 3D rendering.
     reset_options : dict
         RotorPy's (see the module docstring); ``reset(options=...)`` overrides them per call.
+    fmus : {"pythonfmu", "native"}
+        rotorfmu's own: the pythonfmu FMUs (default) or their native C twins
+        (:mod:`rotorfmu.native`, built on demand; the same equations, several times faster).
     """
 
     metadata: ClassVar[dict] = {"render_modes": ["console", "3D"], "render_fps": 30,
@@ -126,12 +129,14 @@ class QuadrotorEnv(gym.Env):
 
     def __init__(self, initial_state=None, control_mode="cmd_vel", reward_fn=hover_reward, quad_params=crazyflie,
                  max_time=10, wind_profile=None, world=None, sim_rate=100, aero=True, render_mode=None,
-                 render_fps=30, reset_options=None):
+                 render_fps=30, reset_options=None, fmus="pythonfmu"):
         from ..wind import NoWind, WindTunnel
         from ..world import World
 
         if control_mode not in CONTROL_MODES:
             raise UserError(f"QuadrotorEnv control_mode {control_mode!r}: choose one of {', '.join(CONTROL_MODES)}")
+        if fmus not in ("pythonfmu", "native"):
+            raise UserError(f"QuadrotorEnv fmus {fmus!r}: choose 'pythonfmu' or 'native'")
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise UserError(f"QuadrotorEnv render_mode {render_mode!r}: choose None, 'console' or '3D'")
         if not (isinstance(sim_rate, (int, float)) and sim_rate > 0 and math.isfinite(sim_rate)):
@@ -163,7 +168,8 @@ class QuadrotorEnv(gym.Env):
         self.observation_space = spaces.Box(low=-np.inf, high=np.inf, shape=(13,), dtype=np.float32)
         self.action_space = spaces.Box(low=-1, high=1, shape=(3 if control_mode == "cmd_vel" else 4,),
                                        dtype=np.float32)
-        self._system = learning_system(n, self.sim_rate, self.max_time)
+        self.fmus = fmus
+        self._system = learning_system(n, self.sim_rate, self.max_time, native=fmus == "native")
         self._inputs = self._action_inputs()
         rotors = range(1, n + 1)
         self._carry = [(f"abstraction.motor_speeds_command[{i}]", f"motors.cmd_motor_speeds[{i}]") for i in rotors]

@@ -63,13 +63,21 @@ def recorded(n):
 _SYSTEMS = {}
 
 
-def learning_system(num_rotors, sim_rate, max_time):
-    """The loaded :class:`~rotorfmu.cosim.system.System` for ``num_rotors`` (SSD written once into the cache)."""
+def learning_system(num_rotors, sim_rate, max_time, native=False):
+    """The loaded :class:`~rotorfmu.cosim.system.System` for ``num_rotors`` (SSD written once into the cache).
+
+    With ``native``, the components run on their native C twins (:mod:`rotorfmu.native`,
+    built on demand) instead of the pythonfmu FMUs.
+    """
     if not 1 <= num_rotors <= MAX_ROTORS:
         raise ValueError(f"num_rotors = {num_rotors} outside 1 .. {MAX_ROTORS}")
-    system = _SYSTEMS.get(num_rotors)
+    system = _SYSTEMS.get((num_rotors, native))
     if system is None:
         fmus = fmu_paths(COMPONENTS)
+        if native:
+            from ..native.coverage import native_fmus
+
+            fmus.update(native_fmus(_scripts(), {}))
         exposed = recorded(num_rotors) + [f"abstraction.{v}" for name in COMMANDS
                                           for v in command_inputs(name, num_rotors)]
         exposed += [f"abstraction.{v}" for v in _vec("motor_speeds_command", num_rotors)]
@@ -85,7 +93,7 @@ def learning_system(num_rotors, sim_rate, max_time):
             partial = path.with_name(f".system.{os.getpid()}.partial")
             partial.write_bytes(text)
             partial.replace(path)
-        system = _SYSTEMS[num_rotors] = load_system(path, step_size=0.01, stop_time=10.0)
+        system = _SYSTEMS[(num_rotors, native)] = load_system(path, step_size=0.01, stop_time=10.0)
     from dataclasses import replace
 
     return replace(system, step_size=1.0 / float(sim_rate), stop_time=float(max_time))
