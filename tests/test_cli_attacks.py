@@ -111,6 +111,7 @@ def test_pack_out_naming_its_system_is_refused(loop_dir):
     (["--plot", "r.xyz"], ["--plot r.xyz: unknown figure format '.xyz'"]),
     (["--out", "/nowhere/r.csv"], ["--out /nowhere/r.csv: folder /nowhere does not exist"]),
     (["--out", "."], ["--out .: not a file name"]),
+    (["--out", ""], ["--out '': not a file name"]),
     (["--out", "sub"], ["--out sub: is a folder"]),
     (["--out", "a" * 300 + ".csv"], ["file name longer than"]),
     (["--out", "/proc/r.csv"], ["--out /proc/r.csv: cannot write in /proc"]),
@@ -119,6 +120,20 @@ def test_mistakes_are_one_line_before_the_run(loop_dir, tmp_path, args, fragment
     (tmp_path / "sub").mkdir()
     one_line(rotorfmu("simulate", loop_dir / "loop.ssd", *args, cwd=tmp_path), 2, *fragments)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["sub"]  # nothing written, nothing left aside
+
+
+def test_a_folder_as_the_system(tmp_path):
+    one_line(rotorfmu("simulate", tmp_path, "--out", tmp_path / "r.csv"), 2, "is a folder, not a system file")
+
+
+def test_a_closed_pipe_ends_quietly(loop_dir):
+    """``rotorfmu simulate --out /dev/stdout | head -1``: no message, no traceback, the pipe's status."""
+    process = subprocess.Popen([sys.executable, "-m", "rotorfmu", "simulate", loop_dir / "loop.ssd", "--stop-time",
+                                "1e4", "--out", "/dev/stdout"], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    assert process.stdout.readline().startswith(b"time,")
+    process.stdout.close()
+    _, stderr = process.communicate(timeout=120)
+    assert process.returncode == 141 and stderr == b""
 
 
 def test_non_finite_output_stops_the_run_and_keeps_the_rows(loop_dir, tmp_path):

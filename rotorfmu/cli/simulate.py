@@ -108,6 +108,9 @@ def run(args):
     animation = getattr(args, "animate", None)
     if animation and Path(animation).suffix.lower() not in (".mp4", ".gif"):
         raise UserError(f"--animate {animation}: an animation is saved as .mp4 or .gif")
+    for option, value in (("--out", args.out), ("--plot", args.plot)):
+        if value is not None and not value.strip():
+            raise UserError(f"{option} {value!r}: not a file name")
     if not args.out and not args.plot:
         args.out, args.plot = DEFAULT_OUT, DEFAULT_PLOT
     out = check_output_path(args.out, "--out") if args.out else None
@@ -168,7 +171,7 @@ def run(args):
             error.exit_code = getattr(stopped, "exit_code", 1)
             raise error from None
     if not args.quiet:
-        print(f"{system_path.name}: {master.rows} points, t = {system.start_time:g} .. {master.time:g} s, "
+        print(f"{system_path.name}: {master.rows} point{'s' if master.rows != 1 else ''}, t = {system.start_time:g} .. {master.time:g} s, "
               f"{len(master.names)} variables, {args.algorithm}" + (f" -> {', '.join(written)}" if written else ""))
 
 

@@ -5,6 +5,7 @@ FMUs and ``.ssv`` files it references under ``resources/``.
 import copy
 import hashlib
 import os
+import re
 import shutil
 import stat
 import tempfile
@@ -162,6 +163,7 @@ MAX_BYTES = 1 << 30      # total extracted size (override: $ROTORFMU_MAX_EXTRACT
 MAX_RATIO = 100          # extracted size / archive size, for the archive and for any member over 1 MB
 MAX_MEMBERS = 10000
 KINDS = ("fmu", "ssp")
+_ENTRY = re.compile(r"[0-9a-f]{64}|[0-9a-f]{12}\..+")  # an extraction, finished or staging
 COMPLETE = ".complete"   # marks a finished extraction; its mtime is the entry's last use
 
 
@@ -290,7 +292,7 @@ def cache_entries():
         if not folder.is_dir():
             continue
         for entry in sorted(folder.iterdir()):
-            if not entry.is_dir():
+            if not entry.is_dir() or not _ENTRY.fullmatch(entry.name):  # only what extract_cached makes
                 continue
             complete = (entry / COMPLETE).is_file()
             stamp = (entry / COMPLETE) if complete else entry

@@ -212,6 +212,9 @@ class CsvWriter:
     def _put(self, text):
         try:
             self._file.write(text)
+        except BrokenPipeError:  # the reader of a pipe went away (| head): not a failure to report
+            self.discard()
+            raise
         except OSError as error:
             self.discard()
             raise UserError(f"{self.option} {self.path}: cannot write: {error.strerror or error}") from None
@@ -236,6 +239,9 @@ class CsvWriter:
             self._file.close()
             if self.aside is not None:
                 os.replace(self.aside, self._target)
+        except BrokenPipeError:
+            self.discard()
+            raise
         except OSError as error:
             self.discard()
             raise UserError(f"{self.option} {self.path}: cannot write: {error.strerror or error}") from None

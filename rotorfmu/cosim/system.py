@@ -319,6 +319,8 @@ def load_system(path, *, step_size=None, stop_time=None, start_time=None, fmus=N
         For anything that would make the run meaningless (see the module docstring).
     """
     path = Path(path)
+    if path.is_dir():
+        raise UserError(f"{path}: is a folder, not a system file (.ssd or .ssp)")
     if not path.is_file():
         raise UserError(f"{path}: no such system file")
     if path.suffix.lower() == ".ssp":
