@@ -349,9 +349,9 @@ class Master:
         self._rows -= self._fill - (bad + 1)
         self._fill = self._verified = bad + 1
         row = self._chunk[bad, :self._real_width]
-        _, component, variable = min(self._owner[i] for i in np.flatnonzero(~np.isfinite(row)))
-        value = row[self._owner.index(next(o for o in self._owner if o[1:] == (component, variable)))]
-        time = self._chunk_time[bad]
+        first = min(np.flatnonzero(~np.isfinite(row)), key=self._owner.__getitem__)
+        _, component, variable = self._owner[first]
+        value, time = row[first], self._chunk_time[bad]
         raise SimulationError(f"component {component!r} output {variable} is {value} at t = {time:.10g} s "
                               "(non-finite)", self.results(f"{component}.{variable} non-finite at t = {time:.10g} s"))
 
