@@ -10,7 +10,12 @@ there with :class:`Interrupted`, every point computed so far kept.
 import signal
 import threading
 
-SIGNALS = (signal.SIGINT, signal.SIGTERM)
+try:  # the C functions themselves: signal.signal wraps them in enum conversions costing ~10 us a call
+    from _signal import getsignal as _getsignal, signal as _setsignal
+except ImportError:  # pragma: no cover - other Python implementations
+    _getsignal, _setsignal = signal.getsignal, signal.signal
+
+SIGNALS = (int(signal.SIGINT), int(signal.SIGTERM))
 
 
 class Interrupted(KeyboardInterrupt):
@@ -57,14 +62,14 @@ class SignalGuard:
         self.received = 0
         if threading.current_thread() is threading.main_thread():
             for sig in SIGNALS:
-                previous = signal.getsignal(sig)
-                if previous is signal.SIG_IGN:
+                previous = _getsignal(sig)
+                if previous == signal.SIG_IGN:
                     continue
                 outer = getattr(previous, "__self__", None)
                 if isinstance(outer, SignalGuard) and outer.received:
                     self.received = self.received or outer.received
                 self._previous[sig] = previous
-                signal.signal(sig, self._handler)
+                _setsignal(sig, self._handler)
         return self
 
     def __exit__(self, *exc):
@@ -72,6 +77,6 @@ class SignalGuard:
             outer = getattr(previous, "__self__", None)
             if isinstance(outer, SignalGuard) and self.received:
                 outer.received = outer.received or self.received
-            signal.signal(sig, previous if previous is not None else signal.SIG_DFL)
+            _setsignal(sig, previous if previous is not None else signal.SIG_DFL)
         self._previous.clear()
         return False
