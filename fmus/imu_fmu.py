@@ -101,13 +101,11 @@ class IMU(TableSlave):
 
     def start(self):
         self.bias_a, self.bias_g = tuple(self.value("accel_bias0")), tuple(self.value("gyro_bias0"))
-        self.clock.advance(self.clock.start_time)
+        self.clock.start()
         self._draw()
-        self.live = True
 
     def step(self, t, h):
-        new = self.clock.advance(t + h)
-        self.live = new > 0
+        new = self.clock.due(t + h)
         for _ in range(new):
             self.bias_a = bias_walk(self.bias_a, self.walk_a, self.rate, self._gauss)
             self.bias_g = bias_walk(self.bias_g, self.walk_g, self.rate, self._gauss)
@@ -115,7 +113,7 @@ class IMU(TableSlave):
             self._draw()
 
     def update_outputs(self):
-        if not self.live:
+        if not self.clock.live:
             return
         values = self.values
         q, w, v_dot, w_dot = (values[s] for s in self.s_in)
@@ -129,12 +127,11 @@ class IMU(TableSlave):
         values[s_gyro_true] = g_true
 
     def internal_state(self):
-        return {"rng": get_state(self.rng), "taken": self.clock.taken,
-                "start_time": self.clock.start_time, "live": self.live, "noise": list(self.noise),
+        return {"rng": get_state(self.rng), "clock": self.clock.state(), "noise": list(self.noise),
                 "bias": [list(self.bias_a), list(self.bias_g)]}
 
     def restore_internal_state(self, data):
         set_state(self.rng, data["rng"])
-        self.clock.start_time, self.clock.taken = data["start_time"], data["taken"]
-        self.live, self.noise = data["live"], list(data["noise"])
+        self.clock.restore(data["clock"])
+        self.noise = list(data["noise"])
         self.bias_a, self.bias_g = (tuple(b) for b in data["bias"])

@@ -72,17 +72,15 @@ class Mocap(TableSlave):
             self.spikes = [[0.0] * 3, [0.0] * 3]
 
     def start(self):
-        self.clock.advance(self.clock.start_time)
+        self.clock.start()
         self._draw()
-        self.live = True
 
     def step(self, t, h):
-        self.live = self.clock.advance(t + h) > 0
-        if self.live:
+        if self.clock.due(t + h):
             self._draw()
 
     def update_outputs(self):
-        if not self.live:
+        if not self.clock.live:
             return
         values = self.values
         x, v, q, w = (values[s] for s in self.s_in)
@@ -95,12 +93,11 @@ class Mocap(TableSlave):
         values[s_wm] = [a + s * e + p for a, s, e, p in zip(w, s_w, n[9:12], w_spike)]
 
     def internal_state(self):
-        return {"rng": get_state(self.rng), "taken": self.clock.taken,
-                "start_time": self.clock.start_time, "live": self.live, "noise": list(self.noise),
+        return {"rng": get_state(self.rng), "clock": self.clock.state(), "noise": list(self.noise),
                 "spikes": self.spikes}
 
     def restore_internal_state(self, data):
         set_state(self.rng, data["rng"])
-        self.clock.start_time, self.clock.taken = data["start_time"], data["taken"]
-        self.live, self.noise = data["live"], list(data["noise"])
+        self.clock.restore(data["clock"])
+        self.noise = list(data["noise"])
         self.spikes = [list(s) for s in data["spikes"]]

@@ -1,23 +1,22 @@
 """Motors FMU: up to 8 first-order motors with RotorPy's noise and clipping.
 
 Per doStep and active rotor i: the exact response to the clipped command held over
-the step, then additive noise N(0, motor_noise_std) from a seeded ``random.Random``,
+the step, then additive noise N(0, motor_noise_std) from its seeded stream (``rotorfmu_fmu_runtime.noise``),
 then clipping to [rotor_speed_min, rotor_speed_max] (RotorPy 3.0.0's order). The
 output rotor_speeds_dot = (clip(cmd) - w) / tau_m depends on the command (direct
 feedthrough). Unused slots stay at 0. See fmus/README.md.
 """
 
-import math
-import random
-
 from rotorfmu_fmu_runtime import INPUT, OUTPUT, PARAMETER, TableSlave, integer, real, vector
+from rotorfmu_fmu_runtime.noise import generator, get_state, set_state
 from rotorfmu_fmu_runtime.slots import MAX_ROTORS
+from rotorfmu_fmu_runtime.vehicle import hover_speed
 from rotorfmu_models import checks
 from rotorfmu_models.motors import clipped_command, motor_derivative, motor_step
 from rotorfmu_models.scalar import clip
 
 # Crazyflie 2.x (rotorfmu.vehicles.crazyflie), hovering; tests compare them.
-HOVER = math.sqrt(0.03 * 9.81 / (4 * 2.3e-08))
+HOVER = hover_speed()
 EMPTY = MAX_ROTORS - 4
 
 
@@ -54,7 +53,7 @@ class Motors(TableSlave):
         self.low = self.value("rotor_speed_min")
         self.high = self.value("rotor_speed_max")
         self.noise = self.value("motor_noise_std")
-        self.rng = random.Random(self.value("seed"))
+        self.rng = generator("Motors", self.value("seed"))
         s = self.slots
         self.s_cmd = slice(s["cmd_motor_speeds"].start, s["cmd_motor_speeds"].start + self.n)
         self.s_speeds = slice(s["rotor_speeds"].start, s["rotor_speeds"].start + self.n)
@@ -80,9 +79,7 @@ class Motors(TableSlave):
                                      for w, c in zip(values[self.s_speeds], values[self.s_cmd])]
 
     def internal_state(self):
-        version, internal, gauss_next = self.rng.getstate()
-        return {"rng": [version, list(internal), gauss_next]}
+        return {"rng": get_state(self.rng)}
 
     def restore_internal_state(self, data):
-        version, internal, gauss_next = data["rng"]
-        self.rng.setstate((version, tuple(internal), gauss_next))
+        set_state(self.rng, data["rng"])

@@ -12,13 +12,13 @@ import math
 
 from rotorfmu_fmu_runtime import INPUT, OUTPUT, PARAMETER, TableSlave, boolean, integer, real, vector
 from rotorfmu_fmu_runtime.slots import MAX_ROTORS
-from rotorfmu_fmu_runtime.vehicle import (check_drag, check_vehicle, drag_variables, multirotor_params,
-                                          vehicle_variables)
+from rotorfmu_fmu_runtime.vehicle import (check_drag, check_vehicle, drag_variables, hover_speed,
+                                          multirotor_params, vehicle_variables)
 from rotorfmu_models import checks, motors
-from rotorfmu_models.multirotor import GRAVITY, GROUND_HEIGHT, rigid_body_derivative, step
+from rotorfmu_models.multirotor import GROUND_HEIGHT, rigid_body_derivative, step
 
 # Crazyflie 2.x (rotorfmu.vehicles.crazyflie, RotorPy 3.0.0), hovering; tests compare them.
-HOVER = math.sqrt(0.03 * GRAVITY / (4 * 2.3e-08))
+HOVER = hover_speed()
 EMPTY = MAX_ROTORS - 4
 
 

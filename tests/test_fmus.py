@@ -339,7 +339,7 @@ def test_same_seed_same_noise_other_seed_other_noise(instance):
     assert a == b
     assert a != c
     # the noise has the declared spread: residuals against the noise-free response
-    rng = random.Random(3)
+    rng = random.Random("Motors:3")  # the FMU's own stream of seed 3 (rotorfmu.fmu_runtime.noise)
     expected_first = [0.0] * 4
     for i, (w, c) in enumerate(zip([math.sqrt(0.03 * 9.81 / (4 * 2.3e-08))] * 4, [1900.0, 1700.0, 1600.0, 2100.0])):
         expected_first[i] = c + (w - c) * math.exp(-H / 0.072) + rng.gauss(0.0, 20.0)

@@ -16,6 +16,11 @@ _SLACK = 1e-7
 class SampleClock:
     """Counts the samples due by each communication point.
 
+    A sensor FMU calls :meth:`start` at initialisation (sample 0 is taken) and
+    :meth:`due` at the end of each doStep; ``live`` says whether the latest point took
+    a sample (then the outputs follow the inputs, else they hold). :meth:`state` and
+    :meth:`restore` carry the clock in the FMU state.
+
     Parameters
     ----------
     start_time : float
@@ -28,6 +33,7 @@ class SampleClock:
         self.start_time = float(start_time)
         self.rate = float(rate)
         self.taken = 0
+        self.live = False
 
     def advance(self, t):
         """The number of samples that fell due in (previous point, t]; records them as taken."""
@@ -35,3 +41,22 @@ class SampleClock:
         new = max(0, due - self.taken)
         self.taken += new
         return new
+
+    def start(self):
+        """Take sample 0, at t0."""
+        self.advance(self.start_time)
+        self.live = True
+
+    def due(self, t):
+        """:meth:`advance` to the communication point t, setting ``live``; the number of new samples."""
+        new = self.advance(t)
+        self.live = new > 0
+        return new
+
+    def state(self):
+        """The clock, JSON-safe."""
+        return {"taken": self.taken, "start_time": self.start_time, "live": self.live}
+
+    def restore(self, data):
+        """Restore what :meth:`state` returned."""
+        self.taken, self.start_time, self.live = data["taken"], data["start_time"], data["live"]

@@ -7,7 +7,12 @@ the geometry is caught instead of silently dropping or inventing a rotor.
 
 from .errors import ParameterError
 
-MAX_ROTORS = 8
+if __package__ and __package__.startswith("rotorfmu."):
+    from ..models.checks import MAX_ROTORS
+else:
+    from rotorfmu_models.checks import MAX_ROTORS
+
+__all__ = ["MAX_ROTORS", "check_rotor_slots"]
 
 
 def check_rotor_slots(num_rotors, positions, directions):

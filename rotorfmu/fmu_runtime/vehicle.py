@@ -6,19 +6,28 @@ Multirotor FMU's names (so one vehicle ``.ssv`` subset serves all three). Defaul
 the Crazyflie of RotorPy 3.0.0.
 """
 
+import math
+
 from .slots import MAX_ROTORS, check_rotor_slots
 from .table import PARAMETER, integer, matrix, real, vector
 
 if __package__ and __package__.startswith("rotorfmu."):
     from ..models import checks
     from ..models.allocation import TM_to_f
-    from ..models.multirotor import MultirotorParams
+    from ..models.multirotor import GRAVITY, MultirotorParams
 else:
     from rotorfmu_models import checks
     from rotorfmu_models.allocation import TM_to_f
-    from rotorfmu_models.multirotor import MultirotorParams
+    from rotorfmu_models.multirotor import GRAVITY, MultirotorParams
 
-GRAVITY = 9.81
+MASS = 0.03       # kg, the Crazyflie's
+K_ETA = 2.3e-08   # N s2/rad2, its thrust coefficient
+
+
+def hover_speed(mass=MASS, k_eta=K_ETA, num_rotors=4, g=GRAVITY):
+    """sqrt(m g / (n k_eta)): the rotor speed that holds a vehicle in still air, rad/s (default: the Crazyflie)."""
+    return math.sqrt(mass * g / (num_rotors * k_eta))
+
 _ARM = 0.043 * 0.70710678118
 QUAD_X = [(_ARM, _ARM, 0.0), (_ARM, -_ARM, 0.0), (-_ARM, -_ARM, 0.0), (-_ARM, _ARM, 0.0)]
 INERTIA = ("Ixx", "Iyy", "Izz", "Ixy", "Ixz", "Iyz")
@@ -29,7 +38,7 @@ def vehicle_variables():
     """The parameter variables: mass, inertia, rotors, k_eta, k_m, g (Crazyflie defaults)."""
     empty = MAX_ROTORS - 4
     return [
-        real("mass", PARAMETER, "vehicle mass", "kg", start=0.03, above=0.0),
+        real("mass", PARAMETER, "vehicle mass", "kg", start=MASS, above=0.0),
         real("Ixx", PARAMETER, "moment of inertia about body x", "kg.m2", start=1.43e-5),
         real("Iyy", PARAMETER, "moment of inertia about body y", "kg.m2", start=1.43e-5),
         real("Izz", PARAMETER, "moment of inertia about body z", "kg.m2", start=2.89e-5),
@@ -41,7 +50,7 @@ def vehicle_variables():
                 start=QUAD_X + [(0.0, 0.0, 0.0)] * empty),
         *vector(integer, "rotor_directions", MAX_ROTORS, PARAMETER,
                 "rotor spin direction (+1 or -1; 0 for an unused slot)", start=[1, -1, 1, -1] + [0] * empty, min=-1, max=1),
-        real("k_eta", PARAMETER, "thrust coefficient", "N.s2/rad2", start=2.3e-08, above=0.0),
+        real("k_eta", PARAMETER, "thrust coefficient", "N.s2/rad2", start=K_ETA, above=0.0),
         real("k_m", PARAMETER, "yaw moment coefficient", "N.m.s2/rad2", start=7.8e-10, min=0.0),
         real("g", PARAMETER, "gravitational acceleration", "m/s2", start=GRAVITY, above=0.0),
     ]
