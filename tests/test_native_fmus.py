@@ -125,6 +125,7 @@ BAD = [
     ("Multirotor", {"q0": [0.0, 0.0, 0.0, 0.0]}),
     ("Multirotor", {"x0": [0.0, float("nan")]}),
     ("Multirotor", {"ground_friction_beta": 1.5}),
+    ("Multirotor", {"enable_ground": True, "ground_friction_beta": -0.5}),
     ("Multirotor", {"rotor_pos": [0.1, 0.1, 0.0, 0.1, 0.1, 0.0, -0.1, -0.1, 0.0, -0.1, -0.1, 0.0]}),
     ("Motors", {"num_rotors": 2}),
     ("Motors", {"motor_noise_std": -1.0}),
@@ -163,12 +164,20 @@ def test_parameter_errors_are_the_twins(pair, name, bad):
     assert a.errors() == b.errors() and len(a.errors()) == 1
 
 
-def test_ground_contact_is_refused_by_name(native):
-    inst = Instance(native["Multirotor"], enable_ground=True)
-    with pytest.raises(Exception):
-        inst.init()
-    assert inst.errors()[0].startswith("enable_ground = True violates")
-    inst.free()
+def test_take_off_and_landing_on_the_ground_equal_the_twin(pair):
+    """Starting on the ground below hover thrust, then lifting off, then falling back (ground contact)."""
+    a, b = pair("Multirotor", enable_ground=True, ground_friction_beta=0.3, v0=[0.5, -0.2, 0.0],
+                q0=[0.0, 0.0, 0.38268343, 0.92387953])
+    a.init(), b.init()
+    for k in range(150):
+        speeds = [HOVER * (0.8 if k < 30 else 1.1 if k < 80 else 0.5)] * 4
+        speeds[0] *= 1.01
+        for inst in (a, b):
+            inst.set(rotor_speeds=speeds)
+            inst.step(0.01)
+        for name in ("x", "v", "q", "w", "v_dot", "w_dot"):
+            np.testing.assert_allclose(a.get(name), b.get(name), rtol=1e-10, atol=1e-12, err_msg=f"{name} {k}")
+    assert b.get("x")[2] == 0.0  # back on the ground
 
 
 def test_setting_a_parameter_after_initialisation_is_an_error(native):

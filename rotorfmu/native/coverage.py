@@ -12,7 +12,6 @@ from . import build
 
 # identifier -> [(parameter, values the native FMU models, what it lacks)]
 _LIMITS = {
-    "Multirotor": [("enable_ground", (False, 0), "ground contact")],
     "Trajectory": [("kind", (0, 1, 2), "constant speed and minimum snap"), ("yaw_mode", (0,), "forward yaw")],
 }
 

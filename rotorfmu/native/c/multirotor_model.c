@@ -5,7 +5,11 @@
  * speed inside the step per rotor_coupling), then the quaternion renormalised, as
  * rotorfmu.models.multirotor.step. Outputs v_dot, w_dot and, for Model Exchange, the
  * derivatives of the states x, v, q, w come from Multirotor_derivative_<n> at the
- * rotor speed inputs. Ground contact is not in the native model (refused by check).
+ * rotor speed inputs. Ground contact (enable_ground): the normal force is in the generated
+ * derivatives; after a step that ends at z <= 0.001 m the vehicle is put on the ground
+ * (z = 0, v_z >= 0, v_xy damped by 1 - ground_friction_beta, w = 0, level at its heading by
+ * Multirotor_level), as rotorfmu.models.multirotor.ground_contact. In Model Exchange only
+ * the normal force acts (the reset is a Co-Simulation step's).
  */
 #include <math.h>
 
@@ -44,10 +48,6 @@ static int check(rf_instance *inst) {
             return RF_ERROR;
         }
     }
-    if (v[VR_enable_ground] != 0)
-        return rf_violates(inst, "enable_ground", 1, RF_BOOLEAN,
-                           "enable_ground = False (the native Multirotor has no ground contact; the "
-                           "pythonfmu Multirotor has)");
     return RF_OK;
 }
 
@@ -84,6 +84,18 @@ static int step(rf_instance *inst, double t, double h) {
     }
     arg[0] = y;
     Multirotor_finish(arg, res, iw, w, 0);
+    if (v[VR_enable_ground] != 0 && y1[2] <= 0.001) {
+        double beta = v[VR_ground_friction_beta], q_level[4];
+        arg[0] = &y1[6];
+        res[0] = q_level;
+        Multirotor_level(arg, res, iw, w, 0);
+        y1[2] = 0.0;
+        y1[3] = (1.0 - beta) * y1[3];
+        y1[4] = (1.0 - beta) * y1[4];
+        y1[5] = y1[5] >= 0.0 ? y1[5] : 0.0;
+        for (i = 0; i < 4; i++) y1[6 + i] = q_level[i];
+        y1[10] = y1[11] = y1[12] = 0.0;
+    }
     for (i = 0; i < 13; i++) v[VR_x + i] = y1[i];
     for (i = 0; i < 13; i++)
         if (!isfinite(y1[i])) {

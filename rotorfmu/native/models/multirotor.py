@@ -6,6 +6,12 @@ each function comes in one variant per count (``_3`` .. ``_8``); the aerodynamic
 ``aero`` zeroes the drag coefficients, which gives the same numbers as the equations'
 own switch. The rotor speed inside a step follows ``rotor_coupling`` through
 ``models.motors.rotor_speed_in_step``, selected at run time.
+
+Ground contact (``enable_ground``) branches on numbers in the equations, so its two rules
+are restated here with casadi's ``if_else``: on the ground (z <= GROUND_HEIGHT) a net
+downward force is cancelled (the vertical acceleration is 0 instead of negative), and
+``Multirotor_level`` gives the level attitude at the vehicle's heading that the model file
+applies, with z = 0, v_z >= 0, v_xy damped and w = 0, after a step that ends on the ground.
 """
 
 import casadi as ca
@@ -13,8 +19,9 @@ import casadi as ca
 from ...fmu_runtime.slots import MAX_ROTORS
 from ...models import motors, vec3
 from ...models.integrators import rk4_step
-from ...models.multirotor import MultirotorParams, rigid_body_derivative
-from ...models.rotation import normalized
+from ...models.multirotor import GROUND_HEIGHT, MultirotorParams, rigid_body_derivative
+from ...models.rotation import normalized, rotation_matrix
+from ...models.scalar import atan2, cos, sin
 from ..symbolic import function
 
 IDENTIFIER = "Multirotor"
@@ -58,6 +65,12 @@ def speed_in_step(V, i, s):
     return ca.if_else(coupling == motors.FIRST_ORDER_LAG, lag, ca.if_else(coupling == motors.LINEAR, linear, held))
 
 
+def on_ground(V, z, v_dot_z):
+    """The vertical acceleration with the ground's normal force (``rigid_body_derivative``'s on_ground)."""
+    pressed = ca.logic_and(V("enable_ground") != 0, ca.logic_and(z <= GROUND_HEIGHT, v_dot_z < 0))
+    return ca.if_else(pressed, 0.0, v_dot_z)
+
+
 def substep(V, n):
     """One RK4 sub-step from s0 to s0 + dt of ``models.multirotor.step`` (q not yet renormalised)."""
     p = params(V, n)
@@ -69,6 +82,7 @@ def substep(V, n):
     def derivative(s, state):
         speeds = [speed_in_step(V, i, s) for i in range(n)]
         x_dot, v_dot, q_dot, w_dot = rigid_body_derivative(p, state[3:6], state[6:10], state[10:13], speeds, wind)
+        v_dot = (v_dot[0], v_dot[1], on_ground(V, state[2], v_dot[2]))
         return [*x_dot, *v_dot, *q_dot, *w_dot]
 
     y1 = rk4_step(derivative, s0, [y[i] for i in range(13)], dt)
@@ -87,10 +101,20 @@ def state_derivative(V, n):
     """(x_dot, v_dot, q_dot, w_dot) at the state and the rotor speed inputs (feedthrough and Model Exchange)."""
     p = params(V, n)
     x_dot, v_dot, q_dot, w_dot = rigid_body_derivative(p, V("v"), V("q"), V("w"), V("rotor_speeds")[:n], V("wind"))
+    v_dot = (v_dot[0], v_dot[1], on_ground(V, V("x")[2], v_dot[2]))
     return function(f"Multirotor_derivative_{n}", [V.symbol], [[*x_dot, *v_dot, *q_dot, *w_dot]], ["v"], ["y_dot"])
+
+
+def level():
+    """``models.multirotor.ground_contact``'s attitude: level at the heading of R = Rx Ry Rz."""
+    q = ca.SX.sym("q", 4)
+    R = rotation_matrix([q[i] for i in range(4)])
+    heading = atan2(-R[0][1], R[0][0])
+    return function("Multirotor_level", [q], [[0.0, 0.0, sin(0.5 * heading), cos(0.5 * heading)]], ["q"],
+                    ["q_level"])
 
 
 def functions(V):
     """Every function the model file calls."""
     return ([substep(V, n) for n in ROTOR_COUNTS] + [state_derivative(V, n) for n in ROTOR_COUNTS]
-            + [finish()])
+            + [finish(), level()])
