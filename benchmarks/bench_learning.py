@@ -1,7 +1,8 @@
 """Environment steps per second: rotorfmu's QuadrotorEnv beside RotorPy's, measured in the same run.
 
 Ours: :class:`rotorfmu.learning.QuadrotorEnv` (Crazyflie, ``cmd_ctbr``, 100 Hz, 5 s
-episodes), alone and as a 2-process ``gymnasium.vector.AsyncVectorEnv``. RotorPy's:
+episodes), alone and as a 2-process ``gymnasium.vector.AsyncVectorEnv``, and alone on the
+native C twins of the FMUs (``fmus="native"``). RotorPy's:
 ``rotorpy.learning.quadrotor_environments.QuadrotorEnv`` (torch-batched, CPU, one torch
 thread) with ``num_envs`` 1 and 2, the same vehicle, mode and rate; if torch,
 torchdiffeq, roma or stable-baselines3 are missing, RotorPy's ``Environment`` (one
@@ -33,10 +34,10 @@ def actions(steps, n_envs, size, seed=0):
     return np.clip(a, -1, 1).astype(np.float32)
 
 
-def ours_single(steps):
+def ours_single(steps, fmus="pythonfmu"):
     from rotorfmu.learning import QuadrotorEnv
 
-    env = QuadrotorEnv(control_mode="cmd_ctbr", max_time=5)
+    env = QuadrotorEnv(control_mode="cmd_ctbr", max_time=5, fmus=fmus)
     env.reset(seed=0)
     sequence = actions(steps, 1, 4)[:, 0]
     for a in sequence[:50]:
@@ -140,7 +141,8 @@ def main():
     parser.add_argument("--repeats", type=int, default=3)
     args = parser.parse_args()
     rows = [("rotorfmu QuadrotorEnv, 1 env", lambda: ours_single(args.steps)),
-            ("rotorfmu QuadrotorEnv, AsyncVectorEnv of 2 processes", lambda: ours_async(args.steps))]
+            ("rotorfmu QuadrotorEnv, AsyncVectorEnv of 2 processes", lambda: ours_async(args.steps)),
+            ("rotorfmu QuadrotorEnv, 1 env, native FMUs", lambda: ours_single(args.steps, "native"))]
     try:
         import roma  # noqa: F401
         import stable_baselines3  # noqa: F401
@@ -152,13 +154,14 @@ def main():
                  ("RotorPy QuadrotorEnv, num_envs 2", lambda: rotorpy_vec(short, 2))]
     except ImportError as error:
         print(f"RotorPy's QuadrotorEnv cannot run here ({error}); RotorPy's Environment instead")
-        rows += [("RotorPy Environment (Multirotor.step + SE3Control)", lambda: rotorpy_environment(args.steps))]
+    # for reference: RotorPy's non-learning loop (numpy Multirotor.step with scipy's RK45 and SE3Control)
+    rows += [("RotorPy Environment (Multirotor.step + SE3Control)", lambda: rotorpy_environment(args.steps))]
     results = {}
     for label, run in rows:
         results[label] = statistics.median(run() for _ in range(args.repeats))
         print(f"{label:55s} {results[label]:9.0f} steps/s")
     ours = results["rotorfmu QuadrotorEnv, 1 env"]
-    theirs = next(v for k, v in results.items() if k.startswith("RotorPy") and "2" not in k)
+    theirs = next(v for k, v in results.items() if k.startswith("RotorPy") and "num_envs 2" not in k)
     print(f"single environment: rotorfmu / RotorPy = {ours / theirs:.1f}x (goal >= 3x)")
     print("where a rotorfmu step goes (us):")
     for key, us in where_the_time_goes(args.steps).items():
