@@ -50,11 +50,7 @@ MISMATCHED = ("mass", "inertia", "k_eta", "k_m")
 #: lift k_h is on in every trial (our filter fits it; RotorPy's does not model it).
 UNMODELLED = {"k_flap_per_k_d_radius": 0.5, "motor_noise_per_hover_speed": 0.005, "accel_random_walk": 0.01,
               "gyro_random_walk": 0.001}
-<<<<<<< ours
 #: The settings of RotorPy's WindUKF in RotorPy's examples/wind_filter_example.py.
-=======
-#: RotorPy's example's settings of its WindUKF (RotorPy's examples/wind_filter_example.py).
->>>>>>> theirs
 ROTORPY_UKF = {"Q": 0.1 * np.diag(np.concatenate([0.5 * np.ones(3), 0.7 * np.ones(3), 0.3 * np.ones(3)])),
                "P0": np.eye(9), "alpha": 1e-3, "beta": 2.0, "kappa": -1.0}
 HOVER_TIME = 10.0
