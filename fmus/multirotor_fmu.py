@@ -12,8 +12,14 @@ import math
 
 from rotorfmu_fmu_runtime import INPUT, OUTPUT, PARAMETER, TableSlave, boolean, integer, real, vector
 from rotorfmu_fmu_runtime.slots import MAX_ROTORS
-from rotorfmu_fmu_runtime.vehicle import (check_drag, check_vehicle, drag_variables, hover_speed,
-                                          multirotor_params, vehicle_variables)
+from rotorfmu_fmu_runtime.vehicle import (
+    check_drag,
+    check_vehicle,
+    drag_variables,
+    hover_speed,
+    multirotor_params,
+    vehicle_variables,
+)
 from rotorfmu_models import checks, motors
 from rotorfmu_models.multirotor import GROUND_HEIGHT, rigid_body_derivative, step
 

@@ -16,8 +16,7 @@ from pythonfmu.enums import Fmi2Status
 
 from rotorfmu_fmu_runtime import INPUT, OUTPUT, PARAMETER, TableSlave, matrix, real, vector
 from rotorfmu_fmu_runtime.slots import MAX_ROTORS
-from rotorfmu_fmu_runtime.vehicle import (check_drag, check_vehicle, drag_variables, multirotor_params,
-                                          vehicle_variables)
+from rotorfmu_fmu_runtime.vehicle import check_drag, check_vehicle, drag_variables, multirotor_params, vehicle_variables
 from rotorfmu_models import checks
 from rotorfmu_models.wind_estimation import WindUKF as WindFilter
 
@@ -38,8 +37,10 @@ class WindUKF(TableSlave):
              start=0.0, min=0.0),
         real("Q_velocity", PARAMETER, "process noise variance per step, each velocity component", "m2/s2",
              start=1e-4, above=0.0),
-        real("Q_wind", PARAMETER, "process noise variance per step, each wind component", "m2/s2", start=2e-3, above=0.0),
-        real("R_velocity", PARAMETER, "measurement noise variance, mocap velocity", "m2/s2", start=5e-5, above=0.0),
+        real("Q_wind", PARAMETER, "process noise variance per step, each wind component", "m2/s2", start=2e-3,
+             above=0.0),
+        real("R_velocity", PARAMETER, "measurement noise variance, mocap velocity", "m2/s2", start=5e-5,
+             above=0.0),
         real("R_accel", PARAMETER, "measurement noise variance, accelerometer", "m2/s4", start=1e-4, above=0.0),
         *vector(real, "wind0", 3, PARAMETER, "initial wind estimate, world", "m/s", start=0.0),
         real("P0_velocity", PARAMETER, "initial variance of each velocity component", "m2/s2", start=1e-2, above=0.0),

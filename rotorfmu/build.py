@@ -49,8 +49,7 @@ import zipfile
 from pathlib import Path
 from xml.etree import ElementTree
 
-from . import __version__
-from . import errors
+from . import __version__, errors
 
 PACKAGE = Path(__file__).resolve().parent
 MODELS = PACKAGE / "models"

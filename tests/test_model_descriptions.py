@@ -11,10 +11,10 @@ import pytest
 from fmpy import read_model_description
 from fmpy.fmi1 import FMICallException
 from fmpy.validation import validate_fmu
-from support.fmi import Instance
 
 from rotorfmu import build
 from rotorfmu.cosim.ssd import read_ssd
+from support.fmi import Instance
 
 ROOT = Path(__file__).resolve().parents[1]
 FMI2_ERROR = 3
@@ -82,7 +82,7 @@ def test_every_declared_bound_is_what_the_fmu_refuses(fmus):
 
 
 def test_declared_starts_are_accepted(fmus):
-    for name, fmu in fmus.items():
+    for fmu in fmus.values():
         inst = Instance(fmu)
         try:
             inst.slave.exitInitializationMode()

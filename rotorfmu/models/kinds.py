@@ -15,11 +15,20 @@ from collections import namedtuple
 from . import checks
 from .minsnap import MinSnapTrajectory
 from .trajectories import Circle3D, ConstantSpeed, Hover, Lissajous2D
-from .wind import (ConstantWindProfile, DrydenTurbulence, DrydenWindProfile, LadderWind, LadderWindProfile,
-                   NoWindProfile, SinusoidWindProfile, WindTunnelProfile)
+from .wind import (
+    ConstantWindProfile,
+    DrydenTurbulence,
+    DrydenWindProfile,
+    LadderWind,
+    LadderWindProfile,
+    NoWindProfile,
+    SinusoidWindProfile,
+    WindTunnelProfile,
+)
 
 Kind = namedtuple("Kind", "name check make")
-Kind.__doc__ = """One kind: ``check(value)`` raises ParameterError; ``make(value)`` (wind: ``make(value, rng)``) builds it."""
+Kind.__doc__ = """One kind: ``check(value)`` raises ParameterError; ``make(value)`` builds it (wind kinds:
+``make(value, rng)``, ``rng`` the FMU's seeded generator)."""
 
 DRYDEN_STEP = 0.01  # s, the turbulence filter's nominal step (each doStep discretises over its own h)
 
