@@ -7,6 +7,8 @@ python-control imports) was loaded after a run: 'corrupted double-linked list', 
 Python; this test runs the default system in fresh processes and wants exit code 0.
 """
 
+import re
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -29,3 +31,33 @@ def test_exit_code_is_zero_after_a_run(attempt):
     done = subprocess.run([sys.executable, "-c", SCRIPT], capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr[-2000:]
     assert done.stdout.strip() == "done"
+
+
+# A bare pythonfmu 0.7.0 FMU (no status gate, like the test toys or a user's own): its
+# wrapper's static shared_ptr to the interpreter state is destroyed at exit, then its fini
+# function finalizePythonInterpreter releases it again and decrements a count inside the
+# freed block. Whether glibc notices depends on what reused that block (a flaky
+# 'corrupted double-linked list' after a passing run); valgrind sees the write every time.
+BARE_SCRIPT = """
+import sys
+from rotorfmu.cosim.fmu import FmuInstance, load_model_description
+folder, description = load_model_description(sys.argv[1])
+for i in range(2):  # freed at once, as the master frees them at the end of a run or on a signal
+    instance = FmuInstance(f"lag{i}", folder, description)
+    instance.instantiate()
+    instance.close()
+print("done")
+"""
+
+
+@pytest.mark.skipif(shutil.which("valgrind") is None, reason="valgrind is not installed")
+def test_a_bare_pythonfmu_wrapper_touches_no_freed_memory_at_exit():
+    from support.systems import toy_dir
+
+    done = subprocess.run(["valgrind", "--undef-value-errors=no", "--num-callers=8", sys.executable, "-c",
+                           BARE_SCRIPT, str(toy_dir() / "ToyLag.fmu")],
+                          capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0 and done.stdout.strip() == "done", done.stderr[-3000:]
+    reports = re.split(r"^==\d+== $", done.stderr, flags=re.M)  # valgrind ends each report with a bare prefix
+    at_exit = [r for r in reports if "Invalid" in r and ("finalizePythonInterpreter" in r or "_dl_fini" in r)]
+    assert not at_exit, "".join(at_exit)[:3000]

@@ -135,6 +135,26 @@ def load_model_description(fmu_path):
     return folder, read_model_description(str(folder / "modelDescription.xml"))
 
 
+def _release_pythonfmu_global_state(library):
+    """Let go of the global interpreter state of a bare pythonfmu 0.7.0 wrapper at once.
+
+    The wrapper keeps it in a static ``std::shared_ptr`` that is destroyed twice at
+    process exit: by its static destructor, then by its ``onLibraryUnload`` fini
+    function, which calls ``finalizePythonInterpreter`` on the freed control block and
+    decrements a count in freed (often reused) heap memory: glibc then aborts in a later
+    free ('corrupted double-linked list'). The master runs Python, so that state owns
+    nothing (the wrapper's Python thread saw an interpreter and ended); every instance
+    holds its own reference, and once it is let go both exit paths find it empty. An FMU
+    behind the status gate has no such symbol: the gate does this itself.
+    """
+    try:
+        release = library.finalizePythonInterpreter
+    except AttributeError:  # not a pythonfmu wrapper (or the gate, which handles it)
+        return
+    release.restype, release.argtypes = None, []
+    release()
+
+
 class FmuInstance:
     """A Co-Simulation instance called ``name`` of the FMU extracted in ``folder``.
 
@@ -242,6 +262,7 @@ class FmuInstance:
             raise FmuCallError(self.name, "fmi2Instantiate", ERROR, None, self.last_message(OK)) from None
         self.component = self._slave.component
         self.c = ctypes.cast(self.component, c_void_p).value
+        _release_pythonfmu_global_state(self._slave.dll)
 
     def setup_experiment(self, start_time, stop_time=None):
         """fmi2SetupExperiment, then fmi2EnterInitializationMode."""
