@@ -5,6 +5,8 @@ the heap corruption showed when a library with its own Fortran runtime (cvxopt, 
 python-control imports) was loaded after a run: 'corrupted double-linked list', exit
 134, in two runs out of three. The status gate lets that state go while the host runs
 Python; this test runs the default system in fresh processes and wants exit code 0.
+The master does the same for an FMU built by pythonfmu alone, which has no gate; valgrind
+checks that nothing touches freed memory at exit there (glibc notices only now and then).
 """
 
 import re
