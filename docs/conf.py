@@ -45,8 +45,9 @@ myst_enable_extensions = ["dollarmath", "colon_fence"]
 myst_heading_anchors = 3
 
 # Notebooks: rendered as committed (code and text; the tests execute them). With
-# ROTORFMU_DOCS_EXECUTE=1 they are executed once and cached (docs/_build/.jupyter_cache),
-# so the pages show their outputs and figures; a failing cell then fails the build.
+# ROTORFMU_DOCS_EXECUTE=1 they are executed once and cached (.jupyter_cache in the
+# output folder), so the pages show their outputs and figures; a failing cell then
+# fails the build.
 nb_execution_mode = "cache" if os.environ.get("ROTORFMU_DOCS_EXECUTE") else "off"
 nb_execution_timeout = 600
 nb_execution_raise_on_error = True
