@@ -171,7 +171,7 @@ def replace_tables(text, kind, tables):
         if not pattern.search(text):
             missing.append(identifier)
             continue
-        text = pattern.sub(lambda _: f"{begin}\n{table}\n{end}", text, count=1)
+        text = pattern.sub(lambda _, block=f"{begin}\n{table}\n{end}": block, text, count=1)
     return text, missing
 
 
