@@ -8,6 +8,7 @@ from pathlib import Path
 import fmpy
 import numpy as np
 import pytest
+from fmpy.fmi1 import FMICallException
 from fmpy.validation import validate_fmu
 
 from rotorfmu import build
@@ -158,14 +159,14 @@ BAD = [
 def test_parameter_errors_are_the_twins(pair, name, bad):
     a, b = pair(name, **bad)
     for inst in (a, b):
-        with pytest.raises(Exception):
+        with pytest.raises(FMICallException):
             inst.init()
     assert a.errors() == b.errors() and len(a.errors()) == 1
 
 
 def test_ground_contact_is_refused_by_name(native):
     inst = Instance(native["Multirotor"], enable_ground=True)
-    with pytest.raises(Exception):
+    with pytest.raises(FMICallException):
         inst.init()
     assert inst.errors()[0].startswith("enable_ground = True violates")
     inst.free()
@@ -173,7 +174,7 @@ def test_ground_contact_is_refused_by_name(native):
 
 def test_setting_a_parameter_after_initialisation_is_an_error(native):
     inst = Instance(native["Motors"]).init()
-    with pytest.raises(Exception):
+    with pytest.raises(FMICallException):
         inst.set(tau_m=0.1)
     assert "tau_m" in inst.errors()[0] and "after initialisation" in inst.errors()[0]
     inst.free()
@@ -400,7 +401,7 @@ def test_wind_sinusoid_equals_the_twin(pair):
 ])
 def test_what_the_native_fmus_do_not_model_is_refused_by_name(native, name, parameters, culprit):
     inst = Instance(native[name], **parameters)
-    with pytest.raises(Exception):
+    with pytest.raises(FMICallException):
         inst.init()
     assert inst.errors()[0].startswith(culprit)
     inst.free()
@@ -475,7 +476,7 @@ def test_declared_bounds_come_from_the_twins_table_with_its_messages(native, twi
     for v in bounded:
         a, b = Instance(native[name], **{v.name: _just_outside(v)}), Instance(twins[name], **{v.name: _just_outside(v)})
         for inst in (a, b):
-            with pytest.raises(Exception):
+            with pytest.raises(FMICallException):
                 inst.init()
         assert a.errors() == b.errors() and len(a.errors()) == 1, v.name
         a.free(), b.free()
