@@ -12,7 +12,8 @@ GRAVITY = (0.0, 0.0, -9.81)
 
 
 def test_hover_reads_plus_g():
-    assert imu.specific_force((0, 0, 0, 1), (0, 0, 0), (0, 0, 0), (0, 0, 0), (0, 0, 0), IDENTITY, GRAVITY) == (0, 0, 9.81)
+    force = imu.specific_force((0, 0, 0, 1), (0, 0, 0), (0, 0, 0), (0, 0, 0), (0, 0, 0), IDENTITY, GRAVITY)
+    assert force == (0, 0, 9.81)
 
 
 def test_noise_free_imu_equals_rotorpy_at_the_centre_of_mass(rng):
@@ -60,7 +61,7 @@ def test_bias_random_walk_variance_grows_linearly():
         draws = iter(gen.standard_normal(300))
         bias = (0.0, 0.0, 0.0)
         for _ in range(100):
-            bias = imu.bias_walk(bias, (0.2, 0.2, 0.2), 100.0, lambda: next(draws))
+            bias = imu.bias_walk(bias, (0.2, 0.2, 0.2), 100.0, draws.__next__)
         finals.append(bias)
     # after 1 s the std is W sqrt(t) = 0.2
     assert np.std(finals) == pytest.approx(0.2, rel=0.1)

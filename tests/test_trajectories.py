@@ -61,7 +61,7 @@ def test_derivatives_are_derivatives(cls, kwargs):
              ("yaw", "yaw_dot"), ("yaw_dot", "yaw_ddot")]
     for t in TIMES[1:]:
         for low, high in chain:
-            numeric = finite_difference(lambda s: np.asarray(getattr(traj.evaluate(s), low), float), t)
+            numeric = finite_difference(lambda s, low=low: np.asarray(getattr(traj.evaluate(s), low), float), t)
             exact = np.asarray(getattr(traj.evaluate(t), high), float)
             np.testing.assert_allclose(numeric, exact, rtol=1e-6, atol=1e-6 * (1 + np.abs(exact).max()),
                                        err_msg=f"d{low}/dt at t={t}")

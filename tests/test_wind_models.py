@@ -22,7 +22,8 @@ def test_sinusoid_equals_rotorpy(rng):
     A, f, p = np.array([1.0, 2.0, 0.3]), np.array([0.5, 1.3, 0.05]), np.array([0.5, 0.1, -2.0])
     oracle = SinusoidWind(A, f, p)
     for t in rng.uniform(0, 30, size=200):
-        np.testing.assert_allclose(wind.sinusoid_wind(t, A, f, p), oracle.update(t, np.zeros(3)), rtol=1e-13, atol=1e-13)
+        np.testing.assert_allclose(wind.sinusoid_wind(t, A, f, p), oracle.update(t, np.zeros(3)),
+                                   rtol=1e-13, atol=1e-13)
     s = ca.SX.sym("t")
     fun = ca.Function("w", [s], [ca.vertcat(*wind.sinusoid_wind(s, A, f, p))])
     np.testing.assert_allclose(np.array(fun(1.7)).ravel(), wind.sinusoid_wind(1.7, A, f, p), rtol=1e-15)
@@ -79,7 +80,7 @@ def test_psd_integrates_to_the_variance():
     from scipy.integrate import quad
 
     for component in "uvw":
-        total, _ = quad(lambda w: wind.dryden_psd(component, w, 1.7, 0.8), 0, np.inf, limit=200)
+        total, _ = quad(lambda w, component=component: wind.dryden_psd(component, w, 1.7, 0.8), 0, np.inf, limit=200)
         assert total == pytest.approx(1.7 ** 2, rel=1e-8)
 
 
