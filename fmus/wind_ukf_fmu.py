@@ -5,11 +5,11 @@ communication point t_k the outputs are the estimate corrected with the measurem
 at t_k — the mocap velocity and the accelerometer — a direct feedthrough of the
 inputs; doStep commits that estimate and predicts it to t_k + h with the attitude,
 body rates of t_k held and the rotor speeds following the motors' first-order response
-from ``rotor_speeds`` and ``rotor_speeds_dot`` (time constant ``tau_m``; 0 holds them). A covariance that does not factor is repaired
-by diagonal loading with a logged warning; a non-finite update is rejected (warning),
-so no NaN ever leaves the FMU. Outputs: ``wind_estimate[3]``, ``filter_state[6]``, the
-covariance diagonal ``covariance[6]`` and the full ``covariance_matrix[i,j]``. See
-fmus/README.md.
+from ``rotor_speeds`` and ``rotor_speeds_dot`` (time constant ``tau_m``; 0 holds them).
+A covariance that does not factor is repaired by diagonal loading with a logged warning;
+a non-finite update is rejected (warning), so no NaN ever leaves the FMU. Outputs:
+``wind_estimate[3]``, ``filter_state[6]``, the covariance diagonal ``covariance[6]`` and
+the full ``covariance_matrix[i,j]``. See fmus/README.md.
 """
 
 from pythonfmu.enums import Fmi2Status
@@ -38,7 +38,8 @@ class WindUKF(TableSlave):
              start=0.0, min=0.0),
         real("Q_velocity", PARAMETER, "process noise variance per step, each velocity component", "m2/s2",
              start=1e-4, above=0.0),
-        real("Q_wind", PARAMETER, "process noise variance per step, each wind component", "m2/s2", start=2e-3, above=0.0),
+        real("Q_wind", PARAMETER, "process noise variance per step, each wind component", "m2/s2",
+             start=2e-3, above=0.0),
         real("R_velocity", PARAMETER, "measurement noise variance, mocap velocity", "m2/s2", start=5e-5, above=0.0),
         real("R_accel", PARAMETER, "measurement noise variance, accelerometer", "m2/s4", start=1e-4, above=0.0),
         *vector(real, "wind0", 3, PARAMETER, "initial wind estimate, world", "m/s", start=0.0),
