@@ -423,7 +423,8 @@ def build_fmu(name, out_dir=None, force=False):
             gate = _compile_gate(temp)
         else:
             warnings.warn(f"{identifier}: no C compiler (cc) or not Linux: the FMU is built without the status "
-                          "gate, so parameter errors show as an error log and a discarded doStep, not fmi2Error")
+                          "gate, so parameter errors show as an error log and a discarded doStep, not fmi2Error",
+                          stacklevel=2)
         final = temp / f"{identifier}.fmu"
         _patch(raw, final, digest, identifier, gate)
         _validate(final)
