@@ -252,7 +252,8 @@ class Environment:
                       if _state_feedback(self.controller) else self.controller.fmu_parameters())
         values = {"trajectory": {} if "trajectory" in users else self.trajectory.fmu_parameters(),
                   "controller": controller,
-                  "motors": self.vehicle.motors_parameters(), "vehicle": self.vehicle.vehicle_parameters(1.0 / self.sim_rate, self._loop_rate()),
+                  "motors": self.vehicle.motors_parameters(),
+                  "vehicle": self.vehicle.vehicle_parameters(1.0 / self.sim_rate, self._loop_rate()),
                   "wind": {**({} if "wind" in users else self.wind_profile.fmu_parameters()),
                            "lead_time": 1.0 / self.sim_rate if self._wind_sampling() == "end" else 0.0},
                   "imu": self.imu.fmu_parameters(),
@@ -473,8 +474,8 @@ class Environment:
             raise Interrupted(interrupted.signum, interrupted.time, self.result) from None
         if verbose:
             print('-------------------RESULTS-----------------------')
-            print('SIM TIME -- %3.2f seconds | WALL TIME -- %3.2f seconds' %
-                  (min(t_final, self.result["time"][-1]), _clock.time() - start))
+            print(f'SIM TIME -- {min(t_final, self.result["time"][-1]):3.2f} seconds | '
+                  f'WALL TIME -- {_clock.time() - start:3.2f} seconds')
             print('EXIT STATUS -- ' + status.value)
         self.animation = None
         if animate_bool:
