@@ -1,4 +1,5 @@
-"""``rotorpy.controllers.quadrotor_control``: RotorPy's geometric controller, :class:`rotorfmu.SE3Control` (the SE3Controller FMU)."""
+"""``rotorpy.controllers.quadrotor_control``: RotorPy's geometric controller, :class:`rotorfmu.SE3Control`
+(the SE3Controller FMU)."""
 
 from ..frontend.controller import SE3Control
 

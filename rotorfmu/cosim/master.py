@@ -649,7 +649,8 @@ class Master:
         return float(value) if v.type == "Real" else bool(value) if v.type == "Boolean" else int(value)
 
     def set(self, key, value):
-        """Set ``"component.variable"`` now (an input or tunable parameter; connected inputs are overwritten at the next visit)."""
+        """Set ``"component.variable"`` now (an input or tunable parameter; connected inputs are overwritten at
+        the next visit)."""
         rt, v = self._lookup(key)
         if v.causality not in SETTABLE:
             raise UserError(f"{key} is a {v.causality}, not an input or parameter")

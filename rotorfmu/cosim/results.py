@@ -65,7 +65,8 @@ class Results:
 
     def to_structured(self):
         """A numpy structured array with a ``time`` field and one field per column."""
-        dtype = [("time", "f8")] + [(n, "i4" if t in ("Integer", "Boolean") else "f8") for n, t in zip(self.names, self.types)]
+        dtype = [("time", "f8")] + [(n, "i4" if t in ("Integer", "Boolean") else "f8")
+                                    for n, t in zip(self.names, self.types)]
         out = np.empty(len(self.time), dtype=dtype)
         out["time"] = self.time
         for i, name in enumerate(self.names):

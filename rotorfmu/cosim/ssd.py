@@ -238,7 +238,8 @@ def from_element(root, where="system structure", base_dir=None):
                             "only flat systems of FMU components are supported")
         structure.components.append(_read_component(node, where))
     for c in system.iterfind(f"{q(SSD, 'Connections')}/{q(SSD, 'Connection')}"):
-        connection = Connection(c.get("startElement"), c.get("startConnector"), c.get("endElement"), c.get("endConnector"))
+        connection = Connection(c.get("startElement"), c.get("startConnector"),
+                                c.get("endElement"), c.get("endConnector"))
         if connection.start_element is None or connection.end_element is None:
             raise UserError(f"{where}: connection {connection}: system-level connectors are not supported")
         transformation = c.find(q(SSC, "LinearTransformation"))

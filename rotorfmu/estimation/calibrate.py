@@ -93,7 +93,8 @@ def fit_flight(quad_params, results, skip=1):
     """
     mocap, rows = results["mocap_measurements"], slice(None, None, skip)
     return fit_drag(MultirotorParams.from_quad_params(quad_params), mocap["v"][rows], mocap["q"][rows],
-                    mocap["w"][rows], results["state"]["rotor_speeds"][rows], results["imu_measurements"]["accel"][rows])
+                    mocap["w"][rows], results["state"]["rotor_speeds"][rows],
+                    results["imu_measurements"]["accel"][rows])
 
 
 def calibrate(quad_params, *, distance=5.0, v_avg=2.0, seed=0, sim_rate=100, skip=1, info=False):

@@ -19,7 +19,8 @@ from .wind import (ConstantWindProfile, DrydenTurbulence, DrydenWindProfile, Lad
                    NoWindProfile, SinusoidWindProfile, WindTunnelProfile)
 
 Kind = namedtuple("Kind", "name check make")
-Kind.__doc__ = """One kind: ``check(value)`` raises ParameterError; ``make(value)`` (wind: ``make(value, rng)``) builds it."""
+Kind.__doc__ = """One kind: ``check(value)`` raises ParameterError; ``make(value)`` (wind: ``make(value, rng)``)
+builds it."""
 
 DRYDEN_STEP = 0.01  # s, the turbulence filter's nominal step (each doStep discretises over its own h)
 

@@ -31,8 +31,9 @@ partial pivoting (:func:`.linalg.solve`).
 At the optimum the snap, its derivative and the 6th derivative are continuous too:
 integrating the first variation of J by parts (d^8p = 0 on each piece) leaves, at an
 interior knot, [d^4p] dj - [d^5p] da + [d^6p] dv, the jumps [.] times the free
-variations of jerk, acceleration and velocity there; each jump must vanish. So the pieces are continuous to snap (in fact to the 6th derivative) without
-imposing it, and the minimiser is the one RotorPy's QP seeks (its feasible set - C^4
+variations of jerk, acceleration and velocity there; each jump must vanish. So the
+pieces are continuous to snap (in fact to the 6th derivative) without imposing it,
+and the minimiser is the one RotorPy's QP seeks (its feasible set - C^4
 with the same end conditions - contains ours' optimum, and ours contains its).
 
 Time allocation and waypoints as RotorPy: T_i = |p_i+1 - p_i| / v_avg; a waypoint

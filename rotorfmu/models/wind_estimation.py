@@ -188,7 +188,8 @@ class WindUKF:
 
         def process(s):
             fx, fy, fz = step_force(*body_airspeed(s))
-            return [s[0] + dt * (gx + r00 * fx + r01 * fy + r02 * fz), s[1] + dt * (gy + r10 * fx + r11 * fy + r12 * fz),
+            return [s[0] + dt * (gx + r00 * fx + r01 * fy + r02 * fz),
+                    s[1] + dt * (gy + r10 * fx + r11 * fy + r12 * fz),
                     s[2] + dt * (gz + r20 * fx + r21 * fy + r22 * fz), s[3], s[4], s[5]]
 
         def measure(s):

@@ -1,4 +1,5 @@
-"""``rotorpy.trajectories.yaw_controllers``: facing the direction of travel, :class:`rotorfmu.trajectories.ForwardYaw`."""
+"""``rotorpy.trajectories.yaw_controllers``: facing the direction of travel,
+:class:`rotorfmu.trajectories.ForwardYaw`."""
 
 from . import ForwardYaw
 

@@ -1,4 +1,5 @@
-"""``rotorpy.vehicles.crazyfliebrushless_params``: the brushless Crazyflie's ``quad_params`` (:mod:`.crazyflie_brushless_params`)."""
+"""``rotorpy.vehicles.crazyfliebrushless_params``: the brushless Crazyflie's ``quad_params``
+(:mod:`.crazyflie_brushless_params`)."""
 
 from .crazyflie_brushless_params import quad_params
 
