@@ -58,7 +58,7 @@ def end_to_end(repeats):
     native.Environment = functools.partial(native.Environment, fmus="native")
     runs = {"rotorpy": environment.rotorpy_namespace(), "pythonfmu": python, "native": native}
     times = {name: [] for name in runs}
-    for name, ns in runs.items():
+    for _name, ns in runs.items():
         environment.circle(ns)  # warm-up: imports, FMU builds, extraction
     for repeat in range(repeats):
         for name in (list(runs) if repeat % 2 == 0 else list(runs)[::-1]):

@@ -38,7 +38,8 @@ def c_importer(tmp_path_factory):
     assert shutil.which("cc"), "the C importer test needs the system C compiler (cc)"
     folder = tmp_path_factory.mktemp("c")
     exe = folder / "importer"
-    subprocess.run(["cc", "-O1", "-o", str(exe), str(Path(__file__).resolve().parent / "c" / "importer.c"), "-ldl", "-lm"], check=True)
+    source = Path(__file__).resolve().parent / "c" / "importer.c"
+    subprocess.run(["cc", "-O1", "-o", str(exe), str(source), "-ldl", "-lm"], check=True)
     bare = folder / "bare"
     subprocess.run([sys._base_executable, "-m", "venv", "--without-pip", str(bare)], check=True)
     env = {"PATH": f"/usr/bin:{bare / 'bin'}:/bin", "HOME": str(folder)}

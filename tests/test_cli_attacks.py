@@ -204,7 +204,8 @@ def test_fmu_with_a_truncated_binary(tmp_path):
     s = systems.loop_structure()
     s.component("lag").source = str(fmu)
     one_line(rotorfmu("simulate", _write(s, tmp_path), "--out", tmp_path / "r.csv",
-                      env={"ROTORFMU_CACHE": str(tmp_path / "cache")}), 2, "component 'lag': ToyLag.fmu: binary ToyLag.so is truncated (1000 of")
+                      env={"ROTORFMU_CACHE": str(tmp_path / "cache")}),
+             2, "component 'lag': ToyLag.fmu: binary ToyLag.so is truncated (1000 of")
 
 
 def test_a_truncated_binary_in_the_cache_is_extracted_again(loop_dir, tmp_path):

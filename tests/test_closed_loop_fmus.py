@@ -109,7 +109,8 @@ def test_feedthrough_dependencies_order_the_loop(fmus):
     ("SE3Controller", {"mass": 0.0}, "mass = 0.0 violates mass > 0"),
     ("SE3Controller", {"rotor_pos": [0.0] * 12}, "violates the rotors can make every thrust and moment"),
     ("SE3Controller", {"num_rotors": 6}, "num_rotors = 6 violates num_rotors matches the rotor geometry"),
-    ("ControlAbstraction", {"control_abstraction": 7}, "control_abstraction = 7 violates 0 <= control_abstraction <= 6"),
+    ("ControlAbstraction", {"control_abstraction": 7},
+     "control_abstraction = 7 violates 0 <= control_abstraction <= 6"),
     ("ControlAbstraction", {"k_w": -1.0}, "k_w = -1.0 violates k_w >= 0"),
     ("Trajectory", {"kind": 5}, "kind = 5 violates 0 <= kind <= 4"),
     ("Trajectory", {"kind": 4, "num_waypoints": 33}, "num_waypoints = 33 violates 1 <= num_waypoints <= 32"),
@@ -421,7 +422,7 @@ def test_imu_noise_is_drawn_once_per_sample_from_the_seed(instance, rng):
 def test_imu_samples_at_its_own_rate_and_holds_between(instance, rng):
     inst = instance("IMU", sampling_rate=50.0, seed=1).init()
     seen = []
-    for k in range(10):
+    for _k in range(10):
         inst.set(**imu_inputs(rng))
         seen.append(inst.get("accel", 3) + inst.get("accel_true", 3))
         inst.step(H)

@@ -134,7 +134,8 @@ def test_over_speed_mid_flight_keeps_partial_results():
 
 def test_terminate_none_is_rotorpys_hover_at_the_end():
     results = environment(HoverTraj()).run(t_final=5, terminate=None)
-    assert results["exit"] is ExitStatus.COMPLETE and results["time"][-1] == pytest.approx(1.0)  # starts there: at least 1 s
+    # it starts there: at least 1 s
+    assert results["exit"] is ExitStatus.COMPLETE and results["time"][-1] == pytest.approx(1.0)
     results = environment(HoverTraj(x0=[0.1, 0, 0])).run(t_final=5, terminate=None)
     assert results["exit"] is ExitStatus.COMPLETE and 0.5 < results["time"][-1] < 5
     assert np.linalg.norm(results["state"]["x"][-1] - [0.1, 0, 0]) < 0.02

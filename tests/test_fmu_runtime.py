@@ -166,7 +166,8 @@ def test_fmus_share_modules_even_after_the_first_fmus_folder_is_deleted(toy_sour
     gain = build.build_fmu("Gain")
     env = {k: v for k, v in __import__("os").environ.items() if k != "ROTORFMU_FMU_SOURCES"}
     multirotor = subprocess.run(
-        [sys.executable, "-c", "from rotorfmu import build; import sys; print(build.build_fmu('Multirotor', sys.argv[1]))",
+        [sys.executable, "-c",
+         "from rotorfmu import build; import sys; print(build.build_fmu('Multirotor', sys.argv[1]))",
          str(tmp_path / "out")], env=env, capture_output=True, text=True, check=True).stdout.strip()
     result = subprocess.run([sys.executable, "-c", SHARED, str(gain), multirotor], capture_output=True, text=True,
                             timeout=60)

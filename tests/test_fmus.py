@@ -240,7 +240,7 @@ def test_feedthrough_accelerations_equal_the_equations_and_rotorpy(instance, rng
     cf = vehicles.crazyflie
     params = MultirotorParams.from_quad_params(cf)
     oracle = RotorPyMultirotor(cf, aero=True)
-    for trial in range(5):
+    for _trial in range(5):
         s = random_flight_state(rng)
         body = instance("Multirotor", x0=s["x"], v0=s["v"], q0=s["q"], w0=s["w"]).init()
         body.set(rotor_speeds=list(s["rotor_speeds"]) + [0.0] * 4, wind=s["wind"])

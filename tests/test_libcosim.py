@@ -37,7 +37,8 @@ SYSTEMS = [QUADROTOR, QUADROTOR.with_name("quadrotor_plant.ssd")]
 
 @pytest.mark.parametrize("ssd", SYSTEMS, ids=lambda p: p.stem)
 def test_quadrotor_in_libcosim_matches_jacobi(ssd, tmp_path):
-    """The default system (and the open-loop plant), packed, runs unchanged in libcosim; vehicle position within 1e-6 m."""
+    """The default system (and the open-loop plant), packed, runs unchanged in libcosim; vehicle position within
+    1e-6 m."""
     structure = read_ssd(ssd)
     fmus = {c.name: build_on_demand(structure.resolve(c.source)) for c in structure.components}
     ssp = archive.pack(structure, tmp_path / f"{ssd.stem}.ssp", fmus)

@@ -82,7 +82,7 @@ def test_every_declared_bound_is_what_the_fmu_refuses(fmus):
 
 
 def test_declared_starts_are_accepted(fmus):
-    for name, fmu in fmus.items():
+    for _name, fmu in fmus.items():
         inst = Instance(fmu)
         try:
             inst.slave.exitInitializationMode()

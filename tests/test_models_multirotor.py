@@ -220,7 +220,8 @@ def test_ground_contact_equals_rotorpys_handler(rng):
         expected = expected if expected is not None else state
         np.testing.assert_allclose(x, expected["x"], atol=1e-15)
         np.testing.assert_allclose(v, expected["v"], atol=1e-15)
-        assert min(np.abs(np.subtract(q_level, expected["q"])).max(), np.abs(np.add(q_level, expected["q"])).max()) < 1e-12
+        assert min(np.abs(np.subtract(q_level, expected["q"])).max(),
+                   np.abs(np.add(q_level, expected["q"])).max()) < 1e-12
         np.testing.assert_array_equal(w, np.zeros(3))
 
 

@@ -83,7 +83,8 @@ def test_noise_free_truth_gives_an_estimate_near_exact():
 def test_bad_estimators_are_refused():
     with pytest.raises(UserError, match="4 rotors"):
         hexa = {"x": np.zeros(3), "v": np.zeros(3), "q": [0, 0, 0, 1], "w": np.zeros(3), "rotor_speeds": [1000.0] * 6}
-        Environment(vehicle=Multirotor(vehicles.hexarotor, initial_state=hexa), controller=SE3Control(vehicles.hexarotor),
+        Environment(vehicle=Multirotor(vehicles.hexarotor, initial_state=hexa),
+                    controller=SE3Control(vehicles.hexarotor),
                     trajectory=HoverTraj(), estimator=WindUKF(vehicles.crazyflie))
     with pytest.raises(UserError, match="WindUKF Q_wind"):
         WindUKF(vehicles.crazyflie, Q_wind=0.0)

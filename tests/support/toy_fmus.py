@@ -171,7 +171,8 @@ def build_toy(name, dest):
     work = dest / f"_{name}_src"
     work.mkdir(parents=True, exist_ok=True)
     (work / script).write_text(source)
-    fmu = Path(FmuBuilder.build_FMU(work / script, dest=dest, needsExecutionTool=False, canGetAndSetFMUstate=True, canSerializeFMUstate=True))
+    fmu = Path(FmuBuilder.build_FMU(work / script, dest=dest, needsExecutionTool=False, canGetAndSetFMUstate=True,
+                                    canSerializeFMUstate=True))
     shutil.rmtree(work)
     _patch_model_description(fmu, dependencies)
     return fmu
