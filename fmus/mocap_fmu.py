@@ -26,20 +26,19 @@ class Mocap(TableSlave):
 
     VARIABLES = [
         real("sampling_rate", PARAMETER, "samples per second", "Hz", start=100.0, above=0.0),
-        *vector(real, "pos_noise_density", 3, PARAMETER, "position noise density", "m/sqrt(Hz)",
-                start=0.0005, min=0.0),
-        *vector(real, "vel_noise_density", 3, PARAMETER, "velocity noise density", "m/(s.sqrt(Hz))",
-                start=0.0010, min=0.0),
+        *vector(real, "pos_noise_density", 3, PARAMETER, "position noise density", "m/sqrt(Hz)", start=0.0005, min=0.0),
+        *vector(real, "vel_noise_density", 3, PARAMETER, "velocity noise density", "m/(s.sqrt(Hz))", start=0.0010,
+                min=0.0),
         *vector(real, "att_noise_density", 3, PARAMETER, "attitude noise density (body rotation vector)",
                 "rad/sqrt(Hz)", start=0.0005, min=0.0),
         *vector(real, "rate_noise_density", 3, PARAMETER, "body-rate noise density", "rad/(s.sqrt(Hz))",
                 start=0.0005, min=0.0),
         boolean("with_artifacts", PARAMETER, "add occasional velocity and rate spikes", start=False),
-        real("vel_artifact_prob", PARAMETER, "probability of a velocity spike per sample", "1",
-             start=0.001, min=0.0, max=1.0),
+        real("vel_artifact_prob", PARAMETER, "probability of a velocity spike per sample", "1", start=0.001,
+             min=0.0, max=1.0),
         real("vel_artifact_max", PARAMETER, "largest velocity spike per axis", "m/s", start=5.0, min=0.0),
-        real("rate_artifact_prob", PARAMETER, "probability of a rate spike per sample", "1",
-             start=0.0002, min=0.0, max=1.0),
+        real("rate_artifact_prob", PARAMETER, "probability of a rate spike per sample", "1", start=0.0002,
+             min=0.0, max=1.0),
         real("rate_artifact_max", PARAMETER, "largest rate spike per axis", "rad/s", start=1.0, min=0.0),
         integer("seed", PARAMETER, "seed of the noise generator", start=0),
         *vector(real, "x", 3, INPUT, "position, world", "m"),
@@ -76,17 +75,15 @@ class Mocap(TableSlave):
             self.spikes = [[0.0] * 3, [0.0] * 3]
 
     def start(self):
-        self.clock.advance(self.clock.start_time)
+        self.clock.start()
         self._draw()
-        self.live = True
 
     def step(self, t, h):
-        self.live = self.clock.advance(t + h) > 0
-        if self.live:
+        if self.clock.due(t + h):
             self._draw()
 
     def update_outputs(self):
-        if not self.live:
+        if not self.clock.live:
             return
         values = self.values
         x, v, q, w = (values[s] for s in self.s_in)
@@ -99,12 +96,11 @@ class Mocap(TableSlave):
         values[s_wm] = [a + s * e + p for a, s, e, p in zip(w, s_w, n[9:12], w_spike)]
 
     def internal_state(self):
-        return {"rng": get_state(self.rng), "taken": self.clock.taken,
-                "start_time": self.clock.start_time, "live": self.live, "noise": list(self.noise),
+        return {"rng": get_state(self.rng), "clock": self.clock.state(), "noise": list(self.noise),
                 "spikes": self.spikes}
 
     def restore_internal_state(self, data):
         set_state(self.rng, data["rng"])
-        self.clock.start_time, self.clock.taken = data["start_time"], data["taken"]
-        self.live, self.noise = data["live"], list(data["noise"])
+        self.clock.restore(data["clock"])
+        self.noise = list(data["noise"])
         self.spikes = [list(s) for s in data["spikes"]]
