@@ -171,7 +171,8 @@ def run(args):
             error.exit_code = getattr(stopped, "exit_code", 1)
             raise error from None
     if not args.quiet:
-        print(f"{system_path.name}: {master.rows} point{'s' if master.rows != 1 else ''}, t = {system.start_time:g} .. {master.time:g} s, "
+        print(f"{system_path.name}: {master.rows} point{'s' if master.rows != 1 else ''}, "
+              f"t = {system.start_time:g} .. {master.time:g} s, "
               f"{len(master.names)} variables, {args.algorithm}" + (f" -> {', '.join(written)}" if written else ""))
 
 

@@ -202,7 +202,7 @@ def hover_in_gusts(truth, believed, mean, sigma, seed, tuning=None, hover_time=H
     from ..wind.dryden_winds import DrydenGust as RotorPyDrydenGust
 
     if gusts == "rotorpy":
-        np.random.seed(seed)
+        np.random.seed(seed)  # noqa: NPY002 - RotorPy's DrydenGust draws from NumPy's global RNG
         wind = RotorPyDrydenGust(dt=1 / SIM_RATE, avg_wind=mean, sig_wind=sigma)
     else:
         wind = DrydenGust(dt=1 / SIM_RATE, avg_wind=mean, sig_wind=sigma)
