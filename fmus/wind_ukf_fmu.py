@@ -5,11 +5,11 @@ communication point t_k the outputs are the estimate corrected with the measurem
 at t_k — the mocap velocity and the accelerometer — a direct feedthrough of the
 inputs; doStep commits that estimate and predicts it to t_k + h with the attitude,
 body rates of t_k held and the rotor speeds following the motors' first-order response
-from ``rotor_speeds`` and ``rotor_speeds_dot`` (time constant ``tau_m``; 0 holds them). A covariance that does not factor is repaired
-by diagonal loading with a logged warning; a non-finite update is rejected (warning),
-so no NaN ever leaves the FMU. Outputs: ``wind_estimate[3]``, ``filter_state[6]``, the
-covariance diagonal ``covariance[6]`` and the full ``covariance_matrix[i,j]``. See
-fmus/README.md.
+from ``rotor_speeds`` and ``rotor_speeds_dot`` (time constant ``tau_m``; 0 holds them).
+A covariance that does not factor is repaired by diagonal loading with a logged warning;
+a non-finite update is rejected (warning), so no NaN ever leaves the FMU. Outputs:
+``wind_estimate[3]``, ``filter_state[6]``, the covariance diagonal ``covariance[6]`` and
+the full ``covariance_matrix[i,j]``. See fmus/README.md.
 """
 
 from pythonfmu.enums import Fmi2Status
