@@ -21,6 +21,17 @@ _LAZY = {
 __all__ = ["__version__", *_LAZY]
 
 
+def _release_wrapper_states():
+    from ._wrapper_state import release_loaded
+
+    release_loaded()
+
+
+import atexit as _atexit  # noqa: E402
+
+_atexit.register(_release_wrapper_states)  # whoever hosted a bare pythonfmu FMU: see _wrapper_state
+
+
 def __getattr__(name):
     if name in _LAZY:
         import importlib

@@ -40,7 +40,8 @@ def test_exit_code_is_zero_after_a_run(attempt):
 # function finalizePythonInterpreter releases it again and decrements a count inside the
 # freed block. Whether glibc notices depends on what reused that block (a flaky
 # 'corrupted double-linked list' after a passing run); valgrind sees the write every time.
-BARE_SCRIPT = """
+BARE_SCRIPTS = {
+    "the master's FMU host": """
 import sys
 from rotorfmu.cosim.fmu import FmuInstance, load_model_description
 folder, description = load_model_description(sys.argv[1])
@@ -49,15 +50,24 @@ for i in range(2):  # freed at once, as the master frees them at the end of a ru
     instance.instantiate()
     instance.close()
 print("done")
-"""
+""",
+    "fmpy.simulate_fmu": """
+import sys
+import fmpy
+import rotorfmu  # its exit hook lets go of the state of whatever wrapper is loaded
+fmpy.simulate_fmu(sys.argv[1], stop_time=0.3, output_interval=0.1)
+print("done")
+""",
+}
 
 
 @pytest.mark.skipif(shutil.which("valgrind") is None, reason="valgrind is not installed")
-def test_a_bare_pythonfmu_wrapper_touches_no_freed_memory_at_exit():
+@pytest.mark.parametrize("host", BARE_SCRIPTS)
+def test_a_bare_pythonfmu_wrapper_touches_no_freed_memory_at_exit(host):
     from support.systems import toy_dir
 
     done = subprocess.run(["valgrind", "--undef-value-errors=no", "--num-callers=8", sys.executable, "-c",
-                           BARE_SCRIPT, str(toy_dir() / "ToyLag.fmu")],
+                           BARE_SCRIPTS[host], str(toy_dir() / "ToyLag.fmu")],
                           capture_output=True, text=True, timeout=300)
     assert done.returncode == 0 and done.stdout.strip() == "done", done.stderr[-3000:]
     reports = re.split(r"^==\d+== $", done.stderr, flags=re.M)  # valgrind ends each report with a bare prefix

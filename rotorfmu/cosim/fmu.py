@@ -19,6 +19,7 @@ from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE
 from fmpy.fmi1 import calloc, free
 from fmpy.fmi2 import fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE
 
+from .._wrapper_state import release as release_wrapper_state
 from ..errors import UserError
 from .archive import extract_cached
 
@@ -135,26 +136,6 @@ def load_model_description(fmu_path):
     return folder, read_model_description(str(folder / "modelDescription.xml"))
 
 
-def _release_pythonfmu_global_state(library):
-    """Let go of the global interpreter state of a bare pythonfmu 0.7.0 wrapper at once.
-
-    The wrapper keeps it in a static ``std::shared_ptr`` that is destroyed twice at
-    process exit: by its static destructor, then by its ``onLibraryUnload`` fini
-    function, which calls ``finalizePythonInterpreter`` on the freed control block and
-    decrements a count in freed (often reused) heap memory: glibc then aborts in a later
-    free ('corrupted double-linked list'). The master runs Python, so that state owns
-    nothing (the wrapper's Python thread saw an interpreter and ended); every instance
-    holds its own reference, and once it is let go both exit paths find it empty. An FMU
-    behind the status gate has no such symbol: the gate does this itself.
-    """
-    try:
-        release = library.finalizePythonInterpreter
-    except AttributeError:  # not a pythonfmu wrapper (or the gate, which handles it)
-        return
-    release.restype, release.argtypes = None, []
-    release()
-
-
 class FmuInstance:
     """A Co-Simulation instance called ``name`` of the FMU extracted in ``folder``.
 
@@ -262,7 +243,7 @@ class FmuInstance:
             raise FmuCallError(self.name, "fmi2Instantiate", ERROR, None, self.last_message(OK)) from None
         self.component = self._slave.component
         self.c = ctypes.cast(self.component, c_void_p).value
-        _release_pythonfmu_global_state(self._slave.dll)
+        release_wrapper_state(self._slave.dll)  # a bare pythonfmu wrapper: see rotorfmu._wrapper_state
 
     def setup_experiment(self, start_time, stop_time=None):
         """fmi2SetupExperiment, then fmi2EnterInitializationMode."""
