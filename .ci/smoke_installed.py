@@ -30,8 +30,9 @@ def rotorfmu_cli(*args):
     """Run the installed ``rotorfmu`` script; return its stdout, raise on a non-zero exit."""
     result = subprocess.run(["rotorfmu", *map(str, args)], capture_output=True, text=True)
     if result.returncode != 0:
-        raise AssertionError(f"rotorfmu {' '.join(map(str, args))} exited {result.returncode}: "
-                             f"{result.stderr.strip()[-2000:]}")
+        raise AssertionError(
+            f"rotorfmu {' '.join(map(str, args))} exited {result.returncode}: {result.stderr.strip()[-2000:]}"
+        )
     return result.stdout
 
 
@@ -99,8 +100,20 @@ def linearize():
 
 @check
 def montecarlo():
-    rotorfmu_cli("montecarlo", "wind-ukf", "--trials", "2", "--seed", "1", "--workers", "1",
-                 "--out", "mc.csv", "--plot", "mc.png")
+    rotorfmu_cli(
+        "montecarlo",
+        "wind-ukf",
+        "--trials",
+        "2",
+        "--seed",
+        "1",
+        "--workers",
+        "1",
+        "--out",
+        "mc.csv",
+        "--plot",
+        "mc.png",
+    )
     with open("mc.csv", newline="") as f:
         rows = list(csv.DictReader(f))
     assert len(rows) >= 2, f"mc.csv has {len(rows)} rows"
@@ -115,10 +128,17 @@ def environment():
     from rotorfmu.vehicles import crazyflie
 
     hover = np.sqrt(crazyflie["mass"] * 9.81 / (4 * crazyflie["k_eta"]))
-    start = {"x": np.zeros(3), "v": np.zeros(3), "q": np.array([0, 0, 0, 1.0]), "w": np.zeros(3),
-             "wind": np.zeros(3), "rotor_speeds": np.full(4, hover)}
-    sim = Environment(vehicle=Multirotor(crazyflie, initial_state=start), controller=SE3Control(crazyflie),
-                      trajectory=HoverTraj())
+    start = {
+        "x": np.zeros(3),
+        "v": np.zeros(3),
+        "q": np.array([0, 0, 0, 1.0]),
+        "w": np.zeros(3),
+        "wind": np.zeros(3),
+        "rotor_speeds": np.full(4, hover),
+    }
+    sim = Environment(
+        vehicle=Multirotor(crazyflie, initial_state=start), controller=SE3Control(crazyflie), trajectory=HoverTraj()
+    )
     result = sim.run(t_final=1.0)
     assert abs(result["time"][-1] - 1.0) < 0.011, result["time"][-1]
     assert np.abs(result["state"]["x"]).max() < 1e-3, "hover drifted"

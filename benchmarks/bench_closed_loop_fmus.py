@@ -30,14 +30,19 @@ SYSTEM = Path(__file__).resolve().parents[1] / "ssp" / "quadrotor.ssd"
 def drive(info, inputs, values, steps, h, time_step_only=False):
     """Seconds for ``steps`` cycles of (set inputs, doStep, get outputs) of one fresh instance."""
     md = info.model_description
-    slave = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(info.fmu)),
-                      modelIdentifier=md.coSimulation.modelIdentifier, instanceName=info.name)
+    slave = FMU2Slave(
+        guid=md.guid,
+        unzipDirectory=extract(str(info.fmu)),
+        modelIdentifier=md.coSimulation.modelIdentifier,
+        instanceName=info.name,
+    )
     slave.instantiate()
     slave.setupExperiment(startTime=0.0)
     slave.enterInitializationMode()
     for variable, value, _ in info.values:
         {"Real": slave.setReal, "Integer": slave.setInteger, "Boolean": slave.setBoolean}[variable.type](
-            [variable.valueReference], [value])
+            [variable.valueReference], [value]
+        )
     slave.exitInitializationMode()
     outputs = [v.valueReference for v in md.modelVariables if v.causality == "output" and v.type == "Real"]
     rows = [list(map(float, row)) for row in values]
@@ -69,8 +74,11 @@ def main():
     for info in system.components:
         links = [link for link in system.links if link.target is info]
         inputs = [link.input.valueReference for link in links]
-        values = np.column_stack([results[f"{link.source.name}.{link.output.name}"] for link in links]) \
-            if links else np.zeros((steps, 0))
+        values = (
+            np.column_stack([results[f"{link.source.name}.{link.output.name}"] for link in links])
+            if links
+            else np.zeros((steps, 0))
+        )
         n_out = sum(1 for v in info.model_description.modelVariables if v.causality == "output")
         cycle = min(drive(info, inputs, values, steps, h) for _ in range(args.repeats)) / steps * 1e6
         alone = min(drive(info, inputs, values, steps, h, True) for _ in range(args.repeats)) / steps * 1e6

@@ -50,14 +50,23 @@ def circle(ns, integrator_kwargs=None):
     """The benchmark script; returns the results dict."""
     p = ns.crazyflie
     hover = np.sqrt(p["mass"] * 9.81 / (4 * p["k_eta"]))
-    x0 = {"x": np.array([1.5, 0, 0]), "v": np.array([0, 2.5, 0]), "q": np.array([0, 0, 0, 1]), "w": np.zeros(3),
-          "wind": np.zeros(3), "rotor_speeds": np.full(4, hover)}
+    x0 = {
+        "x": np.array([1.5, 0, 0]),
+        "v": np.array([0, 2.5, 0]),
+        "q": np.array([0, 0, 0, 1]),
+        "w": np.zeros(3),
+        "wind": np.zeros(3),
+        "rotor_speeds": np.full(4, hover),
+    }
     extra = {} if integrator_kwargs is None else {"integrator_kwargs": integrator_kwargs}
-    env = ns.Environment(vehicle=ns.Multirotor(p, initial_state=x0, aero=True, **extra),
-                         controller=ns.SE3Control(p),
-                         trajectory=ns.ThreeDCircularTraj(center=np.array([0, 0, 0]), radius=np.array([1.5, 1.5, 0]),
-                                                          freq=np.array([FREQ, FREQ, 0])),
-                         sim_rate=100)
+    env = ns.Environment(
+        vehicle=ns.Multirotor(p, initial_state=x0, aero=True, **extra),
+        controller=ns.SE3Control(p),
+        trajectory=ns.ThreeDCircularTraj(
+            center=np.array([0, 0, 0]), radius=np.array([1.5, 1.5, 0]), freq=np.array([FREQ, FREQ, 0])
+        ),
+        sim_rate=100,
+    )
     return env.run(t_final=10)
 
 
@@ -85,10 +94,14 @@ def main(argv=None):
     median = {k: statistics.median(v) for k, v in times.items()}
     ratio = median["rotorfmu"] / median["rotorpy"]
     print(f"paper circle, Environment(...) + run(t_final=10), medians of {len(times['rotorpy'])} alternating runs")
-    print(f"  rotorpy 3.0.0 (default script):  {median['rotorpy']:.3f} s  "
-          f"({', '.join(f'{t:.3f}' for t in times['rotorpy'])})")
-    print(f"  rotorfmu (FMUs built):           {median['rotorfmu']:.3f} s  "
-          f"({', '.join(f'{t:.3f}' for t in times['rotorfmu'])}); first in the process {first:.3f} s")
+    print(
+        f"  rotorpy 3.0.0 (default script):  {median['rotorpy']:.3f} s  "
+        f"({', '.join(f'{t:.3f}' for t in times['rotorpy'])})"
+    )
+    print(
+        f"  rotorfmu (FMUs built):           {median['rotorfmu']:.3f} s  "
+        f"({', '.join(f'{t:.3f}' for t in times['rotorfmu'])}); first in the process {first:.3f} s"
+    )
     print(f"  ratio {ratio:.3f}; target <= {SPEED_TARGET}: {'met' if ratio <= SPEED_TARGET else 'MISSED'}")
     ok = ratio <= SPEED_TARGET
 
@@ -97,8 +110,10 @@ def main(argv=None):
         result = circle(ours)
         n = len(result["time"])
         error = np.linalg.norm(result["state"]["x"] - reference["state"]["x"][:n], axis=1).max()
-        print(f"  max |x - x_rotorpy(rtol 1e-10)| over {n} samples: {error:.2e} m; target <= {FIDELITY_TARGET:g}: "
-              f"{'met' if error <= FIDELITY_TARGET else 'MISSED'}")
+        print(
+            f"  max |x - x_rotorpy(rtol 1e-10)| over {n} samples: {error:.2e} m; target <= {FIDELITY_TARGET:g}: "
+            f"{'met' if error <= FIDELITY_TARGET else 'MISSED'}"
+        )
         ok = ok and error <= FIDELITY_TARGET
     return 0 if ok else 1
 

@@ -97,8 +97,9 @@ def rotorpy_environment(steps):
     from rotorpy.vehicles.crazyflie_params import quad_params
     from rotorpy.vehicles.multirotor import Multirotor
 
-    env = Environment(vehicle=Multirotor(quad_params), controller=SE3Control(quad_params), trajectory=HoverTraj(),
-                      sim_rate=100)
+    env = Environment(
+        vehicle=Multirotor(quad_params), controller=SE3Control(quad_params), trajectory=HoverTraj(), sim_rate=100
+    )
     start = time.perf_counter()
     env.run(t_final=steps / 100, use_mocap=False, terminate=False, plot=False)
     return steps / (time.perf_counter() - start)
@@ -111,8 +112,12 @@ def where_the_time_goes(steps):
     env = QuadrotorEnv(control_mode="cmd_ctbr", max_time=1000)
     env.reset(seed=0)
     master = env._master
-    parts = {"set the action (4 Master.set)": 0.0, "carry the command (8 get + 8 set)": 0.0,
-             "Master.step(1)": 0.0, "observation, reward, end checks": 0.0}
+    parts = {
+        "set the action (4 Master.set)": 0.0,
+        "carry the command (8 get + 8 set)": 0.0,
+        "Master.step(1)": 0.0,
+        "observation, reward, end checks": 0.0,
+    }
     keys = list(parts)
     for a in actions(steps, 1, 4)[:, 0]:
         t0 = time.perf_counter()
@@ -140,9 +145,11 @@ def main():
     parser.add_argument("--steps", type=int, default=1000)
     parser.add_argument("--repeats", type=int, default=3)
     args = parser.parse_args()
-    rows = [("rotorfmu QuadrotorEnv, 1 env", lambda: ours_single(args.steps)),
-            ("rotorfmu QuadrotorEnv, AsyncVectorEnv of 2 processes", lambda: ours_async(args.steps)),
-            ("rotorfmu QuadrotorEnv, 1 env, native FMUs", lambda: ours_single(args.steps, "native"))]
+    rows = [
+        ("rotorfmu QuadrotorEnv, 1 env", lambda: ours_single(args.steps)),
+        ("rotorfmu QuadrotorEnv, AsyncVectorEnv of 2 processes", lambda: ours_async(args.steps)),
+        ("rotorfmu QuadrotorEnv, 1 env, native FMUs", lambda: ours_single(args.steps, "native")),
+    ]
     try:
         import roma  # noqa: F401
         import stable_baselines3  # noqa: F401
@@ -150,8 +157,10 @@ def main():
         import torchdiffeq  # noqa: F401
 
         short = max(100, args.steps // 5)  # RotorPy's torch env is slow: fewer steps, same actions
-        rows += [("RotorPy QuadrotorEnv, num_envs 1", lambda: rotorpy_vec(short, 1)),
-                 ("RotorPy QuadrotorEnv, num_envs 2", lambda: rotorpy_vec(short, 2))]
+        rows += [
+            ("RotorPy QuadrotorEnv, num_envs 1", lambda: rotorpy_vec(short, 1)),
+            ("RotorPy QuadrotorEnv, num_envs 2", lambda: rotorpy_vec(short, 2)),
+        ]
     except ImportError as error:
         print(f"RotorPy's QuadrotorEnv cannot run here ({error}); RotorPy's Environment instead")
     # for reference: RotorPy's non-learning loop (numpy Multirotor.step with scipy's RK45 and SE3Control)

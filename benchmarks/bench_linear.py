@@ -41,9 +41,11 @@ def main(argv=None):
     Vehicle(args.vehicle)  # import-time costs out of the first call
     first, median, trim_median, lin_median = measure(args.vehicle, args.repeat)
     print(f"{args.vehicle}: first call {first * 1e3:.1f} ms (builds the casadi Functions)")
-    print(f"  trim + 16-state linearize, median of {args.repeat}: {median * 1e3:.2f} ms "
-          f"(trim {trim_median * 1e3:.2f} ms, linearize {lin_median * 1e3:.2f} ms); target < 20 ms: "
-          f"{'met' if median < 0.020 else 'MISSED'}")
+    print(
+        f"  trim + 16-state linearize, median of {args.repeat}: {median * 1e3:.2f} ms "
+        f"(trim {trim_median * 1e3:.2f} ms, linearize {lin_median * 1e3:.2f} ms); target < 20 ms: "
+        f"{'met' if median < 0.020 else 'MISSED'}"
+    )
     return 0 if median < 0.020 else 1
 
 

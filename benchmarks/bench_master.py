@@ -115,8 +115,10 @@ def main(argv=None):
     clock = CLOCKS[args.clock]
     system = load_system(args.system, resolve_fmu=build_on_demand)
     n = len(system.components)
-    print(f"{Path(args.system).name}: {n} components, {args.steps} steps of {system.step_size:g} s, "
-          f"median of {args.repeats} repeats (us of {args.clock} time per component-step)")
+    print(
+        f"{Path(args.system).name}: {n} components, {args.steps} steps of {system.step_size:g} s, "
+        f"median of {args.repeats} repeats (us of {args.clock} time per component-step)"
+    )
     algorithms = ("gauss-seidel", "jacobi")
     logs = {a: input_log(system, a, args.steps) for a in algorithms}
     masters = {a: [] for a in algorithms}

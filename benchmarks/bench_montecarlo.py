@@ -56,10 +56,13 @@ def loop_cost(vehicle, repeats=3):
     qp = vehicles.get(vehicle)
     times = {}
     for label, estimator in (("without", None), ("with", WindUKF(qp, **TUNING))):
-        env = Environment(vehicle=Multirotor(qp, initial_state=hover_state(qp)), controller=SE3Control(qp),
-                          trajectory=HoverTraj(), wind_profile=DrydenGust(dt=0.01, avg_wind=[1, 2, 0],
-                                                                          sig_wind=[0.8, 0.8, 0.8]),
-                          estimator=estimator)
+        env = Environment(
+            vehicle=Multirotor(qp, initial_state=hover_state(qp)),
+            controller=SE3Control(qp),
+            trajectory=HoverTraj(),
+            wind_profile=DrydenGust(dt=0.01, avg_wind=[1, 2, 0], sig_wind=[0.8, 0.8, 0.8]),
+            estimator=estimator,
+        )
         env.run(t_final=1, seed=0)  # load the system once
         best = float("inf")
         for _ in range(repeats):
@@ -79,13 +82,17 @@ def main():
     print(f"{os.cpu_count()} cores; {args.trials} trials of the wind-UKF protocol ({args.vehicle}, seeds 0..)")
     times, same, frame = study_times(args.trials, args.vehicle)
     print(f"  1 worker : {times[1]:6.1f} s")
-    print(f"  2 workers: {times[2]:6.1f} s   speed-up {times[1] / times[2]:.2f}x   "
-          f"(tables identical: {same}; mean trial {frame['wall_time'].mean():.2f} s)")
+    print(
+        f"  2 workers: {times[2]:6.1f} s   speed-up {times[1] / times[2]:.2f}x   "
+        f"(tables identical: {same}; mean trial {frame['wall_time'].mean():.2f} s)"
+    )
     per_step = filter_cost(args.vehicle)
     loop = loop_cost(args.vehicle)
     print(f"UKF equations: {1e3 * per_step:.3f} ms per step (correct + predict, 2 x 13 sigma points)")
-    print(f"10 s hover at 100 Hz: {loop['without']:.3f} s without the estimator, {loop['with']:.3f} s with it: "
-          f"{1e3 * (loop['with'] - loop['without']) / 1000:.3f} ms per step for the WindUKF FMU in the loop")
+    print(
+        f"10 s hover at 100 Hz: {loop['without']:.3f} s without the estimator, {loop['with']:.3f} s with it: "
+        f"{1e3 * (loop['with'] - loop['without']) / 1000:.3f} ms per step for the WindUKF FMU in the loop"
+    )
 
 
 if __name__ == "__main__":

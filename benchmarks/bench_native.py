@@ -61,7 +61,7 @@ def end_to_end(repeats):
     for _name, ns in runs.items():
         environment.circle(ns)  # warm-up: imports, FMU builds, extraction
     for repeat in range(repeats):
-        for name in (list(runs) if repeat % 2 == 0 else list(runs)[::-1]):
+        for name in list(runs) if repeat % 2 == 0 else list(runs)[::-1]:
             start = time.perf_counter()
             environment.circle(runs[name])
             times[name].append(time.perf_counter() - start)
@@ -79,8 +79,10 @@ def main(argv=None):
     for name, path in (("pythonfmu", SSP / "quadrotor.ssd"), ("native", SSP / "quadrotor_native.ssd")):
         m, f = costs[name] = per_component_step(path, args.steps, args.repeats)
         print(f"   {name:10s} {m:8.2f} {f:12.2f} {m / f:12.2f}")
-    print(f"   native / pythonfmu: master {costs['native'][0] / costs['pythonfmu'][0]:.3f}, "
-          f"bare {costs['native'][1] / costs['pythonfmu'][1]:.3f}")
+    print(
+        f"   native / pythonfmu: master {costs['native'][0] / costs['pythonfmu'][0]:.3f}, "
+        f"bare {costs['native'][1] / costs['pythonfmu'][1]:.3f}"
+    )
 
     print(f"2. paper circle end to end, Environment(...) + run(t_final=10), s (median of {args.repeats})")
     t = end_to_end(args.repeats)
@@ -93,10 +95,14 @@ def main(argv=None):
     steps_time = m * 7 * FLIGHT_STEPS / 1e6
     print("3. where the native run's time goes (per 10 s flight)")
     print(f"   FMU calls (bare ctypes floor)  {f * 7 * FLIGHT_STEPS / 1e3:7.1f} ms")
-    print(f"   master's own Python            {(m - f) * 7 * FLIGHT_STEPS / 1e3:7.1f} ms  "
-          f"({(m - f) / m:.0%} of the stepping)")
-    print(f"   Environment outside stepping   {(t['native'] - steps_time) * 1e3:7.1f} ms "
-          "(building the system, initialisation, results)")
+    print(
+        f"   master's own Python            {(m - f) * 7 * FLIGHT_STEPS / 1e3:7.1f} ms  "
+        f"({(m - f) / m:.0%} of the stepping)"
+    )
+    print(
+        f"   Environment outside stepping   {(t['native'] - steps_time) * 1e3:7.1f} ms "
+        "(building the system, initialisation, results)"
+    )
     return 0
 
 

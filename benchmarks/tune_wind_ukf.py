@@ -34,15 +34,23 @@ def main():
         for q_wind, r_accel in itertools.product(args.q_wind, args.r_accel):
             tuning = {**TUNING, "Q_wind": q_wind, "R_accel": r_accel}
             start = time.perf_counter()
-            frame = run_study(functools.partial(wind_ukf_trial, vehicle=vehicle, tuning=tuning), args.trials,
-                              TUNING_SEED, workers=args.workers, progress=False)
+            frame = run_study(
+                functools.partial(wind_ukf_trial, vehicle=vehicle, tuning=tuning),
+                args.trials,
+                TUNING_SEED,
+                workers=args.workers,
+                progress=False,
+            )
             s = summary(frame)
             ok = frame[frame.status == "ok"]
             worst = float(np.max(ok[["rmse_x", "rmse_y", "rmse_z"]].to_numpy())) if len(ok) else float("nan")
-            print(f"{vehicle:12s} Q_wind {q_wind:7.1e} R_accel {r_accel:7.1e}: "
-                  f"{100 * s['fraction_under']:5.1f} % < 0.5 m/s, mean RMSE "
-                  + " ".join(f"{a} {m:.4f}" for a, m in s["mean"].items())
-                  + f", worst {worst:.3f}, failed {s['failed']}  ({time.perf_counter() - start:.0f} s)", flush=True)
+            print(
+                f"{vehicle:12s} Q_wind {q_wind:7.1e} R_accel {r_accel:7.1e}: "
+                f"{100 * s['fraction_under']:5.1f} % < 0.5 m/s, mean RMSE "
+                + " ".join(f"{a} {m:.4f}" for a, m in s["mean"].items())
+                + f", worst {worst:.3f}, failed {s['failed']}  ({time.perf_counter() - start:.0f} s)",
+                flush=True,
+            )
 
 
 if __name__ == "__main__":

@@ -85,9 +85,13 @@ def _indent(line):
 
 
 def _opens_indented_block(lines, i):
-    following = [line for line in lines[i + 1:i + 3]]
-    return (len(following) == 2 and not following[0].strip() and following[1].strip()
-            and _indent(following[1]) > _indent(lines[i]))
+    following = [line for line in lines[i + 1 : i + 3]]
+    return (
+        len(following) == 2
+        and not following[0].strip()
+        and following[1].strip()
+        and _indent(following[1]) > _indent(lines[i])
+    )
 
 
 # A cross-reference written like a relative import (:mod:`.linalg`, :func:`.linalg.solve`)
@@ -124,8 +128,13 @@ def _plain_text_to_rst(app, what, name, obj, options, lines):
                 continue
             block = None
         stripped = line.rstrip()
-        if (stripped and not stripped.endswith("::") and not line.lstrip().startswith(".. ")
-                and not _TABLE_OR_LINE_BLOCK.match(line) and _opens_indented_block(lines, i)):
+        if (
+            stripped
+            and not stripped.endswith("::")
+            and not line.lstrip().startswith(".. ")
+            and not _TABLE_OR_LINE_BLOCK.match(line)
+            and _opens_indented_block(lines, i)
+        ):
             line = lines[i] = stripped + (":" if stripped.endswith(":") else " ::")
         if ":`." in line or ":`~." in line:
             line = lines[i] = _absolute_references(line, package)

@@ -13,8 +13,9 @@ class Altimeter(TableSlave):
     VARIABLES = [
         real("max_range", PARAMETER, "largest range reported", "m", start=4.0),
         *vector(real, "x", 3, INPUT, "position, world", "m"),
-        *vector(real, "q", 4, INPUT, "attitude quaternion (qx, qy, qz, qw), body to world", "1",
-                start=[0.0, 0.0, 0.0, 1.0]),
+        *vector(
+            real, "q", 4, INPUT, "attitude quaternion (qx, qy, qz, qw), body to world", "1", start=[0.0, 0.0, 0.0, 1.0]
+        ),
         real("range", OUTPUT, "distance to z = 0 along the body -z axis", "m", depends=("x", "q")),
     ]
 

@@ -26,51 +26,109 @@ def check_rotation(name, flat):
     R = [flat[0:3], flat[3:6], flat[6:9]]
     for i, c in enumerate(flat):
         checks.finite(f"{name}[{i // 3 + 1},{i % 3 + 1}]", c)
-    worst = max(abs(sum(R[k][i] * R[k][j] for k in range(3)) - (1.0 if i == j else 0.0))
-                for i in range(3) for j in range(3))
-    det = (R[0][0] * (R[1][1] * R[2][2] - R[1][2] * R[2][1]) - R[0][1] * (R[1][0] * R[2][2] - R[1][2] * R[2][0])
-           + R[0][2] * (R[1][0] * R[2][1] - R[1][1] * R[2][0]))
+    worst = max(
+        abs(sum(R[k][i] * R[k][j] for k in range(3)) - (1.0 if i == j else 0.0)) for i in range(3) for j in range(3)
+    )
+    det = (
+        R[0][0] * (R[1][1] * R[2][2] - R[1][2] * R[2][1])
+        - R[0][1] * (R[1][0] * R[2][2] - R[1][2] * R[2][0])
+        + R[0][2] * (R[1][0] * R[2][1] - R[1][1] * R[2][0])
+    )
     if worst > ORTHONORMAL_TOLERANCE or det < 0:
-        raise checks.ParameterError(name, R, f"{name} is a rotation matrix (|{name}^T {name} - I| <= "
-                                             f"{ORTHONORMAL_TOLERANCE:g}, det = +1; here {worst:.3g} and {det:.6g})")
+        raise checks.ParameterError(
+            name,
+            R,
+            f"{name} is a rotation matrix (|{name}^T {name} - I| <= "
+            f"{ORTHONORMAL_TOLERANCE:g}, det = +1; here {worst:.3g} and {det:.6g})",
+        )
     return R
 
 
 class IMU(TableSlave):
     """Accelerometer and gyroscope at a lever arm, sampled, with white noise and bias walk."""
 
-    description = ("IMU: specific force and body rate in the sensor frame (mounting rotation and lever arm "
-                   "applied consistently), white noise, bias random walk, own sampling rate, seeded")
+    description = (
+        "IMU: specific force and body rate in the sensor frame (mounting rotation and lever arm "
+        "applied consistently), white noise, bias random walk, own sampling rate, seeded"
+    )
 
     VARIABLES = [
         real("sampling_rate", PARAMETER, "samples per second", "Hz", start=100.0, above=0.0),
-        *vector(real, "accel_noise_density", 3, PARAMETER, "accelerometer white-noise density", "m/(s2.sqrt(Hz))",
-                start=0.038 ** 2, min=0.0),
-        *vector(real, "accel_random_walk", 3, PARAMETER, "accelerometer bias random-walk density",
-                "m/(s3.sqrt(Hz))", start=0.0, min=0.0),
+        *vector(
+            real,
+            "accel_noise_density",
+            3,
+            PARAMETER,
+            "accelerometer white-noise density",
+            "m/(s2.sqrt(Hz))",
+            start=0.038**2,
+            min=0.0,
+        ),
+        *vector(
+            real,
+            "accel_random_walk",
+            3,
+            PARAMETER,
+            "accelerometer bias random-walk density",
+            "m/(s3.sqrt(Hz))",
+            start=0.0,
+            min=0.0,
+        ),
         *vector(real, "accel_bias0", 3, PARAMETER, "accelerometer bias at t0", "m/s2", start=0.0),
-        *vector(real, "gyro_noise_density", 3, PARAMETER, "gyroscope white-noise density", "rad/(s.sqrt(Hz))",
-                start=0.01 ** 2, min=0.0),
-        *vector(real, "gyro_random_walk", 3, PARAMETER, "gyroscope bias random-walk density", "rad/(s2.sqrt(Hz))",
-                start=0.0, min=0.0),
+        *vector(
+            real,
+            "gyro_noise_density",
+            3,
+            PARAMETER,
+            "gyroscope white-noise density",
+            "rad/(s.sqrt(Hz))",
+            start=0.01**2,
+            min=0.0,
+        ),
+        *vector(
+            real,
+            "gyro_random_walk",
+            3,
+            PARAMETER,
+            "gyroscope bias random-walk density",
+            "rad/(s2.sqrt(Hz))",
+            start=0.0,
+            min=0.0,
+        ),
         *vector(real, "gyro_bias0", 3, PARAMETER, "gyroscope bias at t0", "rad/s", start=0.0),
-        *matrix(real, "R_BS", 3, 3, PARAMETER, "sensor axes in body coordinates (columns)", "1",
-                start=[(1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0)]),
+        *matrix(
+            real,
+            "R_BS",
+            3,
+            3,
+            PARAMETER,
+            "sensor axes in body coordinates (columns)",
+            "1",
+            start=[(1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0)],
+        ),
         *vector(real, "p_BS", 3, PARAMETER, "sensor position in the body frame", "m", start=0.0),
         *vector(real, "gravity", 3, PARAMETER, "gravity, world", "m/s2", start=[0.0, 0.0, -9.81]),
         integer("seed", PARAMETER, "seed of the noise generator", start=0),
-        *vector(real, "q", 4, INPUT, "attitude quaternion (qx, qy, qz, qw), body to world", "1",
-                start=[0.0, 0.0, 0.0, 1.0]),
+        *vector(
+            real, "q", 4, INPUT, "attitude quaternion (qx, qy, qz, qw), body to world", "1", start=[0.0, 0.0, 0.0, 1.0]
+        ),
         *vector(real, "w", 3, INPUT, "body rates", "rad/s"),
         *vector(real, "v_dot", 3, INPUT, "acceleration of the centre of mass, world", "m/s2"),
         *vector(real, "w_dot", 3, INPUT, "angular acceleration, body", "rad/s2"),
-        *vector(real, "accel", 3, OUTPUT, "accelerometer: specific force, sensor frame", "m/s2",
-                depends=ACCEL_INPUTS),
+        *vector(real, "accel", 3, OUTPUT, "accelerometer: specific force, sensor frame", "m/s2", depends=ACCEL_INPUTS),
         *vector(real, "gyro", 3, OUTPUT, "gyroscope: body rate, sensor frame", "rad/s", depends=("w",)),
-        *vector(real, "accel_true", 3, OUTPUT, "specific force without noise and bias, sensor frame", "m/s2",
-                depends=ACCEL_INPUTS),
-        *vector(real, "gyro_true", 3, OUTPUT, "body rate without noise and bias, sensor frame", "rad/s",
-                depends=("w",)),
+        *vector(
+            real,
+            "accel_true",
+            3,
+            OUTPUT,
+            "specific force without noise and bias, sensor frame",
+            "m/s2",
+            depends=ACCEL_INPUTS,
+        ),
+        *vector(
+            real, "gyro_true", 3, OUTPUT, "body rate without noise and bias, sensor frame", "rad/s", depends=("w",)
+        ),
     ]
 
     def check_parameters(self):
@@ -127,8 +185,12 @@ class IMU(TableSlave):
         values[s_gyro_true] = g_true
 
     def internal_state(self):
-        return {"rng": get_state(self.rng), "clock": self.clock.state(), "noise": list(self.noise),
-                "bias": [list(self.bias_a), list(self.bias_g)]}
+        return {
+            "rng": get_state(self.rng),
+            "clock": self.clock.state(),
+            "noise": list(self.noise),
+            "bias": [list(self.bias_a), list(self.bias_g)],
+        }
 
     def restore_internal_state(self, data):
         set_state(self.rng, data["rng"])

@@ -31,37 +31,82 @@ TWO_PI = 2.0 * math.pi
 class LinearController(TableSlave):
     """Linear state feedback about an operating point, commanding rotor speeds."""
 
-    description = ("Linear state feedback u = u0 - K (s - s0) on the state of rotorfmu.linear (position, "
-                   "velocity, ZYX Euler angles, body rates, optionally rotor speeds), rotor-speed commands")
+    description = (
+        "Linear state feedback u = u0 - K (s - s0) on the state of rotorfmu.linear (position, "
+        "velocity, ZYX Euler angles, body rates, optionally rotor speeds), rotor-speed commands"
+    )
 
     VARIABLES = [
         integer("num_rotors", PARAMETER, "number of rotor commands (rows of K used)", start=4, min=3, max=MAX_ROTORS),
         integer("num_states", PARAMETER, "12 (rigid body) or 12 + num_rotors (with rotor speeds)", start=RIGID),
-        *matrix(real, "K", MAX_ROTORS, MAX_STATES, PARAMETER,
-                "gain: rotor command i per unit of state j (s = x, v, roll, pitch, yaw, w, rotor speeds)", "1",
-                start=0.0),
-        *vector(real, "s0", MAX_STATES, PARAMETER, "operating point in the same state coordinates (SI units)", "1",
-                start=0.0),
-        *vector(real, "u0", MAX_ROTORS, PARAMETER, "rotor speed command at the operating point", "rad/s",
-                start=0.0),
+        *matrix(
+            real,
+            "K",
+            MAX_ROTORS,
+            MAX_STATES,
+            PARAMETER,
+            "gain: rotor command i per unit of state j (s = x, v, roll, pitch, yaw, w, rotor speeds)",
+            "1",
+            start=0.0,
+        ),
+        *vector(
+            real,
+            "s0",
+            MAX_STATES,
+            PARAMETER,
+            "operating point in the same state coordinates (SI units)",
+            "1",
+            start=0.0,
+        ),
+        *vector(real, "u0", MAX_ROTORS, PARAMETER, "rotor speed command at the operating point", "rad/s", start=0.0),
         *vector(real, "x", 3, INPUT, "position, world", "m"),
         *vector(real, "v", 3, INPUT, "velocity, world", "m/s"),
-        *vector(real, "q", 4, INPUT, "attitude quaternion (qx, qy, qz, qw), body to world", "1",
-                start=[0.0, 0.0, 0.0, 1.0]),
+        *vector(
+            real, "q", 4, INPUT, "attitude quaternion (qx, qy, qz, qw), body to world", "1", start=[0.0, 0.0, 0.0, 1.0]
+        ),
         *vector(real, "w", 3, INPUT, "body rates", "rad/s"),
         *vector(real, "rotor_speeds", MAX_ROTORS, INPUT, "rotor speed (used if num_states > 12)", "rad/s"),
-        *vector(real, "cmd_motor_speeds", MAX_ROTORS, OUTPUT, "commanded rotor speed", "rad/s",
-                depends=("x", "v", "q", "w", "rotor_speeds")),
+        *vector(
+            real,
+            "cmd_motor_speeds",
+            MAX_ROTORS,
+            OUTPUT,
+            "commanded rotor speed",
+            "rad/s",
+            depends=("x", "v", "q", "w", "rotor_speeds"),
+        ),
         # appended (no value reference above moves): the moving reference and the controller state
-        *vector(real, "s0_dot", MAX_STATES, PARAMETER, "rate of the reference: s_ref = s0 + t s0_dot (SI units / s)",
-                "1", start=0.0),
+        *vector(
+            real,
+            "s0_dot",
+            MAX_STATES,
+            PARAMETER,
+            "rate of the reference: s_ref = s0 + t s0_dot (SI units / s)",
+            "1",
+            start=0.0,
+        ),
         integer("num_controller_states", PARAMETER, "controller states xc (0: static gain)", start=0),
-        *matrix(real, "Ad", MAX_STATES, MAX_STATES, PARAMETER, "controller state transition per step", "1",
-                start=0.0),
-        *matrix(real, "Bd", MAX_STATES, MAX_STATES, PARAMETER, "controller state per unit of state error, per step",
-                "1", start=0.0),
-        *matrix(real, "Kc", MAX_ROTORS, MAX_STATES, PARAMETER, "rotor command i per unit of controller state j",
-                "1", start=0.0),
+        *matrix(real, "Ad", MAX_STATES, MAX_STATES, PARAMETER, "controller state transition per step", "1", start=0.0),
+        *matrix(
+            real,
+            "Bd",
+            MAX_STATES,
+            MAX_STATES,
+            PARAMETER,
+            "controller state per unit of state error, per step",
+            "1",
+            start=0.0,
+        ),
+        *matrix(
+            real,
+            "Kc",
+            MAX_ROTORS,
+            MAX_STATES,
+            PARAMETER,
+            "rotor command i per unit of controller state j",
+            "1",
+            start=0.0,
+        ),
         real("sample_period", PARAMETER, "the step xc is designed for (0: any step)", "s", start=0.0),
         *vector(real, "controller_state", MAX_STATES, OUTPUT, "controller state xc", "1"),
     ]
@@ -70,8 +115,11 @@ class LinearController(TableSlave):
         n = self.value("num_rotors")
         m = self.value("num_states")
         if m not in (RIGID, RIGID + n) or m > MAX_STATES:
-            raise checks.ParameterError("num_states", m, f"num_states is {RIGID} or {RIGID} + num_rotors = {RIGID + n}"
-                                                         f" (and at most {MAX_STATES})")
+            raise checks.ParameterError(
+                "num_states",
+                m,
+                f"num_states is {RIGID} or {RIGID} + num_rotors = {RIGID + n} (and at most {MAX_STATES})",
+            )
         nc = checks.integer_between("num_controller_states", self.value("num_controller_states"), 0, MAX_STATES)
         for name, rows, cols in (("K", n, m), ("Ad", nc, nc), ("Bd", nc, m), ("Kc", n, nc)):
             values = self.value(name)
@@ -95,14 +143,14 @@ class LinearController(TableSlave):
         v = self.value
         self.n, self.m = v("num_rotors"), v("num_states")
         self.nc = v("num_controller_states")
-        rows = lambda name, r, c: [v(name)[i * MAX_STATES:i * MAX_STATES + c] for i in range(r)]  # noqa: E731
+        rows = lambda name, r, c: [v(name)[i * MAX_STATES : i * MAX_STATES + c] for i in range(r)]  # noqa: E731
         self.K = rows("K", self.n, self.m)
         self.Ad = rows("Ad", self.nc, self.nc)
         self.Bd = rows("Bd", self.nc, self.m)
         self.Kc = rows("Kc", self.n, self.nc)
-        self.s0 = v("s0")[:self.m]
-        self.s0_dot = v("s0_dot")[:self.m]
-        self.u0 = v("u0")[:self.n]
+        self.s0 = v("s0")[: self.m]
+        self.s0_dot = v("s0_dot")[: self.m]
+        self.u0 = v("u0")[: self.n]
         self.period = v("sample_period")
         if not hasattr(self, "_t"):
             self._t = 0.0
@@ -133,18 +181,23 @@ class LinearController(TableSlave):
 
     def step(self, t, h):
         if self.period > 0.0 and abs(h - self.period) > 1e-9 * self.period:
-            raise ValueError(f"the controller state is designed for steps of sample_period = {self.period!r} s, "
-                             f"not {h!r} s")
+            raise ValueError(
+                f"the controller state is designed for steps of sample_period = {self.period!r} s, not {h!r} s"
+            )
         self._t = t
         if self.nc:
             error = self._error()
             xc = self.values[self.s_xc]
-            self.values[self.s_xc] = [sum(a * z for a, z in zip(row_a, xc)) + sum(b * e for b, e in zip(row_b, error))
-                                      for row_a, row_b in zip(self.Ad, self.Bd)]
+            self.values[self.s_xc] = [
+                sum(a * z for a, z in zip(row_a, xc)) + sum(b * e for b, e in zip(row_b, error))
+                for row_a, row_b in zip(self.Ad, self.Bd)
+            ]
         self._t = t + h
 
     def update_outputs(self):
         error = self._error()
         xc = self.values[self.s_xc]
-        self.values[self.s_out] = [u - sum(k * e for k, e in zip(row, error)) - sum(k * z for k, z in zip(row_c, xc))
-                                   for u, row, row_c in zip(self.u0, self.K, self.Kc)]
+        self.values[self.s_out] = [
+            u - sum(k * e for k, e in zip(row, error)) - sum(k * z for k, z in zip(row_c, xc))
+            for u, row, row_c in zip(self.u0, self.K, self.Kc)
+        ]

@@ -21,35 +21,77 @@ DENSITIES = ("pos_noise_density", "vel_noise_density", "att_noise_density", "rat
 class Mocap(TableSlave):
     """Noisy external measurement of the full rigid-body state."""
 
-    description = ("Motion capture: position, velocity, attitude and body rates with white noise and "
-                   "optional spikes (RotorPy 3.0.0's MotionCapture), own sampling rate, seeded")
+    description = (
+        "Motion capture: position, velocity, attitude and body rates with white noise and "
+        "optional spikes (RotorPy 3.0.0's MotionCapture), own sampling rate, seeded"
+    )
 
     VARIABLES = [
         real("sampling_rate", PARAMETER, "samples per second", "Hz", start=100.0, above=0.0),
         *vector(real, "pos_noise_density", 3, PARAMETER, "position noise density", "m/sqrt(Hz)", start=0.0005, min=0.0),
-        *vector(real, "vel_noise_density", 3, PARAMETER, "velocity noise density", "m/(s.sqrt(Hz))", start=0.0010,
-                min=0.0),
-        *vector(real, "att_noise_density", 3, PARAMETER, "attitude noise density (body rotation vector)",
-                "rad/sqrt(Hz)", start=0.0005, min=0.0),
-        *vector(real, "rate_noise_density", 3, PARAMETER, "body-rate noise density", "rad/(s.sqrt(Hz))",
-                start=0.0005, min=0.0),
+        *vector(
+            real, "vel_noise_density", 3, PARAMETER, "velocity noise density", "m/(s.sqrt(Hz))", start=0.0010, min=0.0
+        ),
+        *vector(
+            real,
+            "att_noise_density",
+            3,
+            PARAMETER,
+            "attitude noise density (body rotation vector)",
+            "rad/sqrt(Hz)",
+            start=0.0005,
+            min=0.0,
+        ),
+        *vector(
+            real,
+            "rate_noise_density",
+            3,
+            PARAMETER,
+            "body-rate noise density",
+            "rad/(s.sqrt(Hz))",
+            start=0.0005,
+            min=0.0,
+        ),
         boolean("with_artifacts", PARAMETER, "add occasional velocity and rate spikes", start=False),
-        real("vel_artifact_prob", PARAMETER, "probability of a velocity spike per sample", "1", start=0.001,
-             min=0.0, max=1.0),
+        real(
+            "vel_artifact_prob",
+            PARAMETER,
+            "probability of a velocity spike per sample",
+            "1",
+            start=0.001,
+            min=0.0,
+            max=1.0,
+        ),
         real("vel_artifact_max", PARAMETER, "largest velocity spike per axis", "m/s", start=5.0, min=0.0),
-        real("rate_artifact_prob", PARAMETER, "probability of a rate spike per sample", "1", start=0.0002,
-             min=0.0, max=1.0),
+        real(
+            "rate_artifact_prob",
+            PARAMETER,
+            "probability of a rate spike per sample",
+            "1",
+            start=0.0002,
+            min=0.0,
+            max=1.0,
+        ),
         real("rate_artifact_max", PARAMETER, "largest rate spike per axis", "rad/s", start=1.0, min=0.0),
         integer("seed", PARAMETER, "seed of the noise generator", start=0),
         *vector(real, "x", 3, INPUT, "position, world", "m"),
         *vector(real, "v", 3, INPUT, "velocity, world", "m/s"),
-        *vector(real, "q", 4, INPUT, "attitude quaternion (qx, qy, qz, qw), body to world", "1",
-                start=[0.0, 0.0, 0.0, 1.0]),
+        *vector(
+            real, "q", 4, INPUT, "attitude quaternion (qx, qy, qz, qw), body to world", "1", start=[0.0, 0.0, 0.0, 1.0]
+        ),
         *vector(real, "w", 3, INPUT, "body rates", "rad/s"),
         *vector(real, "x_measured", 3, OUTPUT, "measured position, world", "m", depends=("x",)),
         *vector(real, "v_measured", 3, OUTPUT, "measured velocity, world", "m/s", depends=("v",)),
-        *vector(real, "q_measured", 4, OUTPUT, "measured attitude (qx, qy, qz, qw), qw >= 0", "1", depends=("q",),
-                start=[0.0, 0.0, 0.0, 1.0]),
+        *vector(
+            real,
+            "q_measured",
+            4,
+            OUTPUT,
+            "measured attitude (qx, qy, qz, qw), qw >= 0",
+            "1",
+            depends=("q",),
+            start=[0.0, 0.0, 0.0, 1.0],
+        ),
         *vector(real, "w_measured", 3, OUTPUT, "measured body rates", "rad/s", depends=("w",)),
     ]
 
@@ -69,8 +111,10 @@ class Mocap(TableSlave):
         self.noise = [gauss(0.0, 1.0) for _ in range(12)]
         if self.artifacts:
             v = self.value
-            self.spikes = [list(spike(v("vel_artifact_prob"), v("vel_artifact_max"), self.rng.random)),
-                           list(spike(v("rate_artifact_prob"), v("rate_artifact_max"), self.rng.random))]
+            self.spikes = [
+                list(spike(v("vel_artifact_prob"), v("vel_artifact_max"), self.rng.random)),
+                list(spike(v("rate_artifact_prob"), v("rate_artifact_max"), self.rng.random)),
+            ]
         else:
             self.spikes = [[0.0] * 3, [0.0] * 3]
 
@@ -96,8 +140,12 @@ class Mocap(TableSlave):
         values[s_wm] = [a + s * e + p for a, s, e, p in zip(w, s_w, n[9:12], w_spike)]
 
     def internal_state(self):
-        return {"rng": get_state(self.rng), "clock": self.clock.state(), "noise": list(self.noise),
-                "spikes": self.spikes}
+        return {
+            "rng": get_state(self.rng),
+            "clock": self.clock.state(),
+            "noise": list(self.noise),
+            "spikes": self.spikes,
+        }
 
     def restore_internal_state(self, data):
         set_state(self.rng, data["rng"])

@@ -23,24 +23,53 @@ EMPTY = MAX_ROTORS - 4
 class Motors(TableSlave):
     """First-order motors with command clipping and seeded speed noise."""
 
-    description = ("Multirotor motors: first-order lag to the clipped command (exact over each step), "
-                   "additive Gaussian speed noise, clipping; RotorPy 3.0.0 semantics")
+    description = (
+        "Multirotor motors: first-order lag to the clipped command (exact over each step), "
+        "additive Gaussian speed noise, clipping; RotorPy 3.0.0 semantics"
+    )
 
     VARIABLES = [
         integer("num_rotors", PARAMETER, "number of motors used (slots 1..num_rotors)", start=4, min=3, max=MAX_ROTORS),
         real("tau_m", PARAMETER, "motor time constant", "s", start=0.072, above=0.0),
         real("rotor_speed_min", PARAMETER, "lowest rotor speed", "rad/s", start=0.0, min=0.0),
         real("rotor_speed_max", PARAMETER, "highest rotor speed", "rad/s", start=2500.0),
-        real("motor_noise_std", PARAMETER, "standard deviation of the speed noise added per step", "rad/s",
-             start=0.0, min=0.0),
+        real(
+            "motor_noise_std",
+            PARAMETER,
+            "standard deviation of the speed noise added per step",
+            "rad/s",
+            start=0.0,
+            min=0.0,
+        ),
         integer("seed", PARAMETER, "seed of the noise generator", start=0),
-        *vector(real, "rotor_speeds0", MAX_ROTORS, PARAMETER, "initial rotor speed", "rad/s",
-                start=[HOVER] * 4 + [0.0] * EMPTY),
-        *vector(real, "cmd_motor_speeds", MAX_ROTORS, INPUT, "commanded rotor speed", "rad/s",
-                start=[HOVER] * 4 + [0.0] * EMPTY),
+        *vector(
+            real,
+            "rotor_speeds0",
+            MAX_ROTORS,
+            PARAMETER,
+            "initial rotor speed",
+            "rad/s",
+            start=[HOVER] * 4 + [0.0] * EMPTY,
+        ),
+        *vector(
+            real,
+            "cmd_motor_speeds",
+            MAX_ROTORS,
+            INPUT,
+            "commanded rotor speed",
+            "rad/s",
+            start=[HOVER] * 4 + [0.0] * EMPTY,
+        ),
         *vector(real, "rotor_speeds", MAX_ROTORS, OUTPUT, "rotor speed", "rad/s"),
-        *vector(real, "rotor_speeds_dot", MAX_ROTORS, OUTPUT, "rotor acceleration (clip(cmd) - w) / tau_m",
-                "rad/s2", depends=("cmd_motor_speeds[{i}]",)),
+        *vector(
+            real,
+            "rotor_speeds_dot",
+            MAX_ROTORS,
+            OUTPUT,
+            "rotor acceleration (clip(cmd) - w) / tau_m",
+            "rad/s2",
+            depends=("cmd_motor_speeds[{i}]",),
+        ),
     ]
 
     def check_parameters(self):
@@ -60,13 +89,15 @@ class Motors(TableSlave):
         self.s_speeds_dot = slice(s["rotor_speeds_dot"].start, s["rotor_speeds_dot"].start + self.n)
 
     def start(self):
-        self.values[self.s_speeds] = self.value("rotor_speeds0")[:self.n]
+        self.values[self.s_speeds] = self.value("rotor_speeds0")[: self.n]
 
     def step(self, t, h):
         values = self.values
         low, high, tau_m = self.low, self.high, self.tau_m
-        speeds = [motor_step(w, clipped_command(c, low, high), tau_m, h)
-                  for w, c in zip(values[self.s_speeds], values[self.s_cmd])]
+        speeds = [
+            motor_step(w, clipped_command(c, low, high), tau_m, h)
+            for w, c in zip(values[self.s_speeds], values[self.s_cmd])
+        ]
         if self.noise > 0:
             gauss, std = self.rng.gauss, self.noise
             speeds = [w + gauss(0.0, std) for w in speeds]
@@ -75,8 +106,10 @@ class Motors(TableSlave):
     def update_outputs(self):
         values = self.values
         low, high, tau_m = self.low, self.high, self.tau_m
-        values[self.s_speeds_dot] = [motor_derivative(w, clipped_command(c, low, high), tau_m)
-                                     for w, c in zip(values[self.s_speeds], values[self.s_cmd])]
+        values[self.s_speeds_dot] = [
+            motor_derivative(w, clipped_command(c, low, high), tau_m)
+            for w, c in zip(values[self.s_speeds], values[self.s_cmd])
+        ]
 
     def internal_state(self):
         return {"rng": get_state(self.rng)}

@@ -14,16 +14,32 @@ from rotorfmu_models.se3_control import ControllerParams, SE3Gains, se3_command
 STATE = ("x", "v", "q", "w")
 POSITION_LOOP = ("x", "v", "flat_x", "flat_x_dot", "flat_x_ddot")
 ALL = STATE + ("flat_x", "flat_x_dot", "flat_x_ddot", "flat_yaw", "flat_yaw_dot")
-FLAT = (("x", 3), ("x_dot", 3), ("x_ddot", 3), ("x_dddot", 3), ("x_ddddot", 3),
-        ("yaw", 1), ("yaw_dot", 1), ("yaw_ddot", 1))
+FLAT = (
+    ("x", 3),
+    ("x_dot", 3),
+    ("x_ddot", 3),
+    ("x_dddot", 3),
+    ("x_ddddot", 3),
+    ("yaw", 1),
+    ("yaw_dot", 1),
+    ("yaw_ddot", 1),
+)
 GAINS = ("kp_pos", "kd_pos", "kp_att", "kd_att")
 
 
 def _flat_inputs():
     out = []
     for name, n in FLAT:
-        unit = {"x": "m", "x_dot": "m/s", "x_ddot": "m/s2", "x_dddot": "m/s3", "x_ddddot": "m/s4",
-                "yaw": "rad", "yaw_dot": "rad/s", "yaw_ddot": "rad/s2"}[name]
+        unit = {
+            "x": "m",
+            "x_dot": "m/s",
+            "x_ddot": "m/s2",
+            "x_dddot": "m/s3",
+            "x_ddddot": "m/s4",
+            "yaw": "rad",
+            "yaw_dot": "rad/s",
+            "yaw_ddot": "rad/s2",
+        }[name]
         what = f"reference {name} (flat output)"
         if n == 1:
             out.append(real(f"flat_{name}", INPUT, what, unit))
@@ -35,8 +51,10 @@ def _flat_inputs():
 class SE3Controller(TableSlave):
     """Geometric SE(3) tracking controller (Lee, Leok, McClamroch) as RotorPy writes it."""
 
-    description = ("RotorPy 3.0.0's SE(3) controller: position PD with feed-forward acceleration, "
-                   "geometric attitude PD, allocation to up to 8 rotor speeds")
+    description = (
+        "RotorPy 3.0.0's SE(3) controller: position PD with feed-forward acceleration, "
+        "geometric attitude PD, allocation to up to 8 rotor speeds"
+    )
 
     VARIABLES = [
         *vehicle_variables(),
@@ -46,22 +64,51 @@ class SE3Controller(TableSlave):
         real("kd_att", PARAMETER, "body-rate gain (times the inertia)", "1/s", start=57.0, min=0.0),
         *vector(real, "x", 3, INPUT, "position, world", "m"),
         *vector(real, "v", 3, INPUT, "velocity, world", "m/s"),
-        *vector(real, "q", 4, INPUT, "attitude quaternion (qx, qy, qz, qw), body to world", "1",
-                start=[0.0, 0.0, 0.0, 1.0]),
+        *vector(
+            real, "q", 4, INPUT, "attitude quaternion (qx, qy, qz, qw), body to world", "1", start=[0.0, 0.0, 0.0, 1.0]
+        ),
         *vector(real, "w", 3, INPUT, "body rates", "rad/s"),
         *_flat_inputs(),
-        *vector(real, "cmd_motor_speeds", MAX_ROTORS, OUTPUT, "commanded rotor speed sgn(f) sqrt(|f|/k_eta)",
-                "rad/s", depends=ALL),
+        *vector(
+            real,
+            "cmd_motor_speeds",
+            MAX_ROTORS,
+            OUTPUT,
+            "commanded rotor speed sgn(f) sqrt(|f|/k_eta)",
+            "rad/s",
+            depends=ALL,
+        ),
         *vector(real, "cmd_motor_thrusts", MAX_ROTORS, OUTPUT, "commanded rotor thrust", "N", depends=ALL),
         real("cmd_thrust", OUTPUT, "collective thrust command F_des . R e3", "N", depends=POSITION_LOOP + ("q",)),
         *vector(real, "cmd_moment", 3, OUTPUT, "body moment command", "N.m", depends=ALL),
-        *vector(real, "cmd_q", 4, OUTPUT, "desired attitude quaternion (qx, qy, qz, qw)", "1",
-                depends=POSITION_LOOP + ("flat_yaw",)),
-        *vector(real, "cmd_w", 3, OUTPUT,
-                "body-rate command -kp_att e_R - kd_att e_w, RotorPy's cmd_w (its cmd_ctbr mode takes it as "
-                "body rates; by its gains it is an angular acceleration)", "rad/s", depends=ALL),
-        *vector(real, "cmd_v", 3, OUTPUT, "velocity command -0.1 kp_pos (x - x_d) + x_dot_d", "m/s",
-                depends=("x", "flat_x", "flat_x_dot")),
+        *vector(
+            real,
+            "cmd_q",
+            4,
+            OUTPUT,
+            "desired attitude quaternion (qx, qy, qz, qw)",
+            "1",
+            depends=POSITION_LOOP + ("flat_yaw",),
+        ),
+        *vector(
+            real,
+            "cmd_w",
+            3,
+            OUTPUT,
+            "body-rate command -kp_att e_R - kd_att e_w, RotorPy's cmd_w (its cmd_ctbr mode takes it as "
+            "body rates; by its gains it is an angular acceleration)",
+            "rad/s",
+            depends=ALL,
+        ),
+        *vector(
+            real,
+            "cmd_v",
+            3,
+            OUTPUT,
+            "velocity command -0.1 kp_pos (x - x_d) + x_dot_d",
+            "m/s",
+            depends=("x", "flat_x", "flat_x_dot"),
+        ),
         *vector(real, "cmd_acc", 3, OUTPUT, "acceleration command F_des / m", "m/s2", depends=POSITION_LOOP),
     ]
 

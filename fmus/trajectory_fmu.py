@@ -15,8 +15,16 @@ from rotorfmu_models.trajectories import ForwardYaw
 MAX_WAYPOINTS = 32
 TWO_PI = 6.283185307179586
 
-OUTPUTS = (("x", 3, "m"), ("x_dot", 3, "m/s"), ("x_ddot", 3, "m/s2"), ("x_dddot", 3, "m/s3"),
-           ("x_ddddot", 3, "m/s4"), ("yaw", 1, "rad"), ("yaw_dot", 1, "rad/s"), ("yaw_ddot", 1, "rad/s2"))
+OUTPUTS = (
+    ("x", 3, "m"),
+    ("x_dot", 3, "m/s"),
+    ("x_ddot", 3, "m/s2"),
+    ("x_dddot", 3, "m/s3"),
+    ("x_ddddot", 3, "m/s4"),
+    ("yaw", 1, "rad"),
+    ("yaw_dot", 1, "rad/s"),
+    ("yaw_ddot", 1, "rad/s2"),
+)
 
 
 def _outputs():
@@ -30,8 +38,10 @@ def _outputs():
 class Trajectory(TableSlave):
     """Reference trajectory: position, four derivatives, yaw and two derivatives."""
 
-    description = ("Reference trajectories of RotorPy 3.0.0 (hover, circle, Lissajous, constant speed, "
-                   "minimum snap through waypoints) as flat outputs, with correct yaw derivatives")
+    description = (
+        "Reference trajectories of RotorPy 3.0.0 (hover, circle, Lissajous, constant speed, "
+        "minimum snap through waypoints) as flat outputs, with correct yaw derivatives"
+    )
 
     VARIABLES = [
         integer("kind", PARAMETER, numbered(TRAJECTORIES), start=0, min=0, max=len(TRAJECTORIES) - 1),
@@ -58,23 +68,45 @@ class Trajectory(TableSlave):
         integer("axis", PARAMETER, "constant speed: axis (0 x, 1 y, 2 z; RotorPy's numbering)", start=0),
         # minimum snap
         integer("num_waypoints", PARAMETER, "minimum snap: waypoints used (rows 1..num_waypoints)", start=2),
-        *matrix(real, "waypoints", MAX_WAYPOINTS, 3, PARAMETER, "minimum snap: waypoint", "m",
-                start=[(0.0, 0.0, 0.0), (1.0, 0.0, 0.0)] + [(0.0, 0.0, 0.0)] * (MAX_WAYPOINTS - 2)),
+        *matrix(
+            real,
+            "waypoints",
+            MAX_WAYPOINTS,
+            3,
+            PARAMETER,
+            "minimum snap: waypoint",
+            "m",
+            start=[(0.0, 0.0, 0.0), (1.0, 0.0, 0.0)] + [(0.0, 0.0, 0.0)] * (MAX_WAYPOINTS - 2),
+        ),
         *vector(real, "yaw_angles", MAX_WAYPOINTS, PARAMETER, "minimum snap: yaw at the waypoint", "rad", start=0.0),
         real("v_avg", PARAMETER, "minimum snap: average speed (segment time = length / v_avg)", "m/s", start=1.0),
         *vector(real, "v_start", 3, PARAMETER, "minimum snap: velocity at the first waypoint", "m/s", start=0.0),
         *vector(real, "v_end", 3, PARAMETER, "minimum snap: velocity at the last waypoint", "m/s", start=0.0),
-        real("v_max", PARAMETER, "minimum snap: bound on each velocity component at segment midpoints", "m/s",
-             start=3.0),
-        real("yaw_rate_max", PARAMETER, "minimum snap: bound on the yaw rate at segment midpoints", "rad/s",
-             start=TWO_PI),
+        real(
+            "v_max", PARAMETER, "minimum snap: bound on each velocity component at segment midpoints", "m/s", start=3.0
+        ),
+        real(
+            "yaw_rate_max", PARAMETER, "minimum snap: bound on the yaw rate at segment midpoints", "rad/s", start=TWO_PI
+        ),
         *_outputs(),
         # added after the first release of the table, at its end so that no value reference moves
-        integer("yaw_mode", PARAMETER, "0 the kind's own yaw; face the direction of travel: 1 with RotorPy's "
-                "backward-difference yaw rate (yaw_traj='forward'), 2 with the exact yaw rate and acceleration",
-                start=0, min=0, max=2),
-        real("yaw_speed_threshold", PARAMETER, "forward yaw: below this horizontal speed the heading is held",
-             "m/s", start=1e-2, min=0.0),
+        integer(
+            "yaw_mode",
+            PARAMETER,
+            "0 the kind's own yaw; face the direction of travel: 1 with RotorPy's "
+            "backward-difference yaw rate (yaw_traj='forward'), 2 with the exact yaw rate and acceleration",
+            start=0,
+            min=0,
+            max=2,
+        ),
+        real(
+            "yaw_speed_threshold",
+            PARAMETER,
+            "forward yaw: below this horizontal speed the heading is held",
+            "m/s",
+            start=1e-2,
+            min=0.0,
+        ),
     ]
 
     def check_parameters(self):

@@ -21,13 +21,16 @@ from rotorfmu_models.kinds import WINDS, numbered
 class Wind(TableSlave):
     """Wind velocity in the world frame."""
 
-    description = ("Wind: RotorPy 3.0.0's constant, sinusoid, ladder and wind-tunnel profiles, and Dryden "
-                   "turbulence (MIL-F-8785C, exact discretisation, Gaussian, seeded)")
+    description = (
+        "Wind: RotorPy 3.0.0's constant, sinusoid, ladder and wind-tunnel profiles, and Dryden "
+        "turbulence (MIL-F-8785C, exact discretisation, Gaussian, seeded)"
+    )
 
     VARIABLES = [
         integer("kind", PARAMETER, numbered(WINDS), start=0, min=0, max=len(WINDS) - 1),
-        *vector(real, "mean", 3, PARAMETER, "mean wind added to the profile (constant: the wind), world", "m/s",
-                start=0.0),
+        *vector(
+            real, "mean", 3, PARAMETER, "mean wind added to the profile (constant: the wind), world", "m/s", start=0.0
+        ),
         real("lead_time", PARAMETER, "the profile is evaluated at the communication point plus this", "s", start=0.0),
         integer("seed", PARAMETER, "seed of the random generator (Dryden, random ladder)", start=0),
         # sinusoid
@@ -47,8 +50,15 @@ class Wind(TableSlave):
         real("heading", PARAMETER, "Dryden: direction of the longitudinal axis from world x", "rad", start=0.0),
         # wind tunnel
         real("mag", PARAMETER, "wind tunnel: wind speed in the column", "m/s", start=1.0),
-        *vector(real, "direction", 3, PARAMETER, "wind tunnel: axis of the column through the origin", "1",
-                start=[1.0, 0.0, 0.0]),
+        *vector(
+            real,
+            "direction",
+            3,
+            PARAMETER,
+            "wind tunnel: axis of the column through the origin",
+            "1",
+            start=[1.0, 0.0, 0.0],
+        ),
         real("radius", PARAMETER, "wind tunnel: column radius", "m", start=1.0),
         *vector(real, "x", 3, INPUT, "vehicle position, world (wind tunnel)", "m"),
         *vector(real, "wind", 3, OUTPUT, "wind velocity, world", "m/s", depends=("x",)),

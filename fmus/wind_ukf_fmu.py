@@ -27,20 +27,34 @@ TUNING = ("Q_velocity", "Q_wind", "R_velocity", "R_accel", "P0_velocity", "P0_wi
 class WindUKF(TableSlave):
     """Wind estimator: UKF on (v, wind) with parasitic and rotor drag in its process model."""
 
-    description = ("Unscented Kalman filter for the world wind from mocap velocity, attitude and rates, "
-                   "the accelerometer and the rotor speeds, on the vehicle's drag model (c_D, k_d, k_z, k_h)")
+    description = (
+        "Unscented Kalman filter for the world wind from mocap velocity, attitude and rates, "
+        "the accelerometer and the rotor speeds, on the vehicle's drag model (c_D, k_d, k_z, k_h)"
+    )
 
     VARIABLES = [
         *vehicle_variables(),
         *drag_variables(" (as the filter believes)"),
-        real("tau_m", PARAMETER, "motor time constant for the rotor speeds inside a prediction step (0: held)", "s",
-             start=0.0, min=0.0),
-        real("Q_velocity", PARAMETER, "process noise variance per step, each velocity component", "m2/s2",
-             start=1e-4, above=0.0),
-        real("Q_wind", PARAMETER, "process noise variance per step, each wind component", "m2/s2", start=2e-3,
-             above=0.0),
-        real("R_velocity", PARAMETER, "measurement noise variance, mocap velocity", "m2/s2", start=5e-5,
-             above=0.0),
+        real(
+            "tau_m",
+            PARAMETER,
+            "motor time constant for the rotor speeds inside a prediction step (0: held)",
+            "s",
+            start=0.0,
+            min=0.0,
+        ),
+        real(
+            "Q_velocity",
+            PARAMETER,
+            "process noise variance per step, each velocity component",
+            "m2/s2",
+            start=1e-4,
+            above=0.0,
+        ),
+        real(
+            "Q_wind", PARAMETER, "process noise variance per step, each wind component", "m2/s2", start=2e-3, above=0.0
+        ),
+        real("R_velocity", PARAMETER, "measurement noise variance, mocap velocity", "m2/s2", start=5e-5, above=0.0),
         real("R_accel", PARAMETER, "measurement noise variance, accelerometer", "m2/s4", start=1e-4, above=0.0),
         *vector(real, "wind0", 3, PARAMETER, "initial wind estimate, world", "m/s", start=0.0),
         real("P0_velocity", PARAMETER, "initial variance of each velocity component", "m2/s2", start=1e-2, above=0.0),
@@ -48,8 +62,7 @@ class WindUKF(TableSlave):
         real("alpha", PARAMETER, "sigma-point spread", "1", start=0.1, above=0.0),
         real("beta", PARAMETER, "prior-distribution parameter (2 for Gaussian)", "1", start=2.0),
         real("kappa", PARAMETER, "secondary sigma-point spread", "1", start=0.0),
-        *vector(real, "q", 4, INPUT, "attitude quaternion (qx, qy, qz, qw), measured", "1",
-                start=[0.0, 0.0, 0.0, 1.0]),
+        *vector(real, "q", 4, INPUT, "attitude quaternion (qx, qy, qz, qw), measured", "1", start=[0.0, 0.0, 0.0, 1.0]),
         *vector(real, "w", 3, INPUT, "body rates, measured", "rad/s"),
         *vector(real, "v", 3, INPUT, "velocity, world, measured", "m/s"),
         *vector(real, "accel", 3, INPUT, "accelerometer specific force, body axes", "m/s2", start=[0.0, 0.0, 9.81]),
@@ -58,8 +71,9 @@ class WindUKF(TableSlave):
         *vector(real, "wind_estimate", 3, OUTPUT, "estimated wind, world", "m/s", depends=MEASUREMENTS),
         *vector(real, "filter_state", 6, OUTPUT, "filter state (v, wind), world", "m/s", depends=MEASUREMENTS),
         *vector(real, "covariance", 6, OUTPUT, "diagonal of the filter covariance", "m2/s2", depends=MEASUREMENTS),
-        *matrix(real, "covariance_matrix", 6, 6, OUTPUT, "filter covariance of (v, wind)", "m2/s2",
-                depends=MEASUREMENTS),
+        *matrix(
+            real, "covariance_matrix", 6, 6, OUTPUT, "filter covariance of (v, wind)", "m2/s2", depends=MEASUREMENTS
+        ),
     ]
 
     def check_parameters(self):
@@ -86,10 +100,21 @@ class WindUKF(TableSlave):
 
     def start(self):
         v = self.value
-        self.filter = WindFilter(self.params, dt=0.01, Q_velocity=v("Q_velocity"), Q_wind=v("Q_wind"),
-                                 R_velocity=v("R_velocity"), R_accel=v("R_accel"), wind0=v("wind0"),
-                                 P0_velocity=v("P0_velocity"), P0_wind=v("P0_wind"),
-                                 alpha=v("alpha"), beta=v("beta"), kappa=v("kappa"), tau_m=v("tau_m"))
+        self.filter = WindFilter(
+            self.params,
+            dt=0.01,
+            Q_velocity=v("Q_velocity"),
+            Q_wind=v("Q_wind"),
+            R_velocity=v("R_velocity"),
+            R_accel=v("R_accel"),
+            wind0=v("wind0"),
+            P0_velocity=v("P0_velocity"),
+            P0_wind=v("P0_wind"),
+            alpha=v("alpha"),
+            beta=v("beta"),
+            kappa=v("kappa"),
+            tau_m=v("tau_m"),
+        )
 
     def _measurements(self):
         values = self.values
@@ -99,8 +124,9 @@ class WindUKF(TableSlave):
         q, w, velocity, accel, speeds = measurements = self._measurements()
         mean, cov, repaired = self.filter.corrected(q, w, speeds, velocity, accel)
         if repaired:
-            self.log("WindUKF: covariance repaired or a non-finite update rejected in the correction",
-                     Fmi2Status.warning)
+            self.log(
+                "WindUKF: covariance repaired or a non-finite update rejected in the correction", Fmi2Status.warning
+            )
         self.posterior = (measurements, mean, cov)
         values = self.values
         values[self.s_state] = mean

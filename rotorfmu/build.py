@@ -69,6 +69,7 @@ BuildError = errors.BuildError  # an FMU that could not be built, or that failed
 
 # --- locating sources and outputs ------------------------------------------------------
 
+
 def _source_candidates():
     candidates = []
     if os.environ.get("ROTORFMU_FMU_SOURCES"):
@@ -83,9 +84,11 @@ def _find_sources():
     for folder, checkout in candidates:
         if folder.is_dir() and any(folder.glob(f"*{SCRIPT_SUFFIX}")):
             return folder.resolve(), checkout
-    raise BuildError("cannot find the FMU scripts (*_fmu.py); looked in "
-                     + ", ".join(str(folder) for folder, _ in candidates)
-                     + ". Set ROTORFMU_FMU_SOURCES to the fmus/ folder of a rotorfmu checkout.")
+    raise BuildError(
+        "cannot find the FMU scripts (*_fmu.py); looked in "
+        + ", ".join(str(folder) for folder, _ in candidates)
+        + ". Set ROTORFMU_FMU_SOURCES to the fmus/ folder of a rotorfmu checkout."
+    )
 
 
 def sources_dir():
@@ -141,7 +144,7 @@ def _identifier(name):
     if name in scripts:
         return name
     for identifier, script in scripts.items():
-        if name in (script.name, script.stem, script.name[:-len(SCRIPT_SUFFIX)]):
+        if name in (script.name, script.stem, script.name[: -len(SCRIPT_SUFFIX)]):
             return identifier
     raise errors.UnknownNameError(f"unknown FMU {name!r}; known FMUs: {', '.join(scripts)}")
 
@@ -160,6 +163,7 @@ def fmu_path(name, out_dir=None):
 
 
 # --- the content hash ------------------------------------------------------------------
+
 
 def _gate_available():
     return sys.platform.startswith("linux") and shutil.which(os.environ.get("CC", "cc")) is not None
@@ -224,9 +228,11 @@ def python_record():
     str
     """
     library = _libpython() or ""
-    return ("# The Python that binaries/*/<model>.so (rotorfmu's status gate) loads when its host runs none.\n"
-            "# Override at run time with ROTORFMU_LIBPYTHON and ROTORFMU_PYTHONHOME.\n"
-            f"library={library}\nhome={sys.base_prefix}\nversion={sys.version_info[0]}.{sys.version_info[1]}\n")
+    return (
+        "# The Python that binaries/*/<model>.so (rotorfmu's status gate) loads when its host runs none.\n"
+        "# Override at run time with ROTORFMU_LIBPYTHON and ROTORFMU_PYTHONHOME.\n"
+        f"library={library}\nhome={sys.base_prefix}\nversion={sys.version_info[0]}.{sys.version_info[1]}\n"
+    )
 
 
 def _pythonfmu_version():
@@ -321,8 +327,9 @@ def _stage(script, folder, digest):
 def _run_pythonfmu(staged, project_files, dest):
     args = json.dumps({"script": str(staged), "dest": str(dest), "project_files": [str(p) for p in project_files]})
     env = dict(os.environ, PYTHONDONTWRITEBYTECODE="1")
-    result = subprocess.run([sys.executable, "-c", _PYTHONFMU_CHILD, args], cwd=staged.parent, env=env,
-                            capture_output=True, text=True)
+    result = subprocess.run(
+        [sys.executable, "-c", _PYTHONFMU_CHILD, args], cwd=staged.parent, env=env, capture_output=True, text=True
+    )
     if result.returncode != 0:
         raise BuildError(f"pythonfmu could not build {staged.name}:\n{result.stderr.strip()}")
 
@@ -408,8 +415,9 @@ def _validate(path):
 
     problems = validate_fmu(str(path))
     if problems:
-        raise BuildError(f"{path.name} fails fmpy validate with {len(problems)} problem(s):\n  "
-                         + "\n  ".join(problems))
+        raise BuildError(
+            f"{path.name} fails fmpy validate with {len(problems)} problem(s):\n  " + "\n  ".join(problems)
+        )
 
 
 def build_fmu(name, out_dir=None, force=False):
@@ -450,9 +458,11 @@ def build_fmu(name, out_dir=None, force=False):
         if _gate_available():
             gate = _compile_gate(temp)
         else:
-            warnings.warn(f"{identifier}: no C compiler (cc) or not Linux: the FMU is built without the status "
-                          "gate, so parameter errors show as an error log and a discarded doStep, not fmi2Error",
-                          stacklevel=2)
+            warnings.warn(
+                f"{identifier}: no C compiler (cc) or not Linux: the FMU is built without the status "
+                "gate, so parameter errors show as an error log and a discarded doStep, not fmi2Error",
+                stacklevel=2,
+            )
         final = temp / f"{identifier}.fmu"
         _patch(raw, final, digest, identifier, gate)
         _validate(final)

@@ -38,16 +38,20 @@ from .frontend.user_components import adapter as user_adapter
 from .frontend.user_components import is_user_component
 from .frontend.vehicle import Multirotor
 from .sensors import Imu, MotionCapture
-from .wind import NoWind
 from .systems.components import ComponentDescription, Sensor
 from .systems.ports import ports
 from .systems.quadrotor import DEFAULT_SENSORS, MOCAP_DEFAULTS
+from .wind import NoWind
 from .world import World
 
 # RotorPy's Environment mocap: the densities of the default system (rotorfmu.systems.quadrotor)
-DEFAULT_MOCAP_PARAMS = {**{key: density * np.ones((3,)) for key, density in MOCAP_DEFAULTS.items()},
-                        "vel_artifact_max": 5, "vel_artifact_prob": 0.001, "rate_artifact_max": 1,
-                        "rate_artifact_prob": 0.0002}
+DEFAULT_MOCAP_PARAMS = {
+    **{key: density * np.ones((3,)) for key, density in MOCAP_DEFAULTS.items()},
+    "vel_artifact_max": 5,
+    "vel_artifact_prob": 0.001,
+    "rate_artifact_max": 1,
+    "rate_artifact_prob": 0.0002,
+}
 SEEDED = ("motors", "wind", "imu", "mocap")
 
 
@@ -75,7 +79,7 @@ def rotorpy_times(t_final, sim_rate):
     dt = 1.0 / sim_rate
     n = int(math.ceil(t_final * sim_rate)) + 2
     times = np.concatenate(([0.0], np.cumsum(np.full(n, dt))))  # cumsum adds one after another, as RotorPy's loop
-    return times[:int(np.argmax(times >= t_final)) + 1]
+    return times[: int(np.argmax(times >= t_final)) + 1]
 
 
 def steps(t_final, sim_rate):
@@ -145,17 +149,44 @@ class Environment:
         For a bad argument, naming it.
     """
 
-    def __init__(self, vehicle, controller, trajectory, wind_profile=None, imu=None, mocap=None, world=None,
-                 estimator=None, camera=None, sim_rate=100, safety_margin=0.25, wind_sampling=None,
-                 sensors=(), fmus="pythonfmu"):
+    def __init__(
+        self,
+        vehicle,
+        controller,
+        trajectory,
+        wind_profile=None,
+        imu=None,
+        mocap=None,
+        world=None,
+        estimator=None,
+        camera=None,
+        sim_rate=100,
+        safety_margin=0.25,
+        wind_sampling=None,
+        sensors=(),
+        fmus="pythonfmu",
+    ):
         self.sim_rate = sim_rate = number(sim_rate, "sim_rate", positive=True)
         self.vehicle = vehicle
         self.controller = controller
         self.trajectory = trajectory
         self.wind_profile = NoWind() if wind_profile is None else wind_profile
-        self.imu = Imu(p_BS=np.zeros(3,), R_BS=np.eye(3), sampling_rate=sim_rate) if imu is None else imu
-        self.mocap = MotionCapture(sampling_rate=sim_rate, mocap_params=DEFAULT_MOCAP_PARAMS,
-                                   with_artifacts=False) if mocap is None else mocap
+        self.imu = (
+            Imu(
+                p_BS=np.zeros(
+                    3,
+                ),
+                R_BS=np.eye(3),
+                sampling_rate=sim_rate,
+            )
+            if imu is None
+            else imu
+        )
+        self.mocap = (
+            MotionCapture(sampling_rate=sim_rate, mocap_params=DEFAULT_MOCAP_PARAMS, with_artifacts=False)
+            if mocap is None
+            else mocap
+        )
         self.world = world
         self.estimator = _resolve_estimator(estimator)
         self.camera = camera
@@ -176,25 +207,31 @@ class Environment:
         choice(getattr(self, "fmus", "pythonfmu"), FMU_KINDS, "fmus")
         vehicle, controller = self.vehicle, self.controller
         if not isinstance(vehicle, Multirotor):
-            raise UserError(f"Environment vehicle: expected rotorfmu.Multirotor, got "
-                            f"{type(vehicle).__module__}.{type(vehicle).__name__}")
+            raise UserError(
+                f"Environment vehicle: expected rotorfmu.Multirotor, got "
+                f"{type(vehicle).__module__}.{type(vehicle).__name__}"
+            )
         builtin = isinstance(controller, SE3Control) or _state_feedback(controller)
         if not builtin and not is_user_component(controller, "controller"):
-            raise UserError(f"Environment controller: expected rotorfmu.SE3Control, "
-                            f"rotorfmu.linear.LinearStateFeedback or an object with update(t, state, flat_output), "
-                            f"got {type(controller).__module__}.{type(controller).__name__}")
+            raise UserError(
+                f"Environment controller: expected rotorfmu.SE3Control, "
+                f"rotorfmu.linear.LinearStateFeedback or an object with update(t, state, flat_output), "
+                f"got {type(controller).__module__}.{type(controller).__name__}"
+            )
         if _state_feedback(controller) and vehicle.needs_abstraction:
-            raise UserError("Environment: a LinearStateFeedback commands rotor speeds; the vehicle's "
-                            "control_abstraction must be 'cmd_motor_speeds'")
+            raise UserError(
+                "Environment: a LinearStateFeedback commands rotor speeds; the vehicle's "
+                "control_abstraction must be 'cmd_motor_speeds'"
+            )
         if builtin and controller.num_rotors != vehicle.num_rotors:
-            raise UserError(f"Environment: the controller's quad_params have {controller.num_rotors} rotors, "
-                            f"the vehicle's {vehicle.num_rotors}")
+            raise UserError(
+                f"Environment: the controller's quad_params have {controller.num_rotors} rotors, "
+                f"the vehicle's {vehicle.num_rotors}"
+            )
         if not is_user_component(self.trajectory, "trajectory"):
-            _expect(self.trajectory, "trajectory", "a rotorfmu.trajectories object or one with update(t)",
-                    "trajectory")
+            _expect(self.trajectory, "trajectory", "a rotorfmu.trajectories object or one with update(t)", "trajectory")
         if not is_user_component(self.wind_profile, "wind"):
-            _expect(self.wind_profile, "wind", "a rotorfmu.wind object or one with update(t, position)",
-                    "wind_profile")
+            _expect(self.wind_profile, "wind", "a rotorfmu.wind object or one with update(t, position)", "wind_profile")
         _expect(self.imu, "imu", "a rotorfmu.sensors.Imu", "imu")
         _expect(self.mocap, "mocap", "a rotorfmu.sensors.MotionCapture", "mocap")
         if self.world is not None and not isinstance(self.world, World):
@@ -204,8 +241,10 @@ class Environment:
         self.estimator = _resolve_estimator(self.estimator)
         self._extra_sensors()
         if getattr(self.estimator, "num_rotors", vehicle.num_rotors) != vehicle.num_rotors:
-            raise UserError(f"Environment: the estimator's quad_params have {self.estimator.num_rotors} rotors, "
-                            f"the vehicle's {vehicle.num_rotors}")
+            raise UserError(
+                f"Environment: the estimator's quad_params have {self.estimator.num_rotors} rotors, "
+                f"the vehicle's {vehicle.num_rotors}"
+            )
 
     # ------------------------------------------------------------------ the system
 
@@ -214,15 +253,22 @@ class Environment:
         extra = ([] if self.camera is None else [("camera", self.camera)]) + [("sensors", s) for s in self.sensors]
         for where, sensor in extra:
             if not isinstance(getattr(sensor, "sensor", None), Sensor) or not hasattr(sensor, "fmu_parameters"):
-                raise UserError(f"Environment {where}: expected a rotorfmu sensor (with .sensor and "
-                                f".fmu_parameters()), got {type(sensor).__module__}.{type(sensor).__name__}")
+                raise UserError(
+                    f"Environment {where}: expected a rotorfmu sensor (with .sensor and "
+                    f".fmu_parameters()), got {type(sensor).__module__}.{type(sensor).__name__}"
+                )
         return [sensor for _, sensor in extra]
 
     def layout(self, use_mocap=False):
         """The :class:`~rotorfmu.frontend.system.Layout` of this environment's system."""
         estimator = getattr(self.estimator, "measurements", "") if self.estimator.fmu_component() else ""
-        layout = Layout(self.vehicle.num_rotors, self.vehicle.needs_abstraction, bool(use_mocap), estimator,
-                        DEFAULT_SENSORS + tuple(s.sensor for s in self._extra_sensors()))
+        layout = Layout(
+            self.vehicle.num_rotors,
+            self.vehicle.needs_abstraction,
+            bool(use_mocap),
+            estimator,
+            DEFAULT_SENSORS + tuple(s.sensor for s in self._extra_sensors()),
+        )
         if _state_feedback(self.controller):
             layout = replace(layout, controller="linear_controller")
         return layout
@@ -240,24 +286,32 @@ class Environment:
         extra = self._extra_sensors()
         seeded = SEEDED + tuple(s.sensor.name for s in extra if ports(s.sensor.fmu).has("seed", "parameter"))
         if seed is None:
-            seeds = [int(s) for s in np.random.randint(0, 2 ** 31 - len(SEEDED), size=len(SEEDED))]
+            seeds = [int(s) for s in np.random.randint(0, 2**31 - len(SEEDED), size=len(SEEDED))]
             if len(seeded) > len(SEEDED):
-                seeds += [int(s) for s in np.random.randint(0, 2 ** 31 - len(seeded), size=len(seeded) - len(SEEDED))]
+                seeds += [int(s) for s in np.random.randint(0, 2**31 - len(seeded), size=len(seeded) - len(SEEDED))]
         else:
             base = int(number(seed, "seed"))
-            seeds = [(base + i) % (2 ** 31 - 1) for i in range(len(seeded))]
+            seeds = [(base + i) % (2**31 - 1) for i in range(len(seeded))]
         users = self.user_components()
-        controller = ({} if "controller" in users else
-                      self.controller.fmu_parameters(sample_period=1.0 / self.sim_rate)
-                      if _state_feedback(self.controller) else self.controller.fmu_parameters())
-        values = {"trajectory": {} if "trajectory" in users else self.trajectory.fmu_parameters(),
-                  "controller": controller,
-                  "motors": self.vehicle.motors_parameters(),
-                  "vehicle": self.vehicle.vehicle_parameters(1.0 / self.sim_rate, self._loop_rate()),
-                  "wind": {**({} if "wind" in users else self.wind_profile.fmu_parameters()),
-                           "lead_time": 1.0 / self.sim_rate if self._wind_sampling() == "end" else 0.0},
-                  "imu": self.imu.fmu_parameters(),
-                  "mocap": self.mocap.fmu_parameters()}
+        controller = (
+            {}
+            if "controller" in users
+            else self.controller.fmu_parameters(sample_period=1.0 / self.sim_rate)
+            if _state_feedback(self.controller)
+            else self.controller.fmu_parameters()
+        )
+        values = {
+            "trajectory": {} if "trajectory" in users else self.trajectory.fmu_parameters(),
+            "controller": controller,
+            "motors": self.vehicle.motors_parameters(),
+            "vehicle": self.vehicle.vehicle_parameters(1.0 / self.sim_rate, self._loop_rate()),
+            "wind": {
+                **({} if "wind" in users else self.wind_profile.fmu_parameters()),
+                "lead_time": 1.0 / self.sim_rate if self._wind_sampling() == "end" else 0.0,
+            },
+            "imu": self.imu.fmu_parameters(),
+            "mocap": self.mocap.fmu_parameters(),
+        }
         if self.vehicle.needs_abstraction:
             values["abstraction"] = self.vehicle.abstraction_parameters()
         if self.estimator.fmu_component():
@@ -301,8 +355,9 @@ class Environment:
     def _adapters(self, system):
         users = self.user_components()
         descriptions = {info.name: info.model_description for info in system.components}
-        return {name: user_adapter(name, descriptions[name], obj, self.vehicle.num_rotors)
-                for name, obj in users.items()}
+        return {
+            name: user_adapter(name, descriptions[name], obj, self.vehicle.num_rotors) for name, obj in users.items()
+        }
 
     def component_descriptions(self, use_mocap=False, seed=None):
         """What each object of this environment yields: one component per FMU.
@@ -314,8 +369,10 @@ class Environment:
             the system's order (see :meth:`parameter_values` for ``seed``).
         """
         values = self.parameter_values(seed)
-        return [ComponentDescription(name, script, dict(values.get(name, {})))
-                for name, script in self.layout(use_mocap).scripts().items()]
+        return [
+            ComponentDescription(name, script, dict(values.get(name, {})))
+            for name, script in self.layout(use_mocap).scripts().items()
+        ]
 
     def system_structure(self, t_final=10, use_mocap=False, seed=None, fmus=None):
         """This environment's system as an SSP structure with inline parameter bindings.
@@ -340,18 +397,35 @@ class Environment:
         fmus = dict(fmus or {})
         missing = [name for name in self.user_components() if name not in fmus]
         if missing:
-            raise UserError(f"Environment.system_structure: the {', '.join(missing)} is user-written; export it "
-                            "with rotorfmu.frontend.export_component.export_component and pass fmus={name: path}")
+            raise UserError(
+                f"Environment.system_structure: the {', '.join(missing)} is user-written; export it "
+                "with rotorfmu.frontend.export_component.export_component and pass fmus={name: path}"
+            )
         layout = self.layout(use_mocap)
         paths = {**fmu_paths(layout.components, layout), **fmus}
-        return _structure(layout, sim_rate=self.sim_rate, t_final=t_final, values=self.parameter_values(seed),
-                          fmus=paths)
+        return _structure(
+            layout, sim_rate=self.sim_rate, t_final=t_final, values=self.parameter_values(seed), fmus=paths
+        )
 
     # ------------------------------------------------------------------ running
 
-    def run(self, t_final=10, use_mocap=False, terminate=False, plot=False, plot_mocap=True, plot_estimator=True,
-            plot_imu=True, plot_camera=True, animate_bool=False, animate_wind=False, verbose=False, fname=None,
-            seed=None, time_grid="rotorpy"):
+    def run(
+        self,
+        t_final=10,
+        use_mocap=False,
+        terminate=False,
+        plot=False,
+        plot_mocap=True,
+        plot_estimator=True,
+        plot_imu=True,
+        plot_camera=True,
+        animate_bool=False,
+        animate_wind=False,
+        verbose=False,
+        fname=None,
+        seed=None,
+        time_grid="rotorpy",
+    ):
         """Simulate from t = 0 to ``t_final`` (or an earlier exit) and return RotorPy's results dict.
 
         Parameters
@@ -430,19 +504,33 @@ class Environment:
         parameters = {f"{c}.{name}": v for c, group in values.items() for name, v in group.items()}
         names = [name for _, group in recorded(layout) for name in group]
         index = column_index(layout)
-        monitor = ExitMonitor({"x": index[("state", "x")], "v": index[("state", "v")], "q": index[("state", "q")],
-                               "w": index[("state", "w")], "wind": index[("state", "wind")],
-                               "rotor_speeds": index[("state", "rotor_speeds")],
-                               "cmd": index[("control", "cmd_motor_speeds")]},
-                              n_final, self.sim_rate, self.world, self.safety_margin, terminate, self.trajectory,
-                              self.vehicle.initial_state["x"])
+        monitor = ExitMonitor(
+            {
+                "x": index[("state", "x")],
+                "v": index[("state", "v")],
+                "q": index[("state", "q")],
+                "w": index[("state", "w")],
+                "wind": index[("state", "wind")],
+                "rotor_speeds": index[("state", "rotor_speeds")],
+                "cmd": index[("control", "cmd_motor_speeds")],
+            },
+            n_final,
+            self.sim_rate,
+            self.world,
+            self.safety_margin,
+            terminate,
+            self.trajectory,
+            self.vehicle.initial_state["x"],
+        )
         monitor.times = times
         failure = interrupted = None
         adapters = self._adapters(system)
         options = {"components": adapters} if adapters else {}
         if adapters and "components" not in inspect.signature(Master).parameters:
-            raise UserError(f"Environment: user-written {', '.join(adapters)} need the master's in-process "
-                            "components, which this installation lacks")
+            raise UserError(
+                f"Environment: user-written {', '.join(adapters)} need the master's in-process "
+                "components, which this installation lacks"
+            )
         with Master(system, parameters=parameters, record=names, **options) as master:
             try:
                 results = master.run(n_final / self.sim_rate, until=monitor)
@@ -453,14 +541,20 @@ class Environment:
         status = monitor.status
         if failure is not None:
             last = results.values[-1] if len(results) else np.array([np.nan])
-            status = ExitStatus.NAN_VALUE if np.isnan(last).any() else ExitStatus.INF_VALUE \
-                if not np.isfinite(last).all() else None
-        self.result = rotorpy_results(results.values, layout, self.sim_rate, status,
-                                      self.estimator.state_estimate(len(results)))
+            status = (
+                ExitStatus.NAN_VALUE
+                if np.isnan(last).any()
+                else ExitStatus.INF_VALUE
+                if not np.isfinite(last).all()
+                else None
+            )
+        self.result = rotorpy_results(
+            results.values, layout, self.sim_rate, status, self.estimator.state_estimate(len(results))
+        )
         if hasattr(self.estimator, "replay"):  # a RotorPy-style estimator, over the recorded flight
             self.result["state_estimate"] = self.estimator.replay(self.result)
         if times is not None:
-            self.result["time"] = times[:len(self.result["time"])].copy()
+            self.result["time"] = times[: len(self.result["time"])].copy()
         for sensor in self._extra_sensors():  # a sensor may shape its recorded outputs as RotorPy's keys
             key = sensor.sensor.results
             if hasattr(sensor, "postprocess") and key in self.result:
@@ -473,10 +567,12 @@ class Environment:
         if interrupted is not None:
             raise Interrupted(interrupted.signum, interrupted.time, self.result) from None
         if verbose:
-            print('-------------------RESULTS-----------------------')
-            print(f'SIM TIME -- {min(t_final, self.result["time"][-1]):3.2f} seconds | '
-                  f'WALL TIME -- {_clock.time() - start:3.2f} seconds')
-            print('EXIT STATUS -- ' + status.value)
+            print("-------------------RESULTS-----------------------")
+            print(
+                f"SIM TIME -- {min(t_final, self.result['time'][-1]):3.2f} seconds | "
+                f"WALL TIME -- {_clock.time() - start:3.2f} seconds"
+            )
+            print("EXIT STATUS -- " + status.value)
         self.animation = None
         if animate_bool:
             from .utils.animate import animate_results, default_animation_file
@@ -488,8 +584,9 @@ class Environment:
         if plot:
             from .frontend.plots import plot_results
 
-            self.figures = plot_results(self.result, self.world, prefix=fname or "rotorfmu", plot_mocap=plot_mocap,
-                                        plot_imu=plot_imu)
+            self.figures = plot_results(
+                self.result, self.world, prefix=fname or "rotorfmu", plot_mocap=plot_mocap, plot_imu=plot_imu
+            )
         return self.result
 
     def save_to_csv(self, savepath=None):

@@ -3,13 +3,66 @@
 import numpy as np
 
 _HEADERS = (
-    ["time", "x", "y", "z", "xdot", "ydot", "zdot", "qx", "qy", "qz", "qw", "wx", "wy", "wz",
-     "windx", "windy", "windz"],
-    ["xdes", "ydes", "zdes", "xdotdes", "ydotdes", "zdotdes", "xddotdes", "yddotdes", "zddotdes", "xdddotdes",
-     "ydddotdes", "zdddotdes", "xddddotdes", "yddddotdes", "zddddotdes", "yawdes", "yawdotdes",
-     "ax", "ay", "az", "ax_gt", "ay_gt", "az_gt", "gx", "gy", "gz",
-     "mocap_x", "mocap_y", "mocap_z", "mocap_xdot", "mocap_ydot", "mocap_zdot", "mocap_qx", "mocap_qy", "mocap_qz",
-     "mocap_qw", "mocap_wx", "mocap_wy", "mocap_wz"],
+    [
+        "time",
+        "x",
+        "y",
+        "z",
+        "xdot",
+        "ydot",
+        "zdot",
+        "qx",
+        "qy",
+        "qz",
+        "qw",
+        "wx",
+        "wy",
+        "wz",
+        "windx",
+        "windy",
+        "windz",
+    ],
+    [
+        "xdes",
+        "ydes",
+        "zdes",
+        "xdotdes",
+        "ydotdes",
+        "zdotdes",
+        "xddotdes",
+        "yddotdes",
+        "zddotdes",
+        "xdddotdes",
+        "ydddotdes",
+        "zdddotdes",
+        "xddddotdes",
+        "yddddotdes",
+        "zddddotdes",
+        "yawdes",
+        "yawdotdes",
+        "ax",
+        "ay",
+        "az",
+        "ax_gt",
+        "ay_gt",
+        "az_gt",
+        "gx",
+        "gy",
+        "gz",
+        "mocap_x",
+        "mocap_y",
+        "mocap_z",
+        "mocap_xdot",
+        "mocap_ydot",
+        "mocap_zdot",
+        "mocap_qx",
+        "mocap_qy",
+        "mocap_qz",
+        "mocap_qw",
+        "mocap_wx",
+        "mocap_wy",
+        "mocap_wz",
+    ],
 )
 
 
@@ -35,14 +88,40 @@ def results_to_dataframe(results):
     imu, imu_gt, mocap = results["imu_measurements"], results["imu_gt"], results["mocap_measurements"]
     n_rotors = state["rotor_speeds"].shape[1]
     col = lambda a: np.asarray(a, dtype=float).reshape(len(results["time"]), -1)  # noqa: E731
-    blocks = [col(results["time"]), state["x"], state["v"], state["q"], state["w"], state["wind"],
-              state["rotor_speeds"], flat["x"], flat["x_dot"], flat["x_ddot"], flat["x_dddot"], flat["x_ddddot"],
-              col(flat["yaw"]), col(flat["yaw_dot"]), imu["accel"], imu_gt["accel"], imu["gyro"],
-              mocap["x"], mocap["v"], mocap["q"], mocap["w"],
-              control["cmd_motor_speeds"], col(control["cmd_thrust"]), control["cmd_q"], control["cmd_moment"]]
-    headers = (_HEADERS[0] + [f"r{i}" for i in range(1, n_rotors + 1)] + _HEADERS[1]
-               + [f"r{i}des" for i in range(1, n_rotors + 1)]
-               + ["thrustdes", "qxdes", "qydes", "qzdes", "qwdes", "mxdes", "mydes", "mzdes"])
+    blocks = [
+        col(results["time"]),
+        state["x"],
+        state["v"],
+        state["q"],
+        state["w"],
+        state["wind"],
+        state["rotor_speeds"],
+        flat["x"],
+        flat["x_dot"],
+        flat["x_ddot"],
+        flat["x_dddot"],
+        flat["x_ddddot"],
+        col(flat["yaw"]),
+        col(flat["yaw_dot"]),
+        imu["accel"],
+        imu_gt["accel"],
+        imu["gyro"],
+        mocap["x"],
+        mocap["v"],
+        mocap["q"],
+        mocap["w"],
+        control["cmd_motor_speeds"],
+        col(control["cmd_thrust"]),
+        control["cmd_q"],
+        control["cmd_moment"],
+    ]
+    headers = (
+        _HEADERS[0]
+        + [f"r{i}" for i in range(1, n_rotors + 1)]
+        + _HEADERS[1]
+        + [f"r{i}des" for i in range(1, n_rotors + 1)]
+        + ["thrustdes", "qxdes", "qydes", "qzdes", "qwdes", "mxdes", "mydes", "mzdes"]
+    )
     estimate = results.get("state_estimate") or {}
     filter_state = np.asarray(estimate.get("filter_state", np.zeros((len(results["time"]), 0))))
     if filter_state.ndim == 2 and filter_state.shape[1] > 0:

@@ -26,8 +26,9 @@ def _extents(value, where):
     except (TypeError, ValueError):
         raise UserError(f"{where}: extents {value!r} are not numbers") from None
     if e.shape != (6,) or not np.all(np.isfinite(e)):
-        raise UserError(f"{where}: extents must be 6 finite numbers [xmin, xmax, ymin, ymax, zmin, zmax], "
-                        f"got {value!r}")
+        raise UserError(
+            f"{where}: extents must be 6 finite numbers [xmin, xmax, ymin, ymax, zmin, zmax], got {value!r}"
+        )
     if np.any(e[1::2] < e[0::2]):
         raise UserError(f"{where}: extents {e.tolist()} have a maximum below its minimum")
     return e
@@ -77,8 +78,12 @@ class World:
         self.world = world_data
         self.bounds = _extents(bounds["extents"], "world bounds")
         blocks = world_data.get("blocks", []) or []
-        self.block_extents = np.array([_extents(b.get("extents") if isinstance(b, dict) else None,
-                                                f"world block {i}") for i, b in enumerate(blocks)]).reshape(-1, 6)
+        self.block_extents = np.array(
+            [
+                _extents(b.get("extents") if isinstance(b, dict) else None, f"world block {i}")
+                for i, b in enumerate(blocks)
+            ]
+        ).reshape(-1, 6)
         self._surface_features = self._feature_colors = None
         config = world_data.get("features")
         if config is None and add_features:
@@ -112,8 +117,10 @@ class World:
         features = getter() if getter is not None else None
         if features is not None and "features" not in data:
             colors = world.get_feature_colors() if hasattr(world, "get_feature_colors") else None
-            data["features"] = {"points": np.asarray(features).tolist(),
-                                "colors": None if colors is None else np.asarray(colors).tolist()}
+            data["features"] = {
+                "points": np.asarray(features).tolist(),
+                "colors": None if colors is None else np.asarray(colors).tolist(),
+            }
         return cls(data)
 
     @classmethod
@@ -130,6 +137,7 @@ class World:
 
     def to_file(self, filename):
         """Write the world as RotorPy's JSON."""
+
         def plain(value):
             if isinstance(value, np.ndarray):
                 return value.tolist()
@@ -151,8 +159,11 @@ class World:
         """Square trees on a grid, the bounds fitting them tightly (RotorPy's layout)."""
         x_max = (n_cols - 1) * spacing + width
         y_max = (n_rows - 1) * spacing + width
-        blocks = [{"extents": [x, x + width, y, y + width, 0, height], "color": [1, 0, 0]}
-                  for x in spacing * np.arange(n_cols) for y in spacing * np.arange(n_rows)]
+        blocks = [
+            {"extents": [x, x + width, y, y + width, 0, height], "color": [1, 0, 0]}
+            for x in spacing * np.arange(n_cols)
+            for y in spacing * np.arange(n_rows)
+        ]
         return cls({"bounds": {"extents": [0, x_max, 0, y_max, 0, height]}, "blocks": blocks})
 
     @classmethod
@@ -160,8 +171,10 @@ class World:
         """Trees at uniformly random corners in [0, x_max] x [0, y_max] (numpy's global RNG)."""
         xs = np.random.uniform(0, world_dims[0], num_trees)
         ys = np.random.uniform(0, world_dims[1], num_trees)
-        blocks = [{"extents": list(np.round([x, x + tree_width, y, y + tree_width, 0, tree_height], 2)),
-                   "color": [1, 0, 0]} for x, y in zip(xs, ys)]
+        blocks = [
+            {"extents": list(np.round([x, x + tree_width, y, y + tree_width, 0, tree_height], 2)), "color": [1, 0, 0]}
+            for x, y in zip(xs, ys)
+        ]
         return cls({"bounds": {"extents": [0, world_dims[0], 0, world_dims[1], 0, world_dims[2]]}, "blocks": blocks})
 
     @property
@@ -208,16 +221,34 @@ class World:
 
         def faces(e):
             x0, x1, y0, y1, z0, z1 = e
-            c = np.array([[x0, y0, z0], [x1, y0, z0], [x1, y1, z0], [x0, y1, z0],
-                          [x0, y0, z1], [x1, y0, z1], [x1, y1, z1], [x0, y1, z1]])
-            return [c[[0, 1, 2, 3]], c[[4, 5, 6, 7]], c[[0, 1, 5, 4]], c[[2, 3, 7, 6]], c[[1, 2, 6, 5]],
-                    c[[0, 3, 7, 4]]]
+            c = np.array(
+                [
+                    [x0, y0, z0],
+                    [x1, y0, z0],
+                    [x1, y1, z0],
+                    [x0, y1, z0],
+                    [x0, y0, z1],
+                    [x1, y0, z1],
+                    [x1, y1, z1],
+                    [x0, y1, z1],
+                ]
+            )
+            return [
+                c[[0, 1, 2, 3]],
+                c[[4, 5, 6, 7]],
+                c[[0, 1, 5, 4]],
+                c[[2, 3, 7, 6]],
+                c[[1, 2, 6, 5]],
+                c[[0, 3, 7, 4]],
+            ]
 
-        artists = [ax.add_collection3d(Poly3DCollection(faces(self.bounds), alpha=0.01, edgecolor="k",
-                                                        linewidths=0.5))]
+        artists = [ax.add_collection3d(Poly3DCollection(faces(self.bounds), alpha=0.01, edgecolor="k", linewidths=0.5))]
         for block, extents in zip(self.world.get("blocks", []), self.block_extents):
-            artists.append(ax.add_collection3d(Poly3DCollection(faces(extents), alpha=0.6, edgecolor="k",
-                                                                facecolor=block.get("color", "tab:red"))))
+            artists.append(
+                ax.add_collection3d(
+                    Poly3DCollection(faces(extents), alpha=0.6, edgecolor="k", facecolor=block.get("color", "tab:red"))
+                )
+            )
         x0, x1, y0, y1, z0, z1 = self.bounds
         width = max(x1 - x0, y1 - y0, z1 - z0)
         ax.set_xlim(x0, x0 + width)

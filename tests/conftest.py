@@ -43,7 +43,8 @@ def c_importer(tmp_path_factory):
     bare = folder / "bare"
     subprocess.run([sys._base_executable, "-m", "venv", "--without-pip", str(bare)], check=True)
     env = {"PATH": f"/usr/bin:{bare / 'bin'}:/bin", "HOME": str(folder)}
-    probe = subprocess.run([str(bare / "bin" / "python"), "-c", "import pythonfmu"], env=env,
-                           capture_output=True, text=True)
+    probe = subprocess.run(
+        [str(bare / "bin" / "python"), "-c", "import pythonfmu"], env=env, capture_output=True, text=True
+    )
     assert probe.returncode != 0, "the bare venv must not see pythonfmu or any other package"
     return exe, env

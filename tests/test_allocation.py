@@ -97,8 +97,8 @@ def test_allocate_on_symbols():
     M = ca.SX.sym("M", 3)
     f = allocation.allocate(A, T, [M[0], M[1], M[2]])
     fun = ca.Function("f", [T, M], [ca.vertcat(*f)])
-    np.testing.assert_allclose(np.array(fun(0.3, [1e-3, -2e-3, 5e-4])).ravel(),
-                               np.array(A) @ [0.3, 1e-3, -2e-3, 5e-4], rtol=1e-15)
+    np.testing.assert_allclose(
+        np.array(fun(0.3, [1e-3, -2e-3, 5e-4])).ravel(), np.array(A) @ [0.3, 1e-3, -2e-3, 5e-4], rtol=1e-15
+    )
     jacobian = ca.Function("J", [T, M], [ca.jacobian(ca.vertcat(*f), ca.vertcat(T, M))])
-    np.testing.assert_allclose(np.array(jacobian(0, [0, 0, 0])),
-                               np.array(A), rtol=1e-15)
+    np.testing.assert_allclose(np.array(jacobian(0, [0, 0, 0])), np.array(A), rtol=1e-15)

@@ -12,16 +12,30 @@ from rotorfmu.vehicles.crazyflie_params import quad_params
 from rotorfmu.vehicles.multirotor import Multirotor
 from rotorfmu.world import World
 
-WORLD = World({"bounds": {"extents": [-2, 2, -2, 2, -0.5, 1.5]},
-               "blocks": [{"extents": [-0.3, 0.3, -0.3, 0.3, -0.5, 0.5], "color": [1, 0, 0]}]})
+WORLD = World(
+    {
+        "bounds": {"extents": [-2, 2, -2, 2, -0.5, 1.5]},
+        "blocks": [{"extents": [-0.3, 0.3, -0.3, 0.3, -0.5, 0.5], "color": [1, 0, 0]}],
+    }
+)
 
 
 def circle_flight(t_final=0.6):
-    x0 = {"x": np.array([1.5, 0, 0]), "v": np.array([0, 2.5, 0]), "q": np.array([0, 0, 0, 1.0]), "w": np.zeros(3),
-          "wind": np.zeros(3), "rotor_speeds": np.full(4, 1788.53)}
+    x0 = {
+        "x": np.array([1.5, 0, 0]),
+        "v": np.array([0, 2.5, 0]),
+        "q": np.array([0, 0, 0, 1.0]),
+        "w": np.zeros(3),
+        "wind": np.zeros(3),
+        "rotor_speeds": np.full(4, 1788.53),
+    }
     f = 2.5 / (2 * np.pi * 1.5)
-    return Environment(vehicle=Multirotor(quad_params, initial_state=x0), controller=SE3Control(quad_params),
-                       trajectory=ThreeDCircularTraj(radius=[1.5, 1.5, 0], freq=[f, f, 0]), world=WORLD)
+    return Environment(
+        vehicle=Multirotor(quad_params, initial_state=x0),
+        controller=SE3Control(quad_params),
+        trajectory=ThreeDCircularTraj(radius=[1.5, 1.5, 0], freq=[f, f, 0]),
+        world=WORLD,
+    )
 
 
 def test_frames_are_real_time_at_30_per_second():
@@ -47,13 +61,20 @@ def test_animate_bool_saves_a_gif_that_shows_vehicle_path_and_world(tmp_path):
 
 def test_mp4_plays_with_the_expected_frames(tmp_path):
     import imageio_ffmpeg
-
     from scipy.spatial.transform import Rotation
 
     results = circle_flight().run(t_final=0.5)
     path = tmp_path / "circle.mp4"
-    animate(results["time"], results["state"]["x"], Rotation.from_quat(results["state"]["q"]).as_matrix(),
-            results["state"]["wind"], False, WORLD, filename=path, close_on_finish=True)
+    animate(
+        results["time"],
+        results["state"]["x"],
+        Rotation.from_quat(results["state"]["q"]).as_matrix(),
+        results["state"]["wind"],
+        False,
+        WORLD,
+        filename=path,
+        close_on_finish=True,
+    )
     reader = imageio_ffmpeg.read_frames(str(path))
     meta = next(reader)
     frames = list(reader)
@@ -73,12 +94,20 @@ def test_rotorfmu_simulate_animate(tmp_path):
 
     from PIL import Image
 
-    run = lambda *args: subprocess.run([sys.executable, "-m", "rotorfmu", "simulate", *args],  # noqa: E731
-                                       capture_output=True, text=True, cwd=tmp_path, timeout=300)
+    def run(*args):
+        return subprocess.run(
+            [sys.executable, "-m", "rotorfmu", "simulate", *args],
+            capture_output=True,
+            text=True,
+            cwd=tmp_path,
+            timeout=300,
+        )
+
     done = run("--stop-time", "0.5", "--out", "r.csv", "--animate", "flight.gif")
     assert done.returncode == 0, done.stderr
     assert "flight.gif" in done.stdout and Image.open(tmp_path / "flight.gif").n_frames == 16
     refused = run("--stop-time", "0.5", "--animate", "flight.avi")
     assert refused.returncode == 2 and refused.stderr.strip().splitlines() == [
-        "rotorfmu: error: --animate flight.avi: an animation is saved as .mp4 or .gif"]
+        "rotorfmu: error: --animate flight.avi: an animation is saved as .mp4 or .gif"
+    ]
     assert not (tmp_path / "results.csv").exists()

@@ -15,8 +15,17 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGE = ROOT / "rotorfmu"
 DOC = ROOT / "docs" / "architecture.md"
-QUADROTOR_UNITS = ("vehicles", "linear", "frontend", "environment", "estimation", "trajectories", "wind", "sensors",
-                   "world")
+QUADROTOR_UNITS = (
+    "vehicles",
+    "linear",
+    "frontend",
+    "environment",
+    "estimation",
+    "trajectories",
+    "wind",
+    "sensors",
+    "world",
+)
 
 
 def layer_table():
@@ -29,8 +38,7 @@ def layer_table():
         cells = [c.strip() for c in line.strip().strip("|").split("|")]
         layer, where, _, may = cells
         paths = re.findall(r"`([^`]+)`", where)
-        allowed = None if may == "everything" else [] if may in ("—", "-", "") else [m.strip() for m in
-                                                                                       may.split(",")]
+        allowed = None if may == "everything" else [] if may in ("—", "-", "") else [m.strip() for m in may.split(",")]
         rows.append((layer, paths, allowed))
     return rows
 
@@ -63,7 +71,7 @@ def imports(path):
             found += [(a.name, node.lineno) for a in node.names]
         elif isinstance(node, ast.ImportFrom):
             if node.level:
-                base = ".".join(package.split(".")[:len(package.split(".")) - node.level + 1])
+                base = ".".join(package.split(".")[: len(package.split(".")) - node.level + 1])
                 base = f"{base}.{node.module}" if node.module else base
             else:
                 base = node.module or ""
@@ -82,8 +90,15 @@ def _path_of(module):
 def row_of(module, rows):
     """The layer whose ``where`` is the longest prefix of the module's file."""
     path = _path_of(module).relative_to(ROOT).as_posix()
-    best = max(((len(w), layer) for layer, wheres, _ in rows for w in wheres
-                if path == w or (w.endswith("/") and path.startswith(w))), default=None)
+    best = max(
+        (
+            (len(w), layer)
+            for layer, wheres, _ in rows
+            for w in wheres
+            if path == w or (w.endswith("/") and path.startswith(w))
+        ),
+        default=None,
+    )
     assert best is not None, f"{path} is in no row of the layer table"
     return best[1]
 
@@ -98,7 +113,7 @@ def unit_of(module, rows):
     return ".".join(parts[:2])
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def graph():
     """``{(unit, unit): [(file, line), ...]}`` of the imports between units, and the rows."""
     rows = layer_table()
@@ -123,7 +138,7 @@ def _cycle(edges):
         stack.append(u)
         for v in sorted(succ.get(u, ())):
             if state.get(v) == 1:
-                return stack[stack.index(v):] + [v]
+                return stack[stack.index(v) :] + [v]
             if v not in state:
                 found = visit(v)
                 if found:
@@ -151,8 +166,12 @@ def test_the_table_is_parsed_and_names_known_layers():
 def test_no_import_cycle_between_units():
     edges, _ = graph()
     cycle = _cycle(edges)
-    assert cycle is None, "import cycle: " + " -> ".join(cycle) + "; e.g. " + "; ".join(
-        f"{a} -> {b} at {edges[a, b][0][0]}:{edges[a, b][0][1]}" for a, b in zip(cycle, cycle[1:]))
+    assert cycle is None, (
+        "import cycle: "
+        + " -> ".join(cycle)
+        + "; e.g. "
+        + "; ".join(f"{a} -> {b} at {edges[a, b][0][0]}:{edges[a, b][0][1]}" for a, b in zip(cycle, cycle[1:]))
+    )
 
 
 def test_every_import_follows_the_layer_table():
@@ -188,7 +207,12 @@ def test_fmu_scripts_import_only_the_vendored_packages():
     wrong = []
     for path in sorted((ROOT / "fmus").glob("*_fmu.py")):
         for node in ast.walk(ast.parse(path.read_text(), str(path))):
-            names = [a.name for a in node.names] if isinstance(node, ast.Import) else \
-                [node.module or ""] if isinstance(node, ast.ImportFrom) and not node.level else []
+            names = (
+                [a.name for a in node.names]
+                if isinstance(node, ast.Import)
+                else [node.module or ""]
+                if isinstance(node, ast.ImportFrom) and not node.level
+                else []
+            )
             wrong += [f"{path.name}:{node.lineno}: {n}" for n in names if n == "rotorfmu" or n.startswith("rotorfmu.")]
     assert not wrong, wrong

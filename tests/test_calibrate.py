@@ -45,6 +45,7 @@ def test_fitted_drag_force_matches_where_the_filter_uses_it(calibrated):
 
 def test_only_the_drag_changes_and_the_flight_is_the_paper_s(calibrated):
     truth, believed, _, results = calibrated
+
     def same(a, b):
         if isinstance(a, dict):
             return a.keys() == b.keys() and all(same(a[k], b[k]) for k in a)

@@ -9,14 +9,27 @@ from rotorfmu.sensors.camera import PinholeCamera
 from rotorfmu.world import World
 
 # two pillars, the nearer hiding part of the farther; features on both
-DATA = {"bounds": {"extents": [-4, 4, -4, 4, 0, 3]},
-        "blocks": [{"extents": [1.5, 1.9, -0.3, 0.3, 0, 1.6], "color": [1, 0, 0]},
-                   {"extents": [3.0, 3.6, -1.0, 1.0, 0, 2.0], "color": [0, 0, 1]}]}
-INTRINSICS = {"fx": 80.0, "fy": 80.0, "width": 96, "height": 64, "cx": 48.0, "cy": 32.0,
-              "dist_coeffs": np.array([-0.05, 0.01, 0.001, -0.002, 0.0])}
+DATA = {
+    "bounds": {"extents": [-4, 4, -4, 4, 0, 3]},
+    "blocks": [
+        {"extents": [1.5, 1.9, -0.3, 0.3, 0, 1.6], "color": [1, 0, 0]},
+        {"extents": [3.0, 3.6, -1.0, 1.0, 0, 2.0], "color": [0, 0, 1]},
+    ],
+}
+INTRINSICS = {
+    "fx": 80.0,
+    "fy": 80.0,
+    "width": 96,
+    "height": 64,
+    "cx": 48.0,
+    "cy": 32.0,
+    "dist_coeffs": np.array([-0.05, 0.01, 0.001, -0.002, 0.0]),
+}
 # camera looking along body +x (camera z = body x, camera x = -body y, camera y = -body z), 5 cm ahead
-EXTRINSICS = {"position": np.array([0.05, 0.0, 0.0]),
-              "orientation": Rotation.from_matrix([[0, -1, 0], [0, 0, -1], [1, 0, 0]]).as_quat()}
+EXTRINSICS = {
+    "position": np.array([0.05, 0.0, 0.0]),
+    "orientation": Rotation.from_matrix([[0, -1, 0], [0, 0, -1], [1, 0, 0]]).as_quat(),
+}
 
 
 def worlds():
@@ -34,8 +47,10 @@ def test_one_frame_is_rotorpys():
     rng = np.random.default_rng(2)
     seen = 0
     for _ in range(20):
-        state = {"x": np.array([rng.uniform(-0.5, 0.5), rng.uniform(-0.5, 0.5), rng.uniform(0.5, 1.5)]),
-                 "q": Rotation.from_euler("zyx", rng.normal(0, [0.3, 0.1, 0.1])).as_quat()}
+        state = {
+            "x": np.array([rng.uniform(-0.5, 0.5), rng.uniform(-0.5, 0.5), rng.uniform(0.5, 1.5)]),
+            "q": Rotation.from_euler("zyx", rng.normal(0, [0.3, 0.1, 0.1])).as_quat(),
+        }
         a, b = ours.measurement(state, ours_world), theirs.measurement(state, their_world)
         np.testing.assert_allclose(a["projected"], b["projected"], rtol=1e-12, atol=1e-9)
         np.testing.assert_allclose(a["depth"], b["depth"], rtol=1e-12, atol=1e-12)
@@ -58,11 +73,22 @@ def test_an_environment_records_rotorpys_camera_measurements():
 
     ours_world, their_world = worlds()
     camera = PinholeCamera(INTRINSICS, EXTRINSICS, frame_rate=20)
-    x0 = {"x": np.array([0, 0, 1.0]), "v": np.zeros(3), "q": np.array([0, 0, 0, 1.0]), "w": np.zeros(3),
-          "wind": np.zeros(3), "rotor_speeds": np.full(4, 1788.53)}
-    env = Environment(vehicle=Multirotor(quad_params, initial_state=x0), controller=SE3Control(quad_params),
-                      trajectory=TwoDLissajous(A=0.5, B=0.5, height=1.0, yaw_bool=True), world=ours_world,
-                      camera=camera, safety_margin=0.05)
+    x0 = {
+        "x": np.array([0, 0, 1.0]),
+        "v": np.zeros(3),
+        "q": np.array([0, 0, 0, 1.0]),
+        "w": np.zeros(3),
+        "wind": np.zeros(3),
+        "rotor_speeds": np.full(4, 1788.53),
+    }
+    env = Environment(
+        vehicle=Multirotor(quad_params, initial_state=x0),
+        controller=SE3Control(quad_params),
+        trajectory=TwoDLissajous(A=0.5, B=0.5, height=1.0, yaw_bool=True),
+        world=ours_world,
+        camera=camera,
+        safety_margin=0.05,
+    )
     results = env.run(t_final=1.0)
     frames = results["camera_measurements"]
     n = len(ours_world.get_surface_features())

@@ -23,7 +23,7 @@ import numpy as np
 import pytest
 
 from rotorfmu.cosim import Results
-from rotorfmu.cosim.ssd import Connection, ParameterBinding, SystemStructure, DefaultExperiment
+from rotorfmu.cosim.ssd import Connection, DefaultExperiment, ParameterBinding, SystemStructure
 from rotorfmu.cosim.ssv import ParameterSet, write_ssv
 from support import systems
 
@@ -33,8 +33,15 @@ QUADROTOR = REPO / "ssp" / "quadrotor.ssd"
 
 def rotorfmu(*args, cwd=None, env=None, preexec_fn=None):
     environment = dict(os.environ, **(env or {}))
-    return subprocess.run([sys.executable, "-m", "rotorfmu", *map(str, args)], capture_output=True, text=True,
-                          cwd=cwd or REPO, timeout=300, env=environment, preexec_fn=preexec_fn)
+    return subprocess.run(
+        [sys.executable, "-m", "rotorfmu", *map(str, args)],
+        capture_output=True,
+        text=True,
+        cwd=cwd or REPO,
+        timeout=300,
+        env=environment,
+        preexec_fn=preexec_fn,
+    )
 
 
 def one_line(result, code, *fragments):
@@ -68,12 +75,16 @@ def grid(results, h=0.1):
 
 # ------------------------------------------------------------------ 1. no input overwritten
 
+
 @pytest.mark.parametrize("target", ["loop.ssd", "lag.ssv", "fmu"])
 def test_out_naming_an_input_is_refused_and_the_input_kept(loop_dir, target):
     path = systems.toy_dir() / "ToyLag.fmu" if target == "fmu" else loop_dir / target
     before = digest(path)
-    what = {"loop.ssd": "the system file", "lag.ssv": "a parameter file of component 'lag'",
-            "fmu": "the FMU of component 'lag'"}[target]
+    what = {
+        "loop.ssd": "the system file",
+        "lag.ssv": "a parameter file of component 'lag'",
+        "fmu": "the FMU of component 'lag'",
+    }[target]
     one_line(rotorfmu("simulate", loop_dir / "loop.ssd", "--out", path), 2, f"--out {path}: is {what}")
     assert digest(path) == before
 
@@ -87,8 +98,11 @@ def test_out_through_a_link_to_the_input_is_refused(loop_dir, tmp_path):
 
 
 def test_out_and_plot_naming_one_file(loop_dir, tmp_path):
-    one_line(rotorfmu("simulate", loop_dir / "loop.ssd", "--out", tmp_path / "x.png", "--plot", tmp_path / "x.png"),
-             2, "name the same file")
+    one_line(
+        rotorfmu("simulate", loop_dir / "loop.ssd", "--out", tmp_path / "x.png", "--plot", tmp_path / "x.png"),
+        2,
+        "name the same file",
+    )
     assert not (tmp_path / "x.png").exists()
 
 
@@ -100,22 +114,27 @@ def test_pack_out_naming_its_system_is_refused(loop_dir):
 
 # ------------------------------------------------------------------ 2. values and options
 
-@pytest.mark.parametrize("args, fragments", [
-    (["--stop-time", "inf"], ["--stop-time 'inf': not a finite number"]),
-    (["--stop-time", "nan"], ["--stop-time 'nan': not a finite number"]),
-    (["--step", "nan"], ["--step 'nan': not a finite number"]),
-    (["--stop-time", "1e12"], ["points of 5 variables make about", "free there"]),
-    (["--seed", "2147483648"], ["--seed: 2147483648 is outside the Integer range"]),
-    (["--set", "lag.seed=-2147483649"], ["--set lag.seed: '-2147483649' is outside the Integer range"]),
-    (["--set", "lag.u=1"], ["--set lag.u: the input is connected (int.p -> lag.u)"]),
-    (["--plot", "r.xyz"], ["--plot r.xyz: unknown figure format '.xyz'"]),
-    (["--out", "/nowhere/r.csv"], ["--out /nowhere/r.csv: folder /nowhere does not exist"]),
-    (["--out", "."], ["--out .: not a file name"]),
-    (["--out", ""], ["--out '': not a file name"]),
-    (["--out", "sub"], ["--out sub: is a folder"]),
-    (["--out", "a" * 300 + ".csv"], ["file name longer than"]),
-    (["--out", "/proc/r.csv"], ["--out /proc/r.csv: cannot write in /proc"]),
-], ids=lambda v: "_".join(v)[:40] if isinstance(v, list) and v[0].startswith("--") else None)
+
+@pytest.mark.parametrize(
+    "args, fragments",
+    [
+        (["--stop-time", "inf"], ["--stop-time 'inf': not a finite number"]),
+        (["--stop-time", "nan"], ["--stop-time 'nan': not a finite number"]),
+        (["--step", "nan"], ["--step 'nan': not a finite number"]),
+        (["--stop-time", "1e12"], ["points of 5 variables make about", "free there"]),
+        (["--seed", "2147483648"], ["--seed: 2147483648 is outside the Integer range"]),
+        (["--set", "lag.seed=-2147483649"], ["--set lag.seed: '-2147483649' is outside the Integer range"]),
+        (["--set", "lag.u=1"], ["--set lag.u: the input is connected (int.p -> lag.u)"]),
+        (["--plot", "r.xyz"], ["--plot r.xyz: unknown figure format '.xyz'"]),
+        (["--out", "/nowhere/r.csv"], ["--out /nowhere/r.csv: folder /nowhere does not exist"]),
+        (["--out", "."], ["--out .: not a file name"]),
+        (["--out", ""], ["--out '': not a file name"]),
+        (["--out", "sub"], ["--out sub: is a folder"]),
+        (["--out", "a" * 300 + ".csv"], ["file name longer than"]),
+        (["--out", "/proc/r.csv"], ["--out /proc/r.csv: cannot write in /proc"]),
+    ],
+    ids=lambda v: "_".join(v)[:40] if isinstance(v, list) and v[0].startswith("--") else None,
+)
 def test_mistakes_are_one_line_before_the_run(loop_dir, tmp_path, args, fragments):
     (tmp_path / "sub").mkdir()
     one_line(rotorfmu("simulate", loop_dir / "loop.ssd", *args, cwd=tmp_path), 2, *fragments)
@@ -128,8 +147,21 @@ def test_a_folder_as_the_system(tmp_path):
 
 def test_a_closed_pipe_ends_quietly(loop_dir):
     """``rotorfmu simulate --out /dev/stdout | head -1``: no message, no traceback, the pipe's status."""
-    process = subprocess.Popen([sys.executable, "-m", "rotorfmu", "simulate", loop_dir / "loop.ssd", "--stop-time",
-                                "1e4", "--out", "/dev/stdout"], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    process = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "rotorfmu",
+            "simulate",
+            loop_dir / "loop.ssd",
+            "--stop-time",
+            "1e4",
+            "--out",
+            "/dev/stdout",
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+    )
     assert process.stdout.readline().startswith(b"time,")
     process.stdout.close()
     _, stderr = process.communicate(timeout=120)
@@ -148,16 +180,19 @@ def test_non_finite_output_stops_the_run_and_keeps_the_rows(loop_dir, tmp_path):
 
 def test_a_write_failing_mid_run_is_one_line_and_leaves_nothing(loop_dir, tmp_path):
     """A disk that fills up: the file size limit makes the first chunk of rows fail to write."""
+
     def small_files():
         resource.setrlimit(resource.RLIMIT_FSIZE, (4000, resource.RLIM_INFINITY))
 
-    result = rotorfmu("simulate", loop_dir / "loop.ssd", "--stop-time", "100", "--out", tmp_path / "r.csv",
-                      preexec_fn=small_files)
+    result = rotorfmu(
+        "simulate", loop_dir / "loop.ssd", "--stop-time", "100", "--out", tmp_path / "r.csv", preexec_fn=small_files
+    )
     one_line(result, 2, f"--out {tmp_path / 'r.csv'}: cannot write: File too large")
     assert list(tmp_path.iterdir()) == []
 
 
 # ------------------------------------------------------------------ systems and FMUs
+
 
 def _write(structure, folder, name="s.ssd"):
     return systems.write(structure, folder, name)
@@ -167,26 +202,44 @@ def _write(structure, folder, name="s.ssd"):
 def test_bad_step_size_hint(tmp_path, hint):
     s = systems.loop_structure()
     s.component("int").step_size = hint
-    one_line(rotorfmu("simulate", _write(s, tmp_path), "--out", tmp_path / "r.csv"), 2,
-             "component 'int': step size", "must be a positive number")
+    one_line(
+        rotorfmu("simulate", _write(s, tmp_path), "--out", tmp_path / "r.csv"),
+        2,
+        "component 'int': step size",
+        "must be a positive number",
+    )
 
 
 def test_non_finite_linear_transformation(tmp_path):
     s = systems.loop_structure()
     s.connections[0].factor = float("nan")
-    one_line(rotorfmu("simulate", _write(s, tmp_path), "--out", tmp_path / "r.csv"), 2,
-             "connection lag.ydot -> int.a: LinearTransformation factor nan is not a finite number")
+    one_line(
+        rotorfmu("simulate", _write(s, tmp_path), "--out", tmp_path / "r.csv"),
+        2,
+        "connection lag.ydot -> int.a: LinearTransformation factor nan is not a finite number",
+    )
 
 
-@pytest.mark.parametrize("args, code, fragments", [
-    (["--set", "vehicle.mass=1e308"], 1, ["component 'vehicle' output v_dot[3] is -inf at t = 0 s",
-                                          "1 point kept in", "(marked partial)"]),
-    (["--set", "vehicle.wind[1]=3"], 2, ["--set vehicle.wind[1]: the input is connected (wind.wind[1] -> "
-                                         "vehicle.wind[1])"]),
-], ids=["huge mass", "connected wind"])
+@pytest.mark.parametrize(
+    "args, code, fragments",
+    [
+        (
+            ["--set", "vehicle.mass=1e308"],
+            1,
+            ["component 'vehicle' output v_dot[3] is -inf at t = 0 s", "1 point kept in", "(marked partial)"],
+        ),
+        (
+            ["--set", "vehicle.wind[1]=3"],
+            2,
+            ["--set vehicle.wind[1]: the input is connected (wind.wind[1] -> vehicle.wind[1])"],
+        ),
+    ],
+    ids=["huge mass", "connected wind"],
+)
 def test_the_quadrotor_attacks(tmp_path, args, code, fragments):
-    one_line(rotorfmu("simulate", "--stop-time", "0.1", *args, "--out", tmp_path / "r.csv", cwd=tmp_path),
-             code, *fragments)
+    one_line(
+        rotorfmu("simulate", "--stop-time", "0.1", *args, "--out", tmp_path / "r.csv", cwd=tmp_path), code, *fragments
+    )
     assert (tmp_path / "r.csv").exists() == (code == 1)
 
 
@@ -210,17 +263,28 @@ def test_fmu_without_a_linux64_binary(tmp_path):
     fmu = _copy_fmu(tmp_path, lambda name, data: None if name.startswith("binaries/linux64/") else data)
     s = systems.loop_structure()
     s.component("lag").source = str(fmu)
-    one_line(rotorfmu("simulate", _write(s, tmp_path), "--out", tmp_path / "r.csv"), 2,
-             "component 'lag': ToyLag.fmu has no binary for linux64")
+    one_line(
+        rotorfmu("simulate", _write(s, tmp_path), "--out", tmp_path / "r.csv"),
+        2,
+        "component 'lag': ToyLag.fmu has no binary for linux64",
+    )
 
 
 def test_fmu_with_a_truncated_binary(tmp_path):
     fmu = _copy_fmu(tmp_path, lambda name, data: data[:1000] if name.endswith(".so") else data)
     s = systems.loop_structure()
     s.component("lag").source = str(fmu)
-    one_line(rotorfmu("simulate", _write(s, tmp_path), "--out", tmp_path / "r.csv",
-                      env={"ROTORFMU_CACHE": str(tmp_path / "cache")}),
-             2, "component 'lag': ToyLag.fmu: binary ToyLag.so is truncated (1000 of")
+    one_line(
+        rotorfmu(
+            "simulate",
+            _write(s, tmp_path),
+            "--out",
+            tmp_path / "r.csv",
+            env={"ROTORFMU_CACHE": str(tmp_path / "cache")},
+        ),
+        2,
+        "component 'lag': ToyLag.fmu: binary ToyLag.so is truncated (1000 of",
+    )
 
 
 def test_a_truncated_binary_in_the_cache_is_extracted_again(loop_dir, tmp_path):
@@ -246,6 +310,7 @@ def test_csv_header_quotes_any_name(tmp_path):
 
 # ------------------------------------------------------------------ archives
 
+
 def _ssp(path, ssd_text, extra=()):
     with zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED) as z:
         z.writestr("SystemStructure.ssd", ssd_text)
@@ -267,8 +332,11 @@ def test_archive_referring_outside_itself_is_refused_and_leaves_nothing(loop_dir
     entries["SystemStructure.ssd"] = text.replace(f'source="{packed}"', f'source="{reference}"').encode()
     ssp = _ssp(tmp_path / "evil.ssp", entries.pop("SystemStructure.ssd"), entries.items())
     cache = tmp_path / "cache"
-    one_line(rotorfmu("simulate", ssp, "--out", tmp_path / "r.csv", env={"ROTORFMU_CACHE": str(cache)}), 2,
-             f"its parameter file {reference!r} is outside the archive")
+    one_line(
+        rotorfmu("simulate", ssp, "--out", tmp_path / "r.csv", env={"ROTORFMU_CACHE": str(cache)}),
+        2,
+        f"its parameter file {reference!r} is outside the archive",
+    )
     assert not list(cache.glob("ssp/*")) and not (tmp_path / "r.csv").exists()
     assert rotorfmu("simulate", good, "--out", tmp_path / "r.csv", env={"ROTORFMU_CACHE": str(cache)}).returncode == 0
 
@@ -283,17 +351,29 @@ def test_zip_bomb_is_refused_and_leaves_nothing(loop_dir, tmp_path):
             for _ in range(32):
                 f.write(block)
     assert ssp.stat().st_size < 200_000
-    one_line(rotorfmu("simulate", ssp, "--out", tmp_path / "r.csv", env={"ROTORFMU_CACHE": str(cache)}), 2,
-             "archive entry 'resources/zeros.bin' expands", "likely zip bomb")
+    one_line(
+        rotorfmu("simulate", ssp, "--out", tmp_path / "r.csv", env={"ROTORFMU_CACHE": str(cache)}),
+        2,
+        "archive entry 'resources/zeros.bin' expands",
+        "likely zip bomb",
+    )
     assert not [p for p in cache.rglob("*") if p.is_file()]
 
 
 def test_extraction_size_limit(loop_dir, tmp_path):
     cache = tmp_path / "cache"
     ssp = _ssp(tmp_path / "big.ssp", (loop_dir / "loop.ssd").read_text(), [("resources/data.bin", os.urandom(4096))])
-    one_line(rotorfmu("simulate", ssp, "--out", tmp_path / "r.csv",
-                      env={"ROTORFMU_CACHE": str(cache), "ROTORFMU_MAX_EXTRACT_BYTES": "4000"}), 2,
-             "more than the limit of 4000 (ROTORFMU_MAX_EXTRACT_BYTES)")
+    one_line(
+        rotorfmu(
+            "simulate",
+            ssp,
+            "--out",
+            tmp_path / "r.csv",
+            env={"ROTORFMU_CACHE": str(cache), "ROTORFMU_MAX_EXTRACT_BYTES": "4000"},
+        ),
+        2,
+        "more than the limit of 4000 (ROTORFMU_MAX_EXTRACT_BYTES)",
+    )
     assert not [p for p in cache.rglob("*") if p.is_file()]
 
 
@@ -315,12 +395,17 @@ def test_cache_shows_and_prunes(loop_dir, tmp_path):
 
 # ------------------------------------------------------------------ 3. signals
 
+
 @pytest.mark.parametrize("signum, code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)], ids=["SIGINT", "SIGTERM"])
 def test_a_signal_stops_at_the_step_and_keeps_every_row(loop_dir, tmp_path, signum, code):
     out = tmp_path / "r.csv"
-    process = subprocess.Popen([sys.executable, "-m", "rotorfmu", "simulate", loop_dir / "loop.ssd",
-                                "--stop-time", "1e5", "--out", out], cwd=tmp_path, text=True,
-                               stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    process = subprocess.Popen(
+        [sys.executable, "-m", "rotorfmu", "simulate", loop_dir / "loop.ssd", "--stop-time", "1e5", "--out", out],
+        cwd=tmp_path,
+        text=True,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+    )
     deadline = time.time() + 120
     while time.time() < deadline:  # until rows stream into the file written aside
         aside = list(tmp_path.glob(".rotorfmu-*.part.csv"))
@@ -332,7 +417,7 @@ def test_a_signal_stops_at_the_step_and_keeps_every_row(loop_dir, tmp_path, sign
     lines = stderr.strip().splitlines()
     assert process.returncode == code, stderr
     assert len(lines) == 1 and "Traceback" not in stderr and "failed" not in stderr, stderr
-    assert lines[0].startswith(f"rotorfmu: interrupted at t = ") and signal.Signals(signum).name in lines[0]
+    assert lines[0].startswith("rotorfmu: interrupted at t = ") and signal.Signals(signum).name in lines[0]
     r = Results.read_csv(out)
     assert r.partial.startswith("interrupted at t = ") and len(r) > 100 and grid(r)
     assert f"interrupted at t = {r.time[-1]:.10g} s" in lines[0] and f"{len(r)} points kept" in lines[0]
@@ -340,6 +425,7 @@ def test_a_signal_stops_at_the_step_and_keeps_every_row(loop_dir, tmp_path, sign
 
 
 # ------------------------------------------------------------------ 2. memory flat in simulated time
+
 
 @pytest.mark.parametrize("keep", [2, 200], ids=["csv only", "csv and a bounded figure"])
 def test_peak_memory_is_flat_in_simulated_time(loop_dir, tmp_path, keep):

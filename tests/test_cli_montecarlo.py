@@ -10,26 +10,34 @@ from rotorfmu.cli import main
 
 
 def rotorfmu(*args, cwd=None):
-    return subprocess.run([sys.executable, "-m", "rotorfmu", "montecarlo", *map(str, args)], capture_output=True,
-                          text=True, cwd=cwd, timeout=300)
+    return subprocess.run(
+        [sys.executable, "-m", "rotorfmu", "montecarlo", *map(str, args)],
+        capture_output=True,
+        text=True,
+        cwd=cwd,
+        timeout=300,
+    )
 
 
-@pytest.mark.parametrize("args, message", [
-    (["wind-ukf", "--trials", "0"], "--trials 0: must be at least 1"),
-    (["wind-ukf", "--trials", "-3"], "--trials -3"),
-    (["wind-ukf", "--trials", "many"], "--trials 'many': not an integer"),
-    (["wind-ukf", "--vehicle", "blimp"], "unknown vehicle 'blimp'"),
-    (["wind-ukf", "--workers", "0"], "--workers 0"),
-    (["wind-ukf", "--workers", "2", "--scheduler", "tcp://127.0.0.1:8786"], "exclude each other"),
-    (["wind-ukf", "--scheduler", "tcp://127.0.0.1:1", "--timeout", "1"], "cannot reach a dask scheduler"),
-    (["wind-ukf", "--scheduler", "nonsense::address"], "cannot reach a dask scheduler"),
-    (["wind-ukf", "--out", "/no/such/folder/mc.csv"], "does not exist"),
-    (["wind-kalman"], "unknown study 'wind-kalman'"),
-    (["wind-ukf", "--gusts", "von-karman"], "--gusts 'von-karman': expected one of mil-f-8785c, rotorpy"),
-    (["wind-ukf", "--filter", "ekf"], "--filter 'ekf': expected one of ours, rotorpy, both"),
-    (["wind-ukf", "--mismatch", "-0.1"], "--mismatch"),
-    (["wind-ukf", "--mismatch", "1"], "--mismatch 1: must be below 1"),
-])
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["wind-ukf", "--trials", "0"], "--trials 0: must be at least 1"),
+        (["wind-ukf", "--trials", "-3"], "--trials -3"),
+        (["wind-ukf", "--trials", "many"], "--trials 'many': not an integer"),
+        (["wind-ukf", "--vehicle", "blimp"], "unknown vehicle 'blimp'"),
+        (["wind-ukf", "--workers", "0"], "--workers 0"),
+        (["wind-ukf", "--workers", "2", "--scheduler", "tcp://127.0.0.1:8786"], "exclude each other"),
+        (["wind-ukf", "--scheduler", "tcp://127.0.0.1:1", "--timeout", "1"], "cannot reach a dask scheduler"),
+        (["wind-ukf", "--scheduler", "nonsense::address"], "cannot reach a dask scheduler"),
+        (["wind-ukf", "--out", "/no/such/folder/mc.csv"], "does not exist"),
+        (["wind-kalman"], "unknown study 'wind-kalman'"),
+        (["wind-ukf", "--gusts", "von-karman"], "--gusts 'von-karman': expected one of mil-f-8785c, rotorpy"),
+        (["wind-ukf", "--filter", "ekf"], "--filter 'ekf': expected one of ours, rotorpy, both"),
+        (["wind-ukf", "--mismatch", "-0.1"], "--mismatch"),
+        (["wind-ukf", "--mismatch", "1"], "--mismatch 1: must be below 1"),
+    ],
+)
 def test_bad_input_is_one_line_and_exit_2(args, message, capsys):
     assert main(["montecarlo", *args]) == 2
     lines = capsys.readouterr().err.strip().splitlines()
@@ -44,8 +52,22 @@ def test_an_unreachable_scheduler_is_one_line_without_traceback_from_the_shell()
 
 
 def test_a_small_study_writes_the_table_and_the_figure(tmp_path):
-    result = rotorfmu("wind-ukf", "--trials", 2, "--seed", 5, "--workers", 2, "--vehicle", "crazyflie",
-                      "--out", "mc.csv", "--plot", "mc.png", cwd=tmp_path)
+    result = rotorfmu(
+        "wind-ukf",
+        "--trials",
+        2,
+        "--seed",
+        5,
+        "--workers",
+        2,
+        "--vehicle",
+        "crazyflie",
+        "--out",
+        "mc.csv",
+        "--plot",
+        "mc.png",
+        cwd=tmp_path,
+    )
     assert result.returncode == 0, result.stderr
     assert "2/2 trials" in result.stderr  # the progress bar
     assert result.stdout.startswith("crazyflie: 2 trials (2 ok, 0 failed): 6/6 per-axis wind RMSEs under 0.5 m/s")

@@ -20,8 +20,13 @@ REPO = Path(__file__).resolve().parents[1]
 
 
 def rotorfmu(*args, cwd=None):
-    return subprocess.run([sys.executable, "-m", "rotorfmu", *map(str, args)], capture_output=True, text=True,
-                          cwd=cwd or REPO, timeout=300)
+    return subprocess.run(
+        [sys.executable, "-m", "rotorfmu", *map(str, args)],
+        capture_output=True,
+        text=True,
+        cwd=cwd or REPO,
+        timeout=300,
+    )
 
 
 def refused(result, *fragments):
@@ -153,20 +158,24 @@ def loop_ssd(tmp_path_factory):
     return systems.write(loop(), tmp_path_factory.mktemp("cli"))
 
 
-@pytest.mark.parametrize("args, fragments", [
-    (["--set", "lag.nope=1"], ["--set lag.nope", "has no variable 'nope'"]),
-    (["--set", "ghost.tau=1"], ["no component 'ghost'"]),
-    (["--set", "lag.tau=fast"], ["--set lag.tau", "'fast' is not a number"]),
-    (["--set", "lag.seed=2.5"], ["'2.5' is not an integer"]),
-    (["--set", "lag.tau"], ["expected COMPONENT.VARIABLE=VALUE"]),
-    (["--set", "lag.y=1"], ["lag.y is a continuous output"]),
-    (["--step", "0.03"], ["step size 0.03 s does not divide the simulated time 1 s"]),
-    (["--stop-time", "1.05"], ["does not divide"]),
-    (["--stop-time", "soon"], ["--stop-time 'soon': not a number"]),
-    (["--seed", "x"], ["--seed 'x': not an integer"]),
-    (["--step", "-0.1"], ["must be a positive number"]),
-    (["--algorithm", "newton"], ["unknown algorithm 'newton'", "gauss-seidel, jacobi"]),
-], ids=lambda v: "_".join(v) if isinstance(v, list) and v and v[0].startswith("--") else None)
+@pytest.mark.parametrize(
+    "args, fragments",
+    [
+        (["--set", "lag.nope=1"], ["--set lag.nope", "has no variable 'nope'"]),
+        (["--set", "ghost.tau=1"], ["no component 'ghost'"]),
+        (["--set", "lag.tau=fast"], ["--set lag.tau", "'fast' is not a number"]),
+        (["--set", "lag.seed=2.5"], ["'2.5' is not an integer"]),
+        (["--set", "lag.tau"], ["expected COMPONENT.VARIABLE=VALUE"]),
+        (["--set", "lag.y=1"], ["lag.y is a continuous output"]),
+        (["--step", "0.03"], ["step size 0.03 s does not divide the simulated time 1 s"]),
+        (["--stop-time", "1.05"], ["does not divide"]),
+        (["--stop-time", "soon"], ["--stop-time 'soon': not a number"]),
+        (["--seed", "x"], ["--seed 'x': not an integer"]),
+        (["--step", "-0.1"], ["must be a positive number"]),
+        (["--algorithm", "newton"], ["unknown algorithm 'newton'", "gauss-seidel, jacobi"]),
+    ],
+    ids=lambda v: "_".join(v) if isinstance(v, list) and v and v[0].startswith("--") else None,
+)
 def test_bad_option_is_refused(loop_ssd, tmp_path, args, fragments):
     refused(rotorfmu("simulate", loop_ssd, *args, "--out", tmp_path / "r.csv"), *fragments)
     assert not (tmp_path / "r.csv").exists()
@@ -177,8 +186,11 @@ def test_missing_system_file(tmp_path):
 
 
 def test_bad_parameter_value_is_refused_by_the_fmu(tmp_path):
-    refused(rotorfmu("simulate", "--set", "vehicle.mass=-1", "--out", tmp_path / "r.csv", cwd=tmp_path),
-            "'vehicle' failed to initialise", "mass = -1.0 violates mass > 0")
+    refused(
+        rotorfmu("simulate", "--set", "vehicle.mass=-1", "--out", tmp_path / "r.csv", cwd=tmp_path),
+        "'vehicle' failed to initialise",
+        "mass = -1.0 violates mass > 0",
+    )
 
 
 def test_fmu_failing_mid_run_keeps_results(tmp_path):
@@ -192,8 +204,22 @@ def test_fmu_failing_mid_run_keeps_results(tmp_path):
 
 
 def test_simulate_writes_csv_and_plot(loop_ssd, tmp_path):
-    result = rotorfmu("simulate", loop_ssd, "--algorithm", "jacobi", "--set", "lag.k=0.25", "--seed", "3",
-                      "--stop-time", "0.5", "--out", tmp_path / "r.csv", "--plot", tmp_path / "r.png")
+    result = rotorfmu(
+        "simulate",
+        loop_ssd,
+        "--algorithm",
+        "jacobi",
+        "--set",
+        "lag.k=0.25",
+        "--seed",
+        "3",
+        "--stop-time",
+        "0.5",
+        "--out",
+        tmp_path / "r.csv",
+        "--plot",
+        tmp_path / "r.png",
+    )
     assert result.returncode == 0, result.stderr
     assert "jacobi" in result.stdout
     header = (tmp_path / "r.csv").read_text().splitlines()[0]
@@ -215,8 +241,13 @@ def test_pack_writes_a_self_contained_archive(tmp_path):
     result = rotorfmu("pack", REPO / "ssp" / "quadrotor_plant.ssd", "--out", tmp_path / "q.ssp", cwd=tmp_path)
     assert result.returncode == 0, result.stderr
     with zipfile.ZipFile(tmp_path / "q.ssp") as z:
-        assert {"SystemStructure.ssd", "resources/Multirotor.fmu", "resources/Motors.fmu",
-                "resources/parameters/vehicle.ssv", "resources/parameters/motors.ssv"} == set(z.namelist())
+        assert {
+            "SystemStructure.ssd",
+            "resources/Multirotor.fmu",
+            "resources/Motors.fmu",
+            "resources/parameters/vehicle.ssv",
+            "resources/parameters/motors.ssv",
+        } == set(z.namelist())
     run = rotorfmu("simulate", tmp_path / "q.ssp", "--stop-time", "0.1", "--out", tmp_path / "p.csv", cwd=tmp_path)
     assert run.returncode == 0, run.stderr
 

@@ -22,9 +22,9 @@ from rotorfmu import build, vehicles
 from rotorfmu.cosim import Results, load_system, simulate
 from rotorfmu.cosim.ssd import write_ssd
 from rotorfmu.cosim.ssv import read_ssv
-from rotorfmu.systems.repository import closed_loop_quadrotor
 from rotorfmu.linear import analysis
 from rotorfmu.linear.export import hover_lqr, read_gain
+from rotorfmu.systems.repository import closed_loop_quadrotor
 from rotorfmu.vehicles.ssv import hover_speed
 
 REPO = Path(__file__).resolve().parents[1]
@@ -47,14 +47,27 @@ def rotorpy_circle(vehicle, t_final, wind=None):
     """RotorPy's Environment on the benchmark circle, its vehicle at tight tolerances; positions (N, 3)."""
     params = vehicles.get(vehicle)
     f = SPEED / (2 * np.pi * RADIUS)
-    trajectory = ThreeDCircularTraj(center=np.zeros(3), radius=np.array([RADIUS, RADIUS, 0.0]),
-                                    freq=np.array([f, f, 0.0]))
-    x0 = {"x": np.array([RADIUS, 0.0, 0.0]), "v": np.array([0.0, SPEED, 0.0]), "q": np.array([0.0, 0.0, 0.0, 1.0]),
-          "w": np.zeros(3), "wind": np.zeros(3), "rotor_speeds": np.full(params["num_rotors"], hover_speed(vehicle))}
-    vehicle_model = Multirotor(params, initial_state=x0,
-                               integrator_kwargs={"method": "RK45", "rtol": 1e-10, "atol": 1e-12})
-    env = Environment(vehicle=vehicle_model, controller=SE3Control(params), trajectory=trajectory,
-                      wind_profile=wind or NoWind(), sim_rate=round(1 / H))
+    trajectory = ThreeDCircularTraj(
+        center=np.zeros(3), radius=np.array([RADIUS, RADIUS, 0.0]), freq=np.array([f, f, 0.0])
+    )
+    x0 = {
+        "x": np.array([RADIUS, 0.0, 0.0]),
+        "v": np.array([0.0, SPEED, 0.0]),
+        "q": np.array([0.0, 0.0, 0.0, 1.0]),
+        "w": np.zeros(3),
+        "wind": np.zeros(3),
+        "rotor_speeds": np.full(params["num_rotors"], hover_speed(vehicle)),
+    }
+    vehicle_model = Multirotor(
+        params, initial_state=x0, integrator_kwargs={"method": "RK45", "rtol": 1e-10, "atol": 1e-12}
+    )
+    env = Environment(
+        vehicle=vehicle_model,
+        controller=SE3Control(params),
+        trajectory=trajectory,
+        wind_profile=wind or NoWind(),
+        sim_rate=round(1 / H),
+    )
     return env.run(t_final=t_final, use_mocap=False, terminate=False, plot=False)["state"]["x"]
 
 
@@ -65,10 +78,18 @@ def max_error(ours, theirs):
 
 # --- structure ---------------------------------------------------------------------------
 
+
 def test_default_system_has_the_contract_components_and_order(fmus):
     system = load_system(SSP / "quadrotor.ssd")
-    assert [c.name for c in system.components] == ["vehicle", "motors", "controller", "trajectory", "wind", "imu",
-                                                   "mocap"]
+    assert [c.name for c in system.components] == [
+        "vehicle",
+        "motors",
+        "controller",
+        "trajectory",
+        "wind",
+        "imu",
+        "mocap",
+    ]
     assert system.stop_time == 10.0 and system.step_size == H
     order = system.order
     # feedthrough chain controller -> motors -> vehicle, wind -> vehicle, vehicle -> imu, mocap; the
@@ -77,13 +98,21 @@ def test_default_system_has_the_contract_components_and_order(fmus):
     assert order.index("wind") < order.index("vehicle") < min(order.index("imu"), order.index("mocap"))
     assert not any(system.component("trajectory").feedthrough.values())
     links = {str(link) for link in system.links}
-    assert {"trajectory.x_ddot[3] -> controller.flat_x_ddot[3]", "trajectory.yaw_dot -> controller.flat_yaw_dot",
-            "vehicle.q[4] -> controller.q[4]", "controller.cmd_motor_speeds[2] -> motors.cmd_motor_speeds[2]",
-            "motors.rotor_speeds_dot[1] -> vehicle.rotor_speeds_dot[1]", "wind.wind[1] -> vehicle.wind[1]",
-            "vehicle.x[2] -> wind.x[2]", "vehicle.w_dot[3] -> imu.w_dot[3]", "vehicle.v[1] -> mocap.v[1]"} <= links
+    assert {
+        "trajectory.x_ddot[3] -> controller.flat_x_ddot[3]",
+        "trajectory.yaw_dot -> controller.flat_yaw_dot",
+        "vehicle.q[4] -> controller.q[4]",
+        "controller.cmd_motor_speeds[2] -> motors.cmd_motor_speeds[2]",
+        "motors.rotor_speeds_dot[1] -> vehicle.rotor_speeds_dot[1]",
+        "wind.wind[1] -> vehicle.wind[1]",
+        "vehicle.x[2] -> wind.x[2]",
+        "vehicle.w_dot[3] -> imu.w_dot[3]",
+        "vehicle.v[1] -> mocap.v[1]",
+    } <= links
 
 
 # --- fidelity ----------------------------------------------------------------------------
+
 
 def test_benchmark_circle_matches_rotorpy_within_1e4_m_at_every_sample(fmus):
     ours = position(simulate(SSP / "quadrotor.ssd"))
@@ -96,26 +125,35 @@ def test_benchmark_circle_matches_rotorpy_within_1e4_m_at_every_sample(fmus):
 
 def test_other_vehicle_in_a_sinusoid_wind_matches_rotorpy(fmus, tmp_path):
     """The hummingbird (drag, 544/46.64 attitude gains) in a gusty wind sampled as RotorPy's loop does."""
-    structure = closed_loop_quadrotor("hummingbird", stop_time=5.0, fmu_dir=str(REPO / "fmus" / "build"),
-                                      ssv_dir=str(SSP / "vehicles"))
+    structure = closed_loop_quadrotor(
+        "hummingbird", stop_time=5.0, fmu_dir=str(REPO / "fmus" / "build"), ssv_dir=str(SSP / "vehicles")
+    )
     write_ssd(structure, tmp_path / "hummingbird.ssd")
     amplitudes, frequencies, phase = [1.5, -1.0, 0.3], [0.4, 0.7, 1.1], [0.0, 0.2, 0.1]
     wind = {"wind.kind": 2, "wind.lead_time": H}
     for i in range(3):
-        wind.update({f"wind.amplitudes[{i + 1}]": amplitudes[i], f"wind.frequencies[{i + 1}]": frequencies[i],
-                     f"wind.phase[{i + 1}]": phase[i]})
+        wind.update(
+            {
+                f"wind.amplitudes[{i + 1}]": amplitudes[i],
+                f"wind.frequencies[{i + 1}]": frequencies[i],
+                f"wind.phase[{i + 1}]": phase[i],
+            }
+        )
     ours = position(simulate(tmp_path / "hummingbird.ssd", parameters=wind))
-    theirs = rotorpy_circle("hummingbird", 5.0, SinusoidWind(np.array(amplitudes), np.array(frequencies),
-                                                              np.array(phase)))
+    theirs = rotorpy_circle(
+        "hummingbird", 5.0, SinusoidWind(np.array(amplitudes), np.array(frequencies), np.array(phase))
+    )
     error, n = max_error(ours, theirs)
     assert n == 501 and error <= TOLERANCE, f"max position difference {error:.3g} m"
 
 
 # --- the command line --------------------------------------------------------------------
 
+
 def rotorfmu(*args, cwd):
-    return subprocess.run([sys.executable, "-m", "rotorfmu", *map(str, args)], cwd=cwd, capture_output=True,
-                          text=True, timeout=600)
+    return subprocess.run(
+        [sys.executable, "-m", "rotorfmu", *map(str, args)], cwd=cwd, capture_output=True, text=True, timeout=600
+    )
 
 
 def test_simulate_without_arguments_writes_the_benchmark_and_a_figure(fmus, tmp_path):
@@ -123,16 +161,18 @@ def test_simulate_without_arguments_writes_the_benchmark_and_a_figure(fmus, tmp_
     assert result.returncode == 0, result.stderr
     r = Results.read_csv(tmp_path / "results.csv")
     assert len(r) >= 1001 and "vehicle.x[1]" in r and r.time[-1] == 10.0
-    assert {"trajectory.x[1]", "wind.wind[1]", "imu.accel[3]", "mocap.x_measured[1]", "controller.cmd_thrust"} <= \
-        set(r.names)
+    assert {"trajectory.x[1]", "wind.wind[1]", "imu.accel[3]", "mocap.x_measured[1]", "controller.cmd_thrust"} <= set(
+        r.names
+    )
     assert (tmp_path / "results.png").read_bytes()[:4] == b"\x89PNG"
 
 
 def test_seed_reproduces_bit_for_bit_and_different_seeds_differ(fmus, tmp_path):
     runs = {}
     for label, seed in (("a", 1), ("b", 1), ("c", 2)):
-        result = rotorfmu("simulate", "--stop-time", "1", "--seed", seed, "--out", tmp_path / f"{label}.csv",
-                          cwd=tmp_path)
+        result = rotorfmu(
+            "simulate", "--stop-time", "1", "--seed", seed, "--out", tmp_path / f"{label}.csv", cwd=tmp_path
+        )
         assert result.returncode == 0, result.stderr
         runs[label] = (tmp_path / f"{label}.csv").read_bytes()
     assert runs["a"] == runs["b"]
@@ -146,7 +186,7 @@ def test_seed_reproduces_bit_for_bit_and_different_seeds_differ(fmus, tmp_path):
 def test_imu_in_the_loop_measures_the_flight(fmus):
     r = simulate(SSP / "quadrotor.ssd", stop_time=2.0, seed=3)
     noise = np.column_stack([r[f"imu.accel[{i}]"] - r[f"imu.accel_true[{i}]"] for i in (1, 2, 3)])
-    sigma = 0.038 ** 2 * np.sqrt(100 / 2)
+    sigma = 0.038**2 * np.sqrt(100 / 2)
     assert np.std(noise) == pytest.approx(sigma, rel=0.15)
     specific_force = np.linalg.norm(np.column_stack([r[f"imu.accel_true[{i}]"] for i in (1, 2, 3)]), axis=1)
     assert np.all(specific_force > 9.0)  # thrust over mass: at least g in level flight around the circle
@@ -155,6 +195,7 @@ def test_imu_in_the_loop_measures_the_flight(fmus):
 
 
 # --- LQR ---------------------------------------------------------------------------------
+
 
 def test_lqr_system_returns_to_hover_and_follows_the_linear_prediction(fmus):
     system = load_system(SSP / "quadrotor_lqr.ssd")

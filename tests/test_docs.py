@@ -38,8 +38,12 @@ def _documents():
     for folder in ("rotorfmu", "fmus", "tests", "benchmarks"):
         for path in sorted((ROOT / folder).rglob("*")):
             relative = path.relative_to(ROOT).parts
-            if path.suffix in (".py", ".md") and "fmu_scripts" not in relative and "build" not in relative[:-1] \
-                    and "ssp" not in relative[1:]:
+            if (
+                path.suffix in (".py", ".md")
+                and "fmu_scripts" not in relative
+                and "build" not in relative[:-1]
+                and "ssp" not in relative[1:]
+            ):
                 yield path
 
 
@@ -50,8 +54,10 @@ def test_references_point_at_files_of_this_repository():
         assert not any(o in text for o in OUTSIDE), f"{document} refers outside the repository"
         for match in _PATH.finditer(text):
             reference = match.group(1).rstrip(".")
-            if text[match.end():match.end() + 1] in "*<{" or "RotorPy's" in text[max(0, match.start() - 12):
-                                                                                   match.start()]:
+            if (
+                text[match.end() : match.end() + 1] in "*<{"
+                or "RotorPy's" in text[max(0, match.start() - 12) : match.start()]
+            ):
                 continue  # a pattern (fmus/*.py, ssp/vehicles/<name>.ssv) or one of RotorPy's files
             if reference.startswith(("fmus/build", "docs/_build")):
                 continue  # what rotorfmu build and sphinx-build write

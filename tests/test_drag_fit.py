@@ -6,9 +6,9 @@ from scipy.spatial.transform import Rotation
 
 from rotorfmu import vehicles
 from rotorfmu.estimation import fit_drag
+from rotorfmu.models import vec3
 from rotorfmu.models.multirotor import MultirotorParams, body_wrench
 from rotorfmu.models.rotation import rotation_matrix
-from rotorfmu.models import vec3
 
 
 def flight_data(params, rng, n=400, noise=0.0):

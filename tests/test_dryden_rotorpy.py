@@ -83,11 +83,21 @@ def test_rotorpys_dryden_in_an_environment_is_a_gust_not_a_gale():
     from rotorfmu.vehicles.multirotor import Multirotor
 
     np.random.seed(0)
-    x0 = {"x": np.zeros(3), "v": np.zeros(3), "q": np.array([0, 0, 0, 1.0]), "w": np.zeros(3), "wind": np.zeros(3),
-          "rotor_speeds": np.full(4, 469.2)}
-    env = Environment(vehicle=Multirotor(quad_params, initial_state=x0), controller=SE3Control(quad_params),
-                      trajectory=HoverTraj(), sim_rate=100,
-                      wind_profile=DrydenGust(dt=0.01, avg_wind=[1.0, -0.5, 0], sig_wind=SIGMA))
+    x0 = {
+        "x": np.zeros(3),
+        "v": np.zeros(3),
+        "q": np.array([0, 0, 0, 1.0]),
+        "w": np.zeros(3),
+        "wind": np.zeros(3),
+        "rotor_speeds": np.full(4, 469.2),
+    }
+    env = Environment(
+        vehicle=Multirotor(quad_params, initial_state=x0),
+        controller=SE3Control(quad_params),
+        trajectory=HoverTraj(),
+        sim_rate=100,
+        wind_profile=DrydenGust(dt=0.01, avg_wind=[1.0, -0.5, 0], sig_wind=SIGMA),
+    )
     results = env.run(t_final=3)
     gust = results["state"]["wind"] - [1.0, -0.5, 0]
     assert results["exit"].name == "TIMEOUT" and 0 < np.abs(gust).max() < 3.0

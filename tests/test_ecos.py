@@ -89,8 +89,14 @@ def compare(jacobi, times, positions):
 def run_ecospy(ssp, cwd, env=None):
     """Ecos (and its proxyfmu processes) write ``logs/`` into the working folder: ``cwd`` keeps it out of the
     checkout."""
-    done = subprocess.run([sys.executable, "-c", ECOSPY, str(ssp), archive.PARAMETER_SET, json.dumps(NAMES),
-                           str(STEPS)], cwd=cwd, capture_output=True, text=True, timeout=300, env=env)
+    done = subprocess.run(
+        [sys.executable, "-c", ECOSPY, str(ssp), archive.PARAMETER_SET, json.dumps(NAMES), str(STEPS)],
+        cwd=cwd,
+        capture_output=True,
+        text=True,
+        timeout=300,
+        env=env,
+    )
     assert done.returncode == 0, (done.stdout + done.stderr)[-3000:]
     return np.array(json.loads(done.stdout.splitlines()[-1]))
 
@@ -113,9 +119,25 @@ def read_ecos_csv(path):
 
 def run_cli(binaries, ssp, folder):
     folder.mkdir()
-    done = subprocess.run([str(binaries / "ecos"), "simulate", "--path", str(ssp), "--stepSize", str(H),
-                           "--stopTime", str(STEPS * H), "--parameterSet", archive.PARAMETER_SET],
-                          cwd=folder, env=plain_env(folder, binaries), capture_output=True, text=True, timeout=300)
+    done = subprocess.run(
+        [
+            str(binaries / "ecos"),
+            "simulate",
+            "--path",
+            str(ssp),
+            "--stepSize",
+            str(H),
+            "--stopTime",
+            str(STEPS * H),
+            "--parameterSet",
+            archive.PARAMETER_SET,
+        ],
+        cwd=folder,
+        env=plain_env(folder, binaries),
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert done.returncode == 0, (done.stdout + done.stderr)[-3000:]
     return read_ecos_csv(next(folder.glob("*.csv")))
 

@@ -18,19 +18,30 @@ HOVER = np.sqrt(crazyflie["mass"] * 9.81 / (4 * crazyflie["k_eta"]))
 
 
 def state(x=(0, 0, 0), v=(0, 0, 0), w=(0, 0, 0), speeds=HOVER):
-    return {"x": np.array(x, float), "v": np.array(v, float), "q": np.array([0, 0, 0, 1.0]),
-            "w": np.array(w, float), "wind": np.zeros(3), "rotor_speeds": np.full(4, speeds)}
+    return {
+        "x": np.array(x, float),
+        "v": np.array(v, float),
+        "q": np.array([0, 0, 0, 1.0]),
+        "w": np.array(w, float),
+        "wind": np.zeros(3),
+        "rotor_speeds": np.full(4, speeds),
+    }
 
 
 def environment(trajectory=None, initial_state=None, params=crazyflie, **kwargs):
     vehicle_kwargs = {k: kwargs.pop(k) for k in ("control_abstraction", "aero") if k in kwargs}
-    return Environment(vehicle=Multirotor(params, initial_state=initial_state or state(), **vehicle_kwargs),
-                       controller=SE3Control(params), trajectory=trajectory or HoverTraj(), **kwargs)
+    return Environment(
+        vehicle=Multirotor(params, initial_state=initial_state or state(), **vehicle_kwargs),
+        controller=SE3Control(params),
+        trajectory=trajectory or HoverTraj(),
+        **kwargs,
+    )
 
 
 def test_import_rotorfmu_is_cheap():
-    code = ("import sys, rotorfmu\n"
-            "print(sorted(m for m in ('numpy', 'rotorfmu.environment', 'fmpy') if m in sys.modules))")
+    code = (
+        "import sys, rotorfmu\nprint(sorted(m for m in ('numpy', 'rotorfmu.environment', 'fmpy') if m in sys.modules))"
+    )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.strip() == "[]"
 
@@ -39,12 +50,16 @@ def test_results_have_rotorpy_keys_shapes_and_exact_times():
     results = environment(ThreeDCircularTraj()).run(t_final=2, time_grid="exact")
     n = 201
     assert np.array_equal(results["time"], np.arange(n) / 100.0)
-    shapes = {"state": dict(x=3, v=3, q=4, w=3, wind=3, rotor_speeds=4),
-              "control": dict(cmd_motor_speeds=4, cmd_motor_thrusts=4, cmd_thrust=None, cmd_moment=3, cmd_q=4,
-                              cmd_w=3, cmd_v=3, cmd_acc=3),
-              "flat": dict(x=3, x_dot=3, x_ddot=3, x_dddot=3, x_ddddot=3, yaw=None, yaw_dot=None, yaw_ddot=None),
-              "imu_measurements": dict(accel=3, gyro=3), "imu_gt": dict(accel=3, gyro=3),
-              "mocap_measurements": dict(x=3, q=4, v=3, w=3)}
+    shapes = {
+        "state": dict(x=3, v=3, q=4, w=3, wind=3, rotor_speeds=4),
+        "control": dict(
+            cmd_motor_speeds=4, cmd_motor_thrusts=4, cmd_thrust=None, cmd_moment=3, cmd_q=4, cmd_w=3, cmd_v=3, cmd_acc=3
+        ),
+        "flat": dict(x=3, x_dot=3, x_ddot=3, x_dddot=3, x_ddddot=3, yaw=None, yaw_dot=None, yaw_ddot=None),
+        "imu_measurements": dict(accel=3, gyro=3),
+        "imu_gt": dict(accel=3, gyro=3),
+        "mocap_measurements": dict(x=3, q=4, v=3, w=3),
+    }
     for group, keys in shapes.items():
         assert set(results[group]) == set(keys), group
         for key, width in keys.items():
@@ -76,8 +91,9 @@ def test_dataframe_and_csv_match_rotorpys_unpack_sim_data(tmp_path):
 def test_hummingbird_without_aero_and_the_hexarotor_run():
     from rotorfmu.vehicles import hexarotor
 
-    results = environment(HoverTraj(x0=[0, 0, 0.2]), params=hummingbird, aero=False,
-                          initial_state=state(speeds=469.2)).run(t_final=1)
+    results = environment(
+        HoverTraj(x0=[0, 0, 0.2]), params=hummingbird, aero=False, initial_state=state(speeds=469.2)
+    ).run(t_final=1)
     assert abs(results["state"]["x"][-1, 2] - 0.2) < 0.1
     n = hexarotor["num_rotors"]
     s = state(speeds=np.sqrt(hexarotor["mass"] * 9.81 / (n * hexarotor["k_eta"])))
@@ -89,6 +105,7 @@ def test_hummingbird_without_aero_and_the_hexarotor_run():
 
 # ------------------------------------------------------------------ exits
 
+
 def test_collision_with_a_block_ends_the_run_where_rotorpy_does():
     from rotorpy.controllers.quadrotor_control import SE3Control as RSE3Control
     from rotorpy.environments import Environment as REnvironment
@@ -99,11 +116,17 @@ def test_collision_with_a_block_ends_the_run_where_rotorpy_does():
 
     from rotorfmu.trajectories import ConstantSpeed
 
-    data = {"bounds": {"extents": [-3, 3, -3, 3, -3, 3]},
-            "blocks": [{"extents": [1, 1.2, -1, 1, -1, 1], "color": [1, 0, 0]}]}
-    theirs = REnvironment(vehicle=RMultirotor(quad_params, initial_state=state()), controller=RSE3Control(quad_params),
-                          trajectory=RConstantSpeed(init_pos=np.zeros(3), dist=2, speed=1), world=RWorld(data),
-                          sim_rate=100).run(t_final=3)
+    data = {
+        "bounds": {"extents": [-3, 3, -3, 3, -3, 3]},
+        "blocks": [{"extents": [1, 1.2, -1, 1, -1, 1], "color": [1, 0, 0]}],
+    }
+    theirs = REnvironment(
+        vehicle=RMultirotor(quad_params, initial_state=state()),
+        controller=RSE3Control(quad_params),
+        trajectory=RConstantSpeed(init_pos=np.zeros(3), dist=2, speed=1),
+        world=RWorld(data),
+        sim_rate=100,
+    ).run(t_final=3)
     ours = environment(ConstantSpeed(init_pos=np.zeros(3), dist=2, speed=1), world=World(data)).run(t_final=3)
     assert ours["exit"] is ExitStatus.COLLISION and theirs["exit"].name == "COLLISION"
     assert len(ours["time"]) == len(theirs["time"])
@@ -119,8 +142,9 @@ def test_bounds_of_a_given_world_are_checked(tmp_path):
     assert environment(ThreeDCircularTraj()).run(t_final=3)["exit"] is ExitStatus.TIMEOUT  # default: unbounded
 
 
-@pytest.mark.parametrize("initial, status", [(dict(v=(25, 0, 0)), ExitStatus.OVER_SPEED),
-                                             (dict(w=(0, 0, 150)), ExitStatus.OVER_SPIN)])
+@pytest.mark.parametrize(
+    "initial, status", [(dict(v=(25, 0, 0)), ExitStatus.OVER_SPEED), (dict(w=(0, 0, 150)), ExitStatus.OVER_SPIN)]
+)
 def test_safety_exits_at_the_first_point(initial, status):
     results = environment(initial_state=state(**initial)).run(t_final=1)
     assert results["exit"] is status and results["time"].shape == (1,) and results["state"]["x"].shape == (1, 3)
@@ -165,8 +189,15 @@ def test_a_controller_returning_nan_exits_with_nan_value():
 def test_non_finite_values_exit_as_nan_and_inf():
     from rotorfmu.frontend.exits import ExitMonitor
 
-    index = {"x": slice(0, 3), "v": slice(3, 6), "q": slice(6, 10), "w": slice(10, 13), "wind": slice(13, 16),
-             "rotor_speeds": slice(16, 20), "cmd": slice(20, 24)}
+    index = {
+        "x": slice(0, 3),
+        "v": slice(3, 6),
+        "q": slice(6, 10),
+        "w": slice(10, 13),
+        "wind": slice(13, 16),
+        "rotor_speeds": slice(16, 20),
+        "cmd": slice(20, 24),
+    }
     row = np.zeros(24)
     row[9] = 1
     monitor = ExitMonitor(index, 10, 100, None, 0.25, False, HoverTraj(), np.zeros(3))
@@ -179,37 +210,44 @@ def test_non_finite_values_exit_as_nan_and_inf():
 
 # ------------------------------------------------------------------ bad input
 
-@pytest.mark.parametrize("make, culprit", [
-    (lambda: Multirotor(crazyflie, control_abstraction="cmd_warp"), "control_abstraction"),
-    (lambda: environment(sim_rate=0), "sim_rate"),
-    (lambda: environment(sim_rate=-100), "sim_rate"),
-    (lambda: environment().run(t_final=0.015, time_grid="exact"), "t_final"),
-    (lambda: environment().run(t_final=1, time_grid="rotorfmu"), "time_grid"),
-    (lambda: environment().run(t_final=-1), "t_final"),
-    (lambda: environment().run(terminate="soon"), "terminate"),
-    (lambda: environment(estimator=object()), "estimator"),
-    (lambda: environment(camera=object()), "camera"),
-    (lambda: Multirotor({**crazyflie, "mass": -1.0}), "mass"),
-    (lambda: Multirotor(crazyflie, initial_state={**state(), "rotor_speeds": np.ones(3)}), "rotor_speeds"),
-    (lambda: Multirotor(crazyflie, initial_state={"x": np.zeros(3)}), "'v'"),
-    (lambda: HoverTraj(x0=[0, 0]), "x0"),
-    (lambda: ThreeDCircularTraj(yaw_traj="backward"), "yaw_traj='backward'; expected None, 'forward'"),
-    (lambda: MinSnap(np.zeros((40, 3)) + np.arange(40)[:, None]), "waypoints"),
-    (lambda: ConstantWind(1, np.nan, 0), "ConstantWind"),
-    (lambda: LadderWind(Nstep=[0, 1, 1]), "Nstep"),
-    (lambda: DrydenGust(altitude=0), "altitude"),
-    (lambda: Imu(sampling_rate=0), "sampling_rate"),
-    (lambda: MotionCapture(100, mocap_params={"pos_noise_density": np.ones(3)}), "vel_noise_density"),
-    (lambda: World({"bounds": {"extents": [0, 1, 0, 1]}}), "extents"),
-])
+
+@pytest.mark.parametrize(
+    "make, culprit",
+    [
+        (lambda: Multirotor(crazyflie, control_abstraction="cmd_warp"), "control_abstraction"),
+        (lambda: environment(sim_rate=0), "sim_rate"),
+        (lambda: environment(sim_rate=-100), "sim_rate"),
+        (lambda: environment().run(t_final=0.015, time_grid="exact"), "t_final"),
+        (lambda: environment().run(t_final=1, time_grid="rotorfmu"), "time_grid"),
+        (lambda: environment().run(t_final=-1), "t_final"),
+        (lambda: environment().run(terminate="soon"), "terminate"),
+        (lambda: environment(estimator=object()), "estimator"),
+        (lambda: environment(camera=object()), "camera"),
+        (lambda: Multirotor({**crazyflie, "mass": -1.0}), "mass"),
+        (lambda: Multirotor(crazyflie, initial_state={**state(), "rotor_speeds": np.ones(3)}), "rotor_speeds"),
+        (lambda: Multirotor(crazyflie, initial_state={"x": np.zeros(3)}), "'v'"),
+        (lambda: HoverTraj(x0=[0, 0]), "x0"),
+        (lambda: ThreeDCircularTraj(yaw_traj="backward"), "yaw_traj='backward'; expected None, 'forward'"),
+        (lambda: MinSnap(np.zeros((40, 3)) + np.arange(40)[:, None]), "waypoints"),
+        (lambda: ConstantWind(1, np.nan, 0), "ConstantWind"),
+        (lambda: LadderWind(Nstep=[0, 1, 1]), "Nstep"),
+        (lambda: DrydenGust(altitude=0), "altitude"),
+        (lambda: Imu(sampling_rate=0), "sampling_rate"),
+        (lambda: MotionCapture(100, mocap_params={"pos_noise_density": np.ones(3)}), "vel_noise_density"),
+        (lambda: World({"bounds": {"extents": [0, 1, 0, 1]}}), "extents"),
+    ],
+)
 def test_bad_input_names_the_culprit(make, culprit):
     with pytest.raises(UserError, match=culprit):
         make()
 
 
 def test_objects_without_the_template_method_are_refused_by_name():
-    with pytest.raises(UserError, match="trajectory: expected a rotorfmu.trajectories object or one with "
-                                        r"update\(t\), got builtins.object"):
+    with pytest.raises(
+        UserError,
+        match="trajectory: expected a rotorfmu.trajectories object or one with "
+        r"update\(t\), got builtins.object",
+    ):
         environment(object())
     with pytest.raises(UserError, match="wind_profile: expected .* got builtins.int"):
         environment(wind_profile=3)
@@ -224,10 +262,12 @@ def test_rotorpys_null_estimator():
 
 # ------------------------------------------------------------------ noise, seeds, wiring
 
+
 def test_seeds_reproduce_and_differ_and_follow_numpys_global_seed():
     def run(**kwargs):
-        return environment(ThreeDCircularTraj(), wind_profile=DrydenGust(avg_wind=[1, 0, 0], sig_wind=[0.5] * 3)) \
-            .run(t_final=1, use_mocap=True, **kwargs)
+        return environment(ThreeDCircularTraj(), wind_profile=DrydenGust(avg_wind=[1, 0, 0], sig_wind=[0.5] * 3)).run(
+            t_final=1, use_mocap=True, **kwargs
+        )
 
     a, b, c = run(seed=3), run(seed=3), run(seed=4)
     for group, key in (("state", "x"), ("state", "wind"), ("imu_measurements", "accel"), ("mocap_measurements", "q")):
@@ -240,9 +280,16 @@ def test_seeds_reproduce_and_differ_and_follow_numpys_global_seed():
 
 
 def test_use_mocap_feeds_the_controller_the_measurements():
-    quiet = {"pos_noise_density": np.zeros(3), "vel_noise_density": np.zeros(3), "att_noise_density": np.zeros(3),
-             "rate_noise_density": np.zeros(3), "vel_artifact_max": 5, "vel_artifact_prob": 0.001,
-             "rate_artifact_max": 1, "rate_artifact_prob": 0.0002}
+    quiet = {
+        "pos_noise_density": np.zeros(3),
+        "vel_noise_density": np.zeros(3),
+        "att_noise_density": np.zeros(3),
+        "rate_noise_density": np.zeros(3),
+        "vel_artifact_max": 5,
+        "vel_artifact_prob": 0.001,
+        "rate_artifact_max": 1,
+        "rate_artifact_prob": 0.0002,
+    }
     truth = environment(ThreeDCircularTraj()).run(t_final=1, seed=1)
     noisy = environment(ThreeDCircularTraj()).run(t_final=1, seed=1, use_mocap=True)
     exact = environment(ThreeDCircularTraj(), mocap=MotionCapture(100, quiet)).run(t_final=1, seed=1, use_mocap=True)
@@ -251,9 +298,14 @@ def test_use_mocap_feeds_the_controller_the_measurements():
     np.testing.assert_array_equal(exact["mocap_measurements"]["x"], truth["state"]["x"])
 
 
-@pytest.mark.parametrize("wind", [SinusoidWind(amplitudes=[1, 0.5, 0], frequencies=[0.5, 1, 1]),
-                                  WindTunnel(mag=2, dir=np.array([0, 1, 0]), radius=0.5),
-                                  ConstantWind(1, -1, 0.5)])
+@pytest.mark.parametrize(
+    "wind",
+    [
+        SinusoidWind(amplitudes=[1, 0.5, 0], frequencies=[0.5, 1, 1]),
+        WindTunnel(mag=2, dir=np.array([0, 1, 0]), radius=0.5),
+        ConstantWind(1, -1, 0.5),
+    ],
+)
 def test_deterministic_winds_are_sampled_at_the_points(wind):
     results = environment(HoverTraj(x0=[0.3, 0, 0]), wind_profile=wind).run(t_final=1)
     expected = [wind.update(t, x) for t, x in zip(results["time"], results["state"]["x"])]
@@ -267,6 +319,7 @@ def test_ladder_and_dryden_winds_run():
 
 
 # ------------------------------------------------------------------ system, caching, export
+
 
 def test_environments_of_one_structure_share_one_loaded_system():
     from rotorfmu.frontend import system
@@ -293,14 +346,15 @@ def test_exported_ssp_reproduces_the_run(tmp_path):
 def test_plot_saves_figures(tmp_path):
     env = environment(ThreeDCircularTraj(), world=World.grid_forest(2, 2, 0.2, 1, 2))
     env.run(t_final=0.5, plot=True, fname=str(tmp_path / "flight"))
-    assert [p.name for p in env.figures] == [f"flight_{n}.png" for n in
-                                             ("position", "attitude", "commands", "mocap", "imu", "path")]
+    assert [p.name for p in env.figures] == [
+        f"flight_{n}.png" for n in ("position", "attitude", "commands", "mocap", "imu", "path")
+    ]
     assert all(p.stat().st_size > 10000 for p in env.figures)
 
 
 def test_master_until_hook_stops_and_includes_the_point():
-    from rotorfmu.frontend.system import Layout, cached_system, recorded
     from rotorfmu.cosim.master import Master
+    from rotorfmu.frontend.system import Layout, cached_system, recorded
 
     system = cached_system(Layout(4, False, False), 100, 1)
     names = [n for _, group in recorded(Layout(4, False, False)) for n in group]
@@ -317,8 +371,12 @@ def test_python_side_objects_evaluate_like_rotorpys(rng):
     from rotorpy.trajectories.minsnap import MinSnap as RMinSnap
     from rotorpy.vehicles.crazyflie_params import quad_params
 
-    state_ = {"x": rng.normal(size=3), "v": rng.normal(size=3), "w": rng.normal(size=3),
-              "q": (lambda q: q / np.linalg.norm(q))(rng.normal(size=4))}
+    state_ = {
+        "x": rng.normal(size=3),
+        "v": rng.normal(size=3),
+        "w": rng.normal(size=3),
+        "q": (lambda q: q / np.linalg.norm(q))(rng.normal(size=4)),
+    }
     points = np.array([[0, 0, 0], [1, 0, 0.5], [1, 1, 1]])
     ours, theirs = MinSnap(points, v_avg=1.2), RMinSnap(points, v_avg=1.2, verbose=False)
     flat = ThreeDCircularTraj(radius=[1, 0.5, 0.2]).update(0.7)

@@ -12,16 +12,30 @@ def test_each_error_is_the_builtin_it_refines():
     assert issubclass(errors.SimulationError, RuntimeError)
     assert issubclass(errors.BuildError, RuntimeError) and not issubclass(errors.BuildError, errors.UserError)
     assert issubclass(errors.ToolchainError, errors.BuildError)
-    assert issubclass(errors.UnknownNameError, errors.UserError) and issubclass(errors.UnknownNameError,
-                                                                                 errors.BuildError)
+    assert issubclass(errors.UnknownNameError, errors.UserError) and issubclass(
+        errors.UnknownNameError, errors.BuildError
+    )
     assert build.BuildError is errors.BuildError  # the old name still imports
 
 
 def test_exit_codes_are_attributes():
-    codes = {cls: cls.exit_code for cls in (errors.UserError, errors.SimulationError, errors.BuildError,
-                                            errors.ToolchainError, errors.UnknownNameError)}
-    assert codes == {errors.UserError: 2, errors.SimulationError: 1, errors.BuildError: 1,
-                     errors.ToolchainError: 3, errors.UnknownNameError: 2}
+    codes = {
+        cls: cls.exit_code
+        for cls in (
+            errors.UserError,
+            errors.SimulationError,
+            errors.BuildError,
+            errors.ToolchainError,
+            errors.UnknownNameError,
+        )
+    }
+    assert codes == {
+        errors.UserError: 2,
+        errors.SimulationError: 1,
+        errors.BuildError: 1,
+        errors.ToolchainError: 3,
+        errors.UnknownNameError: 2,
+    }
 
 
 def test_a_failed_trim_is_a_numerical_error_not_a_command_line_one():

@@ -58,10 +58,12 @@ def first_real_output(fmu):
 
 # --- the plain C host (tests/c/importer.c, see test_fmus.c_importer) -------------------
 
+
 def run_c(c_importer, directory, name, *args, env=None):
     exe, base = c_importer
-    return subprocess.run([str(exe), directory, name, *args], env={**base, **(env or {})}, capture_output=True,
-                          text=True, timeout=120)
+    return subprocess.run(
+        [str(exe), directory, name, *args], env={**base, **(env or {})}, capture_output=True, text=True, timeout=120
+    )
 
 
 def test_c_host_runs_every_fmu_from_a_path_with_odd_characters(c_importer, all_fmus, odd_unzipped):
@@ -76,8 +78,9 @@ def test_c_host_runs_every_fmu_from_a_path_with_odd_characters(c_importer, all_f
 def test_c_host_reads_the_hover_quaternion_back(c_importer, all_fmus, odd_unzipped):
     fmu = all_fmus["Multirotor"]
     vrs = [real_vr(fmu, f"q[{i}]") for i in range(1, 5)]
-    result = run_c(c_importer, odd_unzipped["Multirotor"], "Multirotor", "100",
-                   *[arg for vr in vrs for arg in ("-p", str(vr))])
+    result = run_c(
+        c_importer, odd_unzipped["Multirotor"], "Multirotor", "100", *[arg for vr in vrs for arg in ("-p", str(vr))]
+    )
     assert result.returncode == 0, result.stderr
     q = [float(line.split()[1]) for line in result.stdout.splitlines()]
     assert q == pytest.approx([0.0, 0.0, 0.0, 1.0], abs=1e-12)
@@ -108,8 +111,9 @@ def test_c_host_memory_stays_flat_over_1000_instances(c_importer, odd_unzipped):
 
 
 def test_c_host_without_a_loadable_python_gets_null_and_the_reason(c_importer, odd_unzipped):
-    result = run_c(c_importer, odd_unzipped["Motors"], "Motors", "1",
-                   env={"ROTORFMU_LIBPYTHON": "/nonexistent/libpython3.so"})
+    result = run_c(
+        c_importer, odd_unzipped["Motors"], "Motors", "1", env={"ROTORFMU_LIBPYTHON": "/nonexistent/libpython3.so"}
+    )
     assert result.returncode == 1
     assert "cannot load the Python library /nonexistent/libpython3.so (ROTORFMU_LIBPYTHON)" in result.stderr
     assert "fmi2Instantiate returned NULL" in result.stderr
@@ -119,13 +123,15 @@ def test_c_host_loads_another_python_named_by_the_environment(c_importer, odd_un
     debian = Path("/usr/lib/x86_64-linux-gnu/libpython3.11.so.1.0")
     if not debian.exists():
         pytest.skip("Debian's libpython3.11 is not installed")
-    result = run_c(c_importer, odd_unzipped["Multirotor"], "Multirotor", "5", "-l",
-                   env={"ROTORFMU_LIBPYTHON": str(debian)})
+    result = run_c(
+        c_importer, odd_unzipped["Multirotor"], "Multirotor", "5", "-l", env={"ROTORFMU_LIBPYTHON": str(debian)}
+    )
     assert result.returncode == 0, result.stderr
     assert f"started Python 3.11 from {debian} with home /usr" in result.stderr
 
 
 # --- fmpy in process, logging off ------------------------------------------------------
+
 
 def test_fmpy_with_logging_off_gets_errors_and_refuses_bad_calls(all_fmus, odd_unzipped):
     md = read_model_description(str(all_fmus["Multirotor"]))
@@ -134,8 +140,9 @@ def test_fmpy_with_logging_off_gets_errors_and_refuses_bad_calls(all_fmus, odd_u
     def logger(env, name, status, category, message):
         messages.append((status, message.decode()))
 
-    slave = FMU2Slave(guid=md.guid, unzipDirectory=odd_unzipped["Multirotor"], modelIdentifier="Multirotor",
-                      instanceName="m")
+    slave = FMU2Slave(
+        guid=md.guid, unzipDirectory=odd_unzipped["Multirotor"], modelIdentifier="Multirotor", instanceName="m"
+    )
     callbacks = fmi2CallbackFunctions()
     callbacks.logger = fmi2CallbackLoggerTYPE(logger)
     callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
@@ -159,13 +166,20 @@ def test_fmpy_with_logging_off_gets_errors_and_refuses_bad_calls(all_fmus, odd_u
 def test_simulate_with_the_fmu_cache_under_an_odd_folder_exits_0(tmp_path):
     cache = tmp_path / ODD / "cache"
     env = dict(os.environ, ROTORFMU_CACHE=str(cache))
-    done = subprocess.run(["rotorfmu", "simulate", "--stop-time", "0.2", "--out", str(tmp_path / "r.csv")],
-                          cwd=tmp_path, env=env, capture_output=True, text=True, timeout=300)
+    done = subprocess.run(
+        ["rotorfmu", "simulate", "--stop-time", "0.2", "--out", str(tmp_path / "r.csv")],
+        cwd=tmp_path,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert done.returncode == 0, done.stderr[-2000:]
     assert any(cache.rglob("*.so")), "the FMUs were not extracted under the odd folder"
 
 
 # --- what travels in the FMU ------------------------------------------------------------
+
 
 def test_every_fmu_carries_the_gate_source_and_its_python(all_fmus):
     gate = (ROOT / "rotorfmu" / "fmu_runtime" / "native" / "status_gate.c").read_bytes()
@@ -183,8 +197,9 @@ def test_the_gate_compiles_from_the_shipped_source_alone(all_fmus, tmp_path):
     with zipfile.ZipFile(all_fmus["Motors"]) as archive:
         archive.extract("sources/status_gate.c", tmp_path)
     out = tmp_path / "Motors.so"
-    subprocess.run([cc, "-shared", "-fPIC", "-O2", "-o", str(out), str(tmp_path / "sources" / "status_gate.c"),
-                    "-ldl"], check=True)
+    subprocess.run(
+        [cc, "-shared", "-fPIC", "-O2", "-o", str(out), str(tmp_path / "sources" / "status_gate.c"), "-ldl"], check=True
+    )
     assert out.stat().st_size > 0
 
 

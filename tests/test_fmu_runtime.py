@@ -17,18 +17,28 @@ README = Path(__file__).resolve().parents[1] / "fmus" / "README.md"
 
 
 def test_table_orders_value_references_and_slices_vectors():
-    table = Table([
-        real("k", PARAMETER, "gain", "1", start=2.0),
-        *matrix(real, "r", 2, 3, PARAMETER, "positions", "m", start=[[1, 2, 3], [4, 5, 6]]),
-        integer("n", PARAMETER, "count", start=3),
-        *vector(real, "u", 3, INPUT, "input", "m"),
-        boolean("on", PARAMETER, "switch", start=True),
-        *vector(real, "y", 3, OUTPUT, "output", "m", depends=("u[{i}]",)),
-        *vector(real, "z", 2, OUTPUT, "sum", "m", depends=("u",)),
-        real("s", OUTPUT, "state", "m"),
-    ])
-    assert [v.name for v in table.variables[:8]] == ["k", "r[1,1]", "r[1,2]", "r[1,3]", "r[2,1]", "r[2,2]",
-                                                     "r[2,3]", "n"]
+    table = Table(
+        [
+            real("k", PARAMETER, "gain", "1", start=2.0),
+            *matrix(real, "r", 2, 3, PARAMETER, "positions", "m", start=[[1, 2, 3], [4, 5, 6]]),
+            integer("n", PARAMETER, "count", start=3),
+            *vector(real, "u", 3, INPUT, "input", "m"),
+            boolean("on", PARAMETER, "switch", start=True),
+            *vector(real, "y", 3, OUTPUT, "output", "m", depends=("u[{i}]",)),
+            *vector(real, "z", 2, OUTPUT, "sum", "m", depends=("u",)),
+            real("s", OUTPUT, "state", "m"),
+        ]
+    )
+    assert [v.name for v in table.variables[:8]] == [
+        "k",
+        "r[1,1]",
+        "r[1,2]",
+        "r[1,3]",
+        "r[2,1]",
+        "r[2,2]",
+        "r[2,3]",
+        "n",
+    ]
     assert table.slots["k"] == 0 and table.slots["r"] == slice(1, 7) and table.slots["u"] == slice(8, 11)
     assert table.starts()[1:7] == [1.0, 2.0, 3.0, 4.0, 5.0, 6.0]
     assert table.variables[7].variability == "fixed" and table.variables[11].variability == "fixed"
@@ -41,14 +51,20 @@ def test_table_orders_value_references_and_slices_vectors():
     assert table.writable["Real"] == frozenset(range(0, 7)) | {8, 9, 10}
 
 
-@pytest.mark.parametrize("variables, message", [
-    (lambda: [real("x y", PARAMETER, "bad", "m")], "not a structured FMI name"),
-    (lambda: [real("a", PARAMETER, "a", "m"), real("a", PARAMETER, "again", "m")], "appears twice"),
-    (lambda: [real("u[1]", INPUT, "u", "m"), real("k", PARAMETER, "k", "1"), real("u[2]", INPUT, "u", "m")],
-     "not contiguous"),
-    (lambda: [real("y", OUTPUT, "y", "m", depends=("nothing",))], "not in the table"),
-    (lambda: [real("k", PARAMETER, "k", "1"), real("y", OUTPUT, "y", "m", depends=("k",))], "not an input"),
-], ids=["name", "twice", "contiguous", "unknown dependency", "parameter dependency"])
+@pytest.mark.parametrize(
+    "variables, message",
+    [
+        (lambda: [real("x y", PARAMETER, "bad", "m")], "not a structured FMI name"),
+        (lambda: [real("a", PARAMETER, "a", "m"), real("a", PARAMETER, "again", "m")], "appears twice"),
+        (
+            lambda: [real("u[1]", INPUT, "u", "m"), real("k", PARAMETER, "k", "1"), real("u[2]", INPUT, "u", "m")],
+            "not contiguous",
+        ),
+        (lambda: [real("y", OUTPUT, "y", "m", depends=("nothing",))], "not in the table"),
+        (lambda: [real("k", PARAMETER, "k", "1"), real("y", OUTPUT, "y", "m", depends=("k",))], "not an input"),
+    ],
+    ids=["name", "twice", "contiguous", "unknown dependency", "parameter dependency"],
+)
 def test_table_refuses_bad_declarations(variables, message):
     with pytest.raises(ValueError, match=message):
         Table(variables())
@@ -57,6 +73,7 @@ def test_table_refuses_bad_declarations(variables, message):
 def test_integer_variable_has_no_unit():
     with pytest.raises(ValueError, match="only Real variables have a unit"):
         from rotorfmu.fmu_runtime.table import Variable
+
         Variable("n", "Integer", PARAMETER, "count", unit="m")
 
 
@@ -105,7 +122,7 @@ class Broken(TableSlave):
         raise RuntimeError("boom")
 '''
 
-HOST = '''
+HOST = """
 import sys
 from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException
@@ -127,7 +144,7 @@ except FMICallException as e:
     print("then", e.status)
 s.freeInstance()
 print("host alive")
-'''
+"""
 
 
 def test_an_exception_escaping_into_pythonfmu_is_fatal_but_does_not_crash_the_host(toy_sources, tmp_path):
@@ -138,11 +155,14 @@ def test_an_exception_escaping_into_pythonfmu_is_fatal_but_does_not_crash_the_ho
     lines = result.stdout.split("\n")
     # the fatal message reaches fmpy's default logger although logging is off
     assert any(line.startswith("[FATAL]") and "boom" in result.stdout for line in lines)
-    assert [line for line in lines if line.startswith(("status", "then", "host"))] == ["status 4", "then 4",
-                                                                                      "host alive"]
+    assert [line for line in lines if line.startswith(("status", "then", "host"))] == [
+        "status 4",
+        "then 4",
+        "host alive",
+    ]
 
 
-SHARED = '''
+SHARED = """
 import sys
 from fmpy import extract, read_model_description, simulate_fmu
 from fmpy.fmi2 import FMU2Slave
@@ -157,7 +177,7 @@ s.doStep(0.0, 0.01)
 s.terminate()
 s.freeInstance()
 print("ok")
-'''
+"""
 
 
 def test_fmus_share_modules_even_after_the_first_fmus_folder_is_deleted(toy_sources, tmp_path):
@@ -166,11 +186,20 @@ def test_fmus_share_modules_even_after_the_first_fmus_folder_is_deleted(toy_sour
     gain = build.build_fmu("Gain")
     env = {k: v for k, v in __import__("os").environ.items() if k != "ROTORFMU_FMU_SOURCES"}
     multirotor = subprocess.run(
-        [sys.executable, "-c",
-         "from rotorfmu import build; import sys; print(build.build_fmu('Multirotor', sys.argv[1]))",
-         str(tmp_path / "out")], env=env, capture_output=True, text=True, check=True).stdout.strip()
-    result = subprocess.run([sys.executable, "-c", SHARED, str(gain), multirotor], capture_output=True, text=True,
-                            timeout=60)
+        [
+            sys.executable,
+            "-c",
+            "from rotorfmu import build; import sys; print(build.build_fmu('Multirotor', sys.argv[1]))",
+            str(tmp_path / "out"),
+        ],
+        env=env,
+        capture_output=True,
+        text=True,
+        check=True,
+    ).stdout.strip()
+    result = subprocess.run(
+        [sys.executable, "-c", SHARED, str(gain), multirotor], capture_output=True, text=True, timeout=60
+    )
     assert result.returncode == 0, result.stderr
     assert result.stdout.strip() == "ok"
 
@@ -191,7 +220,7 @@ class Scaled(TableSlave):
         self.values[1] = gain(self.values[0])
 '''
 
-TWO_BUILDS = '''
+TWO_BUILDS = """
 import sys
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
@@ -212,7 +241,7 @@ for s in slaves:
     s.terminate()
     s.freeInstance()
 print(outputs)
-'''
+"""
 
 
 def test_two_builds_with_different_equations_run_side_by_side(toy_sources, tmp_path, monkeypatch):
@@ -225,7 +254,8 @@ def test_two_builds_with_different_equations_run_side_by_side(toy_sources, tmp_p
         (models / "toy_gain.py").write_text(f"def gain(u):\n    return {k!r} * u\n")
         monkeypatch.setattr(build, "MODELS", models)
         paths.append(build.build_fmu("Scaled", out_dir=tmp_path / f"out_{k:g}"))
-    result = subprocess.run([sys.executable, "-c", TWO_BUILDS, *map(str, paths)], capture_output=True, text=True,
-                            timeout=60)
+    result = subprocess.run(
+        [sys.executable, "-c", TWO_BUILDS, *map(str, paths)], capture_output=True, text=True, timeout=60
+    )
     assert result.returncode == 0, result.stderr
     assert result.stdout.strip().splitlines()[-1] == "[6.0, 10.0]"

@@ -12,7 +12,6 @@ import random
 import shutil
 import subprocess
 import sys
-import sysconfig
 import time
 from pathlib import Path
 
@@ -34,6 +33,7 @@ FMI2_ERROR = 3
 
 # --- fixtures and helpers --------------------------------------------------------------
 
+
 @pytest.fixture(scope="session")
 def fmu_dir(tmp_path_factory):
     return tmp_path_factory.mktemp("fmus")
@@ -50,9 +50,8 @@ def unzipped(fmus, tmp_path_factory):
     return {name: extract(str(path), unzipdir=str(root / name)) for name, path in fmus.items()}
 
 
-
-
 # --- (a) validation and the build ------------------------------------------------------
+
 
 @pytest.mark.parametrize("name", NAMES)
 def test_fmu_passes_fmpy_validation_with_zero_problems(fmus, name):
@@ -80,8 +79,27 @@ def test_defaults_are_the_hovering_crazyflie(fmus):
     cf = vehicles.crazyflie
     md = read_model_description(str(fmus["Multirotor"]))
     start = {v.name: v.start for v in md.modelVariables}
-    for key in ("mass", "Ixx", "Iyy", "Izz", "Ixy", "Ixz", "Iyz", "c_Dx", "c_Dy", "c_Dz", "k_eta", "k_m",
-                "k_d", "k_z", "k_h", "k_flap", "tau_m", "rotor_speed_min", "rotor_speed_max"):
+    for key in (
+        "mass",
+        "Ixx",
+        "Iyy",
+        "Izz",
+        "Ixy",
+        "Ixz",
+        "Iyz",
+        "c_Dx",
+        "c_Dy",
+        "c_Dz",
+        "k_eta",
+        "k_m",
+        "k_d",
+        "k_z",
+        "k_h",
+        "k_flap",
+        "tau_m",
+        "rotor_speed_min",
+        "rotor_speed_max",
+    ):
         assert float(start[key]) == float(cf[key]), key
     for i, r in enumerate(cf["rotor_pos"].values(), start=1):
         assert [float(start[f"rotor_pos[{i},{j}]"]) for j in (1, 2, 3)] == list(r)
@@ -117,15 +135,21 @@ BAD_PARAMETERS = [
     ("Multirotor", {"mass": -1.0}, "mass = -1.0 violates mass > 0"),
     ("Multirotor", {"k_d": float("nan")}, "k_d = nan violates k_d is a finite number"),
     ("Multirotor", {"Ixy": 2e-5}, "violates inertia is positive definite"),
-    ("Multirotor", {"rotor_speed_min": 100.0, "rotor_speed_max": 50.0},
-     "rotor_speed_max = 50.0 violates rotor_speed_max > rotor_speed_min = 100.0"),
+    (
+        "Multirotor",
+        {"rotor_speed_min": 100.0, "rotor_speed_max": 50.0},
+        "rotor_speed_max = 50.0 violates rotor_speed_max > rotor_speed_min = 100.0",
+    ),
     ("Multirotor", {"num_rotors": 6}, "num_rotors = 6 violates num_rotors matches the rotor geometry"),
     ("Multirotor", {"num_rotors": 3}, "num_rotors = 3 violates num_rotors matches the rotor geometry"),
     ("Multirotor", {"num_rotors": 9}, "num_rotors = 9 violates 3 <= num_rotors <= 8"),
     ("Multirotor", {"substeps": 0}, "substeps = 0 violates 1 <= substeps"),
     ("Motors", {"tau_m": 0.0}, "tau_m = 0.0 violates tau_m > 0"),
-    ("Motors", {"rotor_speed_min": 100.0, "rotor_speed_max": 50.0},
-     "rotor_speed_max = 50.0 violates rotor_speed_max > rotor_speed_min = 100.0"),
+    (
+        "Motors",
+        {"rotor_speed_min": 100.0, "rotor_speed_max": 50.0},
+        "rotor_speed_max = 50.0 violates rotor_speed_max > rotor_speed_min = 100.0",
+    ),
     ("Motors", {"motor_noise_std": -1.0}, "motor_noise_std = -1.0 violates motor_noise_std >= 0"),
 ]
 
@@ -145,9 +169,17 @@ def test_bad_parameter_is_fmi2error_naming_the_variable(instance, name, paramete
 def test_rotor_count_matching_the_geometry_is_accepted(instance):
     hexa = vehicles.hexarotor
     positions = [list(r) for r in hexa["rotor_pos"].values()] + [[0.0, 0.0, 0.0]] * 2
-    inst = instance("Multirotor", num_rotors=6, rotor_pos=[c for r in positions for c in r],
-                    rotor_directions=list(hexa["rotor_directions"]) + [0, 0], mass=hexa["mass"],
-                    Ixx=hexa["Ixx"], Iyy=hexa["Iyy"], Izz=hexa["Izz"], k_eta=hexa["k_eta"])
+    inst = instance(
+        "Multirotor",
+        num_rotors=6,
+        rotor_pos=[c for r in positions for c in r],
+        rotor_directions=list(hexa["rotor_directions"]) + [0, 0],
+        mass=hexa["mass"],
+        Ixx=hexa["Ixx"],
+        Iyy=hexa["Iyy"],
+        Izz=hexa["Izz"],
+        k_eta=hexa["k_eta"],
+    )
     inst.init()
     hover = math.sqrt(hexa["mass"] * 9.81 / (6 * hexa["k_eta"]))
     inst.set(rotor_speeds=[hover] * 6 + [0.0, 0.0])
@@ -165,6 +197,7 @@ def test_unknown_value_reference_is_an_error_not_a_crash(instance):
 
 
 # --- (c) a C importer in a bare Python --------------------------------------------------
+
 
 def run_c(c_importer, directory, name, *args):
     exe, env = c_importer
@@ -194,6 +227,7 @@ def test_c_importer_sees_fmi2error_for_a_bad_parameter(c_importer, unzipped, fmu
 
 # --- (d) the FMUs against the equations and RotorPy ------------------------------------
 
+
 def couple(motors, body):
     """Hand the motors' outputs to the body (Gauss-Seidel at a communication point)."""
     speeds, speeds_dot = motors.get("rotor_speeds", 8), motors.get("rotor_speeds_dot", 8)
@@ -215,13 +249,15 @@ def test_motor_step_is_the_exact_exponential(instance):
     tau, low, high = 0.05, 100.0, 2000.0
     w0 = [500.0, 1500.0, 1000.0, 900.0, 300.0]
     cmd = [1800.0, 50.0, 2600.0, 900.0, 1000.0]
-    motors = instance("Motors", num_rotors=5, tau_m=tau, rotor_speed_min=low, rotor_speed_max=high,
-                      rotor_speeds0=w0 + [0.0] * 3).init()
+    motors = instance(
+        "Motors", num_rotors=5, tau_m=tau, rotor_speed_min=low, rotor_speed_max=high, rotor_speeds0=w0 + [0.0] * 3
+    ).init()
     motors.set(cmd_motor_speeds=cmd + [0.0] * 3)
     target = [min(max(c, low), high) for c in cmd]
     # feedthrough, read after setReal and before doStep
     assert motors.get("rotor_speeds_dot", 8) == pytest.approx(
-        [(c - w) / tau for c, w in zip(target, w0)] + [0.0] * 3, rel=1e-15)
+        [(c - w) / tau for c, w in zip(target, w0)] + [0.0] * 3, rel=1e-15
+    )
     speeds = w0
     for k in range(7):
         motors.slave.doStep(k * H, H)
@@ -231,9 +267,14 @@ def test_motor_step_is_the_exact_exponential(instance):
 
 def random_flight_state(rng):
     q = rng.normal(size=4)
-    return {"x": rng.normal(size=3), "v": rng.normal(scale=3.0, size=3), "q": q / np.linalg.norm(q),
-            "w": rng.normal(scale=5.0, size=3), "wind": rng.normal(scale=3.0, size=3),
-            "rotor_speeds": rng.uniform(500.0, 2500.0, size=4)}
+    return {
+        "x": rng.normal(size=3),
+        "v": rng.normal(scale=3.0, size=3),
+        "q": q / np.linalg.norm(q),
+        "w": rng.normal(scale=5.0, size=3),
+        "wind": rng.normal(scale=3.0, size=3),
+        "rotor_speeds": rng.uniform(500.0, 2500.0, size=4),
+    }
 
 
 def test_feedthrough_accelerations_equal_the_equations_and_rotorpy(instance, rng):
@@ -266,16 +307,19 @@ def one_step_errors(instance, rng, coupling, substeps):
     cmd = rng.uniform(1000.0, 2400.0, size=4)
     truth = oracle.step({k: v.copy() for k, v in s.items()}, {"cmd_motor_speeds": cmd}, H)
     motors = instance("Motors", rotor_speeds0=list(s["rotor_speeds"]) + [0.0] * 4).init()
-    body = instance("Multirotor", x0=s["x"], v0=s["v"], q0=s["q"], w0=s["w"], substeps=substeps,
-                    rotor_coupling=coupling).init()
+    body = instance(
+        "Multirotor", x0=s["x"], v0=s["v"], q0=s["q"], w0=s["w"], substeps=substeps, rotor_coupling=coupling
+    ).init()
     body.set(wind=s["wind"])
     motors.set(cmd_motor_speeds=list(cmd) + [0.0] * 4)
     couple(motors, body)
     body.slave.doStep(0.0, H)
     motors.slave.doStep(0.0, H)
     np.testing.assert_allclose(motors.get("rotor_speeds", 4), truth["rotor_speeds"], rtol=1e-10)  # RotorPy's rtol
-    return {key: float(np.max(np.abs(np.subtract(body.get(key, n), truth[key]))))
-            for key, n in (("x", 3), ("v", 3), ("q", 4), ("w", 3))}
+    return {
+        key: float(np.max(np.abs(np.subtract(body.get(key, n), truth[key]))))
+        for key, n in (("x", 3), ("v", 3), ("q", 4), ("w", 3))
+    }
 
 
 def test_one_step_agrees_with_rotorpy_under_the_exact_coupling(instance, rng):
@@ -291,6 +335,7 @@ def test_cruder_couplings_are_worse_in_order(instance):
 
 
 # --- (e) FMU state and seeds -----------------------------------------------------------
+
 
 def noisy_motors(instance, seed):
     motors = instance("Motors", motor_noise_std=20.0, seed=seed).init()
@@ -348,14 +393,28 @@ def test_same_seed_same_noise_other_seed_other_noise(instance):
 
 # --- per-step cost (printed, not asserted tightly) -------------------------------------
 
-@pytest.mark.parametrize("name, inputs, outputs", [
-    ("Multirotor", [f"rotor_speeds[{i}]" for i in range(1, 9)] + [f"rotor_speeds_dot[{i}]" for i in range(1, 9)]
-     + ["wind[1]", "wind[2]", "wind[3]"],
-     [f"{b}[{i}]" for b, n in (("x", 3), ("v", 3), ("q", 4), ("w", 3), ("v_dot", 3), ("w_dot", 3))
-      for i in range(1, n + 1)]),
-    ("Motors", [f"cmd_motor_speeds[{i}]" for i in range(1, 9)],
-     [f"rotor_speeds[{i}]" for i in range(1, 9)] + [f"rotor_speeds_dot[{i}]" for i in range(1, 9)]),
-])
+
+@pytest.mark.parametrize(
+    "name, inputs, outputs",
+    [
+        (
+            "Multirotor",
+            [f"rotor_speeds[{i}]" for i in range(1, 9)]
+            + [f"rotor_speeds_dot[{i}]" for i in range(1, 9)]
+            + ["wind[1]", "wind[2]", "wind[3]"],
+            [
+                f"{b}[{i}]"
+                for b, n in (("x", 3), ("v", 3), ("q", 4), ("w", 3), ("v_dot", 3), ("w_dot", 3))
+                for i in range(1, n + 1)
+            ],
+        ),
+        (
+            "Motors",
+            [f"cmd_motor_speeds[{i}]" for i in range(1, 9)],
+            [f"rotor_speeds[{i}]" for i in range(1, 9)] + [f"rotor_speeds_dot[{i}]" for i in range(1, 9)],
+        ),
+    ],
+)
 def test_per_step_cost_through_fmpy(instance, name, inputs, outputs, capsys):
     inst = instance(name).init()
     in_vrs, out_vrs = inst.vrs(inputs), inst.vrs(outputs)
@@ -377,12 +436,15 @@ def test_per_step_cost_through_fmpy(instance, name, inputs, outputs, capsys):
 def test_an_installed_package_builds_from_its_shipped_scripts(tmp_path, fmus):
     """A copy of the package without the checkout around it, as a wheel installs it."""
     site = tmp_path / "site"
-    shutil.copytree(Path(build.__file__).parent, site / "rotorfmu",
-                    ignore=shutil.ignore_patterns("build", "__pycache__"))
+    shutil.copytree(
+        Path(build.__file__).parent, site / "rotorfmu", ignore=shutil.ignore_patterns("build", "__pycache__")
+    )
     assert not (site / "rotorfmu" / "fmu_scripts").is_symlink()
-    code = ("from rotorfmu import build; import json; "
-            f"paths = {{name: build.build_fmu(name) for name in {list(NAMES)!r}}}; "
-            "print(json.dumps([str(build.sources_dir()), {k: str(v) for k, v in paths.items()}]))")
+    code = (
+        "from rotorfmu import build; import json; "
+        f"paths = {{name: build.build_fmu(name) for name in {list(NAMES)!r}}}; "
+        "print(json.dumps([str(build.sources_dir()), {k: str(v) for k, v in paths.items()}]))"
+    )
     env = dict(os.environ, PYTHONPATH=str(site), XDG_CACHE_HOME=str(tmp_path / "cache"))
     env.pop("ROTORFMU_FMU_DIR", None)
     env.pop("ROTORFMU_FMU_SOURCES", None)

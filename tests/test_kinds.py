@@ -34,6 +34,7 @@ def reader(md, read):
     def value(name):
         read.add(name)
         return starts[name][0] if name in scalars else list(starts[name])
+
     return value
 
 

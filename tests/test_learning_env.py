@@ -113,18 +113,34 @@ def test_a_2_process_async_vector_env_steps_like_the_single_env():
     single.close()
 
 
-ROTORPY_STATE = {"x": np.zeros(3), "v": np.zeros(3), "q": np.array([0.0, 0, 0, 1]), "w": np.zeros(3),
-                 "wind": np.zeros(3)}
+ROTORPY_STATE = {
+    "x": np.zeros(3),
+    "v": np.zeros(3),
+    "q": np.array([0.0, 0, 0, 1]),
+    "w": np.zeros(3),
+    "wind": np.zeros(3),
+}
 
 
-@pytest.mark.parametrize("mode, control", [
-    ("cmd_motor_speeds", lambda env, a: {"cmd_motor_speeds": env.rotor_speed_min + (a + 1) / 2
-                                         * (env.rotor_speed_max - env.rotor_speed_min)}),
-    ("cmd_ctbr", lambda env, a: {"cmd_thrust": 4 * (env.min_thrust + (a[0] + 1) / 2
-                                                    * (env.max_thrust - env.min_thrust)),
-                                 "cmd_w": np.array([7, 7, 3]) * a[1:]}),
-    ("cmd_vel", lambda env, a: {"cmd_v": 2.0 * a}),
-])
+@pytest.mark.parametrize(
+    "mode, control",
+    [
+        (
+            "cmd_motor_speeds",
+            lambda env, a: {
+                "cmd_motor_speeds": env.rotor_speed_min + (a + 1) / 2 * (env.rotor_speed_max - env.rotor_speed_min)
+            },
+        ),
+        (
+            "cmd_ctbr",
+            lambda env, a: {
+                "cmd_thrust": 4 * (env.min_thrust + (a[0] + 1) / 2 * (env.max_thrust - env.min_thrust)),
+                "cmd_w": np.array([7, 7, 3]) * a[1:],
+            },
+        ),
+        ("cmd_vel", lambda env, a: {"cmd_v": 2.0 * a}),
+    ],
+)
 def test_the_vehicle_flies_as_rotorpys_multirotor_under_the_same_scaled_actions(mode, control):
     """RotorPy's own vehicle (scipy RK45 at rtol 1e-10) stepped with RotorPy's scaling of the same actions."""
     from rotorpy.vehicles.multirotor import Multirotor
@@ -132,16 +148,21 @@ def test_the_vehicle_flies_as_rotorpys_multirotor_under_the_same_scaled_actions(
     env = QuadrotorEnv(control_mode=mode, max_time=2.0)
     observation, _ = env.reset(options={"initial_states": "deterministic"})
     hover = np.full(4, env.hover_speed)
-    truth = Multirotor(copy.deepcopy(crazyflie), initial_state={**ROTORPY_STATE, "rotor_speeds": hover},
-                       control_abstraction=mode, integrator_kwargs={"method": "RK45", "rtol": 1e-10, "atol": 1e-12})
+    truth = Multirotor(
+        copy.deepcopy(crazyflie),
+        initial_state={**ROTORPY_STATE, "rotor_speeds": hover},
+        control_abstraction=mode,
+        integrator_kwargs={"method": "RK45", "rtol": 1e-10, "atol": 1e-12},
+    )
     state = {**copy.deepcopy(ROTORPY_STATE), "rotor_speeds": hover.copy()}
     rng = np.random.default_rng(2)
     size = env.action_space.shape[0]
     for _ in range(100):
         a = np.clip(0.2 * rng.normal(size=size) + (0.1 if mode == "cmd_motor_speeds" else 0.0), -1, 1)
         a = a.astype(np.float32)
-        np.testing.assert_allclose(env.rescale_action(a), np.concatenate(list(control(env, a.astype(float)).values()),
-                                                                         axis=None), rtol=1e-12)
+        np.testing.assert_allclose(
+            env.rescale_action(a), np.concatenate(list(control(env, a.astype(float)).values()), axis=None), rtol=1e-12
+        )
         observation, *_ = env.step(a)
         state = truth.step(state, control(env, a.astype(float)), env.t_step)
     env.close()
@@ -152,8 +173,9 @@ def test_the_vehicle_flies_as_rotorpys_multirotor_under_the_same_scaled_actions(
 
 def test_the_native_fmus_give_the_same_episodes():
     """fmus='native': the C twins of the four FMUs, the same rollouts (float32 observations) and resets."""
-    python, native = (QuadrotorEnv(control_mode="cmd_ctbr", max_time=1.0, fmus=kind)
-                      for kind in ("pythonfmu", "native"))
+    python, native = (
+        QuadrotorEnv(control_mode="cmd_ctbr", max_time=1.0, fmus=kind) for kind in ("pythonfmu", "native")
+    )
     assert "native" in str(native._system.component("vehicle").fmu)
     first, rewards = rollout(python, seed=8, steps=150)
     second, rewards_native = rollout(native, seed=8, steps=150)

@@ -25,8 +25,13 @@ def run_libcosim(ssp, observed, steps):
     Returns ``{"component.name": (step numbers, times, values)}`` as arrays.
     """
     keys = [f"{component}.{name}" for component, names in observed.items() for name in names]
-    done = subprocess.run([sys.executable, "-m", "support.libcosim_run", str(ssp), str(steps), *keys],
-                          cwd=HERE, capture_output=True, text=True, timeout=300)
+    done = subprocess.run(
+        [sys.executable, "-m", "support.libcosim_run", str(ssp), str(steps), *keys],
+        cwd=HERE,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert done.returncode == 0, done.stderr
     series = json.loads(done.stdout)
     return {key: tuple(np.array(part) for part in series[key]) for key in keys}

@@ -9,14 +9,25 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from rotorfmu import vehicles
-from rotorfmu.linear import allocation_matrix, linearize, trim
-from rotorfmu.linear import analysis
+from rotorfmu.linear import allocation_matrix, analysis, linearize, trim
 
 G = 9.81
 MG = 0.03 * G
 # Bryson limits of the hover design (rotorfmu/linear/README.md)
-STATE_LIMITS = {"x": 0.1, "y": 0.1, "z": 0.1, "vx": 0.5, "vy": 0.5, "vz": 0.5,
-                "roll": 0.2, "pitch": 0.2, "yaw": 0.2, "wx": 2.0, "wy": 2.0, "wz": 2.0}
+STATE_LIMITS = {
+    "x": 0.1,
+    "y": 0.1,
+    "z": 0.1,
+    "vx": 0.5,
+    "vy": 0.5,
+    "vz": 0.5,
+    "roll": 0.2,
+    "pitch": 0.2,
+    "yaw": 0.2,
+    "wx": 2.0,
+    "wy": 2.0,
+    "wz": 2.0,
+}
 INPUT_LIMITS = {"thrust": 0.3 * MG, "Mx": 2e-4, "My": 2e-4, "Mz": 2e-5}
 
 
@@ -40,8 +51,13 @@ def test_hover_modes_carry_physical_labels(hover):
     found = analysis.modes(linearize("crazyflie", hover))
     by_label = {m.label: m for m in found}
     assert set(by_label) == {
-        "x, y, z, roll, pitch, yaw (position, attitude)", "vz (velocity)", "vx, vy (velocity)",
-        "wx, wy (body rate)", "wz (body rate)", "rotor_speed1..4 (motor lag)"}
+        "x, y, z, roll, pitch, yaw (position, attitude)",
+        "vz (velocity)",
+        "vx, vy (velocity)",
+        "wx, wy (body rate)",
+        "wz (body rate)",
+        "rotor_speed1..4 (motor lag)",
+    }
     assert by_label["x, y, z, roll, pitch, yaw (position, attitude)"].multiplicity == 6
     assert by_label["x, y, z, roll, pitch, yaw (position, attitude)"].kind == "integrator"
     motors = by_label["rotor_speed1..4 (motor lag)"]
@@ -69,7 +85,7 @@ def test_discrete_modes_are_shown_in_the_s_plane(plant):
 def test_staircase_finds_full_controllability_where_the_kalman_rank_fails(hover):
     full = analysis.controllability(linearize("crazyflie", hover))
     assert (full.rank, full.n) == (16, 16) and full.full and full.pbh_margin > 1e-8
-    assert full.kalman_rank < 16          # the pitfall: numpy's rank of [B AB ...] is meaningless
+    assert full.kalman_rank < 16  # the pitfall: numpy's rank of [B AB ...] is meaningless
     rigid = analysis.controllability(linearize("crazyflie", hover, motors=False))
     assert (rigid.rank, rigid.n) == (12, 12)
 
@@ -79,7 +95,7 @@ def test_position_alone_cannot_see_yaw(hover):
     qp = vehicles.get("crazyflie")
     test = analysis.observability(linearize("crazyflie", hover, outputs=["x", "y", "z"]))
     assert test.rank == 13
-    radii_squared = np.sum(np.array(list(qp["rotor_pos"].values())) ** 2)   # sum |r_i|^2 = 4 d^2
+    radii_squared = np.sum(np.array(list(qp["rotor_pos"].values())) ** 2)  # sum |r_i|^2 = 4 d^2
     wz_pole = -hover.rotor_speeds[0] * qp["k_d"] * radii_squared / qp["Izz"]
     expected = sorted([0.0, wz_pole, -1 / qp["tau_m"]])
     np.testing.assert_allclose(sorted(np.real(test.uncontrollable)), expected, rtol=1e-9, atol=1e-12)
@@ -92,7 +108,7 @@ def test_lqr_is_stable_and_keeps_lqr_guarantees_at_the_pitch_moment(plant, desig
     m = analysis.margins(loop)
     # LQR with diagonal R: phase margin >= 60 deg, gain may halve or grow without bound
     assert m.phase_margin >= 60.0 and m.lower_gain <= 0.5 and m.upper_gain == math.inf
-    assert m.stability_margin >= 1 - 1e-6    # Kalman's |1 + L| >= 1
+    assert m.stability_margin >= 1 - 1e-6  # Kalman's |1 + L| >= 1
     # control.md section 2: PM 62.2 deg at 18.6 rad/s; gain may drop to 0.264 (at 5.96 rad/s)
     assert m.phase_margin == pytest.approx(62.2, abs=0.1)
     assert m.gain_crossover == pytest.approx(18.6, abs=0.05)
@@ -145,8 +161,7 @@ def test_pole_placement_puts_the_poles_there(hover):
 
 
 def test_bryson_weights():
-    Q = analysis.bryson_weights(["a", "b", "rotor_speed1", "rotor_speed2"],
-                                {"a": 0.5, "rotor_speed*": 10.0})
+    Q = analysis.bryson_weights(["a", "b", "rotor_speed1", "rotor_speed2"], {"a": 0.5, "rotor_speed*": 10.0})
     np.testing.assert_allclose(np.diag(Q), [4.0, 0.0, 0.01, 0.01])
     with pytest.raises(ValueError, match="no signal"):
         analysis.bryson_weights(["a"], {"c": 1.0})
@@ -155,8 +170,9 @@ def test_bryson_weights():
 def test_discretisation_keeps_names_and_maps_eigenvalues(plant):
     sysd = analysis.discretize(plant, 0.01)
     assert sysd.dt == 0.01 and sysd.state_labels == plant.state_labels
-    np.testing.assert_allclose(np.sort(np.abs(np.linalg.eigvals(sysd.A))),
-                               np.sort(np.exp(np.linalg.eigvals(plant.A).real * 0.01)), rtol=1e-9)
+    np.testing.assert_allclose(
+        np.sort(np.abs(np.linalg.eigvals(sysd.A))), np.sort(np.exp(np.linalg.eigvals(plant.A).real * 0.01)), rtol=1e-9
+    )
 
 
 def test_linear_prediction_matches_rotorpys_nonlinear_simulation(hover, plant, design):
@@ -166,8 +182,9 @@ def test_linear_prediction_matches_rotorpys_nonlinear_simulation(hover, plant, d
     qp = vehicles.get("crazyflie")
     dt, steps = 0.01, 200
     to_speeds = np.linalg.pinv(allocation_matrix("crazyflie", hover))
-    vehicle = Multirotor(qp, initial_state=hover.rotorpy_state(),
-                         integrator_kwargs={"method": "RK45", "rtol": 1e-10, "atol": 1e-12})
+    vehicle = Multirotor(
+        qp, initial_state=hover.rotorpy_state(), integrator_kwargs={"method": "RK45", "rtol": 1e-10, "atol": 1e-12}
+    )
     state = hover.rotorpy_state()
     state["x"] = state["x"] + np.array([0.1, 0.0, 0.0])
     s0 = hover.state()
@@ -187,6 +204,6 @@ def test_linear_prediction_matches_rotorpys_nonlinear_simulation(hover, plant, d
         command = hover.rotor_speeds + to_speeds @ (-design.K @ deviation)
         state = vehicle.step(state, {"cmd_motor_speeds": command}, dt)
         linear = Acl @ linear
-    assert abs(minimal(state)[0]) < 0.01            # back near hover after 2 s
-    assert worst_x < 1e-4                           # of a 0.1 m offset (control.md: 2.9e-5 m)
+    assert abs(minimal(state)[0]) < 0.01  # back near hover after 2 s
+    assert worst_x < 1e-4  # of a 0.1 m offset (control.md: 2.9e-5 m)
     assert math.degrees(worst_pitch) < 0.02

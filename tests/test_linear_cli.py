@@ -64,7 +64,7 @@ def test_json_carries_the_matrices_and_integrators_are_zero(capsys):
     assert (len(C), len(C[0])) == (16, 16) and (len(D), len(D[0])) == (16, 4)
     assert data["states"][:3] == ["x", "y", "z"] and data["outputs"] == data["states"]
     assert data["inputs"] == [f"cmd_rotor_speed{i}" for i in range(1, 5)]
-    assert A[3][7] == pytest.approx(9.81, abs=1e-3)          # d vx'/d pitch = g
+    assert A[3][7] == pytest.approx(9.81, abs=1e-3)  # d vx'/d pitch = g
     integrator = data["modes"][0]
     assert integrator["kind"] == "integrator" and integrator["eigenvalue"] == [0.0, 0.0]
     assert integrator["damping"] is None and integrator["multiplicity"] == 6
@@ -94,9 +94,10 @@ def test_a_closed_pipe_ends_quietly():
     import subprocess
     import sys
 
-    process = subprocess.Popen([sys.executable, "-m", "rotorfmu", "linearize", "--json"],
-                               stdout=subprocess.PIPE, stderr=subprocess.PIPE)
-    process.stdout.close()          # the reader has gone before the first byte
+    process = subprocess.Popen(
+        [sys.executable, "-m", "rotorfmu", "linearize", "--json"], stdout=subprocess.PIPE, stderr=subprocess.PIPE
+    )
+    process.stdout.close()  # the reader has gone before the first byte
     err = process.stderr.read().decode()
     assert process.wait() == 0 and "Traceback" not in err and err == ""
 
@@ -117,7 +118,7 @@ def test_solver_chatter_is_captured_and_shown_only_with_verbose(monkeypatch, cap
     _run(["linearize", "--json"])
     out, err = capfd.readouterr()
     assert "EXIT" not in out and "EXIT" not in err
-    json.loads(out)                                  # stdout is still exactly the JSON
+    json.loads(out)  # stdout is still exactly the JSON
     _run(["linearize", "--json", "--verbose"])
     out, err = capfd.readouterr()
     assert "EXIT" not in out and "casadi:\nEXIT: Optimal Solution Found." in err

@@ -11,8 +11,20 @@ from rotorfmu.linear import analysis, linearize, trim
 from rotorfmu.linear.controller import LinearStateFeedback, minimal_state
 
 MG = 0.03 * 9.81
-STATE_LIMITS = {"x": 0.1, "y": 0.1, "z": 0.1, "vx": 0.5, "vy": 0.5, "vz": 0.5,
-                "roll": 0.2, "pitch": 0.2, "yaw": 0.2, "wx": 2.0, "wy": 2.0, "wz": 2.0}
+STATE_LIMITS = {
+    "x": 0.1,
+    "y": 0.1,
+    "z": 0.1,
+    "vx": 0.5,
+    "vy": 0.5,
+    "vz": 0.5,
+    "roll": 0.2,
+    "pitch": 0.2,
+    "yaw": 0.2,
+    "wx": 2.0,
+    "wy": 2.0,
+    "wz": 2.0,
+}
 INPUT_LIMITS = {"thrust": 0.3 * MG, "Mx": 2e-4, "My": 2e-4, "Mz": 2e-5}
 
 
@@ -49,8 +61,9 @@ def test_lqr_brings_rotorpys_crazyflie_back_from_half_a_metre_as_predicted():
     dt = 0.01
     plant_d = analysis.discretize(plant, dt)
     Acl = np.asarray(plant_d.A) - np.asarray(plant_d.B) @ design.K
-    vehicle = Multirotor(qp, initial_state=op.rotorpy_state(),
-                         integrator_kwargs={"method": "RK45", "rtol": 1e-9, "atol": 1e-11})
+    vehicle = Multirotor(
+        qp, initial_state=op.rotorpy_state(), integrator_kwargs={"method": "RK45", "rtol": 1e-9, "atol": 1e-11}
+    )
     state = op.rotorpy_state()
     state["x"] = np.array([0.5, 0.0, 0.0])
     linear = law.deviation(state)
@@ -61,5 +74,5 @@ def test_lqr_brings_rotorpys_crazyflie_back_from_half_a_metre_as_predicted():
         state = vehicle.step(state, {"cmd_motor_speeds": law.command(state)}, dt)
         linear = Acl @ linear
     assert worst[0] < 0.02 * 0.5 and worst[1] < 1e-9
-    assert 0.01 * 0.5 < worst[2] < 0.03 * 0.5     # the altitude sag the linear model cannot show
+    assert 0.01 * 0.5 < worst[2] < 0.03 * 0.5  # the altitude sag the linear model cannot show
     assert np.linalg.norm(state["x"]) < 0.01 and np.linalg.norm(state["v"]) < 0.02

@@ -5,8 +5,17 @@ import importlib
 
 import pytest
 
-MODULES = ["trim", "linearize", "analysis", "se3_closed_loop", "controller", "estimation", "integral", "sweep",
-           "transfer"]
+MODULES = [
+    "trim",
+    "linearize",
+    "analysis",
+    "se3_closed_loop",
+    "controller",
+    "estimation",
+    "integral",
+    "sweep",
+    "transfer",
+]
 
 
 @pytest.mark.parametrize("name", MODULES)

@@ -9,8 +9,20 @@ from rotorfmu.linear import analysis, linearize, trim
 from rotorfmu.linear.analysis import DesignError, kalman, lqg, lqi, lqr, place
 
 MG = 0.03 * 9.81
-STATE_LIMITS = {"x": 0.1, "y": 0.1, "z": 0.1, "vx": 0.5, "vy": 0.5, "vz": 0.5,
-                "roll": 0.2, "pitch": 0.2, "yaw": 0.2, "wx": 2.0, "wy": 2.0, "wz": 2.0}
+STATE_LIMITS = {
+    "x": 0.1,
+    "y": 0.1,
+    "z": 0.1,
+    "vx": 0.5,
+    "vy": 0.5,
+    "vz": 0.5,
+    "roll": 0.2,
+    "pitch": 0.2,
+    "yaw": 0.2,
+    "wx": 2.0,
+    "wy": 2.0,
+    "wz": 2.0,
+}
 INPUT_LIMITS = {"thrust": 0.3 * MG, "Mx": 2e-4, "My": 2e-4, "Mz": 2e-5}
 POSE = ["x", "y", "z", "roll", "pitch", "yaw"]
 NOISE = {"wind_x": 1.0, "wind_y": 1.0, "wind_z": 1.0, "wx": 1.0, "wy": 1.0, "wz": 1.0}
@@ -45,7 +57,7 @@ def test_pose_filter_solves_the_riccati_equation_and_is_stable(plant):
 
 def test_wind_enters_through_its_own_column(plant):
     f = kalman(plant, POSE, NOISE, {y: 1e-4 for y in POSE})
-    np.testing.assert_allclose(f.G[:, 0], np.asarray(plant.B)[:, 4])      # wind_x's column is B_w's
+    np.testing.assert_allclose(f.G[:, 0], np.asarray(plant.B)[:, 4])  # wind_x's column is B_w's
     assert f.G[9, 3] == 1.0 and f.W[0, 0] == 1.0
 
 
@@ -76,8 +88,12 @@ def test_lqg_loses_margin_against_lqr_and_margins_agree_with_eigenvalues(plant):
     assert full.phase_margin > 60 and output.phase_margin < full.phase_margin - 20
     # independent check: scale the broken loop by k and look at the closed-loop eigenvalues
     A, B, C = (np.asarray(m) for m in (loop.A, loop.B, loop.C))
-    for k, stable in ((0.98 * output.upper_gain, True), (1.02 * output.upper_gain, False),
-                      (1.02 * output.lower_gain, True), (0.98 * output.lower_gain, False)):
+    for k, stable in (
+        (0.98 * output.upper_gain, True),
+        (1.02 * output.upper_gain, False),
+        (1.02 * output.lower_gain, True),
+        (0.98 * output.lower_gain, False),
+    ):
         assert (np.linalg.eigvals(A - k * B @ C).real.max() < 0) == stable
 
 
@@ -101,7 +117,7 @@ def test_lqi_removes_the_steady_wind_offset(plant):
     assert abs(steady[outputs.index("x"), inputs.index("wind_x")]) < 1e-9
     plain = lqr(plant, STATE_LIMITS, INPUT_LIMITS).closed_loop
     offset = np.squeeze(plain.dcgain())[list(plain.output_labels).index("x"), list(plain.input_labels).index("wind_x")]
-    assert offset == pytest.approx(0.0388, abs=5e-4)     # without integrals: 3.9 cm per m/s (RotorPy: 3.88 cm)
+    assert offset == pytest.approx(0.0388, abs=5e-4)  # without integrals: 3.9 cm per m/s (RotorPy: 3.88 cm)
     assert design.controller.state_labels == ["int_x", "int_y", "int_z", "int_yaw"]
 
 
@@ -129,8 +145,11 @@ def test_lqr_refuses_what_the_weights_do_not_see(plant):
 def test_lqr_refuses_an_unreachable_mode():
     plant = linearize("crazyflie", trim("crazyflie"), motors=False, inputs="wrench")
     only_thrust = analysis.subsystem(plant, inputs=["thrust"])
-    with pytest.raises(DesignError, match=r"not stabilisable: the inputs cannot move the integrator \(s = 0\) in "
-                                          r"x, y, roll, pitch, yaw"):
+    with pytest.raises(
+        DesignError,
+        match=r"not stabilisable: the inputs cannot move the integrator \(s = 0\) in "
+        r"x, y, roll, pitch, yaw",
+    ):
         lqr(only_thrust, STATE_LIMITS, {"thrust": 0.1})
 
 
@@ -146,7 +165,7 @@ def test_place_refuses_unstable_poles_and_unreachable_modes():
 def test_clean_transfer_function_matches_the_full_model():
     plant = linearize("hummingbird", trim("hummingbird", velocity=(5, 0, 0)), inputs="wrench")
     G = analysis.transfer_function(plant, "My", "x")
-    assert len(G.poles()) == 6 and len(G.zeros()) == 1          # 16 states, 6 of them in this channel
+    assert len(G.poles()) == 6 and len(G.zeros()) == 1  # 16 states, 6 of them in this channel
     assert np.all(np.abs(G.zeros()) < 10) and np.sum(G.poles() == 0) == 2
     w = np.logspace(-1, 2, 13)
     np.testing.assert_allclose(np.squeeze(G(1j * w)), np.squeeze(plant["x", "My"](1j * w)), rtol=1e-7)

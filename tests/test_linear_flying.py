@@ -9,8 +9,20 @@ from rotorfmu.linear import LinearStateFeedback, linearize, trim
 from rotorfmu.linear.analysis import kalman, lqg, lqi, lqr
 
 MG = 0.03 * 9.81
-STATE_LIMITS = {"x": 0.1, "y": 0.1, "z": 0.1, "vx": 0.5, "vy": 0.5, "vz": 0.5,
-                "roll": 0.2, "pitch": 0.2, "yaw": 0.2, "wx": 2.0, "wy": 2.0, "wz": 2.0}
+STATE_LIMITS = {
+    "x": 0.1,
+    "y": 0.1,
+    "z": 0.1,
+    "vx": 0.5,
+    "vy": 0.5,
+    "vz": 0.5,
+    "roll": 0.2,
+    "pitch": 0.2,
+    "yaw": 0.2,
+    "wx": 2.0,
+    "wy": 2.0,
+    "wz": 2.0,
+}
 INPUT_LIMITS = {"thrust": 0.3 * MG, "Mx": 2e-4, "My": 2e-4, "Mz": 2e-5}
 INTEGRALS = {"x": 0.05, "y": 0.05, "z": 0.05, "yaw": 0.1}
 POSE = ["x", "y", "z", "roll", "pitch", "yaw"]
@@ -30,14 +42,22 @@ def hover():
 def _designs(plant):
     state_feedback = lqr(plant, STATE_LIMITS, INPUT_LIMITS)
     noise = {"wind_x": 1.0, "wind_y": 1.0, "wind_z": 1.0, "wx": 1.0, "wy": 1.0, "wz": 1.0}
-    return {"lqr": state_feedback, "lqi": lqi(plant, STATE_LIMITS, INPUT_LIMITS, INTEGRALS),
-            "lqg": lqg(plant, state_feedback, kalman(plant, POSE, noise, {y: 1e-4 for y in POSE}))}
+    return {
+        "lqr": state_feedback,
+        "lqi": lqi(plant, STATE_LIMITS, INPUT_LIMITS, INTEGRALS),
+        "lqg": lqg(plant, state_feedback, kalman(plant, POSE, noise, {y: 1e-4 for y in POSE})),
+    }
 
 
 def _random_state(rng, op):
     q = np.array([0.0, 0.0, 0.0, 1.0]) + rng.normal(size=4) * 0.05
-    return {"x": op.x + rng.normal(size=3) * 0.1, "v": op.v + rng.normal(size=3) * 0.1, "q": q / np.linalg.norm(q),
-            "w": rng.normal(size=3) * 0.2, "rotor_speeds": op.rotor_speeds + rng.normal(size=4) * 10}
+    return {
+        "x": op.x + rng.normal(size=3) * 0.1,
+        "v": op.v + rng.normal(size=3) * 0.1,
+        "q": q / np.linalg.norm(q),
+        "w": rng.normal(size=3) * 0.2,
+        "rotor_speeds": op.rotor_speeds + rng.normal(size=4) * 10,
+    }
 
 
 def _unclipped(law, state, t):
@@ -59,10 +79,11 @@ def test_fmu_runs_the_same_law_as_python(kind, hover, instance, rng):
         inst.step(0.01)
     if kind != "lqr":
         assert np.any(np.abs(law.xc) > 0)
-        Ad, Bd = law.transition(0.01)                       # the state after the last step
+        Ad, Bd = law.transition(0.01)  # the state after the last step
         expected = Ad @ law.xc + Bd @ law.deviation(state, 0.19)
-        np.testing.assert_allclose(inst.get("controller_state", law.num_controller_states), expected,
-                                   rtol=1e-9, atol=1e-12)
+        np.testing.assert_allclose(
+            inst.get("controller_state", law.num_controller_states), expected, rtol=1e-9, atol=1e-12
+        )
 
 
 def _flat(values):
@@ -93,7 +114,7 @@ def test_forward_flight_reference_moves_with_the_trim(instance):
     inst = instance("LinearController", **_flat(law.fmu_parameters())).init()
     state = op.rotorpy_state()
     for k in range(5):
-        state["x"] = op.x + op.v * 0.01 * k              # on the moving reference: the trim command
+        state["x"] = op.x + op.v * 0.01 * k  # on the moving reference: the trim command
         inst.set(**{key: state[key] for key in ("x", "v", "q", "w", "rotor_speeds")})
         np.testing.assert_allclose(inst.get("cmd_motor_speeds", 4), op.rotor_speeds, rtol=1e-12)
         np.testing.assert_allclose(law.command(state, 0.01 * k), op.rotor_speeds, rtol=1e-12)
@@ -105,7 +126,7 @@ def test_a_gain_and_its_design_fly_the_same(hover):
     op, plant = hover
     design = lqr(plant, STATE_LIMITS, INPUT_LIMITS)
     by_design = LinearStateFeedback("crazyflie", op, design)
-    by_gain = LinearStateFeedback("crazyflie", op, design.K[:4])      # the wrench rows
+    by_gain = LinearStateFeedback("crazyflie", op, design.K[:4])  # the wrench rows
     np.testing.assert_allclose(by_design.K_rotor, by_gain.K_rotor, rtol=1e-12)
 
 
@@ -121,20 +142,26 @@ def test_lqi_holds_hover_in_a_crosswind_on_rotorpys_own_plant(hover):
         state["wind"] = np.array([0.0, 1.0, 0.0])
         control = law.update(0.01 * k, state)
         if k == 100:
-            assert state["x"][1] > 0.005                   # blown off first
+            assert state["x"][1] > 0.005  # blown off first
         state = vehicle.step(state, control, 0.01)
     assert np.linalg.norm(state["x"] - op.x) < 1e-4
 
 
 # --- in Environment and as an SSP system --------------------------------------------------
 
+
 def _environment(op, law, wind=(0.0, 0.0, 0.0), vehicle="crazyflie"):
     from rotorfmu import Environment, Multirotor
     from rotorfmu.trajectories import HoverTraj
     from rotorfmu.wind import ConstantWind
 
-    return Environment(vehicle=Multirotor(vehicles.get(vehicle), initial_state=op.rotorpy_state()), controller=law,
-                       trajectory=HoverTraj(x0=op.x), wind_profile=ConstantWind(*wind), sim_rate=100)
+    return Environment(
+        vehicle=Multirotor(vehicles.get(vehicle), initial_state=op.rotorpy_state()),
+        controller=law,
+        trajectory=HoverTraj(x0=op.x),
+        wind_profile=ConstantWind(*wind),
+        sim_rate=100,
+    )
 
 
 def test_lqi_flown_by_environment_holds_its_hover_point_in_a_crosswind(hover):
@@ -144,11 +171,12 @@ def test_lqi_flown_by_environment_holds_its_hover_point_in_a_crosswind(hover):
     law = LinearStateFeedback("crazyflie", op, _designs(plant)["lqi"])
     results = _environment(op, law, wind=(0.0, 1.0, 0.0)).run(t_final=10)
     x = results["state"]["x"]
-    assert x[100, 1] > 0.005                       # the wind blew it off first
+    assert x[100, 1] > 0.005  # the wind blew it off first
     assert np.linalg.norm(x[-1] - op.x) < 1e-3
-    assert np.isnan(results["control"]["cmd_thrust"]).all()   # a state feedback has no thrust command
-    plain = _environment(op, LinearStateFeedback("crazyflie", op, _designs(plant)["lqr"]),
-                         wind=(0.0, 1.0, 0.0)).run(t_final=3)
+    assert np.isnan(results["control"]["cmd_thrust"]).all()  # a state feedback has no thrust command
+    plain = _environment(op, LinearStateFeedback("crazyflie", op, _designs(plant)["lqr"]), wind=(0.0, 1.0, 0.0)).run(
+        t_final=3
+    )
     assert plain["state"]["x"][-1, 1] == pytest.approx(0.0388, abs=5e-4)
 
 
@@ -158,7 +186,7 @@ def test_forward_flight_design_flies_along_with_its_trim():
     law = LinearStateFeedback("crazyflie", op, lqr(plant, STATE_LIMITS, INPUT_LIMITS))
     results = _environment(op, law).run(t_final=3)
     t, x = results["time"], results["state"]["x"]
-    np.testing.assert_allclose(x[:, 0], op.x[0] + 2.0 * t, atol=1e-6)      # not pulled back to x_op
+    np.testing.assert_allclose(x[:, 0], op.x[0] + 2.0 * t, atol=1e-6)  # not pulled back to x_op
     assert np.abs(x[:, 1:]).max() < 1e-6
 
 
@@ -194,10 +222,14 @@ def test_lqg_flown_by_environment_returns_from_an_offset_like_its_sampled_linear
     law = LinearStateFeedback("crazyflie", op, _designs(plant)["lqg"])
     start = op.rotorpy_state()
     start["x"] = op.x + np.array([0.05, 0.0, 0.0])
-    env = Environment(vehicle=Multirotor(vehicles.get("crazyflie"), initial_state=start), controller=law,
-                      trajectory=HoverTraj(), sim_rate=100)
+    env = Environment(
+        vehicle=Multirotor(vehicles.get("crazyflie"), initial_state=start),
+        controller=law,
+        trajectory=HoverTraj(),
+        sim_rate=100,
+    )
     x = env.run(t_final=3)["state"]["x"][:301, 0]
-    rotor_plant = discretize(linearize("crazyflie", op), 0.01)        # commanded rotor speeds in
+    rotor_plant = discretize(linearize("crazyflie", op), 0.01)  # commanded rotor speeds in
     A, B = np.asarray(rotor_plant.A), np.asarray(rotor_plant.B)
     Ad, Bd = law.transition(0.01)
     s, xc, linear = np.zeros(16), np.zeros(16), []

@@ -16,8 +16,9 @@ from scipy.spatial.transform import Rotation
 from rotorfmu.linear import jacobians, trim
 
 QUADROTOR = Path(__file__).resolve().parents[1] / "ssp" / "quadrotor_plant.ssd"
-OUTPUTS = ([f"vehicle.{v}[{i}]" for v, n in (("x", 3), ("v", 3), ("q", 4), ("w", 3)) for i in range(1, n + 1)]
-           + [f"motors.rotor_speeds[{i}]" for i in range(1, 5)])
+OUTPUTS = [f"vehicle.{v}[{i}]" for v, n in (("x", 3), ("v", 3), ("q", 4), ("w", 3)) for i in range(1, n + 1)] + [
+    f"motors.rotor_speeds[{i}]" for i in range(1, 5)
+]
 
 
 @pytest.fixture(scope="module")
@@ -62,8 +63,11 @@ def _central(f, z, steps):
     return np.array(columns).T
 
 
-@pytest.mark.parametrize("velocity, wind, yaw", [((0, 0, 0), (0, 0, 0), 0.0), ((3, 1, 0), (0.5, -0.5, 0), 0.3)],
-                         ids=["hover", "forward flight in wind"])
+@pytest.mark.parametrize(
+    "velocity, wind, yaw",
+    [((0, 0, 0), (0, 0, 0), 0.0), ((3, 1, 0), (0.5, -0.5, 0), 0.3)],
+    ids=["hover", "forward flight in wind"],
+)
 def test_linearisation_matches_central_differences_of_the_cosimulation(plant, velocity, wind, yaw):
     op = trim("crazyflie", velocity=velocity, wind=wind, yaw=yaw)
     s0, u0, w0 = op.state(), op.rotor_speeds.copy(), op.wind.copy()
@@ -72,9 +76,9 @@ def test_linearisation_matches_central_differences_of_the_cosimulation(plant, ve
     n = len(s0)
     # zero-order hold of (A, [B, B_w]) over one step
     M = np.zeros((n + 7, n + 7))
-    M[:n, :n], M[:n, n:n + 4], M[:n, n + 4:] = J.A * h, J.B * h, J.B_w * h
+    M[:n, :n], M[:n, n : n + 4], M[:n, n + 4 :] = J.A * h, J.B * h, J.B_w * h
     E = scipy.linalg.expm(M)
-    Ad, Bd, Wd = E[:n, :n], E[:n, n:n + 4], E[:n, n + 4:]
+    Ad, Bd, Wd = E[:n, :n], E[:n, n : n + 4], E[:n, n + 4 :]
 
     A_fd = _central(lambda s: _one_step(plant, s, u0, w0), s0, [1e-4] * 12 + [1e-2] * 4)
     B_fd = _central(lambda u: _one_step(plant, s0, u, w0), u0, [1e-2] * 4)

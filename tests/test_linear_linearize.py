@@ -21,13 +21,16 @@ def test_crazyflie_hover_eigenvalues_match_the_analytic_values():
     d = float(np.linalg.norm(qp["rotor_pos"]["r1"]))
     op = trim("crazyflie")
     omega0 = math.sqrt(m * G / (4 * qp["k_eta"]))
-    analytic = np.sort(np.array(
-        [-4 * kd * omega0 / m] * 2                      # vx, vy
-        + [-4 * kz * omega0 / m]                        # vz
-        + [-2 * omega0 * kz * d ** 2 / qp["Ixx"]] * 2   # wx, wy (Ixx = Iyy)
-        + [-4 * omega0 * kd * d ** 2 / qp["Izz"]]       # wz
-        + [-1 / tau] * 4                                # motors
-        + [0.0] * 6))                                   # x, y, z, roll, pitch, yaw
+    analytic = np.sort(
+        np.array(
+            [-4 * kd * omega0 / m] * 2  # vx, vy
+            + [-4 * kz * omega0 / m]  # vz
+            + [-2 * omega0 * kz * d**2 / qp["Ixx"]] * 2  # wx, wy (Ixx = Iyy)
+            + [-4 * omega0 * kd * d**2 / qp["Izz"]]  # wz
+            + [-1 / tau] * 4  # motors
+            + [0.0] * 6
+        )
+    )  # x, y, z, roll, pitch, yaw
     numeric = np.linalg.eigvals(linearize("crazyflie", op).A)
     assert np.max(np.abs(numeric.imag)) < 1e-9
     numeric = np.sort(numeric.real)
@@ -63,7 +66,10 @@ def test_wrench_inputs_at_hover_are_one_over_mass_and_inertia():
     B_expected = np.zeros_like(B)
     B_expected[idx["vz"], 0] = 1 / qp["mass"]
     B_expected[idx["wx"], 1], B_expected[idx["wy"], 2], B_expected[idx["wz"], 3] = (
-        1 / qp["Ixx"], 1 / qp["Iyy"], 1 / qp["Izz"])
+        1 / qp["Ixx"],
+        1 / qp["Iyy"],
+        1 / qp["Izz"],
+    )
     np.testing.assert_allclose(B, B_expected, atol=1e-9 * np.abs(B).max())
 
 
@@ -73,8 +79,9 @@ def test_hover_allocation_is_2_k_eta_omega0_times_f_to_TM():
     qp = vehicles.get("hummingbird")
     op = trim("hummingbird")
     p = list(qp["rotor_pos"].values())
-    expected = 2 * qp["k_eta"] * op.rotor_speeds[0] * np.array(
-        f_to_TM(p, qp["rotor_directions"], qp["k_eta"], qp["k_m"]))
+    expected = (
+        2 * qp["k_eta"] * op.rotor_speeds[0] * np.array(f_to_TM(p, qp["rotor_directions"], qp["k_eta"], qp["k_m"]))
+    )
     np.testing.assert_allclose(allocation_matrix("hummingbird", op), expected, rtol=1e-12, atol=1e-18)
 
 
@@ -92,6 +99,7 @@ def test_wind_enters_as_minus_the_velocity_columns():
 
 # ---------------------------------------------------------------- rotorpy oracle
 
+
 def _rotorpy_minimal_derivative(vehicle, s, u, wind, motors):
     """RotorPy's _s_dot_fn in the minimal coordinates [x, v, roll, pitch, yaw, w, (rotor speeds)].
 
@@ -106,9 +114,11 @@ def _rotorpy_minimal_derivative(vehicle, s, u, wind, motors):
     s_dot = vehicle._s_dot_fn(0.0, s_rotorpy, u if motors else speeds)
     roll, pitch = euler[0], euler[1]
     p, qr, r = w
-    euler_dot = [p + (qr * math.sin(roll) + r * math.cos(roll)) * math.tan(pitch),
-                 qr * math.cos(roll) - r * math.sin(roll),
-                 (qr * math.sin(roll) + r * math.cos(roll)) / math.cos(pitch)]
+    euler_dot = [
+        p + (qr * math.sin(roll) + r * math.cos(roll)) * math.tan(pitch),
+        qr * math.cos(roll) - r * math.sin(roll),
+        (qr * math.sin(roll) + r * math.cos(roll)) / math.cos(pitch),
+    ]
     parts = [s_dot[0:3], s_dot[3:6], euler_dot, s_dot[10:13]] + ([s_dot[16:]] if motors else [])
     return np.concatenate(parts)
 
@@ -128,16 +138,24 @@ def _generic_point(rng):
     """Not a trim: tilted, yawed, rotating, unequal rotor speeds, in wind."""
     euler = np.array([0.2, -0.3, 1.0])
     return OperatingPoint(
-        x=np.array([1.0, -2.0, 3.0]), v=np.array([2.0, -1.0, 0.5]),
-        q=Rotation.from_euler("ZYX", euler[::-1]).as_quat(), w=np.array([0.5, -0.3, 0.8]),
-        rotor_speeds=np.array([450.0, 480.0, 500.0, 430.0]), wind=np.array([1.0, 0.5, -0.2]),
-        euler=euler, vehicle="hummingbird", method="given")
+        x=np.array([1.0, -2.0, 3.0]),
+        v=np.array([2.0, -1.0, 0.5]),
+        q=Rotation.from_euler("ZYX", euler[::-1]).as_quat(),
+        w=np.array([0.5, -0.3, 0.8]),
+        rotor_speeds=np.array([450.0, 480.0, 500.0, 430.0]),
+        wind=np.array([1.0, 0.5, -0.2]),
+        euler=euler,
+        vehicle="hummingbird",
+        method="given",
+    )
 
 
 POINTS = {
     "crazyflie hover": ("crazyflie", lambda: trim("crazyflie")),
     "hummingbird forward flight in wind": (
-        "hummingbird", lambda: trim("hummingbird", velocity=(5, 1, 0), wind=(1, -0.5, 0.2), yaw=0.3)),
+        "hummingbird",
+        lambda: trim("hummingbird", velocity=(5, 1, 0), wind=(1, -0.5, 0.2), yaw=0.3),
+    ),
     "hummingbird generic state": ("hummingbird", lambda: _generic_point(None)),
 }
 
@@ -171,9 +189,13 @@ def test_euler_kinematics_used_by_the_oracle_agree_with_rotorpys_quaternion_rate
     w = np.array([0.5, -0.3, 0.8])
     roll, pitch = euler[0], euler[1]
     p, qr, r = w
-    euler_dot = np.array([p + (qr * math.sin(roll) + r * math.cos(roll)) * math.tan(pitch),
-                          qr * math.cos(roll) - r * math.sin(roll),
-                          (qr * math.sin(roll) + r * math.cos(roll)) / math.cos(pitch)])
+    euler_dot = np.array(
+        [
+            p + (qr * math.sin(roll) + r * math.cos(roll)) * math.tan(pitch),
+            qr * math.cos(roll) - r * math.sin(roll),
+            (qr * math.sin(roll) + r * math.cos(roll)) / math.cos(pitch),
+        ]
+    )
 
     def quat(e):
         return Rotation.from_euler("ZYX", e[::-1]).as_quat()

@@ -8,8 +8,7 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from rotorfmu import vehicles
-from rotorfmu.linear import trim
-from rotorfmu.linear import analysis
+from rotorfmu.linear import analysis, trim
 from rotorfmu.linear.se3_closed_loop import se3_closed_loop, se3_gain
 
 
@@ -30,16 +29,16 @@ def test_se3_position_gains_are_rotorpys(hover):
 
 def test_se3_closed_loop_poles_match_control_md(hover):
     _, design = se3_closed_loop("crazyflie", hover)
-    expected = [-1.76 + 3.66j] * 2 + [-2.02, -2.34, -2.34, -5.75, -6.02 + 8.18j] \
-        + [-4.31 + 26.6j] * 2 + [-4.30 + 27.0j]
+    expected = [-1.76 + 3.66j] * 2 + [-2.02, -2.34, -2.34, -5.75, -6.02 + 8.18j] + [-4.31 + 26.6j] * 2 + [-4.30 + 27.0j]
     upper = sorted((p for p in design.poles if p.imag >= 0), key=lambda p: (p.real, p.imag))
     assert len(upper) == len(expected)
     for p in expected:
         assert min(abs(p - q) for q in upper) < 0.06
 
 
-@pytest.mark.parametrize("dt, pm, lower, upper", [
-    (None, 16.6, 0.121, math.inf), (0.01, 9.1, 0.124, 2.23), (0.002, 15.1, None, 11.1)])
+@pytest.mark.parametrize(
+    "dt, pm, lower, upper", [(None, 16.6, 0.121, math.inf), (0.01, 9.1, 0.124, 2.23), (0.002, 15.1, None, 11.1)]
+)
 def test_se3_attitude_margins_match_control_md_and_the_eigenvalue_sweep(hover, dt, pm, lower, upper):
     plant, design = se3_closed_loop("crazyflie", hover, dt=dt)
     m = analysis.margins(analysis.loop_at_input(plant, design.K, "My"))
@@ -71,10 +70,19 @@ def test_linear_se3_loop_predicts_rotorpys_nonlinear_flight(hover):
     plant, design = se3_closed_loop("crazyflie", hover, dt=dt)
     Acl = np.asarray(design.closed_loop.A)
     controller = SE3Control(qp)
-    vehicle = Multirotor(qp, initial_state=hover.rotorpy_state(),
-                         integrator_kwargs={"method": "RK45", "rtol": 1e-10, "atol": 1e-12})
-    flat = {"x": np.zeros(3), "x_dot": np.zeros(3), "x_ddot": np.zeros(3), "x_dddot": np.zeros(3),
-            "x_ddddot": np.zeros(3), "yaw": 0.0, "yaw_dot": 0.0, "yaw_ddot": 0.0}
+    vehicle = Multirotor(
+        qp, initial_state=hover.rotorpy_state(), integrator_kwargs={"method": "RK45", "rtol": 1e-10, "atol": 1e-12}
+    )
+    flat = {
+        "x": np.zeros(3),
+        "x_dot": np.zeros(3),
+        "x_ddot": np.zeros(3),
+        "x_dddot": np.zeros(3),
+        "x_ddddot": np.zeros(3),
+        "yaw": 0.0,
+        "yaw_dot": 0.0,
+        "yaw_ddot": 0.0,
+    }
     state = hover.rotorpy_state()
     state["x"] = np.array([0.1, 0.0, 0.0])
     s0 = hover.state()

@@ -14,7 +14,7 @@ def table():
 
 def test_ten_speeds_give_tracked_modes(table):
     assert sorted(table.speed.unique()) == pytest.approx(np.linspace(0.0, 12.0, 10))
-    assert len(table) >= 10 and table.groupby("speed").size().min() == 16     # all real here
+    assert len(table) >= 10 and table.groupby("speed").size().min() == 16  # all real here
     assert set(table.columns) >= {"speed", "track", "mode", "label", "real", "imag", "damping"}
 
 
@@ -53,7 +53,7 @@ def test_plot_has_a_legend(table, tmp_path):
 
 def test_direction_and_wind_set_the_trim():
     sideways = sweep("hummingbird", [4.0], direction=(0.0, 2.0, 0.0))
-    assert sideways.roll_deg.iloc[0] < -1.0 and abs(sideways.pitch_deg.iloc[0]) < 1e-6   # leaning into +y
+    assert sideways.roll_deg.iloc[0] < -1.0 and abs(sideways.pitch_deg.iloc[0]) < 1e-6  # leaning into +y
     headwind = sweep("hummingbird", [0.0], wind=(-4.0, 0.0, 0.0))
     forward = sweep("hummingbird", [4.0])
     np.testing.assert_allclose(np.sort(headwind.real), np.sort(forward.real), atol=1e-9)  # airspeed is what counts

@@ -18,8 +18,9 @@ G = 9.81
 def _balance_with_models(quad_params, op):
     """dv/dt and dw/dt at the trim from the models' float path (not casadi)."""
     p = MultirotorParams.from_quad_params(quad_params)
-    _, v_dot, _, w_dot = rigid_body_derivative(p, tuple(op.v), tuple(op.q), tuple(op.w),
-                                               tuple(op.rotor_speeds), tuple(op.wind))
+    _, v_dot, _, w_dot = rigid_body_derivative(
+        p, tuple(op.v), tuple(op.q), tuple(op.w), tuple(op.rotor_speeds), tuple(op.wind)
+    )
     return np.array(v_dot + w_dot)
 
 
@@ -101,12 +102,15 @@ def test_hover_in_an_equal_headwind_trims_like_forward_flight():
     np.testing.assert_array_equal(hovering.wind, [-5, 0, 0])
 
 
-@pytest.mark.parametrize("name, velocity, wind, yaw", [
-    ("hummingbird", (5, 0, 0), (0, 0, 0), 0.0),
-    ("hummingbird", (3, -2, 0.5), (1, -0.5, 0.2), 0.3),
-    ("crazyflie", (2, 1, -0.3), (0.5, 0.5, 0), -1.0),
-    ("crazyflie_brushless", (4, 0, 0), (0, 2, 0), 2.0),
-])
+@pytest.mark.parametrize(
+    "name, velocity, wind, yaw",
+    [
+        ("hummingbird", (5, 0, 0), (0, 0, 0), 0.0),
+        ("hummingbird", (3, -2, 0.5), (1, -0.5, 0.2), 0.3),
+        ("crazyflie", (2, 1, -0.3), (0.5, 0.5, 0), -1.0),
+        ("crazyflie_brushless", (4, 0, 0), (0, 2, 0), 2.0),
+    ],
+)
 def test_trim_balances_rotorpys_own_equations(name, velocity, wind, yaw):
     qp = vehicles.get(name)
     op = trim(name, velocity=velocity, wind=wind, yaw=yaw)

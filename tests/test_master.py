@@ -128,6 +128,7 @@ def test_batched_calls(loop_ssd, algorithm):
     with Master(loop_ssd, algorithm=algorithm) as m:
         for rt in m._runtimes:  # the schedule binds the instance's functions when it is compiled
             for name, original in list(rt.instance.f.items()):
+
                 def counted(*args, _f=original, _key=(rt.name, name)):
                     counts[_key] = counts.get(_key, 0) + 1
                     return _f(*args)

@@ -42,7 +42,7 @@ class PythonSE3(InProcessComponent):
         v = self.value
         flat = {name: v(f"flat_{name}") for name in FLAT}
         cmd = se3_command(self.params, self.gains, v("x"), v("v"), v("q"), v("w"), flat)
-        for i, speed in enumerate(cmd.cmd_motor_speeds[:self.n], start=1):
+        for i, speed in enumerate(cmd.cmd_motor_speeds[: self.n], start=1):
             self.set(f"cmd_motor_speeds[{i}]", speed)
         self.compute_calls = getattr(self, "compute_calls", 0) + 1
 
@@ -74,8 +74,7 @@ def test_gauss_seidel_hands_the_state_at_tk_to_the_controller(quadrotor):
     record = ["vehicle.x[1]"]
     with Master(quadrotor, record=record, components={"controller": _controller(quadrotor)}) as m:
         gs = m.run(0.5)
-    with Master(quadrotor, record=record, algorithm="jacobi",
-                components={"controller": _controller(quadrotor)}) as m:
+    with Master(quadrotor, record=record, algorithm="jacobi", components={"controller": _controller(quadrotor)}) as m:
         jacobi = m.run(0.5)
     assert np.abs(gs.values - jacobi.values).max() > 1e-6
 
@@ -106,8 +105,10 @@ def loop_system(tmp_path_factory):
     return load_system(systems.write(systems.loop_structure(), tmp_path_factory.mktemp("inproc")))
 
 
-@pytest.mark.parametrize("hook, raised, rows", [("do_step", "ValueError): the user's step broke", 4),
-                                                ("get_values", "ZeroDivisionError): division by zero", 3)])
+@pytest.mark.parametrize(
+    "hook, raised, rows",
+    [("do_step", "ValueError): the user's step broke", 4), ("get_values", "ZeroDivisionError): division by zero", 3)],
+)
 def test_a_raising_hook_fails_the_run_naming_the_component(loop_system, hook, raised, rows):
     obj = Failing(loop_system.component("int").model_description, hook)
     with pytest.raises(SimulationError) as caught:
@@ -123,8 +124,11 @@ def test_a_raising_hook_fails_the_run_naming_the_component(loop_system, hook, ra
 
 def test_a_hook_failing_at_initialisation_is_one_user_error(loop_system):
     obj = Failing(loop_system.component("int").model_description, "enter_initialization")
-    with pytest.raises(UserError, match=r"component 'int' failed to initialise \(enter_initialization raised "
-                                        r"RuntimeError\): cannot start"):
+    with pytest.raises(
+        UserError,
+        match=r"component 'int' failed to initialise \(enter_initialization raised "
+        r"RuntimeError\): cannot start",
+    ):
         with Master(loop_system, components={"int": obj}) as m:
             m.run()
 

@@ -28,6 +28,7 @@ def _kill_at(k_signal, signum):
         if k == k_signal:
             os.kill(os.getpid(), signum)
         return False
+
     return until
 
 
@@ -79,7 +80,7 @@ def test_thinned_recorder_is_bounded_and_evenly_spaced():
     recorder = MemoryRecorder(1, max_points=100)
     rows = np.arange(2570, dtype=float)
     for start in range(0, len(rows), 256):
-        chunk = rows[start:start + 256]
+        chunk = rows[start : start + 256]
         recorder.write(chunk, chunk[:, None])
     time, values = recorder.arrays()
     assert len(recorder) <= 100 and recorder.stride == 32

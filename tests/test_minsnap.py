@@ -8,8 +8,9 @@ from rotorpy.trajectories.minsnap import MinSnap
 
 from rotorfmu.models.minsnap import MinSnapTrajectory
 
-WAYPOINTS = np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 0.25], [1.0, 1.0, 0.5], [0.0, 1.0, 1.0],
-                      [0.0, 2.0, 1.25], [2.0, 2.0, 1.5]])
+WAYPOINTS = np.array(
+    [[0.0, 0.0, 0.0], [1.0, 0.0, 0.25], [1.0, 1.0, 0.5], [0.0, 1.0, 1.0], [0.0, 2.0, 1.25], [2.0, 2.0, 1.5]]
+)
 YAWS = np.array([0, np.pi / 2, 0, np.pi / 4, 3 * np.pi / 2, 0])
 
 
@@ -34,8 +35,15 @@ def jumps(traj, orders):
         for k in range(1, traj.num_segments):
             left = traj.segment_derivatives(k - 1, 1.0, axis, orders)
             right = traj.segment_derivatives(k, 0.0, axis, orders)
-            scale = [max(abs(traj.segment_derivatives(i, tau, axis, orders)[r]) for i in (k - 1, k)
-                         for tau in np.linspace(0, 1, 11)) + 1e-300 for r in range(orders)]
+            scale = [
+                max(
+                    abs(traj.segment_derivatives(i, tau, axis, orders)[r])
+                    for i in (k - 1, k)
+                    for tau in np.linspace(0, 1, 11)
+                )
+                + 1e-300
+                for r in range(orders)
+            ]
             for r in range(orders):
                 worst[r] = max(worst[r], abs(left[r] - right[r]) / scale[r])
     return worst
@@ -56,8 +64,9 @@ def test_passes_through_waypoints_and_is_continuous_to_snap(bounds, rng):
 
 def test_unconstrained_optimum_is_continuous_to_the_sixth_derivative(rng):
     """No bound active: d^5 p and d^6 p are continuous too (the optimality conditions)."""
-    traj = MinSnapTrajectory(random_waypoints(rng, 8).tolist(), rng.uniform(-1, 1, 8).tolist(),
-                             v_max=None, yaw_rate_max=None)
+    traj = MinSnapTrajectory(
+        random_waypoints(rng, 8).tolist(), rng.uniform(-1, 1, 8).tolist(), v_max=None, yaw_rate_max=None
+    )
     assert max(jumps(traj, 7)) < 1e-8
 
 

@@ -55,9 +55,15 @@ def test_an_existing_scheduler_runs_the_same_study():
 
     from dask.distributed import LocalCluster
 
-    with LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=":0",
-                      silence_logs=logging.CRITICAL) as cluster:
-        remote = run_study(functools.partial(noisy_trial, fail_on=(12,)), 6, seed=10,
-                           scheduler=cluster.scheduler_address, progress=False)
+    with LocalCluster(
+        n_workers=1, threads_per_worker=1, processes=True, dashboard_address=":0", silence_logs=logging.CRITICAL
+    ) as cluster:
+        remote = run_study(
+            functools.partial(noisy_trial, fail_on=(12,)),
+            6,
+            seed=10,
+            scheduler=cluster.scheduler_address,
+            progress=False,
+        )
     local = run_study(functools.partial(noisy_trial, fail_on=(12,)), 6, seed=10, workers=1, progress=False)
     assert remote.drop(columns="wall_time").fillna(-1).equals(local.drop(columns="wall_time").fillna(-1))

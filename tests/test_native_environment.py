@@ -13,12 +13,25 @@ def positions(result):
     return np.asarray(result["state"]["x"])
 
 
-@pytest.mark.parametrize("case, options", [
-    (dict(vehicle="hummingbird", trajectory="lissajous with yaw", t_final=3.0), {}),
-    (dict(trajectory="circle with yaw", wind="sinusoid", t_final=3.0), {"wind_sampling": "end"}),
-    (dict(vehicle="hummingbird", control_abstraction="cmd_ctbr", trajectory="hover", x0=[0, 0, 0.3], v0=[0, 0, 0],
-          t_final=3.0), {}),
-], ids=["hummingbird lissajous with yaw", "circle with yaw in sinusoid wind", "cmd_ctbr hummingbird"])
+@pytest.mark.parametrize(
+    "case, options",
+    [
+        (dict(vehicle="hummingbird", trajectory="lissajous with yaw", t_final=3.0), {}),
+        (dict(trajectory="circle with yaw", wind="sinusoid", t_final=3.0), {"wind_sampling": "end"}),
+        (
+            dict(
+                vehicle="hummingbird",
+                control_abstraction="cmd_ctbr",
+                trajectory="hover",
+                x0=[0, 0, 0.3],
+                v0=[0, 0, 0],
+                t_final=3.0,
+            ),
+            {},
+        ),
+    ],
+    ids=["hummingbird lissajous with yaw", "circle with yaw in sinusoid wind", "cmd_ctbr hummingbird"],
+)
 def test_native_environment_agrees_with_rotorpy(case, options):
     ours = positions(scenario(rotorfmu_namespace(), environment_options={**NATIVE, **options}, **case))
     theirs = positions(scenario(rotorpy_namespace(), **case))

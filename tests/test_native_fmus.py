@@ -71,10 +71,14 @@ def test_binary_links_libc_and_libm_only(native, name, tmp_path):
 def test_variables_are_the_twins(native, twins, name):
     a = fmpy.read_model_description(str(native[name]))
     b = fmpy.read_model_description(str(twins[name]))
-    key = [(v.name, v.valueReference, v.type, v.causality, v.variability, v.unit, v.start, v.description)
-           for v in b.modelVariables]
-    assert [(v.name, v.valueReference, v.type, v.causality, v.variability, v.unit, v.start, v.description)
-            for v in a.modelVariables][:len(key)] == key
+    key = [
+        (v.name, v.valueReference, v.type, v.causality, v.variability, v.unit, v.start, v.description)
+        for v in b.modelVariables
+    ]
+    assert [
+        (v.name, v.valueReference, v.type, v.causality, v.variability, v.unit, v.start, v.description)
+        for v in a.modelVariables
+    ][: len(key)] == key
     assert a.coSimulation.canGetAndSetFMUstate and not a.coSimulation.needsExecutionTool
 
 
@@ -82,12 +86,26 @@ def test_plant_system_on_native_fmus_equals_pythonfmu(native):
     python = load_system(PLANT, stop_time=1.0, resolve_fmu=build_on_demand)
     c = load_system(PLANT, stop_time=1.0, resolve_fmu=resolve_native)
     assert [x.fmu.parent.name for x in c.components] == ["native", "native"]
-    parameters = {"motors.cmd_motor_speeds[3]": 2100.0, "motors.cmd_motor_speeds[1]": 1700.0,
-                  "vehicle.substeps": 3, "vehicle.c_Dx": 1e-3, "vehicle.k_flap": 1e-9, "vehicle.Ixy": 1e-7}
+    parameters = {
+        "motors.cmd_motor_speeds[3]": 2100.0,
+        "motors.cmd_motor_speeds[1]": 1700.0,
+        "vehicle.substeps": 3,
+        "vehicle.c_Dx": 1e-3,
+        "vehicle.k_flap": 1e-9,
+        "vehicle.Ixy": 1e-7,
+    }
     a, b = simulate(python, parameters=parameters), simulate(c, parameters=parameters)
     assert abs(a["vehicle.x[2]"][-1]) > 0.1  # the vehicle moves
-    for name in ("vehicle.x[1]", "vehicle.x[2]", "vehicle.x[3]", "vehicle.q[1]", "vehicle.w[3]", "vehicle.v_dot[3]",
-                 "motors.rotor_speeds[3]", "motors.rotor_speeds_dot[1]"):
+    for name in (
+        "vehicle.x[1]",
+        "vehicle.x[2]",
+        "vehicle.x[3]",
+        "vehicle.q[1]",
+        "vehicle.w[3]",
+        "vehicle.v_dot[3]",
+        "motors.rotor_speeds[3]",
+        "motors.rotor_speeds_dot[1]",
+    ):
         np.testing.assert_allclose(b[name], a[name], rtol=0, atol=1e-12, err_msg=name)
 
 
@@ -101,11 +119,35 @@ def _run(inst, steps, **inputs):
 
 @pytest.mark.parametrize("coupling, aero", [(0, True), (1, False), (2, True)])
 def test_couplings_and_six_rotors_equal_the_twin(pair, coupling, aero):
-    hexa = dict(num_rotors=6, rotor_directions=[1, -1, 1, -1, 1, -1],
-                rotor_pos=[0.1, 0.0, 0.0, 0.05, 0.0866, 0.0, -0.05, 0.0866, 0.0, -0.1, 0.0, 0.0,
-                           -0.05, -0.0866, 0.0, 0.05, -0.0866, 0.0])
-    inputs = dict(rotor_speeds=[1500.0, 1510.0, 1490.0, 1500.0, 1520.0, 1480.0],
-                  rotor_speeds_dot=[100.0 * (i - 2) for i in range(6)], wind=[1.0, -0.5, 0.2])
+    hexa = dict(
+        num_rotors=6,
+        rotor_directions=[1, -1, 1, -1, 1, -1],
+        rotor_pos=[
+            0.1,
+            0.0,
+            0.0,
+            0.05,
+            0.0866,
+            0.0,
+            -0.05,
+            0.0866,
+            0.0,
+            -0.1,
+            0.0,
+            0.0,
+            -0.05,
+            -0.0866,
+            0.0,
+            0.05,
+            -0.0866,
+            0.0,
+        ],
+    )
+    inputs = dict(
+        rotor_speeds=[1500.0, 1510.0, 1490.0, 1500.0, 1520.0, 1480.0],
+        rotor_speeds_dot=[100.0 * (i - 2) for i in range(6)],
+        wind=[1.0, -0.5, 0.2],
+    )
     a, b = pair("Multirotor", rotor_coupling=coupling, substeps=2, aero=aero, k_h=1e-4, **hexa)
     _run(a, 30, **inputs), _run(b, 30, **inputs)
     for name in ("x", "v", "q", "w", "v_dot", "w_dot"):
@@ -167,8 +209,13 @@ def test_parameter_errors_are_the_twins(pair, name, bad):
 
 def test_take_off_and_landing_on_the_ground_equal_the_twin(pair):
     """Starting on the ground below hover thrust, then lifting off, then falling back (ground contact)."""
-    a, b = pair("Multirotor", enable_ground=True, ground_friction_beta=0.3, v0=[0.5, -0.2, 0.0],
-                q0=[0.0, 0.0, 0.38268343, 0.92387953])
+    a, b = pair(
+        "Multirotor",
+        enable_ground=True,
+        ground_friction_beta=0.3,
+        v0=[0.5, -0.2, 0.0],
+        q0=[0.0, 0.0, 0.38268343, 0.92387953],
+    )
     a.init(), b.init()
     for k in range(150):
         speeds = [HOVER * (0.8 if k < 30 else 1.1 if k < 80 else 0.5)] * 4
@@ -232,11 +279,24 @@ def test_model_exchange_agrees_with_co_simulation_under_asymmetric_thrust(native
     """CVode (rtol 1e-10) on the ME interface against the CS doStep's RK4, 1 s, one rotor 2 % up, one 1 % down."""
     speeds = {f"rotor_speeds[{i}]": HOVER * f for i, f in zip((1, 2, 3, 4), (1.02, 1.0, 0.99, 1.0))}
     out = ["x[1]", "x[2]", "x[3]"]
-    me = fmpy.simulate_fmu(str(native["Multirotor"]), fmi_type="ModelExchange", solver="CVode",
-                           relative_tolerance=1e-10, stop_time=1.0, output_interval=0.01, start_values=speeds,
-                           output=out)
-    cs = fmpy.simulate_fmu(str(native["Multirotor"]), fmi_type="CoSimulation", stop_time=1.0, output_interval=0.01,
-                           start_values={**speeds, "substeps": 4}, output=out)
+    me = fmpy.simulate_fmu(
+        str(native["Multirotor"]),
+        fmi_type="ModelExchange",
+        solver="CVode",
+        relative_tolerance=1e-10,
+        stop_time=1.0,
+        output_interval=0.01,
+        start_values=speeds,
+        output=out,
+    )
+    cs = fmpy.simulate_fmu(
+        str(native["Multirotor"]),
+        fmi_type="CoSimulation",
+        stop_time=1.0,
+        output_interval=0.01,
+        start_values={**speeds, "substeps": 4},
+        output=out,
+    )
     assert len(me) == len(cs) == 101
     assert abs(cs["x[2]"][-1]) > 1.0  # it tumbles away
     assert max(np.max(np.abs(me[k] - cs[k])) for k in out) < 1e-6
@@ -257,8 +317,13 @@ def test_source_fmu_compiles_with_fmpy(native, tmp_path):
     (tmp_path / "cmake").mkdir()
     build_platform_binary(unzipped, build_dir=tmp_path / "cmake")
     assert (unzipped / "binaries" / "linux64" / "Motors.so").is_file()
-    result = fmpy.simulate_fmu(str(unzipped), stop_time=0.1, output_interval=0.01,
-                               start_values={"cmd_motor_speeds[2]": 2000.0}, output=["rotor_speeds[2]"])
+    result = fmpy.simulate_fmu(
+        str(unzipped),
+        stop_time=0.1,
+        output_interval=0.01,
+        start_values={"cmd_motor_speeds[2]": 2000.0},
+        output=["rotor_speeds[2]"],
+    )
     expected = 2000.0 + (HOVER - 2000.0) * np.exp(-result["time"] / 0.072)
     np.testing.assert_allclose(result["rotor_speeds[2]"], expected, rtol=1e-12)
 
@@ -300,8 +365,14 @@ def test_native_system_is_the_default_system_on_native_fmus():
 def test_native_system_flies_the_circle_as_the_pythonfmu_system(native, twins):
     ours = load_system(NATIVE_SYSTEM)
     assert {c.name: c.fmu.parent.name for c in ours.components} == {
-        "vehicle": "native", "motors": "native", "controller": "native", "trajectory": "native", "wind": "native",
-        "imu": "native", "mocap": "native"}
+        "vehicle": "native",
+        "motors": "native",
+        "controller": "native",
+        "trajectory": "native",
+        "wind": "native",
+        "imu": "native",
+        "mocap": "native",
+    }
     a, b = simulate(ROOT / "ssp" / "quadrotor.ssd"), simulate(ours)
     assert a.time[-1] == b.time[-1] == 10.0
     xa = np.column_stack([a[f"vehicle.x[{i}]"] for i in (1, 2, 3)])
@@ -315,9 +386,17 @@ def test_controller_equals_the_twin_at_random_states(pair, rng):
     a.init(), b.init()
     for _ in range(20):
         q = rng.normal(size=4)
-        inputs = dict(x=rng.normal(size=3), v=rng.normal(size=3), q=q / np.linalg.norm(q), w=rng.normal(size=3),
-                      flat_x=rng.normal(size=3), flat_x_dot=rng.normal(size=3), flat_x_ddot=rng.normal(size=3),
-                      flat_yaw=rng.uniform(-3, 3), flat_yaw_dot=rng.normal())
+        inputs = dict(
+            x=rng.normal(size=3),
+            v=rng.normal(size=3),
+            q=q / np.linalg.norm(q),
+            w=rng.normal(size=3),
+            flat_x=rng.normal(size=3),
+            flat_x_dot=rng.normal(size=3),
+            flat_x_ddot=rng.normal(size=3),
+            flat_yaw=rng.uniform(-3, 3),
+            flat_yaw_dot=rng.normal(),
+        )
         for inst in (a, b):
             inst.set(**inputs)
         for name in ("cmd_motor_speeds", "cmd_motor_thrusts", "cmd_moment", "cmd_w", "cmd_v", "cmd_acc"):
@@ -326,11 +405,15 @@ def test_controller_equals_the_twin_at_random_states(pair, rng):
         assert min(np.max(np.abs(qa - qb)), np.max(np.abs(qa + qb))) < 1e-12
 
 
-@pytest.mark.parametrize("parameters", [dict(kind=1, yaw_bool=True, radius=[1.5, 0.5, 0.2], freq=[0.2, 0.3, 0.1],
-                                             center=[0.1, 0.2, 1.0]),
-                                        dict(kind=2, yaw_bool=True, A=2.0, B=0.5, a=0.7, b=1.3, delta=0.3,
-                                             height=1.0),
-                                        dict(kind=0, x0=[1.0, 2.0, 3.0])], ids=["circle", "lissajous", "hover"])
+@pytest.mark.parametrize(
+    "parameters",
+    [
+        dict(kind=1, yaw_bool=True, radius=[1.5, 0.5, 0.2], freq=[0.2, 0.3, 0.1], center=[0.1, 0.2, 1.0]),
+        dict(kind=2, yaw_bool=True, A=2.0, B=0.5, a=0.7, b=1.3, delta=0.3, height=1.0),
+        dict(kind=0, x0=[1.0, 2.0, 3.0]),
+    ],
+    ids=["circle", "lissajous", "hover"],
+)
 def test_trajectory_equals_the_twin(native, twins, parameters):
     a = Instance(native["Trajectory"], start_time=0.5, **parameters).init()
     b = Instance(twins["Trajectory"], start_time=0.5, **parameters).init()
@@ -343,11 +426,21 @@ def test_trajectory_equals_the_twin(native, twins, parameters):
 
 
 def test_sensors_without_noise_equal_the_twins(pair, rng):
-    quiet_imu = dict(accel_noise_density=[0.0] * 3, gyro_noise_density=[0.0] * 3, p_BS=[0.01, -0.02, 0.005],
-                     accel_bias0=[0.1, 0.0, -0.1], sampling_rate=50.0,
-                     R_BS=[0.0, -1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0])
-    quiet_mocap = dict(pos_noise_density=[0.0] * 3, vel_noise_density=[0.0] * 3, att_noise_density=[0.0] * 3,
-                       rate_noise_density=[0.0] * 3, sampling_rate=50.0)
+    quiet_imu = dict(
+        accel_noise_density=[0.0] * 3,
+        gyro_noise_density=[0.0] * 3,
+        p_BS=[0.01, -0.02, 0.005],
+        accel_bias0=[0.1, 0.0, -0.1],
+        sampling_rate=50.0,
+        R_BS=[0.0, -1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0],
+    )
+    quiet_mocap = dict(
+        pos_noise_density=[0.0] * 3,
+        vel_noise_density=[0.0] * 3,
+        att_noise_density=[0.0] * 3,
+        rate_noise_density=[0.0] * 3,
+        sampling_rate=50.0,
+    )
     imu, mocap = pair("IMU", **quiet_imu), pair("Mocap", **quiet_mocap)
     for inst in (*imu, *mocap):
         inst.init()
@@ -361,8 +454,7 @@ def test_sensors_without_noise_equal_the_twins(pair, rng):
         for name in ("accel", "gyro", "accel_true", "gyro_true"):
             np.testing.assert_allclose(imu[0].get(name), imu[1].get(name), rtol=1e-13, atol=1e-14, err_msg=name)
         for name in ("x_measured", "v_measured", "q_measured", "w_measured"):
-            np.testing.assert_allclose(mocap[0].get(name), mocap[1].get(name), rtol=1e-13, atol=1e-14,
-                                       err_msg=name)
+            np.testing.assert_allclose(mocap[0].get(name), mocap[1].get(name), rtol=1e-13, atol=1e-14, err_msg=name)
         for inst in (*imu, *mocap):
             inst.step(0.01)  # at 50 Hz every other point takes a sample: the outputs hold in between
 
@@ -370,8 +462,9 @@ def test_sensors_without_noise_equal_the_twins(pair, rng):
 def test_imu_noise_mean_and_variance(native):
     """Hovering level: accel = (0, 0, g) + sigma n with sigma = density sqrt(f_s / 2)."""
     density, rate, samples = 0.002, 100.0, 3000
-    inst = Instance(native["IMU"], accel_noise_density=[density] * 3, gyro_noise_density=[0.0] * 3,
-                    sampling_rate=rate, seed=5).init()
+    inst = Instance(
+        native["IMU"], accel_noise_density=[density] * 3, gyro_noise_density=[0.0] * 3, sampling_rate=rate, seed=5
+    ).init()
     errors = []
     for _ in range(samples):
         errors.append(np.array(inst.get("accel")) - [0.0, 0.0, 9.81])
@@ -396,18 +489,28 @@ def test_mocap_streams_differ_from_the_imus_for_one_seed(native):
 
 
 def test_wind_sinusoid_equals_the_twin(pair):
-    a, b = pair("Wind", kind=2, mean=[1.0, 0.0, -0.5], amplitudes=[1.0, 2.0, 0.5], frequencies=[0.5, 0.2, 1.0],
-                phase=[0.0, 0.3, 0.1], lead_time=0.01)
+    a, b = pair(
+        "Wind",
+        kind=2,
+        mean=[1.0, 0.0, -0.5],
+        amplitudes=[1.0, 2.0, 0.5],
+        frequencies=[0.5, 0.2, 1.0],
+        phase=[0.0, 0.3, 0.1],
+        lead_time=0.01,
+    )
     a.init(), b.init()
     for _ in range(40):
         np.testing.assert_allclose(a.get("wind"), b.get("wind"), rtol=1e-14, atol=1e-15)
         a.step(0.01), b.step(0.01)
 
 
-@pytest.mark.parametrize("name, parameters, culprit", [
-    ("Trajectory", {"kind": 4}, "kind = 4 violates kind in (0, 1, 2) for the native Trajectory"),
-    ("Trajectory", {"kind": 1, "yaw_mode": 1}, "yaw_mode = 1 violates yaw_mode = 0"),
-])
+@pytest.mark.parametrize(
+    "name, parameters, culprit",
+    [
+        ("Trajectory", {"kind": 4}, "kind = 4 violates kind in (0, 1, 2) for the native Trajectory"),
+        ("Trajectory", {"kind": 1, "yaw_mode": 1}, "yaw_mode = 1 violates yaw_mode = 0"),
+    ],
+)
 def test_what_the_native_fmus_do_not_model_is_refused_by_name(native, name, parameters, culprit):
     inst = Instance(native[name], **parameters)
     with pytest.raises(FMICallException):
@@ -435,21 +538,35 @@ def test_fmi3_archives_validate_and_carry_a_build_description(native3, name):
 def test_fmi3_co_simulation_and_model_exchange_run_in_fmpy(native, native3):
     speeds = {f"rotor_speeds[{i}]": HOVER * f for i, f in zip((1, 2, 3, 4), (1.02, 1.0, 0.99, 1.0))}
     out = ["x[1]", "x[2]", "x[3]", "q[4]"]
-    cs2 = fmpy.simulate_fmu(str(native["Multirotor"]), stop_time=1.0, output_interval=0.01, start_values=speeds,
-                            output=out)
-    cs3 = fmpy.simulate_fmu(str(native3["Multirotor"]), stop_time=1.0, output_interval=0.01, start_values=speeds,
-                            output=out)
-    me3 = fmpy.simulate_fmu(str(native3["Multirotor"]), fmi_type="ModelExchange", solver="CVode",
-                            relative_tolerance=1e-10, stop_time=1.0, output_interval=0.01, start_values=speeds,
-                            output=out)
+    cs2 = fmpy.simulate_fmu(
+        str(native["Multirotor"]), stop_time=1.0, output_interval=0.01, start_values=speeds, output=out
+    )
+    cs3 = fmpy.simulate_fmu(
+        str(native3["Multirotor"]), stop_time=1.0, output_interval=0.01, start_values=speeds, output=out
+    )
+    me3 = fmpy.simulate_fmu(
+        str(native3["Multirotor"]),
+        fmi_type="ModelExchange",
+        solver="CVode",
+        relative_tolerance=1e-10,
+        stop_time=1.0,
+        output_interval=0.01,
+        start_values=speeds,
+        output=out,
+    )
     for k in out:
         assert np.array_equal(cs2[k], cs3[k])  # one source, two interfaces
         assert np.max(np.abs(me3[k] - cs3[k])) < 1e-6
 
 
 def test_fmi3_closed_loop_components_run_in_fmpy(native3):
-    r = fmpy.simulate_fmu(str(native3["Trajectory"]), stop_time=2.0, output_interval=0.1,
-                          start_values={"kind": 1, "radius[1]": 1.5}, output=["x[1]", "time"])
+    r = fmpy.simulate_fmu(
+        str(native3["Trajectory"]),
+        stop_time=2.0,
+        output_interval=0.1,
+        start_values={"kind": 1, "radius[1]": 1.5},
+        output=["x[1]", "time"],
+    )
     np.testing.assert_allclose(r["x[1]"], 1.5 * np.cos(2 * np.pi * 0.2 * r["time"]), rtol=0, atol=1e-14)
 
 
@@ -463,8 +580,13 @@ def test_fmi3_source_fmu_compiles_with_fmpy(native3, tmp_path):
     (unzipped / "binaries" / "x86_64-linux" / "Motors.so").unlink()
     (tmp_path / "cmake").mkdir()
     build_platform_binary(unzipped, build_dir=tmp_path / "cmake")
-    result = fmpy.simulate_fmu(str(unzipped), stop_time=0.1, output_interval=0.01,
-                               start_values={"cmd_motor_speeds[2]": 2000.0}, output=["rotor_speeds[2]"])
+    result = fmpy.simulate_fmu(
+        str(unzipped),
+        stop_time=0.1,
+        output_interval=0.01,
+        start_values={"cmd_motor_speeds[2]": 2000.0},
+        output=["rotor_speeds[2]"],
+    )
     expected = 2000.0 + (HOVER - 2000.0) * np.exp(-result["time"] / 0.072)
     np.testing.assert_allclose(result["rotor_speeds[2]"], expected, rtol=1e-12)
 
@@ -497,23 +619,41 @@ def test_control_abstraction_equals_the_twin_in_every_mode(pair, rng, mode):
     a.init(), b.init()
     for _ in range(10):
         q, cmd_q = rng.normal(size=4), rng.normal(size=4)
-        inputs = dict(v=rng.normal(size=3), q=q / np.linalg.norm(q), w=rng.normal(size=3),
-                      cmd_motor_speeds=rng.uniform(1000, 2000, 4), cmd_motor_thrusts=rng.uniform(0.01, 0.1, 4),
-                      cmd_thrust=rng.uniform(0.2, 0.4), cmd_moment=1e-4 * rng.normal(size=3),
-                      cmd_q=cmd_q / np.linalg.norm(cmd_q), cmd_w=rng.normal(size=3), cmd_v=rng.normal(size=3),
-                      cmd_acc=rng.normal(size=3) + [0, 0, 9.81])
+        inputs = dict(
+            v=rng.normal(size=3),
+            q=q / np.linalg.norm(q),
+            w=rng.normal(size=3),
+            cmd_motor_speeds=rng.uniform(1000, 2000, 4),
+            cmd_motor_thrusts=rng.uniform(0.01, 0.1, 4),
+            cmd_thrust=rng.uniform(0.2, 0.4),
+            cmd_moment=1e-4 * rng.normal(size=3),
+            cmd_q=cmd_q / np.linalg.norm(cmd_q),
+            cmd_w=rng.normal(size=3),
+            cmd_v=rng.normal(size=3),
+            cmd_acc=rng.normal(size=3) + [0, 0, 9.81],
+        )
         for inst in (a, b):
             inst.set(**inputs)
-        np.testing.assert_allclose(a.get("motor_speeds_command"), b.get("motor_speeds_command"), rtol=1e-11,
-                                   atol=1e-9)
+        np.testing.assert_allclose(a.get("motor_speeds_command"), b.get("motor_speeds_command"), rtol=1e-11, atol=1e-9)
 
 
-@pytest.mark.parametrize("parameters", [
-    dict(kind=3, min=[-1.0, 0.0, -0.5], max=[1.0, 2.0, 0.5], duration=[0.1, 0.25, 0.07], nsteps=[5, 3, 1],
-         lead_time=0.01, mean=[0.5, 0.0, 0.0]),
-    dict(kind=5, mag=3.0, direction=[1.0, 1.0, 0.0], radius=0.5, mean=[0.0, 0.0, 0.1]),
-    dict(kind=1, mean=[1.0, -2.0, 0.3]),
-], ids=["ladder", "tunnel", "constant"])
+@pytest.mark.parametrize(
+    "parameters",
+    [
+        dict(
+            kind=3,
+            min=[-1.0, 0.0, -0.5],
+            max=[1.0, 2.0, 0.5],
+            duration=[0.1, 0.25, 0.07],
+            nsteps=[5, 3, 1],
+            lead_time=0.01,
+            mean=[0.5, 0.0, 0.0],
+        ),
+        dict(kind=5, mag=3.0, direction=[1.0, 1.0, 0.0], radius=0.5, mean=[0.0, 0.0, 0.1]),
+        dict(kind=1, mean=[1.0, -2.0, 0.3]),
+    ],
+    ids=["ladder", "tunnel", "constant"],
+)
 def test_deterministic_winds_equal_the_twin(pair, parameters):
     a, b = pair("Wind", **parameters)
     a.init(), b.init()
@@ -560,12 +700,16 @@ def test_dryden_statistics_and_spectrum_follow_the_transfer_functions(native):
             assert abs(ratio - 1) < 0.12, (component, lo, ratio)
 
 
-@pytest.mark.parametrize("name, parameters, output", [
-    ("Wind", dict(kind=4, sigma=[1.0, 1.0, 1.0], airspeed=5.0), "wind"),
-    ("Wind", dict(kind=3, random_flag=True, duration=[0.02, 0.03, 0.05], nsteps=[7, 7, 7]), "wind"),
-    ("IMU", dict(accel_random_walk=[0.1] * 3, gyro_noise_density=[0.01] * 3), "accel"),
-    ("Mocap", dict(with_artifacts=True, vel_artifact_prob=0.5), "v_measured"),
-], ids=["dryden", "random ladder", "imu", "mocap"])
+@pytest.mark.parametrize(
+    "name, parameters, output",
+    [
+        ("Wind", dict(kind=4, sigma=[1.0, 1.0, 1.0], airspeed=5.0), "wind"),
+        ("Wind", dict(kind=3, random_flag=True, duration=[0.02, 0.03, 0.05], nsteps=[7, 7, 7]), "wind"),
+        ("IMU", dict(accel_random_walk=[0.1] * 3, gyro_noise_density=[0.01] * 3), "accel"),
+        ("Mocap", dict(with_artifacts=True, vel_artifact_prob=0.5), "v_measured"),
+    ],
+    ids=["dryden", "random ladder", "imu", "mocap"],
+)
 def test_a_restored_state_replays_the_noise_bit_for_bit(native, name, parameters, output):
     inst = Instance(native[name], seed=7, **parameters).init()
     inst.step(0.01, 5)

@@ -42,8 +42,9 @@ def run_c(c_importer, directory, name, *args):
 
 def test_every_native_fmu_runs_in_the_c_host_without_python(c_importer, unzipped):
     for name, directory in unzipped.items():
-        outputs = [v for v in read_model_description(directory).modelVariables
-                   if v.causality == "output" and v.type == "Real"]
+        outputs = [
+            v for v in read_model_description(directory).modelVariables if v.causality == "output" and v.type == "Real"
+        ]
         result = run_c(c_importer, directory, name, "100", "-p", str(outputs[0].valueReference))
         assert result.returncode == 0, f"{name}: {result.stderr}"
         assert math.isfinite(float(result.stdout.split()[-1])), name

@@ -14,16 +14,24 @@ def execute(name, folder):
     """Run notebook ``name`` with ``folder`` as its working directory; the executed notebook."""
     notebook = nbformat.read(NOTEBOOKS / f"{name}.ipynb", as_version=4)
     start = time.perf_counter()
-    nbclient.NotebookClient(notebook, timeout=120, kernel_name="python3",
-                            resources={"metadata": {"path": str(folder)}}).execute()
+    nbclient.NotebookClient(
+        notebook, timeout=120, kernel_name="python3", resources={"metadata": {"path": str(folder)}}
+    ).execute()
     print(f"{name}: {time.perf_counter() - start:.1f} s")
     errors = [o for c in notebook.cells if c.cell_type == "code" for o in c.outputs if o.output_type == "error"]
     assert not errors
     return notebook
 
 
-@pytest.mark.parametrize("name", ["01_hover_trim_and_linearisation", "02_lqr_design_and_margins",
-                                  "03_controller_fmu_in_ssp", "05_estimation_and_lqg"])
+@pytest.mark.parametrize(
+    "name",
+    [
+        "01_hover_trim_and_linearisation",
+        "02_lqr_design_and_margins",
+        "03_controller_fmu_in_ssp",
+        "05_estimation_and_lqg",
+    ],
+)
 def test_notebook_runs(name, tmp_path, monkeypatch):
     monkeypatch.setenv("MPLBACKEND", "Agg")
     execute(name, tmp_path)

@@ -58,8 +58,12 @@ def test_package_data_ships_every_data_file():
     for folder, _, files in os.walk(REPO / "rotorfmu", followlinks=True):  # rotorfmu/ssp is a link
         for name in files:
             relative = (Path(folder) / name).relative_to(REPO)
-            if (Path(name).suffix not in (".py", ".pyc") and name != "README.md"
-                    and "build" not in relative.parts and "__pycache__" not in relative.parts):
+            if (
+                Path(name).suffix not in (".py", ".pyc")
+                and name != "README.md"
+                and "build" not in relative.parts
+                and "__pycache__" not in relative.parts
+            ):
                 needed.add(relative)
     for script in (REPO / "fmus").glob("*_fmu.py"):
         needed.add(Path("rotorfmu", "fmu_scripts", script.name))

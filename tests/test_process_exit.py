@@ -66,9 +66,20 @@ print("done")
 def test_a_bare_pythonfmu_wrapper_touches_no_freed_memory_at_exit(host):
     from support.systems import toy_dir
 
-    done = subprocess.run(["valgrind", "--undef-value-errors=no", "--num-callers=8", sys.executable, "-c",
-                           BARE_SCRIPTS[host], str(toy_dir() / "ToyLag.fmu")],
-                          capture_output=True, text=True, timeout=300)
+    done = subprocess.run(
+        [
+            "valgrind",
+            "--undef-value-errors=no",
+            "--num-callers=8",
+            sys.executable,
+            "-c",
+            BARE_SCRIPTS[host],
+            str(toy_dir() / "ToyLag.fmu"),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert done.returncode == 0 and done.stdout.strip() == "done", done.stderr[-3000:]
     reports = re.split(r"^==\d+== $", done.stderr, flags=re.M)  # valgrind ends each report with a bare prefix
     at_exit = [r for r in reports if "Invalid" in r and ("finalizePythonInterpreter" in r or "_dl_fini" in r)]

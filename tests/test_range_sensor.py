@@ -16,8 +16,9 @@ def forest():
     return World(world.world)
 
 
-@pytest.mark.parametrize("options", [{}, {"angular_resolution": 7, "angular_fov": 200, "fixed_heading": False,
-                                          "Dmax": 4.0}])
+@pytest.mark.parametrize(
+    "options", [{}, {"angular_resolution": 7, "angular_fov": 200, "fixed_heading": False, "Dmax": 4.0}]
+)
 def test_ranges_are_rotorpys(options):
     from rotorpy.sensors.range_sensors import TwoDRangeSensor as TheirSensor
     from rotorpy.world import World as TheirWorld
@@ -27,10 +28,16 @@ def test_ranges_are_rotorpys(options):
     assert ours.N_rays == theirs.N_rays
     rng = np.random.default_rng(1)
     for _ in range(40):
-        state = {"x": np.append(rng.uniform(0, 8, 2), 1.0),
-                 "q": Rotation.from_euler("zyx", [rng.uniform(-3, 3), 0.1, -0.05]).as_quat()}
-        np.testing.assert_allclose(ours.measurement(state, with_noise=False),
-                                   theirs.measurement(state, with_noise=False), rtol=1e-12, atol=1e-12)
+        state = {
+            "x": np.append(rng.uniform(0, 8, 2), 1.0),
+            "q": Rotation.from_euler("zyx", [rng.uniform(-3, 3), 0.1, -0.05]).as_quat(),
+        }
+        np.testing.assert_allclose(
+            ours.measurement(state, with_noise=False),
+            theirs.measurement(state, with_noise=False),
+            rtol=1e-12,
+            atol=1e-12,
+        )
 
 
 def test_an_environment_records_rotorpys_ranges_along_the_flight():
@@ -43,17 +50,29 @@ def test_an_environment_records_rotorpys_ranges_along_the_flight():
     from rotorfmu.vehicles.crazyflie_params import quad_params
     from rotorfmu.vehicles.multirotor import Multirotor
 
-    world = World({"bounds": {"extents": [-3, 3, -3, 3, -1, 3]},
-                   "blocks": [{"extents": [1.5, 2.0, -0.5, 0.5, -1, 3]}, {"extents": [-2.5, -2.0, -2.5, 2.5, -1, 3]}]})
+    world = World(
+        {
+            "bounds": {"extents": [-3, 3, -3, 3, -1, 3]},
+            "blocks": [{"extents": [1.5, 2.0, -0.5, 0.5, -1, 3]}, {"extents": [-2.5, -2.0, -2.5, 2.5, -1, 3]}],
+        }
+    )
     sensor = TwoDRangeSensor(world, 100, angular_resolution=15, fixed_heading=False, Dmax=5.0)
-    env = Environment(vehicle=Multirotor(quad_params), controller=SE3Control(quad_params), world=world,
-                      trajectory=ThreeDCircularTraj(yaw_bool=True), sensors=[sensor], safety_margin=0.05)
+    env = Environment(
+        vehicle=Multirotor(quad_params),
+        controller=SE3Control(quad_params),
+        world=world,
+        trajectory=ThreeDCircularTraj(yaw_bool=True),
+        sensors=[sensor],
+        safety_margin=0.05,
+    )
     results = env.run(t_final=1.5)
     ranges = results["range_measurements"]["ranges"]
     assert ranges.shape == (len(results["time"]), sensor.N_rays) == (151, 25)
     theirs = TheirSensor(TheirWorld(world.world), 100, angular_resolution=15, fixed_heading=False, Dmax=5.0)
-    expected = [theirs.measurement({"x": x, "q": q}, with_noise=False)
-                for x, q in zip(results["state"]["x"], results["state"]["q"])]
+    expected = [
+        theirs.measurement({"x": x, "q": q}, with_noise=False)
+        for x, q in zip(results["state"]["x"], results["state"]["q"])
+    ]
     np.testing.assert_allclose(ranges, expected, rtol=1e-12, atol=1e-12)
     assert np.ptp(ranges, axis=0).max() > 0.1 and ranges.min() < 5.0
 
@@ -67,8 +86,13 @@ def test_noise_and_bad_input():
 
     world = World({"bounds": {"extents": [-3, 3, -3, 3, -1, 3]}, "blocks": [{"extents": [1, 2, -1, 1, -1, 3]}]})
     noisy = TwoDRangeSensor(world, 100, noise_density=0.01)
-    env = Environment(vehicle=Multirotor(quad_params), controller=SE3Control(quad_params), trajectory=HoverTraj(),
-                      world=world, sensors=[noisy])
+    env = Environment(
+        vehicle=Multirotor(quad_params),
+        controller=SE3Control(quad_params),
+        trajectory=HoverTraj(),
+        world=world,
+        sensors=[noisy],
+    )
     ranges = env.run(t_final=2, seed=3)["range_measurements"]["ranges"]
     ray = int(np.argmin(np.abs(noisy.ray_angles)))  # along +x: the block at 1 m
     assert np.std(ranges[:, ray]) == pytest.approx(0.01 * np.sqrt(50), rel=0.2)

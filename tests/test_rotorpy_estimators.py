@@ -12,9 +12,12 @@ from rotorfmu.vehicles.hummingbird_params import quad_params
 def random_inputs(n, seed=0):
     rng = np.random.default_rng(seed)
     for _ in range(n):
-        yield ({"w": rng.normal(0, 0.1, 3)}, {"cmd_thrust": 4.9 + rng.normal(0, 0.1)},
-               {"accel": np.array([0.1, -0.05, 9.8]) + rng.normal(0, 0.05, 3)},
-               {"q": Rotation.from_rotvec(rng.normal(0, 0.05, 3)).as_quat(), "v": rng.normal(0, 0.3, 3)})
+        yield (
+            {"w": rng.normal(0, 0.1, 3)},
+            {"cmd_thrust": 4.9 + rng.normal(0, 0.1)},
+            {"accel": np.array([0.1, -0.05, 9.8]) + rng.normal(0, 0.05, 3)},
+            {"q": Rotation.from_rotvec(rng.normal(0, 0.05, 3)).as_quat(), "v": rng.normal(0, 0.3, 3)},
+        )
 
 
 @pytest.mark.parametrize("tuning", [{}, {"alpha": 1e-3, "beta": 2.0, "kappa": -1}])
@@ -26,28 +29,43 @@ def test_wind_ukf_steps_as_rotorpys(tuning):
     for inputs in random_inputs(300):
         a, b = ours.step(*inputs), theirs.step(*inputs)
         assert a["filter_state"].shape == (9,) and a["covariance"].shape == (9, 9)
-        worst = max(worst, np.abs(a["filter_state"] - b["filter_state"]).max(),
-                    np.abs(a["covariance"] - b["covariance"]).max())
+        worst = max(
+            worst, np.abs(a["filter_state"] - b["filter_state"]).max(), np.abs(a["covariance"] - b["covariance"]).max()
+        )
     assert worst < 1e-7  # alpha = 1e-3 (the case study's): sigma-point weights near 1e6 amplify rounding
 
 
 def quiet_sensors(namespace):
     Imu, MotionCapture = namespace
     zero = {"initial_bias": np.zeros(3), "noise_density": np.zeros(3), "random_walk": np.zeros(3)}
-    mocap = {k: np.zeros(3) for k in ("pos_noise_density", "vel_noise_density", "att_noise_density",
-                                      "rate_noise_density")}
+    mocap = {
+        k: np.zeros(3) for k in ("pos_noise_density", "vel_noise_density", "att_noise_density", "rate_noise_density")
+    }
     mocap.update(vel_artifact_max=0, vel_artifact_prob=0, rate_artifact_max=0, rate_artifact_prob=0)
     return Imu(accelerometer_params=zero, gyroscope_params=zero, sampling_rate=100), MotionCapture(100, mocap)
 
 
 def hover_in_wind(modules, estimator):
     Environment, Multirotor, SE3Control, HoverTraj, ConstantWind, sensors = modules
-    x0 = {"x": np.zeros(3), "v": np.zeros(3), "q": np.array([0, 0, 0, 1.0]), "w": np.zeros(3), "wind": np.zeros(3),
-          "rotor_speeds": np.full(4, 469.2)}
+    x0 = {
+        "x": np.zeros(3),
+        "v": np.zeros(3),
+        "q": np.array([0, 0, 0, 1.0]),
+        "w": np.zeros(3),
+        "wind": np.zeros(3),
+        "rotor_speeds": np.full(4, 469.2),
+    }
     imu, mocap = quiet_sensors(sensors)
     vehicle = Multirotor(quad_params, initial_state=x0, integrator_kwargs={"rtol": 1e-10, "atol": 1e-12})
-    env = Environment(vehicle=vehicle, controller=SE3Control(quad_params), trajectory=HoverTraj(x0=[0, 0, 0.2]),
-                      wind_profile=ConstantWind(2.0, -1.0, 0.0), imu=imu, mocap=mocap, estimator=estimator)
+    env = Environment(
+        vehicle=vehicle,
+        controller=SE3Control(quad_params),
+        trajectory=HoverTraj(x0=[0, 0, 0.2]),
+        wind_profile=ConstantWind(2.0, -1.0, 0.0),
+        imu=imu,
+        mocap=mocap,
+        estimator=estimator,
+    )
     return env.run(t_final=3)
 
 

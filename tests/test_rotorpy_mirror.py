@@ -64,19 +64,25 @@ def test_rotorpy_module_tree_is_mirrored(module):
 
 
 def test_todays_names_keep_working():
+    import rotorfmu
     from rotorfmu.estimators import NullEstimator, WindUKF  # noqa: F401
+    from rotorfmu.frontend.vehicle import Multirotor as Described
     from rotorfmu.sensors import Imu, MotionCapture  # noqa: F401
     from rotorfmu.trajectories import ForwardYaw, HoverTraj, MinSnap, ThreeDCircularTraj  # noqa: F401
     from rotorfmu.wind import ConstantWind, DrydenGust, NoWind, WindTunnel  # noqa: F401
-    import rotorfmu
-    from rotorfmu.frontend.vehicle import Multirotor as Described
 
     assert issubclass(rotorfmu.Multirotor, Described)
 
 
 def _state(x, wind=(0.0, 0.0, 0.0), speeds=469.2):
-    return {"x": np.array(x, dtype=float), "v": np.zeros(3), "q": np.array([0, 0, 0, 1.0]), "w": np.zeros(3),
-            "wind": np.array(wind, dtype=float), "rotor_speeds": np.full(4, speeds)}
+    return {
+        "x": np.array(x, dtype=float),
+        "v": np.zeros(3),
+        "q": np.array([0, 0, 0, 1.0]),
+        "w": np.zeros(3),
+        "wind": np.array(wind, dtype=float),
+        "rotor_speeds": np.full(4, speeds),
+    }
 
 
 @pytest.mark.parametrize("mode", ["cmd_motor_speeds", "cmd_ctbr", "cmd_vel"])
@@ -91,8 +97,10 @@ def test_multirotor_step_and_statedot_match_rotorpy(mode):
     from rotorfmu.vehicles.multirotor import Multirotor
 
     tight = {"method": "RK45", "rtol": 1e-10, "atol": 1e-12}
-    vehicles = Multirotor(quad_params, control_abstraction=mode), TheirVehicle(quad_params, control_abstraction=mode,
-                                                                               integrator_kwargs=tight)
+    vehicles = (
+        Multirotor(quad_params, control_abstraction=mode),
+        TheirVehicle(quad_params, control_abstraction=mode, integrator_kwargs=tight),
+    )
     controllers = SE3Control(quad_params), TheirController(quad_params)
     circle = TheirCircle()
     states = [_state([1.0, 0, 0], wind=(0.5, -0.2, 0)), _state([1.0, 0, 0], wind=(0.5, -0.2, 0))]
@@ -103,8 +111,11 @@ def test_multirotor_step_and_statedot_match_rotorpy(mode):
         accels = [v.statedot(states[1], controls[1], dt) for v in vehicles]  # the same state and command
         states = [v.step(s, u, dt) for v, s, u in zip(vehicles, states, controls)]
         worst = max(worst, np.abs(states[0]["x"] - states[1]["x"]).max())
-        worst_accel = max(worst_accel, np.abs(accels[0]["vdot"] - accels[1]["vdot"]).max(),
-                          np.abs(accels[0]["wdot"] - accels[1]["wdot"]).max())
+        worst_accel = max(
+            worst_accel,
+            np.abs(accels[0]["vdot"] - accels[1]["vdot"]).max(),
+            np.abs(accels[0]["wdot"] - accels[1]["wdot"]).max(),
+        )
     assert set(states[0]) == set(states[1])
     assert worst < 1e-6 and worst_accel < 1e-9
     np.testing.assert_allclose(states[0]["rotor_speeds"], states[1]["rotor_speeds"], atol=1e-4)
@@ -118,8 +129,10 @@ def test_minsnap_polynomials_are_rotorpys():
 
     points = np.array([[0, 0, 0], [1, 2, 1], [3, 1, 0.5], [2, -1, 1.0]])
     yaws = [0, 0.5, 1, 0.2]
-    ours, theirs = MinSnap(points, yaw_angles=yaws, v_avg=1.2), TheirMinSnap(points, yaw_angles=yaws, v_avg=1.2,
-                                                                             verbose=False)
+    ours, theirs = (
+        MinSnap(points, yaw_angles=yaws, v_avg=1.2),
+        TheirMinSnap(points, yaw_angles=yaws, v_avg=1.2, verbose=False),
+    )
     assert ours.x_poly.shape == theirs.x_poly.shape == (3, 3, 8) and ours.yaw_poly.shape == (3, 1, 8)
     np.testing.assert_allclose(ours.x_poly, theirs.x_poly, atol=1e-9)
     np.testing.assert_allclose(ours.yaw_poly, theirs.yaw_poly, atol=1e-9)
@@ -174,10 +187,10 @@ def test_rotorpy_time_grid(t_final):
 
 
 def test_run_accepts_any_t_final_with_rotorpys_samples():
+    from rotorfmu.controllers.quadrotor_control import SE3Control
     from rotorfmu.environments import Environment
     from rotorfmu.trajectories.minsnap import MinSnap
     from rotorfmu.vehicles.crazyflie_params import quad_params
-    from rotorfmu.controllers.quadrotor_control import SE3Control
     from rotorfmu.vehicles.multirotor import Multirotor
 
     trajectory = MinSnap(np.array([[0, 0, 0], [0.7, 0.2, 0.1]]), v_avg=1.0)

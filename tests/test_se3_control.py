@@ -23,14 +23,25 @@ KEYS = ["cmd_motor_speeds", "cmd_motor_thrusts", "cmd_thrust", "cmd_moment", "cm
 
 
 def random_state(rng):
-    return {"x": rng.normal(size=3), "v": rng.normal(scale=2.0, size=3),
-            "q": rng.normal(size=4), "w": rng.normal(scale=3.0, size=3)}
+    return {
+        "x": rng.normal(size=3),
+        "v": rng.normal(scale=2.0, size=3),
+        "q": rng.normal(size=4),
+        "w": rng.normal(scale=3.0, size=3),
+    }
 
 
 def random_flat(rng):
-    return {"x": rng.normal(size=3), "x_dot": rng.normal(size=3), "x_ddot": rng.normal(scale=2.0, size=3),
-            "x_dddot": rng.normal(size=3), "x_ddddot": rng.normal(size=3),
-            "yaw": rng.uniform(-4, 4), "yaw_dot": rng.normal(), "yaw_ddot": rng.normal()}
+    return {
+        "x": rng.normal(size=3),
+        "x_dot": rng.normal(size=3),
+        "x_ddot": rng.normal(scale=2.0, size=3),
+        "x_dddot": rng.normal(size=3),
+        "x_ddddot": rng.normal(size=3),
+        "yaw": rng.uniform(-4, 4),
+        "yaw_dot": rng.normal(),
+        "yaw_ddot": rng.normal(),
+    }
 
 
 def as_lists(d):
@@ -118,8 +129,12 @@ def test_se3_on_casadi_symbols(rng):
         values = fun(s["x"], s["v"], s["q"], s["w"], f["x"], f["x_dot"], f["x_ddot"], f["yaw"], f["yaw_dot"])
         expected = se3_command(params, gains, s["x"], s["v"], s["q"], s["w"], f)
         for key, value in zip(KEYS, values):
-            np.testing.assert_allclose(np.array(value).ravel(), np.atleast_1d(getattr(expected, key)),
-                                       rtol=1e-12, atol=1e-12 * np.max(np.abs(getattr(expected, key))))
+            np.testing.assert_allclose(
+                np.array(value).ravel(),
+                np.atleast_1d(getattr(expected, key)),
+                rtol=1e-12,
+                atol=1e-12 * np.max(np.abs(getattr(expected, key))),
+            )
     state = ca.vertcat(x, v, q, w)
     jac = ca.Function("J", inputs, [ca.jacobian(ca.vertcat(*c.cmd_motor_speeds), state)])
     J = np.array(jac([0.1, 0, 0], [0, 0, 0], [0, 0, 0, 1], [0, 0, 0], [0, 0, 0], [0, 0, 0], [0, 0, 0], 0.0, 0.0))
@@ -197,8 +212,11 @@ def test_control_abstractions_on_symbols(mode, rng):
     speeds = cmd_motor_speeds(mode, params, split(v), split(q), split(w), control)
     fun = ca.Function("f", [v, q, w], [ca.vertcat(*speeds)])
     s = as_lists(random_state(rng))
-    np.testing.assert_allclose(np.array(fun(s["v"], s["q"], s["w"])).ravel(),
-                               cmd_motor_speeds(mode, params, s["v"], s["q"], s["w"], control), rtol=1e-12)
+    np.testing.assert_allclose(
+        np.array(fun(s["v"], s["q"], s["w"])).ravel(),
+        cmd_motor_speeds(mode, params, s["v"], s["q"], s["w"], control),
+        rtol=1e-12,
+    )
 
 
 def test_takes_flat_outputs_of_our_trajectories(rng):
@@ -209,8 +227,9 @@ def test_takes_flat_outputs_of_our_trajectories(rng):
     gains = SE3Gains.from_quad_params(quad_params)
     flat = Circle3D(radius=(1.5, 1.5, 0.3), freq=(0.2, 0.2, 0.1), yaw_bool=True).evaluate(1.7)
     s = as_lists(random_state(rng))
-    assert se3_command(params, gains, s["x"], s["v"], s["q"], s["w"], flat) == \
-        se3_command(params, gains, s["x"], s["v"], s["q"], s["w"], flat.as_dict())
+    assert se3_command(params, gains, s["x"], s["v"], s["q"], s["w"], flat) == se3_command(
+        params, gains, s["x"], s["v"], s["q"], s["w"], flat.as_dict()
+    )
 
 
 def test_closed_loop_tracks_the_circle():

@@ -7,8 +7,8 @@ import pytest
 from lxml import etree
 
 from rotorfmu.cosim import archive, schema, ssd, ssv
-from rotorfmu.systems import repository as systems
 from rotorfmu.errors import UserError
+from rotorfmu.systems import repository as systems
 from rotorfmu.vehicles import VEHICLES
 from rotorfmu.vehicles.ssv import hover_speed, motors_parameter_set, vehicle_parameter_set
 
@@ -65,8 +65,10 @@ def test_ssd_round_trip(tmp_path):
 
 def test_osp_step_annotation_is_where_libcosim_reads_it():
     root = ssd.to_element(systems.quadrotor())
-    fixed = root.find(f"{{{ssd.SSD}}}DefaultExperiment/{{{ssd.SSD}}}Annotations/{{{ssd.SSC}}}Annotation"
-                      f"/{{{ssd.OSP}}}Algorithm/{{{ssd.OSP}}}FixedStepAlgorithm")
+    fixed = root.find(
+        f"{{{ssd.SSD}}}DefaultExperiment/{{{ssd.SSD}}}Annotations/{{{ssd.SSC}}}Annotation"
+        f"/{{{ssd.OSP}}}Algorithm/{{{ssd.OSP}}}FixedStepAlgorithm"
+    )
     assert fixed.get("baseStepSize") == "0.01"
     assert etree.tostring(root).count(b"osp:FixedStepAlgorithm") == 1  # literal prefixes, as libcosim matches them
 
@@ -128,12 +130,18 @@ def test_pack_rewrites_paths_and_includes_files(tmp_path):
         packed = ssd.from_element(etree.fromstring(z.read("SystemStructure.ssd")))
         assert schema.validate_element(etree.fromstring(z.read("SystemStructure.ssd"))) == []
         vehicle = ssv.from_element(etree.fromstring(z.read("resources/parameters/vehicle.ssv")))
-    assert names == {"SystemStructure.ssd", "resources/fake.fmu", "resources/parameters/vehicle.ssv",
-                     "resources/parameters/motors.ssv"}
+    assert names == {
+        "SystemStructure.ssd",
+        "resources/fake.fmu",
+        "resources/parameters/vehicle.ssv",
+        "resources/parameters/motors.ssv",
+    }
     assert [c.source for c in packed.components] == ["resources/fake.fmu"] * 2
     # one binding per component, one parameter set named alike everywhere (what Ecos applies)
     assert [[b.source for b in c.bindings] for c in packed.components] == [
-        ["resources/parameters/vehicle.ssv"], ["resources/parameters/motors.ssv"]]
+        ["resources/parameters/vehicle.ssv"],
+        ["resources/parameters/motors.ssv"],
+    ]
     assert vehicle.name == archive.PARAMETER_SET
     expected = {}
     for binding in structure.component("vehicle").bindings:

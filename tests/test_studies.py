@@ -33,8 +33,9 @@ def two_workers():
 def test_a_trial_that_kills_its_worker_is_a_failed_row_and_the_study_goes_on(two_workers):
     assert list(two_workers["seed"]) == [0, 1, 2, 3, 4]
     assert list(two_workers["status"]) == ["ok", "ok", "failed", "ok", "ok"]
-    assert two_workers["reason"][2] == ("worker died (KilledWorker): the process running the trial exited, "
-                                        "on two workers in turn")
+    assert two_workers["reason"][2] == (
+        "worker died (KilledWorker): the process running the trial exited, on two workers in turn"
+    )
     assert np.isnan(two_workers["draw"][2])
     for i in (0, 1, 3, 4):
         assert two_workers["draw"][i] == np.random.default_rng(i).uniform()

@@ -21,15 +21,34 @@ SSD = Path(__file__).resolve().parents[1] / "ssp" / "quadrotor.ssd"
 
 
 def rotorfmu(*args, cwd):
-    return subprocess.run([sys.executable, "-m", "rotorfmu", *map(str, args)], capture_output=True, text=True,
-                          cwd=cwd, timeout=300, check=False)
+    return subprocess.run(
+        [sys.executable, "-m", "rotorfmu", *map(str, args)],
+        capture_output=True,
+        text=True,
+        cwd=cwd,
+        timeout=300,
+        check=False,
+    )
 
 
 @pytest.fixture(scope="module")
 def mass_sweep(tmp_path_factory):
     folder = tmp_path_factory.mktemp("sweep")
-    result = rotorfmu("sweep", SSD, "--vary", "vehicle.mass=0.027:0.033:4", "--stop-time", 2, "--workers", 2,
-                      "--out", "sweep.csv", "--plot", "sweep.png", cwd=folder)
+    result = rotorfmu(
+        "sweep",
+        SSD,
+        "--vary",
+        "vehicle.mass=0.027:0.033:4",
+        "--stop-time",
+        2,
+        "--workers",
+        2,
+        "--out",
+        "sweep.csv",
+        "--plot",
+        "sweep.png",
+        cwd=folder,
+    )
     return folder, result
 
 
@@ -43,8 +62,9 @@ def test_each_row_is_the_direct_simulate_run_of_its_mass(mass_sweep, tmp_path):
     assert (folder / "sweep.png").stat().st_size > 10_000
     for i, mass in enumerate(frame["vehicle.mass"]):
         out = tmp_path / f"direct{i}.csv"
-        assert main(["simulate", str(SSD), "--set", f"vehicle.mass={mass!r}", "--stop-time", "2",
-                     "--out", str(out)]) == 0
+        assert (
+            main(["simulate", str(SSD), "--set", f"vehicle.mass={mass!r}", "--stop-time", "2", "--out", str(out)]) == 0
+        )
         direct = Results.read_csv(out)
         for axis in (1, 2, 3):
             name = f"vehicle.x[{axis}]"
@@ -58,27 +78,30 @@ def test_each_row_is_the_direct_simulate_run_of_its_mass(mass_sweep, tmp_path):
     assert np.all(np.diff(frame["peak_rotor_speed"]) > 0)
 
 
-@pytest.mark.parametrize("args, message", [
-    (["--vary", "vehicle.mass"], "expected COMPONENT.VARIABLE=START:STOP:N"),
-    (["--vary", "vehicle.mass=0.03:0.04"], "needs the number of values N"),
-    (["--vary", "vehicle.mass=0.03:0.04:0"], "N = 0 must be at least 1"),
-    (["--vary", "vehicle.mass=a:0.04:3"], "START and STOP must be numbers"),
-    (["--vary", "vehicle.mass=0.03:inf:3"], "must be finite"),
-    (["--vary", "vehicle.mass=0.03:0.04:3", "--samples", "4"], "drop ':N'"),
-    (["--vary", "vehicle.mass=0.03:0.04", "--samples", "0"], "--samples 0: must be at least 1"),
-    (["--vary", "blimp.mass=0.03:0.04:3"], "no component 'blimp'"),
-    (["--vary", "vehicle.mas=0.03:0.04:3"], "has no variable 'mas'"),
-    (["--vary", "vehicle.x[1]=0:1:3"], "not a parameter or input that can be set"),
-    (["--vary", "vehicle.wind[1]=0:3:2"], "the input is connected (wind.wind[1] -> vehicle.wind[1])"),
-    (["--vary", "vehicle.mass=0.03:0.04:2", "--vary", "vehicle.mass=0.03:0.04:2"], "given twice"),
-    (["--vary", "vehicle.mass=0.03:0.04:2", "--stop-time", "-1"], "--stop-time '-1'"),
-    (["--vary", "vehicle.mass=0.03:0.04:2", "--workers", "2", "--scheduler", "tcp://x:1"], "exclude each other"),
-    (["--vary", "vehicle.mass=0.03:0.04:2", "--out", "/no/such/folder/s.csv"], "does not exist"),
-    (["--vary", "vehicle.mass=0.03:0.04:2", "--out", str(SSD)], "is an input of this command"),
-    (["--vary", "vehicle.mass=0.03:0.04:2", "--out", "s.png", "--plot", "s.png"], "writes the same file"),
-    (["--vary", "vehicle.mass=0.03:0.04:2", "--plot", "s.txt"], "unknown figure format"),
-    ([], "nothing to vary"),
-])
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["--vary", "vehicle.mass"], "expected COMPONENT.VARIABLE=START:STOP:N"),
+        (["--vary", "vehicle.mass=0.03:0.04"], "needs the number of values N"),
+        (["--vary", "vehicle.mass=0.03:0.04:0"], "N = 0 must be at least 1"),
+        (["--vary", "vehicle.mass=a:0.04:3"], "START and STOP must be numbers"),
+        (["--vary", "vehicle.mass=0.03:inf:3"], "must be finite"),
+        (["--vary", "vehicle.mass=0.03:0.04:3", "--samples", "4"], "drop ':N'"),
+        (["--vary", "vehicle.mass=0.03:0.04", "--samples", "0"], "--samples 0: must be at least 1"),
+        (["--vary", "blimp.mass=0.03:0.04:3"], "no component 'blimp'"),
+        (["--vary", "vehicle.mas=0.03:0.04:3"], "has no variable 'mas'"),
+        (["--vary", "vehicle.x[1]=0:1:3"], "not a parameter or input that can be set"),
+        (["--vary", "vehicle.wind[1]=0:3:2"], "the input is connected (wind.wind[1] -> vehicle.wind[1])"),
+        (["--vary", "vehicle.mass=0.03:0.04:2", "--vary", "vehicle.mass=0.03:0.04:2"], "given twice"),
+        (["--vary", "vehicle.mass=0.03:0.04:2", "--stop-time", "-1"], "--stop-time '-1'"),
+        (["--vary", "vehicle.mass=0.03:0.04:2", "--workers", "2", "--scheduler", "tcp://x:1"], "exclude each other"),
+        (["--vary", "vehicle.mass=0.03:0.04:2", "--out", "/no/such/folder/s.csv"], "does not exist"),
+        (["--vary", "vehicle.mass=0.03:0.04:2", "--out", str(SSD)], "is an input of this command"),
+        (["--vary", "vehicle.mass=0.03:0.04:2", "--out", "s.png", "--plot", "s.png"], "writes the same file"),
+        (["--vary", "vehicle.mass=0.03:0.04:2", "--plot", "s.txt"], "unknown figure format"),
+        ([], "nothing to vary"),
+    ],
+)
 def test_bad_input_is_one_line_and_exit_2_before_anything_runs(args, message, capsys, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     assert main(["sweep", str(SSD), *args]) == 2
@@ -103,10 +126,27 @@ def test_latin_hypercube_api_with_a_failing_run_one_worker(tmp_path):
 
 @pytest.mark.parametrize("signum, code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
 def test_ctrl_c_or_sigterm_keeps_the_finished_runs(signum, code, tmp_path):
-    process = subprocess.Popen([sys.executable, "-m", "rotorfmu", "sweep", str(SSD), "--vary",
-                                "vehicle.mass=0.027:0.033:8", "--stop-time", "4", "--workers", "1",
-                                "--out", "int.csv"], cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                               start_new_session=True)
+    process = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "rotorfmu",
+            "sweep",
+            str(SSD),
+            "--vary",
+            "vehicle.mass=0.027:0.033:8",
+            "--stop-time",
+            "4",
+            "--workers",
+            "1",
+            "--out",
+            "int.csv",
+        ],
+        cwd=tmp_path,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        start_new_session=True,
+    )
     chunks = []
     reader = threading.Thread(target=lambda: chunks.extend(iter(lambda: process.stderr.read1(4096), b"")))
     reader.start()
@@ -137,8 +177,19 @@ def test_a_scheduler_without_workers_is_one_line_and_exit_2(capsys, tmp_path, mo
     from dask.distributed import LocalCluster
 
     with LocalCluster(n_workers=0, processes=True, dashboard_address=":0", silence_logs=logging.CRITICAL) as cluster:
-        code = main(["sweep", str(SSD), "--vary", "vehicle.mass=0.03:0.04:2", "--scheduler",
-                     cluster.scheduler_address, "--timeout", "1", "--no-progress"])
+        code = main(
+            [
+                "sweep",
+                str(SSD),
+                "--vary",
+                "vehicle.mass=0.03:0.04:2",
+                "--scheduler",
+                cluster.scheduler_address,
+                "--timeout",
+                "1",
+                "--no-progress",
+            ]
+        )
     lines = capsys.readouterr().err.strip().splitlines()
     assert code == 2 and len(lines) == 1 and "has no workers (none joined within 1 s)" in lines[0], lines
     assert not list(tmp_path.iterdir())

@@ -23,10 +23,19 @@ def test_simulate_and_environment_fly_the_same_circle_to_1e12_m(tmp_path):
     cli = Results.read_csv(csv)
     r, v = repository.BENCHMARK_RADIUS, repository.BENCHMARK_SPEED
     f = v / (2 * math.pi * r)
-    state = {"x": [r, 0, 0], "v": [0, v, 0], "q": [0, 0, 0, 1], "w": [0, 0, 0],
-             "rotor_speeds": [hover_speed("crazyflie")] * 4}
-    env = Environment(Multirotor(crazyflie, initial_state=state), SE3Control(crazyflie),
-                      ThreeDCircularTraj(center=[0, 0, 0], radius=[r, r, 0], freq=[f, f, 0]), sim_rate=100)
+    state = {
+        "x": [r, 0, 0],
+        "v": [0, v, 0],
+        "q": [0, 0, 0, 1],
+        "w": [0, 0, 0],
+        "rotor_speeds": [hover_speed("crazyflie")] * 4,
+    }
+    env = Environment(
+        Multirotor(crazyflie, initial_state=state),
+        SE3Control(crazyflie),
+        ThreeDCircularTraj(center=[0, 0, 0], radius=[r, r, 0], freq=[f, f, 0]),
+        sim_rate=100,
+    )
     x = env.run(t_final=2, time_grid="exact")["state"]["x"]
     assert x.shape == (201, 3)
     ours = np.column_stack([cli[f"vehicle.x[{i}]"] for i in (1, 2, 3)])
@@ -44,8 +53,13 @@ def test_ports_are_the_fmus_own():
 
 def test_every_rule_applies_somewhere_and_every_input_is_fed_once():
     """Across the layouts, each rule connects something; no input is connected twice (connect checks)."""
-    layouts = [quadrotor.Layout(n, a, m, e) for n in (4, 6) for a in (False, True) for m in (False, True)
-               for e in ("", "mocap", "state")]
+    layouts = [
+        quadrotor.Layout(n, a, m, e)
+        for n in (4, 6)
+        for a in (False, True)
+        for m in (False, True)
+        for e in ("", "mocap", "state")
+    ]
     used = set()
     for layout in layouts:
         links = quadrotor.connections(layout)
@@ -104,8 +118,9 @@ class _Tracker:
 
 
 def test_an_environment_runs_a_further_sensor_and_returns_its_measurements():
-    env = Environment(Multirotor(crazyflie), SE3Control(crazyflie), ThreeDCircularTraj(), sim_rate=100,
-                      sensors=[_Tracker()])
+    env = Environment(
+        Multirotor(crazyflie), SE3Control(crazyflie), ThreeDCircularTraj(), sim_rate=100, sensors=[_Tracker()]
+    )
     results = env.run(t_final=0.5, seed=3, time_grid="exact")
     measured, true = results["tracker_measurements"]["x_measured"], results["state"]["x"]
     sigma = 1e-3 * math.sqrt(100 / 2)  # density x sqrt(f_s / 2)

@@ -25,10 +25,16 @@ def cases():
         ("circle-yaw", ThreeDCircularTraj(**CIRCLE, yaw_bool=True), Circle3D(**CIRCLE, yaw_bool=True)),
         ("lissajous", TwoDLissajous(**LISSAJOUS), Lissajous2D(**LISSAJOUS)),
         ("lissajous-yaw", TwoDLissajous(**LISSAJOUS, yaw_bool=True), Lissajous2D(**LISSAJOUS, yaw_bool=True)),
-        ("speed", RotorPyConstantSpeed(np.array([0.1, 0.2, 0.3]), dist=2.5, speed=0.7, axis=1),
-         ConstantSpeed((0.1, 0.2, 0.3), dist=2.5, speed=0.7, axis=1)),
-        ("speed-z", RotorPyConstantSpeed(np.array([0.0, 0.0, 1.0]), dist=1.0, speed=2.0, axis=2),
-         ConstantSpeed((0.0, 0.0, 1.0), dist=1.0, speed=2.0, axis=2)),
+        (
+            "speed",
+            RotorPyConstantSpeed(np.array([0.1, 0.2, 0.3]), dist=2.5, speed=0.7, axis=1),
+            ConstantSpeed((0.1, 0.2, 0.3), dist=2.5, speed=0.7, axis=1),
+        ),
+        (
+            "speed-z",
+            RotorPyConstantSpeed(np.array([0.0, 0.0, 1.0]), dist=1.0, speed=2.0, axis=2),
+            ConstantSpeed((0.0, 0.0, 1.0), dist=1.0, speed=2.0, axis=2),
+        ),
     ]
 
 
@@ -45,8 +51,9 @@ def test_equals_rotorpy_where_rotorpy_is_right(name, oracle, ours):
                 np.testing.assert_allclose(got[key][:2], expected[key][:2], rtol=1e-12, atol=1e-12)
                 np.testing.assert_allclose(got[key][2], -expected[key][2], rtol=1e-12, atol=1e-12)
                 continue
-            np.testing.assert_allclose(np.asarray(got[key], float), expected[key], rtol=1e-12, atol=1e-12,
-                                       err_msg=f"{name} {key} t={t}")
+            np.testing.assert_allclose(
+                np.asarray(got[key], float), expected[key], rtol=1e-12, atol=1e-12, err_msg=f"{name} {key} t={t}"
+            )
 
 
 def finite_difference(f, t, h=1e-5):
@@ -57,18 +64,26 @@ def finite_difference(f, t, h=1e-5):
 def test_derivatives_are_derivatives(cls, kwargs):
     """Each output is the time derivative of the one before (central differences)."""
     traj = cls(**kwargs, yaw_bool=True)
-    chain = [("x", "x_dot"), ("x_dot", "x_ddot"), ("x_ddot", "x_dddot"), ("x_dddot", "x_ddddot"),
-             ("yaw", "yaw_dot"), ("yaw_dot", "yaw_ddot")]
+    chain = [
+        ("x", "x_dot"),
+        ("x_dot", "x_ddot"),
+        ("x_ddot", "x_dddot"),
+        ("x_dddot", "x_ddddot"),
+        ("yaw", "yaw_dot"),
+        ("yaw_dot", "yaw_ddot"),
+    ]
     for t in TIMES[1:]:
         for low, high in chain:
             numeric = finite_difference(lambda s, low=low: np.asarray(getattr(traj.evaluate(s), low), float), t)
             exact = np.asarray(getattr(traj.evaluate(t), high), float)
-            np.testing.assert_allclose(numeric, exact, rtol=1e-6, atol=1e-6 * (1 + np.abs(exact).max()),
-                                       err_msg=f"d{low}/dt at t={t}")
+            np.testing.assert_allclose(
+                numeric, exact, rtol=1e-6, atol=1e-6 * (1 + np.abs(exact).max()), err_msg=f"d{low}/dt at t={t}"
+            )
 
 
-@pytest.mark.parametrize("oracle_cls,cls,kwargs", [(ThreeDCircularTraj, Circle3D, CIRCLE),
-                                                   (TwoDLissajous, Lissajous2D, LISSAJOUS)])
+@pytest.mark.parametrize(
+    "oracle_cls,cls,kwargs", [(ThreeDCircularTraj, Circle3D, CIRCLE), (TwoDLissajous, Lissajous2D, LISSAJOUS)]
+)
 def test_rotorpy_yaw_ddot_is_wrong(oracle_cls, cls, kwargs):
     """Documents the difference: RotorPy's yaw_ddot is not d(yaw_dot)/dt, ours is.
 

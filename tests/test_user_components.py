@@ -21,8 +21,9 @@ def set_inputs(component, values):
 
 
 def get_outputs(component, names):
-    return [component.get_values(component.variables[n].type, [component.variables[n].valueReference])[0]
-            for n in names]
+    return [
+        component.get_values(component.variables[n].type, [component.variables[n].valueReference])[0] for n in names
+    ]
 
 
 class CountingController:
@@ -34,8 +35,10 @@ class CountingController:
     def update(self, t, state, flat_output):
         self.calls.append(t)
         error = state["x"] - flat_output["x"]
-        return {"cmd_motor_speeds": 1800.0 - 100.0 * error[2] + np.array([0.0, 1.0, 2.0, 3.0]),
-                "cmd_thrust": 0.3 + flat_output["yaw"]}
+        return {
+            "cmd_motor_speeds": 1800.0 - 100.0 * error[2] + np.array([0.0, 1.0, 2.0, 3.0]),
+            "cmd_thrust": 0.3 + flat_output["yaw"],
+        }
 
 
 def test_controller_adapter_calls_once_per_point_and_fills_the_ports():
@@ -93,8 +96,14 @@ def test_trajectory_adapter_and_bad_objects():
     trajectory = adapter("trajectory", description("trajectory"), Line())
     trajectory.enter_initialization(0.0)
     trajectory.do_step(0.0, 0.5)
-    assert get_outputs(trajectory, ["x[1]", "x[3]", "x_dot[1]", "x_ddot[1]", "yaw", "yaw_dot"]) == \
-        [0.5, 1.0, 1.0, 0.0, 0.5, 0.0]
+    assert get_outputs(trajectory, ["x[1]", "x[3]", "x_dot[1]", "x_ddot[1]", "yaw", "yaw_dot"]) == [
+        0.5,
+        1.0,
+        1.0,
+        0.0,
+        0.5,
+        0.0,
+    ]
 
     class Wrong:
         def update(self, t):
@@ -125,13 +134,18 @@ class FigureEight:
         w = self.w
         out = {}
         for order, key in enumerate(("x", "x_dot", "x_ddot", "x_dddot", "x_ddddot")):
+
             def d(fn, k, amplitude, order=order):  # order-th derivative of amplitude * fn(k w t)
                 phase = order * np.pi / 2
                 return amplitude * (k * w) ** order * fn(k * w * t + phase)
+
             z = self.h + self.c if order == 0 else 0.0
             out[key] = np.array([d(np.sin, 1, self.a), d(np.sin, 2, self.b), z - d(np.cos, 1, self.c)])
-        out["yaw"], out["yaw_dot"], out["yaw_ddot"] = 0.3 * np.sin(0.5 * t), 0.15 * np.cos(0.5 * t), \
-            -0.075 * np.sin(0.5 * t)
+        out["yaw"], out["yaw_dot"], out["yaw_ddot"] = (
+            0.3 * np.sin(0.5 * t),
+            0.15 * np.cos(0.5 * t),
+            -0.075 * np.sin(0.5 * t),
+        )
         return out
 
 
@@ -151,8 +165,13 @@ class IntegralCtattController:
 
         error = state["x"] - flat_output["x"]
         self.integral += error * self.dt
-        acc = (flat_output["x_ddot"] - 6.0 * error - 4.0 * (state["v"] - flat_output["x_dot"])
-               - 1.5 * self.integral + np.array([0, 0, 9.81]))
+        acc = (
+            flat_output["x_ddot"]
+            - 6.0 * error
+            - 4.0 * (state["v"] - flat_output["x_dot"])
+            - 1.5 * self.integral
+            + np.array([0, 0, 9.81])
+        )
         force = self.mass * acc
         R = Rotation.from_quat(state["q"]).as_matrix()
         b3 = force / np.linalg.norm(force)
@@ -162,8 +181,12 @@ class IntegralCtattController:
         R_d = np.column_stack((np.cross(b2, b3), b2, b3))
         # RotorPy's Environment needs cmd_motor_speeds and cmd_moment in every command (its Plotter reads them,
         # plot or not); cmd_ctatt ignores them
-        return {"cmd_thrust": float(force @ R[:, 2]), "cmd_q": Rotation.from_matrix(R_d).as_quat(),
-                "cmd_motor_speeds": np.zeros(4), "cmd_moment": np.zeros(3)}
+        return {
+            "cmd_thrust": float(force @ R[:, 2]),
+            "cmd_q": Rotation.from_matrix(R_d).as_quat(),
+            "cmd_motor_speeds": np.zeros(4),
+            "cmd_moment": np.zeros(3),
+        }
 
 
 class SwirlWind:
@@ -180,12 +203,23 @@ class SwirlWind:
 
 def fly(namespace, t_final=4.0):
     Environment, Multirotor, params = namespace
-    x0 = {"x": np.array([0.0, 0, 0]), "v": np.array([1.2, 1.2, 0]), "q": np.array([0, 0, 0, 1.0]),
-          "w": np.zeros(3), "wind": np.zeros(3), "rotor_speeds": np.full(4, 1788.53)}
+    x0 = {
+        "x": np.array([0.0, 0, 0]),
+        "v": np.array([1.2, 1.2, 0]),
+        "q": np.array([0, 0, 0, 1.0]),
+        "w": np.zeros(3),
+        "wind": np.zeros(3),
+        "rotor_speeds": np.full(4, 1788.53),
+    }
     tight = {"method": "RK45", "rtol": 1e-10, "atol": 1e-12}
     vehicle = Multirotor(params, initial_state=x0, control_abstraction="cmd_ctatt", integrator_kwargs=tight)
-    env = Environment(vehicle=vehicle, controller=IntegralCtattController(params["mass"], 0.01),
-                      trajectory=FigureEight(), wind_profile=SwirlWind(), sim_rate=100)
+    env = Environment(
+        vehicle=vehicle,
+        controller=IntegralCtattController(params["mass"], 0.01),
+        trajectory=FigureEight(),
+        wind_profile=SwirlWind(),
+        sim_rate=100,
+    )
     return env.run(t_final=t_final)
 
 
@@ -220,8 +254,13 @@ def test_a_user_wind_exports_as_a_valid_fmu_that_calls_it_as_rotorpy(tmp_path):
     assert path.name == "SwirlWind.fmu" and validate_fmu(str(path)) == []
     ports = {v.name for v in fmpy.read_model_description(str(path)).modelVariables}
     assert {"x[1]", "x[2]", "x[3]", "wind[1]", "wind[2]", "wind[3]", "lead_time"} <= ports
-    out = fmpy.simulate_fmu(str(path), stop_time=0.05, output_interval=0.01, output=["wind[1]", "wind[2]"],
-                            start_values={"x[1]": 0.7, "lead_time": 0.01})
+    out = fmpy.simulate_fmu(
+        str(path),
+        stop_time=0.05,
+        output_interval=0.01,
+        output=["wind[1]", "wind[2]"],
+        start_values={"x[1]": 0.7, "lead_time": 0.01},
+    )
     reference = SwirlWind()
     reference.update(0.0, np.array([0.7, 0, 0]))  # RotorPy's first call
     expected = [reference.update(0.01 * (k + 1), np.array([0.7, 0, 0])) for k in range(6)]
@@ -249,8 +288,12 @@ def test_a_system_with_an_exported_user_wind_replays_the_environment(tmp_path):
     from rotorfmu.vehicles.multirotor import Multirotor
 
     def env():
-        return Environment(vehicle=Multirotor(quad_params), controller=SE3Control(quad_params),
-                           trajectory=ThreeDCircularTraj(), wind_profile=SwirlWind())
+        return Environment(
+            vehicle=Multirotor(quad_params),
+            controller=SE3Control(quad_params),
+            trajectory=ThreeDCircularTraj(),
+            wind_profile=SwirlWind(),
+        )
 
     results = env().run(t_final=1, seed=5, time_grid="exact")
     with pytest.raises(UserError, match="wind is user-written; export it"):

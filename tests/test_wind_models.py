@@ -6,7 +6,8 @@ import random
 import casadi as ca
 import numpy as np
 import pytest
-from rotorpy.wind.default_winds import ConstantWind, LadderWind as RotorPyLadderWind, NoWind, SinusoidWind
+from rotorpy.wind.default_winds import ConstantWind, NoWind, SinusoidWind
+from rotorpy.wind.default_winds import LadderWind as RotorPyLadderWind
 from rotorpy.wind.spatial_winds import WindTunnel
 from scipy import signal
 
@@ -22,8 +23,9 @@ def test_sinusoid_equals_rotorpy(rng):
     A, f, p = np.array([1.0, 2.0, 0.3]), np.array([0.5, 1.3, 0.05]), np.array([0.5, 0.1, -2.0])
     oracle = SinusoidWind(A, f, p)
     for t in rng.uniform(0, 30, size=200):
-        np.testing.assert_allclose(wind.sinusoid_wind(t, A, f, p), oracle.update(t, np.zeros(3)),
-                                   rtol=1e-13, atol=1e-13)
+        np.testing.assert_allclose(
+            wind.sinusoid_wind(t, A, f, p), oracle.update(t, np.zeros(3)), rtol=1e-13, atol=1e-13
+        )
     s = ca.SX.sym("t")
     fun = ca.Function("w", [s], [ca.vertcat(*wind.sinusoid_wind(s, A, f, p))])
     np.testing.assert_allclose(np.array(fun(1.7)).ravel(), wind.sinusoid_wind(1.7, A, f, p), rtol=1e-15)
@@ -38,8 +40,12 @@ def test_wind_tunnel_equals_rotorpy(direction, rng):
 
 
 def test_ladder_equals_rotorpy():
-    kwargs = dict(min=np.array([-1.0, 0.0, 2.0]), max=np.array([1.0, 3.0, 2.0]),
-                  duration=np.array([0.5, 0.73, 1.0]), Nstep=np.array([5, 4, 1]))
+    kwargs = dict(
+        min=np.array([-1.0, 0.0, 2.0]),
+        max=np.array([1.0, 3.0, 2.0]),
+        duration=np.array([0.5, 0.73, 1.0]),
+        Nstep=np.array([5, 4, 1]),
+    )
     oracle = RotorPyLadderWind(**kwargs)
     ours = wind.LadderWind(**{k: v.tolist() for k, v in kwargs.items()})
     for k in range(1, 1200):  # RotorPy's loop: t accumulated, first call at 0.01
@@ -49,8 +55,9 @@ def test_ladder_equals_rotorpy():
 
 def test_ladder_random_and_checks():
     picks = iter([2, 0, 1, 3, 3, 3])
-    ladder = wind.LadderWind(min=(0, 0, 0), max=(3, 3, 3), duration=(1, 10, 10), Nstep=(4, 4, 4),
-                             random_index=lambda n: next(picks))
+    ladder = wind.LadderWind(
+        min=(0, 0, 0), max=(3, 3, 3), duration=(1, 10, 10), Nstep=(4, 4, 4), random_index=lambda n: next(picks)
+    )
     assert ladder.update(0.0) == (2.0, 0.0, 1.0)
     assert ladder.update(1.0) == (3.0, 0.0, 1.0)
     with pytest.raises(ValueError, match="Nstep"):
@@ -81,7 +88,7 @@ def test_psd_integrates_to_the_variance():
 
     for component in "uvw":
         total, _ = quad(lambda w, component=component: wind.dryden_psd(component, w, 1.7, 0.8), 0, np.inf, limit=200)
-        assert total == pytest.approx(1.7 ** 2, rel=1e-8)
+        assert total == pytest.approx(1.7**2, rel=1e-8)
 
 
 @pytest.mark.parametrize("h_over_T", [1e-6, 1e-3, 0.3, 0.49, 0.51, 2.0, 30.0])

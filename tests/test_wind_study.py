@@ -78,11 +78,13 @@ def test_summary_counts_failed_trials_as_not_under(study, tmp_path):
 
 def test_worker_count_does_not_change_the_results(study):
     one = run_study(functools.partial(wind_ukf_trial, **SHORT), 1, seed=23, workers=1, progress=False)
-    pd.testing.assert_series_equal(one.drop(columns="wall_time").iloc[0],
-                                   study.drop(columns="wall_time").iloc[3], check_names=False)
+    pd.testing.assert_series_equal(
+        one.drop(columns="wall_time").iloc[0], study.drop(columns="wall_time").iloc[3], check_names=False
+    )
 
 
 # -- issue 16: RotorPy's gusts, RotorPy's filter on the same flights, model mismatch ---------------------------
+
 
 def test_rotorpy_gusts_and_a_mismatch_leave_the_other_draws_alone():
     mil, rotorpy, off, more = draw(7), draw(7, "rotorpy"), draw(7, mismatch=0.05), draw(7, mismatch=0.1)
@@ -111,9 +113,8 @@ def test_the_believed_vehicle_is_off_in_mass_inertia_and_rotor_constants_only():
 
 def test_the_studys_rotorpy_gusts_are_rotorpys_own_sequence():
     """The hover's recorded wind is RotorPy 3.0.0's DrydenGust driven from the same seed, sample for sample."""
-    from support.rotorpy_gusts import rotorpy_dryden_gust
-
     from rotorfmu.estimation.wind_study import hover_in_gusts
+    from support.rotorpy_gusts import rotorpy_dryden_gust
 
     qp = vehicles.get("hummingbird")
     mean, sigma = np.array([1.0, -2.0, 0.5]), np.array([30.0, 45.0, 60.0])
@@ -135,12 +136,15 @@ def test_rotorpys_calibration_is_its_curve_fit():
     accel = 0.02 * v * np.abs(v) + 0.05 * gen.standard_normal((n, 3))
     thrust = np.full(n, 5.0)
     accel[:, 2] += thrust / mass
-    flight = {"state": {"q": np.tile([0.0, 0.0, 0.0, 1.0], (n, 1)), "v": v}, "imu_measurements": {"accel": accel},
-              "control": {"cmd_thrust": thrust[:, None]}}
+    flight = {
+        "state": {"q": np.tile([0.0, 0.0, 0.0, 1.0], (n, 1)), "v": v},
+        "imu_measurements": {"accel": accel},
+        "control": {"cmd_thrust": thrust[:, None]},
+    }
     fitted = rotorpy_drag_fit(flight, mass)
     accel[:, 2] -= thrust / mass
     for i, name in enumerate(("c_Dx", "c_Dy", "c_Dz")):
-        (a,), _ = curve_fit(lambda x, a: a * x ** 2, v[:, i], np.abs(accel[:, i]))
+        (a,), _ = curve_fit(lambda x, a: a * x**2, v[:, i], np.abs(accel[:, i]))
         assert fitted[name] == pytest.approx(mass * a, rel=1e-6)
 
 
@@ -172,11 +176,29 @@ def test_both_becomes_one_row_per_filter(both, tmp_path):
 
 
 def test_a_failed_trial_of_both_filters_is_a_failure_of_each():
-    rows = pd.DataFrame([{"seed": 1, "status": "ok", "reason": "", "filter": "both", "rmse_x": 0.1, "rmse_y": 0.1,
-                          "rmse_z": 0.1, "rotorpy_rmse_x": 0.7, "rotorpy_rmse_y": 0.2, "rotorpy_rmse_z": 0.3},
-                         {"seed": 2, "status": "failed", "reason": "FLY_AWAY"}])
+    rows = pd.DataFrame(
+        [
+            {
+                "seed": 1,
+                "status": "ok",
+                "reason": "",
+                "filter": "both",
+                "rmse_x": 0.1,
+                "rmse_y": 0.1,
+                "rmse_z": 0.1,
+                "rotorpy_rmse_x": 0.7,
+                "rotorpy_rmse_y": 0.2,
+                "rotorpy_rmse_z": 0.3,
+            },
+            {"seed": 2, "status": "failed", "reason": "FLY_AWAY"},
+        ]
+    )
     frame = by_filter(rows, "both")
     assert sorted(zip(frame["seed"], frame["filter"], frame["status"])) == [
-        (1, "ours", "ok"), (1, "rotorpy", "ok"), (2, "ours", "failed"), (2, "rotorpy", "failed")]
+        (1, "ours", "ok"),
+        (1, "rotorpy", "ok"),
+        (2, "ours", "failed"),
+        (2, "rotorpy", "failed"),
+    ]
     assert summary(frame[frame["filter"] == "rotorpy"])["under"] == 2
     assert summary(frame[frame["filter"] == "ours"])["fraction_under"] == 0.5

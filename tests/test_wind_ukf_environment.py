@@ -16,8 +16,14 @@ WIND = (1.5, -1.0, 0.5)
 
 def hover_in_wind(name, seed=3, t_final=4, imu=None, **tuning):
     quad_params = vehicles.get(name)
-    env = Environment(vehicle=Multirotor(quad_params), controller=SE3Control(quad_params), trajectory=HoverTraj(),
-                      wind_profile=ConstantWind(*WIND), estimator=WindUKF(quad_params, **tuning), imu=imu)
+    env = Environment(
+        vehicle=Multirotor(quad_params),
+        controller=SE3Control(quad_params),
+        trajectory=HoverTraj(),
+        wind_profile=ConstantWind(*WIND),
+        estimator=WindUKF(quad_params, **tuning),
+        imu=imu,
+    )
     return env, env.run(t_final=t_final, seed=seed)
 
 
@@ -61,8 +67,12 @@ def test_same_seed_is_bit_identical(flight):
 
 
 def test_measurement_source_is_the_mocap_or_the_true_state():
-    env = Environment(vehicle=Multirotor(vehicles.crazyflie), controller=SE3Control(vehicles.crazyflie),
-                      trajectory=HoverTraj(), estimator=WindUKF(vehicles.crazyflie))
+    env = Environment(
+        vehicle=Multirotor(vehicles.crazyflie),
+        controller=SE3Control(vehicles.crazyflie),
+        trajectory=HoverTraj(),
+        estimator=WindUKF(vehicles.crazyflie),
+    )
     into = {(i, src, out) for src, out, dst, i in connections(env.layout()) if dst == "estimator"}
     assert ("v[1]", "mocap", "v_measured[1]") in into and ("q[4]", "mocap", "q_measured[4]") in into
     assert ("accel[3]", "imu", "accel[3]") in into and ("rotor_speeds[4]", "motors", "rotor_speeds[4]") in into
@@ -83,9 +93,12 @@ def test_noise_free_truth_gives_an_estimate_near_exact():
 def test_bad_estimators_are_refused():
     with pytest.raises(UserError, match="4 rotors"):
         hexa = {"x": np.zeros(3), "v": np.zeros(3), "q": [0, 0, 0, 1], "w": np.zeros(3), "rotor_speeds": [1000.0] * 6}
-        Environment(vehicle=Multirotor(vehicles.hexarotor, initial_state=hexa),
-                    controller=SE3Control(vehicles.hexarotor),
-                    trajectory=HoverTraj(), estimator=WindUKF(vehicles.crazyflie))
+        Environment(
+            vehicle=Multirotor(vehicles.hexarotor, initial_state=hexa),
+            controller=SE3Control(vehicles.hexarotor),
+            trajectory=HoverTraj(),
+            estimator=WindUKF(vehicles.crazyflie),
+        )
     with pytest.raises(UserError, match="WindUKF Q_wind"):
         WindUKF(vehicles.crazyflie, Q_wind=0.0)
 
@@ -93,5 +106,9 @@ def test_bad_estimators_are_refused():
         pass
 
     with pytest.raises(UserError, match="rotorfmu.estimators.WindUKF"):
-        Environment(vehicle=Multirotor(vehicles.crazyflie), controller=SE3Control(vehicles.crazyflie),
-                    trajectory=HoverTraj(), estimator=WindEKF())
+        Environment(
+            vehicle=Multirotor(vehicles.crazyflie),
+            controller=SE3Control(vehicles.crazyflie),
+            trajectory=HoverTraj(),
+            estimator=WindEKF(),
+        )

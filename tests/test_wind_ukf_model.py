@@ -30,8 +30,9 @@ def test_estimates_a_steady_wind_from_noisy_sensors(name):
     errors = []
     for _ in range(600):
         accel = specific_force(params, R, v, wind, w, omega)
-        estimator.step(q, w, omega, [c + 0.007 * gen.gauss(0, 1) for c in v],
-                       [a + 0.0102 * gen.gauss(0, 1) for a in accel])
+        estimator.step(
+            q, w, omega, [c + 0.007 * gen.gauss(0, 1) for c in v], [a + 0.0102 * gen.gauss(0, 1) for a in accel]
+        )
         errors.append(np.subtract(estimator.wind, wind))
     rmse_last_second = np.sqrt(np.mean(np.square(errors[-100:]), axis=0))
     assert np.all(rmse_last_second < 0.1), rmse_last_second
@@ -110,8 +111,9 @@ def test_prediction_follows_the_motor_response_inside_the_step():
     target = [1400.0, 300.0, 1400.0, 300.0]
     omega_dot = [(c - o) / tau for c, o in zip(target, omega)]
     q, w, v, wind = (0.0, 0.0, 0.0, 1.0), (0.0, 0.0, 0.0), (1.0, -0.5, 0.2), (2.0, 0.0, 0.0)
-    _, v_true, _, _ = vehicle_step(params, (0, 0, 0), v, q, w, omega, omega_dot, wind, h, tau, motors.FIRST_ORDER_LAG,
-                                   substeps=8)
+    _, v_true, _, _ = vehicle_step(
+        params, (0, 0, 0), v, q, w, omega, omega_dot, wind, h, tau, motors.FIRST_ORDER_LAG, substeps=8
+    )
     errors = {}
     for label, dot in (("averaged", omega_dot), ("held", None)):
         estimator = WindUKF(params, h, tau_m=tau)
@@ -128,5 +130,5 @@ def test_step_averaged_speeds_are_the_means_of_the_response():
     for i in range(2):
         response = omega[i] + tau * omega_dot[i] * (1 - np.exp(-s / tau))
         assert means[i] == pytest.approx(np.trapezoid(response, s) / h, rel=1e-9)
-        assert squares[i] == pytest.approx(np.trapezoid(response ** 2, s) / h, rel=1e-9)
+        assert squares[i] == pytest.approx(np.trapezoid(response**2, s) / h, rel=1e-9)
     assert step_averaged_speeds(omega, None, tau, h) == (omega, [o * o for o in omega])

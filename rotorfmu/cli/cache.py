@@ -18,13 +18,18 @@ DAY = 86400.0
 def add_parser(subparsers):
     """Register the ``cache`` sub-command."""
     p = subparsers.add_parser(
-        "cache", help="show or prune the cache of extracted FMUs and archives",
+        "cache",
+        help="show or prune the cache of extracted FMUs and archives",
         description="Show the cache of extracted FMUs and .ssp archives ($ROTORFMU_CACHE, default "
-                    "~/.cache/rotorfmu), or prune it.")
-    p.add_argument("action", nargs="?", choices=("show", "prune"), default="show",
-                   help="show (default) or prune")
-    p.add_argument("--older-than", metavar="DAYS", default="30",
-                   help="prune: remove the entries not used for DAYS days (default 30)")
+        "~/.cache/rotorfmu), or prune it.",
+    )
+    p.add_argument("action", nargs="?", choices=("show", "prune"), default="show", help="show (default) or prune")
+    p.add_argument(
+        "--older-than",
+        metavar="DAYS",
+        default="30",
+        help="prune: remove the entries not used for DAYS days (default 30)",
+    )
     p.add_argument("--all", action="store_true", help="prune: remove every entry")
     p.add_argument("--dry-run", action="store_true", help="prune: only list what would be removed")
     p.set_defaults(run=run)
@@ -54,8 +59,10 @@ def run(args):
             size = sum(e[2] for e in mine)
             unfinished = sum(1 for e in mine if not e[4])
             oldest = max(now - e[3] for e in mine) / DAY
-            print(f"  {kind:4s} {len(mine):5d} entries  {_size(size):>9s}  least recently used {oldest:.1f} days ago"
-                  + (f"  ({unfinished} unfinished)" if unfinished else ""))
+            print(
+                f"  {kind:4s} {len(mine):5d} entries  {_size(size):>9s}  least recently used {oldest:.1f} days ago"
+                + (f"  ({unfinished} unfinished)" if unfinished else "")
+            )
         total = sum(e[2] for e in entries)
         print(f"  total {len(entries)} entries, {_size(total)}")
         return
@@ -67,8 +74,11 @@ def run(args):
         raise UserError(f"--older-than {args.older_than!r}: must be 0 or more days")
     if args.dry_run:
         now = time.time()
-        chosen = [(folder, size) for _, folder, size, used, complete in archive.cache_entries()
-                  if args.all or not complete and now - used > 3600 or complete and now - used > days * DAY]
+        chosen = [
+            (folder, size)
+            for _, folder, size, used, complete in archive.cache_entries()
+            if args.all or not complete and now - used > 3600 or complete and now - used > days * DAY
+        ]
     else:
         chosen = archive.prune(older_than=days * DAY, everything=args.all)
     verb = "would remove" if args.dry_run else "removed"

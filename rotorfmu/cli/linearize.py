@@ -22,24 +22,42 @@ def add_parser(subparsers):
     from ..vehicles import VEHICLES
 
     parser = subparsers.add_parser(
-        "linearize", help="trim a vehicle and print its linear modes",
+        "linearize",
+        help="trim a vehicle and print its linear modes",
         description="Trim a vehicle (hover, forward flight or steady wind), linearise the "
-                    "equations there and print the operating point and the modes.")
-    parser.add_argument("--vehicle", default="crazyflie", choices=sorted(VEHICLES),
-                        help="vehicle parameter set (default: crazyflie)")
-    parser.add_argument("--speed", type=float, default=0.0, metavar="V",
-                        help="forward speed along the heading, m/s (default: 0, hover)")
-    parser.add_argument("--wind", type=float, nargs=3, default=(0.0, 0.0, 0.0),
-                        metavar=("WX", "WY", "WZ"), help="steady wind in the world frame, m/s")
+        "equations there and print the operating point and the modes.",
+    )
+    parser.add_argument(
+        "--vehicle", default="crazyflie", choices=sorted(VEHICLES), help="vehicle parameter set (default: crazyflie)"
+    )
+    parser.add_argument(
+        "--speed", type=float, default=0.0, metavar="V", help="forward speed along the heading, m/s (default: 0, hover)"
+    )
+    parser.add_argument(
+        "--wind",
+        type=float,
+        nargs=3,
+        default=(0.0, 0.0, 0.0),
+        metavar=("WX", "WY", "WZ"),
+        help="steady wind in the world frame, m/s",
+    )
     parser.add_argument("--yaw", type=float, default=0.0, metavar="DEG", help="heading, deg")
-    parser.add_argument("--no-motors", action="store_true",
-                        help="12-state model (rotor speeds as inputs) instead of 12 + n states")
-    parser.add_argument("--json", action="store_true",
-                        help="print JSON instead of text: the operating point, the modes and A, B, C, D")
-    parser.add_argument("--mat", metavar="FILE",
-                        help="also write A, B, C, D, the signal names and the operating point to a MATLAB .mat file")
-    parser.add_argument("--wind-inputs", action="store_true",
-                        help="append the wind (wind_x, wind_y, wind_z) as inputs: B_w as the last columns of B")
+    parser.add_argument(
+        "--no-motors", action="store_true", help="12-state model (rotor speeds as inputs) instead of 12 + n states"
+    )
+    parser.add_argument(
+        "--json", action="store_true", help="print JSON instead of text: the operating point, the modes and A, B, C, D"
+    )
+    parser.add_argument(
+        "--mat",
+        metavar="FILE",
+        help="also write A, B, C, D, the signal names and the operating point to a MATLAB .mat file",
+    )
+    parser.add_argument(
+        "--wind-inputs",
+        action="store_true",
+        help="append the wind (wind_x, wind_y, wind_z) as inputs: B_w as the last columns of B",
+    )
     parser.add_argument("--verbose", action="store_true", help="show what casadi's solvers printed")
     parser.set_defaults(run=run)
     return parser
@@ -52,10 +70,13 @@ def _finite(value):
 def _mode_dict(mode):
     return {
         "eigenvalue": [mode.eigenvalue.real + 0.0, mode.eigenvalue.imag + 0.0],
-        "multiplicity": mode.multiplicity, "kind": mode.kind,
+        "multiplicity": mode.multiplicity,
+        "kind": mode.kind,
         "time_constant": _finite(mode.time_constant),
-        "natural_frequency": _finite(mode.natural_frequency), "damping": _finite(mode.damping),
-        "label": mode.label, "participation": mode.participation,
+        "natural_frequency": _finite(mode.natural_frequency),
+        "damping": _finite(mode.damping),
+        "label": mode.label,
+        "participation": mode.participation,
     }
 
 
@@ -82,8 +103,15 @@ def _captured(into):
 
 
 def _matrices(sys_):
-    return {"A": sys_.A.tolist(), "B": sys_.B.tolist(), "C": sys_.C.tolist(), "D": sys_.D.tolist(),
-            "states": list(sys_.state_labels), "inputs": list(sys_.input_labels), "outputs": list(sys_.output_labels)}
+    return {
+        "A": sys_.A.tolist(),
+        "B": sys_.B.tolist(),
+        "C": sys_.C.tolist(),
+        "D": sys_.D.tolist(),
+        "states": list(sys_.state_labels),
+        "inputs": list(sys_.input_labels),
+        "outputs": list(sys_.output_labels),
+    }
 
 
 def write_mat(path, sys_, op):
@@ -91,15 +119,27 @@ def write_mat(path, sys_, op):
     import numpy as np
     import scipy.io
 
-    point = {k: (np.asarray(v, dtype=float) if isinstance(v, list) else v) for k, v in op.as_dict().items()
-             if v is not None}
-    names = {key: np.array(getattr(sys_, f"{key[:-1]}_labels"), dtype=object)
-             for key in ("states", "inputs", "outputs")}
+    point = {
+        k: (np.asarray(v, dtype=float) if isinstance(v, list) else v) for k, v in op.as_dict().items() if v is not None
+    }
+    names = {
+        key: np.array(getattr(sys_, f"{key[:-1]}_labels"), dtype=object) for key in ("states", "inputs", "outputs")
+    }
     try:
-        scipy.io.savemat(path, {"A": np.asarray(sys_.A), "B": np.asarray(sys_.B), "C": np.asarray(sys_.C),
-                                "D": np.asarray(sys_.D), **names, "operating_point": point,
-                                "x0": op.state(motors=sys_.nstates > 12), "u0": np.asarray(op.rotor_speeds)},
-                         oned_as="column")
+        scipy.io.savemat(
+            path,
+            {
+                "A": np.asarray(sys_.A),
+                "B": np.asarray(sys_.B),
+                "C": np.asarray(sys_.C),
+                "D": np.asarray(sys_.D),
+                **names,
+                "operating_point": point,
+                "x0": op.state(motors=sys_.nstates > 12),
+                "u0": np.asarray(op.rotor_speeds),
+            },
+            oned_as="column",
+        )
     except OSError as error:
         raise UserError(f"--mat {path}: cannot write it ({error.strerror or error})") from None
 
@@ -143,9 +183,20 @@ def run(args):
     if getattr(args, "mat", None):
         write_mat(args.mat, sys_, op)
     if args.json:
-        _emit(json.dumps({"operating_point": op.as_dict(), "states": list(sys_.state_labels),
-                          "inputs": list(sys_.input_labels), "modes": [_mode_dict(m) for m in found],
-                          "controllable_rank": ctrb.rank, **_matrices(sys_)}, indent=2) + "\n")
+        _emit(
+            json.dumps(
+                {
+                    "operating_point": op.as_dict(),
+                    "states": list(sys_.state_labels),
+                    "inputs": list(sys_.input_labels),
+                    "modes": [_mode_dict(m) for m in found],
+                    "controllable_rank": ctrb.rank,
+                    **_matrices(sys_),
+                },
+                indent=2,
+            )
+            + "\n"
+        )
         return
     lines = [
         f"{args.vehicle}: velocity ({', '.join(f'{c:g}' for c in op.v)}) m/s, "
@@ -155,7 +206,8 @@ def run(args):
         "  rotor speeds " + ", ".join(f"{s:.4f}" for s in op.rotor_speeds) + " rad/s",
         f"  q [qx, qy, qz, qw] = [{', '.join(f'{c:.6f}' for c in op.q)}]",
         f"modes of the {sys_.nstates}-state model ({'commanded' if motors else 'actual'} rotor speeds in; "
-        f"controllable rank {ctrb.rank}/{ctrb.n}):"]
+        f"controllable rank {ctrb.rank}/{ctrb.n}):",
+    ]
     lines += ["  " + mode.describe() for mode in found]
     if getattr(args, "mat", None):
         lines.append(f"wrote {args.mat}")

@@ -13,33 +13,54 @@ DEFAULT_OUT, DEFAULT_PLOT = "montecarlo.csv", "montecarlo.png"
 def add_parser(subparsers):
     """Register the ``montecarlo`` sub-command."""
     p = subparsers.add_parser(
-        "montecarlo", help="run a Monte Carlo study (wind-ukf) on dask",
+        "montecarlo",
+        help="run a Monte Carlo study (wind-ukf) on dask",
         description="The paper's wind-estimation case study: per trial a randomised vehicle (mass x U(0.75, 1.25), "
-                    "c_D x U(0, 2), k_d and k_z x U(0, 10)), a calibration flight, then 10 s of hover in Dryden "
-                    "gusts with the wind UKF at 100 Hz; per-axis RMSE of the estimated wind (world frame). Trial i "
-                    "uses seed S + i, so results do not depend on the worker count. Runs on a dask LocalCluster "
-                    "(one worker process per core) or on an existing scheduler.")
+        "c_D x U(0, 2), k_d and k_z x U(0, 10)), a calibration flight, then 10 s of hover in Dryden "
+        "gusts with the wind UKF at 100 Hz; per-axis RMSE of the estimated wind (world frame). Trial i "
+        "uses seed S + i, so results do not depend on the worker count. Runs on a dask LocalCluster "
+        "(one worker process per core) or on an existing scheduler.",
+    )
     p.add_argument("study", metavar="STUDY", help="the study: wind-ukf")
     p.add_argument("--trials", default="50", metavar="N", help="number of trials (default 50)")
     p.add_argument("--seed", default="0", metavar="S", help="seed of trial 0 (default 0)")
     p.add_argument("--workers", metavar="K", help="worker processes of the local cluster (default: one per core)")
     p.add_argument("--scheduler", metavar="ADDRESS", help="address of an existing dask scheduler (tcp://host:port)")
-    p.add_argument("--timeout", default="10", metavar="SECONDS",
-                   help="how long to wait for --scheduler (default 10 s)")
-    p.add_argument("--vehicle", default="hummingbird", metavar="NAME",
-                   help="vehicle parameter set (default hummingbird; crazyflie, ...)")
-    p.add_argument("--gusts", default="mil-f-8785c", metavar="MODEL",
-                   help="gust model: mil-f-8785c (default; standard deviations U(0.6, 1.0) m/s) or rotorpy "
-                        "(RotorPy's Dryden discretisation with its sig U(30, 60), as its wind example)")
-    p.add_argument("--filter", default="ours", metavar="WHICH",
-                   help="filter scored: ours (default), rotorpy (RotorPy 3.0.0's own WindUKF, needs filterpy) or "
-                        "both (both on the same flights, printed side by side)")
-    p.add_argument("--mismatch", default="0", metavar="F",
-                   help="the filter's mass, inertia, k_eta, k_m off the truth by U(1-F, 1+F), and blade flapping, "
-                        "motor noise and IMU bias walk on in the truth (default 0: none)")
-    p.add_argument("--out", metavar="mc.csv", help="CSV, one row per trial (drawn parameters, rmse_x, rmse_y, "
-                                                   f"rmse_z, status, reason); with neither --out nor --plot, "
-                                                   f"{DEFAULT_OUT} and {DEFAULT_PLOT}")
+    p.add_argument("--timeout", default="10", metavar="SECONDS", help="how long to wait for --scheduler (default 10 s)")
+    p.add_argument(
+        "--vehicle",
+        default="hummingbird",
+        metavar="NAME",
+        help="vehicle parameter set (default hummingbird; crazyflie, ...)",
+    )
+    p.add_argument(
+        "--gusts",
+        default="mil-f-8785c",
+        metavar="MODEL",
+        help="gust model: mil-f-8785c (default; standard deviations U(0.6, 1.0) m/s) or rotorpy "
+        "(RotorPy's Dryden discretisation with its sig U(30, 60), as its wind example)",
+    )
+    p.add_argument(
+        "--filter",
+        default="ours",
+        metavar="WHICH",
+        help="filter scored: ours (default), rotorpy (RotorPy 3.0.0's own WindUKF, needs filterpy) or "
+        "both (both on the same flights, printed side by side)",
+    )
+    p.add_argument(
+        "--mismatch",
+        default="0",
+        metavar="F",
+        help="the filter's mass, inertia, k_eta, k_m off the truth by U(1-F, 1+F), and blade flapping, "
+        "motor noise and IMU bias walk on in the truth (default 0: none)",
+    )
+    p.add_argument(
+        "--out",
+        metavar="mc.csv",
+        help="CSV, one row per trial (drawn parameters, rmse_x, rmse_y, "
+        f"rmse_z, status, reason); with neither --out nor --plot, "
+        f"{DEFAULT_OUT} and {DEFAULT_PLOT}",
+    )
     p.add_argument("--plot", metavar="mc.png", help="box plot of the per-axis RMSEs with the 0.5 m/s line")
     p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
     p.set_defaults(run=run)
@@ -81,10 +102,18 @@ def run(args):
         fmu_paths()  # build missing FMUs once here, not in every worker at the same time
     start = time.perf_counter()
     try:
-        trial = functools.partial(wind_ukf_trial, vehicle=args.vehicle, gusts=args.gusts, filter=args.filter,
-                                  mismatch=mismatch)
-        frame = run_study(trial, trials, seed, workers=workers,
-                          scheduler=args.scheduler, progress=not args.no_progress, connect_timeout=timeout)
+        trial = functools.partial(
+            wind_ukf_trial, vehicle=args.vehicle, gusts=args.gusts, filter=args.filter, mismatch=mismatch
+        )
+        frame = run_study(
+            trial,
+            trials,
+            seed,
+            workers=workers,
+            scheduler=args.scheduler,
+            progress=not args.no_progress,
+            connect_timeout=timeout,
+        )
     except StudyInterrupted as stop:
         interrupted(stop, args.out, "trials")
     elapsed = time.perf_counter() - start
@@ -101,5 +130,7 @@ def run(args):
             print(f"{args.vehicle} filter {name}: {describe(frame[frame['filter'] == name])}; {setting}")
         print(f"{elapsed:.1f} s on {where} -> {outputs}")
     else:
-        print(f"{args.vehicle}: {describe(frame)}; filter {args.filter}, {setting}; {elapsed:.1f} s on {where} "
-              f"-> {outputs}")
+        print(
+            f"{args.vehicle}: {describe(frame)}; filter {args.filter}, {setting}; {elapsed:.1f} s on {where} "
+            f"-> {outputs}"
+        )

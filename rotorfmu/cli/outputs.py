@@ -43,7 +43,7 @@ def refuse_inputs(outputs, inputs):
             if same_file(path, source):
                 raise UserError(f"{option} {path}: is {what}; writing there would destroy it, choose another name")
     for i, (option, path) in enumerate(given):
-        for other, other_path in given[i + 1:]:
+        for other, other_path in given[i + 1 :]:
             if same_file(path, other_path):
                 raise UserError(f"{option} {path} and {other} {other_path} name the same file")
 
@@ -56,8 +56,10 @@ def check_plot_path(path, option="--plot"):
     formats = FigureCanvasBase.get_supported_filetypes()
     suffix = path.suffix.lower().lstrip(".")
     if suffix not in formats:
-        raise UserError(f"{option} {path}: unknown figure format {path.suffix or '(no suffix)'!r}; "
-                        f"use one of {', '.join('.' + f for f in sorted(formats))}")
+        raise UserError(
+            f"{option} {path}: unknown figure format {path.suffix or '(no suffix)'!r}; "
+            f"use one of {', '.join('.' + f for f in sorted(formats))}"
+        )
     return path
 
 
@@ -70,8 +72,10 @@ def check_disk_space(path, rows, columns, option="--out"):
     except OSError:
         return
     if need > free:
-        raise UserError(f"{option} {path}: {rows} points of {columns} variables make about {_size(need)} of CSV, "
-                        f"but only {_size(free)} are free there (shorten --stop-time, lengthen --step)")
+        raise UserError(
+            f"{option} {path}: {rows} points of {columns} variables make about {_size(need)} of CSV, "
+            f"but only {_size(free)} are free there (shorten --stop-time, lengthen --step)"
+        )
 
 
 def _size(n):

@@ -11,12 +11,14 @@ PARAMETER_SET = "default"
 def add_parser(subparsers):
     """Register the ``pack`` sub-command."""
     p = subparsers.add_parser(
-        "pack", help="pack an .ssd with its FMUs and .ssv files into an .ssp",
+        "pack",
+        help="pack an .ssd with its FMUs and .ssv files into an .ssp",
         description="Write an SSP archive: SystemStructure.ssd with every FMU under resources/ and each "
-                    "component's parameter values as one parameter set, resources/parameters/<component>.ssv, "
-                    f"named '{PARAMETER_SET}' in every component: libcosim applies it as it is, Ecos when told "
-                    f"(ecos simulate --path FILE.ssp --parameterSet {PARAMETER_SET}). FMUs of rotorfmu that are "
-                    "missing or out of date are built first.")
+        "component's parameter values as one parameter set, resources/parameters/<component>.ssv, "
+        f"named '{PARAMETER_SET}' in every component: libcosim applies it as it is, Ecos when told "
+        f"(ecos simulate --path FILE.ssp --parameterSet {PARAMETER_SET}). FMUs of rotorfmu that are "
+        "missing or out of date are built first.",
+    )
     p.add_argument("system", metavar="SYSTEM.ssd")
     p.add_argument("--out", metavar="FILE.ssp", help="archive to write (default: SYSTEM.ssp in the current folder)")
     p.set_defaults(run=run)

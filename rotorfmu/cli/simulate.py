@@ -24,27 +24,45 @@ PROGRESS_INTERVAL = 0.5  # s between its updates, at least
 def add_parser(subparsers):
     """Register the ``simulate`` sub-command."""
     p = subparsers.add_parser(
-        "simulate", help="run an SSP system (.ssd or .ssp)",
+        "simulate",
+        help="run an SSP system (.ssd or .ssp)",
         description="Run an SSP system with rotorfmu's fixed-step master. FMUs of rotorfmu that are missing "
-                    "or out of date are built first. Exit status: 0 done, 1 the run stopped early (a component "
-                    "failed or an output was not finite; the rows so far are kept), 2 a mistake in the input "
-                    "(nothing was run), 130 / 143 interrupted by SIGINT / SIGTERM (the rows so far are kept).")
+        "or out of date are built first. Exit status: 0 done, 1 the run stopped early (a component "
+        "failed or an output was not finite; the rows so far are kept), 2 a mistake in the input "
+        "(nothing was run), 130 / 143 interrupted by SIGINT / SIGTERM (the rows so far are kept).",
+    )
     p.add_argument("system", nargs="?", metavar="SYSTEM", help=f"system file (default: {DEFAULT_SYSTEM})")
     p.add_argument("--stop-time", metavar="T", help="stop time in s (default: the system's DefaultExperiment)")
     p.add_argument("--step", metavar="H", help="base communication step in s (default: the system's)")
-    p.add_argument("--algorithm", default="gauss-seidel", metavar="{gauss-seidel,jacobi}",
-                   help="gauss-seidel (feedthrough resolved at each point, default) or jacobi (libcosim's)")
-    p.add_argument("--set", action="append", default=[], metavar="COMPONENT.VARIABLE=VALUE",
-                   help="set a parameter or an unconnected input's start value (repeatable)")
+    p.add_argument(
+        "--algorithm",
+        default="gauss-seidel",
+        metavar="{gauss-seidel,jacobi}",
+        help="gauss-seidel (feedthrough resolved at each point, default) or jacobi (libcosim's)",
+    )
+    p.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="COMPONENT.VARIABLE=VALUE",
+        help="set a parameter or an unconnected input's start value (repeatable)",
+    )
     p.add_argument("--seed", metavar="N", help="set the Integer parameter 'seed' of every component that has one")
-    p.add_argument("--out", metavar="results.csv",
-                   help="write the results as CSV (header: time, component.variable); with neither --out nor "
-                        f"--plot, {DEFAULT_OUT} and {DEFAULT_PLOT} in the current folder")
-    p.add_argument("--plot", metavar="results.png",
-                   help="save a figure of position (and desired), attitude, rotor speeds and wind")
+    p.add_argument(
+        "--out",
+        metavar="results.csv",
+        help="write the results as CSV (header: time, component.variable); with neither --out nor "
+        f"--plot, {DEFAULT_OUT} and {DEFAULT_PLOT} in the current folder",
+    )
+    p.add_argument(
+        "--plot", metavar="results.png", help="save a figure of position (and desired), attitude, rotor speeds and wind"
+    )
     p.add_argument("--quiet", action="store_true", help="no progress bar and no summary line")
-    p.add_argument("--animate", metavar="FILE",
-                   help="save a 3-D animation of the vehicle's flight (.mp4 or .gif; needs vehicle.x and vehicle.q)")
+    p.add_argument(
+        "--animate",
+        metavar="FILE",
+        help="save a 3-D animation of the vehicle's flight (.mp4 or .gif; needs vehicle.x and vehicle.q)",
+    )
     p.set_defaults(run=run)
 
 
@@ -77,10 +95,16 @@ class _Progress:
     def __init__(self, start, stop, name):
         from tqdm import tqdm
 
-        self.bar = tqdm(total=stop, initial=start, file=sys.stderr, delay=PROGRESS_DELAY, leave=False, desc=name,
-                        mininterval=PROGRESS_INTERVAL,
-                        bar_format="{desc}: {percentage:3.0f}%|{bar}| t = {n:.6g} of {total:.6g} s "
-                                   "[{elapsed}<{remaining}]")
+        self.bar = tqdm(
+            total=stop,
+            initial=start,
+            file=sys.stderr,
+            delay=PROGRESS_DELAY,
+            leave=False,
+            desc=name,
+            mininterval=PROGRESS_INTERVAL,
+            bar_format="{desc}: {percentage:3.0f}%|{bar}| t = {n:.6g} of {total:.6g} s [{elapsed}<{remaining}]",
+        )
 
     def write(self, time, values):
         if len(time):
@@ -92,10 +116,10 @@ class _Progress:
 
 def run(args):
     """Check, run, stream the CSV, save the figure, print a one-line summary."""
+    from ..cosim.files import check_output_path
     from ..cosim.interrupts import Interrupted, SignalGuard
     from ..cosim.master import Master
     from ..cosim.provision import build_on_demand
-    from ..cosim.files import check_output_path
     from ..cosim.results import CsvWriter
     from ..cosim.system import check_grid, load_system
     from .outputs import check_disk_space, check_plot_path, refuse_inputs, system_inputs
@@ -171,17 +195,19 @@ def run(args):
             error.exit_code = getattr(stopped, "exit_code", 1)
             raise error from None
     if not args.quiet:
-        print(f"{system_path.name}: {master.rows} point{'s' if master.rows != 1 else ''}, "
-              f"t = {system.start_time:g} .. {master.time:g} s, "
-              f"{len(master.names)} variables, {args.algorithm}" + (f" -> {', '.join(written)}" if written else ""))
+        print(
+            f"{system_path.name}: {master.rows} point{'s' if master.rows != 1 else ''}, "
+            f"t = {system.start_time:g} .. {master.time:g} s, "
+            f"{len(master.names)} variables, {args.algorithm}" + (f" -> {', '.join(written)}" if written else "")
+        )
 
 
 def _save_plot(results, path, title):
     """The figure, saved aside and renamed into place."""
     import os
 
-    from ..systems.plots import plot_results
     from ..cosim.files import write_aside
+    from ..systems.plots import plot_results
 
     handle, aside, target = write_aside(path, "--plot")
     handle.close()

@@ -1,3 +1,1 @@
 """``rotorpy.controllers``: controllers: RotorPy's SE(3) controller in :mod:`.quadrotor_control`."""
-
-

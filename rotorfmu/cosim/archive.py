@@ -111,8 +111,12 @@ def pack(structure, out, fmus=None, source=None, option="--out", parameter_set=P
     out = Path(out)
     inputs = [("the system file", source)] if source is not None else []
     inputs += [(f"the packed file {name}", local) for name, local in files.items()]
-    inputs += [(f"the parameter file {b.source}", structure.resolve(b.source))
-               for c in structure.components for b in c.bindings if b.source is not None]
+    inputs += [
+        (f"the parameter file {b.source}", structure.resolve(b.source))
+        for c in structure.components
+        for b in c.bindings
+        if b.source is not None
+    ]
     for what, path in inputs:
         if same_file(out, path):
             raise UserError(f"{option} {out}: is {what}; writing there would destroy it, choose another name")
@@ -132,8 +136,11 @@ def pack(structure, out, fmus=None, source=None, option="--out", parameter_set=P
             with zipfile.ZipFile(partial or target, "w", zipfile.ZIP_DEFLATED) as z:
                 z.write(ssd_file, SSD_NAME)
                 for name, local in sorted(files.items()):
-                    z.write(local, name,
-                            compress_type=zipfile.ZIP_STORED if local.suffix == ".fmu" else zipfile.ZIP_DEFLATED)
+                    z.write(
+                        local,
+                        name,
+                        compress_type=zipfile.ZIP_STORED if local.suffix == ".fmu" else zipfile.ZIP_DEFLATED,
+                    )
         if partial is not None:
             os.replace(partial, target)
     except OSError as error:
@@ -159,20 +166,21 @@ def cache_root():
 
 
 # Extraction limits: an archive that would exceed them is refused before anything is written.
-MAX_BYTES = 1 << 30      # total extracted size (override: $ROTORFMU_MAX_EXTRACT_BYTES)
-MAX_RATIO = 100          # extracted size / archive size, for the archive and for any member over 1 MB
+MAX_BYTES = 1 << 30  # total extracted size (override: $ROTORFMU_MAX_EXTRACT_BYTES)
+MAX_RATIO = 100  # extracted size / archive size, for the archive and for any member over 1 MB
 MAX_MEMBERS = 10000
 KINDS = ("fmu", "ssp")
 _ENTRY = re.compile(r"[0-9a-f]{64}|[0-9a-f]{12}\..+")  # an extraction, finished or staging
-COMPLETE = ".complete"   # marks a finished extraction; its mtime is the entry's last use
+COMPLETE = ".complete"  # marks a finished extraction; its mtime is the entry's last use
 
 
 def _limits():
     try:
         return int(os.environ.get("ROTORFMU_MAX_EXTRACT_BYTES", MAX_BYTES))
     except ValueError:
-        raise UserError(f"ROTORFMU_MAX_EXTRACT_BYTES={os.environ['ROTORFMU_MAX_EXTRACT_BYTES']!r}: "
-                        "not a number of bytes") from None
+        raise UserError(
+            f"ROTORFMU_MAX_EXTRACT_BYTES={os.environ['ROTORFMU_MAX_EXTRACT_BYTES']!r}: not a number of bytes"
+        ) from None
 
 
 def _check_members(path, z):
@@ -190,16 +198,22 @@ def _check_members(path, z):
             raise UserError(f"{path}: archive entry {name!r} is a symbolic link; links are not extracted")
         total += m.file_size
         if m.file_size > (1 << 20) and m.file_size > MAX_RATIO * max(m.compress_size, 1):
-            raise UserError(f"{path}: archive entry {name!r} expands {m.file_size / max(m.compress_size, 1):.0f} "
-                            f"times (limit {MAX_RATIO}); refused as a likely zip bomb")
+            raise UserError(
+                f"{path}: archive entry {name!r} expands {m.file_size / max(m.compress_size, 1):.0f} "
+                f"times (limit {MAX_RATIO}); refused as a likely zip bomb"
+            )
     limit = _limits()
     if total > limit:
-        raise UserError(f"{path}: extracting it would write {total} bytes, more than the limit of {limit} "
-                        "(ROTORFMU_MAX_EXTRACT_BYTES)")
+        raise UserError(
+            f"{path}: extracting it would write {total} bytes, more than the limit of {limit} "
+            "(ROTORFMU_MAX_EXTRACT_BYTES)"
+        )
     size = max(path.stat().st_size, 1)
     if total > (1 << 20) and total > MAX_RATIO * size:
-        raise UserError(f"{path}: it expands {total / size:.0f} times when extracted (limit {MAX_RATIO}); "
-                        "refused as a likely zip bomb")
+        raise UserError(
+            f"{path}: it expands {total / size:.0f} times when extracted (limit {MAX_RATIO}); "
+            "refused as a likely zip bomb"
+        )
     return [m for m in members if not m.is_dir()]
 
 
@@ -274,8 +288,9 @@ def check_inside(structure, folder, where):
     """Refuse a component source or parameter file of ``structure`` that resolves outside ``folder``."""
     root = Path(folder).resolve()
     for component in structure.components:
-        uris = [("FMU", component.source)] + [("parameter file", b.source) for b in component.bindings
-                                              if b.source is not None]
+        uris = [("FMU", component.source)] + [
+            ("parameter file", b.source) for b in component.bindings if b.source is not None
+        ]
         for what, uri in uris:
             if uri is None:
                 continue
@@ -331,8 +346,11 @@ def prune(older_than=None, everything=False, now=None, stale_after=3600.0):
     now = time.time() if now is None else now
     removed = []
     for _, folder, size, used, complete in list(cache_entries()):
-        if everything or (not complete and now - used > stale_after) or \
-                (complete and older_than is not None and now - used > older_than):
+        if (
+            everything
+            or (not complete and now - used > stale_after)
+            or (complete and older_than is not None and now - used > older_than)
+        ):
             shutil.rmtree(folder, ignore_errors=True)
             removed.append((folder, size))
     return removed

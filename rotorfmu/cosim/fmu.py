@@ -15,9 +15,14 @@ from pathlib import Path
 
 import numpy as np
 from fmpy import read_model_description
-from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE
 from fmpy.fmi1 import calloc, free
-from fmpy.fmi2 import fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE
+from fmpy.fmi2 import (
+    FMU2Slave,
+    fmi2CallbackAllocateMemoryTYPE,
+    fmi2CallbackFreeMemoryTYPE,
+    fmi2CallbackFunctions,
+    fmi2CallbackLoggerTYPE,
+)
 
 from .._wrapper_state import release as release_wrapper_state
 from ..errors import UserError
@@ -57,8 +62,9 @@ _next_id = itertools.count(1)
 def _route(env, instance, status, category, message):
     messages = _MESSAGES.get(env or 0)
     if messages is not None:
-        messages.append((status, (category or b"").decode("utf-8", "replace"),
-                         (message or b"").decode("utf-8", "replace")))
+        messages.append(
+            (status, (category or b"").decode("utf-8", "replace"), (message or b"").decode("utf-8", "replace"))
+        )
 
 
 _LOGGER = fmi2CallbackLoggerTYPE(_route)
@@ -106,7 +112,7 @@ def _elf_extent(path):
         f.seek(phoff)
         table = f.read(phnum * phentsize)
         for i in range(phnum):
-            entry = table[i * phentsize:(i + 1) * phentsize]
+            entry = table[i * phentsize : (i + 1) * phentsize]
             if len(entry) < struct.calcsize(segment[0]):
                 break
             _, offset, size = struct.unpack_from(segment[0], entry)
@@ -126,8 +132,10 @@ def check_binaries(folder, platform, where):
         except (OSError, struct.error):
             continue
         if extent is not None and size < extent:
-            raise UserError(f"{where}: binary {library.name} is truncated ({size} of {extent} bytes); "
-                            "rebuild or re-download the FMU")
+            raise UserError(
+                f"{where}: binary {library.name} is truncated ({size} of {extent} bytes); "
+                "rebuild or re-download the FMU"
+            )
 
 
 def load_model_description(fmu_path):
@@ -161,9 +169,12 @@ class FmuInstance:
         self.fatal = False
         self.errored = False
         try:
-            self._slave = FMU2Slave(guid=model_description.guid, unzipDirectory=str(folder),
-                                    modelIdentifier=model_description.coSimulation.modelIdentifier,
-                                    instanceName=name)
+            self._slave = FMU2Slave(
+                guid=model_description.guid,
+                unzipDirectory=str(folder),
+                modelIdentifier=model_description.coSimulation.modelIdentifier,
+                instanceName=name,
+            )
         except OSError as error:  # a missing, truncated or foreign binary
             raise UserError(f"component {name!r}: cannot load the FMU's binary: {error}") from None
         self._id = next(_next_id)
@@ -215,8 +226,9 @@ class FmuInstance:
         """The values of the variables ``vrs`` of FMI type ``type_`` (Real, Integer or Boolean), an array."""
         vrs = np.asarray(vrs, dtype=np.uint32)
         values = np.zeros(len(vrs), dtype=DTYPE[type_])
-        self.check(self.f["fmi2Get" + type_](self.c, vrs.ctypes.data, len(vrs), values.ctypes.data),
-                   "fmi2Get" + type_, time)
+        self.check(
+            self.f["fmi2Get" + type_](self.c, vrs.ctypes.data, len(vrs), values.ctypes.data), "fmi2Get" + type_, time
+        )
         return values
 
     def last_message(self, min_status=WARNING):
@@ -247,8 +259,11 @@ class FmuInstance:
 
     def setup_experiment(self, start_time, stop_time=None):
         """fmi2SetupExperiment, then fmi2EnterInitializationMode."""
-        self.check(self.f["fmi2SetupExperiment"](self.c, 0, 0.0, start_time, int(stop_time is not None),
-                                                 stop_time or 0.0), "fmi2SetupExperiment", start_time)
+        self.check(
+            self.f["fmi2SetupExperiment"](self.c, 0, 0.0, start_time, int(stop_time is not None), stop_time or 0.0),
+            "fmi2SetupExperiment",
+            start_time,
+        )
         self.check(self.f["fmi2EnterInitializationMode"](self.c), "fmi2EnterInitializationMode", start_time)
 
     def exit_initialization_mode(self, time=None):

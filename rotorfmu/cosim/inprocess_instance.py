@@ -28,8 +28,10 @@ def check_component(name, obj, model_description):
     """
     missing = [hook for hook in HOOKS if not callable(getattr(obj, hook, None))]
     if missing:
-        raise UserError(f"components[{name!r}]: {type(obj).__name__} has no {', '.join(missing)} "
-                        "(see rotorfmu.cosim.inprocess.InProcessComponent)")
+        raise UserError(
+            f"components[{name!r}]: {type(obj).__name__} has no {', '.join(missing)} "
+            "(see rotorfmu.cosim.inprocess.InProcessComponent)"
+        )
     own = getattr(obj, "model_description", None)
     if own is None or own is model_description:
         return
@@ -38,8 +40,10 @@ def check_component(name, obj, model_description):
         other = theirs.get(v.name)
         if other is None or (other.valueReference, other.type) != (v.valueReference, v.type):
             found = "missing" if other is None else f"{other.type} with value reference {other.valueReference}"
-            raise UserError(f"components[{name!r}]: {type(obj).__name__}'s variable {v.name!r} is {found}, "
-                            f"but the FMU's is {v.type} with value reference {v.valueReference}")
+            raise UserError(
+                f"components[{name!r}]: {type(obj).__name__}'s variable {v.name!r} is {found}, "
+                f"but the FMU's is {v.type} with value reference {v.valueReference}"
+            )
 
 
 class InProcessInstance:
@@ -85,6 +89,7 @@ class InProcessInstance:
             except Exception as error:
                 return self._raised("get_values", error)
             return OK
+
         return get
 
     def _setter(self, type_):
@@ -98,6 +103,7 @@ class InProcessInstance:
             except Exception as error:
                 return self._raised("set_values", error)
             return OK
+
         return set_
 
     def _do_step(self, c, t, h, no_set_state_prior):

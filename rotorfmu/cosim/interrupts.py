@@ -11,7 +11,8 @@ import signal
 import threading
 
 try:  # the C functions themselves: signal.signal wraps them in enum conversions costing ~10 us a call
-    from _signal import getsignal as _getsignal, signal as _setsignal
+    from _signal import getsignal as _getsignal
+    from _signal import signal as _setsignal
 except ImportError:  # pragma: no cover - other Python implementations
     _getsignal, _setsignal = signal.getsignal, signal.signal
 
@@ -39,8 +40,9 @@ class Interrupted(KeyboardInterrupt):
     def __init__(self, signum, time, results=None, detail=""):
         self.signum, self.time, self.results = signum, time, results
         self.exit_code = 128 + int(signum)
-        super().__init__(f"interrupted at t = {time:.10g} s ({signal.Signals(signum).name})"
-                         + (f"; {detail}" if detail else ""))
+        super().__init__(
+            f"interrupted at t = {time:.10g} s ({signal.Signals(signum).name})" + (f"; {detail}" if detail else "")
+        )
 
 
 class SignalGuard:

@@ -42,7 +42,7 @@ import math
 import numpy as np
 
 from ..errors import SimulationError, UserError
-from .fmu import DTYPE, STATUS, WARNING, FmuCallError, FmuInstance
+from .fmu import DTYPE, WARNING, FmuCallError, FmuInstance
 from .inprocess_instance import InProcessInstance
 from .interrupts import Interrupted, SignalGuard
 from .results import MemoryRecorder, Results
@@ -90,9 +90,9 @@ class _Runtime:
         self.info = info
         self.name = info.name
         self.instance = instance
-        self.reads_a = []   # right after the step: all outputs in Jacobi, states needed early in Gauss-Seidel
-        self.reads_b = []   # at the visit, after the inputs are set (Gauss-Seidel)
-        self.inputs = []    # connected inputs
+        self.reads_a = []  # right after the step: all outputs in Jacobi, states needed early in Gauss-Seidel
+        self.reads_b = []  # at the visit, after the inputs are set (Gauss-Seidel)
+        self.inputs = []  # connected inputs
         self.transfers = []  # _Link into this component's inputs
         self.decimation = info.decimation
         self.substeps = info.substeps
@@ -151,9 +151,22 @@ class Master:
     >>> results["vehicle.x[3]"][-1]                                     # doctest: +SKIP
     """
 
-    def __init__(self, system, *, algorithm="gauss-seidel", parameters=None, seed=None, record=None,
-                 components=None, max_points=None, writers=(), check_finite=True, logging_on=True,
-                 instance_prefix="", **load_options):
+    def __init__(
+        self,
+        system,
+        *,
+        algorithm="gauss-seidel",
+        parameters=None,
+        seed=None,
+        record=None,
+        components=None,
+        max_points=None,
+        writers=(),
+        check_finite=True,
+        logging_on=True,
+        instance_prefix="",
+        **load_options,
+    ):
         if algorithm not in ALGORITHMS:
             raise UserError(f"unknown algorithm {algorithm!r}; choose one of {', '.join(ALGORITHMS)}")
         if not hasattr(system, "components"):
@@ -178,8 +191,7 @@ class Master:
                 if info.name in components:
                     instance = InProcessInstance(info.name, components[info.name], info.model_description)
                 else:
-                    instance = FmuInstance(instance_prefix + info.name, info.folder, info.model_description,
-                                           logging_on)
+                    instance = FmuInstance(instance_prefix + info.name, info.folder, info.model_description, logging_on)
                 self._runtimes.append(_Runtime(info, instance))
         except BaseException:
             self.close()
@@ -220,15 +232,21 @@ class Master:
             check_settable(info, variable, where)
             link = fed.get((info.name, variable.name))
             if link is not None:
-                raise UserError(f"{where}: the input is connected ({link}), the connection would overwrite "
-                                f"it; set the source {link.source.name}.{link.output.name}'s parameters instead")
+                raise UserError(
+                    f"{where}: the input is connected ({link}), the connection would overwrite "
+                    f"it; set the source {link.source.name}.{link.output.name}'s parameters instead"
+                )
             values[info.name].append((variable, coerce(variable, value, where), where))
         return values
 
     def _record_list(self, record):
         if record is None:
-            return [(info.name, v) for info in self.system.components for v in info.model_description.modelVariables
-                    if v.causality == "output" and v.type in DTYPE]
+            return [
+                (info.name, v)
+                for info in self.system.components
+                for v in info.model_description.modelVariables
+                if v.causality == "output" and v.type in DTYPE
+            ]
         result = []
         for key in record:
             name, _, variable_name = key.partition(".")
@@ -252,8 +270,11 @@ class Master:
         # unless a component visited no later needs it first: such (state) outputs are
         # read right after the step.
         position = {name: i for i, name in enumerate(self.system.order)}
-        early = {(link.source.name, link.output.name) for link in self.system.links
-                 if position[link.target.name] <= position[link.source.name]}
+        early = {
+            (link.source.name, link.output.name)
+            for link in self.system.links
+            if position[link.target.name] <= position[link.source.name]
+        }
         for rt in self._runtimes:
             info = rt.info
             wanted = {**sources.get(rt.name, {}), **recorded.get(rt.name, {})}
@@ -276,7 +297,7 @@ class Master:
         runtime_rank = {rt.name: i for i, rt in enumerate(self._runtimes)}
         visit_rank = {name: i for i, name in enumerate(self.system.order)}
         for rt, b in real:
-            b.values = self._current[offset:offset + b.n]
+            b.values = self._current[offset : offset + b.n]
             b.column = offset
             offset += b.n
             when = (0, runtime_rank[rt.name]) if any(b is a for a in rt.reads_a) else (1, visit_rank[rt.name])
@@ -300,8 +321,14 @@ class Master:
                 entries.sort(key=lambda e: e[0])
                 di, si, factors, offsets = (list(column) for column in zip(*entries))
                 plain = all(f == 1.0 for f in factors) and all(o == 0.0 for o in offsets)
-                transfer = Transfer(dst_batch.values, _selector(di), src_batch.values, _selector(si),
-                                    None if plain else np.array(factors), None if plain else np.array(offsets))
+                transfer = Transfer(
+                    dst_batch.values,
+                    _selector(di),
+                    src_batch.values,
+                    _selector(si),
+                    None if plain else np.array(factors),
+                    None if plain else np.array(offsets),
+                )
                 rt.transfers.append(_Link(transfer, every))
         # raw record columns: the Real vector, then every non-Real read batch
         self._raw_slices = []
@@ -341,23 +368,24 @@ class Master:
         if not self.check_finite or end <= start:
             self._verified = self._fill
             return
-        finite = np.isfinite(self._chunk[start:end, :self._real_width])
+        finite = np.isfinite(self._chunk[start:end, : self._real_width])
         if finite.all():
             self._verified = self._fill
             return
         bad = start + int(np.flatnonzero(~finite.all(axis=1))[0])
         self._rows -= self._fill - (bad + 1)
         self._fill = self._verified = bad + 1
-        row = self._chunk[bad, :self._real_width]
+        row = self._chunk[bad, : self._real_width]
         first = min(np.flatnonzero(~np.isfinite(row)), key=self._owner.__getitem__)
         _, component, variable = self._owner[first]
         value, time = row[first], self._chunk_time[bad]
-        raise SimulationError(f"component {component!r} output {variable} is {value} at t = {time:.10g} s "
-                              "(non-finite)", self.results(f"{component}.{variable} non-finite at t = {time:.10g} s"))
+        raise SimulationError(
+            f"component {component!r} output {variable} is {value} at t = {time:.10g} s (non-finite)",
+            self.results(f"{component}.{variable} non-finite at t = {time:.10g} s"),
+        )
 
     def _interrupted(self):
-        return Interrupted(self._guard.received, self.time,
-                           self.results(f"interrupted at t = {self.time:.10g} s"))
+        return Interrupted(self._guard.received, self.time, self.results(f"interrupted at t = {self.time:.10g} s"))
 
     # ------------------------------------------------------------ initialisation
 
@@ -410,8 +438,7 @@ class Master:
                     self._set_values(rt, inputs=False)
                     rt.instance.setup_experiment(t0, None)
                     self._set_values(rt, inputs=True)
-                self._schedule = compile_schedule(self._runtimes, self._ordered, self.h,
-                                                  self.algorithm == "jacobi")
+                self._schedule = compile_schedule(self._runtimes, self._ordered, self.h, self.algorithm == "jacobi")
                 start = self._schedule.start
                 if self.algorithm == "jacobi":  # libcosim's: N rounds in initialisation mode
                     for _ in range(len(self._runtimes)):
@@ -425,8 +452,10 @@ class Master:
                 self._arrive(start, t0)
             except FmuCallError as error:
                 self.close()
-                raise UserError(f"component {error.component!r} failed to initialise ({error.reason})"
-                                + (f": {error.log}" if error.log else "")) from None
+                raise UserError(
+                    f"component {error.component!r} failed to initialise ({error.reason})"
+                    + (f": {error.log}" if error.log else "")
+                ) from None
             self.k = 0
             self.initialized = True
             self._record(0)
@@ -440,7 +469,7 @@ class Master:
     def _record(self, k):
         fill = self._fill
         row = self._chunk[fill]
-        row[:self._real_width] = self._current
+        row[: self._real_width] = self._current
         for values, columns in self._raw_slices:
             row[columns] = values
         self._chunk_time[fill] = self.t0 + k * self.h
@@ -685,8 +714,9 @@ class Master:
             raise ValueError("this system state has been freed")
         written = self._rows - self._fill
         if state.rows < written and self._writers:
-            raise UserError(f"restore_state: points up to row {written} are already written; "
-                            f"the state is at row {state.rows}")
+            raise UserError(
+                f"restore_state: points up to row {written} are already written; the state is at row {state.rows}"
+            )
         buffers = iter(state.buffers)
         for rt in self._runtimes:
             rt.instance.set_state(state.fmu_states[rt.name])
@@ -741,8 +771,20 @@ def _move(transfers):
             dst[dsel] = src[ssel] * factor + offset
 
 
-def simulate(system, *, stop_time=None, step_size=None, algorithm="gauss-seidel", parameters=None, seed=None,
-             record=None, fmus=None, resolve_fmu=None, components=None, logging_on=True):
+def simulate(
+    system,
+    *,
+    stop_time=None,
+    step_size=None,
+    algorithm="gauss-seidel",
+    parameters=None,
+    seed=None,
+    record=None,
+    fmus=None,
+    resolve_fmu=None,
+    components=None,
+    logging_on=True,
+):
     """Load ``system`` (path or :class:`System`), run it and return the :class:`Results`.
 
     Parameters are those of :func:`load_system` and :class:`Master`.
@@ -759,6 +801,13 @@ def simulate(system, *, stop_time=None, step_size=None, algorithm="gauss-seidel"
     """
     if not hasattr(system, "components"):
         system = load_system(system, step_size=step_size, stop_time=stop_time, fmus=fmus, resolve_fmu=resolve_fmu)
-    with Master(system, algorithm=algorithm, parameters=parameters, seed=seed, record=record,
-                components=components, logging_on=logging_on) as master:
+    with Master(
+        system,
+        algorithm=algorithm,
+        parameters=parameters,
+        seed=seed,
+        record=record,
+        components=components,
+        logging_on=logging_on,
+    ) as master:
         return master.run(stop_time)

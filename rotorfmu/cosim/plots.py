@@ -15,7 +15,7 @@ def columns(results, component, base):
     if scalar in results.names:
         return [scalar]
     prefix = scalar + "["
-    return [n for n in results.names if n.startswith(prefix) and n[len(prefix):-1].replace(",", "").isdigit()]
+    return [n for n in results.names if n.startswith(prefix) and n[len(prefix) : -1].replace(",", "").isdigit()]
 
 
 def euler_angles(q):

@@ -19,8 +19,10 @@ def build_on_demand(path):
     except ImportError:  # pragma: no cover - build is part of the package
         return path
     try:
-        ours = (build.fmu_path(path.stem).resolve() == path.resolve()
-                or path.resolve().parent == shipped_fmu_dir().resolve())
+        ours = (
+            build.fmu_path(path.stem).resolve() == path.resolve()
+            or path.resolve().parent == shipped_fmu_dir().resolve()
+        )
     except Exception:
         return path
     if ours:

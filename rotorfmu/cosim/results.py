@@ -65,8 +65,9 @@ class Results:
 
     def to_structured(self):
         """A numpy structured array with a ``time`` field and one field per column."""
-        dtype = [("time", "f8")] + [(n, "i4" if t in ("Integer", "Boolean") else "f8")
-                                    for n, t in zip(self.names, self.types)]
+        dtype = [("time", "f8")] + [
+            (n, "i4" if t in ("Integer", "Boolean") else "f8") for n, t in zip(self.names, self.types)
+        ]
         out = np.empty(len(self.time), dtype=dtype)
         out["time"] = self.time
         for i, name in enumerate(self.names):
@@ -106,7 +107,7 @@ class Results:
             partial = None
             for line in f:
                 if line.startswith(PARTIAL_MARK):
-                    partial = line[len(PARTIAL_MARK):].strip()
+                    partial = line[len(PARTIAL_MARK) :].strip()
         data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2, comments="#")
         data = data.reshape(-1, len(header))
         return cls(data[:, 0], header[1:], data[:, 1:], partial=partial)
@@ -152,12 +153,12 @@ class MemoryRecorder:
             if self.max_points is not None:
                 capacity = max(need, min(capacity, self.max_points))
             grown_time = np.empty(capacity)
-            grown_time[:self._n] = self._time[:self._n]
+            grown_time[: self._n] = self._time[: self._n]
             grown = np.empty((capacity, self._values.shape[1]))
-            grown[:self._n] = self._values[:self._n]
+            grown[: self._n] = self._values[: self._n]
             self._time, self._values = grown_time, grown
-        self._time[self._n:need] = time
-        self._values[self._n:need] = values
+        self._time[self._n : need] = time
+        self._values[self._n : need] = values
         self._n = need
 
     def _thin(self):
@@ -178,7 +179,7 @@ class MemoryRecorder:
 
     def arrays(self):
         """Copies of the kept (time, values); a thinned store also gets the last row."""
-        time, values = self._time[:self._n], self._values[:self._n]
+        time, values = self._time[: self._n], self._values[: self._n]
         if self.max_points is not None and self._last is not None and (not self._n or time[-1] != self._last[0]):
             return np.append(time, self._last[0]), np.vstack([values, self._last[1]])
         return time.copy(), values.copy()

@@ -78,8 +78,15 @@ class Schedule(NamedTuple):
 
 def _call(batch, instance):
     function = instance.f[batch.name]
-    return Call(function, instance.c, instance.vr_argument(batch.vr), batch.n,
-                instance.values_argument(batch.values), batch.name, instance)
+    return Call(
+        function,
+        instance.c,
+        instance.vr_argument(batch.vr),
+        batch.n,
+        instance.values_argument(batch.values),
+        batch.name,
+        instance,
+    )
 
 
 def _transfers(runtime, point):
@@ -111,9 +118,15 @@ def compile_schedule(runtimes, ordered, h, jacobi):
         reads = tuple(_call(b, rt.instance) for rt in now for b in rt.reads_a)
         if jacobi:
             return reads, (), tuple(t for rt in runtimes for t in _transfers(rt, point))
-        visits = tuple(Visit(_transfers(rt, point), tuple(_call(b, rt.instance) for b in rt.inputs),
-                             tuple(_call(b, rt.instance) for b in rt.reads_b))
-                       for rt in ordered if point % rt.decimation == 0)
+        visits = tuple(
+            Visit(
+                _transfers(rt, point),
+                tuple(_call(b, rt.instance) for b in rt.inputs),
+                tuple(_call(b, rt.instance) for b in rt.reads_b),
+            )
+            for rt in ordered
+            if point % rt.decimation == 0
+        )
         return reads, visits, ()
 
     def departure(point):

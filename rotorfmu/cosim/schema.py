@@ -24,7 +24,7 @@ def schema_dir():
     return Path(fmpy.__file__).parent / "ssp" / "schema"
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _schema(filename):
     return etree.XMLSchema(etree.parse(str(schema_dir() / filename)))
 

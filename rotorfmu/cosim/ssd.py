@@ -112,6 +112,7 @@ class SystemStructure:
 
 # ---------------------------------------------------------------- writing
 
+
 def _annotation(parent):
     annotations = etree.SubElement(parent, q(SSD, "Annotations"))
     return etree.SubElement(annotations, q(SSC, "Annotation"), type=OSP_ANNOTATION)
@@ -157,11 +158,20 @@ def to_element(structure):
         connections = etree.SubElement(system, q(SSD, "Connections"))
         for c in structure.connections:
             connection = etree.SubElement(
-                connections, q(SSD, "Connection"), startElement=c.start_element, startConnector=c.start_connector,
-                endElement=c.end_element, endConnector=c.end_connector)
+                connections,
+                q(SSD, "Connection"),
+                startElement=c.start_element,
+                startConnector=c.start_connector,
+                endElement=c.end_element,
+                endConnector=c.end_connector,
+            )
             if c.factor != 1.0 or c.offset != 0.0:
-                etree.SubElement(connection, q(SSC, "LinearTransformation"),
-                                 factor=format_real(c.factor), offset=format_real(c.offset))
+                etree.SubElement(
+                    connection,
+                    q(SSC, "LinearTransformation"),
+                    factor=format_real(c.factor),
+                    offset=format_real(c.offset),
+                )
     if structure.units:
         units = etree.SubElement(root, q(SSD, "Units"))
         for name, exponents in structure.units.items():
@@ -184,6 +194,7 @@ def write_ssd(structure, path):
 
 # ---------------------------------------------------------------- reading
 
+
 def _osp_annotations(node):
     annotations = node.find(q(SSD, "Annotations"))
     for annotation in annotations if annotations is not None else ():
@@ -195,8 +206,12 @@ def _read_component(node, where):
     name = node.get("name")
     if name is None or node.get("source") is None:
         raise UserError(f"{where}: a Component needs a name and a source")
-    component = Component(name, node.get("source"), type=node.get("type", "application/x-fmu-sharedlibrary"),
-                          description=node.get("description"))
+    component = Component(
+        name,
+        node.get("source"),
+        type=node.get("type", "application/x-fmu-sharedlibrary"),
+        description=node.get("description"),
+    )
     for c in node.iterfind(f"{q(SSD, 'Connectors')}/{q(SSD, 'Connector')}"):
         typed = [t for t in c if etree.QName(t).namespace == SSC and etree.QName(t).localname in TYPES]
         type_ = etree.QName(typed[0]).localname if typed else "Real"
@@ -224,22 +239,28 @@ def from_element(root, where="system structure", base_dir=None):
     system = root.find(q(SSD, "System"))
     if system is None:
         raise UserError(f"{where}: no System element")
-    structure = SystemStructure(root.get("name", ""), system_name=system.get("name"),
-                                description=system.get("description"), base_dir=base_dir)
+    structure = SystemStructure(
+        root.get("name", ""), system_name=system.get("name"), description=system.get("description"), base_dir=base_dir
+    )
     if system.find(q(SSD, "ParameterBindings")) is not None:
-        raise UserError(f"{where}: system-level ParameterBindings are not supported (libcosim ignores them too); "
-                        "bind parameters on the components")
+        raise UserError(
+            f"{where}: system-level ParameterBindings are not supported (libcosim ignores them too); "
+            "bind parameters on the components"
+        )
     elements = system.find(q(SSD, "Elements"))
     for node in elements if elements is not None else ():
         if not isinstance(node.tag, str):
             continue
         if node.tag != q(SSD, "Component"):
-            raise UserError(f"{where}: element {node.get('name')!r} is a {etree.QName(node).localname}; "
-                            "only flat systems of FMU components are supported")
+            raise UserError(
+                f"{where}: element {node.get('name')!r} is a {etree.QName(node).localname}; "
+                "only flat systems of FMU components are supported"
+            )
         structure.components.append(_read_component(node, where))
     for c in system.iterfind(f"{q(SSD, 'Connections')}/{q(SSD, 'Connection')}"):
-        connection = Connection(c.get("startElement"), c.get("startConnector"),
-                                c.get("endElement"), c.get("endConnector"))
+        connection = Connection(
+            c.get("startElement"), c.get("startConnector"), c.get("endElement"), c.get("endConnector")
+        )
         if connection.start_element is None or connection.end_element is None:
             raise UserError(f"{where}: connection {connection}: system-level connectors are not supported")
         transformation = c.find(q(SSC, "LinearTransformation"))

@@ -107,8 +107,9 @@ def from_element(root, where="parameter set"):
         if node.tag != q(SSV, "Parameter"):
             continue
         name = node.get("name")
-        typed = [child for child in node
-                 if etree.QName(child).namespace == SSV and etree.QName(child).localname in TYPES]
+        typed = [
+            child for child in node if etree.QName(child).namespace == SSV and etree.QName(child).localname in TYPES
+        ]
         if not typed:
             raise UserError(f"{where}: parameter {name!r} has no Real, Integer, Boolean or String value")
         type_ = etree.QName(typed[0]).localname

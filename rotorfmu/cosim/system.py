@@ -12,7 +12,8 @@ import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from fmpy import platform as fmpy_platform, sharedLibraryExtension
+from fmpy import platform as fmpy_platform
+from fmpy import sharedLibraryExtension
 
 from ..errors import UserError
 from . import archive, ssv
@@ -20,11 +21,16 @@ from .fmu import check_binaries, load_model_description
 from .ssd import read_ssd
 
 TYPES = ("Real", "Integer", "Boolean", "String")
-INTEGER_RANGE = (-(2 ** 31), 2 ** 31 - 1)  # fmi2Integer is a C int
+INTEGER_RANGE = (-(2**31), 2**31 - 1)  # fmi2Integer is a C int
 SOURCE_CAUSALITIES = ("output", "parameter", "calculatedParameter")
 SETTABLE = ("parameter", "input")
-_KIND_OF = {"input": ("input",), "output": ("output",), "parameter": ("parameter",),
-            "calculatedParameter": ("calculatedParameter",), "inout": ("input", "output")}
+_KIND_OF = {
+    "input": ("input",),
+    "output": ("output",),
+    "parameter": ("parameter",),
+    "calculatedParameter": ("calculatedParameter",),
+    "inout": ("input", "output"),
+}
 
 
 @dataclass
@@ -163,8 +169,10 @@ def coerce(variable, value, where):
 def check_settable(component, variable, where):
     """Refuse a value for anything but a parameter or an input (and never a constant)."""
     if variable.causality not in SETTABLE or variable.variability == "constant":
-        raise UserError(f"{where}: {component.name}.{variable.name} is {_a(variable.variability)} "
-                        f"{variable.causality}, not a parameter or input that can be set")
+        raise UserError(
+            f"{where}: {component.name}.{variable.name} is {_a(variable.variability)} "
+            f"{variable.causality}, not a parameter or input that can be set"
+        )
 
 
 def _binding_values(structure, component, info, where):
@@ -181,7 +189,7 @@ def _binding_values(structure, component, info, where):
             if binding.prefix:
                 if not name.startswith(binding.prefix):
                     continue
-                name = name[len(binding.prefix):]
+                name = name[len(binding.prefix) :]
             variable = info.variable(name, f"{origin}: parameter {p.name!r}")
             check_settable(info, variable, f"{origin}: parameter {p.name!r}")
             if p.type != variable.type:
@@ -211,8 +219,10 @@ def _step_ratio(component, step, base, where):
         n = round(value)
         if n >= 1 and abs(value - n) <= 1e-9 * max(1.0, value):
             return (n, 1) if kind == "decimation" else (1, n)
-    raise UserError(f"{where}: component {component!r}: step size {step:g} s is neither an integer multiple "
-                    f"nor an integer fraction of the base step {base:g} s")
+    raise UserError(
+        f"{where}: component {component!r}: step size {step:g} s is neither an integer multiple "
+        f"nor an integer fraction of the base step {base:g} s"
+    )
 
 
 def check_grid(start, stop, step, where):
@@ -254,9 +264,11 @@ def _order(system_name, components, links):
         if name in done:
             return
         if name in visiting:
-            loop = visiting[visiting.index(name):] + [name]
-            raise UserError(f"{system_name}: components {' -> '.join(loop)} feed each other through outputs with "
-                            "direct feedthrough; the master orders whole components, so this loop cannot be resolved")
+            loop = visiting[visiting.index(name) :] + [name]
+            raise UserError(
+                f"{system_name}: components {' -> '.join(loop)} feed each other through outputs with "
+                "direct feedthrough; the master orders whole components, so this loop cannot be resolved"
+            )
         visiting.append(name)
         for other in sorted(before[name]):
             visit(other)
@@ -277,7 +289,7 @@ def _find_cycle(graph):
         stack.append(node)
         for nxt in sorted(graph.get(node, ())):
             if state.get(nxt) == 1:
-                return stack[stack.index(nxt):] + [nxt]
+                return stack[stack.index(nxt) :] + [nxt]
             if state.get(nxt) is None:
                 found = dfs(nxt)
                 if found:
@@ -365,8 +377,10 @@ def load_system(path, *, step_size=None, stop_time=None, start_time=None, fmus=N
             raise UserError(f"{where}: component {component.name!r}: {fmu.name} is not an FMI 2.0 Co-Simulation FMU")
         binary = folder / "binaries" / fmpy_platform / (md.coSimulation.modelIdentifier + sharedLibraryExtension)
         if not binary.is_file():
-            raise UserError(f"{where}: component {component.name!r}: {fmu.name} has no binary for {fmpy_platform} "
-                            f"(binaries/{fmpy_platform}/{binary.name})")
+            raise UserError(
+                f"{where}: component {component.name!r}: {fmu.name} has no binary for {fmpy_platform} "
+                f"(binaries/{fmpy_platform}/{binary.name})"
+            )
         check_binaries(folder, fmpy_platform, f"{where}: component {component.name!r}: {fmu.name}")
         info = ComponentInfo(component.name, fmu, folder, md, {v.name: v for v in md.modelVariables}, _feedthrough(md))
         for c in component.connectors:
@@ -383,8 +397,10 @@ def load_system(path, *, step_size=None, stop_time=None, start_time=None, fmus=N
         if component.step_size is not None:
             info.decimation, info.substeps = _step_ratio(component.name, component.step_size, float(step), where)
             if n_steps % info.decimation:
-                raise UserError(f"{where}: component {component.name!r}: its step size {component.step_size:g} s "
-                                f"does not divide the simulated time {float(stop) - start:g} s")
+                raise UserError(
+                    f"{where}: component {component.name!r}: its step size {component.step_size:g} s "
+                    f"does not divide the simulated time {float(stop) - start:g} s"
+                )
         components.append(info)
 
     by_name = {c.name: c for c in components}
@@ -392,8 +408,10 @@ def load_system(path, *, step_size=None, stop_time=None, start_time=None, fmus=N
     for connection in structure.connections:
         at = f"{where}: connection {connection}"
         ends = []
-        for element, connector in ((connection.start_element, connection.start_connector),
-                                   (connection.end_element, connection.end_connector)):
+        for element, connector in (
+            (connection.start_element, connection.start_connector),
+            (connection.end_element, connection.end_connector),
+        ):
             if element not in by_name:
                 raise UserError(f"{at}: no component {element!r}")
             if structure.component(element).connector(connector) is None:

@@ -17,7 +17,6 @@ from ..errors import SimulationError
 from ..models.multirotor import MultirotorParams, hover_rotor_speed
 from .fit import COEFFICIENTS, fit_drag
 
-
 FLY_AWAY_DISTANCE = 20.0  # m, RotorPy's FLY_AWAY threshold (which RotorPy defines but never checks)
 
 
@@ -47,8 +46,14 @@ def calibration_waypoints(distance=5.0):
 def hover_state(quad_params, x=(0.0, 0.0, 0.0)):
     """An initial state at rest at ``x`` with the rotors at the hover speed of ``quad_params``."""
     omega = hover_rotor_speed(MultirotorParams.from_quad_params(quad_params))
-    return {"x": np.array(x, dtype=float), "v": np.zeros(3), "q": np.array([0.0, 0.0, 0.0, 1.0]), "w": np.zeros(3),
-            "wind": np.zeros(3), "rotor_speeds": np.full(int(quad_params["num_rotors"]), omega)}
+    return {
+        "x": np.array(x, dtype=float),
+        "v": np.zeros(3),
+        "q": np.array([0.0, 0.0, 0.0, 1.0]),
+        "w": np.zeros(3),
+        "wind": np.zeros(3),
+        "rotor_speeds": np.full(int(quad_params["num_rotors"]), omega),
+    }
 
 
 def fly_calibration(quad_params, distance=5.0, v_avg=2.0, seed=0, sim_rate=100):
@@ -68,15 +73,20 @@ def fly_calibration(quad_params, distance=5.0, v_avg=2.0, seed=0, sim_rate=100):
 
     trajectory = MinSnap(calibration_waypoints(distance), v_avg=v_avg)
     t_final = np.ceil(trajectory.t_keyframes[-1] * sim_rate - 1e-9) / sim_rate
-    env = Environment(vehicle=Multirotor(quad_params, initial_state=hover_state(quad_params)),
-                      controller=SE3Control(quad_params), trajectory=trajectory, sim_rate=sim_rate)
+    env = Environment(
+        vehicle=Multirotor(quad_params, initial_state=hover_state(quad_params)),
+        controller=SE3Control(quad_params),
+        trajectory=trajectory,
+        sim_rate=sim_rate,
+    )
     try:
         results = env.run(t_final=t_final, seed=seed)
     except SimulationError as error:
         raise CalibrationError(f"calibration flight failed: {error}", error.results) from None
     if results["exit"] is not ExitStatus.TIMEOUT:
-        raise CalibrationError(f"calibration flight ended at t = {results['time'][-1]:.2f} s: "
-                               f"{results['exit'].name}", results)
+        raise CalibrationError(
+            f"calibration flight ended at t = {results['time'][-1]:.2f} s: {results['exit'].name}", results
+        )
     away = fly_away(results)
     if away:
         raise CalibrationError(f"calibration flight: {away}", results)
@@ -92,9 +102,14 @@ def fit_flight(quad_params, results, skip=1):
         The coefficients (RotorPy's names) and ``rms_residual`` (m/s^2).
     """
     mocap, rows = results["mocap_measurements"], slice(None, None, skip)
-    return fit_drag(MultirotorParams.from_quad_params(quad_params), mocap["v"][rows], mocap["q"][rows],
-                    mocap["w"][rows], results["state"]["rotor_speeds"][rows],
-                    results["imu_measurements"]["accel"][rows])
+    return fit_drag(
+        MultirotorParams.from_quad_params(quad_params),
+        mocap["v"][rows],
+        mocap["q"][rows],
+        mocap["w"][rows],
+        results["state"]["rotor_speeds"][rows],
+        results["imu_measurements"]["accel"][rows],
+    )
 
 
 def calibrate(quad_params, *, distance=5.0, v_avg=2.0, seed=0, sim_rate=100, skip=1, info=False):

@@ -23,9 +23,20 @@ COEFFICIENTS = ("c_Dx", "c_Dy", "c_Dz", "k_d", "k_z", "k_h")
 
 
 def _with(params, **coefficients):
-    base = dict(mass=params.mass, inertia=params.inertia, rotor_positions=params.rotor_positions,
-                rotor_directions=params.rotor_directions, k_eta=params.k_eta, k_m=params.k_m,
-                k_d=0.0, k_z=0.0, k_h=0.0, k_flap=params.k_flap, c_D=(0.0, 0.0, 0.0), gravity=params.gravity)
+    base = dict(
+        mass=params.mass,
+        inertia=params.inertia,
+        rotor_positions=params.rotor_positions,
+        rotor_directions=params.rotor_directions,
+        k_eta=params.k_eta,
+        k_m=params.k_m,
+        k_d=0.0,
+        k_z=0.0,
+        k_h=0.0,
+        k_flap=params.k_flap,
+        c_D=(0.0, 0.0, 0.0),
+        gravity=params.gravity,
+    )
     c_D = [coefficients.pop(f"c_D{axis}", 0.0) for axis in "xyz"]
     base.update(coefficients, c_D=c_D)
     return MultirotorParams(**base)
@@ -56,8 +67,9 @@ def fit_drag(params, velocity, attitude, body_rates, rotor_speeds, accel, wind=N
     dict
         The fitted coefficients by RotorPy's names, and ``rms_residual`` (m/s^2).
     """
-    velocity, attitude, body_rates, rotor_speeds, accel = (np.asarray(a, dtype=float) for a in
-                                                          (velocity, attitude, body_rates, rotor_speeds, accel))
+    velocity, attitude, body_rates, rotor_speeds, accel = (
+        np.asarray(a, dtype=float) for a in (velocity, attitude, body_rates, rotor_speeds, accel)
+    )
     wind = np.zeros_like(velocity) if wind is None else np.asarray(wind, dtype=float)
     zero = _with(params)
     units = [_with(params, **{name: 1.0}) for name in COEFFICIENTS]
@@ -73,5 +85,5 @@ def fit_drag(params, velocity, attitude, body_rates, rotor_speeds, accel, wind=N
     theta, _ = nnls(Phi, y)
     residual = (y - Phi @ theta) / params.mass
     fitted = dict(zip(COEFFICIENTS, (float(t) for t in theta)))
-    fitted["rms_residual"] = float(np.sqrt(np.mean(residual ** 2)))
+    fitted["rms_residual"] = float(np.sqrt(np.mean(residual**2)))
     return fitted

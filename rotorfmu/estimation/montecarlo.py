@@ -54,5 +54,11 @@ def run_study(trial, trials, seed=0, *, workers=None, scheduler=None, progress=T
     """
     import functools
 
-    return run_trials(functools.partial(_seeded, trial), [{"seed": seed + i} for i in range(trials)],
-                      workers=workers, scheduler=scheduler, progress=progress, connect_timeout=connect_timeout)
+    return run_trials(
+        functools.partial(_seeded, trial),
+        [{"seed": seed + i} for i in range(trials)],
+        workers=workers,
+        scheduler=scheduler,
+        progress=progress,
+        connect_timeout=connect_timeout,
+    )

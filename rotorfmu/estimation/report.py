@@ -25,8 +25,12 @@ def by_filter(frame, requested="both"):
             frame = frame.assign(**{column: float("nan")})
     both = frame["filter"] == "both"
     ours = frame[both].drop(columns=theirs).assign(filter="ours")
-    rotorpy = frame[both].drop(columns=[f"rmse_{a}" for a in AXES]).rename(
-        columns=dict(zip(theirs, (f"rmse_{a}" for a in AXES)))).assign(filter="rotorpy")
+    rotorpy = (
+        frame[both]
+        .drop(columns=[f"rmse_{a}" for a in AXES])
+        .rename(columns=dict(zip(theirs, (f"rmse_{a}" for a in AXES))))
+        .assign(filter="rotorpy")
+    )
     rest = frame[~both].drop(columns=theirs)
     return pd.concat([rest, ours, rotorpy]).sort_values(["seed", "filter"], kind="stable").reset_index(drop=True)
 
@@ -47,20 +51,27 @@ def summary(frame, threshold=THRESHOLD):
     rmse = ok[[f"rmse_{a}" for a in AXES]].to_numpy(dtype=float) if len(ok) else np.zeros((0, 3))
     under = int(np.sum(rmse < threshold))
     n = len(frame)
-    return {"trials": n, "ok": len(ok), "failed": n - len(ok), "under": under,
-            "fraction_under": under / (3 * n) if n else float("nan"),
-            "fraction_under_ok": under / rmse.size if rmse.size else float("nan"),
-            "median": dict(zip(AXES, np.median(rmse, axis=0).tolist())) if len(rmse) else {},
-            "mean": dict(zip(AXES, np.mean(rmse, axis=0).tolist())) if len(rmse) else {}}
+    return {
+        "trials": n,
+        "ok": len(ok),
+        "failed": n - len(ok),
+        "under": under,
+        "fraction_under": under / (3 * n) if n else float("nan"),
+        "fraction_under_ok": under / rmse.size if rmse.size else float("nan"),
+        "median": dict(zip(AXES, np.median(rmse, axis=0).tolist())) if len(rmse) else {},
+        "mean": dict(zip(AXES, np.mean(rmse, axis=0).tolist())) if len(rmse) else {},
+    }
 
 
 def describe(frame, threshold=THRESHOLD):
     """One line: trials, failures, the fraction under ``threshold`` and the medians."""
     s = summary(frame, threshold)
     medians = ", ".join(f"{a} {m:.3f}" for a, m in s["median"].items())
-    return (f"{s['trials']} trials ({s['ok']} ok, {s['failed']} failed): {s['under']}/{3 * s['trials']} per-axis "
-            f"wind RMSEs under {threshold:g} m/s ({100 * s['fraction_under']:.1f} %)"
-            + (f"; median RMSE {medians} m/s" if medians else ""))
+    return (
+        f"{s['trials']} trials ({s['ok']} ok, {s['failed']} failed): {s['under']}/{3 * s['trials']} per-axis "
+        f"wind RMSEs under {threshold:g} m/s ({100 * s['fraction_under']:.1f} %)"
+        + (f"; median RMSE {medians} m/s" if medians else "")
+    )
 
 
 def box_plot(frame, path, threshold=THRESHOLD, title=None):
@@ -90,8 +101,14 @@ def box_plot(frame, path, threshold=THRESHOLD, title=None):
         jitter = np.random.default_rng(0)
         colours = ("tab:blue", "tab:orange", "tab:green")
         for i, values in enumerate(data, start=1):
-            ax.plot(i + 0.28 + 0.06 * jitter.standard_normal(len(values)), values, ".",
-                    color=colours[(i - 1) // 3 % 3], alpha=0.5, markersize=4)
+            ax.plot(
+                i + 0.28 + 0.06 * jitter.standard_normal(len(values)),
+                values,
+                ".",
+                color=colours[(i - 1) // 3 % 3],
+                alpha=0.5,
+                markersize=4,
+            )
         ax.set_yscale("log")
         ax.set_ylim(top=max(2 * threshold, float(np.max(np.concatenate(data))) * 1.5))
     ax.axhline(threshold, color="tab:red", linestyle="--", label=f"{threshold:g} m/s")
@@ -99,11 +116,12 @@ def box_plot(frame, path, threshold=THRESHOLD, title=None):
     ax.set_xlabel("world frame" if groups in ([None], ["ours"]) else "ours: world frame; RotorPy's: body frame")
     vehicle = ", ".join(sorted(set(frame["vehicle"].dropna()))) if "vehicle" in frame else ""
     if groups == [None]:
-        default = (f"Wind UKF, {vehicle}: {s['trials']} trials, {s['failed']} failed, "
-                   f"{100 * s['fraction_under']:.1f} % of RMSEs < {threshold:g} m/s")
+        default = (
+            f"Wind UKF, {vehicle}: {s['trials']} trials, {s['failed']} failed, "
+            f"{100 * s['fraction_under']:.1f} % of RMSEs < {threshold:g} m/s"
+        )
     else:
-        parts = [f"{g} {100 * summary(frame[frame['filter'] == g], threshold)['fraction_under']:.1f} %"
-                 for g in groups]
+        parts = [f"{g} {100 * summary(frame[frame['filter'] == g], threshold)['fraction_under']:.1f} %" for g in groups]
         n = summary(frame[frame["filter"] == groups[0]], threshold)["trials"]
         default = f"Wind UKF, {vehicle}: {n} trials; RMSEs < {threshold:g} m/s: " + ", ".join(parts)
     ax.set_title(title or default, fontsize=10)

@@ -32,11 +32,26 @@ from .fit import COEFFICIENTS
 
 #: The filter's tuning, the same for every trial: chosen on seeds 1000 + i (Hummingbird),
 #: before the evaluation seeds were looked at (see README.md).
-TUNING = {"Q_velocity": 1e-4, "Q_wind": 2e-3, "R_velocity": 5e-5, "R_accel": 1e-4, "P0_velocity": 1e-2,
-          "P0_wind": 4.0, "alpha": 0.1, "beta": 2.0, "kappa": 0.0}
+TUNING = {
+    "Q_velocity": 1e-4,
+    "Q_wind": 2e-3,
+    "R_velocity": 5e-5,
+    "R_accel": 1e-4,
+    "P0_velocity": 1e-2,
+    "P0_wind": 4.0,
+    "alpha": 0.1,
+    "beta": 2.0,
+    "kappa": 0.0,
+}
 DRAWN = ("mass", "c_Dx", "c_Dy", "c_Dz", "k_d", "k_z")
-FACTOR_RANGES = {"mass": (0.75, 1.25), "c_Dx": (0.0, 2.0), "c_Dy": (0.0, 2.0), "c_Dz": (0.0, 2.0),
-                 "k_d": (0.0, 10.0), "k_z": (0.0, 10.0)}
+FACTOR_RANGES = {
+    "mass": (0.75, 1.25),
+    "c_Dx": (0.0, 2.0),
+    "c_Dy": (0.0, 2.0),
+    "c_Dz": (0.0, 2.0),
+    "k_d": (0.0, 10.0),
+    "k_z": (0.0, 10.0),
+}
 MEAN_WIND = 3.0
 SIGMA_RANGE = (0.6, 1.0)
 #: The gust models of the study and the range their intensities are drawn from.
@@ -48,11 +63,20 @@ MISMATCHED = ("mass", "inertia", "k_eta", "k_m")
 #: What the truth adds under a mismatch: blade flapping k_flap = 0.5 k_d r (nominal k_d, rotor radius r),
 #: motor noise of 0.5 % of the hover speed per step, and IMU bias random walks (per sqrt(s)); translational
 #: lift k_h is on in every trial (our filter fits it; RotorPy's does not model it).
-UNMODELLED = {"k_flap_per_k_d_radius": 0.5, "motor_noise_per_hover_speed": 0.005, "accel_random_walk": 0.01,
-              "gyro_random_walk": 0.001}
+UNMODELLED = {
+    "k_flap_per_k_d_radius": 0.5,
+    "motor_noise_per_hover_speed": 0.005,
+    "accel_random_walk": 0.01,
+    "gyro_random_walk": 0.001,
+}
 #: The settings of RotorPy's WindUKF in RotorPy's examples/wind_filter_example.py.
-ROTORPY_UKF = {"Q": 0.1 * np.diag(np.concatenate([0.5 * np.ones(3), 0.7 * np.ones(3), 0.3 * np.ones(3)])),
-               "P0": np.eye(9), "alpha": 1e-3, "beta": 2.0, "kappa": -1.0}
+ROTORPY_UKF = {
+    "Q": 0.1 * np.diag(np.concatenate([0.5 * np.ones(3), 0.7 * np.ones(3), 0.3 * np.ones(3)])),
+    "P0": np.eye(9),
+    "alpha": 1e-3,
+    "beta": 2.0,
+    "kappa": -1.0,
+}
 HOVER_TIME = 10.0
 SIM_RATE = 100
 
@@ -112,9 +136,11 @@ def walking_imu():
     def params(density, walk):
         return {"initial_bias": np.zeros(3), "noise_density": density * np.ones(3), "random_walk": walk * np.ones(3)}
 
-    return Imu(accelerometer_params=params(IMU_DEFAULTS["accel_noise_density"], UNMODELLED["accel_random_walk"]),
-               gyroscope_params=params(IMU_DEFAULTS["gyro_noise_density"], UNMODELLED["gyro_random_walk"]),
-               sampling_rate=SIM_RATE)
+    return Imu(
+        accelerometer_params=params(IMU_DEFAULTS["accel_noise_density"], UNMODELLED["accel_random_walk"]),
+        gyroscope_params=params(IMU_DEFAULTS["gyro_noise_density"], UNMODELLED["gyro_random_walk"]),
+        sampling_rate=SIM_RATE,
+    )
 
 
 def rotorpy_filter(believed, wind0):
@@ -133,8 +159,16 @@ def rotorpy_filter(believed, wind0):
     except ImportError as error:
         raise UserError(f"--filter rotorpy needs RotorPy 3.0.0 and filterpy installed ({error})") from None
     xhat0 = np.concatenate([np.zeros(3), 0.01 * np.ones(3), np.asarray(wind0, float)])
-    return RotorPyWindUKF(believed, Q=ROTORPY_UKF["Q"], xhat0=xhat0, P0=ROTORPY_UKF["P0"].copy(), dt=1 / SIM_RATE,
-                          alpha=ROTORPY_UKF["alpha"], beta=ROTORPY_UKF["beta"], kappa=ROTORPY_UKF["kappa"])
+    return RotorPyWindUKF(
+        believed,
+        Q=ROTORPY_UKF["Q"],
+        xhat0=xhat0,
+        P0=ROTORPY_UKF["P0"].copy(),
+        dt=1 / SIM_RATE,
+        alpha=ROTORPY_UKF["alpha"],
+        beta=ROTORPY_UKF["beta"],
+        kappa=ROTORPY_UKF["kappa"],
+    )
 
 
 def rotorpy_drag_fit(flight, mass):
@@ -151,8 +185,8 @@ def rotorpy_drag_fit(flight, mass):
     v_body = np.einsum("nji,nj->ni", rotations, flight["state"]["v"])
     accel = np.array(flight["imu_measurements"]["accel"], dtype=float)
     accel[:, 2] -= np.ravel(flight["control"]["cmd_thrust"]) / mass
-    squared = v_body ** 2
-    gains = np.sum(squared * np.abs(accel), axis=0) / np.sum(squared ** 2, axis=0)
+    squared = v_body**2
+    gains = np.sum(squared * np.abs(accel), axis=0) / np.sum(squared**2, axis=0)
     return {name: float(mass * a) for name, a in zip(("c_Dx", "c_Dy", "c_Dz"), gains)}
 
 
@@ -169,7 +203,7 @@ def rotorpy_rmse(filter_state, results):
     error = np.asarray(filter_state, float)[:, 6:9] - body_wind(results)
     if not np.all(np.isfinite(error)):
         return np.full(3, np.nan)
-    return np.sqrt(np.mean(error ** 2, axis=0))
+    return np.sqrt(np.mean(error**2, axis=0))
 
 
 def randomised(quad_params, draws):
@@ -180,8 +214,18 @@ def randomised(quad_params, draws):
     return params
 
 
-def hover_in_gusts(truth, believed, mean, sigma, seed, tuning=None, hover_time=HOVER_TIME, gusts="mil-f-8785c",
-                   estimator=None, imu=None):
+def hover_in_gusts(
+    truth,
+    believed,
+    mean,
+    sigma,
+    seed,
+    tuning=None,
+    hover_time=HOVER_TIME,
+    gusts="mil-f-8785c",
+    estimator=None,
+    imu=None,
+):
     """Hover ``truth`` in Dryden gusts with a WindUKF believing ``believed``; the results dict.
 
     ``gusts="rotorpy"`` generates them with RotorPy's model (numpy's global generator
@@ -208,8 +252,15 @@ def hover_in_gusts(truth, believed, mean, sigma, seed, tuning=None, hover_time=H
         wind = DrydenGust(dt=1 / SIM_RATE, avg_wind=mean, sig_wind=sigma)
     if estimator is None:
         estimator = WindUKF(believed, **(TUNING if tuning is None else tuning))
-    env = Environment(vehicle=Multirotor(truth, initial_state=hover_state(truth)), controller=SE3Control(truth),
-                      trajectory=HoverTraj(), sim_rate=SIM_RATE, wind_profile=wind, estimator=estimator, imu=imu)
+    env = Environment(
+        vehicle=Multirotor(truth, initial_state=hover_state(truth)),
+        controller=SE3Control(truth),
+        trajectory=HoverTraj(),
+        sim_rate=SIM_RATE,
+        wind_profile=wind,
+        estimator=estimator,
+        imu=imu,
+    )
     try:
         results = env.run(t_final=hover_time, seed=seed)
     except SimulationError as error:
@@ -227,11 +278,20 @@ def wind_rmse(results):
     error = results["state_estimate"]["filter_state"][:, 3:6] - results["state"]["wind"]
     if not np.all(np.isfinite(error)):
         raise TrialFailed("the wind estimate is not finite")
-    return np.sqrt(np.mean(error ** 2, axis=0))
+    return np.sqrt(np.mean(error**2, axis=0))
 
 
-def wind_ukf_trial(seed, vehicle="hummingbird", tuning=None, overrides=None, hover_time=HOVER_TIME,
-                   calibration=None, gusts="mil-f-8785c", filter="ours", mismatch=0.0):
+def wind_ukf_trial(
+    seed,
+    vehicle="hummingbird",
+    tuning=None,
+    overrides=None,
+    hover_time=HOVER_TIME,
+    calibration=None,
+    gusts="mil-f-8785c",
+    filter="ours",
+    mismatch=0.0,
+):
     """One trial of the protocol (see the module docstring); a row of the study's table.
 
     Parameters
@@ -295,9 +355,18 @@ def wind_ukf_trial(seed, vehicle="hummingbird", tuning=None, overrides=None, hov
     if filter != "ours":
         their_fit = rotorpy_drag_fit(flight, belief["mass"])
         theirs = rotorpy_filter({**belief, **their_fit}, mean)
-    results = hover_in_gusts(truth, believed, mean, sigma, 10 * seed + 5, tuning, hover_time, gusts,
-                             estimator=theirs if filter == "rotorpy" else None,
-                             imu=walking_imu() if mismatch > 0 else None)
+    results = hover_in_gusts(
+        truth,
+        believed,
+        mean,
+        sigma,
+        10 * seed + 5,
+        tuning,
+        hover_time,
+        gusts,
+        estimator=theirs if filter == "rotorpy" else None,
+        imu=walking_imu() if mismatch > 0 else None,
+    )
     if filter == "rotorpy":
         rmse = rotorpy_rmse(results["state_estimate"]["filter_state"], results)
     else:
@@ -306,9 +375,14 @@ def wind_ukf_trial(seed, vehicle="hummingbird", tuning=None, overrides=None, hov
     row.update({f"{name}_factor": draws[f"{name}_factor"] for name in DRAWN})
     row.update({name: truth[name] for name in DRAWN})
     row.update({f"{name}_error": draws[f"{name}_error"] for name in MISMATCHED})
-    row.update({"k_flap": float(truth["k_flap"]), "motor_noise_std": float(truth["motor_noise_std"]),
-                "accel_random_walk": UNMODELLED["accel_random_walk"] if mismatch > 0 else 0.0,
-                "gyro_random_walk": UNMODELLED["gyro_random_walk"] if mismatch > 0 else 0.0})
+    row.update(
+        {
+            "k_flap": float(truth["k_flap"]),
+            "motor_noise_std": float(truth["motor_noise_std"]),
+            "accel_random_walk": UNMODELLED["accel_random_walk"] if mismatch > 0 else 0.0,
+            "gyro_random_walk": UNMODELLED["gyro_random_walk"] if mismatch > 0 else 0.0,
+        }
+    )
     row.update({f"{name}_fit": fitted[name] for name in COEFFICIENTS})
     row.update({f"rotorpy_{name}_fit": value for name, value in their_fit.items()})
     row.update({f"wind_mean_{a}": float(m) for a, m in zip("xyz", mean)})

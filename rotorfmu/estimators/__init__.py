@@ -61,18 +61,38 @@ class WindUKF:
 
     component = "estimator"
 
-    def __init__(self, quad_params, Q_velocity=1e-4, Q_wind=2e-3, R_velocity=5e-5, R_accel=1e-4,
-                 wind0=(0.0, 0.0, 0.0), P0_velocity=1e-2, P0_wind=4.0, alpha=0.1, beta=2.0, kappa=0.0,
-                 use_mocap=True):
+    def __init__(
+        self,
+        quad_params,
+        Q_velocity=1e-4,
+        Q_wind=2e-3,
+        R_velocity=5e-5,
+        R_accel=1e-4,
+        wind0=(0.0, 0.0, 0.0),
+        P0_velocity=1e-2,
+        P0_wind=4.0,
+        alpha=0.1,
+        beta=2.0,
+        kappa=0.0,
+        use_mocap=True,
+    ):
         self.quad_params = checked_params(quad_params, "WindUKF")
         self.num_rotors = int(self.quad_params["num_rotors"])
-        self.tuning = {name: number(value, f"WindUKF {name}", positive=True) for name, value in
-                       (("Q_velocity", Q_velocity), ("Q_wind", Q_wind), ("R_velocity", R_velocity),
-                        ("R_accel", R_accel), ("P0_velocity", P0_velocity), ("P0_wind", P0_wind),
-                        ("alpha", alpha))}
+        self.tuning = {
+            name: number(value, f"WindUKF {name}", positive=True)
+            for name, value in (
+                ("Q_velocity", Q_velocity),
+                ("Q_wind", Q_wind),
+                ("R_velocity", R_velocity),
+                ("R_accel", R_accel),
+                ("P0_velocity", P0_velocity),
+                ("P0_wind", P0_wind),
+                ("alpha", alpha),
+            )
+        }
         self.tuning["beta"] = number(beta, "WindUKF beta")
         self.tuning["kappa"] = number(kappa, "WindUKF kappa")
-        if alpha ** 2 * (6 + kappa) <= 0:
+        if alpha**2 * (6 + kappa) <= 0:
             raise UserError(f"WindUKF kappa = {kappa!r} violates alpha^2 (6 + kappa) > 0")
         self.wind0 = np.array(vector(wind0, 3, "WindUKF wind0"))
         self.use_mocap = flag(use_mocap, "WindUKF use_mocap")
@@ -128,9 +148,14 @@ class StepEstimator:
         outputs = []
         for k in range(n):
             j = max(k - 1, 0)  # the command and IMU sample of the step that led to k (k = 0: the first)
-            outputs.append(self.obj.step(sample(result["state"], k), sample(result["control"], j),
-                                         sample(result["imu_measurements"], j),
-                                         sample(result["mocap_measurements"], k)))
+            outputs.append(
+                self.obj.step(
+                    sample(result["state"], k),
+                    sample(result["control"], j),
+                    sample(result["imu_measurements"], j),
+                    sample(result["mocap_measurements"], k),
+                )
+            )
         return {key: np.array([o[key] for o in outputs]) for key in outputs[0]} if outputs else {}
 
 
@@ -145,9 +170,11 @@ def resolve(estimator):
         return NullEstimator()
     if callable(getattr(estimator, "step", None)):
         return StepEstimator(estimator)
-    raise UserError(f"estimator={type(estimator).__name__}: expected None, a NullEstimator, "
-                    "rotorfmu.estimators.WindUKF(quad_params) or an object with RotorPy's "
-                    "step(state, control, imu_measurement, mocap_measurement)")
+    raise UserError(
+        f"estimator={type(estimator).__name__}: expected None, a NullEstimator, "
+        "rotorfmu.estimators.WindUKF(quad_params) or an object with RotorPy's "
+        "step(state, control, imu_measurement, mocap_measurement)"
+    )
 
 
 __all__ = ["NullEstimator", "WindUKF", "StepEstimator"]

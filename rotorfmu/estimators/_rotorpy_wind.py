@@ -43,9 +43,13 @@ def velocity_rates(x, u, k, g=GRAVITY, order="ekf"):
     air = x[3:6] - x[6:9]
     va = np.sqrt(air @ air)
     p, q, r = u[1], u[2], u[3]
-    return np.array([-k[0] * air[0] * va + g * pitch + x[4] * r - x[5] * p,
-                     -k[1] * air[1] * va - g * roll + x[5] * p - x[3] * r,
-                     u[0] - k[2] * air[2] * va - g + x[3] * q - x[4] * p])
+    return np.array(
+        [
+            -k[0] * air[0] * va + g * pitch + x[4] * r - x[5] * p,
+            -k[1] * air[1] * va - g * roll + x[5] * p - x[3] * r,
+            u[0] - k[2] * air[2] * va - g + x[3] * q - x[4] * p,
+        ]
+    )
 
 
 def process(x, u, k, dt, order):

@@ -41,11 +41,18 @@ class WindEKF:
         The covariance propagation (see the module text).
     """
 
-    def __init__(self, quad_params, Q=np.diag(np.concatenate([0.5 * np.ones(3), 0.7 * np.ones(3), 0.1 * np.ones(3)])),
-                 R=np.diag(np.concatenate([0.0005 * np.ones(3), 0.0010 * np.ones(3),
-                                           np.sqrt(100 / 2) * (0.38 ** 2) * np.ones(3)])),
-                 xhat0=np.array([0, 0, 0, 0.1, 0.05, 0.02, 1.5, 1.5, 1.5]), P0=1 * np.eye(9), dt=1 / 100,
-                 propagation="rotorpy"):
+    def __init__(
+        self,
+        quad_params,
+        Q=np.diag(np.concatenate([0.5 * np.ones(3), 0.7 * np.ones(3), 0.1 * np.ones(3)])),
+        R=np.diag(
+            np.concatenate([0.0005 * np.ones(3), 0.0010 * np.ones(3), np.sqrt(100 / 2) * (0.38**2) * np.ones(3)])
+        ),
+        xhat0=np.array([0, 0, 0, 0.1, 0.05, 0.02, 1.5, 1.5, 1.5]),
+        P0=1 * np.eye(9),
+        dt=1 / 100,
+        propagation="rotorpy",
+    ):
         self.propagation = propagation
         self.mass = float(quad_params["mass"])
         self.k = model.drag_gains(quad_params)

@@ -31,12 +31,20 @@ class WindUKF:
         Scaled sigma-point parameters.
     """
 
-    def __init__(self, quad_params,
-                 Q=np.diag(np.concatenate([0.05 * np.ones(3), 0.07 * np.ones(3), 0.01 * np.ones(3)])),
-                 R=np.diag(np.concatenate([0.0005 * np.ones(3), 0.0010 * np.ones(3),
-                                           np.sqrt(100 / 2) * (0.38 ** 2) * np.ones(3)])),
-                 xhat0=np.array([0, 0, 0, 0.1, 0.05, 0.02, 1.5, 1.5, 1.5]), P0=1 * np.eye(9), dt=1 / 100,
-                 alpha=0.1, beta=2.0, kappa=-1):
+    def __init__(
+        self,
+        quad_params,
+        Q=np.diag(np.concatenate([0.05 * np.ones(3), 0.07 * np.ones(3), 0.01 * np.ones(3)])),
+        R=np.diag(
+            np.concatenate([0.0005 * np.ones(3), 0.0010 * np.ones(3), np.sqrt(100 / 2) * (0.38**2) * np.ones(3)])
+        ),
+        xhat0=np.array([0, 0, 0, 0.1, 0.05, 0.02, 1.5, 1.5, 1.5]),
+        P0=1 * np.eye(9),
+        dt=1 / 100,
+        alpha=0.1,
+        beta=2.0,
+        kappa=-1,
+    ):
         self.mass = float(quad_params["mass"])
         self.k = model.drag_gains(quad_params)
         self.Q, self.R = np.asarray(Q, dtype=float), np.asarray(R, dtype=float)
@@ -58,10 +66,10 @@ class WindUKF:
         """Predict over dt and update with the mocap and IMU measurement; returns ``{filter_state, covariance}``."""
         self.uk = model.control_vector(ground_truth_state, controller_command, self.mass)
         z = model.measurement(imu_measurement, mocap_measurement)
-        mean, cov, points, _ = _ukf.predict(self.sigma, list(self.xhat), self.P.tolist(),
-                                            lambda p: list(self.f(p)), self.Q.tolist())
-        mean, cov, _ = _ukf.update(self.sigma, mean, cov, points, lambda p: list(self.h(p)), list(z),
-                                   self.R.tolist())
+        mean, cov, points, _ = _ukf.predict(
+            self.sigma, list(self.xhat), self.P.tolist(), lambda p: list(self.f(p)), self.Q.tolist()
+        )
+        mean, cov, _ = _ukf.update(self.sigma, mean, cov, points, lambda p: list(self.h(p)), list(z), self.R.tolist())
         self.xhat, self.P = np.array(mean), np.array(cov)
         return {"filter_state": self.xhat.copy(), "covariance": self.P.copy()}
 

@@ -14,8 +14,19 @@ relative so that the rename is harmless.
 """
 
 from .slave import TableSlave
-from .table import (INPUT, LOCAL, OUTPUT, PARAMETER, Table, Variable, boolean, integer, matrix, real,
-                    vector)
+from .table import INPUT, LOCAL, OUTPUT, PARAMETER, Table, Variable, boolean, integer, matrix, real, vector
 
-__all__ = ["TableSlave", "Table", "Variable", "real", "integer", "boolean", "vector", "matrix",
-           "PARAMETER", "INPUT", "OUTPUT", "LOCAL"]
+__all__ = [
+    "TableSlave",
+    "Table",
+    "Variable",
+    "real",
+    "integer",
+    "boolean",
+    "vector",
+    "matrix",
+    "PARAMETER",
+    "INPUT",
+    "OUTPUT",
+    "LOCAL",
+]

@@ -40,8 +40,13 @@ def _bound(variable, value):
     return repr(float(value)) if variable.type == REAL else str(int(value))
 
 
-def model_description(slave, table, model_options=None, guid="{00000000-0000-0000-0000-000000000000}",
-                      generation_tool="rotorfmu_fmu_runtime (PythonFMU)"):
+def model_description(
+    slave,
+    table,
+    model_options=None,
+    guid="{00000000-0000-0000-0000-000000000000}",
+    generation_tool="rotorfmu_fmu_runtime (PythonFMU)",
+):
     """The model description of ``slave`` as an ``xml.etree`` element.
 
     Parameters
@@ -95,8 +100,12 @@ def model_description(slave, table, model_options=None, guid="{00000000-0000-000
 
     experiment = getattr(type(slave), "default_experiment", None)
     if experiment is not None:
-        fields = (("startTime", experiment.start_time), ("stopTime", experiment.stop_time),
-                  ("stepSize", experiment.step_size), ("tolerance", experiment.tolerance))
+        fields = (
+            ("startTime", experiment.start_time),
+            ("stopTime", experiment.stop_time),
+            ("stepSize", experiment.step_size),
+            ("tolerance", experiment.tolerance),
+        )
         SubElement(root, "DefaultExperiment", {k: _number(v) for k, v in fields if v is not None})
 
     variables = SubElement(root, "ModelVariables")
@@ -104,8 +113,13 @@ def model_description(slave, table, model_options=None, guid="{00000000-0000-000
         text = v.description
         if v.min_strict or v.max_strict:
             text = f"{text} (strict bound: {v.bound_text()}; FMI's min/max include the bound, the FMU does not)"
-        node_attrib = {"name": v.name, "valueReference": str(vr), "description": text,
-                       "causality": v.causality, "variability": v.variability}
+        node_attrib = {
+            "name": v.name,
+            "valueReference": str(vr),
+            "description": text,
+            "causality": v.causality,
+            "variability": v.variability,
+        }
         if v.initial is not None:
             node_attrib["initial"] = v.initial
         node = SubElement(variables, "ScalarVariable", node_attrib)
@@ -126,11 +140,18 @@ def model_description(slave, table, model_options=None, guid="{00000000-0000-000
         node = SubElement(structure, "Outputs")
         for vr in outputs:
             deps = table.dependencies[vr]
-            SubElement(node, "Unknown", {"index": str(vr + 1),
-                                         "dependencies": " ".join(str(d + 1) for d in deps),
-                                         "dependenciesKind": " ".join("dependent" for _ in deps)})
-    initial = [vr for vr, v in enumerate(table.variables)
-               if v.causality == OUTPUT and v.initial in ("approx", "calculated")]
+            SubElement(
+                node,
+                "Unknown",
+                {
+                    "index": str(vr + 1),
+                    "dependencies": " ".join(str(d + 1) for d in deps),
+                    "dependenciesKind": " ".join("dependent" for _ in deps),
+                },
+            )
+    initial = [
+        vr for vr, v in enumerate(table.variables) if v.causality == OUTPUT and v.initial in ("approx", "calculated")
+    ]
     if initial:
         node = SubElement(structure, "InitialUnknowns")
         for vr in initial:

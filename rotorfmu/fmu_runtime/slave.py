@@ -76,8 +76,10 @@ class TableSlave(Fmi2Slave):
         self._readable = table.readable
         self._real_readable = table.readable[REAL]
         self._writable = dict(table.writable)
-        self._inputs = {t: frozenset(vr for vr in vrs if table.variables[vr].causality == INPUT)
-                        for t, vrs in table.writable.items()}
+        self._inputs = {
+            t: frozenset(vr for vr in vrs if table.variables[vr].causality == INPUT)
+            for t, vrs in table.writable.items()
+        }
         self._bounded = [(vr, v) for vr, v in enumerate(table.variables) if v.min is not None or v.max is not None]
         self._initialized = False
         self._failed = False
@@ -90,10 +92,17 @@ class TableSlave(Fmi2Slave):
             kind = _PYTHONFMU_TYPES[v.type]
             initial = Fmi2Initial[v.initial] if v.initial else None
             self.register_variable(
-                kind(v.name, causality=Fmi2Causality[v.causality], description=v.description,
-                     variability=Fmi2Variability[v.variability], initial=initial,
-                     getter=lambda vr=vr: values[vr], setter=lambda x, vr=vr: values.__setitem__(vr, x)),
-                nested=False)
+                kind(
+                    v.name,
+                    causality=Fmi2Causality[v.causality],
+                    description=v.description,
+                    variability=Fmi2Variability[v.variability],
+                    initial=initial,
+                    getter=lambda vr=vr: values[vr],
+                    setter=lambda x, vr=vr: values.__setitem__(vr, x),
+                ),
+                nested=False,
+            )
 
     # --- hooks for the model -------------------------------------------------------
 
@@ -177,8 +186,11 @@ class TableSlave(Fmi2Slave):
             self.log(f"doStep refused: step size {step_size!r} is not a finite number > 0", Fmi2Status.error)
             return False
         if not abs(current_time - self.time) <= TIME_TOLERANCE * max(1.0, abs(self.time)):
-            self.log(f"doStep refused: communication point {current_time!r} is not the FMU's time {self.time!r} "
-                     "(steps must follow each other; restore an FMU state to go back)", Fmi2Status.error)
+            self.log(
+                f"doStep refused: communication point {current_time!r} is not the FMU's time {self.time!r} "
+                "(steps must follow each other; restore an FMU state to go back)",
+                Fmi2Status.error,
+            )
             return False
         if not self._initialized:
             self.log("doStep called before a successful exitInitializationMode", Fmi2Status.error)
@@ -230,9 +242,11 @@ class TableSlave(Fmi2Slave):
         variables = self.table().variables
         bad = [vr for vr in vrs if vr not in allowed]
         names = [variables[vr].name if 0 <= vr < len(variables) else f"#{vr}" for vr in bad]
-        self.log(f"cannot {verb} {kind} value references {bad} ({', '.join(names)})"
-                 + (" after initialisation" if verb == "set" and self._initialized else ""),
-                 Fmi2Status.error)
+        self.log(
+            f"cannot {verb} {kind} value references {bad} ({', '.join(names)})"
+            + (" after initialisation" if verb == "set" and self._initialized else ""),
+            Fmi2Status.error,
+        )
 
     def get_real(self, vrs):
         # the hot path of every co-simulation step, inlined

@@ -34,11 +34,17 @@ def check_rotor_slots(num_rotors, positions, directions):
     """
     for i, (r, d) in enumerate(zip(positions, directions), start=1):
         if i <= num_rotors and d not in (1, -1):
-            raise ParameterError("num_rotors", num_rotors,
-                                 f"num_rotors matches the rotor geometry (rotor {i} is active, so "
-                                 f"rotor_directions[{i}] must be +1 or -1, not {d!r})")
+            raise ParameterError(
+                "num_rotors",
+                num_rotors,
+                f"num_rotors matches the rotor geometry (rotor {i} is active, so "
+                f"rotor_directions[{i}] must be +1 or -1, not {d!r})",
+            )
         if i > num_rotors and (d != 0 or any(c != 0 for c in r)):
             what = f"rotor_directions[{i}] = {d!r}" if d != 0 else f"rotor_pos[{i},:] = {list(r)!r}"
-            raise ParameterError("num_rotors", num_rotors,
-                                 f"num_rotors matches the rotor geometry (slot {i} is unused, so it needs "
-                                 f"direction 0 and position 0, but {what})")
+            raise ParameterError(
+                "num_rotors",
+                num_rotors,
+                f"num_rotors matches the rotor geometry (slot {i} is unused, so it needs "
+                f"direction 0 and position 0, but {what})",
+            )

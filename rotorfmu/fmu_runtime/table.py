@@ -69,11 +69,38 @@ class Variable:
         the bound itself is excluded.
     """
 
-    __slots__ = ("name", "base", "type", "causality", "variability", "initial", "unit",
-                 "description", "start", "depends", "min", "max", "min_strict", "max_strict")
+    __slots__ = (
+        "name",
+        "base",
+        "type",
+        "causality",
+        "variability",
+        "initial",
+        "unit",
+        "description",
+        "start",
+        "depends",
+        "min",
+        "max",
+        "min_strict",
+        "max_strict",
+    )
 
-    def __init__(self, name, type, causality, description, unit=None, start=None, depends=(),
-                 variability=None, min=None, max=None, above=None, below=None):
+    def __init__(
+        self,
+        name,
+        type,
+        causality,
+        description,
+        unit=None,
+        start=None,
+        depends=(),
+        variability=None,
+        min=None,
+        max=None,
+        above=None,
+        below=None,
+    ):
         match = _NAME.match(name)
         if match is None:
             raise ValueError(f"variable name {name!r} is not a structured FMI name like x or x[1]")
@@ -192,9 +219,18 @@ def vector(kind, name, n, causality, description, *args, start=None, **kwargs):
     """
     starts = _starts(start, n, name)
     depends = tuple(kwargs.pop("depends", ()))
-    return [kind(f"{name}[{i}]", causality, f"{description}, element {i}", *args, start=s,
-                 **({"depends": tuple(d.replace("{i}", str(i)) for d in depends)} if depends else {}), **kwargs)
-            for i, s in zip(range(1, n + 1), starts)]
+    return [
+        kind(
+            f"{name}[{i}]",
+            causality,
+            f"{description}, element {i}",
+            *args,
+            start=s,
+            **({"depends": tuple(d.replace("{i}", str(i)) for d in depends)} if depends else {}),
+            **kwargs,
+        )
+        for i, s in zip(range(1, n + 1), starts)
+    ]
 
 
 def matrix(kind, name, rows, cols, causality, description, *args, start=None, **kwargs):
@@ -202,9 +238,18 @@ def matrix(kind, name, rows, cols, causality, description, *args, start=None, **
     if isinstance(start, (list, tuple)) and start and isinstance(start[0], (list, tuple)):
         start = [value for row in start for value in row]
     starts = _starts(start, rows * cols, name)
-    return [kind(f"{name}[{i},{j}]", causality, f"{description}, row {i}, column {j}", *args,
-                 start=starts[(i - 1) * cols + (j - 1)], **kwargs)
-            for i in range(1, rows + 1) for j in range(1, cols + 1)]
+    return [
+        kind(
+            f"{name}[{i},{j}]",
+            causality,
+            f"{description}, row {i}, column {j}",
+            *args,
+            start=starts[(i - 1) * cols + (j - 1)],
+            **kwargs,
+        )
+        for i in range(1, rows + 1)
+        for j in range(1, cols + 1)
+    ]
 
 
 class Table:
@@ -242,11 +287,13 @@ class Table:
             self.slots[base] = vrs[0] if scalar else slice(vrs[0], vrs[-1] + 1)
         self.dependencies = {vr: self._resolve(v) for vr, v in enumerate(self.variables) if v.causality == OUTPUT}
         self.feedthrough = frozenset(vr for vr, deps in self.dependencies.items() if deps)
-        self.readable = {t: frozenset(vr for vr, v in enumerate(self.variables) if v.type == t)
-                         for t in (REAL, INTEGER, BOOLEAN)}
-        self.writable = {t: frozenset(vr for vr, v in enumerate(self.variables)
-                                      if v.type == t and v.causality in (PARAMETER, INPUT))
-                         for t in (REAL, INTEGER, BOOLEAN)}
+        self.readable = {
+            t: frozenset(vr for vr, v in enumerate(self.variables) if v.type == t) for t in (REAL, INTEGER, BOOLEAN)
+        }
+        self.writable = {
+            t: frozenset(vr for vr, v in enumerate(self.variables) if v.type == t and v.causality in (PARAMETER, INPUT))
+            for t in (REAL, INTEGER, BOOLEAN)
+        }
 
     def _resolve(self, output):
         vrs = set()

@@ -18,15 +18,15 @@ UNITS = {
     "rad/s2": {"rad": 1, "s": -2},
     "kg.m2": {"kg": 1, "m": 2},
     # rotor and drag coefficients, named by what they multiply
-    "N.s2/rad2": {"kg": 1, "m": 1, "rad": -2},         # k_eta: thrust / speed^2
-    "N.m.s2/rad2": {"kg": 1, "m": 2, "rad": -2},       # k_m: yaw moment / speed^2
-    "N.s2/(m.rad)": {"kg": 1, "rad": -1},              # k_d, k_z: force / (speed * airspeed)
-    "N.s2/rad": {"kg": 1, "m": 1, "rad": -1},          # k_flap: moment / (speed * airspeed)
-    "N.s2/m2": {"kg": 1, "m": -1},                     # k_h, c_D: force / airspeed^2
+    "N.s2/rad2": {"kg": 1, "m": 1, "rad": -2},  # k_eta: thrust / speed^2
+    "N.m.s2/rad2": {"kg": 1, "m": 2, "rad": -2},  # k_m: yaw moment / speed^2
+    "N.s2/(m.rad)": {"kg": 1, "rad": -1},  # k_d, k_z: force / (speed * airspeed)
+    "N.s2/rad": {"kg": 1, "m": 1, "rad": -1},  # k_flap: moment / (speed * airspeed)
+    "N.s2/m2": {"kg": 1, "m": -1},  # k_h, c_D: force / airspeed^2
     # controllers and sensors
     "Hz": {"s": -1},
-    "1/s": {"s": -1},                                  # derivative gains
-    "1/s2": {"s": -2},                                 # proportional gains
+    "1/s": {"s": -1},  # derivative gains
+    "1/s2": {"s": -2},  # proportional gains
     "N": {"kg": 1, "m": 1, "s": -2},
     "N.m": {"kg": 1, "m": 2, "s": -2},
     # filter variances

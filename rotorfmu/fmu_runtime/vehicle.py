@@ -20,13 +20,14 @@ else:
     from rotorfmu_models.allocation import TM_to_f
     from rotorfmu_models.multirotor import GRAVITY, MultirotorParams
 
-MASS = 0.03       # kg, the Crazyflie's
-K_ETA = 2.3e-08   # N s2/rad2, its thrust coefficient
+MASS = 0.03  # kg, the Crazyflie's
+K_ETA = 2.3e-08  # N s2/rad2, its thrust coefficient
 
 
 def hover_speed(mass=MASS, k_eta=K_ETA, num_rotors=4, g=GRAVITY):
     """sqrt(m g / (n k_eta)): the rotor speed that holds a vehicle in still air, rad/s (default: the Crazyflie)."""
     return math.sqrt(mass * g / (num_rotors * k_eta))
+
 
 _ARM = 0.043 * 0.70710678118
 QUAD_X = [(_ARM, _ARM, 0.0), (_ARM, -_ARM, 0.0), (-_ARM, -_ARM, 0.0), (-_ARM, _ARM, 0.0)]
@@ -46,11 +47,26 @@ def vehicle_variables():
         real("Ixz", PARAMETER, "product of inertia xz", "kg.m2", start=0.0),
         real("Iyz", PARAMETER, "product of inertia yz", "kg.m2", start=0.0),
         integer("num_rotors", PARAMETER, "number of rotors used (slots 1..num_rotors)", start=4, min=3, max=MAX_ROTORS),
-        *matrix(real, "rotor_pos", MAX_ROTORS, 3, PARAMETER, "rotor hub position in the body frame", "m",
-                start=QUAD_X + [(0.0, 0.0, 0.0)] * empty),
-        *vector(integer, "rotor_directions", MAX_ROTORS, PARAMETER,
-                "rotor spin direction (+1 or -1; 0 for an unused slot)", start=[1, -1, 1, -1] + [0] * empty,
-                min=-1, max=1),
+        *matrix(
+            real,
+            "rotor_pos",
+            MAX_ROTORS,
+            3,
+            PARAMETER,
+            "rotor hub position in the body frame",
+            "m",
+            start=QUAD_X + [(0.0, 0.0, 0.0)] * empty,
+        ),
+        *vector(
+            integer,
+            "rotor_directions",
+            MAX_ROTORS,
+            PARAMETER,
+            "rotor spin direction (+1 or -1; 0 for an unused slot)",
+            start=[1, -1, 1, -1] + [0] * empty,
+            min=-1,
+            max=1,
+        ),
         real("k_eta", PARAMETER, "thrust coefficient", "N.s2/rad2", start=K_ETA, above=0.0),
         real("k_m", PARAMETER, "yaw moment coefficient", "N.m.s2/rad2", start=7.8e-10, min=0.0),
         real("g", PARAMETER, "gravitational acceleration", "m/s2", start=GRAVITY, above=0.0),
@@ -67,8 +83,8 @@ def check_vehicle(value):
     """
     n = checks.integer_between("num_rotors", value("num_rotors"), 3, MAX_ROTORS)
     positions = value("rotor_pos")
-    check_rotor_slots(n, [positions[3 * i:3 * i + 3] for i in range(MAX_ROTORS)], value("rotor_directions"))
-    for i, c in enumerate(positions[:3 * n]):
+    check_rotor_slots(n, [positions[3 * i : 3 * i + 3] for i in range(MAX_ROTORS)], value("rotor_directions"))
+    for i, c in enumerate(positions[: 3 * n]):
         checks.finite(f"rotor_pos[{i // 3 + 1},{i % 3 + 1}]", c)
     checks.positive("mass", value("mass"))
     checks.positive_definite_inertia(*(value(name) for name in INERTIA))
@@ -78,9 +94,11 @@ def check_vehicle(value):
     try:
         allocation(value)
     except ZeroDivisionError:
-        raise checks.ParameterError("rotor_pos", positions[:3 * n],
-                                    "the rotors can make every thrust and moment (allocation matrix of full rank)") \
-            from None
+        raise checks.ParameterError(
+            "rotor_pos",
+            positions[: 3 * n],
+            "the rotors can make every thrust and moment (allocation matrix of full rank)",
+        ) from None
 
 
 def inertia(value):
@@ -93,8 +111,9 @@ def allocation(value):
     """TM_to_f of the active rotors (n x 4)."""
     n = value("num_rotors")
     positions = value("rotor_pos")
-    return TM_to_f([positions[3 * i:3 * i + 3] for i in range(n)], value("rotor_directions")[:n],
-                   value("k_eta"), value("k_m"))
+    return TM_to_f(
+        [positions[3 * i : 3 * i + 3] for i in range(n)], value("rotor_directions")[:n], value("k_eta"), value("k_m")
+    )
 
 
 def drag_variables(note=""):
@@ -121,8 +140,17 @@ def multirotor_params(value, aero=True):
     n = value("num_rotors")
     positions = value("rotor_pos")
     return MultirotorParams(
-        mass=value("mass"), inertia=inertia(value),
-        rotor_positions=[positions[3 * i:3 * i + 3] for i in range(n)],
-        rotor_directions=value("rotor_directions")[:n], k_eta=value("k_eta"), k_m=value("k_m"),
-        k_d=value("k_d"), k_z=value("k_z"), k_h=value("k_h"), k_flap=value("k_flap"),
-        c_D=(value("c_Dx"), value("c_Dy"), value("c_Dz")), aero=aero, gravity=value("g"))
+        mass=value("mass"),
+        inertia=inertia(value),
+        rotor_positions=[positions[3 * i : 3 * i + 3] for i in range(n)],
+        rotor_directions=value("rotor_directions")[:n],
+        k_eta=value("k_eta"),
+        k_m=value("k_m"),
+        k_d=value("k_d"),
+        k_z=value("k_z"),
+        k_h=value("k_h"),
+        k_flap=value("k_flap"),
+        c_D=(value("c_Dx"), value("c_Dy"), value("c_Dz")),
+        aero=aero,
+        gravity=value("g"),
+    )

@@ -33,14 +33,23 @@ class SE3Control:
         self.kp_vel = 0.1 * self.kp_pos
 
     def _gains(self):
-        return (vector(self.kp_pos, 3, "SE3Control kp_pos"), vector(self.kd_pos, 3, "SE3Control kd_pos"),
-                number(self.kp_att, "SE3Control kp_att"), number(self.kd_att, "SE3Control kd_att"))
+        return (
+            vector(self.kp_pos, 3, "SE3Control kp_pos"),
+            vector(self.kd_pos, 3, "SE3Control kd_pos"),
+            number(self.kp_att, "SE3Control kp_att"),
+            number(self.kd_att, "SE3Control kd_att"),
+        )
 
     def fmu_parameters(self):
         """The SE3Controller FMU's parameters, ``{name: value}``."""
         kp_pos, kd_pos, kp_att, kd_att = self._gains()
-        return {**body_parameters(self.quad_params), **indexed("kp_pos", kp_pos), **indexed("kd_pos", kd_pos),
-                "kp_att": kp_att, "kd_att": kd_att}
+        return {
+            **body_parameters(self.quad_params),
+            **indexed("kp_pos", kp_pos),
+            **indexed("kd_pos", kd_pos),
+            "kp_att": kp_att,
+            "kd_att": kd_att,
+        }
 
     def update(self, t, state, flat_output):
         """RotorPy's ``update``: the control dict for one state and flat output (outside a simulation).

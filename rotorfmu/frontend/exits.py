@@ -24,16 +24,20 @@ OVER_SPIN_LIMIT = 100.0  # rad/s per component
 class ExitStatus(Enum):
     """Exit status values indicate the reason for simulation termination (RotorPy's)."""
 
-    COMPLETE = 'Success: End reached.'
-    TIMEOUT = 'Timeout: Simulation end time reached.'
-    INF_VALUE = 'Failure: Your controller returned inf motor speeds.'
-    NAN_VALUE = 'Failure: Your controller returned nan motor speeds.'
-    OVER_SPEED = ('Failure: Your quadrotor is out of control; it is going faster than 100 m/s. '
-                  'The Guinness World Speed Record is 73 m/s.')
-    OVER_SPIN = ('Failure: Your quadrotor is out of control; it is spinning faster than 100 rad/s. '
-                 'The onboard IMU can only measure up to 52 rad/s (3000 deg/s).')
-    FLY_AWAY = 'Failure: Your quadrotor is out of control; it flew away with a position error greater than 20 meters.'
-    COLLISION = 'Failure: Your quadrotor collided with an object.'
+    COMPLETE = "Success: End reached."
+    TIMEOUT = "Timeout: Simulation end time reached."
+    INF_VALUE = "Failure: Your controller returned inf motor speeds."
+    NAN_VALUE = "Failure: Your controller returned nan motor speeds."
+    OVER_SPEED = (
+        "Failure: Your quadrotor is out of control; it is going faster than 100 m/s. "
+        "The Guinness World Speed Record is 73 m/s."
+    )
+    OVER_SPIN = (
+        "Failure: Your quadrotor is out of control; it is spinning faster than 100 rad/s. "
+        "The onboard IMU can only measure up to 52 rad/s (3000 deg/s)."
+    )
+    FLY_AWAY = "Failure: Your quadrotor is out of control; it flew away with a position error greater than 20 meters."
+    COLLISION = "Failure: Your quadrotor collided with an object."
 
 
 def hover_exit(trajectory, x0):
@@ -109,9 +113,11 @@ class ExitMonitor:
         elif terminate is False:
             self.normal = None
         else:
+
             def custom(t, values):
                 state = {k: values[index[k]].copy() for k in ("x", "v", "q", "w", "wind", "rotor_speeds")}
                 return terminate(t, state)
+
             self.normal = custom
         self.status = None
         self.k = None

@@ -184,8 +184,10 @@ def export_component(obj, component, out_dir=".", num_rotors=4, name=None):
     cls = type(obj)
     source = inspect.getsourcefile(cls)
     if cls.__module__ == "__main__" or source is None:
-        raise UserError(f"export_component: class {cls.__name__} is defined in __main__; put it in a module file "
-                        "so the FMU can import it")
+        raise UserError(
+            f"export_component: class {cls.__name__} is defined in __main__; put it in a module file "
+            "so the FMU can import it"
+        )
     name = name or cls.__name__
     if not name.isidentifier():
         raise UserError(f"export_component: name {name!r} is not a Python identifier")
@@ -198,8 +200,15 @@ def export_component(obj, component, out_dir=".", num_rotors=4, name=None):
         module_file = tmp / Path(source).name
         shutil.copy(source, module_file)
         script = tmp / f"{name.lower()}_fmu.py"
-        script.write_text(_SLAVE.format(component=component, cls=f"{cls.__module__}.{cls.__name__}", name=name,
-                                        ports=_ports(component, int(num_rotors)), num_rotors=int(num_rotors)))
+        script.write_text(
+            _SLAVE.format(
+                component=component,
+                cls=f"{cls.__module__}.{cls.__name__}",
+                name=name,
+                ports=_ports(component, int(num_rotors)),
+                num_rotors=int(num_rotors),
+            )
+        )
         Path(out_dir).mkdir(parents=True, exist_ok=True)
         path = FmuBuilder.build_FMU(script, dest=out_dir, project_files=[module_file, tmp / "component.pickle"])
     return Path(path)

@@ -18,7 +18,7 @@ def _figure(rows, title):
 
 def _lines(ax, t, data, labels, style="-", ylabel=None, **kw):
     data = np.asarray(data).reshape(len(t), -1)
-    for i, label in enumerate(labels[:data.shape[1]]):
+    for i, label in enumerate(labels[: data.shape[1]]):
         ax.plot(t, data[:, i], style, label=label, color=f"C{i}", **kw)
     if ylabel:
         ax.set_ylabel(ylabel)

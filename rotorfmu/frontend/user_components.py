@@ -36,10 +36,17 @@ from ..errors import UserError
 FLAT_VECTORS = ("x", "x_dot", "x_ddot", "x_dddot", "x_ddddot")
 FLAT_SCALARS = ("yaw", "yaw_dot", "yaw_ddot")
 STATE = (("x", 3), ("v", 3), ("q", 4), ("w", 3))
-COMMANDS = (("cmd_motor_speeds", None), ("cmd_motor_thrusts", None), ("cmd_thrust", 1), ("cmd_moment", 3),
-            ("cmd_q", 4), ("cmd_w", 3), ("cmd_v", 3), ("cmd_acc", 3))
-TEMPLATES = {"trajectory": "update(t)", "controller": "update(t, state, flat_output)",
-             "wind": "update(t, position)"}
+COMMANDS = (
+    ("cmd_motor_speeds", None),
+    ("cmd_motor_thrusts", None),
+    ("cmd_thrust", 1),
+    ("cmd_moment", 3),
+    ("cmd_q", 4),
+    ("cmd_w", 3),
+    ("cmd_v", 3),
+    ("cmd_acc", 3),
+)
+TEMPLATES = {"trajectory": "update(t)", "controller": "update(t, state, flat_output)", "wind": "update(t, position)"}
 
 
 def _name(obj):
@@ -65,8 +72,10 @@ class _Adapter(InProcessComponent):
         """Write ``value`` (n numbers, or one for n = 1) to the outputs ``name[1..n]`` (``name`` for n = 1)."""
         flat = np.ravel(np.asarray(value, dtype=float))
         if flat.size != n:
-            raise UserError(f"{self.component} {_name(self.obj)}: {name!r} has {flat.size} values, "
-                            f"the {self.component} port takes {n}")
+            raise UserError(
+                f"{self.component} {_name(self.obj)}: {name!r} has {flat.size} values, "
+                f"the {self.component} port takes {n}"
+            )
         if name in self.variables:
             self.set(name, float(flat[0]))
             return
@@ -81,8 +90,9 @@ class _Adapter(InProcessComponent):
 
     def returned(self, value, what):
         if not isinstance(value, dict):
-            raise UserError(f"{self.component} {_name(self.obj)}: {what} returned {type(value).__name__}, "
-                            "expected a dict")
+            raise UserError(
+                f"{self.component} {_name(self.obj)}: {what} returned {type(value).__name__}, expected a dict"
+            )
         return value
 
 
@@ -119,10 +129,14 @@ class ControllerAdapter(_Adapter):
         state = {name: self.vector(name, n) for name, n in STATE}
         flat = {key: self.vector(f"flat_{key}", 3) for key in FLAT_VECTORS if f"flat_{key}[1]" in self.variables}
         flat.update({key: self.get(f"flat_{key}") for key in FLAT_SCALARS if f"flat_{key}" in self.variables})
-        key = (t, tuple(np.concatenate(list(state.values()))), tuple(np.concatenate(
-            [np.ravel(v) for v in flat.values()])))
-        command = self.once(key, lambda: self.returned(self.obj.update(t, state, flat),
-                                                       "update(t, state, flat_output)"))
+        key = (
+            t,
+            tuple(np.concatenate(list(state.values()))),
+            tuple(np.concatenate([np.ravel(v) for v in flat.values()])),
+        )
+        command = self.once(
+            key, lambda: self.returned(self.obj.update(t, state, flat), "update(t, state, flat_output)")
+        )
         self.keys.update(k for k, _ in COMMANDS if k in command)
         for name, size in COMMANDS:
             n = self.num_rotors if size is None else size
@@ -159,8 +173,7 @@ class WindAdapter(_Adapter):
         wind = self.once((t, tuple(x)), call)
         wind = np.ravel(np.asarray(wind, dtype=float))
         if wind.size != 3 or not all(math.isfinite(w) for w in wind):
-            raise UserError(f"wind {_name(self.obj)}: update(t, position) returned {wind!r}, "
-                            "expected 3 finite numbers")
+            raise UserError(f"wind {_name(self.obj)}: update(t, position) returned {wind!r}, expected 3 finite numbers")
         self.write("wind", wind, 3)
 
 

@@ -27,16 +27,40 @@ ROTORPY_HOVER_SPEED = 1788.53  # RotorPy's default initial rotor speed, whatever
 RIGID_BODY = fmu_parameters.RIGID_BODY
 MULTIROTOR_REALS = fmu_parameters.DRAG + fmu_parameters.MOTOR_RANGE
 # RotorPy's defaults for keys a quad_params dict may omit
-OPTIONAL = {"c_Dx": 0.0, "c_Dy": 0.0, "c_Dz": 0.0, "k_d": 0.0, "k_z": 0.0, "k_h": 0.0, "k_flap": 0.0,
-            "motor_noise_std": 0.0, "k_w": 1.0, "k_v": 10.0, "kp_att": 3000.0, "kd_att": 360.0,
-            "Ixy": 0.0, "Ixz": 0.0, "Iyz": 0.0}
+OPTIONAL = {
+    "c_Dx": 0.0,
+    "c_Dy": 0.0,
+    "c_Dz": 0.0,
+    "k_d": 0.0,
+    "k_z": 0.0,
+    "k_h": 0.0,
+    "k_flap": 0.0,
+    "motor_noise_std": 0.0,
+    "k_w": 1.0,
+    "k_v": 10.0,
+    "kp_att": 3000.0,
+    "kd_att": 360.0,
+    "Ixy": 0.0,
+    "Ixz": 0.0,
+    "Iyz": 0.0,
+}
 STATE_KEYS = {"x": 3, "v": 3, "q": 4, "w": 3}
 
 
 def default_initial_state():
     """RotorPy's default initial state (rotor speeds 1788.53 rad/s, four rotors)."""
-    return {"x": np.array([0, 0, 0]), "v": np.zeros(3,), "q": np.array([0, 0, 0, 1]), "w": np.zeros(3,),
-            "wind": np.array([0, 0, 0]), "rotor_speeds": np.array([ROTORPY_HOVER_SPEED] * 4)}
+    return {
+        "x": np.array([0, 0, 0]),
+        "v": np.zeros(
+            3,
+        ),
+        "q": np.array([0, 0, 0, 1]),
+        "w": np.zeros(
+            3,
+        ),
+        "wind": np.array([0, 0, 0]),
+        "rotor_speeds": np.array([ROTORPY_HOVER_SPEED] * 4),
+    }
 
 
 def rotor_positions(quad_params):
@@ -49,10 +73,27 @@ def rotor_positions(quad_params):
 def checked_params(quad_params, owner):
     """A deep copy of ``quad_params`` with RotorPy's defaults filled in, validated."""
     if not isinstance(quad_params, dict):
-        raise UserError(f"{owner}: quad_params must be a dict of RotorPy vehicle parameters, "
-                        f"got {type(quad_params).__name__}")
-    missing = [k for k in ("mass", "Ixx", "Iyy", "Izz", "num_rotors", "rotor_pos", "rotor_directions", "k_eta",
-                           "k_m", "tau_m", "rotor_speed_min", "rotor_speed_max") if k not in quad_params]
+        raise UserError(
+            f"{owner}: quad_params must be a dict of RotorPy vehicle parameters, got {type(quad_params).__name__}"
+        )
+    missing = [
+        k
+        for k in (
+            "mass",
+            "Ixx",
+            "Iyy",
+            "Izz",
+            "num_rotors",
+            "rotor_pos",
+            "rotor_directions",
+            "k_eta",
+            "k_m",
+            "tau_m",
+            "rotor_speed_min",
+            "rotor_speed_max",
+        )
+        if k not in quad_params
+    ]
     if missing:
         raise UserError(f"{owner}: quad_params lacks {', '.join(missing)}")
     p = copy.deepcopy(quad_params)
@@ -63,8 +104,10 @@ def checked_params(quad_params, owner):
     if n > MAX_ROTORS:
         raise UserError(f"{owner}: num_rotors = {n} violates num_rotors <= {MAX_ROTORS}")
     if len(rotor_positions(p)) != n or len(p["rotor_directions"]) != n:
-        raise UserError(f"{owner}: quad_params has {len(rotor_positions(p))} rotor positions and "
-                        f"{len(p['rotor_directions'])} directions for num_rotors = {n}")
+        raise UserError(
+            f"{owner}: quad_params has {len(rotor_positions(p))} rotor positions and "
+            f"{len(p['rotor_directions'])} directions for num_rotors = {n}"
+        )
     return p
 
 
@@ -103,8 +146,15 @@ class Multirotor:
 
     component = "vehicle"
 
-    def __init__(self, quad_params, initial_state=None, control_abstraction="cmd_motor_speeds", aero=True,
-                 enable_ground=False, integrator_kwargs=None):
+    def __init__(
+        self,
+        quad_params,
+        initial_state=None,
+        control_abstraction="cmd_motor_speeds",
+        aero=True,
+        enable_ground=False,
+        integrator_kwargs=None,
+    ):
         self.quad_params = checked_params(quad_params, "Multirotor")
         self.num_rotors = int(self.quad_params["num_rotors"])
         self.control_abstraction = choice(control_abstraction, MODES, "Multirotor control_abstraction")
@@ -114,8 +164,18 @@ class Multirotor:
         self.ground_friction_beta = min(0.5, max(0.1, beta))
         self.integrator_kwargs = integrator_kwargs
         self.initial_state = default_initial_state() if initial_state is None else initial_state
-        for key in ("mass", "k_eta", "k_m", "tau_m", "rotor_speed_min", "rotor_speed_max", "k_w", "k_v",
-                    "kp_att", "kd_att"):
+        for key in (
+            "mass",
+            "k_eta",
+            "k_m",
+            "tau_m",
+            "rotor_speed_min",
+            "rotor_speed_max",
+            "k_w",
+            "k_v",
+            "kp_att",
+            "kd_att",
+        ):
             setattr(self, key, self.quad_params[key])
 
     @property
@@ -152,10 +212,19 @@ class Multirotor:
         """
         out = fmu_parameters.multirotor(self.quad_params)
         s = self.initial_state
-        out.update({"aero": self.aero, "substeps": self.substeps(step, loop_rate), "rotor_coupling": 2,
-                    "enable_ground": self.enable_ground, "ground_friction_beta": self.ground_friction_beta,
-                    **indexed("x0", s["x"]), **indexed("v0", s["v"]), **indexed("q0", s["q"]),
-                    **indexed("w0", s["w"])})
+        out.update(
+            {
+                "aero": self.aero,
+                "substeps": self.substeps(step, loop_rate),
+                "rotor_coupling": 2,
+                "enable_ground": self.enable_ground,
+                "ground_friction_beta": self.ground_friction_beta,
+                **indexed("x0", s["x"]),
+                **indexed("v0", s["v"]),
+                **indexed("q0", s["q"]),
+                **indexed("w0", s["w"]),
+            }
+        )
         return out
 
     def substeps(self, step, loop_rate=0.0):
@@ -177,5 +246,7 @@ class Multirotor:
 
     def abstraction_parameters(self):
         """The ControlAbstraction FMU's parameters (the vehicle's low-level gains)."""
-        return {"control_abstraction": MODES.index(self.control_abstraction),
-                **fmu_parameters.abstraction(self.quad_params)}
+        return {
+            "control_abstraction": MODES.index(self.control_abstraction),
+            **fmu_parameters.abstraction(self.quad_params),
+        }

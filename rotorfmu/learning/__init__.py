@@ -7,16 +7,25 @@ scaling, rewards and ends; the modules mirror RotorPy's names
 
 from .learning_utils import crazyflie_randomizations, randomized_params
 from .quadrotor_environments import (
-                                         DEFAULT_RESET_OPTIONS,
-                                         QuadrotorEnv,
-                                         make_default_env,
+    DEFAULT_RESET_OPTIONS,
+    QuadrotorEnv,
+    make_default_env,
 )
 from .quadrotor_reward_functions import (
-                                         hover_reward,
-                                         hover_reward_positive,
-                                         vec_hover_reward,
-                                         vec_hover_reward_positive,
+    hover_reward,
+    hover_reward_positive,
+    vec_hover_reward,
+    vec_hover_reward_positive,
 )
 
-__all__ = ["DEFAULT_RESET_OPTIONS", "QuadrotorEnv", "crazyflie_randomizations", "hover_reward", "hover_reward_positive",
-           "make_default_env", "randomized_params", "vec_hover_reward", "vec_hover_reward_positive"]
+__all__ = [
+    "DEFAULT_RESET_OPTIONS",
+    "QuadrotorEnv",
+    "crazyflie_randomizations",
+    "hover_reward",
+    "hover_reward_positive",
+    "make_default_env",
+    "randomized_params",
+    "vec_hover_reward",
+    "vec_hover_reward_positive",
+]

@@ -66,8 +66,13 @@ from .learning_utils import crazyflie_randomizations, randomized_params
 from .quadrotor_reward_functions import hover_reward
 from .system import command_inputs, learning_system, recorded
 
-DEFAULT_RESET_OPTIONS = {"initial_states": "random", "pos_bound": 2, "vel_bound": 0, "params": "fixed",
-                         "randomization_ranges": crazyflie_randomizations}
+DEFAULT_RESET_OPTIONS = {
+    "initial_states": "random",
+    "pos_bound": 2,
+    "vel_bound": 0,
+    "params": "fixed",
+    "randomization_ranges": crazyflie_randomizations,
+}
 CONTROL_MODES = ("cmd_motor_speeds", "cmd_motor_thrusts", "cmd_ctbr", "cmd_ctbm", "cmd_vel", "cmd_ctatt")
 MAX_BODY_RATES = np.array([7.0, 7.0, 3.0])  # rad/s, RotorPy's hand-picked limits
 MAX_VELOCITY = 2.0  # m/s per axis (RotorPy's 4 / sqrt(4))
@@ -124,12 +129,28 @@ class QuadrotorEnv(gym.Env):
         (:mod:`rotorfmu.native`, built on demand; the same equations, several times faster).
     """
 
-    metadata: ClassVar[dict] = {"render_modes": ["console", "3D"], "render_fps": 30,
-                                "control_modes": list(CONTROL_MODES)}
+    metadata: ClassVar[dict] = {
+        "render_modes": ["console", "3D"],
+        "render_fps": 30,
+        "control_modes": list(CONTROL_MODES),
+    }
 
-    def __init__(self, initial_state=None, control_mode="cmd_vel", reward_fn=hover_reward, quad_params=crazyflie,
-                 max_time=10, wind_profile=None, world=None, sim_rate=100, aero=True, render_mode=None,
-                 render_fps=30, reset_options=None, fmus="pythonfmu"):
+    def __init__(
+        self,
+        initial_state=None,
+        control_mode="cmd_vel",
+        reward_fn=hover_reward,
+        quad_params=crazyflie,
+        max_time=10,
+        wind_profile=None,
+        world=None,
+        sim_rate=100,
+        aero=True,
+        render_mode=None,
+        render_fps=30,
+        reset_options=None,
+        fmus="pythonfmu",
+    ):
         from ..wind import NoWind, WindTunnel
         from ..world import World
 
@@ -166,8 +187,7 @@ class QuadrotorEnv(gym.Env):
         self.initial_state = self._checked(initial_state)
 
         self.observation_space = spaces.Box(low=-np.inf, high=np.inf, shape=(13,), dtype=np.float32)
-        self.action_space = spaces.Box(low=-1, high=1, shape=(3 if control_mode == "cmd_vel" else 4,),
-                                       dtype=np.float32)
+        self.action_space = spaces.Box(low=-1, high=1, shape=(3 if control_mode == "cmd_vel" else 4,), dtype=np.float32)
         self.fmus = fmus
         self._system = learning_system(n, self.sim_rate, self.max_time, native=fmus == "native")
         self._inputs = self._action_inputs()
@@ -190,19 +210,26 @@ class QuadrotorEnv(gym.Env):
         self.quad_params = p
         self.hover_speed = math.sqrt(p["mass"] * 9.81 / (self.num_rotors * p["k_eta"]))
         self.rotor_speed_min, self.rotor_speed_max = float(p["rotor_speed_min"]), float(p["rotor_speed_max"])
-        self.min_thrust = p["k_eta"] * self.rotor_speed_min ** 2
-        self.max_thrust = p["k_eta"] * self.rotor_speed_max ** 2
+        self.min_thrust = p["k_eta"] * self.rotor_speed_min**2
+        self.max_thrust = p["k_eta"] * self.rotor_speed_max**2
         r1 = rotor_positions(p)[0]
-        self.max_moment = np.array([self.max_thrust * abs(r1[1]), self.max_thrust * abs(r1[0]),
-                                    p["k_m"] * self.rotor_speed_max ** 2])
+        self.max_moment = np.array(
+            [self.max_thrust * abs(r1[1]), self.max_thrust * abs(r1[0]), p["k_m"] * self.rotor_speed_max**2]
+        )
 
     def _checked(self, state):
         """``state`` as arrays, checked as :class:`~rotorfmu.Multirotor` checks an initial state."""
         return Multirotor(self.quad_params, initial_state=state).initial_state
 
     def _hover(self, position):
-        return {"x": np.asarray(position, dtype=float), "v": np.zeros(3), "q": np.array([0.0, 0.0, 0.0, 1.0]),
-                "w": np.zeros(3), "wind": np.zeros(3), "rotor_speeds": np.full(self.num_rotors, self.hover_speed)}
+        return {
+            "x": np.asarray(position, dtype=float),
+            "v": np.zeros(3),
+            "q": np.array([0.0, 0.0, 0.0, 1.0]),
+            "w": np.zeros(3),
+            "wind": np.zeros(3),
+            "rotor_speeds": np.full(self.num_rotors, self.hover_speed),
+        }
 
     def _action_inputs(self):
         n, mode = self.num_rotors, self.control_mode
@@ -219,11 +246,15 @@ class QuadrotorEnv(gym.Env):
         return [f"abstraction.{name}" for name in names]
 
     def _parameters(self, state):
-        vehicle = Multirotor(self.quad_params, initial_state=state,
-                             control_abstraction=self.vehicle.control_abstraction, aero=self.aero)
-        values = {"vehicle": vehicle.vehicle_parameters(self.t_step, vehicle.loop_rate()),
-                  "motors": vehicle.motors_parameters(), "abstraction": vehicle.abstraction_parameters(),
-                  "wind": {**self.wind_profile.fmu_parameters(), "lead_time": 0.0}}
+        vehicle = Multirotor(
+            self.quad_params, initial_state=state, control_abstraction=self.vehicle.control_abstraction, aero=self.aero
+        )
+        values = {
+            "vehicle": vehicle.vehicle_parameters(self.t_step, vehicle.loop_rate()),
+            "motors": vehicle.motors_parameters(),
+            "abstraction": vehicle.abstraction_parameters(),
+            "wind": {**self.wind_profile.fmu_parameters(), "lead_time": 0.0},
+        }
         values["motors"]["seed"] = 0
         values["wind"]["seed"] = 1
         return {f"{c}.{name}": v for c, group in values.items() for name, v in group.items()}
@@ -234,8 +265,10 @@ class QuadrotorEnv(gym.Env):
 
         offset = state["x"] if self._translatable else np.zeros(3)
         base = dict(state, x=state["x"] - offset)
-        drawn = [float(self.quad_params[k]) for k in ("mass", "k_eta", "k_m", "Ixx", "Iyy", "Izz", "tau_m",
-                                                       "motor_noise_std")]
+        drawn = [
+            float(self.quad_params[k])
+            for k in ("mass", "k_eta", "k_m", "Ixx", "Iyy", "Izz", "tau_m", "motor_noise_std")
+        ]
         key = tuple(np.concatenate([base[k] for k, _ in STATE_KEYS] + [base["rotor_speeds"], drawn]).round(15))
         entry = self._saved.get(key)
         if entry is None:
@@ -278,8 +311,9 @@ class QuadrotorEnv(gym.Env):
         if kind != "random":
             raise UserError(f"QuadrotorEnv reset: params {kind!r}: expected 'fixed' or 'random'")
         try:
-            params = randomized_params(self.nominal_params, options.get("randomization_ranges",
-                                                                        crazyflie_randomizations), self.np_random)
+            params = randomized_params(
+                self.nominal_params, options.get("randomization_ranges", crazyflie_randomizations), self.np_random
+            )
         except ValueError as error:
             raise UserError(f"QuadrotorEnv reset: {error}") from None
         return Multirotor(params).quad_params  # checked as any vehicle's
@@ -291,8 +325,9 @@ class QuadrotorEnv(gym.Env):
         if kind == "deterministic":
             return self.initial_state
         if kind != "random":
-            raise UserError(f"QuadrotorEnv reset: initial_states {kind!r}: expected 'random', 'deterministic' "
-                            f"or a state dict")
+            raise UserError(
+                f"QuadrotorEnv reset: initial_states {kind!r}: expected 'random', 'deterministic' or a state dict"
+            )
         pos_bound, vel_bound = float(options.get("pos_bound", 2)), float(options.get("vel_bound", 0))
         if pos_bound < 0 or vel_bound < 0:
             raise UserError(f"QuadrotorEnv reset: pos_bound = {pos_bound}, vel_bound = {vel_bound} must be >= 0")
@@ -375,7 +410,7 @@ class QuadrotorEnv(gym.Env):
         row = self._row
         out, i = {}, 0
         for key, size in STATE_KEYS + (("wind", 3), ("rotor_speeds", self.num_rotors)):
-            out[key] = row[i:i + size].copy()
+            out[key] = row[i : i + size].copy()
             i += size
         out["x"] += self._offset
         return out
@@ -391,8 +426,10 @@ class QuadrotorEnv(gym.Env):
         """
         if self.render_mode == "console":
             x = self.state["x"]
-            print(f"Time: {self.t:3.2f} \t Position: ({x[0]:3.2f}, {x[1]:3.2f}, {x[2]:3.2f}) \t "
-                  f"Reward: {self.reward:3.2f}")
+            print(
+                f"Time: {self.t:3.2f} \t Position: ({x[0]:3.2f}, {x[1]:3.2f}, {x[2]:3.2f}) \t "
+                f"Reward: {self.reward:3.2f}"
+            )
         elif self.render_mode == "3D":
             self._draw()
 
@@ -415,8 +452,9 @@ class QuadrotorEnv(gym.Env):
             self.ax.set_ylim(*extents[2:4])
             self.ax.set_zlim(*extents[4:6])
             size = 0.04 * float(np.max(extents[1::2] - extents[0::2]))
-            self._drawing = Quadrotor(self.ax, arm_length=size, rotor_radius=0.6 * size, n_rotors=self.num_rotors,
-                                      wind=True)
+            self._drawing = Quadrotor(
+                self.ax, arm_length=size, rotor_radius=0.6 * size, n_rotors=self.num_rotors, wind=True
+            )
             self._title = self.ax.set_title("")
         state = self.state
         self._drawing.transform(state["x"], Rotation.from_quat(state["q"]).as_matrix(), state["wind"])
@@ -439,5 +477,6 @@ class QuadrotorEnv(gym.Env):
 
 def make_default_env(control_mode="cmd_ctbr", quad_params=crazyflie, **kwargs):
     """A :class:`QuadrotorEnv` with RotorPy's ``make_default_vec_env`` settings for one vehicle (max_time 5 s)."""
-    return QuadrotorEnv(control_mode=control_mode, quad_params=quad_params, max_time=kwargs.pop("max_time", 5),
-                        **kwargs)
+    return QuadrotorEnv(
+        control_mode=control_mode, quad_params=quad_params, max_time=kwargs.pop("max_time", 5), **kwargs
+    )

@@ -20,8 +20,12 @@ DEFAULT_WEIGHTS = {"x": 1, "v": 0.1, "w": 0, "u": 1e-5}
 def _norms(observation, action):
     observation = np.asarray(observation)
     action = np.asarray(action)
-    return (np.linalg.norm(observation[..., 0:3], axis=-1), np.linalg.norm(observation[..., 3:6], axis=-1),
-            np.linalg.norm(observation[..., 10:13], axis=-1), np.linalg.norm(action, axis=-1))
+    return (
+        np.linalg.norm(observation[..., 0:3], axis=-1),
+        np.linalg.norm(observation[..., 3:6], axis=-1),
+        np.linalg.norm(observation[..., 10:13], axis=-1),
+        np.linalg.norm(action, axis=-1),
+    )
 
 
 def hover_reward(observation, action, weights=DEFAULT_WEIGHTS):

@@ -26,8 +26,16 @@ from ..systems.components import ComponentDescription
 from ..systems.quadrotor import SCRIPTS, system_connections
 
 COMPONENTS = ("abstraction", "motors", "vehicle", "wind")
-COMMANDS = {"cmd_motor_speeds": None, "cmd_motor_thrusts": None, "cmd_thrust": 1, "cmd_moment": 3, "cmd_q": 4,
-            "cmd_w": 3, "cmd_v": 3, "cmd_acc": 3}
+COMMANDS = {
+    "cmd_motor_speeds": None,
+    "cmd_motor_thrusts": None,
+    "cmd_thrust": 1,
+    "cmd_moment": 3,
+    "cmd_q": 4,
+    "cmd_w": 3,
+    "cmd_v": 3,
+    "cmd_acc": 3,
+}
 
 
 def _vec(name, n):
@@ -78,14 +86,21 @@ def learning_system(num_rotors, sim_rate, max_time, native=False):
             from ..native.coverage import native_fmus
 
             fmus.update(native_fmus(_scripts(), {}))
-        exposed = recorded(num_rotors) + [f"abstraction.{v}" for name in COMMANDS
-                                          for v in command_inputs(name, num_rotors)]
+        exposed = recorded(num_rotors) + [
+            f"abstraction.{v}" for name in COMMANDS for v in command_inputs(name, num_rotors)
+        ]
         exposed += [f"abstraction.{v}" for v in _vec("motor_speeds_command", num_rotors)]
         exposed += [f"motors.{v}" for v in _vec("cmd_motor_speeds", num_rotors)]
-        structure = assemble([ComponentDescription(c, s) for c, s in _scripts().items()], connections(num_rotors),
-                             recorded=exposed, name="rotorfmu_learning", system_name="learning",
-                             description="rotorfmu.learning.QuadrotorEnv: control abstraction, motors, vehicle, wind",
-                             experiment=(0.0, 10.0, 0.01), fmu_source=lambda d, _: str(fmus[d.name].resolve()))
+        structure = assemble(
+            [ComponentDescription(c, s) for c, s in _scripts().items()],
+            connections(num_rotors),
+            recorded=exposed,
+            name="rotorfmu_learning",
+            system_name="learning",
+            description="rotorfmu.learning.QuadrotorEnv: control abstraction, motors, vehicle, wind",
+            experiment=(0.0, 10.0, 0.01),
+            fmu_source=lambda d, _: str(fmus[d.name].resolve()),
+        )
         text = etree.tostring(to_element(structure), xml_declaration=True, encoding="UTF-8", pretty_print=True)
         path = cache_root() / "learning" / hashlib.sha256(text).hexdigest()[:20] / "system.ssd"
         if not path.is_file():

@@ -12,5 +12,15 @@ from .operating_point import OperatingPoint
 from .se3_closed_loop import se3_closed_loop
 from .trim import TrimError, trim
 
-__all__ = ["LinearStateFeedback", "OperatingPoint", "TrimError", "allocation_matrix", "analysis", "jacobians",
-           "linearize", "se3_closed_loop", "trim", "wind_input_matrix"]
+__all__ = [
+    "LinearStateFeedback",
+    "OperatingPoint",
+    "TrimError",
+    "allocation_matrix",
+    "analysis",
+    "jacobians",
+    "linearize",
+    "se3_closed_loop",
+    "trim",
+    "wind_input_matrix",
+]

@@ -108,7 +108,7 @@ class Mode:
 
 def _rotor_list(rotor):
     """``rotor_speed1..4`` for a run of consecutive rotors, ``rotor_speed1, 3`` otherwise."""
-    numbers = [int(s[len("rotor_speed"):]) for s in rotor]
+    numbers = [int(s[len("rotor_speed") :]) for s in rotor]
     if len(numbers) == 1:
         return rotor[0]
     if numbers == list(range(numbers[0], numbers[0] + len(numbers))):
@@ -137,8 +137,9 @@ def _clusters(eigenvalues, tol):
     while left:
         i = left.pop(0)
         lam = eigenvalues[i]
-        members = [i] + [k for k in left if abs(eigenvalues[k] - lam) <= tol
-                         or abs(eigenvalues[k] - np.conj(lam)) <= tol]
+        members = [i] + [
+            k for k in left if abs(eigenvalues[k] - lam) <= tol or abs(eigenvalues[k] - np.conj(lam)) <= tol
+        ]
         left = [k for k in left if k not in members]
         groups.append(members)
     return groups
@@ -199,16 +200,23 @@ def modes(sys, threshold=0.2):
             s, pair = 0j, False  # rounding leaves -7.9e-18; an integrator is exactly 0
         s = complex(s.real if abs(s.real) > 1e-12 * abs(s) else 0.0, s.imag if pair else 0.0)
         wn = abs(s)
-        result.append(Mode(
-            eigenvalue=s, multiplicity=multiplicity,
-            time_constant=math.inf if s.real == 0.0 else -1.0 / s.real,
-            natural_frequency=wn, damping=-s.real / wn if wn > 0 else math.nan,
-            participation=participation, label=_label(labelled)))
+        result.append(
+            Mode(
+                eigenvalue=s,
+                multiplicity=multiplicity,
+                time_constant=math.inf if s.real == 0.0 else -1.0 / s.real,
+                natural_frequency=wn,
+                damping=-s.real / wn if wn > 0 else math.nan,
+                participation=participation,
+                label=_label(labelled),
+            )
+        )
     result.sort(key=lambda m: (-m.eigenvalue.real, m.eigenvalue.imag))
     return result
 
 
 # --------------------------------------------------------------- rank tests
+
 
 @dataclass(frozen=True)
 class RankTest:
@@ -271,8 +279,7 @@ def _rank_test(A, B):
     Bb = Bb / np.maximum(np.linalg.norm(Bb, axis=0), 1e-300)
     margin, bad = pbh(Ab, Bb)
     kalman = int(np.linalg.matrix_rank(control.ctrb(A, B)))
-    return RankTest(rank=staircase_rank(Ab, Bb), n=n, pbh_margin=margin, uncontrollable=bad,
-                    kalman_rank=kalman)
+    return RankTest(rank=staircase_rank(Ab, Bb), n=n, pbh_margin=margin, uncontrollable=bad, kalman_rank=kalman)
 
 
 def controllability(sys):
@@ -307,6 +314,7 @@ def observability(sys):
 
 # ----------------------------------------------------------- state feedback
 
+
 def bryson_weights(names, limits):
     """diag(1 / limit^2) for the named signals; a signal without a limit weighs 0.
 
@@ -320,8 +328,7 @@ def bryson_weights(names, limits):
     """
     weights = np.zeros(len(names))
     for key, limit in limits.items():
-        matched = [i for i, s in enumerate(names)
-                   if s == key or (key.endswith("*") and s.startswith(key[:-1]))]
+        matched = [i for i, s in enumerate(names) if s == key or (key.endswith("*") and s.startswith(key[:-1]))]
         if not matched:
             raise ValueError(f"no signal called {key!r}; signals are {list(names)}")
         for i in matched:
@@ -367,10 +374,17 @@ def closed_loop(sys, K):
     K = np.asarray(K, dtype=float)
     d = [i for i, u in enumerate(sys.input_labels) if u in DISTURBANCE_INPUTS and not np.any(K[i])]
     Acl = A - B @ K
-    return control.ss(Acl, np.hstack([B @ K, B[:, d]]), C - D @ K, np.hstack([D @ K, D[:, d]]), sys.dt,
-                      states=list(sys.state_labels),
-                      inputs=[f"{s}_ref" for s in sys.state_labels] + [sys.input_labels[i] for i in d],
-                      outputs=list(sys.output_labels), name=f"{sys.name} closed loop")
+    return control.ss(
+        Acl,
+        np.hstack([B @ K, B[:, d]]),
+        C - D @ K,
+        np.hstack([D @ K, D[:, d]]),
+        sys.dt,
+        states=list(sys.state_labels),
+        inputs=[f"{s}_ref" for s in sys.state_labels] + [sys.input_labels[i] for i in d],
+        outputs=list(sys.output_labels),
+        name=f"{sys.name} closed loop",
+    )
 
 
 def split_inputs(sys, input_limits, disturbances=None):
@@ -393,8 +407,10 @@ def split_inputs(sys, input_limits, disturbances=None):
         else:
             missing.append(name)
     if missing:
-        raise DesignError(f"inputs {missing} have no limit: give each a limit in input_limits "
-                          f"(Bryson's rule) or name it in disturbances=[...]")
+        raise DesignError(
+            f"inputs {missing} have no limit: give each a limit in input_limits "
+            f"(Bryson's rule) or name it in disturbances=[...]"
+        )
     if not control_inputs:
         raise DesignError("no control input has a limit")
     return control_inputs, disturbance_inputs
@@ -445,15 +461,22 @@ def lqr(sys, state_limits, input_limits, disturbances=None):
     Q = bryson_weights(names, state_limits)
     R = bryson_weights([sys.input_labels[i] for i in controls], input_limits)
     if np.any(np.diag(R) == 0):
-        raise DesignError("every control input needs a finite limit; "
-                          f"infinite: {[sys.input_labels[i] for i, r in zip(controls, np.diag(R)) if r == 0]}")
+        raise DesignError(
+            "every control input needs a finite limit; "
+            f"infinite: {[sys.input_labels[i] for i, r in zip(controls, np.diag(R)) if r == 0]}"
+        )
     A = np.asarray(sys.A, dtype=float)
     B = np.asarray(sys.B, dtype=float)[:, controls]
     discrete = sys.isdtime(strict=True)
-    require_stabilisable(A, B, names, discrete, "the inputs",
-                         "no feedback can make it decay (is an actuator missing?)")
-    require_detectable(A, weights_square_root(Q), names, discrete, "the state weights",
-                       "give one of these states a limit in state_limits, or the design leaves it drifting")
+    require_stabilisable(A, B, names, discrete, "the inputs", "no feedback can make it decay (is an actuator missing?)")
+    require_detectable(
+        A,
+        weights_square_root(Q),
+        names,
+        discrete,
+        "the state weights",
+        "give one of these states a limit in state_limits, or the design leaves it drifting",
+    )
     solve = control.dlqr if discrete else control.lqr
     Kc, _, poles = solve(A, B, Q, R)
     K = np.zeros((sys.ninputs, sys.nstates))
@@ -498,9 +521,12 @@ def place(sys, poles, allow_unstable=False):
     B = np.asarray(sys.B, dtype=float)[:, controls]
     hidden = unreachable_modes(A, B, names, discrete, only_unstable=False)
     if hidden:
-        raise DesignError("place: the inputs cannot move " + "; ".join(m.describe(discrete) for m in hidden)
-                          + ": pole placement needs every mode reachable (use lqr, which only needs "
-                            "the non-decaying ones)")
+        raise DesignError(
+            "place: the inputs cannot move "
+            + "; ".join(m.describe(discrete) for m in hidden)
+            + ": pole placement needs every mode reachable (use lqr, which only needs "
+            "the non-decaying ones)"
+        )
     with warnings.catch_warnings():
         # scipy's YT iteration warns when it stops improving robustness; the poles
         # themselves are checked below.
@@ -516,6 +542,7 @@ def place(sys, poles, allow_unstable=False):
 
 
 # ------------------------------------------------------------------ margins
+
 
 def input_index(sys, channel):
     """The index of an input given by name or index."""
@@ -629,10 +656,14 @@ def margins(loop, omega=None):
     below = [g for g in all_gm if g < 1.0]
     above = [g for g in all_gm if g > 1.0]
     return Margins(
-        gain_margin=float(gm), phase_margin=float(pm), phase_crossover=float(wpc),
-        gain_crossover=float(wgc), lower_gain=float(max(below)) if below else 0.0,
+        gain_margin=float(gm),
+        phase_margin=float(pm),
+        phase_crossover=float(wpc),
+        gain_crossover=float(wgc),
+        lower_gain=float(max(below)) if below else 0.0,
         upper_gain=float(min(above)) if above else math.inf,
-        stability_margin=float(np.min(np.abs(1.0 + np.squeeze(response.frdata)))))
+        stability_margin=float(np.min(np.abs(1.0 + np.squeeze(response.frdata)))),
+    )
 
 
 def _stable(matrix, discrete):
@@ -693,8 +724,10 @@ def phase_margin_by_eigenvalues(sys, K, channel, points=3600):
     Ac, BK, discrete = _split_at(sys, K, channel)
     best = math.inf
     for sign in (-1.0, 1.0):
+
         def stable_at(phi, sign=sign):
             return _stable(Ac - np.exp(sign * 1j * math.radians(phi)) * BK, discrete)
+
         grid = np.linspace(0.0, 180.0, points)
         for a, b in zip(grid[:-1], grid[1:]):
             if not stable_at(b):
@@ -707,6 +740,7 @@ def phase_margin_by_eigenvalues(sys, K, channel, points=3600):
 
 
 # ---------------------------------------------------------- time responses
+
 
 def discretize(sys, dt, method="zoh"):
     """The model sampled at the control rate (zero-order hold by default), names kept."""
@@ -744,23 +778,43 @@ def step_specs(design, state, T=None, settling=0.02, rise=(0.1, 0.9)):
     cl = design.closed_loop
     i = list(cl.output_labels).index(state)
     sub = cl[:, f"{state}_ref"]
-    timepts = None if T is None else np.linspace(0.0, T, 4001) if not cl.isdtime(strict=True) \
+    timepts = (
+        None
+        if T is None
+        else np.linspace(0.0, T, 4001)
+        if not cl.isdtime(strict=True)
         else np.arange(0.0, T + 0.5 * cl.dt, cl.dt)
+    )
     info = control.step_info(sub[i, 0], timepts, SettlingTimeThreshold=settling, RiseTimeLimits=rise)
     response = control.step_response(sub, timepts)
     y = np.squeeze(response.outputs)
     peaks = {name: float(np.max(np.abs(y[k]))) for k, name in enumerate(cl.output_labels)}
-    return {"rise_time": info["RiseTime"], "settling_time": info["SettlingTime"],
-            "overshoot": info["Overshoot"], "peaks": peaks}
+    return {
+        "rise_time": info["RiseTime"],
+        "settling_time": info["SettlingTime"],
+        "overshoot": info["Overshoot"],
+        "peaks": peaks,
+    }
 
 
 # ------------------------------------------------- designs in their own modules
 
-_ELSEWHERE = {"kalman": "estimation", "lqg": "estimation", "Estimator": "estimation", "LQGDesign": "estimation",
-              "lqi": "integral", "LQIDesign": "integral", "closed_loop_with": "feedback",
-              "controller_of": "feedback", "sweep": "sweep", "plot_sweep": "sweep",
-              "transfer_function": "transfer", "minimal_channel": "transfer", "subsystem": "transfer",
-              "DesignError": "checks"}
+_ELSEWHERE = {
+    "kalman": "estimation",
+    "lqg": "estimation",
+    "Estimator": "estimation",
+    "LQGDesign": "estimation",
+    "lqi": "integral",
+    "LQIDesign": "integral",
+    "closed_loop_with": "feedback",
+    "controller_of": "feedback",
+    "sweep": "sweep",
+    "plot_sweep": "sweep",
+    "transfer_function": "transfer",
+    "minimal_channel": "transfer",
+    "subsystem": "transfer",
+    "DesignError": "checks",
+}
 
 
 def __getattr__(name):

@@ -43,8 +43,13 @@ class HiddenMode:
         value = f"{lam.real:.4g}" + (f" +- {abs(lam.imag):.4g}j" if abs(lam.imag) > 1e-9 else "")
         if abs(lam - (1.0 if discrete else 0.0)) < 1e-7:
             value = "1" if discrete else "0"
-        kind = ("integrator" if abs(lam - (1.0 if discrete else 0.0)) < 1e-7
-                else "marginal mode" if marginal else "unstable mode")
+        kind = (
+            "integrator"
+            if abs(lam - (1.0 if discrete else 0.0)) < 1e-7
+            else "marginal mode"
+            if marginal
+            else "unstable mode"
+        )
         return f"the {kind} ({where} = {value}) in {', '.join(self.states)}"
 
 
@@ -101,8 +106,11 @@ def balance(A, B, C):
     """Diagonal similarity D^-1 A D that equalises row and column norms (scipy), B and C with it."""
     A = np.asarray(A, dtype=float)
     _, (scale, _) = scipy.linalg.matrix_balance(A, permute=False, separate=True)
-    return (A * scale[None, :] / scale[:, None], np.asarray(B, dtype=float) / scale[:, None],
-            np.asarray(C, dtype=float) * scale[None, :])
+    return (
+        A * scale[None, :] / scale[:, None],
+        np.asarray(B, dtype=float) / scale[:, None],
+        np.asarray(C, dtype=float) * scale[None, :],
+    )
 
 
 def _unit_columns(M):
@@ -130,8 +138,9 @@ def _hidden(A, blind, names, discrete, only_unstable, share, tol=1e-6):
     for lam in _groups(lam_all, 1e-6 * scale):
         if lam.imag < -1e-9 * scale or (only_unstable and not unstable(lam, discrete)):
             continue
-        P = spectral_projector(A, lambda z, lam=lam: abs(z - lam) <= 1e-6 * scale
-                               or abs(z - np.conj(lam)) <= 1e-6 * scale)
+        P = spectral_projector(
+            A, lambda z, lam=lam: abs(z - lam) <= 1e-6 * scale or abs(z - np.conj(lam)) <= 1e-6 * scale
+        )
         U, S, _ = np.linalg.svd(P)
         eigenspace = U[:, S > 0.5]
         part = blind @ (blind.conj().T @ eigenspace)
@@ -152,7 +161,7 @@ def _complement(basis, n):
     if basis.shape[1] == 0:
         return np.eye(n)
     U, _, _ = np.linalg.svd(basis, full_matrices=True)
-    return U[:, basis.shape[1]:]
+    return U[:, basis.shape[1] :]
 
 
 def unreachable_modes(A, B, names, discrete=False, only_unstable=True, share=0.2):
@@ -233,10 +242,11 @@ def weights_square_root(W):
     W = 0.5 * (np.asarray(W, dtype=float) + np.asarray(W, dtype=float).T)
     values, vectors = np.linalg.eigh(W)
     if values.size and values.min() < -1e-9 * max(1.0, values.max()):
-        raise DesignError(f"a weight or covariance matrix is not positive semi-definite "
-                          f"(eigenvalue {values.min():.3g})")
+        raise DesignError(
+            f"a weight or covariance matrix is not positive semi-definite (eigenvalue {values.min():.3g})"
+        )
     keep = values > 1e-14 * max(1.0, values.max() if values.size else 1.0)
-    return (np.sqrt(values[keep])[:, None] * vectors[:, keep].T)
+    return np.sqrt(values[keep])[:, None] * vectors[:, keep].T
 
 
 def require_positive_definite(W, what):
@@ -244,5 +254,6 @@ def require_positive_definite(W, what):
     W = np.asarray(W, dtype=float)
     values = np.linalg.eigvalsh(0.5 * (W + W.T))
     if values.size and not values.min() > 0 or not np.all(np.isfinite(W)):
-        raise DesignError(f"{what} must be positive definite (smallest eigenvalue "
-                          f"{values.min() if values.size else math.nan:.3g})")
+        raise DesignError(
+            f"{what} must be positive definite (smallest eigenvalue {values.min() if values.size else math.nan:.3g})"
+        )

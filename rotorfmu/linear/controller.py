@@ -61,11 +61,12 @@ def _rotor_map(vehicle, op, names):
         return pinv[:, [WRENCH_INPUTS.index(u) for u in names]]
     M = np.zeros((n, len(names)))
     for col, u in enumerate(names):
-        stem = u[len("cmd_"):] if u.startswith("cmd_") else u
-        if not stem.startswith("rotor_speed") or not stem[len("rotor_speed"):].isdigit():
-            raise ValueError(f"the design commands {u!r}; a flyable design commands the wrench "
-                             f"{WRENCH_INPUTS} or the rotor speeds")
-        i = int(stem[len("rotor_speed"):]) - 1
+        stem = u[len("cmd_") :] if u.startswith("cmd_") else u
+        if not stem.startswith("rotor_speed") or not stem[len("rotor_speed") :].isdigit():
+            raise ValueError(
+                f"the design commands {u!r}; a flyable design commands the wrench {WRENCH_INPUTS} or the rotor speeds"
+            )
+        i = int(stem[len("rotor_speed") :]) - 1
         if not 0 <= i < n:
             raise ValueError(f"the design commands {u!r}; the vehicle has {n} rotors")
         M[i, col] = 1.0
@@ -90,16 +91,25 @@ def _as_controller(vehicle, op, design, inputs):
         K = np.asarray(getattr(design, "K", design), dtype=float)
         names = _names_for(inputs or "wrench", len(op.rotor_speeds))
         if K.ndim != 2 or K.shape[0] != len(names):
-            raise ValueError(f"K has {K.shape[0] if K.ndim == 2 else K.ndim} rows; {inputs or 'wrench'} "
-                             f"inputs need {len(names)}")
+            raise ValueError(
+                f"K has {K.shape[0] if K.ndim == 2 else K.ndim} rows; {inputs or 'wrench'} inputs need {len(names)}"
+            )
         states = list(op.state_names(motors=K.shape[1] > 12))
         if K.shape[1] != len(states):
             raise ValueError(f"K has {K.shape[1]} columns; the state has 12 or 12 + {len(op.rotor_speeds)}")
-        ctrl = control.ss(np.zeros((0, 0)), np.zeros((0, len(states))), np.zeros((len(names), 0)), -K,
-                          inputs=states, outputs=names)
+        ctrl = control.ss(
+            np.zeros((0, 0)), np.zeros((0, len(states))), np.zeros((len(names), 0)), -K, inputs=states, outputs=names
+        )
     nc, ns = ctrl.nstates, ctrl.ninputs
-    blocks = [np.asarray(m, dtype=float).reshape(shape) for m, shape in (
-        (ctrl.A, (nc, nc)), (ctrl.B, (nc, ns)), (ctrl.C, (ctrl.noutputs, nc)), (ctrl.D, (ctrl.noutputs, ns)))]
+    blocks = [
+        np.asarray(m, dtype=float).reshape(shape)
+        for m, shape in (
+            (ctrl.A, (nc, nc)),
+            (ctrl.B, (nc, ns)),
+            (ctrl.C, (ctrl.noutputs, nc)),
+            (ctrl.D, (ctrl.noutputs, ns)),
+        )
+    ]
     dt = ctrl.dt if ctrl.isdtime(strict=True) else 0.0
     return (*blocks, float(dt or 0.0), list(ctrl.output_labels), list(ctrl.input_labels))
 
@@ -155,8 +165,10 @@ class LinearStateFeedback:
         self.op = op
         Ac, Bc, Cc, Dc, dt, outputs, states = _as_controller(vehicle, op, design, inputs)
         if len(states) not in (12, 12 + len(op.rotor_speeds)):
-            raise ValueError(f"the design acts on {len(states)} states; a vehicle with {len(op.rotor_speeds)} "
-                             f"rotors has 12 or {12 + len(op.rotor_speeds)}")
+            raise ValueError(
+                f"the design acts on {len(states)} states; a vehicle with {len(op.rotor_speeds)} "
+                f"rotors has 12 or {12 + len(op.rotor_speeds)}"
+            )
         M = _rotor_map(vehicle, op, outputs)
         self.Ac, self.Bc, self.Cc, self.Dc = Ac, Bc, M @ Cc, M @ Dc
         self.dt = dt
@@ -184,8 +196,9 @@ class LinearStateFeedback:
 
     def deviation(self, state, t=0.0):
         """s - s_ref(t) for a state dict with ``x``, ``v``, ``q``, ``w`` (and ``rotor_speeds``)."""
-        s = minimal_state(state["x"], state["v"], state["q"], state["w"],
-                          state["rotor_speeds"] if self.with_motors else None)
+        s = minimal_state(
+            state["x"], state["v"], state["q"], state["w"], state["rotor_speeds"] if self.with_motors else None
+        )
         d = s - self.s0 - t * self.s0_dot
         d[8] = math.remainder(d[8], 2 * math.pi)
         return d
@@ -237,17 +250,28 @@ class LinearStateFeedback:
         """
         n, ns, nc = self.num_rotors, len(self.s0), self.num_controller_states
         if n > MAX_ROTORS or ns > MAX_STATES or nc > MAX_STATES:
-            raise UserError(f"the LinearController FMU holds up to {MAX_ROTORS} rotors and {MAX_STATES} states "
-                            f"and controller states; this design has {n}, {ns} and {nc}")
+            raise UserError(
+                f"the LinearController FMU holds up to {MAX_ROTORS} rotors and {MAX_STATES} states "
+                f"and controller states; this design has {n}, {ns} and {nc}"
+            )
         if nc and not self.dt and not sample_period:
-            raise UserError("a continuous design with a controller state needs the FMU's step: "
-                            "fmu_parameters(sample_period=...)")
+            raise UserError(
+                "a continuous design with a controller state needs the FMU's step: fmu_parameters(sample_period=...)"
+            )
         period = self.dt or (float(sample_period) if nc else 0.0)
         Ad, Bd = self.transition(period) if nc else (np.zeros((0, 0)), np.zeros((0, ns)))
-        values = {"num_rotors": int(n), "num_states": int(ns), "num_controller_states": int(nc),
-                  "sample_period": float(period if nc else 0.0)}
-        for name, matrix_, rows in (("K", -self.Dc, MAX_ROTORS), ("Ad", Ad, MAX_STATES), ("Bd", Bd, MAX_STATES),
-                                    ("Kc", -self.Cc, MAX_ROTORS)):
+        values = {
+            "num_rotors": int(n),
+            "num_states": int(ns),
+            "num_controller_states": int(nc),
+            "sample_period": float(period if nc else 0.0),
+        }
+        for name, matrix_, rows in (
+            ("K", -self.Dc, MAX_ROTORS),
+            ("Ad", Ad, MAX_STATES),
+            ("Bd", Bd, MAX_STATES),
+            ("Kc", -self.Cc, MAX_ROTORS),
+        ):
             for i in range(rows):
                 for j in range(MAX_STATES):
                     inside = i < matrix_.shape[0] and j < matrix_.shape[1]

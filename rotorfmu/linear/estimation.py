@@ -107,8 +107,10 @@ def _process(sys, process_noise):
         return np.column_stack(columns), np.diag(variances)
     W = np.atleast_2d(np.asarray(process_noise, dtype=float))
     if W.shape != (n, n):
-        raise DesignError(f"kalman: process_noise is {W.shape[0]} x {W.shape[1]}; it must be {n} x {n} "
-                          "(a covariance on the states) or a dict of inputs/states to variances")
+        raise DesignError(
+            f"kalman: process_noise is {W.shape[0]} x {W.shape[1]}; it must be {n} x {n} "
+            "(a covariance on the states) or a dict of inputs/states to variances"
+        )
     return np.eye(n), W
 
 
@@ -123,8 +125,9 @@ def _measurement_noise(outputs, measurement_noise):
     else:
         V = np.atleast_2d(np.asarray(measurement_noise, dtype=float))
         if V.shape != (m, m):
-            raise DesignError(f"kalman: measurement_noise is {V.shape[0]} x {V.shape[1]}; "
-                              f"{m} measured outputs need {m} x {m}")
+            raise DesignError(
+                f"kalman: measurement_noise is {V.shape[0]} x {V.shape[1]}; {m} measured outputs need {m} x {m}"
+            )
     require_positive_definite(V, "kalman: the measurement noise covariance")
     return V
 
@@ -181,12 +184,23 @@ def kalman(sys, outputs=None, process_noise=None, measurement_noise=None):
     discrete = sys.isdtime(strict=True)
     A = np.asarray(sys.A, dtype=float)
     try:
-        require_detectable(A, C, names, discrete, f"the outputs {', '.join(outputs)}",
-                           "measure a state that sees it (its estimate would never converge)")
+        require_detectable(
+            A,
+            C,
+            names,
+            discrete,
+            f"the outputs {', '.join(outputs)}",
+            "measure a state that sees it (its estimate would never converge)",
+        )
         GW = G @ W @ G.T
-        require_stabilisable(A, weights_square_root(GW).T, names, discrete, "the process noise",
-                             "add process noise that drives it (e.g. on the states named), or the filter "
-                             "stops correcting it")
+        require_stabilisable(
+            A,
+            weights_square_root(GW).T,
+            names,
+            discrete,
+            "the process noise",
+            "add process noise that drives it (e.g. on the states named), or the filter stops correcting it",
+        )
     except DesignError as error:
         raise DesignError(f"kalman: {error}") from None
     if discrete:
@@ -199,12 +213,18 @@ def kalman(sys, outputs=None, process_noise=None, measurement_noise=None):
     require_stable(poles, discrete, "kalman: the estimator")
     inputs = [u for u in sys.input_labels if u not in DISTURBANCE_INPUTS]
     B = np.asarray(sys.B, dtype=float)[:, [list(sys.input_labels).index(u) for u in inputs]]
-    system = control.ss(A - L @ C, np.hstack([B, L]), np.eye(len(names)),
-                        np.zeros((len(names), len(inputs) + len(outputs))), sys.dt,
-                        states=[f"{s}_hat" for s in names], inputs=inputs + [f"{y}_meas" for y in outputs],
-                        outputs=[f"{s}_hat" for s in names], name=f"{sys.name} Kalman filter")
-    return Estimator(L=L, P=0.5 * (P + P.T), poles=poles, system=system, outputs=tuple(outputs),
-                     G=G, W=W, V=V, C=C)
+    system = control.ss(
+        A - L @ C,
+        np.hstack([B, L]),
+        np.eye(len(names)),
+        np.zeros((len(names), len(inputs) + len(outputs))),
+        sys.dt,
+        states=[f"{s}_hat" for s in names],
+        inputs=inputs + [f"{y}_meas" for y in outputs],
+        outputs=[f"{s}_hat" for s in names],
+        name=f"{sys.name} Kalman filter",
+    )
+    return Estimator(L=L, P=0.5 * (P + P.T), poles=poles, system=system, outputs=tuple(outputs), G=G, W=W, V=V, C=C)
 
 
 @dataclass(frozen=True)
@@ -261,9 +281,17 @@ def lqg(sys, design, estimator):
     A = np.asarray(sys.A, dtype=float)
     L, C = estimator.L, estimator.C
     names = list(sys.state_labels)
-    controller = control.ss(A - B @ K_used - L @ C, L @ C, -K_used, np.zeros_like(K_used), sys.dt,
-                            states=[f"{s}_hat" for s in names], inputs=names,
-                            outputs=list(static.output_labels), name="LQG controller")
+    controller = control.ss(
+        A - B @ K_used - L @ C,
+        L @ C,
+        -K_used,
+        np.zeros_like(K_used),
+        sys.dt,
+        states=[f"{s}_hat" for s in names],
+        inputs=names,
+        outputs=list(static.output_labels),
+        name="LQG controller",
+    )
     cl = closed_loop_with(sys, controller)
     poles = np.linalg.eigvals(np.asarray(cl.A, dtype=float))
     require_stable(poles, sys.isdtime(strict=True), "lqg: the closed loop")

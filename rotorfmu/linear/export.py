@@ -27,8 +27,20 @@ from .trim import trim
 MAX_ROTORS = 8
 MAX_STATES = 16
 DIGITS = 12
-STATE_LIMITS = {"x": 0.1, "y": 0.1, "z": 0.1, "vx": 0.5, "vy": 0.5, "vz": 0.5,
-                "roll": 0.2, "pitch": 0.2, "yaw": 0.2, "wx": 2.0, "wy": 2.0, "wz": 2.0}
+STATE_LIMITS = {
+    "x": 0.1,
+    "y": 0.1,
+    "z": 0.1,
+    "vx": 0.5,
+    "vy": 0.5,
+    "vz": 0.5,
+    "roll": 0.2,
+    "pitch": 0.2,
+    "yaw": 0.2,
+    "wx": 2.0,
+    "wy": 2.0,
+    "wz": 2.0,
+}
 
 
 def input_limits(mass, gravity=GRAVITY):
@@ -89,8 +101,13 @@ def hover_lqr(vehicle="crazyflie", state_limits=None, wrench_limits=None):
     mass = vehicle["mass"] if isinstance(vehicle, dict) else _mass(vehicle)
     design = analysis.lqr(wrench_plant, state_limits or STATE_LIMITS, wrench_limits or input_limits(mass))
     K = _round(rotor_speed_gain(vehicle, op, design.K, inputs="wrench"))
-    return LinearControllerDesign(K=K, s0=_round(op.state(motors=motors)), u0=_round(op.rotor_speeds),
-                                  plant=linearize(vehicle, op, motors=motors), op=op)
+    return LinearControllerDesign(
+        K=K,
+        s0=_round(op.state(motors=motors)),
+        u0=_round(op.rotor_speeds),
+        plant=linearize(vehicle, op, motors=motors),
+        op=op,
+    )
 
 
 def _mass(name):

@@ -26,9 +26,15 @@ DISTURBANCE_INPUTS = ("wind_x", "wind_y", "wind_z")
 
 
 def _blocks(ctrl):
-    return tuple(np.asarray(m, dtype=float).reshape(shape) for m, shape in (
-        (ctrl.A, (ctrl.nstates, ctrl.nstates)), (ctrl.B, (ctrl.nstates, ctrl.ninputs)),
-        (ctrl.C, (ctrl.noutputs, ctrl.nstates)), (ctrl.D, (ctrl.noutputs, ctrl.ninputs))))
+    return tuple(
+        np.asarray(m, dtype=float).reshape(shape)
+        for m, shape in (
+            (ctrl.A, (ctrl.nstates, ctrl.nstates)),
+            (ctrl.B, (ctrl.nstates, ctrl.ninputs)),
+            (ctrl.C, (ctrl.noutputs, ctrl.nstates)),
+            (ctrl.D, (ctrl.noutputs, ctrl.ninputs)),
+        )
+    )
 
 
 def static_controller(sys, K):
@@ -41,10 +47,16 @@ def static_controller(sys, K):
     if K.shape != (sys.ninputs, sys.nstates):
         raise ValueError(f"K is {K.shape[0]} x {K.shape[1]}; the plant needs {sys.ninputs} x {sys.nstates}")
     rows = [i for i, u in enumerate(sys.input_labels) if u not in DISTURBANCE_INPUTS or np.any(K[i])]
-    return control.ss(np.zeros((0, 0)), np.zeros((0, sys.nstates)), np.zeros((len(rows), 0)), -K[rows],
-                      sys.dt if sys.isdtime(strict=True) else 0,
-                      inputs=list(sys.state_labels), outputs=[sys.input_labels[i] for i in rows],
-                      name="state feedback")
+    return control.ss(
+        np.zeros((0, 0)),
+        np.zeros((0, sys.nstates)),
+        np.zeros((len(rows), 0)),
+        -K[rows],
+        sys.dt if sys.isdtime(strict=True) else 0,
+        inputs=list(sys.state_labels),
+        outputs=[sys.input_labels[i] for i in rows],
+        name="state feedback",
+    )
 
 
 def controller_of(design, sys=None):
@@ -104,12 +116,17 @@ def closed_loop_with(sys, design):
     Bcl = np.block([[-Bu @ Dc, Bd], [-Bc, np.zeros((nc, Bd.shape[1]))]])
     Ccl = np.block([[C + Du @ Dc, Du @ Cc], [Dc, Cc]])
     Dcl = np.block([[-Du @ Dc, Dd], [-Dc, np.zeros((Dc.shape[0], Bd.shape[1]))]])
-    return control.ss(Acl, Bcl, Ccl, Dcl, sys.dt,
-                      states=list(sys.state_labels) + [f"{s}_c" if s in sys.state_labels else s
-                                                        for s in ctrl.state_labels],
-                      inputs=[f"{s}_ref" for s in sys.state_labels] + disturbances,
-                      outputs=list(sys.output_labels) + [f"{u}_cmd" for u in ctrl.output_labels],
-                      name=f"{sys.name} closed loop")
+    return control.ss(
+        Acl,
+        Bcl,
+        Ccl,
+        Dcl,
+        sys.dt,
+        states=list(sys.state_labels) + [f"{s}_c" if s in sys.state_labels else s for s in ctrl.state_labels],
+        inputs=[f"{s}_ref" for s in sys.state_labels] + disturbances,
+        outputs=list(sys.output_labels) + [f"{u}_cmd" for u in ctrl.output_labels],
+        name=f"{sys.name} closed loop",
+    )
 
 
 def loop_at_input(sys, design, channel):
@@ -141,5 +158,13 @@ def loop_at_input(sys, design, channel):
     Acl = np.block([[A + Bo @ Dc[others], Bo @ Cc[others]], [Bc, Ac]])
     Bcl = np.vstack([Bu[:, [j]], np.zeros((Ac.shape[0], 1))])
     Ccl = -np.hstack([Dc[[j]], Cc[[j]]])
-    return control.ss(Acl, Bcl, Ccl, np.zeros((1, 1)), sys.dt,
-                      inputs=[f"{channel}_in"], outputs=[f"{channel}_out"], name=f"loop at {channel}")
+    return control.ss(
+        Acl,
+        Bcl,
+        Ccl,
+        np.zeros((1, 1)),
+        sys.dt,
+        inputs=[f"{channel}_in"],
+        outputs=[f"{channel}_out"],
+        name=f"loop at {channel}",
+    )

@@ -71,8 +71,17 @@ def augment(sys, outputs):
         Aa = np.block([[A, np.zeros((n, k))], [Ci, np.zeros((k, k))]])
     Ba = np.vstack([B, np.zeros((k, B.shape[1]))])
     states = list(sys.state_labels) + [f"int_{y}" for y in outputs]
-    return control.ss(Aa, Ba, np.eye(n + k), np.zeros((n + k, B.shape[1])), sys.dt, states=states,
-                      inputs=list(sys.input_labels), outputs=states, name=f"{sys.name} with integrals"), Ci
+    return control.ss(
+        Aa,
+        Ba,
+        np.eye(n + k),
+        np.zeros((n + k, B.shape[1])),
+        sys.dt,
+        states=states,
+        inputs=list(sys.input_labels),
+        outputs=states,
+        name=f"{sys.name} with integrals",
+    ), Ci
 
 
 def lqi(sys, state_limits, input_limits, integral_limits, disturbances=None):
@@ -130,9 +139,24 @@ def lqi(sys, state_limits, input_limits, integral_limits, disturbances=None):
         Ac, Bc = np.eye(k), sys.dt * Ci
     else:
         Ac, Bc = np.zeros((k, k)), Ci
-    controller = control.ss(Ac, Bc, -Ki, -Kx, sys.dt, states=[f"int_{y}" for y in outputs],
-                            inputs=list(sys.state_labels), outputs=[sys.input_labels[i] for i in rows],
-                            name="LQI controller")
+    controller = control.ss(
+        Ac,
+        Bc,
+        -Ki,
+        -Kx,
+        sys.dt,
+        states=[f"int_{y}" for y in outputs],
+        inputs=list(sys.state_labels),
+        outputs=[sys.input_labels[i] for i in rows],
+        name="LQI controller",
+    )
     cl = closed_loop_with(sys, controller)
-    return LQIDesign(K=K, integrals=tuple(outputs), controller=controller, closed_loop=cl,
-                     poles=np.linalg.eigvals(np.asarray(cl.A, dtype=float)), augmented=inner, plant=sys)
+    return LQIDesign(
+        K=K,
+        integrals=tuple(outputs),
+        controller=controller,
+        closed_loop=cl,
+        poles=np.linalg.eigvals(np.asarray(cl.A, dtype=float)),
+        augmented=inner,
+        plant=sys,
+    )

@@ -66,8 +66,7 @@ def jacobians(vehicle, op, motors=True, aero=True):
     sym = model(veh)
     n = veh.params.num_rotors
     if len(op.rotor_speeds) != n:
-        raise ValueError(f"the operating point has {len(op.rotor_speeds)} rotor speeds, "
-                         f"{veh.label} has {n} rotors")
+        raise ValueError(f"the operating point has {len(op.rotor_speeds)} rotor speeds, {veh.label} has {n} rotors")
     if motors:
         f, A, B, Bw = sym.full_jacobians(op.state(motors=True), op.rotor_speeds, op.wind)
         states = RIGID_STATES + rotor_state_names(n)
@@ -101,8 +100,7 @@ def allocation_matrix(vehicle, op, aero=True):
     return matrix(model(veh).wrench_jacobian(op.state(motors=False), op.rotor_speeds, op.wind))
 
 
-def linearize(vehicle, op, motors=True, *, inputs="rotor_speeds", outputs=None,
-              wind_input=False, aero=True, name=None):
+def linearize(vehicle, op, motors=True, *, inputs="rotor_speeds", outputs=None, wind_input=False, aero=True, name=None):
     """The linear model about an operating point as a named ``control.StateSpace``.
 
     Parameters
@@ -170,8 +168,7 @@ def linearize(vehicle, op, motors=True, *, inputs="rotor_speeds", outputs=None,
         C[row, index[s]] = 1.0
     D = np.zeros((len(output_names), B.shape[1]))
     label = name or f"{op.vehicle or 'vehicle'} linear"
-    return control.ss(J.A, B, C, D, states=list(J.states), inputs=list(input_names),
-                      outputs=output_names, name=label)
+    return control.ss(J.A, B, C, D, states=list(J.states), inputs=list(input_names), outputs=output_names, name=label)
 
 
 def wind_input_matrix(vehicle, op, motors=True, aero=True):

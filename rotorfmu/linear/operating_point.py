@@ -88,16 +88,29 @@ class OperatingPoint:
 
     def rotorpy_state(self):
         """The state as a RotorPy ``Multirotor`` state dict (copies)."""
-        return {"x": self.x.copy(), "v": self.v.copy(), "q": self.q.copy(), "w": self.w.copy(),
-                "wind": self.wind.copy(), "rotor_speeds": self.rotor_speeds.copy()}
+        return {
+            "x": self.x.copy(),
+            "v": self.v.copy(),
+            "q": self.q.copy(),
+            "w": self.w.copy(),
+            "wind": self.wind.copy(),
+            "rotor_speeds": self.rotor_speeds.copy(),
+        }
 
     def as_dict(self):
         """Plain floats and lists, for JSON."""
         return {
             "vehicle": self.vehicle,
-            "x": self.x.tolist(), "v": self.v.tolist(), "q": self.q.tolist(), "w": self.w.tolist(),
-            "rotor_speeds": self.rotor_speeds.tolist(), "wind": self.wind.tolist(),
-            "roll_deg": float(np.degrees(self.euler[0])), "pitch_deg": float(np.degrees(self.euler[1])),
-            "yaw_deg": float(np.degrees(self.euler[2])), "tilt_deg": float(np.degrees(self.tilt)),
-            "method": self.method, "residual": self.residual,
+            "x": self.x.tolist(),
+            "v": self.v.tolist(),
+            "q": self.q.tolist(),
+            "w": self.w.tolist(),
+            "rotor_speeds": self.rotor_speeds.tolist(),
+            "wind": self.wind.tolist(),
+            "roll_deg": float(np.degrees(self.euler[0])),
+            "pitch_deg": float(np.degrees(self.euler[1])),
+            "yaw_deg": float(np.degrees(self.euler[2])),
+            "tilt_deg": float(np.degrees(self.tilt)),
+            "method": self.method,
+            "residual": self.residual,
         }

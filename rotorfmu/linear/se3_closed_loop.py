@@ -41,14 +41,20 @@ class _SE3Functions:
         v = [s[3 + i] for i in range(3)]
         w = [s[9 + i] for i in range(3)]
         q = attitude_quaternion(s[6], s[7], s[8])
-        flat = {"x": [reference[i] for i in range(3)], "x_dot": (0.0, 0.0, 0.0),
-                "x_ddot": (0.0, 0.0, 0.0), "yaw": reference[3], "yaw_dot": 0.0}
+        flat = {
+            "x": [reference[i] for i in range(3)],
+            "x_dot": (0.0, 0.0, 0.0),
+            "x_ddot": (0.0, 0.0, 0.0),
+            "yaw": reference[3],
+            "yaw_dot": 0.0,
+        }
         command = se3_command(params, gains, x, v, q, w, flat)
         wrench = ca.vertcat(command.cmd_thrust, *command.cmd_moment)
         self.wrench = ca.Function("se3_wrench", [s, reference], [wrench, ca.jacobian(wrench, s)])
         tm = ca.SX.sym("tm", 4)
-        speeds = ca.vertcat(*motor_speeds_from_thrusts(
-            allocate(params.allocation, tm[0], (tm[1], tm[2], tm[3])), params.k_eta))
+        speeds = ca.vertcat(
+            *motor_speeds_from_thrusts(allocate(params.allocation, tm[0], (tm[1], tm[2], tm[3])), params.k_eta)
+        )
         self.speeds = ca.Function("se3_speeds", [tm], [speeds, ca.jacobian(speeds, tm)])
         self.n = n
 
@@ -66,8 +72,10 @@ def _functions(vehicle, gains):
 
 def _check_hover(op):
     if np.any(np.abs(op.v) > 1e-12) or np.any(np.abs(op.airspeed) > 1e-12):
-        raise ValueError("the SE(3) law (no drag feed-forward, no integral action) is in "
-                         "equilibrium only at a hover in still air; trim with zero velocity and wind")
+        raise ValueError(
+            "the SE(3) law (no drag feed-forward, no integral action) is in "
+            "equilibrium only at a hover in still air; trim with zero velocity and wind"
+        )
 
 
 def se3_plant(vehicle, op, motors=True, gains=None):
@@ -91,9 +99,16 @@ def se3_plant(vehicle, op, motors=True, gains=None):
         raise ValueError("the SE(3) command at the operating point is not its rotor speeds")
     J = jacobians(veh.quad_params, op, motors=motors)
     states = RIGID_STATES + (rotor_state_names(f.n) if motors else ())
-    return control.ss(J.A, J.B @ matrix(to_speeds), np.eye(len(states)), np.zeros((len(states), 4)),
-                      states=list(states), inputs=list(WRENCH_INPUTS), outputs=list(states),
-                      name=f"{op.vehicle or 'vehicle'} SE3 plant")
+    return control.ss(
+        J.A,
+        J.B @ matrix(to_speeds),
+        np.eye(len(states)),
+        np.zeros((len(states), 4)),
+        states=list(states),
+        inputs=list(WRENCH_INPUTS),
+        outputs=list(states),
+        name=f"{op.vehicle or 'vehicle'} SE3 plant",
+    )
 
 
 def se3_gain(vehicle, op, motors=True, gains=None):

@@ -25,7 +25,7 @@ def _labelled(sys):
     """Eigenvalues of sys (with conjugates), their participation vectors and mode labels."""
     found = modes(sys)
     lam, left, right = scipy.linalg.eig(np.asarray(sys.A, dtype=float), left=True, right=True)
-    share = np.abs(left.conj() * right).T                 # participation factors, one row per eigenvalue
+    share = np.abs(left.conj() * right).T  # participation factors, one row per eigenvalue
     share /= np.maximum(share.sum(axis=1, keepdims=True), 1e-300)
     labels = []
     for z in lam:
@@ -105,16 +105,28 @@ def sweep(vehicle, speeds, wind=(0.0, 0.0, 0.0), direction=(1.0, 0.0, 0.0), *, y
             pair = abs(s.imag) > 1e-9 * scale
             integrator = abs(s) < 1e-7
             wn = abs(s)
-            rows.append({"speed": speed, "track": track, "mode": names[track], "label": label,
-                         "real": 0.0 if integrator else float(s.real), "imag": float(s.imag) if pair else 0.0,
-                         "natural_frequency": 0.0 if integrator else float(wn),
-                         "damping": math.nan if integrator else float(-s.real / wn),
-                         "time_constant": math.inf if integrator or s.real == 0 else float(-1.0 / s.real),
-                         "roll_deg": math.degrees(op.roll), "pitch_deg": math.degrees(op.pitch),
-                         "mean_rotor_speed": float(np.mean(op.rotor_speeds))})
+            rows.append(
+                {
+                    "speed": speed,
+                    "track": track,
+                    "mode": names[track],
+                    "label": label,
+                    "real": 0.0 if integrator else float(s.real),
+                    "imag": float(s.imag) if pair else 0.0,
+                    "natural_frequency": 0.0 if integrator else float(wn),
+                    "damping": math.nan if integrator else float(-s.real / wn),
+                    "time_constant": math.inf if integrator or s.real == 0 else float(-1.0 / s.real),
+                    "roll_deg": math.degrees(op.roll),
+                    "pitch_deg": math.degrees(op.pitch),
+                    "mean_rotor_speed": float(np.mean(op.rotor_speeds)),
+                }
+            )
     if skipped:
-        warnings.warn(f"sweep: no trim at {len(skipped)} speed(s) {[s for s, _ in skipped]} m/s, left out; "
-                      f"first: {skipped[0][1]}", stacklevel=2)
+        warnings.warn(
+            f"sweep: no trim at {len(skipped)} speed(s) {[s for s, _ in skipped]} m/s, left out; "
+            f"first: {skipped[0][1]}",
+            stacklevel=2,
+        )
     return pd.DataFrame(rows)
 
 
@@ -140,8 +152,7 @@ def plot_sweep(table, exclude=("motor lag",), title=None):
 
     shown = table[~table["mode"].apply(lambda m: any(e in m for e in exclude))]
     complex_tracks = sorted(shown.loc[shown["imag"].abs() > 0, "track"].unique())
-    fig, axes = plt.subplots(1, 2 if complex_tracks else 1, figsize=(11 if complex_tracks else 8, 4.4),
-                             squeeze=False)
+    fig, axes = plt.subplots(1, 2 if complex_tracks else 1, figsize=(11 if complex_tracks else 8, 4.4), squeeze=False)
     ax = axes[0]
     colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     seen = {}
@@ -161,8 +172,9 @@ def plot_sweep(table, exclude=("motor lag",), title=None):
     ax[0].set_xlabel("forward speed (m/s)")
     ax[0].set_ylabel("Re s (1/s)   (0: integrator)")
     ax[0].set_title("real part of each mode, tracked by continuity")
-    ax[0].legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), title="mode at the first speed",
-                 title_fontsize=7)
+    ax[0].legend(
+        fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), title="mode at the first speed", title_fontsize=7
+    )
     if complex_tracks:
         ax[1].axvline(0.0, color="k", lw=0.6)
         ax[1].set_xlabel("Re s (1/s)")

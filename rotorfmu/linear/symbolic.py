@@ -66,8 +66,10 @@ class Vehicle:
             self.name = None
             quad_params = vehicle
         else:
-            raise UserError(f"vehicle must be a name ({', '.join(vehicle_sets.VEHICLES)}) "
-                            f"or a quad_params dict, not {type(vehicle).__name__}")
+            raise UserError(
+                f"vehicle must be a name ({', '.join(vehicle_sets.VEHICLES)}) "
+                f"or a quad_params dict, not {type(vehicle).__name__}"
+            )
         vehicle_sets.validate(quad_params)
         self.quad_params = quad_params
         self.params = MultirotorParams.from_quad_params(quad_params, aero=aero)
@@ -75,9 +77,24 @@ class Vehicle:
         self.rotor_speed_min = float(quad_params["rotor_speed_min"])
         self.rotor_speed_max = float(quad_params["rotor_speed_max"])
         p = self.params
-        self.key = (p.mass, p.inertia, p.rotor_positions, p.rotor_directions, p.k_eta, p.k_m,
-                    p.k_d, p.k_z, p.k_h, p.k_flap, p.c_D, p.aero, p.gravity,
-                    self.tau_m, self.rotor_speed_min, self.rotor_speed_max)
+        self.key = (
+            p.mass,
+            p.inertia,
+            p.rotor_positions,
+            p.rotor_directions,
+            p.k_eta,
+            p.k_m,
+            p.k_d,
+            p.k_z,
+            p.k_h,
+            p.k_flap,
+            p.c_D,
+            p.aero,
+            p.gravity,
+            self.tau_m,
+            self.rotor_speed_min,
+            self.rotor_speed_max,
+        )
 
     @property
     def label(self):
@@ -109,26 +126,35 @@ class SymbolicModel:
         wind = ca.SX.sym("wind", 3)
 
         s12_dot = rigid_derivative(p, s12, speeds, wind)
-        speeds_dot = ca.vertcat(*[
-            motor_derivative(speeds[i], clipped_command(commands[i], vehicle.rotor_speed_min,
-                                                        vehicle.rotor_speed_max), vehicle.tau_m)
-            for i in range(n)])
+        speeds_dot = ca.vertcat(
+            *[
+                motor_derivative(
+                    speeds[i],
+                    clipped_command(commands[i], vehicle.rotor_speed_min, vehicle.rotor_speed_max),
+                    vehicle.tau_m,
+                )
+                for i in range(n)
+            ]
+        )
         self.rigid = ca.Function("rigid", [s12, speeds, wind], [s12_dot])
         self.rigid_jacobians = ca.Function(
-            "rigid_jacobians", [s12, speeds, wind],
-            [s12_dot, ca.jacobian(s12_dot, s12), ca.jacobian(s12_dot, speeds), ca.jacobian(s12_dot, wind)])
+            "rigid_jacobians",
+            [s12, speeds, wind],
+            [s12_dot, ca.jacobian(s12_dot, s12), ca.jacobian(s12_dot, speeds), ca.jacobian(s12_dot, wind)],
+        )
 
         s = ca.vertcat(s12, speeds)
         s_dot = ca.vertcat(s12_dot, speeds_dot)
         self.full = ca.Function("full", [s, commands, wind], [s_dot])
         self.full_jacobians = ca.Function(
-            "full_jacobians", [s, commands, wind],
-            [s_dot, ca.jacobian(s_dot, s), ca.jacobian(s_dot, commands), ca.jacobian(s_dot, wind)])
+            "full_jacobians",
+            [s, commands, wind],
+            [s_dot, ca.jacobian(s_dot, s), ca.jacobian(s_dot, commands), ca.jacobian(s_dot, wind)],
+        )
 
         force, moment = body_wrench_at(p, s12, speeds, wind)
         wrench = ca.vertcat(force[2], *moment)
-        self.wrench_jacobian = ca.Function("wrench_jacobian", [s12, speeds, wind],
-                                           [ca.jacobian(wrench, speeds)])
+        self.wrench_jacobian = ca.Function("wrench_jacobian", [s12, speeds, wind], [ca.jacobian(wrench, speeds)])
 
 
 def attitude_quaternion(roll, pitch, yaw):
@@ -148,7 +174,8 @@ def rigid_derivative(p, s12, speeds, wind):
     q = attitude_quaternion(s12[6], s12[7], s12[8])
     w = [s12[9 + i] for i in range(3)]
     x_dot, v_dot, q_dot, w_dot = rigid_body_derivative(
-        p, v, q, w, [speeds[i] for i in range(n)], [wind[i] for i in range(3)])
+        p, v, q, w, [speeds[i] for i in range(n)], [wind[i] for i in range(3)]
+    )
     euler_dot = ca.mtimes(_EULER_JACOBIAN(ca.vertcat(*q)), ca.vertcat(*q_dot))
     return ca.vertcat(*x_dot, *v_dot, euler_dot, *w_dot)
 

@@ -44,8 +44,9 @@ def minimal_channel(sys, input, output, rtol=1e-9):
         A, b, c = R.T @ A @ R, R.T @ b, c @ R
         seen = reachable_basis(A.T, c.T, rtol)
         A, b, c = seen.T @ A @ seen, seen.T @ b, c @ seen
-    return control.ss(A, b, c, d, sys.dt, inputs=[inputs[j]], outputs=[outputs[i]],
-                      name=f"{outputs[i]} from {inputs[j]}")
+    return control.ss(
+        A, b, c, d, sys.dt, inputs=[inputs[j]], outputs=[outputs[i]], name=f"{outputs[i]} from {inputs[j]}"
+    )
 
 
 def _clean(values, scale):
@@ -105,9 +106,15 @@ def transfer_function(sys, input, output, rtol=1e-9):
     ([-13.8889, -0.3493, 0.0], 0)
     """
     channel = minimal_channel(sys, input, output, rtol)
-    A, b, c, d = (np.asarray(m, dtype=float).reshape(shape) for m, shape in (
-        (channel.A, (channel.nstates, channel.nstates)), (channel.B, (channel.nstates, 1)),
-        (channel.C, (1, channel.nstates)), (channel.D, (1, 1))))
+    A, b, c, d = (
+        np.asarray(m, dtype=float).reshape(shape)
+        for m, shape in (
+            (channel.A, (channel.nstates, channel.nstates)),
+            (channel.B, (channel.nstates, 1)),
+            (channel.C, (1, channel.nstates)),
+            (channel.D, (1, 1)),
+        )
+    )
     poles = np.linalg.eigvals(A) if A.size else np.zeros(0)
     scale = max(1.0, float(np.max(np.abs(poles))) if poles.size else 1.0)
     zeros, gain = _zeros_and_gain(A, b, c, d)
@@ -115,10 +122,17 @@ def transfer_function(sys, input, output, rtol=1e-9):
     num = gain * np.real_if_close(np.poly(zeros)) if zeros.size else np.array([gain])
     den = np.real_if_close(np.poly(poles)) if poles.size else np.array([1.0])
     if sys.isdtime(strict=True):
-        return control.tf(np.real(num), np.real(den), sys.dt, inputs=channel.input_labels,
-                          outputs=channel.output_labels, name=channel.name)
-    return control.tf(np.real(num), np.real(den), inputs=channel.input_labels, outputs=channel.output_labels,
-                      name=channel.name)
+        return control.tf(
+            np.real(num),
+            np.real(den),
+            sys.dt,
+            inputs=channel.input_labels,
+            outputs=channel.output_labels,
+            name=channel.name,
+        )
+    return control.tf(
+        np.real(num), np.real(den), inputs=channel.input_labels, outputs=channel.output_labels, name=channel.name
+    )
 
 
 def subsystem(sys, inputs=None, outputs=None):
@@ -135,5 +149,14 @@ def subsystem(sys, inputs=None, outputs=None):
         raise ValueError(f"no signal {unknown}; inputs are {all_in}, outputs {all_out}")
     j = [all_in.index(u) for u in inputs]
     i = [all_out.index(y) for y in outputs]
-    return control.ss(sys.A, np.asarray(sys.B)[:, j], np.asarray(sys.C)[i], np.asarray(sys.D)[np.ix_(i, j)],
-                      sys.dt, states=list(sys.state_labels), inputs=inputs, outputs=outputs, name=sys.name)
+    return control.ss(
+        sys.A,
+        np.asarray(sys.B)[:, j],
+        np.asarray(sys.C)[i],
+        np.asarray(sys.D)[np.ix_(i, j)],
+        sys.dt,
+        states=list(sys.state_labels),
+        inputs=inputs,
+        outputs=outputs,
+        name=sys.name,
+    )

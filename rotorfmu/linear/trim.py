@@ -51,7 +51,7 @@ from .operating_point import OperatingPoint
 from .symbolic import Vehicle, attitude_quaternion, model, vector
 
 _BALANCE_ROWS = (3, 4, 5, 9, 10, 11)  # dv/dt and dw/dt in the 12-state derivative
-_TOLERANCE = 1e-9                     # m/s^2 and rad/s^2 left in the balance
+_TOLERANCE = 1e-9  # m/s^2 and rad/s^2 left in the balance
 
 
 class TrimError(ValueError):
@@ -91,20 +91,25 @@ class _TrimSolver:
             return ca.vertcat(*[s_dot[i] for i in _BALANCE_ROWS])
 
         # Newton on (c, mu, roll, pitch), rotor_speeds = c 1 + P mu.
-        moments = np.array([[r[1] for r in p.rotor_positions],
-                            [-r[0] for r in p.rotor_positions],
-                            [d * p.k_m / p.k_eta for d in p.rotor_directions]])
+        moments = np.array(
+            [
+                [r[1] for r in p.rotor_positions],
+                [-r[0] for r in p.rotor_positions],
+                [d * p.k_m / p.k_eta for d in p.rotor_directions],
+            ]
+        )
         moments -= moments.mean(axis=1, keepdims=True)
         _, sv, vt = np.linalg.svd(moments, full_matrices=False)
         rank = int(np.sum(sv > 1e-9 * sv.max())) if sv.size and sv.max() > 0 else 0
-        self.basis = vt[:rank].T * self.hover_speed       # n x rank, columns of norm hover_speed
+        self.basis = vt[:rank].T * self.hover_speed  # n x rank, columns of norm hover_speed
         z = ca.SX.sym("z", 3 + rank)
-        speeds = z[0] * self.hover_speed * ca.DM.ones(n) + ca.mtimes(ca.DM(self.basis), z[1:1 + rank])
+        speeds = z[0] * self.hover_speed * ca.DM.ones(n) + ca.mtimes(ca.DM(self.basis), z[1 : 1 + rank])
         self.newton = None
         if 3 + rank == 6:
             residual = ca.Function("trim_residual", [z, condition], [balance(speeds, z[-2], z[-1])])
-            self.newton = ca.rootfinder("trim_newton", "newton", residual,
-                                        {"abstol": 1e-12, "max_iter": 50, "error_on_fail": False})
+            self.newton = ca.rootfinder(
+                "trim_newton", "newton", residual, {"abstol": 1e-12, "max_iter": 50, "error_on_fail": False}
+            )
         self.newton_speeds = ca.Function("newton_speeds", [z], [speeds])
         self.rank = rank
 
@@ -112,11 +117,20 @@ class _TrimSolver:
         y = ca.SX.sym("y", n + 2)
         speeds_y = y[0:n] * self.hover_speed
         deviation = y[0:n] - ca.sum1(y[0:n]) / n
-        nlp = {"x": y, "p": condition, "f": ca.sumsqr(deviation),
-               "g": balance(speeds_y, y[n], y[n + 1])}
-        self.ipopt = ca.nlpsol("trim_ipopt", "ipopt", nlp, {
-            "ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
-            "ipopt.tol": 1e-12, "ipopt.constr_viol_tol": 1e-11, "error_on_fail": False})
+        nlp = {"x": y, "p": condition, "f": ca.sumsqr(deviation), "g": balance(speeds_y, y[n], y[n + 1])}
+        self.ipopt = ca.nlpsol(
+            "trim_ipopt",
+            "ipopt",
+            nlp,
+            {
+                "ipopt.print_level": 0,
+                "print_time": False,
+                "ipopt.sb": "yes",
+                "ipopt.tol": 1e-12,
+                "ipopt.constr_viol_tol": 1e-11,
+                "error_on_fail": False,
+            },
+        )
         self.residual = ca.Function("balance", [y, condition], [balance(speeds_y, y[n], y[n + 1])])
 
     def solve(self, velocity, wind, yaw, guess=None, method="auto"):
@@ -140,7 +154,7 @@ class _TrimSolver:
         upper = np.concatenate([np.full(self.n, np.inf), [0.5 * math.pi, 0.5 * math.pi]])
         result = self.ipopt(x0=y0, p=condition, lbx=lower, ubx=upper, lbg=0, ubg=0)
         y = vector(result["x"])
-        found = self._check(y[:self.n] * self.hover_speed, y[self.n], y[self.n + 1], condition, "ipopt")
+        found = self._check(y[: self.n] * self.hover_speed, y[self.n], y[self.n + 1], condition, "ipopt")
         return None if found is None else found + (None,)
 
     def _check(self, speeds, roll, pitch, condition, method):
@@ -172,8 +186,16 @@ def _format(a):
     return "(" + ", ".join(f"{float(c):g}" for c in a) + ")"
 
 
-def trim(vehicle, velocity=(0.0, 0.0, 0.0), wind=(0.0, 0.0, 0.0), yaw=0.0, *,
-         position=(0.0, 0.0, 0.0), aero=True, method="auto"):
+def trim(
+    vehicle,
+    velocity=(0.0, 0.0, 0.0),
+    wind=(0.0, 0.0, 0.0),
+    yaw=0.0,
+    *,
+    position=(0.0, 0.0, 0.0),
+    aero=True,
+    method="auto",
+):
     """Rotor speeds and attitude for steady flight at a velocity, in a steady wind.
 
     Parameters
@@ -238,7 +260,8 @@ def trim(vehicle, velocity=(0.0, 0.0, 0.0), wind=(0.0, 0.0, 0.0), yaw=0.0, *,
         raise TrimError(
             f"no trim for {veh.label}: differential speeds of its {veh.params.num_rotors} rotors "
             f"span only {solver.rank} of the 3 body moments (roll, pitch, yaw), so they cannot "
-            f"balance all three (a yaw moment, for instance, needs rotors spinning both ways)")
+            f"balance all three (a yaw moment, for instance, needs rotors spinning both ways)"
+        )
     found = solver.solve(velocity, wind, yaw, method=method)
     if (found is None or not _within(veh, found[0])) and method != "ipopt":
         found = _continued(veh, solver, velocity, wind, yaw) or found
@@ -247,9 +270,17 @@ def trim(vehicle, velocity=(0.0, 0.0, 0.0), wind=(0.0, 0.0, 0.0), yaw=0.0, *,
     speeds, roll, pitch, method, residual, _ = found
     q = np.array(attitude_quaternion(roll, pitch, yaw))
     return OperatingPoint(
-        x=position, v=velocity, q=q, w=np.zeros(3), rotor_speeds=np.asarray(speeds, dtype=float),
-        wind=wind, euler=np.array([roll, pitch, yaw]), vehicle=veh.name, method=method,
-        residual=residual)
+        x=position,
+        v=velocity,
+        q=q,
+        w=np.zeros(3),
+        rotor_speeds=np.asarray(speeds, dtype=float),
+        wind=wind,
+        euler=np.array([roll, pitch, yaw]),
+        vehicle=veh.name,
+        method=method,
+        residual=residual,
+    )
 
 
 def _continued(veh, solver, velocity, wind, yaw, steps=12):
@@ -283,11 +314,15 @@ def _refuse(veh, solver, found, velocity, wind, yaw):
         top, bottom = float(np.max(speeds)), float(np.min(speeds))
         thrust_ratio = (top / veh.rotor_speed_max) ** 2
         if top > veh.rotor_speed_max:
-            need = (f"it needs rotor speeds up to {top:.1f} rad/s, above rotor_speed_max = "
-                    f"{veh.rotor_speed_max:g} rad/s: {thrust_ratio:.2f}x the maximum thrust")
+            need = (
+                f"it needs rotor speeds up to {top:.1f} rad/s, above rotor_speed_max = "
+                f"{veh.rotor_speed_max:g} rad/s: {thrust_ratio:.2f}x the maximum thrust"
+            )
         else:
-            need = (f"it needs rotor speeds down to {bottom:.1f} rad/s, below rotor_speed_min = "
-                    f"{veh.rotor_speed_min:g} rad/s")
+            need = (
+                f"it needs rotor speeds down to {bottom:.1f} rad/s, below rotor_speed_min = "
+                f"{veh.rotor_speed_min:g} rad/s"
+            )
     airspeed = velocity - wind
     max_airspeed = None
     if np.linalg.norm(airspeed) > 0:
@@ -296,8 +331,10 @@ def _refuse(veh, solver, found, velocity, wind, yaw):
             need += "; it cannot even hover"
         else:
             max_airspeed = _largest_airspeed(veh, solver, airspeed, yaw, hover[5])
-            need += (f"; the largest airspeed it can trim in this direction is {max_airspeed:.2f} m/s "
-                     f"(asked {np.linalg.norm(airspeed):.2f} m/s)")
+            need += (
+                f"; the largest airspeed it can trim in this direction is {max_airspeed:.2f} m/s "
+                f"(asked {np.linalg.norm(airspeed):.2f} m/s)"
+            )
     raise TrimError(f"no trim for {where}: {need}", thrust_ratio=thrust_ratio, max_airspeed=max_airspeed)
 
 

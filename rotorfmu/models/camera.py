@@ -41,7 +41,7 @@ def project(points_cam, fx, fy, cx, cy, dist_coeffs):
     x, y = points_cam[:, 0] / z, points_cam[:, 1] / z
     k1, k2, p1, p2, k3 = dist_coeffs
     r2 = x * x + y * y
-    radial = 1.0 + k1 * r2 + k2 * r2 ** 2 + k3 * r2 ** 3
+    radial = 1.0 + k1 * r2 + k2 * r2**2 + k3 * r2**3
     xd = x * radial + 2 * p1 * x * y + p2 * (r2 + 2 * x * x)
     yd = y * radial + p1 * (r2 + 2 * y * y) + 2 * p2 * x * y
     return np.column_stack((fx * xd + cx, fy * yd + cy))

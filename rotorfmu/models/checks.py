@@ -80,8 +80,9 @@ def speed_range(rotor_speed_min, rotor_speed_max):
     non_negative("rotor_speed_min", rotor_speed_min)
     finite("rotor_speed_max", rotor_speed_max)
     if rotor_speed_max <= rotor_speed_min:
-        raise ParameterError("rotor_speed_max", rotor_speed_max,
-                             f"rotor_speed_max > rotor_speed_min = {rotor_speed_min!r}")
+        raise ParameterError(
+            "rotor_speed_max", rotor_speed_max, f"rotor_speed_max > rotor_speed_min = {rotor_speed_min!r}"
+        )
 
 
 def rotor_geometry(num_rotors, positions, directions):
@@ -94,8 +95,9 @@ def rotor_geometry(num_rotors, positions, directions):
     if len(positions) != num_rotors:
         raise ParameterError("num_rotors", num_rotors, f"num_rotors equals the {len(positions)} rotor positions given")
     if len(directions) != num_rotors:
-        raise ParameterError("num_rotors", num_rotors,
-                             f"num_rotors equals the {len(directions)} rotor directions given")
+        raise ParameterError(
+            "num_rotors", num_rotors, f"num_rotors equals the {len(directions)} rotor directions given"
+        )
     for i, (r, d) in enumerate(zip(positions, directions), start=1):
         for j, component in enumerate(r, start=1):
             finite(f"rotor_pos[{i},{j}]", component)

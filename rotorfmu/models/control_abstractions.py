@@ -58,8 +58,9 @@ class VehicleControlParams:
     differ from the SE(3) controller's.
     """
 
-    def __init__(self, mass, inertia, k_eta, allocation, k_w=1.0, k_v=10.0,
-                 kp_att=3000.0, kd_att=360.0, gravity=GRAVITY):
+    def __init__(
+        self, mass, inertia, k_eta, allocation, k_w=1.0, k_v=10.0, kp_att=3000.0, kd_att=360.0, gravity=GRAVITY
+    ):
         self.mass = float(mass)
         self.inertia = tuple(tuple(float(v) for v in row) for row in inertia)
         self.k_eta = float(k_eta)
@@ -77,16 +78,21 @@ class VehicleControlParams:
         p = quad_params
         inertia, positions, directions = inertia_and_rotors(p)
         return cls(
-            mass=p["mass"], inertia=inertia, k_eta=p["k_eta"],
+            mass=p["mass"],
+            inertia=inertia,
+            k_eta=p["k_eta"],
             allocation=TM_to_f(positions, directions, p["k_eta"], p["k_m"]),
-            k_w=p.get("k_w", 1.0), k_v=p.get("k_v", 10.0),
-            kp_att=p.get("kp_att", 3000.0), kd_att=p.get("kd_att", 360.0),
+            k_w=p.get("k_w", 1.0),
+            k_v=p.get("k_v", 10.0),
+            kp_att=p.get("kp_att", 3000.0),
+            kd_att=p.get("kd_att", 360.0),
         )
 
 
 # ---------------------------------------------------------------------------------
 # Pieces shared with the SE(3) controller
 # ---------------------------------------------------------------------------------
+
 
 def signed_sqrt(x):
     """sgn(x) sqrt(|x|): RotorPy's thrust-to-speed map (floats or casadi)."""
@@ -155,6 +161,7 @@ def attitude_moment(inertia, e_R, w, kp_att, kd_att, w_des=vec3.ZERO):
 # ---------------------------------------------------------------------------------
 # The seven abstractions
 # ---------------------------------------------------------------------------------
+
 
 def thrust_and_moment(mode, params, v, q, w, control):
     """Collective thrust T (N) and body moment M (N m) for a wrench-level mode.

@@ -45,10 +45,12 @@ def _nothing(value):
 def _finite(*names):
     def check(value):
         checks.each(checks.finite, value, *names)
+
     return check
 
 
 # --- trajectories ------------------------------------------------------------------
+
 
 def _check_constant_speed(value):
     checks.each(checks.finite, value, "init_pos")
@@ -72,28 +74,46 @@ def _check_min_snap(value):
 def _min_snap(value):
     n, points = value("num_waypoints"), value("waypoints")
     try:
-        return MinSnapTrajectory([points[3 * i:3 * i + 3] for i in range(n)], value("yaw_angles")[:n],
-                                 value("v_avg"), value("v_start"), value("v_end"), value("v_max"),
-                                 value("yaw_rate_max"))
+        return MinSnapTrajectory(
+            [points[3 * i : 3 * i + 3] for i in range(n)],
+            value("yaw_angles")[:n],
+            value("v_avg"),
+            value("v_start"),
+            value("v_end"),
+            value("v_max"),
+            value("yaw_rate_max"),
+        )
     except RuntimeError as error:
-        raise checks.ParameterError("v_max", value("v_max"),
-                                    f"a trajectory through the waypoints within the rate bounds ({error})") from None
+        raise checks.ParameterError(
+            "v_max", value("v_max"), f"a trajectory through the waypoints within the rate bounds ({error})"
+        ) from None
 
 
 TRAJECTORIES = (
     Kind("hover", _finite("x0"), lambda v: Hover(v("x0"))),
-    Kind("circle", _finite("center", "radius", "freq"),
-         lambda v: Circle3D(v("center"), v("radius"), v("freq"), v("yaw_bool"))),
-    Kind("Lissajous", _finite("A", "B", "a", "b", "delta", "x_offset", "y_offset", "height"),
-         lambda v: Lissajous2D(v("A"), v("B"), v("a"), v("b"), v("delta"), v("x_offset"), v("y_offset"),
-                               v("height"), v("yaw_bool"))),
-    Kind("constant speed", _check_constant_speed,
-         lambda v: ConstantSpeed(v("init_pos"), v("dist"), v("speed"), v("axis"))),
+    Kind(
+        "circle",
+        _finite("center", "radius", "freq"),
+        lambda v: Circle3D(v("center"), v("radius"), v("freq"), v("yaw_bool")),
+    ),
+    Kind(
+        "Lissajous",
+        _finite("A", "B", "a", "b", "delta", "x_offset", "y_offset", "height"),
+        lambda v: Lissajous2D(
+            v("A"), v("B"), v("a"), v("b"), v("delta"), v("x_offset"), v("y_offset"), v("height"), v("yaw_bool")
+        ),
+    ),
+    Kind(
+        "constant speed",
+        _check_constant_speed,
+        lambda v: ConstantSpeed(v("init_pos"), v("dist"), v("speed"), v("axis")),
+    ),
     Kind("minimum snap", _check_min_snap, _min_snap),
 )
 
 
 # --- wind ----------------------------------------------------------------------------
+
 
 def _check_ladder(value):
     checks.each(checks.finite, value, "min", "max")
@@ -119,8 +139,16 @@ def _check_dryden(value):
 
 def _dryden(value, rng):
     gauss = rng.gauss
-    return DrydenWindProfile(DrydenTurbulence(value("sigma"), value("airspeed"), value("altitude"), DRYDEN_STEP,
-                                              lambda: gauss(0.0, 1.0), heading=value("heading")))
+    return DrydenWindProfile(
+        DrydenTurbulence(
+            value("sigma"),
+            value("airspeed"),
+            value("altitude"),
+            DRYDEN_STEP,
+            lambda: gauss(0.0, 1.0),
+            heading=value("heading"),
+        )
+    )
 
 
 def _check_tunnel(value):
@@ -134,8 +162,11 @@ def _check_tunnel(value):
 WINDS = (
     Kind("none", _nothing, lambda v, rng: NoWindProfile()),
     Kind("constant", _nothing, lambda v, rng: ConstantWindProfile()),
-    Kind("sinusoid", _finite("amplitudes", "frequencies", "phase"),
-         lambda v, rng: SinusoidWindProfile(v("amplitudes"), v("frequencies"), v("phase"))),
+    Kind(
+        "sinusoid",
+        _finite("amplitudes", "frequencies", "phase"),
+        lambda v, rng: SinusoidWindProfile(v("amplitudes"), v("frequencies"), v("phase")),
+    ),
     Kind("ladder", _check_ladder, _ladder),
     Kind("Dryden", _check_dryden, _dryden),
     Kind("wind tunnel", _check_tunnel, lambda v, rng: WindTunnelProfile(v("mag"), v("direction"), v("radius"))),

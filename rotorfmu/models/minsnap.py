@@ -111,8 +111,7 @@ def _snap_gram():
 _M = _hermite_basis()
 _H = _snap_gram()
 # Q = M^T H M: the snap cost of the Hermite basis on [0, 1].
-_Q = [[sum(_M[j][a] * _H[j][k] * _M[k][b] for j in range(8) for k in range(8)) for b in range(8)]
-      for a in range(8)]
+_Q = [[sum(_M[j][a] * _H[j][k] * _M[k][b] for j in range(8) for k in range(8)) for b in range(8)] for a in range(8)]
 _ORDER = (0, 1, 2, 3, 0, 1, 2, 3)  # derivative order of each entry of d_i
 
 
@@ -156,8 +155,16 @@ class MinSnapTrajectory:
         of sum_j c_j tau^j, tau = (t - t_i) / T_i, of segment i.
     """
 
-    def __init__(self, points, yaw_angles=None, v_avg=1.0, v_start=(0.0, 0.0, 0.0), v_end=(0.0, 0.0, 0.0),
-                 v_max=3.0, yaw_rate_max=2 * math.pi):
+    def __init__(
+        self,
+        points,
+        yaw_angles=None,
+        v_avg=1.0,
+        v_start=(0.0, 0.0, 0.0),
+        v_end=(0.0, 0.0, 0.0),
+        v_max=3.0,
+        yaw_rate_max=2 * math.pi,
+    ):
         points = [tuple(float(c) for c in p) for p in points]
         if not points:
             raise ValueError("points violates len(points) >= 1")
@@ -186,13 +193,18 @@ class MinSnapTrajectory:
             T = self.delta_t[i]
             per_axis = []
             for axis in range(4):
-                D = [knots[k][r][axis] * T ** r for k in (i, i + 1) for r in range(4)]
+                D = [knots[k][r][axis] * T**r for k in (i, i + 1) for r in range(4)]
                 per_axis.append(tuple(sum(_M[j][b] * D[b] for b in range(8)) for j in range(8)))
             self.coefficients.append(per_axis)
         # d^r p/dt^r = sum_j k[r][j] tau^j with k[r][j] = c_(j+r) (j+r)!/j! / T^r: per segment, axis, r.
         self._derivative_coefficients = [
-            [[tuple(c[j + r] * _falling(j + r, r) / self.delta_t[i] ** r for j in range(DEGREE + 1 - r))
-              for r in range(7)] for c in self.coefficients[i]]
+            [
+                [
+                    tuple(c[j + r] * _falling(j + r, r) / self.delta_t[i] ** r for j in range(DEGREE + 1 - r))
+                    for r in range(7)
+                ]
+                for c in self.coefficients[i]
+            ]
             for i in range(m)
         ]
 
@@ -353,7 +365,7 @@ def _active_set_qp(H, b, G, h, E=(), e=(), max_iterations=200):
         K = [[2.0 * H[i][j] for j in range(n)] + [row[i] for row in rows] for i in range(n)]
         K += [list(row) + [0.0] * k for row in rows]
         sol = solve(K, [2.0 * v for v in b] + values)
-        x, multipliers = sol[:n], sol[n + len(E):]
+        x, multipliers = sol[:n], sol[n + len(E) :]
         if multipliers and min(multipliers) < 0.0:
             working.pop(min(range(len(working)), key=lambda i: multipliers[i]))
             continue

@@ -47,9 +47,22 @@ class MultirotorParams:
     of :mod:`rotorfmu.vehicles`). The attributes are plain floats and tuples.
     """
 
-    def __init__(self, mass, inertia, rotor_positions, rotor_directions, k_eta, k_m,
-                 k_d=0.0, k_z=0.0, k_h=0.0, k_flap=0.0, c_D=(0.0, 0.0, 0.0),
-                 aero=True, gravity=GRAVITY):
+    def __init__(
+        self,
+        mass,
+        inertia,
+        rotor_positions,
+        rotor_directions,
+        k_eta,
+        k_m,
+        k_d=0.0,
+        k_z=0.0,
+        k_h=0.0,
+        k_flap=0.0,
+        c_D=(0.0, 0.0, 0.0),
+        aero=True,
+        gravity=GRAVITY,
+    ):
         self.mass = float(mass)
         self.inertia = tuple(tuple(float(v) for v in row) for row in inertia)
         self.inertia_inverse = vec3.inverse(self.inertia)
@@ -76,10 +89,16 @@ class MultirotorParams:
         p = quad_params
         inertia, positions, directions = inertia_and_rotors(p)
         return cls(
-            mass=p["mass"], inertia=inertia, rotor_positions=positions, rotor_directions=directions,
-            k_eta=p["k_eta"], k_m=p["k_m"],
-            k_d=p.get("k_d", 0.0), k_z=p.get("k_z", 0.0),
-            k_h=p.get("k_h", 0.0), k_flap=p.get("k_flap", 0.0),
+            mass=p["mass"],
+            inertia=inertia,
+            rotor_positions=positions,
+            rotor_directions=directions,
+            k_eta=p["k_eta"],
+            k_m=p["k_m"],
+            k_d=p.get("k_d", 0.0),
+            k_z=p.get("k_z", 0.0),
+            k_h=p.get("k_h", 0.0),
+            k_flap=p.get("k_flap", 0.0),
             c_D=(p.get("c_Dx", 0.0), p.get("c_Dy", 0.0), p.get("c_Dz", 0.0)),
             aero=aero,
         )
@@ -179,8 +198,7 @@ def hover_rotor_speed(p):
     return (p.mass * p.gravity / (p.num_rotors * p.k_eta)) ** 0.5
 
 
-def step(p, x, v, q, w, rotor_speeds, rotor_speeds_dot, wind, h, tau_m,
-         coupling, substeps=1, ground_friction=None):
+def step(p, x, v, q, w, rotor_speeds, rotor_speeds_dot, wind, h, tau_m, coupling, substeps=1, ground_friction=None):
     """Advance the rigid body by h with fixed-step RK4; the quaternion is renormalised.
 
     The rotor speeds inside the step follow ``coupling`` (see :mod:`.motors`) from
@@ -195,8 +213,7 @@ def step(p, x, v, q, w, rotor_speeds, rotor_speeds_dot, wind, h, tau_m,
     ground = ground_friction is not None
 
     def derivative(s, y):
-        speeds = [rotor_speed_in_step(coupling, rotor_speeds[i], rotor_speeds_dot[i], tau_m, s)
-                  for i in range(n)]
+        speeds = [rotor_speed_in_step(coupling, rotor_speeds[i], rotor_speeds_dot[i], tau_m, s) for i in range(n)]
         on_ground = ground and y[2] <= GROUND_HEIGHT
         x_dot, v_dot, q_dot, w_dot = rigid_body_derivative(p, y[3:6], y[6:10], y[10:13], speeds, wind, on_ground)
         return [*x_dot, *v_dot, *q_dot, *w_dot]

@@ -76,8 +76,11 @@ def ranges(x, q, blocks, fov, resolution, d_min, d_max, fixed_heading=True):
     """
     heading = 0.0 if fixed_heading else heading_degrees(q)
     p = (x[0], x[1])
-    near = [b for b in blocks
-            if not (b[0] > p[0] + d_max or b[1] < p[0] - d_max or b[2] > p[1] + d_max or b[3] < p[1] - d_max)]
+    near = [
+        b
+        for b in blocks
+        if not (b[0] > p[0] + d_max or b[1] < p[0] - d_max or b[2] > p[1] + d_max or b[3] < p[1] - d_max)
+    ]
     edges = [edge for b in near for edge in rectangle_edges(b)]
     out = []
     for angle in ray_angles(fov, resolution, heading):

@@ -77,9 +77,14 @@ def quaternion_from_matrix(m):
     use_x = ca.logic_and(m[0][0] >= m[1][1], m[0][0] >= m[2][2])
     use_y = m[1][1] >= m[2][2]
     branches = [_shepperd(m, k) for k in range(4)]
-    q = [ca.if_else(use_trace, branches[3][i], ca.if_else(use_x, branches[0][i],
-                                                          ca.if_else(use_y, branches[1][i], branches[2][i])))
-         for i in range(4)]
+    q = [
+        ca.if_else(
+            use_trace,
+            branches[3][i],
+            ca.if_else(use_x, branches[0][i], ca.if_else(use_y, branches[1][i], branches[2][i])),
+        )
+        for i in range(4)
+    ]
     sign = ca.if_else(q[3] < 0, -1.0, 1.0)
     return tuple(sign * c for c in q)
 

@@ -48,10 +48,19 @@ from .rotation import quaternion_from_matrix, rotation_matrix
 
 GRAVITY = 9.81
 
-SE3Command = namedtuple("SE3Command", [
-    "cmd_motor_speeds", "cmd_motor_thrusts", "cmd_thrust", "cmd_moment",
-    "cmd_q", "cmd_w", "cmd_v", "cmd_acc",
-])
+SE3Command = namedtuple(
+    "SE3Command",
+    [
+        "cmd_motor_speeds",
+        "cmd_motor_thrusts",
+        "cmd_thrust",
+        "cmd_moment",
+        "cmd_q",
+        "cmd_w",
+        "cmd_v",
+        "cmd_acc",
+    ],
+)
 SE3Command.__doc__ = """The controller's outputs, RotorPy's ``control_input`` keys (SI units).
 
 cmd_motor_speeds, cmd_motor_thrusts : n-tuples (rad/s, N); cmd_thrust : N;
@@ -93,8 +102,7 @@ class SE3Gains:
         Gain of the cmd_v output, default 0.1 kp_pos.
     """
 
-    def __init__(self, kp_pos=(6.5, 6.5, 15.0), kd_pos=(4.0, 4.0, 9.0), kp_att=310.0,
-                 kd_att=57.0, kp_vel=None):
+    def __init__(self, kp_pos=(6.5, 6.5, 15.0), kd_pos=(4.0, 4.0, 9.0), kp_att=310.0, kd_att=57.0, kp_vel=None):
         self.kp_pos = tuple(float(k) for k in kp_pos)
         self.kd_pos = tuple(float(k) for k in kd_pos)
         self.kp_att = float(kp_att)

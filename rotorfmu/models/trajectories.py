@@ -109,13 +109,13 @@ class Circle3D:
         cosz, sinz = cos(wz * t), sin(wz * t)
         x = (cx + rx * cosx, cy + ry * siny, cz + rz * sinz)
         x_dot = (-rx * wx * sinx, ry * wy * cosy, rz * wz * cosz)
-        x_ddot = (-rx * wx ** 2 * cosx, -ry * wy ** 2 * siny, -rz * wz ** 2 * sinz)
-        x_dddot = (rx * wx ** 3 * sinx, -ry * wy ** 3 * cosy, -rz * wz ** 3 * cosz)
-        x_ddddot = (rx * wx ** 4 * cosx, ry * wy ** 4 * siny, rz * wz ** 4 * sinz)
+        x_ddot = (-rx * wx**2 * cosx, -ry * wy**2 * siny, -rz * wz**2 * sinz)
+        x_dddot = (rx * wx**3 * sinx, -ry * wy**3 * cosy, -rz * wz**3 * cosz)
+        x_ddddot = (rx * wx**4 * cosx, ry * wy**4 * siny, rz * wz**4 * sinz)
         if self.yaw_bool:
             amplitude, rate = 0.8 * PI / 2, 2.5
             s, c = sin(rate * t), cos(rate * t)
-            yaw, yaw_dot, yaw_ddot = amplitude * s, amplitude * rate * c, -amplitude * rate ** 2 * s
+            yaw, yaw_dot, yaw_ddot = amplitude * s, amplitude * rate * c, -amplitude * rate**2 * s
         else:
             yaw = yaw_dot = yaw_ddot = 0.0
         return FlatOutput(x, x_dot, x_ddot, x_dddot, x_ddddot, yaw, yaw_dot, yaw_ddot)
@@ -138,8 +138,7 @@ class Lissajous2D:
         Command psi = pi/4 sin pi t instead of psi = 0.
     """
 
-    def __init__(self, A=1.0, B=1.0, a=1.0, b=1.0, delta=0.0, x_offset=0.0, y_offset=0.0, height=0.0,
-                 yaw_bool=False):
+    def __init__(self, A=1.0, B=1.0, a=1.0, b=1.0, delta=0.0, x_offset=0.0, y_offset=0.0, height=0.0, yaw_bool=False):
         self.A, self.B, self.a, self.b = float(A), float(B), float(a), float(b)
         self.delta = float(delta)
         self.x_offset, self.y_offset, self.height = float(x_offset), float(y_offset), float(height)
@@ -152,9 +151,9 @@ class Lissajous2D:
         sy, cy = sin(b * t), cos(b * t)
         x = (self.x_offset + A * sx, self.y_offset + B * sy, self.height)
         x_dot = (a * A * cx, b * B * cy, 0.0)
-        x_ddot = (-a ** 2 * A * sx, -b ** 2 * B * sy, 0.0)
-        x_dddot = (-a ** 3 * A * cx, -b ** 3 * B * cy, 0.0)
-        x_ddddot = (a ** 4 * A * sx, b ** 4 * B * sy, 0.0)
+        x_ddot = (-(a**2) * A * sx, -(b**2) * B * sy, 0.0)
+        x_dddot = (-(a**3) * A * cx, -(b**3) * B * cy, 0.0)
+        x_ddddot = (a**4 * A * sx, b**4 * B * sy, 0.0)
         if self.yaw_bool:
             s, c = sin(PI * t), cos(PI * t)
             yaw, yaw_dot, yaw_ddot = PI / 4 * s, PI * PI / 4 * c, -PI * PI * PI / 4 * s

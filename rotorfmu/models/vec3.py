@@ -73,9 +73,7 @@ def inverse(m):
     c0 = cross(m[1], m[2])
     c1 = cross(m[2], m[0])
     c2 = cross(m[0], m[1])
-    return tuple(
-        tuple(c[j] / det for c in (c0, c1, c2)) for j in range(3)
-    )
+    return tuple(tuple(c[j] / det for c in (c0, c1, c2)) for j in range(3))
 
 
 def hat(a):

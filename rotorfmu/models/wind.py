@@ -77,6 +77,7 @@ SQRT3 = math.sqrt(3.0)
 # Deterministic profiles
 # ---------------------------------------------------------------------------------
 
+
 def no_wind():
     """(0, 0, 0)."""
     return (0.0, 0.0, 0.0)
@@ -157,8 +158,9 @@ class LadderWind:
     RotorPy's.
     """
 
-    def __init__(self, min=(-1.0, -1.0, -1.0), max=(1.0, 1.0, 1.0), duration=(1.0, 1.0, 1.0),
-                 Nstep=(5, 5, 5), random_index=None):
+    def __init__(
+        self, min=(-1.0, -1.0, -1.0), max=(1.0, 1.0, 1.0), duration=(1.0, 1.0, 1.0), Nstep=(5, 5, 5), random_index=None
+    ):
         for k in range(3):
             if int(Nstep[k]) < 1:
                 raise ValueError(f"Nstep[{k + 1}] = {Nstep[k]!r} violates Nstep >= 1")
@@ -190,6 +192,7 @@ class LadderWind:
 # ---------------------------------------------------------------------------------
 # Dryden turbulence
 # ---------------------------------------------------------------------------------
+
 
 def dryden_scale_lengths(altitude):
     """MIL-F-8785C scale lengths (L_u, L_v, L_w) in m at an altitude in m (> 0).
@@ -317,8 +320,18 @@ class DrydenTurbulence:
         T = L / V per axis, s.
     """
 
-    def __init__(self, sigma, airspeed, altitude, dt, noise, mean=(0.0, 0.0, 0.0), heading=0.0,
-                 stationary_start=True, scale_lengths=None):
+    def __init__(
+        self,
+        sigma,
+        airspeed,
+        altitude,
+        dt,
+        noise,
+        mean=(0.0, 0.0, 0.0),
+        heading=0.0,
+        stationary_start=True,
+        scale_lengths=None,
+    ):
         if not airspeed > 0:
             raise ValueError(f"airspeed = {airspeed!r} violates airspeed > 0")
         if not dt > 0:
@@ -382,6 +395,7 @@ class DrydenTurbulence:
 # ---------------------------------------------------------------------------------
 # One class per kind, as a co-simulation steps it (registry: models/kinds.py)
 # ---------------------------------------------------------------------------------
+
 
 class WindProfile:
     """The time- (and position-) dependent part of the wind, stepped from point to point.

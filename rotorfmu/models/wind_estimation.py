@@ -123,9 +123,11 @@ class HeldInputForce:
             return self.f0
         f0, k, (kh, khx, khy), c_D = self.f0, self.linear, self.lift, self.c_D
         speed = math.sqrt(vx * vx + vy * vy + vz * vz)
-        return (f0[0] + (k[0] - speed * c_D[0]) * vx,
-                f0[1] + (k[1] - speed * c_D[1]) * vy,
-                f0[2] + (k[2] - speed * c_D[2]) * vz + kh * (vx * vx + vy * vy) + khx * vx + khy * vy)
+        return (
+            f0[0] + (k[0] - speed * c_D[0]) * vx,
+            f0[1] + (k[1] - speed * c_D[1]) * vy,
+            f0[2] + (k[2] - speed * c_D[2]) * vz + kh * (vx * vx + vy * vy) + khx * vx + khy * vy,
+        )
 
 
 class WindUKF:
@@ -149,8 +151,22 @@ class WindUKF:
         Motor time constant, s, for the rotor speeds inside a prediction step (0: held).
     """
 
-    def __init__(self, params, dt, Q_velocity=1e-4, Q_wind=2e-3, R_velocity=5e-5, R_accel=1e-4,
-                 wind0=(0.0, 0.0, 0.0), P0_velocity=1e-2, P0_wind=4.0, alpha=0.1, beta=2.0, kappa=0.0, tau_m=0.0):
+    def __init__(
+        self,
+        params,
+        dt,
+        Q_velocity=1e-4,
+        Q_wind=2e-3,
+        R_velocity=5e-5,
+        R_accel=1e-4,
+        wind0=(0.0, 0.0, 0.0),
+        P0_velocity=1e-2,
+        P0_wind=4.0,
+        alpha=0.1,
+        beta=2.0,
+        kappa=0.0,
+        tau_m=0.0,
+    ):
         self.params = params
         self.dt = dt
         self.tau_m = float(tau_m)
@@ -178,8 +194,9 @@ class WindUKF:
         if rotor_speeds_dot is None:
             step_force = force
         else:
-            step_force = HeldInputForce(self.params, w, *step_averaged_speeds(rotor_speeds, rotor_speeds_dot,
-                                                                            self.tau_m, dt))
+            step_force = HeldInputForce(
+                self.params, w, *step_averaged_speeds(rotor_speeds, rotor_speeds_dot, self.tau_m, dt)
+            )
         gx, gy, gz = (g / self.params.mass for g in self.params.weight)
 
         def body_airspeed(s):
@@ -188,9 +205,14 @@ class WindUKF:
 
         def process(s):
             fx, fy, fz = step_force(*body_airspeed(s))
-            return [s[0] + dt * (gx + r00 * fx + r01 * fy + r02 * fz),
-                    s[1] + dt * (gy + r10 * fx + r11 * fy + r12 * fz),
-                    s[2] + dt * (gz + r20 * fx + r21 * fy + r22 * fz), s[3], s[4], s[5]]
+            return [
+                s[0] + dt * (gx + r00 * fx + r01 * fy + r02 * fz),
+                s[1] + dt * (gy + r10 * fx + r11 * fy + r12 * fz),
+                s[2] + dt * (gz + r20 * fx + r21 * fy + r22 * fz),
+                s[3],
+                s[4],
+                s[5],
+            ]
 
         def measure(s):
             return [s[0], s[1], s[2], *force(*body_airspeed(s))]
@@ -208,8 +230,7 @@ class WindUKF:
         """
         _, measure = self._models(q, w, rotor_speeds)
         points, repaired = self.sigma.points(self.mean, self.covariance)
-        mean, cov, _ = ukf.update(self.sigma, self.mean, self.covariance, points, measure,
-                                  [*velocity, *accel], self.R)
+        mean, cov, _ = ukf.update(self.sigma, self.mean, self.covariance, points, measure, [*velocity, *accel], self.R)
         if _finite(mean) and all(_finite(row) for row in cov):
             return mean, cov, repaired
         return list(self.mean), [list(row) for row in self.covariance], True

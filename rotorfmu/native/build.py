@@ -40,8 +40,15 @@ from .description3 import build_description, fmi3_description
 
 PACKAGE = Path(__file__).resolve().parent
 C_DIR = PACKAGE / "c"
-RUNTIME_FILES = ("rf_model.h", "rf_core.h", "rf_core.c", "rf_runtime.c", "rf_vehicle.h", "rf_vehicle.c",
-                 "rf_sampling.h")
+RUNTIME_FILES = (
+    "rf_model.h",
+    "rf_core.h",
+    "rf_core.c",
+    "rf_runtime.c",
+    "rf_vehicle.h",
+    "rf_vehicle.c",
+    "rf_sampling.h",
+)
 RUNTIME_SOURCES = ("rf_core.c", "rf_runtime.c", "rf_vehicle.c")
 INTERFACE = {2: "rf_fmi2.c", 3: "rf_fmi3.c"}
 PLATFORM = {2: "linux64", 3: "x86_64-linux"}
@@ -109,8 +116,11 @@ def content_hash(identifier, fmi_version=2):
     add("script", twins.script_path(identifier).read_bytes())
     for root, prefix in ((python_build.MODELS, "models"), (python_build.RUNTIME, "runtime"), (PACKAGE, "native")):
         for path in sorted(root.rglob("*")):
-            if path.suffix in (".py", ".c", ".h") and "__pycache__" not in path.parts \
-                    and not (root == PACKAGE and path.name in NOT_BUILT_FROM):
+            if (
+                path.suffix in (".py", ".c", ".h")
+                and "__pycache__" not in path.parts
+                and not (root == PACKAGE and path.name in NOT_BUILT_FROM)
+            ):
                 add(f"{prefix}/{path.relative_to(root).as_posix()}", path.read_bytes())
     add("versions", f"rotorfmu {__version__} casadi {casadi.__version__} FMI {fmi_version}".encode())
     return digest.hexdigest()
@@ -135,16 +145,19 @@ def _built_token(path):
 
 def is_up_to_date(identifier, out_dir=None, fmi_version=2):
     """True if the native FMU exists and was built from the current sources."""
-    return (_built_token(fmu_path(identifier, out_dir, fmi_version))
-            == _guid(content_hash(identifier, fmi_version)))
+    return _built_token(fmu_path(identifier, out_dir, fmi_version)) == _guid(content_hash(identifier, fmi_version))
 
 
 def _check_vehicle_block(table):
     """The C vehicle checks address the vehicle block by offsets from ``mass`` (rf_vehicle.h)."""
     if "mass" not in table.slots:
         return
-    order = ["mass", "Ixx", "Iyy", "Izz", "Ixy", "Ixz", "Iyz", "num_rotors"] + table.names("rotor_pos") \
-        + table.names("rotor_directions") + ["k_eta", "k_m", "g"]
+    order = (
+        ["mass", "Ixx", "Iyy", "Izz", "Ixy", "Ixz", "Iyz", "num_rotors"]
+        + table.names("rotor_pos")
+        + table.names("rotor_directions")
+        + ["k_eta", "k_m", "g"]
+    )
     first = table.index["mass"]
     if [table.variables[first + k].name for k in range(len(order))] != order:
         raise BuildError("the vehicle parameters are not in the order rf_vehicle.h expects")
@@ -172,8 +185,9 @@ def write_sources(identifier, folder, guid, fmi_version=2):
         computed.update(range(len(variables), len(variables) + len(derivatives)))
         variables += derivatives
     constants = module.constants(values) if hasattr(module, "constants") else None
-    (folder / f"{identifier}_vars.h").write_text(cgen.vars_header(identifier, guid, variables, computed, work,
-                                                                  constants))
+    (folder / f"{identifier}_vars.h").write_text(
+        cgen.vars_header(identifier, guid, variables, computed, work, constants)
+    )
     for name in RUNTIME_FILES + (INTERFACE[fmi_version], module.MODEL_FILE):
         shutil.copyfile(C_DIR / name, folder / name)
     return [INTERFACE[fmi_version], *RUNTIME_SOURCES, module.MODEL_FILE, f"{identifier}_equations.c"]
@@ -184,9 +198,22 @@ def compile_binary(sources_dir, files, output):
     compiler = os.environ.get("CC", "cc")
     if shutil.which(compiler) is None:
         raise ToolchainError(f"no C compiler ({compiler}): native FMUs need one (set CC)")
-    command = [compiler, "-shared", "-fPIC", "-O2", "-fvisibility=hidden", "-std=c99",
-               "-I", str(sources_dir), "-I", str(fmi_headers()), "-o", str(output),
-               *(str(sources_dir / f) for f in files), "-lm"]
+    command = [
+        compiler,
+        "-shared",
+        "-fPIC",
+        "-O2",
+        "-fvisibility=hidden",
+        "-std=c99",
+        "-I",
+        str(sources_dir),
+        "-I",
+        str(fmi_headers()),
+        "-o",
+        str(output),
+        *(str(sources_dir / f) for f in files),
+        "-lm",
+    ]
     result = subprocess.run(command, capture_output=True, text=True)
     if result.returncode != 0:
         raise BuildError(f"cannot compile {output.name}:\n{result.stderr.strip()[-4000:]}")
@@ -235,17 +262,25 @@ def build_native_fmu(identifier, out_dir=None, force=False, fmi_version=2):
         binary = root / "binaries" / PLATFORM[fmi_version] / f"{identifier}.so"
         binary.parent.mkdir(parents=True)
         compile_binary(sources, files, binary)
-        description = native_description(twin, identifier, guid, files, getattr(module, "STATE_VARIABLES", ()),
-                                         generation_tool=f"rotorfmu {__version__} (native, casadi)")
+        description = native_description(
+            twin,
+            identifier,
+            guid,
+            files,
+            getattr(module, "STATE_VARIABLES", ()),
+            generation_tool=f"rotorfmu {__version__} (native, casadi)",
+        )
         if fmi_version == 3:
             description = fmi3_description(description)
             build = build_description(identifier, files)
             ElementTree.indent(build)
             (sources / "buildDescription.xml").write_bytes(
-                ElementTree.tostring(build, encoding="UTF-8", xml_declaration=True))
+                ElementTree.tostring(build, encoding="UTF-8", xml_declaration=True)
+            )
         ElementTree.indent(description)
         (root / "modelDescription.xml").write_bytes(
-            ElementTree.tostring(description, encoding="UTF-8", xml_declaration=True))
+            ElementTree.tostring(description, encoding="UTF-8", xml_declaration=True)
+        )
         archive = Path(temp) / f"{identifier}.fmu"
         with zipfile.ZipFile(archive, "w", zipfile.ZIP_DEFLATED) as z:
             for item in sorted(root.rglob("*")):
@@ -296,7 +331,9 @@ def is_native_path(path):
     if path.stem not in MODELS:
         return False
     try:
-        return (fmu_path(path.stem).resolve() == path.resolve()
-                or path.resolve().parent == (shipped_fmu_dir() / "native").resolve())
+        return (
+            fmu_path(path.stem).resolve() == path.resolve()
+            or path.resolve().parent == (shipped_fmu_dir() / "native").resolve()
+        )
     except Exception:
         return False

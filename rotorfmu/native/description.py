@@ -51,14 +51,17 @@ def derivative_variables(table, state_bases):
     for base in state_bases:
         for name in table.names(base):
             state = table.variables[table.index[name]]
-            derivatives.append(Derivative(f"der({name})", f"time derivative of {name}",
-                                          _PER_SECOND.get(state.unit)))
+            derivatives.append(Derivative(f"der({name})", f"time derivative of {name}", _PER_SECOND.get(state.unit)))
     return derivatives
 
 
 def _shim(twin, identifier):
-    attributes = {"modelName": identifier, "description": twin.description, "log_categories": LOG_CATEGORIES,
-                  "default_experiment": twin.default_experiment}
+    attributes = {
+        "modelName": identifier,
+        "description": twin.description,
+        "log_categories": LOG_CATEGORIES,
+        "default_experiment": twin.default_experiment,
+    }
     return type(f"{identifier}Description", (), attributes)()
 
 
@@ -87,8 +90,9 @@ def native_description(twin, identifier, guid, sources, state_bases=(), generati
         return root
 
     derivatives = derivative_variables(table, state_bases)
-    exchange = Element("ModelExchange", {"modelIdentifier": identifier, **CAPABILITIES,
-                                         "completedIntegratorStepNotNeeded": "true"})
+    exchange = Element(
+        "ModelExchange", {"modelIdentifier": identifier, **CAPABILITIES, "completedIntegratorStepNotNeeded": "true"}
+    )
     files = SubElement(exchange, "SourceFiles")
     for name in sources:
         SubElement(files, "File", {"name": name})
@@ -99,9 +103,18 @@ def native_description(twin, identifier, guid, sources, state_bases=(), generati
     states = [table.index[name] for base in state_bases for name in table.names(base)]
     units = {u.get("name") for u in root.iter("Unit")}
     for k, (vr, der) in enumerate(zip(states, derivatives)):
-        node = SubElement(variables, "ScalarVariable", {
-            "name": der.name, "valueReference": str(n + k), "description": der.description,
-            "causality": "local", "variability": "continuous", "initial": "calculated"})
+        node = SubElement(
+            variables,
+            "ScalarVariable",
+            {
+                "name": der.name,
+                "valueReference": str(n + k),
+                "description": der.description,
+                "causality": "local",
+                "variability": "continuous",
+                "initial": "calculated",
+            },
+        )
         attrib = {"derivative": str(vr + 1)}
         if der.unit in units:
             attrib["unit"] = der.unit
@@ -113,8 +126,9 @@ def native_description(twin, identifier, guid, sources, state_bases=(), generati
     for unknown in structure.find("Outputs"):
         vr = int(unknown.get("index")) - 1
         deps = unknown.get("dependencies").split()
-        extra = [state_index[vr]] if vr in state_index else (
-            list(state_index.values()) if table.dependencies[vr] else [])
+        extra = (
+            [state_index[vr]] if vr in state_index else (list(state_index.values()) if table.dependencies[vr] else [])
+        )
         deps = sorted(set(deps) | set(extra), key=int)
         unknown.set("dependencies", " ".join(deps))
         unknown.set("dependenciesKind", " ".join("dependent" for _ in deps))

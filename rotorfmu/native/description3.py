@@ -12,11 +12,23 @@ from xml.etree.ElementTree import Element, SubElement
 
 _TYPES = {"Real": "Float64", "Integer": "Int32", "Boolean": "Boolean"}
 _INTERFACE = {
-    "ModelExchange": ("modelIdentifier", "needsExecutionTool", "canBeInstantiatedOnlyOncePerProcess",
-                      "canGetAndSetFMUState", "canSerializeFMUState", "providesDirectionalDerivative"),
-    "CoSimulation": ("modelIdentifier", "needsExecutionTool", "canBeInstantiatedOnlyOncePerProcess",
-                     "canGetAndSetFMUState", "canSerializeFMUState", "providesDirectionalDerivative",
-                     "canHandleVariableCommunicationStepSize"),
+    "ModelExchange": (
+        "modelIdentifier",
+        "needsExecutionTool",
+        "canBeInstantiatedOnlyOncePerProcess",
+        "canGetAndSetFMUState",
+        "canSerializeFMUState",
+        "providesDirectionalDerivative",
+    ),
+    "CoSimulation": (
+        "modelIdentifier",
+        "needsExecutionTool",
+        "canBeInstantiatedOnlyOncePerProcess",
+        "canGetAndSetFMUState",
+        "canSerializeFMUState",
+        "providesDirectionalDerivative",
+        "canHandleVariableCommunicationStepSize",
+    ),
 }
 
 
@@ -48,8 +60,11 @@ def fmi3_description(fmi2):
     count = 0
     for scalar in fmi2.find("ModelVariables"):
         typed = scalar[0]
-        attrib = {k: scalar.get(k) for k in ("name", "valueReference", "description", "causality", "variability",
-                                              "initial") if scalar.get(k) is not None}
+        attrib = {
+            k: scalar.get(k)
+            for k in ("name", "valueReference", "description", "causality", "variability", "initial")
+            if scalar.get(k) is not None
+        }
         for key in ("unit", "start"):
             if typed.get(key) is not None:
                 attrib[key] = typed.get(key)
@@ -57,14 +72,25 @@ def fmi3_description(fmi2):
             attrib["derivative"] = _vr(typed.get("derivative"))
         SubElement(variables, _TYPES[typed.tag], attrib)
         count += 1
-    SubElement(variables, "Float64", {"name": "time", "valueReference": str(count), "causality": "independent",
-                                      "variability": "continuous", "description": "simulation time",
-                                      **({"unit": "s"} if any(u.get("name") == "s" for u in root.iter("Unit"))
-                                         else {})})
+    SubElement(
+        variables,
+        "Float64",
+        {
+            "name": "time",
+            "valueReference": str(count),
+            "causality": "independent",
+            "variability": "continuous",
+            "description": "simulation time",
+            **({"unit": "s"} if any(u.get("name") == "s" for u in root.iter("Unit")) else {}),
+        },
+    )
     structure = SubElement(root, "ModelStructure")
     old = fmi2.find("ModelStructure")
-    for tag, new in (("Outputs", "Output"), ("Derivatives", "ContinuousStateDerivative"),
-                     ("InitialUnknowns", "InitialUnknown")):
+    for tag, new in (
+        ("Outputs", "Output"),
+        ("Derivatives", "ContinuousStateDerivative"),
+        ("InitialUnknowns", "InitialUnknown"),
+    ):
         group = old.find(tag)
         if group is None:
             continue

@@ -8,8 +8,15 @@ by name, as ``TableSlave.value`` reads the Python list.
 
 import casadi as ca
 
-CODEGEN_OPTIONS = {"main": False, "with_header": True, "casadi_real": "double", "casadi_int": "int",
-                   "with_export": False, "mex": False, "verbose": False}
+CODEGEN_OPTIONS = {
+    "main": False,
+    "with_header": True,
+    "casadi_real": "double",
+    "casadi_int": "int",
+    "with_export": False,
+    "mex": False,
+    "verbose": False,
+}
 
 
 class Values:
@@ -56,8 +63,12 @@ def generate(functions, folder, basename):
     for f in functions:
         generator.add(f)
     generator.generate(str(folder) + "/")
-    return (max(f.sz_iw() for f in functions), max(f.sz_w() for f in functions),
-            max(f.sz_arg() for f in functions), max(f.sz_res() for f in functions))
+    return (
+        max(f.sz_iw() for f in functions),
+        max(f.sz_w() for f in functions),
+        max(f.sz_arg() for f in functions),
+        max(f.sz_res() for f in functions),
+    )
 
 
 def block(V, assignments):

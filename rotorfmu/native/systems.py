@@ -19,6 +19,7 @@ _SOURCE = re.compile(r'source="\.\./fmus/build/([A-Za-z0-9_]+)\.fmu"')
 
 def native_text(text):
     """The text of an ``.ssd`` with the components that have a native twin switched to it."""
+
     def switch(match):
         name = match.group(1)
         return f'source="../fmus/build/native/{name}.fmu"' if name in MODELS else match.group(0)

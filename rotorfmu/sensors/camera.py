@@ -24,8 +24,15 @@ from ..systems import Sensor
 
 MAX_FEATURES = 256
 MAX_BLOCKS = 64
-DEFAULT_INTRINSICS = {"fx": 500.0, "fy": 500.0, "width": 640, "height": 480, "cx": 320.0, "cy": 240.0,
-                      "dist_coeffs": np.zeros(5)}
+DEFAULT_INTRINSICS = {
+    "fx": 500.0,
+    "fy": 500.0,
+    "width": 640,
+    "height": 480,
+    "cx": 320.0,
+    "cy": 240.0,
+    "dist_coeffs": np.zeros(5),
+}
 DEFAULT_EXTRINSICS = {"position": np.zeros(3), "orientation": np.array([0.0, 0.0, 0.0, 1.0])}
 
 
@@ -54,19 +61,29 @@ class PinholeCamera:
 
     sensor = Sensor("camera", "camera", "camera_measurements")
 
-    def __init__(self, intrinsics=None, extrinsics=None, near_plane=0.05, frame_rate=None, splat_radius=1,
-                 noise_params=None, feature_output="all"):
+    def __init__(
+        self,
+        intrinsics=None,
+        extrinsics=None,
+        near_plane=0.05,
+        frame_rate=None,
+        splat_radius=1,
+        noise_params=None,
+        feature_output="all",
+    ):
         intrinsics = dict(DEFAULT_INTRINSICS if intrinsics is None else intrinsics)
         extrinsics = dict(DEFAULT_EXTRINSICS if extrinsics is None else extrinsics)
         self.intrinsics, self.extrinsics = intrinsics, extrinsics
         self.fx, self.fy = (number(intrinsics[k], f"PinholeCamera {k}", positive=True) for k in ("fx", "fy"))
         self.cx, self.cy = (number(intrinsics[k], f"PinholeCamera {k}") for k in ("cx", "cy"))
-        self.width, self.height = (int(number(intrinsics[k], f"PinholeCamera {k}", positive=True))
-                                   for k in ("width", "height"))
+        self.width, self.height = (
+            int(number(intrinsics[k], f"PinholeCamera {k}", positive=True)) for k in ("width", "height")
+        )
         self.dist_coeffs = np.asarray(intrinsics.get("dist_coeffs", np.zeros(5)), dtype=float)
         if self.dist_coeffs.shape != (5,):
-            raise UserError(f"PinholeCamera intrinsics['dist_coeffs'] has shape {self.dist_coeffs.shape}; "
-                            "expected (5,)")
+            raise UserError(
+                f"PinholeCamera intrinsics['dist_coeffs'] has shape {self.dist_coeffs.shape}; expected (5,)"
+            )
         self.p_BC = np.asarray(extrinsics["position"], dtype=float)
         q = np.asarray(extrinsics["orientation"], dtype=float)
         if self.p_BC.shape != (3,) or q.shape != (4,) or not np.linalg.norm(q) > 0:
@@ -80,8 +97,9 @@ class PinholeCamera:
         if noise_params is not None:
             raise UserError("PinholeCamera noise_params: rotorfmu's camera has no visual noise; pass None")
         if feature_output not in ("all", "rgb", "descriptors"):
-            raise UserError(f"PinholeCamera feature_output = {feature_output!r}; "
-                            "expected 'all', 'rgb' or 'descriptors'")
+            raise UserError(
+                f"PinholeCamera feature_output = {feature_output!r}; expected 'all', 'rgb' or 'descriptors'"
+            )
         self.feature_output = feature_output
         self.world = None
 
@@ -100,8 +118,10 @@ class PinholeCamera:
         features = world.get_surface_features()
         features = np.zeros((0, 3)) if features is None else np.asarray(features, dtype=float).reshape(-1, 3)
         if len(features) > MAX_FEATURES:
-            raise UserError(f"PinholeCamera: the world has {len(features)} features, which violates at most "
-                            f"{MAX_FEATURES} (the FMU's capacity); use a larger feature_spacing")
+            raise UserError(
+                f"PinholeCamera: the world has {len(features)} features, which violates at most "
+                f"{MAX_FEATURES} (the FMU's capacity); use a larger feature_spacing"
+            )
         if len(world.block_extents) > MAX_BLOCKS:
             raise UserError(f"PinholeCamera: {len(world.block_extents)} blocks violates at most {MAX_BLOCKS}")
         colors = world.get_feature_colors()
@@ -112,13 +132,22 @@ class PinholeCamera:
         """The Camera FMU's parameters, ``{name: value}`` (the bound world's features and blocks)."""
         world, features, _ = self._scene(self.world)
         blocks = [tuple(e) for e in world.block_extents]
-        return {"fx": self.fx, "fy": self.fy, "cx": self.cx, "cy": self.cy, "width": self.width,
-                "height": self.height, **indexed("dist_coeffs", self.dist_coeffs), **indexed("p_BC", self.p_BC),
-                **indexed("q_BC", self.q_BC), "near_plane": self.near_plane, "num_features": len(features),
-                **indexed_matrix("features", [tuple(f) for f in features]
-                                 + [(0.0,) * 3] * (MAX_FEATURES - len(features))),
-                "num_blocks": len(blocks),
-                **indexed_matrix("block_extents", blocks + [(0.0,) * 6] * (MAX_BLOCKS - len(blocks)))}
+        return {
+            "fx": self.fx,
+            "fy": self.fy,
+            "cx": self.cx,
+            "cy": self.cy,
+            "width": self.width,
+            "height": self.height,
+            **indexed("dist_coeffs", self.dist_coeffs),
+            **indexed("p_BC", self.p_BC),
+            **indexed("q_BC", self.q_BC),
+            "near_plane": self.near_plane,
+            "num_features": len(features),
+            **indexed_matrix("features", [tuple(f) for f in features] + [(0.0,) * 3] * (MAX_FEATURES - len(features))),
+            "num_blocks": len(blocks),
+            **indexed_matrix("block_extents", blocks + [(0.0,) * 6] * (MAX_BLOCKS - len(blocks))),
+        }
 
     def frame_indices(self, time):
         """The samples RotorPy's simulate() captures: the first, then each at or past the next frame time."""
@@ -136,24 +165,32 @@ class PinholeCamera:
         _, features, colors = self._scene(self.world)
         n = len(features)
         frames = self.frame_indices(result["time"])
-        projected = np.asarray(measurements["projected"])[frames, :2 * n].reshape(len(frames), n, 2)
+        projected = np.asarray(measurements["projected"])[frames, : 2 * n].reshape(len(frames), n, 2)
         depth = np.asarray(measurements["depth"]).reshape(len(result["time"]), -1)[frames, :n]
         visible = np.asarray(measurements["visible"]).reshape(len(result["time"]), -1)[frames, :n] > 0.5
         return self._pack(result["time"][frames], projected, depth, visible, features, colors)
 
     def _pack(self, times, projected, depth, visible, features, colors):
         with_colors = self.feature_output in ("all", "rgb")
-        images = np.stack([self.splat(p, m, colors) for p, m in zip(projected, visible)]) if len(times) else \
-            np.zeros((0, self.height, self.width, 3), dtype=np.uint8)
-        return {"time": np.asarray(times, dtype=float), "image": images, "visible_mask": visible,
-                "projected": projected, "depth": depth,
-                "colors": np.broadcast_to(colors, (len(times),) + colors.shape).copy() if with_colors else None,
-                "descriptors": None,
-                "keypoints": [p[m] for p, m in zip(projected, visible)],
-                "keypoint_depths": [d[m] for d, m in zip(depth, visible)],
-                "visible_features": [features[m] for m in visible],
-                "visible_colors": [colors[m] for m in visible] if with_colors else None,
-                "visible_descriptors": None}
+        images = (
+            np.stack([self.splat(p, m, colors) for p, m in zip(projected, visible)])
+            if len(times)
+            else np.zeros((0, self.height, self.width, 3), dtype=np.uint8)
+        )
+        return {
+            "time": np.asarray(times, dtype=float),
+            "image": images,
+            "visible_mask": visible,
+            "projected": projected,
+            "depth": depth,
+            "colors": np.broadcast_to(colors, (len(times),) + colors.shape).copy() if with_colors else None,
+            "descriptors": None,
+            "keypoints": [p[m] for p, m in zip(projected, visible)],
+            "keypoint_depths": [d[m] for d, m in zip(depth, visible)],
+            "visible_features": [features[m] for m in visible],
+            "visible_colors": [colors[m] for m in visible] if with_colors else None,
+            "visible_descriptors": None,
+        }
 
     def splat(self, pixels, visible, colors, background=0.9):
         """One uint8 image (H, W, 3): each visible feature a (2 r + 1)^2 square of its colour on grey."""
@@ -161,19 +198,29 @@ class PinholeCamera:
         r = self.splat_radius
         for (u, v), color in zip(pixels[visible], colors[visible]):
             row, col = int(np.clip(np.round(v), 0, self.height - 1)), int(np.clip(np.round(u), 0, self.width - 1))
-            image[max(row - r, 0):row + r + 1, max(col - r, 0):col + r + 1] = color
+            image[max(row - r, 0) : row + r + 1, max(col - r, 0) : col + r + 1] = color
         return np.round(np.clip(image, 0, 1) * 255).astype(np.uint8)
 
     # ------------------------------------------------------------------ outside a simulation
     def measurement(self, state, world, **render_kwargs):
         """RotorPy's ``measurement``: one frame's dict at ``state`` (``x``, ``q``) in ``world`` (image as float)."""
         world, features, colors = self._scene(world)
-        pixels, depth, visible = _model.observe(state["x"], state["q"], features, world.get_block_bounding_boxes(),
-                                                (self.fx, self.fy, self.cx, self.cy, self.width, self.height,
-                                                 self.dist_coeffs), self.p_BC, self.q_BC, self.near_plane)
+        pixels, depth, visible = _model.observe(
+            state["x"],
+            state["q"],
+            features,
+            world.get_block_bounding_boxes(),
+            (self.fx, self.fy, self.cx, self.cy, self.width, self.height, self.dist_coeffs),
+            self.p_BC,
+            self.q_BC,
+            self.near_plane,
+        )
         frame = self._pack([0.0], pixels[None], depth[None], visible[None], features, colors)
-        out = {k: (v[0] if isinstance(v, (list, np.ndarray)) and k != "descriptors" else v) for k, v in frame.items()
-               if k != "time"}
+        out = {
+            k: (v[0] if isinstance(v, (list, np.ndarray)) and k != "descriptors" else v)
+            for k, v in frame.items()
+            if k != "time"
+        }
         out["image"] = frame["image"][0].astype(np.float32) / 255.0
         return out
 

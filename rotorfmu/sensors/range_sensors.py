@@ -51,8 +51,18 @@ class TwoDRangeSensor:
 
     sensor = Sensor("range_sensor", "range_sensor", "range_measurements")
 
-    def __init__(self, world, sampling_rate, map_resolution=1, angular_resolution=10, angular_fov=360, Dmin=0.025,
-                 Dmax=100, noise_density=0.0, fixed_heading=True):
+    def __init__(
+        self,
+        world,
+        sampling_rate,
+        map_resolution=1,
+        angular_resolution=10,
+        angular_fov=360,
+        Dmin=0.025,
+        Dmax=100,
+        noise_density=0.0,
+        fixed_heading=True,
+    ):
         from ..world import World
 
         self.world = world if isinstance(world, World) else World(world.world)
@@ -70,31 +80,51 @@ class TwoDRangeSensor:
         self.ray_angles = np.array(_model.ray_angles(self.angular_fov, self.angular_resolution))
         self.N_rays = len(self.ray_angles)
         if self.N_rays > MAX_RAYS:
-            raise UserError(f"TwoDRangeSensor: {self.N_rays} rays violates at most {MAX_RAYS} (the FMU's capacity); "
-                            "use a coarser angular_resolution")
+            raise UserError(
+                f"TwoDRangeSensor: {self.N_rays} rays violates at most {MAX_RAYS} (the FMU's capacity); "
+                "use a coarser angular_resolution"
+            )
         self.blocks = [tuple(float(c) for c in e[:4]) for e in self.world.block_extents]
         if len(self.blocks) > MAX_BLOCKS:
-            raise UserError(f"TwoDRangeSensor: the world has {len(self.blocks)} blocks, which violates at most "
-                            f"{MAX_BLOCKS} (the FMU's capacity)")
+            raise UserError(
+                f"TwoDRangeSensor: the world has {len(self.blocks)} blocks, which violates at most "
+                f"{MAX_BLOCKS} (the FMU's capacity)"
+            )
         self.world_edges = [edges_from_extents_2d(b) for b in self.blocks]
 
     def fmu_parameters(self):
         """The RangeSensor FMU's parameters, ``{name: value}``."""
         rows = list(self.blocks) + [(0.0, 0.0, 0.0, 0.0)] * (MAX_BLOCKS - len(self.blocks))
-        return {"sampling_rate": self.sampling_rate, "angular_resolution": self.angular_resolution,
-                "angular_fov": self.angular_fov, "Dmin": self.Dmin, "Dmax": self.Dmax,
-                "noise_density": self.sensor_variance, "fixed_heading": self.fixed_heading,
-                "num_blocks": len(self.blocks), **indexed_matrix("block_extents", rows)}
+        return {
+            "sampling_rate": self.sampling_rate,
+            "angular_resolution": self.angular_resolution,
+            "angular_fov": self.angular_fov,
+            "Dmin": self.Dmin,
+            "Dmax": self.Dmax,
+            "noise_density": self.sensor_variance,
+            "fixed_heading": self.fixed_heading,
+            "num_blocks": len(self.blocks),
+            **indexed_matrix("block_extents", rows),
+        }
 
     def postprocess(self, measurements, result):
         """The recorded outputs as ``{'ranges': (N, N_rays)}`` (the FMU's unused ray slots dropped)."""
-        return {"ranges": np.asarray(measurements["ranges"])[:, :self.N_rays]}
+        return {"ranges": np.asarray(measurements["ranges"])[:, : self.N_rays]}
 
     def measurement(self, state, with_noise=True):
         """RotorPy's ``measurement``: the ranges (N_rays,) at ``state`` (``x``, ``q``), m."""
-        out = np.array(_model.ranges(tuple(np.ravel(state["x"])), tuple(np.ravel(state["q"])), self.blocks,
-                                     self.angular_fov, self.angular_resolution, self.Dmin, self.Dmax,
-                                     self.fixed_heading))
+        out = np.array(
+            _model.ranges(
+                tuple(np.ravel(state["x"])),
+                tuple(np.ravel(state["q"])),
+                self.blocks,
+                self.angular_fov,
+                self.angular_resolution,
+                self.Dmin,
+                self.Dmax,
+                self.fixed_heading,
+            )
+        )
         if with_noise:
             out = out + self.rate_scale * np.random.normal(scale=abs(self.sensor_variance), size=self.N_rays)
         self.ranges = out

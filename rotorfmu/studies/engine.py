@@ -86,8 +86,14 @@ class ProgressBar:
         from tqdm import tqdm
 
         self.failed = 0
-        self._bar = tqdm(total=total, unit=label, file=stream, disable=disable, dynamic_ncols=True,
-                         bar_format="{l_bar}{bar}| {n_fmt}/{total_fmt} {unit}{postfix} [{elapsed}<{remaining}]")
+        self._bar = tqdm(
+            total=total,
+            unit=label,
+            file=stream,
+            disable=disable,
+            dynamic_ncols=True,
+            bar_format="{l_bar}{bar}| {n_fmt}/{total_fmt} {unit}{postfix} [{elapsed}<{remaining}]",
+        )
 
     def update(self, failed=False):
         """One more trial finished (``failed``: it failed)."""
@@ -124,8 +130,9 @@ def connect(scheduler, timeout=10.0):
         client.wait_for_workers(1, timeout=timeout)
     except Exception:  # noqa: BLE001 - dask raises TimeoutError (of asyncio or of builtins, by version)
         client.close()
-        raise UserError(f"the dask scheduler at {scheduler!r} has no workers (none joined within {timeout:g} s)") \
-            from None
+        raise UserError(
+            f"the dask scheduler at {scheduler!r} has no workers (none joined within {timeout:g} s)"
+        ) from None
     return client
 
 
@@ -161,10 +168,14 @@ def _local_client(workers):
 
     # The engine retries a trial whose worker died itself (once); dask need not. One task
     # per worker thread, so that a dying worker takes no other trial with it.
-    with dask.config.set({"distributed.scheduler.allowed-failures": 0,
-                          "distributed.scheduler.worker-saturation": 1.0}):
-        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0",
-                               silence_logs=logging.CRITICAL)
+    with dask.config.set({"distributed.scheduler.allowed-failures": 0, "distributed.scheduler.worker-saturation": 1.0}):
+        cluster = LocalCluster(
+            n_workers=workers,
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=":0",
+            silence_logs=logging.CRITICAL,
+        )
     client = Client(cluster)
     client.register_plugin(_quiet_on_interrupt())
     return client, cluster
@@ -176,8 +187,9 @@ def _died(error):
     return "worker died (KilledWorker): the process running the trial exited, on two workers in turn"
 
 
-def run_trials(function, trials, *, workers=None, scheduler=None, progress=True, label="trials",
-               connect_timeout=10.0, timing=True):
+def run_trials(
+    function, trials, *, workers=None, scheduler=None, progress=True, label="trials", connect_timeout=10.0, timing=True
+):
     """Run ``function(**arguments)`` for every ``arguments`` in ``trials`` on dask; one row per trial.
 
     Parameters

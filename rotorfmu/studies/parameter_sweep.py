@@ -60,13 +60,13 @@ def metrics(results, vehicles=("vehicle",), trajectories=()):
         actual = [f"{vehicles[0]}.x[{i}]" for i in (1, 2, 3)]
         desired = [f"{trajectories[0]}.x[{i}]" for i in (1, 2, 3)]
         if all(a in results for a in actual) and all(d in results for d in desired):
-            error = np.linalg.norm(np.column_stack([results[a] - results[d] for a, d in zip(actual, desired)]),
-                                   axis=1)
-            row["tracking_error_rms"] = float(np.sqrt(np.mean(error ** 2))) if n else math.nan
+            error = np.linalg.norm(np.column_stack([results[a] - results[d] for a, d in zip(actual, desired)]), axis=1)
+            row["tracking_error_rms"] = float(np.sqrt(np.mean(error**2))) if n else math.nan
             row["tracking_error_max"] = float(np.max(error)) if n else math.nan
     speeds = [name for name in results.names if name.split(".", 1)[1].startswith("rotor_speeds[")]
-    row["peak_rotor_speed"] = float(np.max(results.values[:, [results.names.index(s) for s in speeds]])) \
-        if speeds and n else math.nan
+    row["peak_rotor_speed"] = (
+        float(np.max(results.values[:, [results.names.index(s) for s in speeds]])) if speeds and n else math.nan
+    )
     return row
 
 
@@ -84,15 +84,14 @@ def run_point(path, stop_time, step_size, algorithm, seed, fixed, **varied):
     trajectories = _components(system, "Trajectory", "trajectory")
     status, reason = "ok", ""
     try:
-        results = simulate(system, stop_time=stop_time, algorithm=algorithm, parameters={**fixed, **varied},
-                           seed=seed)
+        results = simulate(system, stop_time=stop_time, algorithm=algorithm, parameters={**fixed, **varied}, seed=seed)
     except SimulationError as error:
         if error.results is None:
             raise
         results, status, reason = error.results, "failed", str(error)
     row = metrics(results, vehicles, trajectories)
     if status == "ok":
-        bad = [k[len("final."):] for k, v in row.items() if k.startswith("final.") and not math.isfinite(v)]
+        bad = [k[len("final.") :] for k, v in row.items() if k.startswith("final.") and not math.isfinite(v)]
         if bad:
             status, reason = "failed", f"{bad[0]} is not finite at t = {results.time[-1]:g} s"
     return {**row, "status": status, "reason": reason}
@@ -132,8 +131,21 @@ def points(vary, samples=None, seed=None):
     return latin_hypercube({name: spec[:2] for name, spec in vary.items()}, samples, 0 if seed is None else seed)
 
 
-def sweep(system, vary, *, samples=None, stop_time=None, step_size=None, seed=None, parameters=None,
-          algorithm="gauss-seidel", workers=None, scheduler=None, progress=True, connect_timeout=10.0):
+def sweep(
+    system,
+    vary,
+    *,
+    samples=None,
+    stop_time=None,
+    step_size=None,
+    seed=None,
+    parameters=None,
+    algorithm="gauss-seidel",
+    workers=None,
+    scheduler=None,
+    progress=True,
+    connect_timeout=10.0,
+):
     """Run ``system`` at every point of a grid (or Latin hypercube) of parameter values, on dask.
 
     Parameters
@@ -184,5 +196,13 @@ def sweep(system, vary, *, samples=None, stop_time=None, step_size=None, seed=No
 
         Master(loaded, parameters=fixed, seed=seed).close()  # the fixed values checked once, here
     trial = functools.partial(run_point, path, stop_time, step_size, algorithm, seed, fixed)
-    return run_trials(trial, chosen, workers=workers, scheduler=scheduler, progress=progress, label="runs",
-                      connect_timeout=connect_timeout, timing=False)
+    return run_trials(
+        trial,
+        chosen,
+        workers=workers,
+        scheduler=scheduler,
+        progress=progress,
+        label="runs",
+        connect_timeout=connect_timeout,
+        timing=False,
+    )

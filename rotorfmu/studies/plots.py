@@ -28,8 +28,9 @@ def sweep_plot(frame, varied, path, title=None):
     rows = headline_metrics(frame)
     ok = frame[frame["status"] == "ok"]
     failed = frame[frame["status"] != "ok"]
-    fig, axes = plt.subplots(len(rows), len(varied), figsize=(4.2 * len(varied), 2.8 * len(rows)), squeeze=False,
-                             constrained_layout=True)
+    fig, axes = plt.subplots(
+        len(rows), len(varied), figsize=(4.2 * len(varied), 2.8 * len(rows)), squeeze=False, constrained_layout=True
+    )
     for j, name in enumerate(varied):
         other = varied[(j + 1) % len(varied)] if len(varied) > 1 else None
         for i, (metric, label) in enumerate(rows):
@@ -41,8 +42,7 @@ def sweep_plot(frame, varied, path, title=None):
                 if i == 0:
                     fig.colorbar(points, ax=ax, label=other)
             if len(failed):
-                ax.plot(failed[name], [ax.get_ylim()[0]] * len(failed), "x", color="red",
-                        label=f"{len(failed)} failed")
+                ax.plot(failed[name], [ax.get_ylim()[0]] * len(failed), "x", color="red", label=f"{len(failed)} failed")
                 ax.legend(loc="best", fontsize=8)
             ax.set_ylabel(label if j == 0 else "")
             ax.grid(True, alpha=0.3)

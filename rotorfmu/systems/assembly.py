@@ -5,7 +5,7 @@ variables), with causality, type and unit read from its FMU; the system's unit
 definitions are those of the connectors, read from the FMUs too.
 """
 
-from ..cosim.ssd import (Component, Connection, Connector, DefaultExperiment, ParameterBinding, SystemStructure)
+from ..cosim.ssd import Component, Connection, Connector, DefaultExperiment, ParameterBinding, SystemStructure
 from ..cosim.ssv import ParameterSet
 from .ports import ports as fmu_ports
 
@@ -70,8 +70,11 @@ def assemble(components, links, *, recorded=(), name, system_name, description, 
     for description_ in components:
         ports = fmu_ports(description_.fmu)
         mds.append(ports.model_description)
-        connectors = [Connector(p.name, p.causality, p.type, p.unit) for p in ports.variables.values()
-                      if p.name in used[description_.name]]
+        connectors = [
+            Connector(p.name, p.causality, p.type, p.unit)
+            for p in ports.variables.values()
+            if p.name in used[description_.name]
+        ]
         unit_names += [c.unit for c in connectors if c.unit and c.unit not in unit_names]
         bindings = [ParameterBinding(source=s) for s in description_.sources]
         if description_.parameters:
@@ -79,5 +82,12 @@ def assemble(components, links, *, recorded=(), name, system_name, description, 
             set_name = "" if description_.sources else description_.name
             bindings.append(ParameterBinding(values=parameter_set(set_name, description_.parameters, ports)))
         elements.append(Component(description_.name, fmu_source(description_, ports), connectors, bindings))
-    return SystemStructure(name, elements, [Connection(*link) for link in links], DefaultExperiment(*experiment),
-                           _unit_definitions(mds, unit_names), system_name=system_name, description=description)
+    return SystemStructure(
+        name,
+        elements,
+        [Connection(*link) for link in links],
+        DefaultExperiment(*experiment),
+        _unit_definitions(mds, unit_names),
+        system_name=system_name,
+        description=description,
+    )

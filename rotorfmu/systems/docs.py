@@ -109,17 +109,29 @@ def _depends(model_description):
 def variable_table(model_description):
     """The full markdown table of an FMU's variables, one row per base name."""
     depends = _depends(model_description)
-    rows = ["| vr | name | causality | type | unit | start | range | description |",
-            "|---|---|---|---|---|---|---|---|"]
+    rows = [
+        "| vr | name | causality | type | unit | start | range | description |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
     for base, variables in _groups(model_description):
         v = variables[0]
         description = _ELEMENT.sub("", v.description or "")
-        bases = sorted({b for e in variables for b in depends.get(e.name, ())},
-                       key=lambda b: [g for g, _ in _groups(model_description)].index(b))
+        bases = sorted(
+            {b for e in variables for b in depends.get(e.name, ())},
+            key=lambda b: [g for g, _ in _groups(model_description)].index(b),
+        )
         if bases:
             description += f"; depends on {', '.join(bases)}"
-        cells = [_vrs(variables), _name(base, variables), v.causality, v.type, _unit(v), _starts(variables),
-                 _range(v), description.replace("|", "\\|")]
+        cells = [
+            _vrs(variables),
+            _name(base, variables),
+            v.causality,
+            v.type,
+            _unit(v),
+            _starts(variables),
+            _range(v),
+            description.replace("|", "\\|"),
+        ]
         rows.append("| " + " | ".join(cells) + " |")
     return "\n".join(rows)
 
@@ -131,7 +143,8 @@ def summary_table(model_description):
     for base, variables in _groups(model_description):
         unit = _unit(variables[0])
         by_causality.setdefault(variables[0].causality, []).append(
-            f"`{base}{_shape(variables)}`" + (f" {unit}" if unit and unit != "1" else ""))
+            f"`{base}{_shape(variables)}`" + (f" {unit}" if unit and unit != "1" else "")
+        )
     for causality in ("parameter", "input", "output", "local"):
         if causality in by_causality:
             rows.append(f"| {causality} | {', '.join(by_causality[causality])} |")
@@ -158,8 +171,10 @@ def wiring_table(rules=None):
 
 
 def _markers(kind, identifier):
-    return (f"<!-- {kind} {identifier}: begin (python -m rotorfmu.systems.docs writes this table) -->",
-            f"<!-- {kind} {identifier}: end -->")
+    return (
+        f"<!-- {kind} {identifier}: begin (python -m rotorfmu.systems.docs writes this table) -->",
+        f"<!-- {kind} {identifier}: end -->",
+    )
 
 
 def replace_tables(text, kind, tables):
@@ -190,19 +205,23 @@ def model_descriptions():
 def render():
     """``{path: new text}`` for ``fmus/README.md`` and ``docs/architecture.md``."""
     mds = model_descriptions()
-    readme, missing = replace_tables(README.read_text(), "fmu-variables",
-                                     {i: variable_table(md) for i, (_, md) in mds.items()})
+    readme, missing = replace_tables(
+        README.read_text(), "fmu-variables", {i: variable_table(md) for i, (_, md) in mds.items()}
+    )
     for identifier in missing:  # a new FMU: a section of its own
         begin, end = _markers("fmu-variables", identifier)
         script, md = mds[identifier]
-        section = (f"## {identifier}\n\n`{script}_fmu.py`: {md.description or ''}\n\n### Variables\n\n"
-                   f"{begin}\n{variable_table(md)}\n{end}\n\n")
+        section = (
+            f"## {identifier}\n\n`{script}_fmu.py`: {md.description or ''}\n\n### Variables\n\n"
+            f"{begin}\n{variable_table(md)}\n{end}\n\n"
+        )
         if NEW_MARKER in readme:
             readme = readme.replace(NEW_MARKER, section + NEW_MARKER)
         else:
             readme = readme.rstrip("\n") + "\n\n" + section
-    architecture, _ = replace_tables(ARCHITECTURE.read_text(), "fmu-summary",
-                                     {i: summary_table(md) for i, (_, md) in mds.items()})
+    architecture, _ = replace_tables(
+        ARCHITECTURE.read_text(), "fmu-summary", {i: summary_table(md) for i, (_, md) in mds.items()}
+    )
     architecture, _ = replace_tables(architecture, "wiring", {"quadrotor": wiring_table()})
     return {README: readme, ARCHITECTURE: architecture}
 

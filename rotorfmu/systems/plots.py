@@ -20,16 +20,24 @@ def quadrotor_panels(results):
     Position of ``vehicle`` (with ``trajectory``'s dashed as desired), its attitude (roll,
     pitch, yaw), the rotor speeds of ``motors`` (used slots) and ``wind``.
     """
-    panels = [("position (m)", _lines(results, "vehicle", "x") + (
-        _lines(results, "trajectory", "x", " desired", "--") if _lines(results, "vehicle", "x") else []))]
+    panels = [
+        (
+            "position (m)",
+            _lines(results, "vehicle", "x")
+            + (_lines(results, "trajectory", "x", " desired", "--") if _lines(results, "vehicle", "x") else []),
+        )
+    ]
     quaternion = plots.columns(results, "vehicle", "q")
     if len(quaternion) == 4:
         angles = plots.euler_angles(np.column_stack([results[n] for n in quaternion]))
-        panels.append(("attitude (deg)", [(label, np.degrees(a)) for label, a in zip(("roll", "pitch", "yaw"),
-                                                                                      angles)]))
-    rotors = [line for line in _lines(results, "motors", "rotor_speeds") or _lines(results, "vehicle",
-                                                                                    "rotor_speeds")
-              if np.any(line[1] != 0.0)]  # unused rotor slots stay at 0
+        panels.append(
+            ("attitude (deg)", [(label, np.degrees(a)) for label, a in zip(("roll", "pitch", "yaw"), angles)])
+        )
+    rotors = [
+        line
+        for line in _lines(results, "motors", "rotor_speeds") or _lines(results, "vehicle", "rotor_speeds")
+        if np.any(line[1] != 0.0)
+    ]  # unused rotor slots stay at 0
     panels.append(("rotor speed (rad/s)", rotors))
     panels.append(("wind (m/s)", _lines(results, "wind", "wind")))
     return panels

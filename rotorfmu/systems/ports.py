@@ -9,7 +9,7 @@ together: the wiring rules (:mod:`.wiring`) and the recorded variables
 """
 
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cache
 from pathlib import Path
 
 from ..models.trajectories import FlatOutput
@@ -36,12 +36,15 @@ POSITION = PortGroup("position", ("x",))
 FLAT_OUTPUTS = PortGroup("flat outputs", FlatOutput._fields)  # the equations' own: x .. x_ddddot, yaw .. yaw_ddot
 ROTOR_SPEEDS = PortGroup("rotor speeds", ("rotor_speeds", "rotor_speeds_dot"))
 MOTOR_COMMAND = PortGroup("motor command", ("cmd_motor_speeds",))
-COMMANDS = PortGroup("commands", ("cmd_motor_speeds", "cmd_motor_thrusts", "cmd_thrust", "cmd_moment", "cmd_q",
-                                  "cmd_w", "cmd_v", "cmd_acc"))
+COMMANDS = PortGroup(
+    "commands",
+    ("cmd_motor_speeds", "cmd_motor_thrusts", "cmd_thrust", "cmd_moment", "cmd_q", "cmd_w", "cmd_v", "cmd_acc"),
+)
 WIND = PortGroup("wind", ("wind",))
 # Vectors with one element per rotor slot: a system of n rotors uses elements 1..n.
-PER_ROTOR = frozenset({"rotor_speeds", "rotor_speeds_dot", "cmd_motor_speeds", "cmd_motor_thrusts",
-                       "motor_speeds_command"})
+PER_ROTOR = frozenset(
+    {"rotor_speeds", "rotor_speeds_dot", "cmd_motor_speeds", "cmd_motor_thrusts", "motor_speeds_command"}
+)
 
 
 @dataclass(frozen=True)
@@ -111,7 +114,7 @@ def fmu_path(script):
     return _FMUS[script]
 
 
-@lru_cache(maxsize=None)
+@cache
 def _ports_of(path):
     from ..cosim.fmu import load_model_description
 

@@ -19,23 +19,46 @@ from pathlib import Path
 
 from .assembly import assemble
 from .components import ComponentDescription, Sensor
-from .ports import (COMMANDS, FLAT_OUTPUTS, MOTOR_COMMAND, POSITION, ROTOR_SPEEDS, STATE, VEHICLE_OUTPUTS, WIND,
-                    PortGroup, fmu_path, ports)
+from .ports import (
+    COMMANDS,
+    FLAT_OUTPUTS,
+    MOTOR_COMMAND,
+    POSITION,
+    ROTOR_SPEEDS,
+    STATE,
+    VEHICLE_OUTPUTS,
+    WIND,
+    PortGroup,
+    fmu_path,
+    ports,
+)
 from .wiring import SENSORS, Rule, connect
 
-SCRIPTS = {"trajectory": "trajectory", "controller": "se3_controller", "abstraction": "control_abstraction",
-           "motors": "motors", "vehicle": "multirotor", "wind": "wind", "imu": "imu", "mocap": "mocap",
-           "estimator": "wind_ukf"}
+SCRIPTS = {
+    "trajectory": "trajectory",
+    "controller": "se3_controller",
+    "abstraction": "control_abstraction",
+    "motors": "motors",
+    "vehicle": "multirotor",
+    "wind": "wind",
+    "imu": "imu",
+    "mocap": "mocap",
+    "estimator": "wind_ukf",
+}
 
-IMU = Sensor("imu", "imu", "imu_measurements", (("accel_true", ("imu_gt", "accel")),
-                                                ("gyro_true", ("imu_gt", "gyro"))))
-MOCAP = Sensor("mocap", "mocap", "mocap_measurements", tuple((f"{b}_measured", ("mocap_measurements", b))
-                                                             for b in STATE))
+IMU = Sensor("imu", "imu", "imu_measurements", (("accel_true", ("imu_gt", "accel")), ("gyro_true", ("imu_gt", "gyro"))))
+MOCAP = Sensor(
+    "mocap", "mocap", "mocap_measurements", tuple((f"{b}_measured", ("mocap_measurements", b)) for b in STATE)
+)
 DEFAULT_SENSORS = (IMU, MOCAP)
 # RotorPy's Environment defaults: Imu noise densities, MotionCapture's mocap_params
-IMU_DEFAULTS = {"accel_noise_density": 0.038 ** 2, "gyro_noise_density": 0.01 ** 2}
-MOCAP_DEFAULTS = {"pos_noise_density": 0.0005, "vel_noise_density": 0.0010, "att_noise_density": 0.0005,
-                  "rate_noise_density": 0.0005}
+IMU_DEFAULTS = {"accel_noise_density": 0.038**2, "gyro_noise_density": 0.01**2}
+MOCAP_DEFAULTS = {
+    "pos_noise_density": 0.0005,
+    "vel_noise_density": 0.0010,
+    "att_noise_density": 0.0005,
+    "rate_noise_density": 0.0005,
+}
 
 RULES = (
     Rule("trajectory", "controller", FLAT_OUTPUTS, target_name="flat_{}", unless=("state_feedback",)),
@@ -123,8 +146,10 @@ def _records(layout):
     for sensor in layout.sensors:
         out += [(sensor.destination(b), sensor.name, b) for b in ports(sensor.fmu).bases("output")]
     if layout.estimator:
-        out += [(("state_estimate", "filter_state"), "estimator", "filter_state"),
-                (("state_estimate", "covariance"), "estimator", "covariance_matrix")]
+        out += [
+            (("state_estimate", "filter_state"), "estimator", "filter_state"),
+            (("state_estimate", "covariance"), "estimator", "covariance_matrix"),
+        ]
     return out
 
 
@@ -134,8 +159,10 @@ def recorded(layout):
     Keys are ``(group, name)`` pairs of RotorPy's results dict, e.g. ``("state", "x")``.
     """
     scripts = layout.scripts()
-    return [(key, [f"{component}.{e}" for e in ports(scripts[component]).elements(base, layout.num_rotors)])
-            for key, component, base in _records(layout)]
+    return [
+        (key, [f"{component}.{e}" for e in ports(scripts[component]).elements(base, layout.num_rotors)])
+        for key, component, base in _records(layout)
+    ]
 
 
 def column_index(layout):
@@ -178,11 +205,16 @@ def structure(layout, *, sim_rate=100.0, t_final=10.0, values=None, fmus=None):
     scripts = layout.scripts()
     components = [ComponentDescription(c, scripts[c], dict((values or {}).get(c) or {})) for c in layout.components]
     names = [n for _, group in recorded(layout) for n in group]
-    return assemble(components, connections(layout), recorded=names, name="rotorfmu_environment",
-                    system_name="environment",
-                    description="rotorfmu.Environment: trajectory, SE(3) control, motors, vehicle, wind, "
-                                "IMU, mocap", experiment=(0.0, float(t_final), 1.0 / float(sim_rate)),
-                    fmu_source=lambda d, _: str(Path(fmus[d.name]).resolve()))
+    return assemble(
+        components,
+        connections(layout),
+        recorded=names,
+        name="rotorfmu_environment",
+        system_name="environment",
+        description="rotorfmu.Environment: trajectory, SE(3) control, motors, vehicle, wind, IMU, mocap",
+        experiment=(0.0, float(t_final), 1.0 / float(sim_rate)),
+        fmu_source=lambda d, _: str(Path(fmus[d.name]).resolve()),
+    )
 
 
 _SYSTEMS = {}
@@ -208,8 +240,9 @@ def cached_system(layout, sim_rate, t_final, fmus=None):
     system = _SYSTEMS.get(key)
     if system is None:
         paths = {**fmu_paths(layout.components, layout), **fmus} if fmus else None
-        text = etree.tostring(to_element(structure(layout, fmus=paths)), xml_declaration=True, encoding="UTF-8",
-                              pretty_print=True)
+        text = etree.tostring(
+            to_element(structure(layout, fmus=paths)), xml_declaration=True, encoding="UTF-8", pretty_print=True
+        )
         path = cache_root() / "environment" / hashlib.sha256(text).hexdigest()[:20] / "system.ssd"
         if not path.is_file():
             path.parent.mkdir(parents=True, exist_ok=True)

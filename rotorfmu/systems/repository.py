@@ -24,7 +24,7 @@ from pathlib import Path
 
 from ..models.integrators import rk4_substeps
 from ..paths import systems_dir
-from ..vehicles import VEHICLES, get
+from ..vehicles import get
 from ..vehicles.fmu_parameters import SE3_ATTITUDE_GAINS, indexed
 from ..vehicles.ssv import hover_speed, ssv_paths, write_vehicle_ssvs
 from .assembly import assemble
@@ -36,8 +36,8 @@ REPOSITORY_SSP = systems_dir()
 # Relative command offsets per rotor: rotors 1 and 4 (the left side of RotorPy's
 # quad-X) a little faster, so the vehicle rolls right and drifts to -y.
 OPEN_LOOP_ASYMMETRY = (1e-4, 0.0, 0.0, 1e-4)
-BENCHMARK_RADIUS = 1.5   # m
-BENCHMARK_SPEED = 2.5    # m/s
+BENCHMARK_RADIUS = 1.5  # m
+BENCHMARK_SPEED = 2.5  # m/s
 
 
 def substeps_for(vehicle, step_size):
@@ -56,9 +56,16 @@ def _structure(name, components, description, stop_time, step_size, fmu_dir, num
     links = system_connections(scripts, flags, num_rotors, [s.name for s in DEFAULT_SENSORS])
     vehicle = ports(SCRIPTS["vehicle"])
     exposed = [f"vehicle.{e}" for b in VEHICLE_OUTPUTS for e in vehicle.elements(b)]  # what a run records
-    return assemble(components, links, recorded=exposed, name=name, system_name=name, description=description,
-                    experiment=(0.0, stop_time, step_size),
-                    fmu_source=lambda d, ports: f"{fmu_dir}/{ports.identifier}.fmu")
+    return assemble(
+        components,
+        links,
+        recorded=exposed,
+        name=name,
+        system_name=name,
+        description=description,
+        experiment=(0.0, stop_time, step_size),
+        fmu_source=lambda d, ports: f"{fmu_dir}/{ports.identifier}.fmu",
+    )
 
 
 def _plant(vehicle, ssv_dir, x0=None, v0=None, substeps=1, motor_command=None):
@@ -72,12 +79,21 @@ def _plant(vehicle, ssv_dir, x0=None, v0=None, substeps=1, motor_command=None):
     motors = indexed("rotor_speeds0", [hover_speed(vehicle)] * n)
     if motor_command is not None:
         motors.update(indexed("cmd_motor_speeds", motor_command))
-    return [ComponentDescription("vehicle", SCRIPTS["vehicle"], initial, (body_ssv,)),
-            ComponentDescription("motors", SCRIPTS["motors"], motors, (motors_ssv,))]
+    return [
+        ComponentDescription("vehicle", SCRIPTS["vehicle"], initial, (body_ssv,)),
+        ComponentDescription("motors", SCRIPTS["motors"], motors, (motors_ssv,)),
+    ]
 
 
-def quadrotor(vehicle="crazyflie", *, stop_time=10.0, step_size=0.01, fmu_dir="../fmus/build",
-              ssv_dir="vehicles", asymmetry=OPEN_LOOP_ASYMMETRY):
+def quadrotor(
+    vehicle="crazyflie",
+    *,
+    stop_time=10.0,
+    step_size=0.01,
+    fmu_dir="../fmus/build",
+    ssv_dir="vehicles",
+    asymmetry=OPEN_LOOP_ASYMMETRY,
+):
     """The open-loop quadrotor plant as a :class:`~rotorfmu.cosim.ssd.SystemStructure`.
 
     Parameters
@@ -94,24 +110,43 @@ def quadrotor(vehicle="crazyflie", *, stop_time=10.0, step_size=0.01, fmu_dir=".
     n = int(get(vehicle)["num_rotors"])
     offsets = list(asymmetry) + [0.0] * (n - len(asymmetry))
     command = [hover_speed(vehicle) * (1.0 + offsets[i]) for i in range(n)]
-    return _structure("quadrotor", _plant(vehicle, ssv_dir, motor_command=command),
-                      f"{vehicle}: Multirotor body and Motors, open loop (motor commands held)",
-                      stop_time, step_size, fmu_dir, n)
+    return _structure(
+        "quadrotor",
+        _plant(vehicle, ssv_dir, motor_command=command),
+        f"{vehicle}: Multirotor body and Motors, open loop (motor commands held)",
+        stop_time,
+        step_size,
+        fmu_dir,
+        n,
+    )
 
 
 def circle_parameters(radius=BENCHMARK_RADIUS, speed=BENCHMARK_SPEED):
     """The Trajectory FMU's parameters of the benchmark circle: centre 0, in the xy-plane, at ``speed``."""
     freq = speed / (2 * math.pi * radius)
-    return {"kind": 1, **indexed("center", [0.0] * 3), **indexed("radius", [radius, radius, 0.0]),
-            **indexed("freq", [freq, freq, 0.0]), "yaw_bool": False}
+    return {
+        "kind": 1,
+        **indexed("center", [0.0] * 3),
+        **indexed("radius", [radius, radius, 0.0]),
+        **indexed("freq", [freq, freq, 0.0]),
+        "yaw_bool": False,
+    }
 
 
 def _sensor(rate, densities):
     return {"sampling_rate": float(rate), **{f"{k}[{i}]": float(v) for k, v in densities.items() for i in (1, 2, 3)}}
 
 
-def closed_loop_quadrotor(vehicle="crazyflie", *, stop_time=10.0, step_size=0.01, fmu_dir="../fmus/build",
-                          ssv_dir="vehicles", radius=BENCHMARK_RADIUS, speed=BENCHMARK_SPEED):
+def closed_loop_quadrotor(
+    vehicle="crazyflie",
+    *,
+    stop_time=10.0,
+    step_size=0.01,
+    fmu_dir="../fmus/build",
+    ssv_dir="vehicles",
+    radius=BENCHMARK_RADIUS,
+    speed=BENCHMARK_SPEED,
+):
     """The default system: SE(3) control of ``vehicle`` on a circle, with wind, IMU and mocap.
 
     The vehicle starts on the circle at (radius, 0, 0) with its velocity (0, speed, 0)
@@ -137,19 +172,36 @@ def closed_loop_quadrotor(vehicle="crazyflie", *, stop_time=10.0, step_size=0.01
     n = int(get(vehicle)["num_rotors"])
     rate = 1.0 / step_size
     components = _plant(vehicle, ssv_dir, (radius, 0.0, 0.0), (0.0, speed, 0.0), substeps_for(vehicle, step_size))
-    components += [ComponentDescription("controller", SCRIPTS["controller"], {},
-                                        (f"{ssv_dir}/{vehicle}_controller.ssv",)),
-                   ComponentDescription("trajectory", SCRIPTS["trajectory"], circle_parameters(radius, speed)),
-                   ComponentDescription("wind", SCRIPTS["wind"], {"kind": 0}),
-                   ComponentDescription("imu", SCRIPTS["imu"], _sensor(rate, IMU_DEFAULTS)),
-                   ComponentDescription("mocap", SCRIPTS["mocap"], _sensor(rate, MOCAP_DEFAULTS))]
+    components += [
+        ComponentDescription("controller", SCRIPTS["controller"], {}, (f"{ssv_dir}/{vehicle}_controller.ssv",)),
+        ComponentDescription("trajectory", SCRIPTS["trajectory"], circle_parameters(radius, speed)),
+        ComponentDescription("wind", SCRIPTS["wind"], {"kind": 0}),
+        ComponentDescription("imu", SCRIPTS["imu"], _sensor(rate, IMU_DEFAULTS)),
+        ComponentDescription("mocap", SCRIPTS["mocap"], _sensor(rate, MOCAP_DEFAULTS)),
+    ]
     circle = f"circle r = {radius:g} m at {speed:g} m/s"
-    return _structure("quadrotor", components, f"{vehicle}: SE(3) control on a {circle}, wind, IMU and mocap",
-                      stop_time, step_size, fmu_dir, n)
+    return _structure(
+        "quadrotor",
+        components,
+        f"{vehicle}: SE(3) control on a {circle}, wind, IMU and mocap",
+        stop_time,
+        step_size,
+        fmu_dir,
+        n,
+    )
 
 
-def lqr_quadrotor(vehicle="crazyflie", design=None, *, offset=(0.5, 0.0, 0.0), stop_time=5.0, step_size=0.01,
-                  fmu_dir="../fmus/build", ssv_dir="vehicles", gain_ssv="quadrotor_lqr.ssv"):
+def lqr_quadrotor(
+    vehicle="crazyflie",
+    design=None,
+    *,
+    offset=(0.5, 0.0, 0.0),
+    stop_time=5.0,
+    step_size=0.01,
+    fmu_dir="../fmus/build",
+    ssv_dir="vehicles",
+    gain_ssv="quadrotor_lqr.ssv",
+):
     """The plant under the LinearController (LQR hover gain), starting ``offset`` from the hover point.
 
     Parameters
@@ -172,8 +224,15 @@ def lqr_quadrotor(vehicle="crazyflie", design=None, *, offset=(0.5, 0.0, 0.0), s
     x0 = [float(a + b) for a, b in zip(design.s0[:3], offset)]
     components = _plant(vehicle, ssv_dir, x0, design.s0[3:6], substeps_for(vehicle, step_size))
     components.append(ComponentDescription("controller", "linear_controller", {}, (gain_ssv,)))
-    return _structure("quadrotor_lqr", components, f"{vehicle}: LQR hover state feedback ({m} states) from a "
-                      f"{math.hypot(*offset):g} m offset", stop_time, step_size, fmu_dir, n)
+    return _structure(
+        "quadrotor_lqr",
+        components,
+        f"{vehicle}: LQR hover state feedback ({m} states) from a {math.hypot(*offset):g} m offset",
+        stop_time,
+        step_size,
+        fmu_dir,
+        n,
+    )
 
 
 def write_repository_systems(ssp_dir=REPOSITORY_SSP):
@@ -186,8 +245,11 @@ def write_repository_systems(ssp_dir=REPOSITORY_SSP):
     written = write_vehicle_ssvs(ssp_dir / "vehicles")
     design = hover_lqr("crazyflie")
     write_ssv(parameter_set(design, "crazyflie_lqr"), ssp_dir / "quadrotor_lqr.ssv")
-    systems = {"quadrotor.ssd": closed_loop_quadrotor(), "quadrotor_plant.ssd": quadrotor(),
-               "quadrotor_lqr.ssd": lqr_quadrotor("crazyflie", design)}
+    systems = {
+        "quadrotor.ssd": closed_loop_quadrotor(),
+        "quadrotor_plant.ssd": quadrotor(),
+        "quadrotor_lqr.ssd": lqr_quadrotor("crazyflie", design),
+    }
     for name, structure in systems.items():
         write_ssd(structure, ssp_dir / name)
     return [ssp_dir / name for name in systems] + [ssp_dir / "quadrotor_lqr.ssv"] + written

@@ -44,9 +44,15 @@ def rotorpy_results(values, layout, sim_rate, exit_status, state_estimate):
     estimate = groups.pop("state_estimate", None)
     if estimate:
         n = estimate["filter_state"].shape[1]
-        state_estimate = {"filter_state": estimate["filter_state"],
-                          "covariance": estimate["covariance"].reshape(n_points, n, n)}
+        state_estimate = {
+            "filter_state": estimate["filter_state"],
+            "covariance": estimate["covariance"].reshape(n_points, n, n),
+        }
     if "mocap_measurements" in groups:  # RotorPy's key order
         groups["mocap_measurements"] = {k: groups["mocap_measurements"][k] for k in ("x", "q", "v", "w")}
-    return {"time": np.arange(n_points) / float(sim_rate), **groups, "state_estimate": state_estimate,
-            "exit": exit_status}
+    return {
+        "time": np.arange(n_points) / float(sim_rate),
+        **groups,
+        "state_estimate": state_estimate,
+        "exit": exit_status,
+    }

@@ -79,12 +79,15 @@ def connect(rules, ports, flags=(), num_rotors=None, sensors=()):
                 except KeyError as error:
                     raise UserError(f"wiring {rule.source} -> {target} ({base}): {error.args[0]}") from None
                 if len(outs) != len(ins):
-                    raise UserError(f"wiring {rule.source}.{out_base} ({len(outs)}) -> {target}.{in_base} "
-                                    f"({len(ins)}): the sizes differ")
+                    raise UserError(
+                        f"wiring {rule.source}.{out_base} ({len(outs)}) -> {target}.{in_base} "
+                        f"({len(ins)}): the sizes differ"
+                    )
                 for o, i in zip(outs, ins):
                     if (target, i) in taken:
-                        raise UserError(f"{target}.{i} is connected twice: from {taken[target, i]} and "
-                                        f"{rule.source}.{o}")
+                        raise UserError(
+                            f"{target}.{i} is connected twice: from {taken[target, i]} and {rule.source}.{o}"
+                        )
                     taken[target, i] = f"{rule.source}.{o}"
                     links.append((rule.source, o, target, i))
     return links

@@ -101,8 +101,11 @@ class _Trajectory:
 
     def fmu_parameters(self):
         """The Trajectory FMU's parameters for this trajectory, ``{name: value}``."""
-        yaw = {} if self._yaw is None else {"yaw_mode": 2 if self._yaw.exact else 1,
-                                            "yaw_speed_threshold": self._yaw.speed_threshold}
+        yaw = (
+            {}
+            if self._yaw is None
+            else {"yaw_mode": 2 if self._yaw.exact else 1, "yaw_speed_threshold": self._yaw.speed_threshold}
+        )
         return {"kind": KINDS[self._kind], **self._parameters(), **yaw}
 
 
@@ -144,8 +147,14 @@ class ThreeDCircularTraj(_Trajectory):
     _kind = "circle"
     _periodic = True
 
-    def __init__(self, center=np.array([0, 0, 0]), radius=np.array([1, 1, 1]), freq=np.array([0.2, 0.2, 0.2]),
-                 yaw_bool=False, yaw_traj=None):
+    def __init__(
+        self,
+        center=np.array([0, 0, 0]),
+        radius=np.array([1, 1, 1]),
+        freq=np.array([0.2, 0.2, 0.2]),
+        yaw_bool=False,
+        yaw_traj=None,
+    ):
         self._yaw = _yaw_traj(yaw_traj, "ThreeDCircularTraj")
         self.center = np.array(vector(center, 3, "ThreeDCircularTraj center"))
         self.radius = np.array(vector(radius, 3, "ThreeDCircularTraj radius"))
@@ -154,8 +163,12 @@ class ThreeDCircularTraj(_Trajectory):
         self._model = _models.Circle3D(self.center, self.radius, self.freq, self.yaw_bool)
 
     def _parameters(self):
-        return {**indexed("center", self.center), **indexed("radius", self.radius), **indexed("freq", self.freq),
-                "yaw_bool": self.yaw_bool}
+        return {
+            **indexed("center", self.center),
+            **indexed("radius", self.radius),
+            **indexed("freq", self.freq),
+            "yaw_bool": self.yaw_bool,
+        }
 
 
 class TwoDLissajous(_Trajectory):
@@ -186,12 +199,22 @@ class TwoDLissajous(_Trajectory):
         for key, value in values.items():
             setattr(self, key, number(value, f"TwoDLissajous {key}"))
         self.yaw_bool = flag(yaw_bool, "TwoDLissajous yaw_bool")
-        self._model = _models.Lissajous2D(self.A, self.B, self.a, self.b, self.delta, self.x_offset, self.y_offset,
-                                          self.height, self.yaw_bool)
+        self._model = _models.Lissajous2D(
+            self.A, self.B, self.a, self.b, self.delta, self.x_offset, self.y_offset, self.height, self.yaw_bool
+        )
 
     def _parameters(self):
-        return {"A": self.A, "B": self.B, "a": self.a, "b": self.b, "delta": self.delta, "x_offset": self.x_offset,
-                "y_offset": self.y_offset, "height": self.height, "yaw_bool": self.yaw_bool}
+        return {
+            "A": self.A,
+            "B": self.B,
+            "a": self.a,
+            "b": self.b,
+            "delta": self.delta,
+            "x_offset": self.x_offset,
+            "y_offset": self.y_offset,
+            "height": self.height,
+            "yaw_bool": self.yaw_bool,
+        }
 
 
 class ConstantSpeed(_Trajectory):
@@ -237,8 +260,12 @@ def _rotorpy_polynomials(model):
         yaw_poly = np.zeros((1, 1, 6))
         yaw_poly[0, 0, -1] = model.yaw[0]
         return x_poly, yaw_poly
-    polys = np.array([[[c[j] / T ** j for j in range(len(c))][::-1] for c in axes]
-                      for axes, T in zip(model.coefficients, model.delta_t)])
+    polys = np.array(
+        [
+            [[c[j] / T**j for j in range(len(c))][::-1] for c in axes]
+            for axes, T in zip(model.coefficients, model.delta_t)
+        ]
+    )
     return polys[:, :3, :], polys[:, 3:, :]
 
 
@@ -275,11 +302,23 @@ class MinSnap(_Trajectory):
 
     _kind = "minsnap"
 
-    def __init__(self, points, yaw_angles=None, yaw_rate_max=2 * np.pi, poly_degree=7, yaw_poly_degree=7,
-                 v_max=3, v_avg=1, v_start=[0, 0, 0], v_end=[0, 0, 0], verbose=True):
+    def __init__(
+        self,
+        points,
+        yaw_angles=None,
+        yaw_rate_max=2 * np.pi,
+        poly_degree=7,
+        yaw_poly_degree=7,
+        v_max=3,
+        v_avg=1,
+        v_start=[0, 0, 0],
+        v_end=[0, 0, 0],
+        verbose=True,
+    ):
         if poly_degree != 7 or yaw_poly_degree != 7:
-            raise UserError(f"MinSnap: poly_degree = {poly_degree!r}, yaw_poly_degree = {yaw_poly_degree!r}; "
-                            "only 7 is supported")
+            raise UserError(
+                f"MinSnap: poly_degree = {poly_degree!r}, yaw_poly_degree = {yaw_poly_degree!r}; only 7 is supported"
+            )
         points = np.asarray(points, dtype=float)
         if points.ndim != 2 or points.shape[1] != 3 or len(points) < 1 or not np.all(np.isfinite(points)):
             raise UserError(f"MinSnap points has shape {points.shape}; expected (m, 3) finite waypoints")
@@ -294,8 +333,9 @@ class MinSnap(_Trajectory):
         self.v_avg = number(v_avg, "MinSnap v_avg", positive=True)
         self.v_start = np.array(vector(v_start, 3, "MinSnap v_start"))
         self.v_end = np.array(vector(v_end, 3, "MinSnap v_end"))
-        self._model = _minsnap.MinSnapTrajectory(points, self.yaw_angles, self.v_avg, self.v_start, self.v_end,
-                                                 self.v_max, self.yaw_rate_max)
+        self._model = _minsnap.MinSnapTrajectory(
+            points, self.yaw_angles, self.v_avg, self.v_start, self.v_end, self.v_max, self.yaw_rate_max
+        )
         self.t_keyframes = np.array(self._model.t_keyframes)
         self.delta_t = np.array(self._model.delta_t)
         self.x_poly, self.yaw_poly = _rotorpy_polynomials(self._model)
@@ -307,9 +347,16 @@ class MinSnap(_Trajectory):
         n = len(self.points)
         waypoints = [tuple(p) for p in self.points] + [(0.0, 0.0, 0.0)] * (MAX_WAYPOINTS - n)
         yaws = list(self.yaw_angles) + [0.0] * (MAX_WAYPOINTS - n)
-        return {"num_waypoints": n, **indexed_matrix("waypoints", waypoints), **indexed("yaw_angles", yaws),
-                "v_avg": self.v_avg, **indexed("v_start", self.v_start), **indexed("v_end", self.v_end),
-                "v_max": self.v_max, "yaw_rate_max": self.yaw_rate_max}
+        return {
+            "num_waypoints": n,
+            **indexed_matrix("waypoints", waypoints),
+            **indexed("yaw_angles", yaws),
+            "v_avg": self.v_avg,
+            **indexed("v_start", self.v_start),
+            **indexed("v_end", self.v_end),
+            "v_max": self.v_max,
+            "yaw_rate_max": self.yaw_rate_max,
+        }
 
 
 __all__ = ["HoverTraj", "ThreeDCircularTraj", "TwoDLissajous", "ConstantSpeed", "MinSnap", "ForwardYaw"]

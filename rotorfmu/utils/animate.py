@@ -63,8 +63,19 @@ def _limits(world, position):
     return centre - half, centre + half
 
 
-def animate(time, position, rotation, wind, animate_wind, world, filename=None, blit=False, show_axes=True,
-            close_on_finish=False, **ignored):
+def animate(
+    time,
+    position,
+    rotation,
+    wind,
+    animate_wind,
+    world,
+    filename=None,
+    blit=False,
+    show_axes=True,
+    close_on_finish=False,
+    **ignored,
+):
     """Animate a flight (RotorPy's signature); save it to ``filename`` (.mp4 or .gif) if given.
 
     Parameters
@@ -109,8 +120,10 @@ def animate(time, position, rotation, wind, animate_wind, world, filename=None, 
         position, rotation, wind = position[:, None], rotation[:, None], wind[:, None]
     n, m = len(time), position.shape[1] if position.ndim == 3 else 0
     if position.shape != (n, m, 3) or rotation.shape != (n, m, 3, 3) or wind.shape != (n, m, 3):
-        raise UserError(f"animate: time {time.shape}, position {position.shape}, rotation {rotation.shape}, "
-                        f"wind {wind.shape}; expected (N,), (N, M, 3), (N, M, 3, 3), (N, M, 3)")
+        raise UserError(
+            f"animate: time {time.shape}, position {position.shape}, rotation {rotation.shape}, "
+            f"wind {wind.shape}; expected (N,), (N, M, 3), (N, M, 3, 3), (N, M, 3)"
+        )
     if world is not None and not isinstance(world, World):
         world = World(world.world)
     writer = None if filename is None else _writer(filename, RENDER_FPS)
@@ -134,8 +147,7 @@ def animate(time, position, rotation, wind, animate_wind, world, filename=None, 
         ax.set_axis_off()
     size = 0.05 * float(np.max(high - low))
     colours = [f"C{i % 10}" for i in range(m)]
-    vehicles = [Quadrotor(ax, arm_length=size, rotor_radius=0.6 * size, wind=animate_wind, color=c)
-                for c in colours]
+    vehicles = [Quadrotor(ax, arm_length=size, rotor_radius=0.6 * size, wind=animate_wind, color=c) for c in colours]
     paths = [ax.plot([], [], [], color=c, lw=1, alpha=0.8)[0] for c in colours]
     title = ax.set_title("")
 
@@ -144,7 +156,7 @@ def animate(time, position, rotation, wind, animate_wind, world, filename=None, 
         artists = [title]
         for j, (vehicle, path) in enumerate(zip(vehicles, paths)):
             artists += vehicle.transform(position[k, j], rotation[k, j], arrows[k, j])
-            path.set_data_3d(position[:k + 1, j, 0], position[:k + 1, j, 1], position[:k + 1, j, 2])
+            path.set_data_3d(position[: k + 1, j, 0], position[: k + 1, j, 1], position[: k + 1, j, 2])
             artists.append(path)
         title.set_text(f"t = {time[k]:.2f} s")
         return artists
@@ -171,8 +183,16 @@ def animate_results(result, world=None, filename="rotorfmu_animation.mp4", anima
 
     state = result["state"]
     rotation = Rotation.from_quat(state["q"]).as_matrix()
-    animate(result["time"], state["x"], rotation, state["wind"], animate_wind, world, filename=filename,
-            close_on_finish=True)
+    animate(
+        result["time"],
+        state["x"],
+        rotation,
+        state["wind"],
+        animate_wind,
+        world,
+        filename=filename,
+        close_on_finish=True,
+    )
     return str(filename)
 
 
@@ -205,13 +225,23 @@ def animate_master_results(results, filename, world=None, vehicle="vehicle", win
     x, missing_x = columns(vehicle, "x", 3)
     q, missing_q = columns(vehicle, "q", 4)
     if x is None or q is None:
-        raise UserError(f"--animate: the results have no {', '.join(missing_x + missing_q)}; "
-                        "record the vehicle's position and attitude")
+        raise UserError(
+            f"--animate: the results have no {', '.join(missing_x + missing_q)}; "
+            "record the vehicle's position and attitude"
+        )
     w, _ = columns(wind, "wind", 3)
     if w is None:
         w, animate_wind = np.zeros_like(x), False
-    animate(results.time, x, Rotation.from_quat(q).as_matrix(), w, animate_wind, world, filename=filename,
-            close_on_finish=True)
+    animate(
+        results.time,
+        x,
+        Rotation.from_quat(q).as_matrix(),
+        w,
+        animate_wind,
+        world,
+        filename=filename,
+        close_on_finish=True,
+    )
     return str(filename)
 
 

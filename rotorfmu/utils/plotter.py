@@ -36,8 +36,9 @@ class Plotter:
         """Save RotorPy's figures as ``<fname or 'rotorfmu'>_<figure>.png``; returns their paths."""
         from ..frontend.plots import plot_results
 
-        paths = plot_results(self.results, self.world, prefix=fname or "rotorfmu", plot_mocap=plot_mocap,
-                             plot_imu=plot_imu)
+        paths = plot_results(
+            self.results, self.world, prefix=fname or "rotorfmu", plot_mocap=plot_mocap, plot_imu=plot_imu
+        )
         self.saved += [Path(p) for p in paths]
         return paths
 
@@ -56,8 +57,16 @@ def plot_map(ax, world_data, equal_aspect=True, color=None, edgecolor=None, alph
 
     for block in world_data.get("blocks", []):
         x0, x1, y0, y1 = block["extents"][:4]
-        ax.add_patch(Rectangle((x0, y0), x1 - x0, y1 - y0, facecolor=color or block.get("color", "tab:red"),
-                               edgecolor=edgecolor, alpha=alpha))
+        ax.add_patch(
+            Rectangle(
+                (x0, y0),
+                x1 - x0,
+                y1 - y0,
+                facecolor=color or block.get("color", "tab:red"),
+                edgecolor=edgecolor,
+                alpha=alpha,
+            )
+        )
     if world_bounds:
         x0, x1, y0, y1 = world_data["bounds"]["extents"][:4]
         ax.set_xlim(x0, x1)

@@ -26,8 +26,9 @@ class Quadrotor:
         Colour of the body.
     """
 
-    def __init__(self, ax, arm_length=0.125, rotor_radius=0.08, n_rotors=4, wind=True, wind_scale_factor=1.0,
-                 color="tab:blue"):
+    def __init__(
+        self, ax, arm_length=0.125, rotor_radius=0.08, n_rotors=4, wind=True, wind_scale_factor=1.0, color="tab:blue"
+    ):
         self.ax = ax
         angles = np.pi / n_rotors + 2.0 * np.pi * np.arange(n_rotors) / n_rotors
         self.rotors = arm_length * np.column_stack((np.cos(angles), np.sin(angles), np.zeros(n_rotors)))

@@ -20,7 +20,7 @@ def quad_x(arm):
 def ring(arm, n, first_angle):
     """n rotors evenly spaced on a circle of radius ``arm``, counter-clockwise from ``first_angle`` (rad)."""
     return {
-        f"r{i + 1}": arm * np.array([math.cos(first_angle + 2 * math.pi * i / n),
-                                     math.sin(first_angle + 2 * math.pi * i / n), 0.0])
+        f"r{i + 1}": arm
+        * np.array([math.cos(first_angle + 2 * math.pi * i / n), math.sin(first_angle + 2 * math.pi * i / n), 0.0])
         for i in range(n)
     }

@@ -46,10 +46,15 @@ def body(quad_params):
     n = int(quad_params["num_rotors"])
     positions = [tuple(float(c) for c in row) for row in rotor_positions(quad_params)[:n]]
     directions = [int(d) for d in list(quad_params["rotor_directions"])[:n]]
-    return {**_reals(quad_params, RIGID_BODY), "num_rotors": n,
-            **indexed_matrix("rotor_pos", positions + [(0.0, 0.0, 0.0)] * (MAX_ROTORS - n)),
-            **indexed("rotor_directions", directions + [0] * (MAX_ROTORS - n)),
-            "k_eta": float(quad_params["k_eta"]), "k_m": float(quad_params["k_m"]), "g": GRAVITY}
+    return {
+        **_reals(quad_params, RIGID_BODY),
+        "num_rotors": n,
+        **indexed_matrix("rotor_pos", positions + [(0.0, 0.0, 0.0)] * (MAX_ROTORS - n)),
+        **indexed("rotor_directions", directions + [0] * (MAX_ROTORS - n)),
+        "k_eta": float(quad_params["k_eta"]),
+        "k_m": float(quad_params["k_m"]),
+        "g": GRAVITY,
+    }
 
 
 def drag(quad_params):
@@ -64,8 +69,11 @@ def multirotor(quad_params):
 
 def motors(quad_params):
     """The Motors FMU's vehicle parameters: rotor count, lag, speed range, noise."""
-    return {"num_rotors": int(quad_params["num_rotors"]), **_reals(quad_params, MOTOR_RANGE),
-            "motor_noise_std": abs(float(quad_params.get("motor_noise_std", 0.0)))}
+    return {
+        "num_rotors": int(quad_params["num_rotors"]),
+        **_reals(quad_params, MOTOR_RANGE),
+        "motor_noise_std": abs(float(quad_params.get("motor_noise_std", 0.0))),
+    }
 
 
 def attitude_gains(quad_params, defaults=SE3_ATTITUDE_GAINS):

@@ -82,8 +82,9 @@ class Multirotor(_Vehicle):
         s = self._state(state)
         self._clipped_command(state, control)  # RotorPy evaluates (and so checks) the command here too
         on_ground = self.enable_ground and s["x"][2] <= _body.GROUND_HEIGHT
-        _, v_dot, _, w_dot = _body.rigid_body_derivative(body, s["v"], s["q"], s["w"], s["rotor_speeds"],
-                                                         s["wind"], on_ground)
+        _, v_dot, _, w_dot = _body.rigid_body_derivative(
+            body, s["v"], s["q"], s["w"], s["rotor_speeds"], s["wind"], on_ground
+        )
         return {"vdot": np.array(v_dot), "wdot": np.array(w_dot)}
 
     def step(self, state, control, t_step):
@@ -117,15 +118,34 @@ class Multirotor(_Vehicle):
         speeds_dot = tuple(_motors.motor_derivative(w, c, tau) for w, c in zip(speeds, target))
         beta = self.ground_friction_beta if self.enable_ground else None
         substeps = self.substeps(h, max(float(p["kd_att"]), self.loop_rate()))
-        x, v, q, w = _body.step(body, s["x"], s["v"], s["q"], s["w"], speeds, speeds_dot, s["wind"], h, tau,
-                                _motors.FIRST_ORDER_LAG, substeps, beta)
+        x, v, q, w = _body.step(
+            body,
+            s["x"],
+            s["v"],
+            s["q"],
+            s["w"],
+            speeds,
+            speeds_dot,
+            s["wind"],
+            h,
+            tau,
+            _motors.FIRST_ORDER_LAG,
+            substeps,
+            beta,
+        )
         rotor_speeds = np.array([_motors.motor_step(w0, c, tau, h) for w0, c in zip(speeds, target)])
         noise = abs(float(p["motor_noise_std"]))
         if noise:
             rotor_speeds = rotor_speeds + np.random.normal(scale=noise, size=self.num_rotors)
         rotor_speeds = np.clip(rotor_speeds, p["rotor_speed_min"], p["rotor_speed_max"])
-        return {"x": np.array(x), "v": np.array(v), "q": np.array(q), "w": np.array(w),
-                "wind": np.array(s["wind"]), "rotor_speeds": rotor_speeds}
+        return {
+            "x": np.array(x),
+            "v": np.array(v),
+            "q": np.array(q),
+            "w": np.array(w),
+            "wind": np.array(s["wind"]),
+            "rotor_speeds": rotor_speeds,
+        }
 
 
 __all__ = ["Multirotor", "quat_dot"]

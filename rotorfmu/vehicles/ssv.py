@@ -46,8 +46,9 @@ def vehicle_parameter_set(vehicle, name=None):
     rotorfmu.cosim.ssv.ParameterSet
         :func:`rotorfmu.vehicles.fmu_parameters.multirotor` of the vehicle.
     """
-    return parameter_set(name or (vehicle if isinstance(vehicle, str) else "vehicle"),
-                         fmu_parameters.multirotor(_params(vehicle)))
+    return parameter_set(
+        name or (vehicle if isinstance(vehicle, str) else "vehicle"), fmu_parameters.multirotor(_params(vehicle))
+    )
 
 
 def motors_parameter_set(vehicle, name=None):

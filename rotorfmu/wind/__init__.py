@@ -95,8 +95,11 @@ class SinusoidWind(_Wind):
         return np.array(_models.sinusoid_wind(float(t), self.amplitudes, self.frequencies, self.phase))
 
     def _parameters(self):
-        return {**indexed("amplitudes", self.amplitudes), **indexed("frequencies", self.frequencies),
-                **indexed("phase", self.phase)}
+        return {
+            **indexed("amplitudes", self.amplitudes),
+            **indexed("frequencies", self.frequencies),
+            **indexed("phase", self.phase),
+        }
 
 
 class LadderWind(_Wind):
@@ -114,8 +117,14 @@ class LadderWind(_Wind):
 
     _kind = "ladder"
 
-    def __init__(self, min=np.array([-1, -1, -1]), max=np.array([1, 1, 1]), duration=np.array([1, 1, 1]),
-                 Nstep=np.array([5, 5, 5]), random_flag=False):
+    def __init__(
+        self,
+        min=np.array([-1, -1, -1]),
+        max=np.array([1, 1, 1]),
+        duration=np.array([1, 1, 1]),
+        Nstep=np.array([5, 5, 5]),
+        random_flag=False,
+    ):
         self.min = np.array(vector(min, 3, "LadderWind min"))
         self.max = np.array(vector(max, 3, "LadderWind max"))
         self.duration = np.array(vector(duration, 3, "LadderWind duration"))
@@ -123,8 +132,9 @@ class LadderWind(_Wind):
             number(self.duration[k], f"LadderWind duration[{k + 1}]", positive=True)
             if self.max[k] < self.min[k]:
                 number(self.max[k] - self.min[k], f"LadderWind max[{k + 1}] - min[{k + 1}]", nonnegative=True)
-        self.Nstep = np.array([integer(n, f"LadderWind Nstep[{k + 1}]", low=1)
-                               for k, n in enumerate(np.broadcast_to(Nstep, (3,)))])
+        self.Nstep = np.array(
+            [integer(n, f"LadderWind Nstep[{k + 1}]", low=1) for k, n in enumerate(np.broadcast_to(Nstep, (3,)))]
+        )
         self.random_flag = flag(random_flag, "LadderWind random_flag")
         random_index = (lambda n: int(np.random.randint(n))) if self.random_flag else None
         self._model = _models.LadderWind(self.min, self.max, self.duration, self.Nstep, random_index)
@@ -134,8 +144,13 @@ class LadderWind(_Wind):
         return np.array(self._model.update(float(t)))
 
     def _parameters(self):
-        return {**indexed("min", self.min), **indexed("max", self.max), **indexed("duration", self.duration),
-                **indexed("nsteps", self.Nstep), "random_flag": self.random_flag}
+        return {
+            **indexed("min", self.min),
+            **indexed("max", self.max),
+            **indexed("duration", self.duration),
+            **indexed("nsteps", self.Nstep),
+            "random_flag": self.random_flag,
+        }
 
 
 class DrydenGust(_Wind):
@@ -162,17 +177,22 @@ class DrydenGust(_Wind):
 
     _kind = "dryden"
 
-    def __init__(self, dt=1 / 500, avg_wind=np.array([0, 0, 0]), sig_wind=np.array([1, 1, 1]), altitude=2.0,
-                 airspeed=None):
+    def __init__(
+        self, dt=1 / 500, avg_wind=np.array([0, 0, 0]), sig_wind=np.array([1, 1, 1]), altitude=2.0, airspeed=None
+    ):
         self.dt = number(dt, "DrydenGust dt", positive=True)
         self.avg_wind = np.array(vector(avg_wind, 3, "DrydenGust avg_wind"))
         self.sig_wind = np.array(vector(sig_wind, 3, "DrydenGust sig_wind", nonnegative=True))
         self.altitude = number(altitude, "DrydenGust altitude", positive=True)
         if np.any(self.sig_wind > MIL_SIGMA_PLAUSIBLE):
-            warnings.warn(f"rotorfmu.wind.DrydenGust: sig_wind = {self.sig_wind.tolist()} m/s is the RMS gust speed "
-                          f"(MIL-F-8785C; above {MIL_SIGMA_PLAUSIBLE:g} m/s is beyond severe turbulence). RotorPy's "
-                          "sig_wind is a filter gain (30 gives gusts under 1 m/s RMS): for RotorPy's meaning use "
-                          "rotorfmu.wind.dryden_winds.DrydenGust", UserWarning, stacklevel=2)
+            warnings.warn(
+                f"rotorfmu.wind.DrydenGust: sig_wind = {self.sig_wind.tolist()} m/s is the RMS gust speed "
+                f"(MIL-F-8785C; above {MIL_SIGMA_PLAUSIBLE:g} m/s is beyond severe turbulence). RotorPy's "
+                "sig_wind is a filter gain (30 gives gusts under 1 m/s RMS): for RotorPy's meaning use "
+                "rotorfmu.wind.dryden_winds.DrydenGust",
+                UserWarning,
+                stacklevel=2,
+            )
         if airspeed is None:
             airspeed = max(float(np.linalg.norm(self.avg_wind)), 1.0)
         self.airspeed = number(airspeed, "DrydenGust airspeed", positive=True)
@@ -181,15 +201,21 @@ class DrydenGust(_Wind):
     def update(self, t, position):
         """Advance the turbulence by ``dt`` (numpy's global RNG) and return the wind."""
         if self._model is None:
-            self._model = _models.DrydenTurbulence(self.sig_wind, self.airspeed, self.altitude, self.dt,
-                                                   np.random.standard_normal, mean=self.avg_wind)
+            self._model = _models.DrydenTurbulence(
+                self.sig_wind, self.airspeed, self.altitude, self.dt, np.random.standard_normal, mean=self.avg_wind
+            )
             return np.array(self._model.wind())
         return np.array(self._model.advance())
 
     def _parameters(self):
         heading = math.atan2(self.avg_wind[1], self.avg_wind[0]) if np.any(self.avg_wind[:2]) else 0.0
-        return {**indexed("mean", self.avg_wind), **indexed("sigma", self.sig_wind), "airspeed": self.airspeed,
-                "altitude": self.altitude, "heading": heading}
+        return {
+            **indexed("mean", self.avg_wind),
+            **indexed("sigma", self.sig_wind),
+            "airspeed": self.airspeed,
+            "altitude": self.altitude,
+            "heading": heading,
+        }
 
 
 class WindTunnel(_Wind):

@@ -56,7 +56,7 @@ class TustinGust:
         self.alpha = sigma * math.sqrt(2.0 * length / (math.pi * airspeed))
         self.b = 2.0 * math.sqrt(3.0) * length / airspeed
         self.c = 2.0 * length / airspeed
-        self.inputs = [0.0, 0.0]   # u_k-1, u_k-2
+        self.inputs = [0.0, 0.0]  # u_k-1, u_k-2
         self.outputs = [0.0, 0.0]  # y_k-1, y_k-2
 
     def _step(self, dt, u):
@@ -127,8 +127,7 @@ class DrydenGustLP(DrydenGust):
         s (> 0).
     """
 
-    def __init__(self, dt=1 / 500, avg_wind=np.array([0, 0, 0]), sig_wind=np.array([1, 1, 1]), altitude=2.0,
-                 tau=0.1):
+    def __init__(self, dt=1 / 500, avg_wind=np.array([0, 0, 0]), sig_wind=np.array([1, 1, 1]), altitude=2.0, tau=0.1):
         super().__init__(dt, avg_wind, sig_wind, altitude)
         self.tau = number(tau, "DrydenGustLP tau", positive=True)
         self.prev_wind = self._next()

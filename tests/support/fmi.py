@@ -4,8 +4,15 @@ import itertools
 
 from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException
-from fmpy.fmi2 import (FMU2Slave, calloc, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
-                       fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, free)
+from fmpy.fmi2 import (
+    FMU2Slave,
+    calloc,
+    fmi2CallbackAllocateMemoryTYPE,
+    fmi2CallbackFreeMemoryTYPE,
+    fmi2CallbackFunctions,
+    fmi2CallbackLoggerTYPE,
+    free,
+)
 
 _COUNTER = itertools.count()
 _UNZIPPED = {}
@@ -36,9 +43,12 @@ class Instance:
         self._callbacks.logger = fmi2CallbackLoggerTYPE(self._log)
         self._callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
         self._callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-        self.slave = FMU2Slave(guid=self.md.guid, unzipDirectory=unzipped(fmu),
-                               modelIdentifier=self.md.coSimulation.modelIdentifier,
-                               instanceName=f"{self.md.coSimulation.modelIdentifier}_{next(_COUNTER)}")
+        self.slave = FMU2Slave(
+            guid=self.md.guid,
+            unzipDirectory=unzipped(fmu),
+            modelIdentifier=self.md.coSimulation.modelIdentifier,
+            instanceName=f"{self.md.coSimulation.modelIdentifier}_{next(_COUNTER)}",
+        )
         self.slave.instantiate(callbacks=self._callbacks, loggingOn=True)
         self.slave.setupExperiment(startTime=start_time)
         self.slave.enterInitializationMode()
@@ -64,18 +74,18 @@ class Instance:
             if not names:
                 raise KeyError(base)
             value = [value] if base in self.variables else list(value)
-            names = names[:len(value)]
+            names = names[: len(value)]
             kind = self.variables[names[0]].type
-            setter = {"Real": self.slave.setReal, "Integer": self.slave.setInteger,
-                      "Boolean": self.slave.setBoolean}[kind]
+            setter = {"Real": self.slave.setReal, "Integer": self.slave.setInteger, "Boolean": self.slave.setBoolean}[
+                kind
+            ]
             setter([self.variables[n].valueReference for n in names], [_CAST[kind](v) for v in value])
         return self
 
     def get(self, base, n=None):
         names = self.names(base) if n is None else [f"{base}[{i}]" for i in range(1, n + 1)]
         kind = self.variables[names[0]].type
-        getter = {"Real": self.slave.getReal, "Integer": self.slave.getInteger,
-                  "Boolean": self.slave.getBoolean}[kind]
+        getter = {"Real": self.slave.getReal, "Integer": self.slave.getInteger, "Boolean": self.slave.getBoolean}[kind]
         values = getter([self.variables[name].valueReference for name in names])
         return values[0] if base in self.variables and n is None else list(values)
 

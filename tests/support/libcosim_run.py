@@ -9,11 +9,11 @@ import json
 import sys
 from ctypes import POINTER, c_double, c_int, c_int64, c_size_t, c_uint32
 
+from libcosimpy._internal import libcosimc, wrap_function
 from libcosimpy.CosimEnums import CosimVariableType
 from libcosimpy.CosimExecution import CosimExecution
 from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
 from libcosimpy.CosimObserver import CosimObserver
-from libcosimpy._internal import libcosimc, wrap_function
 
 
 def real_samples(observer, index, ref, count):
@@ -23,9 +23,21 @@ def real_samples(observer, index, ref, count):
     which drops a sample whenever step 0 is included; this calls the C function and
     trusts the count it returns.
     """
-    get = wrap_function(lib=libcosimc(), funcname="cosim_observer_slave_get_real_samples",
-                        argtypes=[POINTER(CosimObserver), c_int, c_uint32, c_int64, c_size_t, c_double * count,
-                                  c_int64 * count, c_int64 * count], restype=c_int64)
+    get = wrap_function(
+        lib=libcosimc(),
+        funcname="cosim_observer_slave_get_real_samples",
+        argtypes=[
+            POINTER(CosimObserver),
+            c_int,
+            c_uint32,
+            c_int64,
+            c_size_t,
+            c_double * count,
+            c_int64 * count,
+            c_int64 * count,
+        ],
+        restype=c_int64,
+    )
     values, steps, times = (c_double * count)(), (c_int64 * count)(), (c_int64 * count)()
     n = get(observer._CosimObserver__ptr, index, ref, 0, count, values, steps, times)
     if n < 0:

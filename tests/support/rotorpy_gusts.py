@@ -29,8 +29,11 @@ def rotorpy_dryden_gust():
         pass
     else:
         return importlib.import_module("rotorpy.wind.dryden_winds").DrydenGust
-    saved = {name: sys.modules.pop(name) for name in ("rotorpy.wind.dryden_winds", "rotorpy.wind.dryden_utils")
-             if name in sys.modules}
+    saved = {
+        name: sys.modules.pop(name)
+        for name in ("rotorpy.wind.dryden_winds", "rotorpy.wind.dryden_utils")
+        if name in sys.modules
+    }
     sys.modules["torch"] = _NoTorch("torch")
     try:
         module = importlib.import_module("rotorpy.wind.dryden_winds")

@@ -4,14 +4,21 @@ import functools
 import tempfile
 from pathlib import Path
 
-from rotorfmu.cosim.ssd import (Component, Connection, Connector, DefaultExperiment, ParameterBinding,
-                                SystemStructure, write_ssd)
+from rotorfmu.cosim.ssd import (
+    Component,
+    Connection,
+    Connector,
+    DefaultExperiment,
+    ParameterBinding,
+    SystemStructure,
+    write_ssd,
+)
 from rotorfmu.cosim.ssv import ParameterSet
 
 from .toy_fmus import build_toy
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def toy_dir():
     """A folder holding ToyLag.fmu and ToyIntegrator.fmu."""
     folder = Path(tempfile.mkdtemp(prefix="rotorfmu_toys_"))
@@ -25,27 +32,44 @@ def lag_component(values=None, connectors=None, source=None):
     p = ParameterSet("lag_values")
     for name, value in values.items():
         p.add(name, value)
-    return Component("lag", source or str(toy_dir() / "ToyLag.fmu"),
-                     connectors or [Connector("u", "input", "Real", "m"), Connector("y", "output", "Real", "m"),
-                                    Connector("ydot", "output", "Real", "m/s")],
-                     [ParameterBinding(values=p)] if values else [])
+    return Component(
+        "lag",
+        source or str(toy_dir() / "ToyLag.fmu"),
+        connectors
+        or [
+            Connector("u", "input", "Real", "m"),
+            Connector("y", "output", "Real", "m"),
+            Connector("ydot", "output", "Real", "m/s"),
+        ],
+        [ParameterBinding(values=p)] if values else [],
+    )
 
 
 def integrator_component(p0=3.0, connectors=None):
     p = ParameterSet("int_values").add("p0", p0)
-    return Component("int", str(toy_dir() / "ToyIntegrator.fmu"),
-                     connectors or [Connector("a", "input", "Real", "m/s"), Connector("b", "input", "Real"),
-                                    Connector("p", "output", "Real", "m"), Connector("d", "output", "Real"),
-                                    Connector("count", "output", "Integer")],
-                     [ParameterBinding(values=p)])
+    return Component(
+        "int",
+        str(toy_dir() / "ToyIntegrator.fmu"),
+        connectors
+        or [
+            Connector("a", "input", "Real", "m/s"),
+            Connector("b", "input", "Real"),
+            Connector("p", "output", "Real", "m"),
+            Connector("d", "output", "Real"),
+            Connector("count", "output", "Integer"),
+        ],
+        [ParameterBinding(values=p)],
+    )
 
 
 def loop_structure(stop_time=1.0, step=0.1, **lag):
     """lag.ydot -> int.a and int.p -> lag.u: a loop broken by int.p (a state)."""
     return SystemStructure(
-        "loop", [lag_component(**lag), integrator_component()],
+        "loop",
+        [lag_component(**lag), integrator_component()],
         [Connection("lag", "ydot", "int", "a"), Connection("int", "p", "lag", "u")],
-        DefaultExperiment(0.0, stop_time, step))
+        DefaultExperiment(0.0, stop_time, step),
+    )
 
 
 def write(structure, folder, name="system.ssd"):

@@ -17,7 +17,7 @@ import shutil
 import zipfile
 from pathlib import Path
 
-LAG_SOURCE = r'''
+LAG_SOURCE = r"""
 import json
 import math
 import random
@@ -78,9 +78,9 @@ class ToyLag(Fmi2Slave):
         self.y, self.u, self.steps = state["y"], state["u"], state["steps"]
         version, internal, gauss = json.loads(state["rng"])
         self._rng.setstate((version, tuple(internal), gauss))
-'''
+"""
 
-INTEGRATOR_SOURCE = r'''
+INTEGRATOR_SOURCE = r"""
 from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real
 
 
@@ -115,15 +115,25 @@ class ToyIntegrator(Fmi2Slave):
 
     def _set_fmu_state(self, state):
         self.p, self.a, self.b, self.count = state["p"], state["a"], state["b"], state["count"]
-'''
+"""
 
 TOYS = {
     "ToyLag": ("toy_lag_fmu.py", LAG_SOURCE, {"ydot": ["u"], "y": []}),
     "ToyIntegrator": ("toy_integrator_fmu.py", INTEGRATOR_SOURCE, {"p": [], "d": ["b"], "count": []}),
 }
 
-UNITS = {"tau": "s", "y0": "m", "fail_at": "s", "noise_std": "m", "u": "m", "y": "m", "ydot": "m/s",
-         "p0": "m", "a": "m/s", "p": "m"}  # b and d have no unit
+UNITS = {
+    "tau": "s",
+    "y0": "m",
+    "fail_at": "s",
+    "noise_std": "m",
+    "u": "m",
+    "y": "m",
+    "ydot": "m/s",
+    "p0": "m",
+    "a": "m/s",
+    "p": "m",
+}  # b and d have no unit
 BASE_UNITS = {"m": {"m": "1"}, "s": {"s": "1"}, "m/s": {"m": "1", "s": "-1"}}
 
 
@@ -171,8 +181,11 @@ def build_toy(name, dest):
     work = dest / f"_{name}_src"
     work.mkdir(parents=True, exist_ok=True)
     (work / script).write_text(source)
-    fmu = Path(FmuBuilder.build_FMU(work / script, dest=dest, needsExecutionTool=False, canGetAndSetFMUstate=True,
-                                    canSerializeFMUstate=True))
+    fmu = Path(
+        FmuBuilder.build_FMU(
+            work / script, dest=dest, needsExecutionTool=False, canGetAndSetFMUstate=True, canSerializeFMUstate=True
+        )
+    )
     shutil.rmtree(work)
     _patch_model_description(fmu, dependencies)
     return fmu

@@ -15,8 +15,7 @@ from .vehicle import allocation, inertia
 IDENTIFIER = "ControlAbstraction"
 MODEL_FILE = "control_abstraction_model.c"
 ROTOR_COUNTS = range(3, MAX_ROTORS + 1)
-COMMANDS = ("cmd_motor_speeds", "cmd_motor_thrusts", "cmd_thrust", "cmd_moment", "cmd_q", "cmd_w", "cmd_v",
-            "cmd_acc")
+COMMANDS = ("cmd_motor_speeds", "cmd_motor_thrusts", "cmd_thrust", "cmd_moment", "cmd_q", "cmd_w", "cmd_v", "cmd_acc")
 
 
 def speeds(V, n):
@@ -37,5 +36,7 @@ def speeds(V, n):
 
 
 def functions(V):
-    return [function(f"ControlAbstraction_outputs_{n}", [V.symbol], [speeds(V, n)], ["v"], ["motor_speeds_command"])
-            for n in ROTOR_COUNTS]
+    return [
+        function(f"ControlAbstraction_outputs_{n}", [V.symbol], [speeds(V, n)], ["v"], ["motor_speeds_command"])
+        for n in ROTOR_COUNTS
+    ]

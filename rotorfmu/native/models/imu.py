@@ -30,8 +30,7 @@ def _outputs(V, bias, noise):
     n = iter([noise[i] for i in range(6)]).__next__
     accel = noisy(a_true, [bias[i] for i in range(3)], sigma_a, n)
     gyro = noisy(g_true, [bias[i] for i in range(3, 6)], sigma_g, n)
-    return block(V, {"accel": list(accel), "gyro": list(gyro), "accel_true": list(a_true),
-                     "gyro_true": list(g_true)})
+    return block(V, {"accel": list(accel), "gyro": list(gyro), "accel_true": list(a_true), "gyro_true": list(g_true)})
 
 
 def functions(V):
@@ -39,10 +38,13 @@ def functions(V):
     _, expressions = _outputs(V, bias, noise)
     rate = V("sampling_rate")
     draws = iter([noise[i] for i in range(6)]).__next__
-    walked = (list(bias_walk([bias[i] for i in range(3)], V("accel_random_walk"), rate, draws))
-              + list(bias_walk([bias[i] for i in range(3, 6)], V("gyro_random_walk"), rate, draws)))
-    return [function("IMU_outputs", [V.symbol, bias, noise], [expressions], ["v", "bias", "noise"], ["outputs"]),
-            function("IMU_walk", [V.symbol, bias, noise], [walked], ["v", "bias", "draws"], ["bias1"])]
+    walked = list(bias_walk([bias[i] for i in range(3)], V("accel_random_walk"), rate, draws)) + list(
+        bias_walk([bias[i] for i in range(3, 6)], V("gyro_random_walk"), rate, draws)
+    )
+    return [
+        function("IMU_outputs", [V.symbol, bias, noise], [expressions], ["v", "bias", "noise"], ["outputs"]),
+        function("IMU_walk", [V.symbol, bias, noise], [walked], ["v", "bias", "draws"], ["bias1"]),
+    ]
 
 
 def constants(V):

@@ -42,8 +42,7 @@ def _outputs(V, noise, spikes):
 def functions(V):
     noise, spikes = ca.SX.sym("noise", 12), ca.SX.sym("spikes", 6)
     _, expressions = _outputs(V, noise, spikes)
-    return [function("Mocap_outputs", [V.symbol, noise, spikes], [expressions], ["v", "noise", "spikes"],
-                     ["outputs"])]
+    return [function("Mocap_outputs", [V.symbol, noise, spikes], [expressions], ["v", "noise", "spikes"], ["outputs"])]
 
 
 def constants(V):

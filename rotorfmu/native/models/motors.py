@@ -23,8 +23,12 @@ def functions(V):
     h = ca.SX.sym("h")
     noise = ca.SX.sym("noise", MAX_ROTORS)
     speeds, commands = V("rotor_speeds"), V("cmd_motor_speeds")
-    stepped = [clip(motor_step(w, clipped_command(c, low, high), tau_m, h) + noise[i], low, high)
-               for i, (w, c) in enumerate(zip(speeds, commands))]
+    stepped = [
+        clip(motor_step(w, clipped_command(c, low, high), tau_m, h) + noise[i], low, high)
+        for i, (w, c) in enumerate(zip(speeds, commands))
+    ]
     derivatives = [motor_derivative(w, clipped_command(c, low, high), tau_m) for w, c in zip(speeds, commands)]
-    return [function("Motors_step", [V.symbol, h, noise], [stepped], ["v", "h", "noise"], ["rotor_speeds"]),
-            function("Motors_outputs", [V.symbol], [derivatives], ["v"], ["rotor_speeds_dot"])]
+    return [
+        function("Motors_step", [V.symbol, h, noise], [stepped], ["v", "h", "noise"], ["rotor_speeds"]),
+        function("Motors_outputs", [V.symbol], [derivatives], ["v"], ["rotor_speeds_dot"]),
+    ]

@@ -43,7 +43,7 @@ def params(V, n):
     p.inertia = ((Ixx, Ixy, Ixz), (Ixy, Iyy, Iyz), (Ixz, Iyz, Izz))
     p.inertia_inverse = vec3.inverse(p.inertia)
     positions = V("rotor_pos")
-    p.rotor_positions = tuple(tuple(positions[3 * i:3 * i + 3]) for i in range(n))
+    p.rotor_positions = tuple(tuple(positions[3 * i : 3 * i + 3]) for i in range(n))
     p.rotor_directions = tuple(V("rotor_directions")[:n])
     p.num_rotors = n
     p.k_eta, p.k_m = V("k_eta"), V("k_m")
@@ -93,8 +93,9 @@ def finish():
     """The end of a step: the quaternion renormalised."""
     y = ca.SX.sym("y", 13)
     q = normalized([y[6], y[7], y[8], y[9]])
-    return function("Multirotor_finish", [y], [[*(y[i] for i in range(6)), *q, *(y[i] for i in range(10, 13))]],
-                    ["y"], ["y1"])
+    return function(
+        "Multirotor_finish", [y], [[*(y[i] for i in range(6)), *q, *(y[i] for i in range(10, 13))]], ["y"], ["y1"]
+    )
 
 
 def state_derivative(V, n):
@@ -110,11 +111,9 @@ def level():
     q = ca.SX.sym("q", 4)
     R = rotation_matrix([q[i] for i in range(4)])
     heading = atan2(-R[0][1], R[0][0])
-    return function("Multirotor_level", [q], [[0.0, 0.0, sin(0.5 * heading), cos(0.5 * heading)]], ["q"],
-                    ["q_level"])
+    return function("Multirotor_level", [q], [[0.0, 0.0, sin(0.5 * heading), cos(0.5 * heading)]], ["q"], ["q_level"])
 
 
 def functions(V):
     """Every function the model file calls."""
-    return ([substep(V, n) for n in ROTOR_COUNTS] + [state_derivative(V, n) for n in ROTOR_COUNTS]
-            + [finish(), level()])
+    return [substep(V, n) for n in ROTOR_COUNTS] + [state_derivative(V, n) for n in ROTOR_COUNTS] + [finish(), level()]

@@ -25,8 +25,13 @@ def command(V, n):
     gains.kp_vel = tuple(0.1 * k for k in gains.kp_pos)
     flat = {name: V(f"flat_{name}") for name in ("x", "x_dot", "x_ddot", "yaw", "yaw_dot")}
     cmd = se3_command(p, gains, V("x"), V("v"), V("q"), V("w"), flat)
-    return block(V, {name: list(getattr(cmd, name)) if isinstance(getattr(cmd, name), tuple) else getattr(cmd, name)
-                     for name in cmd._fields})
+    return block(
+        V,
+        {
+            name: list(getattr(cmd, name)) if isinstance(getattr(cmd, name), tuple) else getattr(cmd, name)
+            for name in cmd._fields
+        },
+    )
 
 
 def functions(V):

@@ -46,21 +46,34 @@ def flat(V, t):
     """The 18 flat outputs at time t, by ``kind``."""
     hover = Hover.__new__(Hover)
     hover.x0 = tuple(V("x0"))
-    kinds = {HOVER: _flat_list(hover.evaluate(t), 0.0),
-             CIRCLE: _flat_list(_circle(V).evaluate(t), V("yaw_bool")),
-             LISSAJOUS: _flat_list(_lissajous(V).evaluate(t), V("yaw_bool"))}
+    kinds = {
+        HOVER: _flat_list(hover.evaluate(t), 0.0),
+        CIRCLE: _flat_list(_circle(V).evaluate(t), V("yaw_bool")),
+        LISSAJOUS: _flat_list(_lissajous(V).evaluate(t), V("yaw_bool")),
+    }
     kind = V("kind")
-    return [ca.if_else(kind == CIRCLE, kinds[CIRCLE][i], ca.if_else(kind == LISSAJOUS, kinds[LISSAJOUS][i],
-                                                                     kinds[HOVER][i]))
-            for i in range(18)]
+    return [
+        ca.if_else(
+            kind == CIRCLE, kinds[CIRCLE][i], ca.if_else(kind == LISSAJOUS, kinds[LISSAJOUS][i], kinds[HOVER][i])
+        )
+        for i in range(18)
+    ]
 
 
 def _outputs(V, t):
     values = flat(V, t)
     assignments, k = {}, 0
-    for name, n in (("x", 3), ("x_dot", 3), ("x_ddot", 3), ("x_dddot", 3), ("x_ddddot", 3), ("yaw", 1),
-                    ("yaw_dot", 1), ("yaw_ddot", 1)):
-        assignments[name] = values[k:k + n]
+    for name, n in (
+        ("x", 3),
+        ("x_dot", 3),
+        ("x_ddot", 3),
+        ("x_dddot", 3),
+        ("x_ddddot", 3),
+        ("yaw", 1),
+        ("yaw_dot", 1),
+        ("yaw_ddot", 1),
+    ):
+        assignments[name] = values[k : k + n]
         k += n
     return block(V, assignments)
 

@@ -24,5 +24,7 @@ def functions(V):
     wave = sinusoid_wind(t + V("lead_time"), V("amplitudes"), V("frequencies"), V("phase"))
     profile_now = [ca.if_else(kind == SINUSOID, c, 0.0) for c in wave]
     wind = [ca.if_else(kind == NONE, 0.0, m + profile[i]) for i, m in enumerate(V("mean"))]
-    return [function("Wind_profile", [V.symbol, t], [profile_now], ["v", "t"], ["profile"]),
-            function("Wind_outputs", [V.symbol, profile], [wind], ["v", "profile"], ["wind"])]
+    return [
+        function("Wind_profile", [V.symbol, t], [profile_now], ["v", "t"], ["profile"]),
+        function("Wind_outputs", [V.symbol, profile], [wind], ["v", "profile"], ["wind"]),
+    ]
