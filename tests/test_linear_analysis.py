@@ -10,25 +10,10 @@ from scipy.spatial.transform import Rotation
 
 from rotorfmu import vehicles
 from rotorfmu.linear import allocation_matrix, analysis, linearize, trim
+from rotorfmu.linear.export import STATE_LIMITS, input_limits
 
-G = 9.81
-MG = 0.03 * G
 # Bryson limits of the hover design (rotorfmu/linear/README.md)
-STATE_LIMITS = {
-    "x": 0.1,
-    "y": 0.1,
-    "z": 0.1,
-    "vx": 0.5,
-    "vy": 0.5,
-    "vz": 0.5,
-    "roll": 0.2,
-    "pitch": 0.2,
-    "yaw": 0.2,
-    "wx": 2.0,
-    "wy": 2.0,
-    "wz": 2.0,
-}
-INPUT_LIMITS = {"thrust": 0.3 * MG, "Mx": 2e-4, "My": 2e-4, "Mz": 2e-5}
+INPUT_LIMITS = input_limits(0.03)
 
 
 @pytest.fixture(scope="module")

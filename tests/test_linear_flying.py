@@ -7,23 +7,9 @@ from fmpy.fmi1 import FMICallException
 from rotorfmu import build, vehicles
 from rotorfmu.linear import LinearStateFeedback, linearize, trim
 from rotorfmu.linear.analysis import kalman, lqg, lqi, lqr
+from rotorfmu.linear.export import STATE_LIMITS, input_limits
 
-MG = 0.03 * 9.81
-STATE_LIMITS = {
-    "x": 0.1,
-    "y": 0.1,
-    "z": 0.1,
-    "vx": 0.5,
-    "vy": 0.5,
-    "vz": 0.5,
-    "roll": 0.2,
-    "pitch": 0.2,
-    "yaw": 0.2,
-    "wx": 2.0,
-    "wy": 2.0,
-    "wz": 2.0,
-}
-INPUT_LIMITS = {"thrust": 0.3 * MG, "Mx": 2e-4, "My": 2e-4, "Mz": 2e-5}
+INPUT_LIMITS = input_limits(0.03)
 INTEGRALS = {"x": 0.05, "y": 0.05, "z": 0.05, "yaw": 0.1}
 POSE = ["x", "y", "z", "roll", "pitch", "yaw"]
 
