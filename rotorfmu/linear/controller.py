@@ -20,13 +20,13 @@ import numpy as np
 import scipy.linalg
 
 from ..errors import UserError
+from ..models.checks import MAX_ROTORS
 from ..models.motors import clipped_command
 from ..models.rotation import euler_zyx_from_matrix, rotation_matrix
 from .feedback import controller_of
 from .linearize import WRENCH_INPUTS, allocation_matrix
 from .symbolic import Vehicle
 
-MAX_ROTORS = 8
 MAX_STATES = 16
 
 

@@ -18,13 +18,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..models.checks import MAX_ROTORS
 from ..models.multirotor import GRAVITY
 from . import analysis
 from .controller import rotor_speed_gain
 from .linearize import linearize
 from .trim import trim
 
-MAX_ROTORS = 8
 MAX_STATES = 16
 DIGITS = 12
 STATE_LIMITS = {
