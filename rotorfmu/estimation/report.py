@@ -18,6 +18,8 @@ def by_filter(frame, requested="both"):
     theirs = [f"rotorpy_rmse_{a}" for a in AXES]
     if "filter" in frame:
         frame = frame.assign(filter=frame["filter"].fillna(requested))
+    elif requested == "both":
+        frame = frame.assign(filter=requested)  # every trial failed: none has a filter of its own
     if "filter" not in frame or requested != "both":
         return frame
     for column in theirs + [f"rmse_{a}" for a in AXES]:
@@ -92,7 +94,7 @@ def box_plot(frame, path, threshold=THRESHOLD, title=None):
     for group in groups:
         rows = ok if group is None else ok[ok["filter"] == group]
         for a in AXES:
-            values = rows[f"rmse_{a}"].to_numpy(dtype=float)
+            values = rows[f"rmse_{a}"].to_numpy(dtype=float) if f"rmse_{a}" in rows else np.zeros(0)
             data.append(values[np.isfinite(values)])
             labels.append(f"wind {a}" if group is None else f"{group}\n{a}")
     fig, ax = plt.subplots(figsize=(6.4 if len(groups) == 1 else 8.0, 4.4))

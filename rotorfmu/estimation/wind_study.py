@@ -69,6 +69,8 @@ UNMODELLED = {
     "accel_random_walk": 0.01,
     "gyro_random_walk": 0.001,
 }
+#: Rotor radii, m, of the vehicles whose parameter sets have none (the Crazyflie 2.x's 45 mm propellers).
+ROTOR_RADIUS = {"crazyflie": 0.0225}
 #: The settings of RotorPy's WindUKF in RotorPy's examples/wind_filter_example.py.
 ROTORPY_UKF = {
     "Q": 0.1 * np.diag(np.concatenate([0.5 * np.ones(3), 0.7 * np.ones(3), 0.3 * np.ones(3)])),
@@ -117,12 +119,17 @@ def believed_params(truth, draws):
     return params
 
 
-def with_unmodelled(truth, nominal):
-    """``truth`` with blade flapping and motor noise on (:data:`UNMODELLED`; ``nominal``: the vehicle's set)."""
+def with_unmodelled(truth, nominal, rotor_radius=None):
+    """``truth`` with blade flapping and motor noise on (:data:`UNMODELLED`).
+
+    ``nominal`` is the vehicle's parameter set; ``rotor_radius`` (m) replaces its
+    ``rotor_radius`` (needed when the set has none, see :data:`ROTOR_RADIUS`).
+    """
     from ..models.multirotor import MultirotorParams, hover_rotor_speed
 
     params = dict(truth)
-    params["k_flap"] = UNMODELLED["k_flap_per_k_d_radius"] * float(nominal["k_d"]) * float(nominal["rotor_radius"])
+    radius = float(nominal["rotor_radius"] if rotor_radius is None else rotor_radius)
+    params["k_flap"] = UNMODELLED["k_flap_per_k_d_radius"] * float(nominal["k_d"]) * radius
     omega = hover_rotor_speed(MultirotorParams.from_quad_params(truth))
     params["motor_noise_std"] = UNMODELLED["motor_noise_per_hover_speed"] * omega
     return params
@@ -345,7 +352,7 @@ def wind_ukf_trial(
     nominal = vehicles.get(vehicle)
     truth = randomised(nominal, draws)
     if mismatch > 0:
-        truth = with_unmodelled(truth, nominal)
+        truth = with_unmodelled(truth, nominal, ROTOR_RADIUS.get(vehicle))
     belief = believed_params(truth, draws)
     flight = fly_calibration(truth, seed=10 * seed, sim_rate=SIM_RATE, **(calibration or {}))
     fitted = fit_flight(belief, flight)
