@@ -15,7 +15,7 @@ import numpy as np
 
 from ..errors import SimulationError
 from ..models.multirotor import MultirotorParams, hover_rotor_speed
-from .fit import COEFFICIENTS, fit_drag
+from .fit import COEFFICIENTS, THRUST, fit_drag
 
 FLY_AWAY_DISTANCE = 20.0  # m, RotorPy's FLY_AWAY threshold (which RotorPy defines but never checks)
 
@@ -93,8 +93,8 @@ def fly_calibration(quad_params, distance=5.0, v_avg=2.0, seed=0, sim_rate=100):
     return results
 
 
-def fit_flight(quad_params, results, skip=1):
-    """Fit the drag coefficients to a flight's measurements (every ``skip``-th sample).
+def fit_flight(quad_params, results, skip=1, thrust=False):
+    """Fit the drag coefficients (with ``thrust``, k_eta too) to a flight's measurements (every ``skip``-th sample).
 
     Returns
     -------
@@ -109,10 +109,11 @@ def fit_flight(quad_params, results, skip=1):
         mocap["w"][rows],
         results["state"]["rotor_speeds"][rows],
         results["imu_measurements"]["accel"][rows],
+        thrust=thrust,
     )
 
 
-def calibrate(quad_params, *, distance=5.0, v_avg=2.0, seed=0, sim_rate=100, skip=1, info=False):
+def calibrate(quad_params, *, distance=5.0, v_avg=2.0, seed=0, sim_rate=100, skip=1, thrust=False, info=False):
     """Fly the calibration trajectory in still air and fit the drag coefficients.
 
     Parameters
@@ -132,6 +133,9 @@ def calibrate(quad_params, *, distance=5.0, v_avg=2.0, seed=0, sim_rate=100, ski
         Hz.
     skip : int
         Fit every ``skip``-th sample.
+    thrust : bool
+        Also fit k_eta (the given one is then a first guess): the filter's thrust-to-mass
+        ratio comes from the flight, not from a mass and k_eta that may be off.
     info : bool
         Also return the fit's details (coefficients, ``rms_residual``) and the flight.
 
@@ -139,7 +143,7 @@ def calibrate(quad_params, *, distance=5.0, v_avg=2.0, seed=0, sim_rate=100, ski
     -------
     dict or (dict, dict, dict)
         A copy of ``quad_params`` with ``c_Dx``, ``c_Dy``, ``c_Dz``, ``k_d``, ``k_z``,
-        ``k_h`` replaced by the fitted values — the parameters to give the filter; with
+        ``k_h`` (and with ``thrust`` ``k_eta``) replaced by the fitted values — the parameters to give the filter; with
         ``info``, also the fit and the flight's results.
 
     Raises
@@ -148,7 +152,7 @@ def calibrate(quad_params, *, distance=5.0, v_avg=2.0, seed=0, sim_rate=100, ski
         If the vehicle does not complete the flight.
     """
     results = fly_calibration(quad_params, distance, v_avg, seed, sim_rate)
-    fitted = fit_flight(quad_params, results, skip)
+    fitted = fit_flight(quad_params, results, skip, thrust)
     believed = copy.deepcopy(quad_params)
-    believed.update({name: fitted[name] for name in COEFFICIENTS})
+    believed.update({name: fitted[name] for name in COEFFICIENTS + ((THRUST,) if thrust else ())})
     return (believed, fitted, results) if info else believed

@@ -10,6 +10,11 @@ and the accelerometer reads a = F / m. Stacking the three axes of every sample g
 linear least-squares problem m a - F(0) = Phi theta, solved with theta >= 0 (drag does
 not push). The regressors come from the model itself, so the fit cannot drift from
 what the simulation and the filter compute.
+
+With ``thrust=True`` the thrust constant k_eta joins theta (as a factor of the given
+one, for the conditioning): the force is affine in it too. What the accelerometer then
+pins down is F / m, so a mass or k_eta that is a few per cent off is absorbed into the
+fitted k_eta and drag (all relative to the given mass).
 """
 
 import numpy as np
@@ -20,15 +25,17 @@ from ..models.multirotor import MultirotorParams, body_wrench
 from ..models.rotation import rotation_matrix
 
 COEFFICIENTS = ("c_Dx", "c_Dy", "c_Dz", "k_d", "k_z", "k_h")
+#: The thrust constant, fitted with ``thrust=True``.
+THRUST = "k_eta"
 
 
-def _with(params, **coefficients):
+def _with(params, k_eta=None, **coefficients):
     base = dict(
         mass=params.mass,
         inertia=params.inertia,
         rotor_positions=params.rotor_positions,
         rotor_directions=params.rotor_directions,
-        k_eta=params.k_eta,
+        k_eta=params.k_eta if k_eta is None else k_eta,
         k_m=params.k_m,
         k_d=0.0,
         k_z=0.0,
@@ -42,8 +49,8 @@ def _with(params, **coefficients):
     return MultirotorParams(**base)
 
 
-def fit_drag(params, velocity, attitude, body_rates, rotor_speeds, accel, wind=None):
-    """Fit (c_Dx, c_Dy, c_Dz, k_d, k_z, k_h) to accelerometer data.
+def fit_drag(params, velocity, attitude, body_rates, rotor_speeds, accel, wind=None, thrust=False):
+    """Fit (c_Dx, c_Dy, c_Dz, k_d, k_z, k_h), and with ``thrust`` k_eta, to accelerometer data.
 
     Parameters
     ----------
@@ -61,18 +68,23 @@ def fit_drag(params, velocity, attitude, body_rates, rotor_speeds, accel, wind=N
         Accelerometer specific force at the centre of mass, body axes, m/s^2.
     wind : (N, 3) array, optional
         World wind during the flight (default still air).
+    thrust : bool
+        Also fit the thrust constant k_eta (``params.k_eta`` is then only its scale).
 
     Returns
     -------
     dict
-        The fitted coefficients by RotorPy's names, and ``rms_residual`` (m/s^2).
+        The fitted coefficients by RotorPy's names (with ``thrust``, ``"k_eta"`` too),
+        and ``rms_residual`` (m/s^2).
     """
     velocity, attitude, body_rates, rotor_speeds, accel = (
         np.asarray(a, dtype=float) for a in (velocity, attitude, body_rates, rotor_speeds, accel)
     )
     wind = np.zeros_like(velocity) if wind is None else np.asarray(wind, dtype=float)
-    zero = _with(params)
-    units = [_with(params, **{name: 1.0}) for name in COEFFICIENTS]
+    names = COEFFICIENTS + ((THRUST,) if thrust else ())
+    scale = [params.k_eta if name == THRUST else 1.0 for name in names]
+    zero = _with(params, k_eta=0.0 if thrust else None)
+    units = [_with(params, **{"k_eta": zero.k_eta, name: s}) for name, s in zip(names, scale)]
     rows, targets = [], []
     for v, q, w, omega, a, u in zip(velocity, attitude, body_rates, rotor_speeds, accel, wind):
         airspeed = vec3.transpose_matvec(rotation_matrix(q), vec3.sub(v, u))
@@ -84,6 +96,6 @@ def fit_drag(params, velocity, attitude, body_rates, rotor_speeds, accel, wind=N
     y = np.concatenate(targets)
     theta, _ = nnls(Phi, y)
     residual = (y - Phi @ theta) / params.mass
-    fitted = dict(zip(COEFFICIENTS, (float(t) for t in theta)))
+    fitted = dict(zip(names, (float(t * s) for t, s in zip(theta, scale))))
     fitted["rms_residual"] = float(np.sqrt(np.mean(residual**2)))
     return fitted

@@ -1,5 +1,7 @@
 """The study's summary and its figure: per-axis RMSE box plot with the 0.5 m/s line."""
 
+import textwrap
+
 import numpy as np
 
 AXES = ("x", "y", "z")
@@ -126,7 +128,9 @@ def box_plot(frame, path, threshold=THRESHOLD, title=None):
         parts = [f"{g} {100 * summary(frame[frame['filter'] == g], threshold)['fraction_under']:.1f} %" for g in groups]
         n = summary(frame[frame["filter"] == groups[0]], threshold)["trials"]
         default = f"Wind UKF, {vehicle}: {n} trials; RMSEs < {threshold:g} m/s: " + ", ".join(parts)
-    ax.set_title(title or default, fontsize=10)
+    # a title wider than the figure is wrapped (about 0.6 em per character), not clipped
+    width = int(fig.get_figwidth() * 72 / (0.62 * 10))
+    ax.set_title("\n".join(textwrap.wrap(title or default, width)), fontsize=10)
     ax.legend(loc="upper left")
     ax.grid(True, which="both", axis="y", alpha=0.3)
     fig.tight_layout()

@@ -28,7 +28,7 @@ import numpy as np
 from .. import vehicles
 from ..errors import SimulationError
 from .calibrate import fit_flight, fly_away, fly_calibration, hover_state
-from .fit import COEFFICIENTS
+from .fit import COEFFICIENTS, THRUST
 
 #: The filter's tuning, the same for every trial: chosen on seeds 1000 + i (Hummingbird),
 #: before the evaluation seeds were looked at (see README.md).
@@ -79,6 +79,8 @@ ROTORPY_UKF = {
     "beta": 2.0,
     "kappa": -1.0,
 }
+#: Whether our calibration fits k_eta too (see :func:`wind_ukf_trial`).
+FIT_THRUST = False
 HOVER_TIME = 10.0
 SIM_RATE = 100
 
@@ -298,6 +300,7 @@ def wind_ukf_trial(
     gusts="mil-f-8785c",
     filter="ours",
     mismatch=0.0,
+    fit_thrust=FIT_THRUST,
 ):
     """One trial of the protocol (see the module docstring); a row of the study's table.
 
@@ -323,6 +326,10 @@ def wind_ukf_trial(
     mismatch : float
         F in [0, 1): the filter's mass, inertia, k_eta, k_m off by U(1 - F, 1 + F), and
         with F > 0 the unmodelled effects of :data:`UNMODELLED` on in the truth.
+    fit_thrust : bool
+        Our calibration also fits k_eta (:func:`.fit.fit_drag` ``thrust``), so our filter's
+        thrust-to-mass ratio comes from the calibration flight (default :data:`FIT_THRUST`).
+        RotorPy's filter keeps its own calibration either way.
 
     Returns
     -------
@@ -355,8 +362,8 @@ def wind_ukf_trial(
         truth = with_unmodelled(truth, nominal, ROTOR_RADIUS.get(vehicle))
     belief = believed_params(truth, draws)
     flight = fly_calibration(truth, seed=10 * seed, sim_rate=SIM_RATE, **(calibration or {}))
-    fitted = fit_flight(belief, flight)
-    believed = {**belief, **{name: fitted[name] for name in COEFFICIENTS}}
+    fitted = fit_flight(belief, flight, thrust=fit_thrust)
+    believed = {**belief, **{name: fitted[name] for name in COEFFICIENTS + ((THRUST,) if fit_thrust else ())}}
     mean, sigma = np.asarray(draws["wind_mean"], float), np.asarray(draws["wind_sigma"], float)
     theirs, their_fit = None, {}
     if filter != "ours":
@@ -391,6 +398,7 @@ def wind_ukf_trial(
         }
     )
     row.update({f"{name}_fit": fitted[name] for name in COEFFICIENTS})
+    row.update({"k_eta": float(truth["k_eta"]), "k_eta_believed": float(believed["k_eta"])})
     row.update({f"rotorpy_{name}_fit": value for name, value in their_fit.items()})
     row.update({f"wind_mean_{a}": float(m) for a, m in zip("xyz", mean)})
     row.update({f"sigma_{a}": float(s) for a, s in zip("uvw", sigma)})
