@@ -43,3 +43,18 @@ def test_noisy_fit_is_close_and_non_negative(rng):
     assert fitted["k_z"] == pytest.approx(truth["k_z"], rel=0.05)
     assert all(fitted[f"c_D{a}"] >= 0 for a in "xyz")
     assert fitted["rms_residual"] == pytest.approx(0.0102, rel=0.1)
+
+
+def test_the_thrust_fit_absorbs_a_mass_and_k_eta_that_are_off(rng):
+    """With k_eta fitted too, what the accelerometer fixes is F / m: every fitted constant over the believed mass
+    equals the true one over the true mass, whatever the believed mass and k_eta."""
+    truth = vehicles.get("hummingbird")
+    truth.update(c_Dx=0.011, c_Dy=0.004, c_Dz=0.02, k_d=3.1e-4, k_z=5.5e-4)
+    params = MultirotorParams.from_quad_params(truth)
+    data = flight_data(params, rng)
+    off = MultirotorParams.from_quad_params({**truth, "mass": 1.04 * truth["mass"], "k_eta": 0.97 * truth["k_eta"]})
+    fitted = fit_drag(off, *data, thrust=True)
+    for name in ("k_eta", "c_Dx", "c_Dy", "c_Dz", "k_d", "k_z", "k_h"):
+        assert fitted[name] / off.mass == pytest.approx(truth[name] / truth["mass"], rel=1e-8, abs=1e-14), name
+    assert fitted["rms_residual"] < 1e-10
+    assert fit_drag(off, *data)["rms_residual"] > 0.1  # without it the thrust error is left over
