@@ -114,8 +114,10 @@ class Environment:
     estimator : None, NullEstimator, rotorfmu.estimators.WindUKF, or an object with RotorPy's ``step``
         rotorfmu's WindUKF runs as an FMU in the loop; an object with RotorPy's
         ``step(state, control, imu_measurement, mocap_measurement)`` (RotorPy's
-        ``WindUKF``/``WindEKF``, :mod:`rotorfmu.estimators.wind_ukf`, ``.wind_ekf``) is called
-        as RotorPy calls it, on the recorded flight (:class:`~rotorfmu.estimators.StepEstimator`).
+        ``WindUKF``/``WindEKF``, :mod:`rotorfmu.estimators.wind_ukf`, ``.wind_ekf``, a user's)
+        runs during the flight in the master's process and is called as RotorPy's loop
+        calls it: at t_k, before the controller (:class:`~rotorfmu.estimators.StepEstimator`,
+        :mod:`rotorfmu.estimators.online`); its dicts fill ``results['state_estimate']``.
     camera : None or a sensor
         None, or a sensor of rotorfmu's protocol (an object with a ``sensor`` attribute,
         a :class:`rotorfmu.systems.Sensor`, and ``fmu_parameters()``): its FMU joins the
@@ -352,6 +354,13 @@ class Environment:
             objects["controller"] = self.controller
         return {name: obj for name, obj in objects.items() if is_user_component(obj, name)}
 
+    def _online_estimator(self, layout, adapters):
+        """The in-process :class:`~rotorfmu.estimators.online.OnlineEstimator` of a RotorPy-style estimator, or None."""
+        if not getattr(self.estimator, "online", False):
+            return None
+        controller = adapters.get("controller")
+        return self.estimator.in_process(layout, (lambda: controller.keys) if controller is not None else None)
+
     def _adapters(self, system):
         users = self.user_components()
         descriptions = {info.name: info.model_description for info in system.components}
@@ -525,7 +534,11 @@ class Environment:
         monitor.times = times
         failure = interrupted = None
         adapters = self._adapters(system)
-        options = {"components": adapters} if adapters else {}
+        online = self._online_estimator(layout, adapters)
+        if online is not None:
+            system = online.system(system)
+        options = {"components": {**adapters, **online.components()} if online else adapters}
+        options = options if options["components"] else {}
         if adapters and "components" not in inspect.signature(Master).parameters:
             raise UserError(
                 f"Environment: user-written {', '.join(adapters)} need the master's in-process "
@@ -551,7 +564,10 @@ class Environment:
         self.result = rotorpy_results(
             results.values, layout, self.sim_rate, status, self.estimator.state_estimate(len(results))
         )
-        if hasattr(self.estimator, "replay"):  # a RotorPy-style estimator, over the recorded flight
+        estimate = online.state_estimate(len(results)) if online is not None else None
+        if estimate is not None:  # a RotorPy-style estimator, run during the flight
+            self.result["state_estimate"] = estimate
+        elif hasattr(self.estimator, "replay"):  # ... over the recorded flight (or a failed run's last point)
             self.result["state_estimate"] = self.estimator.replay(self.result)
         if times is not None:
             self.result["time"] = times[: len(self.result["time"])].copy()

@@ -46,11 +46,13 @@ def test_controller_adapter_calls_once_per_point_and_fills_the_ports():
     controller = adapter("controller", description("controller"), user, num_rotors=4)
     set_inputs(controller, {"x[3]": 0.5, "flat_x[3]": 1.0, "flat_yaw": 0.25, "q[4]": 1.0})
     controller.enter_initialization(0.0)
+    # in initialisation mode the outputs keep their start values: RotorPy's first call is at t_0 with every input
+    assert get_outputs(controller, ["cmd_motor_speeds[1]"]) == [0.0] and user.calls == []
+    controller.exit_initialization()
     speeds = get_outputs(controller, [f"cmd_motor_speeds[{i}]" for i in range(1, 6)])
     assert speeds == [1850.0, 1851.0, 1852.0, 1853.0, 0.0]  # rotor slots beyond num_rotors read 0
     assert get_outputs(controller, ["cmd_thrust", "cmd_moment[1]"]) == [0.55, 0.0]  # keys not returned read 0
     assert user.calls == [0.0]  # two reads, one call
-    controller.exit_initialization()
     set_inputs(controller, {"x[3]": 1.0})
     controller.do_step(0.0, 0.01)
     assert get_outputs(controller, ["cmd_motor_speeds[1]"]) == [1800.0] and user.calls == [0.0, 0.01]
@@ -78,9 +80,9 @@ def test_wind_adapter_makes_rotorpys_calls():
     wind = adapter("wind", description("wind"), user)
     set_inputs(wind, {"lead_time": 0.01, "x[1]": 2.0})
     wind.enter_initialization(0.0)
+    wind.exit_initialization()
     assert get_outputs(wind, ["wind[1]", "wind[2]", "wind[3]"]) == [pytest.approx(0.2), 2.0, 0.0]
     assert user.calls == [(0.0, (2.0, 0.0, 0.0)), (0.01, (2.0, 0.0, 0.0))]  # RotorPy: update(0, x0), update(dt, x0)
-    wind.exit_initialization()
     wind.do_step(0.0, 0.01)
     set_inputs(wind, {"x[1]": 3.0})
     get_outputs(wind, ["wind[1]"])
@@ -95,6 +97,7 @@ def test_trajectory_adapter_and_bad_objects():
 
     trajectory = adapter("trajectory", description("trajectory"), Line())
     trajectory.enter_initialization(0.0)
+    trajectory.exit_initialization()
     trajectory.do_step(0.0, 0.5)
     assert get_outputs(trajectory, ["x[1]", "x[3]", "x_dot[1]", "x_ddot[1]", "yaw", "yaw_dot"]) == [
         0.5,
@@ -111,6 +114,7 @@ def test_trajectory_adapter_and_bad_objects():
 
     wrong = adapter("trajectory", description("trajectory"), Wrong())
     wrong.enter_initialization(0.0)
+    wrong.exit_initialization()
     with pytest.raises(UserError, match="'x' has 2 values, the trajectory port takes 3"):
         get_outputs(wrong, ["x[1]"])
     with pytest.raises(UserError, match="has no method update"):

@@ -7,6 +7,12 @@ body rates and velocity (or the true state), the IMU accelerometer and the motor
 rotor speeds, and fills ``filter_state`` (N, 6) = (v, wind) in the world frame and
 ``covariance`` (N, 6, 6). The extension point is :meth:`NullEstimator.fmu_component`:
 an estimator returns the component it adds to the system (None for none).
+
+Any other object with RotorPy's ``step(ground_truth_state, controller_command,
+imu_measurement, mocap_measurement)`` (RotorPy's ``WindUKF`` and ``WindEKF``, ours of
+:mod:`.wind_ukf` and :mod:`.wind_ekf`, a user's) is wrapped in a :class:`StepEstimator`
+and runs during the flight as in-process components of the master, on RotorPy's
+schedule (:mod:`.online`).
 """
 
 import numpy as np
@@ -112,34 +118,55 @@ class WindUKF:
 
 
 class StepEstimator:
-    """A RotorPy-style estimator (``step(state, control, imu, mocap)`` -> dict), run over the recorded flight.
+    """A RotorPy-style estimator (``step(state, control, imu, mocap)`` -> dict), run during the flight.
 
-    RotorPy's loop never feeds an estimate back, so calling ``step`` on the recorded
-    samples in RotorPy's order gives RotorPy's estimates: ``step(state_0, control_0,
-    imu_0, mocap_0)``, then ``step(state_k+1, control_k, imu_k, mocap_k+1)``. The dicts it
-    returns are stacked as RotorPy's ``merge_dicts`` does.
+    In an :class:`~rotorfmu.Environment` the object runs online, in the master's process
+    (:mod:`rotorfmu.estimators.online`), on RotorPy's schedule: ``step(state_0,
+    control_0, imu_0, mocap_0)`` at t_0, then at each t_k ``step(state_k, control_k-1,
+    imu_k-1, mocap_k)`` before the controller's update at t_k, so a user-written
+    controller holding the estimator reads the estimate of t_k, as in RotorPy. The dicts
+    it returns are stacked into ``results['state_estimate']`` as RotorPy's
+    ``merge_dicts`` does. :meth:`replay` makes the same calls over a recorded flight
+    afterwards (RotorPy never feeds an estimate back into the flight, so the estimates
+    are the same).
 
     Parameters
     ----------
     obj : object
         The user's estimator (e.g. :class:`rotorfmu.estimators.wind_ukf.WindUKF`).
+    online : bool
+        Run it during the flight (default), or with False over the recorded flight
+        afterwards (:meth:`replay`).
     """
 
     component = None
 
-    def __init__(self, obj):
+    def __init__(self, obj, online=True):
         self.obj = obj
+        self.online = flag(online, "StepEstimator online")
 
     def fmu_component(self):
         """No FMU component: None."""
         return None
 
     def state_estimate(self, n_points):
-        """Placeholder arrays, replaced by :meth:`replay`."""
+        """Placeholder arrays, replaced by the estimates of the run."""
         return NullEstimator().state_estimate(n_points)
 
+    def in_process(self, layout, control_keys=None):
+        """The :class:`~rotorfmu.estimators.online.OnlineEstimator` running ``obj`` in a run of ``layout``."""
+        from .online import OnlineEstimator
+
+        return OnlineEstimator(self.obj, layout, control_keys)
+
     def replay(self, result):
-        """``{key: (N, ...) array}``: the estimator's outputs over ``result`` (RotorPy's results dict)."""
+        """``{key: (N, ...) array}``: the estimator's outputs over ``result`` (RotorPy's results dict).
+
+        The calls of a run, made afterwards on the recorded samples: ``step(state_0,
+        control_0, imu_0, mocap_0)``, then ``step(state_k, control_k-1, imu_k-1, mocap_k)``.
+        """
+        from .online import stack
+
         n = len(result["time"])
 
         def sample(group, k):
@@ -156,7 +183,7 @@ class StepEstimator:
                     sample(result["mocap_measurements"], k),
                 )
             )
-        return {key: np.array([o[key] for o in outputs]) for key in outputs[0]} if outputs else {}
+        return stack(outputs)
 
 
 def resolve(estimator):

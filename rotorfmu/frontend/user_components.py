@@ -17,9 +17,12 @@ Calls follow RotorPy's loop: at each communication point t_k the trajectory is a
 for ``update(t_k)``, the controller for ``update(t_k, state_k, flat_k)`` (the command at
 t_k sees the state at t_k) and held over the step; the wind is asked once per step, as
 ``update(t_k + lead_time, x_k)`` (RotorPy's timing is ``lead_time`` = 1/sim_rate, after
-a first call ``update(0, x_0)`` as RotorPy makes). Each object is called once per point:
-a stateful object (an integrator, a filter, a gust generator) sees RotorPy's sequence of
-calls. A controller's command dict may hold only the keys the vehicle's control
+a first call ``update(0, x_0)`` as RotorPy makes). Each object is called once per point,
+and not in the master's initialisation mode (where the other components' outputs are not
+yet those of t_0; the outputs keep their start values there): a stateful object (an
+integrator, a filter, a gust generator) sees RotorPy's sequence of calls. A RotorPy-style
+estimator (``step(...)``) runs in-process too, before the controller at each point
+(:mod:`rotorfmu.estimators.online`). A controller's command dict may hold only the keys the vehicle's control
 abstraction needs; the others read 0.
 
 The adapters are :class:`rotorfmu.cosim.inprocess.InProcessComponent` subclasses; build
@@ -63,6 +66,21 @@ class _Adapter(InProcessComponent):
         self.obj = obj
         self._key = None
         self._cached = None
+
+    def enter_initialization(self, start_time):
+        super().enter_initialization(start_time)
+        self._initializing = True
+
+    def exit_initialization(self):
+        self._initializing = False
+        self._dirty = True
+
+    def get_values(self, type_, vrs):
+        """The outputs; in initialisation mode their start values: RotorPy first calls its objects at t_0,
+        once, with every input of t_0 (the master reads all outputs again after initialisation)."""
+        if getattr(self, "_initializing", False):
+            return [self._values[(type_, int(vr))] for vr in vrs]
+        return super().get_values(type_, vrs)
 
     def vector(self, name, n):
         """Inputs or outputs ``name[1] .. name[n]`` as an array."""
