@@ -55,6 +55,12 @@ def add_parser(subparsers):
         "motor noise and IMU bias walk on in the truth (default 0: none)",
     )
     p.add_argument(
+        "--given-thrust",
+        action="store_true",
+        help="our calibration takes k_eta as known instead of fitting it with the drag (the filter before "
+        "the thrust fit; RotorPy's filter is not affected)",
+    )
+    p.add_argument(
         "--out",
         metavar="mc.csv",
         help="CSV, one row per trial (drawn parameters, rmse_x, rmse_y, "
@@ -103,7 +109,12 @@ def run(args):
     start = time.perf_counter()
     try:
         trial = functools.partial(
-            wind_ukf_trial, vehicle=args.vehicle, gusts=args.gusts, filter=args.filter, mismatch=mismatch
+            wind_ukf_trial,
+            vehicle=args.vehicle,
+            gusts=args.gusts,
+            filter=args.filter,
+            mismatch=mismatch,
+            fit_thrust=not args.given_thrust,
         )
         frame = run_study(
             trial,
@@ -124,7 +135,7 @@ def run(args):
         box_plot(frame, args.plot)
     where = f"scheduler {args.scheduler}" if args.scheduler else f"{workers or os.cpu_count() or 1} local workers"
     outputs = " and ".join(p for p in (args.out, args.plot) if p)
-    setting = f"{args.gusts} gusts, mismatch {mismatch:g}"
+    setting = f"{args.gusts} gusts, mismatch {mismatch:g}" + (", k_eta given" if args.given_thrust else "")
     if "filter" in frame and frame["filter"].nunique() > 1:
         for name in sorted(frame["filter"].unique()):
             print(f"{args.vehicle} filter {name}: {describe(frame[frame['filter'] == name])}; {setting}")

@@ -79,8 +79,8 @@ ROTORPY_UKF = {
     "beta": 2.0,
     "kappa": -1.0,
 }
-#: Whether our calibration fits k_eta too (see :func:`wind_ukf_trial`).
-FIT_THRUST = False
+#: Whether our calibration fits k_eta too (see :func:`wind_ukf_trial`): chosen on the tuning seeds (README.md).
+FIT_THRUST = True
 HOVER_TIME = 10.0
 SIM_RATE = 100
 
@@ -385,7 +385,7 @@ def wind_ukf_trial(
         rmse = rotorpy_rmse(results["state_estimate"]["filter_state"], results)
     else:
         rmse = wind_rmse(results)
-    row = {"vehicle": vehicle, "gusts": gusts, "filter": filter, "mismatch": float(mismatch)}
+    row = {"vehicle": vehicle, "gusts": gusts, "filter": filter, "mismatch": float(mismatch), "fit_thrust": fit_thrust}
     row.update({f"{name}_factor": draws[f"{name}_factor"] for name in DRAWN})
     row.update({name: truth[name] for name in DRAWN})
     row.update({f"{name}_error": draws[f"{name}_error"] for name in MISMATCHED})
