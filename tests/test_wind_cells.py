@@ -7,7 +7,7 @@ from rotorfmu.estimation import cells
 from rotorfmu.estimation.report import box_plot, by_filter
 
 
-def study(vehicle, gusts, mismatch, ours, theirs, failed_seed=None):
+def study(vehicle, gusts, mismatch, ours, theirs, failed_seed=None, fit_thrust=True):
     """A ``--filter both`` study's CSV table as the CLI writes it (by_filter applied), RMSEs given per trial."""
     rows = [
         {
@@ -18,6 +18,7 @@ def study(vehicle, gusts, mismatch, ours, theirs, failed_seed=None):
             "gusts": gusts,
             "filter": "both",
             "mismatch": mismatch,
+            "fit_thrust": fit_thrust,
             **{f"rmse_{a}": r for a, r in zip("xyz", mine)},
             **{f"rotorpy_rmse_{a}": r for a, r in zip("xyz", other)},
         }
@@ -32,14 +33,16 @@ def study(vehicle, gusts, mismatch, ours, theirs, failed_seed=None):
 def csvs(tmp_path):
     a = study("crazyflie", "rotorpy", 0.05, [(0.1, 0.2, 0.6), (0.01, 0.02, 0.03)], [(0.7, 0.1, 0.9)] * 2, 2)
     b = study("crazyflie", "mil-f-8785c", 0.0, [(0.1, 0.1, 0.1)] * 3, [(0.4, 0.6, 0.2)] * 3)
-    paths = [tmp_path / "a.csv", tmp_path / "b.csv"]
-    for frame, path in zip((a, b), paths):
+    # an earlier run of a's setting, our calibration taking k_eta as given (its CSV has no fit_thrust column)
+    c = study("crazyflie", "rotorpy", 0.05, [(0.9, 0.2, 0.6)] * 2, [(0.7, 0.1, 0.9)] * 2, 2).drop(columns="fit_thrust")
+    paths = [tmp_path / "a.csv", tmp_path / "b.csv", tmp_path / "c.csv"]
+    for frame, path in zip((a, b, c), paths):
         frame.to_csv(path, index=False)
     return paths
 
 
 def test_the_cells_count_as_the_summary_does(csvs, tmp_path):
-    rows = cells.collect(csvs)
+    rows = cells.collect(csvs[:2])
     assert len(rows) == 2 * 3 + 2 * 3  # a failed trial is a row of each filter's cell
     failed = rows[rows["status"] == "failed"]
     assert sorted(failed["filter"]) == ["ours", "rotorpy"] and set(failed["mismatch"]) == {0.05}
@@ -51,9 +54,22 @@ def test_the_cells_count_as_the_summary_does(csvs, tmp_path):
     assert table.loc[("rotorpy", 0.05, "rotorpy"), "under"] == 2
     assert table.loc[("mil-f-8785c", 0.0, "rotorpy"), "fraction_under"] == pytest.approx(6 / 9)
     text = cells.markdown(cells.table(rows))
-    assert "| crazyflie | rotorpy | 0.05 | 5/9 = 55.6 % (median 0.055, 0.11, 0.32; worst 0.1, 0.2, 0.6; 1 failed)" in text
+    assert (
+        "| crazyflie | rotorpy | 0.05 | 5/9 = 55.6 % (median 0.055, 0.11, 0.32; worst 0.1, 0.2, 0.6; 1 failed)" in text
+    )
     path = cells.figure(rows, "crazyflie", tmp_path / "cells.png")
     assert path.stat().st_size > 10_000
+
+
+def test_an_earlier_run_with_k_eta_given_is_a_cell_of_its_own(csvs, tmp_path):
+    rows = cells.collect(csvs)
+    table = cells.table(rows).set_index(["gusts", "mismatch", "filter"])
+    assert table.loc[("rotorpy", 0.05, cells.GIVEN), ["trials", "failed", "under"]].tolist() == [3, 1, 2]
+    assert ("mil-f-8785c", 0.0, cells.GIVEN) not in table.index
+    lines = cells.markdown(cells.table(rows)).splitlines()
+    assert lines[0].endswith("| ours, k_η given |")
+    assert lines[3].startswith("| crazyflie | rotorpy | 0.05 | 5/9") and lines[3].endswith("| 22.2 % |")
+    assert cells.figure(rows, "crazyflie", tmp_path / "cells.png").stat().st_size > 10_000
 
 
 def test_the_stored_results_are_the_readmes_cells():

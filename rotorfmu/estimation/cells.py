@@ -21,15 +21,20 @@ from .report import AXES, THRESHOLD, by_filter, summary
 CELL = ("vehicle", "gusts", "mismatch", "filter")
 #: The measured results of the cells (README.md), one row per trial and filter, RMSEs in m/s.
 STORED = Path(__file__).with_name("wind_study_results.csv")
+#: The ``filter`` of our filter's rows when its calibration took k_eta as given (``--given-thrust``).
+GIVEN = "ours-k_eta-given"
 GUST_LABELS = {"mil-f-8785c": "MIL-F-8785C gusts", "rotorpy": "RotorPy's gusts"}
-FILTER_COLOURS = {"ours": "tab:blue", "rotorpy": "tab:orange"}
+FILTER_COLOURS = {"ours": "tab:blue", GIVEN: "tab:gray", "rotorpy": "tab:orange"}
+FILTER_NAMES = {"ours": "ours", GIVEN: "ours, k_eta given", "rotorpy": "RotorPy's WindUKF"}
 
 
 def collect(paths):
     """The per-trial RMSEs of the studies in ``paths`` (their CSVs), one row per trial and filter.
 
     A failed trial keeps its row (``status`` "failed", NaN RMSEs) in each filter's cell.
-    The RMSEs are rounded to 4 significant digits, which changes no count under 0.5 m/s.
+    Our filter's rows of a study whose calibration took k_eta as given (no ``fit_thrust``,
+    or false) are filter :data:`GIVEN`. The RMSEs are rounded to 4 significant digits,
+    which changes no count under 0.5 m/s.
 
     Returns
     -------
@@ -44,6 +49,9 @@ def collect(paths):
         setting = frame[frame["status"] == "ok"].iloc[0] if (frame["status"] == "ok").any() else None
         known = set(frame["filter"].dropna()) if "filter" in frame else set()
         frame = by_filter(frame, known.pop() if len(known) == 1 and "both" not in known else "both")
+        fitted = "fit_thrust" in frame and frame["fit_thrust"].dropna().astype(str).eq("True").any()
+        if not fitted:
+            frame.loc[frame["filter"] == "ours", "filter"] = GIVEN
         for column in ("vehicle", "gusts", "mismatch"):
             if setting is not None:
                 frame[column] = frame[column].fillna(setting[column])
@@ -90,7 +98,10 @@ def table(rows, threshold=THRESHOLD):
 
 
 def markdown(cells):
-    """The table of :func:`table` as Markdown, ours and RotorPy's filter side by side per setting."""
+    """The table of :func:`table` as Markdown, ours and RotorPy's filter side by side per setting.
+
+    A :data:`GIVEN` cell, where measured, is a column of its fraction only.
+    """
 
     def cell_text(row):
         medians = ", ".join(_figure(row[f"median_{a}"]) for a in AXES)
@@ -101,14 +112,20 @@ def markdown(cells):
             f"(median {medians}; worst {worst}{failed})"
         )
 
+    given = GIVEN in set(cells["filter"])
     lines = [
-        "| vehicle | gusts | mismatch | ours | RotorPy's `WindUKF` (same flights) |",
-        "|---|---|---|---|---|",
+        "| vehicle | gusts | mismatch | ours | RotorPy's `WindUKF` (same flights) |"
+        + (" ours, k_η given |" if given else ""),
+        "|---|---|---|---|---|" + ("---|" if given else ""),
     ]
     for (vehicle, gusts, mismatch), setting in cells.groupby(["vehicle", "gusts", "mismatch"], sort=True):
         by = {row["filter"]: cell_text(row) for _, row in setting.iterrows()}
         level = f"{mismatch:.2f}" if mismatch else "0"
-        lines.append(f"| {vehicle} | {gusts} | {level} | {by.get('ours', '')} | {by.get('rotorpy', '')} |")
+        line = f"| {vehicle} | {gusts} | {level} | {by.get('ours', '')} | {by.get('rotorpy', '')} |"
+        if given:
+            old = setting[setting["filter"] == GIVEN]
+            line += f" {100 * old['fraction_under'].iloc[0]:.1f} % |" if len(old) else " |"
+        lines.append(line)
     return "\n".join(lines)
 
 
@@ -132,8 +149,9 @@ def figure(rows, vehicle, path, threshold=THRESHOLD):
 
     mine = rows[rows["vehicle"] == vehicle]
     gusts = [g for g in GUST_LABELS if g in set(mine["gusts"])]
-    fig, axes = plt.subplots(len(gusts), 1, figsize=(10.0, 3.6 * len(gusts)), sharey=True, squeeze=False)
     filters = [f for f in FILTER_COLOURS if f in set(mine["filter"])]
+    size = (4.0 + 3.0 * len(filters), 3.6 * len(gusts))
+    fig, axes = plt.subplots(len(gusts), 1, figsize=size, sharey=True, squeeze=False)
     top = 2 * threshold
     levels = sorted(set(mine["mismatch"]))
     for ax, gust in zip(axes[:, 0], gusts):
@@ -193,7 +211,7 @@ def figure(rows, vehicle, path, threshold=THRESHOLD):
     for ax in axes[:, 0]:
         ax.set_ylim(top=top)
     handles = [Patch(facecolor=FILTER_COLOURS[f], alpha=0.35, edgecolor="black") for f in filters]
-    names = {"ours": "ours (world x, y, z)", "rotorpy": "RotorPy's WindUKF (body x, y, z)"}
+    names = {f: FILTER_NAMES[f] + (" (body x, y, z)" if f == "rotorpy" else " (world x, y, z)") for f in filters}
     handles.append(plt.Line2D([], [], color="tab:red", linestyle="--"))
     fig.legend(handles, [names[f] for f in filters] + [f"{threshold:g} m/s"], loc="upper right", ncol=3, fontsize=8)
     n = int(mine.groupby(list(CELL)).size().max())
