@@ -1,5 +1,7 @@
 """The study across its cells (rotorfmu.estimation.cells) and the stored results the README quotes."""
 
+from pathlib import Path
+
 import pandas as pd
 import pytest
 
@@ -72,14 +74,21 @@ def test_an_earlier_run_with_k_eta_given_is_a_cell_of_its_own(csvs, tmp_path):
     assert cells.figure(rows, "crazyflie", tmp_path / "cells.png").stat().st_size > 10_000
 
 
-def test_the_stored_results_are_the_readmes_cells():
+def test_the_readmes_table_is_the_stored_results():
+    """The README quotes the stored cells (cells.markdown of them, verbatim), and they meet the issue's targets."""
     rows = cells.stored()
     table = cells.table(rows)
-    assert set(table["filter"]) == {"ours", "rotorpy"} and set(table["vehicle"]) == {"hummingbird", "crazyflie"}
-    assert (table["trials"] == 50).all()
-    ours = table[table["filter"] == "ours"].set_index(["vehicle", "gusts", "mismatch"])["fraction_under"]
-    # the issue's targets, Hummingbird, RotorPy's gusts: >= 90 % without a mismatch, >= 80 % at 0.05
-    assert ours[("hummingbird", "rotorpy", 0.0)] >= 0.9 and ours[("hummingbird", "rotorpy", 0.05)] >= 0.8
+    assert set(table["vehicle"]) == {"hummingbird", "crazyflie"} and (table["trials"] == 50).all()
+    assert len(table[table["filter"] == "rotorpy"]) == 12  # 2 vehicles x 2 gust models x 3 mismatch levels
+    readme = (Path(cells.__file__).parent / "README.md").read_text(encoding="utf-8")
+    assert cells.markdown(table) in readme
+    # the issue's targets, RotorPy's gusts: >= 90 % without a mismatch, >= 80 % at 0.05 (our filter as it is)
+    fraction = table.set_index(["vehicle", "gusts", "mismatch", "filter"])["fraction_under"]
+    for vehicle in ("hummingbird", "crazyflie"):
+        ours = "ours" if (vehicle, "rotorpy", 0.05, "ours") in fraction.index else cells.GIVEN
+        assert fraction[(vehicle, "rotorpy", 0.0, ours)] >= 0.9, vehicle
+        if ours == "ours":
+            assert fraction[(vehicle, "rotorpy", 0.05, ours)] >= 0.8, vehicle
 
 
 def test_a_long_title_is_wrapped_inside_the_figure(tmp_path, monkeypatch):

@@ -25,7 +25,7 @@ STORED = Path(__file__).with_name("wind_study_results.csv")
 GIVEN = "ours-k_eta-given"
 GUST_LABELS = {"mil-f-8785c": "MIL-F-8785C gusts", "rotorpy": "RotorPy's gusts"}
 FILTER_COLOURS = {"ours": "tab:blue", GIVEN: "tab:gray", "rotorpy": "tab:orange"}
-FILTER_NAMES = {"ours": "ours", GIVEN: "ours, k_eta given", "rotorpy": "RotorPy's WindUKF"}
+FILTER_NAMES = {"ours": "ours", GIVEN: "ours, k_η given", "rotorpy": "RotorPy's WindUKF"}
 
 
 def collect(paths):
@@ -195,7 +195,7 @@ def figure(rows, vehicle, path, threshold=THRESHOLD):
             ax.text(
                 base + 1.5 * len(filters) - 0.5,
                 -0.16,
-                f"mismatch {level:g}",
+                f"mismatch {level:.2f}" if level else "mismatch 0",
                 transform=ax.get_xaxis_transform(),
                 ha="center",
                 va="top",
@@ -213,12 +213,13 @@ def figure(rows, vehicle, path, threshold=THRESHOLD):
     handles = [Patch(facecolor=FILTER_COLOURS[f], alpha=0.35, edgecolor="black") for f in filters]
     names = {f: FILTER_NAMES[f] + (" (body x, y, z)" if f == "rotorpy" else " (world x, y, z)") for f in filters}
     handles.append(plt.Line2D([], [], color="tab:red", linestyle="--"))
-    fig.legend(handles, [names[f] for f in filters] + [f"{threshold:g} m/s"], loc="upper right", ncol=3, fontsize=8)
+    labels = [names[f] for f in filters] + [f"{threshold:g} m/s"]
+    fig.legend(handles, labels, loc="lower center", ncol=len(labels), fontsize=8, frameon=False)
     n = int(mine.groupby(list(CELL)).size().max())
     fig.suptitle(
         f"Wind UKF, {vehicle}: {n} trials per cell; % = RMSEs < {threshold:g} m/s", x=0.01, ha="left", fontsize=10
     )
-    fig.tight_layout(h_pad=2.0)
+    fig.tight_layout(h_pad=2.0, rect=(0, 0.035, 1, 1))
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
