@@ -44,6 +44,8 @@ def test_wind_estimation_notebook_runs_its_study(tmp_path, monkeypatch):
     text = "".join(o.get("text", "") for c in notebook.cells if c.cell_type == "code" for o in c.outputs)
     assert "4 trials (4 ok, 0 failed)" in text
     assert (tmp_path / "wind_ukf_mc.png").is_file()
+    assert "one trial, both filters" in text  # the apples-to-apples section: RotorPy's filter on the same flight
+    assert (tmp_path / "wind_ukf_cells_crazyflie.png").stat().st_size > 10_000
 
 
 def test_design_sweep_notebook_runs_its_sweeps(tmp_path, monkeypatch):
