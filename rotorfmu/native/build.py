@@ -35,7 +35,7 @@ from .. import build as python_build
 from ..build import BuildError
 from ..errors import ToolchainError, UnknownNameError
 from . import cgen, symbolic, twins
-from .description import derivative_variables, native_description
+from .description import derivative_variables, event_variables, native_description
 from .description3 import build_description, fmi3_description
 
 PACKAGE = Path(__file__).resolve().parent
@@ -48,6 +48,7 @@ RUNTIME_FILES = (
     "rf_vehicle.h",
     "rf_vehicle.c",
     "rf_sampling.h",
+    "rf_ground.h",
 )
 RUNTIME_SOURCES = ("rf_core.c", "rf_runtime.c", "rf_vehicle.c")
 INTERFACE = {2: "rf_fmi2.c", 3: "rf_fmi3.c"}
@@ -67,13 +68,30 @@ MODELS = {
     "Wind": "wind",
     "ControlAbstraction": "control_abstraction",
 }
+# native FMUs with no single pythonfmu twin: model identifier -> module (its table is its module's ``twin()``)
+COMBINED = {
+    "MultirotorPlant": "multirotor_plant",
+}
 
 
 def model_module(identifier):
     """The module of :mod:`rotorfmu.native.models` that generates ``identifier``."""
-    if identifier not in MODELS:
-        raise UnknownNameError(f"no native FMU {identifier!r}; native FMUs: {', '.join(MODELS)}")
-    return importlib.import_module(f"{__package__}.models.{MODELS[identifier]}")
+    modules = {**MODELS, **COMBINED}
+    if identifier not in modules:
+        raise UnknownNameError(f"no native FMU {identifier!r}; native FMUs: {', '.join(modules)}")
+    return importlib.import_module(f"{__package__}.models.{modules[identifier]}")
+
+
+def twin_of(identifier):
+    """The class whose table, description and experiment the native FMU has (the pythonfmu twin's, mostly)."""
+    module = model_module(identifier)
+    return module.twin() if hasattr(module, "twin") else twins.twin(identifier)
+
+
+def twin_scripts(identifier):
+    """The FMU scripts the native FMU's table comes from (its twin's, or those a combined FMU joins)."""
+    module = model_module(identifier)
+    return [twins.script_path(name) for name in getattr(module, "TWINS", (identifier,))]
 
 
 def fmi_headers():
@@ -113,7 +131,8 @@ def content_hash(identifier, fmi_version=2):
     def add(label, data):
         digest.update(label.encode() + b"\0" + len(data).to_bytes(8, "little") + data)
 
-    add("script", twins.script_path(identifier).read_bytes())
+    for script in twin_scripts(identifier):
+        add("script", script.read_bytes())
     for root, prefix in ((python_build.MODELS, "models"), (python_build.RUNTIME, "runtime"), (PACKAGE, "native")):
         for path in sorted(root.rglob("*")):
             if (
@@ -171,7 +190,7 @@ def _check_vehicle_block(table):
 def write_sources(identifier, folder, guid, fmi_version=2):
     """Generate and copy all C sources of ``identifier`` into ``folder``; return the files to compile."""
     module = model_module(identifier)
-    twin = twins.twin(identifier)
+    twin = twin_of(identifier)
     table = twin.table()
     _check_vehicle_block(table)
     folder.mkdir(parents=True, exist_ok=True)
@@ -184,6 +203,9 @@ def write_sources(identifier, folder, guid, fmi_version=2):
         derivatives = derivative_variables(table, states)
         computed.update(range(len(variables), len(variables) + len(derivatives)))
         variables += derivatives
+        if getattr(module, "GROUND_EVENT", False):
+            variables += event_variables()
+            computed.add(len(variables) - 1)  # the indicator; landed is a discrete state
     constants = module.constants(values) if hasattr(module, "constants") else None
     (folder / f"{identifier}_vars.h").write_text(
         cgen.vars_header(identifier, guid, variables, computed, work, constants)
@@ -254,7 +276,8 @@ def build_native_fmu(identifier, out_dir=None, force=False, fmi_version=2):
         raise BuildError("native FMUs are built on Linux here; elsewhere compile the sources/ of a built one")
     path.parent.mkdir(parents=True, exist_ok=True)
     module = model_module(identifier)
-    twin = twins.twin(identifier)
+    twin = twin_of(identifier)
+    ground_event = getattr(module, "GROUND_EVENT", False)
     with tempfile.TemporaryDirectory(prefix=f"rotorfmu_native_{identifier}_") as temp:
         root = Path(temp) / "fmu"
         sources = root / "sources"
@@ -269,9 +292,10 @@ def build_native_fmu(identifier, out_dir=None, force=False, fmi_version=2):
             files,
             getattr(module, "STATE_VARIABLES", ()),
             generation_tool=f"rotorfmu {__version__} (native, casadi)",
+            ground_event=ground_event,
         )
         if fmi_version == 3:
-            description = fmi3_description(description)
+            description = fmi3_description(description, ("ground_indicator",) if ground_event else ())
             build = build_description(identifier, files)
             ElementTree.indent(build)
             (sources / "buildDescription.xml").write_bytes(
@@ -310,7 +334,7 @@ def build_all_native(out_dir=None, force=False, report=None, fmi_version=2):
         Model identifier -> path.
     """
     paths = {}
-    for identifier in MODELS:
+    for identifier in (*MODELS, *COMBINED):
         built = force or not is_up_to_date(identifier, out_dir, fmi_version)
         paths[identifier] = build_native_fmu(identifier, out_dir, force=force, fmi_version=fmi_version)
         if report is not None:
@@ -328,7 +352,7 @@ def is_native_path(path):
     from ..paths import shipped_fmu_dir
 
     path = Path(path)
-    if path.stem not in MODELS:
+    if path.stem not in MODELS and path.stem not in COMBINED:
         return False
     try:
         return (

@@ -11,7 +11,7 @@ an FMU with continuous states gets a ModelExchange element, the derivative varia
 from xml.etree.ElementTree import Element, SubElement
 
 from ..fmu_runtime.description import model_description
-from ..fmu_runtime.table import LOCAL, OUTPUT, REAL
+from ..fmu_runtime.table import LOCAL, OUTPUT, REAL, boolean, real
 
 LOG_CATEGORIES = {
     "logStatusWarning": "Log messages with fmi2Warning status.",
@@ -55,6 +55,23 @@ def derivative_variables(table, state_bases):
     return derivatives
 
 
+def event_variables():
+    """The ground contact of Model Exchange (``rf_ground.h``): its discrete state and its event indicator.
+
+    Appended after the derivatives, so no value reference moves.
+    """
+    return [
+        boolean("landed", LOCAL, "Model Exchange: the vehicle rests on the ground (discrete state of the contact)"),
+        real(
+            "ground_indicator",
+            LOCAL,
+            "Model Exchange event indicator of the ground contact: z - 0.001 m in flight; while landed, the "
+            "vertical acceleration without the ground's normal force (lift-off when positive)",
+            None,
+        ),
+    ]
+
+
 def _shim(twin, identifier):
     attributes = {
         "modelName": identifier,
@@ -65,7 +82,9 @@ def _shim(twin, identifier):
     return type(f"{identifier}Description", (), attributes)()
 
 
-def native_description(twin, identifier, guid, sources, state_bases=(), generation_tool="rotorfmu.native"):
+def native_description(
+    twin, identifier, guid, sources, state_bases=(), generation_tool="rotorfmu.native", ground_event=False
+):
     """The model description as an ``xml.etree`` element.
 
     Parameters
@@ -77,6 +96,10 @@ def native_description(twin, identifier, guid, sources, state_bases=(), generati
         C files under ``sources/`` to compile (a source FMU).
     state_bases : sequence of str
         Base names of the continuous states (Model Exchange); empty for Co-Simulation only.
+    generation_tool : str
+    ground_event : bool
+        Model Exchange with the ground contact as an event: :func:`event_variables` appended after
+        the derivatives, one event indicator.
     """
     table = twin.table()
     root = model_description(_shim(twin, identifier), table, guid=guid, generation_tool=generation_tool)
@@ -119,6 +142,22 @@ def native_description(twin, identifier, guid, sources, state_bases=(), generati
         if der.unit in units:
             attrib["unit"] = der.unit
         SubElement(node, "Real", attrib)
+    if ground_event:
+        root.set("numberOfEventIndicators", "1")
+        for k, var in enumerate(event_variables()):
+            node = SubElement(
+                variables,
+                "ScalarVariable",
+                {
+                    "name": var.name,
+                    "valueReference": str(n + len(states) + k),
+                    "description": var.description,
+                    "causality": "local",
+                    "variability": var.variability,
+                    "initial": "calculated",
+                },
+            )
+            SubElement(node, var.type, {})
 
     # In Model Exchange the knowns are the inputs and the states: outputs list both.
     structure = root.find("ModelStructure")

@@ -41,8 +41,12 @@ def _vr(index):
     return str(int(index) - 1)
 
 
-def fmi3_description(fmi2):
-    """The FMI 3.0 model description (an ``xml.etree`` element) of an FMI 2.0 one from :mod:`.description`."""
+def fmi3_description(fmi2, event_indicators=()):
+    """The FMI 3.0 model description (an ``xml.etree`` element) of an FMI 2.0 one from :mod:`.description`.
+
+    ``event_indicators``: the names of the variables that are the event indicators (FMI 2.0 counts
+    them only; FMI 3.0 lists them in ``ModelStructure``).
+    """
     attrib = dict(fmi2.attrib)
     attrib["fmiVersion"] = "3.0"
     attrib["instantiationToken"] = attrib.pop("guid")
@@ -101,6 +105,9 @@ def fmi3_description(fmi2):
                 attrib["dependencies"] = " ".join(_vr(d) for d in deps.split())
                 attrib["dependenciesKind"] = unknown.get("dependenciesKind", "")
             SubElement(structure, new, attrib)
+    for name in event_indicators:
+        scalar = next(v for v in fmi2.find("ModelVariables") if v.get("name") == name)
+        SubElement(structure, "EventIndicator", {"valueReference": scalar.get("valueReference")})
     return root
 
 

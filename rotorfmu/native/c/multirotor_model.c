@@ -5,16 +5,17 @@
  * speed inside the step per rotor_coupling), then the quaternion renormalised, as
  * rotorfmu.models.multirotor.step. Outputs v_dot, w_dot and, for Model Exchange, the
  * derivatives of the states x, v, q, w come from Multirotor_derivative_<n> at the
- * rotor speed inputs. Ground contact (enable_ground): the normal force is in the generated
- * derivatives; after a step that ends at z <= 0.001 m the vehicle is put on the ground
- * (z = 0, v_z >= 0, v_xy damped by 1 - ground_friction_beta, w = 0, level at its heading by
- * Multirotor_level), as rotorfmu.models.multirotor.ground_contact. In Model Exchange only
- * the normal force acts (the reset is a Co-Simulation step's).
+ * rotor speed inputs. Ground contact (enable_ground, rf_ground.h): the normal force is in
+ * the generated derivatives; after a step that ends at z <= 0.001 m the vehicle is put on
+ * the ground as rotorfmu.models.multirotor.ground_contact (level at its heading by
+ * Multirotor_level). In Model Exchange the contact is an event (the indicator
+ * ground_indicator, the discrete state landed).
  */
 #include <math.h>
 
 #include "Multirotor_equations.h"
 #include "Multirotor_vars.h"
+#include "rf_ground.h"
 #include "rf_vehicle.h"
 
 typedef int (*rf_casadi)(const double **, double **, int *, double *, int);
@@ -64,6 +65,23 @@ static void start(rf_instance *inst) {
     for (i = 0; i < 4; i++) v[VR_q + i] = q0[i] / norm;
 }
 
+static void level(const double q[4], double q_level[4]) {
+    double w[RF_SZ_W + 1];
+    int iw[RF_SZ_IW + 1];
+    const double *arg[1] = {q};
+    double *res[1] = {q_level};
+    Multirotor_level(arg, res, iw, w, 0);
+}
+
+static int landed(const rf_instance *inst) {
+#ifdef VR_landed
+    return inst->v[VR_landed] != 0.0;
+#else
+    (void)inst;
+    return 0;
+#endif
+}
+
 static int step(rf_instance *inst, double t, double h) {
     double *v = inst->v, y[13], y1[13], s0, w[RF_SZ_W + 1];
     int iw[RF_SZ_IW + 1], n = (int)v[VR_num_rotors], substeps = (int)v[VR_substeps], k, i;
@@ -84,17 +102,10 @@ static int step(rf_instance *inst, double t, double h) {
     }
     arg[0] = y;
     Multirotor_finish(arg, res, iw, w, 0);
-    if (v[VR_enable_ground] != 0 && y1[2] <= 0.001) {
-        double beta = v[VR_ground_friction_beta], q_level[4];
-        arg[0] = &y1[6];
-        res[0] = q_level;
-        Multirotor_level(arg, res, iw, w, 0);
-        y1[2] = 0.0;
-        y1[3] = (1.0 - beta) * y1[3];
-        y1[4] = (1.0 - beta) * y1[4];
-        y1[5] = y1[5] >= 0.0 ? y1[5] : 0.0;
-        for (i = 0; i < 4; i++) y1[6 + i] = q_level[i];
-        y1[10] = y1[11] = y1[12] = 0.0;
+    if (v[VR_enable_ground] != 0 && y1[2] <= RF_GROUND_HEIGHT) {
+        double q_level[4];
+        level(&y1[6], q_level);
+        rf_ground_put(y1, v[VR_ground_friction_beta], q_level);
     }
     for (i = 0; i < 13; i++) v[VR_x + i] = y1[i];
     for (i = 0; i < 13; i++)
@@ -105,12 +116,20 @@ static int step(rf_instance *inst, double t, double h) {
     return RF_OK;
 }
 
-static void outputs(rf_instance *inst) {
-    double *v = inst->v, y_dot[13], w[RF_SZ_W + 1];
-    int iw[RF_SZ_IW + 1], i;
-    const double *arg[1] = {v};
+/* y_dot: the 13 body derivatives, then the vertical acceleration without the ground's normal force */
+static void evaluate(rf_instance *inst, double y_dot[14]) {
+    double w[RF_SZ_W + 1];
+    int iw[RF_SZ_IW + 1];
+    const double *arg[1] = {inst->v};
     double *res[1] = {y_dot};
-    derivative[(int)v[VR_num_rotors]](arg, res, iw, w, 0);
+    derivative[(int)inst->v[VR_num_rotors]](arg, res, iw, w, 0);
+}
+
+static void outputs(rf_instance *inst) {
+    double *v = inst->v, y_dot[14];
+    int i;
+    evaluate(inst, y_dot);
+    if (landed(inst)) rf_ground_rest(&v[VR_x], v[VR_ground_friction_beta], y_dot);
     for (i = 0; i < 3; i++) {
         v[VR_v_dot + i] = y_dot[3 + i];
         v[VR_w_dot + i] = y_dot[10 + i];
@@ -118,7 +137,25 @@ static void outputs(rf_instance *inst) {
 #ifdef VR_der
     for (i = 0; i < 13; i++) v[VR_der + i] = y_dot[i];
 #endif
+#ifdef VR_ground_indicator
+    v[VR_ground_indicator] = landed(inst) ? y_dot[13] : v[VR_x + 2] - RF_GROUND_HEIGHT;
+#endif
 }
+
+#ifdef VR_ground_indicator
+static void event_indicators(rf_instance *inst, double z[]) { z[0] = inst->v[VR_ground_indicator]; }
+
+static int event(rf_instance *inst) {
+    double *v = inst->v;
+    if (v[VR_enable_ground] == 0) return 0;
+    return rf_ground_event(inst, &v[VR_x], &v[VR_landed], v[VR_ground_friction_beta], evaluate, level);
+}
+#define N_EVENT_INDICATORS 1
+#else
+#define event_indicators 0
+#define event 0
+#define N_EVENT_INDICATORS 0
+#endif
 
 #ifdef VR_der
 static const int state_vrs[13] = {VR_x, VR_x + 1, VR_x + 2, VR_v, VR_v + 1, VR_v + 2, VR_q, VR_q + 1,
@@ -136,4 +173,5 @@ static const int derivative_vrs[13] = {VR_der, VR_der + 1, VR_der + 2, VR_der + 
 const rf_model rf_the_model = {
     RF_IDENTIFIER, RF_GUID, RF_N_VARIABLES, rf_variables, 0,
     N_STATES, state_vrs, derivative_vrs,
-    check, start, step, outputs, 0, 0};
+    check, start, step, outputs, 0, 0,
+    N_EVENT_INDICATORS, event_indicators, event};

@@ -201,3 +201,26 @@ bad:
     rf_log(inst, RF_ERROR, "setFMUstate: not a state of this FMU (%s)", rf_M->identifier);
     return RF_ERROR;
 }
+
+int rf_event_indicators(rf_instance *inst, double z[], size_t n, const char *call) {
+    if (n != (size_t)rf_M->n_event_indicators) {
+        rf_log(inst, RF_ERROR, "%s: %zu event indicators asked for, the FMU has %d", call, n, rf_M->n_event_indicators);
+        return RF_ERROR;
+    }
+    if (n == 0) return RF_OK;
+    if (!inst->initialized || inst->failed) {
+        rf_log(inst, RF_ERROR, "%s before a successful exitInitializationMode", call);
+        return RF_ERROR;
+    }
+    rf_refresh(inst);
+    rf_M->event_indicators(inst, z);
+    return RF_OK;
+}
+
+int rf_update_discrete_states(rf_instance *inst, int *states_changed) {
+    *states_changed = 0;
+    if (!rf_M->event || !inst->initialized || inst->failed) return RF_OK;
+    *states_changed = rf_M->event(inst);
+    inst->dirty = 1;
+    return RF_OK;
+}

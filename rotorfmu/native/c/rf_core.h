@@ -27,5 +27,9 @@ void *rf_state_new(rf_instance *inst);                      /* NULL (logged) if 
 int rf_state_known(rf_instance *inst, const void *state, const char *call);  /* 0 after logging */
 void rf_state_free(rf_instance *inst, void *state);
 int rf_is_state(const unsigned char *bytes, size_t size);   /* bytes that rf_save wrote for this FMU */
+/* Model Exchange events: the indicators (RF_ERROR after logging if n is not the model's count), and the
+   event mode's discrete update (*states_changed: the model moved continuous states) */
+int rf_event_indicators(rf_instance *inst, double z[], size_t n, const char *call);
+int rf_update_discrete_states(rf_instance *inst, int *states_changed);
 
 #endif

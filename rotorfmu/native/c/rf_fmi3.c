@@ -73,6 +73,7 @@ static fmi3Instance instantiate(fmi3String name, fmi3String token, fmi3Boolean l
     env->log = log;
     env->logging_on = loggingOn;
     env->model_exchange = exchange;
+    inst->model_exchange = exchange;
     rf_reset(inst);
     return inst;
 nomemory:
@@ -441,14 +442,15 @@ fmi3Status fmi3UpdateDiscreteStates(fmi3Instance instance, fmi3Boolean *discrete
                                     fmi3Boolean *terminateSimulation, fmi3Boolean *nominalsOfContinuousStatesChanged,
                                     fmi3Boolean *valuesOfContinuousStatesChanged, fmi3Boolean *nextEventTimeDefined,
                                     fmi3Float64 *nextEventTime) {
-    (void)instance;
+    int changed;
+    int status = rf_update_discrete_states(instance, &changed);
     if (discreteStatesNeedUpdate) *discreteStatesNeedUpdate = fmi3False;
     if (terminateSimulation) *terminateSimulation = fmi3False;
     if (nominalsOfContinuousStatesChanged) *nominalsOfContinuousStatesChanged = fmi3False;
-    if (valuesOfContinuousStatesChanged) *valuesOfContinuousStatesChanged = fmi3False;
+    if (valuesOfContinuousStatesChanged) *valuesOfContinuousStatesChanged = changed ? fmi3True : fmi3False;
     if (nextEventTimeDefined) *nextEventTimeDefined = fmi3False;
     if (nextEventTime) *nextEventTime = 0.0;
-    return fmi3OK;
+    return (fmi3Status)status;
 }
 
 /* --- Model Exchange ---------------------------------------------------------------- */
@@ -494,9 +496,7 @@ fmi3Status fmi3GetContinuousStateDerivatives(fmi3Instance instance, fmi3Float64 
 }
 
 fmi3Status fmi3GetEventIndicators(fmi3Instance instance, fmi3Float64 eventIndicators[], size_t n) {
-    (void)instance;
-    (void)eventIndicators;
-    return n == 0 ? fmi3OK : fmi3Error;
+    return (fmi3Status)rf_event_indicators(instance, eventIndicators, n, "fmi3GetEventIndicators");
 }
 
 fmi3Status fmi3GetContinuousStates(fmi3Instance instance, fmi3Float64 states[], size_t n) {
@@ -516,7 +516,7 @@ fmi3Status fmi3GetNominalsOfContinuousStates(fmi3Instance instance, fmi3Float64 
 
 fmi3Status fmi3GetNumberOfEventIndicators(fmi3Instance instance, size_t *n) {
     (void)instance;
-    *n = 0;
+    *n = (size_t)M->n_event_indicators;
     return fmi3OK;
 }
 

@@ -50,6 +50,10 @@ typedef struct {
     void (*outputs)(rf_instance *);          /* feedthrough outputs (lazily) */
     void (*derivatives)(rf_instance *);      /* Model Exchange: write the derivative variables */
     void (*after_state_change)(rf_instance *);  /* Model Exchange: states renormalised etc. (may be NULL) */
+    /* Model Exchange events (n_event_indicators = 0: none; members left out of an initialiser are 0) */
+    int n_event_indicators;
+    void (*event_indicators)(rf_instance *, double z[]);  /* after the outputs are refreshed */
+    int (*event)(rf_instance *);             /* event mode: 1 if it changed continuous states */
 } rf_model;
 
 struct rf_instance {
@@ -61,6 +65,7 @@ struct rf_instance {
     void *env;                   /* framework-private: logger, callbacks, name */
     void **live_states;          /* FMU states handed out and not yet freed */
     size_t n_live, live_capacity;
+    int model_exchange;          /* instantiated for Model Exchange */
 };
 
 /* The one model of this FMU, defined by <id>_model.c. */

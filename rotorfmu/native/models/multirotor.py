@@ -12,6 +12,8 @@ are restated here with casadi's ``if_else``: on the ground (z <= GROUND_HEIGHT) 
 downward force is cancelled (the vertical acceleration is 0 instead of negative), and
 ``Multirotor_level`` gives the level attitude at the vehicle's heading that the model file
 applies, with z = 0, v_z >= 0, v_xy damped and w = 0, after a step that ends on the ground.
+In Model Exchange the contact is an event (``GROUND_EVENT``, ``c/rf_ground.h``): the derivative's
+14th element, the vertical acceleration without the normal force, tells when a landed vehicle lifts off.
 """
 
 import casadi as ca
@@ -27,6 +29,7 @@ from ..symbolic import function
 IDENTIFIER = "Multirotor"
 MODEL_FILE = "multirotor_model.c"
 STATE_VARIABLES = ("x", "v", "q", "w")
+GROUND_EVENT = True  # Model Exchange: ground contact as an event indicator (rotorfmu.native.description)
 ROTOR_COUNTS = range(3, MAX_ROTORS + 1)
 
 
@@ -71,8 +74,11 @@ def on_ground(V, z, v_dot_z):
     return ca.if_else(pressed, 0.0, v_dot_z)
 
 
-def substep(V, n):
-    """One RK4 sub-step from s0 to s0 + dt of ``models.multirotor.step`` (q not yet renormalised)."""
+def substep(V, n, speed=speed_in_step, prefix=IDENTIFIER):
+    """One RK4 sub-step from s0 to s0 + dt of ``models.multirotor.step`` (q not yet renormalised).
+
+    ``speed(V, i, s)`` is rotor i's speed a time s into the step (default: as ``rotor_coupling`` says).
+    """
     p = params(V, n)
     y = ca.SX.sym("y", 13)
     s0 = ca.SX.sym("s0")
@@ -80,13 +86,13 @@ def substep(V, n):
     wind = V("wind")
 
     def derivative(s, state):
-        speeds = [speed_in_step(V, i, s) for i in range(n)]
+        speeds = [speed(V, i, s) for i in range(n)]
         x_dot, v_dot, q_dot, w_dot = rigid_body_derivative(p, state[3:6], state[6:10], state[10:13], speeds, wind)
         v_dot = (v_dot[0], v_dot[1], on_ground(V, state[2], v_dot[2]))
         return [*x_dot, *v_dot, *q_dot, *w_dot]
 
     y1 = rk4_step(derivative, s0, [y[i] for i in range(13)], dt)
-    return function(f"Multirotor_substep_{n}", [V.symbol, y, s0, dt], [y1], ["v", "y", "s0", "dt"], ["y1"])
+    return function(f"{prefix}_substep_{n}", [V.symbol, y, s0, dt], [y1], ["v", "y", "s0", "dt"], ["y1"])
 
 
 def finish():
@@ -99,11 +105,18 @@ def finish():
 
 
 def state_derivative(V, n):
-    """(x_dot, v_dot, q_dot, w_dot) at the state and the rotor speed inputs (feedthrough and Model Exchange)."""
+    """(x_dot, v_dot, q_dot, w_dot) at the state and the rotor speeds (feedthrough and Model Exchange).
+
+    A 14th element is the vertical acceleration without the ground's normal force: the
+    Model Exchange event indicator of a vehicle standing on the ground (lift-off when it turns positive).
+    """
     p = params(V, n)
     x_dot, v_dot, q_dot, w_dot = rigid_body_derivative(p, V("v"), V("q"), V("w"), V("rotor_speeds")[:n], V("wind"))
+    free_v_dot_z = v_dot[2]
     v_dot = (v_dot[0], v_dot[1], on_ground(V, V("x")[2], v_dot[2]))
-    return function(f"Multirotor_derivative_{n}", [V.symbol], [[*x_dot, *v_dot, *q_dot, *w_dot]], ["v"], ["y_dot"])
+    return function(
+        f"Multirotor_derivative_{n}", [V.symbol], [[*x_dot, *v_dot, *q_dot, *w_dot, free_v_dot_z]], ["v"], ["y_dot"]
+    )
 
 
 def level():
