@@ -20,12 +20,7 @@ import math
 from rotorfmu_fmu_runtime import INPUT, OUTPUT, PARAMETER, TableSlave, integer, matrix, real, vector
 from rotorfmu_fmu_runtime.slots import MAX_ROTORS
 from rotorfmu_models import checks
-from rotorfmu_models.rotation import euler_zyx_from_matrix, rotation_matrix
-
-MAX_STATES = 16
-RIGID = 12
-YAW = 8
-TWO_PI = 2.0 * math.pi
+from rotorfmu_models.linear_control import MAX_STATES, RIGID, advanced, command, minimal_state, state_error
 
 
 class LinearController(TableSlave):
@@ -172,12 +167,7 @@ class LinearController(TableSlave):
     def _error(self):
         values = self.values
         x, v, q, w = (values[s] for s in self.s_in)
-        yaw, pitch, roll = euler_zyx_from_matrix(rotation_matrix(q))
-        state = x + v + [roll, pitch, yaw] + w + values[self.s_speeds]
-        t = self._t
-        error = [a - b - t * c for a, b, c in zip(state, self.s0, self.s0_dot)]
-        error[YAW] = (error[YAW] + math.pi) % TWO_PI - math.pi
-        return error
+        return state_error(minimal_state(x, v, q, w, values[self.s_speeds]), self.s0, self.s0_dot, self._t)
 
     def step(self, t, h):
         if self.period > 0.0 and abs(h - self.period) > 1e-9 * self.period:
@@ -186,18 +176,8 @@ class LinearController(TableSlave):
             )
         self._t = t
         if self.nc:
-            error = self._error()
-            xc = self.values[self.s_xc]
-            self.values[self.s_xc] = [
-                sum(a * z for a, z in zip(row_a, xc)) + sum(b * e for b, e in zip(row_b, error))
-                for row_a, row_b in zip(self.Ad, self.Bd)
-            ]
+            self.values[self.s_xc] = advanced(self.Ad, self.Bd, self.values[self.s_xc], self._error())
         self._t = t + h
 
     def update_outputs(self):
-        error = self._error()
-        xc = self.values[self.s_xc]
-        self.values[self.s_out] = [
-            u - sum(k * e for k, e in zip(row, error)) - sum(k * z for k, z in zip(row_c, xc))
-            for u, row, row_c in zip(self.u0, self.K, self.Kc)
-        ]
+        self.values[self.s_out] = command(self.u0, self.K, self.Kc, self._error(), self.values[self.s_xc])

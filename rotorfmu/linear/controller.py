@@ -21,13 +21,12 @@ import scipy.linalg
 
 from ..errors import UserError
 from ..models.checks import MAX_ROTORS
+from ..models.linear_control import MAX_STATES
 from ..models.motors import clipped_command
 from ..models.rotation import euler_zyx_from_matrix, rotation_matrix
 from .feedback import controller_of
 from .linearize import WRENCH_INPUTS, allocation_matrix
 from .symbolic import Vehicle
-
-MAX_STATES = 16
 
 
 def minimal_state(x, v, q, w, rotor_speeds=None):

@@ -19,13 +19,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..models.checks import MAX_ROTORS
+from ..models.linear_control import MAX_STATES
 from ..models.multirotor import GRAVITY
 from . import analysis
 from .controller import rotor_speed_gain
 from .linearize import linearize
 from .trim import trim
 
-MAX_STATES = 16
 DIGITS = 12
 STATE_LIMITS = {
     "x": 0.1,

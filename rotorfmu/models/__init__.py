@@ -8,7 +8,7 @@ builder can copy the folder into an FMU's ``resources/`` under another name.
 
 Modules
 -------
-scalar      sqrt, sin, cos, exp, atan2, a norm with a finite derivative at zero
+scalar      sqrt, sin, cos, exp, atan2, floor_mod, a norm with a finite derivative at zero
 vec3        3-vectors and 3x3 matrices as tuples
 rotation    quaternions [qx, qy, qz, qw] and rotation matrices
 multirotor  Newton-Euler rigid body with RotorPy's aerodynamic wrench, n rotors
@@ -21,4 +21,5 @@ se3_control RotorPy 3.0.0's geometric SE(3) tracking controller
 trajectories  flat outputs of hover, 3-D circle, 2-D Lissajous, constant speed
 minsnap     minimum-snap piecewise 7th-order polynomials through waypoints
 wind        RotorPy's wind profiles and MIL-F-8785C Dryden turbulence, exactly discretised
+linear_control  a linear controller about an operating point: state error, rotor commands, controller state
 """

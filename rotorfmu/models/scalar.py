@@ -64,6 +64,15 @@ def norm3(a, b, c):
     return ca.if_else(squared > 0, ca.sqrt(squared), 0)
 
 
+def floor_mod(x, period):
+    """``x`` modulo ``period`` > 0 as Python's ``%`` takes it: in [0, period), C's fmod then shifted up."""
+    if isinstance(x, _NUMBER):
+        return x % period
+    ca = _casadi()
+    r = ca.fmod(x, period)
+    return ca.if_else(r < 0, r + period, r)
+
+
 def clip(x, lower, upper):
     """``x`` limited to [lower, upper]."""
     if isinstance(x, _NUMBER):

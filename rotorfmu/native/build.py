@@ -66,6 +66,7 @@ MODELS = {
     "Mocap": "mocap",
     "Wind": "wind",
     "ControlAbstraction": "control_abstraction",
+    "LinearController": "linear_controller",
 }
 
 
