@@ -67,6 +67,7 @@ MODELS = {
     "Mocap": "mocap",
     "Wind": "wind",
     "ControlAbstraction": "control_abstraction",
+    "LinearController": "linear_controller",
 }
 # native FMUs with no single pythonfmu twin: model identifier -> module (its table is its module's ``twin()``)
 COMBINED = {
