@@ -53,13 +53,19 @@ def pair(fmus):
         a.free(), b.free()
 
 
+def same(ours, theirs):
+    """Equal to rounding: the native sums are the twin's, term by term (bit for bit on CPython 3.11; from
+    3.12 on, Python's sum of floats is compensated and may differ in the last digits)."""
+    np.testing.assert_allclose(ours, theirs, rtol=1e-13, atol=1e-300)
+
+
 def _law(hover, kind):
     op, plant = hover
     return LinearStateFeedback("crazyflie", op, _designs(plant)[kind])
 
 
 @pytest.mark.parametrize("kind", ["lqr", "lqi", "lqg"])
-def test_the_law_and_its_controller_state_are_the_twins_bit_for_bit(pair, hover, rng, kind):
+def test_the_law_and_its_controller_state_are_the_twins(pair, hover, rng, kind):
     law = _law(hover, kind)
     a, b = pair(**_flat(law.fmu_parameters(sample_period=0.01)))
     a.init(), b.init()
@@ -67,9 +73,9 @@ def test_the_law_and_its_controller_state_are_the_twins_bit_for_bit(pair, hover,
         state = _random_state(rng, law.op)
         for inst in (a, b):
             inst.set(**{key: state[key] for key in STATE_INPUTS})
-        assert a.get("cmd_motor_speeds") == b.get("cmd_motor_speeds")
+        same(a.get("cmd_motor_speeds"), b.get("cmd_motor_speeds"))
         a.step(0.01), b.step(0.01)
-        assert a.get("controller_state") == b.get("controller_state")
+        same(a.get("controller_state"), b.get("controller_state"))
     assert np.any(np.abs(a.get("controller_state")) > 0) == (kind != "lqr")
 
 
@@ -94,10 +100,10 @@ def test_a_hexarotor_gain_with_a_moving_wrapped_reference_ignores_the_unused_slo
         for inst in (a, b):
             inst.set(**inputs)
         cmd = a.get("cmd_motor_speeds")
-        assert cmd == b.get("cmd_motor_speeds") and np.all(np.isfinite(cmd[:n])), k
-        assert cmd[n:] == [0.0, 0.0]
+        same(cmd, b.get("cmd_motor_speeds"))
+        assert np.all(np.isfinite(cmd[:n])) and cmd[n:] == [0.0, 0.0], k
         a.step(0.02), b.step(0.02)
-        assert a.get("controller_state") == b.get("controller_state")
+        same(a.get("controller_state"), b.get("controller_state"))
 
 
 def test_fmu_state_holds_the_controller_state_and_the_reference_time(fmus, hover, rng):

@@ -16,6 +16,7 @@ factorisation fails, the covariance is repaired (diagonal loading until it facto
 and the repair is reported to the caller, which logs it.
 """
 
+from numbers import Real
 from operator import mul
 
 from .linalg import add, cholesky, cholesky_solve, scale, sub, symmetrized, transpose
@@ -28,7 +29,7 @@ class SigmaPoints:
         self.n = n
         self.lam = alpha * alpha * (n + kappa) - n
         self.spread = n + self.lam
-        if self.spread <= 0:
+        if isinstance(self.spread, Real) and self.spread <= 0:
             raise ValueError(f"alpha^2 (n + kappa) = {self.spread!r} violates alpha^2 (n + kappa) > 0")
         w = 0.5 / self.spread
         self.mean_weights = [self.lam / self.spread] + [w] * (2 * n)

@@ -30,11 +30,13 @@ sigma points of a step each cost a handful of multiplications.
 """
 
 import math
+from numbers import Real
 
 from . import ukf, vec3
 from .linalg import diagonal
 from .multirotor import body_wrench
 from .rotation import rotation_matrix
+from .scalar import exp, sqrt
 
 STATE_SIZE = 6
 MEASUREMENT_SIZE = 6
@@ -60,18 +62,20 @@ def step_averaged_speeds(rotor_speeds, rotor_speeds_dot, tau_m, h):
 
     omega_i(s) = omega_i + a_i E(s), a_i = tau_m omega_i', E(s) = 1 - exp(-s / tau_m):
     mean E = 1 - r (1 - e^-h/tau), mean E^2 = 1 - 2 r (1 - e^-h/tau) + r/2 (1 - e^-2h/tau),
-    r = tau_m / h. With no derivatives or tau_m = 0 the speeds are held.
+    r = tau_m / h. With no derivatives or tau_m = 0 the speeds are held. On casadi
+    symbols tau_m and h are taken to be > 0 (the caller picks the held speeds otherwise).
 
     Returns
     -------
     means, mean_squares : lists
     """
-    if rotor_speeds_dot is None or not tau_m > 0 or not h > 0:
+    numbers = isinstance(tau_m, Real) and isinstance(h, Real)
+    if rotor_speeds_dot is None or (numbers and not (tau_m > 0 and h > 0)):
         return list(rotor_speeds), [omega * omega for omega in rotor_speeds]
     r = tau_m / h
-    decay = 1.0 - math.exp(-h / tau_m)
+    decay = 1.0 - exp(-h / tau_m)
     e1 = 1.0 - r * decay
-    e2 = 1.0 - 2.0 * r * decay + 0.5 * r * (1.0 - math.exp(-2.0 * h / tau_m))
+    e2 = 1.0 - 2.0 * r * decay + 0.5 * r * (1.0 - exp(-2.0 * h / tau_m))
     means, squares = [], []
     for omega, omega_dot in zip(rotor_speeds, rotor_speeds_dot):
         a = tau_m * omega_dot
@@ -122,7 +126,7 @@ class HeldInputForce:
         if not self.aero:
             return self.f0
         f0, k, (kh, khx, khy), c_D = self.f0, self.linear, self.lift, self.c_D
-        speed = math.sqrt(vx * vx + vy * vy + vz * vz)
+        speed = sqrt(vx * vx + vy * vy + vz * vz)
         return (
             f0[0] + (k[0] - speed * c_D[0]) * vx,
             f0[1] + (k[1] - speed * c_D[1]) * vy,

@@ -68,6 +68,7 @@ MODELS = {
     "Wind": "wind",
     "ControlAbstraction": "control_abstraction",
     "LinearController": "linear_controller",
+    "WindUKF": "wind_ukf",
 }
 # native FMUs with no single pythonfmu twin: model identifier -> module (its table is its module's ``twin()``)
 COMBINED = {
