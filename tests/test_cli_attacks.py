@@ -12,8 +12,6 @@ import os
 import re
 import resource
 import signal
-import subprocess
-import sys
 import time
 import tracemalloc
 import zipfile
@@ -26,31 +24,9 @@ from rotorfmu.cosim import Results
 from rotorfmu.cosim.ssd import Connection, DefaultExperiment, ParameterBinding, SystemStructure
 from rotorfmu.cosim.ssv import ParameterSet, write_ssv
 from support import systems
+from support.cli import REPO, one_line, rotorfmu, start
 
-REPO = Path(__file__).resolve().parents[1]
 QUADROTOR = REPO / "ssp" / "quadrotor.ssd"
-
-
-def rotorfmu(*args, cwd=None, env=None, preexec_fn=None):
-    environment = dict(os.environ, **(env or {}))
-    return subprocess.run(
-        [sys.executable, "-m", "rotorfmu", *map(str, args)],
-        capture_output=True,
-        text=True,
-        cwd=cwd or REPO,
-        timeout=300,
-        env=environment,
-        preexec_fn=preexec_fn,
-    )
-
-
-def one_line(result, code, *fragments):
-    lines = result.stderr.strip().splitlines()
-    assert result.returncode == code, result.stderr
-    assert len(lines) == 1 and "Traceback" not in result.stderr, result.stderr
-    for fragment in fragments:
-        assert fragment in lines[0], lines[0]
-    return lines[0]
 
 
 def digest(path):
@@ -147,21 +123,7 @@ def test_a_folder_as_the_system(tmp_path):
 
 def test_a_closed_pipe_ends_quietly(loop_dir):
     """``rotorfmu simulate --out /dev/stdout | head -1``: no message, no traceback, the pipe's status."""
-    process = subprocess.Popen(
-        [
-            sys.executable,
-            "-m",
-            "rotorfmu",
-            "simulate",
-            loop_dir / "loop.ssd",
-            "--stop-time",
-            "1e4",
-            "--out",
-            "/dev/stdout",
-        ],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-    )
+    process = start("simulate", loop_dir / "loop.ssd", "--stop-time", "1e4", "--out", "/dev/stdout")
     assert process.stdout.readline().startswith(b"time,")
     process.stdout.close()
     _, stderr = process.communicate(timeout=120)
@@ -399,13 +361,7 @@ def test_cache_shows_and_prunes(loop_dir, tmp_path):
 @pytest.mark.parametrize("signum, code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)], ids=["SIGINT", "SIGTERM"])
 def test_a_signal_stops_at_the_step_and_keeps_every_row(loop_dir, tmp_path, signum, code):
     out = tmp_path / "r.csv"
-    process = subprocess.Popen(
-        [sys.executable, "-m", "rotorfmu", "simulate", loop_dir / "loop.ssd", "--stop-time", "1e5", "--out", out],
-        cwd=tmp_path,
-        text=True,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-    )
+    process = start("simulate", loop_dir / "loop.ssd", "--stop-time", "1e5", "--out", out, cwd=tmp_path, text=True)
     deadline = time.time() + 120
     while time.time() < deadline:  # until rows stream into the file written aside
         aside = list(tmp_path.glob(".rotorfmu-*.part.csv"))

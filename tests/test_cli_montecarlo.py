@@ -1,22 +1,16 @@
 """``rotorfmu montecarlo wind-ukf`` as a user runs it: bad input is one line and exit 2; a small study."""
 
-import subprocess
-import sys
+from pathlib import Path
 
 import pandas as pd
 import pytest
 
 from rotorfmu.cli import main
+from support import cli
 
 
 def rotorfmu(*args, cwd=None):
-    return subprocess.run(
-        [sys.executable, "-m", "rotorfmu", "montecarlo", *map(str, args)],
-        capture_output=True,
-        text=True,
-        cwd=cwd,
-        timeout=300,
-    )
+    return cli.rotorfmu("montecarlo", *args, cwd=cwd or Path.cwd())
 
 
 @pytest.mark.parametrize(

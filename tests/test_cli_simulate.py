@@ -4,10 +4,6 @@ Every bad input must be refused before the run with one line on stderr, exit cod
 and no traceback; an FMU failing mid-run exits 1 and keeps the results so far.
 """
 
-import subprocess
-import sys
-from pathlib import Path
-
 import numpy as np
 import pytest
 
@@ -15,29 +11,7 @@ from rotorfmu.cosim import Results
 from rotorfmu.cosim.ssd import Connection, Connector, ParameterBinding
 from rotorfmu.cosim.ssv import ParameterSet
 from support import systems
-
-REPO = Path(__file__).resolve().parents[1]
-
-
-def rotorfmu(*args, cwd=None):
-    return subprocess.run(
-        [sys.executable, "-m", "rotorfmu", *map(str, args)],
-        capture_output=True,
-        text=True,
-        cwd=cwd or REPO,
-        timeout=300,
-    )
-
-
-def refused(result, *fragments):
-    lines = result.stderr.strip().splitlines()
-    assert result.returncode == 2, result.stderr
-    assert len(lines) == 1, result.stderr
-    assert "Traceback" not in result.stderr
-    assert lines[0].startswith("rotorfmu: error: ")
-    for fragment in fragments:
-        assert fragment in lines[0], lines[0]
-    return lines[0]
+from support.cli import REPO, refused, rotorfmu
 
 
 def loop():

@@ -171,6 +171,81 @@ def test_the_vehicle_flies_as_rotorpys_multirotor_under_the_same_scaled_actions(
     assert np.max(np.abs(observation[6:10] - state["q"])) < 1e-5
 
 
+def tilted_start():
+    """A start with every state off hover: position, velocity, attitude, body rates, rotor speeds."""
+    from scipy.spatial.transform import Rotation
+
+    return {
+        "x": np.array([0.5, -1.0, 0.3]),
+        "v": np.array([0.4, -0.2, 0.1]),
+        "q": Rotation.from_euler("xyz", [0.2, -0.1, 0.7]).as_quat(),
+        "w": np.array([0.3, -0.5, 0.2]),
+        "wind": np.zeros(3),
+        "rotor_speeds": np.array([1700.0, 1800.0, 1900.0, 2000.0]),
+    }
+
+
+@pytest.mark.parametrize(
+    "mode, control",
+    [
+        ("cmd_ctbr", lambda c: {"cmd_thrust": c[0], "cmd_w": c[1:]}),
+        ("cmd_vel", lambda c: {"cmd_v": c}),  # the abstraction reads the start state at t_0
+    ],
+)
+def test_a_reset_to_a_given_state_sets_every_state_and_flies_as_rotorpy(mode, control):
+    """RotorPy's reset writes x, v, q, w, wind and rotor speeds; its observation is float32 (x, v, q, w)."""
+    from rotorpy.vehicles.multirotor import Multirotor
+
+    env = QuadrotorEnv(control_mode=mode, max_time=2.0)
+    env.reset(seed=0)
+    master = env._master
+    start = tilted_start()
+    observation, _ = env.reset(options={"initial_states": start})
+    np.testing.assert_array_equal(observation, np.concatenate([start[k] for k in "xvqw"]).astype(np.float32))
+    np.testing.assert_array_equal(env.state["rotor_speeds"], start["rotor_speeds"])
+    assert env._master is master and len(env._saved) == 1  # the one saved system, the start written into it
+    truth = Multirotor(
+        copy.deepcopy(crazyflie),
+        initial_state=copy.deepcopy(start),
+        control_abstraction=mode,
+        integrator_kwargs={"method": "RK45", "rtol": 1e-10, "atol": 1e-12},
+    )
+    state, rng, worst = copy.deepcopy(start), np.random.default_rng(0), np.zeros(4)
+    for _ in range(10):
+        a = np.clip(0.2 * rng.normal(size=env.action_space.shape[0]), -1, 1).astype(np.float32)
+        observation, *_ = env.step(a)
+        state = truth.step(state, control(env.rescale_action(a)), env.t_step)
+        gaps = [
+            np.abs(observation[i : i + n] - state[k]).max()
+            for k, i, n in (("x", 0, 3), ("v", 3, 3), ("q", 6, 4), ("w", 10, 3))
+        ]
+        worst = np.maximum(worst, gaps)
+    print(f"{mode}: 10 steps from a tilted, moving start, max |observation - RotorPy| (x, v, q, w) = {worst}")
+    # float32 observations; left at hover, the start would be 1e-2 m off in x
+    assert worst[0] < 2e-6 and worst[1] < 5e-6 and worst[2] < 1e-5 and worst[3] < 1e-4
+    np.testing.assert_allclose(env.state["rotor_speeds"], state["rotor_speeds"], rtol=1e-5)
+    env.close()
+
+
+def test_random_starts_draw_rotorpys_distributions_into_one_saved_system(env):
+    """'random': x and v uniform in +-pos_bound and +-vel_bound, level, no body rates, rotors at hover."""
+    env.reset(seed=3)
+    master = env._master
+    starts = []
+    for _ in range(200):
+        observation, _ = env.reset(options={"pos_bound": 1.5, "vel_bound": 0.5})
+        starts.append(observation)
+        np.testing.assert_array_equal(env.state["rotor_speeds"], np.full(4, np.float64(env.hover_speed)))
+    starts = np.array(starts, dtype=float)
+    assert env._master is master and len(env._saved) == 1
+    for columns, bound in ((slice(0, 3), 1.5), (slice(3, 6), 0.5)):
+        block = starts[:, columns]
+        assert np.all(np.abs(block) <= bound) and np.all(block.max(axis=0) > 0.9 * bound)
+        assert np.all(block.min(axis=0) < -0.9 * bound) and np.all(np.abs(block.mean(axis=0)) < 0.15 * bound)
+        assert np.all(np.abs(block.std(axis=0) - bound / np.sqrt(3)) < 0.1 * bound)  # uniform's deviation
+    np.testing.assert_array_equal(starts[:, 6:], np.tile([0, 0, 0, 1, 0, 0, 0], (200, 1)))
+
+
 def test_the_native_fmus_give_the_same_episodes():
     """fmus='native': the C twins of the four FMUs, the same rollouts (float32 observations) and resets."""
     python, native = (

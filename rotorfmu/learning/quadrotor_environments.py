@@ -30,20 +30,23 @@ world's bounds (default world: +-4 m, RotorPy's) - or the state is not finite;
 ``truncated`` at ``max_time``. ``info`` holds ``t`` and, when terminated, ``exit``.
 
 **Reset** restores a saved FMU state (:meth:`Master.save_state`) instead of
-instantiating the FMUs again: the system is saved once right after initialisation.
+instantiating the FMUs again: the system is saved once right after initialisation, per
+vehicle. It then sets every state RotorPy's reset sets - position, velocity, attitude,
+body rates, rotor speeds (and the wind, which the wind FMU computes at the new position)
+- by writing them into the vehicle's and the motors' FMU states (:mod:`.placement`), so
+the observation after a reset is RotorPy's, ``(x, v, q, w)`` of the start as float32.
 RotorPy's ``reset_options``: ``initial_states`` ``'random'`` (position uniform in
-+-``pos_bound``, velocity uniform in +-``vel_bound``, level, at rest, rotors at the
-hover speed), ``'deterministic'`` (the ``initial_state`` argument) or a state dict;
++-``pos_bound``, velocity uniform in +-``vel_bound``, level, no body rates, rotors at the
+hover speed), ``'deterministic'`` (the ``initial_state`` argument) or a state dict (used
+as given; RotorPy 3.0.0 checks the dict's keys but then copies its own initial states);
 ``params`` ``'fixed'`` or ``'random'`` (RotorPy's domain randomisation over
 ``randomization_ranges``, :mod:`.learning_utils`; the action scaling follows the drawn
-vehicle, and each drawn vehicle is a new saved system).
-The dynamics do not depend on where the vehicle is (no ground, wind not spatial), so
-a start elsewhere is the saved state translated: the position offset is added to
-what the FMUs report. A start with another velocity, attitude, body rate or rotor
-speed, or any start with a spatial wind (``WindTunnel``), gets its own saved system
-(kept for the next reset; at most :data:`SAVED_SYSTEMS` of them). The stochastic
-components (motor noise, Dryden gusts) restart from their saved generator state, so
-every episode from the same start sees the same noise.
+vehicle, and each drawn vehicle is a new saved system, at most :data:`SAVED_SYSTEMS`).
+The stochastic components (motor noise, Dryden gusts) restart from their saved generator
+state, so every episode from the same start sees the same noise. On the native FMUs,
+whose FMU state is a C struct, a start is the saved hover translated to its position
+(exact: the dynamics do not depend on position unless the wind is spatial), and another
+velocity, attitude, body rate or rotor speed gets its own saved system.
 
 ``render_mode="console"`` prints the time, the position and the reward at each step,
 as RotorPy does; ``render_mode="3D"`` draws the vehicle and the wind arrow in the
@@ -63,6 +66,7 @@ from ..errors import UserError
 from ..frontend.vehicle import Multirotor, rotor_positions
 from ..vehicles import crazyflie
 from .learning_utils import crazyflie_randomizations, randomized_params
+from .placement import Placer
 from .quadrotor_reward_functions import hover_reward
 from .system import command_inputs, learning_system, recorded
 
@@ -195,6 +199,10 @@ class QuadrotorEnv(gym.Env):
         self._carry = [(f"abstraction.motor_speeds_command[{i}]", f"motors.cmd_motor_speeds[{i}]") for i in rotors]
         self._carry += [(f"motors.rotor_speeds_dot[{i}]", f"vehicle.rotor_speeds_dot[{i}]") for i in rotors]
         self._saved = OrderedDict()  # start key -> (master, state, first recorded row)
+        # None: untried; True: reset writes each start into the one saved system of the vehicle
+        # (rotorfmu.learning.placement); False: a saved system per start (the native FMUs' states)
+        self._placing = None if fmus == "pythonfmu" else False
+        self._placer = Placer(n)
         self._master = None
         self._row = None
         self._offset = np.zeros(3)
@@ -263,13 +271,17 @@ class QuadrotorEnv(gym.Env):
         """The saved system for ``state`` (made on first use) and the position offset to add."""
         from ..cosim.master import Master
 
-        offset = state["x"] if self._translatable else np.zeros(3)
-        base = dict(state, x=state["x"] - offset)
         drawn = [
             float(self.quad_params[k])
             for k in ("mass", "k_eta", "k_m", "Ixx", "Iyy", "Izz", "tau_m", "motor_noise_std")
         ]
-        key = tuple(np.concatenate([base[k] for k, _ in STATE_KEYS] + [base["rotor_speeds"], drawn]).round(15))
+        if self._placing is not False:  # one saved system per vehicle; reset writes the start into it
+            offset, base = np.zeros(3), self._hover([0.0, 0.0, 0.0])
+            key = ("placed", *np.round(drawn, 15))
+        else:
+            offset = state["x"] if self._translatable else np.zeros(3)
+            base = dict(state, x=state["x"] - offset)
+            key = tuple(np.concatenate([base[k] for k, _ in STATE_KEYS] + [base["rotor_speeds"], drawn]).round(15))
         entry = self._saved.get(key)
         if entry is None:
             master = Master(self._system, parameters=self._parameters(base), record=recorded(self.num_rotors))
@@ -297,6 +309,15 @@ class QuadrotorEnv(gym.Env):
         state = self._initial_of(options)
         (master, saved, row), self._offset = self._start(state)
         master.restore_state(saved)
+        if self._placing is not False:
+            placed = self._placer.place(master, state, recorded(self.num_rotors))
+            self._placing = placed is not None
+            if placed is None:  # not rotorfmu's runtime FMU state: a saved system per start from now on
+                master.restore_state(saved)
+                (master, saved, row), self._offset = self._start(state)
+                master.restore_state(saved)
+            else:
+                row = np.array(placed)
         self._master = master
         self._row = row.copy()
         self.t, self.k, self.reward = 0.0, 0, 0.0
