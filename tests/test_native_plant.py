@@ -219,3 +219,31 @@ def test_the_multirotor_drop_as_model_exchange_rests_as_the_co_simulation_does()
     cs = _simulate(fmu, "CoSimulation", interval=0.001, start_values=start, output=BODY)
     assert me["landed"][-1] and me["x[3]"][-1] == 0.0 and me["v[1]"][-1] == 0.0
     assert max(abs(me[k][-1] - cs[k][-1]) for k in BODY) < 2e-3  # measured 8.6e-4 m
+
+
+def test_fmi3_arrays_run_as_the_scalars_bit_for_bit(plant, tmp_path):
+    """``arrays=True``: x, v, q, w, the rotor speeds and their derivatives are Float64 arrays with Dimensions."""
+    fmu = native_build.build_native_fmu("MultirotorPlant", fmi_version=3, arrays=True)
+    md = read_model_description(str(fmu))
+    shapes = {v.name: v.shape for v in md.modelVariables}
+    assert shapes["x"] == (3,) and shapes["q"] == (4,) and shapes["der(rotor_speeds)"] == (8,)
+    assert shapes["rotor_pos"] == (8, 3) and "x[1]" not in shapes and md.numberOfContinuousStates == 21
+    commands = [HOVER * f for f in FACTORS] + [0.0] * 4
+    for fmi_type in ("CoSimulation", "ModelExchange"):
+        arrays = _simulate(fmu, fmi_type, start_values={"cmd_motor_speeds": commands}, output=["x", "rotor_speeds"])
+        scalars = _simulate(plant[2], fmi_type, start_values=COMMANDS, output=[*POSITION, "rotor_speeds[3]"])
+        assert np.array_equal(arrays["x"], np.column_stack([scalars[n] for n in POSITION])), fmi_type
+        assert np.array_equal(arrays["rotor_speeds"][:, 2], scalars["rotor_speeds[3]"]), fmi_type
+    from fmpy.fmi3 import FMU3Slave
+
+    slave = FMU3Slave(
+        guid=md.guid, unzipDirectory=extract(str(fmu), unzipdir=str(tmp_path / "a")), modelIdentifier="MultirotorPlant"
+    )
+    messages = []
+    slave.instantiate(logMessage=lambda env, status, category, message: messages.append(message.decode()))
+    x = next(v.valueReference for v in md.modelVariables if v.name == "x")
+    assert slave.getFloat64([x], nValues=3) == [0.0, 0.0, 0.0]
+    with pytest.raises(FMICallException):
+        slave.getFloat64([x + 1])
+    assert f"value reference {x + 1} (x[2]) is an element of an array: address the array" in messages
+    slave.freeInstance()

@@ -29,6 +29,12 @@ def add_parser(subparsers):
         default=2,
         help="with --native: FMI 2.0 (default) or 3.0 (default folder fmus/build/native/fmi3)",
     )
+    parser.add_argument(
+        "--arrays",
+        action="store_true",
+        help="with --native --fmi-version 3: vectors and matrices as FMI 3.0 arrays "
+        "(default folder fmus/build/native/fmi3-arrays)",
+    )
     parser.set_defaults(run=run)
     return parser
 
@@ -69,6 +75,12 @@ def run(args):
     if getattr(args, "native", False):
         from ..native.build import build_all_native
 
-        build_all_native(out_dir=args.out, force=args.force, report=report, fmi_version=args.fmi_version)
+        build_all_native(
+            out_dir=args.out,
+            force=args.force,
+            report=report,
+            fmi_version=args.fmi_version,
+            arrays=getattr(args, "arrays", False),
+        )
         return
     build.build_all(out_dir=args.out, force=args.force, report=report)

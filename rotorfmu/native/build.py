@@ -105,25 +105,27 @@ def fmi_headers():
     return folder
 
 
-def default_out_dir(fmi_version=2):
-    """``native/`` under the pythonfmu FMUs' build folder (FMI 3.0: ``native/fmi3/``)."""
+def default_out_dir(fmi_version=2, arrays=False):
+    """``native/`` under the pythonfmu FMUs' build folder (FMI 3.0 ``native/fmi3/``, arrays ``native/fmi3-arrays/``)."""
     folder = python_build.default_out_dir() / "native"
-    return folder if fmi_version == 2 else folder / "fmi3"
+    return folder if fmi_version == 2 else folder / ("fmi3-arrays" if arrays else "fmi3")
 
 
-def fmu_path(identifier, out_dir=None, fmi_version=2):
+def fmu_path(identifier, out_dir=None, fmi_version=2, arrays=False):
     """Where the native FMU ``identifier`` is (or will be) built."""
     model_module(identifier)
-    _check_version(fmi_version)
-    return Path(out_dir or default_out_dir(fmi_version)) / f"{identifier}.fmu"
+    _check_version(fmi_version, arrays)
+    return Path(out_dir or default_out_dir(fmi_version, arrays)) / f"{identifier}.fmu"
 
 
-def _check_version(fmi_version):
+def _check_version(fmi_version, arrays=False):
     if fmi_version not in FMI_VERSIONS:
         raise BuildError(f"fmi_version = {fmi_version!r} violates fmi_version in {FMI_VERSIONS}")
+    if arrays and fmi_version != 3:
+        raise BuildError(f"arrays = True violates fmi_version == 3 (FMI {fmi_version}.0 has no arrays)")
 
 
-def content_hash(identifier, fmi_version=2):
+def content_hash(identifier, fmi_version=2, arrays=False):
     """Hash of every input of the native FMU (64 hex digits)."""
     import casadi
 
@@ -143,6 +145,8 @@ def content_hash(identifier, fmi_version=2):
             ):
                 add(f"{prefix}/{path.relative_to(root).as_posix()}", path.read_bytes())
     add("versions", f"rotorfmu {__version__} casadi {casadi.__version__} FMI {fmi_version}".encode())
+    if arrays:
+        add("arrays", b"1")
     return digest.hexdigest()
 
 
@@ -163,9 +167,10 @@ def _built_token(path):
     return match.group(1).decode().lower() if match else None
 
 
-def is_up_to_date(identifier, out_dir=None, fmi_version=2):
+def is_up_to_date(identifier, out_dir=None, fmi_version=2, arrays=False):
     """True if the native FMU exists and was built from the current sources."""
-    return _built_token(fmu_path(identifier, out_dir, fmi_version)) == _guid(content_hash(identifier, fmi_version))
+    path = fmu_path(identifier, out_dir, fmi_version, arrays)
+    return _built_token(path) == _guid(content_hash(identifier, fmi_version, arrays))
 
 
 def _check_vehicle_block(table):
@@ -188,7 +193,7 @@ def _check_vehicle_block(table):
             raise BuildError("the drag parameters are not in the order rf_vehicle.h expects")
 
 
-def write_sources(identifier, folder, guid, fmi_version=2):
+def write_sources(identifier, folder, guid, fmi_version=2, arrays=False):
     """Generate and copy all C sources of ``identifier`` into ``folder``; return the files to compile."""
     module = model_module(identifier)
     twin = twin_of(identifier)
@@ -209,7 +214,7 @@ def write_sources(identifier, folder, guid, fmi_version=2):
             computed.add(len(variables) - 1)  # the indicator; landed is a discrete state
     constants = module.constants(values) if hasattr(module, "constants") else None
     (folder / f"{identifier}_vars.h").write_text(
-        cgen.vars_header(identifier, guid, variables, computed, work, constants)
+        cgen.vars_header(identifier, guid, variables, computed, work, constants, arrays)
     )
     for name in RUNTIME_FILES + (INTERFACE[fmi_version], module.MODEL_FILE):
         shutil.copyfile(C_DIR / name, folder / name)
@@ -242,7 +247,7 @@ def compile_binary(sources_dir, files, output):
         raise BuildError(f"cannot compile {output.name}:\n{result.stderr.strip()[-4000:]}")
 
 
-def build_native_fmu(identifier, out_dir=None, force=False, fmi_version=2):
+def build_native_fmu(identifier, out_dir=None, force=False, fmi_version=2, arrays=False):
     """Build one native FMU if it is missing or out of date.
 
     Parameters
@@ -257,6 +262,9 @@ def build_native_fmu(identifier, out_dir=None, force=False, fmi_version=2):
         FMI 2.0 (``binaries/linux64``, default) or FMI 3.0 (``binaries/x86_64-linux``,
         ``sources/buildDescription.xml``); both Co-Simulation, and Model Exchange where
         the model has continuous states.
+    arrays : bool
+        FMI 3.0 only: vectors and matrices as arrays (one value reference each, with
+        ``Dimension``s; default folder ``native/fmi3-arrays/``) rather than scalars.
 
     Returns
     -------
@@ -268,8 +276,8 @@ def build_native_fmu(identifier, out_dir=None, force=False, fmi_version=2):
     BuildError
         If generation or compilation fails, or the FMU fails fmpy's validation.
     """
-    path = fmu_path(identifier, out_dir, fmi_version)
-    digest = content_hash(identifier, fmi_version)
+    path = fmu_path(identifier, out_dir, fmi_version, arrays)
+    digest = content_hash(identifier, fmi_version, arrays)
     guid = _guid(digest)
     if not force and _built_token(path) == guid:
         return path
@@ -282,7 +290,7 @@ def build_native_fmu(identifier, out_dir=None, force=False, fmi_version=2):
     with tempfile.TemporaryDirectory(prefix=f"rotorfmu_native_{identifier}_") as temp:
         root = Path(temp) / "fmu"
         sources = root / "sources"
-        files = write_sources(identifier, sources, guid, fmi_version)
+        files = write_sources(identifier, sources, guid, fmi_version, arrays)
         binary = root / "binaries" / PLATFORM[fmi_version] / f"{identifier}.so"
         binary.parent.mkdir(parents=True)
         compile_binary(sources, files, binary)
@@ -296,7 +304,7 @@ def build_native_fmu(identifier, out_dir=None, force=False, fmi_version=2):
             ground_event=ground_event,
         )
         if fmi_version == 3:
-            description = fmi3_description(description, ("ground_indicator",) if ground_event else ())
+            description = fmi3_description(description, ("ground_indicator",) if ground_event else (), arrays)
             build = build_description(identifier, files)
             ElementTree.indent(build)
             (sources / "buildDescription.xml").write_bytes(
@@ -318,7 +326,7 @@ def build_native_fmu(identifier, out_dir=None, force=False, fmi_version=2):
     return path
 
 
-def build_all_native(out_dir=None, force=False, report=None, fmi_version=2):
+def build_all_native(out_dir=None, force=False, report=None, fmi_version=2, arrays=False):
     """Build every native FMU that is missing or out of date.
 
     Parameters
@@ -328,6 +336,8 @@ def build_all_native(out_dir=None, force=False, report=None, fmi_version=2):
     report : callable, optional
         ``report(identifier, path, built)`` after each FMU.
     fmi_version : {2, 3}
+    arrays : bool
+        See :func:`build_native_fmu`.
 
     Returns
     -------
@@ -336,8 +346,8 @@ def build_all_native(out_dir=None, force=False, report=None, fmi_version=2):
     """
     paths = {}
     for identifier in (*MODELS, *COMBINED):
-        built = force or not is_up_to_date(identifier, out_dir, fmi_version)
-        paths[identifier] = build_native_fmu(identifier, out_dir, force=force, fmi_version=fmi_version)
+        built = force or not is_up_to_date(identifier, out_dir, fmi_version, arrays)
+        paths[identifier] = build_native_fmu(identifier, out_dir, force=force, fmi_version=fmi_version, arrays=arrays)
         if report is not None:
             report(identifier, paths[identifier], built)
     return paths

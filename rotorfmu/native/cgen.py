@@ -26,7 +26,7 @@ def c_double(value):
     return repr(value)
 
 
-def vars_header(identifier, guid, variables, computed, work, constants=None):
+def vars_header(identifier, guid, variables, computed, work, constants=None, arrays=False):
     """The text of ``<identifier>_vars.h``.
 
     Parameters
@@ -40,6 +40,9 @@ def vars_header(identifier, guid, variables, computed, work, constants=None):
         casadi's largest integer and real work sizes.
     constants : dict, optional
         Further ``#define`` name -> integer the model module asks for.
+    arrays : bool
+        FMI 3.0 arrays: a vector's or matrix's first value reference stands for all its
+        elements (``length``), the others are not addressable.
     """
     guard = f"RF_{identifier.upper()}_VARS_H"
     lines = [
@@ -76,9 +79,33 @@ def vars_header(identifier, guid, variables, computed, work, constants=None):
             f"{c_double(0.0 if low is None else low)}, {c_double(0.0 if high is None else high)}, "
             f"{c_string(text) if text else 'NULL'}"
         )
+        length = array_length(variables, vr) if arrays else 1
         lines.append(
             f"    {{{c_string(v.name)}, {_TYPE[v.type]}, {_CAUSALITY[v.causality]}, "
-            f"{int(vr in computed)}, {c_double(start)}, {bounds}}},  /* {vr} */"
+            f"{int(vr in computed)}, {c_double(start)}, {bounds}, {length}}},  /* {vr} */"
         )
     lines += ["};", "", f"#endif /* {guard} */", ""]
     return "\n".join(lines)
+
+
+def array_base(variable):
+    """The array an element belongs to (``x`` of ``x[2]``, ``der(x)`` of ``der(x[2])``), or None for a scalar."""
+    derivative = variable.name.startswith("der(")
+    inner = variable.name[4:-1] if derivative else variable.name
+    if "[" not in inner:
+        return None
+    base = inner.split("[")[0]
+    return f"der({base})" if derivative else base
+
+
+def array_length(variables, vr):
+    """FMI 3.0 arrays: the element count for an array's first element, 0 for its others, 1 for a scalar."""
+    base = array_base(variables[vr])
+    if base is None:
+        return 1
+    if vr > 0 and array_base(variables[vr - 1]) == base:
+        return 0
+    n = 1
+    while vr + n < len(variables) and array_base(variables[vr + n]) == base:
+        n += 1
+    return n

@@ -156,86 +156,110 @@ fmi3Status fmi3Reset(fmi3Instance instance) {
 
 /* --- values ---------------------------------------------------------------------- */
 
-static int time_only(const fmi3ValueReference vr[], size_t nvr) {
-    size_t i;
+/* The element value references of vr[] (an array's value reference stands for its `length` elements, see
+   rf_model.h), into buffer (capacity elements) or a fresh allocation; NULL after logging if a reference is
+   not addressable or nValues is not the element count. *count: the elements; the caller frees a result
+   other than buffer. */
+static unsigned int *elements(rf_instance *inst, const fmi3ValueReference vr[], size_t nvr, size_t nValues,
+                              unsigned int *buffer, size_t capacity, size_t *count) {
+    size_t i, k, n = 0;
+    unsigned int *out;
+    for (i = 0; i < nvr; i++) {
+        int length = vr[i] < (fmi3ValueReference)M->n_variables ? M->variables[vr[i]].length : 1;
+        if (length == 0) {
+            rf_log(inst, RF_ERROR, "value reference %u (%s) is an element of an array: address the array", vr[i],
+                   M->variables[vr[i]].name);
+            return NULL;
+        }
+        n += (size_t)length;
+    }
+    if (n != nValues) {
+        rf_log(inst, RF_ERROR, "%zu values given for %zu value references of %zu elements", nValues, nvr, n);
+        return NULL;
+    }
+    out = n <= capacity ? buffer : malloc(n * sizeof *out);
+    if (!out) {
+        rf_log(inst, RF_ERROR, "out of memory");
+        return NULL;
+    }
+    for (i = 0, n = 0; i < nvr; i++) {
+        int length = vr[i] < (fmi3ValueReference)M->n_variables ? M->variables[vr[i]].length : 1;
+        for (k = 0; k < (size_t)length; k++) out[n++] = vr[i] + (unsigned int)k;
+    }
+    *count = n;
+    return out;
+}
+
+#define RF_ELEMENTS 256
+
+/* get (set = 0) or set the values of vr[] (arrays expanded) of one type, as doubles */
+static fmi3Status transfer(rf_instance *inst, const fmi3ValueReference vr[], size_t nvr, char type, int set,
+                           double *values, size_t nValues) {
+    unsigned int buffer[RF_ELEMENTS], *e;
+    size_t n, i;
+    fmi3Status status = fmi3OK;
     for (i = 0; i < nvr; i++)
-        if (vr[i] != TIME_VR) return 0;
-    return nvr > 0;
+        if (vr[i] == TIME_VR) {
+            if (set || type != RF_REAL) {
+                rf_log(inst, RF_ERROR, "cannot %s the independent variable time", set ? "set" : "get");
+                return fmi3Error;
+            }
+        }
+    e = elements(inst, vr, nvr, nValues, buffer, RF_ELEMENTS, &n);
+    if (!e) return fmi3Error;
+    for (i = 0; i < n && status == fmi3OK; i++)
+        if (e[i] != TIME_VR && rf_bad_reference(inst, &e[i], 1, type, set)) status = fmi3Error;
+    if (status == fmi3OK) {
+        if (set) {
+            for (i = 0; i < n; i++) inst->v[e[i]] = values[i];
+            inst->dirty = 1;
+        } else {
+            rf_refresh_for(inst, e, n);
+            for (i = 0; i < n; i++) values[i] = e[i] == TIME_VR ? inst->time : inst->v[e[i]];
+        }
+    }
+    if (e != buffer) free(e);
+    return status;
 }
 
 fmi3Status fmi3GetFloat64(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, fmi3Float64 values[],
                           size_t nValues) {
-    rf_instance *inst = instance;
-    size_t i;
-    if (nValues < nvr) return fmi3Error;
-    for (i = 0; i < nvr; i++)
-        if (vr[i] == TIME_VR) break;
-    if (i < nvr) {  /* time among them: one by one */
-        for (i = 0; i < nvr; i++) {
-            if (vr[i] == TIME_VR) values[i] = inst->time;
-            else if (fmi3GetFloat64(instance, &vr[i], 1, &values[i], 1) != fmi3OK) return fmi3Error;
-        }
-        return fmi3OK;
-    }
-    if (rf_bad_reference(inst, vr, nvr, RF_REAL, 0)) return fmi3Error;
-    rf_refresh_for(inst, vr, nvr);
-    for (i = 0; i < nvr; i++) values[i] = inst->v[vr[i]];
-    return fmi3OK;
-}
-
-fmi3Status fmi3GetInt32(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, fmi3Int32 values[],
-                        size_t nValues) {
-    rf_instance *inst = instance;
-    size_t i;
-    if (nValues < nvr || rf_bad_reference(inst, vr, nvr, RF_INTEGER, 0)) return fmi3Error;
-    rf_refresh_for(inst, vr, nvr);
-    for (i = 0; i < nvr; i++) values[i] = (fmi3Int32)inst->v[vr[i]];
-    return fmi3OK;
-}
-
-fmi3Status fmi3GetBoolean(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, fmi3Boolean values[],
-                          size_t nValues) {
-    rf_instance *inst = instance;
-    size_t i;
-    if (nValues < nvr || rf_bad_reference(inst, vr, nvr, RF_BOOLEAN, 0)) return fmi3Error;
-    rf_refresh_for(inst, vr, nvr);
-    for (i = 0; i < nvr; i++) values[i] = inst->v[vr[i]] != 0.0;
-    return fmi3OK;
+    return transfer(instance, vr, nvr, RF_REAL, 0, values, nValues);
 }
 
 fmi3Status fmi3SetFloat64(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,
                           const fmi3Float64 values[], size_t nValues) {
-    rf_instance *inst = instance;
-    size_t i;
-    if (time_only(vr, nvr)) {
-        rf_log(inst, RF_ERROR, "cannot set the independent variable time");
-        return fmi3Error;
+    return transfer(instance, vr, nvr, RF_REAL, 1, (double *)values, nValues);
+}
+
+/* Int32 and Boolean through a double buffer (exact: the values are small integers) */
+#define RF_THROUGH_DOUBLES(T, C, TYPE, FROM_DOUBLE)                                                                \
+    fmi3Status fmi3Get##T(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, C values[],           \
+                          size_t nValues) {                                                                        \
+        double buffer[RF_ELEMENTS], *d = nValues <= RF_ELEMENTS ? buffer : malloc(nValues * sizeof *d);            \
+        size_t i;                                                                                                  \
+        fmi3Status status = d ? transfer(instance, vr, nvr, TYPE, 0, d, nValues) : fmi3Error;                      \
+        if (status == fmi3OK)                                                                                      \
+            for (i = 0; i < nValues; i++) values[i] = FROM_DOUBLE(d[i]);                                           \
+        if (d != buffer) free(d);                                                                                  \
+        return status;                                                                                             \
+    }                                                                                                              \
+    fmi3Status fmi3Set##T(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, const C values[],     \
+                          size_t nValues) {                                                                        \
+        double buffer[RF_ELEMENTS], *d = nValues <= RF_ELEMENTS ? buffer : malloc(nValues * sizeof *d);            \
+        size_t i;                                                                                                  \
+        fmi3Status status;                                                                                         \
+        if (!d) return fmi3Error;                                                                                  \
+        for (i = 0; i < nValues; i++) d[i] = TYPE == RF_BOOLEAN ? (values[i] ? 1.0 : 0.0) : (double)values[i];    \
+        status = transfer(instance, vr, nvr, TYPE, 1, d, nValues);                                                 \
+        if (d != buffer) free(d);                                                                                  \
+        return status;                                                                                             \
     }
-    if (nValues < nvr || rf_bad_reference(inst, vr, nvr, RF_REAL, 1)) return fmi3Error;
-    for (i = 0; i < nvr; i++) inst->v[vr[i]] = values[i];
-    inst->dirty = 1;
-    return fmi3OK;
-}
 
-fmi3Status fmi3SetInt32(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, const fmi3Int32 values[],
-                        size_t nValues) {
-    rf_instance *inst = instance;
-    size_t i;
-    if (nValues < nvr || rf_bad_reference(inst, vr, nvr, RF_INTEGER, 1)) return fmi3Error;
-    for (i = 0; i < nvr; i++) inst->v[vr[i]] = values[i];
-    inst->dirty = 1;
-    return fmi3OK;
-}
-
-fmi3Status fmi3SetBoolean(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,
-                          const fmi3Boolean values[], size_t nValues) {
-    rf_instance *inst = instance;
-    size_t i;
-    if (nValues < nvr || rf_bad_reference(inst, vr, nvr, RF_BOOLEAN, 1)) return fmi3Error;
-    for (i = 0; i < nvr; i++) inst->v[vr[i]] = values[i] ? 1.0 : 0.0;
-    inst->dirty = 1;
-    return fmi3OK;
-}
+#define RF_TO_INT32(x) ((fmi3Int32)(x))
+#define RF_TO_BOOLEAN(x) ((x) != 0.0)
+RF_THROUGH_DOUBLES(Int32, fmi3Int32, RF_INTEGER, RF_TO_INT32)
+RF_THROUGH_DOUBLES(Boolean, fmi3Boolean, RF_BOOLEAN, RF_TO_BOOLEAN)
 
 static fmi3Status no_such_type(fmi3Instance instance, size_t nvr, const char *type) {
     if (nvr == 0) return fmi3OK;

@@ -29,6 +29,9 @@ typedef struct {
     char has_min, min_strict, has_max, max_strict;
     double min, max;
     const char *bound_text;  /* "mass > 0", "0 <= beta <= 1": the table's own wording, or NULL */
+    /* FMI 3.0 arrays: the element count of the array this value reference stands for (its first element),
+       0 for the other elements (not addressable); 1 for a scalar and in a build without arrays */
+    int length;
 } rf_variable;
 
 typedef struct rf_instance rf_instance;
