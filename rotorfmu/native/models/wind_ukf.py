@@ -1,20 +1,24 @@
 """The native WindUKF: :mod:`rotorfmu.models.wind_estimation`'s filter on the twin's symbols.
 
-The filter's arithmetic (sigma points, the process and measurement models with the
-drag forces, the weighted means and covariances, the gain's triangular solves) is
-traced through :func:`rotorfmu.models.ukf.update` and :func:`~rotorfmu.models.ukf.predict`
-themselves. What branches on numbers is the model file's C (``c/wind_ukf_model.c``):
-the sigma points' spread and weights (see :func:`_sigma_points`), each Cholesky factorisation with its repair by diagonal loading
-(:func:`rotorfmu.models.ukf.robust_cholesky`), the rejection of a non-finite update,
-and the choice between held and step-averaged rotor speeds (``tau_m`` > 0). While
-tracing, ``ukf.robust_cholesky`` is replaced by a recorder that returns a fresh symbol
-for each factor and keeps the matrix it was asked to factorise, so one correction
-becomes three functions: the matrix of the sigma points' factor, the innovation
-covariance (given that factor) and the corrected estimate (given both factors).
+The filter's arithmetic (the sigma points, the process and measurement models with the
+drag forces, the weighted means and covariances, the gain's triangular solves) is traced
+through :meth:`rotorfmu.models.ukf.SigmaPoints.points`, :func:`rotorfmu.models.ukf.update`
+and :func:`~rotorfmu.models.ukf.predict` themselves. What branches on numbers is the model
+file's C (``c/wind_ukf_model.c``): each Cholesky factorisation with its repair by diagonal
+loading (:func:`rotorfmu.models.ukf.robust_cholesky`), the rejection of a non-finite
+update, and the choice between held and step-averaged rotor speeds (``tau_m`` > 0). While
+tracing, ``ukf.robust_cholesky`` is replaced by a recorder that returns a fresh symbol for
+each factor and keeps the matrix it was asked to factorise. One correction is then
+``WindUKF_spread`` (the matrix of the sigma points' factor), ``WindUKF_points`` (the points
+from that factor), ``WindUKF_innovation`` (S, from the points) and ``WindUKF_correct``
+(from the points and the factor of S); a prediction is ``WindUKF_spread``,
+``WindUKF_points`` and ``WindUKF_predict_held`` or ``_averaged``.
 
-Rotor slots past ``num_rotors`` enter with zero speed and position (``if_else``), which
-adds exact zeros to the equations' sums over the rotors: one function serves every
-rotor count.
+The sigma points, their weights, -m g and 1 / m are inputs rather than expressions, because
+casadi's rewrites of them round differently from the equations (see :class:`_SigmaPoints`
+and :class:`_Mass`). Rotor slots past ``num_rotors`` enter with zero speed and position
+(``if_else``), which adds exact zeros to the equations' sums over the rotors: one function
+serves every rotor count.
 """
 
 from contextlib import contextmanager
