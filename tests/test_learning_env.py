@@ -227,6 +227,19 @@ def test_a_reset_to_a_given_state_sets_every_state_and_flies_as_rotorpy(mode, co
     env.close()
 
 
+def test_a_state_it_cannot_edit_falls_back_to_a_saved_system_per_start(monkeypatch):
+    """An FMU state that is not rotorfmu's runtime's (the native FMUs' C state): the start gets its own system."""
+    from rotorfmu.learning import placement
+
+    monkeypatch.setattr(placement, "_runtime_state", lambda data: None)
+    env = QuadrotorEnv(control_mode="cmd_ctbr", max_time=1.0)
+    start = tilted_start()
+    observation, _ = env.reset(options={"initial_states": start})
+    np.testing.assert_array_equal(observation, np.concatenate([start[k] for k in "xvqw"]).astype(np.float32))
+    assert env._placing is False and len(env._saved) == 2  # the vehicle's saved hover, then the start's own
+    env.close()
+
+
 def test_random_starts_draw_rotorpys_distributions_into_one_saved_system(env):
     """'random': x and v uniform in +-pos_bound and +-vel_bound, level, no body rates, rotors at hover."""
     env.reset(seed=3)

@@ -90,12 +90,22 @@ class Placer:
     def _replace(self, master, name, values):
         runtime = master._by_name[name]  # the master's instance of the component: its FMI state calls
         instance, info = runtime.instance, runtime.info
-        functions = self._functions.get(info.fmu)
-        if functions is None:
-            functions = self._functions[info.fmu] = _StateFunctions(info)
+        if hasattr(instance, "serialize_state"):  # the master's own serialisation
+            to_bytes, from_bytes = instance.serialize_state, instance.deserialize_state
+        else:
+            functions = self._functions.get(info.fmu)
+            if functions is None:
+                functions = self._functions[info.fmu] = _StateFunctions(info)
+
+            def to_bytes(state):
+                return functions.to_bytes(instance.c, state)
+
+            def from_bytes(data):
+                return functions.from_bytes(instance.c, data)
+
         current = instance.get_state()
         try:
-            data = functions.to_bytes(instance.c, current)
+            data = to_bytes(current)
         finally:
             instance.free_state(current)
         state = _runtime_state(data)
@@ -103,7 +113,7 @@ class Placer:
             return False
         for variable, value in values.items():
             state["values"][info.variables[variable].valueReference] = value
-        edited = functions.from_bytes(instance.c, json.dumps(state).encode("utf-8"))
+        edited = from_bytes(json.dumps(state).encode("utf-8"))
         if edited is None:
             return False
         try:

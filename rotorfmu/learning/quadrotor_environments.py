@@ -32,8 +32,8 @@ world's bounds (default world: +-4 m, RotorPy's) - or the state is not finite;
 **Reset** restores a saved FMU state (:meth:`Master.save_state`) instead of
 instantiating the FMUs again: the system is saved once right after initialisation, per
 vehicle. It then sets every state RotorPy's reset sets - position, velocity, attitude,
-body rates, rotor speeds (and the wind, which the wind FMU computes at the new position)
-- by writing them into the vehicle's and the motors' FMU states (:mod:`.placement`), so
+body rates, rotor speeds (and the wind, which the wind FMU computes at the new position):
+it writes them into the vehicle's and the motors' FMU states (:mod:`.placement`), so
 the observation after a reset is RotorPy's, ``(x, v, q, w)`` of the start as float32.
 RotorPy's ``reset_options``: ``initial_states`` ``'random'`` (position uniform in
 +-``pos_bound``, velocity uniform in +-``vel_bound``, level, no body rates, rotors at the
