@@ -133,7 +133,7 @@ class Environment:
     fmus : {"pythonfmu", "native"}
         rotorfmu's own: run on the pythonfmu FMUs (default) or on their native C twins
         (:mod:`rotorfmu.native`, built on demand); a component whose native twin does not
-        model its parameters (e.g. a minimum-snap trajectory) stays on its pythonfmu FMU,
+        model its parameters (e.g. an extra sensor without a native twin) stays on its pythonfmu FMU,
         with a warning naming it.
 
     Notes

@@ -49,11 +49,22 @@ def test_native_environment_equals_the_pythonfmu_one():
 
 
 def test_what_no_native_fmu_models_runs_on_pythonfmu_with_a_warning():
-    case = dict(trajectory="minsnap", t_final=1.0)
-    with pytest.warns(UserWarning, match="'trajectory' runs its pythonfmu FMU .kind = 4"):
-        b = scenario(rotorfmu_namespace(), environment_options=NATIVE, **case)
-    a = scenario(rotorfmu_namespace(), **case)
+    from rotorfmu import Environment, Multirotor, SE3Control
+    from rotorfmu.sensors.altimeter import Altimeter
+    from rotorfmu.trajectories import MinSnap
+    from rotorfmu.vehicles import crazyflie
+
+    def run(**options):
+        trajectory = MinSnap(np.array([[0, 0, 0], [1, 0, 0.5], [1, 1, 1]]), verbose=False)
+        env = Environment(Multirotor(crazyflie), SE3Control(crazyflie), trajectory, sensors=[Altimeter(4.0)], **options)
+        return env.run(t_final=1.0)
+
+    with pytest.warns(UserWarning, match="'altimeter' runs its pythonfmu FMU .no native twin") as caught:
+        b = run(**NATIVE)
+    assert len(caught) == 1  # the minimum-snap trajectory runs natively
+    a = run()
     assert np.max(np.abs(positions(a) - positions(b))) < 1e-9
+    np.testing.assert_allclose(b["altimeter"]["range"], a["altimeter"]["range"], rtol=0, atol=1e-9)
 
 
 def test_bad_fmus_choice_is_one_line_naming_it():

@@ -504,21 +504,6 @@ def test_wind_sinusoid_equals_the_twin(pair):
         a.step(0.01), b.step(0.01)
 
 
-@pytest.mark.parametrize(
-    "name, parameters, culprit",
-    [
-        ("Trajectory", {"kind": 4}, "kind = 4 violates kind in (0, 1, 2) for the native Trajectory"),
-        ("Trajectory", {"kind": 1, "yaw_mode": 1}, "yaw_mode = 1 violates yaw_mode = 0"),
-    ],
-)
-def test_what_the_native_fmus_do_not_model_is_refused_by_name(native, name, parameters, culprit):
-    inst = Instance(native[name], **parameters)
-    with pytest.raises(FMICallException):
-        inst.init()
-    assert inst.errors()[0].startswith(culprit)
-    inst.free()
-
-
 @pytest.fixture(scope="module")
 def native3():
     return {name: native_build.build_native_fmu(name, fmi_version=3) for name in ALL}

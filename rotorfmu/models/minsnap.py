@@ -113,6 +113,51 @@ _H = _snap_gram()
 # Q = M^T H M: the snap cost of the Hermite basis on [0, 1].
 _Q = [[sum(_M[j][a] * _H[j][k] * _M[k][b] for j in range(8) for k in range(8)) for b in range(8)] for a in range(8)]
 _ORDER = (0, 1, 2, 3, 0, 1, 2, 3)  # derivative order of each entry of d_i
+# Rate at tau = 1/2, and snap at tau = 1 and tau = 0, of sum_j c_j tau^j, c = M D: weight of each D entry.
+_RATE_AT_HALF = [sum(j * 0.5 ** (j - 1) * _M[j][a] for j in range(1, 8)) for a in range(8)]
+_SNAP_AT_ONE = [sum(_falling(j, 4) * _M[j][a] for j in range(4, 8)) for a in range(8)]
+_SNAP_AT_ZERO = [24.0 * _M[4][a] for a in range(8)]
+
+
+# One segment of duration T in its knot derivatives d_i = (p, v, a, j at t_i; the same at t_i+1),
+# derivatives in t. Plain arithmetic: floats or casadi symbols (the native Trajectory generates them).
+
+
+def segment_cost(T):
+    """Q_i: J of one segment is d_i^T Q_i d_i (8 x 8 rows)."""
+    return [[_Q[a][b] * T ** (_ORDER[a] + _ORDER[b] - 7) for b in range(8)] for a in range(8)]
+
+
+def midpoint_rate_weights(T):
+    """w with p'(t_i + T/2) = w . d_i."""
+    return [_RATE_AT_HALF[a] * T ** (_ORDER[a] - 1) for a in range(8)]
+
+
+def snap_weights(T):
+    """(w1, w0) with d^4p/dt^4 = w1 . d_i at the segment's end and w0 . d_i at its start."""
+    return (
+        [_SNAP_AT_ONE[a] * T ** (_ORDER[a] - 4) for a in range(8)],
+        [_SNAP_AT_ZERO[a] * T ** (_ORDER[a] - 4) for a in range(8)],
+    )
+
+
+def segment_polynomial(start, end, T):
+    """c_0 .. c_7 of sum_j c_j tau^j, tau = (t - t_i) / T, from (p, v, a, j) at both ends."""
+    D = [knot[r] * T**r for knot in (start, end) for r in range(4)]
+    return tuple(sum(_M[j][b] * D[b] for b in range(8)) for j in range(8))
+
+
+def derivative_polynomials(c, T, orders=7):
+    """k[r] (r < orders): d^r p / dt^r = sum_j k[r][j] tau^j, k[r][j] = c_(j+r) (j+r)!/j! / T^r."""
+    return [tuple(c[j + r] * _falling(j + r, r) / T**r for j in range(DEGREE + 1 - r)) for r in range(orders)]
+
+
+def horner(k, tau):
+    """sum_j k[j] tau^j."""
+    s = 0.0
+    for coefficient in reversed(k):
+        s = s * tau + coefficient
+    return s
 
 
 def _keep_waypoints(points, yaws):
@@ -191,21 +236,11 @@ class MinSnapTrajectory:
         self.coefficients = []
         for i in range(m):
             T = self.delta_t[i]
-            per_axis = []
-            for axis in range(4):
-                D = [knots[k][r][axis] * T**r for k in (i, i + 1) for r in range(4)]
-                per_axis.append(tuple(sum(_M[j][b] * D[b] for b in range(8)) for j in range(8)))
-            self.coefficients.append(per_axis)
-        # d^r p/dt^r = sum_j k[r][j] tau^j with k[r][j] = c_(j+r) (j+r)!/j! / T^r: per segment, axis, r.
+            ends = [[[knots[k][r][axis] for r in range(4)] for k in (i, i + 1)] for axis in range(4)]
+            self.coefficients.append([segment_polynomial(a, b, T) for a, b in ends])
+        # per segment, axis: derivative_polynomials
         self._derivative_coefficients = [
-            [
-                [
-                    tuple(c[j + r] * _falling(j + r, r) / self.delta_t[i] ** r for j in range(DEGREE + 1 - r))
-                    for r in range(7)
-                ]
-                for c in self.coefficients[i]
-            ]
-            for i in range(m)
+            [derivative_polynomials(c, self.delta_t[i]) for c in self.coefficients[i]] for i in range(m)
         ]
 
     def _solve_knot_derivatives(self, boundary_velocity):
@@ -229,14 +264,14 @@ class MinSnapTrajectory:
         H = [[0.0] * n for _ in range(n)]
         rhs = [[0.0] * 4 for _ in range(n)]
         for i in range(m):
-            T = self.delta_t[i]
+            Q = segment_cost(self.delta_t[i])
             slots = [(k, r) for k in (i, i + 1) for r in range(4)]
             for a, slot_a in enumerate(slots):
                 if slot_a not in free:
                     continue
                 row = free[slot_a]
                 for b, slot_b in enumerate(slots):
-                    q = _Q[a][b] * T ** (_ORDER[a] + _ORDER[b] - 7)
+                    q = Q[a][b]
                     if slot_b in free:
                         H[row][free[slot_b]] += q
                     else:
@@ -261,14 +296,12 @@ class MinSnapTrajectory:
         if bound is None:
             return [], []
         n = len(free)
-        # Rate at tau = 1/2 of sum_j c_j tau^j, c = M D: weight of each D entry.
-        weights = [sum(j * 0.5 ** (j - 1) * _M[j][a] for j in range(1, 8)) for a in range(8)]
         G, h = [], []
         for i in range(self.num_segments):
-            T = self.delta_t[i]
+            weights = midpoint_rate_weights(self.delta_t[i])
             row, limit = [0.0] * n, float(bound)
             for a, slot in enumerate([(k, r) for k in (i, i + 1) for r in range(4)]):
-                w = weights[a] * T ** (_ORDER[a] - 1)
+                w = weights[a]
                 if slot in free:
                     row[free[slot]] += w
                 else:
@@ -280,16 +313,13 @@ class MinSnapTrajectory:
     def _snap_continuity_rows(self, free, fixed_value, axis):
         """Rows E, e with E d_P = e for equal snap on both sides of each interior knot."""
         n = len(free)
-        # Snap (in tau) at tau = 1 and tau = 0 of sum_j c_j tau^j, c = M D.
-        at_one = [sum(_falling(j, 4) * _M[j][a] for j in range(4, 8)) for a in range(8)]
-        at_zero = [24.0 * _M[4][a] for a in range(8)]
         E, e = [], []
         for k in range(1, self.num_segments):
             row, value = [0.0] * n, 0.0
-            for i, weights, sign in ((k - 1, at_one, 1.0), (k, at_zero, -1.0)):
-                T = self.delta_t[i]
+            for i, end, sign in ((k - 1, 0, 1.0), (k, 1, -1.0)):
+                weights = snap_weights(self.delta_t[i])[end]
                 for a, slot in enumerate([(kk, r) for kk in (i, i + 1) for r in range(4)]):
-                    w = sign * weights[a] * T ** (_ORDER[a] - 4)
+                    w = sign * weights[a]
                     if slot in free:
                         row[free[slot]] += w
                     else:
@@ -319,12 +349,7 @@ class MinSnapTrajectory:
 
     def segment_derivatives(self, i, tau, axis, orders=5):
         """d^r p / dt^r, r = 0 .. orders-1, of segment i's polynomial at local time tau."""
-        out = []
-        for k in self._derivative_coefficients[i][axis][:orders]:
-            s = 0.0
-            for coefficient in reversed(k):  # Horner in tau
-                s = s * tau + coefficient
-            out.append(s)
+        out = [horner(k, tau) for k in self._derivative_coefficients[i][axis][:orders]]
         return out + [0.0] * (orders - len(out))
 
     def evaluate(self, t):

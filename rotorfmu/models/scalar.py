@@ -72,6 +72,13 @@ def clip(x, lower, upper):
     return ca.fmin(ca.fmax(x, lower), upper)
 
 
+def where(condition, a, b):
+    """``a if condition else b``; on a symbolic condition (a casadi ``SX`` or ``MX``) casadi's ``if_else``."""
+    if type(condition).__module__.startswith("casadi"):
+        return _casadi().if_else(condition, a, b)
+    return a if condition else b
+
+
 def is_finite(x):
     """True for a finite float; always True for a symbol."""
     if isinstance(x, _NUMBER):

@@ -37,14 +37,14 @@ Constant speed (``ConstantSpeed``), along axis e_k from p1:
     x = p2 = p1 + s T e_k, x_dot = 0      after (a velocity step; RotorPy's
                                           ``repeat`` flag has no effect there either)
 
-The circle and the Lissajous curve are branch-free in t and evaluate on casadi
-symbols; hover and constant speed are for floats (they branch on t).
+Every ``evaluate`` takes a float or a casadi symbol for t (constant speed's branch
+on t is :func:`.scalar.where`); the constructors take floats.
 """
 
 import math
 from collections import namedtuple
 
-from .scalar import atan2, cos, sin
+from .scalar import atan2, cos, sin, where
 
 PI = 3.141592653589793
 
@@ -189,13 +189,24 @@ class ConstantSpeed:
         self.p2 = tuple(p + self.speed * self.t_width * c for p, c in zip(self.p1, e))
 
     def evaluate(self, t):
-        """Flat outputs at time t."""
-        if t <= self.t_width:
-            x = tuple(p + v * t for p, v in zip(self.p1, self.velocity))
-            x_dot = self.velocity
-        else:
-            x, x_dot = self.p2, _ZERO
+        """Flat outputs at time t (float or casadi symbol)."""
+        moving = t <= self.t_width
+        x = tuple(where(moving, p + v * t, q) for p, v, q in zip(self.p1, self.velocity, self.p2))
+        x_dot = tuple(where(moving, v, 0.0) for v in self.velocity)
         return FlatOutput(x, x_dot, _ZERO, _ZERO, _ZERO, 0.0, 0.0, 0.0)
+
+
+def travel_heading(flat):
+    """(psi, psi_dot, psi_ddot) of the direction of horizontal travel, exact; needs x_dot^2 + y_dot^2 > 0.
+
+    Floats or casadi symbols (see :class:`ForwardYaw` for the equations).
+    """
+    vx, vy = flat.x_dot[0], flat.x_dot[1]
+    ax, ay, jx, jy = flat.x_ddot[0], flat.x_ddot[1], flat.x_dddot[0], flat.x_dddot[1]
+    s2 = vx * vx + vy * vy
+    yaw_dot = (vx * ay - vy * ax) / s2
+    yaw_ddot = (vx * jy - vy * jx) / s2 - 2.0 * yaw_dot * (vx * ax + vy * ay) / s2
+    return atan2(vy, vx), yaw_dot, yaw_ddot
 
 
 class ForwardYaw:
@@ -227,14 +238,11 @@ class ForwardYaw:
         vx, vy = flat.x_dot[0], flat.x_dot[1]
         s2 = vx * vx + vy * vy
         moving = s2 > self.speed_threshold * self.speed_threshold
+        rates = (0.0, 0.0)
         if moving:
-            self.heading = atan2(vy, vx)
+            self.heading, *rates = travel_heading(flat)
         if self.exact:
-            yaw_dot = yaw_ddot = 0.0
-            if moving:
-                ax, ay, jx, jy = flat.x_ddot[0], flat.x_ddot[1], flat.x_dddot[0], flat.x_dddot[1]
-                yaw_dot = (vx * ay - vy * ax) / s2
-                yaw_ddot = (vx * jy - vy * jx) / s2 - 2.0 * yaw_dot * (vx * ax + vy * ay) / s2
+            yaw_dot, yaw_ddot = rates
         else:
             yaw_dot, yaw_ddot = 0.0, 0.0
             if self.previous is not None and t > self.previous[0]:

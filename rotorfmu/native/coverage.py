@@ -10,10 +10,9 @@ import warnings
 from .. import build as python_build
 from . import build
 
-# identifier -> [(parameter, values the native FMU models, what it lacks)]
-_LIMITS = {
-    "Trajectory": [("kind", (0, 1, 2), "constant speed and minimum snap"), ("yaw_mode", (0,), "forward yaw")],
-}
+# identifier -> [(parameter, values the native FMU models, what it lacks)]; the native
+# Trajectory models every kind and yaw mode since its minimum snap is prepared in C
+_LIMITS = {}
 
 
 def unsupported(identifier, values):
