@@ -406,4 +406,5 @@ static int step(rf_instance *inst, double t, double h) {
 const rf_model rf_the_model = {
     RF_IDENTIFIER, RF_GUID, RF_N_VARIABLES, rf_variables, sizeof(trajectory_state),
     0, 0, 0,
-    check, start, step, 0, 0, 0};
+    check, start, step, 0, 0, 0,
+    0, 0, 0};
