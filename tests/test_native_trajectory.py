@@ -238,6 +238,18 @@ def test_fmi3_build_validates_and_runs_as_the_fmi2_one(tmp_path):
     for name in names:
         np.testing.assert_array_equal(runs[1][name], runs[0][name], err_msg=name)
     np.testing.assert_allclose([runs[1][f"x[{i}]"][-1] for i in (1, 2, 3)], SQUARE[-1], atol=1e-12)
+    # with arrays: waypoints a (32, 3) Float64 matrix, yaw_angles a vector, x a 3-vector
+    fmu3a = native_build.build_native_fmu("Trajectory", fmi_version=3, arrays=True)
+    assert validate_fmu(str(fmu3a)) == []
+    shapes = {v.name: v.shape for v in fmpy.read_model_description(str(fmu3a)).modelVariables}
+    assert shapes["waypoints"] == (MAX_WAYPOINTS, 3) and shapes["x"] == (3,)
+    arrays = fmpy.simulate_fmu(
+        str(fmu3a), stop_time=4.0, output_interval=H, start_values=parameters, output=["x", "x_dddot", "yaw", "yaw_dot"]
+    )
+    for i in range(3):
+        np.testing.assert_array_equal(arrays["x"][:, i], runs[1][f"x[{i + 1}]"])
+    np.testing.assert_array_equal(arrays["x_dddot"][:, 1], runs[1]["x_dddot[2]"])
+    np.testing.assert_array_equal(arrays["yaw_dot"], runs[1]["yaw_dot"])
 
 
 @pytest.mark.skipif(shutil.which("cc") is None, reason="needs a C compiler")
