@@ -49,6 +49,7 @@ RUNTIME_FILES = (
     "rf_vehicle.c",
     "rf_sampling.h",
     "rf_ground.h",
+    "rf_body.h",
 )
 RUNTIME_SOURCES = ("rf_core.c", "rf_runtime.c", "rf_vehicle.c")
 INTERFACE = {2: "rf_fmi2.c", 3: "rf_fmi3.c"}

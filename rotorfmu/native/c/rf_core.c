@@ -37,6 +37,29 @@ void rf_release(rf_instance *inst) {
     inst->state = NULL;
 }
 
+rf_instance *rf_new(const char *name, size_t env_size, int model_exchange) {
+    rf_instance *inst = calloc(1, sizeof *inst);
+    if (!inst) return NULL;
+    inst->env = calloc(1, env_size ? env_size : 1);
+    inst->name = malloc(strlen(name) + 1);
+    if (!inst->env || !inst->name || !rf_allocate(inst)) {
+        rf_delete(inst);
+        return NULL;
+    }
+    strcpy(inst->name, name);
+    inst->model_exchange = model_exchange;
+    rf_reset(inst);
+    return inst;
+}
+
+void rf_delete(rf_instance *inst) {
+    if (!inst) return;
+    rf_release(inst);
+    free(inst->env);
+    free(inst->name);
+    free(inst);
+}
+
 void rf_reset(rf_instance *inst) {
     int i;
     for (i = 0; i < rf_M->n_variables; i++) inst->v[i] = rf_M->variables[i].start;
@@ -222,5 +245,100 @@ int rf_update_discrete_states(rf_instance *inst, int *states_changed) {
     if (!rf_M->event || !inst->initialized || inst->failed) return RF_OK;
     *states_changed = rf_M->event(inst);
     inst->dirty = 1;
+    return RF_OK;
+}
+
+/* --- the FMU state calls ------------------------------------------------------------- */
+
+int rf_get_fmu_state(rf_instance *inst, void **state, const char *call) {
+    unsigned char *blob;
+    if (!state) return RF_ERROR;
+    if (*state && !rf_state_known(inst, *state, call)) return RF_ERROR;
+    blob = *state ? *state : rf_state_new(inst);
+    if (!blob) return RF_ERROR;
+    rf_save(inst, blob);
+    *state = blob;
+    return RF_OK;
+}
+
+int rf_set_fmu_state(rf_instance *inst, void *state, const char *call) {
+    if (!rf_state_known(inst, state, call)) return RF_ERROR;
+    return rf_restore(inst, state, rf_state_bytes());
+}
+
+int rf_free_fmu_state(rf_instance *inst, void **state, const char *call) {
+    if (!state || !*state) return RF_OK; /* FMI: freeing NULL is ignored */
+    if (!rf_state_known(inst, *state, call)) return RF_ERROR;
+    rf_state_free(inst, *state);
+    *state = NULL;
+    return RF_OK;
+}
+
+int rf_serialized_size(rf_instance *inst, void *state, size_t *size, const char *call) {
+    if (!rf_state_known(inst, state, call)) return RF_ERROR;
+    *size = rf_state_bytes();
+    return RF_OK;
+}
+
+int rf_serialize(rf_instance *inst, void *state, unsigned char bytes[], size_t size, const char *call) {
+    if (!rf_state_known(inst, state, call)) return RF_ERROR;
+    if (size < rf_state_bytes()) {
+        rf_log(inst, RF_ERROR, "%s: %zu bytes given, %zu needed", call, size, rf_state_bytes());
+        return RF_ERROR;
+    }
+    memcpy(bytes, state, rf_state_bytes());
+    return RF_OK;
+}
+
+int rf_deserialize(rf_instance *inst, const unsigned char bytes[], size_t size, void **state, const char *call) {
+    unsigned char *blob;
+    if (!state || (!bytes && size)) {
+        rf_log(inst, RF_ERROR, "%s: NULL pointer", call);
+        return RF_ERROR;
+    }
+    if (*state && !rf_state_known(inst, *state, call)) return RF_ERROR;
+    if (!rf_is_state(bytes, size)) {
+        rf_log(inst, RF_ERROR, "%s: the %zu bytes are not a serialised state of this FMU", call, size);
+        return RF_ERROR;
+    }
+    blob = *state ? *state : rf_state_new(inst);
+    if (!blob) return RF_ERROR;
+    memcpy(blob, bytes, size);
+    *state = blob;
+    return RF_OK;
+}
+
+/* --- Model Exchange ------------------------------------------------------------------ */
+
+static int rf_check_count(rf_instance *inst, size_t n, const char *call, const char *what) {
+    if (n == (size_t)rf_M->n_states) return 1;
+    rf_log(inst, RF_ERROR, "%s: %zu %s, the FMU has %d", call, n, what, rf_M->n_states);
+    return 0;
+}
+
+int rf_set_continuous_states(rf_instance *inst, const double x[], size_t n, const char *call) {
+    size_t i;
+    if (!rf_check_count(inst, n, call, "states given")) return RF_ERROR;
+    for (i = 0; i < n; i++) inst->v[rf_M->state_vrs[i]] = x[i];
+    inst->dirty = 1;
+    return RF_OK;
+}
+
+int rf_get_continuous_states(rf_instance *inst, double x[], size_t n, const char *call) {
+    size_t i;
+    if (!rf_check_count(inst, n, call, "states asked for")) return RF_ERROR;
+    for (i = 0; i < n; i++) x[i] = inst->v[rf_M->state_vrs[i]];
+    return RF_OK;
+}
+
+int rf_get_derivatives(rf_instance *inst, double dx[], size_t n, const char *call) {
+    size_t i;
+    if (!rf_check_count(inst, n, call, "derivatives asked for")) return RF_ERROR;
+    if (!inst->initialized || inst->failed) {
+        rf_log(inst, RF_ERROR, "%s before a successful exitInitializationMode", call);
+        return RF_ERROR;
+    }
+    rf_refresh(inst);
+    for (i = 0; i < n; i++) dx[i] = inst->v[rf_M->derivative_vrs[i]];
     return RF_OK;
 }

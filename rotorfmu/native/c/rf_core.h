@@ -12,6 +12,10 @@ extern const rf_model *const rf_M;
 
 int rf_allocate(rf_instance *inst);       /* values and hidden state; 0 if out of memory */
 void rf_release(rf_instance *inst);
+/* An instance named `name` with env_size bytes of the interface's env, values at their start; NULL if out
+   of memory. rf_delete frees it all, its FMU states too. */
+rf_instance *rf_new(const char *name, size_t env_size, int model_exchange);
+void rf_delete(rf_instance *inst);
 void rf_reset(rf_instance *inst);         /* start values, not initialised */
 void rf_refresh(rf_instance *inst);       /* recompute outputs and derivatives if dirty */
 void rf_refresh_for(rf_instance *inst, const unsigned int vr[], size_t nvr);
@@ -27,6 +31,17 @@ void *rf_state_new(rf_instance *inst);                      /* NULL (logged) if 
 int rf_state_known(rf_instance *inst, const void *state, const char *call);  /* 0 after logging */
 void rf_state_free(rf_instance *inst, void *state);
 int rf_is_state(const unsigned char *bytes, size_t size);   /* bytes that rf_save wrote for this FMU */
+/* The FMU state calls of both interfaces, `call` the function's name in messages; RF_OK or RF_ERROR */
+int rf_get_fmu_state(rf_instance *inst, void **state, const char *call);
+int rf_set_fmu_state(rf_instance *inst, void *state, const char *call);
+int rf_free_fmu_state(rf_instance *inst, void **state, const char *call);
+int rf_serialized_size(rf_instance *inst, void *state, size_t *size, const char *call);
+int rf_serialize(rf_instance *inst, void *state, unsigned char bytes[], size_t size, const char *call);
+int rf_deserialize(rf_instance *inst, const unsigned char bytes[], size_t size, void **state, const char *call);
+/* Model Exchange: the continuous states and their derivatives, n checked against the model's count */
+int rf_set_continuous_states(rf_instance *inst, const double x[], size_t n, const char *call);
+int rf_get_continuous_states(rf_instance *inst, double x[], size_t n, const char *call);
+int rf_get_derivatives(rf_instance *inst, double dx[], size_t n, const char *call);
 /* Model Exchange events: the indicators (RF_ERROR after logging if n is not the model's count), and the
    event mode's discrete update (*states_changed: the model moved continuous states) */
 int rf_event_indicators(rf_instance *inst, double z[], size_t n, const char *call);

@@ -18,7 +18,6 @@
 #include "rf_core.h"
 
 typedef struct {
-    char *name;
     fmi2CallbackFunctions callbacks;
     int logging_on;
     fmi2Type type;
@@ -46,7 +45,7 @@ void rf_log(rf_instance *inst, int status, const char *format, ...) {
         escaped[j++] = message[i];
     }
     escaped[j] = '\0';
-    env->callbacks.logger(env->callbacks.componentEnvironment, env->name, (fmi2Status)status,
+    env->callbacks.logger(env->callbacks.componentEnvironment, inst->name, (fmi2Status)status,
                           categories[status < 0 ? 0 : status > 4 ? 4 : status], escaped);
 }
 
@@ -80,36 +79,19 @@ fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid, f
                           "fmi2Instantiate: this FMU has no Model Exchange interface");
         return NULL;
     }
-    inst = calloc(1, sizeof *inst);
-    env = calloc(1, sizeof *env);
-    if (!inst || !env) goto nomemory;
-    inst->env = env;
-    env->name = malloc(strlen(name) + 1);
-    if (!rf_allocate(inst) || !env->name) goto nomemory;
-    strcpy(env->name, name);
+    inst = rf_new(name, sizeof *env, type == fmi2ModelExchange);
+    if (!inst) {
+        callbacks->logger(callbacks->componentEnvironment, name, fmi2Fatal, "logStatusFatal", "out of memory");
+        return NULL;
+    }
+    env = ENV(inst);
     env->callbacks = *callbacks;
     env->logging_on = loggingOn != 0;
     env->type = type;
-    inst->model_exchange = type == fmi2ModelExchange;
-    rf_reset(inst);
     return inst;
-nomemory:
-    callbacks->logger(callbacks->componentEnvironment, name, fmi2Fatal, "logStatusFatal", "out of memory");
-    if (inst) rf_release(inst);
-    if (env) free(env->name);
-    free(env);
-    free(inst);
-    return NULL;
 }
 
-void fmi2FreeInstance(fmi2Component c) {
-    rf_instance *inst = c;
-    if (!inst) return;
-    free(ENV(inst)->name);
-    free(inst->env);
-    rf_release(inst);
-    free(inst);
-}
+void fmi2FreeInstance(fmi2Component c) { rf_delete(c); }
 
 fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined, fmi2Real tolerance,
                                fmi2Real startTime, fmi2Boolean stopTimeDefined, fmi2Real stopTime) {
@@ -217,63 +199,27 @@ fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t 
 /* --- FMU state ------------------------------------------------------------------- */
 
 fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *state) {
-    rf_instance *inst = c;
-    unsigned char *blob;
-    if (!state) return fmi2Error;
-    if (*state && !rf_state_known(inst, *state, "fmi2GetFMUstate")) return fmi2Error;
-    blob = *state ? *state : rf_state_new(inst);
-    if (!blob) return fmi2Error;
-    rf_save(inst, blob);
-    *state = blob;
-    return fmi2OK;
+    return (fmi2Status)rf_get_fmu_state(c, state, "fmi2GetFMUstate");
 }
 
 fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate state) {
-    if (!rf_state_known(c, state, "fmi2SetFMUstate")) return fmi2Error;
-    return (fmi2Status)rf_restore(c, state, rf_state_bytes());
+    return (fmi2Status)rf_set_fmu_state(c, state, "fmi2SetFMUstate");
 }
 
 fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *state) {
-    if (!state || !*state) return fmi2OK; /* FMI: freeing NULL is ignored */
-    if (!rf_state_known(c, *state, "fmi2FreeFMUstate")) return fmi2Error;
-    rf_state_free(c, *state);
-    *state = NULL;
-    return fmi2OK;
+    return (fmi2Status)rf_free_fmu_state(c, state, "fmi2FreeFMUstate");
 }
 
 fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate state, size_t *size) {
-    if (!rf_state_known(c, state, "fmi2SerializedFMUstateSize")) return fmi2Error;
-    *size = rf_state_bytes();
-    return fmi2OK;
+    return (fmi2Status)rf_serialized_size(c, state, size, "fmi2SerializedFMUstateSize");
 }
 
 fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate state, fmi2Byte bytes[], size_t size) {
-    if (!rf_state_known(c, state, "fmi2SerializeFMUstate")) return fmi2Error;
-    if (size < rf_state_bytes()) {
-        rf_log(c, RF_ERROR, "fmi2SerializeFMUstate: %zu bytes given, %zu needed", size, rf_state_bytes());
-        return fmi2Error;
-    }
-    memcpy(bytes, state, rf_state_bytes());
-    return fmi2OK;
+    return (fmi2Status)rf_serialize(c, state, (unsigned char *)bytes, size, "fmi2SerializeFMUstate");
 }
 
 fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte bytes[], size_t size, fmi2FMUstate *state) {
-    rf_instance *inst = c;
-    unsigned char *blob;
-    if (!state || (!bytes && size)) {
-        rf_log(inst, RF_ERROR, "fmi2DeSerializeFMUstate: NULL pointer");
-        return fmi2Error;
-    }
-    if (*state && !rf_state_known(inst, *state, "fmi2DeSerializeFMUstate")) return fmi2Error;
-    if (!rf_is_state((const unsigned char *)bytes, size)) {
-        rf_log(inst, RF_ERROR, "fmi2DeSerializeFMUstate: the %zu bytes are not a serialised state of this FMU", size);
-        return fmi2Error;
-    }
-    blob = *state ? *state : rf_state_new(inst);
-    if (!blob) return fmi2Error;
-    memcpy(blob, bytes, size);
-    *state = blob;
-    return fmi2OK;
+    return (fmi2Status)rf_deserialize(c, (const unsigned char *)bytes, size, state, "fmi2DeSerializeFMUstate");
 }
 
 fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference unknown[], size_t nUnknown,
@@ -385,42 +331,15 @@ fmi2Status fmi2SetTime(fmi2Component c, fmi2Real time) {
 }
 
 fmi2Status fmi2SetContinuousStates(fmi2Component c, const fmi2Real x[], size_t nx) {
-    rf_instance *inst = c;
-    size_t i;
-    if (nx != (size_t)M->n_states) {
-        rf_log(inst, RF_ERROR, "fmi2SetContinuousStates: %zu states given, the FMU has %d", nx, M->n_states);
-        return fmi2Error;
-    }
-    for (i = 0; i < nx; i++) inst->v[M->state_vrs[i]] = x[i];
-    inst->dirty = 1;
-    return fmi2OK;
+    return (fmi2Status)rf_set_continuous_states(c, x, nx, "fmi2SetContinuousStates");
 }
 
 fmi2Status fmi2GetContinuousStates(fmi2Component c, fmi2Real x[], size_t nx) {
-    rf_instance *inst = c;
-    size_t i;
-    if (nx != (size_t)M->n_states) {
-        rf_log(inst, RF_ERROR, "fmi2GetContinuousStates: %zu states asked for, the FMU has %d", nx, M->n_states);
-        return fmi2Error;
-    }
-    for (i = 0; i < nx; i++) x[i] = inst->v[M->state_vrs[i]];
-    return fmi2OK;
+    return (fmi2Status)rf_get_continuous_states(c, x, nx, "fmi2GetContinuousStates");
 }
 
 fmi2Status fmi2GetDerivatives(fmi2Component c, fmi2Real dx[], size_t nx) {
-    rf_instance *inst = c;
-    size_t i;
-    if (nx != (size_t)M->n_states) {
-        rf_log(inst, RF_ERROR, "fmi2GetDerivatives: %zu derivatives asked for, the FMU has %d", nx, M->n_states);
-        return fmi2Error;
-    }
-    if (!inst->initialized || inst->failed) {
-        rf_log(inst, RF_ERROR, "fmi2GetDerivatives before a successful exitInitializationMode");
-        return fmi2Error;
-    }
-    rf_refresh(inst);
-    for (i = 0; i < nx; i++) dx[i] = inst->v[M->derivative_vrs[i]];
-    return fmi2OK;
+    return (fmi2Status)rf_get_derivatives(c, dx, nx, "fmi2GetDerivatives");
 }
 
 fmi2Status fmi2GetEventIndicators(fmi2Component c, fmi2Real indicators[], size_t ni) {

@@ -18,10 +18,9 @@
 #define TIME_VR ((fmi3ValueReference)M->n_variables)
 
 typedef struct {
-    char *name;
     fmi3InstanceEnvironment environment;
     fmi3LogMessageCallback log;
-    int logging_on, model_exchange;
+    int logging_on;
 } rf_env;
 
 #define ENV(inst) ((rf_env *)(inst)->env)
@@ -62,27 +61,16 @@ static fmi3Instance instantiate(fmi3String name, fmi3String token, fmi3Boolean l
         if (log) log(environment, fmi3Error, "logStatusError", "instantiate: this FMU has no Model Exchange interface");
         return NULL;
     }
-    inst = calloc(1, sizeof *inst);
-    env = calloc(1, sizeof *env);
-    if (!inst || !env) goto nomemory;
-    inst->env = env;
-    env->name = malloc(strlen(name) + 1);
-    if (!rf_allocate(inst) || !env->name) goto nomemory;
-    strcpy(env->name, name);
+    inst = rf_new(name, sizeof *env, exchange);
+    if (!inst) {
+        if (log) log(environment, fmi3Fatal, "logStatusFatal", "out of memory");
+        return NULL;
+    }
+    env = ENV(inst);
     env->environment = environment;
     env->log = log;
     env->logging_on = loggingOn;
-    env->model_exchange = exchange;
-    inst->model_exchange = exchange;
-    rf_reset(inst);
     return inst;
-nomemory:
-    if (log) log(environment, fmi3Fatal, "logStatusFatal", "out of memory");
-    if (inst) rf_release(inst);
-    if (env) free(env->name);
-    free(env);
-    free(inst);
-    return NULL;
 }
 
 fmi3Instance fmi3InstantiateModelExchange(fmi3String instanceName, fmi3String instantiationToken,
@@ -119,14 +107,7 @@ fmi3Instance fmi3InstantiateScheduledExecution(fmi3String instanceName, fmi3Stri
     return NULL;
 }
 
-void fmi3FreeInstance(fmi3Instance instance) {
-    rf_instance *inst = instance;
-    if (!inst) return;
-    free(ENV(inst)->name);
-    free(inst->env);
-    rf_release(inst);
-    free(inst);
-}
+void fmi3FreeInstance(fmi3Instance instance) { rf_delete(instance); }
 
 fmi3Status fmi3EnterInitializationMode(fmi3Instance instance, fmi3Boolean toleranceDefined, fmi3Float64 tolerance,
                                        fmi3Float64 startTime, fmi3Boolean stopTimeDefined, fmi3Float64 stopTime) {
@@ -334,59 +315,29 @@ fmi3Status fmi3GetVariableDependencies(fmi3Instance instance, fmi3ValueReference
 /* --- FMU state ------------------------------------------------------------------- */
 
 fmi3Status fmi3GetFMUState(fmi3Instance instance, fmi3FMUState *state) {
-    rf_instance *inst = instance;
-    unsigned char *blob;
-    if (!state) return fmi3Error;
-    if (*state && !rf_state_known(inst, *state, "fmi3GetFMUState")) return fmi3Error;
-    blob = *state ? *state : rf_state_new(inst);
-    if (!blob) return fmi3Error;
-    rf_save(inst, blob);
-    *state = blob;
-    return fmi3OK;
+    return (fmi3Status)rf_get_fmu_state(instance, state, "fmi3GetFMUState");
 }
 
 fmi3Status fmi3SetFMUState(fmi3Instance instance, fmi3FMUState state) {
-    if (!rf_state_known(instance, state, "fmi3SetFMUState")) return fmi3Error;
-    return (fmi3Status)rf_restore(instance, state, rf_state_bytes());
+    return (fmi3Status)rf_set_fmu_state(instance, state, "fmi3SetFMUState");
 }
 
 fmi3Status fmi3FreeFMUState(fmi3Instance instance, fmi3FMUState *state) {
-    if (!state || !*state) return fmi3OK;
-    if (!rf_state_known(instance, *state, "fmi3FreeFMUState")) return fmi3Error;
-    rf_state_free(instance, *state);
-    *state = NULL;
-    return fmi3OK;
+    return (fmi3Status)rf_free_fmu_state(instance, state, "fmi3FreeFMUState");
 }
 
 fmi3Status fmi3SerializedFMUStateSize(fmi3Instance instance, fmi3FMUState state, size_t *size) {
-    if (!rf_state_known(instance, state, "fmi3SerializedFMUStateSize")) return fmi3Error;
-    *size = rf_state_bytes();
-    return fmi3OK;
+    return (fmi3Status)rf_serialized_size(instance, state, size, "fmi3SerializedFMUStateSize");
 }
 
 fmi3Status fmi3SerializeFMUState(fmi3Instance instance, fmi3FMUState state, fmi3Byte serializedState[],
                                  size_t size) {
-    if (!rf_state_known(instance, state, "fmi3SerializeFMUState")) return fmi3Error;
-    if (size < rf_state_bytes()) return refused(instance, "serializing into a buffer this small");
-    memcpy(serializedState, state, rf_state_bytes());
-    return fmi3OK;
+    return (fmi3Status)rf_serialize(instance, state, serializedState, size, "fmi3SerializeFMUState");
 }
 
 fmi3Status fmi3DeserializeFMUState(fmi3Instance instance, const fmi3Byte serializedState[], size_t size,
                                    fmi3FMUState *state) {
-    rf_instance *inst = instance;
-    unsigned char *blob;
-    if (!state) return fmi3Error;
-    if (*state && !rf_state_known(inst, *state, "fmi3DeserializeFMUState")) return fmi3Error;
-    if (!rf_is_state((const unsigned char *)serializedState, size)) {
-        rf_log(inst, RF_ERROR, "fmi3DeserializeFMUState: the %zu bytes are not a serialised state of this FMU", size);
-        return fmi3Error;
-    }
-    blob = *state ? *state : rf_state_new(inst);
-    if (!blob) return fmi3Error;
-    memcpy(blob, serializedState, size);
-    *state = blob;
-    return fmi3OK;
+    return (fmi3Status)rf_deserialize(instance, serializedState, size, state, "fmi3DeserializeFMUState");
 }
 
 fmi3Status fmi3GetDirectionalDerivative(fmi3Instance instance, const fmi3ValueReference unknowns[], size_t nUnknowns,
@@ -501,22 +452,11 @@ fmi3Status fmi3SetTime(fmi3Instance instance, fmi3Float64 time) {
 }
 
 fmi3Status fmi3SetContinuousStates(fmi3Instance instance, const fmi3Float64 states[], size_t n) {
-    rf_instance *inst = instance;
-    size_t i;
-    if (n != (size_t)M->n_states) return refused(instance, "setting a number of states other than the FMU's");
-    for (i = 0; i < n; i++) inst->v[M->state_vrs[i]] = states[i];
-    inst->dirty = 1;
-    return fmi3OK;
+    return (fmi3Status)rf_set_continuous_states(instance, states, n, "fmi3SetContinuousStates");
 }
 
 fmi3Status fmi3GetContinuousStateDerivatives(fmi3Instance instance, fmi3Float64 derivatives[], size_t n) {
-    rf_instance *inst = instance;
-    size_t i;
-    if (n != (size_t)M->n_states) return refused(instance, "getting a number of derivatives other than the FMU's");
-    if (!inst->initialized || inst->failed) return refused(instance, "derivatives before a successful initialisation");
-    rf_refresh(inst);
-    for (i = 0; i < n; i++) derivatives[i] = inst->v[M->derivative_vrs[i]];
-    return fmi3OK;
+    return (fmi3Status)rf_get_derivatives(instance, derivatives, n, "fmi3GetContinuousStateDerivatives");
 }
 
 fmi3Status fmi3GetEventIndicators(fmi3Instance instance, fmi3Float64 eventIndicators[], size_t n) {
@@ -524,11 +464,7 @@ fmi3Status fmi3GetEventIndicators(fmi3Instance instance, fmi3Float64 eventIndica
 }
 
 fmi3Status fmi3GetContinuousStates(fmi3Instance instance, fmi3Float64 states[], size_t n) {
-    rf_instance *inst = instance;
-    size_t i;
-    if (n != (size_t)M->n_states) return refused(instance, "getting a number of states other than the FMU's");
-    for (i = 0; i < n; i++) states[i] = inst->v[M->state_vrs[i]];
-    return fmi3OK;
+    return (fmi3Status)rf_get_continuous_states(instance, states, n, "fmi3GetContinuousStates");
 }
 
 fmi3Status fmi3GetNominalsOfContinuousStates(fmi3Instance instance, fmi3Float64 nominals[], size_t n) {

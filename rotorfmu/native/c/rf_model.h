@@ -69,6 +69,7 @@ struct rf_instance {
     void **live_states;          /* FMU states handed out and not yet freed */
     size_t n_live, live_capacity;
     int model_exchange;          /* instantiated for Model Exchange */
+    char *name;                  /* the instance name */
 };
 
 /* The one model of this FMU, defined by <id>_model.c. */
