@@ -117,7 +117,7 @@ def test_open_loop_command_is_hover_with_asymmetry():
     assert values["cmd_motor_speeds[2]"] == hover and values["cmd_motor_speeds[1]"] > hover
     assert structure.component("vehicle").bindings[0].source == "vehicles/crazyflie.ssv"
     assert [str(c) for c in structure.connections[:1]] == ["motors.rotor_speeds[1] -> vehicle.rotor_speeds[1]"]
-    assert len(structure.connections) == 8
+    assert len(structure.connections) == 16  # rotor_speeds and rotor_speeds_dot, all 8 slots (5-8 read 0)
 
 
 def test_pack_rewrites_paths_and_includes_files(tmp_path):

@@ -124,9 +124,11 @@ def _flags(layout):
     return flags
 
 
-def system_connections(scripts, flags=(), num_rotors=None, sensors=()):
+def system_connections(scripts, flags=(), num_rotors=None, sensors=(), unused_slots=False):
     """:data:`RULES` applied to the components ``{name: FMU script}``; see :func:`rotorfmu.systems.wiring.connect`."""
-    return connect(RULES, {name: ports(script) for name, script in scripts.items()}, flags, num_rotors, sensors)
+    return connect(
+        RULES, {name: ports(script) for name, script in scripts.items()}, flags, num_rotors, sensors, unused_slots
+    )
 
 
 def connections(layout):

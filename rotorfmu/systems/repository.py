@@ -53,7 +53,8 @@ def substeps_for(vehicle, step_size):
 
 def _structure(name, components, description, stop_time, step_size, fmu_dir, num_rotors, flags=()):
     scripts = {c.name: c.fmu for c in components}
-    links = system_connections(scripts, flags, num_rotors, [s.name for s in DEFAULT_SENSORS])
+    # every rotor slot connected: the unused ones read the source's zeros, so no input is left open
+    links = system_connections(scripts, flags, num_rotors, [s.name for s in DEFAULT_SENSORS], unused_slots=True)
     vehicle = ports(SCRIPTS["vehicle"])
     exposed = [f"vehicle.{e}" for b in VEHICLE_OUTPUTS for e in vehicle.elements(b)]  # what a run records
     return assemble(

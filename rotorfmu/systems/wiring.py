@@ -4,7 +4,10 @@ A :class:`Rule` connects a group of ports of one component to the same-named (or
 renamed) ports of another. It applies when both components are in the system and its
 ``when`` / ``unless`` flags hold; the flags of a system are the names of its components
 plus its options (e.g. ``mocap_feedback``). The elements come from the FMUs
-(:class:`rotorfmu.systems.ports.Ports`), per-rotor vectors cut to the rotor count.
+(:class:`rotorfmu.systems.ports.Ports`), per-rotor vectors cut to the rotor count, or,
+with ``unused_slots``, every slot both FMUs have: the unused slots' inputs then read the
+source's unused slots, which every rotorfmu FMU holds at 0, so no input of the system is
+left unconnected (container tools report unconnected inputs as errors).
 """
 
 from dataclasses import dataclass
@@ -38,7 +41,7 @@ class Rule:
         return all(f in flags for f in self.when) and not any(f in flags for f in self.unless)
 
 
-def connect(rules, ports, flags=(), num_rotors=None, sensors=()):
+def connect(rules, ports, flags=(), num_rotors=None, sensors=(), unused_slots=False):
     """The connections of a system as ``(source, output, target, input)`` tuples, in rule order.
 
     Parameters
@@ -52,6 +55,10 @@ def connect(rules, ports, flags=(), num_rotors=None, sensors=()):
         Per-rotor vectors use elements 1..num_rotors.
     sensors : iterable of str
         The components a :data:`SENSORS` rule targets.
+    unused_slots : bool
+        Also connect the per-rotor slots above ``num_rotors`` where source and target
+        have the same slots (an FMU with fewer, e.g. an exported user controller, keeps
+        ``num_rotors``).
 
     Raises
     ------
@@ -76,6 +83,10 @@ def connect(rules, ports, flags=(), num_rotors=None, sensors=()):
                     continue
                 try:
                     outs, ins = src.elements(out_base, num_rotors), dst.elements(in_base, num_rotors)
+                    if unused_slots:
+                        every_out, every_in = src.elements(out_base), dst.elements(in_base)
+                        if len(every_out) == len(every_in) > len(outs):
+                            outs, ins = every_out, every_in
                 except KeyError as error:
                     raise UserError(f"wiring {rule.source} -> {target} ({base}): {error.args[0]}") from None
                 if len(outs) != len(ins):
