@@ -57,6 +57,9 @@ RUNTIME = PACKAGE / "fmu_runtime"
 GATE_SOURCE = RUNTIME / "native" / "status_gate.c"
 INNER_LIBRARY = "pythonfmu-export.so"
 PYTHON_RECORD = "resources/rotorfmu_python.txt"
+# The FMU's own start values (rotorfmu.fmu_runtime.slave.START_VALUES): none at build time,
+# a component's parameter values in an FMU that rotorfmu pack specialised
+START_VALUES_ENTRY = "resources/rotorfmu_start_values.json"
 # Every archive entry gets this time stamp, so that the same sources give the same bytes.
 ZIP_TIME = (1980, 1, 1, 0, 0, 0)
 SCRIPT_SUFFIX = "_fmu.py"
@@ -181,13 +184,18 @@ def content_hash(name):
     str
         64 hex digits.
     """
+    return _hash([("script", fmu_scripts()[_identifier(name)].read_bytes())])
+
+
+def _hash(parts):
+    """:func:`content_hash` of ``[(label, bytes)]`` (the script, or a user's object) and everything else."""
     digest = hashlib.sha256()
 
     def add(label, data):
         digest.update(label.encode() + b"\0" + len(data).to_bytes(8, "little") + data)
 
-    script = fmu_scripts()[_identifier(name)]
-    add("script", script.read_bytes())
+    for label, data in parts:
+        add(label, data)
     for root, prefix in ((MODELS, "models"), (RUNTIME, "runtime")):
         for path in sorted(root.rglob("*.py")):
             add(f"{prefix}/{path.relative_to(root).as_posix()}", path.read_bytes())
@@ -401,6 +409,7 @@ def _patch(raw_fmu, final_fmu, digest, identifier, gate):
                 data = gate.read_bytes()
             entries[item.filename] = data
     entries[PYTHON_RECORD] = python_record().encode()
+    entries[START_VALUES_ENTRY] = b"{}\n"
     entries["sources/status_gate.c"] = GATE_SOURCE.read_bytes()
     notices = license_text()
     if notices is not None:
@@ -418,6 +427,83 @@ def _validate(path):
         raise BuildError(
             f"{path.name} fails fmpy validate with {len(problems)} problem(s):\n  " + "\n  ".join(problems)
         )
+
+
+def gate_pythonfmu(raw_fmu, final_fmu, digest, identifier):
+    """Turn the pythonfmu FMU ``raw_fmu`` into ``final_fmu`` as :func:`build_fmu` turns its own.
+
+    The status gate in front of pythonfmu's wrapper (if a C compiler is there, on Linux;
+    else a warning), the record of this Python, the gate's source, the guid from
+    ``digest`` and reproducible archive entries; then ``fmpy validate``. The last steps of
+    :func:`build_script`.
+
+    Parameters
+    ----------
+    raw_fmu, final_fmu : path-like
+    digest : str
+        Hex digits (at least 32) of a hash of everything the FMU is made from.
+    identifier : str
+        The model identifier (the name of ``binaries/linux64/<identifier>.so``).
+
+    Raises
+    ------
+    BuildError
+        If the gate does not compile or the result fails validation.
+    """
+    with tempfile.TemporaryDirectory(prefix=f"rotorfmu_gate_{identifier}_") as temp:
+        gate = None
+        if _gate_available():
+            gate = _compile_gate(Path(temp))
+        else:
+            warnings.warn(
+                f"{identifier}: no C compiler (cc) or not Linux: the FMU is made without the status "
+                "gate, so C hosts need a libpython preloaded and errors may not reach them",
+                stacklevel=3,
+            )
+        _patch(raw_fmu, final_fmu, digest, identifier, gate)
+    _validate(Path(final_fmu))
+    return Path(final_fmu)
+
+
+def build_script(script, out, identifier, project_files=(), parts=()):
+    """Build the FMU of a :class:`~rotorfmu.fmu_runtime.TableSlave` script that is not one of ``fmus/``.
+
+    The same steps as :func:`build_fmu`: the runtime and the equations staged under this
+    build's names, pythonfmu in a child process, the status gate, the Python record,
+    validation and an atomic move to ``out``. Used for an FMU made from a user's object
+    (:func:`rotorfmu.frontend.export_component.export_component`).
+
+    Parameters
+    ----------
+    script : path-like
+        The FMU script; its class is the model identifier ``identifier``.
+    out : path-like
+        The FMU to write.
+    identifier : str
+    project_files : sequence of path-like
+        Further files for ``resources/``.
+    parts : sequence of (str, bytes)
+        Further content the guid is derived from (e.g. the pickled object).
+
+    Returns
+    -------
+    pathlib.Path
+        ``out``.
+    """
+    script, out = Path(script), Path(out)
+    digest = _hash([("script", script.read_bytes()), *parts])
+    out.parent.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory(prefix=f"rotorfmu_build_{identifier}_") as temp:
+        temp = Path(temp)
+        staged, vendored = _stage(script, temp / "stage", digest)
+        raw = temp / "raw" / f"{identifier}.fmu"
+        raw.parent.mkdir()
+        _run_pythonfmu(staged, [*vendored, *map(Path, project_files)], raw)
+        final = gate_pythonfmu(raw, temp / f"{identifier}.fmu", digest, identifier)
+        partial = out.with_name(f".{out.name}.{os.getpid()}.partial")
+        shutil.copyfile(final, partial)
+        os.replace(partial, out)
+    return out
 
 
 def build_fmu(name, out_dir=None, force=False):

@@ -67,3 +67,27 @@ OPEN_BY_DESIGN = {
 def test_no_rotor_slot_is_left_unconnected(name, tmp_path):
     log, _ = container(pack(name, tmp_path))
     assert set(unconnected(log)) == OPEN_BY_DESIGN[name]
+
+
+def test_the_container_starts_from_the_systems_values(tmp_path):
+    """The container applies no parameter set; the packed FMUs start from the system's values themselves,
+    so it flies the circle from (1.5, 0, 0) at 2.5 m/s (before: a hover at the origin). Its schedule is its
+    own (it differs from Jacobi by 4e-5 m in z from the first step on), so only the first steps are held
+    against rotorfmu's Jacobi master, to 1e-3 m where a hover would be 1.5 m off."""
+    import fmpy
+    import numpy as np
+
+    from rotorfmu.cosim import Master
+
+    ssp = pack("quadrotor.ssd", tmp_path)
+    _, fmu = container(ssp)
+    ours = [f"vehicle.x[{i}]" for i in (1, 2, 3)]
+    theirs = [f"multirotor.x[{i}]" for i in (1, 2, 3)]
+    run = fmpy.simulate_fmu(str(fmu), stop_time=0.05, output_interval=0.01, output=theirs)
+    with Master(ssp, algorithm="jacobi", record=ours) as master:
+        reference = master.run(0.05)
+    got = np.column_stack([run[n] for n in theirs])
+    expected = np.column_stack([reference[n] for n in ours])
+    assert got[0] == pytest.approx([1.5, 0.0, 0.0])
+    assert got[-1][1] > 0.12  # 2.5 m/s along y
+    assert np.max(np.abs(got - expected[: len(got)])) < 1e-3

@@ -36,7 +36,7 @@ import json, sys
 from ecospy import EcosSimulation
 names = json.loads(sys.argv[3])
 with EcosSimulation(ssp_path=sys.argv[1], step_size=0.01) as sim:
-    sim.init(parameter_set=sys.argv[2])
+    sim.init(parameter_set=sys.argv[2] or None)
     rows = []
     for k in range(int(sys.argv[4]) + 1):
         if k:
@@ -86,11 +86,11 @@ def compare(jacobi, times, positions):
     return float(np.max(np.abs(ours[index] - positions)))
 
 
-def run_ecospy(ssp, cwd, env=None):
+def run_ecospy(ssp, cwd, env=None, parameter_set=None):
     """Ecos (and its proxyfmu processes) write ``logs/`` into the working folder: ``cwd`` keeps it out of the
-    checkout."""
+    checkout. ``parameter_set``: the set Ecos is told to apply (default none, as Ecos runs by default)."""
     done = subprocess.run(
-        [sys.executable, "-c", ECOSPY, str(ssp), archive.PARAMETER_SET, json.dumps(NAMES), str(STEPS)],
+        [sys.executable, "-c", ECOSPY, str(ssp), parameter_set or "", json.dumps(NAMES), str(STEPS)],
         cwd=cwd,
         capture_output=True,
         text=True,
@@ -102,6 +102,7 @@ def run_ecospy(ssp, cwd, env=None):
 
 
 def test_ecospy_in_process_agrees_with_jacobi_to_1e_9(packed, jacobi, tmp_path):
+    """No parameter set named: the packed FMUs start from the system's values themselves."""
     rows = run_ecospy(packed, tmp_path)
     difference = compare(jacobi, rows[:, 0], rows[:, 1:])
     assert difference < 1e-9, difference
@@ -117,21 +118,12 @@ def read_ecos_csv(path):
     return data[:, 0], data[:, 1:]
 
 
-def run_cli(binaries, ssp, folder):
+def run_cli(binaries, ssp, folder, parameter_set=None):
     folder.mkdir()
+    options = ["--parameterSet", parameter_set] if parameter_set else []
     done = subprocess.run(
-        [
-            str(binaries / "ecos"),
-            "simulate",
-            "--path",
-            str(ssp),
-            "--stepSize",
-            str(H),
-            "--stopTime",
-            str(STEPS * H),
-            "--parameterSet",
-            archive.PARAMETER_SET,
-        ],
+        [str(binaries / "ecos"), "simulate", "--path", str(ssp), "--stepSize", str(H), "--stopTime", str(STEPS * H)]
+        + options,
         cwd=folder,
         env=plain_env(folder, binaries),
         capture_output=True,
@@ -142,7 +134,9 @@ def run_cli(binaries, ssp, folder):
     return read_ecos_csv(next(folder.glob("*.csv")))
 
 
-def test_ecos_command_line_host_without_ld_preload(packed, jacobi, ecos_binaries, tmp_path):
+def test_ecos_command_line_host_without_ld_preload_or_options(packed, jacobi, ecos_binaries, tmp_path):
+    """``ecos simulate --path quadrotor.ssp`` with no --parameterSet: Ecos applies no set, and the system's
+    values come from the packed FMUs' own start values."""
     times, positions = run_cli(ecos_binaries, packed, tmp_path / "cli")
     assert np.max(np.abs(positions - positions[0])) > 0.5  # not the all-zero run of an unloaded Python
     assert compare(jacobi, times, positions) < 1e-6  # the CSV holds 6 decimals
@@ -164,7 +158,8 @@ def proxied(ssp, out):
 
 def test_ecos_out_of_process_without_ld_preload(packed, jacobi, ecos_binaries, tmp_path):
     ssp = proxied(packed, tmp_path / "proxied.ssp")
-    rows = run_ecospy(ssp, tmp_path, env=plain_env(tmp_path, ecos_binaries))  # proxyfmu is found on PATH
+    # proxyfmu is found on PATH; the named set (the values the FMUs start from anyway) applies as well
+    rows = run_ecospy(ssp, tmp_path, env=plain_env(tmp_path, ecos_binaries), parameter_set=archive.PARAMETER_SET)
     assert np.max(np.abs(rows[:, 1:] - rows[0, 1:])) > 0.5
     assert compare(jacobi, rows[:, 0], rows[:, 1:]) < 1e-9
 
@@ -173,3 +168,30 @@ def test_pack_names_the_parameter_set_ecos_needs():
     from rotorfmu.cli import pack
 
     assert pack.PARAMETER_SET == archive.PARAMETER_SET
+
+
+def test_ecos_command_line_runs_an_exported_user_component(ecos_binaries, tmp_path):
+    """An FMU exported from a user's object (export_component) carries the gate: Ecos's C++ host, no
+    LD_PRELOAD, gets the object's wind, not zeros."""
+    from support.user_wind import export_gust_ramp, wind
+
+    fmu = export_gust_ramp(tmp_path)
+    folder = tmp_path / "cli"
+    folder.mkdir()
+    done = subprocess.run(
+        [str(ecos_binaries / "ecos"), "simulate", "--path", str(fmu), "--stepSize", str(H), "--stopTime", "0.5"],
+        cwd=folder,
+        env=plain_env(folder, ecos_binaries),
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert done.returncode == 0, (done.stdout + done.stderr)[-3000:]
+    rows = [line.split(", ") for line in (folder / "GustRamp.csv").read_text().splitlines()]
+    header = [h.strip() for h in rows[0]]
+    data = np.array([[float(v) for v in r] for r in rows[1:]])
+    times = data[:, header.index("time")]
+    columns = [header.index(f"instance::wind[{i}][REAL]") for i in (1, 2, 3)]
+    assert len(times) >= 49 and times[-1] > 0.45
+    expected = np.array([wind(t) for t in times])
+    np.testing.assert_allclose(data[:, columns], expected, atol=1e-6)  # the CSV holds 6 decimals

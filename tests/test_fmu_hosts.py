@@ -207,3 +207,91 @@ def test_build_force_is_byte_reproducible(tmp_path):
     first = build.build_fmu("Motors", out_dir=tmp_path / "a", force=True).read_bytes()
     second = build.build_fmu("Motors", out_dir=tmp_path / "b", force=True).read_bytes()
     assert first == second
+
+
+# --- an FMU exported from a user's object (export_component) -------------------------
+
+
+@pytest.fixture(scope="module")
+def exported_wind(tmp_path_factory):
+    """GustRamp (tests/support/user_wind.py) exported, and unzipped under a folder named like 'hömé #1%'."""
+    from support.user_wind import export_gust_ramp
+
+    fmu = export_gust_ramp(tmp_path_factory.mktemp("export"))
+    return fmu, extract(str(fmu), unzipdir=str(tmp_path_factory.mktemp("exported") / ODD))
+
+
+def test_c_host_runs_an_exported_user_component(c_importer, exported_wind):
+    """No LD_PRELOAD, logging off: the gate loads the exporting Python, and the wind is the object's."""
+    from support.user_wind import wind
+
+    fmu, folder = exported_wind
+    vrs = [real_vr(fmu, f"wind[{i}]") for i in (1, 2, 3)]
+    result = run_c(c_importer, folder, "GustRamp", "50", *[arg for vr in vrs for arg in ("-p", str(vr))])
+    assert result.returncode == 0, result.stderr
+    values = [float(line.split()[1]) for line in result.stdout.splitlines()]
+    assert values == pytest.approx(wind(0.5), abs=1e-12)
+
+
+def test_c_host_gets_an_exported_components_exception_with_logging_off(c_importer, exported_wind):
+    fmu, folder = exported_wind
+    x, wind = real_vr(fmu, "x[1]"), real_vr(fmu, "wind[1]")
+    result = run_c(c_importer, folder, "GustRamp", "1", "-s", f"{x}=-1000", "-p", str(wind))
+    assert result.returncode == 1
+    assert "position x = -1000.0 m is outside the gust field (x >= -100 m)" in result.stderr
+
+
+def test_c_host_bad_calls_to_an_exported_component_are_fmi2error(c_importer, exported_wind):
+    result = run_c(c_importer, exported_wind[1], "GustRamp", "3", "-b")
+    assert result.returncode == 0, result.stderr
+    for h in ("-0.01", "0.0", "nan", "inf"):
+        assert f"step size {h} is not a finite number > 0" in result.stderr
+    assert "communication point 0.5 is not the FMU's time 0.0" in result.stderr
+    assert "is not a live FMU state of this instance" in result.stderr
+    assert "are not a serialised state of this FMU" in result.stderr
+
+
+def test_an_exported_component_carries_the_gate(exported_wind):
+    gate = (ROOT / "rotorfmu" / "fmu_runtime" / "native" / "status_gate.c").read_bytes()
+    with zipfile.ZipFile(exported_wind[0]) as archive:
+        names = set(archive.namelist())
+        assert archive.read("sources/status_gate.c") == gate
+    assert {"binaries/linux64/GustRamp.so", "binaries/linux64/pythonfmu-export.so", build.PYTHON_RECORD} <= names
+
+
+def test_an_exported_components_fmu_state_holds_its_object(tmp_path):
+    """CallCounter counts its calls: a restored (and a deserialised) state continues from the saved count."""
+    from support.user_wind import export_gust_ramp
+
+    fmu = export_gust_ramp(tmp_path, "CallCounter")
+    md = read_model_description(str(fmu))
+    wind = real_vr(fmu, "wind[1]")
+    slave = FMU2Slave(
+        guid=md.guid, unzipDirectory=extract(str(fmu)), modelIdentifier="CallCounter", instanceName="counter"
+    )
+    slave.instantiate(loggingOn=False)
+    try:
+        slave.setupExperiment(startTime=0.0)
+        slave.enterInitializationMode()
+        slave.exitInitializationMode()
+
+        def steps(t0, n):
+            out = []
+            for k in range(n):
+                slave.doStep(t0 + 0.01 * k, 0.01)
+                out.append(slave.getReal([wind])[0])
+            return out
+
+        steps(0.0, 3)
+        state = slave.getFMUstate()
+        serialised = slave.serializeFMUstate(state)
+        first = steps(0.03, 2)
+        slave.setFMUstate(state)
+        again = steps(0.03, 2)
+        slave.setFMUstate(slave.deSerializeFMUstate(serialised))
+        once_more = steps(0.03, 2)
+        assert first == again == once_more == [5.0, 6.0]  # start, 3 steps, then 2 more calls
+        slave.freeFMUstate(state)
+    finally:
+        slave.terminate()
+        slave.freeInstance()

@@ -172,3 +172,63 @@ def test_system_level_bindings_are_refused_not_ignored(tmp_path):
     system.find(f"{{{ssd.SSD}}}Connections").addnext(bindings)  # schema order: after Connections
     with pytest.raises(UserError, match="system-level ParameterBindings are not supported"):
         ssd.from_element(root)
+
+
+def test_packed_fmus_start_from_the_components_values(tmp_path):
+    """Each packed pythonfmu FMU states its component's values as start values and carries them in
+    resources/rotorfmu_start_values.json; the copy passes fmpy validate; a native FMU is left as it is."""
+    import json
+
+    from fmpy import read_model_description
+    from fmpy.validation import validate_fmu
+
+    from rotorfmu.cosim.provision import build_on_demand
+    from rotorfmu.cosim.start_values import carries_start_values
+    from rotorfmu.native.build import build_native_fmu
+
+    structure = ssd.read_ssd(REPO_SSP / "quadrotor.ssd")
+    fmus = {c.name: build_on_demand(structure.resolve(c.source)) for c in structure.components}
+    fmus["wind"] = build_native_fmu("Wind")
+    out = archive.pack(structure, tmp_path / "q.ssp", fmus)
+    with zipfile.ZipFile(out) as z:
+        z.extractall(tmp_path / "x")
+    vehicle = tmp_path / "x" / "resources" / "Multirotor.fmu"
+    assert validate_fmu(str(vehicle)) == []
+    starts = {v.name: v.start for v in read_model_description(str(vehicle)).modelVariables}
+    assert float(starts["x0[1]"]) == 1.5 and float(starts["v0[2]"]) == 2.5  # inline values of ssp/quadrotor.ssd
+    with zipfile.ZipFile(vehicle) as z:
+        carried = json.loads(z.read("resources/rotorfmu_start_values.json"))
+    assert carried["x0[1]"] == 1.5 and carried["num_rotors"] == 4
+    assert set(ssv.read_ssv(REPO_SSP / "vehicles" / "crazyflie.ssv").as_dict()) <= set(carried)  # the file's too
+    assert read_model_description(str(vehicle)).guid != read_model_description(str(fmus["vehicle"])).guid
+    wind = tmp_path / "x" / "resources" / "Wind.fmu"
+    assert not carries_start_values(wind) and wind.read_bytes() == fmus["wind"].read_bytes()
+
+
+def test_components_sharing_an_fmu_each_get_a_copy_with_their_values(tmp_path):
+    import copy
+    import json
+
+    from rotorfmu.cosim.provision import build_on_demand
+
+    structure = ssd.read_ssd(REPO_SSP / "quadrotor_plant.ssd")
+    spare = copy.deepcopy(structure.component("motors"))
+    spare.name, spare.connectors = "spare_motors", []
+    spare.bindings = [ssd.ParameterBinding(values=ssv.ParameterSet("").add("tau_m", 0.05))]
+    structure.components.append(spare)
+    motors = build_on_demand(structure.resolve(spare.source))
+    out = archive.pack(structure, tmp_path / "two.ssp", {"spare_motors": motors, "motors": motors})
+    with zipfile.ZipFile(out) as z:
+        z.extractall(tmp_path / "x")
+        fmus = sorted(n for n in z.namelist() if n.endswith(".fmu"))
+    packed = ssd.read_ssd(tmp_path / "x" / archive.SSD_NAME)
+    sources = {c.name: c.source for c in packed.components}
+    assert sources["motors"] != sources["spare_motors"]
+    assert fmus == sorted(set(sources.values()))  # no unused copy of the shared FMU
+
+    def carried(name):
+        with zipfile.ZipFile(tmp_path / "x" / sources[name]) as z:
+            return json.loads(z.read("resources/rotorfmu_start_values.json"))
+
+    assert carried("spare_motors") == {"tau_m": 0.05}
+    assert carried("motors")["tau_m"] == 0.072 and "cmd_motor_speeds[1]" in carried("motors")

@@ -15,9 +15,11 @@ def add_parser(subparsers):
         help="pack an .ssd with its FMUs and .ssv files into an .ssp",
         description="Write an SSP archive: SystemStructure.ssd with every FMU under resources/ and each "
         "component's parameter values as one parameter set, resources/parameters/<component>.ssv, "
-        f"named '{PARAMETER_SET}' in every component: libcosim applies it as it is, Ecos when told "
-        f"(ecos simulate --path FILE.ssp --parameterSet {PARAMETER_SET}). FMUs of rotorfmu that are "
-        "missing or out of date are built first.",
+        f"named '{PARAMETER_SET}' in every component (libcosim applies it as it is, Ecos when told: "
+        f"--parameterSet {PARAMETER_SET}). rotorfmu's pythonfmu FMUs are packed as copies that start "
+        "from their component's values, so hosts that apply no parameter set (ecos simulate --path "
+        "FILE.ssp, container tools) run the same system; other FMUs (native C ones) cannot, and the "
+        "command names them. FMUs of rotorfmu that are missing or out of date are built first.",
     )
     p.add_argument("system", metavar="SYSTEM.ssd")
     p.add_argument("--out", metavar="FILE.ssp", help="archive to write (default: SYSTEM.ssp in the current folder)")
@@ -33,6 +35,7 @@ def run(args):
     from ..cosim import archive, schema
     from ..cosim.provision import build_on_demand
     from ..cosim.ssd import read_ssd
+    from ..cosim.start_values import carries_start_values
 
     system = Path(args.system)
     if system.suffix.lower() != ".ssd":
@@ -46,3 +49,9 @@ def run(args):
     if errors:
         raise UserError(errors[0])
     print(f"{out}: {len(structure.components)} components, parameter set '{PARAMETER_SET}'")
+    fixed = [c.name for c in structure.components if c.bindings and not carries_start_values(fmus[c.name])]
+    if fixed:
+        print(
+            f"{out}: the FMUs of {', '.join(fixed)} cannot start from the system's values: hosts that apply "
+            f"no parameter set run them with their own defaults (Ecos: --parameterSet {PARAMETER_SET})"
+        )

@@ -10,10 +10,11 @@ import shutil
 import stat
 import tempfile
 import zipfile
+from collections import Counter
 from pathlib import Path
 
 from ..errors import UserError
-from . import ssv
+from . import ssv, start_values
 from ._xml import write
 from .files import same_file, write_aside
 from .ssd import ParameterBinding, read_ssd, to_element
@@ -84,6 +85,9 @@ def pack(structure, out, fmus=None, source=None, option="--out", parameter_set=P
         parameter set named ``parameter_set``, bound once: a layout that libcosim
         applies as it is and Ecos applies when told the set's name (it keeps one set
         per name and component, so values spread over several sets would be lost).
+        A component's rotorfmu pythonfmu FMU is packed as a copy that starts from those
+        values (:mod:`.start_values`), so Ecos without ``--parameterSet`` and container
+        tools that apply no parameter set run the same system.
     """
     fmus = fmus or {}
     packed = copy.deepcopy(structure)
@@ -131,6 +135,7 @@ def pack(structure, out, fmus=None, source=None, option="--out", parameter_set=P
                     local.parent.mkdir(exist_ok=True)
                     ssv.write_ssv(values[component.name], local)
                     component.bindings = [ParameterBinding(source=place(local, "resources/parameters"))]
+            _start_from_parameters(packed, values, files, place, Path(tmp))
             ssd_file = Path(tmp) / SSD_NAME
             write(to_element(packed), ssd_file)
             with zipfile.ZipFile(partial or target, "w", zipfile.ZIP_DEFLATED) as z:
@@ -149,6 +154,28 @@ def pack(structure, out, fmus=None, source=None, option="--out", parameter_set=P
         if partial is not None and partial.exists():
             partial.unlink()
     return out
+
+
+def _start_from_parameters(packed, values, files, place, tmp):
+    """Give each component whose FMU can carry them (:mod:`.start_values`) its parameter values as the
+    FMU's own start values: hosts that apply no parameter set (Ecos unless told, container tools) run
+    the system too. A component sharing its FMU with another gets a copy of its own."""
+    shared = Counter(c.source for c in packed.components)
+    for component in packed.components:
+        parameters = values[component.name]
+        local = files[component.source]
+        if parameters is None or not start_values.carries_start_values(local):
+            continue
+        special = tmp / "fmus" / component.name / local.name
+        special.parent.mkdir(parents=True)
+        start_values.with_start_values(local, parameters.parameters, special)
+        if shared[component.source] == 1:
+            files[component.source] = special
+        else:
+            component.source = place(special)
+    used = {c.source for c in packed.components}
+    for name in [n for n, local in files.items() if local.suffix == ".fmu" and n not in used]:
+        del files[name]  # every component got a copy of its own
 
 
 def file_digest(path, chunk=1 << 20):

@@ -19,6 +19,11 @@ A subclass sets ``VARIABLES`` (see :mod:`.table`) and overrides what it needs:
 ``internal_state()`` / ``restore_internal_state(data)``
     JSON-safe hidden state beyond the variables (e.g. an RNG).
 
+An FMU starts from its table's start values, overridden by ``resources/`` +
+:data:`START_VALUES` (``{variable name: value}``; the build writes ``{}``, ``rotorfmu
+pack`` a component's parameter values, its model description's ``start`` attributes
+rewritten to match), so that a host that applies no parameter set runs the system.
+
 Errors never escape into pythonfmu's wrapper, which would turn an exception into
 fmi2Fatal and release the Python object. Instead they are logged with
 ``Fmi2Status.error`` and the call returns normally (``doStep`` returns False); the
@@ -30,6 +35,7 @@ step was taken, never more often: setters only mark the outputs dirty.
 
 import json
 import math
+import os
 import sys
 
 from pythonfmu import Fmi2Slave
@@ -43,6 +49,8 @@ from .table import BOOLEAN, INPUT, INTEGER, REAL, Table
 
 _PYTHONFMU_TYPES = {REAL: Real, INTEGER: Integer, BOOLEAN: Boolean}
 STATE_FORMAT = "rotorfmu-state-1"
+# In resources/: the FMU's own start values, {variable name: value}
+START_VALUES = "rotorfmu_start_values.json"
 # A communication point within this (relative to max(1, |t|)) of the FMU's time is that time.
 TIME_TOLERANCE = 1e-9
 
@@ -71,6 +79,7 @@ class TableSlave(Fmi2Slave):
         self.time = 0.0
         table = self.table()
         self.values = table.starts()
+        self._start_values_error = self._own_start_values(table)
         self.slots = table.slots
         self._feedthrough = table.feedthrough
         self._readable = table.readable
@@ -85,6 +94,25 @@ class TableSlave(Fmi2Slave):
         self._failed = False
         self._dirty = True
         self._register(table)
+
+    def _own_start_values(self, table):
+        """Apply resources/START_VALUES; return why it cannot be read (reported at exitInitializationMode)."""
+        if not self.resources:
+            return None
+        path = os.path.join(self.resources, START_VALUES)
+        try:
+            with open(path, encoding="utf-8") as f:
+                values = json.load(f)
+            for name, value in values.items():
+                vr = table.index.get(name)
+                if vr is not None:
+                    kind = table.variables[vr].type
+                    self.values[vr] = float(value) if kind == REAL else bool(value) if kind == BOOLEAN else int(value)
+        except FileNotFoundError:  # a bare build: the table's start values
+            return None
+        except (OSError, ValueError, TypeError, AttributeError) as error:
+            return f"resources/{START_VALUES}: {type(error).__name__}: {error}"
+        return None
 
     def _register(self, table):
         values = self.values
@@ -166,6 +194,9 @@ class TableSlave(Fmi2Slave):
                 raise ParameterError(v.name, value, v.bound_text())
 
     def exit_initialization_mode(self):
+        if self._start_values_error:
+            self._fail(self._start_values_error)
+            return
         try:
             self.check_declared_bounds()
             self.check_parameters()

@@ -13,6 +13,13 @@ the in-process adapter does: once per communication point, ``update(t)``,
 ``update(t, state, flat_output)`` or ``update(t + lead_time, x)``. The object's class must
 live in an importable module file (not in ``__main__``): that file goes into the FMU's
 resources. The host needs numpy and whatever that module imports.
+
+The FMU is made as rotorfmu's own FMUs are (:func:`rotorfmu.build.build_script`): a
+:class:`~rotorfmu.fmu_runtime.TableSlave` behind the status gate. So a C or C++ host
+(Ecos, a plain C importer) needs no ``LD_PRELOAD`` (the gate loads the Python that exported it,
+``resources/rotorfmu_python.txt``; ``ROTORFMU_LIBPYTHON`` overrides it), the object's
+exceptions reach the host's logger as fmi2Error with logging off, bad steps are refused
+with fmi2Error, and FMU states (the object pickled in them) can be got, set and serialised.
 """
 
 import inspect
@@ -21,70 +28,73 @@ import shutil
 import tempfile
 from pathlib import Path
 
+from .. import build
 from ..errors import UserError
 from .user_components import TEMPLATES
 
 _SLAVE = '''"""FMU wrapping a user-written RotorPy {component} ({cls}), made by rotorfmu.frontend.export_component."""
 
+import base64
 import os
 import pickle
 import sys
 
-from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability, Real
+from rotorfmu_fmu_runtime import INPUT, OUTPUT, PARAMETER, TableSlave, real
 
 PORTS = {ports!r}
 COMPONENT = {component!r}
 NUM_ROTORS = {num_rotors!r}
+CAUSALITY = {{"input": INPUT, "output": OUTPUT, "parameter": PARAMETER}}
+INPUTS = tuple(name for name, causality, _, _, _ in PORTS if causality == "input")
 
 
-class {name}(Fmi2Slave):
+class {name}(TableSlave):
     description = "User-written RotorPy {component}: {cls}"
+    VARIABLES = tuple(
+        real(name, CAUSALITY[causality], description, unit, start=start,
+             depends=INPUTS if causality == "output" else ())
+        for name, causality, start, unit, description in PORTS
+    )
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
-        sys.path.insert(0, self.resources)
+        if self.resources not in sys.path:
+            sys.path.insert(0, self.resources)
         with open(os.path.join(self.resources, "component.pickle"), "rb") as f:
             self.obj = pickle.load(f)
-        self.values = {{}}
-        for name, causality, start in PORTS:
-            self.values[name] = start
-            kind = {{"input": Fmi2Causality.input, "output": Fmi2Causality.output,
-                     "parameter": Fmi2Causality.parameter}}[causality]
-            extra = {{"variability": Fmi2Variability.fixed}} if causality == "parameter" else {{}}
-            if causality != "output":
-                extra["start"] = start
-            self.register_variable(Real(name, causality=kind, **extra,
-                                        getter=lambda n=name: self._get(n),
-                                        setter=lambda value, n=name: self._set(n, value)))
-        self.time, self.key, self.first = 0.0, None, True
+        self.key, self.first = None, True
+        self.vr = {{v.name: vr for vr, v in enumerate(self.table().variables)}}
 
-    def _set(self, name, value):
-        self.values[name] = float(value)
+    def _value(self, name):
+        return self.values[self.vr[name]]
 
     def _vector(self, name, n):
-        return [self.values["%s[%d]" % (name, i)] for i in range(1, n + 1)]
-
-    def _get(self, name):
-        self._outputs()
-        return self.values[name]
+        return [self._value("%s[%d]" % (name, i)) for i in range(1, n + 1)]
 
     def _write(self, name, value, n):
         flat = [float(v) for v in (value if hasattr(value, "__len__") else [value])]
         flat = [float(c) for v in flat for c in (v if hasattr(v, "__len__") else [v])]
-        if name in self.values:
-            self.values[name] = flat[0]
+        if name in self.vr:
+            self.values[self.vr[name]] = flat[0]
         else:
             for i in range(n):
-                self.values["%s[%d]" % (name, i + 1)] = flat[i]
+                self.values[self.vr["%s[%d]" % (name, i + 1)]] = flat[i]
+
+    def start(self):
+        self._outputs()
+
+    def step(self, t, h):
+        if not INPUTS:  # a trajectory's outputs change with time alone
+            self.time = t + h
+            self._outputs()
+
+    def update_outputs(self):
+        self._outputs()
 
     def _outputs(self):
+        # the object is called once per communication point and set of inputs, as in process
         t = self.time
-        if COMPONENT == "trajectory":
-            key = (t,)
-        elif COMPONENT == "wind":
-            key = (t, tuple(self._vector("x", 3)))
-        else:
-            key = (t, tuple(v for n, c, _ in PORTS if c == "input" for v in [self.values[n]]))
+        key = (t,) + tuple(self._value(n) for n in INPUTS)
         if key == self.key:
             return
         self.key = key
@@ -96,7 +106,7 @@ class {name}(Fmi2Slave):
                 self._write(k, flat.get(k, 0.0), 1)
         elif COMPONENT == "wind":
             x = self._vector("x", 3)
-            lead = self.values.get("lead_time", 0.0)
+            lead = self._value("lead_time") if "lead_time" in self.vr else 0.0
             if self.first and lead > 0:
                 self.obj.update(t, x)
             self.first = False
@@ -107,38 +117,31 @@ class {name}(Fmi2Slave):
             state = {{k: np.array(self._vector(k, n)) for k, n in (("x", 3), ("v", 3), ("q", 4), ("w", 3))}}
             flat = {{k: np.array(self._vector("flat_" + k, 3)) for k in ("x", "x_dot", "x_ddot", "x_dddot",
                                                                        "x_ddddot")
-                    if "flat_%s[1]" % k in self.values}}
-            flat.update({{k: self.values["flat_" + k] for k in ("yaw", "yaw_dot", "yaw_ddot")
-                         if "flat_" + k in self.values}})
+                    if "flat_%s[1]" % k in self.vr}}
+            flat.update({{k: self._value("flat_" + k) for k in ("yaw", "yaw_dot", "yaw_ddot")
+                         if "flat_" + k in self.vr}})
             command = self.obj.update(t, state, flat)
             for k, n in (("cmd_motor_speeds", NUM_ROTORS), ("cmd_motor_thrusts", NUM_ROTORS), ("cmd_thrust", 1),
                          ("cmd_moment", 3), ("cmd_q", 4), ("cmd_w", 3), ("cmd_v", 3), ("cmd_acc", 3)):
                 self._write(k, command.get(k, [0.0] * n), n)
 
-    def do_step(self, current_time, step_size):
-        self.time = current_time + step_size
-        return True
+    def internal_state(self):
+        # the object itself (it may integrate, count or draw noise), pickled
+        return {{"object": base64.b64encode(pickle.dumps(self.obj)).decode("ascii"),
+                "key": None if self.key is None else list(self.key), "first": self.first}}
 
-    def to_xml(self, model_options=None):
-        # pythonfmu lists the outputs but not the initial unknowns FMI 2.0 requires for calculated outputs
-        from xml.etree.ElementTree import SubElement
-
-        root = super().to_xml(model_options) if model_options is not None else super().to_xml()
-        variables = list(root.find("ModelVariables"))
-        outputs = [str(i) for i, v in enumerate(variables, start=1) if v.get("causality") == "output"]
-        structure = root.find("ModelStructure")
-        if structure.find("InitialUnknowns") is None:
-            node = SubElement(structure, "InitialUnknowns")
-            for index in outputs:
-                SubElement(node, "Unknown", index=index)
-        return root
+    def restore_internal_state(self, data):
+        self.obj = pickle.loads(base64.b64decode(data["object"]))
+        self.key = None if data["key"] is None else tuple(data["key"])
+        self.first = data["first"]
 '''
 
 
 def _ports(component, num_rotors):
-    """``[(name, causality, start)]`` of rotorfmu's FMU of ``component`` (Real inputs and outputs; the wind's
-    ``lead_time``), rotor ports cut to ``num_rotors``."""
+    """``[(name, causality, start, unit, description)]`` of rotorfmu's FMU of ``component`` (Real inputs
+    and outputs; the wind's ``lead_time``), rotor ports cut to ``num_rotors``."""
     from ..cosim.fmu import load_model_description
+    from ..cosim.system import variable_unit
     from .system import fmu_paths
 
     md = load_model_description(fmu_paths([component])[component])[1]
@@ -150,7 +153,7 @@ def _ports(component, num_rotors):
         if base in ("cmd_motor_speeds", "cmd_motor_thrusts") and int(index.rstrip("]")) > num_rotors:
             continue
         start = float(v.start) if v.start is not None else 0.0
-        out.append((v.name, v.causality, start))
+        out.append((v.name, v.causality, start, variable_unit(v), v.description or v.name))
     return out
 
 
@@ -175,8 +178,6 @@ def export_component(obj, component, out_dir=".", num_rotors=4, name=None):
         For an unknown component, an object without the template's method, a class
         defined in ``__main__``, or an object that does not pickle.
     """
-    from pythonfmu.builder import FmuBuilder
-
     if component not in TEMPLATES:
         raise UserError(f"export_component: component {component!r}; expected one of {', '.join(TEMPLATES)}")
     if not callable(getattr(obj, "update", None)):
@@ -209,9 +210,9 @@ def export_component(obj, component, out_dir=".", num_rotors=4, name=None):
                 num_rotors=int(num_rotors),
             )
         )
-        Path(out_dir).mkdir(parents=True, exist_ok=True)
-        path = FmuBuilder.build_FMU(script, dest=out_dir, project_files=[module_file, tmp / "component.pickle"])
-    return Path(path)
+        files = [module_file, tmp / "component.pickle"]
+        parts = [(f.name, f.read_bytes()) for f in files]
+        return build.build_script(script, Path(out_dir) / f"{name}.fmu", name, files, parts)
 
 
 __all__ = ["export_component"]
