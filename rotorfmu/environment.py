@@ -413,7 +413,12 @@ class Environment:
         layout = self.layout(use_mocap)
         paths = {**fmu_paths(layout.components, layout), **fmus}
         return _structure(
-            layout, sim_rate=self.sim_rate, t_final=t_final, values=self.parameter_values(seed), fmus=paths
+            layout,
+            sim_rate=self.sim_rate,
+            t_final=t_final,
+            values=self.parameter_values(seed),
+            fmus=paths,
+            unused_slots=True,  # for other hosts: the rotor slots above the rotor count read the sources' zeros
         )
 
     # ------------------------------------------------------------------ running

@@ -91,3 +91,18 @@ def test_the_container_starts_from_the_systems_values(tmp_path):
     assert got[0] == pytest.approx([1.5, 0.0, 0.0])
     assert got[-1][1] > 0.12  # 2.5 m/s along y
     assert np.max(np.abs(got - expected[: len(got)])) < 1e-3
+
+
+def test_an_environments_exported_system_leaves_no_input_unconnected(tmp_path):
+    """Environment.system_structure (the system a user exports for other hosts) wires every rotor slot too."""
+    from rotorfmu.controllers.quadrotor_control import SE3Control
+    from rotorfmu.environments import Environment
+    from rotorfmu.trajectories.circular_traj import ThreeDCircularTraj
+    from rotorfmu.vehicles.crazyflie_params import quad_params
+    from rotorfmu.vehicles.multirotor import Multirotor
+
+    env = Environment(
+        vehicle=Multirotor(quad_params), controller=SE3Control(quad_params), trajectory=ThreeDCircularTraj()
+    )
+    log, _ = container(archive.pack(env.system_structure(t_final=1), tmp_path / "environment.ssp"))
+    assert unconnected(log) == []

@@ -118,7 +118,8 @@ def read_ecos_csv(path):
     return data[:, 0], data[:, 1:]
 
 
-def run_cli(binaries, ssp, folder, parameter_set=None):
+def run_cli(binaries, ssp, folder, parameter_set=archive.PARAMETER_SET):
+    """``ecos simulate`` on ``ssp`` in ``folder``; ``parameter_set`` None: no --parameterSet at all."""
     folder.mkdir()
     options = ["--parameterSet", parameter_set] if parameter_set else []
     done = subprocess.run(
@@ -137,7 +138,7 @@ def run_cli(binaries, ssp, folder, parameter_set=None):
 def test_ecos_command_line_host_without_ld_preload_or_options(packed, jacobi, ecos_binaries, tmp_path):
     """``ecos simulate --path quadrotor.ssp`` with no --parameterSet: Ecos applies no set, and the system's
     values come from the packed FMUs' own start values."""
-    times, positions = run_cli(ecos_binaries, packed, tmp_path / "cli")
+    times, positions = run_cli(ecos_binaries, packed, tmp_path / "cli", parameter_set=None)
     assert np.max(np.abs(positions - positions[0])) > 0.5  # not the all-zero run of an unloaded Python
     assert compare(jacobi, times, positions) < 1e-6  # the CSV holds 6 decimals
 

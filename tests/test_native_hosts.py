@@ -97,8 +97,7 @@ def jacobi(packed):
 
 
 def test_native_system_in_ecos_command_line_host(packed, jacobi, ecos_binaries, tmp_path):  # noqa: F811
-    # native FMUs cannot start from the system's values (rotorfmu pack names them): the set is named
-    times, positions = run_cli(ecos_binaries, packed, tmp_path / "cli", parameter_set=archive.PARAMETER_SET)
+    times, positions = run_cli(ecos_binaries, packed, tmp_path / "cli")
     assert np.max(np.abs(positions - positions[0])) > 0.5
     assert compare(jacobi, times, positions) < 1e-6  # the CSV holds 6 decimals
 

@@ -124,3 +124,8 @@ def _ports_of(path):
 def ports(script):
     """The :class:`Ports` of the FMU built from ``fmus/<script>_fmu.py``."""
     return _ports_of(str(fmu_path(script)))
+
+
+def ports_of_fmu(path):
+    """The :class:`Ports` of the FMU file ``path`` (any FMU: a native twin, an exported user component)."""
+    return _ports_of(str(Path(path).resolve()))

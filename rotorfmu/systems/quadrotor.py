@@ -31,6 +31,7 @@ from .ports import (
     PortGroup,
     fmu_path,
     ports,
+    ports_of_fmu,
 )
 from .wiring import SENSORS, Rule, connect
 
@@ -190,7 +191,7 @@ def fmu_paths(components=None, layout=None):
     return {component: fmu_path(scripts[component]) for component in wanted}
 
 
-def structure(layout, *, sim_rate=100.0, t_final=10.0, values=None, fmus=None):
+def structure(layout, *, sim_rate=100.0, t_final=10.0, values=None, fmus=None, unused_slots=False):
     """The SSD of ``layout`` as a :class:`~rotorfmu.cosim.ssd.SystemStructure`.
 
     Parameters
@@ -202,14 +203,23 @@ def structure(layout, *, sim_rate=100.0, t_final=10.0, values=None, fmus=None):
         ``{component: {variable: value}}`` written as inline parameter bindings.
     fmus : dict, optional
         ``{component: FMU path}``; default :func:`fmu_paths`.
+    unused_slots : bool
+        Connect the rotor slots above the rotor count too, wherever the FMUs of ``fmus`` both
+        have them (see :func:`rotorfmu.systems.wiring.connect`): for a system that leaves
+        no input open in other hosts.
     """
     fmus = fmus or fmu_paths(layout.components, layout)
     scripts = layout.scripts()
     components = [ComponentDescription(c, scripts[c], dict((values or {}).get(c) or {})) for c in layout.components]
     names = [n for _, group in recorded(layout) for n in group]
+    if unused_slots:
+        own = {c: ports_of_fmu(fmus[c]) for c in layout.components}
+        links = connect(RULES, own, _flags(layout), layout.num_rotors, [s.name for s in layout.sensors], True)
+    else:
+        links = connections(layout)
     return assemble(
         components,
-        connections(layout),
+        links,
         recorded=names,
         name="rotorfmu_environment",
         system_name="environment",
