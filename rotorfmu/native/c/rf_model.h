@@ -29,6 +29,9 @@ typedef struct {
     char has_min, min_strict, has_max, max_strict;
     double min, max;
     const char *bound_text;  /* "mass > 0", "0 <= beta <= 1": the table's own wording, or NULL */
+    /* FMI 3.0 arrays: the element count of the array this value reference stands for (its first element),
+       0 for the other elements (not addressable); 1 for a scalar and in a build without arrays */
+    int length;
 } rf_variable;
 
 typedef struct rf_instance rf_instance;
@@ -66,6 +69,7 @@ struct rf_instance {
     void **live_states;          /* FMU states handed out and not yet freed */
     size_t n_live, live_capacity;
     int model_exchange;          /* instantiated for Model Exchange */
+    char *name;                  /* the instance name */
 };
 
 /* The one model of this FMU, defined by <id>_model.c. */
