@@ -8,12 +8,14 @@ contact in the limit of small steps.
 
 import subprocess
 import zipfile
+from pathlib import Path
 
 import fmpy
 import numpy as np
 import pytest
 from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException
+from fmpy.fmi3 import FMU3Slave
 from fmpy.validation import validate_fmu
 
 from rotorfmu import build
@@ -234,8 +236,6 @@ def test_fmi3_arrays_run_as_the_scalars_bit_for_bit(plant, tmp_path):
         scalars = _simulate(plant[2], fmi_type, start_values=COMMANDS, output=[*POSITION, "rotor_speeds[3]"])
         assert np.array_equal(arrays["x"], np.column_stack([scalars[n] for n in POSITION])), fmi_type
         assert np.array_equal(arrays["rotor_speeds"][:, 2], scalars["rotor_speeds[3]"]), fmi_type
-    from fmpy.fmi3 import FMU3Slave
-
     slave = FMU3Slave(
         guid=md.guid, unzipDirectory=extract(str(fmu), unzipdir=str(tmp_path / "a")), modelIdentifier="MultirotorPlant"
     )
@@ -247,3 +247,22 @@ def test_fmi3_arrays_run_as_the_scalars_bit_for_bit(plant, tmp_path):
         slave.getFloat64([x + 1])
     assert f"value reference {x + 1} (x[2]) is an element of an array: address the array" in messages
     slave.freeInstance()
+
+
+def test_the_plant_system_flies_the_circle_as_the_native_system():
+    """``ssp/quadrotor_native_plant.ssd``: the native system with motors and vehicle one plant, 10 s of the circle."""
+    from rotorfmu.cosim import load_system, schema, simulate
+    from rotorfmu.native.plant_system import plant_text
+
+    ssp = Path(__file__).resolve().parents[1] / "ssp"
+    path = ssp / "quadrotor_native_plant.ssd"
+    assert path.read_text() == plant_text((ssp / "quadrotor_native.ssd").read_text())
+    assert schema.validate(path) == []
+    ours = load_system(path)
+    assert {c.name: c.fmu.name for c in ours.components}["vehicle"] == "MultirotorPlant.fmu"
+    assert "motors" not in {c.name for c in ours.components}
+    a, b = simulate(load_system(ssp / "quadrotor_native.ssd")), simulate(ours)
+    assert abs(a["vehicle.x[2]"]).max() > 1.0
+    for name in (*(f"vehicle.{n}" for n in POSITION), "vehicle.q[4]"):
+        assert np.max(np.abs(a[name] - b[name])) < 1e-12, name  # measured 4.6e-16 m
+    assert np.max(np.abs(a["motors.rotor_speeds[1]"] - b["vehicle.rotor_speeds[1]"])) < 1e-9
