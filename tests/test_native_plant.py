@@ -215,12 +215,16 @@ def test_a_drop_integrated_as_model_exchange_rests_as_the_co_simulation_does(pla
 
 
 def test_the_multirotor_drop_as_model_exchange_rests_as_the_co_simulation_does():
+    """The Multirotor's event, in FMI 2.0 and FMI 3.0 (fmi3UpdateDiscreteStates) alike."""
     fmu = native_build.build_native_fmu("Multirotor")
     start = {**DROP, **{f"rotor_speeds[{i}]": 0.5 * HOVER for i in range(1, 5)}}
     me = _simulate(fmu, "ModelExchange", start_values=start, output=[*BODY, "landed"])
     cs = _simulate(fmu, "CoSimulation", interval=0.001, start_values=start, output=BODY)
     assert me["landed"][-1] and me["x[3]"][-1] == 0.0 and me["v[1]"][-1] == 0.0
     assert max(abs(me[k][-1] - cs[k][-1]) for k in BODY) < 2e-3  # measured 8.6e-4 m
+    fmu3 = native_build.build_native_fmu("Multirotor", fmi_version=3)
+    me3 = _simulate(fmu3, "ModelExchange", start_values=start, output=[*BODY, "landed"])
+    assert me3["landed"][-1] and max(abs(me[k][-1] - me3[k][-1]) for k in BODY) < 1e-9
 
 
 def test_fmi3_arrays_run_as_the_scalars_bit_for_bit(plant, tmp_path):
