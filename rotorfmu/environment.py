@@ -135,7 +135,7 @@ class Environment:
     fmus : {"pythonfmu", "native"}
         rotorfmu's own: run on the pythonfmu FMUs (default) or on their native C twins
         (:mod:`rotorfmu.native`, built on demand); a component whose native twin does not
-        model its parameters (e.g. a minimum-snap trajectory) stays on its pythonfmu FMU,
+        model its parameters (e.g. an extra sensor without a native twin) stays on its pythonfmu FMU,
         with a warning naming it.
 
     Notes
@@ -413,7 +413,12 @@ class Environment:
         layout = self.layout(use_mocap)
         paths = {**fmu_paths(layout.components, layout), **fmus}
         return _structure(
-            layout, sim_rate=self.sim_rate, t_final=t_final, values=self.parameter_values(seed), fmus=paths
+            layout,
+            sim_rate=self.sim_rate,
+            t_final=t_final,
+            values=self.parameter_values(seed),
+            fmus=paths,
+            unused_slots=True,  # for other hosts: the rotor slots above the rotor count read the sources' zeros
         )
 
     # ------------------------------------------------------------------ running
