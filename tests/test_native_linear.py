@@ -255,3 +255,16 @@ def test_source_fmu_compiles_with_fmpy_and_runs_the_law(fmus, tmp_path):
     )
     # u = u0 - K e: e_z = -1 m, e_yaw = 0 - 3 wrapped = -3
     np.testing.assert_allclose(result["cmd_motor_speeds[2]"], 2000.0 + 100.0 + 30.0, rtol=1e-15)
+
+
+def test_fmi3_linear_controller_runs_the_law_in_fmpy():
+    fmu = native_build.build_native_fmu("LinearController", fmi_version=3)
+    result = fmpy.simulate_fmu(
+        str(fmu),
+        stop_time=0.1,
+        output_interval=0.01,
+        start_values={"num_rotors": 6, "K[5,1]": -20.0, "K[5,12]": 2.0, "s0[1]": 0.5, "u0[5]": 1500.0},
+        output=["cmd_motor_speeds[5]"],
+    )
+    # u = u0 - K e: e_x = -0.5 m, e_wz = 0
+    np.testing.assert_allclose(result["cmd_motor_speeds[5]"], 1500.0 - 10.0, rtol=1e-15)

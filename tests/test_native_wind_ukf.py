@@ -196,3 +196,46 @@ def test_source_fmu_compiles_with_fmpy(fmus, tmp_path):
     )
     assert abs(ours["filter_state[5]"][-1] - 0.7) < 1e-3  # a confident prior stays
     np.testing.assert_allclose(ours["filter_state[5]"], theirs["filter_state[5]"], rtol=0, atol=1e-12)
+
+
+def test_environment_flies_the_native_estimator_as_the_pythonfmu_one():
+    """A constant crosswind, a noise-free IMU and the true state: every component native, the WindUKF among
+    them (noisy sensors would draw other streams natively)."""
+    import warnings
+
+    from rotorfmu.sensors import Imu
+    from rotorfmu.wind import ConstantWind
+
+    quad_params = vehicles.get("crazyflie")
+    quiet = {"initial_bias": [0.0] * 3, "noise_density": [0.0] * 3, "random_walk": [0.0] * 3}
+
+    def fly(**options):
+        env = Environment(
+            vehicle=Multirotor(quad_params),
+            controller=SE3Control(quad_params),
+            trajectory=HoverTraj(),
+            wind_profile=ConstantWind(1.0, -0.5, 0.2),
+            estimator=WindUKF(quad_params, use_mocap=False),
+            imu=Imu(accelerometer_params=quiet, gyroscope_params=quiet),
+            **options,
+        )
+        return env.run(t_final=3, seed=1)["state_estimate"]["filter_state"]
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        native = fly(fmus="native")
+    assert not [w for w in caught if "pythonfmu FMU" in str(w.message)]
+    python = fly()
+    assert np.max(np.abs(python[-1, 3:6] - [1.0, -0.5, 0.2])) < 0.1  # it found the wind
+    np.testing.assert_allclose(native, python, rtol=0, atol=1e-9)
+
+
+def test_fmi3_wind_ukf_runs_as_the_fmi2_one_in_fmpy(fmus):
+    fmu3 = native_build.build_native_fmu("WindUKF", fmi_version=3)
+    start = {"wind0[1]": 0.3, "v[2]": 0.2, "tau_m": 0.03}
+    ours, theirs = (
+        fmpy.simulate_fmu(str(fmu), stop_time=0.5, output_interval=0.01, start_values=start, output=["filter_state[4]"])
+        for fmu in (fmu3, fmus["native"])
+    )
+    assert len(ours) == len(theirs) == 51 and np.ptp(ours["filter_state[4]"]) > 1e-3
+    np.testing.assert_array_equal(ours["filter_state[4]"], theirs["filter_state[4]"])
