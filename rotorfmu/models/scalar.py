@@ -64,12 +64,28 @@ def norm3(a, b, c):
     return ca.if_else(squared > 0, ca.sqrt(squared), 0)
 
 
+def floor_mod(x, period):
+    """``x`` modulo ``period`` > 0 as Python's ``%`` takes it: in [0, period), C's fmod then shifted up."""
+    if isinstance(x, _NUMBER):
+        return x % period
+    ca = _casadi()
+    r = ca.fmod(x, period)
+    return ca.if_else(r < 0, r + period, r)
+
+
 def clip(x, lower, upper):
     """``x`` limited to [lower, upper]."""
     if isinstance(x, _NUMBER):
         return lower if x < lower else upper if x > upper else x
     ca = _casadi()
     return ca.fmin(ca.fmax(x, lower), upper)
+
+
+def where(condition, a, b):
+    """``a if condition else b``; on a symbolic condition (a casadi ``SX`` or ``MX``) casadi's ``if_else``."""
+    if type(condition).__module__.startswith("casadi"):
+        return _casadi().if_else(condition, a, b)
+    return a if condition else b
 
 
 def is_finite(x):

@@ -35,7 +35,7 @@ from .. import build as python_build
 from ..build import BuildError
 from ..errors import ToolchainError, UnknownNameError
 from . import cgen, symbolic, twins
-from .description import derivative_variables, native_description
+from .description import derivative_variables, event_variables, native_description
 from .description3 import build_description, fmi3_description
 
 PACKAGE = Path(__file__).resolve().parent
@@ -48,13 +48,15 @@ RUNTIME_FILES = (
     "rf_vehicle.h",
     "rf_vehicle.c",
     "rf_sampling.h",
+    "rf_ground.h",
+    "rf_body.h",
 )
 RUNTIME_SOURCES = ("rf_core.c", "rf_runtime.c", "rf_vehicle.c")
 INTERFACE = {2: "rf_fmi2.c", 3: "rf_fmi3.c"}
 PLATFORM = {2: "linux64", 3: "x86_64-linux"}
 FMI_VERSIONS = (2, 3)
 # modules of this package that run systems on native FMUs rather than make them
-NOT_BUILT_FROM = ("coverage.py", "provision.py", "systems.py")
+NOT_BUILT_FROM = ("coverage.py", "provision.py", "systems.py", "plant_system.py")
 
 # model identifier -> module of rotorfmu.native.models
 MODELS = {
@@ -66,14 +68,33 @@ MODELS = {
     "Mocap": "mocap",
     "Wind": "wind",
     "ControlAbstraction": "control_abstraction",
+    "LinearController": "linear_controller",
+    "WindUKF": "wind_ukf",
+}
+# native FMUs with no single pythonfmu twin: model identifier -> module (its table is its module's ``twin()``)
+COMBINED = {
+    "MultirotorPlant": "multirotor_plant",
 }
 
 
 def model_module(identifier):
     """The module of :mod:`rotorfmu.native.models` that generates ``identifier``."""
-    if identifier not in MODELS:
-        raise UnknownNameError(f"no native FMU {identifier!r}; native FMUs: {', '.join(MODELS)}")
-    return importlib.import_module(f"{__package__}.models.{MODELS[identifier]}")
+    modules = {**MODELS, **COMBINED}
+    if identifier not in modules:
+        raise UnknownNameError(f"no native FMU {identifier!r}; native FMUs: {', '.join(modules)}")
+    return importlib.import_module(f"{__package__}.models.{modules[identifier]}")
+
+
+def twin_of(identifier):
+    """The class whose table, description and experiment the native FMU has (the pythonfmu twin's, mostly)."""
+    module = model_module(identifier)
+    return module.twin() if hasattr(module, "twin") else twins.twin(identifier)
+
+
+def twin_scripts(identifier):
+    """The FMU scripts the native FMU's table comes from (its twin's, or those a combined FMU joins)."""
+    module = model_module(identifier)
+    return [twins.script_path(name) for name in getattr(module, "TWINS", (identifier,))]
 
 
 def fmi_headers():
@@ -86,25 +107,27 @@ def fmi_headers():
     return folder
 
 
-def default_out_dir(fmi_version=2):
-    """``native/`` under the pythonfmu FMUs' build folder (FMI 3.0: ``native/fmi3/``)."""
+def default_out_dir(fmi_version=2, arrays=False):
+    """``native/`` under the pythonfmu FMUs' build folder (FMI 3.0 ``native/fmi3/``, arrays ``native/fmi3-arrays/``)."""
     folder = python_build.default_out_dir() / "native"
-    return folder if fmi_version == 2 else folder / "fmi3"
+    return folder if fmi_version == 2 else folder / ("fmi3-arrays" if arrays else "fmi3")
 
 
-def fmu_path(identifier, out_dir=None, fmi_version=2):
+def fmu_path(identifier, out_dir=None, fmi_version=2, arrays=False):
     """Where the native FMU ``identifier`` is (or will be) built."""
     model_module(identifier)
-    _check_version(fmi_version)
-    return Path(out_dir or default_out_dir(fmi_version)) / f"{identifier}.fmu"
+    _check_version(fmi_version, arrays)
+    return Path(out_dir or default_out_dir(fmi_version, arrays)) / f"{identifier}.fmu"
 
 
-def _check_version(fmi_version):
+def _check_version(fmi_version, arrays=False):
     if fmi_version not in FMI_VERSIONS:
         raise BuildError(f"fmi_version = {fmi_version!r} violates fmi_version in {FMI_VERSIONS}")
+    if arrays and fmi_version != 3:
+        raise BuildError(f"arrays = True violates fmi_version == 3 (FMI {fmi_version}.0 has no arrays)")
 
 
-def content_hash(identifier, fmi_version=2):
+def content_hash(identifier, fmi_version=2, arrays=False):
     """Hash of every input of the native FMU (64 hex digits)."""
     import casadi
 
@@ -113,7 +136,8 @@ def content_hash(identifier, fmi_version=2):
     def add(label, data):
         digest.update(label.encode() + b"\0" + len(data).to_bytes(8, "little") + data)
 
-    add("script", twins.script_path(identifier).read_bytes())
+    for script in twin_scripts(identifier):
+        add("script", script.read_bytes())
     for root, prefix in ((python_build.MODELS, "models"), (python_build.RUNTIME, "runtime"), (PACKAGE, "native")):
         for path in sorted(root.rglob("*")):
             if (
@@ -123,6 +147,8 @@ def content_hash(identifier, fmi_version=2):
             ):
                 add(f"{prefix}/{path.relative_to(root).as_posix()}", path.read_bytes())
     add("versions", f"rotorfmu {__version__} casadi {casadi.__version__} FMI {fmi_version}".encode())
+    if arrays:
+        add("arrays", b"1")
     return digest.hexdigest()
 
 
@@ -143,9 +169,10 @@ def _built_token(path):
     return match.group(1).decode().lower() if match else None
 
 
-def is_up_to_date(identifier, out_dir=None, fmi_version=2):
+def is_up_to_date(identifier, out_dir=None, fmi_version=2, arrays=False):
     """True if the native FMU exists and was built from the current sources."""
-    return _built_token(fmu_path(identifier, out_dir, fmi_version)) == _guid(content_hash(identifier, fmi_version))
+    path = fmu_path(identifier, out_dir, fmi_version, arrays)
+    return _built_token(path) == _guid(content_hash(identifier, fmi_version, arrays))
 
 
 def _check_vehicle_block(table):
@@ -168,10 +195,10 @@ def _check_vehicle_block(table):
             raise BuildError("the drag parameters are not in the order rf_vehicle.h expects")
 
 
-def write_sources(identifier, folder, guid, fmi_version=2):
+def write_sources(identifier, folder, guid, fmi_version=2, arrays=False):
     """Generate and copy all C sources of ``identifier`` into ``folder``; return the files to compile."""
     module = model_module(identifier)
-    twin = twins.twin(identifier)
+    twin = twin_of(identifier)
     table = twin.table()
     _check_vehicle_block(table)
     folder.mkdir(parents=True, exist_ok=True)
@@ -184,9 +211,12 @@ def write_sources(identifier, folder, guid, fmi_version=2):
         derivatives = derivative_variables(table, states)
         computed.update(range(len(variables), len(variables) + len(derivatives)))
         variables += derivatives
+        if getattr(module, "GROUND_EVENT", False):
+            variables += event_variables()
+            computed.add(len(variables) - 1)  # the indicator; landed is a discrete state
     constants = module.constants(values) if hasattr(module, "constants") else None
     (folder / f"{identifier}_vars.h").write_text(
-        cgen.vars_header(identifier, guid, variables, computed, work, constants)
+        cgen.vars_header(identifier, guid, variables, computed, work, constants, arrays)
     )
     for name in RUNTIME_FILES + (INTERFACE[fmi_version], module.MODEL_FILE):
         shutil.copyfile(C_DIR / name, folder / name)
@@ -219,7 +249,7 @@ def compile_binary(sources_dir, files, output):
         raise BuildError(f"cannot compile {output.name}:\n{result.stderr.strip()[-4000:]}")
 
 
-def build_native_fmu(identifier, out_dir=None, force=False, fmi_version=2):
+def build_native_fmu(identifier, out_dir=None, force=False, fmi_version=2, arrays=False):
     """Build one native FMU if it is missing or out of date.
 
     Parameters
@@ -234,6 +264,9 @@ def build_native_fmu(identifier, out_dir=None, force=False, fmi_version=2):
         FMI 2.0 (``binaries/linux64``, default) or FMI 3.0 (``binaries/x86_64-linux``,
         ``sources/buildDescription.xml``); both Co-Simulation, and Model Exchange where
         the model has continuous states.
+    arrays : bool
+        FMI 3.0 only: vectors and matrices as arrays (one value reference each, with
+        ``Dimension``s; default folder ``native/fmi3-arrays/``) rather than scalars.
 
     Returns
     -------
@@ -245,8 +278,8 @@ def build_native_fmu(identifier, out_dir=None, force=False, fmi_version=2):
     BuildError
         If generation or compilation fails, or the FMU fails fmpy's validation.
     """
-    path = fmu_path(identifier, out_dir, fmi_version)
-    digest = content_hash(identifier, fmi_version)
+    path = fmu_path(identifier, out_dir, fmi_version, arrays)
+    digest = content_hash(identifier, fmi_version, arrays)
     guid = _guid(digest)
     if not force and _built_token(path) == guid:
         return path
@@ -254,11 +287,12 @@ def build_native_fmu(identifier, out_dir=None, force=False, fmi_version=2):
         raise BuildError("native FMUs are built on Linux here; elsewhere compile the sources/ of a built one")
     path.parent.mkdir(parents=True, exist_ok=True)
     module = model_module(identifier)
-    twin = twins.twin(identifier)
+    twin = twin_of(identifier)
+    ground_event = getattr(module, "GROUND_EVENT", False)
     with tempfile.TemporaryDirectory(prefix=f"rotorfmu_native_{identifier}_") as temp:
         root = Path(temp) / "fmu"
         sources = root / "sources"
-        files = write_sources(identifier, sources, guid, fmi_version)
+        files = write_sources(identifier, sources, guid, fmi_version, arrays)
         binary = root / "binaries" / PLATFORM[fmi_version] / f"{identifier}.so"
         binary.parent.mkdir(parents=True)
         compile_binary(sources, files, binary)
@@ -269,9 +303,10 @@ def build_native_fmu(identifier, out_dir=None, force=False, fmi_version=2):
             files,
             getattr(module, "STATE_VARIABLES", ()),
             generation_tool=f"rotorfmu {__version__} (native, casadi)",
+            ground_event=ground_event,
         )
         if fmi_version == 3:
-            description = fmi3_description(description)
+            description = fmi3_description(description, ("ground_indicator",) if ground_event else (), arrays)
             build = build_description(identifier, files)
             ElementTree.indent(build)
             (sources / "buildDescription.xml").write_bytes(
@@ -293,7 +328,7 @@ def build_native_fmu(identifier, out_dir=None, force=False, fmi_version=2):
     return path
 
 
-def build_all_native(out_dir=None, force=False, report=None, fmi_version=2):
+def build_all_native(out_dir=None, force=False, report=None, fmi_version=2, arrays=False):
     """Build every native FMU that is missing or out of date.
 
     Parameters
@@ -303,6 +338,8 @@ def build_all_native(out_dir=None, force=False, report=None, fmi_version=2):
     report : callable, optional
         ``report(identifier, path, built)`` after each FMU.
     fmi_version : {2, 3}
+    arrays : bool
+        See :func:`build_native_fmu`.
 
     Returns
     -------
@@ -310,9 +347,9 @@ def build_all_native(out_dir=None, force=False, report=None, fmi_version=2):
         Model identifier -> path.
     """
     paths = {}
-    for identifier in MODELS:
-        built = force or not is_up_to_date(identifier, out_dir, fmi_version)
-        paths[identifier] = build_native_fmu(identifier, out_dir, force=force, fmi_version=fmi_version)
+    for identifier in (*MODELS, *COMBINED):
+        built = force or not is_up_to_date(identifier, out_dir, fmi_version, arrays)
+        paths[identifier] = build_native_fmu(identifier, out_dir, force=force, fmi_version=fmi_version, arrays=arrays)
         if report is not None:
             report(identifier, paths[identifier], built)
     return paths
@@ -328,7 +365,7 @@ def is_native_path(path):
     from ..paths import shipped_fmu_dir
 
     path = Path(path)
-    if path.stem not in MODELS:
+    if path.stem not in MODELS and path.stem not in COMBINED:
         return False
     try:
         return (
