@@ -85,10 +85,11 @@ def test_the_readmes_table_is_the_stored_results():
     # the targets, RotorPy's gusts: >= 90 % without a mismatch, >= 80 % at 0.05 (our filter as it is)
     fraction = table.set_index(["vehicle", "gusts", "mismatch", "filter"])["fraction_under"]
     for vehicle in ("hummingbird", "crazyflie"):
-        ours = "ours" if (vehicle, "rotorpy", 0.05, "ours") in fraction.index else cells.GIVEN
-        assert fraction[(vehicle, "rotorpy", 0.0, ours)] >= 0.9, vehicle
-        if ours == "ours":
-            assert fraction[(vehicle, "rotorpy", 0.05, ours)] >= 0.8, vehicle
+        if (vehicle, "rotorpy", 0.0, "ours") in fraction.index:
+            assert fraction[(vehicle, "rotorpy", 0.0, "ours")] >= 0.9, vehicle
+        assert fraction[(vehicle, "rotorpy", 0.0, cells.GIVEN)] >= 0.9, vehicle
+        if (vehicle, "rotorpy", 0.05, "ours") in fraction.index:
+            assert fraction[(vehicle, "rotorpy", 0.05, "ours")] >= 0.8, vehicle
 
 
 def test_a_long_title_is_wrapped_inside_the_figure(tmp_path, monkeypatch):
