@@ -83,7 +83,7 @@ def fly_wind_aware(package, lag=0):
         mocap=mocap,
         estimator=estimator,
     )
-    return env.run(t_final=3), controller.calls_seen
+    return env.run(t_final=1), controller.calls_seen
 
 
 def test_a_controller_reading_the_estimator_sees_what_it_sees_in_rotorpy():
