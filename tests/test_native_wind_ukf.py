@@ -232,7 +232,7 @@ def test_environment_flies_the_native_estimator_as_the_pythonfmu_one():
 
 def test_fmi3_wind_ukf_runs_as_the_fmi2_one_in_fmpy(fmus):
     fmu3 = native_build.build_native_fmu("WindUKF", fmi_version=3)
-    start = {"wind0[1]": 0.3, "v[2]": 0.2, "tau_m": 0.03}
+    start = {"wind0[1]": 0.3, "v[1]": 0.5, "c_Dx": 0.05, "c_Dy": 0.05, "c_Dz": 0.05, "tau_m": 0.03}
     ours, theirs = (
         fmpy.simulate_fmu(str(fmu), stop_time=0.5, output_interval=0.01, start_values=start, output=["filter_state[4]"])
         for fmu in (fmu3, fmus["native"])
