@@ -389,6 +389,8 @@ class Environment:
         Write it with :func:`rotorfmu.cosim.ssd.write_ssd` or pack it with
         :func:`rotorfmu.cosim.archive.pack`; ``rotorfmu simulate`` runs it. The wiring is
         :data:`rotorfmu.systems.quadrotor.RULES` over :meth:`component_descriptions`.
+        A RotorPy-style estimator (``step(...)``) is not part of it: it runs in the
+        master's process only (:mod:`rotorfmu.estimators.online`).
 
         Parameters
         ----------
