@@ -1,23 +1,28 @@
-"""One FMU instance driven through the raw FMI 2.0 C functions.
+"""One FMU instance driven through the raw FMI 2.0 C functions, loaded by rotorfmu itself.
 
-fmpy loads the library and instantiates (so its logger proxy formats the FMU's
-variadic messages); everything after that goes through ctypes function pointers of
-our own, with value references and values in numpy arrays passed by address, so a
-batched ``fmi2SetReal`` costs one foreign call.
+fmpy reads the model description and lends its native logger proxy (it formats the
+FMU's variadic messages, which ctypes cannot); the rest is ours. The FMU's shared
+library is loaded once per process and its FMI 2.0 functions bound once with ctypes
+prototypes (:func:`load_library`); each :class:`FmuInstance` instantiates through that
+table, with value references and values in numpy arrays passed by address, so a
+batched ``fmi2SetReal`` costs one foreign call. Only FMI 2.0 Co-Simulation is hosted
+(what the master runs); FMI 3.0 and Model Exchange FMUs are run by fmpy.
 """
 
 import collections
 import ctypes
 import itertools
+import os
 import struct
-from ctypes import byref, c_double, c_int, c_size_t, c_void_p
+import threading
+from ctypes import byref, c_char_p, c_double, c_int, c_size_t, c_void_p
 from pathlib import Path
 
 import numpy as np
-from fmpy import read_model_description
+from fmpy import platform as PLATFORM
+from fmpy import read_model_description, sharedLibraryExtension
 from fmpy.fmi1 import calloc, free
 from fmpy.fmi2 import (
-    FMU2Slave,
     fmi2CallbackAllocateMemoryTYPE,
     fmi2CallbackFreeMemoryTYPE,
     fmi2CallbackFunctions,
@@ -26,20 +31,23 @@ from fmpy.fmi2 import (
 
 from .._wrapper_state import release as release_wrapper_state
 from ..errors import UserError
-from .archive import extract_cached
+from .archive import COMPLETE, extract_cached
 
 STATUS = ("ok", "warning", "discard", "error", "fatal", "pending")
 OK, WARNING, DISCARD, ERROR, FATAL = range(5)
 DTYPE = {"Real": np.float64, "Integer": np.int32, "Boolean": np.int32}  # fmi2Boolean is an int
+CO_SIMULATION = 1  # fmi2Type fmi2CoSimulation
 
+_ARRAY = [c_void_p, c_void_p, c_size_t, c_void_p]  # component, value references, n, values
 _SIGNATURES = {
-    "fmi2SetReal": (c_int, [c_void_p, c_void_p, c_size_t, c_void_p]),
-    "fmi2GetReal": (c_int, [c_void_p, c_void_p, c_size_t, c_void_p]),
-    "fmi2SetInteger": (c_int, [c_void_p, c_void_p, c_size_t, c_void_p]),
-    "fmi2GetInteger": (c_int, [c_void_p, c_void_p, c_size_t, c_void_p]),
-    "fmi2SetBoolean": (c_int, [c_void_p, c_void_p, c_size_t, c_void_p]),
-    "fmi2GetBoolean": (c_int, [c_void_p, c_void_p, c_size_t, c_void_p]),
-    "fmi2SetString": (c_int, [c_void_p, c_void_p, c_size_t, c_void_p]),
+    "fmi2Instantiate": (c_void_p, [c_char_p, c_int, c_char_p, c_char_p, c_void_p, c_int, c_int]),
+    "fmi2SetReal": (c_int, _ARRAY),
+    "fmi2GetReal": (c_int, _ARRAY),
+    "fmi2SetInteger": (c_int, _ARRAY),
+    "fmi2GetInteger": (c_int, _ARRAY),
+    "fmi2SetBoolean": (c_int, _ARRAY),
+    "fmi2GetBoolean": (c_int, _ARRAY),
+    "fmi2SetString": (c_int, _ARRAY),
     "fmi2DoStep": (c_int, [c_void_p, c_double, c_double, c_int]),
     "fmi2SetupExperiment": (c_int, [c_void_p, c_int, c_double, c_double, c_int, c_double]),
     "fmi2EnterInitializationMode": (c_int, [c_void_p]),
@@ -49,12 +57,83 @@ _SIGNATURES = {
     "fmi2GetFMUstate": (c_int, [c_void_p, c_void_p]),
     "fmi2SetFMUstate": (c_int, [c_void_p, c_void_p]),
     "fmi2FreeFMUstate": (c_int, [c_void_p, c_void_p]),
+    "fmi2SerializedFMUstateSize": (c_int, [c_void_p, c_void_p, c_void_p]),
+    "fmi2SerializeFMUstate": (c_int, [c_void_p, c_void_p, c_void_p, c_size_t]),
+    "fmi2DeSerializeFMUstate": (c_int, [c_void_p, c_void_p, c_size_t, c_void_p]),
 }
+# What an FMU that cannot get and set its state may leave out (its description says so).
+_STATE_FUNCTIONS = frozenset(name for name in _SIGNATURES if "FMUstate" in name)
 
 
-# fmpy's logger proxy (it formats the variadic message) keeps a single Python logger for
-# the whole process, so one module-level logger routes each message by the
-# componentEnvironment pointer every instance registers with.
+class Library:
+    """An FMU's shared library loaded in this process, its FMI 2.0 functions bound.
+
+    Parameters
+    ----------
+    path : str
+        Absolute path of the library.
+
+    Attributes
+    ----------
+    dll : ctypes.CDLL
+    functions : dict
+        ``{FMI function name: ctypes function pointer}`` with their prototypes set; a
+        function of the state group the library lacks is absent.
+
+    Raises
+    ------
+    OSError
+        The library cannot be loaded (missing, truncated, foreign) or lacks an FMI
+        function other than the state functions.
+    """
+
+    def __init__(self, path):
+        self.path = path
+        self.dll = ctypes.CDLL(path)
+        self.functions = {}
+        for name, (restype, argtypes) in _SIGNATURES.items():
+            try:
+                function = self.dll[name]  # item access: a pointer of our own, whoever else loaded the library
+            except AttributeError:
+                if name in _STATE_FUNCTIONS:
+                    continue
+                raise OSError(f"{os.path.basename(path)} exports no {name}") from None
+            function.restype, function.argtypes = restype, argtypes
+            self.functions[name] = function
+
+
+_LIBRARIES = {}
+_LIBRARIES_LOCK = threading.Lock()
+
+
+def load_library(path):
+    """The :class:`Library` at ``path``, loaded and bound on first use, then kept for the process.
+
+    The dynamic loader maps a library once per process whatever the number of
+    ``dlopen`` calls, and no FMU library is ever unloaded (a pythonfmu wrapper must not
+    be: its interpreter state is global), so keeping the bound table loses nothing;
+    every instance of the FMU, in every run, shares it, each with its own component
+    pointer.
+    """
+    key = os.path.abspath(path)
+    library = _LIBRARIES.get(key)
+    if library is None:
+        with _LIBRARIES_LOCK:
+            library = _LIBRARIES.get(key)
+            if library is None:
+                library = _LIBRARIES[key] = Library(key)
+    return library
+
+
+def library_path(folder, model_description):
+    """Where the FMU extracted in ``folder`` keeps its Co-Simulation library for this platform."""
+    identifier = model_description.coSimulation.modelIdentifier
+    return Path(folder) / "binaries" / PLATFORM / (identifier + sharedLibraryExtension)
+
+
+# The logger proxy (fmpy's native helper, which formats the variadic message) keeps a
+# single logger for the whole process, so one module-level logger routes each message
+# by the componentEnvironment pointer every instance registers with.
 _MESSAGES = {}
 _next_id = itertools.count(1)
 
@@ -68,6 +147,19 @@ def _route(env, instance, status, category, message):
 
 
 _LOGGER = fmi2CallbackLoggerTYPE(_route)
+_ALLOCATE = fmi2CallbackAllocateMemoryTYPE(calloc)
+_FREE = fmi2CallbackFreeMemoryTYPE(free)
+
+
+def _logger_proxy():
+    try:
+        from fmpy.logging import addLoggerProxy
+    except Exception:  # pragma: no cover - without the proxy the message text is unformatted
+        return None
+    return addLoggerProxy
+
+
+_PROXY = _logger_proxy()
 
 
 class FmuCallError(Exception):
@@ -138,10 +230,30 @@ def check_binaries(folder, platform, where):
             )
 
 
+_DESCRIPTIONS = {}
+
+
 def load_model_description(fmu_path):
-    """Extract ``fmu_path`` into the content-addressed cache; return (folder, model description)."""
+    """Extract ``fmu_path`` into the content-addressed cache; return (folder, model description).
+
+    Kept per process: the same file (path, size, modification time, inode) is neither
+    hashed nor parsed again while its extracted folder is intact. The description is
+    shared, read-only, by every system that uses the FMU.
+    """
+    path = os.path.abspath(fmu_path)
+    try:
+        info = os.stat(path)
+        key = (path, info.st_size, info.st_mtime_ns, info.st_ino, info.st_dev)
+    except OSError:
+        key = None
+    cached = _DESCRIPTIONS.get(key) if key is not None else None
+    if cached is not None and (cached[0] / COMPLETE).is_file():
+        return cached
     folder = extract_cached(fmu_path, "fmu")
-    return folder, read_model_description(str(folder / "modelDescription.xml"))
+    result = folder, read_model_description(str(folder / "modelDescription.xml"))
+    if key is not None:
+        _DESCRIPTIONS[key] = result
+    return result
 
 
 class FmuInstance:
@@ -154,47 +266,52 @@ class FmuInstance:
     folder : path-like
         The extracted FMU.
     model_description : fmpy.model_description.ModelDescription
+        Its description (FMI 2.0 with Co-Simulation).
     logging_on : bool
         Pass loggingOn=fmi2True so the FMU reports its messages; they are kept in
         :attr:`messages` as ``(status, category, text)`` (the latest 200).
+
+    Raises
+    ------
+    UserError
+        The FMU is not FMI 2.0 Co-Simulation, or its library cannot be loaded.
+
+    Notes
+    -----
+    :attr:`f` maps each FMI function name to its ctypes function pointer (the
+    library's, shared by every instance of the FMU in the process; the dict is the
+    instance's own). They take the component :attr:`c`, arrays by address
+    (:meth:`vr_argument`, :meth:`values_argument`) and return the FMI status.
     """
 
     def __init__(self, name, folder, model_description, logging_on=True):
         self.name = name
-        self.folder = Path(folder)
+        self.folder = Path(folder).absolute()
         self.model_description = model_description
         self.logging_on = logging_on
         self.messages = collections.deque(maxlen=200)  # the latest are the ones a failure needs
         self.component = None
+        self.c = None
         self.fatal = False
         self.errored = False
-        try:
-            self._slave = FMU2Slave(
-                guid=model_description.guid,
-                unzipDirectory=str(folder),
-                modelIdentifier=model_description.coSimulation.modelIdentifier,
-                instanceName=name,
+        if model_description.fmiVersion != "2.0" or model_description.coSimulation is None:
+            raise UserError(
+                f"component {name!r}: the master hosts FMI 2.0 Co-Simulation FMUs; this one is FMI "
+                f"{model_description.fmiVersion}{'' if model_description.coSimulation else ' without Co-Simulation'}"
             )
+        try:
+            self.library = load_library(library_path(self.folder, model_description))
         except OSError as error:  # a missing, truncated or foreign binary
             raise UserError(f"component {name!r}: cannot load the FMU's binary: {error}") from None
+        self.f = dict(self.library.functions)
         self._id = next(_next_id)
-        _MESSAGES[self._id] = self.messages
         self._callbacks = fmi2CallbackFunctions()
         self._callbacks.logger = _LOGGER
         self._callbacks.componentEnvironment = self._id
-        self._callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-        self._callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-        try:
-            from fmpy.logging import addLoggerProxy
-
-            addLoggerProxy(byref(self._callbacks))
-        except Exception:  # pragma: no cover - without the proxy the message text is unformatted
-            pass
-        self.f = {}
-        for fname, (restype, argtypes) in _SIGNATURES.items():
-            function = self._slave.dll[fname]  # item access gives a fresh pointer, fmpy's stays untouched
-            function.restype, function.argtypes = restype, argtypes
-            self.f[fname] = function
+        self._callbacks.allocateMemory = _ALLOCATE
+        self._callbacks.freeMemory = _FREE
+        if _PROXY is not None:
+            _PROXY(byref(self._callbacks))
 
     @staticmethod
     def vr_argument(vrs):
@@ -209,7 +326,12 @@ class FmuInstance:
     @property
     def can_save_state(self):
         """Whether the FMU can get and set its state."""
-        return bool(self.model_description.coSimulation.canGetAndSetFMUstate)
+        return bool(self.model_description.coSimulation.canGetAndSetFMUstate) and "fmi2GetFMUstate" in self.f
+
+    @property
+    def can_serialize_state(self):
+        """Whether the FMU can serialise its state."""
+        return bool(self.model_description.coSimulation.canSerializeFMUstate) and "fmi2SerializeFMUstate" in self.f
 
     def set(self, type_, vrs, values, time=None):
         """Set the variables ``vrs`` (value references) of FMI type ``type_`` to ``values``."""
@@ -249,13 +371,24 @@ class FmuInstance:
 
     def instantiate(self):
         """fmi2Instantiate (Co-Simulation, not visible)."""
-        try:
-            self._slave.instantiate(callbacks=self._callbacks, loggingOn=self.logging_on)
-        except Exception:
-            raise FmuCallError(self.name, "fmi2Instantiate", ERROR, None, self.last_message(OK)) from None
-        self.component = self._slave.component
-        self.c = ctypes.cast(self.component, c_void_p).value
-        release_wrapper_state(self._slave.dll)  # a bare pythonfmu wrapper: see rotorfmu._wrapper_state
+        if self.component is not None:
+            return
+        _MESSAGES[self._id] = self.messages
+        md = self.model_description
+        component = self.f["fmi2Instantiate"](
+            self.name.encode("utf-8"),
+            CO_SIMULATION,
+            md.guid.encode("utf-8"),
+            (self.folder / "resources").as_uri().encode("utf-8"),
+            ctypes.addressof(self._callbacks),
+            0,
+            int(bool(self.logging_on)),
+        )
+        if not component:
+            _MESSAGES.pop(self._id, None)
+            raise FmuCallError(self.name, "fmi2Instantiate", ERROR, None, self.last_message(OK))
+        self.component = self.c = component
+        release_wrapper_state(self.library.dll)  # a bare pythonfmu wrapper: see rotorfmu._wrapper_state
 
     def setup_experiment(self, start_time, stop_time=None):
         """fmi2SetupExperiment, then fmi2EnterInitializationMode."""
@@ -270,23 +403,54 @@ class FmuInstance:
         """fmi2ExitInitializationMode."""
         self.check(self.f["fmi2ExitInitializationMode"](self.c), "fmi2ExitInitializationMode", time)
 
+    def _state_function(self, name):
+        function = self.f.get(name)
+        if function is None:
+            raise UserError(f"component {self.name!r}: the FMU's binary exports no {name}")
+        return function
+
     def get_state(self):
         """fmi2GetFMUstate; returns the opaque state pointer (an int)."""
         state = c_void_p()
-        self.check(self.f["fmi2GetFMUstate"](self.c, ctypes.addressof(state)), "fmi2GetFMUstate")
+        self.check(self._state_function("fmi2GetFMUstate")(self.c, ctypes.addressof(state)), "fmi2GetFMUstate")
         return state.value
 
     def set_state(self, state):
         """fmi2SetFMUstate with a pointer from :meth:`get_state`."""
-        self.check(self.f["fmi2SetFMUstate"](self.c, state), "fmi2SetFMUstate")
+        self.check(self._state_function("fmi2SetFMUstate")(self.c, state), "fmi2SetFMUstate")
 
     def free_state(self, state):
         """fmi2FreeFMUstate."""
         holder = c_void_p(state)
-        self.check(self.f["fmi2FreeFMUstate"](self.c, ctypes.addressof(holder)), "fmi2FreeFMUstate")
+        self.check(self._state_function("fmi2FreeFMUstate")(self.c, ctypes.addressof(holder)), "fmi2FreeFMUstate")
+
+    def serialize_state(self, state):
+        """The bytes of the state ``state`` (fmi2SerializedFMUstateSize, fmi2SerializeFMUstate)."""
+        size = c_size_t()
+        self.check(
+            self._state_function("fmi2SerializedFMUstateSize")(self.c, state, ctypes.addressof(size)),
+            "fmi2SerializedFMUstateSize",
+        )
+        buffer = ctypes.create_string_buffer(size.value)
+        self.check(
+            self._state_function("fmi2SerializeFMUstate")(self.c, state, buffer, size.value), "fmi2SerializeFMUstate"
+        )
+        return buffer.raw
+
+    def deserialize_state(self, data):
+        """A new state pointer from the bytes of :meth:`serialize_state` (fmi2DeSerializeFMUstate); free it."""
+        state = c_void_p()
+        self.check(
+            self._state_function("fmi2DeSerializeFMUstate")(self.c, bytes(data), len(data), ctypes.addressof(state)),
+            "fmi2DeSerializeFMUstate",
+        )
+        return state.value
 
     def close(self, terminate=True):
-        """fmi2Terminate (unless asked not to, or after fatal) and fmi2FreeInstance; never raises."""
+        """fmi2Terminate (unless asked not to, or after fatal) and fmi2FreeInstance; never raises.
+
+        The library stays loaded (see :func:`load_library`).
+        """
         if self.component is None:
             return
         if not self.fatal:  # after fmi2Fatal the instance must not be touched; after fmi2Error only freed
