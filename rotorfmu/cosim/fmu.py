@@ -290,8 +290,7 @@ class FmuInstance:
         self.model_description = model_description
         self.logging_on = logging_on
         self.messages = collections.deque(maxlen=200)  # the latest are the ones a failure needs
-        self.component = None
-        self.c = None
+        self.component = None  # and c, the same pointer as an int, from instantiate() on
         self.fatal = False
         self.errored = False
         if model_description.fmiVersion != "2.0" or model_description.coSimulation is None:

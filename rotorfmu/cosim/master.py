@@ -42,6 +42,7 @@ import math
 import numpy as np
 
 from ..errors import SimulationError, UserError
+from .access import Accessor
 from .fmu import DTYPE, WARNING, FmuCallError, FmuInstance
 from .inprocess_instance import InProcessInstance
 from .interrupts import Interrupted, SignalGuard
@@ -180,6 +181,7 @@ class Master:
         self.initialized = False
         self.check_finite = check_finite
         self._states = []
+        self._accessors = {}
         self._values = self._collect_values(parameters or {}, seed)
         self._record_names = self._record_list(record)
         components = dict(components or {})
@@ -665,6 +667,8 @@ class Master:
     # ------------------------------------------------------------ direct access
 
     def _lookup(self, key):
+        if not self.initialized:
+            self.initialize()
         name, _, variable_name = key.partition(".")
         rt = self._by_name.get(name)
         if rt is None:
@@ -672,7 +676,7 @@ class Master:
         return rt, rt.info.variable(variable_name, key)
 
     def get(self, key):
-        """The current value of ``"component.variable"``, read from the component."""
+        """The current value of ``"component.variable"``, read from the component (initialised first if need be)."""
         rt, v = self._lookup(key)
         value = rt.instance.get(v.type, [v.valueReference], self.time)[0]
         return float(value) if v.type == "Real" else bool(value) if v.type == "Boolean" else int(value)
@@ -688,6 +692,29 @@ class Master:
             if v.name in b.index:
                 b.values[b.index[v.name]] = value
         rt.instance.set(v.type, [v.valueReference], [value], self.time)
+
+    def accessor(self, keys):
+        """An :class:`~rotorfmu.cosim.access.Accessor` of the ``"component.variable"`` names ``keys``.
+
+        Its ``get()`` reads them all and its ``set(values)`` writes them all with one FMI
+        call per component and variable type (value-reference arrays), where :meth:`get`
+        and :meth:`set` make one call per variable. Made once per tuple of names and
+        kept; the master is initialised first if it is not yet.
+
+        Examples
+        --------
+        >>> command = master.accessor(["motors.cmd_motor_speeds[0]", "motors.cmd_motor_speeds[1]"])  # doctest: +SKIP
+        >>> command.set([1800.0, 1810.0])                                                           # doctest: +SKIP
+        >>> command.get()                                                                           # doctest: +SKIP
+        array([1800., 1810.])
+        """
+        keys = tuple(keys)
+        accessor = self._accessors.get(keys)
+        if accessor is None:
+            if not self.initialized:
+                self.initialize()
+            accessor = self._accessors[keys] = Accessor(self, keys)
+        return accessor
 
     # ------------------------------------------------------------ system state
 

@@ -194,6 +194,11 @@ class QuadrotorEnv(gym.Env):
         rotors = range(1, n + 1)
         self._carry = [(f"abstraction.motor_speeds_command[{i}]", f"motors.cmd_motor_speeds[{i}]") for i in rotors]
         self._carry += [(f"motors.rotor_speeds_dot[{i}]", f"vehicle.rotor_speeds_dot[{i}]") for i in rotors]
+        # the same as two batched stages (the motors' rate follows from the command set first)
+        self._carry_stages = [
+            ([source for source, _ in stage], [target for _, target in stage])
+            for stage in (self._carry[:n], self._carry[n:])
+        ]
         self._saved = OrderedDict()  # start key -> (master, state, first recorded row)
         self._master = None
         self._row = None
@@ -359,13 +364,13 @@ class QuadrotorEnv(gym.Env):
         if self._master is None:
             raise UserError("QuadrotorEnv.step before reset(): call reset() first")
         master = self._master
-        for name, value in zip(self._inputs, self.rescale_action(action)):
-            master.set(name, value)
+        master.accessor(self._inputs).set(self.rescale_action(action))
         # The master read the command chain at t_k before the action was known; carry the
         # new command on by hand, so that the action taken at t_k drives [t_k, t_k+1]:
         # abstraction -> motors' command -> motors' rate -> the vehicle's rotor model.
-        for source, target in self._carry:
-            master.set(target, master.get(source))
+        # (Batched accessors: one FMI call per component and type, kept by the master.)
+        for sources, targets in self._carry_stages:
+            master.accessor(targets).set(master.accessor(sources).get())
         master.step(1, until=self._capture)
         self.k += 1
         self.t = self.k * self.t_step
