@@ -19,6 +19,7 @@ the floor are both single-threaded.
 """
 
 import argparse
+import contextlib
 import statistics
 import sys
 import time
@@ -27,6 +28,8 @@ from pathlib import Path
 import numpy as np
 
 from rotorfmu.cosim import Master, load_system
+from rotorfmu.cosim import fmu as fmu_module
+from rotorfmu.cosim import master as master_module
 from rotorfmu.cosim.fmu import FmuInstance
 from rotorfmu.cosim.provision import build_on_demand
 
@@ -93,6 +96,76 @@ def floor_loop(system, master, steps, inputs):
     for inst in instances:
         inst.close()
     return elapsed
+
+
+class Fmu2SlaveInstance(FmuInstance):
+    """The master's FMU instance as it loaded before it did so itself (the baseline of the set-up).
+
+    fmpy's ``FMU2Slave`` per instance (``_loadFunctions`` builds an ``inspect.signature``
+    for each of its FMI functions), then a ctypes table of our own over its library.
+    """
+
+    def __init__(self, name, folder, model_description, logging_on=True):
+        from fmpy.fmi2 import FMU2Slave
+
+        super().__init__(name, folder, model_description, logging_on)  # attributes and callbacks
+        self._slave = FMU2Slave(
+            guid=model_description.guid,
+            unzipDirectory=str(folder),
+            modelIdentifier=model_description.coSimulation.modelIdentifier,
+            instanceName=name,
+        )
+        self.f = {}
+        for name_, (restype, argtypes) in fmu_module._SIGNATURES.items():
+            function = self._slave.dll[name_]
+            function.restype, function.argtypes = restype, argtypes
+            self.f[name_] = function
+
+
+LOADERS = ("fmpy FMU2Slave", "own, library bound anew", "own, library kept")
+
+
+@contextlib.contextmanager
+def loader(kind):
+    """Masters made inside load their FMUs the way ``kind`` (one of :data:`LOADERS`) says."""
+    original = master_module.FmuInstance
+    if kind == LOADERS[0]:
+        master_module.FmuInstance = Fmu2SlaveInstance
+    elif kind == LOADERS[1]:
+        fmu_module._LIBRARIES.clear()  # the loader still has the library mapped: dlopen is a look-up
+    try:
+        yield
+    finally:
+        master_module.FmuInstance = original
+
+
+def setup_times(system, repeats):
+    """Median seconds of ``Master(system)`` + ``initialize()`` + ``close()`` for each of :data:`LOADERS`."""
+    times = {kind: [] for kind in LOADERS}
+    for repeat in range(repeats + 1):
+        for kind in LOADERS if repeat % 2 else LOADERS[::-1]:
+            with loader(kind):
+                start = time.perf_counter()
+                with Master(system) as master:
+                    master.initialize()
+                elapsed = time.perf_counter() - start
+            if repeat:  # the first round warms up
+                times[kind].append(elapsed)
+    return {kind: statistics.median(t) for kind, t in times.items()}
+
+
+def load_times(path, repeats):
+    """Median seconds of ``load_system(path)`` with the model descriptions parsed anew and kept."""
+    times = {"parsed anew": [], "kept": []}
+    load_system(path)
+    for repeat in range(repeats):
+        for kind in times if repeat % 2 else list(times)[::-1]:
+            if kind == "parsed anew":
+                fmu_module._DESCRIPTIONS.clear()
+            start = time.perf_counter()
+            load_system(path)
+            times[kind].append(time.perf_counter() - start)
+    return {kind: statistics.median(t) for kind, t in times.items()}
 
 
 def master_loop(system, algorithm, steps):

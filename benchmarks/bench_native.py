@@ -12,8 +12,18 @@ Run: python benchmarks/bench_native.py [--steps 1000] [--repeats 5]
    noisy sensors), RotorPy 3.0.0 with its default integrator against rotorfmu with
    ``fmus="pythonfmu"`` and ``fmus="native"``, FMUs built beforehand, one warm-up run
    each, medians of alternating runs. Target: native at most 0.03 of RotorPy's time.
+   The native run is timed twice: as the master loads FMUs now (its own ctypes table,
+   the library bound once per process) and as it did before (``native, fmpy loading``:
+   fmpy's ``FMU2Slave`` per instance, ``bench_master.Fmu2SlaveInstance``).
 3. Where the native run's time goes: the master's own Python is the master time
    minus the bare-call floor of part 1.
+4. The master's set-up, ``Master(system)`` + ``initialize()`` + ``close()`` on both
+   systems, with each way of loading (``bench_master.LOADERS``: fmpy's ``FMU2Slave``;
+   our own loader with its per-process library table cleared first; with it kept), and
+   ``load_system`` with the per-process model descriptions cleared and kept.
+5. ``QuadrotorEnv.step`` (cmd_ctbr) in us per step, the former step (``Master.set`` and
+   ``Master.get`` per variable, :func:`former_step`) against today's (batched accessors),
+   alternating on the same environment.
 """
 
 import argparse
@@ -22,6 +32,8 @@ import statistics
 import sys
 import time
 from pathlib import Path
+
+import numpy as np
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
@@ -51,21 +63,67 @@ def per_component_step(path, steps, repeats):
     return statistics.median(masters) * scale, statistics.median(floors) * scale
 
 
+BEFORE = "native, fmpy loading"  # the master's FMUs loaded through fmpy's FMU2Slave, as before
+
+
 def end_to_end(repeats):
-    """Median wall times of the circle: RotorPy, rotorfmu on pythonfmu FMUs, rotorfmu on native FMUs."""
+    """Median wall times of the circle: RotorPy, rotorfmu on pythonfmu FMUs, on native FMUs (also loaded as before)."""
     python = environment.rotorfmu_namespace()
     native = environment.rotorfmu_namespace()
     native.Environment = functools.partial(native.Environment, fmus="native")
-    runs = {"rotorpy": environment.rotorpy_namespace(), "pythonfmu": python, "native": native}
+    runs = {"rotorpy": environment.rotorpy_namespace(), "pythonfmu": python, BEFORE: native, "native": native}
     times = {name: [] for name in runs}
     for _name, ns in runs.items():
         environment.circle(ns)  # warm-up: imports, FMU builds, extraction
     for repeat in range(repeats):
         for name in list(runs) if repeat % 2 == 0 else list(runs)[::-1]:
-            start = time.perf_counter()
-            environment.circle(runs[name])
-            times[name].append(time.perf_counter() - start)
+            with master_bench.loader(master_bench.LOADERS[0] if name == BEFORE else master_bench.LOADERS[2]):
+                start = time.perf_counter()
+                environment.circle(runs[name])
+                times[name].append(time.perf_counter() - start)
     return {name: statistics.median(t) for name, t in times.items()}
+
+
+def former_step(env, action):
+    """``QuadrotorEnv.step`` as it was: one ``Master.set`` per action input, a get and a set per carried value."""
+    master = env._master
+    for name, value in zip(env._inputs, env.rescale_action(action)):
+        master.set(name, value)
+    for source, target in env._carry:
+        master.set(target, master.get(source))
+    master.step(1, until=env._capture)
+    env.k += 1
+    env.t = env.k * env.t_step
+    observation = env._observation()
+    env.reward = float(env.reward_fn(observation, np.asarray(action)))
+    status = env._exit()
+    terminated = status is not None
+    return observation, env.reward, terminated, not terminated and env.k >= env.max_steps, {"t": env.t}
+
+
+def learning_steps(steps, repeats):
+    """Median us per ``QuadrotorEnv.step`` (cmd_ctbr), the former step and today's, pythonfmu and native FMUs."""
+    from bench_learning import actions
+
+    from rotorfmu.learning import QuadrotorEnv
+
+    sequence = actions(steps, 1, 4)[:, 0]
+    out = {}
+    for fmus in ("pythonfmu", "native"):
+        env = QuadrotorEnv(control_mode="cmd_ctbr", max_time=1000, fmus=fmus)
+        times = {"former": [], "accessors": []}
+        for repeat in range(repeats + 1):
+            for kind in times if repeat % 2 else list(times)[::-1]:
+                step = env.step if kind == "accessors" else functools.partial(former_step, env)
+                env.reset(seed=0, options={"initial_states": "deterministic"})
+                start = time.perf_counter()
+                for a in sequence:
+                    step(a)
+                if repeat:
+                    times[kind].append((time.perf_counter() - start) / steps * 1e6)
+        env.close()
+        out[fmus] = {kind: statistics.median(t) for kind, t in times.items()}
+    return out
 
 
 def main(argv=None):
@@ -86,10 +144,11 @@ def main(argv=None):
 
     print(f"2. paper circle end to end, Environment(...) + run(t_final=10), s (median of {args.repeats})")
     t = end_to_end(args.repeats)
-    for name in ("rotorpy", "pythonfmu", "native"):
-        print(f"   {name:10s} {t[name]:8.3f}   {t[name] / t['rotorpy']:6.4f} of RotorPy's")
+    for name in ("rotorpy", "pythonfmu", BEFORE, "native"):
+        print(f"   {name:21s} {t[name]:8.3f}   {t[name] / t['rotorpy']:6.4f} of RotorPy's")
     ratio = t["native"] / t["rotorpy"]
     print(f"   native: {ratio:.4f} of RotorPy's time, target <= {TARGET}: {'met' if ratio <= TARGET else 'NOT met'}")
+    print(f"   native / native with fmpy loading: {t['native'] / t[BEFORE]:.3f}")
 
     m, f = costs["native"]
     steps_time = m * 7 * FLIGHT_STEPS / 1e6
@@ -103,6 +162,26 @@ def main(argv=None):
         f"   Environment outside stepping   {(t['native'] - steps_time) * 1e3:7.1f} ms "
         "(building the system, initialisation, results)"
     )
+
+    print(f"4. the master's set-up, Master(system) + initialize() + close(), ms (median of {args.repeats})")
+    print(f"   {'FMUs':10s} " + " ".join(f"{kind:>24s}" for kind in master_bench.LOADERS))
+    for name, path in (("pythonfmu", SSP / "quadrotor.ssd"), ("native", SSP / "quadrotor_native.ssd")):
+        setup = master_bench.setup_times(load_system(path), args.repeats)
+        cells = " ".join(f"{setup[kind] * 1e3:24.2f}" for kind in master_bench.LOADERS)
+        ratio = setup[master_bench.LOADERS[2]] / setup[master_bench.LOADERS[0]]
+        print(f"   {name:10s} {cells}   (kept / fmpy {ratio:.3f})")
+    loads = master_bench.load_times(SSP / "quadrotor_native.ssd", args.repeats)
+    print(
+        f"   load_system(quadrotor_native.ssd): descriptions parsed anew {loads['parsed anew'] * 1e3:.2f} ms, "
+        f"kept {loads['kept'] * 1e3:.2f} ms"
+    )
+
+    print(f"5. QuadrotorEnv.step (cmd_ctbr, 100 Hz), us per step ({args.steps} steps, median of {args.repeats})")
+    for fmus, cost in learning_steps(args.steps, args.repeats).items():
+        print(
+            f"   {fmus:10s} former (Master.set/get) {cost['former']:8.1f}   accessors {cost['accessors']:8.1f}   "
+            f"ratio {cost['accessors'] / cost['former']:.3f}"
+        )
     return 0
 
 

@@ -1,4 +1,4 @@
-"""rotorfmu's co-simulation master: fixed-step, Gauss-Seidel or Jacobi, over fmpy.
+"""rotorfmu's co-simulation master: fixed-step, Gauss-Seidel or Jacobi, on FMI 2.0 Co-Simulation FMUs.
 
 Communication points are t_k = t0 + k h (never accumulated). At each of them:
 
@@ -34,6 +34,11 @@ in-process Python object in place of its FMU (``components=``, see
 chunks as they are produced (:mod:`.results`); a non-finite output stops the run,
 naming the component, the variable and the time; SIGINT and SIGTERM stop it at the
 current point (:mod:`.interrupts`).
+
+The FMUs are loaded by :mod:`.fmu` itself (fmpy reads their descriptions): each
+library is bound once per process and shared by every instance and run, so a
+``Master`` costs about a millisecond to make. :meth:`Master.accessor` gets or sets many
+variables with one call per component and type.
 """
 
 import itertools
