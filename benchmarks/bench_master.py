@@ -6,7 +6,9 @@ inputs the master sets, one ``fmi2DoStep`` and one get of all the outputs the ma
 reads. So that the FMUs compute exactly what they compute under the master, the floor
 replays, step by step, the input values the master handed over (logged in an untimed
 run beforehand). The master adds what a master must do: move outputs to inputs, visit
-the components in order, check statuses, record every output at every point.
+the components in order, check statuses, record every output at every point. It is
+timed with both of its sweeps: one call of its C sweep per step (``sweep="c"``, the
+default where a C compiler is found) and its Python loop (``sweep="python"``).
 
 Usage::
 
@@ -50,6 +52,7 @@ def input_log(system, algorithm, steps):
     return {key: np.array(rows) for key, rows in logs.items()}
 
 
+SWEEPS = ("c", "python")  # the master's per-step sweep: one C call per step, or its Python loop
 CLOCKS = {"cpu": time.process_time, "wall": time.perf_counter}
 clock = CLOCKS["cpu"]
 
@@ -126,17 +129,22 @@ LOADERS = ("fmpy FMU2Slave", "own, library bound anew", "own, library kept")
 
 
 @contextlib.contextmanager
-def loader(kind):
-    """Masters made inside load their FMUs the way ``kind`` (one of :data:`LOADERS`) says."""
-    original = master_module.FmuInstance
+def loader(kind, sweep="auto"):
+    """Masters made inside load their FMUs the way ``kind`` (one of :data:`LOADERS`) says.
+
+    ``sweep="python"`` also makes them step in their Python loop (as ``Master(sweep="python")``).
+    """
+    original, compile_phases = master_module.FmuInstance, master_module.compile_phases
     if kind == LOADERS[0]:
         master_module.FmuInstance = Fmu2SlaveInstance
     elif kind == LOADERS[1]:
         fmu_module._LIBRARIES.clear()  # the loader still has the library mapped: dlopen is a look-up
+    if sweep == "python":
+        master_module.compile_phases = lambda schedule, jacobi: None
     try:
         yield
     finally:
-        master_module.FmuInstance = original
+        master_module.FmuInstance, master_module.compile_phases = original, compile_phases
 
 
 def setup_times(system, repeats):
@@ -168,9 +176,9 @@ def load_times(path, repeats):
     return {kind: statistics.median(t) for kind, t in times.items()}
 
 
-def master_loop(system, algorithm, steps):
+def master_loop(system, algorithm, steps, sweep="auto"):
     """Seconds for ``steps`` master steps (initialisation excluded), and the master."""
-    master = Master(system, algorithm=algorithm)
+    master = Master(system, algorithm=algorithm, sweep=sweep)
     master.initialize()
     start = clock()
     master.step(steps)
@@ -194,18 +202,23 @@ def main(argv=None):
     )
     algorithms = ("gauss-seidel", "jacobi")
     logs = {a: input_log(system, a, args.steps) for a in algorithms}
-    masters = {a: [] for a in algorithms}
+    masters = {(a, s): [] for a in algorithms for s in SWEEPS}
     floors = {a: [] for a in algorithms}
     for repeat in range(args.repeats):
         for algorithm in algorithms[::-1] if repeat % 2 else algorithms:  # alternate to cancel drift
-            elapsed, master = master_loop(system, algorithm, args.steps)
-            floors[algorithm].append(floor_loop(system, master, args.steps, logs[algorithm]))
-            master.close()
-            masters[algorithm].append(elapsed)
+            for sweep in SWEEPS:
+                elapsed, master = master_loop(system, algorithm, args.steps, sweep)
+                if sweep == "c":
+                    floors[algorithm].append(floor_loop(system, master, args.steps, logs[algorithm]))
+                master.close()
+                masters[(algorithm, sweep)].append(elapsed)
     for algorithm in algorithms:
-        m = statistics.median(masters[algorithm]) / (args.steps * n) * 1e6
         f = statistics.median(floors[algorithm]) / (args.steps * n) * 1e6
-        print(f"  {algorithm:13s} master {m:8.2f}   floor {f:8.2f}   ratio {m / f:5.3f}")
+        cells = []
+        for sweep in SWEEPS:
+            m = statistics.median(masters[(algorithm, sweep)]) / (args.steps * n) * 1e6
+            cells.append(f"master ({sweep} sweep) {m:8.2f} (ratio {m / f:5.3f})")
+        print(f"  {algorithm:13s} {'   '.join(cells)}   floor {f:8.2f}")
     return 0
 
 

@@ -4,19 +4,23 @@ Run: python benchmarks/bench_native.py [--steps 1000] [--repeats 5]
 
 1. Cost per component-step (Gauss-Seidel, 7 components, 100 Hz), the same system on
    the pythonfmu FMUs (``ssp/quadrotor.ssd``) and on their native twins
-   (``ssp/quadrotor_native.ssd``): through rotorfmu's master, and through bare ctypes
-   calls on fresh instances replaying the master's inputs (``bench_master.floor_loop``:
-   one set per type, one doStep, one get of what the master reads).
+   (``ssp/quadrotor_native.ssd``): through rotorfmu's master with its C sweep (one
+   foreign call per step, the default) and with its Python loop, and through bare
+   ctypes calls on fresh instances replaying the master's inputs
+   (``bench_master.floor_loop``: one set per type, one doStep, one get of what the
+   master reads).
 2. End to end: ``Environment(...) + run(t_final=10)`` on the paper's circle
    (``bench_environment.circle``: Crazyflie, SE(3), radius 1.5 m at 2.5 m/s, default
    noisy sensors), RotorPy 3.0.0 with its default integrator against rotorfmu with
    ``fmus="pythonfmu"`` and ``fmus="native"``, FMUs built beforehand, one warm-up run
    each, medians of alternating runs. Target: native at most 0.03 of RotorPy's time.
-   The native run is timed twice: as the master loads FMUs now (its own ctypes table,
-   the library bound once per process) and as it did before (``native, fmpy loading``:
-   fmpy's ``FMU2Slave`` per instance, ``bench_master.Fmu2SlaveInstance``).
-3. Where the native run's time goes: the master's own Python is the master time
-   minus the bare-call floor of part 1.
+   The native run is timed three times: as the master runs now (its own ctypes table,
+   the library bound once per process, the C sweep), with its Python loop
+   (``native, Python sweep``), and as it ran before both (``native, as before``:
+   fmpy's ``FMU2Slave`` per instance, ``bench_master.Fmu2SlaveInstance``, the Python
+   loop).
+3. Where the native run's time goes: the stepping of part 1 over the flight's 1000
+   steps, and the rest of the end-to-end time of part 2.
 4. The master's set-up, ``Master(system)`` + ``initialize()`` + ``close()`` on both
    systems, with each way of loading (``bench_master.LOADERS``: fmpy's ``FMU2Slave``;
    our own loader with its per-process library table cleared first; with it kept), and
@@ -49,21 +53,25 @@ FLIGHT_STEPS = 1000  # the circle: 10 s at 100 Hz
 
 
 def per_component_step(path, steps, repeats):
-    """Median master and floor costs in us per component-step."""
+    """Median costs in us per component-step: the master with its C sweep, with its Python loop, the floor."""
     system = load_system(path)
     n = len(system.components)
     log = master_bench.input_log(system, "gauss-seidel", steps)
-    masters, floors = [], []
+    masters, pythons, floors = [], [], []
     for _ in range(repeats):
-        elapsed, master = master_bench.master_loop(system, "gauss-seidel", steps)
+        elapsed, master = master_bench.master_loop(system, "gauss-seidel", steps, sweep="python")
+        master.close()
+        pythons.append(elapsed)
+        elapsed, master = master_bench.master_loop(system, "gauss-seidel", steps, sweep="c")
         floors.append(master_bench.floor_loop(system, master, steps, log))
         master.close()
         masters.append(elapsed)
     scale = 1e6 / (steps * n)
-    return statistics.median(masters) * scale, statistics.median(floors) * scale
+    return tuple(statistics.median(t) * scale for t in (masters, pythons, floors))
 
 
-BEFORE = "native, fmpy loading"  # the master's FMUs loaded through fmpy's FMU2Slave, as before
+BEFORE = "native, as before"  # FMUs loaded through fmpy's FMU2Slave, the Python sweep
+PYTHON_SWEEP = "native, Python sweep"  # our loading, the Python sweep
 
 
 def end_to_end(repeats):
@@ -71,13 +79,20 @@ def end_to_end(repeats):
     python = environment.rotorfmu_namespace()
     native = environment.rotorfmu_namespace()
     native.Environment = functools.partial(native.Environment, fmus="native")
-    runs = {"rotorpy": environment.rotorpy_namespace(), "pythonfmu": python, BEFORE: native, "native": native}
+    runs = {
+        "rotorpy": environment.rotorpy_namespace(),
+        "pythonfmu": python,
+        BEFORE: native,
+        PYTHON_SWEEP: native,
+        "native": native,
+    }
+    loading = {BEFORE: (master_bench.LOADERS[0], "python"), PYTHON_SWEEP: (master_bench.LOADERS[2], "python")}
     times = {name: [] for name in runs}
     for _name, ns in runs.items():
         environment.circle(ns)  # warm-up: imports, FMU builds, extraction
     for repeat in range(repeats):
         for name in list(runs) if repeat % 2 == 0 else list(runs)[::-1]:
-            with master_bench.loader(master_bench.LOADERS[0] if name == BEFORE else master_bench.LOADERS[2]):
+            with master_bench.loader(*loading.get(name, (master_bench.LOADERS[2], "auto"))):
                 start = time.perf_counter()
                 environment.circle(runs[name])
                 times[name].append(time.perf_counter() - start)
@@ -132,11 +147,12 @@ def main(argv=None):
     parser.add_argument("--repeats", type=int, default=5)
     args = parser.parse_args(argv)
     print(f"1. cost per component-step, us (7 components, {args.steps} steps, median of {args.repeats})")
-    print(f"   {'FMUs':10s} {'master':>8s} {'bare ctypes':>12s} {'master/bare':>12s}")
+    print(f"   {'FMUs':10s} {'master':>8s} {'(Python sweep)':>15s} {'bare ctypes':>12s} {'master/bare':>12s}")
     costs = {}
     for name, path in (("pythonfmu", SSP / "quadrotor.ssd"), ("native", SSP / "quadrotor_native.ssd")):
-        m, f = costs[name] = per_component_step(path, args.steps, args.repeats)
-        print(f"   {name:10s} {m:8.2f} {f:12.2f} {m / f:12.2f}")
+        m, p, f = per_component_step(path, args.steps, args.repeats)
+        costs[name] = m, f, p
+        print(f"   {name:10s} {m:8.2f} {p:15.2f} {f:12.2f} {m / f:12.2f}")
     print(
         f"   native / pythonfmu: master {costs['native'][0] / costs['pythonfmu'][0]:.3f}, "
         f"bare {costs['native'][1] / costs['pythonfmu'][1]:.3f}"
@@ -144,23 +160,21 @@ def main(argv=None):
 
     print(f"2. paper circle end to end, Environment(...) + run(t_final=10), s (median of {args.repeats})")
     t = end_to_end(args.repeats)
-    for name in ("rotorpy", "pythonfmu", BEFORE, "native"):
+    for name in ("rotorpy", "pythonfmu", BEFORE, PYTHON_SWEEP, "native"):
         print(f"   {name:21s} {t[name]:8.3f}   {t[name] / t['rotorpy']:6.4f} of RotorPy's")
     ratio = t["native"] / t["rotorpy"]
     print(f"   native: {ratio:.4f} of RotorPy's time, target <= {TARGET}: {'met' if ratio <= TARGET else 'NOT met'}")
-    print(f"   native / native with fmpy loading: {t['native'] / t[BEFORE]:.3f}")
+    print(f"   native / native as before: {t['native'] / t[BEFORE]:.3f}")
 
-    m, f = costs["native"]
+    m, f, p = costs["native"]
     steps_time = m * 7 * FLIGHT_STEPS / 1e6
     print("3. where the native run's time goes (per 10 s flight)")
-    print(f"   FMU calls (bare ctypes floor)  {f * 7 * FLIGHT_STEPS / 1e3:7.1f} ms")
+    print(f"   stepping, FMU calls and the C sweep      {m * 7 * FLIGHT_STEPS / 1e3:7.1f} ms")
+    print(f"   the same as bare ctypes calls            {f * 7 * FLIGHT_STEPS / 1e3:7.1f} ms")
+    print(f"   the same in the master's Python loop     {p * 7 * FLIGHT_STEPS / 1e3:7.1f} ms")
     print(
-        f"   master's own Python            {(m - f) * 7 * FLIGHT_STEPS / 1e3:7.1f} ms  "
-        f"({(m - f) / m:.0%} of the stepping)"
-    )
-    print(
-        f"   Environment outside stepping   {(t['native'] - steps_time) * 1e3:7.1f} ms "
-        "(building the system, initialisation, results)"
+        f"   Environment outside stepping             {(t['native'] - steps_time) * 1e3:7.1f} ms "
+        "(building the system, initialisation, per-step exit checks, results)"
     )
 
     print(f"4. the master's set-up, Master(system) + initialize() + close(), ms (median of {args.repeats})")

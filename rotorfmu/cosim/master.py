@@ -38,9 +38,12 @@ current point (:mod:`.interrupts`).
 The FMUs are loaded by :mod:`.fmu` itself (fmpy reads their descriptions): each
 library is bound once per process and shared by every instance and run, so a
 ``Master`` costs about a millisecond to make. :meth:`Master.accessor` gets or sets many
-variables with one call per component and type.
+variables with one call per component and type. The calls and transfers of each step
+run in C, one foreign call per step (:mod:`.sweep`), where a C compiler is found and
+every component is an FMU; else in the loops below, with the same results.
 """
 
+import ctypes
 import itertools
 import math
 
@@ -54,9 +57,11 @@ from .interrupts import Interrupted, SignalGuard
 from .results import MemoryRecorder, Results
 from .schedule import Transfer, compile_schedule
 from .state import SystemState
+from .sweep import compile_phases, sweep_function
 from .system import SETTABLE, check_grid, check_settable, coerce, load_system
 
 ALGORITHMS = ("gauss-seidel", "jacobi")
+SWEEPS = ("auto", "c", "python")
 CHUNK = 256  # rows handed to the recorders at a time
 _GET = {t: "fmi2Get" + t for t in DTYPE}
 _SET = {t: "fmi2Set" + t for t in DTYPE}
@@ -147,6 +152,10 @@ class Master:
         Ask the FMUs to log (their messages name what failed).
     instance_prefix : str
         Prefix for the FMU instance names (the component names by default).
+    sweep : {"auto", "c", "python"}
+        Who runs the calls and transfers of each step: ``"c"`` one foreign call per step
+        (:mod:`.sweep`, compiled once with ``cc``), ``"python"`` the master's own loop,
+        ``"auto"`` C when it can (a C compiler, every component an FMU). Same results.
     **load_options
         Passed to :func:`load_system` when ``system`` is a path.
 
@@ -171,10 +180,15 @@ class Master:
         check_finite=True,
         logging_on=True,
         instance_prefix="",
+        sweep="auto",
         **load_options,
     ):
         if algorithm not in ALGORITHMS:
             raise UserError(f"unknown algorithm {algorithm!r}; choose one of {', '.join(ALGORITHMS)}")
+        if sweep not in SWEEPS:
+            raise UserError(f"sweep = {sweep!r}: choose one of {', '.join(SWEEPS)}")
+        self.sweep = sweep
+        self._swept = None
         if not hasattr(system, "components"):
             system = load_system(system, **load_options)
         if not system.components:
@@ -446,6 +460,13 @@ class Master:
                     rt.instance.setup_experiment(t0, None)
                     self._set_values(rt, inputs=True)
                 self._schedule = compile_schedule(self._runtimes, self._ordered, self.h, self.algorithm == "jacobi")
+                if self.sweep != "python":
+                    self._swept = compile_phases(self._schedule, self.algorithm == "jacobi")
+                    if self._swept is None and self.sweep == "c":
+                        raise UserError(
+                            "sweep='c': the steps cannot be swept in C here (no C compiler, or a component "
+                            "that is not an FMU)"
+                        )
                 start = self._schedule.start
                 if self.algorithm == "jacobi":  # libcosim's: N rounds in initialisation mode
                     for _ in range(len(self._runtimes)):
@@ -537,7 +558,10 @@ class Master:
         """
         if not self.initialized:
             self.initialize()
-        loop = self._run_jacobi if self.algorithm == "jacobi" else self._run_gauss_seidel
+        if self._swept is not None:
+            loop = self._run_swept
+        else:
+            loop = self._run_jacobi if self.algorithm == "jacobi" else self._run_gauss_seidel
         with self._guard:
             try:
                 ended = loop(n, until)
@@ -585,6 +609,30 @@ class Master:
                     status = f(c, vr, m, values)
                     if status > warning:
                         inst.check(status, name, t)
+            self.k = k
+            record(k)
+            if until is not None and until(k, self._last_values()):
+                return True
+            if guard.received:
+                return False
+        return False
+
+    def _run_swept(self, n, until):
+        """Either algorithm's phases, each step one call of the C sweep (:mod:`.sweep`)."""
+        t0, h, warning = self.t0, self.h, WARNING
+        guard, record = self._guard, self._record
+        phases, sweep = self._swept, sweep_function()
+        period = len(phases)
+        failed = ctypes.c_size_t()
+        where = ctypes.addressof(failed)
+        for _ in range(n):
+            k = self.k
+            phase = phases[k % period]
+            status = sweep(phase.address, phase.count, t0 + k * h, where)
+            if status > warning:
+                instance, name, at_arrival, offset = phase.meta[failed.value]
+                instance.check(status, name, t0 + (k + 1) * h if at_arrival else t0 + k * h + offset)
+            k += 1
             self.k = k
             record(k)
             if until is not None and until(k, self._last_values()):
