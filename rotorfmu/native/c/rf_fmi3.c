@@ -18,10 +18,9 @@
 #define TIME_VR ((fmi3ValueReference)M->n_variables)
 
 typedef struct {
-    char *name;
     fmi3InstanceEnvironment environment;
     fmi3LogMessageCallback log;
-    int logging_on, model_exchange;
+    int logging_on;
 } rf_env;
 
 #define ENV(inst) ((rf_env *)(inst)->env)
@@ -62,26 +61,16 @@ static fmi3Instance instantiate(fmi3String name, fmi3String token, fmi3Boolean l
         if (log) log(environment, fmi3Error, "logStatusError", "instantiate: this FMU has no Model Exchange interface");
         return NULL;
     }
-    inst = calloc(1, sizeof *inst);
-    env = calloc(1, sizeof *env);
-    if (!inst || !env) goto nomemory;
-    inst->env = env;
-    env->name = malloc(strlen(name) + 1);
-    if (!rf_allocate(inst) || !env->name) goto nomemory;
-    strcpy(env->name, name);
+    inst = rf_new(name, sizeof *env, exchange);
+    if (!inst) {
+        if (log) log(environment, fmi3Fatal, "logStatusFatal", "out of memory");
+        return NULL;
+    }
+    env = ENV(inst);
     env->environment = environment;
     env->log = log;
     env->logging_on = loggingOn;
-    env->model_exchange = exchange;
-    rf_reset(inst);
     return inst;
-nomemory:
-    if (log) log(environment, fmi3Fatal, "logStatusFatal", "out of memory");
-    if (inst) rf_release(inst);
-    if (env) free(env->name);
-    free(env);
-    free(inst);
-    return NULL;
 }
 
 fmi3Instance fmi3InstantiateModelExchange(fmi3String instanceName, fmi3String instantiationToken,
@@ -118,14 +107,7 @@ fmi3Instance fmi3InstantiateScheduledExecution(fmi3String instanceName, fmi3Stri
     return NULL;
 }
 
-void fmi3FreeInstance(fmi3Instance instance) {
-    rf_instance *inst = instance;
-    if (!inst) return;
-    free(ENV(inst)->name);
-    free(inst->env);
-    rf_release(inst);
-    free(inst);
-}
+void fmi3FreeInstance(fmi3Instance instance) { rf_delete(instance); }
 
 fmi3Status fmi3EnterInitializationMode(fmi3Instance instance, fmi3Boolean toleranceDefined, fmi3Float64 tolerance,
                                        fmi3Float64 startTime, fmi3Boolean stopTimeDefined, fmi3Float64 stopTime) {
@@ -155,86 +137,110 @@ fmi3Status fmi3Reset(fmi3Instance instance) {
 
 /* --- values ---------------------------------------------------------------------- */
 
-static int time_only(const fmi3ValueReference vr[], size_t nvr) {
-    size_t i;
+/* The element value references of vr[] (an array's value reference stands for its `length` elements, see
+   rf_model.h), into buffer (capacity elements) or a fresh allocation; NULL after logging if a reference is
+   not addressable or nValues is not the element count. *count: the elements; the caller frees a result
+   other than buffer. */
+static unsigned int *elements(rf_instance *inst, const fmi3ValueReference vr[], size_t nvr, size_t nValues,
+                              unsigned int *buffer, size_t capacity, size_t *count) {
+    size_t i, k, n = 0;
+    unsigned int *out;
+    for (i = 0; i < nvr; i++) {
+        int length = vr[i] < (fmi3ValueReference)M->n_variables ? M->variables[vr[i]].length : 1;
+        if (length == 0) {
+            rf_log(inst, RF_ERROR, "value reference %u (%s) is an element of an array: address the array", vr[i],
+                   M->variables[vr[i]].name);
+            return NULL;
+        }
+        n += (size_t)length;
+    }
+    if (n != nValues) {
+        rf_log(inst, RF_ERROR, "%zu values given for %zu value references of %zu elements", nValues, nvr, n);
+        return NULL;
+    }
+    out = n <= capacity ? buffer : malloc(n * sizeof *out);
+    if (!out) {
+        rf_log(inst, RF_ERROR, "out of memory");
+        return NULL;
+    }
+    for (i = 0, n = 0; i < nvr; i++) {
+        int length = vr[i] < (fmi3ValueReference)M->n_variables ? M->variables[vr[i]].length : 1;
+        for (k = 0; k < (size_t)length; k++) out[n++] = vr[i] + (unsigned int)k;
+    }
+    *count = n;
+    return out;
+}
+
+#define RF_ELEMENTS 256
+
+/* get (set = 0) or set the values of vr[] (arrays expanded) of one type, as doubles */
+static fmi3Status transfer(rf_instance *inst, const fmi3ValueReference vr[], size_t nvr, char type, int set,
+                           double *values, size_t nValues) {
+    unsigned int buffer[RF_ELEMENTS], *e;
+    size_t n, i;
+    fmi3Status status = fmi3OK;
     for (i = 0; i < nvr; i++)
-        if (vr[i] != TIME_VR) return 0;
-    return nvr > 0;
+        if (vr[i] == TIME_VR) {
+            if (set || type != RF_REAL) {
+                rf_log(inst, RF_ERROR, "cannot %s the independent variable time", set ? "set" : "get");
+                return fmi3Error;
+            }
+        }
+    e = elements(inst, vr, nvr, nValues, buffer, RF_ELEMENTS, &n);
+    if (!e) return fmi3Error;
+    for (i = 0; i < n && status == fmi3OK; i++)
+        if (e[i] != TIME_VR && rf_bad_reference(inst, &e[i], 1, type, set)) status = fmi3Error;
+    if (status == fmi3OK) {
+        if (set) {
+            for (i = 0; i < n; i++) inst->v[e[i]] = values[i];
+            inst->dirty = 1;
+        } else {
+            rf_refresh_for(inst, e, n);
+            for (i = 0; i < n; i++) values[i] = e[i] == TIME_VR ? inst->time : inst->v[e[i]];
+        }
+    }
+    if (e != buffer) free(e);
+    return status;
 }
 
 fmi3Status fmi3GetFloat64(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, fmi3Float64 values[],
                           size_t nValues) {
-    rf_instance *inst = instance;
-    size_t i;
-    if (nValues < nvr) return fmi3Error;
-    for (i = 0; i < nvr; i++)
-        if (vr[i] == TIME_VR) break;
-    if (i < nvr) {  /* time among them: one by one */
-        for (i = 0; i < nvr; i++) {
-            if (vr[i] == TIME_VR) values[i] = inst->time;
-            else if (fmi3GetFloat64(instance, &vr[i], 1, &values[i], 1) != fmi3OK) return fmi3Error;
-        }
-        return fmi3OK;
-    }
-    if (rf_bad_reference(inst, vr, nvr, RF_REAL, 0)) return fmi3Error;
-    rf_refresh_for(inst, vr, nvr);
-    for (i = 0; i < nvr; i++) values[i] = inst->v[vr[i]];
-    return fmi3OK;
-}
-
-fmi3Status fmi3GetInt32(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, fmi3Int32 values[],
-                        size_t nValues) {
-    rf_instance *inst = instance;
-    size_t i;
-    if (nValues < nvr || rf_bad_reference(inst, vr, nvr, RF_INTEGER, 0)) return fmi3Error;
-    rf_refresh_for(inst, vr, nvr);
-    for (i = 0; i < nvr; i++) values[i] = (fmi3Int32)inst->v[vr[i]];
-    return fmi3OK;
-}
-
-fmi3Status fmi3GetBoolean(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, fmi3Boolean values[],
-                          size_t nValues) {
-    rf_instance *inst = instance;
-    size_t i;
-    if (nValues < nvr || rf_bad_reference(inst, vr, nvr, RF_BOOLEAN, 0)) return fmi3Error;
-    rf_refresh_for(inst, vr, nvr);
-    for (i = 0; i < nvr; i++) values[i] = inst->v[vr[i]] != 0.0;
-    return fmi3OK;
+    return transfer(instance, vr, nvr, RF_REAL, 0, values, nValues);
 }
 
 fmi3Status fmi3SetFloat64(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,
                           const fmi3Float64 values[], size_t nValues) {
-    rf_instance *inst = instance;
-    size_t i;
-    if (time_only(vr, nvr)) {
-        rf_log(inst, RF_ERROR, "cannot set the independent variable time");
-        return fmi3Error;
+    return transfer(instance, vr, nvr, RF_REAL, 1, (double *)values, nValues);
+}
+
+/* Int32 and Boolean through a double buffer (exact: the values are small integers) */
+#define RF_THROUGH_DOUBLES(T, C, TYPE, FROM_DOUBLE)                                                                \
+    fmi3Status fmi3Get##T(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, C values[],           \
+                          size_t nValues) {                                                                        \
+        double buffer[RF_ELEMENTS], *d = nValues <= RF_ELEMENTS ? buffer : malloc(nValues * sizeof *d);            \
+        size_t i;                                                                                                  \
+        fmi3Status status = d ? transfer(instance, vr, nvr, TYPE, 0, d, nValues) : fmi3Error;                      \
+        if (status == fmi3OK)                                                                                      \
+            for (i = 0; i < nValues; i++) values[i] = FROM_DOUBLE(d[i]);                                           \
+        if (d != buffer) free(d);                                                                                  \
+        return status;                                                                                             \
+    }                                                                                                              \
+    fmi3Status fmi3Set##T(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, const C values[],     \
+                          size_t nValues) {                                                                        \
+        double buffer[RF_ELEMENTS], *d = nValues <= RF_ELEMENTS ? buffer : malloc(nValues * sizeof *d);            \
+        size_t i;                                                                                                  \
+        fmi3Status status;                                                                                         \
+        if (!d) return fmi3Error;                                                                                  \
+        for (i = 0; i < nValues; i++) d[i] = TYPE == RF_BOOLEAN ? (values[i] ? 1.0 : 0.0) : (double)values[i];    \
+        status = transfer(instance, vr, nvr, TYPE, 1, d, nValues);                                                 \
+        if (d != buffer) free(d);                                                                                  \
+        return status;                                                                                             \
     }
-    if (nValues < nvr || rf_bad_reference(inst, vr, nvr, RF_REAL, 1)) return fmi3Error;
-    for (i = 0; i < nvr; i++) inst->v[vr[i]] = values[i];
-    inst->dirty = 1;
-    return fmi3OK;
-}
 
-fmi3Status fmi3SetInt32(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, const fmi3Int32 values[],
-                        size_t nValues) {
-    rf_instance *inst = instance;
-    size_t i;
-    if (nValues < nvr || rf_bad_reference(inst, vr, nvr, RF_INTEGER, 1)) return fmi3Error;
-    for (i = 0; i < nvr; i++) inst->v[vr[i]] = values[i];
-    inst->dirty = 1;
-    return fmi3OK;
-}
-
-fmi3Status fmi3SetBoolean(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,
-                          const fmi3Boolean values[], size_t nValues) {
-    rf_instance *inst = instance;
-    size_t i;
-    if (nValues < nvr || rf_bad_reference(inst, vr, nvr, RF_BOOLEAN, 1)) return fmi3Error;
-    for (i = 0; i < nvr; i++) inst->v[vr[i]] = values[i] ? 1.0 : 0.0;
-    inst->dirty = 1;
-    return fmi3OK;
-}
+#define RF_TO_INT32(x) ((fmi3Int32)(x))
+#define RF_TO_BOOLEAN(x) ((x) != 0.0)
+RF_THROUGH_DOUBLES(Int32, fmi3Int32, RF_INTEGER, RF_TO_INT32)
+RF_THROUGH_DOUBLES(Boolean, fmi3Boolean, RF_BOOLEAN, RF_TO_BOOLEAN)
 
 static fmi3Status no_such_type(fmi3Instance instance, size_t nvr, const char *type) {
     if (nvr == 0) return fmi3OK;
@@ -309,59 +315,29 @@ fmi3Status fmi3GetVariableDependencies(fmi3Instance instance, fmi3ValueReference
 /* --- FMU state ------------------------------------------------------------------- */
 
 fmi3Status fmi3GetFMUState(fmi3Instance instance, fmi3FMUState *state) {
-    rf_instance *inst = instance;
-    unsigned char *blob;
-    if (!state) return fmi3Error;
-    if (*state && !rf_state_known(inst, *state, "fmi3GetFMUState")) return fmi3Error;
-    blob = *state ? *state : rf_state_new(inst);
-    if (!blob) return fmi3Error;
-    rf_save(inst, blob);
-    *state = blob;
-    return fmi3OK;
+    return (fmi3Status)rf_get_fmu_state(instance, state, "fmi3GetFMUState");
 }
 
 fmi3Status fmi3SetFMUState(fmi3Instance instance, fmi3FMUState state) {
-    if (!rf_state_known(instance, state, "fmi3SetFMUState")) return fmi3Error;
-    return (fmi3Status)rf_restore(instance, state, rf_state_bytes());
+    return (fmi3Status)rf_set_fmu_state(instance, state, "fmi3SetFMUState");
 }
 
 fmi3Status fmi3FreeFMUState(fmi3Instance instance, fmi3FMUState *state) {
-    if (!state || !*state) return fmi3OK;
-    if (!rf_state_known(instance, *state, "fmi3FreeFMUState")) return fmi3Error;
-    rf_state_free(instance, *state);
-    *state = NULL;
-    return fmi3OK;
+    return (fmi3Status)rf_free_fmu_state(instance, state, "fmi3FreeFMUState");
 }
 
 fmi3Status fmi3SerializedFMUStateSize(fmi3Instance instance, fmi3FMUState state, size_t *size) {
-    if (!rf_state_known(instance, state, "fmi3SerializedFMUStateSize")) return fmi3Error;
-    *size = rf_state_bytes();
-    return fmi3OK;
+    return (fmi3Status)rf_serialized_size(instance, state, size, "fmi3SerializedFMUStateSize");
 }
 
 fmi3Status fmi3SerializeFMUState(fmi3Instance instance, fmi3FMUState state, fmi3Byte serializedState[],
                                  size_t size) {
-    if (!rf_state_known(instance, state, "fmi3SerializeFMUState")) return fmi3Error;
-    if (size < rf_state_bytes()) return refused(instance, "serializing into a buffer this small");
-    memcpy(serializedState, state, rf_state_bytes());
-    return fmi3OK;
+    return (fmi3Status)rf_serialize(instance, state, serializedState, size, "fmi3SerializeFMUState");
 }
 
 fmi3Status fmi3DeserializeFMUState(fmi3Instance instance, const fmi3Byte serializedState[], size_t size,
                                    fmi3FMUState *state) {
-    rf_instance *inst = instance;
-    unsigned char *blob;
-    if (!state) return fmi3Error;
-    if (*state && !rf_state_known(inst, *state, "fmi3DeserializeFMUState")) return fmi3Error;
-    if (!rf_is_state((const unsigned char *)serializedState, size)) {
-        rf_log(inst, RF_ERROR, "fmi3DeserializeFMUState: the %zu bytes are not a serialised state of this FMU", size);
-        return fmi3Error;
-    }
-    blob = *state ? *state : rf_state_new(inst);
-    if (!blob) return fmi3Error;
-    memcpy(blob, serializedState, size);
-    *state = blob;
-    return fmi3OK;
+    return (fmi3Status)rf_deserialize(instance, serializedState, size, state, "fmi3DeserializeFMUState");
 }
 
 fmi3Status fmi3GetDirectionalDerivative(fmi3Instance instance, const fmi3ValueReference unknowns[], size_t nUnknowns,
@@ -441,14 +417,15 @@ fmi3Status fmi3UpdateDiscreteStates(fmi3Instance instance, fmi3Boolean *discrete
                                     fmi3Boolean *terminateSimulation, fmi3Boolean *nominalsOfContinuousStatesChanged,
                                     fmi3Boolean *valuesOfContinuousStatesChanged, fmi3Boolean *nextEventTimeDefined,
                                     fmi3Float64 *nextEventTime) {
-    (void)instance;
+    int changed;
+    int status = rf_update_discrete_states(instance, &changed);
     if (discreteStatesNeedUpdate) *discreteStatesNeedUpdate = fmi3False;
     if (terminateSimulation) *terminateSimulation = fmi3False;
     if (nominalsOfContinuousStatesChanged) *nominalsOfContinuousStatesChanged = fmi3False;
-    if (valuesOfContinuousStatesChanged) *valuesOfContinuousStatesChanged = fmi3False;
+    if (valuesOfContinuousStatesChanged) *valuesOfContinuousStatesChanged = changed ? fmi3True : fmi3False;
     if (nextEventTimeDefined) *nextEventTimeDefined = fmi3False;
     if (nextEventTime) *nextEventTime = 0.0;
-    return fmi3OK;
+    return (fmi3Status)status;
 }
 
 /* --- Model Exchange ---------------------------------------------------------------- */
@@ -475,36 +452,19 @@ fmi3Status fmi3SetTime(fmi3Instance instance, fmi3Float64 time) {
 }
 
 fmi3Status fmi3SetContinuousStates(fmi3Instance instance, const fmi3Float64 states[], size_t n) {
-    rf_instance *inst = instance;
-    size_t i;
-    if (n != (size_t)M->n_states) return refused(instance, "setting a number of states other than the FMU's");
-    for (i = 0; i < n; i++) inst->v[M->state_vrs[i]] = states[i];
-    inst->dirty = 1;
-    return fmi3OK;
+    return (fmi3Status)rf_set_continuous_states(instance, states, n, "fmi3SetContinuousStates");
 }
 
 fmi3Status fmi3GetContinuousStateDerivatives(fmi3Instance instance, fmi3Float64 derivatives[], size_t n) {
-    rf_instance *inst = instance;
-    size_t i;
-    if (n != (size_t)M->n_states) return refused(instance, "getting a number of derivatives other than the FMU's");
-    if (!inst->initialized || inst->failed) return refused(instance, "derivatives before a successful initialisation");
-    rf_refresh(inst);
-    for (i = 0; i < n; i++) derivatives[i] = inst->v[M->derivative_vrs[i]];
-    return fmi3OK;
+    return (fmi3Status)rf_get_derivatives(instance, derivatives, n, "fmi3GetContinuousStateDerivatives");
 }
 
 fmi3Status fmi3GetEventIndicators(fmi3Instance instance, fmi3Float64 eventIndicators[], size_t n) {
-    (void)instance;
-    (void)eventIndicators;
-    return n == 0 ? fmi3OK : fmi3Error;
+    return (fmi3Status)rf_event_indicators(instance, eventIndicators, n, "fmi3GetEventIndicators");
 }
 
 fmi3Status fmi3GetContinuousStates(fmi3Instance instance, fmi3Float64 states[], size_t n) {
-    rf_instance *inst = instance;
-    size_t i;
-    if (n != (size_t)M->n_states) return refused(instance, "getting a number of states other than the FMU's");
-    for (i = 0; i < n; i++) states[i] = inst->v[M->state_vrs[i]];
-    return fmi3OK;
+    return (fmi3Status)rf_get_continuous_states(instance, states, n, "fmi3GetContinuousStates");
 }
 
 fmi3Status fmi3GetNominalsOfContinuousStates(fmi3Instance instance, fmi3Float64 nominals[], size_t n) {
@@ -516,7 +476,7 @@ fmi3Status fmi3GetNominalsOfContinuousStates(fmi3Instance instance, fmi3Float64 
 
 fmi3Status fmi3GetNumberOfEventIndicators(fmi3Instance instance, size_t *n) {
     (void)instance;
-    *n = 0;
+    *n = (size_t)M->n_event_indicators;
     return fmi3OK;
 }
 
