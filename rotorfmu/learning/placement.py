@@ -6,7 +6,8 @@ initialisation is restored, then :func:`place` writes the start into it through 
 FMI state functions: the vehicle's and the motors' FMU states are serialised
 (``fmi2SerializeFMUstate``), their state variables (x, v, q, w; the rotor speeds; and
 the start parameters x0 ..., rotor_speeds0) replaced, deserialised and set. Then every
-connection is carried once more, in the master's visiting order, so that each input at
+connection is carried once more, component by component in the master's visiting order
+(batched, :meth:`rotorfmu.cosim.Master.accessor`), so that each input at
 t_0 (the control abstraction's state, the wind's position, the vehicle's wind and rotor
 speeds) is that of the new start, as the master's own initialisation would have left it.
 No FMU is instantiated or initialised again.
@@ -132,10 +133,19 @@ class Placer:
         for name, values in variables.items():
             if not self._replace(master, name, values):
                 return None
-        position = {name: i for i, name in enumerate(master.system.order)}
-        for link in sorted(master.system.links, key=lambda link: position[link.target.name]):
-            master.set(f"{link.target.name}.{link.input.name}", master.get(f"{link.source.name}.{link.output.name}"))
-        return [master.get(name) for name in recorded]
+        for sources, targets in self._stages(master):
+            master.accessor(targets).set(master.accessor(sources).get())
+        return list(master.accessor(recorded).get())
+
+    @staticmethod
+    def _stages(master):
+        """``[(source names, input names)]``: the connections into each component, in visiting order."""
+        into = {}
+        for link in master.system.links:
+            pairs = into.setdefault(link.target.name, ([], []))
+            pairs[0].append(f"{link.source.name}.{link.output.name}")
+            pairs[1].append(f"{link.target.name}.{link.input.name}")
+        return [into[name] for name in master.system.order if name in into]
 
 
 __all__ = ["Placer"]
