@@ -6,7 +6,7 @@ import pytest
 from rotorfmu.estimators import StepEstimator
 from rotorfmu.estimators.wind_ukf import WindUKF
 from rotorfmu.vehicles.hummingbird_params import quad_params
-from test_rotorpy_estimators import quiet_sensors
+from test_rotorpy_estimators import hummingbird_hover, quiet_sensors
 
 
 def recording(base):
@@ -63,14 +63,7 @@ def fly_wind_aware(package, lag=0):
         from rotorfmu.wind.default_winds import ConstantWind
 
         vehicle_options = {}
-    x0 = {
-        "x": np.zeros(3),
-        "v": np.zeros(3),
-        "q": np.array([0, 0, 0, 1.0]),
-        "w": np.zeros(3),
-        "wind": np.zeros(3),
-        "rotor_speeds": np.full(4, 469.2),
-    }
+    x0 = hummingbird_hover()
     imu, mocap = quiet_sensors((Imu, MotionCapture))
     estimator = recording(TheirUKF)(quad_params)
     controller = WindAware(estimator, lag)

@@ -45,9 +45,9 @@ def quiet_sensors(namespace):
     return Imu(accelerometer_params=zero, gyroscope_params=zero, sampling_rate=100), MotionCapture(100, mocap)
 
 
-def hover_in_wind(modules, estimator):
-    Environment, Multirotor, SE3Control, HoverTraj, ConstantWind, sensors = modules
-    x0 = {
+def hummingbird_hover():
+    """The Hummingbird at rest at the origin, rotors at about its hover speed (RotorPy's state dict)."""
+    return {
         "x": np.zeros(3),
         "v": np.zeros(3),
         "q": np.array([0, 0, 0, 1.0]),
@@ -55,6 +55,11 @@ def hover_in_wind(modules, estimator):
         "wind": np.zeros(3),
         "rotor_speeds": np.full(4, 469.2),
     }
+
+
+def hover_in_wind(modules, estimator):
+    Environment, Multirotor, SE3Control, HoverTraj, ConstantWind, sensors = modules
+    x0 = hummingbird_hover()
     imu, mocap = quiet_sensors(sensors)
     vehicle = Multirotor(quad_params, initial_state=x0, integrator_kwargs={"rtol": 1e-10, "atol": 1e-12})
     env = Environment(
