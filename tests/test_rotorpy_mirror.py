@@ -5,6 +5,8 @@ import importlib
 import numpy as np
 import pytest
 
+from support.rotorpy_gusts import rotorpy_dryden_gust
+
 # RotorPy module -> names a script imports from it
 TREE = {
     "environments": ["Environment"],
@@ -57,7 +59,10 @@ def test_the_px4_parameters_are_rotorpys():
 @pytest.mark.parametrize("module", list(TREE))
 def test_rotorpy_module_tree_is_mirrored(module):
     ours = importlib.import_module(f"rotorfmu.{module}")
-    theirs = importlib.import_module(f"rotorpy.{module}")
+    if module == "wind.dryden_winds":  # RotorPy's module imports torch, which may be missing here
+        theirs = importlib.import_module(rotorpy_dryden_gust().__module__)
+    else:
+        theirs = importlib.import_module(f"rotorpy.{module}")
     for name in TREE[module]:
         assert hasattr(theirs, name), (module, name)  # the table lists RotorPy's own names
         assert hasattr(ours, name), (module, name)
