@@ -6,7 +6,9 @@ inputs the master sets, one ``fmi2DoStep`` and one get of all the outputs the ma
 reads. So that the FMUs compute exactly what they compute under the master, the floor
 replays, step by step, the input values the master handed over (logged in an untimed
 run beforehand). The master adds what a master must do: move outputs to inputs, visit
-the components in order, check statuses, record every output at every point.
+the components in order, check statuses, record every output at every point. It is
+timed with both of its sweeps: one call of its C sweep per step (``sweep="c"``, the
+default where a C compiler is found) and its Python loop (``sweep="python"``).
 
 Usage::
 
@@ -19,6 +21,7 @@ the floor are both single-threaded.
 """
 
 import argparse
+import contextlib
 import statistics
 import sys
 import time
@@ -27,6 +30,8 @@ from pathlib import Path
 import numpy as np
 
 from rotorfmu.cosim import Master, load_system
+from rotorfmu.cosim import fmu as fmu_module
+from rotorfmu.cosim import master as master_module
 from rotorfmu.cosim.fmu import FmuInstance
 from rotorfmu.cosim.provision import build_on_demand
 
@@ -47,6 +52,7 @@ def input_log(system, algorithm, steps):
     return {key: np.array(rows) for key, rows in logs.items()}
 
 
+SWEEPS = ("c", "python")  # the master's per-step sweep: one C call per step, or its Python loop
 CLOCKS = {"cpu": time.process_time, "wall": time.perf_counter}
 clock = CLOCKS["cpu"]
 
@@ -95,9 +101,84 @@ def floor_loop(system, master, steps, inputs):
     return elapsed
 
 
-def master_loop(system, algorithm, steps):
+class Fmu2SlaveInstance(FmuInstance):
+    """The master's FMU instance as it loaded before it did so itself (the baseline of the set-up).
+
+    fmpy's ``FMU2Slave`` per instance (``_loadFunctions`` builds an ``inspect.signature``
+    for each of its FMI functions), then a ctypes table of our own over its library.
+    """
+
+    def __init__(self, name, folder, model_description, logging_on=True):
+        from fmpy.fmi2 import FMU2Slave
+
+        super().__init__(name, folder, model_description, logging_on)  # attributes and callbacks
+        self._slave = FMU2Slave(
+            guid=model_description.guid,
+            unzipDirectory=str(folder),
+            modelIdentifier=model_description.coSimulation.modelIdentifier,
+            instanceName=name,
+        )
+        self.f = {}
+        for name_, (restype, argtypes) in fmu_module._SIGNATURES.items():
+            function = self._slave.dll[name_]
+            function.restype, function.argtypes = restype, argtypes
+            self.f[name_] = function
+
+
+LOADERS = ("fmpy FMU2Slave", "own, library bound anew", "own, library kept")
+
+
+@contextlib.contextmanager
+def loader(kind, sweep="auto"):
+    """Masters made inside load their FMUs the way ``kind`` (one of :data:`LOADERS`) says.
+
+    ``sweep="python"`` also makes them step in their Python loop (as ``Master(sweep="python")``).
+    """
+    original, compile_phases = master_module.FmuInstance, master_module.compile_phases
+    if kind == LOADERS[0]:
+        master_module.FmuInstance = Fmu2SlaveInstance
+    elif kind == LOADERS[1]:
+        fmu_module._LIBRARIES.clear()  # the loader still has the library mapped: dlopen is a look-up
+    if sweep == "python":
+        master_module.compile_phases = lambda schedule, jacobi: None
+    try:
+        yield
+    finally:
+        master_module.FmuInstance, master_module.compile_phases = original, compile_phases
+
+
+def setup_times(system, repeats):
+    """Median seconds of ``Master(system)`` + ``initialize()`` + ``close()`` for each of :data:`LOADERS`."""
+    times = {kind: [] for kind in LOADERS}
+    for repeat in range(repeats + 1):
+        for kind in LOADERS if repeat % 2 else LOADERS[::-1]:
+            with loader(kind):
+                start = time.perf_counter()
+                with Master(system) as master:
+                    master.initialize()
+                elapsed = time.perf_counter() - start
+            if repeat:  # the first round warms up
+                times[kind].append(elapsed)
+    return {kind: statistics.median(t) for kind, t in times.items()}
+
+
+def load_times(path, repeats):
+    """Median seconds of ``load_system(path)`` with the model descriptions parsed anew and kept."""
+    times = {"parsed anew": [], "kept": []}
+    load_system(path)
+    for repeat in range(repeats):
+        for kind in times if repeat % 2 else list(times)[::-1]:
+            if kind == "parsed anew":
+                fmu_module._DESCRIPTIONS.clear()
+            start = time.perf_counter()
+            load_system(path)
+            times[kind].append(time.perf_counter() - start)
+    return {kind: statistics.median(t) for kind, t in times.items()}
+
+
+def master_loop(system, algorithm, steps, sweep="auto"):
     """Seconds for ``steps`` master steps (initialisation excluded), and the master."""
-    master = Master(system, algorithm=algorithm)
+    master = Master(system, algorithm=algorithm, sweep=sweep)
     master.initialize()
     start = clock()
     master.step(steps)
@@ -121,18 +202,23 @@ def main(argv=None):
     )
     algorithms = ("gauss-seidel", "jacobi")
     logs = {a: input_log(system, a, args.steps) for a in algorithms}
-    masters = {a: [] for a in algorithms}
+    masters = {(a, s): [] for a in algorithms for s in SWEEPS}
     floors = {a: [] for a in algorithms}
     for repeat in range(args.repeats):
         for algorithm in algorithms[::-1] if repeat % 2 else algorithms:  # alternate to cancel drift
-            elapsed, master = master_loop(system, algorithm, args.steps)
-            floors[algorithm].append(floor_loop(system, master, args.steps, logs[algorithm]))
-            master.close()
-            masters[algorithm].append(elapsed)
+            for sweep in SWEEPS:
+                elapsed, master = master_loop(system, algorithm, args.steps, sweep)
+                if sweep == "c":
+                    floors[algorithm].append(floor_loop(system, master, args.steps, logs[algorithm]))
+                master.close()
+                masters[(algorithm, sweep)].append(elapsed)
     for algorithm in algorithms:
-        m = statistics.median(masters[algorithm]) / (args.steps * n) * 1e6
         f = statistics.median(floors[algorithm]) / (args.steps * n) * 1e6
-        print(f"  {algorithm:13s} master {m:8.2f}   floor {f:8.2f}   ratio {m / f:5.3f}")
+        cells = []
+        for sweep in SWEEPS:
+            m = statistics.median(masters[(algorithm, sweep)]) / (args.steps * n) * 1e6
+            cells.append(f"master ({sweep} sweep) {m:8.2f} (ratio {m / f:5.3f})")
+        print(f"  {algorithm:13s} {'   '.join(cells)}   floor {f:8.2f}")
     return 0
 
 

@@ -389,6 +389,8 @@ class Environment:
         Write it with :func:`rotorfmu.cosim.ssd.write_ssd` or pack it with
         :func:`rotorfmu.cosim.archive.pack`; ``rotorfmu simulate`` runs it. The wiring is
         :data:`rotorfmu.systems.quadrotor.RULES` over :meth:`component_descriptions`.
+        A RotorPy-style estimator (``step(...)``) is not part of it: it runs in the
+        master's process only (:mod:`rotorfmu.estimators.online`).
 
         Parameters
         ----------
@@ -413,7 +415,12 @@ class Environment:
         layout = self.layout(use_mocap)
         paths = {**fmu_paths(layout.components, layout), **fmus}
         return _structure(
-            layout, sim_rate=self.sim_rate, t_final=t_final, values=self.parameter_values(seed), fmus=paths
+            layout,
+            sim_rate=self.sim_rate,
+            t_final=t_final,
+            values=self.parameter_values(seed),
+            fmus=paths,
+            unused_slots=True,  # for other hosts: the rotor slots above the rotor count read the sources' zeros
         )
 
     # ------------------------------------------------------------------ running

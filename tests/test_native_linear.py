@@ -53,13 +53,19 @@ def pair(fmus):
         a.free(), b.free()
 
 
+def same(ours, theirs):
+    """Equal to rounding: the native sums are the twin's, term by term (bit for bit on CPython 3.11; from
+    3.12 on, Python's sum of floats is compensated and may differ in the last digits)."""
+    np.testing.assert_allclose(ours, theirs, rtol=1e-13, atol=1e-300)
+
+
 def _law(hover, kind):
     op, plant = hover
     return LinearStateFeedback("crazyflie", op, _designs(plant)[kind])
 
 
 @pytest.mark.parametrize("kind", ["lqr", "lqi", "lqg"])
-def test_the_law_and_its_controller_state_are_the_twins_bit_for_bit(pair, hover, rng, kind):
+def test_the_law_and_its_controller_state_are_the_twins(pair, hover, rng, kind):
     law = _law(hover, kind)
     a, b = pair(**_flat(law.fmu_parameters(sample_period=0.01)))
     a.init(), b.init()
@@ -67,9 +73,9 @@ def test_the_law_and_its_controller_state_are_the_twins_bit_for_bit(pair, hover,
         state = _random_state(rng, law.op)
         for inst in (a, b):
             inst.set(**{key: state[key] for key in STATE_INPUTS})
-        assert a.get("cmd_motor_speeds") == b.get("cmd_motor_speeds")
+        same(a.get("cmd_motor_speeds"), b.get("cmd_motor_speeds"))
         a.step(0.01), b.step(0.01)
-        assert a.get("controller_state") == b.get("controller_state")
+        same(a.get("controller_state"), b.get("controller_state"))
     assert np.any(np.abs(a.get("controller_state")) > 0) == (kind != "lqr")
 
 
@@ -94,10 +100,10 @@ def test_a_hexarotor_gain_with_a_moving_wrapped_reference_ignores_the_unused_slo
         for inst in (a, b):
             inst.set(**inputs)
         cmd = a.get("cmd_motor_speeds")
-        assert cmd == b.get("cmd_motor_speeds") and np.all(np.isfinite(cmd[:n])), k
-        assert cmd[n:] == [0.0, 0.0]
+        same(cmd, b.get("cmd_motor_speeds"))
+        assert np.all(np.isfinite(cmd[:n])) and cmd[n:] == [0.0, 0.0], k
         a.step(0.02), b.step(0.02)
-        assert a.get("controller_state") == b.get("controller_state")
+        same(a.get("controller_state"), b.get("controller_state"))
 
 
 def test_fmu_state_holds_the_controller_state_and_the_reference_time(fmus, hover, rng):
@@ -249,3 +255,16 @@ def test_source_fmu_compiles_with_fmpy_and_runs_the_law(fmus, tmp_path):
     )
     # u = u0 - K e: e_z = -1 m, e_yaw = 0 - 3 wrapped = -3
     np.testing.assert_allclose(result["cmd_motor_speeds[2]"], 2000.0 + 100.0 + 30.0, rtol=1e-15)
+
+
+def test_fmi3_linear_controller_runs_the_law_in_fmpy():
+    fmu = native_build.build_native_fmu("LinearController", fmi_version=3)
+    result = fmpy.simulate_fmu(
+        str(fmu),
+        stop_time=0.1,
+        output_interval=0.01,
+        start_values={"num_rotors": 6, "K[5,1]": -20.0, "K[5,12]": 2.0, "s0[1]": 0.5, "u0[5]": 1500.0},
+        output=["cmd_motor_speeds[5]"],
+    )
+    # u = u0 - K e: e_x = -0.5 m, e_wz = 0
+    np.testing.assert_allclose(result["cmd_motor_speeds[5]"], 1500.0 - 10.0, rtol=1e-15)

@@ -1,5 +1,7 @@
 """The study's summary and its figure: per-axis RMSE box plot with the 0.5 m/s line."""
 
+import textwrap
+
 import numpy as np
 
 AXES = ("x", "y", "z")
@@ -18,6 +20,8 @@ def by_filter(frame, requested="both"):
     theirs = [f"rotorpy_rmse_{a}" for a in AXES]
     if "filter" in frame:
         frame = frame.assign(filter=frame["filter"].fillna(requested))
+    elif requested == "both":
+        frame = frame.assign(filter=requested)  # every trial failed: none has a filter of its own
     if "filter" not in frame or requested != "both":
         return frame
     for column in theirs + [f"rmse_{a}" for a in AXES]:
@@ -92,7 +96,7 @@ def box_plot(frame, path, threshold=THRESHOLD, title=None):
     for group in groups:
         rows = ok if group is None else ok[ok["filter"] == group]
         for a in AXES:
-            values = rows[f"rmse_{a}"].to_numpy(dtype=float)
+            values = rows[f"rmse_{a}"].to_numpy(dtype=float) if f"rmse_{a}" in rows else np.zeros(0)
             data.append(values[np.isfinite(values)])
             labels.append(f"wind {a}" if group is None else f"{group}\n{a}")
     fig, ax = plt.subplots(figsize=(6.4 if len(groups) == 1 else 8.0, 4.4))
@@ -124,7 +128,9 @@ def box_plot(frame, path, threshold=THRESHOLD, title=None):
         parts = [f"{g} {100 * summary(frame[frame['filter'] == g], threshold)['fraction_under']:.1f} %" for g in groups]
         n = summary(frame[frame["filter"] == groups[0]], threshold)["trials"]
         default = f"Wind UKF, {vehicle}: {n} trials; RMSEs < {threshold:g} m/s: " + ", ".join(parts)
-    ax.set_title(title or default, fontsize=10)
+    # a title wider than the figure is wrapped (about 0.6 em per character), not clipped
+    width = int(fig.get_figwidth() * 72 / (0.62 * 10))
+    ax.set_title("\n".join(textwrap.wrap(title or default, width)), fontsize=10)
     ax.legend(loc="upper left")
     ax.grid(True, which="both", axis="y", alpha=0.3)
     fig.tight_layout()

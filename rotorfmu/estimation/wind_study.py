@@ -28,7 +28,7 @@ import numpy as np
 from .. import vehicles
 from ..errors import SimulationError
 from .calibrate import fit_flight, fly_away, fly_calibration, hover_state
-from .fit import COEFFICIENTS
+from .fit import COEFFICIENTS, THRUST
 
 #: The filter's tuning, the same for every trial: chosen on seeds 1000 + i (Hummingbird),
 #: before the evaluation seeds were looked at (see README.md).
@@ -69,6 +69,8 @@ UNMODELLED = {
     "accel_random_walk": 0.01,
     "gyro_random_walk": 0.001,
 }
+#: Rotor radii, m, of the vehicles whose parameter sets have none (the Crazyflie 2.x's 45 mm propellers).
+ROTOR_RADIUS = {"crazyflie": 0.0225}
 #: The settings of RotorPy's WindUKF in RotorPy's examples/wind_filter_example.py.
 ROTORPY_UKF = {
     "Q": 0.1 * np.diag(np.concatenate([0.5 * np.ones(3), 0.7 * np.ones(3), 0.3 * np.ones(3)])),
@@ -77,6 +79,8 @@ ROTORPY_UKF = {
     "beta": 2.0,
     "kappa": -1.0,
 }
+#: Whether our calibration fits k_eta too (see :func:`wind_ukf_trial`): chosen on the tuning seeds (README.md).
+FIT_THRUST = True
 HOVER_TIME = 10.0
 SIM_RATE = 100
 
@@ -117,12 +121,17 @@ def believed_params(truth, draws):
     return params
 
 
-def with_unmodelled(truth, nominal):
-    """``truth`` with blade flapping and motor noise on (:data:`UNMODELLED`; ``nominal``: the vehicle's set)."""
+def with_unmodelled(truth, nominal, rotor_radius=None):
+    """``truth`` with blade flapping and motor noise on (:data:`UNMODELLED`).
+
+    ``nominal`` is the vehicle's parameter set; ``rotor_radius`` (m) replaces its
+    ``rotor_radius`` (needed when the set has none, see :data:`ROTOR_RADIUS`).
+    """
     from ..models.multirotor import MultirotorParams, hover_rotor_speed
 
     params = dict(truth)
-    params["k_flap"] = UNMODELLED["k_flap_per_k_d_radius"] * float(nominal["k_d"]) * float(nominal["rotor_radius"])
+    radius = float(nominal["rotor_radius"] if rotor_radius is None else rotor_radius)
+    params["k_flap"] = UNMODELLED["k_flap_per_k_d_radius"] * float(nominal["k_d"]) * radius
     omega = hover_rotor_speed(MultirotorParams.from_quad_params(truth))
     params["motor_noise_std"] = UNMODELLED["motor_noise_per_hover_speed"] * omega
     return params
@@ -291,6 +300,7 @@ def wind_ukf_trial(
     gusts="mil-f-8785c",
     filter="ours",
     mismatch=0.0,
+    fit_thrust=FIT_THRUST,
 ):
     """One trial of the protocol (see the module docstring); a row of the study's table.
 
@@ -316,6 +326,10 @@ def wind_ukf_trial(
     mismatch : float
         F in [0, 1): the filter's mass, inertia, k_eta, k_m off by U(1 - F, 1 + F), and
         with F > 0 the unmodelled effects of :data:`UNMODELLED` on in the truth.
+    fit_thrust : bool
+        Our calibration also fits k_eta (:func:`.fit.fit_drag` ``thrust``), so our filter's
+        thrust-to-mass ratio comes from the calibration flight (default :data:`FIT_THRUST`).
+        RotorPy's filter keeps its own calibration either way.
 
     Returns
     -------
@@ -345,11 +359,11 @@ def wind_ukf_trial(
     nominal = vehicles.get(vehicle)
     truth = randomised(nominal, draws)
     if mismatch > 0:
-        truth = with_unmodelled(truth, nominal)
+        truth = with_unmodelled(truth, nominal, ROTOR_RADIUS.get(vehicle))
     belief = believed_params(truth, draws)
     flight = fly_calibration(truth, seed=10 * seed, sim_rate=SIM_RATE, **(calibration or {}))
-    fitted = fit_flight(belief, flight)
-    believed = {**belief, **{name: fitted[name] for name in COEFFICIENTS}}
+    fitted = fit_flight(belief, flight, thrust=fit_thrust)
+    believed = {**belief, **{name: fitted[name] for name in COEFFICIENTS + ((THRUST,) if fit_thrust else ())}}
     mean, sigma = np.asarray(draws["wind_mean"], float), np.asarray(draws["wind_sigma"], float)
     theirs, their_fit = None, {}
     if filter != "ours":
@@ -371,7 +385,7 @@ def wind_ukf_trial(
         rmse = rotorpy_rmse(results["state_estimate"]["filter_state"], results)
     else:
         rmse = wind_rmse(results)
-    row = {"vehicle": vehicle, "gusts": gusts, "filter": filter, "mismatch": float(mismatch)}
+    row = {"vehicle": vehicle, "gusts": gusts, "filter": filter, "mismatch": float(mismatch), "fit_thrust": fit_thrust}
     row.update({f"{name}_factor": draws[f"{name}_factor"] for name in DRAWN})
     row.update({name: truth[name] for name in DRAWN})
     row.update({f"{name}_error": draws[f"{name}_error"] for name in MISMATCHED})
@@ -384,6 +398,7 @@ def wind_ukf_trial(
         }
     )
     row.update({f"{name}_fit": fitted[name] for name in COEFFICIENTS})
+    row.update({"k_eta": float(truth["k_eta"]), "k_eta_believed": float(believed["k_eta"])})
     row.update({f"rotorpy_{name}_fit": value for name, value in their_fit.items()})
     row.update({f"wind_mean_{a}": float(m) for a, m in zip("xyz", mean)})
     row.update({f"sigma_{a}": float(s) for a, s in zip("uvw", sigma)})

@@ -6,7 +6,8 @@ initialisation is restored, then :func:`place` writes the start into it through 
 FMI state functions: the vehicle's and the motors' FMU states are serialised
 (``fmi2SerializeFMUstate``), their state variables (x, v, q, w; the rotor speeds; and
 the start parameters x0 ..., rotor_speeds0) replaced, deserialised and set. Then every
-connection is carried once more, in the master's visiting order, so that each input at
+connection is carried once more, component by component in the master's visiting order
+(batched, :meth:`rotorfmu.cosim.Master.accessor`), so that each input at
 t_0 (the control abstraction's state, the wind's position, the vehicle's wind and rotor
 speeds) is that of the new start, as the master's own initialisation would have left it.
 No FMU is instantiated or initialised again.
@@ -90,12 +91,22 @@ class Placer:
     def _replace(self, master, name, values):
         runtime = master._by_name[name]  # the master's instance of the component: its FMI state calls
         instance, info = runtime.instance, runtime.info
-        functions = self._functions.get(info.fmu)
-        if functions is None:
-            functions = self._functions[info.fmu] = _StateFunctions(info)
+        if hasattr(instance, "serialize_state"):  # the master's own serialisation
+            to_bytes, from_bytes = instance.serialize_state, instance.deserialize_state
+        else:
+            functions = self._functions.get(info.fmu)
+            if functions is None:
+                functions = self._functions[info.fmu] = _StateFunctions(info)
+
+            def to_bytes(state):
+                return functions.to_bytes(instance.c, state)
+
+            def from_bytes(data):
+                return functions.from_bytes(instance.c, data)
+
         current = instance.get_state()
         try:
-            data = functions.to_bytes(instance.c, current)
+            data = to_bytes(current)
         finally:
             instance.free_state(current)
         state = _runtime_state(data)
@@ -103,7 +114,7 @@ class Placer:
             return False
         for variable, value in values.items():
             state["values"][info.variables[variable].valueReference] = value
-        edited = functions.from_bytes(instance.c, json.dumps(state).encode("utf-8"))
+        edited = from_bytes(json.dumps(state).encode("utf-8"))
         if edited is None:
             return False
         try:
@@ -122,10 +133,19 @@ class Placer:
         for name, values in variables.items():
             if not self._replace(master, name, values):
                 return None
-        position = {name: i for i, name in enumerate(master.system.order)}
-        for link in sorted(master.system.links, key=lambda link: position[link.target.name]):
-            master.set(f"{link.target.name}.{link.input.name}", master.get(f"{link.source.name}.{link.output.name}"))
-        return [master.get(name) for name in recorded]
+        for sources, targets in self._stages(master):
+            master.accessor(targets).set(master.accessor(sources).get())
+        return list(master.accessor(recorded).get())
+
+    @staticmethod
+    def _stages(master):
+        """``[(source names, input names)]``: the connections into each component, in visiting order."""
+        into = {}
+        for link in master.system.links:
+            pairs = into.setdefault(link.target.name, ([], []))
+            pairs[0].append(f"{link.source.name}.{link.output.name}")
+            pairs[1].append(f"{link.target.name}.{link.input.name}")
+        return [into[name] for name in master.system.order if name in into]
 
 
 __all__ = ["Placer"]
