@@ -1,4 +1,4 @@
-"""rotorfmu's co-simulation master: fixed-step, Gauss-Seidel or Jacobi, over fmpy.
+"""rotorfmu's co-simulation master: fixed-step, Gauss-Seidel or Jacobi, on FMI 2.0 Co-Simulation FMUs.
 
 Communication points are t_k = t0 + k h (never accumulated). At each of them:
 
@@ -34,23 +34,34 @@ in-process Python object in place of its FMU (``components=``, see
 chunks as they are produced (:mod:`.results`); a non-finite output stops the run,
 naming the component, the variable and the time; SIGINT and SIGTERM stop it at the
 current point (:mod:`.interrupts`).
+
+The FMUs are loaded by :mod:`.fmu` itself (fmpy reads their descriptions): each
+library is bound once per process and shared by every instance and run, so a
+``Master`` costs about a millisecond to make. :meth:`Master.accessor` gets or sets many
+variables with one call per component and type. The calls and transfers of each step
+run in C, one foreign call per step (:mod:`.sweep`), where a C compiler is found and
+every component is an FMU; else in the loops below, with the same results.
 """
 
+import ctypes
 import itertools
 import math
 
 import numpy as np
 
 from ..errors import SimulationError, UserError
+from .access import Accessor
 from .fmu import DTYPE, WARNING, FmuCallError, FmuInstance
 from .inprocess_instance import InProcessInstance
 from .interrupts import Interrupted, SignalGuard
 from .results import MemoryRecorder, Results
 from .schedule import Transfer, compile_schedule
 from .state import SystemState
+from .sweep import compile_phases, sweep_function
 from .system import SETTABLE, check_grid, check_settable, coerce, load_system
 
 ALGORITHMS = ("gauss-seidel", "jacobi")
+SWEEPS = ("auto", "c", "python")
 CHUNK = 256  # rows handed to the recorders at a time
 _GET = {t: "fmi2Get" + t for t in DTYPE}
 _SET = {t: "fmi2Set" + t for t in DTYPE}
@@ -141,6 +152,10 @@ class Master:
         Ask the FMUs to log (their messages name what failed).
     instance_prefix : str
         Prefix for the FMU instance names (the component names by default).
+    sweep : {"auto", "c", "python"}
+        Who runs the calls and transfers of each step: ``"c"`` one foreign call per step
+        (:mod:`.sweep`, compiled once with ``cc``), ``"python"`` the master's own loop,
+        ``"auto"`` C when it can (a C compiler, every component an FMU). Same results.
     **load_options
         Passed to :func:`load_system` when ``system`` is a path.
 
@@ -165,10 +180,15 @@ class Master:
         check_finite=True,
         logging_on=True,
         instance_prefix="",
+        sweep="auto",
         **load_options,
     ):
         if algorithm not in ALGORITHMS:
             raise UserError(f"unknown algorithm {algorithm!r}; choose one of {', '.join(ALGORITHMS)}")
+        if sweep not in SWEEPS:
+            raise UserError(f"sweep = {sweep!r}: choose one of {', '.join(SWEEPS)}")
+        self.sweep = sweep
+        self._swept = None
         if not hasattr(system, "components"):
             system = load_system(system, **load_options)
         if not system.components:
@@ -180,6 +200,7 @@ class Master:
         self.initialized = False
         self.check_finite = check_finite
         self._states = []
+        self._accessors = {}
         self._values = self._collect_values(parameters or {}, seed)
         self._record_names = self._record_list(record)
         components = dict(components or {})
@@ -439,6 +460,13 @@ class Master:
                     rt.instance.setup_experiment(t0, None)
                     self._set_values(rt, inputs=True)
                 self._schedule = compile_schedule(self._runtimes, self._ordered, self.h, self.algorithm == "jacobi")
+                if self.sweep != "python":
+                    self._swept = compile_phases(self._schedule, self.algorithm == "jacobi")
+                    if self._swept is None and self.sweep == "c":
+                        raise UserError(
+                            "sweep='c': the steps cannot be swept in C here (no C compiler, or a component "
+                            "that is not an FMU)"
+                        )
                 start = self._schedule.start
                 if self.algorithm == "jacobi":  # libcosim's: N rounds in initialisation mode
                     for _ in range(len(self._runtimes)):
@@ -530,7 +558,10 @@ class Master:
         """
         if not self.initialized:
             self.initialize()
-        loop = self._run_jacobi if self.algorithm == "jacobi" else self._run_gauss_seidel
+        if self._swept is not None:
+            loop = self._run_swept
+        else:
+            loop = self._run_jacobi if self.algorithm == "jacobi" else self._run_gauss_seidel
         with self._guard:
             try:
                 ended = loop(n, until)
@@ -578,6 +609,30 @@ class Master:
                     status = f(c, vr, m, values)
                     if status > warning:
                         inst.check(status, name, t)
+            self.k = k
+            record(k)
+            if until is not None and until(k, self._last_values()):
+                return True
+            if guard.received:
+                return False
+        return False
+
+    def _run_swept(self, n, until):
+        """Either algorithm's phases, each step one call of the C sweep (:mod:`.sweep`)."""
+        t0, h, warning = self.t0, self.h, WARNING
+        guard, record = self._guard, self._record
+        phases, sweep = self._swept, sweep_function()
+        period = len(phases)
+        failed = ctypes.c_size_t()
+        where = ctypes.addressof(failed)
+        for _ in range(n):
+            k = self.k
+            phase = phases[k % period]
+            status = sweep(phase.address, phase.count, t0 + k * h, where)
+            if status > warning:
+                instance, name, at_arrival, offset = phase.meta[failed.value]
+                instance.check(status, name, t0 + (k + 1) * h if at_arrival else t0 + k * h + offset)
+            k += 1
             self.k = k
             record(k)
             if until is not None and until(k, self._last_values()):
@@ -665,6 +720,8 @@ class Master:
     # ------------------------------------------------------------ direct access
 
     def _lookup(self, key):
+        if not self.initialized:
+            self.initialize()
         name, _, variable_name = key.partition(".")
         rt = self._by_name.get(name)
         if rt is None:
@@ -672,7 +729,7 @@ class Master:
         return rt, rt.info.variable(variable_name, key)
 
     def get(self, key):
-        """The current value of ``"component.variable"``, read from the component."""
+        """The current value of ``"component.variable"``, read from the component (initialised first if need be)."""
         rt, v = self._lookup(key)
         value = rt.instance.get(v.type, [v.valueReference], self.time)[0]
         return float(value) if v.type == "Real" else bool(value) if v.type == "Boolean" else int(value)
@@ -688,6 +745,29 @@ class Master:
             if v.name in b.index:
                 b.values[b.index[v.name]] = value
         rt.instance.set(v.type, [v.valueReference], [value], self.time)
+
+    def accessor(self, keys):
+        """An :class:`~rotorfmu.cosim.access.Accessor` of the ``"component.variable"`` names ``keys``.
+
+        Its ``get()`` reads them all and its ``set(values)`` writes them all with one FMI
+        call per component and variable type (value-reference arrays), where :meth:`get`
+        and :meth:`set` make one call per variable. Made once per tuple of names and
+        kept; the master is initialised first if it is not yet.
+
+        Examples
+        --------
+        >>> command = master.accessor(["motors.cmd_motor_speeds[0]", "motors.cmd_motor_speeds[1]"])  # doctest: +SKIP
+        >>> command.set([1800.0, 1810.0])                                                           # doctest: +SKIP
+        >>> command.get()                                                                           # doctest: +SKIP
+        array([1800., 1810.])
+        """
+        keys = tuple(keys)
+        accessor = self._accessors.get(keys)
+        if accessor is None:
+            if not self.initialized:
+                self.initialize()
+            accessor = self._accessors[keys] = Accessor(self, keys)
+        return accessor
 
     # ------------------------------------------------------------ system state
 
