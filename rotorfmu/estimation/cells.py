@@ -226,7 +226,7 @@ def figure(rows, vehicle, path, threshold=THRESHOLD):
 
 
 def main(argv=None):
-    """``python -m rotorfmu.estimation.cells CSV ... [--out results.csv] [--img DIR]``."""
+    """The command line: ``python -m rotorfmu.estimation.cells [CSV [CSV]] [--out results.csv] [--img DIR]``."""
     parser = argparse.ArgumentParser(prog="python -m rotorfmu.estimation.cells", description=__doc__.split("\n")[0])
     parser.add_argument("csv", nargs="*", help="the studies' CSVs (default: the stored results)")
     parser.add_argument("--out", help="write the per-trial table here (e.g. the stored results)")
