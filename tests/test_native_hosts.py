@@ -7,13 +7,17 @@ Ecos's scheme) on the same packed system.
 """
 
 import math
+import shutil
 import subprocess
+import zipfile
 
 import numpy as np
 import pytest
 from fmpy import extract, read_model_description
+from fmpy.validation import validate_fmu
+from lxml import etree
 
-from rotorfmu.cosim import Master, archive
+from rotorfmu.cosim import Master, archive, ssv
 from rotorfmu.cosim.provision import build_on_demand
 from rotorfmu.cosim.ssd import read_ssd
 from rotorfmu.native import build as native_build
@@ -102,6 +106,13 @@ def test_native_system_in_ecos_command_line_host(packed, jacobi, ecos_binaries, 
     assert compare(jacobi, times, positions) < 1e-6  # the CSV holds 6 decimals
 
 
+def test_native_system_in_ecos_without_a_parameter_set(packed, jacobi, ecos_binaries, tmp_path):  # noqa: F811
+    """No --parameterSet: the packed native FMUs start from the system's values (their start-values file)."""
+    times, positions = run_cli(ecos_binaries, packed, tmp_path / "cli", parameter_set=None)
+    assert np.max(np.abs(positions - positions[0])) > 0.5
+    assert compare(jacobi, times, positions) < 1e-6  # the CSV holds 6 decimals
+
+
 def test_native_system_in_libcosim(packed, jacobi):
     theirs = run_libcosim(packed, {"vehicle": [n.split(".")[1] for n in NAMES]}, steps=200)
     times, ours = jacobi
@@ -109,3 +120,76 @@ def test_native_system_in_libcosim(packed, jacobi):
         steps, _, values = theirs[n]
         assert list(steps) == list(range(201))
         assert np.max(np.abs(values - ours[:, k])) < 1e-9
+
+
+@pytest.fixture(scope="module")
+def copy(packed, tmp_path_factory):
+    """The packed vehicle: a copy of the native Multirotor that starts from the system's values."""
+    root = tmp_path_factory.mktemp("packed copy")
+    with zipfile.ZipFile(packed) as ssp:
+        (root / "Multirotor.fmu").write_bytes(ssp.read("resources/Multirotor.fmu"))
+        values = ssv.from_element(etree.fromstring(ssp.read("resources/parameters/vehicle.ssv")))
+    return root / "Multirotor.fmu", extract(str(root / "Multirotor.fmu"), unzipdir=str(root / "unzipped")), values
+
+
+def test_packed_native_copy_validates_links_libc_only_and_the_c_host_reads_its_values(copy, c_importer):
+    fmu, directory, values = copy
+    assert validate_fmu(str(fmu)) == []
+    needed = subprocess.run(["ldd", f"{directory}/binaries/linux64/Multirotor.so"], capture_output=True, text=True)
+    assert {line.split()[0].split(".so")[0] for line in needed.stdout.splitlines() if line.strip()} <= {
+        "linux-vdso",
+        "libm",
+        "libc",
+        "/lib64/ld-linux-x86-64",
+    }
+    reals = [p for p in values.parameters if isinstance(p.value, float)]
+    result = run_c(
+        c_importer, directory, "Multirotor", "0", *[a for p in reals for a in ("-p", str(vr(directory, p.name)))]
+    )
+    assert result.returncode == 0, result.stderr
+    assert [float(line.split()[1]) for line in result.stdout.splitlines()] == [p.value for p in reals]
+
+
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        (
+            '{"mass": 0.5,}',
+            'rotorfmu_start_values.json: entry "mass": byte 14: expected a variable name in double quotes',
+        ),
+        ('{"mas": 0.5}', 'rotorfmu_start_values.json: entry "mas": no such variable in Multirotor'),
+        ('{"mass": true}', 'rotorfmu_start_values.json: entry "mass": a Real, so a number, not true or false'),
+        ('{"num_rotors": 4.0}', 'entry "num_rotors": an Integer, so a whole number'),
+        ('{"mass": "0.5"}', 'entry "mass": byte 10: a string, not a number, true or false'),
+        ('{"x[1]": 0.5}', 'entry "x[1]": not a parameter or input of Multirotor'),
+        ('{"mass": 0.5', "json: entry \"mass\": byte 13: expected ',' or '}' (the file ends)"),
+        ('{"mass": -1.0}', "mass = -1.0 violates mass > 0"),  # a value read is checked as any other
+    ],
+)
+def test_a_bad_start_values_file_is_one_fmi2error_line(copy, c_importer, tmp_path, text, message):
+    # a folder name with a space and a percent sign: the importer percent-encodes the resource URI
+    directory = shutil.copytree(copy[1], tmp_path / "a 100% copy")
+    (directory / "resources" / "rotorfmu_start_values.json").write_text(text)
+    result = run_c(c_importer, str(directory), "Multirotor", "0", "-e")
+    assert result.returncode == 0, result.stderr
+    errors = [line for line in result.stderr.splitlines() if "status 3" in line]
+    assert len(errors) == 1 and message in errors[0], result.stderr
+    if "json" in message:
+        assert str(directory / "resources" / "rotorfmu_start_values.json") in errors[0]
+
+
+def test_no_start_values_file_or_an_empty_one_keeps_the_table(copy, c_importer, tmp_path):
+    directory = shutil.copytree(copy[1], tmp_path / "bare")
+    mass = str(vr(str(directory), "mass"))
+    (directory / "resources" / "rotorfmu_start_values.json").write_text('{"mass": 0.75, "num_rotors": 4}\n')
+    assert run_c(c_importer, str(directory), "Multirotor", "0", "-p", mass).stdout.split() == [mass, "0.75"]
+    built = read_model_description(str(native_build.build_native_fmu("Multirotor")))
+    default = next(v.start for v in built.modelVariables if v.name == "mass")
+    for text in (None, "{}", " { }\n"):
+        target = directory / "resources" / "rotorfmu_start_values.json"
+        target.unlink(missing_ok=True)
+        if text is not None:
+            target.write_text(text)
+        result = run_c(c_importer, str(directory), "Multirotor", "0", "-p", mass)
+        assert result.returncode == 0, result.stderr
+        assert float(result.stdout.split()[1]) == float(default)

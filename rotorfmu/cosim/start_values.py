@@ -6,11 +6,11 @@ values. rotorfmu's pythonfmu FMUs read their start values from
 ``resources/rotorfmu_start_values.json`` (:mod:`rotorfmu.fmu_runtime.slave`; the build
 writes ``{}``): :func:`with_start_values` writes a copy whose file holds the component's
 values and whose ``modelDescription.xml`` states them as ``start``, with a guid of its own.
-Other FMUs (rotorfmu's native C FMUs, anyone else's) cannot be told; :func:`carries_start_values`
-says which are which.
+rotorfmu's native C FMUs (FMI 2.0) read the same file (``rotorfmu/native/c/rf_start.h``) and
+accept the copy's guid, which :func:`copy_guid` derives from their own and the file's bytes.
+Anyone else's FMUs cannot be told; :func:`carries_start_values` says which are which.
 """
 
-import hashlib
 import json
 import uuid
 import zipfile
@@ -29,6 +29,40 @@ def carries_start_values(fmu):
             return START_VALUES_ENTRY in z.namelist()
     except (OSError, zipfile.BadZipFile):
         return False
+
+
+_FNV_PRIME = 0x100000001B3
+_FNV_BASIS = 0xCBF29CE484222325
+
+
+def _fnv1a(h, data):
+    for byte in data:
+        h = ((h ^ byte) * _FNV_PRIME) & 0xFFFFFFFFFFFFFFFF
+    return h
+
+
+def copy_guid(guid, start_values):
+    """The guid of a copy of the FMU ``guid`` whose start-values file holds the bytes ``start_values``.
+
+    Two chained 64-bit FNV-1a hashes of the guid, a NUL and the bytes: what the native runtime
+    computes (``rf_copy_guid``) to accept the copy's guid.
+
+    Parameters
+    ----------
+    guid : str
+        The original FMU's guid.
+    start_values : bytes
+        The copy's ``resources/rotorfmu_start_values.json``.
+
+    Returns
+    -------
+    str
+        ``"{8-4-4-4-12}"``, lower-case hex.
+    """
+    data = guid.encode() + b"\0" + start_values
+    first = _fnv1a(_FNV_BASIS, data)
+    second = _fnv1a(first, data)
+    return "{" + str(uuid.UUID(f"{first:016x}{second:016x}")) + "}"
 
 
 def _text(kind, value):
@@ -76,13 +110,12 @@ def with_start_values(fmu, parameters, out):
                 continue
             variable[0].set("start", _text(kind, parameter.value))
             applied[parameter.name] = _json(kind, parameter.value)
-        text = json.dumps(applied, sort_keys=True)
-        fingerprint = hashlib.sha256((root.get("guid", "") + text).encode()).hexdigest()
-        root.set("guid", "{" + str(uuid.UUID(fingerprint[:32])) + "}")
+        own = (json.dumps(applied, indent=1, sort_keys=True) + "\n").encode()
+        root.set("guid", copy_guid(root.get("guid", ""), own))
         items[index] = (item, ElementTree.tostring(root, encoding="UTF-8", xml_declaration=True))
     with zipfile.ZipFile(out, "w") as target:
         for item, data in items:
             if item.filename == START_VALUES_ENTRY:
-                data = (json.dumps(applied, indent=1, sort_keys=True) + "\n").encode()
+                data = own
             target.writestr(item, data)
     return sorted(applied)

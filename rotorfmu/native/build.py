@@ -50,8 +50,10 @@ RUNTIME_FILES = (
     "rf_sampling.h",
     "rf_ground.h",
     "rf_body.h",
+    "rf_start.h",
+    "rf_start.c",
 )
-RUNTIME_SOURCES = ("rf_core.c", "rf_runtime.c", "rf_vehicle.c")
+RUNTIME_SOURCES = ("rf_core.c", "rf_runtime.c", "rf_vehicle.c", "rf_start.c")
 INTERFACE = {2: "rf_fmi2.c", 3: "rf_fmi3.c"}
 PLATFORM = {2: "linux64", 3: "x86_64-linux"}
 FMI_VERSIONS = (2, 3)
@@ -312,6 +314,9 @@ def build_native_fmu(identifier, out_dir=None, force=False, fmi_version=2, array
             (sources / "buildDescription.xml").write_bytes(
                 ElementTree.tostring(build, encoding="UTF-8", xml_declaration=True)
             )
+        if fmi_version == 2:  # the runtime reads it (rf_start.h); `rotorfmu pack` writes copies with values
+            (root / python_build.START_VALUES_ENTRY).parent.mkdir(parents=True, exist_ok=True)
+            (root / python_build.START_VALUES_ENTRY).write_bytes(b"{}\n")
         ElementTree.indent(description)
         (root / "modelDescription.xml").write_bytes(
             ElementTree.tostring(description, encoding="UTF-8", xml_declaration=True)

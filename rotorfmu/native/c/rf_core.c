@@ -22,7 +22,12 @@ int rf_allocate(rf_instance *inst) {
     inst->model = rf_M;
     inst->v = calloc((size_t)rf_M->n_variables, sizeof(double));
     inst->state = calloc(1, rf_M->state_size ? rf_M->state_size : 1);
-    return inst->v != NULL && inst->state != NULL;
+    inst->starts = malloc((size_t)rf_M->n_variables * sizeof(double) + 1);
+    if (inst->starts) {
+        int i;
+        for (i = 0; i < rf_M->n_variables; i++) inst->starts[i] = rf_M->variables[i].start;
+    }
+    return inst->v != NULL && inst->state != NULL && inst->starts != NULL;
 }
 
 void rf_release(rf_instance *inst) {
@@ -31,6 +36,8 @@ void rf_release(rf_instance *inst) {
     free(inst->live_states);
     free(inst->v);
     free(inst->state);
+    free(inst->starts);
+    inst->starts = NULL;
     inst->live_states = NULL;
     inst->n_live = inst->live_capacity = 0;
     inst->v = NULL;
@@ -62,7 +69,7 @@ void rf_delete(rf_instance *inst) {
 
 void rf_reset(rf_instance *inst) {
     int i;
-    for (i = 0; i < rf_M->n_variables; i++) inst->v[i] = rf_M->variables[i].start;
+    for (i = 0; i < rf_M->n_variables; i++) inst->v[i] = inst->starts[i];
     memset(inst->state, 0, rf_M->state_size);
     inst->initialized = inst->failed = 0;
     inst->dirty = 1;
@@ -86,7 +93,13 @@ void rf_refresh_for(rf_instance *inst, const unsigned int vr[], size_t nvr) {
 }
 
 int rf_exit_initialization(rf_instance *inst) {
-    int status = rf_check_declared_bounds(inst);
+    int status;
+    if (inst->start_error[0]) { /* as the twin: a start-values file that cannot be applied fails here */
+        rf_log(inst, RF_ERROR, "%s", inst->start_error);
+        inst->failed = 1;
+        return RF_ERROR;
+    }
+    status = rf_check_declared_bounds(inst);
     if (status < RF_ERROR && rf_M->check) status = rf_M->check(inst);
     if (status >= RF_ERROR) {
         inst->failed = 1;

@@ -16,6 +16,7 @@
 
 #include "fmi2Functions.h"
 #include "rf_core.h"
+#include "rf_start.h"
 
 typedef struct {
     fmi2CallbackFunctions callbacks;
@@ -65,15 +66,10 @@ fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid, f
                               const fmi2CallbackFunctions *callbacks, fmi2Boolean visible, fmi2Boolean loggingOn) {
     rf_instance *inst;
     rf_env *env;
-    (void)resources;
+    char copy_guid[RF_GUID_SIZE];
     (void)visible;
     if (!callbacks || !callbacks->logger) return NULL;
     if (!name) name = "?";
-    if (guid && *guid && strcmp(guid, M->guid) != 0) { /* an importer that passes none is not checked */
-        callbacks->logger(callbacks->componentEnvironment, name, fmi2Error, "logStatusError",
-                          "fmi2Instantiate: the guid does not match this FMU's");
-        return NULL;
-    }
     if (type == fmi2ModelExchange && M->n_states == 0) {
         callbacks->logger(callbacks->componentEnvironment, name, fmi2Error, "logStatusError",
                           "fmi2Instantiate: this FMU has no Model Exchange interface");
@@ -88,6 +84,16 @@ fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid, f
     env->callbacks = *callbacks;
     env->logging_on = loggingOn != 0;
     env->type = type;
+    rf_read_start_values(inst, resources, 1, copy_guid);
+    /* an importer that passes no guid is not checked; a packed copy has a guid of its own (rf_copy_guid) */
+    if (guid && *guid && strcmp(guid, M->guid) != 0 && strcmp(guid, copy_guid) != 0) {
+        callbacks->logger(callbacks->componentEnvironment, name, fmi2Error, "logStatusError",
+                          copy_guid[0] ? "fmi2Instantiate: the guid does not match this FMU's nor that of a packed "
+                                         "copy with this resources/" RF_START_VALUES_FILE " (edited after packing?)"
+                                       : "fmi2Instantiate: the guid does not match this FMU's");
+        rf_delete(inst);
+        return NULL;
+    }
     return inst;
 }
 

@@ -13,6 +13,7 @@
 
 #include "fmi3Functions.h"
 #include "rf_core.h"
+#include "rf_start.h"
 
 #define M rf_M
 #define TIME_VR ((fmi3ValueReference)M->n_variables)
@@ -48,15 +49,12 @@ fmi3Status fmi3SetDebugLogging(fmi3Instance instance, fmi3Boolean loggingOn, siz
     return fmi3OK;
 }
 
-static fmi3Instance instantiate(fmi3String name, fmi3String token, fmi3Boolean loggingOn,
+static fmi3Instance instantiate(fmi3String name, fmi3String token, fmi3String resources, fmi3Boolean loggingOn,
                                 fmi3InstanceEnvironment environment, fmi3LogMessageCallback log, int exchange) {
     rf_instance *inst;
     rf_env *env;
+    char copy_token[RF_GUID_SIZE];
     if (!name) name = "?";
-    if (token && *token && strcmp(token, M->guid) != 0) {
-        if (log) log(environment, fmi3Error, "logStatusError", "instantiate: the instantiation token does not match");
-        return NULL;
-    }
     if (exchange && M->n_states == 0) {
         if (log) log(environment, fmi3Error, "logStatusError", "instantiate: this FMU has no Model Exchange interface");
         return NULL;
@@ -70,6 +68,17 @@ static fmi3Instance instantiate(fmi3String name, fmi3String token, fmi3Boolean l
     env->environment = environment;
     env->log = log;
     env->logging_on = loggingOn;
+    rf_read_start_values(inst, resources, 0, copy_token);
+    /* a packed copy has a token of its own (rf_copy_guid) */
+    if (token && *token && strcmp(token, M->guid) != 0 && strcmp(token, copy_token) != 0) {
+        if (log)
+            log(environment, fmi3Error, "logStatusError",
+                copy_token[0] ? "instantiate: the instantiation token does not match, nor that of a packed copy "
+                                "with this resources/" RF_START_VALUES_FILE " (edited after packing?)"
+                              : "instantiate: the instantiation token does not match");
+        rf_delete(inst);
+        return NULL;
+    }
     return inst;
 }
 
@@ -77,9 +86,8 @@ fmi3Instance fmi3InstantiateModelExchange(fmi3String instanceName, fmi3String in
                                           fmi3String resourcePath, fmi3Boolean visible, fmi3Boolean loggingOn,
                                           fmi3InstanceEnvironment instanceEnvironment,
                                           fmi3LogMessageCallback logMessage) {
-    (void)resourcePath;
     (void)visible;
-    return instantiate(instanceName, instantiationToken, loggingOn, instanceEnvironment, logMessage, 1);
+    return instantiate(instanceName, instantiationToken, resourcePath, loggingOn, instanceEnvironment, logMessage, 1);
 }
 
 fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String instantiationToken,
@@ -90,9 +98,9 @@ fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String ins
                                          fmi3InstanceEnvironment instanceEnvironment,
                                          fmi3LogMessageCallback logMessage,
                                          fmi3IntermediateUpdateCallback intermediateUpdate) {
-    (void)resourcePath; (void)visible; (void)eventModeUsed; (void)earlyReturnAllowed;
+    (void)visible; (void)eventModeUsed; (void)earlyReturnAllowed;
     (void)requiredIntermediateVariables; (void)nRequiredIntermediateVariables; (void)intermediateUpdate;
-    return instantiate(instanceName, instantiationToken, loggingOn, instanceEnvironment, logMessage, 0);
+    return instantiate(instanceName, instantiationToken, resourcePath, loggingOn, instanceEnvironment, logMessage, 0);
 }
 
 fmi3Instance fmi3InstantiateScheduledExecution(fmi3String instanceName, fmi3String instantiationToken,

@@ -70,6 +70,8 @@ struct rf_instance {
     size_t n_live, live_capacity;
     int model_exchange;          /* instantiated for Model Exchange */
     char *name;                  /* the instance name */
+    double *starts;              /* start values: the table's, or those of resources/ (rf_start.h) */
+    char start_error[768];       /* why resources/' start values cannot be applied, "" if they can */
 };
 
 /* The one model of this FMU, defined by <id>_model.c. */
