@@ -202,7 +202,10 @@ def test_packed_fmus_start_from_the_components_values(tmp_path):
     assert set(ssv.read_ssv(REPO_SSP / "vehicles" / "crazyflie.ssv").as_dict()) <= set(carried)  # the file's too
     assert read_model_description(str(vehicle)).guid != read_model_description(str(fmus["vehicle"])).guid
     wind = tmp_path / "x" / "resources" / "Wind.fmu"
-    assert not carries_start_values(wind) and wind.read_bytes() == fmus["wind"].read_bytes()
+    assert carries_start_values(fmus["wind"]) and wind.read_bytes() != fmus["wind"].read_bytes()  # native too
+    assert validate_fmu(str(wind)) == []
+    with zipfile.ZipFile(wind) as z:
+        assert json.loads(z.read("resources/rotorfmu_start_values.json")) == {"kind": 0}  # the inline value
 
 
 def test_components_sharing_an_fmu_each_get_a_copy_with_their_values(tmp_path):

@@ -16,10 +16,10 @@ def add_parser(subparsers):
         description="Write an SSP archive: SystemStructure.ssd with every FMU under resources/ and each "
         "component's parameter values as one parameter set, resources/parameters/<component>.ssv, "
         f"named '{PARAMETER_SET}' in every component (libcosim applies it as it is, Ecos when told: "
-        f"--parameterSet {PARAMETER_SET}). rotorfmu's pythonfmu FMUs are packed as copies that start "
-        "from their component's values, so hosts that apply no parameter set (ecos simulate --path "
-        "FILE.ssp, container tools) run the same system; other FMUs (native C ones) cannot, and the "
-        "command names them. FMUs of rotorfmu that are missing or out of date are built first.",
+        f"--parameterSet {PARAMETER_SET}). rotorfmu's FMUs (pythonfmu and native C FMI 2.0) are packed "
+        "as copies that start from their component's values, so hosts that apply no parameter set "
+        "(ecos simulate --path FILE.ssp, container tools) run the same system; other FMUs cannot, and "
+        "the command names them. FMUs of rotorfmu that are missing or out of date are built first.",
     )
     p.add_argument("system", metavar="SYSTEM.ssd")
     p.add_argument("--out", metavar="FILE.ssp", help="archive to write (default: SYSTEM.ssp in the current folder)")

@@ -85,7 +85,7 @@ def pack(structure, out, fmus=None, source=None, option="--out", parameter_set=P
         parameter set named ``parameter_set``, bound once: a layout that libcosim
         applies as it is and Ecos applies when told the set's name (it keeps one set
         per name and component, so values spread over several sets would be lost).
-        A component's rotorfmu pythonfmu FMU is packed as a copy that starts from those
+        A component's rotorfmu FMU (pythonfmu, native FMI 2.0) is packed as a copy that starts from those
         values (:mod:`.start_values`), so Ecos without ``--parameterSet`` and container
         tools that apply no parameter set run the same system.
     """
