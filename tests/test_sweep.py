@@ -1,6 +1,7 @@
 """``rotorfmu sweep`` and ``rotorfmu.studies.sweep``: the issue's sweep against direct runs, bad input, Ctrl-C."""
 
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -151,7 +152,8 @@ def test_ctrl_c_or_sigterm_keeps_the_finished_runs(signum, code, tmp_path):
     reader = threading.Thread(target=lambda: chunks.extend(iter(lambda: process.stderr.read1(4096), b"")))
     reader.start()
     deadline = time.monotonic() + 120
-    while b"2/8" not in b"".join(chunks) and process.poll() is None and time.monotonic() < deadline:
+    # the bar may skip a count when two runs end within its refresh interval: wait for any of 2..7
+    while not re.search(rb"\b[2-7]/8\b", b"".join(chunks)) and process.poll() is None and time.monotonic() < deadline:
         time.sleep(0.05)
     if signum == signal.SIGINT:
         os.killpg(process.pid, signum)  # what the terminal does on Ctrl-C: the whole group
