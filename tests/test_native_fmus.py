@@ -16,7 +16,7 @@ from rotorfmu.cosim import Master, load_system, simulate
 from rotorfmu.cosim.provision import build_on_demand
 from rotorfmu.native import build as native_build
 from rotorfmu.native.provision import resolve_native
-from support.fmi import Instance
+from support.fmi import Instance, Pairs
 
 ROOT = Path(__file__).resolve().parents[1]
 PLANT = ROOT / "ssp" / "quadrotor_plant.ssd"
@@ -38,16 +38,9 @@ def twins():
 @pytest.fixture
 def pair(native, twins):
     """``pair(name, **parameters)``: a native and a pythonfmu instance set alike, freed after the test."""
-    made = []
-
-    def make(name, **parameters):
-        made.append((Instance(native[name], **parameters), Instance(twins[name], **parameters)))
-        return made[-1]
-
-    yield make
-    for a, b in made:
-        a.free()
-        b.free()
+    pairs = Pairs()
+    yield lambda name, **parameters: pairs(native[name], twins[name], **parameters)
+    pairs.close()
 
 
 @pytest.mark.parametrize("name", ALL)
@@ -305,17 +298,23 @@ def test_model_exchange_agrees_with_co_simulation_under_asymmetric_thrust(native
 needs_cmake = pytest.mark.skipif(shutil.which("cmake") is None, reason="fmpy's build_platform_binary needs CMake")
 
 
+def recompiled(fmu, tmp_path, folder, binary):
+    """``fmu`` unzipped into ``tmp_path / folder``, its ``binary`` deleted and rebuilt from sources/ by fmpy."""
+    from fmpy.build import build_platform_binary
+
+    unzipped = tmp_path / folder
+    with zipfile.ZipFile(fmu) as z:
+        z.extractall(unzipped)
+    (unzipped / binary).unlink()
+    (tmp_path / "cmake").mkdir()
+    build_platform_binary(unzipped, build_dir=tmp_path / "cmake")
+    return unzipped
+
+
 @needs_cmake
 def test_source_fmu_compiles_with_fmpy(native, tmp_path):
     """fmpy's build_platform_binary (CMake) compiles sources/ into a binary that runs like ours."""
-    from fmpy.build import build_platform_binary
-
-    unzipped = tmp_path / "motors"
-    with zipfile.ZipFile(native["Motors"]) as z:
-        z.extractall(unzipped)
-    (unzipped / "binaries" / "linux64" / "Motors.so").unlink()
-    (tmp_path / "cmake").mkdir()
-    build_platform_binary(unzipped, build_dir=tmp_path / "cmake")
+    unzipped = recompiled(native["Motors"], tmp_path, "motors", "binaries/linux64/Motors.so")
     assert (unzipped / "binaries" / "linux64" / "Motors.so").is_file()
     result = fmpy.simulate_fmu(
         str(unzipped),
@@ -557,14 +556,7 @@ def test_fmi3_closed_loop_components_run_in_fmpy(native3):
 
 @needs_cmake
 def test_fmi3_source_fmu_compiles_with_fmpy(native3, tmp_path):
-    from fmpy.build import build_platform_binary
-
-    unzipped = tmp_path / "motors3"
-    with zipfile.ZipFile(native3["Motors"]) as z:
-        z.extractall(unzipped)
-    (unzipped / "binaries" / "x86_64-linux" / "Motors.so").unlink()
-    (tmp_path / "cmake").mkdir()
-    build_platform_binary(unzipped, build_dir=tmp_path / "cmake")
+    unzipped = recompiled(native3["Motors"], tmp_path, "motors3", "binaries/x86_64-linux/Motors.so")
     result = fmpy.simulate_fmu(
         str(unzipped),
         stop_time=0.1,

@@ -2,7 +2,6 @@
 messages, its FMU state, its C sources, and closed loops flown by Environment, our master and Ecos."""
 
 import warnings
-import zipfile
 from pathlib import Path
 
 import fmpy
@@ -18,10 +17,10 @@ from rotorfmu.linear import LinearStateFeedback, linearize, trim
 from rotorfmu.native import build as native_build
 from rotorfmu.native.coverage import native_fmus, unsupported
 from rotorfmu.native.provision import resolve_native
-from support.fmi import Instance
+from support.fmi import Instance, Pairs
 from test_ecos import compare, ecos_binaries, run_cli  # noqa: F401 - ecos_binaries is a fixture
 from test_linear_flying import _designs, _environment, _flat, _random_state
-from test_native_fmus import needs_cmake
+from test_native_fmus import needs_cmake, recompiled
 
 ROOT = Path(__file__).resolve().parents[1]
 LQR_SYSTEM = ROOT / "ssp" / "quadrotor_lqr.ssd"
@@ -42,15 +41,9 @@ def hover():
 @pytest.fixture
 def pair(fmus):
     """``pair(**parameters)``: the native and the pythonfmu LinearController set alike, freed after the test."""
-    made = []
-
-    def make(**parameters):
-        made.append((Instance(fmus["native"], **parameters), Instance(fmus["twin"], **parameters)))
-        return made[-1]
-
-    yield make
-    for a, b in made:
-        a.free(), b.free()
+    pairs = Pairs()
+    yield lambda **parameters: pairs(fmus["native"], fmus["twin"], **parameters)
+    pairs.close()
 
 
 def same(ours, theirs):
@@ -238,14 +231,7 @@ def test_lqr_system_on_native_fmus_in_ecos(ecos_binaries, tmp_path):  # noqa: F8
 
 @needs_cmake
 def test_source_fmu_compiles_with_fmpy_and_runs_the_law(fmus, tmp_path):
-    from fmpy.build import build_platform_binary
-
-    unzipped = tmp_path / "linear_controller"
-    with zipfile.ZipFile(fmus["native"]) as z:
-        z.extractall(unzipped)
-    (unzipped / "binaries" / "linux64" / "LinearController.so").unlink()
-    (tmp_path / "cmake").mkdir()
-    build_platform_binary(unzipped, build_dir=tmp_path / "cmake")
+    unzipped = recompiled(fmus["native"], tmp_path, "linear_controller", "binaries/linux64/LinearController.so")
     result = fmpy.simulate_fmu(
         str(unzipped),
         stop_time=0.1,

@@ -2,8 +2,6 @@
 measurements with held and step-averaged rotor speeds, through its repairs and rejections, its FMU state
 and its parameter messages."""
 
-import zipfile
-
 import fmpy
 import numpy as np
 import pytest
@@ -17,8 +15,8 @@ from rotorfmu.native import build as native_build
 from rotorfmu.native.coverage import native_fmus
 from rotorfmu.trajectories import HoverTraj
 from rotorfmu.wind import DrydenGust
-from support.fmi import Instance
-from test_native_fmus import needs_cmake
+from support.fmi import Instance, Pairs
+from test_native_fmus import needs_cmake, recompiled
 
 DRAG = dict(c_Dx=5e-3, c_Dy=5e-3, c_Dz=1e-2, k_d=1e-5, k_z=1e-5, k_h=1e-4)
 OUTPUTS = ("filter_state", "covariance_matrix")
@@ -31,15 +29,9 @@ def fmus():
 
 @pytest.fixture
 def pair(fmus):
-    made = []
-
-    def make(**parameters):
-        made.append((Instance(fmus["native"], **parameters), Instance(fmus["twin"], **parameters)))
-        return made[-1]
-
-    yield make
-    for a, b in made:
-        a.free(), b.free()
+    pairs = Pairs()
+    yield lambda **parameters: pairs(fmus["native"], fmus["twin"], **parameters)
+    pairs.close()
 
 
 def _measurements(rng, n=4, accel=None):
@@ -181,14 +173,7 @@ def test_environment_runs_the_estimator_natively(fmus):
 
 @needs_cmake
 def test_source_fmu_compiles_with_fmpy(fmus, tmp_path):
-    from fmpy.build import build_platform_binary
-
-    unzipped = tmp_path / "wind_ukf"
-    with zipfile.ZipFile(fmus["native"]) as z:
-        z.extractall(unzipped)
-    (unzipped / "binaries" / "linux64" / "WindUKF.so").unlink()
-    (tmp_path / "cmake").mkdir()
-    build_platform_binary(unzipped, build_dir=tmp_path / "cmake")
+    unzipped = recompiled(fmus["native"], tmp_path, "wind_ukf", "binaries/linux64/WindUKF.so")
     start = {"wind0[2]": 0.7, "P0_wind": 1e-9, "Q_wind": 1e-12}
     ours, theirs = (
         fmpy.simulate_fmu(str(fmu), stop_time=0.2, output_interval=0.01, start_values=start, output=["filter_state[5]"])

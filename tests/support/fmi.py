@@ -116,3 +116,21 @@ class Instance:
         except FMICallException:
             pass
         self.slave.freeInstance()
+
+
+class Pairs:
+    """Instances of two FMUs (a native one and its twin) made alike; :meth:`close` frees them all."""
+
+    def __init__(self):
+        self.made = []
+
+    def __call__(self, native, twin, **parameters):
+        """A new ``(Instance(native), Instance(twin))`` pair, both set to ``parameters``."""
+        self.made.append((Instance(native, **parameters), Instance(twin, **parameters)))
+        return self.made[-1]
+
+    def close(self):
+        """Free every pair made."""
+        for a, b in self.made:
+            a.free()
+            b.free()
