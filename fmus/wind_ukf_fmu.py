@@ -18,6 +18,7 @@ from rotorfmu_fmu_runtime import INPUT, OUTPUT, PARAMETER, TableSlave, matrix, r
 from rotorfmu_fmu_runtime.slots import MAX_ROTORS
 from rotorfmu_fmu_runtime.vehicle import check_drag, check_vehicle, drag_variables, multirotor_params, vehicle_variables
 from rotorfmu_models import checks
+from rotorfmu_models.wind_estimation import TUNING as DEFAULT_TUNING
 from rotorfmu_models.wind_estimation import WindUKF as WindFilter
 
 MEASUREMENTS = ("q", "w", "v", "accel", "rotor_speeds")
@@ -48,20 +49,53 @@ class WindUKF(TableSlave):
             PARAMETER,
             "process noise variance per step, each velocity component",
             "m2/s2",
-            start=1e-4,
+            start=DEFAULT_TUNING["Q_velocity"],
             above=0.0,
         ),
         real(
-            "Q_wind", PARAMETER, "process noise variance per step, each wind component", "m2/s2", start=2e-3, above=0.0
+            "Q_wind",
+            PARAMETER,
+            "process noise variance per step, each wind component",
+            "m2/s2",
+            start=DEFAULT_TUNING["Q_wind"],
+            above=0.0,
         ),
-        real("R_velocity", PARAMETER, "measurement noise variance, mocap velocity", "m2/s2", start=5e-5, above=0.0),
-        real("R_accel", PARAMETER, "measurement noise variance, accelerometer", "m2/s4", start=1e-4, above=0.0),
+        real(
+            "R_velocity",
+            PARAMETER,
+            "measurement noise variance, mocap velocity",
+            "m2/s2",
+            start=DEFAULT_TUNING["R_velocity"],
+            above=0.0,
+        ),
+        real(
+            "R_accel",
+            PARAMETER,
+            "measurement noise variance, accelerometer",
+            "m2/s4",
+            start=DEFAULT_TUNING["R_accel"],
+            above=0.0,
+        ),
         *vector(real, "wind0", 3, PARAMETER, "initial wind estimate, world", "m/s", start=0.0),
-        real("P0_velocity", PARAMETER, "initial variance of each velocity component", "m2/s2", start=1e-2, above=0.0),
-        real("P0_wind", PARAMETER, "initial variance of each wind component", "m2/s2", start=4.0, above=0.0),
-        real("alpha", PARAMETER, "sigma-point spread", "1", start=0.1, above=0.0),
-        real("beta", PARAMETER, "prior-distribution parameter (2 for Gaussian)", "1", start=2.0),
-        real("kappa", PARAMETER, "secondary sigma-point spread", "1", start=0.0),
+        real(
+            "P0_velocity",
+            PARAMETER,
+            "initial variance of each velocity component",
+            "m2/s2",
+            start=DEFAULT_TUNING["P0_velocity"],
+            above=0.0,
+        ),
+        real(
+            "P0_wind",
+            PARAMETER,
+            "initial variance of each wind component",
+            "m2/s2",
+            start=DEFAULT_TUNING["P0_wind"],
+            above=0.0,
+        ),
+        real("alpha", PARAMETER, "sigma-point spread", "1", start=DEFAULT_TUNING["alpha"], above=0.0),
+        real("beta", PARAMETER, "prior-distribution parameter (2 for Gaussian)", "1", start=DEFAULT_TUNING["beta"]),
+        real("kappa", PARAMETER, "secondary sigma-point spread", "1", start=DEFAULT_TUNING["kappa"]),
         *vector(real, "q", 4, INPUT, "attitude quaternion (qx, qy, qz, qw), measured", "1", start=[0.0, 0.0, 0.0, 1.0]),
         *vector(real, "w", 3, INPUT, "body rates, measured", "rad/s"),
         *vector(real, "v", 3, INPUT, "velocity, world, measured", "m/s"),

@@ -27,22 +27,10 @@ import numpy as np
 
 from .. import vehicles
 from ..errors import SimulationError
+from ..models.wind_estimation import TUNING  # the filter's tuning, the same for every trial
 from .calibrate import fit_flight, fly_away, fly_calibration, hover_state
 from .fit import COEFFICIENTS, THRUST
 
-#: The filter's tuning, the same for every trial: chosen on seeds 1000 + i (Hummingbird),
-#: before the evaluation seeds were looked at (see README.md).
-TUNING = {
-    "Q_velocity": 1e-4,
-    "Q_wind": 2e-3,
-    "R_velocity": 5e-5,
-    "R_accel": 1e-4,
-    "P0_velocity": 1e-2,
-    "P0_wind": 4.0,
-    "alpha": 0.1,
-    "beta": 2.0,
-    "kappa": 0.0,
-}
 DRAWN = ("mass", "c_Dx", "c_Dy", "c_Dz", "k_d", "k_z")
 FACTOR_RANGES = {
     "mass": (0.75, 1.25),

@@ -20,6 +20,7 @@ import numpy as np
 from ..errors import UserError
 from ..frontend.arguments import flag, indexed, number, vector
 from ..frontend.vehicle import checked_params
+from ..models.wind_estimation import TUNING
 from ..vehicles.fmu_parameters import estimator as estimator_parameters
 
 
@@ -70,16 +71,16 @@ class WindUKF:
     def __init__(
         self,
         quad_params,
-        Q_velocity=1e-4,
-        Q_wind=2e-3,
-        R_velocity=5e-5,
-        R_accel=1e-4,
+        Q_velocity=TUNING["Q_velocity"],
+        Q_wind=TUNING["Q_wind"],
+        R_velocity=TUNING["R_velocity"],
+        R_accel=TUNING["R_accel"],
         wind0=(0.0, 0.0, 0.0),
-        P0_velocity=1e-2,
-        P0_wind=4.0,
-        alpha=0.1,
-        beta=2.0,
-        kappa=0.0,
+        P0_velocity=TUNING["P0_velocity"],
+        P0_wind=TUNING["P0_wind"],
+        alpha=TUNING["alpha"],
+        beta=TUNING["beta"],
+        kappa=TUNING["kappa"],
         use_mocap=True,
     ):
         self.quad_params = checked_params(quad_params, "WindUKF")

@@ -38,6 +38,21 @@ from .multirotor import body_wrench
 from .rotation import rotation_matrix
 from .scalar import exp, sqrt
 
+#: The filter's tuning, chosen on seeds 1000 + i (Hummingbird) before the evaluation seeds were
+#: looked at (rotorfmu/estimation/README.md): the defaults of :class:`WindUKF`, of the WindUKF
+#: FMU and of ``rotorfmu.estimators.WindUKF``, and the wind study's tuning.
+TUNING = {
+    "Q_velocity": 1e-4,
+    "Q_wind": 2e-3,
+    "R_velocity": 5e-5,
+    "R_accel": 1e-4,
+    "P0_velocity": 1e-2,
+    "P0_wind": 4.0,
+    "alpha": 0.1,
+    "beta": 2.0,
+    "kappa": 0.0,
+}
+
 STATE_SIZE = 6
 MEASUREMENT_SIZE = 6
 
@@ -159,16 +174,16 @@ class WindUKF:
         self,
         params,
         dt,
-        Q_velocity=1e-4,
-        Q_wind=2e-3,
-        R_velocity=5e-5,
-        R_accel=1e-4,
+        Q_velocity=TUNING["Q_velocity"],
+        Q_wind=TUNING["Q_wind"],
+        R_velocity=TUNING["R_velocity"],
+        R_accel=TUNING["R_accel"],
         wind0=(0.0, 0.0, 0.0),
-        P0_velocity=1e-2,
-        P0_wind=4.0,
-        alpha=0.1,
-        beta=2.0,
-        kappa=0.0,
+        P0_velocity=TUNING["P0_velocity"],
+        P0_wind=TUNING["P0_wind"],
+        alpha=TUNING["alpha"],
+        beta=TUNING["beta"],
+        kappa=TUNING["kappa"],
         tau_m=0.0,
     ):
         self.params = params
