@@ -16,7 +16,7 @@ import sys
 from .. import __version__
 from ..errors import Error
 
-SUBCOMMANDS = ("build", "simulate", "pack", "linearize", "montecarlo", "sweep", "cache")
+SUBCOMMANDS = ("build", "simulate", "pack", "linearize", "montecarlo", "sweep", "calibrate", "replay", "cache")
 
 
 def _make_parser():

@@ -22,7 +22,7 @@ The last one is the exact motor response, so the split system integrates the sam
 trajectory as RotorPy's joint state.
 """
 
-from .scalar import clip, exp
+from .scalar import clip, exp, where
 
 ZERO_ORDER_HOLD = 0
 LINEAR = 1
@@ -52,3 +52,23 @@ def rotor_speed_in_step(coupling, speed, speed_dot, tau_m, s):
     if coupling == LINEAR:
         return speed + s * speed_dot
     return speed
+
+
+def pwm_speed_command(pwm, battery_voltage, omega_0, k_pwm, k_pwm_volt):
+    """The rotor speed a brushed motor driven at duty cycle ``pwm`` settles to, rad/s.
+
+    Forster's affine map of the Crazyflie (``w = omega_0 + k PWM``) with its slope affine
+    in the battery voltage V:
+
+        w_c = omega_0 + pwm (k_pwm + k_pwm_volt V)
+
+    Parameters
+    ----------
+    pwm : float or casadi symbol
+        Duty cycle in [0, 1] (the logged PWM over its full scale); 0 commands 0.
+    battery_voltage : float or casadi symbol
+        V, in volts.
+    omega_0, k_pwm, k_pwm_volt : float or casadi symbol
+        rad/s, rad/s and rad/(s V).
+    """
+    return where(pwm > 0, omega_0 + pwm * (k_pwm + k_pwm_volt * battery_voltage), 0.0)
