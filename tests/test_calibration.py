@@ -77,7 +77,7 @@ def _broken(tmp_path, edit, rows=60):
             lambda t: t.assign(motor_motor_m3=t.motor_motor_m3.where(t.index != 4, 70000)),
             ["column 'motor_motor_m3', row 5", "outside [0, 65535]"],
         ),
-        (lambda t: t.assign(imu_acc_z=t.imu_acc_z * logs.GRAVITY), ["column 'imu_acc_z'", "reads 9.8 g at rest"]),
+        (lambda t: t.assign(imu_acc_z=t.imu_acc_z * logs.GRAVITY), ["column 'imu_acc_z'", "reads 9.81 g at rest"]),
     ],
 )
 def test_bad_logs_name_the_column_and_row(tmp_path, edit, fragments):
