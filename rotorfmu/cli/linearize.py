@@ -19,7 +19,7 @@ from ..errors import UserError
 
 def add_parser(subparsers):
     """Register ``linearize`` with the command line's sub-parsers."""
-    from ..vehicles import VEHICLES
+    from ..vehicles import AIRCRAFT, VEHICLES
 
     parser = subparsers.add_parser(
         "linearize",
@@ -28,7 +28,10 @@ def add_parser(subparsers):
         "equations there and print the operating point and the modes.",
     )
     parser.add_argument(
-        "--vehicle", default="crazyflie", choices=sorted(VEHICLES), help="vehicle parameter set (default: crazyflie)"
+        "--vehicle",
+        default="crazyflie",
+        choices=sorted(VEHICLES) + sorted(AIRCRAFT),
+        help="vehicle parameter set (default: crazyflie; aerosonde is a fixed wing)",
     )
     parser.add_argument(
         "--speed", type=float, default=0.0, metavar="V", help="forward speed along the heading, m/s (default: 0, hover)"
@@ -40,6 +43,20 @@ def add_parser(subparsers):
         default=(0.0, 0.0, 0.0),
         metavar=("WX", "WY", "WZ"),
         help="steady wind in the world frame, m/s",
+    )
+    parser.add_argument(
+        "--gamma",
+        type=float,
+        default=None,
+        metavar="DEG",
+        help="an aircraft's flight-path angle, deg (climb > 0)",
+    )
+    parser.add_argument(
+        "--radius",
+        type=float,
+        default=None,
+        metavar="R",
+        help="an aircraft's turn radius, m (> 0 right)",
     )
     parser.add_argument("--yaw", type=float, default=0.0, metavar="DEG", help="heading, deg")
     parser.add_argument(
@@ -160,7 +177,15 @@ def run(args):
     """Trim, linearise, print; raise UserError if there is no trim."""
     from ..linear import TrimError, linearize, trim
     from ..linear.analysis import controllability, modes
+    from ..vehicles import AIRCRAFT
 
+    if args.vehicle in AIRCRAFT:
+        from .linearize_aircraft import run as run_aircraft
+
+        return run_aircraft(args, _emit)
+    for name in ("gamma", "radius"):
+        if getattr(args, name, None) is not None:
+            raise UserError(f"--{name} applies to an aircraft ({', '.join(AIRCRAFT)}), not to {args.vehicle}")
     for name, value in (("--speed", args.speed), ("--yaw", args.yaw), ("--wind", sum(args.wind))):
         if not math.isfinite(value):
             raise UserError(f"{name} must be finite")

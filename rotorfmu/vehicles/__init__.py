@@ -14,6 +14,7 @@ import copy
 
 from ..errors import UserError
 from ..models import checks
+from .aerosonde_params import aircraft_params as aerosonde
 from .crazyflie_brushless_params import quad_params as crazyflie_brushless
 from .crazyflie_params import quad_params as crazyflie
 from .hexarotor_params import quad_params as hexarotor
@@ -25,6 +26,11 @@ VEHICLES = {
     "hummingbird": hummingbird,
     "hexarotor": hexarotor,
 }
+
+AIRCRAFT = {
+    "aerosonde": aerosonde,
+}
+"""Fixed-wing parameter sets (keys of :data:`rotorfmu.models.fixed_wing.PARAMETERS` and the input limits)."""
 
 
 def get(name):
@@ -42,6 +48,20 @@ def get(name):
     return copy.deepcopy(params)
 
 
+def get_aircraft(name):
+    """A copy of the fixed-wing parameter set called ``name`` (see :data:`AIRCRAFT`).
+
+    Raises
+    ------
+    UserError
+        If there is no such aircraft.
+    """
+    try:
+        return dict(AIRCRAFT[name])
+    except KeyError:
+        raise UserError(f"unknown aircraft {name!r}; known aircraft: {', '.join(AIRCRAFT)}") from None
+
+
 def validate(quad_params):
     """Check a ``quad_params`` dict against physical bounds.
 
@@ -56,4 +76,15 @@ def validate(quad_params):
         raise UserError(str(error)) from None
 
 
-__all__ = ["VEHICLES", "crazyflie", "crazyflie_brushless", "hexarotor", "hummingbird", "get", "validate"]
+__all__ = [
+    "AIRCRAFT",
+    "VEHICLES",
+    "aerosonde",
+    "get_aircraft",
+    "crazyflie",
+    "crazyflie_brushless",
+    "hexarotor",
+    "hummingbird",
+    "get",
+    "validate",
+]
