@@ -13,7 +13,7 @@ __version__ = "0.1.0"
 _LAZY = {
     "Environment": ("rotorfmu.environment", "Environment"),
     "ExitStatus": ("rotorfmu.frontend.exits", "ExitStatus"),
-    "Multirotor": ("rotorfmu.vehicles.multirotor", "Multirotor"),
+    "Multirotor": ("rotorfmu.frontend.multirotor", "Multirotor"),
     "SE3Control": ("rotorfmu.frontend.controller", "SE3Control"),
     "results_to_dataframe": ("rotorfmu.results", "results_to_dataframe"),
 }

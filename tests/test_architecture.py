@@ -103,56 +103,61 @@ def row_of(module, rows):
     return best[1]
 
 
-def unit_of(module, rows):
-    """A top-level module or package of rotorfmu, or a module a row names on its own."""
-    path = _path_of(module).relative_to(ROOT).as_posix()
-    for _, wheres, _ in rows:
-        if path in wheres and path.count("/") > 1:
-            return module
-    parts = module.split(".")
-    return ".".join(parts[:2])
+def unit_of(module):
+    """The folder-level unit of a module: the top-level module or package of rotorfmu it is in."""
+    return ".".join(module.split(".")[:2])
+
+
+@functools.cache
+def all_imports():
+    """``[(importing module, imported module, file, line)]`` of every rotorfmu import in the package."""
+    return [
+        (_module_name(path), target, path.relative_to(ROOT).as_posix(), line)
+        for path in _sources()
+        for target, line in imports(path)
+    ]
 
 
 @functools.cache
 def graph():
     """``{(unit, unit): [(file, line), ...]}`` of the imports between units, and the rows."""
-    rows = layer_table()
     edges = {}
-    for path in _sources():
-        source = _module_name(path)
-        for target, line in imports(path):
-            a, b = unit_of(source, rows), unit_of(target, rows)
-            if a != b:
-                edges.setdefault((a, b), []).append((path.relative_to(ROOT).as_posix(), line))
-    return edges, rows
+    for source, target, file, line in all_imports():
+        a, b = unit_of(source), unit_of(target)
+        if a != b:
+            edges.setdefault((a, b), []).append((file, line))
+    return edges, layer_table()
 
 
-def _cycle(edges):
+def cycles(edges):
+    """The strongly connected components (more than one unit) of the graph, each sorted (Tarjan)."""
     succ = {}
     for a, b in edges:
         succ.setdefault(a, set()).add(b)
-    state, stack = {}, []
+    index, low, stack, on_stack, found = {}, {}, [], set(), []
 
     def visit(u):
-        state[u] = 1
+        index[u] = low[u] = len(index)
         stack.append(u)
+        on_stack.add(u)
         for v in sorted(succ.get(u, ())):
-            if state.get(v) == 1:
-                return stack[stack.index(v) :] + [v]
-            if v not in state:
-                found = visit(v)
-                if found:
-                    return found
-        stack.pop()
-        state[u] = 2
-        return None
+            if v not in index:
+                visit(v)
+                low[u] = min(low[u], low[v])
+            elif v in on_stack:
+                low[u] = min(low[u], index[v])
+        if low[u] == index[u]:
+            component = []
+            while not component or component[-1] != u:
+                component.append(stack.pop())
+                on_stack.discard(component[-1])
+            if len(component) > 1:
+                found.append(sorted(component))
 
     for u in sorted(succ):
-        if u not in state:
-            found = visit(u)
-            if found:
-                return found
-    return None
+        if u not in index:
+            visit(u)
+    return found
 
 
 def test_the_table_is_parsed_and_names_known_layers():
@@ -164,24 +169,59 @@ def test_the_table_is_parsed_and_names_known_layers():
 
 
 def test_no_import_cycle_between_units():
+    """Between rotorfmu's top-level packages and modules (folders), function-local imports included."""
     edges, _ = graph()
-    cycle = _cycle(edges)
-    assert cycle is None, (
-        "import cycle: "
-        + " -> ".join(cycle)
-        + "; e.g. "
-        + "; ".join(f"{a} -> {b} at {edges[a, b][0][0]}:{edges[a, b][0][1]}" for a, b in zip(cycle, cycle[1:]))
+    found = cycles(edges)
+    assert not found, "import cycles between folders:\n" + "\n".join(
+        " <-> ".join(c)
+        + ": "
+        + "; ".join(f"{a} -> {b} at {f}:{n}" for (a, b), ((f, n), *_) in sorted(edges.items()) if a in c and b in c)
+        for c in found
     )
 
 
+def test_the_cycle_check_finds_a_cycle():
+    """The check fails on a cycle: the graph with one back edge added, as the one this layout removed."""
+    edges, _ = graph()
+    assert ("rotorfmu.cosim", "rotorfmu.native") in edges
+    back = ("rotorfmu.native", "rotorfmu.cosim")  # what native/provision.py was, before it moved up
+    assert cycles({**edges, back: []}) == [["rotorfmu.cosim", "rotorfmu.native"]]
+
+
+def test_a_folder_is_one_layer():
+    """Every module of a top-level package is in the same row of the table."""
+    rows = layer_table()
+    layers = {}
+    for path in _sources():
+        module = _module_name(path)
+        layers.setdefault(unit_of(module), set()).add(row_of(module, rows))
+    mixed = {unit: sorted(found) for unit, found in layers.items() if len(found) > 1}
+    assert not mixed, f"folders holding more than one layer: {mixed}"
+
+
+def test_rotorpy_vehicles_only_re_exports_and_nothing_imports_it():
+    """``rotorfmu/vehicles/`` keeps RotorPy's import paths as re-exports of lower modules, used by no module."""
+    users = [
+        f"{file}:{line}"
+        for source, target, file, line in all_imports()
+        if unit_of(target) == "rotorfmu.vehicles" != unit_of(source)
+    ]
+    assert users == [], users
+    for path in sorted((PACKAGE / "vehicles").glob("*.py")):
+        body = ast.parse(path.read_text()).body
+        kinds = {type(node).__name__ for node in body[1:]}
+        assert isinstance(body[0], ast.Expr) and kinds <= {"ImportFrom", "Assign"}, path.name
+        assert all(n.targets[0].id == "__all__" for n in body if isinstance(n, ast.Assign)), path.name
+
+
 def test_every_import_follows_the_layer_table():
-    edges, rows = graph()
+    rows = layer_table()
     allowed = {layer: may for layer, _, may in rows}
     wrong = []
-    for (a, b), sites in sorted(edges.items()):
-        ra, rb = row_of(a, rows), row_of(b, rows)
+    for source, target, file, line in all_imports():
+        ra, rb = row_of(source, rows), row_of(target, rows)
         if ra != rb and allowed[ra] is not None and rb not in allowed[ra]:
-            wrong += [f"{file}:{line}: {a} ({ra}) imports {b} ({rb})" for file, line in sites]
+            wrong.append(f"{file}:{line}: {source} ({ra}) imports {target} ({rb})")
     assert not wrong, "imports against docs/architecture.md's layer table:\n" + "\n".join(wrong)
 
 

@@ -32,7 +32,7 @@ from rotorfmu.models.minsnap import MinSnapTrajectory
 from rotorfmu.models.mocap import perturb_attitude
 from rotorfmu.models.se3_control import ControllerParams, SE3Gains, se3_command
 from rotorfmu.models.wind import DrydenTurbulence
-from rotorfmu.vehicles.ssv import controller_parameter_set
+from rotorfmu.parameters.ssv import controller_parameter_set
 from support.fmi import Instance
 
 NEW = ("SE3Controller", "ControlAbstraction", "Trajectory", "Wind", "IMU", "Mocap", "LinearController")

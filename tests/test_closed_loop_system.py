@@ -24,8 +24,8 @@ from rotorfmu.cosim.ssd import write_ssd
 from rotorfmu.cosim.ssv import read_ssv
 from rotorfmu.linear import analysis
 from rotorfmu.linear.export import hover_lqr, read_gain
+from rotorfmu.parameters.ssv import hover_speed
 from rotorfmu.systems.repository import closed_loop_quadrotor
-from rotorfmu.vehicles.ssv import hover_speed
 
 REPO = Path(__file__).resolve().parents[1]
 SSP = REPO / "ssp"

@@ -189,7 +189,7 @@ def test_bad_requests_are_user_errors():
 
 
 def test_rotors_that_cannot_balance_the_yaw_moment_are_refused():
-    from rotorfmu.vehicles._geometry import ring
+    from rotorfmu.parameters._geometry import ring
 
     tricopter = vehicles.get("hummingbird")
     tricopter.update(num_rotors=3, rotor_pos=ring(0.17, 3, 0.0), rotor_directions=np.array([1, -1, 1]))

@@ -8,7 +8,7 @@ import pytest
 from rotorfmu.cosim import Master, load_system, simulate
 from rotorfmu.cosim.provision import build_on_demand
 from rotorfmu.errors import UserError
-from rotorfmu.vehicles.ssv import hover_speed
+from rotorfmu.parameters.ssv import hover_speed
 
 QUADROTOR = Path(__file__).resolve().parents[1] / "ssp" / "quadrotor_plant.ssd"
 HOVER = hover_speed("crazyflie")

@@ -10,7 +10,7 @@ from rotorfmu.cosim.inprocess import InProcessComponent
 from rotorfmu.cosim.ssd import Connection
 from rotorfmu.cosim.sweep import sweep_function
 from rotorfmu.errors import SimulationError, UserError
-from rotorfmu.native.provision import resolve_native
+from rotorfmu.provision import resolve_native
 from support import systems
 
 NATIVE = Path(__file__).resolve().parents[1] / "ssp" / "quadrotor_native.ssd"

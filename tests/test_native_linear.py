@@ -16,7 +16,7 @@ from rotorfmu.cosim.ssd import read_ssd
 from rotorfmu.linear import LinearStateFeedback, linearize, trim
 from rotorfmu.native import build as native_build
 from rotorfmu.native.coverage import native_fmus, unsupported
-from rotorfmu.native.provision import resolve_native
+from rotorfmu.provision import resolve_native
 from support.fmi import Instance, Pairs
 from test_ecos import compare, ecos_binaries, run_cli  # noqa: F401 - ecos_binaries is a fixture
 from test_linear_flying import _designs, _environment, _flat, _random_state

@@ -8,9 +8,9 @@ from lxml import etree
 
 from rotorfmu.cosim import archive, schema, ssd, ssv
 from rotorfmu.errors import UserError
+from rotorfmu.parameters.ssv import hover_speed, motors_parameter_set, vehicle_parameter_set
 from rotorfmu.systems import repository as systems
 from rotorfmu.vehicles import VEHICLES
-from rotorfmu.vehicles.ssv import hover_speed, motors_parameter_set, vehicle_parameter_set
 
 REPO_SSP = Path(__file__).resolve().parents[1] / "ssp"
 SSP_FILES = sorted(REPO_SSP.rglob("*.ssd")) + sorted(REPO_SSP.rglob("*.ssv"))

@@ -9,11 +9,11 @@ import pytest
 from rotorfmu import Environment, Multirotor, SE3Control
 from rotorfmu.cli import main
 from rotorfmu.cosim.results import Results
+from rotorfmu.parameters.ssv import hover_speed
 from rotorfmu.systems import Sensor, quadrotor, repository
 from rotorfmu.systems.ports import STATE, ports
 from rotorfmu.trajectories import ThreeDCircularTraj
 from rotorfmu.vehicles import crazyflie
-from rotorfmu.vehicles.ssv import hover_speed
 
 
 def test_simulate_and_environment_fly_the_same_circle_to_1e12_m(tmp_path):

@@ -19,7 +19,7 @@ from ..errors import UserError
 
 def add_parser(subparsers):
     """Register ``linearize`` with the command line's sub-parsers."""
-    from ..vehicles import VEHICLES
+    from ..parameters import VEHICLES
 
     parser = subparsers.add_parser(
         "linearize",

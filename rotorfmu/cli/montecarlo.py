@@ -74,7 +74,7 @@ def add_parser(subparsers):
 
 def run(args):
     """Check the arguments, run the study, write the CSV and the figure, print a summary."""
-    from .. import vehicles
+    from .. import parameters as vehicles
     from ..estimation import run_study, wind_ukf_trial
     from ..estimation.report import box_plot, by_filter, describe
     from ..estimation.wind_study import FILTERS, GUSTS

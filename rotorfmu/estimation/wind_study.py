@@ -25,7 +25,7 @@ wind at t_k is the one acting from t_k on).
 
 import numpy as np
 
-from .. import vehicles
+from .. import parameters as vehicles
 from ..errors import SimulationError
 from ..models.wind_estimation import TUNING  # the filter's tuning, the same for every trial
 from .calibrate import fit_flight, fly_away, fly_calibration, hover_state

@@ -21,7 +21,7 @@ from ..errors import UserError
 from ..frontend.arguments import flag, indexed, number, vector
 from ..frontend.vehicle import checked_params
 from ..models.wind_estimation import TUNING
-from ..vehicles.fmu_parameters import estimator as estimator_parameters
+from ..parameters.fmu_parameters import estimator as estimator_parameters
 
 
 class NullEstimator:

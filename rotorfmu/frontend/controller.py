@@ -3,7 +3,7 @@
 import numpy as np
 
 from ..models.se3_control import ControllerParams, SE3Gains, se3_command
-from ..vehicles.fmu_parameters import SE3_ATTITUDE_GAINS
+from ..parameters.fmu_parameters import SE3_ATTITUDE_GAINS
 from .arguments import indexed, number, vector
 from .vehicle import body_parameters, checked_params
 

@@ -20,7 +20,7 @@ from ..errors import UserError
 from ..models.checks import MAX_ROTORS
 from ..models.control_abstractions import MODES
 from ..models.integrators import rk4_substeps
-from ..vehicles import fmu_parameters, validate
+from ..parameters import fmu_parameters, validate
 from .arguments import choice, flag, indexed, vector
 
 ROTORPY_HOVER_SPEED = 1788.53  # RotorPy's default initial rotor speed, whatever the vehicle
@@ -113,7 +113,7 @@ def checked_params(quad_params, owner):
 
 def body_parameters(p):
     """Mass, inertia, rotor layout, k_eta, k_m and g: the parameters every vehicle-aware FMU shares
-    (:func:`rotorfmu.vehicles.fmu_parameters.body`)."""
+    (:func:`rotorfmu.parameters.fmu_parameters.body`)."""
     return fmu_parameters.body(p)
 
 

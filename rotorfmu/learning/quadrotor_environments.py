@@ -64,7 +64,7 @@ from gymnasium import spaces
 
 from ..errors import UserError
 from ..frontend.vehicle import Multirotor, rotor_positions
-from ..vehicles import crazyflie
+from ..parameters import crazyflie
 from .learning_utils import crazyflie_randomizations, randomized_params
 from .placement import Placer
 from .quadrotor_reward_functions import hover_reward

@@ -111,7 +111,7 @@ def hover_lqr(vehicle="crazyflie", state_limits=None, wrench_limits=None):
 
 
 def _mass(name):
-    from .. import vehicles
+    from .. import parameters as vehicles
 
     return vehicles.get(name)["mass"]
 

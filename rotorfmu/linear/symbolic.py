@@ -24,7 +24,7 @@ ms) and cached: :func:`model` returns the cached :class:`SymbolicModel`.
 import casadi as ca
 import numpy as np
 
-from .. import vehicles as vehicle_sets
+from .. import parameters as vehicle_sets
 from ..errors import UserError
 from ..models import vec3
 from ..models.motors import clipped_command, motor_derivative

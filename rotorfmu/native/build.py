@@ -58,7 +58,7 @@ INTERFACE = {2: "rf_fmi2.c", 3: "rf_fmi3.c"}
 PLATFORM = {2: "linux64", 3: "x86_64-linux"}
 FMI_VERSIONS = (2, 3)
 # modules of this package that run systems on native FMUs rather than make them
-NOT_BUILT_FROM = ("coverage.py", "provision.py", "systems.py", "plant_system.py")
+NOT_BUILT_FROM = ("coverage.py", "systems.py", "plant_system.py")
 
 # model identifier -> module of rotorfmu.native.models
 MODELS = {

@@ -11,7 +11,7 @@ speed plus a small left/right asymmetry so the vehicle visibly rolls away.
 LinearController with the LQR hover gain of :mod:`rotorfmu.linear.export`, starting
 0.5 m off. Connections come from :data:`rotorfmu.systems.quadrotor.RULES`, connectors
 and units from the FMUs; the vehicles' parameters from
-:mod:`rotorfmu.vehicles.fmu_parameters` through the shared ``ssp/vehicles/*.ssv``.
+:mod:`rotorfmu.parameters.fmu_parameters` through the shared ``ssp/vehicles/*.ssv``.
 
 Run ``python -m rotorfmu.systems`` (formerly ``python -m rotorfmu.cosim.systems``) to
 regenerate every file; a test checks that the committed files equal what this module
@@ -23,10 +23,10 @@ import math
 from pathlib import Path
 
 from ..models.integrators import rk4_substeps
+from ..parameters import get
+from ..parameters.fmu_parameters import SE3_ATTITUDE_GAINS, indexed
+from ..parameters.ssv import hover_speed, ssv_paths, write_vehicle_ssvs
 from ..paths import systems_dir
-from ..vehicles import get
-from ..vehicles.fmu_parameters import SE3_ATTITUDE_GAINS, indexed
-from ..vehicles.ssv import hover_speed, ssv_paths, write_vehicle_ssvs
 from .assembly import assemble
 from .components import ComponentDescription
 from .ports import VEHICLE_OUTPUTS, ports
@@ -100,7 +100,7 @@ def quadrotor(
     Parameters
     ----------
     vehicle : str
-        A name in :data:`rotorfmu.vehicles.VEHICLES`.
+        A name in :data:`rotorfmu.parameters.VEHICLES`.
     stop_time, step_size : float
         DefaultExperiment stop time and base step (OSP annotation), s.
     fmu_dir, ssv_dir : str
@@ -158,7 +158,7 @@ def closed_loop_quadrotor(
     Parameters
     ----------
     vehicle : str
-        A name in :data:`rotorfmu.vehicles.VEHICLES`.
+        A name in :data:`rotorfmu.parameters.VEHICLES`.
     stop_time, step_size : float
         DefaultExperiment stop time and base step, s.
     fmu_dir, ssv_dir : str
@@ -208,7 +208,7 @@ def lqr_quadrotor(
     Parameters
     ----------
     vehicle : str
-        A name in :data:`rotorfmu.vehicles.VEHICLES`.
+        A name in :data:`rotorfmu.parameters.VEHICLES`.
     design : rotorfmu.linear.export.LinearControllerDesign, optional
         Its operating point and shape are used here; default
         :func:`rotorfmu.linear.export.hover_lqr` of ``vehicle``.

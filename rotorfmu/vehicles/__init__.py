@@ -1,8 +1,10 @@
-"""Vehicle parameter sets as RotorPy ``quad_params`` dicts.
+"""``rotorpy.vehicles``: RotorPy's vehicle modules, as re-exports.
 
-``crazyflie``, ``crazyflie_brushless`` and ``hummingbird`` carry RotorPy 3.0.0's keys
-and values; ``hexarotor`` is rotorfmu's own (see :mod:`.hexarotor_params` for how each
-number was derived). Use them where RotorPy takes ``quad_params``::
+The parameter sets live in :mod:`rotorfmu.parameters` (low in the layers: the systems
+and the FMU parameters read them), RotorPy's ``Multirotor`` in
+:mod:`rotorfmu.frontend.multirotor`; this package keeps RotorPy's import paths
+(``rotorfmu.vehicles.crazyflie_params``, ``rotorfmu.vehicles.multirotor``, ...) and is
+imported by nothing in rotorfmu::
 
     from rotorfmu.vehicles import crazyflie
     crazyflie["mass"]          # 0.03 kg
@@ -10,50 +12,6 @@ number was derived). Use them where RotorPy takes ``quad_params``::
 :func:`get` returns a fresh, checked copy by name; :data:`VEHICLES` lists the names.
 """
 
-import copy
-
-from ..errors import UserError
-from ..models import checks
-from .crazyflie_brushless_params import quad_params as crazyflie_brushless
-from .crazyflie_params import quad_params as crazyflie
-from .hexarotor_params import quad_params as hexarotor
-from .hummingbird_params import quad_params as hummingbird
-
-VEHICLES = {
-    "crazyflie": crazyflie,
-    "crazyflie_brushless": crazyflie_brushless,
-    "hummingbird": hummingbird,
-    "hexarotor": hexarotor,
-}
-
-
-def get(name):
-    """A deep copy of the parameter set called ``name``.
-
-    Raises
-    ------
-    UserError
-        If there is no such vehicle.
-    """
-    try:
-        params = VEHICLES[name]
-    except KeyError:
-        raise UserError(f"unknown vehicle {name!r}; known vehicles: {', '.join(VEHICLES)}") from None
-    return copy.deepcopy(params)
-
-
-def validate(quad_params):
-    """Check a ``quad_params`` dict against physical bounds.
-
-    Raises
-    ------
-    UserError
-        Naming the first parameter out of bounds, its value and the bound.
-    """
-    try:
-        checks.multirotor(quad_params)
-    except checks.ParameterError as error:
-        raise UserError(str(error)) from None
-
+from ..parameters import VEHICLES, crazyflie, crazyflie_brushless, get, hexarotor, hummingbird, validate
 
 __all__ = ["VEHICLES", "crazyflie", "crazyflie_brushless", "hexarotor", "hummingbird", "get", "validate"]

@@ -1,11 +1,15 @@
-"""Resolving a system's FMUs to native ones, built on demand."""
+"""Resolving a system's FMUs to native ones, built on demand.
+
+Above the SSP engine (:mod:`rotorfmu.cosim`) and the native FMU builder
+(:mod:`rotorfmu.native`), which it joins; it was ``rotorfmu.native.provision``.
+"""
 
 from pathlib import Path
 
-from .. import build as python_build
-from ..cosim.provision import build_on_demand
-from . import build
-from .build import is_native_path
+from . import build as python_build
+from .cosim.provision import build_on_demand
+from .native import build
+from .native.build import is_native_path
 
 
 def build_native_on_demand(path):
