@@ -1,13 +1,19 @@
 """SSP files: what we write validates against fmpy's SSP 1.0 XSDs and reads back the same."""
 
+import os
+import re
+import shutil
+import subprocess
+import sys
 import zipfile
 from pathlib import Path
 
 import pytest
 from lxml import etree
 
-from rotorfmu.cosim import archive, schema, ssd, ssv
+from rotorfmu.cosim import archive, compare, schema, ssd, ssv
 from rotorfmu.errors import UserError
+from rotorfmu.systems import regenerate
 from rotorfmu.systems import repository as systems
 from rotorfmu.vehicles import VEHICLES
 from rotorfmu.vehicles.ssv import hover_speed, motors_parameter_set, vehicle_parameter_set
@@ -32,11 +38,82 @@ def test_there_are_system_and_vehicle_files():
         assert {f"vehicles/{vehicle}.ssv", f"vehicles/{vehicle}_motors.ssv"} <= names
 
 
-def test_committed_files_are_generated(tmp_path):
-    """Nothing drifts: regenerating the repository's ssp/ gives the committed bytes."""
-    for path in systems.write_repository_systems(tmp_path):
-        committed = REPO_SSP / path.relative_to(tmp_path)
-        assert committed.read_bytes() == path.read_bytes(), f"{committed} is stale: python -m rotorfmu.systems"
+def test_committed_files_are_generated():
+    """Nothing drifts: regenerating the repository's ssp/ gives the committed files, numbers to 1e-8 relative."""
+    assert regenerate.stale_files() == {}, "stale: python -m rotorfmu.systems"
+
+
+def test_another_cpus_blas_regenerates_the_same_files():
+    """The LQR gains' last digits follow OpenBLAS's kernel (the CPU); the check does not.
+
+    OpenBLAS picks its kernels by CPU unless OPENBLAS_CORETYPE names one: Prescott's
+    (SSE3, no AVX) stands for an older x86-64 CPU; where the name means nothing (ARM)
+    the child runs this machine's kernels, and the check must pass as well.
+    """
+    env = dict(os.environ, OPENBLAS_CORETYPE="Prescott")
+    result = subprocess.run(
+        [sys.executable, "-m", "rotorfmu.systems", "--check"], capture_output=True, text=True, env=env, cwd=REPO_SSP
+    )
+    assert result.returncode == 0, result.stderr
+
+
+def test_numbers_compare_to_a_tolerance_and_structure_exactly(tmp_path):
+    committed = REPO_SSP / "quadrotor_lqr.ssv"
+    text = committed.read_text()
+    gain = re.search(r'name="K\[1,9\]">\s*<ssv:Real value="([^"]+)"', text).group(1)
+    value = float(gain)
+
+    def variant(new):
+        path = tmp_path / "variant.ssv"
+        path.write_text(text.replace(f'value="{gain}"', f'value="{new!r}"', 1))
+        return compare.xml_difference(committed, path)
+
+    assert variant(value * (1 + 5e-10)) is None  # another CPU's last digits
+    assert "K[1,9]" in variant(value * (1 + 1e-6)) and gain in variant(value * (1 + 1e-6))  # a real change
+    renamed = tmp_path / "renamed.ssv"
+    renamed.write_text(text.replace('name="K[1,9]"', 'name="K[1,90]"', 1))
+    assert "K[1,90]" in compare.xml_difference(committed, renamed)
+    shorter = tmp_path / "shorter.ssv"
+    shorter.write_text(re.sub(r'<ssv:Parameter name="K\[1,9\]">.*?</ssv:Parameter>', "", text, count=1, flags=re.S))
+    assert "child elements" in compare.xml_difference(committed, shorter)
+
+
+def test_check_names_a_stale_file_and_writes_nothing(tmp_path):
+    ssp = tmp_path / "ssp"
+    shutil.copytree(REPO_SSP, ssp)
+    (ssp / "vehicles" / "hummingbird.ssv").unlink()
+    gains = ssp / "quadrotor_lqr.ssv"
+    gains.write_text(
+        gains.read_text().replace(
+            'name="K[1,9]">\n      <ssv:Real value="8.', 'name="K[1,9]">\n      <ssv:Real value="9.'
+        )
+    )
+    before = {p: p.read_bytes() for p in ssp.rglob("*") if p.is_file()}
+    check = [sys.executable, "-m", "rotorfmu.systems", "--check", "--dir", str(ssp)]
+    result = subprocess.run(check, capture_output=True, text=True, cwd=tmp_path)
+    assert result.returncode == 1
+    assert "quadrotor_lqr.ssv is stale" in result.stderr and "K[1,9]" in result.stderr
+    assert "hummingbird.ssv is stale (missing)" in result.stderr
+    assert {p: p.read_bytes() for p in ssp.rglob("*") if p.is_file()} == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["ssp"]
+    regenerate_ = subprocess.run(check[:3] + check[4:], capture_output=True, text=True, cwd=tmp_path)
+    assert regenerate_.returncode == 0, regenerate_.stderr
+    assert sorted(regenerate_.stdout.split()) == sorted(
+        str(ssp / n) for n in ("quadrotor_lqr.ssv", "vehicles/hummingbird.ssv")
+    )
+    assert subprocess.run(check, capture_output=True, cwd=tmp_path).returncode == 0
+    untouched = ssp / "quadrotor.ssd"
+    assert untouched.read_bytes() == before[untouched]  # a file that agrees is not rewritten
+
+
+def test_help_writes_nothing(tmp_path):
+    before = {p: p.stat().st_mtime_ns for p in REPO_SSP.rglob("*")}
+    result = subprocess.run(
+        [sys.executable, "-m", "rotorfmu.systems", "--help"], capture_output=True, text=True, cwd=tmp_path
+    )
+    assert result.returncode == 0 and "--check" in result.stdout
+    assert {p: p.stat().st_mtime_ns for p in REPO_SSP.rglob("*")} == before
+    assert list(tmp_path.iterdir()) == []
 
 
 def test_schema_rejects_what_ssp_forbids(tmp_path):

@@ -1,5 +1,7 @@
-"""``python -m rotorfmu.systems``: regenerate the repository's ``ssp/`` files."""
+"""``python -m rotorfmu.systems [--check]``: regenerate (or check) the repository's ``ssp/`` files."""
 
-from .repository import main
+import sys
 
-main()
+from .regenerate import main
+
+sys.exit(main())

@@ -14,9 +14,11 @@ and units from the FMUs; the vehicles' parameters from
 :mod:`rotorfmu.vehicles.fmu_parameters` through the shared ``ssp/vehicles/*.ssv``.
 
 Run ``python -m rotorfmu.systems`` (formerly ``python -m rotorfmu.cosim.systems``) to
-regenerate every file; a test checks that the committed files equal what this module
-writes. libcosim applies only a component's first parameter binding and any named "",
-so the inline sets after a file are named "".
+regenerate the stale files, ``--check`` to compare without writing
+(:mod:`rotorfmu.systems.regenerate`: numbers to 1e-8 relative, as the LQR gains' last
+digits follow the CPU's BLAS); a test checks the committed files the same way.
+libcosim applies only a component's first parameter binding and any named "", so the
+inline sets after a file are named "".
 """
 
 import math
@@ -254,13 +256,3 @@ def write_repository_systems(ssp_dir=REPOSITORY_SSP):
     for name, structure in systems.items():
         write_ssd(structure, ssp_dir / name)
     return [ssp_dir / name for name in systems] + [ssp_dir / "quadrotor_lqr.ssv"] + written
-
-
-def main():
-    """Regenerate ``ssp/`` and print the paths written."""
-    for path in write_repository_systems():
-        print(path)
-
-
-if __name__ == "__main__":
-    main()
