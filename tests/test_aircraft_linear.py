@@ -13,7 +13,7 @@ import pytest
 
 from rotorfmu.linear import aircraft as ac
 from rotorfmu.models import fixed_wing
-from rotorfmu.vehicles import aerosonde
+from rotorfmu.parameters import aerosonde
 
 # the book's trim (chap5_check.py): state u, w, theta and the inputs
 BOOK_TRIM = {"u": 24.968743, "w": 1.249755, "theta": 0.0500111928, "alpha": 0.05001104395214544}

@@ -19,7 +19,7 @@ from ..errors import UserError
 
 def add_parser(subparsers):
     """Register ``linearize`` with the command line's sub-parsers."""
-    from ..vehicles import AIRCRAFT, VEHICLES
+    from ..parameters import AIRCRAFT, VEHICLES
 
     parser = subparsers.add_parser(
         "linearize",
@@ -177,7 +177,7 @@ def run(args):
     """Trim, linearise, print; raise UserError if there is no trim."""
     from ..linear import TrimError, linearize, trim
     from ..linear.analysis import controllability, modes
-    from ..vehicles import AIRCRAFT
+    from ..parameters import AIRCRAFT
 
     if args.vehicle in AIRCRAFT:
         from .linearize_aircraft import run as run_aircraft

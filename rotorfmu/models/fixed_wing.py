@@ -131,7 +131,7 @@ class FixedWingParams:
     """The constants of one aircraft (SI units, angles in rad), with the book's derived Gammas.
 
     Build it from a dict holding every name of :data:`PARAMETERS` (such as
-    :data:`rotorfmu.vehicles.aerosonde`) with :meth:`from_dict`.
+    :data:`rotorfmu.parameters.aerosonde`) with :meth:`from_dict`.
     """
 
     def __init__(self, **values):

@@ -35,10 +35,10 @@ class AircraftTrimError(ValueError):
 
 
 def aircraft(vehicle):
-    """(FixedWingParams, parameter dict) of a name in :data:`rotorfmu.vehicles.AIRCRAFT` or a dict."""
-    from ... import vehicles
+    """(FixedWingParams, parameter dict) of a name in :data:`rotorfmu.parameters.AIRCRAFT` or a dict."""
+    from ... import parameters
 
-    params = vehicles.get_aircraft(vehicle) if isinstance(vehicle, str) else dict(vehicle)
+    params = parameters.get_aircraft(vehicle) if isinstance(vehicle, str) else dict(vehicle)
     return fixed_wing.FixedWingParams.from_dict(params), params
 
 
@@ -182,7 +182,7 @@ def trim(vehicle="aerosonde", Va=25.0, gamma=0.0, radius=math.inf):
     Parameters
     ----------
     vehicle : str or dict
-        A name in :data:`rotorfmu.vehicles.AIRCRAFT` or an aircraft parameter dict.
+        A name in :data:`rotorfmu.parameters.AIRCRAFT` or an aircraft parameter dict.
     Va : float
         Airspeed, m/s.
     gamma : float
