@@ -142,7 +142,62 @@ def fmu_scripts():
     return scripts
 
 
+# A sized FMU: "range_sensor[MAX_RAYS=361]" is fmus/range_sensor_fmu.py built with the
+# module-level capacity MAX_RAYS = 361 in place of its own (see sized_name).
+_SIZED = re.compile(r"^(?P<name>[^\[\]]+)\[(?P<sizes>[A-Z][A-Z0-9_]*=\d+(?:,[A-Z][A-Z0-9_]*=\d+)*)\]$")
+
+
+def sized_name(name, **sizes):
+    """The name of FMU ``name`` built with other capacities, for :func:`build_fmu` and :func:`fmu_path`.
+
+    An FMU script declares the sizes of its vector variables as module-level constants
+    (``MAX_RAYS = 121`` in ``range_sensor_fmu.py``). A sized build stages the script with
+    those lines set to the given values, so the FMU's variables have the capacity a user's
+    object asks for; it is cached beside the others under ``sized/``.
+
+    Parameters
+    ----------
+    name : str
+        Model identifier or script name (``"range_sensor"``).
+    **sizes : int
+        Constant name -> value, each >= 1 (``MAX_RAYS=361``). None given: ``name`` itself.
+
+    Returns
+    -------
+    str
+        ``"range_sensor[MAX_RAYS=361]"`` (sizes sorted by name).
+    """
+    for key, value in sizes.items():
+        if not re.fullmatch(r"[A-Z][A-Z0-9_]*", key) or not isinstance(value, int) or value < 1:
+            raise ValueError(f"sized_name: {key}={value!r} must be an upper-case constant and an integer >= 1")
+    if not sizes:
+        return name
+    return f"{name}[{','.join(f'{k}={sizes[k]}' for k in sorted(sizes))}]"
+
+
+def split_sized(name):
+    """``(name, {constant: value})`` of a :func:`sized_name` (an empty dict for a plain name)."""
+    match = _SIZED.match(name)
+    if match is None:
+        return name, {}
+    pairs = (item.split("=") for item in match.group("sizes").split(","))
+    return match.group("name"), {key: int(value) for key, value in pairs}
+
+
+def _script_text(name):
+    """The source of FMU ``name``'s script, its capacity constants set as :func:`sized_name` asks."""
+    base, sizes = split_sized(name)
+    script = fmu_scripts()[_identifier(base)]
+    text = script.read_text(encoding="utf-8")
+    for key, value in sizes.items():
+        text, count = re.subn(rf"^{key} = \d+$", f"{key} = {value}", text, flags=re.MULTILINE)
+        if count != 1:
+            raise BuildError(f"{script.name}: a sized build needs one line '{key} = <integer>', found {count}")
+    return script, text
+
+
 def _identifier(name):
+    name = split_sized(name)[0]
     scripts = fmu_scripts()
     if name in scripts:
         return name
@@ -159,10 +214,15 @@ def fmu_path(name, out_dir=None):
     ----------
     name : str
         Model identifier (``"Multirotor"``) or script name (``"multirotor"``, ``"multirotor_fmu.py"``).
+        A :func:`sized_name` is the FMU ``sized/<Id>.<CONSTANT>-<value>.../<Id>.fmu`` of the folder.
     out_dir : path-like, optional
         Build folder; default :func:`default_out_dir`.
     """
-    return Path(out_dir or default_out_dir()) / f"{_identifier(name)}.fmu"
+    identifier, sizes = _identifier(name), split_sized(name)[1]
+    folder = Path(out_dir or default_out_dir())
+    if sizes:
+        folder = folder / "sized" / ".".join([identifier, *(f"{k}-{sizes[k]}" for k in sorted(sizes))])
+    return folder / f"{identifier}.fmu"
 
 
 # --- the content hash ------------------------------------------------------------------
@@ -184,7 +244,7 @@ def content_hash(name):
     str
         64 hex digits.
     """
-    return _hash([("script", fmu_scripts()[_identifier(name)].read_bytes())])
+    return _hash([("script", _script_text(name)[1].encode("utf-8"))])
 
 
 def _hash(parts):
@@ -512,7 +572,7 @@ def build_fmu(name, out_dir=None, force=False):
     Parameters
     ----------
     name : str
-        Model identifier (``"Multirotor"``) or script name (``"multirotor"``).
+        Model identifier (``"Multirotor"``) or script name (``"multirotor"``), or a :func:`sized_name`.
     out_dir : path-like, optional
         Build folder; default :func:`default_out_dir`.
     force : bool
@@ -529,14 +589,19 @@ def build_fmu(name, out_dir=None, force=False):
         If pythonfmu fails, the gate does not compile or the FMU fails validation.
     """
     identifier = _identifier(name)
-    path = fmu_path(identifier, out_dir)
-    digest = content_hash(identifier)
+    path = fmu_path(name, out_dir)
+    digest = content_hash(name)
     if not force and _built_guid(path) == _guid(digest):
         return path
     path.parent.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(prefix=f"rotorfmu_build_{identifier}_") as temp:
         temp = Path(temp)
-        staged, project_files = _stage(fmu_scripts()[identifier], temp / "stage", digest)
+        script, text = _script_text(name)
+        if split_sized(name)[1]:
+            script = temp / "sized" / script.name
+            script.parent.mkdir()
+            script.write_text(text, encoding="utf-8")
+        staged, project_files = _stage(script, temp / "stage", digest)
         raw = temp / "raw" / f"{identifier}.fmu"
         raw.parent.mkdir()
         _run_pythonfmu(staged, project_files, raw)

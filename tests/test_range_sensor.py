@@ -97,7 +97,48 @@ def test_noise_and_bad_input():
     ray = int(np.argmin(np.abs(noisy.ray_angles)))  # along +x: the block at 1 m
     assert np.std(ranges[:, ray]) == pytest.approx(0.01 * np.sqrt(50), rel=0.2)
     assert np.mean(ranges[:, ray]) == pytest.approx(1.0, abs=0.01)
-    with pytest.raises(UserError, match="rays violates at most 121"):
-        TwoDRangeSensor(world, 100, angular_resolution=1)
     with pytest.raises(UserError, match="Dmax"):
         TwoDRangeSensor(world, 100, Dmin=2, Dmax=1)
+
+
+def test_any_ray_and_block_count_runs_on_a_sized_fmu():
+    """RotorPy's 1-degree sensor (361 rays) in a 70-block forest: beyond the stock FMU's 121 rays and
+    64 blocks, it runs on a RangeSensor FMU built with that capacity and records RotorPy's ranges."""
+    from rotorpy.sensors.range_sensors import TwoDRangeSensor as TheirSensor
+    from rotorpy.world import World as TheirWorld
+
+    from rotorfmu.build import fmu_path
+    from rotorfmu.controllers.quadrotor_control import SE3Control
+    from rotorfmu.cosim.fmu import load_model_description
+    from rotorfmu.environments import Environment
+    from rotorfmu.trajectories.circular_traj import ThreeDCircularTraj
+    from rotorfmu.vehicles.crazyflie_params import quad_params
+    from rotorfmu.vehicles.multirotor import Multirotor
+
+    posts = [(x, y) for x in range(-8, 9, 2) for y in range(-8, 9, 2) if max(abs(x), abs(y)) > 2][:70]
+    blocks = [{"extents": [x - 0.15, x + 0.15, y - 0.15, y + 0.15, -1, 3]} for x, y in posts]
+    world = World({"bounds": {"extents": [-9, 9, -9, 9, -1, 3]}, "blocks": blocks})
+    sensor = TwoDRangeSensor(world, 100, angular_resolution=1, fixed_heading=False, Dmax=8.0)
+    assert sensor.N_rays == 361 and len(sensor.blocks) == 70
+    assert sensor.sensor.fmu == "range_sensor[MAX_BLOCKS=70,MAX_RAYS=361]"
+    env = Environment(
+        vehicle=Multirotor(quad_params),
+        controller=SE3Control(quad_params),
+        world=world,
+        trajectory=ThreeDCircularTraj(yaw_bool=True),
+        sensors=[sensor],
+        safety_margin=0.05,
+    )
+    results = env.run(t_final=0.3)
+    ranges = results["range_measurements"]["ranges"]
+    assert ranges.shape == (31, 361)
+    theirs = TheirSensor(TheirWorld(world.world), 100, angular_resolution=1, fixed_heading=False, Dmax=8.0)
+    expected = [
+        theirs.measurement({"x": x, "q": q}, with_noise=False)
+        for x, q in zip(results["state"]["x"], results["state"]["q"])
+    ]
+    np.testing.assert_allclose(ranges, expected, rtol=1e-12, atol=1e-12)
+    assert 0.5 < ranges.min() and (ranges < 8.0).mean() > 0.2  # the forest is seen, not only Dmax
+    variables = load_model_description(str(fmu_path(sensor.sensor.fmu)))[1].modelVariables
+    assert sum(v.name.startswith("ranges[") for v in variables) == 361
+    assert sum(v.name.startswith("block_extents[") for v in variables) == 70 * 4

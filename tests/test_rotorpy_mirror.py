@@ -37,7 +37,8 @@ TREE = {
     "utils.occupancy_map": ["OccupancyMap"],
     "utils.plotter": ["Plotter", "plot_map"],
     "utils.animate": ["animate"],
-    "utils.shapes": ["Quadrotor", "Cuboid"],
+    "utils.shapes": ["Quadrotor", "Cuboid", "Cylinder", "Face"],
+    "utils.numpy_encoding": ["NumpyJSONEncoder", "to_ndarray"],
     "wind.dryden_winds": ["DrydenGust", "DrydenGustLP"],
 }
 

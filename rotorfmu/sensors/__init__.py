@@ -15,6 +15,8 @@ by N(0, rw)/sqrt(f_s/2)); the noise comes from each FMU's own seeded generator.
 import numpy as np
 
 from ..frontend.arguments import flag, indexed, indexed_matrix, matrix, number, vector
+from ..models import imu as _imu
+from ..models import mocap as _mocap
 from ..systems.quadrotor import IMU_DEFAULTS
 
 # RotorPy's Imu defaults, the densities of the default system (rotorfmu.systems.quadrotor)
@@ -74,6 +76,11 @@ class Imu:
         Hz.
     gravity_vector : array_like, shape (3,)
         World frame, m/s^2.
+
+    Attributes
+    ----------
+    rate_scale : float
+        sqrt(sampling_rate / 2): a noise density times this is the per-sample standard deviation.
     """
 
     component = "imu"
@@ -109,7 +116,52 @@ class Imu:
         self.R_BS = np.array(matrix(R_BS, 3, 3, "Imu R_BS"))
         self.p_BS = np.array(vector(p_BS, 3, "Imu p_BS"))
         self.sampling_rate = number(sampling_rate, "Imu sampling_rate", positive=True)
+        self.rate_scale = np.sqrt(self.sampling_rate / 2)
         self.gravity_vector = np.array(vector(gravity_vector, 3, "Imu gravity_vector"))
+
+    def measurement(self, state, acceleration, with_noise=True):
+        """RotorPy's ``measurement``: one reading, outside a simulation.
+
+        The IMU FMU's equations (:mod:`rotorfmu.models.imu`) with numpy's global generator
+        for the noise. As RotorPy does, each call first walks the biases one sample
+        (``accel_bias`` and ``gyro_bias`` change when the random walk is non-zero).
+
+        Parameters
+        ----------
+        state : dict
+            ``q`` (4,) body to world, ``w`` (3,) body rates, rad/s.
+        acceleration : dict
+            ``vdot`` (3,) world-frame acceleration, m/s^2; ``wdot`` (3,) angular
+            acceleration, rad/s^2, body frame (rotorfmu's frames; RotorPy's docstring says
+            world, and it only matters with a lever arm ``p_BS``).
+        with_noise : bool
+            Add the white noise.
+
+        Returns
+        -------
+        dict
+            ``accel`` (3,) specific force, m/s^2, and ``gyro`` (3,), rad/s, in the sensor frame.
+        """
+        gauss = np.random.standard_normal
+        self.accel_bias = np.array(_imu.bias_walk(self.accel_bias, self.accel_random_walk, self.sampling_rate, gauss))
+        self.gyro_bias = np.array(_imu.bias_walk(self.gyro_bias, self.gyro_random_walk, self.sampling_rate, gauss))
+        R_BS = tuple(map(tuple, self.R_BS))
+        q, w = np.ravel(state["q"]).tolist(), np.ravel(state["w"]).tolist()
+        accel = _imu.specific_force(
+            q,
+            w,
+            np.ravel(acceleration["vdot"]).tolist(),
+            np.ravel(acceleration["wdot"]).tolist(),
+            self.p_BS.tolist(),
+            R_BS,
+            self.gravity_vector.tolist(),
+        )
+        accel = np.array(accel) + self.accel_bias
+        gyro = np.array(_imu.angular_rate(w, R_BS)) + self.gyro_bias
+        if with_noise:
+            accel = accel + self.rate_scale * np.random.normal(scale=self.accel_variance)
+            gyro = gyro + self.rate_scale * np.random.normal(scale=self.gyro_variance)
+        return {"accel": accel, "gyro": gyro}
 
     def fmu_parameters(self):
         """The IMU FMU's parameters, ``{name: value}``."""
@@ -140,6 +192,13 @@ class MotionCapture:
         ``rate_artifact_max``, ``rate_artifact_prob``.
     with_artifacts : bool
         Add the spikes.
+
+    Attributes
+    ----------
+    rate_scale : float
+        sqrt(sampling_rate / 2): a noise density times this is the per-sample standard deviation.
+    initialized : bool
+        True (RotorPy's flag).
     """
 
     component = "mocap"
@@ -172,6 +231,43 @@ class MotionCapture:
             _get(p, "rate_artifact_prob", "mocap_params"), "rate_artifact_prob", nonnegative=True
         )
         self.with_artifacts = flag(with_artifacts, "MotionCapture with_artifacts")
+        self.rate_scale = np.sqrt(self.sampling_rate / 2)
+        self.initialized = True
+
+    def measurement(self, state, with_noise=False, with_artifacts=False):
+        """RotorPy's ``measurement``: one reading, outside a simulation.
+
+        The Mocap FMU's equations (:mod:`rotorfmu.models.mocap`) with numpy's global
+        generator for the noise and the spikes.
+
+        Parameters
+        ----------
+        state : dict
+            ``x`` (3,), ``v`` (3,) world; ``q`` (4,) body to world; ``w`` (3,) body rates.
+        with_noise : bool
+            Add the white noise (the attitude's as a small body-frame rotation).
+        with_artifacts : bool
+            Add the velocity and rate spikes.
+
+        Returns
+        -------
+        dict
+            ``x``, ``q`` (unit, qw >= 0), ``v``, ``w`` as measured.
+        """
+        x, v, w = (np.array(np.ravel(state[k]), dtype=float) for k in ("x", "v", "w"))
+        q = np.array(np.ravel(state["q"]), dtype=float)
+        q = q / np.linalg.norm(q) * (1.0 if q[3] >= 0 else -1.0)
+        if with_noise:
+            x = x + self.rate_scale * np.random.normal(scale=self.pos_density)
+            v = v + self.rate_scale * np.random.normal(scale=self.vel_density)
+            w = w + self.rate_scale * np.random.normal(scale=self.rate_density)
+            q = np.array(
+                _mocap.perturb_attitude(q.tolist(), self.rate_scale * self.att_density, np.random.standard_normal)
+            )
+        if with_artifacts:
+            v = v + np.array(_mocap.spike(self.vel_artifact_prob, self.vel_artifact_max, np.random.uniform))
+            w = w + np.array(_mocap.spike(self.rate_artifact_prob, self.rate_artifact_max, np.random.uniform))
+        return {"x": x, "q": q, "v": v, "w": w}
 
     def fmu_parameters(self):
         """The Mocap FMU's parameters, ``{name: value}``."""

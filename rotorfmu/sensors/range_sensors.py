@@ -10,16 +10,21 @@
 The equations are :mod:`rotorfmu.models.range_sensor` (rays in the horizontal plane
 against the blocks' rectangles). RotorPy's Environment has no range sensor; the results
 key ``range_measurements`` is rotorfmu's.
+
+Any number of rays and blocks: the stock RangeSensor FMU has room for 121 rays and 64
+blocks; a sensor that needs more runs on a RangeSensor FMU built with that capacity
+(:func:`rotorfmu.build.sized_name`, once, into the FMU cache's ``sized/`` folder).
 """
 
 import numpy as np
 
+from ..build import sized_name
 from ..errors import UserError
 from ..frontend.arguments import flag, indexed_matrix, number
 from ..models import range_sensor as _model
 from ..systems import Sensor
 
-MAX_BLOCKS = 64
+MAX_BLOCKS = 64  # the stock FMU's capacities (fmus/range_sensor_fmu.py); more build a sized FMU
 MAX_RAYS = 121
 
 
@@ -34,22 +39,30 @@ class TwoDRangeSensor:
     Parameters
     ----------
     world : World
-        Its blocks are the obstacles (at most 64); a RotorPy World is taken as its data.
+        Its blocks are the obstacles; a RotorPy World is taken as its data.
     sampling_rate : float
         Hz; the noise is drawn once per sample.
     map_resolution : float
-        Accepted (RotorPy builds an occupancy map it does not use for the rays).
+        Voxel size of :attr:`occ_map`, m (RotorPy's; the rays do not use it).
     angular_resolution, angular_fov : float
-        Degrees; ceil((fov + res) / res) rays, at most 121.
+        Degrees; ceil((fov + res) / res) rays (RotorPy's count: 361 for 1 degree over 360).
     Dmin, Dmax : float
         Range limits, m.
     noise_density : float
         m/sqrt(Hz).
     fixed_heading : bool
         Rays fixed in the world, or turned by the vehicle's heading.
-    """
 
-    sensor = Sensor("range_sensor", "range_sensor", "range_measurements")
+    Attributes
+    ----------
+    sensor : rotorfmu.systems.Sensor
+        Its component: the stock RangeSensor FMU, or one sized for ``N_rays`` rays and
+        the world's blocks when they exceed 121 and 64.
+    ray_angles : ndarray
+        The rays' angles, degrees, before the heading.
+    rate_scale : float
+        sqrt(sampling_rate / 2).
+    """
 
     def __init__(
         self,
@@ -79,22 +92,26 @@ class TwoDRangeSensor:
         self.rate_scale = np.sqrt(self.sampling_rate / 2)
         self.ray_angles = np.array(_model.ray_angles(self.angular_fov, self.angular_resolution))
         self.N_rays = len(self.ray_angles)
-        if self.N_rays > MAX_RAYS:
-            raise UserError(
-                f"TwoDRangeSensor: {self.N_rays} rays violates at most {MAX_RAYS} (the FMU's capacity); "
-                "use a coarser angular_resolution"
-            )
         self.blocks = [tuple(float(c) for c in e[:4]) for e in self.world.block_extents]
-        if len(self.blocks) > MAX_BLOCKS:
-            raise UserError(
-                f"TwoDRangeSensor: the world has {len(self.blocks)} blocks, which violates at most "
-                f"{MAX_BLOCKS} (the FMU's capacity)"
-            )
         self.world_edges = [edges_from_extents_2d(b) for b in self.blocks]
+        self.max_rays, self.max_blocks = max(MAX_RAYS, self.N_rays), max(MAX_BLOCKS, len(self.blocks))
+        sizes = {"MAX_RAYS": self.max_rays} if self.max_rays > MAX_RAYS else {}
+        if self.max_blocks > MAX_BLOCKS:
+            sizes["MAX_BLOCKS"] = self.max_blocks
+        self.sensor = Sensor("range_sensor", sized_name("range_sensor", **sizes), "range_measurements")
+
+    @property
+    def occ_map(self):
+        """RotorPy's occupancy map of the world (``map_resolution`` voxels, no margin), made when first read."""
+        if getattr(self, "_occ_map", None) is None:
+            from ..utils.occupancy_map import OccupancyMap
+
+            self._occ_map = OccupancyMap(self.world, (self.map_resolution,) * 3, margin=0)
+        return self._occ_map
 
     def fmu_parameters(self):
         """The RangeSensor FMU's parameters, ``{name: value}``."""
-        rows = list(self.blocks) + [(0.0, 0.0, 0.0, 0.0)] * (MAX_BLOCKS - len(self.blocks))
+        rows = list(self.blocks) + [(0.0, 0.0, 0.0, 0.0)] * (self.max_blocks - len(self.blocks))
         return {
             "sampling_rate": self.sampling_rate,
             "angular_resolution": self.angular_resolution,

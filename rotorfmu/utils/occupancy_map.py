@@ -47,6 +47,58 @@ class OccupancyMap:
             distance = np.sqrt(gap[0][:, None, None] ** 2 + gap[1][None, :, None] ** 2 + gap[2][None, None, :] ** 2)
             self.map |= distance <= self.margin
 
+    def index_range(self, bounds, outer_bound=True):
+        """The closed index range of the voxels that meet the box ``bounds``.
+
+        Parameters
+        ----------
+        bounds : array_like, shape (6,)
+            (xmin, xmax, ymin, ymax, zmin, zmax), m.
+        outer_bound : bool
+            True: every voxel the box may touch (a box corner on a voxel face includes
+            the voxel below it); False: only voxels it surely overlaps. Either way the
+            resolution is nudged by one ulp so that a resolution such as 0.1, not exact in
+            binary, cannot lose a voxel (RotorPy's ``_metric_block_to_index_range``).
+
+        Returns
+        -------
+        low, high : ndarray of int, shape (3,)
+            First and last index per axis, clipped to the grid.
+        """
+        sign = 1.0 if outer_bound else -1.0
+        bounds = np.asarray(bounds, dtype=float)
+        low_fraction = (bounds[0::2] - self.origin) / np.nextafter(self.resolution, sign * np.inf)
+        low = np.floor(low_fraction).astype(int)
+        low[low == low_fraction] -= 1
+        high = np.floor((bounds[1::2] - self.origin) / np.nextafter(self.resolution, -sign * np.inf)).astype(int)
+        return np.maximum(low, 0), np.minimum(high, np.asarray(self.map.shape) - 1)
+
+    def get_local_2d_occupancy_map(self, position, region_size=(10, 10)):
+        """The horizontal slice of the map around ``position``, RotorPy's.
+
+        Parameters
+        ----------
+        position : array_like, shape (3,)
+            m, world.
+        region_size : (float, float)
+            Half-widths of the region in x and y, m; the region is clipped to the world's bounds.
+
+        Returns
+        -------
+        (xmin, xmax), (ymin, ymax), local_map
+            The region, m, and the voxels (bool, (nx, ny)) it meets in the layer holding
+            ``position``; ``local_map`` is also kept as the attribute of that name.
+        """
+        position = np.asarray(position, dtype=float)
+        half = np.asarray(region_size, dtype=float)
+        bounds = self.world.bounds
+        xmin, xmax = max(position[0] - half[0], bounds[0]), min(position[0] + half[0], bounds[1])
+        ymin, ymax = max(position[1] - half[1], bounds[2]), min(position[1] + half[1], bounds[3])
+        low, high = self.index_range([xmin, xmax, ymin, ymax, position[2], position[2]], outer_bound=True)
+        layer = self.metric_to_index(position)[2]
+        self.local_map = self.map[low[0] : high[0] + 1, low[1] : high[1] + 1, layer]
+        return (xmin, xmax), (ymin, ymax), self.local_map
+
     def index_to_metric_negative_corner(self, index):
         """The most negative corner of voxel ``index``, m."""
         return np.asarray(index) * self.resolution + self.origin
