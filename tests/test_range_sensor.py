@@ -142,3 +142,17 @@ def test_any_ray_and_block_count_runs_on_a_sized_fmu():
     variables = load_model_description(str(fmu_path(sensor.sensor.fmu)))[1].modelVariables
     assert sum(v.name.startswith("ranges[") for v in variables) == 361
     assert sum(v.name.startswith("block_extents[") for v in variables) == 70 * 4
+
+
+def test_sized_names_and_their_refusals():
+    from rotorfmu.build import BuildError, content_hash, fmu_path, sized_name, split_sized
+
+    name = sized_name("range_sensor", MAX_RAYS=361, MAX_BLOCKS=70)
+    assert name == "range_sensor[MAX_BLOCKS=70,MAX_RAYS=361]" and sized_name("range_sensor") == "range_sensor"
+    assert split_sized(name) == ("range_sensor", {"MAX_BLOCKS": 70, "MAX_RAYS": 361})
+    assert fmu_path(name).parent.name == "RangeSensor.MAX_BLOCKS-70.MAX_RAYS-361"
+    assert content_hash(name) != content_hash("range_sensor") != content_hash(sized_name("range_sensor", MAX_RAYS=362))
+    with pytest.raises(BuildError, match="needs one line 'MAX_ROTORS = <integer>', found 0"):
+        content_hash(sized_name("range_sensor", MAX_ROTORS=9))
+    with pytest.raises(ValueError, match="integer >= 1"):
+        sized_name("range_sensor", MAX_RAYS=0)
