@@ -15,7 +15,7 @@ from scipy.spatial.transform import Rotation
 
 matplotlib.use("Agg")
 
-# RotorPy's test world (tests/test_utils.py): seven blocks, numpy arrays among plain values
+# RotorPy's test world (its test of the utilities): seven blocks, numpy arrays among plain values
 WORLD = {
     "bounds": {"extents": [0, 5.0, 0, 2.0, 0, 13.0]},
     "blocks": [{"extents": [2, 3, 0.0, 2, 0.0, 10.0], "color": [1, 0, 0]}] * 4
