@@ -15,7 +15,7 @@ vector as one slice of the value list::
 base name (every element) or element by element. Outputs without it depend on the
 state only.
 
-Parameters may declare bounds: ``min``/``max`` (inclusive) or ``above``/``below``
+Parameters and inputs may declare bounds: ``min``/``max`` (inclusive) or ``above``/``below``
 (strict), e.g. ``real("mass", ..., above=0.0)``. The runtime enforces them at
 exitInitializationMode with the message of :mod:`rotorfmu.models.checks`
 (``mass = -1.0 violates mass > 0``), and the model description declares them as
@@ -58,7 +58,8 @@ class Variable:
         Default: ``fixed`` for parameters, ``continuous`` for other Reals, ``discrete``
         for other Integers and Booleans.
     min, max : float or int, optional
-        Inclusive bounds of a parameter (Real or Integer).
+        Inclusive bounds of a parameter or an input (Real or Integer); an input's start
+        value is checked with the parameters, its later values by the model.
     above, below : float or int, optional
         Strict bounds, in place of ``min`` / ``max``.
 
@@ -157,8 +158,8 @@ def _bound(name, type, causality, inclusive_key, inclusive, strict_key, strict):
     value = inclusive if strict is None else strict
     if value is None:
         return None, False
-    if causality != PARAMETER or type not in (REAL, INTEGER):
-        raise ValueError(f"variable {name}: only Real and Integer parameters have bounds")
+    if causality not in (PARAMETER, INPUT) or type not in (REAL, INTEGER):
+        raise ValueError(f"variable {name}: only Real and Integer parameters and inputs have bounds")
     return _coerce(type, value, name), strict is not None
 
 

@@ -23,6 +23,19 @@ UNITS = {
     "N.s2/(m.rad)": {"kg": 1, "rad": -1},  # k_d, k_z: force / (speed * airspeed)
     "N.s2/rad": {"kg": 1, "m": 1, "rad": -1},  # k_flap: moment / (speed * airspeed)
     "N.s2/m2": {"kg": 1, "m": -1},  # k_h, c_D: force / airspeed^2
+    # fixed-wing aircraft: wing, air, motor
+    "m2": {"m": 2},
+    "kg/m3": {"kg": 1, "m": -3},
+    "A": {"A": 1},
+    "V": {"kg": 1, "m": 2, "s": -3, "A": -1},
+    "Ohm": {"kg": 1, "m": 2, "s": -3, "A": -2},
+    "V.s/rad": {"kg": 1, "m": 2, "s": -2, "A": -1, "rad": -1},  # back-emf constant
+    "N.m/A": {"kg": 1, "m": 2, "s": -2, "A": -1},  # torque constant
+    # the fixed-wing autopilot's gains
+    "rad/m": {"rad": 1, "m": -1},
+    "rad/(m.s)": {"rad": 1, "m": -1, "s": -1},
+    "s/m": {"s": 1, "m": -1},
+    "1/m": {"m": -1},
     # controllers and sensors
     "Hz": {"s": -1},
     "1/s": {"s": -1},  # derivative gains

@@ -25,6 +25,7 @@ zeta 0.707; W_h = 30, zeta 1; wn_V = 3, zeta 2) are those of mavsim's chapter-6
 import math
 from dataclasses import asdict, dataclass
 
+from ...models.autopilot import GAINS
 from .transfer import transfer_coefficients
 from .trim import aircraft
 
@@ -62,7 +63,10 @@ class AutopilotGains:
     airspeed_kp: float
     airspeed_ki: float
     elevator_trim: float
+    aileron_trim: float
+    rudder_trim: float
     throttle_trim: float
+    theta_trim: float
     airspeed_command: float
     altitude_zone: float
     roll_max: float
@@ -72,8 +76,13 @@ class AutopilotGains:
     rudder_max: float
 
     def as_dict(self):
-        """``{parameter: value}``, ready for the Autopilot FMU."""
+        """Every field by name."""
         return asdict(self)
+
+    def fmu_parameters(self):
+        """``{parameter: value}`` of the Autopilot FMU (:data:`rotorfmu.models.autopilot.GAINS` and the airspeed command)."""
+        values = asdict(self)
+        return {name: values[name] for name in (*GAINS, "airspeed_command")}
 
 
 def design_autopilot(vehicle, op, **design):
@@ -118,7 +127,10 @@ def design_autopilot(vehicle, op, **design):
         airspeed_kp=(2.0 * d["zeta_airspeed"] * d["wn_airspeed"] - tf["a_V1"]) / tf["a_V2"],
         airspeed_ki=d["wn_airspeed"] ** 2 / tf["a_V2"],
         elevator_trim=op.elevator,
+        aileron_trim=op.aileron,
+        rudder_trim=op.rudder,
         throttle_trim=op.throttle,
+        theta_trim=op.theta,
         airspeed_command=Va,
         altitude_zone=10.0,
         roll_max=params["roll_max"],

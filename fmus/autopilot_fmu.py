@@ -1,0 +1,138 @@
+"""Autopilot FMU: Beard & McLain's chapter-6 successive-loop-closure autopilot (rotorfmu_models.autopilot).
+
+Inputs are the aircraft's outputs of the same names (Va, altitude, chi, phi, theta, beta,
+rates); outputs the surface and throttle commands (feedthrough, saturated to the
+limits) and the inner loops' references phi_c, theta_c. The four integrators (course,
+sideslip, altitude, airspeed) advance in doStep by the errors at the step's start. The
+commands are parameters, with one step each at ``step_time``. Defaults: the gains
+``rotorfmu.linear.aircraft.design_autopilot`` designs for the Aerosonde at 25 m/s;
+tests compare them.
+"""
+
+import math
+
+from rotorfmu_fmu_runtime import INPUT, OUTPUT, PARAMETER, TableSlave, real, vector
+from rotorfmu_models.autopilot import GAINS, INTEGRATORS, commands, integrate
+
+# design_autopilot("aerosonde", trim("aerosonde", 25.0)).fmu_parameters(); tests compare them
+DESIGN = {
+    "roll_kp": 3.0561488300355513, "roll_kd": 0.04317688335539121, "course_kp": 5.09683995922528,
+    "course_ki": 2.54841997961264, "sideslip_kp": 12.77054092414446, "sideslip_ki": 14.940363050822135,
+    "pitch_kp": -13.18252777188267, "pitch_kd": -0.7931145528092455, "altitude_kp": 0.07743682457541419,
+    "altitude_ki": 0.03097472983016568, "airspeed_kp": 1.4400429876489242, "airspeed_ki": 1.1059936407426196,
+    "elevator_trim": -0.12504361296278219, "aileron_trim": 0.0018374813340363639,
+    "rudder_trim": -0.00029293180687536233, "throttle_trim": 0.6767758123888618,
+    "theta_trim": 0.05010699815371063, "altitude_zone": 10.0, "roll_max": math.radians(45.0),
+    "pitch_max": math.radians(30.0), "elevator_max": math.radians(45.0), "aileron_max": math.radians(45.0),
+    "rudder_max": math.radians(45.0),
+}  # fmt: skip
+
+_UNITS = {"roll_kp": "1", "roll_kd": "s", "course_kp": "1", "course_ki": "1/s", "sideslip_kp": "1"}
+_UNITS.update({"sideslip_ki": "1/s", "pitch_kp": "1", "pitch_kd": "s", "altitude_kp": "rad/m"})
+_UNITS.update({"altitude_ki": "rad/(m.s)", "airspeed_kp": "s/m", "airspeed_ki": "1/m", "throttle_trim": "1"})
+_UNITS.update({"altitude_zone": "m"})
+_DESCRIPTIONS = {"_kp": "proportional gain", "_kd": "derivative gain", "_ki": "integral gain"}
+
+
+def _gain(name):
+    unit = _UNITS.get(name, "rad")
+    text = next((f"{name.split('_')[0]} loop {d}" for k, d in _DESCRIPTIONS.items() if name.endswith(k)), name)
+    if name.endswith("_trim"):
+        text = f"{name[:-5]} at the trim (feed-forward)"
+    elif name.endswith("_max"):
+        text = f"limit of |{name[:-4]}|"
+    bounds = {"above": 0.0} if name.endswith("_max") or name == "altitude_zone" else {}
+    return real(name, PARAMETER, text, unit, start=DESIGN[name], **bounds)
+
+
+class Autopilot(TableSlave):
+    """Roll, course, sideslip, pitch, altitude and airspeed loops of a fixed-wing aircraft."""
+
+    description = (
+        "Beard & McLain's successive-loop-closure autopilot: roll, course, sideslip, pitch, altitude and airspeed "
+        "loops with saturation and anti-windup"
+    )
+
+    VARIABLES = [
+        *(_gain(name) for name in GAINS),
+        real("airspeed_command", PARAMETER, "commanded airspeed", "m/s", start=25.0, above=0.0),
+        real("altitude_command", PARAMETER, "commanded altitude", "m", start=100.0),
+        real("course_command", PARAMETER, "commanded course over ground", "rad", start=0.0),
+        real("step_time", PARAMETER, "time of the command steps", "s", start=0.0),
+        real("airspeed_step", PARAMETER, "airspeed command step at step_time", "m/s", start=0.0),
+        real("altitude_step", PARAMETER, "altitude command step at step_time", "m", start=0.0),
+        real("course_step", PARAMETER, "course command step at step_time", "rad", start=0.0),
+        real("Va", INPUT, "airspeed", "m/s", start=25.0),
+        real("altitude", INPUT, "altitude", "m", start=100.0),
+        real("chi", INPUT, "course over ground", "rad"),
+        real("phi", INPUT, "roll angle", "rad"),
+        real("theta", INPUT, "pitch angle", "rad", start=DESIGN["theta_trim"]),
+        real("beta", INPUT, "sideslip angle", "rad"),
+        *vector(real, "rates", 3, INPUT, "body rates (p, q, r)", "rad/s"),
+        *(
+            real(
+                name,
+                OUTPUT,
+                f"{name} command",
+                unit,
+                depends=("Va", "altitude", "chi", "phi", "theta", "beta", "rates"),
+            )
+            for name, unit in (("elevator", "rad"), ("aileron", "rad"), ("rudder", "rad"), ("throttle", "1"))
+        ),
+        real("phi_c", OUTPUT, "roll angle command of the course loop", "rad", depends=("chi",)),
+        real("theta_c", OUTPUT, "pitch angle command of the altitude loop", "rad", depends=("altitude",)),
+        real("airspeed_c", OUTPUT, "airspeed command", "m/s"),
+        real("altitude_c", OUTPUT, "altitude command", "m"),
+        real("course_c", OUTPUT, "course command", "rad"),
+        *vector(
+            real,
+            "integrators",
+            len(INTEGRATORS),
+            OUTPUT,
+            "integrated errors: course, sideslip, altitude, airspeed",
+            "1",
+        ),
+    ]
+
+    def prepare(self):
+        self.gains = {name: self.value(name) for name in GAINS}
+        s = self.slots
+        self.s_measured = [s[n] for n in ("Va", "altitude", "chi", "phi", "theta", "beta")]
+        self.s_rates = s["rates"]
+        self.s_integrators = s["integrators"]
+
+    def start(self):
+        self.values[self.s_integrators] = [0.0] * len(INTEGRATORS)
+        self.update_references(self.start_time)
+
+    def reference(self, t):
+        """(Va_c, h_c, chi_c) at time t."""
+        v = self.value
+        stepped = t >= v("step_time")
+        return (
+            v("airspeed_command") + (v("airspeed_step") if stepped else 0.0),
+            v("altitude_command") + (v("altitude_step") if stepped else 0.0),
+            v("course_command") + (v("course_step") if stepped else 0.0),
+        )
+
+    def update_references(self, t):
+        values, s = self.values, self.slots
+        values[s["airspeed_c"]], values[s["altitude_c"]], values[s["course_c"]] = self.reference(t)
+
+    def measured(self):
+        values = self.values
+        p, q, _ = values[self.s_rates]
+        return (*(values[vr] for vr in self.s_measured), p, q)
+
+    def step(self, t, h):
+        values = self.values
+        values[self.s_integrators] = list(
+            integrate(self.gains, self.measured(), self.reference(t), values[self.s_integrators], h)
+        )
+        self.update_references(t + h)
+
+    def update_outputs(self):
+        values, s = self.values, self.slots
+        out = commands(self.gains, self.measured(), self.reference(self.time), values[self.s_integrators])
+        for name, value in zip(("elevator", "aileron", "rudder", "throttle", "phi_c", "theta_c"), out):
+            values[s[name]] = value
