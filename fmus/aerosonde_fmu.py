@@ -6,9 +6,11 @@ and the wind in the Wind FMU's world frame (x north, y west, z up), which enters
 the airspeed. The state is the book's: position NED, body velocity (u, v, w), the
 attitude quaternion body -> NED and the body rates (p, q, r), integrated by ``substeps``
 RK4 steps per doStep with the inputs held. Outputs: the state, the air data (Va, alpha,
-beta; feedthrough of the wind), the altitude, the Euler angles, the course and the
-ground speed. Defaults: the Aerosonde (rotorfmu.parameters.aerosonde), trimmed straight
-and level at 25 m/s and 100 m. See fmus/README.md.
+beta), the altitude, the Euler angles, the course and the
+ground speed. The air data are the state's in the wind the last step was integrated
+with (the start value's at initialisation): no output depends directly on an input, so
+the aircraft closes a loop with its autopilot in any master. Defaults: the Aerosonde
+(rotorfmu.parameters.aerosonde), trimmed straight and level at 25 m/s and 100 m. See fmus/README.md.
 """
 
 import math
@@ -83,15 +85,16 @@ class Aerosonde(TableSlave):
         *vector(real, "velocity", 3, OUTPUT, "velocity (u, v, w), body", "m/s"),
         *vector(real, "q", 4, OUTPUT, "attitude quaternion (qx, qy, qz, qw), body to NED", "1", start=[0, 0, 0, 1]),
         *vector(real, "rates", 3, OUTPUT, "body rates (p, q, r)", "rad/s"),
-        real("Va", OUTPUT, "airspeed", "m/s", depends=("wind",)),
-        real("alpha", OUTPUT, "angle of attack", "rad", depends=("wind",)),
-        real("beta", OUTPUT, "sideslip angle", "rad", depends=("wind",)),
+        real("Va", OUTPUT, "airspeed (in the wind of the last step)", "m/s"),
+        real("alpha", OUTPUT, "angle of attack (in the wind of the last step)", "rad"),
+        real("beta", OUTPUT, "sideslip angle (in the wind of the last step)", "rad"),
         real("altitude", OUTPUT, "altitude -down", "m"),
         real("phi", OUTPUT, "roll angle (ZYX Euler)", "rad"),
         real("theta", OUTPUT, "pitch angle (ZYX Euler)", "rad"),
         real("psi", OUTPUT, "heading (ZYX Euler)", "rad"),
         real("chi", OUTPUT, "course over ground", "rad"),
         real("Vg", OUTPUT, "ground speed", "m/s"),
+        *vector(real, "x", 3, OUTPUT, "position, world (x north, y west, z up: the Wind FMU's)", "m"),
     ]
 
     def check_parameters(self):
@@ -118,6 +121,7 @@ class Aerosonde(TableSlave):
         values[self.slots["velocity"]] = self.value("velocity0")
         values[self.slots["q"]] = list(normalized(self.value("q0")))
         values[self.slots["rates"]] = self.value("rates0")
+        self.air_wind = ned(values[self.s_wind])
         self.update_state_outputs()
 
     def step(self, t, h):
@@ -131,6 +135,7 @@ class Aerosonde(TableSlave):
         if not all(math.isfinite(x) for x in state):
             raise FloatingPointError("the state is no longer finite")
         values[self.s_state] = state
+        self.air_wind = wind
         self.update_state_outputs()
 
     def update_state_outputs(self):
@@ -140,15 +145,19 @@ class Aerosonde(TableSlave):
         velocity = vec3.matvec(R, values[s["velocity"]])
         for name, value in (("phi", phi), ("theta", theta), ("psi", psi)):
             values[s[name]] = value
-        values[s["altitude"]] = -values[s["position"].start + 2]
+        north, east, down = values[s["position"]]
+        values[s["x"]] = [north, -east, -down]
+        values[s["altitude"]] = -down
         values[s["chi"]] = math.atan2(velocity[1], velocity[0])
         values[s["Vg"]] = math.sqrt(vec3.dot(velocity, velocity))
-
-    def update_outputs(self):
-        values, s = self.values, self.slots
-        R = rotation_matrix(values[s["q"]])
-        Va, alpha, beta = air_data(values[s["velocity"]], R, ned(values[self.s_wind]))
+        Va, alpha, beta = air_data(values[s["velocity"]], R, self.air_wind)
         values[s["Va"]], values[s["alpha"]], values[s["beta"]] = Va, alpha, beta
+
+    def internal_state(self):
+        return {"air_wind": list(self.air_wind)}
+
+    def restore_internal_state(self, data):
+        self.air_wind = tuple(data["air_wind"])
 
 
 def ned(wind):

@@ -17,7 +17,7 @@ from rotorfmu_models.autopilot import GAINS, INTEGRATORS, commands, integrate
 # design_autopilot("aerosonde", trim("aerosonde", 25.0)).fmu_parameters(); tests compare them
 DESIGN = {
     "roll_kp": 3.0561488300355513, "roll_kd": 0.04317688335539121, "course_kp": 5.09683995922528,
-    "course_ki": 2.54841997961264, "sideslip_kp": 12.77054092414446, "sideslip_ki": 14.940363050822135,
+    "course_ki": 2.54841997961264, "sideslip_kp": 0.47561815752122744, "sideslip_ki": 2.3904580881315414,
     "pitch_kp": -13.18252777188267, "pitch_kd": -0.7931145528092455, "altitude_kp": 0.07743682457541419,
     "altitude_ki": 0.03097472983016568, "airspeed_kp": 1.4400429876489242, "airspeed_ki": 1.1059936407426196,
     "elevator_trim": -0.12504361296278219, "aileron_trim": 0.0018374813340363639,

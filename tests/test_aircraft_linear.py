@@ -173,6 +173,7 @@ def test_cli_prints_the_trim_and_the_matrices_as_json():
     [
         (("--speed", "9"), ("--vehicle aerosonde", "stall speed 11.30 m/s")),
         (("--speed", "25", "--radius", "40"), ("minimum turn radius 63.7 m", "roll_max = 45 deg")),
+        (("--speed", "12"), ("the trim needs elevator -56.2 deg beyond elevator_max = 45 deg",)),
     ],
 )
 def test_cli_refuses_impossible_trims_in_one_line(args, fragments):

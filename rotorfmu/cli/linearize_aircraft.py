@@ -8,6 +8,7 @@ lateral parts, the transfer-function coefficients and the autopilot gains.
 
 import json
 import math
+import sys
 
 from ..errors import UserError
 
@@ -42,11 +43,19 @@ def run(args, emit):
             raise UserError(f"{name} must be finite")
     gamma = math.radians(args.gamma or 0.0)
     radius = math.inf if args.radius is None else args.radius
+    from .linearize import _captured
+
+    chatter = []
     try:
-        op = ac.trim(args.vehicle, args.speed, gamma=gamma, radius=radius)
-    except ac.AircraftTrimError as error:  # the numerical library's ValueError: here the user's request
-        raise UserError(f"--vehicle {args.vehicle}: {error}") from None
-    sys_ = ac.linearize(args.vehicle, op)
+        with _captured(chatter):  # casadi's solvers write to the C file descriptors
+            try:
+                op = ac.trim(args.vehicle, args.speed, gamma=gamma, radius=radius)
+            except ac.AircraftTrimError as error:  # the numerical library's ValueError: here the user's request
+                raise UserError(f"--vehicle {args.vehicle}: {error}") from None
+            sys_ = ac.linearize(args.vehicle, op)
+    finally:
+        if getattr(args, "verbose", False) and chatter and chatter[0].strip():
+            sys.stderr.write("casadi:\n" + chatter[0])
     found = ac.modes(sys_)
     tf = ac.transfer_coefficients(args.vehicle, op)
     gains = ac.design_autopilot(args.vehicle, op)

@@ -140,6 +140,13 @@ class FixedWingParams:
             raise KeyError(f"missing aircraft parameters: {', '.join(missing)}")
         for name in PARAMETERS:
             setattr(self, name, float(values[name]))
+        self.derive()
+
+    def derive(self):
+        """Set the aspect ratio AR = b^2 / S and the book's Gamma_1..8 (3.13) from the attributes.
+
+        They may be casadi symbols (the native FMU sets them so, then calls this).
+        """
         self.AR = self.b * self.b / self.S_wing
         jx, jy, jz, jxz = self.Jx, self.Jy, self.Jz, self.Jxz
         gamma = jx * jz - jxz * jxz

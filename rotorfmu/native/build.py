@@ -72,6 +72,7 @@ MODELS = {
     "ControlAbstraction": "control_abstraction",
     "LinearController": "linear_controller",
     "WindUKF": "wind_ukf",
+    "Aerosonde": "aerosonde",
 }
 # native FMUs with no single pythonfmu twin: model identifier -> module (its table is its module's ``twin()``)
 COMBINED = {
@@ -179,8 +180,8 @@ def is_up_to_date(identifier, out_dir=None, fmi_version=2, arrays=False):
 
 def _check_vehicle_block(table):
     """The C vehicle checks address the vehicle block by offsets from ``mass`` (rf_vehicle.h)."""
-    if "mass" not in table.slots:
-        return
+    if "mass" not in table.slots or "rotor_pos" not in table.slots:
+        return  # no multirotor's vehicle block (the fixed wing has a mass but no rotors)
     order = (
         ["mass", "Ixx", "Iyy", "Izz", "Ixy", "Ixz", "Iyz", "num_rotors"]
         + table.names("rotor_pos")

@@ -44,6 +44,9 @@ def quadrotor_panels(results):
 
 
 def plot_results(results, path, title=None):
-    """Save the quadrotor's figure of ``results`` to ``path`` (:func:`quadrotor_panels`); see
-    :func:`rotorfmu.cosim.plots.plot_results`."""
-    return plots.plot_results(results, path, title=title, panels=quadrotor_panels(results))
+    """Save the figure of ``results`` to ``path``: :func:`quadrotor_panels`, or for a fixed wing
+    :func:`rotorfmu.systems.aircraft.aircraft_panels`; see :func:`rotorfmu.cosim.plots.plot_results`."""
+    from .aircraft import aircraft_panels, is_aircraft_run
+
+    panels = aircraft_panels(results) if is_aircraft_run(results) else quadrotor_panels(results)
+    return plots.plot_results(results, path, title=title, panels=panels)

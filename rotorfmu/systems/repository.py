@@ -253,6 +253,9 @@ def write_repository_systems(ssp_dir=REPOSITORY_SSP):
         "quadrotor_plant.ssd": quadrotor(),
         "quadrotor_lqr.ssd": lqr_quadrotor("crazyflie", design),
     }
+    from .aircraft import aerosonde
+
+    systems["aerosonde.ssd"] = aerosonde()
     for name, structure in systems.items():
         write_ssd(structure, ssp_dir / name)
     return [ssp_dir / name for name in systems] + [ssp_dir / "quadrotor_lqr.ssv"] + written

@@ -19,7 +19,9 @@ is separated from its inner one in bandwidth (the book's W >= 5..20):
 
 The design values (wn_phi = 20 rad/s, zeta 0.707; W_chi = 20, zeta 1; wn_theta = 24,
 zeta 0.707; W_h = 30, zeta 1; wn_V = 3, zeta 2) are those of mavsim's chapter-6
-``control_parameters.py``; the sideslip loop's (wn_beta = 1.5, zeta_beta = 0.9) are ours.
+``control_parameters.py``; the sideslip loop's (wn_beta = 0.6 rad/s, zeta_beta = 0.707) are ours: the rudder's
+sideslip authority a_beta2 is small (0.15 /s at 25 m/s), and a faster loop (wn_beta = 1.5)
+swings the rudder by +-30 deg in the book's light turbulence.
 """
 
 import math
@@ -34,8 +36,8 @@ DESIGN = {
     "zeta_roll": 0.707,
     "course_separation": 20.0,
     "zeta_course": 1.0,
-    "wn_sideslip": 1.5,
-    "zeta_sideslip": 0.9,
+    "wn_sideslip": 0.6,
+    "zeta_sideslip": 0.707,
     "wn_pitch": 24.0,
     "zeta_pitch": 0.707,
     "altitude_separation": 30.0,
@@ -80,7 +82,7 @@ class AutopilotGains:
         return asdict(self)
 
     def fmu_parameters(self):
-        """``{parameter: value}`` of the Autopilot FMU (:data:`rotorfmu.models.autopilot.GAINS` and the airspeed command)."""
+        """``{parameter: value}`` of the Autopilot FMU: the autopilot GAINS and the airspeed command."""
         values = asdict(self)
         return {name: values[name] for name in (*GAINS, "airspeed_command")}
 

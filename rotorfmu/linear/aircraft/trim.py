@@ -176,6 +176,20 @@ def _solver(p):
     return _SOLVERS[key]
 
 
+def _guess(Va, gamma, bank):
+    return [Va * math.cos(0.05), 0.0, Va * math.sin(0.05), bank, gamma + 0.05, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.5]
+
+
+def _solve(g, solver, guess, condition):
+    """Newton from ``guess``; None if it fails or leaves more than the tolerance."""
+    try:
+        z = np.array(solver(guess, condition)).ravel()
+    except RuntimeError:
+        return None
+    residual = float(np.max(np.abs(np.array(g(z, condition)))))
+    return z if residual < _TOLERANCE * max(1.0, condition[0]) else None
+
+
 def trim(vehicle="aerosonde", Va=25.0, gamma=0.0, radius=math.inf):
     """Trim the aircraft at airspeed ``Va`` (m/s), flight-path angle ``gamma`` (rad) and turn ``radius`` (m).
 
@@ -224,11 +238,14 @@ def trim(vehicle="aerosonde", Va=25.0, gamma=0.0, radius=math.inf):
         )
     g, solver = _solver(p)
     condition = [Va, gamma, curvature]
-    guess = [Va * math.cos(0.05), 0.0, Va * math.sin(0.05), bank, gamma + 0.05, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.5]
-    try:
-        z = np.array(solver(guess, condition)).ravel()
-    except RuntimeError:
-        z = None
+    z = _solve(g, solver, _guess(Va, gamma, bank), condition)
+    if z is None:  # far from the guess (near the stall): walk there from 25 m/s level
+        z = _guess(25.0, 0.0, 0.0)
+        for s in np.linspace(0.0, 1.0, 21)[1:]:
+            step = [25.0 + s * (Va - 25.0), s * gamma, s * curvature]
+            z = _solve(g, solver, z, step)
+            if z is None:
+                break
     residual = math.inf if z is None else float(np.max(np.abs(np.array(g(z, condition)))))
     if z is None or not residual < _TOLERANCE * max(1.0, Va):
         raise AircraftTrimError(f"no trim found at Va = {Va:g} m/s, gamma = {gamma:g} rad, radius = {radius:g} m")

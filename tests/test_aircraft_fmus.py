@@ -1,0 +1,114 @@
+"""The Aerosonde and Autopilot FMUs: fmpy's validator, the defaults, a trimmed turn, ME against CS, the input bounds."""
+
+import math
+import types
+
+import fmpy
+import numpy as np
+import pytest
+from fmpy.fmi1 import FMICallException
+from fmpy.validation import validate_fmu
+
+from rotorfmu.build import build_fmu
+from rotorfmu.linear import aircraft as ac
+from rotorfmu.native import build_native_fmu, twins
+from rotorfmu.parameters import aerosonde
+from support.fmi import Instance
+
+MANOEUVRE = {"aileron": 0.02, "elevator": -0.145, "throttle": 0.8, "rudder": 0.0, "wind[1]": 3.0, "wind[2]": 1.0}
+POSITION = ["position[1]", "position[2]", "position[3]"]
+
+
+@pytest.fixture(scope="module")
+def fmus():
+    return {
+        "python": build_fmu("aerosonde"),
+        "autopilot": build_fmu("autopilot"),
+        "native": build_native_fmu("Aerosonde"),
+        "native3": build_native_fmu("Aerosonde", fmi_version=3),
+    }
+
+
+def test_the_fmus_pass_fmpys_validator(fmus):
+    for path in fmus.values():
+        assert validate_fmu(str(path)) == [], path
+
+
+def _script(identifier):
+    """The FMU script's module-level names (the twin's methods see them)."""
+    return types.SimpleNamespace(**twins.twin(identifier).prepare.__globals__)
+
+
+def test_the_fmus_defaults_are_the_parameter_set_its_trim_and_the_books_design():
+    aircraft, autopilot = _script("Aerosonde"), _script("Autopilot")
+    for name, value in aircraft.AEROSONDE.items():
+        assert value == pytest.approx(aerosonde[name], rel=1e-12), name
+    op = ac.trim("aerosonde", 25.0)
+    np.testing.assert_allclose(aircraft.TRIM_VELOCITY, op.state[3:6], rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(aircraft.TRIM_INPUTS, op.inputs, rtol=1e-9)
+    assert aircraft.TRIM_THETA == pytest.approx(op.theta, rel=1e-9)
+    design = ac.design_autopilot("aerosonde", op).fmu_parameters()
+    for name, value in autopilot.DESIGN.items():
+        assert value == pytest.approx(design[name], rel=1e-9, abs=1e-12), name
+
+
+def test_a_trimmed_turn_flies_its_circle(fmus):
+    # the trim of a right turn of 150 m flown open loop: the track stays on the circle, the airspeed at 25 m/s
+    op = ac.trim("aerosonde", 25.0, radius=150.0)
+    from rotorfmu.models.rotation import quaternion_from_euler_zyx
+
+    q0 = quaternion_from_euler_zyx(0.0, op.theta, op.phi)
+    fmu = Instance(fmus["python"], substeps=4, velocity0=op.state[3:6], q0=q0, rates0=op.state[9:12])
+    fmu.set(**dict(zip(("elevator", "aileron", "rudder", "throttle"), op.inputs))).init()
+    chi = fmu.get("chi")  # the course, a little left of the heading (the banked wing's w has an east part)
+    centre = (-150.0 * math.sin(chi), 150.0 * math.cos(chi))  # turning right: the centre is 150 m to the right
+    radii, speeds = [], []
+    for _ in range(60):
+        fmu.step(0.1)
+        north, east, _ = fmu.get("position", 3)
+        radii.append(math.hypot(north - centre[0], east - centre[1]))
+        speeds.append(fmu.get("Va"))
+    fmu.free()
+    assert max(abs(r - 150.0) for r in radii) < 1e-6  # over 6 s, a third of the circle
+    assert max(abs(s - 25.0) for s in speeds) < 1e-9
+
+
+def _run(path, **options):
+    return fmpy.simulate_fmu(
+        str(path),
+        stop_time=10.0,
+        output_interval=0.01,
+        start_values={**MANOEUVRE, "substeps": 4},
+        output=POSITION,
+        **options,
+    )
+
+
+def _positions(result):
+    return np.column_stack([result[name] for name in POSITION])
+
+
+def test_model_exchange_and_co_simulation_agree_over_a_manoeuvre(fmus):
+    # 10 s of held off-trim surfaces and throttle in a crosswind: it rolls past 70 deg, turns and climbs
+    cs = _positions(_run(fmus["native"], step_size=0.01))
+    assert np.ptp(cs[:, 1]) > 100.0  # it turned
+    np.testing.assert_array_equal(_positions(_run(fmus["python"], step_size=0.01)), cs)  # the twin, bit for bit
+    for path in (fmus["native"], fmus["native3"]):
+        me = _positions(_run(path, fmi_type="ModelExchange", solver="CVode", relative_tolerance=1e-10))
+        assert np.max(np.abs(me - cs)) < 1e-6, path
+    np.testing.assert_array_equal(_positions(_run(fmus["native3"], step_size=0.01)), cs)
+
+
+@pytest.mark.parametrize("kind", ["python", "native"])
+def test_a_surface_beyond_its_limit_is_refused_naming_the_bound(fmus, kind):
+    fmu = Instance(fmus[kind], elevator=0.9)
+    with pytest.raises(FMICallException):
+        fmu.init()
+    assert any("elevator = 0.9 violates -0.785398" in m and "<= elevator <= 0.785398" in m for m in fmu.errors())
+    fmu.free()
+    fmu = Instance(fmus[kind]).init()
+    fmu.step(0.01).set(throttle=1.5)
+    with pytest.raises(FMICallException):
+        fmu.step(0.01)
+    assert any("throttle = 1.5 violates 0 <= throttle <= 1" in m for m in fmu.errors()), fmu.errors()
+    fmu.free()
