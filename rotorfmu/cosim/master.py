@@ -46,6 +46,7 @@ every component is an FMU; else in the loops below, with the same results.
 import ctypes
 import itertools
 import math
+from typing import NamedTuple
 
 import numpy as np
 
@@ -65,6 +66,17 @@ SWEEPS = ("auto", "c", "python")
 CHUNK = 256  # rows handed to the recorders at a time
 _GET = {t: "fmi2Get" + t for t in DTYPE}
 _SET = {t: "fmi2Set" + t for t in DTYPE}
+
+
+class SweepPlan(NamedTuple):
+    """A master's step as :meth:`Master.sweep_plan` hands it to :mod:`.fleet`."""
+
+    phases: object
+    start: object
+    current: object
+    columns: object
+    runtimes: list
+    values: dict
 
 
 class _Batch:
@@ -716,6 +728,24 @@ class Master:
         self._flush()
         time, values = self._memory.arrays()
         return Results(time, self._names, values, self._types, self.algorithm, partial)
+
+    def sweep_plan(self):
+        """What :mod:`.fleet` runs of this master's step (initialised first if need be).
+
+        Returns
+        -------
+        SweepPlan
+            ``phases``: the C sweep's phases (:class:`~rotorfmu.cosim.sweep.CompiledPhase`,
+            ``phases[k % len(phases)]`` at step k), None when the steps run in Python;
+            ``start``: the schedule's calls at t0 (a :class:`~rotorfmu.cosim.schedule.Phase`);
+            ``current``: the buffer the Real outputs are read into; ``columns``: each
+            recorded name's column (an index into ``current`` for a Real); ``runtimes``:
+            per component its instance, info and value batches, in system order;
+            ``values``: per component the ``(variable, value, where)`` it is initialised with.
+        """
+        if not self.initialized:
+            self.initialize()
+        return SweepPlan(self._swept, self._schedule.start, self._current, self._columns, self._runtimes, self._values)
 
     # ------------------------------------------------------------ direct access
 

@@ -1,5 +1,6 @@
 """``rotorpy.trajectories.minsnap``: RotorPy's minimum-snap trajectory, :class:`rotorfmu.trajectories.MinSnap`."""
 
+from ..batch.trajectories import BatchedMinSnap
 from . import MinSnap
 
-__all__ = ["MinSnap"]
+__all__ = ["MinSnap", "BatchedMinSnap"]

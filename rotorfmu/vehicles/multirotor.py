@@ -148,4 +148,7 @@ class Multirotor(_Vehicle):
         }
 
 
-__all__ = ["Multirotor", "quat_dot"]
+# RotorPy's batched classes (rotorfmu.batch): a batch of vehicles, each on its own FMUs
+from ..batch.vehicle import BatchedMultirotor, BatchedMultirotorParams  # noqa: E402
+
+__all__ = ["Multirotor", "quat_dot", "BatchedMultirotorParams", "BatchedMultirotor"]

@@ -1,0 +1,489 @@
+"""``simulate_batch``: RotorPy 3.0.0's batched simulation loop on a fleet of FMU systems.
+
+Each vehicle is the system of :mod:`.system` (its SE3Controller, [ControlAbstraction],
+Motors and Multirotor FMUs, native C by default) with its own parameters; all running
+vehicles advance by one call of the fleet's C sweep per step
+(:class:`rotorfmu.cosim.fleet.Fleet`). In Python, once per step for the whole batch:
+the exit checks, the wind's and the trajectory's ``update`` (user-written ones
+included) and the IMU. RotorPy's order, per step from t_k:
+
+1. exit checks on the state at t_k (safety, collisions, ``terminate``, ``t_final``);
+   the vehicles that end leave the batch;
+2. t_k+1 = t_k + t_step (accumulated, per vehicle, from its start time);
+3. the wind at (t_k+1, x_k) acts over the step; the flat outputs at t_k+1;
+4. the fleet step: the vehicles integrate over [t_k, t_k+1] under the command u_k and
+   their controllers compute u_k+1 from the state and flat outputs at t_k+1;
+5. the IMU from the state and the accelerations at t_k+1.
+
+Where this differs from RotorPy 3.0.0 on purpose: the default normal exit (hover at the
+trajectory's end) is judged per vehicle (RotorPy's multiplies rotation matrices element
+by element and takes one attitude norm over the whole batch, so one finished vehicle's
+NaN keeps every other from completing); the IMU's bias walks once per sample (RotorPy's
+twice); there is no camera.
+"""
+
+import time as _time
+
+import numpy as np
+
+from ..cosim.fleet import Fleet
+from ..cosim.master import Master
+from ..errors import UserError
+from ..frontend.exits import ExitStatus
+from .arrays import Kind, times_of, to_numpy
+from .imu import BatchedImu, rotation_matrices
+from .system import (
+    COMMANDS,
+    FLAT,
+    batch_system,
+    command_outputs,
+    command_size,
+    flat_inputs,
+    rotor_outputs,
+    state_outputs,
+    wind_inputs,
+)
+from .vehicle import initial_state_arrays
+from .wind import BatchedNoWind
+
+SAFETY_SPEED, SAFETY_SPIN = 20.0, 100.0
+FMUS = ("native", "python")
+SWEEPS = ("auto", "c", "python")
+
+
+def _rows(value, n, width, what):
+    array = to_numpy(value)
+    if width == 1 and array.ndim == 2 and array.shape[1] == 1:
+        array = array[:, 0]
+    expected = (n,) if width == 1 else (n, width)
+    if array.ndim == 0 and width == 1:
+        return np.full(n, float(array))
+    if array.shape != expected:
+        raise UserError(f"{what}: shape {tuple(array.shape)}, expected {expected} for {n} vehicles")
+    return array
+
+
+def _flat_columns():
+    columns, start = {}, 0
+    for name, size in FLAT:
+        columns[name] = slice(start, start + size)
+        start += size
+    return columns
+
+
+class _Batch:
+    """The fleet of one ``simulate_batch`` call and the views of its rows."""
+
+    def __init__(self, vehicles, controller, states, flat0, t_step, fmus, sweep):
+        n, rotors = vehicles.num_drones, vehicles.num_rotors
+        abstraction = vehicles.control_abstraction != "cmd_motor_speeds"
+        system = batch_system(rotors, abstraction, t_step, controller=True, native=fmus == "native")
+        outputs = state_outputs() + rotor_outputs(rotors) + command_outputs(rotors)
+        inputs = flat_inputs() + wind_inputs()
+        values = []
+        for i in range(n):
+            v = vehicles.fmu_parameters(i, {k: a[i] for k, a in states.items()}, t_step, seed=i)
+            v.update(controller.fmu_parameters(i))
+            v.update({name: float(x) for name, x in zip(inputs, np.concatenate([flat0[i], states["wind"][i]]))})
+            values.append(v)
+        self.fleet = make_fleet(system, values, inputs, outputs, sweep)
+        self.rotors = rotors
+        out = self.fleet.outputs
+        self.x, self.v, self.q, self.w = out[:, 0:3], out[:, 3:6], out[:, 6:10], out[:, 10:13]
+        self.vdot, self.wdot = out[:, 13:16], out[:, 16:19]
+        self.rotor_speeds = out[:, 19 : 19 + rotors]
+        self.commands, start = {}, 19 + rotors
+        for name in COMMANDS:
+            size = command_size(name, rotors)
+            self.commands[name] = out[:, start : start + size]
+            start += size
+        self.flat = self.fleet.inputs[:, : len(flat_inputs())]
+        self.wind = self.fleet.inputs[:, len(flat_inputs()) :]
+
+    def state(self, running, wind):
+        """The state dict at this point: NaN for vehicles not running (q = (nan, nan, nan, 1), as RotorPy)."""
+        stopped = ~running
+        out = {"x": self.x.copy(), "v": self.v.copy(), "q": self.q.copy(), "w": self.w.copy(), "wind": wind.copy()}
+        out["rotor_speeds"] = self.rotor_speeds.copy()
+        if stopped.any():
+            for value in out.values():
+                value[stopped] = np.nan
+            out["q"][stopped, 3] = 1.0
+        return out
+
+    def control(self, running):
+        """The control dict at this point: zeros for vehicles not running (as RotorPy)."""
+        stopped = ~running
+        out = {name: values.copy() for name, values in self.commands.items()}
+        if stopped.any():
+            for value in out.values():
+                value[stopped] = 0.0
+        return out
+
+    def statedot(self, running):
+        stopped = ~running
+        out = {"vdot": self.vdot.copy(), "wdot": self.wdot.copy()}
+        if stopped.any():
+            for value in out.values():
+                value[stopped] = 0.0
+        return out
+
+
+def make_fleet(system, values, inputs, outputs, sweep="auto", label="vehicle"):
+    """A :class:`~rotorfmu.cosim.fleet.Fleet` of ``system`` with one member per dict of ``values``.
+
+    ``sweep="auto"`` replicates one master's C sweep (:meth:`Fleet.replicate`) where it can,
+    else runs one master per member in Python; ``"c"`` insists on the first, ``"python"``
+    the second.
+    """
+    if sweep not in SWEEPS:
+        raise UserError(f"sweep = {sweep!r}: choose one of {', '.join(SWEEPS)}")
+    if sweep != "python" and values:
+        try:
+            template = Master(system, parameters=values[0], record=outputs, check_finite=False)
+            template.initialize()
+        except UserError as error:
+            raise UserError(f"{label} 0: {error}") from None
+        try:
+            fleet = Fleet.replicate(template, values, inputs, outputs, label=label)
+        finally:
+            template.close()
+        if fleet is not None:
+            return fleet
+        if sweep == "c":
+            raise UserError("sweep='c': the batch cannot be swept in C here (no C compiler)")
+    masters = []
+    try:
+        for i, v in enumerate(values):
+            try:
+                master = Master(system, parameters=v, record=outputs, check_finite=False, sweep="python")
+                masters.append(master)
+                master.initialize()
+            except UserError as error:
+                raise UserError(f"{label} {i}: {error}") from None
+        return Fleet(masters, inputs, outputs, label=label)
+    except BaseException:
+        for m in masters:
+            m.close()
+        raise
+
+
+def _flat_numpy(flat, n, what):
+    out = {}
+    for key, value in flat.items():
+        width = 1 if key.startswith("yaw") else 3
+        out[key] = _rows(value, n, width, f"{what}[{key!r}]").astype(np.float64)
+    for key in ("x", "x_dot", "x_ddot", "yaw", "yaw_dot"):
+        if key not in out:
+            raise UserError(f"{what} lacks {key!r}")
+    return out
+
+
+def _fill_flat(target, flat):
+    for name, columns in _flat_columns().items():
+        value = flat.get(name)
+        target[:, columns] = 0.0 if value is None else value.reshape(len(target), -1)
+
+
+def _world_arrays(w):
+    data = getattr(w, "world", None) or {}
+    bounds = data.get("bounds", {}).get("extents")
+    blocks = np.array([b["extents"] for b in data.get("blocks", [])], dtype=float).reshape(-1, 6)
+    return None if bounds is None else np.asarray(bounds, dtype=float), blocks
+
+
+def _worlds(world, n):
+    """``[(vehicle indices, bounds (6,) or None, blocks (m, 6))]``: one entry for a shared world, else per vehicle."""
+    if not isinstance(world, (list, tuple)):
+        return [(np.arange(n), *_world_arrays(world))]
+    if len(world) != n:
+        raise UserError(f"simulate_batch world: {len(world)} worlds for {n} vehicles")
+    return [(np.array([i]), *_world_arrays(w)) for i, w in enumerate(world)]
+
+
+def _collisions(x, worlds, margin):
+    """True per vehicle within ``margin`` of a block of its world or outside its bounds (NaN never collides)."""
+    hits = np.zeros(len(x), dtype=bool)
+    with np.errstate(invalid="ignore"):
+        for idx, bounds, blocks in worlds:
+            p = x[idx]
+            if len(blocks):
+                lower, upper = blocks[:, 0::2], blocks[:, 1::2]
+                clipped = np.clip(p[:, None, :], lower, upper)
+                distance = np.linalg.norm(p[:, None, :] - clipped, axis=-1).min(axis=1)
+                hits[idx] |= distance < margin
+            if bounds is not None:
+                inside = np.minimum(p - bounds[0::2], bounds[1::2] - p).min(axis=1)
+                hits[idx] |= inside < 0
+    return hits
+
+
+def _hover_exit(initial_x, trajectories):
+    """RotorPy's default normal exit, per vehicle: hovering at ``trajectories.update(inf)``."""
+    final = {k: to_numpy(v) for k, v in trajectories.update(np.inf).items()}
+    xf = final["x"].reshape(len(initial_x), 3)
+    yawf = final["yaw"].reshape(-1)
+    min_times = np.all(initial_x == xf, axis=1).astype(float)
+    c, s = np.cos(yawf), np.sin(yawf)
+
+    def check(t, state):
+        q = state["q"]
+        R = rotation_matrices(q)
+        # angle of Rz(yaw_f)^T R: cos = (trace - 1) / 2
+        trace = c * (R[:, 0, 0] + R[:, 1, 1]) + s * (R[:, 1, 0] - R[:, 0, 1]) + R[:, 2, 2]
+        angle = np.arccos(np.clip((trace - 1) / 2, -1.0, 1.0))
+        near = np.linalg.norm(state["x"] - xf, axis=1) < 0.02
+        still = np.linalg.norm(state["v"], axis=1) <= 0.02
+        return (t >= min_times) & near & still & (angle <= 0.02)
+
+    return check
+
+
+def simulate_batch(
+    world,
+    initial_states,
+    vehicles,
+    controller,
+    trajectories,
+    wind_profile,
+    imu,
+    t_final,
+    t_step,
+    safety_margin,
+    terminate=None,
+    start_times=None,
+    print_fps=False,
+    camera=None,
+    check_collisions=True,
+    fmus="native",
+    sweep="auto",
+):
+    """RotorPy's ``simulate_batch``: many vehicles at once, each on its own FMUs, one C call per step.
+
+    Parameters
+    ----------
+    world : World or list of World
+        One world for all vehicles or one per vehicle (None: empty).
+    initial_states : dict
+        ``x`` (B, 3), ``v``, ``q`` (B, 4), ``w``, ``wind``, ``rotor_speeds`` (B, n): torch
+        tensors or numpy arrays.
+    vehicles : BatchedMultirotor
+    controller : BatchedSE3Control
+    trajectories : object
+        Any ``Batched*`` trajectory, or a user-written class with ``update(t)`` returning
+        RotorPy's flat-output dict of (B, 3) and (B,) arrays or tensors (``t``: one time
+        per vehicle, a numpy array).
+    wind_profile : object or None
+        A ``Batched*`` wind or any object with ``update(t, position)`` returning (B, 3);
+        None is still air.
+    imu : BatchedImu or None
+    t_final : array-like
+        The longest flight per vehicle, s (a number for all).
+    t_step : float
+        The step, s.
+    safety_margin : float
+        Collision radius, m.
+    terminate : None, False or callable
+        None: stop a vehicle hovering at its trajectory's end; False: never before
+        ``t_final``; a callable ``terminate(t, state)`` returning one bool per vehicle.
+    start_times : array-like, optional
+        Each vehicle's start time on its trajectory (default 0).
+    print_fps : bool
+        Print the vehicle-steps per second of each step and on average.
+    camera : None
+        Not supported (a camera is refused by name).
+    check_collisions : bool
+        Check the worlds' blocks and bounds each step.
+    fmus : {"native", "python"}
+        The native C FMUs (default) or the pythonfmu ones.
+    sweep : {"auto", "c", "python"}
+        The fleet's C sweep or each vehicle's own master loop (same results).
+
+    Returns
+    -------
+    tuple
+        ``(time (N, B), state {x: (N, B, 3), v, q, w, wind, rotor_speeds}, control {cmd_*: (N, B, ...)},
+        flat {...: (N, B, ...)}, imu_measurements (list of N dicts), imu_gt (list), exit_status (B,),
+        exit_timesteps (B,), camera_measurements (None))``. A vehicle that ended at step n has
+        NaN states (zero commands) from n on; ``exit_timesteps[i]`` is that n.
+
+    Raises
+    ------
+    UserError
+        Mismatched batch sizes or a bad parameter, naming the vehicle index and the bound.
+    rotorfmu.cosim.fleet.FleetError
+        A vehicle's FMU failed mid-run, naming the vehicle.
+    """
+    if camera is not None:
+        raise UserError("simulate_batch camera: not supported by rotorfmu's batch (pass camera=None)")
+    if fmus not in FMUS:
+        raise UserError(f"simulate_batch fmus = {fmus!r}: choose one of {', '.join(FMUS)}")
+    n = vehicles.num_drones
+    for what, count in (
+        ("controller", getattr(controller, "num_drones", n)),
+        ("imu", getattr(imu, "num_drones", n)),
+    ):
+        if count != n:
+            raise UserError(f"simulate_batch {what}: {count} vehicles, the batch has {n}")
+    t_step = float(t_step)
+    if not np.isfinite(t_step) or t_step <= 0:
+        raise UserError(f"simulate_batch t_step = {t_step} violates t_step > 0")
+    kind = Kind(*initial_states.values(), device=getattr(vehicles, "device", None))
+    states = initial_state_arrays(initial_states, n, vehicles.num_rotors, "simulate_batch")
+    t_final = times_of(t_final, n, "simulate_batch t_final")
+    times = np.zeros(n) if start_times is None else times_of(start_times, n, "simulate_batch start_times")
+    if wind_profile is None:
+        wind_profile = BatchedNoWind(n)
+    if imu is None:
+        imu = BatchedImu(n)
+    worlds = _worlds(world, n) if check_collisions else None
+
+    if terminate is None:
+        normal_exit = _hover_exit(states["x"], trajectories)
+    elif terminate is False:
+        normal_exit = None
+    else:
+        normal_exit = terminate
+
+    flat_now = _flat_numpy(trajectories.update(times.copy()), n, "trajectories.update(t)")
+    flat0 = np.zeros((n, sum(size for _, size in FLAT)))
+    _fill_flat(flat0, flat_now)
+    batch = _Batch(vehicles, controller, states, flat0, t_step, fmus, sweep)
+    try:
+        return _loop(
+            batch,
+            kind,
+            states,
+            wind_profile,
+            imu,
+            trajectories,
+            normal_exit,
+            worlds,
+            safety_margin,
+            t_final,
+            times,
+            t_step,
+            flat_now,
+            print_fps,
+        )
+    finally:
+        batch.fleet.close()
+
+
+def _loop(
+    batch,
+    kind,
+    states,
+    wind_profile,
+    imu,
+    trajectories,
+    normal_exit,
+    worlds,
+    margin,
+    t_final,
+    times,
+    t_step,
+    flat_now,
+    print_fps,
+):
+    n = len(times)
+    running_mask = np.ones(n, dtype=bool)
+    done = np.zeros(n, dtype=bool)
+    exit_status = np.array([None] * n)
+    exit_timesteps = np.zeros(n, dtype=int)
+    wind = states["wind"].copy()
+    state = batch.state(running_mask, wind)
+    time_array, state_list, flat_list = [times.copy()], [state], [flat_now]
+    control_list = [batch.control(running_mask)]
+    statedot = batch.statedot(running_mask)
+    deferred = isinstance(imu, BatchedImu)  # measured at the end, all samples at once
+    statedots, runnings = [statedot], [running_mask]
+    imu_list, imu_gt = [], []
+    if not deferred:
+        imu_list.append(imu.measurement(kind.wrap_dict(state), kind.wrap_dict(statedot), with_noise=True))
+        imu_gt.append(imu.measurement(kind.wrap_dict(state), kind.wrap_dict(statedot), with_noise=False))
+    step, frames, total = 0, 0, 0.0
+    rng = np.arange(n)
+    while True:
+        started = _time.perf_counter()
+        previous = done.copy()
+        x, v, w = state["x"], state["v"], state["w"]
+        with np.errstate(invalid="ignore"):
+            safety = (np.abs(v) > SAFETY_SPEED).any(axis=1) | (np.abs(w) > SAFETY_SPIN).any(axis=1)
+        collision = _collisions(x, worlds, margin) if worlds is not None else np.zeros(n, dtype=bool)
+        if normal_exit is None:
+            normal = np.zeros(n, dtype=bool)
+        else:
+            verdict = normal_exit(time_array[-1], kind.wrap_dict(state))
+            normal = np.zeros(n, dtype=bool) if verdict is None else np.asarray(to_numpy(verdict, bool), dtype=bool)
+            if normal.shape != (n,):
+                raise UserError(f"simulate_batch terminate: returned shape {normal.shape}, expected ({n},)")
+        timeout = time_array[-1] >= t_final
+        done = done | collision | safety | normal | timeout
+        ended = previous ^ done
+        if ended.any():
+            idx = np.flatnonzero(ended)
+            statuses = np.full(idx.size, None, dtype=object)
+            statuses[collision[idx]] = ExitStatus.COLLISION
+            statuses[safety[idx]] = ExitStatus.OVER_SPEED
+            statuses[normal[idx]] = ExitStatus.COMPLETE
+            statuses[timeout[idx]] = ExitStatus.TIMEOUT
+            exit_status[idx] = statuses
+        exit_timesteps[ended] = step + 1
+        if done.all():
+            break
+        running_mask = ~done
+        running = rng[running_mask]
+
+        time_array.append(time_array[-1] + t_step)
+        wind = np.array(to_numpy(wind_profile.update(time_array[-1].copy(), kind.wrap(state["x"]))), dtype=np.float64)
+        if wind.shape != (n, 3):
+            raise UserError(f"simulate_batch wind_profile.update: shape {wind.shape}, expected ({n}, 3)")
+        state["wind"] = wind
+        flat_now = _flat_numpy(trajectories.update(time_array[-1].copy()), n, "trajectories.update(t)")
+        _fill_flat(batch.flat, flat_now)
+        batch.wind[:] = wind
+        batch.fleet.step(running)
+        state = batch.state(running_mask, wind)
+        state_list.append(state)
+        flat_list.append(flat_now)
+        control_list.append(batch.control(running_mask))
+        statedot = batch.statedot(running_mask)
+        if deferred:
+            statedots.append(statedot)
+            runnings.append(running_mask)
+        else:
+            imu_list.append(imu.measurement(kind.wrap_dict(state), kind.wrap_dict(statedot), running, with_noise=True))
+            imu_gt.append(imu.measurement(kind.wrap_dict(state), kind.wrap_dict(statedot), running, with_noise=False))
+        step += 1
+        elapsed = _time.perf_counter() - started
+        total += elapsed
+        frames += len(running)
+        if print_fps:
+            print(f"FPS at step {step} = {len(running) / max(elapsed, 1e-12)}")
+    if print_fps and total > 0:
+        print(f"Average FPS of batched simulation was {frames / total}")
+    states = _merge(state_list)
+    if deferred:
+        accelerations = _merge(statedots)
+        imu_list, imu_gt = imu.measure_flight(
+            states["q"], states["w"], accelerations["vdot"], accelerations["wdot"], np.array(runnings)
+        )
+    return (
+        np.array(time_array, dtype=float),
+        states,
+        _merge(control_list),
+        _merge(flat_list),
+        imu_list,
+        imu_gt,
+        exit_status,
+        exit_timesteps,
+        None,
+    )
+
+
+def _merge(dicts):
+    return {key: np.array([d[key] for d in dicts]) for key in dicts[0]}
+
+
+__all__ = ["simulate_batch"]

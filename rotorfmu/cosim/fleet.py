@@ -1,0 +1,527 @@
+"""A fleet: many systems of one structure stepped together, one foreign call per communication step.
+
+Each member is one copy of a system (its own FMU instances and parameters). At each
+communication point the fleet
+
+1. sets each active member's *fleet inputs* (unconnected Real inputs, e.g. a reference
+   or a wind computed outside) from its row of :attr:`Fleet.inputs`;
+2. runs the member's step exactly as a :class:`~rotorfmu.cosim.master.Master` of the
+   system runs it with its C sweep (:mod:`.sweep`): the same calls, transfers and order;
+3. copies the member's *fleet outputs* (recorded Real outputs) into its row of
+   :attr:`Fleet.outputs`.
+
+:meth:`Fleet.replicate` makes the members from one initialised master (Gauss-Seidel):
+each member gets new FMU instances of the same FMUs, its own copies of the master's
+value buffers, and the master's compiled step and start-up calls with every instance and
+buffer address moved to the member's (the FMU libraries and the value-reference and
+index arrays are shared). So a member costs its FMUs' instantiation and initialisation,
+not a master's set-up; all of it for all active members is one call of ``fleet.c``
+(compiled with ``sweep.c``). Members that finished leave the active set.
+
+``Fleet(masters, ...)`` runs members that are masters of their own, each step through
+the master's own loop (``sweep="python"``, and wherever no C compiler is found): the
+same calls in Python, with the same results. A member whose FMU fails is reported by its
+index (:class:`FleetError`); the others keep their state.
+"""
+
+import ctypes
+import hashlib
+import os
+import shutil
+import subprocess
+import tempfile
+import threading
+from ctypes import c_double, c_size_t, c_void_p
+
+import numpy as np
+
+from ..errors import SimulationError, UserError
+from .fmu import WARNING, FmuCallError, FmuInstance
+from .sweep import ARRAY_CALL, DO_STEP, MOVE_INT, MOVE_REAL, CompiledPhase, Op, _address, sweep_function
+from .sweep import SOURCE as SWEEP_SOURCE
+
+SOURCE = SWEEP_SOURCE.with_name("fleet.c")
+_FUNCTION = None  # rf_fleet once loaded, False if it cannot be
+_LOCK = threading.Lock()
+_TYPES = {"Real": np.float64, "Integer": np.int32, "Boolean": np.int32}
+
+
+class FleetError(SimulationError):
+    """A member's component failed; ``index`` is the member, ``error`` the FMU call's failure."""
+
+    def __init__(self, message, index, error):
+        super().__init__(message)
+        self.index, self.error = index, error
+
+
+def _compile(target):
+    compiler = os.environ.get("CC", "cc")
+    if shutil.which(compiler) is None:
+        return False
+    target.parent.mkdir(parents=True, exist_ok=True)
+    handle, partial = tempfile.mkstemp(prefix=".rf_fleet.", suffix=".so", dir=target.parent)
+    os.close(handle)
+    command = [compiler, "-shared", "-fPIC", "-O2", "-ffp-contract=off", "-std=c99", "-o", partial]
+    try:
+        done = subprocess.run(command + [str(SWEEP_SOURCE), str(SOURCE)], capture_output=True, text=True)
+        if done.returncode != 0:
+            return False
+        os.replace(partial, target)
+    finally:
+        if os.path.exists(partial):
+            os.unlink(partial)
+    return True
+
+
+def fleet_function():
+    """``rf_fleet`` (a ctypes function), compiled and loaded on first use; None if it cannot be."""
+    global _FUNCTION
+    if _FUNCTION is None:
+        with _LOCK:
+            if _FUNCTION is None:
+                _FUNCTION = _load() or False
+    return _FUNCTION or None
+
+
+def _load():
+    from .archive import cache_root
+
+    digest = hashlib.sha256(SWEEP_SOURCE.read_bytes() + SOURCE.read_bytes()).hexdigest()[:20]
+    target = cache_root() / "fleet" / digest / "rf_fleet.so"
+    try:
+        if not target.is_file() and not _compile(target):
+            return None
+        function = ctypes.CDLL(str(target)).rf_fleet
+    except (OSError, AttributeError):
+        return None
+    function.restype = c_size_t
+    function.argtypes = [c_void_p, c_void_p, c_void_p, c_size_t, c_double, c_void_p, c_void_p]
+    return function
+
+
+def _grouped(runtimes, names, what):
+    """``[(runtime, [variables], first column)]``: ``names`` (``component.variable``) by component, in order."""
+    by_name = {rt.name: rt for rt in runtimes}
+    groups, seen = [], set()
+    for column, key in enumerate(names):
+        component, _, variable_name = key.partition(".")
+        runtime = by_name.get(component)
+        if runtime is None:
+            raise UserError(f"fleet {what} {key}: no component {component!r}")
+        variable = runtime.info.variable(variable_name, f"fleet {what} {key}")
+        if variable.type != "Real":
+            raise UserError(f"fleet {what} {key}: a {variable.type}; the fleet moves Real values")
+        if groups and groups[-1][0] is runtime:
+            groups[-1][1].append(variable)
+        elif runtime.name in seen:
+            raise UserError(f"fleet {what}: the variables of component {component!r} must be listed together")
+        else:
+            groups.append((runtime, [variable], column))
+            seen.add(runtime.name)
+    return groups
+
+
+def _columns(master, plan, outputs):
+    index = {name: i for i, name in enumerate(master.names)}
+    missing = [key for key in outputs if key not in index]
+    if missing:
+        raise UserError(f"fleet output {missing[0]}: not recorded by the system's master")
+    columns = np.array([plan.columns[index[key]] for key in outputs], dtype=np.intp)
+    if np.any(columns >= len(plan.current)):
+        raise UserError("fleet outputs: only Real outputs can be copied")
+    return columns
+
+
+def _start_phase(start):
+    """The Gauss-Seidel calls at t0 (reads, then each visit) as a :class:`CompiledPhase`, or None."""
+    out = CompiledPhase()
+    ok = all(out.call(c, True) for c in start.reads)
+    for transfers, pushes, late in start.visits:
+        ok = ok and all(out.transfer(t) for t in transfers)
+        ok = ok and all(out.call(c, True) for c in pushes) and all(out.call(c, True) for c in late)
+    return out.finish() if ok else None
+
+
+class _Relocation:
+    """Template addresses -> a member's: instance pointers and addresses inside the template's buffers."""
+
+    def __init__(self):
+        self.pointers = {}
+        self.spans = []  # (start, end, member base)
+
+    def add_buffer(self, template, copy):
+        start = template.ctypes.data
+        self.spans.append((start, start + template.nbytes, copy.ctypes.data))
+
+    def __call__(self, address):
+        if address is None:
+            return None
+        moved = self.pointers.get(address)
+        if moved is not None:
+            return moved
+        for start, end, base in self.spans:
+            if start <= address < end:
+                return base + (address - start)
+        return address
+
+    def op(self, op):
+        """A copy of ``op`` with its component and buffer addresses moved."""
+        kind = op.kind
+        new = Op(kind=kind, n=op.n, function=op.function, offset=op.offset, h=op.h)
+        new.component = self(op.component) if op.component else None
+        if kind in (MOVE_REAL, MOVE_INT):
+            new.a, new.b = self(op.a), self(op.b)
+            new.a_index, new.b_index, new.factor, new.shift = op.a_index, op.b_index, op.factor, op.shift
+        elif kind == ARRAY_CALL:
+            new.a, new.b = op.a, self(op.b)  # value references shared, values moved
+        elif kind != DO_STEP:
+            raise ValueError(f"unknown operation kind {kind}")
+        return new
+
+
+class _Member:
+    """One replicated system: its instances, buffers and relocated calls."""
+
+    def __init__(self, name, plan, relocation, instances, buffers, current):
+        self.name, self.plan = name, plan
+        self.relocation, self.instances, self.buffers, self.current = relocation, instances, buffers, current
+
+    def close(self):
+        for instance in self.instances.values():
+            instance.close()
+
+
+class Fleet:
+    """Step many copies of one system together; rows of :attr:`inputs` in, rows of :attr:`outputs` out.
+
+    Parameters
+    ----------
+    masters : list of Master
+        The members, in index order: initialised Gauss-Seidel or Jacobi masters of the same
+        system (their own parameters), each at the same communication point; each step
+        runs through the master's own loop. Use :meth:`replicate` for the C sweep.
+    inputs : list of str
+        ``component.variable`` Real inputs, not connected in the system, that the fleet sets
+        before each step from :attr:`inputs` (one row per member, columns in this order;
+        one component's variables listed together).
+    outputs : list of str
+        ``component.variable`` Real variables the masters record, copied after each step
+        (and once now, at the current point) into :attr:`outputs`.
+    label : str
+        What a member is called in messages (``"vehicle 3: ..."``).
+    """
+
+    def __init__(self, masters, inputs, outputs, label="system"):
+        self.masters = list(masters)
+        self.members = []
+        self.label = label
+        n = len(self.masters)
+        self.inputs = np.zeros((n, len(inputs)))
+        self.outputs = np.zeros((n, len(outputs)))
+        self.k = self.masters[0].k if self.masters else 0
+        self.t0, self.h = (self.masters[0].t0, self.masters[0].h) if self.masters else (0.0, 1.0)
+        self.compiled = False
+        self._in, self._out = [], []
+        for m in self.masters:
+            plan = m.sweep_plan()
+            self._in.append(_grouped(plan.runtimes, inputs, "input"))
+            self._out.append((plan.current, _columns(m, plan, outputs)))
+        for i in range(n):
+            self._copy_out(i)
+
+    # ------------------------------------------------------------ replicated members, the C path
+
+    @classmethod
+    def replicate(cls, template, parameters, inputs, outputs, label="system"):
+        """A fleet of ``len(parameters)`` copies of ``template``'s system, stepped by the C sweep.
+
+        Parameters
+        ----------
+        template : Master
+            An initialised Gauss-Seidel master of the system whose steps sweep in C; its
+            parameters are not used (it stays a master of its own; close it after).
+        parameters : list of dict
+            Per member ``{component.variable: value}`` applied after the system's bindings
+            (as :class:`Master`'s ``parameters``); every member the same keys.
+        inputs, outputs, label
+            As for :class:`Fleet`.
+
+        Returns
+        -------
+        Fleet or None
+            None if the fleet cannot sweep in C here (no C compiler, a component that is
+            not an FMU, a multi-rate or Jacobi system).
+
+        Raises
+        ------
+        UserError
+            A member's parameter refused by its FMU, naming the member.
+        """
+        plan = template.sweep_plan()
+        if template.algorithm != "gauss-seidel" or plan.phases is None or len(plan.phases) != 1:
+            return None
+        if fleet_function() is None:
+            return None
+        start = _start_phase(plan.start)
+        if start is None:
+            return None
+        self = cls([], [], [], label)
+        n = len(parameters)
+        self.inputs = np.zeros((n, len(inputs)))
+        self.outputs = np.zeros((n, len(outputs)))
+        self.k, self.t0, self.h = 0, template.t0, template.h
+        groups = _grouped(plan.runtimes, inputs, "input")
+        columns = _columns(template, plan, outputs)
+        layout = _ParameterLayout(plan, parameters[0] if parameters else {})
+        try:
+            for i, values in enumerate(parameters):
+                member = self._member(i, template, plan, layout, values, start)
+                self.members.append(member)
+                self._in.append(groups)
+                self._out.append((member.current, columns))
+                self._copy_out(i)
+        except BaseException:
+            self.close()
+            raise
+        self._compile_members(plan)
+        self.compiled = True
+        return self
+
+    def _member(self, index, template, plan, layout, values, start):
+        relocation = _Relocation()
+        instances = {}
+        buffers = [plan.current.copy()]
+        relocation.add_buffer(plan.current, buffers[0])
+        inside = plan.current.ctypes.data, plan.current.ctypes.data + plan.current.nbytes
+        for rt in plan.runtimes:
+            for batch in rt.batches():
+                address = batch.values.ctypes.data
+                if inside[0] <= address < inside[1]:
+                    continue  # a view into current
+                copy = batch.values.copy()
+                buffers.append(copy)
+                relocation.add_buffer(batch.values, copy)
+        try:
+            for rt in plan.runtimes:
+                t = rt.instance
+                instance = FmuInstance(rt.name, t.folder, t.model_description, t.logging_on)
+                instances[rt.name] = instance
+                instance.instantiate()
+                relocation.pointers[t.c] = instance.c
+            t0 = template.t0
+            for rt in plan.runtimes:
+                layout.apply(instances[rt.name], rt.name, values, inputs=False, time=t0)
+                instances[rt.name].setup_experiment(t0, None)
+                layout.apply(instances[rt.name], rt.name, values, inputs=True, time=t0)
+            member = _Member(index, plan, relocation, instances, buffers, buffers[0])
+            member.start = self._relocated(start.ops, relocation)
+            self._run_start(member, start, t0)
+            for rt in plan.runtimes:
+                instances[rt.name].exit_initialization_mode(t0)
+            self._run_start(member, start, t0)
+        except FmuCallError as error:
+            for instance in instances.values():
+                instance.close()
+            at = f" ({error.reason})" + (f": {error.log}" if error.log else "")
+            raise UserError(f"{self.label} {index}: component {error.component!r} failed to initialise{at}") from None
+        except BaseException:
+            for instance in instances.values():
+                instance.close()
+            raise
+        return member
+
+    @staticmethod
+    def _relocated(ops, relocation):
+        moved = [relocation.op(op) for op in ops]
+        return (Op * max(len(moved), 1))(*moved), len(moved)
+
+    def _run_start(self, member, start, t0):
+        array, count = member.start
+        failed = ctypes.c_size_t()
+        status = sweep_function()(ctypes.addressof(array), count, t0, ctypes.addressof(failed))
+        if status > WARNING:
+            template_instance, name, _, _ = start.meta[failed.value]
+            instance = member.instances[_name_of(member.plan, template_instance)]
+            instance.check(status, name, t0)
+
+    def _compile_members(self, plan):
+        """Per member: its input sets, the relocated step, its output copy, as one array of :class:`Op`."""
+        self._keep, self._meta = [], []
+        arrays = []
+        row_in, row_out = self.inputs.strides[0], self.outputs.strides[0]
+        phase = plan.phases[0]
+        for i, (member, groups, (current, columns)) in enumerate(zip(self.members, self._in, self._out)):
+            ops, meta = [], []
+            for runtime, variables, column in groups:
+                vr = np.array([v.valueReference for v in variables], dtype=np.uint32)
+                self._keep.append(vr)
+                instance = member.instances[runtime.name]
+                values = self.inputs.ctypes.data + i * row_in + column * self.inputs.itemsize
+                function = _address(instance.f["fmi2SetReal"])
+                ops.append(
+                    Op(kind=ARRAY_CALL, n=len(vr), function=function, component=instance.c, a=vr.ctypes.data, b=values)
+                )
+                meta.append((instance, "fmi2SetReal", False, 0.0))
+            ops += [member.relocation.op(op) for op in phase.ops]
+            for template_instance, name, at_arrival, offset in phase.meta:
+                instance = None if template_instance is None else member.instances[_name_of(plan, template_instance)]
+                meta.append((instance, name, at_arrival, offset))
+            destination = np.arange(len(columns), dtype=np.intp)
+            self._keep += [destination, columns]
+            ops.append(
+                Op(
+                    kind=MOVE_REAL,
+                    n=len(columns),
+                    a=self.outputs.ctypes.data + i * row_out,
+                    b=current.ctypes.data,
+                    a_index=destination.ctypes.data,
+                    b_index=columns.ctypes.data,
+                )
+            )
+            meta.append((None, "copy", True, 0.0))
+            arrays.append((Op * len(ops))(*ops))
+            self._meta.append(meta)
+        self._arrays = arrays
+        self._ops = (c_void_p * max(len(arrays), 1))(*[ctypes.addressof(a) for a in arrays])
+        self._counts = np.array([len(a) for a in arrays], dtype=np.uintp)
+
+    # ------------------------------------------------------------ stepping
+
+    def _copy_out(self, i):
+        current, columns = self._out[i]
+        self.outputs[i] = current[columns]
+
+    def step(self, active):
+        """Advance the members ``active`` (indices, ascending) by one communication step.
+
+        Raises
+        ------
+        FleetError
+            For the first member (in ``active`` order) whose component failed; the
+            other active members have stepped.
+        """
+        active = np.ascontiguousarray(active, dtype=np.int64)
+        t = self.t0 + self.k * self.h
+        if self.compiled:
+            status = np.zeros(len(active), dtype=np.int32)
+            failed = np.zeros(len(active), dtype=np.uintp)
+            failures = fleet_function()(
+                ctypes.addressof(self._ops),
+                self._counts.ctypes.data,
+                active.ctypes.data,
+                len(active),
+                t,
+                status.ctypes.data,
+                failed.ctypes.data,
+            )
+            self.k += 1
+            if failures:
+                first = int(np.flatnonzero(status > WARNING)[0])
+                index = int(active[first])
+                instance, name, at_arrival, offset = self._meta[index][int(failed[first])]
+                try:
+                    instance.check(int(status[first]), name, t + self.h if at_arrival else t + offset)
+                except FmuCallError as error:
+                    raise self._error(index, error) from None
+            return
+        for index in active:
+            index = int(index)
+            m = self.masters[index]
+            try:
+                for runtime, variables, column in self._in[index]:
+                    values = self.inputs[index, column : column + len(variables)]
+                    runtime.instance.set("Real", [v.valueReference for v in variables], values, t)
+                m.step(1)
+            except FmuCallError as error:
+                raise self._error(index, error) from None
+            except SimulationError as error:
+                raise FleetError(f"{self.label} {index}: {error}", index, error) from None
+            self._copy_out(index)
+        self.k += 1
+
+    def _error(self, index, error):
+        at = f" at t = {error.time:.10g} s" if error.time is not None else ""
+        log = f": {error.log}" if error.log else ""
+        message = f"{self.label} {index}: component {error.component!r} failed{at} ({error.reason}){log}"
+        return FleetError(message, index, error)
+
+    def close(self):
+        """Free every member's FMU instances (and close the members that are masters)."""
+        for m in self.masters:
+            m.close()
+        for member in self.members:
+            member.close()
+        self._arrays = []
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+        return False
+
+
+def _name_of(plan, instance):
+    for rt in plan.runtimes:
+        if rt.instance is instance:
+            return rt.name
+    raise KeyError(instance)
+
+
+class _ParameterLayout:
+    """The value references and types of a member's parameter keys, resolved once from the template."""
+
+    def __init__(self, plan, sample):
+        self.runtimes = {rt.name: rt for rt in plan.runtimes}
+        self.bindings = {}  # component -> {vr: (variable, value)} of the system's own bindings
+        for rt in plan.runtimes:
+            own = {}
+            for variable, value, _ in rt.info.values:
+                own[variable.valueReference] = (variable, value)
+            self.bindings[rt.name] = own
+        self._plans = {}
+        self.keys = {}  # component -> [(key, variable)]
+        for key in sample:
+            component, _, variable_name = key.partition(".")
+            rt = self.runtimes.get(component)
+            if rt is None:
+                raise UserError(f"fleet parameter {key}: no component {component!r}")
+            variable = rt.info.variable(variable_name, f"fleet parameter {key}")
+            if variable.causality not in ("parameter", "input") or variable.variability == "constant":
+                raise UserError(f"fleet parameter {key}: a {variable.causality}, not a parameter or input")
+            self.keys.setdefault(component, []).append((key, variable))
+
+    def _plan(self, component, inputs):
+        """``[(type, vrs, [(key or None, binding value)])]`` of ``component``'s parameters (or inputs)."""
+        key = (component, inputs)
+        plan = self._plans.get(key)
+        if plan is None:
+            entries = {}
+            for vr, (variable, value) in self.bindings[component].items():
+                if (variable.causality == "input") == inputs:
+                    entries[vr] = (variable, None, value)
+            for name, variable in self.keys.get(component, ()):
+                if (variable.causality == "input") == inputs:
+                    entries[variable.valueReference] = (variable, name, None)
+            by_type = {}
+            for vr, (variable, name, value) in entries.items():
+                by_type.setdefault(variable.type, []).append((vr, variable, name, value))
+            plan = self._plans[key] = [
+                (t, np.array([e[0] for e in rows], dtype=np.uint32), rows) for t, rows in by_type.items()
+            ]
+        return plan
+
+    def apply(self, instance, component, values, inputs, time):
+        """Set the bindings, then ``values``, of ``component``'s parameters (or inputs) on ``instance``."""
+        for type_, vrs, rows in self._plan(component, inputs):
+            try:
+                vals = [value if name is None else values[name] for _, _, name, value in rows]
+            except KeyError as missing:
+                raise UserError(f"fleet parameter {missing.args[0]}: missing for {instance.name}") from None
+            array = np.array(vals, dtype=_TYPES[type_])
+            if type_ == "Real":
+                bad = np.flatnonzero(~np.isfinite(array))
+                if bad.size:
+                    raise UserError(f"{instance.name}.{rows[bad[0]][1].name} = {array[bad[0]]} is not a finite number")
+            status = instance.f["fmi2Set" + type_](instance.c, vrs.ctypes.data, len(vrs), array.ctypes.data)
+            instance.check(status, "fmi2Set" + type_, time)
