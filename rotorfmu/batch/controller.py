@@ -3,7 +3,7 @@
 import numpy as np
 
 from ..errors import UserError
-from ..vehicles import fmu_parameters
+from ..parameters import fmu_parameters
 from .arrays import batch_of
 
 

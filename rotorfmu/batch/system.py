@@ -23,10 +23,9 @@ from lxml import etree
 from ..cosim.archive import cache_root
 from ..cosim.ssd import to_element
 from ..cosim.system import load_system
-from ..frontend.system import fmu_paths
 from ..systems.assembly import assemble
 from ..systems.components import ComponentDescription
-from ..systems.quadrotor import SCRIPTS, system_connections
+from ..systems.quadrotor import SCRIPTS, fmu_paths, system_connections
 
 FLAT = (
     ("x", 3),

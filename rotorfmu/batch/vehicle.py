@@ -18,7 +18,7 @@ from ..frontend.vehicle import STATE_KEYS, checked_params
 from ..models.checks import MAX_ROTORS
 from ..models.control_abstractions import MODES
 from ..models.integrators import rk4_substeps
-from ..vehicles import fmu_parameters
+from ..parameters import fmu_parameters
 from .arrays import Kind, batch_of, to_numpy
 
 INTEGRATORS = ("dopri5", "rk4")

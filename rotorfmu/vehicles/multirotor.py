@@ -1,8 +1,7 @@
-"""``rotorpy.vehicles.multirotor``: a re-export of :mod:`rotorfmu.frontend.multirotor`."""
+"""``rotorpy.vehicles.multirotor``: a re-export of :mod:`rotorfmu.frontend.multirotor` and of
+RotorPy's batched classes (:mod:`rotorfmu.batch.vehicle`)."""
 
+from ..batch.vehicle import BatchedMultirotor, BatchedMultirotorParams
 from ..frontend.multirotor import Multirotor, quat_dot
-
-# RotorPy's batched classes (rotorfmu.batch): a batch of vehicles, each on its own FMUs
-from ..batch.vehicle import BatchedMultirotor, BatchedMultirotorParams  # noqa: E402
 
 __all__ = ["Multirotor", "quat_dot", "BatchedMultirotorParams", "BatchedMultirotor"]
