@@ -88,44 +88,41 @@ class _Batch:
             values.append(v)
         self.fleet = make_fleet(system, values, inputs, outputs, sweep)
         self.rotors = rotors
-        out = self.fleet.outputs
-        self.x, self.v, self.q, self.w = out[:, 0:3], out[:, 3:6], out[:, 6:10], out[:, 10:13]
-        self.vdot, self.wdot = out[:, 13:16], out[:, 16:19]
-        self.rotor_speeds = out[:, 19 : 19 + rotors]
-        self.commands, start = {}, 19 + rotors
+        self.state_columns = {"x": slice(0, 3), "v": slice(3, 6), "q": slice(6, 10), "w": slice(10, 13)}
+        self.state_columns["rotor_speeds"] = slice(19, 19 + rotors)
+        self.accelerations = {"vdot": slice(13, 16), "wdot": slice(16, 19)}
+        self.command_columns, start = {}, 19 + rotors
         for name in COMMANDS:
             size = command_size(name, rotors)
-            self.commands[name] = out[:, start : start + size]
+            self.command_columns[name] = slice(start, start + size)
             start += size
         self.flat = self.fleet.inputs[:, : len(flat_inputs())]
         self.wind = self.fleet.inputs[:, len(flat_inputs()) :]
 
-    def state(self, running, wind):
-        """The state dict at this point: NaN for vehicles not running (q = (nan, nan, nan, 1), as RotorPy)."""
-        stopped = ~running
-        out = {"x": self.x.copy(), "v": self.v.copy(), "q": self.q.copy(), "w": self.w.copy(), "wind": wind.copy()}
-        out["rotor_speeds"] = self.rotor_speeds.copy()
+    @staticmethod
+    def split(rows, columns, zero=None):
+        """``{name: rows[..., columns[name]]}`` as new arrays (zero where ``zero``, if given)."""
+        out = {name: rows[..., c].copy() for name, c in columns.items()}
+        if zero is not None and zero.any():
+            for value in out.values():
+                value[zero] = 0.0
+        return out
+
+    def masked(self, row, name, stopped):
+        """One state entry of ``row``, NaN for the vehicles ``stopped``."""
+        value = row[:, self.state_columns[name]].copy()
+        if stopped.any():
+            value[stopped] = np.nan
+        return value
+
+    def state(self, row, wind, stopped):
+        """RotorPy's state dict of ``row``: NaN for vehicles stopped (q = (nan, nan, nan, 1), as RotorPy)."""
+        out = self.split(row, self.state_columns)
+        out["wind"] = np.array(wind, dtype=float)
         if stopped.any():
             for value in out.values():
                 value[stopped] = np.nan
             out["q"][stopped, 3] = 1.0
-        return out
-
-    def control(self, running):
-        """The control dict at this point: zeros for vehicles not running (as RotorPy)."""
-        stopped = ~running
-        out = {name: values.copy() for name, values in self.commands.items()}
-        if stopped.any():
-            for value in out.values():
-                value[stopped] = 0.0
-        return out
-
-    def statedot(self, running):
-        stopped = ~running
-        out = {"vdot": self.vdot.copy(), "wdot": self.wdot.copy()}
-        if stopped.any():
-            for value in out.values():
-                value[stopped] = 0.0
         return out
 
 
@@ -195,7 +192,7 @@ def _world_arrays(w):
 def _worlds(world, n):
     """``[(vehicle indices, bounds (6,) or None, blocks (m, 6))]``: one entry for a shared world, else per vehicle."""
     if not isinstance(world, (list, tuple)):
-        return [(np.arange(n), *_world_arrays(world))]
+        return [(slice(None), *_world_arrays(world))]
     if len(world) != n:
         raise UserError(f"simulate_batch world: {len(world)} worlds for {n} vehicles")
     return [(np.array([i]), *_world_arrays(w)) for i, w in enumerate(world)]
@@ -204,17 +201,16 @@ def _worlds(world, n):
 def _collisions(x, worlds, margin):
     """True per vehicle within ``margin`` of a block of its world or outside its bounds (NaN never collides)."""
     hits = np.zeros(len(x), dtype=bool)
-    with np.errstate(invalid="ignore"):
-        for idx, bounds, blocks in worlds:
-            p = x[idx]
-            if len(blocks):
-                lower, upper = blocks[:, 0::2], blocks[:, 1::2]
-                clipped = np.clip(p[:, None, :], lower, upper)
-                distance = np.linalg.norm(p[:, None, :] - clipped, axis=-1).min(axis=1)
-                hits[idx] |= distance < margin
-            if bounds is not None:
-                inside = np.minimum(p - bounds[0::2], bounds[1::2] - p).min(axis=1)
-                hits[idx] |= inside < 0
+    for idx, bounds, blocks in worlds:
+        p = x[idx]
+        if len(blocks):
+            lower, upper = blocks[:, 0::2], blocks[:, 1::2]
+            clipped = np.clip(p[:, None, :], lower, upper)
+            distance = np.linalg.norm(p[:, None, :] - clipped, axis=-1).min(axis=1)
+            hits[idx] |= distance < margin
+        if bounds is not None:
+            inside = np.minimum(p - bounds[0::2], bounds[1::2] - p).min(axis=1)
+            hits[idx] |= inside < 0
     return hits
 
 
@@ -386,35 +382,34 @@ def _loop(
     flat_now,
     print_fps,
 ):
+    """RotorPy's loop; the fleet's output rows are kept per sample and cut into RotorPy's dicts at the end."""
     n = len(times)
     running_mask = np.ones(n, dtype=bool)
     done = np.zeros(n, dtype=bool)
     exit_status = np.array([None] * n)
     exit_timesteps = np.zeros(n, dtype=int)
+    outputs = batch.fleet.outputs
     wind = states["wind"].copy()
-    state = batch.state(running_mask, wind)
-    time_array, state_list, flat_list = [times.copy()], [state], [flat_now]
-    control_list = [batch.control(running_mask)]
-    statedot = batch.statedot(running_mask)
+    time_array, flat_list, rows, winds, runnings = [times.copy()], [flat_now], [outputs.copy()], [wind], [running_mask]
     deferred = isinstance(imu, BatchedImu)  # measured at the end, all samples at once
-    statedots, runnings = [statedot], [running_mask]
     imu_list, imu_gt = [], []
     if not deferred:
-        imu_list.append(imu.measurement(kind.wrap_dict(state), kind.wrap_dict(statedot), with_noise=True))
-        imu_gt.append(imu.measurement(kind.wrap_dict(state), kind.wrap_dict(statedot), with_noise=False))
+        _measure(imu, kind, batch, rows[-1], wind, running_mask, None, imu_list, imu_gt)
     step, frames, total = 0, 0, 0.0
-    rng = np.arange(n)
+    vehicles = np.arange(n)
+    stopped = np.zeros(n, dtype=bool)
     while True:
         started = _time.perf_counter()
         previous = done.copy()
-        x, v, w = state["x"], state["v"], state["w"]
-        with np.errstate(invalid="ignore"):
-            safety = (np.abs(v) > SAFETY_SPEED).any(axis=1) | (np.abs(w) > SAFETY_SPIN).any(axis=1)
+        row = rows[-1]
+        x = batch.masked(row, "x", stopped)
+        speeding = (np.abs(row[:, 3:6]) > SAFETY_SPEED).any(axis=1)  # NaN compares False, silently
+        safety = (speeding | (np.abs(row[:, 10:13]) > SAFETY_SPIN).any(axis=1)) & ~stopped
         collision = _collisions(x, worlds, margin) if worlds is not None else np.zeros(n, dtype=bool)
         if normal_exit is None:
             normal = np.zeros(n, dtype=bool)
         else:
-            verdict = normal_exit(time_array[-1], kind.wrap_dict(state))
+            verdict = normal_exit(time_array[-1], kind.wrap_dict(batch.state(row, winds[-1], stopped)))
             normal = np.zeros(n, dtype=bool) if verdict is None else np.asarray(to_numpy(verdict, bool), dtype=bool)
             if normal.shape != (n,):
                 raise UserError(f"simulate_batch terminate: returned shape {normal.shape}, expected ({n},)")
@@ -432,29 +427,25 @@ def _loop(
         exit_timesteps[ended] = step + 1
         if done.all():
             break
-        running_mask = ~done
-        running = rng[running_mask]
+        running_mask, stopped = ~done, done.copy()
+        running = vehicles[running_mask]
 
         time_array.append(time_array[-1] + t_step)
-        wind = np.array(to_numpy(wind_profile.update(time_array[-1].copy(), kind.wrap(state["x"]))), dtype=np.float64)
+        wind = wind_profile.update(time_array[-1].copy(), kind.wrap(x))
+        wind = np.array(to_numpy(wind), dtype=np.float64)
         if wind.shape != (n, 3):
             raise UserError(f"simulate_batch wind_profile.update: shape {wind.shape}, expected ({n}, 3)")
-        state["wind"] = wind
+        winds[-1] = wind  # RotorPy's state[k]['wind']: the wind over [t_k, t_k+1]
         flat_now = _flat_numpy(trajectories.update(time_array[-1].copy()), n, "trajectories.update(t)")
         _fill_flat(batch.flat, flat_now)
         batch.wind[:] = wind
         batch.fleet.step(running)
-        state = batch.state(running_mask, wind)
-        state_list.append(state)
+        rows.append(outputs.copy())
+        winds.append(wind)
+        runnings.append(running_mask)
         flat_list.append(flat_now)
-        control_list.append(batch.control(running_mask))
-        statedot = batch.statedot(running_mask)
-        if deferred:
-            statedots.append(statedot)
-            runnings.append(running_mask)
-        else:
-            imu_list.append(imu.measurement(kind.wrap_dict(state), kind.wrap_dict(statedot), running, with_noise=True))
-            imu_gt.append(imu.measurement(kind.wrap_dict(state), kind.wrap_dict(statedot), running, with_noise=False))
+        if not deferred:
+            _measure(imu, kind, batch, rows[-1], wind, running_mask, running, imu_list, imu_gt)
         step += 1
         elapsed = _time.perf_counter() - started
         total += elapsed
@@ -463,16 +454,25 @@ def _loop(
             print(f"FPS at step {step} = {len(running) / max(elapsed, 1e-12)}")
     if print_fps and total > 0:
         print(f"Average FPS of batched simulation was {frames / total}")
-    states = _merge(state_list)
+    history, running_history = np.array(rows), np.array(runnings)
+    stopped_history = ~running_history
+    state = batch.split(history, batch.state_columns)
+    state["wind"] = np.array(winds)
+    for value in state.values():
+        value[stopped_history] = np.nan
+    state["q"][stopped_history, 3] = 1.0
+    control = batch.split(history, batch.command_columns)
+    accelerations = batch.split(history, batch.accelerations)
+    for value in (*control.values(), *accelerations.values()):
+        value[stopped_history] = 0.0
     if deferred:
-        accelerations = _merge(statedots)
         imu_list, imu_gt = imu.measure_flight(
-            states["q"], states["w"], accelerations["vdot"], accelerations["wdot"], np.array(runnings)
+            state["q"], state["w"], accelerations["vdot"], accelerations["wdot"], running_history
         )
     return (
         np.array(time_array, dtype=float),
-        states,
-        _merge(control_list),
+        state,
+        control,
         _merge(flat_list),
         imu_list,
         imu_gt,
@@ -480,6 +480,15 @@ def _loop(
         exit_timesteps,
         None,
     )
+
+
+def _measure(imu, kind, batch, row, wind, running_mask, running, noisy, truth):
+    """A user's IMU object measured sample by sample, as RotorPy calls it."""
+    stopped = ~running_mask
+    state = kind.wrap_dict(batch.state(row, wind, stopped))
+    accelerations = kind.wrap_dict(batch.split(row, batch.accelerations, zero=stopped))
+    noisy.append(imu.measurement(state, accelerations, running, with_noise=True))
+    truth.append(imu.measurement(state, accelerations, running, with_noise=False))
 
 
 def _merge(dicts):
