@@ -30,6 +30,7 @@ def execute(name, folder):
         "02_lqr_design_and_margins",
         "03_controller_fmu_in_ssp",
         "05_estimation_and_lqg",
+        "07_aerosonde",
     ],
 )
 def test_notebook_runs(name, tmp_path, monkeypatch):
