@@ -38,6 +38,7 @@ import hashlib
 import json
 import os
 import re
+import shlex
 import shutil
 import subprocess
 import sys
@@ -168,8 +169,24 @@ def fmu_path(name, out_dir=None):
 # --- the content hash ------------------------------------------------------------------
 
 
+def c_compiler():
+    """The C compiler's command as a list, or None if there is none.
+
+    ``CC`` (default ``cc``) is split into words as make's shell splits it, so
+    ``CC='gcc -O0'`` or ``CC='ccache gcc'`` work; its first word must be a program on ``PATH``.
+    """
+    text = os.environ.get("CC", "").strip() or "cc"
+    try:
+        words = shlex.split(text)
+    except ValueError:  # an unbalanced quote
+        return None
+    if not words or shutil.which(words[0]) is None:
+        return None
+    return words
+
+
 def _gate_available():
-    return sys.platform.startswith("linux") and shutil.which(os.environ.get("CC", "cc")) is not None
+    return sys.platform.startswith("linux") and c_compiler() is not None
 
 
 def content_hash(name):
@@ -344,7 +361,7 @@ def _run_pythonfmu(staged, project_files, dest):
 
 def _compile_gate(folder):
     output = folder / "status_gate.so"
-    command = [os.environ.get("CC", "cc"), "-shared", "-fPIC", "-O2", "-o", str(output), str(GATE_SOURCE), "-ldl"]
+    command = [*(c_compiler() or ["cc"]), "-shared", "-fPIC", "-O2", "-o", str(output), str(GATE_SOURCE), "-ldl"]
     result = subprocess.run(command, capture_output=True, text=True)
     if result.returncode != 0:
         raise BuildError(f"cannot compile the status gate ({' '.join(command)}):\n{result.stderr.strip()}")

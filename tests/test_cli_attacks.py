@@ -13,7 +13,6 @@ import re
 import resource
 import signal
 import time
-import tracemalloc
 import zipfile
 from pathlib import Path
 
@@ -140,17 +139,21 @@ def test_non_finite_output_stops_the_run_and_keeps_the_rows(loop_dir, tmp_path):
     assert "marked partial" in line
 
 
-def test_a_write_failing_mid_run_is_one_line_and_leaves_nothing(loop_dir, tmp_path):
-    """A disk that fills up: the file size limit makes the first chunk of rows fail to write."""
+def test_a_write_failing_mid_run_keeps_the_rows_written_and_marks_partial(loop_dir, tmp_path):
+    """A disk that fills up: the file size limit makes a chunk of rows fail to write mid-run."""
 
     def small_files():
         resource.setrlimit(resource.RLIMIT_FSIZE, (4000, resource.RLIM_INFINITY))
 
-    result = rotorfmu(
-        "simulate", loop_dir / "loop.ssd", "--stop-time", "100", "--out", tmp_path / "r.csv", preexec_fn=small_files
-    )
-    one_line(result, 2, f"--out {tmp_path / 'r.csv'}: cannot write: File too large")
-    assert list(tmp_path.iterdir()) == []
+    warm = rotorfmu("simulate", loop_dir / "loop.ssd", "--out", loop_dir / "warm.csv")  # FMUs in the cache first
+    assert warm.returncode == 0, warm.stderr
+    out = tmp_path / "r.csv"
+    result = rotorfmu("simulate", loop_dir / "loop.ssd", "--stop-time", "100", "--out", out, preexec_fn=small_files)
+    line = one_line(result, 1, f"--out {out}: cannot write: File too large", "(marked partial)")
+    r = Results.read_csv(out)
+    assert 10 < len(r) < 1001 and grid(r) and f"{len(r)} points kept in {out}" in line
+    assert "File too large" in r.partial and out.stat().st_size <= 4000
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["r.csv", "r.csv.partial"]
 
 
 # ------------------------------------------------------------------ systems and FMUs
@@ -382,28 +385,45 @@ def test_a_signal_stops_at_the_step_and_keeps_every_row(loop_dir, tmp_path, sign
 
 # ------------------------------------------------------------------ 2. memory flat in simulated time
 
+PEAK = """
+import sys, tracemalloc
+from rotorfmu.cosim import Master
+from rotorfmu.cosim.results import CsvWriter
+
+system, stop, keep, out = sys.argv[1], float(sys.argv[2]), int(sys.argv[3]), sys.argv[4]
+with Master(system, stop_time=stop, max_points=keep) as master:
+    writer = CsvWriter(out, master.names, master.types)
+    master.add_writer(writer)
+    master.initialize()
+    tracemalloc.start()
+    master.run()
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    writer.close()
+print(peak)
+"""
+
+
+def fresh_peak(*args):
+    """Peak traced allocations of a run in a fresh interpreter: nothing another test did can move it."""
+    import subprocess
+    import sys
+
+    done = subprocess.run(
+        [sys.executable, "-c", PEAK, *map(str, args)], capture_output=True, text=True, timeout=300, check=False
+    )
+    assert done.returncode == 0, done.stderr
+    return int(done.stdout.split()[-1])
+
 
 @pytest.mark.parametrize("keep", [2, 200], ids=["csv only", "csv and a bounded figure"])
 def test_peak_memory_is_flat_in_simulated_time(loop_dir, tmp_path, keep):
     """Peak allocations (numpy included) while the master runs as the CLI runs it, 300 s against 30 s.
 
-    Measured from the start of the run, so what loading costs does not hide what the
-    run costs: rows kept in memory would make the longer run about ten times the shorter.
+    Each run is measured in its own fresh interpreter, from the start of the run: what
+    loading costs, and what other tests left behind, cannot hide or move what the run
+    costs. Rows kept in memory would make the longer run about ten times the shorter.
     """
-    from rotorfmu.cosim import Master
-    from rotorfmu.cosim.results import CsvWriter
-
-    peaks = {}
-    for stop in (30.0, 300.0):
-        with Master(loop_dir / "loop.ssd", stop_time=stop, max_points=keep) as master:
-            master.add_writer(CsvWriter(tmp_path / f"r{stop:g}.csv", master.names, master.types))
-            master.initialize()
-            tracemalloc.start()
-            try:
-                master.run()
-                peaks[stop] = tracemalloc.get_traced_memory()[1]
-            finally:
-                tracemalloc.stop()
-            master._writers[0].close()
+    peaks = {stop: fresh_peak(loop_dir / "loop.ssd", stop, keep, tmp_path / f"r{stop:g}.csv") for stop in (30, 300)}
     assert len(Results.read_csv(tmp_path / "r300.csv")) == 3001
-    assert peaks[300.0] < 1.3 * peaks[30.0], peaks
+    assert peaks[300] < 1.3 * peaks[30], peaks

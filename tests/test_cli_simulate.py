@@ -160,11 +160,20 @@ def test_missing_system_file(tmp_path):
 
 
 def test_bad_parameter_value_is_refused_by_the_fmu(tmp_path):
+    # 0 is within the declared min="0.0" of mass: the FMU's own check (mass > 0) refuses it
+    refused(
+        rotorfmu("simulate", "--set", "vehicle.mass=0", "--out", tmp_path / "r.csv", cwd=tmp_path),
+        "'vehicle' failed to initialise",
+        "mass = 0.0 violates mass > 0",
+    )
+
+
+def test_a_value_outside_the_declared_bounds_is_refused_before_the_fmu_runs(tmp_path):
     refused(
         rotorfmu("simulate", "--set", "vehicle.mass=-1", "--out", tmp_path / "r.csv", cwd=tmp_path),
-        "'vehicle' failed to initialise",
-        "mass = -1.0 violates mass > 0",
+        "--set vehicle.mass: '-1' is below the variable's min 0",
     )
+    assert not list(tmp_path.iterdir())
 
 
 def test_fmu_failing_mid_run_keeps_results(tmp_path):

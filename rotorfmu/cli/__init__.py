@@ -19,8 +19,15 @@ from ..errors import Error
 SUBCOMMANDS = ("build", "simulate", "pack", "linearize", "montecarlo", "sweep", "cache")
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse's parser whose mistakes are one line on stderr (exit 2), not the usage block."""
+
+    def error(self, message):
+        self.exit(2, f"rotorfmu: error: {self.prog}: {' '.join(message.split())} (see {self.prog} --help)\n")
+
+
 def _make_parser():
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="rotorfmu",
         description="Multirotor FMUs, SSP systems and their co-simulation.",
     )

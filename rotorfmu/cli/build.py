@@ -70,9 +70,16 @@ def run(args):
     def report(name, path, built):
         print(f"{name:<12} {'built' if built else 'up to date':<10} {path}")
 
+    from ..errors import UserError
+
+    native = getattr(args, "native", False)
+    if getattr(args, "arrays", False) and not (native and args.fmi_version == 3):
+        raise UserError("--arrays: FMI 3.0 arrays need --native --fmi-version 3 (FMI 2.0 has no arrays)")
+    if args.fmi_version != 2 and not native:
+        raise UserError(f"--fmi-version {args.fmi_version}: only the native FMUs (--native) are built for FMI 3.0")
     if args.out is not None:
         check_out_dir(args.out)
-    if getattr(args, "native", False):
+    if native:
         from ..native.build import build_all_native
 
         build_all_native(

@@ -66,8 +66,10 @@ def run(args):
         total = sum(e[2] for e in entries)
         print(f"  total {len(entries)} entries, {_size(total)}")
         return
+    from ..parsing import real
+
     try:
-        days = float(args.older_than)
+        days = real(args.older_than)
     except ValueError:
         raise UserError(f"--older-than {args.older_than!r}: not a number of days") from None
     if not days >= 0:

@@ -15,6 +15,7 @@ import sys
 import tempfile
 
 from ..errors import UserError
+from ..parsing import real
 
 
 def add_parser(subparsers):
@@ -31,17 +32,17 @@ def add_parser(subparsers):
         "--vehicle", default="crazyflie", choices=sorted(VEHICLES), help="vehicle parameter set (default: crazyflie)"
     )
     parser.add_argument(
-        "--speed", type=float, default=0.0, metavar="V", help="forward speed along the heading, m/s (default: 0, hover)"
+        "--speed", type=real, default=0.0, metavar="V", help="forward speed along the heading, m/s (default: 0, hover)"
     )
     parser.add_argument(
         "--wind",
-        type=float,
+        type=real,
         nargs=3,
         default=(0.0, 0.0, 0.0),
         metavar=("WX", "WY", "WZ"),
         help="steady wind in the world frame, m/s",
     )
-    parser.add_argument("--yaw", type=float, default=0.0, metavar="DEG", help="heading, deg")
+    parser.add_argument("--yaw", type=real, default=0.0, metavar="DEG", help="heading, deg")
     parser.add_argument(
         "--no-motors", action="store_true", help="12-state model (rotor speeds as inputs) instead of 12 + n states"
     )

@@ -8,6 +8,7 @@ from ..errors import UserError
 
 STUDIES = ("wind-ukf",)
 DEFAULT_OUT, DEFAULT_PLOT = "montecarlo.csv", "montecarlo.png"
+MAX_TRIALS = 100_000  # trials a study makes unless --max-trials allows more
 
 
 def add_parser(subparsers):
@@ -67,6 +68,11 @@ def add_parser(subparsers):
         f"rmse_z, status, reason); with neither --out nor --plot, "
         f"{DEFAULT_OUT} and {DEFAULT_PLOT}",
     )
+    p.add_argument(
+        "--max-trials",
+        metavar="N",
+        help=f"refuse a study of more trials than N (default {MAX_TRIALS})",
+    )
     p.add_argument("--plot", metavar="mc.png", help="box plot of the per-axis RMSEs with the 0.5 m/s line")
     p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
     p.set_defaults(run=run)
@@ -80,13 +86,19 @@ def run(args):
     from ..estimation.wind_study import FILTERS, GUSTS
     from ..frontend.arguments import number
     from ..frontend.system import fmu_paths
-    from ..studies import StudyInterrupted
-    from ..studies.output import check_outputs, write_csv
-    from .sweep import cluster_options, integer, interrupted
+    from ..studies import StudyFailed, StudyInterrupted
+    from ..studies.output import RowWriter
+    from .outputs import check_plot_path, guard_outputs, save_figure
+    from .sweep import cluster_options, failed, integer, interrupted
 
     if args.study not in STUDIES:
         raise UserError(f"unknown study {args.study!r}; known studies: {', '.join(STUDIES)}")
     trials = integer(args.trials, "--trials", 1)
+    max_trials = integer(args.max_trials, "--max-trials", 1) if args.max_trials is not None else MAX_TRIALS
+    if trials > max_trials:
+        raise UserError(
+            f"--trials {trials}: more than the limit of {max_trials}; give --max-trials {trials} to allow them"
+        )
     seed = integer(args.seed, "--seed", 0)
     workers, _, timeout = cluster_options(args)
     vehicles.get(args.vehicle)  # a UserError naming the known vehicles
@@ -103,9 +115,13 @@ def run(args):
         rotorpy_filter(vehicles.get(args.vehicle), [0, 0, 0])  # a UserError if RotorPy or filterpy is missing
     if not args.out and not args.plot:
         args.out, args.plot = DEFAULT_OUT, DEFAULT_PLOT
-    check_outputs([(args.out, "--out"), (args.plot, "--plot")])
-    if args.scheduler is None:
-        fmu_paths()  # build missing FMUs once here, not in every worker at the same time
+    outputs = {"--out": args.out or None, "--plot": args.plot or None}
+    guard_outputs(outputs, {})
+    if args.plot:
+        check_plot_path(args.plot)
+    fmus = fmu_paths()  # build missing FMUs once here, not in every worker at the same time
+    guard_outputs(outputs, {f"the FMU of {name}": path for name, path in fmus.items()})
+    writer = RowWriter(args.out, "--out", transform=lambda rows: by_filter(rows, args.filter)) if args.out else None
     start = time.perf_counter()
     try:
         trial = functools.partial(
@@ -124,15 +140,20 @@ def run(args):
             scheduler=args.scheduler,
             progress=not args.no_progress,
             connect_timeout=timeout,
+            writer=writer,
         )
     except StudyInterrupted as stop:
         interrupted(stop, args.out, "trials")
+    except StudyFailed as stop:
+        raise failed(stop, args.out, writer) from None
+    except BaseException:
+        if writer is not None:
+            writer.discard()
+        raise
     elapsed = time.perf_counter() - start
     frame = by_filter(frame, args.filter)
-    if args.out:
-        write_csv(frame, args.out)
     if args.plot:
-        box_plot(frame, args.plot)
+        save_figure(lambda path: box_plot(frame, path), args.plot)
     where = f"scheduler {args.scheduler}" if args.scheduler else f"{workers or os.cpu_count() or 1} local workers"
     outputs = " and ".join(p for p in (args.out, args.plot) if p)
     setting = f"{args.gusts} gusts, mismatch {mismatch:g}" + (", k_eta given" if args.given_thrust else "")

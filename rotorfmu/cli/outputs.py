@@ -1,9 +1,11 @@
-"""Checks of the files a command will write, made before it runs.
+"""The one guard of the files a command will write, run before anything runs.
 
 A command refuses, in one line naming the option, an output it could not write (a
 missing folder, a folder in its place, a name too long, a read-only place, an unknown
 figure format), two outputs under one name, and above all an output that names one
-of its inputs: nothing the user gave as input is ever overwritten.
+of the files it reads (the system, its FMUs, parameter files and archives, resolved
+through links; the output's partial marker included): nothing the run reads is ever
+overwritten. Every command calls :func:`guard_outputs`.
 """
 
 import shutil
@@ -25,6 +27,42 @@ def system_inputs(system):
             if binding.source is not None:
                 files[f"a parameter file of component {info.name!r}"] = structure.resolve(binding.source)
     return files
+
+
+def guard_outputs(outputs, inputs):
+    """Check every output before the run: writable place, not an input, no two alike.
+
+    Parameters
+    ----------
+    outputs : dict
+        ``{option: path or None}`` of what will be written, e.g. ``{"--out": "r.csv"}``.
+    inputs : dict
+        ``{what: path}`` of what the run reads (see :func:`system_inputs`).
+
+    Returns
+    -------
+    dict
+        ``{option: Path or None}``.
+
+    Raises
+    ------
+    UserError
+        Naming the option and the culprit.
+    """
+    from ..cosim.files import partial_marker
+
+    checked = {}
+    for option, path in outputs.items():
+        if path is not None and not str(path).strip():
+            raise UserError(f"{option} {str(path)!r}: not a file name")
+        checked[option] = check_output_path(path, option) if path is not None else None
+    refuse_inputs(checked, inputs)
+    for option, path in checked.items():
+        marker = partial_marker(path) if path is not None else None
+        for what, source in inputs.items() if marker is not None else ():
+            if same_file(marker, source):
+                raise UserError(f"{option} {path}: its partial marker {marker.name} is {what}; choose another name")
+    return checked
 
 
 def refuse_inputs(outputs, inputs):
@@ -84,3 +122,25 @@ def _size(n):
             return f"{n:.3g} {unit}"
         n /= 1000
     return f"{n:.3g} PB"  # pragma: no cover
+
+
+def save_figure(draw, path, option="--plot"):
+    """``draw(file)`` saves a figure: written aside and renamed to ``path``; a UserError if it cannot be written."""
+    import os
+
+    from ..cosim.files import write_aside
+
+    handle, aside, target = write_aside(path, option)
+    handle.close()
+    try:
+        if aside is None:  # a device or a pipe: written in place
+            draw(path)
+        else:
+            draw(aside)  # its name ends in the figure's suffix: the format is the one asked for
+            os.replace(aside, target)
+    except OSError as error:
+        raise UserError(f"{option} {path}: cannot write: {error.strerror or error}") from None
+    finally:
+        if aside is not None and aside.exists():
+            aside.unlink()
+    return path

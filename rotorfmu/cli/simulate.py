@@ -3,8 +3,8 @@
 Everything is checked before the run: the system, the values, the output paths (an
 output never replaces an input). Rows are streamed to the CSV as they are computed,
 into a file written aside and renamed at the end; a run that stops early (a component
-fails, an output is not finite, SIGINT or SIGTERM) keeps every row, marks the file as
-partial and says so in one line.
+fails, an output is not finite, the disk fills up, SIGINT or SIGTERM) keeps every row
+written, marks the file as partial (``NAME.partial`` beside it) and says so in one line.
 """
 
 import math
@@ -69,8 +69,10 @@ def add_parser(subparsers):
 def _number(text, option, kind=float):
     if text is None:
         return None
+    from .. import parsing
+
     try:
-        value = kind(text)
+        value = (parsing.integer if kind is int else parsing.real)(text)
     except ValueError:
         raise UserError(f"{option} {text!r}: not {'an integer' if kind is int else 'a number'}") from None
     if kind is float and not math.isfinite(value):
@@ -116,13 +118,12 @@ class _Progress:
 
 def run(args):
     """Check, run, stream the CSV, save the figure, print a one-line summary."""
-    from ..cosim.files import check_output_path
     from ..cosim.interrupts import Interrupted, SignalGuard
     from ..cosim.master import Master
     from ..cosim.provision import build_on_demand
     from ..cosim.results import CsvWriter
     from ..cosim.system import check_grid, load_system
-    from .outputs import check_disk_space, check_plot_path, refuse_inputs, system_inputs
+    from .outputs import check_disk_space, check_plot_path, guard_outputs, system_inputs
 
     system_path = Path(args.system) if args.system else DEFAULT_SYSTEM
     stop_time = _number(args.stop_time, "--stop-time")
@@ -137,13 +138,13 @@ def run(args):
             raise UserError(f"{option} {value!r}: not a file name")
     if not args.out and not args.plot:
         args.out, args.plot = DEFAULT_OUT, DEFAULT_PLOT
-    out = check_output_path(args.out, "--out") if args.out else None
-    plot = check_output_path(args.plot, "--plot") if args.plot else None
-    refuse_inputs({"--out": out, "--plot": plot}, {"the system file": system_path})
+    outputs = {"--out": args.out or None, "--plot": args.plot or None, "--animate": animation or None}
+    checked = guard_outputs(outputs, {"the system file": system_path})
+    out, plot = checked["--out"], checked["--plot"]
     if plot:
         check_plot_path(plot)
     system = load_system(system_path, stop_time=stop_time, step_size=step, resolve_fmu=build_on_demand)
-    refuse_inputs({"--out": out, "--plot": plot}, system_inputs(system))
+    guard_outputs(outputs, system_inputs(system))
     points = check_grid(system.start_time, system.stop_time, system.step_size, str(system_path)) + 1
     keep = PLOT_POINTS if plot else 2  # rows kept in memory: what the figure needs, else the last
     if animation:
@@ -187,7 +188,8 @@ def run(args):
 
                 written.append(animate_master_results(results, animation))
         if stopped is not None:
-            kept = f"{master.rows} point{'s' if master.rows != 1 else ''} kept"
+            rows = writer.rows if writer and writer.failure else master.rows  # a full disk: what it took
+            kept = f"{rows} point{'s' if rows != 1 else ''} kept"
             detail = kept + (f" in {', '.join(written)}" if written else "") + (" (marked partial)" if writer else "")
             if isinstance(stopped, Interrupted):
                 raise Interrupted(stopped.signum, stopped.time, results, detail) from None
@@ -204,22 +206,7 @@ def run(args):
 
 def _save_plot(results, path, title):
     """The figure, saved aside and renamed into place."""
-    import os
-
-    from ..cosim.files import write_aside
     from ..systems.plots import plot_results
+    from .outputs import save_figure
 
-    handle, aside, target = write_aside(path, "--plot")
-    handle.close()
-    try:
-        if aside is None:  # a device or a pipe: written in place
-            plot_results(results, path, title=title)
-        else:
-            plot_results(results, aside, title=title)
-            os.replace(aside, target)
-    except OSError as error:
-        raise UserError(f"--plot {path}: cannot write: {error.strerror or error}") from None
-    finally:
-        if aside is not None and aside.exists():
-            aside.unlink()
-    return path
+    return save_figure(lambda file: plot_results(results, file, title=title), path)

@@ -5,7 +5,7 @@ import sys
 import time
 from pathlib import Path
 
-from ..errors import UserError
+from ..errors import SimulationError, UserError
 
 DEFAULT_OUT, DEFAULT_PLOT = "sweep.csv", "sweep.png"
 
@@ -70,6 +70,12 @@ def add_parser(subparsers):
         metavar="sweep.csv",
         help=f"CSV, one row per run; with neither --out nor --plot, {DEFAULT_OUT} and {DEFAULT_PLOT}",
     )
+    p.add_argument(
+        "--max-runs",
+        metavar="N",
+        help="refuse a sweep of more runs than N (default 100000): a typo in N or --samples "
+        "would otherwise start a sweep that cannot end",
+    )
     p.add_argument("--plot", metavar="sweep.png", help="tracking error and peak rotor speed against each varied value")
     p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
     p.set_defaults(run=run)
@@ -77,8 +83,10 @@ def add_parser(subparsers):
 
 def integer(text, option, low):
     """``text`` as an int >= ``low``, or a UserError naming ``option``."""
+    from ..parsing import integer as parse
+
     try:
-        value = int(text)
+        value = parse(text)
     except (TypeError, ValueError):
         raise UserError(f"{option} {text!r}: not an integer") from None
     if value < low:
@@ -88,8 +96,10 @@ def integer(text, option, low):
 
 def seconds(text, option):
     """``text`` as a finite positive number, or a UserError naming ``option``."""
+    from ..parsing import real
+
     try:
-        value = float(text)
+        value = real(text)
     except (TypeError, ValueError):
         raise UserError(f"{option} {text!r}: not a number") from None
     if not value > 0 or value == float("inf"):
@@ -106,29 +116,49 @@ def cluster_options(args):
 
 
 def interrupted(stop, out, what):
-    """Write the finished rows of the stopped study ``stop``, say so in one line, exit 130 (SIGINT) or 143 (SIGTERM)."""
-    from ..studies.output import write_csv
+    """Say in one line that the study ``stop`` was stopped by a signal; exit 130 (SIGINT) or 143 (SIGTERM).
 
+    Its finished rows are already in ``out`` (the study engine's writer kept them).
+    """
     table = stop.table
-    if out and len(table):
-        write_csv(table, out)
     kept = f"; the finished ones are in {out}" if out and len(table) else ""
     print(f"rotorfmu: interrupted after {len(table)} of {stop.total} {what}{kept}", file=sys.stderr)
     raise SystemExit(128 + stop.signum)
 
 
+def failed(stop, out, writer):
+    """The one line of a study that stopped early (lost workers, a full disk): exit 1, finished rows kept."""
+    kept = ""
+    if writer is not None and writer.rows:
+        kept = f"; {writer.rows} of them kept in {out} (marked partial)"
+    error = SimulationError(f"{stop}{kept}")
+    error.label = "study stopped"
+    return error
+
+
+def all_failed(frame, out):
+    """The one line of a study whose every run failed (exit 1): the first reason, where the rows are."""
+    where = f"; the reasons are in {out}" if out else ""
+    error = SimulationError(f"all {len(frame)} runs failed, the first: {frame['reason'].iloc[0]}{where}")
+    error.label = "study failed"
+    return error
+
+
 def run(args):
-    """Check everything, run the sweep, write the CSV and the figure, print a summary."""
+    """Check everything, run the sweep (rows streamed to the CSV), write the figure, print a summary."""
     from ..cli.simulate import parse_assignments
-    from ..studies import StudyInterrupted, sweep
+    from ..studies import StudyFailed, StudyInterrupted, sweep
     from ..studies.design import parse_range
-    from ..studies.output import check_outputs, write_csv
+    from ..studies.output import RowWriter
+    from ..studies.parameter_sweep import MAX_RUNS, load
     from ..studies.plots import sweep_plot
+    from .outputs import check_plot_path, guard_outputs, save_figure, system_inputs
 
     system = Path(args.system)
     if not system.is_file():
         raise UserError(f"{args.system}: no such system file")
     samples = integer(args.samples, "--samples", 1) if args.samples is not None else None
+    max_runs = integer(args.max_runs, "--max-runs", 1) if args.max_runs is not None else MAX_RUNS
     if not args.vary:
         raise UserError("nothing to vary: give at least one --vary COMPONENT.VARIABLE=START:STOP:N")
     vary = {}
@@ -149,9 +179,13 @@ def run(args):
     workers, scheduler, timeout = cluster_options(args)
     if not args.out and not args.plot:
         args.out, args.plot = DEFAULT_OUT, DEFAULT_PLOT
-    check_outputs([(args.out, "--out"), (args.plot, "--plot")], inputs=[system])
-    if args.plot and Path(args.plot).suffix.lower() not in (".png", ".pdf", ".svg", ".jpg", ".jpeg"):
-        raise UserError(f"--plot {args.plot}: unknown figure format; use .png, .pdf, .svg or .jpg")
+    outputs = {"--out": args.out or None, "--plot": args.plot or None}
+    guard_outputs(outputs, {"the system file": system})
+    if args.plot:
+        check_plot_path(args.plot)
+    loaded = load(system, stop_time, step)
+    guard_outputs(outputs, system_inputs(loaded))
+    writer = RowWriter(args.out, "--out") if args.out else None
     start = time.perf_counter()
     try:
         frame = sweep(
@@ -167,15 +201,25 @@ def run(args):
             scheduler=scheduler,
             progress=not args.no_progress,
             connect_timeout=timeout,
+            max_runs=max_runs,
+            writer=writer,
         )
     except StudyInterrupted as stop:
         interrupted(stop, args.out, "runs")
+    except StudyFailed as stop:
+        raise failed(stop, args.out, writer) from None
+    except BaseException:
+        if writer is not None:
+            writer.discard()  # refused before it ran: nothing is written
+        raise
     elapsed = time.perf_counter() - start
-    if args.out:
-        write_csv(frame, args.out)
-    if args.plot:
-        sweep_plot(frame, list(vary), args.plot, title=f"{system.name}: {len(frame)} runs")
     ok = int((frame["status"] == "ok").sum())
+    if not ok:
+        raise all_failed(frame, args.out)
+    if args.plot:
+        save_figure(
+            lambda path: sweep_plot(frame, list(vary), path, title=f"{system.name}: {len(frame)} runs"), args.plot
+        )
     where = f"scheduler {scheduler}" if scheduler else f"{workers or os.cpu_count() or 1} local workers"
     outputs = " and ".join(p for p in (args.out, args.plot) if p)
     print(

@@ -39,9 +39,11 @@ def write(root, path):
 
 
 def number(text, what):
-    """``float(text)``, or a :class:`UserError` naming ``what``."""
+    """``text`` as a float (plain ASCII, :func:`rotorfmu.parsing.real`), or a :class:`UserError` naming ``what``."""
+    from ..parsing import real
+
     try:
-        return float(text)
+        return real(text)
     except (TypeError, ValueError):
         raise UserError(f"{what}: {text!r} is not a number") from None
 

@@ -10,7 +10,7 @@ import stat
 import tempfile
 from pathlib import Path
 
-from ..errors import UserError
+from ..errors import SimulationError, UserError
 
 
 def same_file(a, b):
@@ -86,3 +86,168 @@ def _umask():
     mask = os.umask(0o022)
     os.umask(mask)
     return mask
+
+
+PARTIAL_SUFFIX = ".partial"  # the marker beside a file that holds the rows of a run that stopped early
+MARK_BYTES = 1024  # room reserved for the marker's one line, so that a full disk can still take it
+
+
+def partial_marker(path):
+    """The marker file of ``path``: ``NAME.partial`` beside it (its target's, for a link).
+
+    It exists only while ``path`` holds a partial result; its one line says why.
+    """
+    path = Path(path)
+    path = path.resolve() if path.is_symlink() else path
+    return path.with_name(path.name + PARTIAL_SUFFIX)
+
+
+def read_partial(path):
+    """The reason written in ``path``'s marker, or None if ``path`` is complete."""
+    try:
+        return partial_marker(path).read_text().strip() or "partial"
+    except OSError:
+        return None
+
+
+class OutputFailed(SimulationError):
+    """A run stopped because its output could not be written (a full disk, a size limit).
+
+    What was written up to there is kept, whole lines only, and marked partial.
+    """
+
+
+class StreamedFile:
+    """A text file written aside in whole lines, renamed into place by :meth:`close`.
+
+    Each :meth:`write` goes to the disk at once (nothing is held back); if one fails
+    (a full disk, ``RLIMIT_FSIZE``, an I/O error) the file is cut back to its last whole
+    line, what it holds so far is kept and :class:`OutputFailed` is raised. :meth:`close` renames it into place,
+    with its marker (:func:`partial_marker`) when the run stopped early; room for the
+    marker is reserved when the file is opened, so a full disk can still take it. A
+    device or a pipe (``/dev/stdout``) is written in place, without a marker.
+
+    Parameters
+    ----------
+    path : path-like
+    option : str
+        How the user named the path (for messages), e.g. ``"--out"``.
+    """
+
+    def __init__(self, path, option="output"):
+        self.path = Path(path)
+        self.option = option
+        self.lines = 0  # whole lines on the disk
+        self.failure = None  # why a write failed
+        self._mark = self._fd = None
+        handle, self.aside, self._target = write_aside(self.path, option)
+        self._fd = os.dup(handle.fileno())
+        handle.close()
+        self._size = 0
+        if self.aside is not None:
+            try:
+                fd, mark = tempfile.mkstemp(prefix=".rotorfmu-", suffix=".part" + PARTIAL_SUFFIX, dir=self.aside.parent)
+                self._mark = Path(mark)
+                try:
+                    os.fchmod(fd, 0o666 & ~_umask())
+                except OSError:
+                    pass
+                with os.fdopen(fd, "w") as f:
+                    f.write(" " * MARK_BYTES)
+            except OSError as error:
+                self.discard()
+                raise UserError(f"{option} {self.path}: cannot write: {error.strerror or error}") from None
+
+    def write(self, text):
+        """Append ``text`` (whole lines, each ending in a newline); :class:`OutputFailed` if the disk refuses it."""
+        if self.failure is not None:
+            raise OutputFailed(self.failure)
+        data, done = text.encode(), 0
+        try:
+            while done < len(data):
+                done += os.write(self._fd, data[done:] if done else data)
+        except BrokenPipeError:
+            self.discard()
+            raise
+        except OSError as error:
+            whole = data.rfind(b"\n", 0, done) + 1  # the lines that made it whole; the rest is cut off
+            self._size += whole
+            self.lines += data.count(b"\n", 0, whole)
+            try:
+                if self.aside is not None:
+                    os.ftruncate(self._fd, self._size)
+            except OSError:
+                pass
+            self.failure = f"{self.option} {self.path}: cannot write: {error.strerror or error}"
+            raise OutputFailed(self.failure) from None
+        self._size += done
+        self.lines += data.count(b"\n")
+
+    def rewrite(self, text):
+        """Replace the whole content by ``text`` (whole lines); a device takes only what is new."""
+        if self.aside is None:
+            return
+        os.lseek(self._fd, 0, os.SEEK_SET)
+        self._size, self.lines = 0, 0
+        self.write(text)
+        try:
+            os.ftruncate(self._fd, self._size)
+        except OSError:
+            pass
+
+    def close(self, partial=None):
+        """Finish the file and rename it to :attr:`path`, marked partial (``partial``: why) if given.
+
+        A write that failed before marks it partial with its own reason. Returns the path.
+        """
+        if self.failure is not None and self.failure not in str(partial or ""):
+            partial = self.failure if not partial else f"{partial}; {self.failure}"
+        try:
+            os.close(self._fd)
+        except OSError:
+            pass
+        self._fd = None
+        if self.aside is None:
+            return self.path
+        marker = partial_marker(self._target)
+        try:
+            if partial:
+                line = (" ".join(str(partial).split())[: MARK_BYTES - 1] + "\n").encode()
+                with open(self._mark, "r+b") as f:
+                    f.write(line)
+                    f.truncate(len(line))
+                os.replace(self._mark, marker)
+                self._mark = None
+            elif marker.exists() and not marker.is_dir():
+                os.unlink(marker)  # a complete file now: the marker of an earlier run is stale
+            os.replace(self.aside, self._target)
+            self.aside = None
+        except OSError as error:
+            self.discard()
+            raise UserError(f"{self.option} {self.path}: cannot write: {error.strerror or error}") from None
+        finally:
+            self._drop_mark()
+        return self.path
+
+    def discard(self):
+        """Drop the file written aside (the final name is left as it was)."""
+        if self._fd is not None:
+            try:
+                os.close(self._fd)
+            except OSError:
+                pass
+            self._fd = None
+        if self.aside is not None:
+            try:
+                os.unlink(self.aside)
+            except OSError:
+                pass
+        self._drop_mark()
+
+    def _drop_mark(self):
+        if self._mark is not None:
+            try:
+                os.unlink(self._mark)
+            except OSError:
+                pass
+            self._mark = None

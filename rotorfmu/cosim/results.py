@@ -8,15 +8,13 @@ flat in simulated time and a file under the final name is never half written.
 
 import csv
 import io
-import os
 from pathlib import Path
 
 import numpy as np
 
-from ..errors import UserError
-from .files import write_aside
+from .files import StreamedFile, read_partial
 
-PARTIAL_MARK = "# partial: "
+LEGACY_PARTIAL_MARK = "# partial: "  # how files written before the marker file ended
 
 
 class Results:
@@ -88,8 +86,8 @@ class Results:
     def to_csv(self, path):
         """Write a CSV file: header ``time`` then the names (quoted where needed); reals to full precision.
 
-        The file is written aside and renamed into place; a partial result ends with a
-        comment line ``# partial: <why>``.
+        The file is written aside and renamed into place; a partial result gets the
+        marker ``NAME.partial`` beside it (see :class:`CsvWriter`).
         """
         writer = CsvWriter(path, self.names, self.types)
         try:
@@ -101,13 +99,13 @@ class Results:
 
     @classmethod
     def read_csv(cls, path):
-        """Read a CSV written by :meth:`to_csv` (all columns as floats; ``partial`` from its last line)."""
+        """Read a CSV written by :meth:`to_csv` (all columns as floats; ``partial`` from its marker file)."""
+        partial = read_partial(path)
         with open(path, newline="") as f:
             header = next(csv.reader(f))
-            partial = None
             for line in f:
-                if line.startswith(PARTIAL_MARK):
-                    partial = line[len(PARTIAL_MARK) :].strip()
+                if line.startswith(LEGACY_PARTIAL_MARK):
+                    partial = partial or line[len(LEGACY_PARTIAL_MARK) :].strip()
         data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2, comments="#")
         data = data.reshape(-1, len(header))
         return cls(data[:, 0], header[1:], data[:, 1:], partial=partial)
@@ -190,7 +188,10 @@ class CsvWriter:
 
     The header is ``time`` then the names, quoted where a name holds a comma or a quote;
     reals are written to full precision (``repr``), Integer and Boolean columns as
-    integers. A partial run ends the file with ``# partial: <why>``.
+    integers. The file is a plain CSV that any reader takes as it is; a partial run
+    (stopped early, or by a disk that filled up: the whole rows written so far are kept)
+    leaves the marker ``NAME.partial`` beside it, holding the reason
+    (:func:`~rotorfmu.cosim.files.partial_marker`). See :class:`~rotorfmu.cosim.files.StreamedFile`.
 
     Parameters
     ----------
@@ -204,25 +205,25 @@ class CsvWriter:
     def __init__(self, path, names, types, option="results file"):
         self.path = Path(path)
         self.option = option
-        self._file, self.aside, self._target = write_aside(self.path, option)  # aside None: a device
+        self._file = StreamedFile(self.path, option)
+        self.aside = self._file.aside  # None: a device or a pipe, written in place
         self._integer = [i for i, t in enumerate(types) if t in ("Integer", "Boolean")]
-        self.rows = 0
         header = io.StringIO()
         csv.writer(header, lineterminator="\n").writerow(["time"] + list(names))
-        self._put(header.getvalue())
+        self._file.write(header.getvalue())
 
-    def _put(self, text):
-        try:
-            self._file.write(text)
-        except BrokenPipeError:  # the reader of a pipe went away (| head): not a failure to report
-            self.discard()
-            raise
-        except OSError as error:
-            self.discard()
-            raise UserError(f"{self.option} {self.path}: cannot write: {error.strerror or error}") from None
+    @property
+    def rows(self):
+        """Rows written to the disk so far."""
+        return max(0, self._file.lines - 1)
+
+    @property
+    def failure(self):
+        """Why writing failed (the file then holds the rows written before), or None."""
+        return self._file.failure
 
     def write(self, time, values):
-        """Append rows: ``time`` shape (n,), ``values`` shape (n, columns)."""
+        """Append rows: ``time`` shape (n,), ``values`` shape (n, columns); OutputFailed if the disk refuses."""
         integer = self._integer
         lines = []
         for t, row in zip(time.tolist(), values.tolist()):
@@ -230,33 +231,12 @@ class CsvWriter:
                 row[i] = int(row[i])
             lines.append(",".join(map(repr, [t] + row)))
         if lines:
-            self._put("\n".join(lines) + "\n")
-        self.rows += len(lines)
+            self._file.write("\n".join(lines) + "\n")
 
     def close(self, partial=None):
-        """Finish the file (with the partial note if any) and rename it to :attr:`path`; return it."""
-        if partial:
-            self._put(PARTIAL_MARK + " ".join(str(partial).split()) + "\n")
-        try:
-            self._file.close()
-            if self.aside is not None:
-                os.replace(self.aside, self._target)
-        except BrokenPipeError:
-            self.discard()
-            raise
-        except OSError as error:
-            self.discard()
-            raise UserError(f"{self.option} {self.path}: cannot write: {error.strerror or error}") from None
-        return self.path
+        """Finish the file (marked partial with ``partial``, the reason, if given) and rename it into place."""
+        return self._file.close(partial)
 
     def discard(self):
         """Drop the file written aside (the final name is left as it was)."""
-        try:
-            self._file.close()
-        except OSError:
-            pass
-        if self.aside is not None:
-            try:
-                os.unlink(self.aside)
-            except OSError:
-                pass
+        self._file.discard()

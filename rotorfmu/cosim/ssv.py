@@ -10,6 +10,7 @@ from dataclasses import dataclass, field
 from lxml import etree
 
 from ..errors import UserError
+from ..parsing import integer
 from ._xml import NSMAP, SSV, format_real, number, parse, q, write
 
 TYPES = ("Real", "Integer", "Boolean", "String")
@@ -69,7 +70,7 @@ def _parse_value(type_, text, what):
         return number(text, what)
     if type_ == "Integer":
         try:
-            return int(text)
+            return integer(text)
         except (TypeError, ValueError):
             raise UserError(f"{what}: {text!r} is not an integer") from None
     if type_ == "Boolean":

@@ -17,7 +17,6 @@ same phases in Python: :func:`compile_phases` returns None.
 import ctypes
 import hashlib
 import os
-import shutil
 import subprocess
 import tempfile
 import threading
@@ -54,13 +53,15 @@ _LOCK = threading.Lock()
 
 
 def _compile(target):
-    compiler = os.environ.get("CC", "cc")
-    if shutil.which(compiler) is None:
+    from ..build import c_compiler
+
+    compiler = c_compiler()
+    if compiler is None:
         return False
     target.parent.mkdir(parents=True, exist_ok=True)
     handle, partial = tempfile.mkstemp(prefix=".rf_sweep.", suffix=".so", dir=target.parent)
     os.close(handle)
-    command = [compiler, "-shared", "-fPIC", "-O2", "-ffp-contract=off", "-std=c99", "-o", partial, str(SOURCE)]
+    command = [*compiler, "-shared", "-fPIC", "-O2", "-ffp-contract=off", "-std=c99", "-o", partial, str(SOURCE)]
     try:
         done = subprocess.run(command, capture_output=True, text=True)
         if done.returncode != 0:

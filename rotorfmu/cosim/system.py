@@ -15,6 +15,7 @@ from pathlib import Path
 from fmpy import platform as fmpy_platform
 from fmpy import sharedLibraryExtension
 
+from .. import parsing
 from ..errors import UserError
 from . import archive, ssv
 from .fmu import check_binaries, load_model_description
@@ -132,12 +133,12 @@ def coerce(variable, value, where):
         if isinstance(value, bool):
             raise UserError(f"{where}: {value!r} is not a number")
         try:
-            number = float(value)
+            number = parsing.real(value)
         except (TypeError, ValueError):
             raise UserError(f"{where}: {value!r} is not a number") from None
         if not math.isfinite(number):
             raise UserError(f"{where}: {value!r} is not a finite number")
-        return number
+        return _within_bounds(variable, number, value, where)
     if t == "Integer":
         if isinstance(value, bool):
             raise UserError(f"{where}: {value!r} is not an integer")
@@ -145,13 +146,13 @@ def coerce(variable, value, where):
             number = int(value)
         else:
             try:
-                number = int(str(value).strip())
+                number = parsing.integer(value if isinstance(value, (int, str)) else str(value))
             except ValueError:
                 raise UserError(f"{where}: {value!r} is not an integer") from None
         low, high = INTEGER_RANGE
         if not low <= number <= high:
             raise UserError(f"{where}: {value!r} is outside the Integer range {low} .. {high}")
-        return number
+        return _within_bounds(variable, number, value, where)
     if t == "Boolean":
         if isinstance(value, bool):
             return value
@@ -164,6 +165,21 @@ def coerce(variable, value, where):
     if t == "String":
         return str(value)
     raise UserError(f"{where}: variables of type {t} cannot be set")
+
+
+def _within_bounds(variable, number, given, where):
+    """``number`` if it lies within the variable's declared ``min`` and ``max``, else a UserError."""
+    for bound, word, outside in (("min", "below", lambda b: number < b), ("max", "above", lambda b: number > b)):
+        text = getattr(variable, bound, None)
+        if text is None:
+            continue
+        try:
+            limit = float(text)
+        except (TypeError, ValueError):
+            continue
+        if outside(limit):
+            raise UserError(f"{where}: {given!r} is {word} the variable's {bound} {limit:g}")
+    return number
 
 
 def check_settable(component, variable, where):

@@ -9,16 +9,16 @@ interpreter lock, so threads would not help); ``scheduler=ADDRESS`` uses an exis
 dask cluster instead.
 """
 
-from ..studies.engine import ProgressBar, StudyInterrupted, connect, run_trials
+from ..studies.engine import ProgressBar, StudyFailed, StudyInterrupted, connect, run_trials
 
-__all__ = ["ProgressBar", "StudyInterrupted", "connect", "run_study"]
+__all__ = ["ProgressBar", "StudyFailed", "StudyInterrupted", "connect", "run_study"]
 
 
 def _seeded(trial, seed):
     return trial(seed)
 
 
-def run_study(trial, trials, seed=0, *, workers=None, scheduler=None, progress=True, connect_timeout=10.0):
+def run_study(trial, trials, seed=0, *, workers=None, scheduler=None, progress=True, connect_timeout=10.0, writer=None):
     """Run ``trial(seed + i)`` for i = 0 .. trials - 1 on dask; one row per trial.
 
     Parameters
@@ -37,7 +37,11 @@ def run_study(trial, trials, seed=0, *, workers=None, scheduler=None, progress=T
     progress : bool
         Show a progress bar on stderr.
     connect_timeout : float
-        Seconds to wait for ``scheduler`` (and again for its first worker).
+        Seconds to wait for ``scheduler`` (and again for its first worker, or for any
+        worker once it has none left).
+    writer : object, optional
+        Takes the rows as they finish (:class:`rotorfmu.studies.output.RowWriter`), so
+        that whatever ends the study keeps them; see :func:`rotorfmu.studies.run_trials`.
 
     Returns
     -------
@@ -51,6 +55,9 @@ def run_study(trial, trials, seed=0, *, workers=None, scheduler=None, progress=T
         If ``scheduler`` cannot be reached or has no workers.
     StudyInterrupted
         On Ctrl-C; its ``table`` holds the finished trials.
+    StudyFailed
+        If the cluster lost its workers or ``writer`` could not write; its ``table``
+        holds the finished trials.
     """
     import functools
 
@@ -61,4 +68,5 @@ def run_study(trial, trials, seed=0, *, workers=None, scheduler=None, progress=T
         scheduler=scheduler,
         progress=progress,
         connect_timeout=connect_timeout,
+        writer=writer,
     )

@@ -5,6 +5,7 @@ import math
 import numpy as np
 
 from ..errors import UserError
+from ..parsing import real
 
 
 def number(value, name, *, positive=False, nonnegative=False):
@@ -18,7 +19,7 @@ def number(value, name, *, positive=False, nonnegative=False):
     try:
         if isinstance(value, (bool, np.bool_)) or np.ndim(value) != 0:
             raise TypeError
-        x = float(value)
+        x = real(value)
     except (TypeError, ValueError):
         raise UserError(f"{name} = {value!r} is not a number") from None
     if not math.isfinite(x):

@@ -47,8 +47,8 @@ OPTIONAL = {
 STATE_KEYS = {"x": 3, "v": 3, "q": 4, "w": 3}
 
 
-def default_initial_state():
-    """RotorPy's default initial state (rotor speeds 1788.53 rad/s, four rotors)."""
+def default_initial_state(num_rotors=4):
+    """RotorPy's default initial state (rotor speeds 1788.53 rad/s; four rotors unless told otherwise)."""
     return {
         "x": np.array([0, 0, 0]),
         "v": np.zeros(
@@ -59,7 +59,7 @@ def default_initial_state():
             3,
         ),
         "wind": np.array([0, 0, 0]),
-        "rotor_speeds": np.array([ROTORPY_HOVER_SPEED] * 4),
+        "rotor_speeds": np.array([ROTORPY_HOVER_SPEED] * num_rotors),
     }
 
 
@@ -163,7 +163,7 @@ class Multirotor:
         beta = float(self.quad_params.get("ground_friction_beta", 0.3))
         self.ground_friction_beta = min(0.5, max(0.1, beta))
         self.integrator_kwargs = integrator_kwargs
-        self.initial_state = default_initial_state() if initial_state is None else initial_state
+        self.initial_state = default_initial_state(self.num_rotors) if initial_state is None else initial_state
         for key in (
             "mass",
             "k_eta",

@@ -191,7 +191,7 @@ class QuadrotorEnv(gym.Env):
         self.initial_state = self._checked(initial_state)
 
         self.observation_space = spaces.Box(low=-np.inf, high=np.inf, shape=(13,), dtype=np.float32)
-        self.action_space = spaces.Box(low=-1, high=1, shape=(3 if control_mode == "cmd_vel" else 4,), dtype=np.float32)
+        self.action_space = spaces.Box(low=-1, high=1, shape=(self._action_size(control_mode, n),), dtype=np.float32)
         self.fmus = fmus
         self._system = learning_system(n, self.sim_rate, self.max_time, native=fmus == "native")
         self._inputs = self._action_inputs()
@@ -229,6 +229,32 @@ class QuadrotorEnv(gym.Env):
         self.max_moment = np.array(
             [self.max_thrust * abs(r1[1]), self.max_thrust * abs(r1[0]), p["k_m"] * self.rotor_speed_max**2]
         )
+
+    @staticmethod
+    def _action_size(mode, rotors):
+        """3 for a velocity, one per rotor for motor speeds or thrusts, else 4 (thrust and a 3-vector)."""
+        if mode == "cmd_vel":
+            return 3
+        if mode in ("cmd_motor_speeds", "cmd_motor_thrusts"):
+            return rotors
+        return 4
+
+    def _action(self, action):
+        """``action`` as a float array of the action space's shape, or a UserError naming the expected shape."""
+        shape = self.action_space.shape
+        expected = f"expected shape {shape} of numbers in [-1, 1] ({self.control_mode})"
+        try:
+            given = np.asarray(action)
+        except (TypeError, ValueError):
+            raise UserError(f"QuadrotorEnv.step: action {action!r} is not an array; {expected}") from None
+        if given.dtype.kind not in "fiu":
+            raise UserError(f"QuadrotorEnv.step: action of dtype {given.dtype}; {expected}")
+        if given.shape != shape:
+            raise UserError(f"QuadrotorEnv.step: action of shape {given.shape}; {expected}")
+        a = given.astype(float)
+        if not np.all(np.isfinite(a)):
+            raise UserError(f"QuadrotorEnv.step: action {a.tolist()} is not finite; {expected}")
+        return a
 
     def _checked(self, state):
         """``state`` as arrays, checked as :class:`~rotorfmu.Multirotor` checks an initial state."""
@@ -354,9 +380,16 @@ class QuadrotorEnv(gym.Env):
             raise UserError(
                 f"QuadrotorEnv reset: initial_states {kind!r}: expected 'random', 'deterministic' or a state dict"
             )
-        pos_bound, vel_bound = float(options.get("pos_bound", 2)), float(options.get("vel_bound", 0))
-        if pos_bound < 0 or vel_bound < 0:
-            raise UserError(f"QuadrotorEnv reset: pos_bound = {pos_bound}, vel_bound = {vel_bound} must be >= 0")
+        bounds = {}
+        for name, default in (("pos_bound", 2), ("vel_bound", 0)):
+            value = options.get(name, default)
+            try:
+                bounds[name] = float(value) if not isinstance(value, (bool, str)) else math.nan
+            except (TypeError, ValueError):
+                bounds[name] = math.nan
+            if not (bounds[name] >= 0 and math.isfinite(bounds[name])):
+                raise UserError(f"QuadrotorEnv reset: {name} = {value!r} must be a finite number >= 0 (m or m/s)")
+        pos_bound, vel_bound = bounds["pos_bound"], bounds["vel_bound"]
         state = self._hover(self.np_random.uniform(-pos_bound, pos_bound, 3))
         state["v"] = self.np_random.uniform(-vel_bound, vel_bound, 3) if vel_bound > 0 else np.zeros(3)
         return state
@@ -385,6 +418,7 @@ class QuadrotorEnv(gym.Env):
         if self._master is None:
             raise UserError("QuadrotorEnv.step before reset(): call reset() first")
         master = self._master
+        action = self._action(action)
         master.accessor(self._inputs).set(self.rescale_action(action))
         # The master read the command chain at t_k before the action was known; carry the
         # new command on by hand, so that the action taken at t_k drives [t_k, t_k+1]:

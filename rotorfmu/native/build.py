@@ -227,11 +227,14 @@ def write_sources(identifier, folder, guid, fmi_version=2, arrays=False):
 
 def compile_binary(sources_dir, files, output):
     """``cc`` the sources into a shared library exporting only the FMI functions."""
-    compiler = os.environ.get("CC", "cc")
-    if shutil.which(compiler) is None:
-        raise ToolchainError(f"no C compiler ({compiler}): native FMUs need one (set CC)")
+    from ..build import c_compiler
+
+    compiler = c_compiler()
+    if compiler is None:
+        given = os.environ.get("CC", "").strip() or "cc"
+        raise ToolchainError(f"no C compiler ({given}): native FMUs need one (set CC)")
     command = [
-        compiler,
+        *compiler,
         "-shared",
         "-fPIC",
         "-O2",

@@ -6,7 +6,16 @@ parameters of an SSP system over a grid or a Latin hypercube on it, and the wind
 Monte Carlo study (:func:`rotorfmu.estimation.run_study`) is another of its users.
 """
 
-from .engine import ProgressBar, StudyInterrupted, connect, run_trials
+from .engine import ProgressBar, StudyFailed, StudyInterrupted, connect, run_share, run_trials
 from .parameter_sweep import metrics, sweep
 
-__all__ = ["ProgressBar", "StudyInterrupted", "connect", "metrics", "run_trials", "sweep"]
+__all__ = [
+    "ProgressBar",
+    "StudyFailed",
+    "StudyInterrupted",
+    "connect",
+    "metrics",
+    "run_share",
+    "run_trials",
+    "sweep",
+]

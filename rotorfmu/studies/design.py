@@ -6,6 +6,7 @@ import math
 import numpy as np
 
 from ..errors import UserError
+from ..parsing import integer, real
 
 
 def parse_range(text, option="--vary", samples=False):
@@ -25,7 +26,7 @@ def parse_range(text, option="--vary", samples=False):
     if len(parts) not in (2, 3):
         raise UserError(f"{where}: expected START:STOP:N after '='")
     try:
-        start, stop = float(parts[0]), float(parts[1])
+        start, stop = real(parts[0]), real(parts[1])
     except ValueError:
         raise UserError(f"{where}: START and STOP must be numbers") from None
     if not (math.isfinite(start) and math.isfinite(stop)):
@@ -37,7 +38,7 @@ def parse_range(text, option="--vary", samples=False):
     if samples:
         raise UserError(f"{where}: with --samples the points are a Latin hypercube over START:STOP; drop ':N'")
     try:
-        n = int(parts[2])
+        n = integer(parts[2])
     except ValueError:
         raise UserError(f"{where}: N {parts[2]!r} is not an integer") from None
     if n < 1:

@@ -14,7 +14,11 @@ it returned, ``status`` ("ok" or "failed") and ``reason``. The guarantees:
 - a scheduler that cannot be reached, or has no worker within the timeout, is a
   :class:`~rotorfmu.errors.UserError` (one line);
 - Ctrl-C (KeyboardInterrupt) or SIGTERM raises :class:`StudyInterrupted` carrying the
-  table of the finished trials;
+  table of the finished trials; a second Ctrl-C while they are being kept is the same stop;
+- a cluster left without workers for the timeout (the only worker of an external
+  scheduler killed) raises :class:`StudyFailed`, with the finished trials;
+- with a ``writer`` each row goes to the disk as it finishes, so whatever ends the study
+  (a signal, lost workers, a full disk) the finished rows are kept;
 - a tqdm progress bar on stderr.
 """
 
@@ -27,7 +31,7 @@ import traceback
 
 import pandas as pd
 
-from ..errors import UserError
+from ..errors import SimulationError, UserError
 
 META = ("status", "reason", "wall_time")
 
@@ -50,14 +54,6 @@ class StudyInterrupted(KeyboardInterrupt):
         self.table = table
         self.total = total
         self.signum = int(signum)
-
-
-class _Terminated(KeyboardInterrupt):
-    """SIGTERM, raised in the main thread while the study waits for its trials."""
-
-
-def _raise_terminated(signum, frame):
-    raise _Terminated()
 
 
 def _reason(error):
@@ -187,8 +183,100 @@ def _died(error):
     return "worker died (KilledWorker): the process running the trial exited, on two workers in turn"
 
 
+def run_share(function, share):
+    """Run one worker's share of the study: ``[(index, arguments), ...]`` -> ``[(index, row), ...]``.
+
+    The seam between the engine and its workers: today each share is one trial (so a
+    dying worker takes down no other trial); a worker may as well run a longer share
+    as one batch.
+    """
+    return [(i, _call(function, arguments)) for i, arguments in share]
+
+
+class StudyFailed(SimulationError):
+    """A study that stopped early: its workers were lost, or its output could not be written.
+
+    Attributes
+    ----------
+    table : pandas.DataFrame
+        The rows of the trials finished before (kept in the output, marked partial).
+    total : int
+        The number of trials the study had.
+    """
+
+    def __init__(self, message, table, total):
+        super().__init__(message)
+        self.table = table
+        self.total = total
+
+
+class _WorkersLost(Exception):
+    pass
+
+
+class _Signal(KeyboardInterrupt):
+    def __init__(self, signum):
+        super().__init__(signum)
+        self.signum = signum
+
+
+class _StudySignals:
+    """SIGINT and SIGTERM during a study: the first one stops it, any later one is the same stop.
+
+    While :attr:`armed`, the first signal raises :class:`_Signal` in the main thread;
+    otherwise (starting the cluster, keeping the rows, shutting down) signals are only
+    noted. A second Ctrl-C while the finished rows are being kept is thus taken as the
+    first, and loses nothing. A signal the process ignores stays ignored.
+    """
+
+    def __init__(self):
+        self.received = 0
+        self.armed = False
+        self._previous = {}
+
+    def _handler(self, signum, frame):
+        first = not self.received
+        self.received = self.received or signum
+        if first and self.armed:
+            raise _Signal(signum)
+
+    def arm(self):
+        """From now on, the first signal stops the study (at once if one came already)."""
+        self.armed = True
+        if self.received:
+            raise _Signal(self.received)
+
+    def disarm(self):
+        self.armed = False
+
+    def __enter__(self):
+        if threading.current_thread() is threading.main_thread():
+            for sig in (signal.SIGINT, signal.SIGTERM):
+                previous = signal.getsignal(sig)
+                if previous == signal.SIG_IGN:
+                    continue
+                self._previous[sig] = previous
+                signal.signal(sig, self._handler)
+        return self
+
+    def __exit__(self, *exc):
+        for sig, previous in self._previous.items():
+            signal.signal(sig, previous if previous is not None else signal.SIG_DFL)
+        self._previous.clear()
+        return False
+
+
 def run_trials(
-    function, trials, *, workers=None, scheduler=None, progress=True, label="trials", connect_timeout=10.0, timing=True
+    function,
+    trials,
+    *,
+    workers=None,
+    scheduler=None,
+    progress=True,
+    label="trials",
+    connect_timeout=10.0,
+    timing=True,
+    writer=None,
 ):
     """Run ``function(**arguments)`` for every ``arguments`` in ``trials`` on dask; one row per trial.
 
@@ -208,9 +296,16 @@ def run_trials(
     label : str
         What the progress bar counts.
     connect_timeout : float
-        Seconds to wait for ``scheduler`` and for its first worker.
+        Seconds to wait for ``scheduler`` and for its first worker; also how long the
+        study waits for a worker when it has none left (then it stops, :class:`StudyFailed`;
+        a local cluster, whose workers are restarted, is given at least ``LOCAL_RESTART`` s).
     timing : bool
         Add the ``wall_time`` column (s per trial; the only column that depends on the machine).
+    writer : object, optional
+        Takes each row as it finishes (``writer.add(index, row)``) and the final table at
+        the end (``writer.finish(table, partial)``, ``partial`` the reason a study stopped
+        early, else None), e.g. :class:`rotorfmu.studies.output.RowWriter`: the finished
+        rows are on the disk whatever ends the study.
 
     Returns
     -------
@@ -224,42 +319,124 @@ def run_trials(
     UserError
         If ``scheduler`` cannot be reached or has no workers.
     StudyInterrupted
-        On KeyboardInterrupt, with the finished trials' table.
+        On SIGINT (Ctrl-C, once or more) or SIGTERM, with the finished trials' table.
+    StudyFailed
+        If every worker was lost for ``connect_timeout`` s, or ``writer`` could not
+        write; with the finished trials' table.
     """
-    from dask.distributed import as_completed
-    from distributed import KilledWorker
+    from ..cosim.files import OutputFailed
 
     trials = [dict(t) for t in trials]
     keys = list(dict.fromkeys(k for t in trials for k in t))
-    if scheduler is not None:
-        client, cluster = connect(scheduler, connect_timeout), None
-    else:
-        client, cluster = _local_client(workers or os.cpu_count() or 1)
-    bar = ProgressBar(len(trials), label, disable=not progress)
     rows = {}
-    main = threading.current_thread() is threading.main_thread()
-    previous = signal.signal(signal.SIGTERM, _raise_terminated) if main else None
-    try:
-        slots = max(1, sum(client.nthreads().values()))
-        pending = iter(enumerate(trials))
-        running = as_completed()
-        index, deaths = {}, {}
+    client = cluster = bar = None
+    stop, failure, unexpected = 0, None, None
+    with _StudySignals() as signals:
+        try:
+            if scheduler is not None:
+                client = connect(scheduler, connect_timeout)
+            else:
+                client, cluster = _local_client(workers or os.cpu_count() or 1)
+            bar = ProgressBar(len(trials), label, disable=not progress)
+            signals.arm()
+            # a local worker that dies is restarted by its nanny, which may take a while on a
+            # loaded machine; an external cluster's lost workers may never come back
+            wait = connect_timeout if cluster is None else max(connect_timeout, LOCAL_RESTART)
+            _gather(client, function, trials, rows, bar, writer, wait)
+        except _Signal as signal_:
+            stop = signal_.signum
+        except KeyboardInterrupt:  # raised by a handler of the caller's, or before ours was set
+            stop = signals.received or signal.SIGINT
+        except (OutputFailed, _WorkersLost) as error:
+            failure = str(error)
+        except BaseException as error:  # noqa: BLE001 - kept to raise once the rows are safe
+            unexpected = error
+        finally:
+            signals.disarm()  # from here on a signal is noted, never raised: the rows are being kept
+            if bar is not None:
+                bar.close()
+        done = table(rows, keys, timing)
+        if not unexpected:
+            stop = stop or (signals.received if len(rows) < len(trials) else 0)
+        reason = None
+        if stop:
+            reason = f"interrupted after {len(rows)} of {len(trials)} {label} ({signal.Signals(stop).name})"
+        elif failure:
+            reason = f"{failure}; stopped after {len(rows)} of {len(trials)} {label}"
+        elif unexpected:
+            reason = f"stopped after {len(rows)} of {len(trials)} {label}: {_reason(unexpected)}"
+        try:
+            if writer is not None:
+                if not rows:  # nothing finished: no file
+                    writer.discard()
+                else:
+                    writer.finish(done, reason)
+        except OutputFailed as error:
+            failure = failure or str(error)
+            reason = reason or f"{failure}; stopped after {len(rows)} of {len(trials)} {label}"
+        finally:
+            if client is not None:
+                _shutdown(client, cluster)
+    if unexpected is not None:
+        raise unexpected
+    if stop:
+        raise StudyInterrupted(done, len(trials), stop) from None
+    if failure:
+        raise StudyFailed(reason, done, len(trials)) from None
+    return done
 
-        def submit(i=None):
+
+POLL = 0.05  # s between looks at finished trials
+LOCAL_RESTART = 120.0  # s a local cluster may go without workers (its nannies restart them)
+WORKER_CHECK = 0.5  # s between looks at the cluster's workers
+
+
+def _gather(client, function, trials, rows, bar, writer, timeout):
+    """Submit the trials (one per worker thread at a time), collect their rows into ``rows``."""
+    from dask.distributed import as_completed
+    from distributed import KilledWorker
+
+    pending = iter(enumerate(trials))
+    running = as_completed()
+    index, deaths = {}, {}
+    threads = max(1, sum(client.nthreads().values()))
+    alone_since, checked = None, time.monotonic()
+
+    def submit(i=None):
+        if i is None:
+            i, _ = next(pending, (None, None))
             if i is None:
-                i, _ = next(pending, (None, None))
-                if i is None:
-                    return
-            future = client.submit(_call, function, trials[i], pure=False)
-            index[future.key] = i
-            running.add(future)
+                return False
+        future = client.submit(run_share, function, [(i, trials[i])], pure=False)
+        index[future.key] = i
+        running.add(future)
+        return True
 
-        for _ in range(slots):
-            submit()
-        for future in running:
+    for _ in range(threads):
+        submit()
+    while not running.is_empty():
+        if not running.has_ready():
+            time.sleep(POLL)
+            now = time.monotonic()
+            if now - checked >= WORKER_CHECK:
+                checked = now
+                threads = _threads(client)
+                if threads:
+                    alone_since = None
+                    while running.count() < threads and submit():
+                        pass
+                elif alone_since is None:
+                    alone_since = now
+                elif now - alone_since > timeout:
+                    raise _WorkersLost(
+                        f"the dask cluster lost its workers: none for {timeout:g} s "
+                        f"(a worker process was killed, or its machine went away)"
+                    )
+            continue
+        for future in running.next_batch(block=False):
             i = index.pop(future.key)
             try:
-                row = future.result()
+                ((_, row),) = future.result()
             except KilledWorker as error:
                 # Its worker died. Run it once more, alone on a fresh worker: a trial that was
                 # only beside the culprit then succeeds, the culprit kills that worker too.
@@ -274,18 +451,17 @@ def run_trials(
             future.release()
             rows[i] = {**trials[i], **row}
             bar.update(failed=row["status"] != "ok")
+            if writer is not None:
+                writer.add(i, rows[i])
             submit()
-    except KeyboardInterrupt as stop:
-        bar.close()
-        _shutdown(client, cluster)
-        signum = signal.SIGTERM if isinstance(stop, _Terminated) else signal.SIGINT
-        raise StudyInterrupted(table(rows, keys, timing), len(trials), signum) from None
-    finally:
-        if main:
-            signal.signal(signal.SIGTERM, previous if previous is not None else signal.SIG_DFL)
-    bar.close()
-    _shutdown(client, cluster)
-    return table(rows, keys, timing)
+
+
+def _threads(client):
+    """The worker threads the scheduler has now (0 if it cannot say)."""
+    try:
+        return sum(client.nthreads().values())
+    except Exception:  # noqa: BLE001 - a scheduler that went away: no workers either
+        return 0
 
 
 def _shutdown(client, cluster):

@@ -1,47 +1,64 @@
-"""Writing a study's files: checked before the study, written aside and renamed."""
+"""Writing a study's table: each row streamed to the CSV as it finishes, the file renamed at the end.
 
-import os
-from pathlib import Path
+:class:`RowWriter` is the study engine's ``writer``. The CSV is written aside through
+:class:`~rotorfmu.cosim.files.StreamedFile` (the writer of ``rotorfmu simulate``), so a
+signal, lost workers or a disk that fills up keep every finished row, marked partial
+(``NAME.partial`` beside the file, holding the reason); the complete file is the
+study's table in its own order.
+"""
 
-from ..errors import UserError
+import pandas as pd
+
+from ..cosim.files import StreamedFile
 
 
-def check_outputs(outputs, inputs=()):
-    """Refuse output paths in a missing folder, naming an input, a folder, or the same file twice (UserError).
+class RowWriter:
+    """A study's CSV, row by row as the trials finish, in the study's order at the end.
 
     Parameters
     ----------
-    outputs : list of (path or None, option)
-    inputs : list of path
-        Files the user gave as input (never overwritten).
+    path : path-like
+    option : str
+        How the user named the path (for messages), e.g. ``"--out"``.
+    transform : callable, optional
+        ``transform(frame) -> frame`` applied to the rows before they are written (for
+        example one row per trial and filter); default: the rows as they are.
     """
-    seen = {}
-    protected = {Path(p).resolve() for p in inputs}
-    for path, option in outputs:
-        if not path:
-            continue
-        full = Path(path).resolve()
-        if full in protected:
-            raise UserError(f"{option} {path}: is an input of this command; it would be overwritten")
-        if full in seen:
-            raise UserError(f"{option} {path}: {seen[full]} writes the same file")
-        if full.is_dir():
-            raise UserError(f"{option} {path}: is a folder")
-        if not full.parent.is_dir():
-            raise UserError(f"{option} {path}: the folder {full.parent} does not exist")
-        if not os.access(full.parent, os.W_OK):
-            raise UserError(f"{option} {path}: the folder {full.parent} is not writable")
-        seen[full] = option
 
+    def __init__(self, path, option="--out", transform=None):
+        self.path = path
+        self._file = StreamedFile(path, option)
+        self._transform = transform or (lambda frame: frame)
+        self._rows = {}
+        self.columns = []
 
-def write_csv(frame, path):
-    """Write ``frame`` as CSV next to ``path`` and rename it into place (never a truncated file)."""
-    path = Path(path)
-    partial = path.with_name(f".{path.name}.{os.getpid()}.partial")
-    try:
-        frame.to_csv(partial, index=False)
-        partial.replace(path)
-    finally:
-        if partial.exists():
-            partial.unlink()
-    return path
+    @property
+    def rows(self):
+        """Data rows on the disk so far."""
+        return max(0, self._file.lines - 1)
+
+    def add(self, index, row):
+        """Write the finished row ``row`` of trial ``index`` (OutputFailed if the disk refuses it)."""
+        self._rows[index] = row
+        frame = self._transform(pd.DataFrame([row]))
+        grown = [c for c in frame.columns if c not in self.columns]
+        if grown:  # the header changes: the file is written again, with every row so far
+            self.columns += grown
+            everything = self._transform(pd.DataFrame([self._rows[i] for i in sorted(self._rows)]))
+            self._file.rewrite(everything.reindex(columns=self.columns).to_csv(index=False))
+        else:
+            self._file.write(frame.reindex(columns=self.columns).to_csv(index=False, header=False))
+
+    def finish(self, frame, partial=None):
+        """Write ``frame`` (the study's table, in its order) and rename the file into place.
+
+        ``partial``: why the study stopped early (the file is then marked partial).
+        Returns the path.
+        """
+        if self._file.failure is None:
+            self._file.rewrite(self._transform(frame).to_csv(index=False))
+        return self._file.close(partial)
+
+    def discard(self):
+        """Drop the file written aside (the final name is left as it was)."""
+        self._file.discard()

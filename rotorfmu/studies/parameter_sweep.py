@@ -18,6 +18,11 @@ from .engine import run_trials
 _LOADED = {}
 
 
+def load(path, stop_time=None, step_size=None):
+    """The system at ``path`` loaded as a sweep loads it (FMUs built on demand), once per process."""
+    return _system(str(Path(path).resolve()), stop_time, step_size)
+
+
 def _system(path, stop_time, step_size):
     """The loaded system (once per worker process and arguments)."""
     from ..cosim.provision import build_on_demand
@@ -37,6 +42,68 @@ def _components(system, model, name):
     return [c.name for c in system.components if c.model_description.modelName == model]
 
 
+class MetricsRecorder:
+    """The metrics of :func:`metrics`, gathered chunk by chunk while the master runs.
+
+    A master's recorder (``write(times, values)``): it keeps a few numbers per column
+    (the last value, the largest magnitude, the sums of the tracking error), never the
+    points, so a run's memory does not grow with its simulated time.
+
+    Parameters
+    ----------
+    names : list of str
+        The recorded columns (``component.variable``), in the order of the values.
+    vehicles, trajectories : sequence of str
+        As :func:`metrics`.
+    """
+
+    def __init__(self, names, vehicles=("vehicle",), trajectories=()):
+        names = list(names)
+        where = {name: i for i, name in enumerate(names)}
+        self._vehicle = [where[n] for v in vehicles for n in names if n.startswith(f"{v}.")]
+        self._vehicle_names = [names[i] for i in self._vehicle]
+        self._tracking = None
+        if trajectories and vehicles:
+            actual = [f"{vehicles[0]}.x[{i}]" for i in (1, 2, 3)]
+            desired = [f"{trajectories[0]}.x[{i}]" for i in (1, 2, 3)]
+            if all(a in where for a in actual) and all(d in where for d in desired):
+                self._tracking = ([where[a] for a in actual], [where[d] for d in desired])
+        self._speeds = [i for i, n in enumerate(names) if n.split(".", 1)[-1].startswith("rotor_speeds[")]
+        self.points = 0
+        self._final = np.full(len(self._vehicle), math.nan)
+        self._max_abs = np.full(len(self._vehicle), -math.inf)
+        self._squares, self._error_max, self._peak = 0.0, -math.inf, -math.inf
+
+    def write(self, time, values):
+        """Take a chunk of rows: ``time`` shape (n,), ``values`` shape (n, columns)."""
+        if not len(time):
+            return
+        self.points += len(time)
+        chosen = values[:, self._vehicle]
+        self._final = chosen[-1].copy()
+        self._max_abs = np.maximum(self._max_abs, np.max(np.abs(chosen), axis=0))
+        if self._tracking is not None:
+            actual, desired = self._tracking
+            error = np.linalg.norm(values[:, actual] - values[:, desired], axis=1)
+            self._squares += float(np.sum(error**2))
+            self._error_max = float(np.maximum(self._error_max, np.max(error)))
+        if self._speeds:
+            self._peak = float(np.maximum(self._peak, np.max(values[:, self._speeds])))
+
+    def row(self):
+        """The metrics so far (NaN where there are no points), keyed as :func:`metrics` says."""
+        n = self.points
+        row = {}
+        for name, final, largest in zip(self._vehicle_names, self._final, self._max_abs):
+            row[f"final.{name}"] = float(final) if n else math.nan
+            row[f"max_abs.{name}"] = float(largest) if n else math.nan
+        if self._tracking is not None:
+            row["tracking_error_rms"] = math.sqrt(self._squares / n) if n else math.nan
+            row["tracking_error_max"] = self._error_max if n else math.nan
+        row["peak_rotor_speed"] = self._peak if self._speeds and n else math.nan
+        return row
+
+
 def metrics(results, vehicles=("vehicle",), trajectories=()):
     """The metrics of one run's :class:`~rotorfmu.cosim.results.Results`.
 
@@ -49,51 +116,41 @@ def metrics(results, vehicles=("vehicle",), trajectories=()):
         trajectory's ``x`` over all points); ``peak_rotor_speed`` (rad/s, the largest
         recorded ``rotor_speeds[i]`` of any component); NaN where there are no points.
     """
-    row = {}
-    n = len(results)
-    for vehicle in vehicles:
-        for name in results.columns(f"{vehicle}."):
-            column = results[name]
-            row[f"final.{name}"] = float(column[-1]) if n else math.nan
-            row[f"max_abs.{name}"] = float(np.max(np.abs(column))) if n else math.nan
-    if trajectories and vehicles:
-        actual = [f"{vehicles[0]}.x[{i}]" for i in (1, 2, 3)]
-        desired = [f"{trajectories[0]}.x[{i}]" for i in (1, 2, 3)]
-        if all(a in results for a in actual) and all(d in results for d in desired):
-            error = np.linalg.norm(np.column_stack([results[a] - results[d] for a, d in zip(actual, desired)]), axis=1)
-            row["tracking_error_rms"] = float(np.sqrt(np.mean(error**2))) if n else math.nan
-            row["tracking_error_max"] = float(np.max(error)) if n else math.nan
-    speeds = [name for name in results.names if name.split(".", 1)[1].startswith("rotor_speeds[")]
-    row["peak_rotor_speed"] = (
-        float(np.max(results.values[:, [results.names.index(s) for s in speeds]])) if speeds and n else math.nan
-    )
-    return row
+    recorder = MetricsRecorder(results.names, vehicles, trajectories)
+    recorder.write(results.time, results.values)
+    return recorder.row()
 
 
 def run_point(path, stop_time, step_size, algorithm, seed, fixed, **varied):
     """One run of the sweep on a worker: the system at ``path`` with ``fixed`` and ``varied`` set.
 
-    Returns the row's metrics with ``status`` "failed" and the master's reason if the
-    run stopped early (the metrics then cover the points recorded up to there) or if a
-    vehicle output is not finite.
+    The metrics are gathered as the run goes (:class:`MetricsRecorder`); the master keeps
+    only its last points, so the run's memory is flat in simulated time. Returns the
+    row's metrics with ``status`` "failed" and the master's reason if the run stopped
+    early (the metrics then cover the points recorded up to there) or if a vehicle
+    output is not finite.
     """
-    from ..cosim.master import simulate
+    from ..cosim.master import Master
 
     system = _system(path, stop_time, step_size)
     vehicles = _components(system, "Multirotor", "vehicle")
     trajectories = _components(system, "Trajectory", "trajectory")
     status, reason = "ok", ""
-    try:
-        results = simulate(system, stop_time=stop_time, algorithm=algorithm, parameters={**fixed, **varied}, seed=seed)
-    except SimulationError as error:
-        if error.results is None:
-            raise
-        results, status, reason = error.results, "failed", str(error)
-    row = metrics(results, vehicles, trajectories)
+    with Master(system, algorithm=algorithm, parameters={**fixed, **varied}, seed=seed, max_points=2) as master:
+        recorder = MetricsRecorder(master.names, vehicles, trajectories)
+        master.add_writer(recorder)
+        try:
+            master.run(stop_time)
+        except SimulationError as error:
+            if error.results is None:
+                raise
+            status, reason = "failed", str(error)
+        last = master.time
+    row = recorder.row()
     if status == "ok":
         bad = [k[len("final.") :] for k, v in row.items() if k.startswith("final.") and not math.isfinite(v)]
         if bad:
-            status, reason = "failed", f"{bad[0]} is not finite at t = {results.time[-1]:g} s"
+            status, reason = "failed", f"{bad[0]} is not finite at t = {last:g} s"
     return {**row, "status": status, "reason": reason}
 
 
@@ -116,18 +173,35 @@ def check_names(system, names, values_of):
             coerce(variable, value, f"{where}={value!r}")
 
 
-def points(vary, samples=None, seed=None):
+MAX_RUNS = 100_000  # runs a sweep makes unless told it may make more (``max_runs``, ``--max-runs``)
+
+
+def count(vary, samples=None):
+    """How many runs the sweep of ``vary`` (or ``samples`` points) makes, without making its points."""
+    return int(samples) if samples is not None else math.prod(int(spec[2]) for spec in vary.values())
+
+
+def points(vary, samples=None, seed=None, max_runs=MAX_RUNS):
     """The sweep's points: the grid of ``vary`` (``{name: (start, stop, n)}``), or ``samples`` points
-    of a Latin hypercube over ``{name: (start, stop)}``."""
+    of a Latin hypercube over ``{name: (start, stop)}``; a UserError for more than ``max_runs``."""
     if not vary:
         raise UserError("sweep: nothing to vary; give at least one COMPONENT.VARIABLE=START:STOP:N")
     if samples is None:
         for name, spec in vary.items():
             if len(spec) != 3:
                 raise UserError(f"--vary {name}: the grid needs (start, stop, n); or give samples")
-        return grid(vary)
-    if int(samples) < 1:
+    elif int(samples) < 1:
         raise UserError(f"--samples {samples}: must be at least 1")
+    runs = count(vary, samples)
+    if max_runs is not None and runs > max_runs:
+        what = (
+            f"--samples {runs}"
+            if samples is not None
+            else f"the grid of --vary ({' x '.join(str(int(s[2])) for s in vary.values())})"
+        )
+        raise UserError(f"{what}: {runs} runs, more than the limit of {max_runs}; give --max-runs {runs} to allow them")
+    if samples is None:
+        return grid(vary)
     return latin_hypercube({name: spec[:2] for name, spec in vary.items()}, samples, 0 if seed is None else seed)
 
 
@@ -145,6 +219,8 @@ def sweep(
     scheduler=None,
     progress=True,
     connect_timeout=10.0,
+    max_runs=MAX_RUNS,
+    writer=None,
 ):
     """Run ``system`` at every point of a grid (or Latin hypercube) of parameter values, on dask.
 
@@ -167,8 +243,10 @@ def sweep(
     parameters : dict, optional
         Fixed ``{"component.variable": value}`` for every run (as ``--set``).
     algorithm : {"gauss-seidel", "jacobi"}
-    workers, scheduler, progress, connect_timeout
+    workers, scheduler, progress, connect_timeout, writer
         As :func:`rotorfmu.studies.run_trials`.
+    max_runs : int or None
+        Refuse a sweep of more runs than this (default :data:`MAX_RUNS`); None: no limit.
 
     Returns
     -------
@@ -181,20 +259,28 @@ def sweep(
     Raises
     ------
     UserError
-        For a name the system does not have, a value it cannot take, or a bad range,
-        before anything runs.
+        For a name the system does not have, a value it cannot take (outside the
+        variable's min and max included), a bad range or algorithm, too many runs, or a
+        first point the system refuses to initialise at: before any worker starts.
     StudyInterrupted
         On Ctrl-C, with the finished rows.
+    StudyFailed
+        If the cluster lost its workers or ``writer`` could not write, with the finished rows.
     """
+    from ..cosim.master import Master
+
     path = str(Path(system).resolve())
-    loaded = _system(path, stop_time, step_size)  # refuses a bad system, stop time or step here, not per run
-    chosen = points(vary, samples, seed)
+    loaded = load(path, stop_time, step_size)  # refuses a bad system, stop time or step here, not per run
+    chosen = points(vary, samples, seed, max_runs)
     check_names(loaded, list(vary), lambda name: sorted({p[name] for p in chosen}))
     fixed = dict(parameters or {})
-    if fixed:
-        from ..cosim.master import Master
-
-        Master(loaded, parameters=fixed, seed=seed).close()  # the fixed values checked once, here
+    # what simulate checks, checked once here at the first point: the algorithm, the fixed
+    # values, and that the system initialises there
+    with Master(loaded, algorithm=algorithm, parameters={**fixed, **chosen[0]}, seed=seed, max_points=2) as probe:
+        try:
+            probe.initialize()
+        except SimulationError:  # the run fails there: that is data, a failed row, not a mistake
+            pass
     trial = functools.partial(run_point, path, stop_time, step_size, algorithm, seed, fixed)
     return run_trials(
         trial,
@@ -205,4 +291,5 @@ def sweep(
         label="runs",
         connect_timeout=connect_timeout,
         timing=False,
+        writer=writer,
     )
