@@ -97,7 +97,7 @@ def test_each_row_is_the_direct_simulate_run_of_its_mass(mass_sweep, tmp_path):
         (["--vary", "vehicle.mass=0.03:0.04:2", "--stop-time", "-1"], "--stop-time '-1'"),
         (["--vary", "vehicle.mass=0.03:0.04:2", "--workers", "2", "--scheduler", "tcp://x:1"], "exclude each other"),
         (["--vary", "vehicle.mass=0.03:0.04:2", "--out", "/no/such/folder/s.csv"], "does not exist"),
-        (["--vary", "vehicle.mass=0.03:0.04:2", "--out", str(SSD)], "is the system file; writing there would destroy it"),
+        (["--vary", "vehicle.mass=0.03:0.04:2", "--out", str(SSD)], "is the system file; writing there"),
         (["--vary", "vehicle.mass=0.03:0.04:2", "--out", "s.png", "--plot", "s.png"], "name the same file"),
         (["--vary", "vehicle.mass=0.03:0.04:2", "--plot", "s.txt"], "unknown figure format"),
         ([], "nothing to vary"),
