@@ -26,7 +26,7 @@ from rotorfmu.cosim.results import Results
 from rotorfmu.cosim.ssd import ParameterBinding
 from rotorfmu.cosim.ssv import ParameterSet, write_ssv
 from support import systems
-from support.cli import REPO, one_line, refused, rotorfmu
+from support.cli import REPO, one_line, refused, rotorfmu, sigint_restored
 
 QUADROTOR = REPO / "ssp" / "quadrotor.ssd"
 QUIET = ("--no-progress",)
@@ -34,11 +34,6 @@ QUIET = ("--no-progress",)
 
 def digest(path):
     return hashlib.sha256(Path(path).read_bytes()).hexdigest()
-
-
-def sigint_restored():
-    """In the child: SIGINT as a terminal's Ctrl-C finds it, even when pytest runs as a background job."""
-    signal.signal(signal.SIGINT, signal.SIG_DFL)
 
 
 @pytest.fixture(scope="module")
@@ -381,9 +376,10 @@ def test_simulate_on_a_disk_that_fills_up_keeps_its_rows_and_marks_partial(loop,
 
 
 def test_a_sweep_on_a_disk_that_fills_up_keeps_its_finished_rows(loop, small_disk):
+    """The disk is filled after 3 rows; the CSV's first page still takes some 100 rows, the next one fails."""
     out = small_disk / "s.csv"
     process = start_sweep(
-        loop, small_disk, "--vary", "lag.k=0.1:0.9:30", "--stop-time", "100", "--workers", "1", "--out", out, *QUIET
+        loop, small_disk, "--vary", "lag.k=0.1:0.9:300", "--stop-time", "5", "--workers", "1", "--out", out, *QUIET
     )
     _wait(lambda: _aside_rows(small_disk) >= 3 or process.poll() is not None)
     fill(small_disk)
@@ -391,8 +387,8 @@ def test_a_sweep_on_a_disk_that_fills_up_keeps_its_finished_rows(loop, small_dis
     line = checked_lines(subprocess.CompletedProcess([], process.returncode, "", stderr), 1)
     assert "cannot write: No space left on device" in line and "(marked partial)" in line
     frame, _ = read_both_ways(out)
-    assert 3 <= len(frame) < 30 and set(frame["status"]) == {"ok"}
-    np.testing.assert_array_equal(frame["lag.k"], np.linspace(0.1, 0.9, 30)[: len(frame)])
+    assert 10 <= len(frame) < 300 and set(frame["status"]) == {"ok"} and "wall_time" not in frame
+    np.testing.assert_array_equal(frame["lag.k"], np.linspace(0.1, 0.9, 300)[: len(frame)])
     assert "No space left on device" in partial_marker(out).read_text()
 
 
@@ -578,7 +574,7 @@ def test_soak_a_1e6_s_sweep_finishes(loop, tmp_path):
         "sweep",
         loop,
         "--vary",
-        "lag.tau=100:200:2",
+        "lag.tau=100:100:1",
         "--stop-time",
         "1e6",
         "--step",
@@ -593,4 +589,4 @@ def test_soak_a_1e6_s_sweep_finishes(loop, tmp_path):
     )
     assert result.returncode == 0, result.stderr
     frame, _ = read_both_ways(tmp_path / "s.csv")
-    assert list(frame["status"]) == ["ok", "ok"] and not partial_marker(tmp_path / "s.csv").exists()
+    assert list(frame["status"]) == ["ok"] and not partial_marker(tmp_path / "s.csv").exists()

@@ -17,6 +17,7 @@ from rotorfmu.cli import main
 from rotorfmu.cosim.results import Results
 from rotorfmu.studies import sweep
 from rotorfmu.studies.design import latin_hypercube
+from support.cli import sigint_restored
 
 SSD = Path(__file__).resolve().parents[1] / "ssp" / "quadrotor.ssd"
 
@@ -147,6 +148,7 @@ def test_ctrl_c_or_sigterm_keeps_the_finished_runs(signum, code, tmp_path):
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         start_new_session=True,
+        preexec_fn=sigint_restored,  # SIGINT as a terminal finds it, even under a pytest run in the background
     )
     chunks = []
     reader = threading.Thread(target=lambda: chunks.extend(iter(lambda: process.stderr.read1(4096), b"")))

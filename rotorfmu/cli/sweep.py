@@ -8,6 +8,7 @@ from pathlib import Path
 from ..errors import SimulationError, UserError
 
 DEFAULT_OUT, DEFAULT_PLOT = "sweep.csv", "sweep.png"
+WORKERS_PER_CORE = 8  # local worker processes allowed per core
 
 
 def add_parser(subparsers):
@@ -112,6 +113,12 @@ def cluster_options(args):
     if args.workers is not None and args.scheduler is not None:
         raise UserError("--workers and --scheduler exclude each other: the scheduler's cluster has its own workers")
     workers = integer(args.workers, "--workers", 1) if args.workers is not None else None
+    cores = os.cpu_count() or 1
+    if workers is not None and workers > WORKERS_PER_CORE * cores:
+        raise UserError(
+            f"--workers {workers}: more than {WORKERS_PER_CORE} per core ({WORKERS_PER_CORE * cores} here), each a "
+            "process of its own; for a bigger cluster start one and give --scheduler"
+        )
     return workers, args.scheduler, seconds(args.timeout, "--timeout")
 
 
@@ -129,7 +136,7 @@ def interrupted(stop, out, what):
 def failed(stop, out, writer):
     """The one line of a study that stopped early (lost workers, a full disk): exit 1, finished rows kept."""
     kept = ""
-    if writer is not None and writer.rows:
+    if writer is not None and writer.rows and not writer.rescued:
         kept = f"; {writer.rows} of them kept in {out} (marked partial)"
     error = SimulationError(f"{stop}{kept}")
     error.label = "study stopped"

@@ -139,6 +139,7 @@ class StreamedFile:
         self.option = option
         self.lines = 0  # whole lines on the disk
         self.failure = None  # why a write failed
+        self.rescued = None  # where the rows went when the output's folder went away
         self._mark = self._fd = None
         handle, self.aside, self._target = write_aside(self.path, option)
         self._fd = os.dup(handle.fileno())
@@ -184,8 +185,10 @@ class StreamedFile:
         self.lines += data.count(b"\n")
 
     def rewrite(self, text):
-        """Replace the whole content by ``text`` (whole lines); a device takes only what is new."""
+        """Replace the whole content by ``text`` (whole lines); a device or pipe takes it only when still empty."""
         if self.aside is None:
+            if not self.lines:
+                self.write(text)
             return
         os.lseek(self._fd, 0, os.SEEK_SET)
         self._size, self.lines = 0, 0
@@ -202,12 +205,8 @@ class StreamedFile:
         """
         if self.failure is not None and self.failure not in str(partial or ""):
             partial = self.failure if not partial else f"{partial}; {self.failure}"
-        try:
-            os.close(self._fd)
-        except OSError:
-            pass
-        self._fd = None
         if self.aside is None:
+            self._close_fd()
             return self.path
         marker = partial_marker(self._target)
         try:
@@ -223,20 +222,50 @@ class StreamedFile:
             os.replace(self.aside, self._target)
             self.aside = None
         except OSError as error:
+            why = f"{self.option} {self.path}: cannot write: {error.strerror or error}"
+            rescued = self._rescue(partial or why) if self.lines > 1 else None
             self.discard()
-            raise UserError(f"{self.option} {self.path}: cannot write: {error.strerror or error}") from None
+            if rescued is None:
+                raise UserError(why) from None
+            self.rescued = rescued
+            raise OutputFailed(f"{why}; the rows are kept in {rescued} (marked partial)") from None
         finally:
             self._drop_mark()
+        self._close_fd()
         return self.path
 
-    def discard(self):
-        """Drop the file written aside (the final name is left as it was)."""
+    def _rescue(self, why):
+        """The rows written so far, copied out of the open file into the current (or the temporary)
+        folder when the output's own folder went away; the copy's path, or None."""
+        try:
+            os.lseek(self._fd, 0, os.SEEK_SET)
+            data = os.read(self._fd, self._size)
+        except (OSError, TypeError):
+            return None
+        for folder in (Path.cwd, lambda: Path(tempfile.gettempdir())):
+            try:
+                fd, path = tempfile.mkstemp(
+                    prefix=f"{self._target.stem}-rescued-", suffix=self._target.suffix, dir=folder()
+                )
+                with os.fdopen(fd, "wb") as f:
+                    f.write(data)
+                partial_marker(path).write_text(" ".join(str(why).split()) + "\n")
+                return Path(path)
+            except OSError:
+                continue
+        return None
+
+    def _close_fd(self):
         if self._fd is not None:
             try:
                 os.close(self._fd)
             except OSError:
                 pass
             self._fd = None
+
+    def discard(self):
+        """Drop the file written aside (the final name is left as it was)."""
+        self._close_fd()
         if self.aside is not None:
             try:
                 os.unlink(self.aside)

@@ -342,7 +342,7 @@ def run_trials(
             # a local worker that dies is restarted by its nanny, which may take a while on a
             # loaded machine; an external cluster's lost workers may never come back
             wait = connect_timeout if cluster is None else max(connect_timeout, LOCAL_RESTART)
-            _gather(client, function, trials, rows, bar, writer, wait)
+            _gather(client, function, trials, rows, bar, writer, wait, timing)
         except _Signal as signal_:
             stop = signal_.signum
         except KeyboardInterrupt:  # raised by a handler of the caller's, or before ours was set
@@ -391,7 +391,7 @@ LOCAL_RESTART = 120.0  # s a local cluster may go without workers (its nannies r
 WORKER_CHECK = 0.5  # s between looks at the cluster's workers
 
 
-def _gather(client, function, trials, rows, bar, writer, timeout):
+def _gather(client, function, trials, rows, bar, writer, timeout, timing):
     """Submit the trials (one per worker thread at a time), collect their rows into ``rows``."""
     from dask.distributed import as_completed
     from distributed import KilledWorker
@@ -452,7 +452,7 @@ def _gather(client, function, trials, rows, bar, writer, timeout):
             rows[i] = {**trials[i], **row}
             bar.update(failed=row["status"] != "ok")
             if writer is not None:
-                writer.add(i, rows[i])
+                writer.add(i, rows[i] if timing else {k: v for k, v in rows[i].items() if k != "wall_time"})
             submit()
 
 

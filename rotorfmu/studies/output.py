@@ -37,12 +37,19 @@ class RowWriter:
         """Data rows on the disk so far."""
         return max(0, self._file.lines - 1)
 
+    @property
+    def rescued(self):
+        """Where the rows went when the output's folder went away (else None)."""
+        return self._file.rescued
+
     def add(self, index, row):
         """Write the finished row ``row`` of trial ``index`` (OutputFailed if the disk refuses it)."""
         self._rows[index] = row
         frame = self._transform(pd.DataFrame([row]))
         grown = [c for c in frame.columns if c not in self.columns]
-        if grown:  # the header changes: the file is written again, with every row so far
+        if grown and (not self.columns or self._file.aside is not None):
+            # the header changes: the file is written again, with every row so far (a device or
+            # a pipe, written once, keeps its first header)
             self.columns += grown
             everything = self._transform(pd.DataFrame([self._rows[i] for i in sorted(self._rows)]))
             self._file.rewrite(everything.reindex(columns=self.columns).to_csv(index=False))

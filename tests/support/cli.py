@@ -43,8 +43,17 @@ def refused(result, *fragments):
     return line
 
 
+def sigint_restored():
+    """In a child: SIGINT as Ctrl-C finds it, also when pytest runs as a background job (SIGINT ignored)."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def start(*args, **options):
-    """``python -m rotorfmu ARGS`` started (stdout and stderr piped); ``options`` go to :class:`subprocess.Popen`."""
+    """``python -m rotorfmu ARGS`` started (stdout and stderr piped, SIGINT restored); ``options`` go to
+    :class:`subprocess.Popen`."""
+    options.setdefault("preexec_fn", sigint_restored)
     return subprocess.Popen(
         [sys.executable, "-m", "rotorfmu", *map(str, args)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, **options
     )
