@@ -142,7 +142,14 @@ def fmu_scripts():
     return scripts
 
 
-def _identifier(name):
+def model_identifier(name):
+    """The model identifier of the FMU ``name``: a model identifier or a script name (``"multirotor"``).
+
+    Raises
+    ------
+    rotorfmu.errors.UnknownNameError
+        If no FMU script has that name.
+    """
     scripts = fmu_scripts()
     if name in scripts:
         return name
@@ -162,7 +169,7 @@ def fmu_path(name, out_dir=None):
     out_dir : path-like, optional
         Build folder; default :func:`default_out_dir`.
     """
-    return Path(out_dir or default_out_dir()) / f"{_identifier(name)}.fmu"
+    return Path(out_dir or default_out_dir()) / f"{model_identifier(name)}.fmu"
 
 
 # --- the content hash ------------------------------------------------------------------
@@ -184,7 +191,7 @@ def content_hash(name):
     str
         64 hex digits.
     """
-    return _hash([("script", fmu_scripts()[_identifier(name)].read_bytes())])
+    return _hash([("script", fmu_scripts()[model_identifier(name)].read_bytes())])
 
 
 def _hash(parts):
@@ -528,7 +535,7 @@ def build_fmu(name, out_dir=None, force=False):
     BuildError
         If pythonfmu fails, the gate does not compile or the FMU fails validation.
     """
-    identifier = _identifier(name)
+    identifier = model_identifier(name)
     path = fmu_path(identifier, out_dir)
     digest = content_hash(identifier)
     if not force and _built_guid(path) == _guid(digest):

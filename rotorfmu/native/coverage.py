@@ -56,7 +56,7 @@ def native_fmus(scripts, values, warn=True):
     chosen = {}
     for component, script in scripts.items():
         if script not in _IDENTIFIERS:
-            _IDENTIFIERS[script] = python_build._identifier(script)
+            _IDENTIFIERS[script] = python_build.model_identifier(script)
         identifier = _IDENTIFIERS[script]
         reason = unsupported(identifier, values.get(component, {}))
         if reason is None:

@@ -1,24 +1,21 @@
 """Component descriptions and connections -> an SSP :class:`~rotorfmu.cosim.ssd.SystemStructure`.
 
 Each component gets the connectors it uses (its connections and the recorded
-variables), with causality, type and unit read from its FMU; the system's unit
-definitions are those of the connectors, read from the FMUs too.
+variables), with causality, type and unit read from its FMU's declaration
+(:func:`rotorfmu.systems.ports.ports`); the system's unit definitions are those of the
+connectors, read from the declarations too.
 """
 
 from ..cosim.ssd import Component, Connection, Connector, DefaultExperiment, ParameterBinding, SystemStructure
 from ..cosim.ssv import ParameterSet
 from .ports import ports as fmu_ports
 
-_BASE_UNITS = ("kg", "m", "s", "A", "K", "mol", "cd", "rad")
 
-
-def _unit_definitions(model_descriptions, used):
+def _unit_definitions(all_ports, used):
     units = {}
-    for md in model_descriptions:
-        for u in md.unitDefinitions:
-            if u.name in used and u.name not in units:
-                b = u.baseUnit
-                units[u.name] = {} if b is None else {k: getattr(b, k) for k in _BASE_UNITS if getattr(b, k)}
+    for ports in all_ports:
+        for name, exponents in ports.units.items():
+            units.setdefault(name, exponents)
     return {name: units.get(name, {}) for name in used}
 
 
@@ -66,10 +63,10 @@ def assemble(components, links, *, recorded=(), name, system_name, description, 
     for key in recorded:
         component, _, variable = key.partition(".")
         used[component].add(variable)
-    elements, unit_names, mds = [], [], []
+    elements, unit_names, all_ports = [], [], []
     for description_ in components:
         ports = fmu_ports(description_.fmu)
-        mds.append(ports.model_description)
+        all_ports.append(ports)
         connectors = [
             Connector(p.name, p.causality, p.type, p.unit)
             for p in ports.variables.values()
@@ -87,7 +84,7 @@ def assemble(components, links, *, recorded=(), name, system_name, description, 
         elements,
         [Connection(*link) for link in links],
         DefaultExperiment(*experiment),
-        _unit_definitions(mds, unit_names),
+        _unit_definitions(all_ports, unit_names),
         system_name=system_name,
         description=description,
     )

@@ -193,12 +193,13 @@ def replace_tables(text, kind, tables):
 def model_descriptions():
     """``{model identifier: (script name, model description)}`` of every ``fmus/*_fmu.py``, built if needed."""
     from .. import build
-    from .ports import ports
+    from ..cosim.fmu import load_model_description
+    from .ports import fmu_path
 
     out = {}
     for identifier, script in build.fmu_scripts().items():
         name = Path(script).name[: -len(build.SCRIPT_SUFFIX)]
-        out[identifier] = (name, ports(name).model_description)
+        out[identifier] = (name, load_model_description(fmu_path(name))[1])
     return out
 
 

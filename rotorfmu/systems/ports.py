@@ -1,11 +1,12 @@
-"""Port groups, declared once, and the ports of an FMU, read from its own model description.
+"""Port groups, declared once, and the ports of an FMU, read from its declaration.
 
 A port is a variable base name of an FMU (``x`` stands for ``x[1]`` .. ``x[3]``); its
-elements, causality, type and unit are read from the built FMU's
-``modelDescription.xml`` (which ``rotorfmu.fmu_runtime`` writes from the FMU script's
-variable table), never restated here. A :class:`PortGroup` names base names that travel
-together: the wiring rules (:mod:`.wiring`) and the recorded variables
-(:mod:`.quadrotor`) are written over groups.
+elements, causality, type and unit are read from the variable table of the FMU script
+(:mod:`rotorfmu.declarations`), the one the built ``modelDescription.xml`` is written
+from, so describing a system builds no FMU; any other FMU (a user's, a native twin)
+has its ports read from its ``modelDescription.xml``. Never restated here. A
+:class:`PortGroup` names base names that travel together: the wiring rules
+(:mod:`.wiring`) and the recorded variables (:mod:`.quadrotor`) are written over groups.
 """
 
 from dataclasses import dataclass
@@ -47,6 +48,9 @@ PER_ROTOR = frozenset(
 )
 
 
+BASE_UNITS = ("kg", "m", "s", "A", "K", "mol", "cd", "rad")
+
+
 @dataclass(frozen=True)
 class Port:
     """One scalar FMU variable: ``name`` (``x[1]``), ``base`` (``x``), causality, FMI type, unit."""
@@ -58,26 +62,60 @@ class Port:
     unit: object
 
 
+def _exponents(base_unit):
+    return {} if base_unit is None else {k: getattr(base_unit, k) for k in BASE_UNITS if getattr(base_unit, k)}
+
+
 class Ports:
-    """The variables of one built FMU, by base name, in the FMU's order.
+    """The variables of one FMU, by base name, in the FMU's order.
+
+    Made by :func:`ports` (an FMU script's declaration) or :func:`ports_of_fmu` (a
+    built FMU's model description).
 
     Parameters
     ----------
-    model_description : fmpy.model_description.ModelDescription
+    identifier : str
+        The model identifier.
+    variables : iterable of Port
+        In value-reference order.
+    units : dict
+        ``{unit name: {SI base unit: exponent}}`` of the units the variables use.
     """
 
-    def __init__(self, model_description):
-        from ..cosim.system import variable_unit
-
-        self.model_description = model_description
-        self.identifier = model_description.coSimulation.modelIdentifier
+    def __init__(self, identifier, variables, units):
+        self.identifier = identifier
+        self.units = dict(units)
         self.variables = {}
         self.by_base = {}
-        for v in model_description.modelVariables:
-            base = v.name.partition("[")[0]
-            port = Port(v.name, base, v.causality, v.type, variable_unit(v))
-            self.variables[v.name] = port
-            self.by_base.setdefault(base, []).append(port)
+        for port in variables:
+            self.variables[port.name] = port
+            self.by_base.setdefault(port.base, []).append(port)
+
+    @classmethod
+    def from_table(cls, identifier, table):
+        """The ports of an FMU script's :class:`rotorfmu.fmu_runtime.Table`."""
+        from ..fmu_runtime.units import base_units
+
+        variables = [Port(v.name, v.base, v.causality, v.type, v.unit) for v in table.variables]
+        units = {v.unit: base_units(v.unit, v.name) for v in table.variables if v.unit is not None}
+        return cls(identifier, variables, units)
+
+    @classmethod
+    def from_model_description(cls, model_description):
+        """The ports of a parsed ``modelDescription.xml`` (:mod:`fmpy.model_description`)."""
+        from ..cosim.system import variable_unit
+
+        variables = [
+            Port(v.name, v.name.partition("[")[0], v.causality, v.type, variable_unit(v))
+            for v in model_description.modelVariables
+        ]
+        units = {
+            u.name: {}
+            if u.baseUnit is None
+            else {k: getattr(u.baseUnit, k) for k in BASE_UNITS if getattr(u.baseUnit, k)}
+            for u in model_description.unitDefinitions
+        }
+        return cls(model_description.coSimulation.modelIdentifier, variables, units)
 
     def elements(self, base, num_rotors=None):
         """The element names of ``base`` (one name for a scalar); per-rotor vectors cut to ``num_rotors``.
@@ -118,12 +156,16 @@ def fmu_path(script):
 def _ports_of(path):
     from ..cosim.fmu import load_model_description
 
-    return Ports(load_model_description(path)[1])
+    return Ports.from_model_description(load_model_description(path)[1])
 
 
+@cache
 def ports(script):
-    """The :class:`Ports` of the FMU built from ``fmus/<script>_fmu.py``."""
-    return _ports_of(str(fmu_path(script)))
+    """The :class:`Ports` of the FMU that ``fmus/<script>_fmu.py`` declares (no FMU is built)."""
+    from .. import declarations
+
+    declared = declarations.fmu_class(script)
+    return Ports.from_table(declared.__name__, declared.table())
 
 
 def ports_of_fmu(path):

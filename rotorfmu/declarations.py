@@ -1,0 +1,68 @@
+"""The FMU scripts' declarations, read without building: each script's class and variable table.
+
+An FMU script (``fmus/*_fmu.py``) declares its FMU once: the class deriving from
+:class:`rotorfmu.fmu_runtime.TableSlave` carries the variable table (names, value
+references, types, units, start values, bounds, output dependencies), the description
+and the default experiment that the built ``modelDescription.xml`` is written from.
+The system description reads the ports from here, and the native FMUs their tables,
+so neither needs a built FMU.
+
+FMU scripts import the equations and the runtime as ``rotorfmu_models`` and
+``rotorfmu_fmu_runtime`` (the names they have inside a pythonfmu FMU); :func:`fmu_class`
+makes both names refer to this package's :mod:`rotorfmu.models` and
+:mod:`rotorfmu.fmu_runtime` before it imports a script.
+"""
+
+import importlib
+import importlib.util
+import pkgutil
+import sys
+
+from . import build
+
+_ALIASES = {"rotorfmu_models": "rotorfmu.models", "rotorfmu_fmu_runtime": "rotorfmu.fmu_runtime"}
+
+
+def _alias_packages():
+    for alias, name in _ALIASES.items():
+        if alias in sys.modules:
+            continue
+        package = importlib.import_module(name)
+        sys.modules[alias] = package
+        for info in pkgutil.iter_modules(package.__path__):
+            sys.modules[f"{alias}.{info.name}"] = importlib.import_module(f"{name}.{info.name}")
+
+
+_CACHE = {}
+
+
+def fmu_class(name):
+    """The class an FMU script declares, by model identifier (``"Multirotor"``) or script name (``"multirotor"``).
+
+    Returns
+    -------
+    type
+        A subclass of :class:`rotorfmu.fmu_runtime.TableSlave`; ``fmu_class(...).table()``
+        is its :class:`rotorfmu.fmu_runtime.Table`.
+
+    Raises
+    ------
+    rotorfmu.errors.UnknownNameError
+        If no FMU script has that name.
+    """
+    if name not in _CACHE:
+        identifier = build.model_identifier(name)
+        if identifier not in _CACHE:
+            _alias_packages()
+            script = build.fmu_scripts()[identifier]
+            spec = importlib.util.spec_from_file_location(f"rotorfmu_declared_{script.stem}", script)
+            module = importlib.util.module_from_spec(spec)
+            spec.loader.exec_module(module)
+            _CACHE[identifier] = getattr(module, identifier)
+        _CACHE[name] = _CACHE[identifier]
+    return _CACHE[name]
+
+
+def script_path(name):
+    """The FMU script that declares the FMU ``name`` (model identifier or script name)."""
+    return build.fmu_scripts()[build.model_identifier(name)]
