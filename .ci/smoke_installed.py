@@ -65,8 +65,8 @@ def build():
 
 @check
 def native_fmu():
-    from rotorfmu.cosim.provision import build_on_demand
     from rotorfmu.paths import shipped_fmu_dir
+    from rotorfmu.provision import build_on_demand
 
     built = build_on_demand(shipped_fmu_dir() / "native" / "Motors.fmu")
     assert built.is_file() and "site-packages" not in built.parts, built

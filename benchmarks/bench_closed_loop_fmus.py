@@ -22,7 +22,7 @@ from fmpy import extract
 from fmpy.fmi2 import FMU2Slave
 
 from rotorfmu.cosim import load_system, simulate
-from rotorfmu.cosim.provision import build_on_demand
+from rotorfmu.provision import build_on_demand
 
 SYSTEM = Path(__file__).resolve().parents[1] / "ssp" / "quadrotor.ssd"
 

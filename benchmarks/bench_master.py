@@ -33,7 +33,7 @@ from rotorfmu.cosim import Master, load_system
 from rotorfmu.cosim import fmu as fmu_module
 from rotorfmu.cosim import master as master_module
 from rotorfmu.cosim.fmu import FmuInstance
-from rotorfmu.cosim.provision import build_on_demand
+from rotorfmu.provision import build_on_demand
 
 DEFAULT = Path(__file__).resolve().parents[1] / "ssp" / "quadrotor.ssd"
 TYPES = ("Real", "Integer", "Boolean")

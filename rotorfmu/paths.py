@@ -4,7 +4,7 @@ The systems live in the repository's top-level ``ssp/`` folder. The package reac
 as ``rotorfmu/ssp``: in a checkout (and an editable install) a symbolic link to
 ``../ssp``, in a wheel or an sdist a copy shipped as package data. The systems name
 their FMUs as ``../fmus/build/<Id>.fmu``, the repository's build folder;
-:func:`rotorfmu.cosim.provision.build_on_demand` reads that folder as rotorfmu's FMU
+:func:`rotorfmu.provision.build_on_demand` reads that folder as rotorfmu's FMU
 folder (:func:`rotorfmu.build.default_out_dir`) wherever the package is installed.
 """
 

@@ -183,9 +183,9 @@ def test_no_import_cycle_between_units():
 def test_the_cycle_check_finds_a_cycle():
     """The check fails on a cycle: the graph with one back edge added, as the one this layout removed."""
     edges, _ = graph()
-    assert ("rotorfmu.cosim", "rotorfmu.native") in edges
-    back = ("rotorfmu.native", "rotorfmu.cosim")  # what native/provision.py was, before it moved up
-    assert cycles({**edges, back: []}) == [["rotorfmu.cosim", "rotorfmu.native"]]
+    assert ("rotorfmu.provision", "rotorfmu.native") in edges
+    back = ("rotorfmu.native", "rotorfmu.provision")  # as native/provision.py and cosim/provision.py were
+    assert cycles({**edges, back: []}) == [["rotorfmu.native", "rotorfmu.provision"]]
 
 
 def test_a_folder_is_one_layer():
@@ -236,10 +236,19 @@ def test_cosim_imports_nothing_quadrotor_specific(unit):
     assert ("rotorfmu.cosim", f"rotorfmu.{unit}") not in edges, edges.get(("rotorfmu.cosim", f"rotorfmu.{unit}"))
 
 
-def test_function_local_imports_are_seen(tmp_path):
+def test_function_local_imports_are_seen():
     """The parser finds an import inside a function (the hiding place of the old cycles)."""
-    found = dict(imports(PACKAGE / "cosim" / "provision.py"))
-    assert "rotorfmu.build" in found
+    found = dict(imports(PACKAGE / "systems" / "repository.py"))
+    assert "rotorfmu.linear.export" in found
+
+
+def test_the_ssp_engine_names_no_builder():
+    """The SSP engine takes a resolver (``load_system(resolve_fmu=...)``); rotorfmu's builders are above it."""
+    edges, _ = graph()
+    assert not {b for a, b in edges if a == "rotorfmu.cosim"} & {"rotorfmu.native", "rotorfmu.provision"}
+    assert [s for s, t, _, _ in all_imports() if s.startswith("rotorfmu.cosim") and t.startswith("rotorfmu.build")] == [
+        "rotorfmu.cosim.start_values"
+    ]
 
 
 def test_fmu_scripts_import_only_the_vendored_packages():

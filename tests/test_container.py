@@ -15,8 +15,8 @@ import fmu_manipulation_toolbox  # noqa: F401 - the test extra's; required, not 
 import pytest
 
 from rotorfmu.cosim import archive
-from rotorfmu.cosim.provision import build_on_demand
 from rotorfmu.cosim.ssd import read_ssd
+from rotorfmu.provision import build_on_demand
 
 ROOT = Path(__file__).resolve().parents[1]
 UNCONNECTED = re.compile(r"ERROR\s*\|\s*Input 'Port (.*)' is not connected")

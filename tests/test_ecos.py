@@ -23,8 +23,8 @@ import pytest
 from lxml import etree
 
 from rotorfmu.cosim import Master, archive
-from rotorfmu.cosim.provision import build_on_demand
 from rotorfmu.cosim.ssd import read_ssd
+from rotorfmu.provision import build_on_demand
 
 ROOT = Path(__file__).resolve().parents[1]
 NAMES = [f"vehicle.x[{i}]" for i in (1, 2, 3)]

@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 
 from rotorfmu.cosim import Master, archive
-from rotorfmu.cosim.provision import build_on_demand
 from rotorfmu.cosim.ssd import read_ssd
+from rotorfmu.provision import build_on_demand
 from support import systems
 
 HERE = Path(__file__).resolve().parent

@@ -24,7 +24,7 @@ OUTPUTS = [f"vehicle.{v}[{i}]" for v, n in (("x", 3), ("v", 3), ("q", 4), ("w", 
 @pytest.fixture(scope="module")
 def plant():
     from rotorfmu import cosim
-    from rotorfmu.cosim.provision import build_on_demand
+    from rotorfmu.provision import build_on_demand
 
     system = cosim.load_system(QUADROTOR, stop_time=1.0, resolve_fmu=build_on_demand)
     return system

@@ -13,10 +13,10 @@ import pytest
 
 from rotorfmu.cosim import Master, load_system
 from rotorfmu.cosim.inprocess import InProcessComponent
-from rotorfmu.cosim.provision import build_on_demand
 from rotorfmu.errors import SimulationError, UserError
 from rotorfmu.fmu_runtime.vehicle import allocation, inertia
 from rotorfmu.models.se3_control import ControllerParams, SE3Gains, se3_command
+from rotorfmu.provision import build_on_demand
 from support import systems
 
 QUADROTOR = Path(__file__).resolve().parents[1] / "ssp" / "quadrotor.ssd"

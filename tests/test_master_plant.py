@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 from rotorfmu.cosim import Master, load_system, simulate
-from rotorfmu.cosim.provision import build_on_demand
 from rotorfmu.errors import UserError
 from rotorfmu.parameters.ssv import hover_speed
+from rotorfmu.provision import build_on_demand
 
 QUADROTOR = Path(__file__).resolve().parents[1] / "ssp" / "quadrotor_plant.ssd"
 HOVER = hover_speed("crazyflie")

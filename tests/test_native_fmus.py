@@ -13,9 +13,8 @@ from fmpy.validation import validate_fmu
 
 from rotorfmu import build
 from rotorfmu.cosim import Master, load_system, simulate
-from rotorfmu.cosim.provision import build_on_demand
 from rotorfmu.native import build as native_build
-from rotorfmu.provision import resolve_native
+from rotorfmu.provision import build_on_demand, resolve_native
 from support.fmi import Instance, Pairs
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -18,9 +18,9 @@ from fmpy.validation import validate_fmu
 from lxml import etree
 
 from rotorfmu.cosim import Master, archive, ssv
-from rotorfmu.cosim.provision import build_on_demand
 from rotorfmu.cosim.ssd import read_ssd
 from rotorfmu.native import build as native_build
+from rotorfmu.provision import build_on_demand
 from test_ecos import compare, ecos_binaries, run_cli  # noqa: F401 - ecos_binaries is a fixture
 from test_libcosim import run_libcosim
 

@@ -11,12 +11,11 @@ from fmpy.fmi1 import FMICallException
 
 from rotorfmu import build
 from rotorfmu.cosim import Master, archive, load_system, simulate
-from rotorfmu.cosim.provision import build_on_demand
 from rotorfmu.cosim.ssd import read_ssd
 from rotorfmu.linear import LinearStateFeedback, linearize, trim
 from rotorfmu.native import build as native_build
 from rotorfmu.native.coverage import native_fmus, unsupported
-from rotorfmu.provision import resolve_native
+from rotorfmu.provision import build_on_demand, resolve_native
 from support.fmi import Instance, Pairs
 from test_ecos import compare, ecos_binaries, run_cli  # noqa: F401 - ecos_binaries is a fixture
 from test_linear_flying import _designs, _environment, _flat, _random_state

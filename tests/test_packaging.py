@@ -16,8 +16,8 @@ import pytest
 
 import rotorfmu
 from rotorfmu import build
-from rotorfmu.cosim.provision import build_on_demand
 from rotorfmu.paths import default_system, shipped_fmu_dir, systems_dir
+from rotorfmu.provision import build_on_demand
 
 tomllib = pytest.importorskip("tomllib")  # the standard library from Python 3.11 on
 REPO = Path(__file__).resolve().parents[1]

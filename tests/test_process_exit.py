@@ -20,7 +20,7 @@ import pytest
 SYSTEM = Path(__file__).resolve().parents[1] / "ssp" / "quadrotor.ssd"
 SCRIPT = f"""
 from rotorfmu.cosim import Master
-from rotorfmu.cosim.provision import build_on_demand
+from rotorfmu.provision import build_on_demand
 with Master({str(SYSTEM)!r}, resolve_fmu=build_on_demand) as master:
     master.run(0.5)
 import cvxopt  # loads a second Fortran runtime after the run

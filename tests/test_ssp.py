@@ -259,9 +259,9 @@ def test_packed_fmus_start_from_the_components_values(tmp_path):
     from fmpy import read_model_description
     from fmpy.validation import validate_fmu
 
-    from rotorfmu.cosim.provision import build_on_demand
     from rotorfmu.cosim.start_values import carries_start_values
     from rotorfmu.native.build import build_native_fmu
+    from rotorfmu.provision import build_on_demand
 
     structure = ssd.read_ssd(REPO_SSP / "quadrotor.ssd")
     fmus = {c.name: build_on_demand(structure.resolve(c.source)) for c in structure.components}
@@ -289,7 +289,7 @@ def test_components_sharing_an_fmu_each_get_a_copy_with_their_values(tmp_path):
     import copy
     import json
 
-    from rotorfmu.cosim.provision import build_on_demand
+    from rotorfmu.provision import build_on_demand
 
     structure = ssd.read_ssd(REPO_SSP / "quadrotor_plant.ssd")
     spare = copy.deepcopy(structure.component("motors"))

@@ -33,9 +33,9 @@ def run(args):
     from lxml import etree
 
     from ..cosim import archive, schema
-    from ..cosim.provision import build_on_demand
     from ..cosim.ssd import read_ssd
     from ..cosim.start_values import carries_start_values
+    from ..provision import build_on_demand
 
     system = Path(args.system)
     if system.suffix.lower() != ".ssd":

@@ -119,9 +119,9 @@ def run(args):
     from ..cosim.files import check_output_path
     from ..cosim.interrupts import Interrupted, SignalGuard
     from ..cosim.master import Master
-    from ..cosim.provision import build_on_demand
     from ..cosim.results import CsvWriter
     from ..cosim.system import check_grid, load_system
+    from ..provision import build_on_demand
     from .outputs import check_disk_space, check_plot_path, refuse_inputs, system_inputs
 
     system_path = Path(args.system) if args.system else DEFAULT_SYSTEM

@@ -13,7 +13,7 @@ Reference FMUs: one model file per FMU over a shared framework.
 - ``c/`` holds the runtime (``rf_fmi2.c``: the FMI 2.0 interface, ``rf_runtime.c``:
   checks and the noise generator, ``rf_vehicle.c``: the vehicle checks) and one model
   file per FMU;
-- :mod:`.build` puts it together (``rotorfmu build --native``), :mod:`.provision`
+- :mod:`.build` puts it together (``rotorfmu build --native``); :mod:`rotorfmu.provision`
   runs a system on native FMUs.
 
 Noise: xoshiro256** (Blackman and Vigna, 2018) seeded through splitmix64 from the

@@ -20,8 +20,8 @@ _LOADED = {}
 
 def _system(path, stop_time, step_size):
     """The loaded system (once per worker process and arguments)."""
-    from ..cosim.provision import build_on_demand
     from ..cosim.system import load_system
+    from ..provision import build_on_demand
 
     key = (path, stop_time, step_size)
     if key not in _LOADED:
