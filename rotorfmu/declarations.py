@@ -14,9 +14,9 @@ makes both names refer to this package's :mod:`rotorfmu.models` and
 """
 
 import importlib
-import importlib.util
 import pkgutil
 import sys
+import types
 
 from . import build
 
@@ -37,7 +37,7 @@ _CACHE = {}
 
 
 def fmu_class(name):
-    """The class an FMU script declares, by model identifier (``"Multirotor"``) or script name (``"multirotor"``).
+    """The class an FMU script declares, by model identifier (``"Multirotor"``), script name or sized name.
 
     Returns
     -------
@@ -52,14 +52,14 @@ def fmu_class(name):
     """
     if name not in _CACHE:
         identifier = build.model_identifier(name)
-        if identifier not in _CACHE:
+        script, text = build.script_text(name)  # a sized name's capacities set, as it is built
+        if text not in _CACHE:
             _alias_packages()
-            script = build.fmu_scripts()[identifier]
-            spec = importlib.util.spec_from_file_location(f"rotorfmu_declared_{script.stem}", script)
-            module = importlib.util.module_from_spec(spec)
-            spec.loader.exec_module(module)
-            _CACHE[identifier] = getattr(module, identifier)
-        _CACHE[name] = _CACHE[identifier]
+            module = types.ModuleType(f"rotorfmu_declared_{script.stem}")
+            module.__file__ = str(script)
+            exec(compile(text, str(script), "exec"), module.__dict__)
+            _CACHE[text] = getattr(module, identifier)
+        _CACHE[name] = _CACHE[text]
     return _CACHE[name]
 
 

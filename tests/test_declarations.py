@@ -17,17 +17,17 @@ import pytest
 from rotorfmu import build, declarations
 from rotorfmu.cosim.compare import xml_difference
 from rotorfmu.cosim.fmu import load_model_description
-from rotorfmu.systems.ports import Ports, fmu_path, ports
+from rotorfmu.systems.ports import Ports, ports
 
 REPO = Path(__file__).resolve().parents[1]
 SCRIPTS = sorted(build.fmu_scripts())
 
 
-@pytest.mark.parametrize("identifier", SCRIPTS)
-def test_declared_ports_are_the_built_fmus(identifier):
-    built = Ports.from_model_description(load_model_description(fmu_path(identifier))[1])
-    declared = ports(identifier)
-    assert declared.identifier == built.identifier == identifier
+@pytest.mark.parametrize("name", [*SCRIPTS, build.sized_name("range_sensor", MAX_RAYS=3)])
+def test_declared_ports_are_the_built_fmus(name):
+    built = Ports.from_model_description(load_model_description(build.build_fmu(name))[1])
+    declared = ports(name)
+    assert declared.identifier == built.identifier == build.model_identifier(name)
     assert list(declared.variables.values()) == list(built.variables.values())
     assert declared.units == built.units
 
