@@ -38,7 +38,6 @@ import hashlib
 import json
 import os
 import re
-import shlex
 import shutil
 import subprocess
 import sys
@@ -51,6 +50,7 @@ from pathlib import Path
 from xml.etree import ElementTree
 
 from . import __version__, errors
+from .parsing import c_compiler
 
 PACKAGE = Path(__file__).resolve().parent
 MODELS = PACKAGE / "models"
@@ -197,6 +197,22 @@ def _script_text(name):
     return script, text
 
 
+def model_identifier(name):
+    """The model identifier of FMU ``name``: a model identifier, a script name (``"multirotor"``) or a sized name.
+
+    Raises
+    ------
+    rotorfmu.errors.UnknownNameError
+        If no FMU script has that name.
+    """
+    return _identifier(name)
+
+
+def script_text(name):
+    """``(script path, source)`` of FMU ``name``: what is built, a :func:`sized_name`'s capacities set."""
+    return _script_text(name)
+
+
 def _identifier(name):
     name = split_sized(name)[0]
     scripts = fmu_scripts()
@@ -227,22 +243,6 @@ def fmu_path(name, out_dir=None):
 
 
 # --- the content hash ------------------------------------------------------------------
-
-
-def c_compiler():
-    """The C compiler's command as a list, or None if there is none.
-
-    ``CC`` (default ``cc``) is split into words as make's shell splits it, so
-    ``CC='gcc -O0'`` or ``CC='ccache gcc'`` work; its first word must be a program on ``PATH``.
-    """
-    text = os.environ.get("CC", "").strip() or "cc"
-    try:
-        words = shlex.split(text)
-    except ValueError:  # an unbalanced quote
-        return None
-    if not words or shutil.which(words[0]) is None:
-        return None
-    return words
 
 
 def _gate_available():

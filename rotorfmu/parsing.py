@@ -1,4 +1,4 @@
-"""Numbers typed by a user, read strictly: ASCII digits only, no underscores.
+"""What a user types, read strictly: numbers (ASCII digits only, no underscores) and ``CC``.
 
 Python's ``float`` and ``int`` read ``"0_03"`` as 3 and ``"٣"`` (an Arabic-Indic
 digit) as 3: a typo becomes a valid, wrong value. :func:`real` and :func:`integer`
@@ -6,7 +6,10 @@ accept only the plain notation (``-1``, ``0.03``, ``3e-2``, ``.5``, ``inf``, ``n
 and raise ``ValueError`` for anything else, so every caller keeps its own message.
 """
 
+import os
 import re
+import shlex
+import shutil
 
 _REAL = re.compile(r"[+-]?(?:(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?|inf|infinity|nan)", re.ASCII | re.IGNORECASE)
 _INTEGER = re.compile(r"[+-]?\d+", re.ASCII)
@@ -35,3 +38,19 @@ def integer(value):
     if isinstance(value, float):
         raise ValueError(f"not an integer: {value!r}")
     return int(value)
+
+
+def c_compiler():
+    """The C compiler's command as a list, or None if there is none.
+
+    ``CC`` (default ``cc``) is split into words as make's shell splits it, so
+    ``CC='gcc -O0'`` or ``CC='ccache gcc'`` work; its first word must be a program on ``PATH``.
+    """
+    text = os.environ.get("CC", "").strip() or "cc"
+    try:
+        words = shlex.split(text)
+    except ValueError:  # an unbalanced quote
+        return None
+    if not words or shutil.which(words[0]) is None:
+        return None
+    return words

@@ -226,8 +226,8 @@ def test_option_mistakes_of_build_exit_2_in_one_line():
 
 
 def test_cc_with_flags_is_a_compiler(monkeypatch, tmp_path):
-    from rotorfmu.build import c_compiler
     from rotorfmu.cosim import sweep
+    from rotorfmu.parsing import c_compiler
 
     gcc = "gcc" if subprocess.run(["which", "gcc"], capture_output=True).returncode == 0 else "cc"
     monkeypatch.setenv("CC", f"{gcc} -O0")

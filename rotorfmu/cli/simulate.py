@@ -120,9 +120,9 @@ def run(args):
     """Check, run, stream the CSV, save the figure, print a one-line summary."""
     from ..cosim.interrupts import Interrupted, SignalGuard
     from ..cosim.master import Master
-    from ..cosim.provision import build_on_demand
     from ..cosim.results import CsvWriter
     from ..cosim.system import check_grid, load_system
+    from ..provision import build_on_demand
     from .outputs import check_disk_space, check_plot_path, guard_outputs, system_inputs
 
     system_path = Path(args.system) if args.system else DEFAULT_SYSTEM

@@ -53,7 +53,7 @@ _LOCK = threading.Lock()
 
 
 def _compile(target):
-    from ..build import c_compiler
+    from ..parsing import c_compiler
 
     compiler = c_compiler()
     if compiler is None:

@@ -227,7 +227,7 @@ def write_sources(identifier, folder, guid, fmi_version=2, arrays=False):
 
 def compile_binary(sources_dir, files, output):
     """``cc`` the sources into a shared library exporting only the FMI functions."""
-    from ..build import c_compiler
+    from ..parsing import c_compiler
 
     compiler = c_compiler()
     if compiler is None:
