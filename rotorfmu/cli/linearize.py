@@ -15,6 +15,7 @@ import sys
 import tempfile
 
 from ..errors import UserError
+from ..parsing import real
 
 
 def add_parser(subparsers):
@@ -34,11 +35,11 @@ def add_parser(subparsers):
         help="vehicle parameter set (default: crazyflie; aerosonde is a fixed wing)",
     )
     parser.add_argument(
-        "--speed", type=float, default=0.0, metavar="V", help="forward speed along the heading, m/s (default: 0, hover)"
+        "--speed", type=real, default=0.0, metavar="V", help="forward speed along the heading, m/s (default: 0, hover)"
     )
     parser.add_argument(
         "--wind",
-        type=float,
+        type=real,
         nargs=3,
         default=(0.0, 0.0, 0.0),
         metavar=("WX", "WY", "WZ"),
@@ -46,19 +47,19 @@ def add_parser(subparsers):
     )
     parser.add_argument(
         "--gamma",
-        type=float,
+        type=real,
         default=None,
         metavar="DEG",
         help="an aircraft's flight-path angle, deg (climb > 0)",
     )
     parser.add_argument(
         "--radius",
-        type=float,
+        type=real,
         default=None,
         metavar="R",
         help="an aircraft's turn radius, m (> 0 right)",
     )
-    parser.add_argument("--yaw", type=float, default=0.0, metavar="DEG", help="heading, deg")
+    parser.add_argument("--yaw", type=real, default=0.0, metavar="DEG", help="heading, deg")
     parser.add_argument(
         "--no-motors", action="store_true", help="12-state model (rotor speeds as inputs) instead of 12 + n states"
     )
