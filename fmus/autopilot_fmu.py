@@ -3,7 +3,8 @@
 Inputs are the aircraft's outputs of the same names (Va, altitude, chi, phi, theta, beta,
 rates); outputs the surface and throttle commands (feedthrough, saturated to the
 limits) and the inner loops' references phi_c, theta_c. The four integrators (course,
-sideslip, altitude, airspeed) advance in doStep by the errors at the step's start. The
+sideslip, altitude, airspeed) advance in doStep by the errors at the step's start, the
+yaw damper's washout filter exactly for the yaw rate held over the step. The
 commands are parameters, with one step each at ``step_time``. Defaults: the gains
 ``rotorfmu.linear.aircraft.design_autopilot`` designs for the Aerosonde at 25 m/s;
 tests compare them.
@@ -18,6 +19,7 @@ from rotorfmu_models.autopilot import GAINS, INTEGRATORS, commands, integrate
 DESIGN = {
     "roll_kp": 3.0561488300355513, "roll_kd": 0.04317688335539121, "course_kp": 5.09683995922528,
     "course_ki": 2.54841997961264, "sideslip_kp": 0.47561815752122744, "sideslip_ki": 2.3904580881315414,
+    "yaw_damper_kr": 0.2, "yaw_damper_p_wo": 0.45,
     "pitch_kp": -13.18252777188267, "pitch_kd": -0.7931145528092455, "altitude_kp": 0.07743682457541419,
     "altitude_ki": 0.03097472983016568, "airspeed_kp": 1.4400429876489242, "airspeed_ki": 1.1059936407426196,
     "elevator_trim": -0.12504361296278219, "aileron_trim": 0.0018374813340363639,
@@ -30,18 +32,22 @@ DESIGN = {
 _UNITS = {"roll_kp": "1", "roll_kd": "s", "course_kp": "1", "course_ki": "1/s", "sideslip_kp": "1"}
 _UNITS.update({"sideslip_ki": "1/s", "pitch_kp": "1", "pitch_kd": "s", "altitude_kp": "rad/m"})
 _UNITS.update({"altitude_ki": "rad/(m.s)", "airspeed_kp": "s/m", "airspeed_ki": "1/m", "throttle_trim": "1"})
-_UNITS.update({"altitude_zone": "m"})
+_UNITS.update({"altitude_zone": "m", "yaw_damper_kr": "s", "yaw_damper_p_wo": "1/s"})
 _DESCRIPTIONS = {"_kp": "proportional gain", "_kd": "derivative gain", "_ki": "integral gain"}
 
 
 def _gain(name):
     unit = _UNITS.get(name, "rad")
     text = next((f"{name.split('_')[0]} loop {d}" for k, d in _DESCRIPTIONS.items() if name.endswith(k)), name)
-    if name.endswith("_trim"):
+    if name == "yaw_damper_kr":
+        text = "yaw damper gain on the washed-out yaw rate"
+    elif name == "yaw_damper_p_wo":
+        text = "yaw damper washout pole"
+    elif name.endswith("_trim"):
         text = f"{name[:-5]} at the trim (feed-forward)"
     elif name.endswith("_max"):
         text = f"limit of |{name[:-4]}|"
-    bounds = {"above": 0.0} if name.endswith("_max") or name == "altitude_zone" else {}
+    bounds = {"above": 0.0} if name.endswith(("_max", "_p_wo")) or name == "altitude_zone" else {}
     return real(name, PARAMETER, text, unit, start=DESIGN[name], **bounds)
 
 
@@ -89,7 +95,8 @@ class Autopilot(TableSlave):
             "integrators",
             len(INTEGRATORS),
             OUTPUT,
-            "integrated errors: course, sideslip, altitude, airspeed",
+            "the autopilot's states: the integrated course (rad.s), sideslip (rad.s), altitude (m.s) and airspeed "
+            "(m) errors, the washout's low-passed yaw rate (rad/s)",
             "1",
         ),
     ]
@@ -121,8 +128,7 @@ class Autopilot(TableSlave):
 
     def measured(self):
         values = self.values
-        p, q, _ = values[self.s_rates]
-        return (*(values[vr] for vr in self.s_measured), p, q)
+        return (*(values[vr] for vr in self.s_measured), *values[self.s_rates])
 
     def step(self, t, h):
         values = self.values

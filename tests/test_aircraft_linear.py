@@ -139,15 +139,25 @@ def test_impossible_trims_name_the_bound(kw, fragment):
         ac.trim("aerosonde", **kw)
 
 
-def test_autopilot_gains_place_the_book_loops(level):
-    op, _ = level
+def test_the_designed_autopilot_stabilises_the_whole_coupled_aircraft(level):
+    # the gains come from the book's reduced transfer functions; on the full 12-state model
+    # under the autopilot's own equations every mode is stable (the spiral too) but the two
+    # horizontal positions, which nothing feeds back
+    op, sys_ = level
     gains = ac.design_autopilot("aerosonde", op)
     tf = ac.transfer_coefficients("aerosonde", op)
-    # roll loop s^2 + (a_phi1 + a_phi2 kd) s + a_phi2 kp: wn 20 rad/s, zeta 0.707 (the design)
-    assert math.sqrt(tf["a_phi2"] * gains.roll_kp) == pytest.approx(20.0)
-    assert (tf["a_phi1"] + tf["a_phi2"] * gains.roll_kd) / 40.0 == pytest.approx(0.707)
-    # pitch loop s^2 + (a_theta1 + kd a_theta3) s + (a_theta2 + kp a_theta3): wn 24 rad/s
-    assert math.sqrt(tf["a_theta2"] + gains.pitch_kp * tf["a_theta3"]) == pytest.approx(24.0)
+    assert math.sqrt(tf["a_phi2"] * gains.roll_kp) == pytest.approx(20.0)  # the roll loop at its design wn
+    eigenvalues = np.linalg.eigvals(np.asarray(ac.closed_loop("aerosonde", op, gains).A))
+    assert np.sum(np.abs(eigenvalues) < 1e-9) == 2
+    assert np.max(eigenvalues.real[np.abs(eigenvalues) >= 1e-9]) < -0.1
+    pairs = eigenvalues[np.abs(eigenvalues.imag) > 1e-6]
+    assert np.min(-pairs.real / np.abs(pairs)) > 0.5  # the dutch roll damped by the yaw damper
+    # without the yaw damper the sideslip loop leaves the dutch roll nearly undamped
+    from dataclasses import replace
+
+    bare = np.linalg.eigvals(np.asarray(ac.closed_loop("aerosonde", op, replace(gains, yaw_damper_kr=0.0)).A))
+    pairs = bare[np.abs(bare.imag) > 1e-6]
+    assert np.min(-pairs.real / np.abs(pairs)) < 0.1
 
 
 def test_cli_prints_the_trim_and_the_matrices_as_json():

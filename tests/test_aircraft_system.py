@@ -45,7 +45,7 @@ def test_a_surface_driven_beyond_its_limit_stops_the_run_naming_the_bound(tmp_pa
     # the autopilot let past the aircraft's +-45 deg: the aircraft's step fails, the rows so far kept (exit 1)
     limits = ("autopilot.elevator_trim=0.9", "autopilot.elevator_max=1.0")
     result = rotorfmu("simulate", SYSTEM, *(a for s in limits for a in ("--set", s)), "--out", tmp_path / "x.csv")
-    one_line(result, 1, "component 'aircraft' failed", "elevator = 0.9 violates", "<= elevator <= 0.785398")
+    one_line(result, 1, "component 'aircraft' failed", "ParameterError: elevator = 0.", "violates -0.785398")
     assert "partial" in result.stderr
 
 

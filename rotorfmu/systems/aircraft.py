@@ -90,11 +90,14 @@ def aerosonde(
     from ..models import vec3
     from ..models.fixed_wing import euler_rotation
 
-    # the trim is relative to the air: the body moves at the trim's air velocity plus the wind
+    # the trim is relative to the air: the body moves at the trim's air velocity plus the wind,
+    # heading into the crosswind so that its course is the commanded 0 (north)
     steady = (wind[0], -wind[1], -wind[2])  # north, east, down
-    R = euler_rotation(op.phi, op.theta, op.state[8])
+    air = vec3.matvec(euler_rotation(op.phi, op.theta, 0.0), op.state[3:6])
+    psi = -math.asin(steady[1] / math.hypot(air[0], air[1]))
+    R = euler_rotation(op.phi, op.theta, psi)
     u, v, w = vec3.add(op.state[3:6], vec3.transpose_matvec(R, steady))
-    q0 = quaternion_from_euler_zyx(op.state[8], op.theta, op.phi)
+    q0 = quaternion_from_euler_zyx(psi, op.theta, op.phi)
     aircraft = {
         **_indexed("position0", (0.0, 0.0, -altitude)),
         **_indexed("velocity0", (u, v, w)),

@@ -8,9 +8,11 @@ The equations are :mod:`rotorfmu.models.fixed_wing`, evaluated on casadi symbols
   :func:`longitudinal` and :func:`lateral` parts (the book's A_lon, B_lon, A_lat, B_lat);
 * :func:`transfer_coefficients` — the book's a_phi1 ... a_V3 of chapter 5;
 * :func:`modes` — short period, phugoid, roll, spiral and dutch roll;
-* :func:`design_autopilot` — the chapter-6 successive-loop-closure gains.
+* :func:`design_autopilot` — the chapter-6 successive-loop-closure gains, and
+  :func:`closed_loop` — the linearised aircraft under that autopilot.
 """
 
+from .closed_loop import closed_loop
 from .design import AutopilotGains, design_autopilot
 from .linearize import INPUTS, STATES, lateral, linearize, longitudinal
 from .modes import AircraftMode, modes
@@ -25,6 +27,7 @@ __all__ = [
     "AircraftTrimError",
     "AutopilotGains",
     "aircraft",
+    "closed_loop",
     "design_autopilot",
     "lateral",
     "linearize",

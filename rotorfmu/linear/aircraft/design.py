@@ -7,7 +7,7 @@ is separated from its inner one in bandwidth (the book's W >= 5..20):
                kp_phi = wn_phi^2 / a_phi2,   kd_phi = (2 zeta_phi wn_phi - a_phi1) / a_phi2
     course     phi_c = kp_chi (chi_c - chi) + ki_chi int(chi_c - chi)
                wn_chi = wn_phi / W_chi,  kp_chi = 2 zeta_chi wn_chi Va / g,  ki_chi = wn_chi^2 Va / g
-    sideslip   delta_r = -kp_beta beta - ki_beta int(beta)
+    sideslip   delta_r = -kp_beta beta - ki_beta int(beta) + k_r s / (s + p_wo) r   (with the yaw damper)
                kp_beta = (2 zeta_beta wn_beta - a_beta1) / a_beta2,  ki_beta = wn_beta^2 / a_beta2
     pitch      delta_e = delta_e* + kp_theta (theta_c - theta) - kd_theta q
                kp_theta = (wn_theta^2 - a_theta2) / a_theta3,  kd_theta = (2 zeta_theta wn_theta - a_theta1) / a_theta3
@@ -19,9 +19,11 @@ is separated from its inner one in bandwidth (the book's W >= 5..20):
 
 The design values (wn_phi = 20 rad/s, zeta 0.707; W_chi = 20, zeta 1; wn_theta = 24,
 zeta 0.707; W_h = 30, zeta 1; wn_V = 3, zeta 2) are those of mavsim's chapter-6
-``control_parameters.py``; the sideslip loop's (wn_beta = 0.6 rad/s, zeta_beta = 0.707) are ours: the rudder's
-sideslip authority a_beta2 is small (0.15 /s at 25 m/s), and a faster loop (wn_beta = 1.5)
-swings the rudder by +-30 deg in the book's light turbulence.
+``control_parameters.py``, and so is the yaw damper (k_r = 0.2, p_wo = 0.45 rad/s). The
+sideslip loop's (wn_beta = 0.6 rad/s, zeta_beta = 0.707) are ours: the rudder's sideslip
+authority a_beta2 is small (0.15 /s at 25 m/s), and a faster loop (wn_beta = 1.5) swings
+the rudder by +-30 deg in the book's light turbulence. Without the yaw damper the
+sideslip loop leaves the dutch roll at zeta 0.06 (:func:`.closed_loop`); with it, 0.55.
 """
 
 import math
@@ -38,6 +40,8 @@ DESIGN = {
     "zeta_course": 1.0,
     "wn_sideslip": 0.6,
     "zeta_sideslip": 0.707,
+    "yaw_damper_kr": 0.2,
+    "yaw_damper_p_wo": 0.45,
     "wn_pitch": 24.0,
     "zeta_pitch": 0.707,
     "altitude_separation": 30.0,
@@ -57,6 +61,8 @@ class AutopilotGains:
     course_ki: float
     sideslip_kp: float
     sideslip_ki: float
+    yaw_damper_kr: float
+    yaw_damper_p_wo: float
     pitch_kp: float
     pitch_kd: float
     K_theta_DC: float
@@ -121,6 +127,8 @@ def design_autopilot(vehicle, op, **design):
         course_ki=wn_chi**2 * Va / g,
         sideslip_kp=(2.0 * d["zeta_sideslip"] * d["wn_sideslip"] - tf["a_beta1"]) / tf["a_beta2"],
         sideslip_ki=d["wn_sideslip"] ** 2 / tf["a_beta2"],
+        yaw_damper_kr=d["yaw_damper_kr"],
+        yaw_damper_p_wo=d["yaw_damper_p_wo"],
         pitch_kp=pitch_kp,
         pitch_kd=(2.0 * d["zeta_pitch"] * d["wn_pitch"] - tf["a_theta1"]) / tf["a_theta3"],
         K_theta_DC=K_theta_DC,
