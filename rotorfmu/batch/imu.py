@@ -27,6 +27,17 @@ def rotation_matrices(q):
     return R
 
 
+def _to_body(q, f):
+    """R(q)^T f row by row, without forming R: the world vectors ``f`` (B, 3) in the body frame."""
+    x, y, z, w = q[:, 0], q[:, 1], q[:, 2], q[:, 3]
+    fx, fy, fz = f[:, 0], f[:, 1], f[:, 2]
+    out = np.empty_like(f)
+    out[:, 0] = (1 - 2 * (y * y + z * z)) * fx + 2 * (x * y + z * w) * fy + 2 * (x * z - y * w) * fz
+    out[:, 1] = 2 * (x * y - z * w) * fx + (1 - 2 * (x * x + z * z)) * fy + 2 * (y * z + x * w) * fz
+    out[:, 2] = 2 * (x * z + y * w) * fx + 2 * (y * z - x * w) * fy + (1 - 2 * (x * x + y * y)) * fz
+    return out
+
+
 def _cross(a, b):
     """Row-wise a x b of (B, 3) arrays (b may be one (3,) vector)."""
     a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
@@ -104,10 +115,8 @@ class BatchedImu:
         q, w = to_numpy(state["q"])[idxs], to_numpy(state["w"])[idxs]
         a = to_numpy(acceleration["vdot"])[idxs]
         alpha_body = to_numpy(acceleration["wdot"])[idxs]
-        R = rotation_matrices(q)
         # world specific force into the body frame, plus the lever arm's alpha x p + w x (w x p)
-        f = a - self.gravity_vector
-        accel = np.einsum("bji,bj->bi", R, f)
+        accel = _to_body(q, a - self.gravity_vector)
         if self.p_BS.any():
             accel = accel + _cross(alpha_body, self.p_BS) + _cross(w, _cross(w, self.p_BS))
         accel = accel @ self.R_BS
@@ -125,8 +134,7 @@ class BatchedImu:
         return self.kind.wrap_dict({"accel": out_a, "gyro": out_g})
 
     def _ideal(self, q, w, vdot, wdot):
-        R = rotation_matrices(q)
-        accel = np.einsum("bji,bj->bi", R, vdot - self.gravity_vector)
+        accel = _to_body(q, vdot - self.gravity_vector)
         if self.p_BS.any():
             accel = accel + _cross(wdot, self.p_BS) + _cross(w, _cross(w, self.p_BS))
         return accel @ self.R_BS, w @ self.R_BS

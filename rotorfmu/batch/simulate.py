@@ -100,9 +100,9 @@ class _Batch:
         self.wind = self.fleet.inputs[:, len(flat_inputs()) :]
 
     @staticmethod
-    def split(rows, columns, zero=None):
-        """``{name: rows[..., columns[name]]}`` as new arrays (zero where ``zero``, if given)."""
-        out = {name: rows[..., c].copy() for name, c in columns.items()}
+    def split(rows, columns, zero=None, copy=True):
+        """``{name: rows[..., columns[name]]}`` as new arrays, or views of ``rows`` (zero where ``zero``, if given)."""
+        out = {name: rows[..., c].copy() if copy else rows[..., c] for name, c in columns.items()}
         if zero is not None and zero.any():
             for value in out.values():
                 value[zero] = 0.0
@@ -390,18 +390,21 @@ def _loop(
     exit_timesteps = np.zeros(n, dtype=int)
     outputs = batch.fleet.outputs
     wind = states["wind"].copy()
-    time_array, flat_list, rows, winds, runnings = [times.copy()], [flat_now], [outputs.copy()], [wind], [running_mask]
+    span = np.max(t_final - times) if np.all(np.isfinite(t_final)) else 0.0
+    rows = _History(outputs, int(np.ceil(max(span, 0.0) / t_step)) + 3)
+    rows.append(outputs)
+    time_array, flat_list, winds, runnings = [times.copy()], [flat_now], [wind], [running_mask]
     deferred = isinstance(imu, BatchedImu)  # measured at the end, all samples at once
     imu_list, imu_gt = [], []
     if not deferred:
-        _measure(imu, kind, batch, rows[-1], wind, running_mask, None, imu_list, imu_gt)
+        _measure(imu, kind, batch, rows.last(), wind, running_mask, None, imu_list, imu_gt)
     step, frames, total = 0, 0, 0.0
     vehicles = np.arange(n)
     stopped = np.zeros(n, dtype=bool)
     while True:
         started = _time.perf_counter()
         previous = done.copy()
-        row = rows[-1]
+        row = rows.last()
         x = batch.masked(row, "x", stopped)
         speeding = (np.abs(row[:, 3:6]) > SAFETY_SPEED).any(axis=1)  # NaN compares False, silently
         safety = (speeding | (np.abs(row[:, 10:13]) > SAFETY_SPIN).any(axis=1)) & ~stopped
@@ -440,12 +443,12 @@ def _loop(
         _fill_flat(batch.flat, flat_now)
         batch.wind[:] = wind
         batch.fleet.step(running)
-        rows.append(outputs.copy())
+        rows.append(outputs)
         winds.append(wind)
         runnings.append(running_mask)
         flat_list.append(flat_now)
         if not deferred:
-            _measure(imu, kind, batch, rows[-1], wind, running_mask, running, imu_list, imu_gt)
+            _measure(imu, kind, batch, rows.last(), wind, running_mask, running, imu_list, imu_gt)
         step += 1
         elapsed = _time.perf_counter() - started
         total += elapsed
@@ -454,15 +457,16 @@ def _loop(
             print(f"FPS at step {step} = {len(running) / max(elapsed, 1e-12)}")
     if print_fps and total > 0:
         print(f"Average FPS of batched simulation was {frames / total}")
-    history, running_history = np.array(rows), np.array(runnings)
+    history, running_history = rows.array(), np.array(runnings)
     stopped_history = ~running_history
-    state = batch.split(history, batch.state_columns)
+    # views of the history (no copy of the (N, B, ...) arrays); stopped vehicles masked in place
+    state = batch.split(history, batch.state_columns, copy=False)
     state["wind"] = np.array(winds)
     for value in state.values():
         value[stopped_history] = np.nan
     state["q"][stopped_history, 3] = 1.0
-    control = batch.split(history, batch.command_columns)
-    accelerations = batch.split(history, batch.accelerations)
+    control = batch.split(history, batch.command_columns, copy=False)
+    accelerations = batch.split(history, batch.accelerations, copy=False)
     for value in (*control.values(), *accelerations.values()):
         value[stopped_history] = 0.0
     if deferred:
@@ -480,6 +484,26 @@ def _loop(
         exit_timesteps,
         None,
     )
+
+
+class _History:
+    """Copies of one array, one per sample, in a buffer allocated once (doubled when full)."""
+
+    def __init__(self, like, capacity):
+        self.buffer = np.empty((max(capacity, 2),) + like.shape, dtype=like.dtype)
+        self.size = 0
+
+    def append(self, row):
+        if self.size == len(self.buffer):
+            self.buffer = np.concatenate([self.buffer, np.empty_like(self.buffer)])
+        self.buffer[self.size] = row
+        self.size += 1
+
+    def last(self):
+        return self.buffer[self.size - 1]
+
+    def array(self):
+        return self.buffer[: self.size]
 
 
 def _measure(imu, kind, batch, row, wind, running_mask, running, noisy, truth):

@@ -36,8 +36,8 @@ from ctypes import c_double, c_size_t, c_void_p
 import numpy as np
 
 from ..errors import SimulationError, UserError
-from .fmu import WARNING, FmuCallError, FmuInstance
-from .sweep import ARRAY_CALL, DO_STEP, MOVE_INT, MOVE_REAL, CompiledPhase, Op, _address, sweep_function
+from .fmu import WARNING, FmuCallError
+from .sweep import ARRAY_CALL, MOVE_INT, MOVE_REAL, CompiledPhase, Op, _address, sweep_function
 from .sweep import SOURCE as SWEEP_SOURCE
 
 SOURCE = SWEEP_SOURCE.with_name("fleet.c")
@@ -142,6 +142,29 @@ def _start_phase(start):
     return out.finish() if ok else None
 
 
+def _op_dtype():
+    """``rf_op`` as a numpy structured dtype (the same bytes as :class:`Op`)."""
+    formats = {"kind": np.int32, "offset": np.float64, "h": np.float64}
+    names = [name for name, _ in Op._fields_]
+    return np.dtype(
+        {
+            "names": names,
+            "formats": [formats.get(name, np.uintp) for name in names],
+            "offsets": [getattr(Op, name).offset for name in names],
+            "itemsize": ctypes.sizeof(Op),
+        }
+    )
+
+
+OP_DTYPE = _op_dtype()
+
+
+def op_records(ops):
+    """A list of :class:`Op` as a structured array of :data:`OP_DTYPE`."""
+    array = (Op * len(ops))(*ops)
+    return np.frombuffer(bytes(array), dtype=OP_DTYPE).copy() if ops else np.zeros(0, dtype=OP_DTYPE)
+
+
 class _Relocation:
     """Template addresses -> a member's: instance pointers and addresses inside the template's buffers."""
 
@@ -153,30 +176,45 @@ class _Relocation:
         start = template.ctypes.data
         self.spans.append((start, start + template.nbytes, copy.ctypes.data))
 
-    def __call__(self, address):
-        if address is None:
-            return None
-        moved = self.pointers.get(address)
-        if moved is not None:
-            return moved
-        for start, end, base in self.spans:
-            if start <= address < end:
-                return base + (address - start)
-        return address
 
-    def op(self, op):
-        """A copy of ``op`` with its component and buffer addresses moved."""
-        kind = op.kind
-        new = Op(kind=kind, n=op.n, function=op.function, offset=op.offset, h=op.h)
-        new.component = self(op.component) if op.component else None
-        if kind in (MOVE_REAL, MOVE_INT):
-            new.a, new.b = self(op.a), self(op.b)
-            new.a_index, new.b_index, new.factor, new.shift = op.a_index, op.b_index, op.factor, op.shift
-        elif kind == ARRAY_CALL:
-            new.a, new.b = op.a, self(op.b)  # value references shared, values moved
-        elif kind != DO_STEP:
-            raise ValueError(f"unknown operation kind {kind}")
-        return new
+class _Moves:
+    """Where a template's records hold addresses to move: the same entries for every member.
+
+    Per field, the record positions, which template pointer or buffer each holds and its
+    offset into that buffer; a member's copy is then three indexed assignments.
+    """
+
+    def __init__(self, records, relocation):
+        self.records = records
+        self.pointers = list(relocation.pointers)
+        component = records["component"]
+        self.component = [(np.flatnonzero(component == p), i) for i, p in enumerate(self.pointers)]
+        self.starts = np.array([start for start, _, _ in relocation.spans], dtype=np.uintp)
+        kind = records["kind"]
+        transfer = (kind == MOVE_REAL) | (kind == MOVE_INT)
+        self.fields = []
+        for field, which in (("a", transfer), ("b", transfer | (kind == ARRAY_CALL))):
+            values = records[field]
+            where, span = [], []
+            for i, (start, end, _) in enumerate(relocation.spans):
+                inside = np.flatnonzero(which & (values >= start) & (values < end))
+                where.append(inside)
+                span.append(np.full(len(inside), i, dtype=np.intp))
+            where, span = np.concatenate(where), np.concatenate(span)
+            self.fields.append((field, where, span, values[where] - self.starts[span]))
+
+    def apply(self, relocation):
+        """A copy of the records with ``relocation``'s member addresses (functions, value references and
+        index arrays stay the template's)."""
+        out = self.records.copy()
+        component = out["component"]
+        pointers = [relocation.pointers[p] for p in self.pointers]
+        for where, i in self.component:
+            component[where] = pointers[i]
+        bases = np.array([base for _, _, base in relocation.spans], dtype=np.uintp)
+        for field, where, span, offset in self.fields:
+            out[field][where] = bases[span] + offset
+        return out
 
 
 class _Member:
@@ -270,24 +308,66 @@ class Fleet:
         self.inputs = np.zeros((n, len(inputs)))
         self.outputs = np.zeros((n, len(outputs)))
         self.k, self.t0, self.h = 0, template.t0, template.h
-        groups = _grouped(plan.runtimes, inputs, "input")
-        columns = _columns(template, plan, outputs)
+        self._template(plan, _grouped(plan.runtimes, inputs, "input"), _columns(template, plan, outputs), start)
         layout = _ParameterLayout(plan, parameters[0] if parameters else {})
+        self._step_arrays = []
         try:
             for i, values in enumerate(parameters):
-                member = self._member(i, template, plan, layout, values, start)
+                member = self._member(i, template, plan, layout, values)
                 self.members.append(member)
-                self._in.append(groups)
-                self._out.append((member.current, columns))
+                self._out.append((member.current, self._columns))
                 self._copy_out(i)
         except BaseException:
             self.close()
             raise
-        self._compile_members(plan)
+        self._ops = (c_void_p * max(n, 1))(*[a.ctypes.data for a in self._step_arrays])
+        self._counts = np.full(n, len(self._records), dtype=np.uintp)
         self.compiled = True
         return self
 
-    def _member(self, index, template, plan, layout, values, start):
+    def _template(self, plan, groups, columns, start):
+        """The template's operations of a step as records: input sets, its phase, the output copy.
+
+        An input set's values address is its column's offset in a row of :attr:`inputs`
+        (each member adds its row's address), the copy's destination 0 (its row of
+        :attr:`outputs`); the rest is relocated member by member (:class:`_Relocation`).
+        """
+        ops, meta = [], []
+        self._keep = []
+        for runtime, variables, column in groups:
+            vr = np.array([v.valueReference for v in variables], dtype=np.uint32)
+            self._keep.append(vr)
+            instance = runtime.instance
+            function = _address(instance.f["fmi2SetReal"])
+            offset = column * self.inputs.itemsize
+            ops.append(
+                Op(kind=ARRAY_CALL, n=len(vr), function=function, component=instance.c, a=vr.ctypes.data, b=offset)
+            )
+            meta.append((runtime.name, "fmi2SetReal", False, 0.0))
+        self._input_ops = len(ops)
+        phase = plan.phases[0]
+        ops += phase.ops
+        meta += [(None if i is None else _name_of(plan, i), name, at, offset) for i, name, at, offset in phase.meta]
+        destination = np.arange(len(columns), dtype=np.intp)
+        self._keep += [destination, columns]
+        ops.append(
+            Op(
+                kind=MOVE_REAL,
+                n=len(columns),
+                a=0,
+                b=plan.current.ctypes.data,
+                a_index=destination.ctypes.data,
+                b_index=columns.ctypes.data,
+            )
+        )
+        meta.append((None, "copy", True, 0.0))
+        self._records, self._meta = op_records(ops), meta
+        self._columns = columns
+        self._start = op_records(start.ops)
+        self._moves = None  # made with the first member (its relocation has the template's keys)
+        self._start_meta = [(None if i is None else _name_of(plan, i), name) for i, name, _, _ in start.meta]
+
+    def _member(self, index, template, plan, layout, values):
         relocation = _Relocation()
         instances = {}
         buffers = [plan.current.copy()]
@@ -303,18 +383,19 @@ class Fleet:
                 relocation.add_buffer(batch.values, copy)
         try:
             for rt in plan.runtimes:
-                t = rt.instance
-                instance = FmuInstance(rt.name, t.folder, t.model_description, t.logging_on)
+                instance = rt.instance.sibling()
                 instances[rt.name] = instance
                 instance.instantiate()
-                relocation.pointers[t.c] = instance.c
+                relocation.pointers[rt.instance.c] = instance.c
             t0 = template.t0
             for rt in plan.runtimes:
                 layout.apply(instances[rt.name], rt.name, values, inputs=False, time=t0)
                 instances[rt.name].setup_experiment(t0, None)
                 layout.apply(instances[rt.name], rt.name, values, inputs=True, time=t0)
             member = _Member(index, plan, relocation, instances, buffers, buffers[0])
-            member.start = self._relocated(start.ops, relocation)
+            if self._moves is None:
+                self._moves = _Moves(self._records, relocation), _Moves(self._start, relocation)
+            start = self._moves[1].apply(relocation)
             self._run_start(member, start, t0)
             for rt in plan.runtimes:
                 instances[rt.name].exit_initialization_mode(t0)
@@ -328,62 +409,20 @@ class Fleet:
             for instance in instances.values():
                 instance.close()
             raise
+        step = self._moves[0].apply(relocation)
+        step["b"][: self._input_ops] += self.inputs.ctypes.data + index * self.inputs.strides[0]
+        step["a"][-1] = self.outputs.ctypes.data + index * self.outputs.strides[0]
+        self._step_arrays.append(step)
         return member
 
-    @staticmethod
-    def _relocated(ops, relocation):
-        moved = [relocation.op(op) for op in ops]
-        return (Op * max(len(moved), 1))(*moved), len(moved)
-
-    def _run_start(self, member, start, t0):
-        array, count = member.start
+    def _run_start(self, member, records, t0):
+        if not len(records):
+            return
         failed = ctypes.c_size_t()
-        status = sweep_function()(ctypes.addressof(array), count, t0, ctypes.addressof(failed))
+        status = sweep_function()(records.ctypes.data, len(records), t0, ctypes.addressof(failed))
         if status > WARNING:
-            template_instance, name, _, _ = start.meta[failed.value]
-            instance = member.instances[_name_of(member.plan, template_instance)]
-            instance.check(status, name, t0)
-
-    def _compile_members(self, plan):
-        """Per member: its input sets, the relocated step, its output copy, as one array of :class:`Op`."""
-        self._keep, self._meta = [], []
-        arrays = []
-        row_in, row_out = self.inputs.strides[0], self.outputs.strides[0]
-        phase = plan.phases[0]
-        for i, (member, groups, (current, columns)) in enumerate(zip(self.members, self._in, self._out)):
-            ops, meta = [], []
-            for runtime, variables, column in groups:
-                vr = np.array([v.valueReference for v in variables], dtype=np.uint32)
-                self._keep.append(vr)
-                instance = member.instances[runtime.name]
-                values = self.inputs.ctypes.data + i * row_in + column * self.inputs.itemsize
-                function = _address(instance.f["fmi2SetReal"])
-                ops.append(
-                    Op(kind=ARRAY_CALL, n=len(vr), function=function, component=instance.c, a=vr.ctypes.data, b=values)
-                )
-                meta.append((instance, "fmi2SetReal", False, 0.0))
-            ops += [member.relocation.op(op) for op in phase.ops]
-            for template_instance, name, at_arrival, offset in phase.meta:
-                instance = None if template_instance is None else member.instances[_name_of(plan, template_instance)]
-                meta.append((instance, name, at_arrival, offset))
-            destination = np.arange(len(columns), dtype=np.intp)
-            self._keep += [destination, columns]
-            ops.append(
-                Op(
-                    kind=MOVE_REAL,
-                    n=len(columns),
-                    a=self.outputs.ctypes.data + i * row_out,
-                    b=current.ctypes.data,
-                    a_index=destination.ctypes.data,
-                    b_index=columns.ctypes.data,
-                )
-            )
-            meta.append((None, "copy", True, 0.0))
-            arrays.append((Op * len(ops))(*ops))
-            self._meta.append(meta)
-        self._arrays = arrays
-        self._ops = (c_void_p * max(len(arrays), 1))(*[ctypes.addressof(a) for a in arrays])
-        self._counts = np.array([len(a) for a in arrays], dtype=np.uintp)
+            component, name = self._start_meta[failed.value]
+            member.instances[component].check(status, name, t0)
 
     # ------------------------------------------------------------ stepping
 
@@ -418,7 +457,8 @@ class Fleet:
             if failures:
                 first = int(np.flatnonzero(status > WARNING)[0])
                 index = int(active[first])
-                instance, name, at_arrival, offset = self._meta[index][int(failed[first])]
+                component, name, at_arrival, offset = self._meta[int(failed[first])]
+                instance = self.members[index].instances[component]
                 try:
                     instance.check(int(status[first]), name, t + self.h if at_arrival else t + offset)
                 except FmuCallError as error:
@@ -451,7 +491,7 @@ class Fleet:
             m.close()
         for member in self.members:
             member.close()
-        self._arrays = []
+        self._step_arrays = []
 
     def __enter__(self):
         return self

@@ -302,6 +302,20 @@ class FmuInstance:
             self.library = load_library(library_path(self.folder, model_description))
         except OSError as error:  # a missing, truncated or foreign binary
             raise UserError(f"component {name!r}: cannot load the FMU's binary: {error}") from None
+        self._bind()
+
+    def sibling(self):
+        """Another instance of the same FMU (its library, description and name), made without finding them again."""
+        twin = object.__new__(type(self))
+        twin.name, twin.folder, twin.model_description = self.name, self.folder, self.model_description
+        twin.logging_on, twin.library = self.logging_on, self.library
+        twin.messages = collections.deque(maxlen=200)
+        twin.component, twin.fatal, twin.errored = None, False, False
+        twin._resources = getattr(self, "_resources", None)
+        twin._bind()
+        return twin
+
+    def _bind(self):
         self.f = dict(self.library.functions)
         self._id = next(_next_id)
         self._callbacks = fmi2CallbackFunctions()
@@ -378,7 +392,7 @@ class FmuInstance:
             self.name.encode("utf-8"),
             CO_SIMULATION,
             md.guid.encode("utf-8"),
-            (self.folder / "resources").as_uri().encode("utf-8"),
+            self._resources_uri(),
             ctypes.addressof(self._callbacks),
             0,
             int(bool(self.logging_on)),
@@ -388,6 +402,11 @@ class FmuInstance:
             raise FmuCallError(self.name, "fmi2Instantiate", ERROR, None, self.last_message(OK))
         self.component = self.c = component
         release_wrapper_state(self.library.dll)  # a bare pythonfmu wrapper: see rotorfmu._wrapper_state
+
+    def _resources_uri(self):
+        if getattr(self, "_resources", None) is None:
+            self._resources = (self.folder / "resources").as_uri().encode("utf-8")
+        return self._resources
 
     def setup_experiment(self, start_time, stop_time=None):
         """fmi2SetupExperiment, then fmi2EnterInitializationMode."""
