@@ -11,9 +11,15 @@ interleaved per N; figures are vehicle-steps per second (N x 200 / wall time), m
 over the repeats. Also: the largest position difference between the two over every
 vehicle and sample.
 
+Then the vectorised environment, ``QuadrotorEnv(num_envs=N, ...)`` from
+``{package}.learning.quadrotor_environments`` (RotorPy's a stable-baselines3 ``VecEnv`` on
+its torch batch, ours on the fleet): the Crazyflie in ``cmd_ctbr``, seeded random actions
+near hover, 200 steps after a reset, set-up included, at N = 16 and 256 (env-steps per
+second).
+
 Usage::
 
-    python benchmarks/bench_batch.py [--sizes 1 16 256 1024 4096] [--repeats R]
+    python benchmarks/bench_batch.py [--sizes 1 16 256 1024 4096] [--envs 16 256] [--repeats R]
 
 Needs torch, torchdiffeq, roma and opt-einsum (the ``test`` extra).
 """
@@ -93,9 +99,30 @@ def flight(package, n):
     return result[1]["x"], time.perf_counter() - start
 
 
+def vec_env(package, n, steps=STEPS):
+    """``steps`` steps of the vectorised environment of ``package`` with ``n`` envs: (observations, seconds)."""
+    environments = importlib.import_module(f"{package}.learning.quadrotor_environments")
+    params = importlib.import_module(f"{package}.vehicles.crazyflie_params")
+    rng = np.random.default_rng(0)
+    actions = np.clip(0.1 * rng.normal(size=(steps, n, 4)), -1, 1).astype(np.float32)
+    actions[..., 0] -= 0.3
+    start = time.perf_counter()
+    import torch
+
+    quad = dict(params.quad_params, motor_noise_std=0)
+    env = environments.make_default_vec_env(n, quad, "cmd_ctbr", torch.device("cpu"))
+    observations = [env.reset()]
+    for a in actions:
+        observations.append(env.step(a)[0])
+    elapsed = time.perf_counter() - start
+    env.close()
+    return np.array(observations), elapsed
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--sizes", type=int, nargs="+", default=[1, 16, 256, 1024, 4096])
+    parser.add_argument("--envs", type=int, nargs="+", default=[16, 256])
     parser.add_argument("--repeats", type=int, default=1)
     args = parser.parse_args()
     import torch
@@ -114,6 +141,16 @@ def main():
             worst = max(worst, float(np.max(np.abs(x_ours - x_theirs))))
         a, b = statistics.median(theirs), statistics.median(ours)
         print(f"{n:>6} {a:>20.0f} {b:>12.0f} {b / a:>7.1f}x {worst:>12.1e}", flush=True)
+    vec_env("rotorpy", 1, 5)
+    vec_env("rotorfmu", 1, 5)
+    print(f"{'envs':>6} {'RotorPy VecEnv':>20} {'rotorfmu':>12} {'ratio':>8}")
+    for n in args.envs:
+        ours, theirs = [], []
+        for _ in range(args.repeats):
+            ours.append(n * STEPS / vec_env("rotorfmu", n)[1])
+            theirs.append(n * STEPS / vec_env("rotorpy", n)[1])
+        a, b = statistics.median(theirs), statistics.median(ours)
+        print(f"{n:>6} {a:>20.0f} {b:>12.0f} {b / a:>7.1f}x", flush=True)
 
 
 if __name__ == "__main__":

@@ -49,8 +49,13 @@ class BatchedSE3Control:
     def fmu_parameters(self, index):
         """``{component.variable: value}`` of vehicle ``index``'s SE3Controller FMU."""
         p = self.params.quad_params(index)
+        cache = self.__dict__.setdefault("_bodies", {})  # per quad_params dict, kept with it
+        owner, body = cache.get(id(p), (None, None))
+        if owner is not p:
+            body = fmu_parameters.body(p)
+            cache[id(p)] = (p, body)
         values = {
-            **fmu_parameters.body(p),
+            **body,
             **fmu_parameters.indexed("kp_pos", self.kp_pos[index]),
             **fmu_parameters.indexed("kd_pos", self.kd_pos[index]),
             "kp_att": float(self.kp_att[index, 0]),

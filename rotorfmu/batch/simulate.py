@@ -126,12 +126,12 @@ class _Batch:
         return out
 
 
-def make_fleet(system, values, inputs, outputs, sweep="auto", label="vehicle"):
+def make_fleet(system, values, inputs, outputs, sweep="auto", label="vehicle", carries=()):
     """A :class:`~rotorfmu.cosim.fleet.Fleet` of ``system`` with one member per dict of ``values``.
 
     ``sweep="auto"`` replicates one master's C sweep (:meth:`Fleet.replicate`) where it can,
     else runs one master per member in Python; ``"c"`` insists on the first, ``"python"``
-    the second.
+    the second. ``carries`` as for :meth:`Fleet.replicate`.
     """
     if sweep not in SWEEPS:
         raise UserError(f"sweep = {sweep!r}: choose one of {', '.join(SWEEPS)}")
@@ -142,7 +142,7 @@ def make_fleet(system, values, inputs, outputs, sweep="auto", label="vehicle"):
         except UserError as error:
             raise UserError(f"{label} 0: {error}") from None
         try:
-            fleet = Fleet.replicate(template, values, inputs, outputs, label=label)
+            fleet = Fleet.replicate(template, values, inputs, outputs, label=label, carries=carries)
         finally:
             template.close()
         if fleet is not None:
@@ -158,7 +158,7 @@ def make_fleet(system, values, inputs, outputs, sweep="auto", label="vehicle"):
                 master.initialize()
             except UserError as error:
                 raise UserError(f"{label} {i}: {error}") from None
-        return Fleet(masters, inputs, outputs, label=label)
+        return Fleet(masters, inputs, outputs, label=label, carries=carries)
     except BaseException:
         for m in masters:
             m.close()

@@ -82,10 +82,10 @@ def command_outputs(num_rotors):
     return [f"controller.{e}" for name in COMMANDS for e in elements(name, command_size(name, num_rotors))]
 
 
-def command_inputs(abstraction, num_rotors):
-    """The inputs a command at ``abstraction`` goes into (the abstraction's, or the motors' for motor speeds)."""
-    target = "motors" if abstraction == "cmd_motor_speeds" else "abstraction"
-    return [f"{target}.{e}" for e in elements(abstraction, command_size(abstraction, num_rotors))]
+def command_inputs(command, num_rotors, abstraction=True):
+    """The inputs of command ``command`` (``cmd_thrust``, ``cmd_w``, ...): the abstraction's, or the motors'."""
+    target = "abstraction" if abstraction else "motors"
+    return [f"{target}.{e}" for e in elements(command, command_size(command, num_rotors))]
 
 
 def _components(controller, abstraction):
@@ -127,7 +127,8 @@ def batch_system(num_rotors, abstraction, t_step, controller=True, native=True):
             exposed += command_outputs(num_rotors)
         structure = assemble(
             [ComponentDescription(c, s) for c, s in scripts.items()],
-            system_connections(scripts, set(), num_rotors),
+            # without a controller the command is set from outside, the abstraction's carried to the motors
+            system_connections(scripts, set() if controller else {"carried_command"}, num_rotors),
             recorded=exposed,
             name="rotorfmu_batch",
             system_name="batch",

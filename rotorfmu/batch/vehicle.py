@@ -239,7 +239,21 @@ class BatchedMultirotor:
     def fmu_parameters(self, index, state, t_step, seed):
         """``{component.variable: value}`` of vehicle ``index`` starting from ``state`` (rows of the state arrays)."""
         p = self.params.quad_params(index)
-        n = self.num_rotors
+        # the part that depends on quad_params alone, once per dict (kept with it: its id stays its own)
+        cache = self.__dict__.setdefault("_static", {})
+        owner, static = cache.get((id(p), t_step), (None, None))
+        if owner is not p:
+            static = self._static_parameters(index, p, t_step)
+            cache[(id(p), t_step)] = (p, static)
+        out = dict(static)
+        for key in STATE_KEYS:
+            out.update({f"vehicle.{key}0[{i}]": float(v) for i, v in enumerate(state[key], start=1)})
+        speeds = list(state["rotor_speeds"]) + [0.0] * (MAX_ROTORS - self.num_rotors)
+        out.update({f"motors.rotor_speeds0[{i}]": float(v) for i, v in enumerate(speeds, start=1)})
+        out["motors.seed"] = int(seed)
+        return out
+
+    def _static_parameters(self, index, p, t_step):
         vehicle = {
             **fmu_parameters.multirotor(p),
             "aero": self.aero,
@@ -247,12 +261,8 @@ class BatchedMultirotor:
             "rotor_coupling": 2,
             "enable_ground": False,
         }
-        for key in STATE_KEYS:
-            vehicle.update(fmu_parameters.indexed(f"{key}0", state[key]))
-        speeds = list(state["rotor_speeds"]) + [0.0] * (MAX_ROTORS - n)
-        motors = {**fmu_parameters.motors(p), **fmu_parameters.indexed("rotor_speeds0", speeds), "seed": int(seed)}
         out = {f"vehicle.{k}": v for k, v in vehicle.items()}
-        out.update({f"motors.{k}": v for k, v in motors.items()})
+        out.update({f"motors.{k}": v for k, v in fmu_parameters.motors(p).items()})
         if self.control_abstraction != "cmd_motor_speeds":
             abstraction = {
                 "control_abstraction": MODES.index(self.control_abstraction),

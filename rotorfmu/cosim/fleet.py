@@ -31,7 +31,7 @@ import shutil
 import subprocess
 import tempfile
 import threading
-from ctypes import c_double, c_size_t, c_void_p
+from ctypes import c_size_t, c_void_p
 
 import numpy as np
 
@@ -95,7 +95,7 @@ def _load():
     except (OSError, AttributeError):
         return None
     function.restype = c_size_t
-    function.argtypes = [c_void_p, c_void_p, c_void_p, c_size_t, c_double, c_void_p, c_void_p]
+    function.argtypes = [c_void_p, c_void_p, c_void_p, c_size_t, c_void_p, c_void_p, c_void_p]
     return function
 
 
@@ -249,7 +249,7 @@ class Fleet:
         What a member is called in messages (``"vehicle 3: ..."``).
     """
 
-    def __init__(self, masters, inputs, outputs, label="system"):
+    def __init__(self, masters, inputs, outputs, label="system", carries=()):
         self.masters = list(masters)
         self.members = []
         self.label = label
@@ -259,18 +259,21 @@ class Fleet:
         self.k = self.masters[0].k if self.masters else 0
         self.t0, self.h = (self.masters[0].t0, self.masters[0].h) if self.masters else (0.0, 1.0)
         self.compiled = False
-        self._in, self._out = [], []
+        self._in, self._out, self._carried = [], [], []
         for m in self.masters:
             plan = m.sweep_plan()
             self._in.append(_grouped(plan.runtimes, inputs, "input"))
             self._out.append((plan.current, _columns(m, plan, outputs)))
+            self._carried.append(
+                [(_grouped(plan.runtimes, a, "carry"), _grouped(plan.runtimes, b, "carry")) for a, b in carries]
+            )
         for i in range(n):
             self._copy_out(i)
 
     # ------------------------------------------------------------ replicated members, the C path
 
     @classmethod
-    def replicate(cls, template, parameters, inputs, outputs, label="system"):
+    def replicate(cls, template, parameters, inputs, outputs, label="system", carries=()):
         """A fleet of ``len(parameters)`` copies of ``template``'s system, stepped by the C sweep.
 
         Parameters
@@ -283,6 +286,11 @@ class Fleet:
             (as :class:`Master`'s ``parameters``); every member the same keys.
         inputs, outputs, label
             As for :class:`Fleet`.
+        carries : list of (list of str, list of str)
+            ``(outputs, inputs)`` pairs of Real ``component.variable`` names: after the fleet
+            inputs are set and before the step, each member's outputs are read and set
+            into its inputs (unconnected ones), e.g. a command computed from the inputs
+            just set that must act over this step rather than the next.
 
         Returns
         -------
@@ -308,24 +316,29 @@ class Fleet:
         self.inputs = np.zeros((n, len(inputs)))
         self.outputs = np.zeros((n, len(outputs)))
         self.k, self.t0, self.h = 0, template.t0, template.h
-        self._template(plan, _grouped(plan.runtimes, inputs, "input"), _columns(template, plan, outputs), start)
-        layout = _ParameterLayout(plan, parameters[0] if parameters else {})
+        carried = [(_grouped(plan.runtimes, a, "carry"), _grouped(plan.runtimes, b, "carry")) for a, b in carries]
+        groups, columns = _grouped(plan.runtimes, inputs, "input"), _columns(template, plan, outputs)
+        self._template(plan, groups, columns, start, carried)
+        self._plan, self._layout = plan, _ParameterLayout(plan, parameters[0] if parameters else {})
+        self._layout.prepare(parameters, label)
         self._step_arrays = []
         try:
-            for i, values in enumerate(parameters):
-                member = self._member(i, template, plan, layout, values)
+            for i in range(n):
+                member, step = self._member(i)
                 self.members.append(member)
+                self._step_arrays.append(step)
                 self._out.append((member.current, self._columns))
                 self._copy_out(i)
         except BaseException:
             self.close()
             raise
         self._ops = (c_void_p * max(n, 1))(*[a.ctypes.data for a in self._step_arrays])
+        self._since = np.zeros(n, dtype=np.int64)  # the fleet step each member started at
         self._counts = np.full(n, len(self._records), dtype=np.uintp)
         self.compiled = True
         return self
 
-    def _template(self, plan, groups, columns, start):
+    def _template(self, plan, groups, columns, start, carried=()):
         """The template's operations of a step as records: input sets, its phase, the output copy.
 
         An input set's values address is its column's offset in a row of :attr:`inputs`
@@ -345,6 +358,23 @@ class Fleet:
             )
             meta.append((runtime.name, "fmi2SetReal", False, 0.0))
         self._input_ops = len(ops)
+        self._carry_buffers = []
+        for sources, targets in carried:
+            width = sum(len(variables) for _, variables, _ in sources)
+            if width != sum(len(variables) for _, variables, _ in targets):
+                raise UserError("fleet carry: as many outputs as inputs")
+            buffer = np.zeros(width)
+            self._carry_buffers.append(buffer)
+            for groups_, name in ((sources, "fmi2GetReal"), (targets, "fmi2SetReal")):
+                for runtime, variables, column in groups_:
+                    vr = np.array([v.valueReference for v in variables], dtype=np.uint32)
+                    self._keep.append(vr)
+                    function = _address(runtime.instance.f[name])
+                    values = buffer.ctypes.data + column * buffer.itemsize
+                    op = Op(kind=ARRAY_CALL, n=len(vr), function=function, component=runtime.instance.c, b=values)
+                    op.a = vr.ctypes.data
+                    ops.append(op)
+                    meta.append((runtime.name, name, False, 0.0))
         phase = plan.phases[0]
         ops += phase.ops
         meta += [(None if i is None else _name_of(plan, i), name, at, offset) for i, name, at, offset in phase.meta]
@@ -364,14 +394,21 @@ class Fleet:
         self._records, self._meta = op_records(ops), meta
         self._columns = columns
         self._start = op_records(start.ops)
+        self._start_phase = start  # owns the index arrays the start's records point at (Fleet.renew runs them)
         self._moves = None  # made with the first member (its relocation has the template's keys)
         self._start_meta = [(None if i is None else _name_of(plan, i), name) for i, name, _, _ in start.meta]
 
-    def _member(self, index, template, plan, layout, values):
+    def _member(self, index, values=None):
+        """Member ``index`` with the prepared row ``index`` of the parameters, or with ``values``."""
+        plan, layout = self._plan, self._layout
         relocation = _Relocation()
         instances = {}
         buffers = [plan.current.copy()]
         relocation.add_buffer(plan.current, buffers[0])
+        for buffer in self._carry_buffers:
+            copy = buffer.copy()
+            buffers.append(copy)
+            relocation.add_buffer(buffer, copy)
         inside = plan.current.ctypes.data, plan.current.ctypes.data + plan.current.nbytes
         for rt in plan.runtimes:
             for batch in rt.batches():
@@ -387,11 +424,16 @@ class Fleet:
                 instances[rt.name] = instance
                 instance.instantiate()
                 relocation.pointers[rt.instance.c] = instance.c
-            t0 = template.t0
+            t0 = self.t0
             for rt in plan.runtimes:
-                layout.apply(instances[rt.name], rt.name, values, inputs=False, time=t0)
-                instances[rt.name].setup_experiment(t0, None)
-                layout.apply(instances[rt.name], rt.name, values, inputs=True, time=t0)
+                instance = instances[rt.name]
+                for inputs in (False, True):
+                    if values is None:
+                        layout.apply_row(instance, rt.name, index, inputs, t0)
+                    else:
+                        layout.apply(instance, rt.name, values, inputs, t0)
+                    if not inputs:
+                        instance.setup_experiment(t0, None)
             member = _Member(index, plan, relocation, instances, buffers, buffers[0])
             if self._moves is None:
                 self._moves = _Moves(self._records, relocation), _Moves(self._start, relocation)
@@ -410,10 +452,26 @@ class Fleet:
                 instance.close()
             raise
         step = self._moves[0].apply(relocation)
-        step["b"][: self._input_ops] += self.inputs.ctypes.data + index * self.inputs.strides[0]
+        step["b"][: self._input_ops] += np.uintp(self.inputs.ctypes.data + index * self.inputs.strides[0])
         step["a"][-1] = self.outputs.ctypes.data + index * self.outputs.strides[0]
-        self._step_arrays.append(step)
-        return member
+        return member, step
+
+    def renew(self, index, values):
+        """Replace member ``index`` by a new one with parameters ``values`` (new FMU instances, from t0).
+
+        The fleet's other members are untouched; the new member steps from the next call
+        of :meth:`step` on, from its own start (its FMUs' time restarts at t0). Only for
+        a fleet made by :meth:`replicate`.
+        """
+        if not self.compiled:
+            raise UserError("Fleet.renew: only a replicated fleet renews its members")
+        member, step = self._member(index, values)
+        self.members[index].close()
+        self.members[index], self._step_arrays[index] = member, step
+        self._ops[index] = step.ctypes.data
+        self._since[index] = self.k
+        self._out[index] = (member.current, self._columns)
+        self._copy_out(index)
 
     def _run_start(self, member, records, t0):
         if not len(records):
@@ -442,6 +500,7 @@ class Fleet:
         active = np.ascontiguousarray(active, dtype=np.int64)
         t = self.t0 + self.k * self.h
         if self.compiled:
+            times = self.t0 + (self.k - self._since[active]) * self.h  # a renewed member's clock restarted
             status = np.zeros(len(active), dtype=np.int32)
             failed = np.zeros(len(active), dtype=np.uintp)
             failures = fleet_function()(
@@ -449,14 +508,14 @@ class Fleet:
                 self._counts.ctypes.data,
                 active.ctypes.data,
                 len(active),
-                t,
+                times.ctypes.data,
                 status.ctypes.data,
                 failed.ctypes.data,
             )
             self.k += 1
             if failures:
                 first = int(np.flatnonzero(status > WARNING)[0])
-                index = int(active[first])
+                index, t = int(active[first]), float(times[first])
                 component, name, at_arrival, offset = self._meta[int(failed[first])]
                 instance = self.members[index].instances[component]
                 try:
@@ -471,6 +530,13 @@ class Fleet:
                 for runtime, variables, column in self._in[index]:
                     values = self.inputs[index, column : column + len(variables)]
                     runtime.instance.set("Real", [v.valueReference for v in variables], values, t)
+                for sources, targets in self._carried[index]:
+                    values = np.concatenate(
+                        [rt.instance.get("Real", [v.valueReference for v in vs], t) for rt, vs, _ in sources]
+                    )
+                    for runtime, variables, column in targets:
+                        part = values[column : column + len(variables)]
+                        runtime.instance.set("Real", [v.valueReference for v in variables], part, t)
                 m.step(1)
             except FmuCallError as error:
                 raise self._error(index, error) from None
@@ -550,6 +616,41 @@ class _ParameterLayout:
                 (t, np.array([e[0] for e in rows], dtype=np.uint32), rows) for t, rows in by_type.items()
             ]
         return plan
+
+    def prepare(self, parameters, label):
+        """Every member's values at once: per component, causality and type an (N, k) array, checked."""
+        self.matrices = {}
+        for component in self.runtimes:
+            for inputs in (False, True):
+                for type_, vrs, rows in self._plan(component, inputs):
+                    try:
+                        matrix = np.array(
+                            [[value if name is None else v[name] for _, _, name, value in rows] for v in parameters],
+                            dtype=_TYPES[type_],
+                        ).reshape(len(parameters), len(rows))
+                    except KeyError as missing:
+                        raise UserError(f"fleet parameter {missing.args[0]}: missing for a {label}") from None
+                    if type_ == "Real":
+                        bad = np.argwhere(~np.isfinite(matrix))
+                        if bad.size:
+                            i, j = bad[0]
+                            raise UserError(
+                                f"{label} {i}: {component}.{rows[j][1].name} = {matrix[i, j]} is not a finite number"
+                            )
+                    self.matrices[(component, inputs, type_)] = (
+                        matrix,
+                        matrix.ctypes.data,
+                        matrix.strides[0],
+                        vrs.ctypes.data,
+                        len(vrs),
+                    )
+
+    def apply_row(self, instance, component, index, inputs, time):
+        """Set member ``index``'s row of the values :meth:`prepare` made of ``component`` on ``instance``."""
+        for type_, _, _ in self._plan(component, inputs):
+            _, base, stride, vrs, n = self.matrices[(component, inputs, type_)]
+            status = instance.f["fmi2Set" + type_](instance.c, vrs, n, base + index * stride)
+            instance.check(status, "fmi2Set" + type_, time)
 
     def apply(self, instance, component, values, inputs, time):
         """Set the bindings, then ``values``, of ``component``'s parameters (or inputs) on ``instance``."""

@@ -139,6 +139,14 @@ class QuadrotorEnv(gym.Env):
         "control_modes": list(CONTROL_MODES),
     }
 
+    def __new__(cls, *args, **kwargs):
+        # RotorPy 3.0.0's QuadrotorEnv(num_envs, initial_states, ...) is a vectorised environment
+        if "num_envs" in kwargs or (args and isinstance(args[0], (int, np.integer)) and not isinstance(args[0], bool)):
+            from .vec_env import VecQuadrotorEnv
+
+            return VecQuadrotorEnv(*args, **kwargs)
+        return super().__new__(cls)
+
     def __init__(
         self,
         initial_state=None,
@@ -506,3 +514,10 @@ def make_default_env(control_mode="cmd_ctbr", quad_params=crazyflie, **kwargs):
     return QuadrotorEnv(
         control_mode=control_mode, quad_params=quad_params, max_time=kwargs.pop("max_time", 5), **kwargs
     )
+
+
+def make_default_vec_env(num_envs, quad_params=crazyflie, control_mode="cmd_vel", device="cpu", **kwargs):
+    """RotorPy's ``make_default_vec_env``: :func:`rotorfmu.learning.vec_env.make_default_vec_env`."""
+    from .vec_env import make_default_vec_env as make
+
+    return make(num_envs, quad_params, control_mode, device, **kwargs)
