@@ -13,12 +13,13 @@ from ..errors import UserError
 
 def is_tensor(value):
     """True for a torch tensor (without importing torch)."""
-    return type(value).__module__.startswith("torch") and hasattr(value, "detach")
+    kind = type(value)
+    return kind is not np.ndarray and kind.__module__.startswith("torch") and hasattr(value, "detach")
 
 
 def to_numpy(value, dtype=np.float64):
     """``value`` (tensor, array, sequence or number) as a numpy array of ``dtype`` (a tensor: off its device)."""
-    if is_tensor(value):
+    if type(value) is not np.ndarray and is_tensor(value):
         value = value.detach().cpu().numpy()
     return np.asarray(value, dtype=dtype)
 

@@ -51,7 +51,7 @@ FMUS = ("native", "python")
 SWEEPS = ("auto", "c", "python")
 
 
-def _rows(value, n, width, what):
+def _rows(value, n, width, what, key=None):
     array = to_numpy(value)
     if width == 1 and array.ndim == 2 and array.shape[1] == 1:
         array = array[:, 0]
@@ -59,7 +59,8 @@ def _rows(value, n, width, what):
     if array.ndim == 0 and width == 1:
         return np.full(n, float(array))
     if array.shape != expected:
-        raise UserError(f"{what}: shape {tuple(array.shape)}, expected {expected} for {n} vehicles")
+        where = what if key is None else f"{what}[{key!r}]"
+        raise UserError(f"{where}: shape {tuple(array.shape)}, expected {expected} for {n} vehicles")
     return array
 
 
@@ -69,6 +70,9 @@ def _flat_columns():
         columns[name] = slice(start, start + size)
         start += size
     return columns
+
+
+FLAT_COLUMNS = _flat_columns()
 
 
 class _Batch:
@@ -169,7 +173,7 @@ def _flat_numpy(flat, n, what):
     out = {}
     for key, value in flat.items():
         width = 1 if key.startswith("yaw") else 3
-        out[key] = _rows(value, n, width, f"{what}[{key!r}]").astype(np.float64)
+        out[key] = np.array(_rows(value, n, width, what, key), dtype=np.float64)
     for key in ("x", "x_dot", "x_ddot", "yaw", "yaw_dot"):
         if key not in out:
             raise UserError(f"{what} lacks {key!r}")
@@ -177,7 +181,7 @@ def _flat_numpy(flat, n, what):
 
 
 def _fill_flat(target, flat):
-    for name, columns in _flat_columns().items():
+    for name, columns in FLAT_COLUMNS.items():
         value = flat.get(name)
         target[:, columns] = 0.0 if value is None else value.reshape(len(target), -1)
 
