@@ -44,11 +44,12 @@ from .system import (
     wind_inputs,
 )
 from .vehicle import initial_state_arrays
-from .wind import BatchedNoWind
+from .wind import BatchedConstantWind, BatchedLadderWind, BatchedNoWind, BatchedSinusoidWind
 
 SAFETY_SPEED, SAFETY_SPIN = 20.0, 100.0
 FMUS = ("native", "python")
 SWEEPS = ("auto", "c", "python")
+BUILT_IN_WINDS = (BatchedNoWind, BatchedConstantWind, BatchedSinusoidWind, BatchedLadderWind)
 
 
 def _rows(value, n, width, what, key=None):
@@ -130,6 +131,24 @@ class _Batch:
         return out
 
 
+_TEMPLATES = {}
+
+
+def _template(system, outputs):
+    """An initialised master of ``system`` at its start values, once per process, system, step and outputs.
+
+    The fleet copies its compiled step into every member (:meth:`Fleet.replicate`); its own
+    instances are never stepped.
+    """
+    key = (str(system.path), system.step_size, tuple(outputs))
+    template = _TEMPLATES.get(key)
+    if template is None:
+        template = Master(system, record=outputs, check_finite=False)
+        template.initialize()
+        _TEMPLATES[key] = template
+    return template
+
+
 def make_fleet(system, values, inputs, outputs, sweep="auto", label="vehicle", carries=()):
     """A :class:`~rotorfmu.cosim.fleet.Fleet` of ``system`` with one member per dict of ``values``.
 
@@ -140,15 +159,7 @@ def make_fleet(system, values, inputs, outputs, sweep="auto", label="vehicle", c
     if sweep not in SWEEPS:
         raise UserError(f"sweep = {sweep!r}: choose one of {', '.join(SWEEPS)}")
     if sweep != "python" and values:
-        try:
-            template = Master(system, parameters=values[0], record=outputs, check_finite=False)
-            template.initialize()
-        except UserError as error:
-            raise UserError(f"{label} 0: {error}") from None
-        try:
-            fleet = Fleet.replicate(template, values, inputs, outputs, label=label, carries=carries)
-        finally:
-            template.close()
+        fleet = Fleet.replicate(_template(system, outputs), values, inputs, outputs, label=label, carries=carries)
         if fleet is not None:
             return fleet
         if sweep == "c":
@@ -169,21 +180,27 @@ def make_fleet(system, values, inputs, outputs, sweep="auto", label="vehicle", c
         raise
 
 
-def _flat_numpy(flat, n, what):
-    out = {}
+def _flat_into(target, flat, n, what="trajectories.update(t)"):
+    """Write the flat outputs ``flat`` (RotorPy's dict) into ``target`` (n, 16); keys it lacks are 0.
+
+    Returns the dict's keys that are flat outputs, in its order, and the other entries as arrays.
+    """
+    keys, extra = [], {}
     for key, value in flat.items():
-        width = 1 if key.startswith("yaw") else 3
-        out[key] = np.array(_rows(value, n, width, what, key), dtype=np.float64)
+        columns = FLAT_COLUMNS.get(key)
+        if columns is None:
+            extra[key] = np.array(to_numpy(value))
+            continue
+        width = columns.stop - columns.start
+        target[:, columns] = _rows(value, n, width, what, key).reshape(n, width)
+        keys.append(key)
     for key in ("x", "x_dot", "x_ddot", "yaw", "yaw_dot"):
-        if key not in out:
+        if key not in flat:
             raise UserError(f"{what} lacks {key!r}")
-    return out
-
-
-def _fill_flat(target, flat):
-    for name, columns in FLAT_COLUMNS.items():
-        value = flat.get(name)
-        target[:, columns] = 0.0 if value is None else value.reshape(len(target), -1)
+    for key in FLAT_COLUMNS:
+        if key not in flat:
+            target[:, FLAT_COLUMNS[key]] = 0.0
+    return keys, extra
 
 
 def _world_arrays(w):
@@ -345,10 +362,10 @@ def simulate_batch(
     else:
         normal_exit = terminate
 
-    flat_now = _flat_numpy(trajectories.update(times.copy()), n, "trajectories.update(t)")
     flat0 = np.zeros((n, sum(size for _, size in FLAT)))
-    _fill_flat(flat0, flat_now)
+    flat_now = _flat_into(flat0, trajectories.update(times.copy()), n)
     batch = _Batch(vehicles, controller, states, flat0, t_step, fmus, sweep)
+    batch.flat[:], batch.wind[:] = flat0, states["wind"]  # the start values the FMUs were given
     try:
         return _loop(
             batch,
@@ -397,21 +414,26 @@ def _loop(
     span = np.max(t_final - times) if np.all(np.isfinite(t_final)) else 0.0
     rows = _History(outputs, int(np.ceil(max(span, 0.0) / t_step)) + 3)
     rows.append(outputs)
-    time_array, flat_list, winds, runnings = [times.copy()], [flat_now], [wind], [running_mask]
+    flats = _History(batch.flat, rows.buffer.shape[0])
+    flats.append(batch.flat)
+    keys, extra = flat_now
+    extras = [extra] if extra else None
+    time_array, winds, runnings = [times.copy()], [wind], [running_mask]
     deferred = isinstance(imu, BatchedImu)  # measured at the end, all samples at once
     imu_list, imu_gt = [], []
     if not deferred:
         _measure(imu, kind, batch, rows.last(), wind, running_mask, None, imu_list, imu_gt)
     step, frames, total = 0, 0, 0.0
     vehicles = np.arange(n)
+    own_wind = type(wind_profile) in BUILT_IN_WINDS  # they take numpy positions (and ignore them)
     stopped = np.zeros(n, dtype=bool)
     while True:
         started = _time.perf_counter()
         previous = done.copy()
         row = rows.last()
         x = batch.masked(row, "x", stopped)
-        speeding = (np.abs(row[:, 3:6]) > SAFETY_SPEED).any(axis=1)  # NaN compares False, silently
-        safety = (speeding | (np.abs(row[:, 10:13]) > SAFETY_SPIN).any(axis=1)) & ~stopped
+        rates = np.abs(row[:, 3:13])  # v, q, w; NaN compares False, silently
+        safety = ((rates[:, :3] > SAFETY_SPEED).any(axis=1) | (rates[:, 7:] > SAFETY_SPIN).any(axis=1)) & ~stopped
         collision = _collisions(x, worlds, margin) if worlds is not None else np.zeros(n, dtype=bool)
         if normal_exit is None:
             normal = np.zeros(n, dtype=bool)
@@ -438,19 +460,20 @@ def _loop(
         running = vehicles[running_mask]
 
         time_array.append(time_array[-1] + t_step)
-        wind = wind_profile.update(time_array[-1].copy(), kind.wrap(x))
+        wind = wind_profile.update(time_array[-1].copy(), x if own_wind else kind.wrap(x))
         wind = np.array(to_numpy(wind), dtype=np.float64)
         if wind.shape != (n, 3):
             raise UserError(f"simulate_batch wind_profile.update: shape {wind.shape}, expected ({n}, 3)")
         winds[-1] = wind  # RotorPy's state[k]['wind']: the wind over [t_k, t_k+1]
-        flat_now = _flat_numpy(trajectories.update(time_array[-1].copy()), n, "trajectories.update(t)")
-        _fill_flat(batch.flat, flat_now)
+        _, extra = _flat_into(batch.flat, trajectories.update(time_array[-1].copy()), n)
         batch.wind[:] = wind
         batch.fleet.step(running)
         rows.append(outputs)
         winds.append(wind)
         runnings.append(running_mask)
-        flat_list.append(flat_now)
+        flats.append(batch.flat)
+        if extras is not None:
+            extras.append(extra)
         if not deferred:
             _measure(imu, kind, batch, rows.last(), wind, running_mask, running, imu_list, imu_gt)
         step += 1
@@ -481,7 +504,7 @@ def _loop(
         np.array(time_array, dtype=float),
         state,
         control,
-        _merge(flat_list),
+        _flat_results(flats.array(), keys, extras),
         imu_list,
         imu_gt,
         exit_status,
@@ -517,6 +540,17 @@ def _measure(imu, kind, batch, row, wind, running_mask, running, noisy, truth):
     accelerations = kind.wrap_dict(batch.split(row, batch.accelerations, zero=stopped))
     noisy.append(imu.measurement(state, accelerations, running, with_noise=True))
     truth.append(imu.measurement(state, accelerations, running, with_noise=False))
+
+
+def _flat_results(history, keys, extras):
+    """RotorPy's flat dict of (N, B, ...) arrays from the history of the fleet's flat inputs."""
+    out = {}
+    for key in keys:
+        columns = FLAT_COLUMNS[key]
+        out[key] = history[..., columns.start] if columns.stop - columns.start == 1 else history[..., columns]
+    if extras:
+        out.update(_merge(extras))
+    return out
 
 
 def _merge(dicts):

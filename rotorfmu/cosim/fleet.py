@@ -334,6 +334,8 @@ class Fleet:
             raise
         self._ops = (c_void_p * max(n, 1))(*[a.ctypes.data for a in self._step_arrays])
         self._since = np.zeros(n, dtype=np.int64)  # the fleet step each member started at
+        self._renewed = False
+        self._times, self._status, self._failed = np.zeros(n), np.zeros(n, dtype=np.int32), np.zeros(n, dtype=np.uintp)
         self._counts = np.full(n, len(self._records), dtype=np.uintp)
         self.compiled = True
         return self
@@ -470,6 +472,7 @@ class Fleet:
         self.members[index], self._step_arrays[index] = member, step
         self._ops[index] = step.ctypes.data
         self._since[index] = self.k
+        self._renewed = True
         self._out[index] = (member.current, self._columns)
         self._copy_out(index)
 
@@ -500,9 +503,13 @@ class Fleet:
         active = np.ascontiguousarray(active, dtype=np.int64)
         t = self.t0 + self.k * self.h
         if self.compiled:
-            times = self.t0 + (self.k - self._since[active]) * self.h  # a renewed member's clock restarted
-            status = np.zeros(len(active), dtype=np.int32)
-            failed = np.zeros(len(active), dtype=np.uintp)
+            n = len(active)
+            if self._renewed:  # a renewed member's clock restarted
+                times = self.t0 + (self.k - self._since[active]) * self.h
+            else:
+                times = self._times[:n]
+                times.fill(t)
+            status, failed = self._status[:n], self._failed[:n]
             failures = fleet_function()(
                 ctypes.addressof(self._ops),
                 self._counts.ctypes.data,
