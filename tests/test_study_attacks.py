@@ -135,6 +135,8 @@ def test_montecarlo_output_naming_one_of_its_fmus_is_refused(tmp_path):
         (["--vary", "lag.k=0.1:0.2:2", "--set", "lag.tau=1_00"], ["--set lag.tau: '1_00' is not a number"]),
         (["--vary", "lag.k=0.1:0.2:2", "--stop-time", "\uff11\uff10"], ["--stop-time '\uff11\uff10': not a number"]),
         (["--vary", "lag.k=0.1:0.2:2", "--seed", "1_0"], ["--seed '1_0': not an integer"]),
+        (["--vary", "lag.k=0.1:0.2:2", "--workers", "100000"], ["--workers 100000: more than 8 per core"]),
+        (["--vary", "lag.k=0.1:0.2:2", "--timeout", "nan"], ["--timeout 'nan': must be a positive finite number"]),
     ],
     ids=lambda v: " ".join(v)[:48] if isinstance(v, list) and v and v[0].startswith("--") else None,
 )
@@ -185,6 +187,37 @@ def test_simulate_reads_numbers_strictly(loop, tmp_path, args, fragment):
         assert Results.read_csv(tmp_path / "r.csv").partial is None
         return
     refused(result, fragment)
+
+
+def test_an_animation_that_would_keep_too_many_points_is_refused_before_the_run(loop, tmp_path):
+    result = rotorfmu(
+        "simulate", loop, "--stop-time", "1e5", "--animate", "a.gif", cwd=tmp_path, env={"ROTORFMU_MAX_MEMORY": "1e6"}
+    )
+    refused(result, "--animate a.gif: it keeps every point, 1000001 points of 5 variables", "ROTORFMU_MAX_MEMORY")
+    assert not list(tmp_path.iterdir())
+
+
+def test_an_output_folder_removed_mid_run_keeps_the_rows_in_a_rescued_copy(loop, tmp_path):
+    (tmp_path / "out").mkdir()
+    process = subprocess.Popen(
+        [sys.executable, "-m", "rotorfmu", "simulate", str(loop), "--stop-time", "3e3", "--out", "out/r.csv"],
+        cwd=tmp_path,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    _wait(lambda: _aside_rows(tmp_path / "out") > 100 or process.poll() is not None)
+    for path in (tmp_path / "out").iterdir():  # what `rm -r out` does
+        path.unlink()
+    (tmp_path / "out").rmdir()
+    _, stderr = process.communicate(timeout=300)
+    line = checked_lines(subprocess.CompletedProcess([], process.returncode, "", stderr), 1)
+    (rescued,) = tmp_path.glob("r-rescued-*.csv")
+    assert f"--out out/r.csv: cannot write: No such file or directory; the rows are kept in {rescued}" in line
+    frame, _ = read_both_ways(rescued)
+    assert len(frame) > 100 and frame["time"].dtype == np.float64
+    np.testing.assert_allclose(frame["time"], 0.1 * np.arange(len(frame)), rtol=0, atol=1e-9)
+    assert Results.read_csv(rescued).partial.startswith("--out out/r.csv: cannot write")
 
 
 def test_a_parameter_file_reads_numbers_strictly(tmp_path):

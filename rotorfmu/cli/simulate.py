@@ -11,6 +11,7 @@ import math
 import sys
 from pathlib import Path
 
+from .. import parsing
 from ..errors import SimulationError, UserError
 from ..paths import default_system
 
@@ -19,6 +20,7 @@ DEFAULT_OUT, DEFAULT_PLOT = "results.csv", "results.png"
 PLOT_POINTS = 5000  # rows kept in memory for the figure (evenly thinned)
 PROGRESS_DELAY = 2.0  # s of wall time before the progress bar shows
 PROGRESS_INTERVAL = 0.5  # s between its updates, at least
+MAX_MEMORY = 2e9  # bytes of recorded points a run may keep in memory (ROTORFMU_MAX_MEMORY allows more)
 
 
 def add_parser(subparsers):
@@ -91,6 +93,26 @@ def parse_assignments(items):
     return result
 
 
+def check_memory(points, columns, option, value):
+    """Refuse a run that would keep ``points`` rows of ``columns`` in memory beyond the limit (UserError)."""
+    import os
+
+    from .outputs import _size
+
+    text = os.environ.get("ROTORFMU_MAX_MEMORY", "").strip()
+    try:
+        limit = parsing.real(text) if text else MAX_MEMORY
+    except ValueError:
+        raise UserError(f"ROTORFMU_MAX_MEMORY={text!r}: not a number of bytes") from None
+    need = points * (columns + 1) * 8.0
+    if need > limit:
+        raise UserError(
+            f"{option} {value}: it keeps every point, {points} points of {columns} variables, about {_size(need)} "
+            f"of memory, more than the limit of {_size(limit)}; shorten --stop-time, or set ROTORFMU_MAX_MEMORY "
+            f"to at least {int(need)}"
+        )
+
+
 class _Progress:
     """A tqdm bar of simulated time on stderr, fed by the master's row chunks."""
 
@@ -150,6 +172,8 @@ def run(args):
     if animation:
         keep = None  # every point: the animation samples them at 30 frames per second
     with Master(system, algorithm=args.algorithm, parameters=parameters, seed=seed, max_points=keep) as master:
+        if keep is None:
+            check_memory(points, len(master.names), "--animate", animation)
         with SignalGuard() as guard:
             writer = CsvWriter(out, master.names, master.types, "--out") if out else None
             if writer and writer.aside is not None:  # a file (not a device or pipe)
