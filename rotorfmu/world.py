@@ -60,6 +60,10 @@ class World:
         data has no ``features`` section.
     feature_mode, feature_spacing
         RotorPy's: ``'regular'`` only, grid spacing (m).
+    seed : int, optional
+        Seed of the features' colour jitter.
+    descriptor_noise : float
+        Standard deviation of that jitter (RotorPy's default 0.05).
     **ignored
         RotorPy's other feature options (random and edge modes), accepted.
 
@@ -69,7 +73,16 @@ class World:
         For missing or malformed bounds or blocks.
     """
 
-    def __init__(self, world_data, add_features=False, feature_mode="regular", feature_spacing=0.2, **ignored):
+    def __init__(
+        self,
+        world_data,
+        add_features=False,
+        feature_mode="regular",
+        feature_spacing=0.2,
+        seed=None,
+        descriptor_noise=0.05,
+        **ignored,
+    ):
         if not isinstance(world_data, dict) or "bounds" not in world_data:
             raise UserError("world: expected a dict with 'bounds' (and optionally 'blocks')")
         bounds = world_data["bounds"]
@@ -85,13 +98,56 @@ class World:
             ]
         ).reshape(-1, 6)
         self._surface_features = self._feature_colors = None
-        config = world_data.get("features")
-        if config is None and add_features:
-            config = {"mode": feature_mode, "feature_spacing": feature_spacing}
-        if config is not None:
-            from .world_features import features_from_config
+        self.features_config = world_data.get("features")
+        if self.features_config is None and add_features:
+            self.features_config = {
+                "mode": feature_mode,
+                "feature_spacing": feature_spacing,
+                "descriptor_noise": descriptor_noise,
+                "seed": seed,
+            }
+        if self.features_config is not None:
+            self.generate_surface_features(config=self.features_config)
 
-            self._surface_features, self._feature_colors = features_from_config(blocks, config)
+    def generate_surface_features(
+        self, mode=None, spacing=None, seed=None, descriptor_noise=None, config=None, **ignored
+    ):
+        """Place features on the blocks' faces, RotorPy's ``generate_surface_features``.
+
+        Parameters
+        ----------
+        mode : {'regular'}, optional
+            Placement (the default; RotorPy's other modes are not available).
+        spacing : float, optional
+            Grid spacing, m (default 0.2).
+        seed : int, optional
+            Seed of the colour jitter.
+        descriptor_noise : float, optional
+            Standard deviation of the colour jitter (default 0).
+        config : dict, optional
+            A ``features`` section instead of the arguments (``mode``, ``feature_spacing``,
+            ``descriptor_noise``, ``seed``, or embedded ``points`` and ``colors``).
+        **ignored
+            RotorPy's options of its other modes.
+
+        Returns
+        -------
+        features : ndarray, shape (N, 3)
+            m, world.
+        metadata : list of dict
+            ``{"block_idx": i, "surface": face}`` per feature.
+        """
+        from .world_features import features_from_config
+
+        if config is None:
+            config = {"mode": mode or "regular"}
+            for key, value in (("feature_spacing", spacing), ("seed", seed), ("descriptor_noise", descriptor_noise)):
+                if value is not None:
+                    config[key] = value
+        blocks = self.world.get("blocks", []) or []
+        self._surface_features, self._feature_colors, metadata = features_from_config(blocks, config)
+        self.features_config = dict(config)
+        return self._surface_features, metadata
 
     def get_surface_features(self):
         """The (N, 3) visual features, m, or None (RotorPy's)."""
@@ -215,41 +271,38 @@ class World:
         points = interp_path(path)
         return points[self.collisions(points, margin)]
 
-    def draw(self, ax):
-        """Draw the bounds and blocks on a matplotlib 3-D axes; returns the artists."""
+    def draw(self, ax, alpha=None, edgecolor=None, facecolor=None):
+        """Draw the bounds and blocks on a matplotlib 3-D axes (RotorPy's ``draw``).
+
+        Parameters
+        ----------
+        ax : mpl_toolkits.mplot3d.Axes3D
+        alpha : float, optional
+            The blocks' opacity (default 0.7).
+        edgecolor : optional
+            The blocks' edge colour (default black).
+        facecolor : optional
+            One face colour for all blocks (default: each block's ``color``).
+
+        Returns
+        -------
+        list
+            The artists.
+        """
         from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
-        def faces(e):
-            x0, x1, y0, y1, z0, z1 = e
-            c = np.array(
-                [
-                    [x0, y0, z0],
-                    [x1, y0, z0],
-                    [x1, y1, z0],
-                    [x0, y1, z0],
-                    [x0, y0, z1],
-                    [x1, y0, z1],
-                    [x1, y1, z1],
-                    [x0, y1, z1],
-                ]
-            )
-            return [
-                c[[0, 1, 2, 3]],
-                c[[4, 5, 6, 7]],
-                c[[0, 1, 5, 4]],
-                c[[2, 3, 7, 6]],
-                c[[1, 2, 6, 5]],
-                c[[0, 3, 7, 4]],
-            ]
+        from .utils.shapes import box_faces
 
-        artists = [ax.add_collection3d(Poly3DCollection(faces(self.bounds), alpha=0.01, edgecolor="k", linewidths=0.5))]
-        for block, extents in zip(self.world.get("blocks", []), self.block_extents):
-            artists.append(
-                ax.add_collection3d(
-                    Poly3DCollection(faces(extents), alpha=0.6, edgecolor="k", facecolor=block.get("color", "tab:red"))
-                )
-            )
         x0, x1, y0, y1, z0, z1 = self.bounds
+        outline = box_faces(x1 - x0, y1 - y0, z1 - z0) + (x0, y0, z0)
+        artists = [ax.add_collection3d(Poly3DCollection(outline, alpha=0.01, edgecolor="k", linewidths=0.5))]
+        for block, e in zip(self.world.get("blocks", []), self.block_extents):
+            color = block.get("color", "tab:red") if facecolor is None else facecolor
+            faces = box_faces(e[1] - e[0], e[3] - e[2], e[5] - e[4]) + e[0::2]
+            collection = Poly3DCollection(
+                faces, alpha=0.7 if alpha is None else alpha, edgecolor=edgecolor or "k", facecolor=color
+            )
+            artists.append(ax.add_collection3d(collection))
         width = max(x1 - x0, y1 - y0, z1 - z0)
         ax.set_xlim(x0, x0 + width)
         ax.set_ylim(y0, y0 + width)

@@ -112,5 +112,85 @@ def test_bad_camera_input_is_named():
     with pytest.raises(UserError, match="dist_coeffs"):
         PinholeCamera({**INTRINSICS, "dist_coeffs": [0, 0]})
     crowded = World(DATA, add_features=True, feature_spacing=0.05)
-    with pytest.raises(UserError, match="at most 256"):
-        PinholeCamera().measurement({"x": np.zeros(3), "q": np.array([0, 0, 0, 1.0])}, crowded)
+    camera = PinholeCamera()
+    camera.bind_world(crowded)
+    with pytest.raises(UserError, match="at most 256"):  # the Camera FMU's capacity, in a simulation
+        camera.fmu_parameters()
+
+
+def test_features_are_rotorpys_regular_grid():
+    from rotorpy.world import World as TheirWorld
+
+    data = {**DATA, "blocks": [*DATA["blocks"], {"extents": [0, 0.05, 0, 1, 0, 1], "color": "tab:orange"}]}
+    for spacing, noise, seed in ((0.2, 0.1, 3), (0.05, 0.0, None), (0.33, 0.05, 7)):
+        theirs, ours = TheirWorld(data), World(data)
+        their_points, their_meta = theirs.generate_surface_features(spacing=spacing, descriptor_noise=noise, seed=seed)
+        points, meta = ours.generate_surface_features(spacing=spacing, descriptor_noise=noise, seed=seed)
+        np.testing.assert_array_equal(points, their_points)
+        np.testing.assert_allclose(ours.get_feature_colors(), theirs.get_feature_colors(), atol=1e-15)
+        assert meta == their_meta
+    ours, theirs = World(DATA, add_features=True, seed=4), TheirWorld(DATA, add_features=True, seed=4)
+    np.testing.assert_array_equal(ours.get_surface_features(), theirs.get_surface_features())
+    np.testing.assert_allclose(ours.get_feature_colors(), theirs.get_feature_colors(), atol=1e-15)  # jitter 0.05
+
+
+def test_render_any_number_of_features_and_the_camera_pose_are_rotorpys():
+    from rotorpy.sensors.camera import PinholeCamera as TheirCamera
+    from rotorpy.world import World as TheirWorld
+
+    theirs_world = TheirWorld(DATA)
+    theirs_world.generate_surface_features(spacing=0.05, seed=2)
+    ours_world = World(DATA)
+    ours_world.generate_surface_features(spacing=0.05, seed=2)
+    assert len(ours_world.get_surface_features()) > 1000  # beyond the FMU's 256
+    ours, theirs = PinholeCamera(INTRINSICS, EXTRINSICS), TheirCamera(INTRINSICS, EXTRINSICS)
+    state = {"x": np.array([0.1, -0.2, 1.0]), "q": Rotation.from_euler("zyx", [0.2, 0.05, -0.03]).as_quat()}
+    pose, their_pose = ours.compute_camera_pose(state), theirs.compute_camera_pose(state)
+    np.testing.assert_allclose(pose["x"], their_pose["x"], atol=1e-15)
+    np.testing.assert_allclose(
+        Rotation.from_quat(pose["q"]).as_matrix(), Rotation.from_quat(their_pose["q"]).as_matrix(), atol=1e-14
+    )
+    for with_distortion in (True, False):
+        a = ours.render(ours_world, state, splat_radius=2, with_distortion=with_distortion)
+        b = theirs.render(theirs_world, state, splat_radius=2, with_distortion=with_distortion)
+        np.testing.assert_allclose(a["projected"], b["projected"], rtol=1e-12, atol=1e-9)
+        np.testing.assert_allclose(a["depth"], b["depth"], rtol=1e-12, atol=1e-12)
+        np.testing.assert_array_equal(a["visible_mask"], b["visible_mask"])
+        assert a["image"].dtype == np.float32 and a["image"].shape == b["image"].shape
+        assert 100 < a["visible_mask"].sum() < len(a["visible_mask"])
+
+
+def test_camera_plotter_draws_rotorpys_frustum():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from rotorpy.utils import camera_plotter as theirs
+
+    from rotorfmu.utils import camera_plotter as ours
+
+    pose = {"x": np.array([0.3, -0.4, 1.2]), "q": Rotation.from_rotvec([0.4, -1.1, 0.2]).as_quat()}
+    for scale in (1.0, 0.3):
+        np.testing.assert_allclose(
+            ours.frustum_ray_directions(INTRINSICS, scale), theirs.frustum_ray_directions(INTRINSICS, scale), atol=1e-15
+        )
+        np.testing.assert_allclose(
+            ours.camera_frustum_segments(pose, INTRINSICS, scale),
+            theirs.camera_frustum_segments(pose, INTRINSICS, scale),
+            atol=1e-14,
+        )
+        np.testing.assert_allclose(
+            ours.camera_triad_segments(pose, scale), theirs.camera_triad_segments(pose, scale), atol=1e-14
+        )
+    world = World(DATA, add_features=True, feature_spacing=0.3)
+    np.testing.assert_array_equal(
+        ours.feature_colors(world, len(world.get_surface_features())), world.get_feature_colors()
+    )
+    np.testing.assert_array_equal(ours.feature_colors(World(DATA), 3), np.full((3, 3), 0.6))
+    camera = PinholeCamera(INTRINSICS, EXTRINSICS)
+    state = {"x": np.array([0.0, 0.0, 1.0]), "q": np.array([0, 0, 0, 1.0])}
+    fig, (ax3d, ax_img) = ours.plot_camera_view(camera, world, state, show_keypoints=True, show_drone=True)
+    frame = camera.render(world, state)
+    np.testing.assert_array_equal(ax_img.get_images()[0].get_array(), frame["image"])
+    assert len(ax3d.lines) >= 8 + 3 and ax_img.get_title() == "Camera View"
+    plt.close(fig)

@@ -205,3 +205,53 @@ def test_run_accepts_any_t_final_with_rotorpys_samples():
     np.testing.assert_array_equal(results["time"], _rotorpy_loop_times(trajectory.t_keyframes[-1], 0.01))
     assert results["state"]["x"].shape == (len(results["time"]), 3)
     assert len(env.run(t_final=1, time_grid="exact")["time"]) == 101
+
+
+ROTORPY_ATTRIBUTES = [
+    "mass", "Ixx", "Iyy", "Izz", "Ixy", "Ixz", "Iyz", "c_Dx", "c_Dy", "c_Dz", "num_rotors", "rotor_speed_min",
+    "rotor_speed_max", "k_eta", "k_m", "k_d", "k_z", "k_h", "k_flap", "tau_m", "motor_noise", "k_w", "k_v",
+    "kp_att", "kd_att", "g", "rotor_dir", "inertia", "inv_inertia", "weight", "rotor_drag_matrix",
+    "drag_matrix", "rotor_geometry", "f_to_TM", "TM_to_f",
+]  # fmt: skip
+
+
+@pytest.mark.parametrize("vehicle", ["crazyflie", "hummingbird", "crazyfliebrushless"])
+def test_the_multirotors_parameter_attributes_are_rotorpys(vehicle):
+    from rotorpy.vehicles.multirotor import Multirotor as TheirMultirotor
+
+    from rotorfmu.vehicles.multirotor import Multirotor
+
+    params = importlib.import_module(f"rotorpy.vehicles.{vehicle}_params").quad_params
+    ours, theirs = Multirotor(params), TheirMultirotor(params)
+    for name in ROTORPY_ATTRIBUTES:
+        np.testing.assert_allclose(getattr(ours, name), getattr(theirs, name), rtol=1e-14, atol=0, err_msg=name)
+    assert set(ours.rotor_pos) == set(theirs.rotor_pos)
+    for key, position in theirs.rotor_pos.items():
+        np.testing.assert_array_equal(ours.rotor_pos[key], position)
+
+
+def test_setting_a_parameter_attribute_changes_the_dynamics():
+    from rotorpy.vehicles.crazyflie_params import quad_params
+
+    from rotorfmu.vehicles.multirotor import Multirotor
+
+    vehicle = Multirotor(quad_params)
+    state = {
+        "x": np.zeros(3),
+        "v": np.zeros(3),
+        "q": np.array([0, 0, 0, 1.0]),
+        "w": np.zeros(3),
+        "wind": np.zeros(3),
+        "rotor_speeds": np.full(4, 2000.0),
+    }
+    control = {"cmd_motor_speeds": np.full(4, 2000.0)}
+    before = vehicle.statedot(state, control, 0.01)["vdot"][2]
+    vehicle.mass = 2 * quad_params["mass"]
+    assert (
+        vehicle.quad_params["mass"] == 2 * quad_params["mass"] and vehicle.weight[2] == -2 * quad_params["mass"] * 9.81
+    )
+    after = vehicle.statedot(state, control, 0.01)["vdot"][2]
+    thrust = 4 * quad_params["k_eta"] * 2000.0**2  # hover-free rotors: thrust / m - g
+    assert before == pytest.approx(thrust / quad_params["mass"] - 9.81, rel=1e-9)
+    assert after == pytest.approx(thrust / (2 * quad_params["mass"]) - 9.81, rel=1e-9)
+    assert vehicle.vehicle_parameters()["mass"] == 2 * quad_params["mass"]

@@ -43,7 +43,7 @@ class Multirotor(_Vehicle):
     """
 
     def _models(self):
-        key = (id(self.quad_params), self.aero)
+        key = (id(self.quad_params), self.aero, getattr(self, "_revision", 0))  # a set parameter rebuilds
         if getattr(self, "_model_key", None) != key:
             self._body_params = MultirotorParams.from_quad_params(self.quad_params, aero=self.aero)
             self._control_params = VehicleControlParams.from_quad_params(self.quad_params)

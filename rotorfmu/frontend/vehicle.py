@@ -117,6 +117,29 @@ def body_parameters(p):
     return fmu_parameters.body(p)
 
 
+class _Param:
+    """A RotorPy attribute of the vehicle that reads and writes ``quad_params[key]``.
+
+    So a script that sets ``vehicle.mass = 0.04`` changes what the FMUs and ``step`` use,
+    as it changes RotorPy's dynamics.
+    """
+
+    def __init__(self, key):
+        self.key = key
+
+    def __set_name__(self, owner, name):
+        self.name = name
+
+    def __get__(self, vehicle, owner=None):
+        if vehicle is None:
+            return self
+        return vehicle.quad_params[self.key]
+
+    def __set__(self, vehicle, value):
+        vehicle.quad_params[self.key] = value
+        vehicle._revision = getattr(vehicle, "_revision", 0) + 1
+
+
 class Multirotor:
     """A multirotor vehicle: rigid body, motors and (optionally) a low-level control loop.
 
@@ -138,6 +161,16 @@ class Multirotor:
     integrator_kwargs : dict, optional
         Accepted for compatibility and ignored (see the module docstring).
 
+    Attributes
+    ----------
+    mass, Ixx, Iyy, Izz, Ixy, Ixz, Iyz, c_Dx, c_Dy, c_Dz, rotor_pos, rotor_dir, rotor_speed_min,
+    rotor_speed_max, k_eta, k_m, k_d, k_z, k_h, k_flap, tau_m, motor_noise, k_w, k_v, kp_att, kd_att
+        RotorPy's parameter attributes: ``quad_params``'s entries (``rotor_dir`` is
+        ``rotor_directions``, ``motor_noise`` ``motor_noise_std``); setting one sets the entry.
+    num_rotors : int
+    inertia, inv_inertia, rotor_drag_matrix, drag_matrix, g, weight, rotor_geometry, f_to_TM, TM_to_f
+        RotorPy's derived quantities, from the current parameters (see their docstrings).
+
     Raises
     ------
     UserError
@@ -145,6 +178,16 @@ class Multirotor:
     """
 
     component = "vehicle"
+
+    mass = _Param("mass")
+    Ixx, Iyy, Izz = _Param("Ixx"), _Param("Iyy"), _Param("Izz")
+    Ixy, Ixz, Iyz = _Param("Ixy"), _Param("Ixz"), _Param("Iyz")
+    c_Dx, c_Dy, c_Dz = _Param("c_Dx"), _Param("c_Dy"), _Param("c_Dz")
+    rotor_pos, rotor_dir = _Param("rotor_pos"), _Param("rotor_directions")
+    rotor_speed_min, rotor_speed_max = _Param("rotor_speed_min"), _Param("rotor_speed_max")
+    k_eta, k_m, k_d, k_z, k_h, k_flap = (_Param(k) for k in ("k_eta", "k_m", "k_d", "k_z", "k_h", "k_flap"))
+    tau_m, motor_noise = _Param("tau_m"), _Param("motor_noise_std")
+    k_w, k_v, kp_att, kd_att = (_Param(k) for k in ("k_w", "k_v", "kp_att", "kd_att"))
 
     def __init__(
         self,
@@ -164,19 +207,66 @@ class Multirotor:
         self.ground_friction_beta = min(0.5, max(0.1, beta))
         self.integrator_kwargs = integrator_kwargs
         self.initial_state = default_initial_state() if initial_state is None else initial_state
-        for key in (
-            "mass",
-            "k_eta",
-            "k_m",
-            "tau_m",
-            "rotor_speed_min",
-            "rotor_speed_max",
-            "k_w",
-            "k_v",
-            "kp_att",
-            "kd_att",
-        ):
-            setattr(self, key, self.quad_params[key])
+
+    # RotorPy's derived quantities
+    @property
+    def inertia(self):
+        """The inertia matrix (3, 3) from Ixx ... Iyz, kg m^2."""
+        p = self.quad_params
+        return np.array(
+            [[p["Ixx"], p["Ixy"], p["Ixz"]], [p["Ixy"], p["Iyy"], p["Iyz"]], [p["Ixz"], p["Iyz"], p["Izz"]]],
+            dtype=float,
+        )
+
+    @property
+    def inv_inertia(self):
+        """The inverse of :attr:`inertia`."""
+        return np.linalg.inv(self.inertia)
+
+    @property
+    def rotor_drag_matrix(self):
+        """diag(k_d, k_d, k_z): the rotor drag per rotor speed and airspeed."""
+        return np.diag([self.k_d, self.k_d, self.k_z]).astype(float)
+
+    @property
+    def drag_matrix(self):
+        """diag(c_Dx, c_Dy, c_Dz): the parasitic drag coefficients."""
+        return np.diag([self.c_Dx, self.c_Dy, self.c_Dz]).astype(float)
+
+    @property
+    def g(self):
+        """Gravitational acceleration, m/s^2 (RotorPy's 9.81)."""
+        return fmu_parameters.GRAVITY
+
+    @property
+    def weight(self):
+        """The weight (0, 0, -m g), N, world frame."""
+        return np.array([0.0, 0.0, -self.mass * self.g])
+
+    @property
+    def rotor_geometry(self):
+        """The rotor positions (num_rotors, 3), m, body frame, in ``rotor_pos``'s order."""
+        return np.array(rotor_positions(self.quad_params), dtype=float).reshape(-1, 3)
+
+    @property
+    def f_to_TM(self):
+        """The map (4, n) from rotor thrusts to (collective thrust, body moments x, y, z).
+
+        Rows: ones; the x and y components of r_i x e_z; (k_m / k_eta) d_i.
+        """
+        r = self.rotor_geometry
+        lever = np.cross(r, [0.0, 0.0, 1.0])[:, :2].T
+        yaw = self.k_m / self.k_eta * np.asarray(self.rotor_dir, dtype=float)
+        return np.vstack((np.ones(len(r)), lever, yaw))
+
+    @property
+    def TM_to_f(self):
+        """The inverse of :attr:`f_to_TM` (its pseudo-inverse for other than four rotors)."""
+        f_to_TM = self.f_to_TM
+        return np.linalg.inv(f_to_TM) if f_to_TM.shape == (4, 4) else np.linalg.pinv(f_to_TM)
+
+    def extract_geometry(self):
+        """RotorPy's: :attr:`rotor_geometry` (always current here); returns None."""
 
     @property
     def initial_state(self):

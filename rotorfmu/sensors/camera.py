@@ -108,7 +108,7 @@ class PinholeCamera:
         """The world whose features and blocks the camera sees (the Environment's)."""
         self.world = world
 
-    def _scene(self, world):
+    def _scene(self, world, in_fmu=True):
         from ..world import World
 
         if world is None:
@@ -117,12 +117,13 @@ class PinholeCamera:
             world = World.from_rotorpy(world)
         features = world.get_surface_features()
         features = np.zeros((0, 3)) if features is None else np.asarray(features, dtype=float).reshape(-1, 3)
-        if len(features) > MAX_FEATURES:
+        # the FMU's capacity binds in a simulation only; outside one the model runs on any count
+        if in_fmu and len(features) > MAX_FEATURES:
             raise UserError(
                 f"PinholeCamera: the world has {len(features)} features, which violates at most "
                 f"{MAX_FEATURES} (the FMU's capacity); use a larger feature_spacing"
             )
-        if len(world.block_extents) > MAX_BLOCKS:
+        if in_fmu and len(world.block_extents) > MAX_BLOCKS:
             raise UserError(f"PinholeCamera: {len(world.block_extents)} blocks violates at most {MAX_BLOCKS}")
         colors = world.get_feature_colors()
         colors = np.full(features.shape, 0.6) if colors is None else np.clip(np.asarray(colors, float), 0, 1)
@@ -194,7 +195,8 @@ class PinholeCamera:
 
     def splat(self, pixels, visible, colors, background=0.9):
         """One uint8 image (H, W, 3): each visible feature a (2 r + 1)^2 square of its colour on grey."""
-        image = np.full((self.height, self.width, 3), background, dtype=np.float32)
+        image = np.empty((self.height, self.width, 3), dtype=np.float32)
+        image[:] = background
         r = self.splat_radius
         for (u, v), color in zip(pixels[visible], colors[visible]):
             row, col = int(np.clip(np.round(v), 0, self.height - 1)), int(np.clip(np.round(u), 0, self.width - 1))
@@ -202,27 +204,85 @@ class PinholeCamera:
         return np.round(np.clip(image, 0, 1) * 255).astype(np.uint8)
 
     # ------------------------------------------------------------------ outside a simulation
-    def measurement(self, state, world, **render_kwargs):
-        """RotorPy's ``measurement``: one frame's dict at ``state`` (``x``, ``q``) in ``world`` (image as float)."""
-        world, features, colors = self._scene(world)
+    def compute_camera_pose(self, state):
+        """The camera's pose at the vehicle's ``state`` (``x``, ``q``), RotorPy's.
+
+        Returns
+        -------
+        dict
+            ``x`` (3,) the camera's world position, m; ``q`` (4,) the world-to-camera
+            rotation as a quaternion (qx, qy, qz, qw).
+        """
+        from scipy.spatial.transform import Rotation
+
+        x, q = np.asarray(state["x"], dtype=float), np.asarray(state["q"], dtype=float)
+        if x.shape != (3,) or q.shape != (4,):
+            raise UserError(f"PinholeCamera: state x and q must have shapes (3,) and (4,), got {x.shape}, {q.shape}")
+        origin, R_WC = _model.camera_frame(x, q, self.p_BC, self.q_BC)
+        return {"x": origin, "q": Rotation.from_matrix(R_WC).as_quat()}
+
+    def render(self, world, state, background_color=None, splat_radius=None, with_distortion=True, feature_output=None):
+        """RotorPy's ``render``: one frame at ``state`` (``x``, ``q``) in ``world``, outside a simulation.
+
+        The Camera FMU's equations (:mod:`rotorfmu.models.camera`) in numpy, for any number
+        of features and blocks.
+
+        Parameters
+        ----------
+        world : World
+            Its features and blocks (a RotorPy World is taken with its features).
+        state : dict
+            ``x`` (3,), ``q`` (4,) of the vehicle.
+        background_color : float or (3,), optional
+            The image's grey where no feature is (default 0.9).
+        splat_radius : int, optional
+            Half-width of a feature's square, pixels (default the camera's).
+        with_distortion : bool
+            Apply ``dist_coeffs``.
+        feature_output : {'all', 'rgb', 'descriptors'}, optional
+            Default the camera's.
+
+        Returns
+        -------
+        dict
+            RotorPy's keys: ``image`` (H, W, 3) float32 in [0, 1], ``visible_mask``,
+            ``projected``, ``depth``, ``colors``, ``keypoints``, ``keypoint_depths``,
+            ``visible_features``, ``visible_colors`` (descriptors None).
+        """
+        world, features, colors = self._scene(world, in_fmu=False)
+        dist = self.dist_coeffs if with_distortion else np.zeros(5)
         pixels, depth, visible = _model.observe(
             state["x"],
             state["q"],
             features,
             world.get_block_bounding_boxes(),
-            (self.fx, self.fy, self.cx, self.cy, self.width, self.height, self.dist_coeffs),
+            (self.fx, self.fy, self.cx, self.cy, self.width, self.height, dist),
             self.p_BC,
             self.q_BC,
             self.near_plane,
         )
-        frame = self._pack([0.0], pixels[None], depth[None], visible[None], features, colors)
+        saved = (self.splat_radius, self.feature_output)
+        try:
+            if splat_radius is not None:
+                self.splat_radius = int(number(splat_radius, "PinholeCamera splat_radius", nonnegative=True))
+            if feature_output is not None:
+                self.feature_output = feature_output
+            frame = self._pack([0.0], pixels[None], depth[None], visible[None], features, colors)
+            background = 0.9 if background_color is None else background_color
+            image = self.splat(pixels, visible, colors, background=background).astype(np.float32) / 255.0
+        finally:
+            self.splat_radius, self.feature_output = saved
         out = {
             k: (v[0] if isinstance(v, (list, np.ndarray)) and k != "descriptors" else v)
             for k, v in frame.items()
             if k != "time"
         }
-        out["image"] = frame["image"][0].astype(np.float32) / 255.0
+        out["image"] = image
         return out
+
+    def measurement(self, state, world, **render_kwargs):
+        """RotorPy's ``measurement``: :meth:`render` (no visual noise)."""
+        return self.render(world, state, **render_kwargs)
 
 
 __all__ = ["PinholeCamera"]
