@@ -259,6 +259,8 @@ class Environment:
                     f"Environment {where}: expected a rotorfmu sensor (with .sensor and "
                     f".fmu_parameters()), got {type(sensor).__module__}.{type(sensor).__name__}"
                 )
+            if hasattr(sensor, "bind_world"):  # a camera sees the environment's world (its FMU is sized by it)
+                sensor.bind_world(self.world)
         return [sensor for _, sensor in extra]
 
     def layout(self, use_mocap=False):
@@ -319,8 +321,6 @@ class Environment:
         if self.estimator.fmu_component():
             values["estimator"] = self.estimator.fmu_parameters()
         for sensor in extra:
-            if hasattr(sensor, "bind_world"):  # a camera sees the environment's world
-                sensor.bind_world(self.world)
             values[sensor.sensor.name] = dict(sensor.fmu_parameters())
         for component, s in zip(seeded, seeds):
             if component not in users:  # a user-written wind has no seed

@@ -111,11 +111,42 @@ def test_bad_camera_input_is_named():
         PinholeCamera(noise_params={"feature_rate": 3})
     with pytest.raises(UserError, match="dist_coeffs"):
         PinholeCamera({**INTRINSICS, "dist_coeffs": [0, 0]})
-    crowded = World(DATA, add_features=True, feature_spacing=0.05)
-    camera = PinholeCamera()
-    camera.bind_world(crowded)
-    with pytest.raises(UserError, match="at most 256"):  # the Camera FMU's capacity, in a simulation
-        camera.fmu_parameters()
+
+
+def test_more_features_than_the_stock_fmu_holds_run_on_a_sized_camera_fmu():
+    """372 features (the stock Camera FMU holds 256) in an Environment: a Camera FMU built for 372."""
+    from rotorpy.sensors.camera import PinholeCamera as TheirCamera
+    from rotorpy.world import World as TheirWorld
+
+    from rotorfmu.controllers.quadrotor_control import SE3Control
+    from rotorfmu.environments import Environment
+    from rotorfmu.trajectories.hover_traj import HoverTraj
+    from rotorfmu.vehicles.crazyflie_params import quad_params
+    from rotorfmu.vehicles.multirotor import Multirotor
+
+    theirs_world = TheirWorld(DATA, add_features=True, feature_spacing=0.25, seed=3)
+    world = World.from_rotorpy(theirs_world)
+    n = len(world.get_surface_features())
+    camera = PinholeCamera(INTRINSICS, EXTRINSICS, frame_rate=10)
+    assert n == 372 and camera.sensor.fmu == "camera"  # no world bound yet: the stock FMU
+    env = Environment(
+        vehicle=Multirotor(quad_params),
+        controller=SE3Control(quad_params),
+        trajectory=HoverTraj(x0=[0, 0.1, 1.0]),
+        world=world,
+        camera=camera,
+        safety_margin=0.05,
+    )
+    assert camera.sensor.fmu == "camera[MAX_FEATURES=372]"
+    results = env.run(t_final=0.3)
+    frames = results["camera_measurements"]
+    assert frames["projected"].shape == (4, n, 2)
+    theirs = TheirCamera(INTRINSICS, EXTRINSICS)
+    for k, i in enumerate(np.searchsorted(results["time"], frames["time"])):
+        b = theirs.measurement({"x": results["state"]["x"][i], "q": results["state"]["q"][i]}, theirs_world)
+        np.testing.assert_allclose(frames["projected"][k], b["projected"], atol=1e-9)
+        np.testing.assert_array_equal(frames["visible_mask"][k], b["visible_mask"])
+    assert 20 < frames["visible_mask"][-1].sum() < n
 
 
 def test_features_are_rotorpys_regular_grid():

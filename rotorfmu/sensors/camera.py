@@ -17,12 +17,13 @@ injection (``noise_params``) and descriptor vectors are not available.
 
 import numpy as np
 
+from ..build import sized_name
 from ..errors import UserError
 from ..frontend.arguments import indexed, indexed_matrix, number
 from ..models import camera as _model
 from ..systems import Sensor
 
-MAX_FEATURES = 256
+MAX_FEATURES = 256  # the stock Camera FMU's capacities (fmus/camera_fmu.py); more build a sized FMU
 MAX_BLOCKS = 64
 DEFAULT_INTRINSICS = {
     "fx": 500.0,
@@ -59,7 +60,22 @@ class PinholeCamera:
         descriptor vectors).
     """
 
-    sensor = Sensor("camera", "camera", "camera_measurements")
+    @property
+    def sensor(self):
+        """The camera's component: the stock Camera FMU, or one sized for the bound world.
+
+        A world with more than 256 features or 64 blocks runs on a Camera FMU built with
+        that capacity (:func:`rotorfmu.build.sized_name`).
+        """
+        sizes = {}
+        if self.world is not None:
+            _, features, _ = self._scene(self.world)
+            blocks = len(self._world(self.world).block_extents)
+            if len(features) > MAX_FEATURES:
+                sizes["MAX_FEATURES"] = len(features)
+            if blocks > MAX_BLOCKS:
+                sizes["MAX_BLOCKS"] = blocks
+        return Sensor("camera", sized_name("camera", **sizes), "camera_measurements")
 
     def __init__(
         self,
@@ -108,23 +124,19 @@ class PinholeCamera:
         """The world whose features and blocks the camera sees (the Environment's)."""
         self.world = world
 
-    def _scene(self, world, in_fmu=True):
+    @staticmethod
+    def _world(world):
         from ..world import World
 
         if world is None:
             raise UserError("PinholeCamera: the Environment needs a world= with visual features")
-        if not isinstance(world, World):
-            world = World.from_rotorpy(world)
+        return world if isinstance(world, World) else World.from_rotorpy(world)
+
+    def _scene(self, world):
+        """(world, features (N, 3), colours (N, 3)) of a rotorfmu or RotorPy world."""
+        world = self._world(world)
         features = world.get_surface_features()
         features = np.zeros((0, 3)) if features is None else np.asarray(features, dtype=float).reshape(-1, 3)
-        # the FMU's capacity binds in a simulation only; outside one the model runs on any count
-        if in_fmu and len(features) > MAX_FEATURES:
-            raise UserError(
-                f"PinholeCamera: the world has {len(features)} features, which violates at most "
-                f"{MAX_FEATURES} (the FMU's capacity); use a larger feature_spacing"
-            )
-        if in_fmu and len(world.block_extents) > MAX_BLOCKS:
-            raise UserError(f"PinholeCamera: {len(world.block_extents)} blocks violates at most {MAX_BLOCKS}")
         colors = world.get_feature_colors()
         colors = np.full(features.shape, 0.6) if colors is None else np.clip(np.asarray(colors, float), 0, 1)
         return world, features, colors
@@ -133,6 +145,7 @@ class PinholeCamera:
         """The Camera FMU's parameters, ``{name: value}`` (the bound world's features and blocks)."""
         world, features, _ = self._scene(self.world)
         blocks = [tuple(e) for e in world.block_extents]
+        capacity, block_capacity = max(MAX_FEATURES, len(features)), max(MAX_BLOCKS, len(blocks))
         return {
             "fx": self.fx,
             "fy": self.fy,
@@ -145,9 +158,9 @@ class PinholeCamera:
             **indexed("q_BC", self.q_BC),
             "near_plane": self.near_plane,
             "num_features": len(features),
-            **indexed_matrix("features", [tuple(f) for f in features] + [(0.0,) * 3] * (MAX_FEATURES - len(features))),
+            **indexed_matrix("features", [tuple(f) for f in features] + [(0.0,) * 3] * (capacity - len(features))),
             "num_blocks": len(blocks),
-            **indexed_matrix("block_extents", blocks + [(0.0,) * 6] * (MAX_BLOCKS - len(blocks))),
+            **indexed_matrix("block_extents", blocks + [(0.0,) * 6] * (block_capacity - len(blocks))),
         }
 
     def frame_indices(self, time):
@@ -249,7 +262,7 @@ class PinholeCamera:
             ``projected``, ``depth``, ``colors``, ``keypoints``, ``keypoint_depths``,
             ``visible_features``, ``visible_colors`` (descriptors None).
         """
-        world, features, colors = self._scene(world, in_fmu=False)
+        world, features, colors = self._scene(world)
         dist = self.dist_coeffs if with_distortion else np.zeros(5)
         pixels, depth, visible = _model.observe(
             state["x"],
