@@ -46,6 +46,13 @@ def interp_path(path, res=PATH_RESOLUTION):
     return np.column_stack([np.interp(s, cumulative, path[:, k]) for k in range(3)])
 
 
+def _faces(extents):
+    """The six faces (6, 4, 3) of the box (xmin, xmax, ymin, ymax, zmin, zmax)."""
+    x0, x1, y0, y1, z0, z1 = extents
+    c = np.array([[x, y, z] for z in (z0, z1) for (x, y) in ((x0, y0), (x1, y0), (x1, y1), (x0, y1))])
+    return [c[[0, 1, 2, 3]], c[[4, 5, 6, 7]], c[[0, 1, 5, 4]], c[[2, 3, 7, 6]], c[[1, 2, 6, 5]], c[[0, 3, 7, 4]]]
+
+
 class World:
     """Bounds and blocks.
 
@@ -291,16 +298,14 @@ class World:
         """
         from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
-        from .utils.shapes import box_faces
-
         x0, x1, y0, y1, z0, z1 = self.bounds
-        outline = box_faces(x1 - x0, y1 - y0, z1 - z0) + (x0, y0, z0)
-        artists = [ax.add_collection3d(Poly3DCollection(outline, alpha=0.01, edgecolor="k", linewidths=0.5))]
+        artists = [
+            ax.add_collection3d(Poly3DCollection(_faces(self.bounds), alpha=0.01, edgecolor="k", linewidths=0.5))
+        ]
         for block, e in zip(self.world.get("blocks", []), self.block_extents):
             color = block.get("color", "tab:red") if facecolor is None else facecolor
-            faces = box_faces(e[1] - e[0], e[3] - e[2], e[5] - e[4]) + e[0::2]
             collection = Poly3DCollection(
-                faces, alpha=0.7 if alpha is None else alpha, edgecolor=edgecolor or "k", facecolor=color
+                _faces(e), alpha=0.7 if alpha is None else alpha, edgecolor=edgecolor or "k", facecolor=color
             )
             artists.append(ax.add_collection3d(collection))
         width = max(x1 - x0, y1 - y0, z1 - z0)
