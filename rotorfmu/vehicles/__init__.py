@@ -12,6 +12,26 @@ imported by nothing in rotorfmu::
 :func:`get` returns a fresh, checked copy by name; :data:`VEHICLES` lists the names.
 """
 
-from ..parameters import VEHICLES, crazyflie, crazyflie_brushless, get, hexarotor, hummingbird, validate
+from ..parameters import (
+    AIRCRAFT,
+    VEHICLES,
+    aerosonde,
+    crazyflie,
+    crazyflie_brushless,
+    get,
+    hexarotor,
+    hummingbird,
+    validate,
+)
 
-__all__ = ["VEHICLES", "crazyflie", "crazyflie_brushless", "hexarotor", "hummingbird", "get", "validate"]
+__all__ = [
+    "AIRCRAFT",
+    "VEHICLES",
+    "aerosonde",
+    "crazyflie",
+    "crazyflie_brushless",
+    "hexarotor",
+    "hummingbird",
+    "get",
+    "validate",
+]
