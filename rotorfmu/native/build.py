@@ -72,6 +72,7 @@ MODELS = {
     "ControlAbstraction": "control_abstraction",
     "LinearController": "linear_controller",
     "WindUKF": "wind_ukf",
+    "Aerosonde": "aerosonde",
 }
 # native FMUs with no single pythonfmu twin: model identifier -> module (its table is its module's ``twin()``)
 COMBINED = {
@@ -179,8 +180,8 @@ def is_up_to_date(identifier, out_dir=None, fmi_version=2, arrays=False):
 
 def _check_vehicle_block(table):
     """The C vehicle checks address the vehicle block by offsets from ``mass`` (rf_vehicle.h)."""
-    if "mass" not in table.slots:
-        return
+    if "mass" not in table.slots or "rotor_pos" not in table.slots:
+        return  # no multirotor's vehicle block (the fixed wing has a mass but no rotors)
     order = (
         ["mass", "Ixx", "Iyy", "Izz", "Ixy", "Ixz", "Iyz", "num_rotors"]
         + table.names("rotor_pos")
@@ -227,11 +228,14 @@ def write_sources(identifier, folder, guid, fmi_version=2, arrays=False):
 
 def compile_binary(sources_dir, files, output):
     """``cc`` the sources into a shared library exporting only the FMI functions."""
-    compiler = os.environ.get("CC", "cc")
-    if shutil.which(compiler) is None:
-        raise ToolchainError(f"no C compiler ({compiler}): native FMUs need one (set CC)")
+    from ..parsing import c_compiler
+
+    compiler = c_compiler()
+    if compiler is None:
+        given = os.environ.get("CC", "").strip() or "cc"
+        raise ToolchainError(f"no C compiler ({given}): native FMUs need one (set CC)")
     command = [
-        compiler,
+        *compiler,
         "-shared",
         "-fPIC",
         "-O2",

@@ -17,12 +17,13 @@ injection (``noise_params``) and descriptor vectors are not available.
 
 import numpy as np
 
+from ..build import sized_name
 from ..errors import UserError
 from ..frontend.arguments import indexed, indexed_matrix, number
 from ..models import camera as _model
 from ..systems import Sensor
 
-MAX_FEATURES = 256
+MAX_FEATURES = 256  # the stock Camera FMU's capacities (fmus/camera_fmu.py); more build a sized FMU
 MAX_BLOCKS = 64
 DEFAULT_INTRINSICS = {
     "fx": 500.0,
@@ -59,7 +60,22 @@ class PinholeCamera:
         descriptor vectors).
     """
 
-    sensor = Sensor("camera", "camera", "camera_measurements")
+    @property
+    def sensor(self):
+        """The camera's component: the stock Camera FMU, or one sized for the bound world.
+
+        A world with more than 256 features or 64 blocks runs on a Camera FMU built with
+        that capacity (:func:`rotorfmu.build.sized_name`).
+        """
+        sizes = {}
+        if self.world is not None:
+            _, features, _ = self._scene(self.world)
+            blocks = len(self._world(self.world).block_extents)
+            if len(features) > MAX_FEATURES:
+                sizes["MAX_FEATURES"] = len(features)
+            if blocks > MAX_BLOCKS:
+                sizes["MAX_BLOCKS"] = blocks
+        return Sensor("camera", sized_name("camera", **sizes), "camera_measurements")
 
     def __init__(
         self,
@@ -108,22 +124,19 @@ class PinholeCamera:
         """The world whose features and blocks the camera sees (the Environment's)."""
         self.world = world
 
-    def _scene(self, world):
+    @staticmethod
+    def _world(world):
         from ..world import World
 
         if world is None:
             raise UserError("PinholeCamera: the Environment needs a world= with visual features")
-        if not isinstance(world, World):
-            world = World.from_rotorpy(world)
+        return world if isinstance(world, World) else World.from_rotorpy(world)
+
+    def _scene(self, world):
+        """(world, features (N, 3), colours (N, 3)) of a rotorfmu or RotorPy world."""
+        world = self._world(world)
         features = world.get_surface_features()
         features = np.zeros((0, 3)) if features is None else np.asarray(features, dtype=float).reshape(-1, 3)
-        if len(features) > MAX_FEATURES:
-            raise UserError(
-                f"PinholeCamera: the world has {len(features)} features, which violates at most "
-                f"{MAX_FEATURES} (the FMU's capacity); use a larger feature_spacing"
-            )
-        if len(world.block_extents) > MAX_BLOCKS:
-            raise UserError(f"PinholeCamera: {len(world.block_extents)} blocks violates at most {MAX_BLOCKS}")
         colors = world.get_feature_colors()
         colors = np.full(features.shape, 0.6) if colors is None else np.clip(np.asarray(colors, float), 0, 1)
         return world, features, colors
@@ -132,6 +145,7 @@ class PinholeCamera:
         """The Camera FMU's parameters, ``{name: value}`` (the bound world's features and blocks)."""
         world, features, _ = self._scene(self.world)
         blocks = [tuple(e) for e in world.block_extents]
+        capacity, block_capacity = max(MAX_FEATURES, len(features)), max(MAX_BLOCKS, len(blocks))
         return {
             "fx": self.fx,
             "fy": self.fy,
@@ -144,9 +158,9 @@ class PinholeCamera:
             **indexed("q_BC", self.q_BC),
             "near_plane": self.near_plane,
             "num_features": len(features),
-            **indexed_matrix("features", [tuple(f) for f in features] + [(0.0,) * 3] * (MAX_FEATURES - len(features))),
+            **indexed_matrix("features", [tuple(f) for f in features] + [(0.0,) * 3] * (capacity - len(features))),
             "num_blocks": len(blocks),
-            **indexed_matrix("block_extents", blocks + [(0.0,) * 6] * (MAX_BLOCKS - len(blocks))),
+            **indexed_matrix("block_extents", blocks + [(0.0,) * 6] * (block_capacity - len(blocks))),
         }
 
     def frame_indices(self, time):
@@ -194,7 +208,8 @@ class PinholeCamera:
 
     def splat(self, pixels, visible, colors, background=0.9):
         """One uint8 image (H, W, 3): each visible feature a (2 r + 1)^2 square of its colour on grey."""
-        image = np.full((self.height, self.width, 3), background, dtype=np.float32)
+        image = np.empty((self.height, self.width, 3), dtype=np.float32)
+        image[:] = background
         r = self.splat_radius
         for (u, v), color in zip(pixels[visible], colors[visible]):
             row, col = int(np.clip(np.round(v), 0, self.height - 1)), int(np.clip(np.round(u), 0, self.width - 1))
@@ -202,27 +217,85 @@ class PinholeCamera:
         return np.round(np.clip(image, 0, 1) * 255).astype(np.uint8)
 
     # ------------------------------------------------------------------ outside a simulation
-    def measurement(self, state, world, **render_kwargs):
-        """RotorPy's ``measurement``: one frame's dict at ``state`` (``x``, ``q``) in ``world`` (image as float)."""
+    def compute_camera_pose(self, state):
+        """The camera's pose at the vehicle's ``state`` (``x``, ``q``), RotorPy's.
+
+        Returns
+        -------
+        dict
+            ``x`` (3,) the camera's world position, m; ``q`` (4,) the world-to-camera
+            rotation as a quaternion (qx, qy, qz, qw).
+        """
+        from scipy.spatial.transform import Rotation
+
+        x, q = np.asarray(state["x"], dtype=float), np.asarray(state["q"], dtype=float)
+        if x.shape != (3,) or q.shape != (4,):
+            raise UserError(f"PinholeCamera: state x and q must have shapes (3,) and (4,), got {x.shape}, {q.shape}")
+        origin, R_WC = _model.camera_frame(x, q, self.p_BC, self.q_BC)
+        return {"x": origin, "q": Rotation.from_matrix(R_WC).as_quat()}
+
+    def render(self, world, state, background_color=None, splat_radius=None, with_distortion=True, feature_output=None):
+        """RotorPy's ``render``: one frame at ``state`` (``x``, ``q``) in ``world``, outside a simulation.
+
+        The Camera FMU's equations (:mod:`rotorfmu.models.camera`) in numpy, for any number
+        of features and blocks.
+
+        Parameters
+        ----------
+        world : World
+            Its features and blocks (a RotorPy World is taken with its features).
+        state : dict
+            ``x`` (3,), ``q`` (4,) of the vehicle.
+        background_color : float or (3,), optional
+            The image's grey where no feature is (default 0.9).
+        splat_radius : int, optional
+            Half-width of a feature's square, pixels (default the camera's).
+        with_distortion : bool
+            Apply ``dist_coeffs``.
+        feature_output : {'all', 'rgb', 'descriptors'}, optional
+            Default the camera's.
+
+        Returns
+        -------
+        dict
+            RotorPy's keys: ``image`` (H, W, 3) float32 in [0, 1], ``visible_mask``,
+            ``projected``, ``depth``, ``colors``, ``keypoints``, ``keypoint_depths``,
+            ``visible_features``, ``visible_colors`` (descriptors None).
+        """
         world, features, colors = self._scene(world)
+        dist = self.dist_coeffs if with_distortion else np.zeros(5)
         pixels, depth, visible = _model.observe(
             state["x"],
             state["q"],
             features,
             world.get_block_bounding_boxes(),
-            (self.fx, self.fy, self.cx, self.cy, self.width, self.height, self.dist_coeffs),
+            (self.fx, self.fy, self.cx, self.cy, self.width, self.height, dist),
             self.p_BC,
             self.q_BC,
             self.near_plane,
         )
-        frame = self._pack([0.0], pixels[None], depth[None], visible[None], features, colors)
+        saved = (self.splat_radius, self.feature_output)
+        try:
+            if splat_radius is not None:
+                self.splat_radius = int(number(splat_radius, "PinholeCamera splat_radius", nonnegative=True))
+            if feature_output is not None:
+                self.feature_output = feature_output
+            frame = self._pack([0.0], pixels[None], depth[None], visible[None], features, colors)
+            background = 0.9 if background_color is None else background_color
+            image = self.splat(pixels, visible, colors, background=background).astype(np.float32) / 255.0
+        finally:
+            self.splat_radius, self.feature_output = saved
         out = {
             k: (v[0] if isinstance(v, (list, np.ndarray)) and k != "descriptors" else v)
             for k, v in frame.items()
             if k != "time"
         }
-        out["image"] = frame["image"][0].astype(np.float32) / 255.0
+        out["image"] = image
         return out
+
+    def measurement(self, state, world, **render_kwargs):
+        """RotorPy's ``measurement``: :meth:`render` (no visual noise)."""
+        return self.render(world, state, **render_kwargs)
 
 
 __all__ = ["PinholeCamera"]

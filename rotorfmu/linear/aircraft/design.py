@@ -19,12 +19,15 @@ is separated from its inner one in bandwidth (the book's W >= 5..20):
 
 The design values (wn_phi = 20 rad/s, zeta 0.707; W_chi = 20, zeta 1; wn_theta = 24,
 zeta 0.707; W_h = 30, zeta 1; wn_V = 3, zeta 2) are those of mavsim's chapter-6
-``control_parameters.py``; the sideslip loop's (wn_beta = 1.5, zeta_beta = 0.9) are ours.
+``control_parameters.py``; the sideslip loop's (wn_beta = 0.6 rad/s, zeta_beta = 0.707) are ours: the rudder's
+sideslip authority a_beta2 is small (0.15 /s at 25 m/s), and a faster loop (wn_beta = 1.5)
+swings the rudder by +-30 deg in the book's light turbulence.
 """
 
 import math
 from dataclasses import asdict, dataclass
 
+from ...models.autopilot import GAINS
 from .transfer import transfer_coefficients
 from .trim import aircraft
 
@@ -33,8 +36,8 @@ DESIGN = {
     "zeta_roll": 0.707,
     "course_separation": 20.0,
     "zeta_course": 1.0,
-    "wn_sideslip": 1.5,
-    "zeta_sideslip": 0.9,
+    "wn_sideslip": 0.6,
+    "zeta_sideslip": 0.707,
     "wn_pitch": 24.0,
     "zeta_pitch": 0.707,
     "altitude_separation": 30.0,
@@ -62,7 +65,10 @@ class AutopilotGains:
     airspeed_kp: float
     airspeed_ki: float
     elevator_trim: float
+    aileron_trim: float
+    rudder_trim: float
     throttle_trim: float
+    theta_trim: float
     airspeed_command: float
     altitude_zone: float
     roll_max: float
@@ -72,8 +78,13 @@ class AutopilotGains:
     rudder_max: float
 
     def as_dict(self):
-        """``{parameter: value}``, ready for the Autopilot FMU."""
+        """Every field by name."""
         return asdict(self)
+
+    def fmu_parameters(self):
+        """``{parameter: value}`` of the Autopilot FMU: the autopilot GAINS and the airspeed command."""
+        values = asdict(self)
+        return {name: values[name] for name in (*GAINS, "airspeed_command")}
 
 
 def design_autopilot(vehicle, op, **design):
@@ -118,7 +129,10 @@ def design_autopilot(vehicle, op, **design):
         airspeed_kp=(2.0 * d["zeta_airspeed"] * d["wn_airspeed"] - tf["a_V1"]) / tf["a_V2"],
         airspeed_ki=d["wn_airspeed"] ** 2 / tf["a_V2"],
         elevator_trim=op.elevator,
+        aileron_trim=op.aileron,
+        rudder_trim=op.rudder,
         throttle_trim=op.throttle,
+        theta_trim=op.theta,
         airspeed_command=Va,
         altitude_zone=10.0,
         roll_max=params["roll_max"],
