@@ -33,6 +33,7 @@ _UNITS = {"roll_kp": "1", "roll_kd": "s", "course_kp": "1", "course_ki": "1/s", 
 _UNITS.update({"sideslip_ki": "1/s", "pitch_kp": "1", "pitch_kd": "s", "altitude_kp": "rad/m"})
 _UNITS.update({"altitude_ki": "rad/(m.s)", "airspeed_kp": "s/m", "airspeed_ki": "1/m", "throttle_trim": "1"})
 _UNITS.update({"altitude_zone": "m", "yaw_damper_kr": "s", "yaw_damper_p_wo": "1/s"})
+LATER = ("yaw_damper_kr", "yaw_damper_p_wo")  # gains the table gained after its first release
 _DESCRIPTIONS = {"_kp": "proportional gain", "_kd": "derivative gain", "_ki": "integral gain"}
 
 
@@ -60,7 +61,7 @@ class Autopilot(TableSlave):
     )
 
     VARIABLES = [
-        *(_gain(name) for name in GAINS),
+        *(_gain(name) for name in GAINS if name not in LATER),
         real("airspeed_command", PARAMETER, "commanded airspeed", "m/s", start=25.0, above=0.0),
         real("altitude_command", PARAMETER, "commanded altitude", "m", start=100.0),
         real("course_command", PARAMETER, "commanded course over ground", "rad", start=0.0),
@@ -99,6 +100,8 @@ class Autopilot(TableSlave):
             "(m) errors, the washout's low-passed yaw rate (rad/s)",
             "1",
         ),
+        # added after the first release of the table, at its end so that no value reference moves
+        *(_gain(name) for name in LATER),
     ]
 
     def prepare(self):

@@ -126,10 +126,30 @@ class AircraftOperatingPoint:
         }
 
 
+_CL_MAX = {}
+
+
 def lift_coefficient_max(p):
-    """(C_L,max, alpha at it) of the blended lift curve over 0 <= alpha <= pi/2."""
-    best = max((fixed_wing.lift_coefficient(p, a), a) for a in np.linspace(0.0, math.pi / 2, 15001).tolist())
-    return best
+    """(C_L,max, alpha at it) of the blended lift curve over 0 <= alpha <= pi/2 (kept per parameter set).
+
+    The largest of 1571 samples (1 mrad apart), refined by golden-section search in the
+    samples on either side of it (the curve is smooth and has one peak there).
+    """
+    key = tuple(sorted(p.as_dict().items()))
+    if key not in _CL_MAX:
+        grid = np.linspace(0.0, math.pi / 2, 1571).tolist()
+        k = max(range(len(grid)), key=lambda i: fixed_wing.lift_coefficient(p, grid[i]))
+        low, high = grid[max(k - 1, 0)], grid[min(k + 1, len(grid) - 1)]
+        ratio = (math.sqrt(5.0) - 1.0) / 2.0
+        while high - low > 1e-12:
+            a, b = high - ratio * (high - low), low + ratio * (high - low)
+            if fixed_wing.lift_coefficient(p, a) > fixed_wing.lift_coefficient(p, b):
+                high = b
+            else:
+                low = a
+        alpha = 0.5 * (low + high)
+        _CL_MAX[key] = (fixed_wing.lift_coefficient(p, alpha), alpha)
+    return _CL_MAX[key]
 
 
 def stall_speed(vehicle, load_factor=1.0):
