@@ -5,7 +5,7 @@ sideslip loop holds beta = 0 with the rudder, and the yaw damper (the book's, th
 washout filter s / (s + p_wo) of the yaw rate r, so it leaves a steady turn alone) damps
 the dutch roll, which the sideslip loop alone would leave at zeta 0.06. Longitudinal: the altitude loop commands
 the pitch angle, the pitch loop the elevator; the airspeed loop sets the throttle.
-With the trim values (superscript *) as feed-forward:
+With the trim values (starred) as feed-forward::
 
     phi_c   = sat(kp_chi e_chi + ki_chi I_chi, roll_max)          e_chi = wrap(chi_c - chi)
     delta_a = sat(delta_a* + kp_phi (phi_c - phi) - kd_phi p, aileron_max)
