@@ -163,6 +163,8 @@ class IMU(TableSlave):
         self._draw()
 
     def step(self, t, h):
+        if self.clock.live:
+            self.update_outputs()  # the sample of t, from the inputs of t, holds until the next one
         new = self.clock.due(t + h)
         for _ in range(new):
             self.bias_a = bias_walk(self.bias_a, self.walk_a, self.rate, self._gauss)

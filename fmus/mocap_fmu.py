@@ -123,6 +123,8 @@ class Mocap(TableSlave):
         self._draw()
 
     def step(self, t, h):
+        if self.clock.live:
+            self.update_outputs()  # the sample of t, from the inputs of t, holds until the next one
         if self.clock.due(t + h):
             self._draw()
 

@@ -1,12 +1,16 @@
 """SE3Controller FMU: RotorPy 3.0.0's geometric tracking controller, for up to 8 rotors.
 
-Inputs are the vehicle state and the flat outputs of the reference; every output is a
-direct feedthrough of them, recomputed when read after an input changed
-(``rotorfmu_models.se3_control.se3_command``). No state, so doStep does nothing.
-Defaults: the Crazyflie with RotorPy 3.0.0's gains. See fmus/README.md.
+Inputs are the vehicle state and the flat outputs of the reference. The controller samples
+by time at ``sampling_rate`` (RotorPy's loop rate, 100 Hz): at a communication point that
+takes a sample every output is a direct feedthrough of the inputs, recomputed when read
+after an input changed (``rotorfmu_models.se3_control.se3_command``); doStep latches that
+sample, and the outputs hold it until the next point that takes one
+(``rotorfmu_fmu_runtime.sampling``), whatever the communication step. Defaults: the
+Crazyflie with RotorPy 3.0.0's gains. See fmus/README.md.
 """
 
 from rotorfmu_fmu_runtime import INPUT, OUTPUT, PARAMETER, TableSlave, real, vector
+from rotorfmu_fmu_runtime.sampling import SampleClock
 from rotorfmu_fmu_runtime.slots import MAX_ROTORS
 from rotorfmu_fmu_runtime.vehicle import allocation, check_vehicle, inertia, vehicle_variables
 from rotorfmu_models.se3_control import ControllerParams, SE3Gains, se3_command
@@ -62,6 +66,7 @@ class SE3Controller(TableSlave):
         *vector(real, "kd_pos", 3, PARAMETER, "velocity gain", "1/s", start=[4.0, 4.0, 9.0], min=0.0),
         real("kp_att", PARAMETER, "attitude gain (times the inertia)", "1/s2", start=310.0, min=0.0),
         real("kd_att", PARAMETER, "body-rate gain (times the inertia)", "1/s", start=57.0, min=0.0),
+        real("sampling_rate", PARAMETER, "control updates per second", "Hz", start=100.0, above=0.0),
         *vector(real, "x", 3, INPUT, "position, world", "m"),
         *vector(real, "v", 3, INPUT, "velocity, world", "m/s"),
         *vector(
@@ -120,6 +125,7 @@ class SE3Controller(TableSlave):
         self.params = ControllerParams(v("mass"), inertia(v), v("k_eta"), allocation(v), gravity=v("g"))
         self.gains = SE3Gains(v("kp_pos"), v("kd_pos"), v("kp_att"), v("kd_att"))
         self.n = v("num_rotors")
+        self.clock = SampleClock(self.start_time, v("sampling_rate"))
         s = self.slots
         self.s_state = [s[name] for name in STATE]
         self.s_flat = {name: s[f"flat_{name}"] for name, _ in FLAT}
@@ -129,10 +135,17 @@ class SE3Controller(TableSlave):
         first = s["cmd_motor_thrusts"].start
         self.s_thrusts = slice(first, first + self.n)
 
+    def start(self):
+        self.clock.start()
+
     def step(self, t, h):
-        pass
+        if self.clock.live:
+            self.update_outputs()  # the sample of t, from the inputs of t, holds until the next one
+        self.clock.due(t + h)
 
     def update_outputs(self):
+        if not self.clock.live:
+            return
         values = self.values
         x, v, q, w = (values[s] for s in self.s_state)
         flat = {name: values[s] for name, s in self.s_flat.items()}
@@ -146,3 +159,9 @@ class SE3Controller(TableSlave):
         values[out["cmd_w"]] = cmd.cmd_w
         values[out["cmd_v"]] = cmd.cmd_v
         values[out["cmd_acc"]] = cmd.cmd_acc
+
+    def internal_state(self):
+        return {"clock": self.clock.state()}
+
+    def restore_internal_state(self, data):
+        self.clock.restore(data["clock"])

@@ -1,11 +1,15 @@
 """WindUKF FMU: an unscented Kalman filter for the wind, on the vehicle's own drag model.
 
-Filter state (v, wind) in the world frame (``rotorfmu_models.wind_estimation``). At each
-communication point t_k the outputs are the estimate corrected with the measurements
-at t_k — the mocap velocity and the accelerometer — a direct feedthrough of the
-inputs; doStep commits that estimate and predicts it to t_k + h with the attitude,
-body rates of t_k held and the rotor speeds following the motors' first-order response
-from ``rotor_speeds`` and ``rotor_speeds_dot`` (time constant ``tau_m``; 0 holds them).
+Filter state (v, wind) in the world frame (``rotorfmu_models.wind_estimation``). The
+filter samples by time at ``sampling_rate`` (``rotorfmu_fmu_runtime.sampling``): at a
+communication point t_k that takes a sample the outputs are the estimate corrected with
+the measurements at t_k — the mocap velocity and the accelerometer — a direct
+feedthrough of the inputs; doStep latches that correction, and the doStep that reaches
+the next point taking a sample predicts it over the samples between them (n / f_s) with
+the attitude, body rates of t_k held and the rotor speeds following the motors'
+first-order response from ``rotor_speeds`` and ``rotor_speeds_dot`` (time constant
+``tau_m``; 0 holds them). Between samples the outputs hold; a step far below the sample
+period (a host's 1.7e-13 s final step) neither corrects nor predicts.
 A covariance that does not factor is repaired by diagonal loading with a logged warning;
 a non-finite update is rejected (warning), so no NaN ever leaves the FMU. Outputs:
 ``wind_estimate[3]``, ``filter_state[6]``, the covariance diagonal ``covariance[6]`` and
@@ -15,6 +19,7 @@ the full ``covariance_matrix[i,j]``. See fmus/README.md.
 from pythonfmu.enums import Fmi2Status
 
 from rotorfmu_fmu_runtime import INPUT, OUTPUT, PARAMETER, TableSlave, matrix, real, vector
+from rotorfmu_fmu_runtime.sampling import SampleClock
 from rotorfmu_fmu_runtime.slots import MAX_ROTORS
 from rotorfmu_fmu_runtime.vehicle import check_drag, check_vehicle, drag_variables, multirotor_params, vehicle_variables
 from rotorfmu_models import checks
@@ -96,6 +101,7 @@ class WindUKF(TableSlave):
         real("alpha", PARAMETER, "sigma-point spread", "1", start=DEFAULT_TUNING["alpha"], above=0.0),
         real("beta", PARAMETER, "prior-distribution parameter (2 for Gaussian)", "1", start=DEFAULT_TUNING["beta"]),
         real("kappa", PARAMETER, "secondary sigma-point spread", "1", start=DEFAULT_TUNING["kappa"]),
+        real("sampling_rate", PARAMETER, "filter samples per second", "Hz", start=100.0, above=0.0),
         *vector(real, "q", 4, INPUT, "attitude quaternion (qx, qy, qz, qw), measured", "1", start=[0.0, 0.0, 0.0, 1.0]),
         *vector(real, "w", 3, INPUT, "body rates, measured", "rad/s"),
         *vector(real, "v", 3, INPUT, "velocity, world, measured", "m/s"),
@@ -131,6 +137,9 @@ class WindUKF(TableSlave):
         self.s_wind, self.s_state, self.s_cov = s["wind_estimate"], s["filter_state"], s["covariance"]
         self.s_matrix = s["covariance_matrix"]
         self.posterior = None
+        self.rate = self.value("sampling_rate")
+        self.clock = SampleClock(self.start_time, self.rate)
+        self.sample = None  # the latched correction and the rotor accelerations of its point
 
     def start(self):
         v = self.value
@@ -149,12 +158,16 @@ class WindUKF(TableSlave):
             kappa=v("kappa"),
             tau_m=v("tau_m"),
         )
+        self.clock.start()
+        self.sample = None
 
     def _measurements(self):
         values = self.values
         return [values[s] for s in self.s_in] + [values[self.s_speeds]]
 
     def update_outputs(self):
+        if not self.clock.live:
+            return
         q, w, velocity, accel, speeds = measurements = self._measurements()
         mean, cov, repaired = self.filter.corrected(q, w, speeds, velocity, accel)
         if repaired:
@@ -169,19 +182,32 @@ class WindUKF(TableSlave):
         values[self.s_matrix] = [c for row in cov for c in row]
 
     def step(self, t, h):
-        if self.posterior is None or self.posterior[0] != self._measurements():
-            self.update_outputs()
-        (q, w, _, _, speeds), mean, cov = self.posterior
-        self.filter.dt = h
-        if self.filter.predict(mean, cov, q, w, speeds, self.values[self.s_speeds_dot]):
-            self.log(f"WindUKF: covariance repaired in the prediction at t = {t!r}", Fmi2Status.warning)
-        self.posterior = None
+        if self.clock.live:
+            if self.posterior is None or self.posterior[0] != self._measurements():
+                self.update_outputs()
+            self.sample = (self.posterior, list(self.values[self.s_speeds_dot]))
+            self.posterior = None
+        samples = self.clock.due(t + h)
+        if samples and self.sample is not None:
+            ((q, w, _, _, speeds), mean, cov), speeds_dot = self.sample
+            self.filter.dt = samples / self.rate
+            if self.filter.predict(mean, cov, q, w, speeds, speeds_dot):
+                self.log(f"WindUKF: covariance repaired in the prediction at t = {t!r}", Fmi2Status.warning)
+            self.sample = None
 
     def internal_state(self):
-        return {"mean": self.filter.mean, "covariance": self.filter.covariance, "repairs": self.filter.repairs}
+        return {
+            "mean": self.filter.mean,
+            "covariance": self.filter.covariance,
+            "repairs": self.filter.repairs,
+            "clock": self.clock.state(),
+            "sample": self.sample,
+        }
 
     def restore_internal_state(self, data):
         self.start()
         self.filter.mean = list(data["mean"])
         self.filter.covariance = [list(row) for row in data["covariance"]]
         self.filter.repairs = data["repairs"]
+        self.clock.restore(data["clock"])
+        self.sample = data["sample"]

@@ -318,6 +318,10 @@ class Environment:
             values["abstraction"] = self.vehicle.abstraction_parameters()
         if self.estimator.fmu_component():
             values["estimator"] = self.estimator.fmu_parameters()
+        scripts = self.layout().scripts()
+        for name in ("controller", "estimator"):  # sampled at the loop's rate, whatever the communication step
+            if name in values and name not in users and ports(scripts[name]).has("sampling_rate", "parameter"):
+                values[name]["sampling_rate"] = float(self.sim_rate)
         for sensor in extra:
             if hasattr(sensor, "bind_world"):  # a camera sees the environment's world
                 sensor.bind_world(self.world)

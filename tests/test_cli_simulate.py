@@ -230,3 +230,40 @@ def test_pack_refuses_a_missing_fmu(tmp_path):
     s = loop()
     s.component("lag").source = "/nowhere/ToyLag.fmu"
     refused(rotorfmu("pack", systems.write(s, tmp_path), "--out", tmp_path / "x.ssp"), "/nowhere/ToyLag.fmu not found")
+
+
+NATIVE = REPO / "ssp" / "quadrotor_native.ssd"
+
+
+def test_jacobi_at_the_systems_10_ms_is_refused_in_one_line_naming_why(tmp_path):
+    """At 10 ms a Jacobi master's one-step delays make the Crazyflie fall 150 m (exit 0, before)."""
+    result = rotorfmu("simulate", "--algorithm", "jacobi", "--out", tmp_path / "j.csv", cwd=tmp_path)
+    refused(result, "--algorithm jacobi at step 0.01 s", "'controller' (sampled at 100 Hz)", "--step 0.002 or less")
+    assert not (tmp_path / "j.csv").exists()
+
+
+def test_jacobi_at_the_step_it_asks_for_flies_the_circle_of_the_default_flight_and_rotorpy(tmp_path):
+    from support import flights
+
+    result = rotorfmu("simulate", NATIVE, "--algorithm", "jacobi", "--step", "0.002", "--out", tmp_path / "j.csv")
+    assert result.returncode == 0, result.stderr
+    r = Results.read_csv(tmp_path / "j.csv")
+    assert r.partial is None and len(r) == 5001
+    flown = np.column_stack([r[n] for n in flights.NAMES])
+    from_default, from_rotorpy = flights.off_course(r.time, flown, "quadrotor_native.ssd")
+    assert from_default < flights.HOST_TOLERANCE and from_rotorpy < flights.HOST_TOLERANCE, (from_default, from_rotorpy)
+
+
+def test_a_flight_that_leaves_the_world_ends_as_rotorpys_exit_1_rows_kept_marked_partial(tmp_path):
+    """The vehicle three times heavier than its controller believes (thrust to weight 0.65): it falls, and
+    at |v_z| > 20 m/s RotorPy's OVER_SPEED ends the run."""
+    result = rotorfmu("simulate", NATIVE, "--set", "vehicle.mass=0.09", "--out", tmp_path / "f.csv")
+    lines = result.stderr.strip().splitlines()
+    assert result.returncode == 1 and len(lines) == 1 and "Traceback" not in result.stderr, result.stderr
+    assert "OVER_SPEED at t = " in lines[0] and "|vehicle.v[3]|" in lines[0] and "marked partial" in lines[0]
+    r = Results.read_csv(tmp_path / "f.csv")
+    assert r.partial and "OVER_SPEED" in r.partial
+    v = r["vehicle.v[3]"]
+    assert v[-1] < -20.0 and np.all(v[:-1] >= -20.0) and 1.0 < r.time[-1] < 10.0  # kept up to the exit
+    # free fall of the rest: v_z falls at about (1 - 0.65) g
+    assert r["vehicle.x[3]"][-1] < -5.0

@@ -3,8 +3,10 @@
 Three ways: ecospy's API in a Python process (the FMUs use that Python), Ecos's own
 command-line host (a C++ process: the status gate loads the FMUs' Python itself), and
 Ecos's out-of-process mode (each FMU in a ``proxyfmu`` process, C++ too). The last two
-run without LD_PRELOAD, with Debian's /usr/bin first on PATH. Truth: rotorfmu's Jacobi
-master, which is libcosim's and Ecos's scheme.
+run without LD_PRELOAD, with Debian's /usr/bin first on PATH. Ecos is a fixed-step
+Jacobi master; it runs ``rotorfmu pack``'s archive at the step the archive declares.
+Truth: RotorPy 3.0.0's flight of the circle and rotorfmu's default flight (within 0.01 m
+of both, ``support.flights``).
 
 Ecos 0.7.2's own faults, worked around here: its wheel's binaries lack the exec bit;
 its CSV writer crashes (exit 139, native C FMUs too) in out-of-process mode, so that
@@ -22,23 +24,21 @@ import numpy as np
 import pytest
 from lxml import etree
 
-from rotorfmu.cosim import Master, archive
-from rotorfmu.cosim.provision import build_on_demand
-from rotorfmu.cosim.ssd import read_ssd
+from rotorfmu.cosim import archive
+from support import flights
 
 ROOT = Path(__file__).resolve().parents[1]
-NAMES = [f"vehicle.x[{i}]" for i in (1, 2, 3)]
-STEPS = 200
-H = 0.01
+NAMES = flights.NAMES
+SHORT = 2.0  # s: the slower ways (a CSV of 6 decimals, a process per FMU) fly the first 2 s
 
 ECOSPY = """
 import json, sys
 from ecospy import EcosSimulation
-names = json.loads(sys.argv[3])
-with EcosSimulation(ssp_path=sys.argv[1], step_size=0.01) as sim:
+names, step, stop = json.loads(sys.argv[3]), float(sys.argv[4]), float(sys.argv[5])
+with EcosSimulation(ssp_path=sys.argv[1], step_size=step) as sim:
     sim.init(parameter_set=sys.argv[2] or None)
     rows = []
-    for k in range(int(sys.argv[4]) + 1):
+    for k in range(round(stop / step) + 1):
         if k:
             sim.step()
         rows.append([sim.get_time()] + [sim.get_real(n.replace(".", "::", 1)) for n in names])
@@ -48,17 +48,7 @@ print(json.dumps(rows))
 
 @pytest.fixture(scope="module")
 def packed(tmp_path_factory):
-    folder = tmp_path_factory.mktemp("ecos")
-    structure = read_ssd(ROOT / "ssp" / "quadrotor.ssd")
-    fmus = {c.name: build_on_demand(structure.resolve(c.source)) for c in structure.components}
-    return archive.pack(structure, folder / "quadrotor.ssp", fmus)
-
-
-@pytest.fixture(scope="module")
-def jacobi(packed):
-    with Master(packed, algorithm="jacobi", record=NAMES, instance_prefix="rotorfmu_") as master:
-        results = master.run(STEPS * H)
-    return results.time, np.column_stack([results[n] for n in NAMES])
+    return flights.pack(ROOT / "ssp" / "quadrotor.ssd", tmp_path_factory.mktemp("ecos") / "quadrotor.ssp")
 
 
 @pytest.fixture(scope="module")
@@ -74,39 +64,41 @@ def ecos_binaries(tmp_path_factory):
     return folder
 
 
+def flies_the_circle(times, positions, ssd="quadrotor.ssd", t_final=None, tolerance=flights.HOST_TOLERANCE):
+    """Assert the host's vehicle stays within ``tolerance`` of rotorfmu's default flight and of RotorPy's."""
+    from_default, from_rotorpy = flights.off_course(times, positions, ssd, t_final)
+    assert from_default < tolerance and from_rotorpy < tolerance, (from_default, from_rotorpy)
+    assert np.max(np.abs(positions - positions[0])) > 0.5  # it flew the circle, not a hover or zeros
+    return from_default
+
+
 def plain_env(tmp_path, binaries):
     """No LD_PRELOAD, no PYTHONHOME, Debian's /usr/bin first: nothing that tells the FMUs where Python is."""
     return {"PATH": f"/usr/bin:/bin:{binaries}", "HOME": str(tmp_path)}
 
 
-def compare(jacobi, times, positions):
-    ours_t, ours = jacobi
-    index = np.searchsorted(ours_t, times - 1e-9)
-    np.testing.assert_allclose(ours_t[index], times, atol=1e-9)
-    return float(np.max(np.abs(ours[index] - positions)))
-
-
-def run_ecospy(ssp, cwd, env=None, parameter_set=None):
+def run_ecospy(ssp, cwd, env=None, parameter_set=None, stop=10.0):
     """Ecos (and its proxyfmu processes) write ``logs/`` into the working folder: ``cwd`` keeps it out of the
-    checkout. ``parameter_set``: the set Ecos is told to apply (default none, as Ecos runs by default)."""
+    checkout. ``parameter_set``: the set Ecos is told to apply (default none, as Ecos runs by default).
+    Returns (times, positions) at the archive's declared step."""
+    step = flights.declared_step(ssp)
     done = subprocess.run(
-        [sys.executable, "-c", ECOSPY, str(ssp), parameter_set or "", json.dumps(NAMES), str(STEPS)],
+        [sys.executable, "-c", ECOSPY, str(ssp), parameter_set or "", json.dumps(NAMES), str(step), str(stop)],
         cwd=cwd,
         capture_output=True,
         text=True,
-        timeout=300,
+        timeout=600,
         env=env,
     )
     assert done.returncode == 0, (done.stdout + done.stderr)[-3000:]
-    return np.array(json.loads(done.stdout.splitlines()[-1]))
+    rows = np.array(json.loads(done.stdout.splitlines()[-1]))
+    return rows[:, 0], rows[:, 1:]
 
 
-def test_ecospy_in_process_agrees_with_jacobi_to_1e_9(packed, jacobi, tmp_path):
+def test_ecospy_in_process_flies_the_circle_for_10_s(packed, tmp_path):
     """No parameter set named: the packed FMUs start from the system's values themselves."""
-    rows = run_ecospy(packed, tmp_path)
-    difference = compare(jacobi, rows[:, 0], rows[:, 1:])
-    assert difference < 1e-9, difference
-    assert np.max(np.abs(rows[:, 1:] - rows[0, 1:])) > 0.5  # it flew the circle, not a hover
+    times, positions = run_ecospy(packed, tmp_path)
+    flies_the_circle(times, positions)
 
 
 def read_ecos_csv(path):
@@ -118,29 +110,30 @@ def read_ecos_csv(path):
     return data[:, 0], data[:, 1:]
 
 
-def run_cli(binaries, ssp, folder, parameter_set=archive.PARAMETER_SET):
-    """``ecos simulate`` on ``ssp`` in ``folder``; ``parameter_set`` None: no --parameterSet at all."""
+def run_cli(binaries, ssp, folder, parameter_set=archive.PARAMETER_SET, stop=SHORT):
+    """``ecos simulate`` on ``ssp`` in ``folder`` at its declared step; ``parameter_set`` None: no
+    --parameterSet at all."""
     folder.mkdir()
     options = ["--parameterSet", parameter_set] if parameter_set else []
+    step = flights.declared_step(ssp)
     done = subprocess.run(
-        [str(binaries / "ecos"), "simulate", "--path", str(ssp), "--stepSize", str(H), "--stopTime", str(STEPS * H)]
+        [str(binaries / "ecos"), "simulate", "--path", str(ssp), "--stepSize", str(step), "--stopTime", str(stop)]
         + options,
         cwd=folder,
         env=plain_env(folder, binaries),
         capture_output=True,
         text=True,
-        timeout=300,
+        timeout=600,
     )
     assert done.returncode == 0, (done.stdout + done.stderr)[-3000:]
     return read_ecos_csv(next(folder.glob("*.csv")))
 
 
-def test_ecos_command_line_host_without_ld_preload_or_options(packed, jacobi, ecos_binaries, tmp_path):
+def test_ecos_command_line_host_without_ld_preload_or_options(packed, ecos_binaries, tmp_path):
     """``ecos simulate --path quadrotor.ssp`` with no --parameterSet: Ecos applies no set, and the system's
-    values come from the packed FMUs' own start values."""
+    values come from the packed FMUs' own start values. It stops one step short of the stop time."""
     times, positions = run_cli(ecos_binaries, packed, tmp_path / "cli", parameter_set=None)
-    assert np.max(np.abs(positions - positions[0])) > 0.5  # not the all-zero run of an unloaded Python
-    assert compare(jacobi, times, positions) < 1e-6  # the CSV holds 6 decimals
+    flies_the_circle(times, positions, t_final=SHORT - 0.01)
 
 
 def proxied(ssp, out):
@@ -157,12 +150,13 @@ def proxied(ssp, out):
     return out
 
 
-def test_ecos_out_of_process_without_ld_preload(packed, jacobi, ecos_binaries, tmp_path):
+def test_ecos_out_of_process_without_ld_preload(packed, ecos_binaries, tmp_path):
     ssp = proxied(packed, tmp_path / "proxied.ssp")
     # proxyfmu is found on PATH; the named set (the values the FMUs start from anyway) applies as well
-    rows = run_ecospy(ssp, tmp_path, env=plain_env(tmp_path, ecos_binaries), parameter_set=archive.PARAMETER_SET)
-    assert np.max(np.abs(rows[:, 1:] - rows[0, 1:])) > 0.5
-    assert compare(jacobi, rows[:, 0], rows[:, 1:]) < 1e-9
+    times, positions = run_ecospy(
+        ssp, tmp_path, env=plain_env(tmp_path, ecos_binaries), parameter_set=archive.PARAMETER_SET, stop=SHORT
+    )
+    flies_the_circle(times, positions, t_final=SHORT)
 
 
 def test_pack_names_the_parameter_set_ecos_needs():
@@ -180,7 +174,7 @@ def test_ecos_command_line_runs_an_exported_user_component(ecos_binaries, tmp_pa
     folder = tmp_path / "cli"
     folder.mkdir()
     done = subprocess.run(
-        [str(ecos_binaries / "ecos"), "simulate", "--path", str(fmu), "--stepSize", str(H), "--stopTime", "0.5"],
+        [str(ecos_binaries / "ecos"), "simulate", "--path", str(fmu), "--stepSize", "0.01", "--stopTime", "0.5"],
         cwd=folder,
         env=plain_env(folder, ecos_binaries),
         capture_output=True,

@@ -2,8 +2,9 @@
 bare environment, Ecos's C++ command-line host, and libcosim (C++), against our master.
 
 Truth: the hover the FMUs start in, the twins' own messages for parameter errors and bad
-calls, the resident set size of the host, and rotorfmu's Jacobi master (libcosim's and
-Ecos's scheme) on the same packed system.
+calls, the resident set size of the host, and, for Ecos flying ``rotorfmu pack``'s archive
+at the step it declares, RotorPy 3.0.0's flight of the circle and rotorfmu's default flight
+(libcosim flies it in tests/test_libcosim.py).
 """
 
 import math
@@ -11,18 +12,15 @@ import shutil
 import subprocess
 import zipfile
 
-import numpy as np
 import pytest
 from fmpy import extract, read_model_description
 from fmpy.validation import validate_fmu
 from lxml import etree
 
-from rotorfmu.cosim import Master, archive, ssv
-from rotorfmu.cosim.provision import build_on_demand
-from rotorfmu.cosim.ssd import read_ssd
+from rotorfmu.cosim import ssv
 from rotorfmu.native import build as native_build
-from test_ecos import compare, ecos_binaries, run_cli  # noqa: F401 - ecos_binaries is a fixture
-from test_libcosim import run_libcosim
+from support import flights
+from test_ecos import SHORT, ecos_binaries, flies_the_circle, run_cli  # noqa: F401 - ecos_binaries is a fixture
 
 ROOT = __import__("pathlib").Path(__file__).resolve().parents[1]
 NATIVE_SYSTEM = ROOT / "ssp" / "quadrotor_native.ssd"
@@ -84,42 +82,22 @@ def test_c_host_memory_stays_flat_over_1000_instances(c_importer, unzipped):
 
 @pytest.fixture(scope="module")
 def packed(tmp_path_factory):
-    structure = read_ssd(NATIVE_SYSTEM)
-    fmus = {c.name: build_on_demand(structure.resolve(c.source)) for c in structure.components}
-    assert all(p.parent.name == "native" for p in fmus.values())
-    return archive.pack(structure, tmp_path_factory.mktemp("native ssp") / "quadrotor_native.ssp", fmus)
+    ssp = flights.pack(NATIVE_SYSTEM, tmp_path_factory.mktemp("native ssp") / "quadrotor_native.ssp")
+    with zipfile.ZipFile(ssp) as z:
+        sources = [c.get("source") for c in etree.fromstring(z.read("SystemStructure.ssd")).iter("{*}Component")]
+        assert all(f"{name}.fmu" in " ".join(sources) for name in ("Multirotor", "Motors", "SE3Controller"))
+    return ssp
 
 
-NAMES = [f"vehicle.x[{i}]" for i in (1, 2, 3)]
+def test_native_system_in_ecos_command_line_host_flies_the_circle_for_10_s(packed, ecos_binaries, tmp_path):  # noqa: F811
+    times, positions = run_cli(ecos_binaries, packed, tmp_path / "cli", stop=10.0)
+    flies_the_circle(times, positions, "quadrotor_native.ssd", t_final=9.99)
 
 
-@pytest.fixture(scope="module")
-def jacobi(packed):
-    with Master(packed, algorithm="jacobi", record=NAMES, instance_prefix="rotorfmu_") as master:
-        results = master.run(2.0)
-    return results.time, np.column_stack([results[n] for n in NAMES])
-
-
-def test_native_system_in_ecos_command_line_host(packed, jacobi, ecos_binaries, tmp_path):  # noqa: F811
-    times, positions = run_cli(ecos_binaries, packed, tmp_path / "cli")
-    assert np.max(np.abs(positions - positions[0])) > 0.5
-    assert compare(jacobi, times, positions) < 1e-6  # the CSV holds 6 decimals
-
-
-def test_native_system_in_ecos_without_a_parameter_set(packed, jacobi, ecos_binaries, tmp_path):  # noqa: F811
+def test_native_system_in_ecos_without_a_parameter_set(packed, ecos_binaries, tmp_path):  # noqa: F811
     """No --parameterSet: the packed native FMUs start from the system's values (their start-values file)."""
     times, positions = run_cli(ecos_binaries, packed, tmp_path / "cli", parameter_set=None)
-    assert np.max(np.abs(positions - positions[0])) > 0.5
-    assert compare(jacobi, times, positions) < 1e-6  # the CSV holds 6 decimals
-
-
-def test_native_system_in_libcosim(packed, jacobi):
-    theirs = run_libcosim(packed, {"vehicle": [n.split(".")[1] for n in NAMES]}, steps=200)
-    times, ours = jacobi
-    for k, n in enumerate(NAMES):
-        steps, _, values = theirs[n]
-        assert list(steps) == list(range(201))
-        assert np.max(np.abs(values - ours[:, k])) < 1e-9
+    flies_the_circle(times, positions, "quadrotor_native.ssd", t_final=SHORT - 0.01)
 
 
 @pytest.fixture(scope="module")

@@ -224,3 +224,42 @@ def test_fmi3_wind_ukf_runs_as_the_fmi2_one_in_fmpy(fmus):
     )
     assert len(ours) == len(theirs) == 51 and np.ptp(ours["filter_state[4]"]) > 1e-3
     np.testing.assert_array_equal(ours["filter_state[4]"], theirs["filter_state[4]"])
+
+
+def test_it_samples_by_time_and_a_far_shorter_final_step_neither_samples_nor_jumps(pair, rng):
+    """Both twins at 100 Hz: a host stepping 2 ms (inputs set at every point, changing every 10 ms) gets the
+    estimates of a 10 ms host at the samples and holds them in between; then time accumulated by repeated
+    addition (t += 0.01 a thousand times: 9.99999999999983 s) and a last step of 1.7e-13 s to 10 s, with
+    the measurements of 10 s set, leave the estimate as it was (it jumped by 2.6e-2 when every point was a
+    filter sample)."""
+    coarse, fine = list(pair(tau_m=0.03, **DRAG)), list(pair(tau_m=0.03, **DRAG))
+    for inst in coarse + fine:
+        inst.init()
+    for k in range(40):
+        inputs = _measurements(rng)
+        for inst in coarse:
+            inst.set(**inputs)
+        at_sample = [_outputs(inst) for inst in coarse]
+        for j in range(5):
+            for inst in fine:
+                inst.set(**inputs)
+                np.testing.assert_allclose(_outputs(inst), at_sample[fine.index(inst)], rtol=1e-12, atol=1e-15)
+                inst.slave.doStep(currentCommunicationPoint=(5 * k + j) * 0.002, communicationStepSize=0.002)
+        for inst in coarse:
+            inst.step(0.01)
+    np.testing.assert_allclose(_outputs(fine[0]), _outputs(fine[1]), rtol=1e-11, atol=1e-15)  # native = twin
+    for ukf in pair(tau_m=0.03, **DRAG):
+        ukf.init()
+        t = 0.0
+        for _ in range(1000):
+            ukf.set(**_measurements(rng))
+            ukf.get("filter_state")
+            ukf.slave.doStep(currentCommunicationPoint=t, communicationStepSize=0.01)
+            t += 0.01
+        assert 0 < 10.0 - t < 1e-12  # 9.99999999999983
+        ukf.set(**_measurements(rng))
+        before = _outputs(ukf)
+        ukf.slave.doStep(currentCommunicationPoint=t, communicationStepSize=10.0 - t)
+        ukf.set(**_measurements(rng))
+        assert np.array_equal(_outputs(ukf), before)
+        assert not ukf.errors()

@@ -19,10 +19,17 @@ def add_parser(subparsers):
         f"--parameterSet {PARAMETER_SET}). rotorfmu's FMUs (pythonfmu and native C FMI 2.0) are packed "
         "as copies that start from their component's values, so hosts that apply no parameter set "
         "(ecos simulate --path FILE.ssp, container tools) run the same system; other FMUs cannot, and "
-        "the command names them. FMUs of rotorfmu that are missing or out of date are built first.",
+        "the command names them. The archive declares its communication step (OSP's DefaultExperiment "
+        "annotation and OMSimulator's system annotation): by default the step at which fixed-step Jacobi "
+        "hosts (libcosim, Ecos) fly the system, a fifth of its fastest sampled component's period and no "
+        "more than the system's step; the sampled components keep their rates, so a Gauss-Seidel host flies "
+        "the system's own flight at it. FMUs of rotorfmu that are missing or out of date are built first.",
     )
     p.add_argument("system", metavar="SYSTEM.ssd")
     p.add_argument("--out", metavar="FILE.ssp", help="archive to write (default: SYSTEM.ssp in the current folder)")
+    p.add_argument(
+        "--step", metavar="H", help="communication step the archive declares, s (default: the Jacobi hosts' step)"
+    )
     p.set_defaults(run=run)
 
 
@@ -42,16 +49,33 @@ def run(args):
         raise UserError(f"{system}: pack takes an .ssd file")
     structure = read_ssd(system)
     fmus = {c.name: build_on_demand(structure.resolve(c.source)) for c in structure.components}
+    step = _step(args.step, system, fmus)
     out = Path(args.out) if args.out else Path(system.stem + ".ssp")
-    archive.pack(structure, out, fmus, source=system)  # refuses an --out that is an input
+    archive.pack(structure, out, fmus, source=system, step_size=step)  # refuses an --out that is an input
     with zipfile.ZipFile(out) as z:
         errors = schema.validate_element(etree.fromstring(z.read(archive.SSD_NAME)), f"{out}:{archive.SSD_NAME}")
     if errors:
         raise UserError(errors[0])
-    print(f"{out}: {len(structure.components)} components, parameter set '{PARAMETER_SET}'")
+    print(f"{out}: {len(structure.components)} components, parameter set '{PARAMETER_SET}', step {step:g} s")
     fixed = [c.name for c in structure.components if c.bindings and not carries_start_values(fmus[c.name])]
     if fixed:
         print(
             f"{out}: the FMUs of {', '.join(fixed)} cannot start from the system's values: hosts that apply "
             f"no parameter set run them with their own defaults (Ecos: --parameterSet {PARAMETER_SET})"
         )
+
+
+def _step(text, system, fmus):
+    """The step the archive declares: ``--step`` (checked against the system's grid) or the Jacobi hosts' step."""
+    from ..cosim.system import check_grid, load_system
+    from ..systems.hosts import jacobi_step
+    from .simulate import _number
+
+    loaded = load_system(system, fmus=fmus)
+    step = _number(text, "--step")
+    if step is None:
+        return jacobi_step(loaded)
+    if not step > 0:
+        raise UserError(f"--step {text}: the step must be > 0")
+    check_grid(loaded.start_time, loaded.stop_time, step, f"--step {text}")
+    return step

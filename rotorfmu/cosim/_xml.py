@@ -11,6 +11,9 @@ SSC = "http://ssp-standard.org/SSP1/SystemStructureCommon"
 SSV = "http://ssp-standard.org/SSP1/SystemStructureParameterValues"
 OSP = "http://opensimulationplatform.com/SSP/OSPAnnotations"
 OSP_ANNOTATION = "com.opensimulationplatform"
+# OpenModelica's OMSimulator imports an SSP only with its system annotation (the form it accepts)
+OMS = "https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd"
+OMS_ANNOTATION = "org.openmodelica"
 
 # libcosim matches element names with these literal prefixes, so we always write them.
 NSMAP = {"ssd": SSD, "ssc": SSC, "ssv": SSV, "osp": OSP}

@@ -55,7 +55,7 @@ def merged_parameters(structure, component, name=PARAMETER_SET):
     return result
 
 
-def pack(structure, out, fmus=None, source=None, option="--out", parameter_set=PARAMETER_SET):
+def pack(structure, out, fmus=None, source=None, option="--out", parameter_set=PARAMETER_SET, step_size=None):
     """Write ``structure`` and everything it references into the archive ``out``.
 
     The archive is written aside and renamed into place; ``out`` may not be one of the
@@ -75,6 +75,10 @@ def pack(structure, out, fmus=None, source=None, option="--out", parameter_set=P
         How the user named ``out`` (in messages).
     parameter_set : str
         The name of the parameter set every component's values go into.
+    step_size : float, optional
+        The communication step the archive declares (default: the system's), in the
+        DefaultExperiment's OSP annotation (libcosim, Ecos) and in OMSimulator's system
+        annotation, which the archive always carries.
 
     Returns
     -------
@@ -91,6 +95,8 @@ def pack(structure, out, fmus=None, source=None, option="--out", parameter_set=P
     """
     fmus = fmus or {}
     packed = copy.deepcopy(structure)
+    if step_size is not None:
+        packed.default_experiment.step_size = float(step_size)
     files = {}  # archive name -> local path
 
     def place(local, folder="resources"):
@@ -137,7 +143,7 @@ def pack(structure, out, fmus=None, source=None, option="--out", parameter_set=P
                     component.bindings = [ParameterBinding(source=place(local, "resources/parameters"))]
             _start_from_parameters(packed, values, files, place, Path(tmp))
             ssd_file = Path(tmp) / SSD_NAME
-            write(to_element(packed), ssd_file)
+            write(to_element(packed, openmodelica=True), ssd_file)
             with zipfile.ZipFile(partial or target, "w", zipfile.ZIP_DEFLATED) as z:
                 z.write(ssd_file, SSD_NAME)
                 for name, local in sorted(files.items()):

@@ -14,7 +14,7 @@ from lxml import etree
 
 from ..errors import UserError
 from . import ssv
-from ._xml import NSMAP, OSP, OSP_ANNOTATION, SSC, SSD, format_real, number, parse, q, write
+from ._xml import NSMAP, OMS, OMS_ANNOTATION, OSP, OSP_ANNOTATION, SSC, SSD, format_real, number, parse, q, write
 
 KINDS = ("input", "output", "inout", "parameter", "calculatedParameter")
 TYPES = ("Real", "Integer", "Boolean", "String")
@@ -118,9 +118,14 @@ def _annotation(parent):
     return etree.SubElement(annotations, q(SSC, "Annotation"), type=OSP_ANNOTATION)
 
 
-def to_element(structure):
-    """The ``ssd:SystemStructureDescription`` element of ``structure``."""
-    root = etree.Element(q(SSD, "SystemStructureDescription"), nsmap=NSMAP, version="1.0", name=structure.name)
+def to_element(structure, openmodelica=False):
+    """The ``ssd:SystemStructureDescription`` element of ``structure``.
+
+    ``openmodelica``: also write OMSimulator's system annotation (a fixed-step master at
+    the base step), without which OMSimulator refuses the system.
+    """
+    nsmap = {**NSMAP, "oms": OMS} if openmodelica else NSMAP
+    root = etree.Element(q(SSD, "SystemStructureDescription"), nsmap=nsmap, version="1.0", name=structure.name)
     system = etree.SubElement(root, q(SSD, "System"), name=structure.system_name or structure.name)
     if structure.description:
         system.set("description", structure.description)
@@ -172,6 +177,16 @@ def to_element(structure):
                     factor=format_real(c.factor),
                     offset=format_real(c.offset),
                 )
+    if openmodelica:
+        annotation = etree.SubElement(
+            etree.SubElement(system, q(SSD, "Annotations")), q(SSC, "Annotation"), type=OMS_ANNOTATION
+        )
+        information = etree.SubElement(
+            etree.SubElement(annotation, q(OMS, "Annotations")), q(OMS, "SimulationInformation")
+        )
+        master = etree.SubElement(information, q(OMS, "FixedStepMaster"), description="oms-ma")
+        master.set("stepSize", format_real(structure.default_experiment.step_size or 0.01))
+        master.set("relativeTolerance", "0.0001")
     if structure.units:
         units = etree.SubElement(root, q(SSD, "Units"))
         for name, exponents in structure.units.items():

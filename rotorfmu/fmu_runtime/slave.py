@@ -30,7 +30,9 @@ fmi2Fatal and release the Python object. Instead they are logged with
 status gate of :mod:`rotorfmu.build` then returns fmi2Error for that call.
 
 Feedthrough outputs are recomputed when they are read after an input was set or a
-step was taken, never more often: setters only mark the outputs dirty.
+step was taken, never more often: setters only mark the outputs dirty. In Initialization
+Mode a read computes every output from the parameters and inputs set so far, as
+exitInitializationMode will (FMI 2.0, section 4.2.4).
 """
 
 import json
@@ -243,7 +245,11 @@ class TableSlave(Fmi2Slave):
         self.log(message, Fmi2Status.error)
 
     def _refresh(self):
-        if not self._initialized or self._failed:
+        if self._failed:
+            return
+        if not self._initialized:
+            self._dirty = False
+            self._initial_outputs()
             return
         self._dirty = False
         try:
@@ -251,11 +257,26 @@ class TableSlave(Fmi2Slave):
         except Exception as error:  # noqa: BLE001
             self._fail(f"computing the outputs: {type(error).__name__}: {error}")
 
+    def _initial_outputs(self):
+        """Initialization Mode (FMI 2.0, section 4.2.4): the outputs follow the parameters and inputs set so far,
+        computed as at exitInitializationMode; parameters that fail the checks leave them at their start values
+        with nothing logged (exitInitializationMode reports them)."""
+        if self._start_values_error:
+            return
+        try:
+            self.check_declared_bounds()
+            self.check_parameters()
+            self.prepare()
+            self.start()
+            self.update_outputs()
+        except Exception:  # noqa: BLE001 - reported by exitInitializationMode, never raised into pythonfmu
+            return
+
     def _get(self, vrs, kind):
         if not self._readable[kind].issuperset(vrs):
             self._bad_references(vrs, kind, self._readable[kind], "get")
             return [_zero(kind)] * len(vrs)
-        if self._dirty and not self._feedthrough.isdisjoint(vrs):
+        if self._dirty and (not self._initialized or not self._feedthrough.isdisjoint(vrs)):
             self._refresh()
         values = self.values
         return [values[vr] for vr in vrs]
@@ -283,7 +304,7 @@ class TableSlave(Fmi2Slave):
         # the hot path of every co-simulation step, inlined
         if not self._real_readable.issuperset(vrs):
             return self._get(vrs, REAL)
-        if self._dirty and not self._feedthrough.isdisjoint(vrs):
+        if self._dirty and (not self._initialized or not self._feedthrough.isdisjoint(vrs)):
             self._refresh()
         values = self.values
         return [values[vr] for vr in vrs]

@@ -152,3 +152,56 @@ class ExitMonitor:
         if k >= self.n_final:
             return ExitStatus.TIMEOUT
         return None
+
+
+class SafetyExit:
+    """RotorPy's safety exits for any system with a ``vehicle`` component, as a master's ``until`` hook.
+
+    At each point: any |v_i| > 20 m/s is OVER_SPEED, any |w_i| > 100 rad/s OVER_SPIN
+    (RotorPy's ``safety_exit``; its empty default world checks no bounds). The run ends at
+    the first point that breaks one, that point kept; :attr:`status`, :attr:`k` and
+    :meth:`describe` say which.
+
+    Parameters
+    ----------
+    columns : sequence of int
+        Where ``vehicle.v[1..3]`` and ``vehicle.w[1..3]`` are in the recorded values
+        (:meth:`for_names` finds them).
+    names : list of str
+        Their names, for the message.
+    """
+
+    def __init__(self, columns, names):
+        self.columns = np.asarray(columns)
+        self.names = names
+        self.limits = np.array([OVER_SPEED_LIMIT] * 3 + [OVER_SPIN_LIMIT] * 3)
+        self.status = None
+        self.k = None
+        self.value = None
+
+    @classmethod
+    def for_names(cls, names, component="vehicle"):
+        """The hook for a run recording ``names``, or None if the component's v and w are not among them."""
+        wanted = [f"{component}.{base}[{i}]" for base in ("v", "w") for i in (1, 2, 3)]
+        index = {name: i for i, name in enumerate(names)}
+        if not all(name in index for name in wanted):
+            return None
+        return cls([index[name] for name in wanted], wanted)
+
+    def __call__(self, k, values):
+        broken = np.abs(values[self.columns]) > self.limits
+        if not broken.any():
+            return False
+        i = int(np.flatnonzero(broken)[0])
+        self.status = ExitStatus.OVER_SPEED if i < 3 else ExitStatus.OVER_SPIN
+        self.k, self.value = k, (self.names[i], float(values[self.columns[i]]), float(self.limits[i]))
+        return True
+
+    def describe(self, time):
+        """One line: the exit, where and why, e.g. ``OVER_SPEED at t = 2.43 s: |vehicle.v[3]| = 20.1 > 20``."""
+        name, value, limit = self.value
+        unit = "m/s" if self.status is ExitStatus.OVER_SPEED else "rad/s"
+        return (
+            f"{self.status.name} at t = {time:.6g} s: |{name}| = {abs(value):.4g} {unit} > {limit:g} {unit} "
+            "(RotorPy's safety exit: the vehicle is out of control)"
+        )

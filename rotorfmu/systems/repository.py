@@ -152,7 +152,8 @@ def closed_loop_quadrotor(
 
     The vehicle starts on the circle at (radius, 0, 0) with its velocity (0, speed, 0)
     and hover rotor speeds; no wind (kind 0); IMU and mocap at RotorPy's Environment
-    default noise, sampled at the communication rate. The vehicle takes
+    default noise and the controller, each sampled at the communication rate (1 / step_size,
+    whatever step a host takes). The vehicle takes
     :func:`substeps_for` RK4 sub-steps.
 
     Parameters
@@ -174,7 +175,9 @@ def closed_loop_quadrotor(
     rate = 1.0 / step_size
     components = _plant(vehicle, ssv_dir, (radius, 0.0, 0.0), (0.0, speed, 0.0), substeps_for(vehicle, step_size))
     components += [
-        ComponentDescription("controller", SCRIPTS["controller"], {}, (f"{ssv_dir}/{vehicle}_controller.ssv",)),
+        ComponentDescription(
+            "controller", SCRIPTS["controller"], {"sampling_rate": rate}, (f"{ssv_dir}/{vehicle}_controller.ssv",)
+        ),
         ComponentDescription("trajectory", SCRIPTS["trajectory"], circle_parameters(radius, speed)),
         ComponentDescription("wind", SCRIPTS["wind"], {"kind": 0}),
         ComponentDescription("imu", SCRIPTS["imu"], _sensor(rate, IMU_DEFAULTS)),

@@ -2,8 +2,8 @@
  * imu_model.c: the native IMU (twin: fmus/imu_fmu.py). At initialisation sample 0 is
  * taken; a communication point that takes samples walks each bias once per sample
  * (IMU_walk, six draws) and draws six fresh N(0, 1) values; the outputs (IMU_outputs)
- * follow the inputs with that sample's noise and hold between samples. Generator:
- * rf_rng, stream "IMU".
+ * follow the inputs with that sample's noise; doStep latches them and they hold between
+ * samples. Generator: rf_rng, stream "IMU".
  */
 #include <math.h>
 #include <stdio.h>
@@ -79,13 +79,17 @@ static void start(rf_instance *inst) {
     s->live = 1;
 }
 
+static void outputs(rf_instance *inst);
+
 static int step(rf_instance *inst, double t, double h) {
     imu_state *s = (imu_state *)inst->state;
-    int64_t fresh = rf_clock_advance(&s->clock, t + h), k;
+    int64_t fresh, k;
     double draws[6], walked[6], w[RF_SZ_W + 1];
     int iw[RF_SZ_IW + 1], i;
     const double *arg[3] = {inst->v, s->bias, draws};
     double *res[1] = {walked};
+    if (s->live) outputs(inst); /* the sample of t, from the inputs of t, holds until the next one */
+    fresh = rf_clock_advance(&s->clock, t + h);
     s->live = fresh > 0;
     for (k = 0; k < fresh; k++) {
         for (i = 0; i < 6; i++) draws[i] = rf_rng_normal(&s->rng, 0.0, 1.0);

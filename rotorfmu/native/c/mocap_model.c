@@ -67,8 +67,11 @@ static void start(rf_instance *inst) {
     s->live = 1;
 }
 
+static void outputs(rf_instance *inst);
+
 static int step(rf_instance *inst, double t, double h) {
     mocap_state *s = (mocap_state *)inst->state;
+    if (s->live) outputs(inst); /* the sample of t, from the inputs of t, holds until the next one */
     s->live = rf_clock_advance(&s->clock, t + h) > 0;
     if (s->live) draw(inst);
     return RF_OK;

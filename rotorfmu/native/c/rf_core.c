@@ -75,8 +75,29 @@ void rf_reset(rf_instance *inst) {
     inst->dirty = 1;
 }
 
+/* Initialization Mode (FMI 2.0 sec. 4.2.4, FMI 3.0 sec. 4.2.3): the outputs are computed from the parameters
+   and inputs set so far when read, as at exitInitializationMode; parameters that fail the checks leave them at
+   their start values, with nothing logged: exitInitializationMode reports them. Co-Simulation only (a Model
+   Exchange host sets the continuous states itself). */
+static void initial_outputs(rf_instance *inst) {
+    int status;
+    if (inst->model_exchange || inst->start_error[0]) return;
+    inst->quiet = 1;
+    status = rf_check_declared_bounds(inst);
+    if (status < RF_ERROR && rf_M->check) status = rf_M->check(inst);
+    inst->quiet = 0;
+    if (status >= RF_ERROR) return;
+    if (rf_M->start) rf_M->start(inst);
+    if (rf_M->outputs) rf_M->outputs(inst);
+}
+
 void rf_refresh(rf_instance *inst) {
-    if (!inst->dirty || !inst->initialized || inst->failed) return;
+    if (!inst->dirty || inst->failed) return;
+    if (!inst->initialized) {
+        inst->dirty = 0;
+        initial_outputs(inst);
+        return;
+    }
     inst->dirty = 0;
     if (rf_M->outputs) rf_M->outputs(inst);
     if (rf_M->n_states && rf_M->derivatives) rf_M->derivatives(inst);
@@ -85,6 +106,10 @@ void rf_refresh(rf_instance *inst) {
 void rf_refresh_for(rf_instance *inst, const unsigned int vr[], size_t nvr) {
     size_t i;
     if (!inst->dirty) return;
+    if (!inst->initialized) { /* any output may follow the values set in Initialization Mode */
+        rf_refresh(inst);
+        return;
+    }
     for (i = 0; i < nvr; i++)
         if (vr[i] < (unsigned int)rf_M->n_variables && rf_M->variables[vr[i]].feedthrough) {
             rf_refresh(inst);

@@ -36,7 +36,7 @@ void rf_log(rf_instance *inst, int status, const char *format, ...) {
     char message[1024], escaped[2048];
     size_t i, j;
     va_list args;
-    if (!env->callbacks.logger || (!env->logging_on && status < RF_ERROR)) return;
+    if (inst->quiet || !env->callbacks.logger || (!env->logging_on && status < RF_ERROR)) return;
     va_start(args, format);
     vsnprintf(message, sizeof message, format, args);
     va_end(args);

@@ -32,7 +32,7 @@ void rf_log(rf_instance *inst, int status, const char *format, ...) {
     rf_env *env = ENV(inst);
     char message[1024];
     va_list args;
-    if (!env->log || (!env->logging_on && status < RF_ERROR)) return;
+    if (inst->quiet || !env->log || (!env->logging_on && status < RF_ERROR)) return;
     va_start(args, format);
     vsnprintf(message, sizeof message, format, args);
     va_end(args);

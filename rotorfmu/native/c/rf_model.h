@@ -72,6 +72,7 @@ struct rf_instance {
     char *name;                  /* the instance name */
     double *starts;              /* start values: the table's, or those of resources/ (rf_start.h) */
     char start_error[768];       /* why resources/' start values cannot be applied, "" if they can */
+    int quiet;                   /* rf_log drops messages (checks tried in Initialization Mode) */
 };
 
 /* The one model of this FMU, defined by <id>_model.c. */

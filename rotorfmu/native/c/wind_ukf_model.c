@@ -1,8 +1,10 @@
 /*
- * wind_ukf_model.c: the native WindUKF (twin: fmus/wind_ukf_fmu.py). The outputs at a
- * communication point are the estimate corrected with that point's measurements
- * (WindUKF_spread, _innovation, _correct); doStep commits it and predicts it over the
- * step (WindUKF_predict_held, or _averaged when tau_m > 0). Restated here from
+ * wind_ukf_model.c: the native WindUKF (twin: fmus/wind_ukf_fmu.py). It samples by time
+ * at sampling_rate (rf_sampling.h): the outputs at a communication point that takes a
+ * sample are the estimate corrected with that point's measurements (WindUKF_spread,
+ * _innovation, _correct); doStep latches it, and the doStep reaching the next point that
+ * takes samples predicts it over them, n / f_s (WindUKF_predict_held, or _averaged when
+ * tau_m > 0, with the rotor accelerations of the sample); between samples the outputs hold. Restated here from
  * rotorfmu/models, because it branches on numbers or casadi would round it otherwise: the
  * sigma points' spread and weights (ukf.SigmaPoints), -m g and 1 / m, the Cholesky factorisation with its
  * repair by diagonal loading (linalg.cholesky, ukf.robust_cholesky) and the rejection of
@@ -16,6 +18,7 @@
 
 #include "WindUKF_equations.h"
 #include "WindUKF_vars.h"
+#include "rf_sampling.h"
 #include "rf_vehicle.h"
 
 #define NN (RF_N * RF_N)
@@ -31,6 +34,10 @@ typedef struct {
     int corrected;                    /* the last correction is valid for `measured` */
     double measured[N_MEASURED];      /* q, w, v, accel, the rotor speeds in use */
     double mean1[RF_N], P1[NN];       /* the last correction */
+    rf_clock clock;
+    int live;                         /* the current point took a sample */
+    int latched;                      /* mean1, P1 and speeds_dot are the last sample's, to predict from */
+    double speeds_dot[RF_MAX_ROTORS];
 } ukf_state;
 
 static int call(rf_casadi f, const double **arg, double **res) {
@@ -122,6 +129,7 @@ static int check(rf_instance *inst) {
     char text[40];
     if (rf_check_vehicle(inst, VR_mass) || rf_check_drag(inst, VR_c_Dx)) return RF_ERROR;
     if (rf_check_each_finite(inst, VR_wind0, N_wind0, "wind0") || rf_check_finite(inst, VR_beta)) return RF_ERROR;
+    if (rf_check_positive(inst, VR_sampling_rate)) return RF_ERROR;
     if (pow(alpha, 2.0) * (RF_N + kappa) <= 0)
         return rf_violates(inst, "kappa", kappa, RF_REAL, "alpha^2 (6 + kappa) > 0");
     spread = RF_N + (alpha * alpha * (RF_N + kappa) - RF_N); /* ukf.SigmaPoints */
@@ -150,14 +158,20 @@ static void start(rf_instance *inst) {
         s->P[RF_N * i + i] = inst->v[VR_P0_velocity];
         s->P[RF_N * (3 + i) + 3 + i] = inst->v[VR_P0_wind];
     }
+    s->clock.start_time = inst->time;
+    s->clock.rate = inst->v[VR_sampling_rate];
+    rf_clock_advance(&s->clock, s->clock.start_time);
+    s->live = 1;
 }
 
 /* WindUKF.corrected with the current measurements, kept as the last correction */
 static void outputs(rf_instance *inst) {
     ukf_state *s = (ukf_state *)inst->state;
     double X[N_POINTS], L_S[NN], S[NN];
-    int repaired = sigma_points(inst, s->mean, s->P, X), i;
+    int repaired, i;
     const double *arg[6] = {inst->v, s->weights, s->mean, s->P, X, L_S};
+    if (!s->live) return;
+    repaired = sigma_points(inst, s->mean, s->P, X);
     {
         double *res[1] = {S};
         call(WindUKF_innovation, arg, res);
@@ -182,17 +196,38 @@ static void outputs(rf_instance *inst) {
     memcpy(&inst->v[VR_covariance_matrix], s->P1, sizeof s->P1);
 }
 
-/* WindUKF.predict from the last correction over h */
+/* Latch the correction of a sample; predict it when the next point takes samples */
 static int step(rf_instance *inst, double t, double h) {
     ukf_state *s = (ukf_state *)inst->state;
-    double now[N_MEASURED], X[N_POINTS], mean2[RF_N], P2[NN];
-    int repaired;
-    measurements(inst, now);
-    if (!s->corrected || memcmp(now, s->measured, sizeof now) != 0) outputs(inst);
+    double now[N_MEASURED], X[N_POINTS], mean2[RF_N], P2[NN], dt;
+    int repaired, n = (int)inst->v[VR_num_rotors];
+    int64_t samples;
+    if (s->live) {
+        measurements(inst, now);
+        if (!s->corrected || memcmp(now, s->measured, sizeof now) != 0) outputs(inst);
+        memset(s->speeds_dot, 0, sizeof s->speeds_dot);
+        memcpy(s->speeds_dot, &inst->v[VR_rotor_speeds_dot], (size_t)n * sizeof(double));
+        s->latched = 1;
+    }
+    s->corrected = 0;
+    samples = rf_clock_advance(&s->clock, t + h);
+    s->live = samples > 0;
+    if (!samples || !s->latched) return RF_OK;
+    dt = (double)samples / s->clock.rate;
     repaired = sigma_points(inst, s->mean1, s->P1, X);
     {
-        const double *arg[6] = {inst->v, s->weights, s->mean1, s->P1, X, &h};
+        /* the prediction reads the inputs of the sample (q, w, the rotor speeds and accelerations), not now's */
+        double sampled[RF_N_VARIABLES];
+        const double *arg[6] = {sampled, s->weights, s->mean1, s->P1, X, &dt};
         double *res[2] = {mean2, P2};
+        const double *m = s->measured;
+        memcpy(sampled, inst->v, sizeof sampled);
+        memcpy(&sampled[VR_q], m, N_q * sizeof *m);
+        memcpy(&sampled[VR_w], m + N_q, N_w * sizeof *m);
+        memcpy(&sampled[VR_v], m + N_q + N_w, N_v * sizeof *m);
+        memcpy(&sampled[VR_accel], m + N_q + N_w + N_v, N_accel * sizeof *m);
+        memcpy(&sampled[VR_rotor_speeds], m + N_q + N_w + N_v + N_accel, (size_t)n * sizeof *m);
+        memcpy(&sampled[VR_rotor_speeds_dot], s->speeds_dot, (size_t)n * sizeof(double));
         call(inst->v[VR_tau_m] > 0 ? WindUKF_predict_averaged : WindUKF_predict_held, arg, res);
     }
     if (all_finite(mean2, RF_N) && all_finite(P2, NN)) {
@@ -209,7 +244,7 @@ static int step(rf_instance *inst, double t, double h) {
         rf_repr(t, RF_REAL, text, sizeof text);
         rf_log(inst, RF_WARNING, "WindUKF: covariance repaired in the prediction at t = %s", text);
     }
-    s->corrected = 0;
+    s->latched = 0;
     return RF_OK;
 }
 
