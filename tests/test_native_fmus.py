@@ -708,3 +708,44 @@ def test_the_shipped_systems_native_folder_stands_for_the_native_build_folder(tm
     assert built == tmp_path / "native" / "Motors.fmu" == native_build.fmu_path("Motors") and built.is_file()
     stranger = shipped_fmu_dir() / "native" / "NotOurs.fmu"
     assert build_on_demand(stranger) == stranger
+
+
+def test_in_initialization_mode_outputs_follow_the_values_set_there(native, twins, native3, tmp_path):
+    """FMI 2.0 section 4.2.4, FMI 3.0 section 4.2.3: in Initialization Mode the outputs are computed from the
+    parameters and inputs set so far (the Motors reported rotor_speeds_dot = 0 until exitInitializationMode).
+    Parameters that fail the checks leave the start values there, and exitInitializationMode names them once."""
+    from fmpy import extract, read_model_description
+    from fmpy.fmi3 import FMU3Slave
+
+    command, w0, tau = [2000.0, 1900.0, 1800.0, 1700.0], 1788.55, 0.05
+    expected = [(c - w0) / tau for c in command]
+    for fmu in (native["Motors"], twins["Motors"]):
+        motors = Instance(fmu, tau_m=tau, rotor_speeds0=[w0] * 4)  # in Initialization Mode
+        motors.set(cmd_motor_speeds=command)
+        np.testing.assert_allclose(motors.get("rotor_speeds_dot", 4), expected, rtol=1e-12)
+        motors.set(tau_m=2 * tau)
+        np.testing.assert_allclose(motors.get("rotor_speeds_dot", 4), [e / 2 for e in expected], rtol=1e-12)
+        motors.set(tau_m=-1.0)
+        motors.get("rotor_speeds_dot", 4)
+        assert not motors.logs  # reported by exitInitializationMode, once
+        with pytest.raises(FMICallException):
+            motors.init()
+        assert [m for _, m in motors.logs] == ["tau_m = -1.0 violates tau_m > 0"], motors.logs
+        motors.free()
+    md = read_model_description(str(native3["Motors"]))
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    slave = FMU3Slave(
+        guid=md.guid,
+        unzipDirectory=extract(str(native3["Motors"]), unzipdir=str(tmp_path / "m3")),
+        modelIdentifier="Motors",
+    )
+    slave.instantiate()
+    slave.enterInitializationMode()
+    slave.setFloat64([vr["tau_m"]], [tau])
+    slave.setFloat64([vr[f"rotor_speeds0[{i}]"] for i in range(1, 5)], [w0] * 4)
+    slave.setFloat64([vr[f"cmd_motor_speeds[{i}]"] for i in range(1, 5)], command)
+    got = slave.getFloat64([vr[f"rotor_speeds_dot[{i}]"] for i in range(1, 5)])
+    np.testing.assert_allclose(got, expected, rtol=1e-12)
+    slave.exitInitializationMode()
+    slave.terminate()
+    slave.freeInstance()

@@ -6,10 +6,11 @@ a finer step leaves their samples where they are: a Gauss-Seidel master flies th
 flight at any step that divides the sample period (4.7e-8 m apart over 10 s on the
 default system, the vehicle's RK4 grid). A Jacobi master (libcosim, Ecos) reads every
 output before any input is set, so each feedthrough connection delays by one
-communication step; on the quadrotor's loop (controller -> motors -> vehicle) that is
-about two steps, which at 10 ms destabilises the attitude loop. At a fifth of the
+communication step; on the quadrotor's loop (controller -> motors -> vehicle) the
+command reaches the motors about one step late, which at 10 ms destabilises the
+attitude loop (its delay margin at 100 Hz is 6.1 ms). At a fifth of the
 sample period the delay is small against the loop's delay margin and the Jacobi flight
-stays within 2 mm of the Gauss-Seidel one (docs/architecture.md, "Jacobi hosts").
+stays within 0.5 mm of the Gauss-Seidel one (docs/architecture.md, "Jacobi hosts").
 """
 
 # communication steps per sample period of the fastest sampled component, for Jacobi hosts
