@@ -59,7 +59,7 @@ def rotorpy_flight(t_final=10.0):
     from rotorpy.vehicles.multirotor import Multirotor
 
     from rotorfmu import vehicles
-    from rotorfmu.vehicles.ssv import hover_speed
+    from rotorfmu.parameters.ssv import hover_speed
 
     params = vehicles.get("crazyflie")
     f = SPEED / (2 * np.pi * RADIUS)
