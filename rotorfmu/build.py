@@ -196,6 +196,22 @@ def _script_text(name):
     return script, text
 
 
+def model_identifier(name):
+    """The model identifier of FMU ``name``: a model identifier, a script name (``"multirotor"``) or a sized name.
+
+    Raises
+    ------
+    rotorfmu.errors.UnknownNameError
+        If no FMU script has that name.
+    """
+    return _identifier(name)
+
+
+def script_text(name):
+    """``(script path, source)`` of FMU ``name``: what is built, a :func:`sized_name`'s capacities set."""
+    return _script_text(name)
+
+
 def _identifier(name):
     name = split_sized(name)[0]
     scripts = fmu_scripts()

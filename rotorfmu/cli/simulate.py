@@ -122,10 +122,10 @@ def run(args):
     from ..cosim.files import check_output_path
     from ..cosim.interrupts import Interrupted, SignalGuard
     from ..cosim.master import Master
-    from ..cosim.provision import build_on_demand
     from ..cosim.results import CsvWriter
     from ..cosim.system import check_grid, load_system
     from ..frontend.exits import SafetyExit
+    from ..provision import build_on_demand
     from ..systems.hosts import jacobi_refusal
     from .outputs import check_disk_space, check_plot_path, refuse_inputs, system_inputs
 
