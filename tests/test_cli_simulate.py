@@ -226,6 +226,41 @@ def test_pack_writes_a_self_contained_archive(tmp_path):
     assert run.returncode == 0, run.stderr
 
 
+def test_pack_writes_omsimulators_annotation_and_the_jacobi_step_and_validates(tmp_path):
+    """OMSimulator refuses an SSP without its system annotation ("[NewSystem] internal error"); the archive
+    keeps the OSP one, both at the step Jacobi hosts need (the plant, sampling nothing: its own 10 ms; the
+    closed loop: 2 ms, or what --step says), and validates against the SSP 1.0 schemas."""
+    import zipfile
+
+    from lxml import etree
+
+    from rotorfmu.cosim import schema
+
+    for ssd, options, step in (
+        ("quadrotor_plant.ssd", [], 0.01),
+        ("quadrotor_native.ssd", [], 0.002),
+        ("quadrotor_native.ssd", ["--step", "0.005"], 0.005),
+    ):
+        out = tmp_path / f"{len(options)}{ssd}.ssp"
+        result = rotorfmu("pack", REPO / "ssp" / ssd, "--out", out, *options, cwd=tmp_path)
+        assert result.returncode == 0 and f"step {step:g} s" in result.stdout, result.stderr
+        with zipfile.ZipFile(out) as z:
+            root = etree.fromstring(z.read("SystemStructure.ssd"))
+        assert schema.validate_element(root, ssd) == []
+        assert root.nsmap["oms"] == "https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd"
+        system = root.find("{*}System")
+        annotation = system[-1].find("{*}Annotation")  # after the system's Connections
+        assert system[-2].tag.endswith("Connections") and annotation.get("type") == "org.openmodelica"
+        master = annotation.find("{*}Annotations/{*}SimulationInformation/{*}FixedStepMaster")
+        assert master.get("description") == "oms-ma" and float(master.get("stepSize")) == step
+        osp = root.find("{*}DefaultExperiment/{*}Annotations/{*}Annotation/{*}Algorithm/{*}FixedStepAlgorithm")
+        assert float(osp.get("baseStepSize")) == step
+    refused(
+        rotorfmu("pack", REPO / "ssp" / "quadrotor_native.ssd", "--out", tmp_path / "x.ssp", "--step", "0.003"),
+        "does not divide",
+    )
+
+
 def test_pack_refuses_a_missing_fmu(tmp_path):
     s = loop()
     s.component("lag").source = "/nowhere/ToyLag.fmu"

@@ -13,6 +13,8 @@ sample period the delay is small against the loop's delay margin and the Jacobi 
 stays within 0.5 mm of the Gauss-Seidel one (docs/architecture.md, "Jacobi hosts").
 """
 
+import math
+
 # communication steps per sample period of the fastest sampled component, for Jacobi hosts
 JACOBI_STEPS_PER_SAMPLE = 5
 # a step within this relative slack of the Jacobi step is that step
@@ -58,8 +60,9 @@ def sample_rates(system, parameters=None):
 def jacobi_step(system, parameters=None):
     """The largest communication step at which a Jacobi master flies ``system``.
 
-    A fifth of the sample period of its fastest sampled component, and no more than the
-    system's own step; the system's step if nothing in it samples by time.
+    The system's step divided by the smallest whole number that makes it at most a fifth
+    of the sample period of its fastest sampled component (so it divides the system's
+    grid); the system's step if nothing in it samples by time.
 
     Returns
     -------
@@ -69,7 +72,8 @@ def jacobi_step(system, parameters=None):
     rates = sample_rates(system, parameters)
     if not rates:
         return system.step_size
-    return min(system.step_size, 1.0 / max(rates.values()) / JACOBI_STEPS_PER_SAMPLE)
+    n = math.ceil(system.step_size * max(rates.values()) * JACOBI_STEPS_PER_SAMPLE - _SLACK)
+    return system.step_size / max(1, n)
 
 
 def jacobi_refusal(system, step, parameters=None):
