@@ -63,7 +63,7 @@ def test_a_small_study_writes_the_table_and_the_figure(tmp_path):
         cwd=tmp_path,
     )
     assert result.returncode == 0, result.stderr
-    assert "2/2 trials" in result.stderr  # the progress bar
+    assert result.stderr == ""  # no progress bar when stderr is no terminal
     assert result.stdout.startswith("crazyflie: 2 trials (2 ok, 0 failed): 6/6 per-axis wind RMSEs under 0.5 m/s")
     frame = pd.read_csv(tmp_path / "mc.csv")
     assert list(frame["seed"]) == [5, 6] and set(frame["status"]) == {"ok"}

@@ -86,6 +86,8 @@ def _fmu_of(loop):
         ("sweep", "--out", "hard link to ssv", "a parameter file of component 'lag'"),
         ("simulate", "--animate", "link to system", "the system file"),
         ("simulate", "--out", "link to fmu", "the FMU of component 'lag'"),
+        ("pack", "--out", "link to fmu", "the FMU of component 'lag'"),
+        ("pack", "--out", "hard link to ssv", "a parameter file of component 'lag'"),
     ],
 )
 def test_no_output_may_name_a_file_the_run_reads(loop, tmp_path, command, option, target, what):
@@ -247,6 +249,10 @@ def test_strict_numbers():
     for text in ("1_0", "1.0", "\u0663", "1e3", "", 1.0):
         with pytest.raises(ValueError):
             integer(text)
+
+
+def test_linearize_refuses_a_mat_file_it_cannot_write_before_the_trim(tmp_path):
+    refused(rotorfmu("linearize", "--mat", tmp_path / "no" / "x.mat"), f"--mat {tmp_path / 'no' / 'x.mat'}: folder")
 
 
 def test_option_mistakes_of_build_exit_2_in_one_line():

@@ -1,7 +1,6 @@
 """``rotorfmu sweep`` and ``rotorfmu.studies.sweep``: the issue's sweep against direct runs, bad input, Ctrl-C."""
 
 import os
-import re
 import signal
 import subprocess
 import sys
@@ -57,7 +56,8 @@ def mass_sweep(tmp_path_factory):
 def test_each_row_is_the_direct_simulate_run_of_its_mass(mass_sweep, tmp_path):
     folder, result = mass_sweep
     assert result.returncode == 0, result.stderr
-    assert "4/4 runs" in result.stderr and result.stdout.startswith("quadrotor.ssd: 4 runs (4 ok, 0 failed)")
+    assert result.stderr == ""  # no progress bar when stderr is no terminal, no worker's complaint
+    assert result.stdout.startswith("quadrotor.ssd: 4 runs (4 ok, 0 failed)")
     frame = pd.read_csv(folder / "sweep.csv")
     assert len(frame) == 4 and set(frame["status"]) == {"ok"}
     np.testing.assert_array_equal(frame["vehicle.mass"], np.linspace(0.027, 0.033, 4))
@@ -126,6 +126,15 @@ def test_latin_hypercube_api_with_a_failing_run_one_worker(tmp_path):
     assert list(broken["status"]) == ["ok", "failed"] and broken["reason"][1]
 
 
+def streamed_rows(folder):
+    for path in folder.glob(".rotorfmu-*.part.csv"):
+        try:
+            return max(0, len(path.read_text().splitlines()) - 1)
+        except OSError:
+            pass
+    return 0
+
+
 @pytest.mark.parametrize("signum, code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
 def test_ctrl_c_or_sigterm_keeps_the_finished_runs(signum, code, tmp_path):
     process = subprocess.Popen(
@@ -154,9 +163,8 @@ def test_ctrl_c_or_sigterm_keeps_the_finished_runs(signum, code, tmp_path):
     reader = threading.Thread(target=lambda: chunks.extend(iter(lambda: process.stderr.read1(4096), b"")))
     reader.start()
     deadline = time.monotonic() + 120
-    # the bar may skip a count when two runs end within its refresh interval: wait for any of 2..7
-    while not re.search(rb"\b[2-7]/8\b", b"".join(chunks)) and process.poll() is None and time.monotonic() < deadline:
-        time.sleep(0.05)
+    while streamed_rows(tmp_path) < 2 and process.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.05)  # until two rows are in the CSV the sweep streams (written aside)
     if signum == signal.SIGINT:
         os.killpg(process.pid, signum)  # what the terminal does on Ctrl-C: the whole group
     else:

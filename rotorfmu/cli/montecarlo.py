@@ -2,6 +2,7 @@
 
 import functools
 import os
+import sys
 import time
 
 from ..errors import UserError
@@ -74,7 +75,9 @@ def add_parser(subparsers):
         help=f"refuse a study of more trials than N (default {MAX_TRIALS})",
     )
     p.add_argument("--plot", metavar="mc.png", help="box plot of the per-axis RMSEs with the 0.5 m/s line")
-    p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+    p.add_argument(
+        "--no-progress", action="store_true", help="no progress bar on stderr (there is none when it is no terminal)"
+    )
     p.set_defaults(run=run)
 
 
@@ -138,7 +141,7 @@ def run(args):
             seed,
             workers=workers,
             scheduler=args.scheduler,
-            progress=not args.no_progress,
+            progress=not args.no_progress and sys.stderr.isatty(),  # a bar in a log is noise
             connect_timeout=timeout,
             writer=writer,
         )

@@ -43,6 +43,15 @@ def run(args):
     structure = read_ssd(system)
     fmus = {c.name: build_on_demand(structure.resolve(c.source)) for c in structure.components}
     out = Path(args.out) if args.out else Path(system.stem + ".ssp")
+    from .outputs import guard_outputs
+
+    sources = {"the system file": system}
+    for c in structure.components:
+        sources[f"the FMU of component {c.name!r}"] = fmus[c.name]
+        for binding in c.bindings:
+            if binding.source is not None:
+                sources[f"a parameter file of component {c.name!r}"] = structure.resolve(binding.source)
+    guard_outputs({"--out": out}, sources)
     archive.pack(structure, out, fmus, source=system)  # refuses an --out that is an input
     with zipfile.ZipFile(out) as z:
         errors = schema.validate_element(etree.fromstring(z.read(archive.SSD_NAME)), f"{out}:{archive.SSD_NAME}")

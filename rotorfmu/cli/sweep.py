@@ -78,7 +78,9 @@ def add_parser(subparsers):
         "would otherwise start a sweep that cannot end",
     )
     p.add_argument("--plot", metavar="sweep.png", help="tracking error and peak rotor speed against each varied value")
-    p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+    p.add_argument(
+        "--no-progress", action="store_true", help="no progress bar on stderr (there is none when it is no terminal)"
+    )
     p.set_defaults(run=run)
 
 
@@ -206,7 +208,7 @@ def run(args):
             algorithm=args.algorithm,
             workers=workers,
             scheduler=scheduler,
-            progress=not args.no_progress,
+            progress=not args.no_progress and sys.stderr.isatty(),  # a bar in a log is noise
             connect_timeout=timeout,
             max_runs=max_runs,
             writer=writer,
