@@ -37,7 +37,7 @@ import numpy as np
 
 from ..errors import SimulationError, UserError
 from .fmu import WARNING, FmuCallError, FmuInstance
-from .sweep import ARRAY_CALL, DO_STEP, MOVE_INT, MOVE_REAL, CompiledPhase, Op, _address, sweep_function
+from .sweep import ARRAY_CALL, DO_STEP, MOVE_INT, MOVE_REAL, CompiledPhase, Op, _address, arrival, sweep_function
 from .sweep import SOURCE as SWEEP_SOURCE
 
 SOURCE = SWEEP_SOURCE.with_name("fleet.c")
@@ -133,12 +133,9 @@ def _columns(master, plan, outputs):
 
 
 def _start_phase(start):
-    """The Gauss-Seidel calls at t0 (reads, then each visit) as a :class:`CompiledPhase`, or None."""
+    """The Gauss-Seidel calls at t0 (:func:`.sweep.arrival`) as a :class:`CompiledPhase`, or None."""
     out = CompiledPhase()
-    ok = all(out.call(c, True) for c in start.reads)
-    for transfers, pushes, late in start.visits:
-        ok = ok and all(out.transfer(t) for t in transfers)
-        ok = ok and all(out.call(c, True) for c in pushes) and all(out.call(c, True) for c in late)
+    ok = all(out.add(record, at_arrival) for record, at_arrival in arrival(start, False))
     return out.finish() if ok else None
 
 

@@ -28,23 +28,23 @@ whose state outputs an earlier component needs and whose other outputs are read
 at its visit.
 
 The calls of a step are compiled once, when the components are instantiated
-(:mod:`.schedule`); there is one stepping loop per algorithm. A component can be an
-in-process Python object in place of its FMU (``components=``, see
-:mod:`.inprocess`): the same schedule drives it. Rows are handed to recorders in
-chunks as they are produced (:mod:`.results`); a non-finite output stops the run,
-naming the component, the variable and the time; SIGINT and SIGTERM stop it at the
-current point (:mod:`.interrupts`).
+(:mod:`.schedule`), into one program per phase in the order they run
+(:func:`.sweep.program`, the one place that orders either algorithm); one stepping loop
+runs it, for both algorithms and both sweeps. A component can be an in-process Python
+object in place of its FMU (``components=``, see :mod:`.inprocess`): the same program
+drives it. Rows are handed to recorders in chunks as they are produced
+(:mod:`.results`); a non-finite output stops the run, naming the component, the
+variable and the time; SIGINT and SIGTERM stop it at the current point
+(:mod:`.interrupts`).
 
 The FMUs are loaded by :mod:`.fmu` itself (fmpy reads their descriptions): each
 library is bound once per process and shared by every instance and run, so a
 ``Master`` costs about a millisecond to make. :meth:`Master.accessor` gets or sets many
-variables with one call per component and type. The calls and transfers of each step
-run in C, one foreign call per step (:mod:`.sweep`), where a C compiler is found and
-every component is an FMU; else in the loops below, with the same results.
+variables with one call per component and type. The program of each step runs in C,
+one foreign call per step (:mod:`.sweep`), where a C compiler is found and every
+component is an FMU; else in Python (:func:`.sweep.run_python`), the same operations.
 """
 
-import ctypes
-import itertools
 import math
 from typing import NamedTuple
 
@@ -58,7 +58,7 @@ from .interrupts import Interrupted, SignalGuard
 from .results import MemoryRecorder, Results
 from .schedule import Transfer, compile_schedule
 from .state import SystemState
-from .sweep import compile_phases, sweep_function
+from .sweep import PythonPhase, arrival, compile_phases, departure, python_phases, run_python, sweep_function
 from .system import SETTABLE, check_grid, check_settable, coerce, load_system
 
 ALGORITHMS = ("gauss-seidel", "jacobi")
@@ -430,26 +430,17 @@ class Master:
         for t, entries in by_type.items():
             rt.instance.set(t, list(entries), list(entries.values()), self.t0)
 
-    def _arrive(self, phase, t):
-        """The calls at t of ``phase``: reads, then visits (Gauss-Seidel) or transfers (Jacobi)."""
-        warning = WARNING
-        for f, c, vr, n, values, name, inst in phase.reads:
-            status = f(c, vr, n, values)
-            if status > warning:
-                inst.check(status, name, t)
-        for transfers, pushes, reads in phase.visits:
-            _move(transfers)
-            for f, c, vr, n, values, name, inst in pushes + reads:
-                status = f(c, vr, n, values)
-                if status > warning:
-                    inst.check(status, name, t)
+    def _at_start(self, phase):
+        """Run calls at t0 (:func:`.sweep.run_python`); raise :class:`FmuCallError` for a failing one."""
+        status = run_python(phase, self.t0)
+        if status > WARNING:
+            instance, name, _, _ = phase.meta[phase.failed]
+            instance.check(status, name, self.t0)
 
-    def _push_all(self, phase, t):
-        warning = WARNING
-        for f, c, vr, n, values, name, inst in phase.pushes:
-            status = f(c, vr, n, values)
-            if status > warning:
-                inst.check(status, name, t)
+    def _failure(self, phase, status, k):
+        """Raise :class:`FmuCallError` for the operation of ``phase`` that failed in the step from t_k."""
+        instance, name, at_arrival, offset = phase.meta[phase.failed]
+        instance.check(status, name, self.t0 + (k + 1) * self.h if at_arrival else self.t0 + k * self.h + offset)
 
     def initialize(self):
         """Instantiate, apply the parameter values and initialise every component.
@@ -471,25 +462,25 @@ class Master:
                     self._set_values(rt, inputs=False)
                     rt.instance.setup_experiment(t0, None)
                     self._set_values(rt, inputs=True)
-                self._schedule = compile_schedule(self._runtimes, self._ordered, self.h, self.algorithm == "jacobi")
+                jacobi = self.algorithm == "jacobi"
+                self._schedule = compile_schedule(self._runtimes, self._ordered, self.h, jacobi)
                 if self.sweep != "python":
-                    self._swept = compile_phases(self._schedule, self.algorithm == "jacobi")
+                    self._swept = compile_phases(self._schedule.phases, jacobi)
                     if self._swept is None and self.sweep == "c":
                         raise UserError(
                             "sweep='c': the steps cannot be swept in C here (no C compiler, or a component "
                             "that is not an FMU)"
                         )
+                self._programs = self._swept or python_phases(self._schedule.phases, jacobi)
                 start = self._schedule.start
-                if self.algorithm == "jacobi":  # libcosim's: N rounds in initialisation mode
-                    for _ in range(len(self._runtimes)):
-                        self._arrive(start, t0)
-                        _move(start.transfers)
-                        self._push_all(start, t0)
-                else:
-                    self._arrive(start, t0)
+                # the calls at t0: the outputs read (then transferred or visited), and Jacobi's inputs set
+                arrive, push = PythonPhase(arrival(start, jacobi)), PythonPhase(departure(start, jacobi))
+                for _ in range(len(self._runtimes) if jacobi else 1):  # libcosim's N rounds in Jacobi
+                    self._at_start(arrive)
+                    self._at_start(push)
                 for rt in self._runtimes:
                     rt.instance.exit_initialization_mode(t0)
-                self._arrive(start, t0)
+                self._at_start(arrive)
             except FmuCallError as error:
                 self.close()
                 raise UserError(
@@ -499,8 +490,6 @@ class Master:
             self.k = 0
             self.initialized = True
             self._record(0)
-            if self.algorithm == "jacobi":
-                _move(start.transfers)
             if self._guard.received:
                 raise self._interrupted()
 
@@ -570,13 +559,9 @@ class Master:
         """
         if not self.initialized:
             self.initialize()
-        if self._swept is not None:
-            loop = self._run_swept
-        else:
-            loop = self._run_jacobi if self.algorithm == "jacobi" else self._run_gauss_seidel
         with self._guard:
             try:
-                ended = loop(n, until)
+                ended = self._run(n, until)
             except FmuCallError as error:
                 self._verify()  # a non-finite output before the failure is its likely cause
                 raise self._simulation_error(error) from None
@@ -585,101 +570,25 @@ class Master:
                 raise self._interrupted()
         return ended
 
-    def _phases(self, n):
-        """The phases of the next ``n`` steps, from the current point on."""
-        phases, period = self._schedule.phases, self._schedule.period
-        first = self.k % period
-        return itertools.islice(itertools.cycle(phases[first:] + phases[:first]), n)
-
-    def _run_gauss_seidel(self, n, until):
+    def _run(self, n, until):
+        """The stepping loop, of either algorithm: each step one run of its phase's program (:mod:`.sweep`)."""
         t0, h, warning = self.t0, self.h, WARNING
         guard, record = self._guard, self._record
-        for _, steps, reads, visits, _ in self._phases(n):
-            k = self.k
-            t = t0 + k * h
-            for do_step, c, offset, step, inst in steps:
-                status = do_step(c, t + offset, step, 1)
-                if status > warning:
-                    inst.check(status, "fmi2DoStep", t + offset)
-            k += 1
-            t = t0 + k * h
-            for f, c, vr, m, values, name, inst in reads:
-                status = f(c, vr, m, values)
-                if status > warning:
-                    inst.check(status, name, t)
-            for transfers, pushes, late in visits:
-                for dst, dsel, src, ssel, factor, offset in transfers:
-                    if factor is None:
-                        dst[dsel] = src[ssel]
-                    else:
-                        dst[dsel] = src[ssel] * factor + offset
-                for f, c, vr, m, values, name, inst in pushes:
-                    status = f(c, vr, m, values)
-                    if status > warning:
-                        inst.check(status, name, t)
-                for f, c, vr, m, values, name, inst in late:
-                    status = f(c, vr, m, values)
-                    if status > warning:
-                        inst.check(status, name, t)
-            self.k = k
-            record(k)
-            if until is not None and until(k, self._last_values()):
-                return True
-            if guard.received:
-                return False
-        return False
-
-    def _run_swept(self, n, until):
-        """Either algorithm's phases, each step one call of the C sweep (:mod:`.sweep`)."""
-        t0, h, warning = self.t0, self.h, WARNING
-        guard, record = self._guard, self._record
-        phases, sweep = self._swept, sweep_function()
+        phases, swept = self._programs, self._swept is not None
+        sweep = sweep_function() if swept else None
         period = len(phases)
-        failed = ctypes.c_size_t()
-        where = ctypes.addressof(failed)
         for _ in range(n):
             k = self.k
             phase = phases[k % period]
-            status = sweep(phase.address, phase.count, t0 + k * h, where)
+            if swept:
+                status = sweep(phase.address, phase.count, t0 + k * h, phase.where)
+            else:
+                status = run_python(phase, t0 + k * h)
             if status > warning:
-                instance, name, at_arrival, offset = phase.meta[failed.value]
-                instance.check(status, name, t0 + (k + 1) * h if at_arrival else t0 + k * h + offset)
+                self._failure(phase, status, k)
             k += 1
             self.k = k
             record(k)
-            if until is not None and until(k, self._last_values()):
-                return True
-            if guard.received:
-                return False
-        return False
-
-    def _run_jacobi(self, n, until):
-        t0, h, warning = self.t0, self.h, WARNING
-        guard, record = self._guard, self._record
-        for pushes, steps, reads, _, transfers in self._phases(n):
-            k = self.k
-            t = t0 + k * h
-            for f, c, vr, m, values, name, inst in pushes:
-                status = f(c, vr, m, values)
-                if status > warning:
-                    inst.check(status, name, t)
-            for do_step, c, offset, step, inst in steps:
-                status = do_step(c, t + offset, step, 1)
-                if status > warning:
-                    inst.check(status, "fmi2DoStep", t + offset)
-            k += 1
-            t = t0 + k * h
-            for f, c, vr, m, values, name, inst in reads:
-                status = f(c, vr, m, values)
-                if status > warning:
-                    inst.check(status, name, t)
-            self.k = k
-            record(k)
-            for dst, dsel, src, ssel, factor, offset in transfers:
-                if factor is None:
-                    dst[dsel] = src[ssel]
-                else:
-                    dst[dsel] = src[ssel] * factor + offset
             if until is not None and until(k, self._last_values()):
                 return True
             if guard.received:
@@ -871,14 +780,6 @@ class Master:
     def __exit__(self, *exc):
         self.close()
         return False
-
-
-def _move(transfers):
-    for dst, dsel, src, ssel, factor, offset in transfers:
-        if factor is None:
-            dst[dsel] = src[ssel]
-        else:
-            dst[dsel] = src[ssel] * factor + offset
 
 
 def simulate(

@@ -5,7 +5,8 @@ then at t_k+1 the outputs read, the Gauss-Seidel visits or the Jacobi transfers.
 every component at the base step there is one phase; with multi-rate components
 (OSP ``StepSizeHint``) the pattern repeats every ``period`` = lcm of the decimations
 points, so phase ``k % period`` holds exactly the calls due at k: the loop itself never
-tests who is due. The records are named tuples, unpacked in the master's loops.
+tests who is due. The records are named tuples, put in the order they run by
+:func:`.sweep.program`.
 """
 
 import math

@@ -1,17 +1,20 @@
-"""The master's per-step sweep in C: one foreign call per communication step.
+"""The master's per-step sweep: the calls and transfers of one communication step, in order.
 
 A phase of the schedule (:mod:`.schedule`) is a fixed list of FMI calls on the master's
-buffers and of transfers between them. Here it becomes one array of operations that
-``sweep.c`` runs in order (doSteps, ``fmi2Get*``/``fmi2Set*`` through the function
-pointers :mod:`.fmu` bound, transfers along index arrays, unit conversions), returning
-the first status worse than fmi2Warning and which operation gave it; the master then
-raises exactly as its Python loop does. Recording, ``until``, the signal flag and the
-non-finite check stay in Python.
+buffers and of transfers between them. :func:`program` puts them in the order they run
+(the one place that knows the order of either algorithm); the master then runs that
+program once per step, either in C (one foreign call per step: ``sweep.c`` runs the
+doSteps, ``fmi2Get*``/``fmi2Set*`` through the function pointers :mod:`.fmu` bound,
+transfers along index arrays and unit conversions) or in Python (:func:`run_python`,
+for in-process components or without a compiler), the same operations either way. Both
+return the first status worse than fmi2Warning and which operation gave it; the master
+then raises from the operation's ``meta``. Recording, ``until``, the signal flag and the
+non-finite check stay in the master.
 
 ``sweep.c`` is compiled once per machine with ``cc`` (``CC``) into the cache
 (``<cache>/sweep/<hash of the source>/``). Without a compiler, or for a schedule with a
-component that is not an FMU bound by ctypes (an in-process one), the master runs the
-same phases in Python: :func:`compile_phases` returns None.
+component that is not an FMU bound by ctypes (an in-process one), :func:`compile_phases`
+returns None and the master runs :func:`python_phases`.
 """
 
 import ctypes
@@ -26,8 +29,12 @@ from pathlib import Path
 
 import numpy as np
 
+from .fmu import WARNING
+from .schedule import Call, Step, Transfer
+
 SOURCE = Path(__file__).with_name("sweep.c")
 DO_STEP, ARRAY_CALL, MOVE_REAL, MOVE_INT = range(4)
+MOVE = MOVE_REAL  # a transfer in Python, either type
 
 
 class Op(ctypes.Structure):
@@ -108,6 +115,97 @@ def _indices(selector, size):
     return np.arange(size, dtype=np.intp)[selector].astype(np.intp)
 
 
+def departure(phase, jacobi):
+    """The operations of ``phase`` at t_k, each ``(record, at_arrival)``: Jacobi's inputs set, the doSteps."""
+    pushes = [(c, False) for c in phase.pushes] if jacobi else []
+    return pushes + [(s, False) for s in phase.steps]
+
+
+def arrival(phase, jacobi):
+    """The operations of ``phase`` at t_k+1: the outputs read, then Jacobi's transfers or Gauss-Seidel's visits.
+
+    A Gauss-Seidel visit moves the values into a component's inputs, sets them and reads
+    its outputs, component after component in the visiting order.
+    """
+    operations = [(c, True) for c in phase.reads]
+    if jacobi:
+        return operations + [(t, True) for t in phase.transfers]
+    for transfers, pushes, late in phase.visits:
+        operations += [(t, True) for t in transfers] + [(c, True) for c in pushes + late]
+    return operations
+
+
+def program(phase, jacobi):
+    """Every operation of ``phase`` in the order it runs, each ``(record, at_arrival)``.
+
+    The one place that orders a step of either algorithm: :func:`departure` then
+    :func:`arrival`. ``at_arrival`` says a failure is at t_k+1 (else at t_k plus the
+    step's offset).
+    """
+    return departure(phase, jacobi) + arrival(phase, jacobi)
+
+
+def _meta(record, at_arrival):
+    if isinstance(record, Step):
+        return (record.instance, "fmi2DoStep", False, record.offset)
+    if isinstance(record, Call):
+        return (record.instance, record.name, at_arrival, 0.0)
+    return (None, "transfer", True, 0.0)
+
+
+class PythonPhase:
+    """A phase as a tuple of operations that :func:`run_python` runs, and their ``meta``.
+
+    ``meta[i]`` is ``(instance, function name, at_arrival, offset)``: the failure time is
+    the next point if ``at_arrival``, else the current one plus ``offset``.
+    """
+
+    def __init__(self, operations):
+        ops = []
+        for i, (record, _) in enumerate(operations):
+            if isinstance(record, Call):
+                ops.append((ARRAY_CALL, record.function, record.c, record.vr, record.n, record.values, None, i))
+            elif isinstance(record, Step):
+                ops.append((DO_STEP, record.do_step, record.c, record.offset, record.h, None, None, i))
+            elif isinstance(record, Transfer):
+                ops.append((MOVE, *record, i))
+            else:  # pragma: no cover - program() makes only these
+                raise TypeError(record)
+        self.ops = tuple(ops)
+        self.meta = [_meta(*op) for op in operations]
+        self.failed = 0
+
+
+def run_python(phase, t):
+    """Run a :class:`PythonPhase` at communication point ``t``, as ``rf_sweep`` runs a compiled one.
+
+    Returns
+    -------
+    int
+        0, or the first status worse than fmi2Warning (``phase.failed`` is then its operation).
+    """
+    for kind, a, b, c, d, e, f, i in phase.ops:
+        if kind == ARRAY_CALL:
+            status = a(b, c, d, e)
+        elif kind == DO_STEP:
+            status = a(b, t + c, d, 1)
+        else:  # a transfer: dst[dst_index] = src[src_index] (* factor + offset)
+            if e is None:
+                a[b] = c[d]
+            else:
+                a[b] = c[d] * e + f
+            continue
+        if status > WARNING:
+            phase.failed = i
+            return status
+    return 0
+
+
+def python_phases(phases, jacobi):
+    """The schedule's ``phases`` as :class:`PythonPhase`, in phase order."""
+    return [PythonPhase(program(phase, jacobi)) for phase in phases]
+
+
 class CompiledPhase:
     """A phase as an array of :class:`Op`, and what the master needs to name a failing one.
 
@@ -117,6 +215,21 @@ class CompiledPhase:
 
     def __init__(self):
         self.ops, self.meta, self._keep = [], [], []
+        self._failed = ctypes.c_size_t()
+        self.where = ctypes.addressof(self._failed)
+
+    @property
+    def failed(self):
+        """The operation that gave the last failing status."""
+        return self._failed.value
+
+    def add(self, record, at_arrival):
+        """Append one operation of :func:`program`; False if it cannot run in C."""
+        if isinstance(record, Call):
+            return self.call(record, at_arrival)
+        if isinstance(record, Step):
+            return self.step(record)
+        return self.transfer(record)
 
     def call(self, call, at_arrival):
         address = _address(call.function)
@@ -166,22 +279,14 @@ class CompiledPhase:
         return self
 
 
-def compile_phases(schedule, jacobi):
-    """The schedule's phases as :class:`CompiledPhase` (in phase order), or None if one cannot be swept in C."""
+def compile_phases(phases, jacobi):
+    """The schedule's ``phases`` as :class:`CompiledPhase` (in phase order), or None if one cannot be swept in C."""
     if sweep_function() is None:
         return None
     compiled = []
-    for phase in schedule.phases:
+    for phase in phases:
         out = CompiledPhase()
-        if jacobi:
-            ok = all(out.call(c, False) for c in phase.pushes) and all(out.step(s) for s in phase.steps)
-            ok = ok and all(out.call(c, True) for c in phase.reads) and all(out.transfer(t) for t in phase.transfers)
-        else:
-            ok = all(out.step(s) for s in phase.steps) and all(out.call(c, True) for c in phase.reads)
-            for transfers, pushes, late in phase.visits:
-                ok = ok and all(out.transfer(t) for t in transfers)
-                ok = ok and all(out.call(c, True) for c in pushes) and all(out.call(c, True) for c in late)
-        if not ok:
+        if not all(out.add(record, at_arrival) for record, at_arrival in program(phase, jacobi)):
             return None
         compiled.append(out.finish())
     return compiled
