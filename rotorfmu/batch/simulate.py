@@ -44,14 +44,15 @@ from .system import (
     wind_inputs,
 )
 from .vehicle import initial_state_arrays
-from .wind import BatchedNoWind
+from .wind import BatchedConstantWind, BatchedLadderWind, BatchedNoWind, BatchedSinusoidWind
 
 SAFETY_SPEED, SAFETY_SPIN = 20.0, 100.0
 FMUS = ("native", "python")
 SWEEPS = ("auto", "c", "python")
+BUILT_IN_WINDS = (BatchedNoWind, BatchedConstantWind, BatchedSinusoidWind, BatchedLadderWind)
 
 
-def _rows(value, n, width, what):
+def _rows(value, n, width, what, key=None):
     array = to_numpy(value)
     if width == 1 and array.ndim == 2 and array.shape[1] == 1:
         array = array[:, 0]
@@ -59,7 +60,8 @@ def _rows(value, n, width, what):
     if array.ndim == 0 and width == 1:
         return np.full(n, float(array))
     if array.shape != expected:
-        raise UserError(f"{what}: shape {tuple(array.shape)}, expected {expected} for {n} vehicles")
+        where = what if key is None else f"{what}[{key!r}]"
+        raise UserError(f"{where}: shape {tuple(array.shape)}, expected {expected} for {n} vehicles")
     return array
 
 
@@ -69,6 +71,9 @@ def _flat_columns():
         columns[name] = slice(start, start + size)
         start += size
     return columns
+
+
+FLAT_COLUMNS = _flat_columns()
 
 
 class _Batch:
@@ -100,9 +105,9 @@ class _Batch:
         self.wind = self.fleet.inputs[:, len(flat_inputs()) :]
 
     @staticmethod
-    def split(rows, columns, zero=None):
-        """``{name: rows[..., columns[name]]}`` as new arrays (zero where ``zero``, if given)."""
-        out = {name: rows[..., c].copy() for name, c in columns.items()}
+    def split(rows, columns, zero=None, copy=True):
+        """``{name: rows[..., columns[name]]}`` as new arrays, or views of ``rows`` (zero where ``zero``, if given)."""
+        out = {name: rows[..., c].copy() if copy else rows[..., c] for name, c in columns.items()}
         if zero is not None and zero.any():
             for value in out.values():
                 value[zero] = 0.0
@@ -126,25 +131,35 @@ class _Batch:
         return out
 
 
-def make_fleet(system, values, inputs, outputs, sweep="auto", label="vehicle"):
+_TEMPLATES = {}
+
+
+def _template(system, outputs):
+    """An initialised master of ``system`` at its start values, once per process, system, step and outputs.
+
+    The fleet copies its compiled step into every member (:meth:`Fleet.replicate`); its own
+    instances are never stepped.
+    """
+    key = (str(system.path), system.step_size, tuple(outputs))
+    template = _TEMPLATES.get(key)
+    if template is None:
+        template = Master(system, record=outputs, check_finite=False)
+        template.initialize()
+        _TEMPLATES[key] = template
+    return template
+
+
+def make_fleet(system, values, inputs, outputs, sweep="auto", label="vehicle", carries=()):
     """A :class:`~rotorfmu.cosim.fleet.Fleet` of ``system`` with one member per dict of ``values``.
 
     ``sweep="auto"`` replicates one master's C sweep (:meth:`Fleet.replicate`) where it can,
     else runs one master per member in Python; ``"c"`` insists on the first, ``"python"``
-    the second.
+    the second. ``carries`` as for :meth:`Fleet.replicate`.
     """
     if sweep not in SWEEPS:
         raise UserError(f"sweep = {sweep!r}: choose one of {', '.join(SWEEPS)}")
     if sweep != "python" and values:
-        try:
-            template = Master(system, parameters=values[0], record=outputs, check_finite=False)
-            template.initialize()
-        except UserError as error:
-            raise UserError(f"{label} 0: {error}") from None
-        try:
-            fleet = Fleet.replicate(template, values, inputs, outputs, label=label)
-        finally:
-            template.close()
+        fleet = Fleet.replicate(_template(system, outputs), values, inputs, outputs, label=label, carries=carries)
         if fleet is not None:
             return fleet
         if sweep == "c":
@@ -158,28 +173,34 @@ def make_fleet(system, values, inputs, outputs, sweep="auto", label="vehicle"):
                 master.initialize()
             except UserError as error:
                 raise UserError(f"{label} {i}: {error}") from None
-        return Fleet(masters, inputs, outputs, label=label)
+        return Fleet(masters, inputs, outputs, label=label, carries=carries)
     except BaseException:
         for m in masters:
             m.close()
         raise
 
 
-def _flat_numpy(flat, n, what):
-    out = {}
+def _flat_into(target, flat, n, what="trajectories.update(t)"):
+    """Write the flat outputs ``flat`` (RotorPy's dict) into ``target`` (n, 16); keys it lacks are 0.
+
+    Returns the dict's keys that are flat outputs, in its order, and the other entries as arrays.
+    """
+    keys, extra = [], {}
     for key, value in flat.items():
-        width = 1 if key.startswith("yaw") else 3
-        out[key] = _rows(value, n, width, f"{what}[{key!r}]").astype(np.float64)
+        columns = FLAT_COLUMNS.get(key)
+        if columns is None:
+            extra[key] = np.array(to_numpy(value))
+            continue
+        width = columns.stop - columns.start
+        target[:, columns] = _rows(value, n, width, what, key).reshape(n, width)
+        keys.append(key)
     for key in ("x", "x_dot", "x_ddot", "yaw", "yaw_dot"):
-        if key not in out:
+        if key not in flat:
             raise UserError(f"{what} lacks {key!r}")
-    return out
-
-
-def _fill_flat(target, flat):
-    for name, columns in _flat_columns().items():
-        value = flat.get(name)
-        target[:, columns] = 0.0 if value is None else value.reshape(len(target), -1)
+    for key in FLAT_COLUMNS:
+        if key not in flat:
+            target[:, FLAT_COLUMNS[key]] = 0.0
+    return keys, extra
 
 
 def _world_arrays(w):
@@ -341,10 +362,10 @@ def simulate_batch(
     else:
         normal_exit = terminate
 
-    flat_now = _flat_numpy(trajectories.update(times.copy()), n, "trajectories.update(t)")
     flat0 = np.zeros((n, sum(size for _, size in FLAT)))
-    _fill_flat(flat0, flat_now)
+    flat_now = _flat_into(flat0, trajectories.update(times.copy()), n)
     batch = _Batch(vehicles, controller, states, flat0, t_step, fmus, sweep)
+    batch.flat[:], batch.wind[:] = flat0, states["wind"]  # the start values the FMUs were given
     try:
         return _loop(
             batch,
@@ -390,21 +411,29 @@ def _loop(
     exit_timesteps = np.zeros(n, dtype=int)
     outputs = batch.fleet.outputs
     wind = states["wind"].copy()
-    time_array, flat_list, rows, winds, runnings = [times.copy()], [flat_now], [outputs.copy()], [wind], [running_mask]
+    span = np.max(t_final - times) if np.all(np.isfinite(t_final)) else 0.0
+    rows = _History(outputs, int(np.ceil(max(span, 0.0) / t_step)) + 3)
+    rows.append(outputs)
+    flats = _History(batch.flat, rows.buffer.shape[0])
+    flats.append(batch.flat)
+    keys, extra = flat_now
+    extras = [extra] if extra else None
+    time_array, winds, runnings = [times.copy()], [wind], [running_mask]
     deferred = isinstance(imu, BatchedImu)  # measured at the end, all samples at once
     imu_list, imu_gt = [], []
     if not deferred:
-        _measure(imu, kind, batch, rows[-1], wind, running_mask, None, imu_list, imu_gt)
+        _measure(imu, kind, batch, rows.last(), wind, running_mask, None, imu_list, imu_gt)
     step, frames, total = 0, 0, 0.0
     vehicles = np.arange(n)
+    own_wind = type(wind_profile) in BUILT_IN_WINDS  # they take numpy positions (and ignore them)
     stopped = np.zeros(n, dtype=bool)
     while True:
         started = _time.perf_counter()
         previous = done.copy()
-        row = rows[-1]
+        row = rows.last()
         x = batch.masked(row, "x", stopped)
-        speeding = (np.abs(row[:, 3:6]) > SAFETY_SPEED).any(axis=1)  # NaN compares False, silently
-        safety = (speeding | (np.abs(row[:, 10:13]) > SAFETY_SPIN).any(axis=1)) & ~stopped
+        rates = np.abs(row[:, 3:13])  # v, q, w; NaN compares False, silently
+        safety = ((rates[:, :3] > SAFETY_SPEED).any(axis=1) | (rates[:, 7:] > SAFETY_SPIN).any(axis=1)) & ~stopped
         collision = _collisions(x, worlds, margin) if worlds is not None else np.zeros(n, dtype=bool)
         if normal_exit is None:
             normal = np.zeros(n, dtype=bool)
@@ -431,21 +460,22 @@ def _loop(
         running = vehicles[running_mask]
 
         time_array.append(time_array[-1] + t_step)
-        wind = wind_profile.update(time_array[-1].copy(), kind.wrap(x))
+        wind = wind_profile.update(time_array[-1].copy(), x if own_wind else kind.wrap(x))
         wind = np.array(to_numpy(wind), dtype=np.float64)
         if wind.shape != (n, 3):
             raise UserError(f"simulate_batch wind_profile.update: shape {wind.shape}, expected ({n}, 3)")
         winds[-1] = wind  # RotorPy's state[k]['wind']: the wind over [t_k, t_k+1]
-        flat_now = _flat_numpy(trajectories.update(time_array[-1].copy()), n, "trajectories.update(t)")
-        _fill_flat(batch.flat, flat_now)
+        _, extra = _flat_into(batch.flat, trajectories.update(time_array[-1].copy()), n)
         batch.wind[:] = wind
         batch.fleet.step(running)
-        rows.append(outputs.copy())
+        rows.append(outputs)
         winds.append(wind)
         runnings.append(running_mask)
-        flat_list.append(flat_now)
+        flats.append(batch.flat)
+        if extras is not None:
+            extras.append(extra)
         if not deferred:
-            _measure(imu, kind, batch, rows[-1], wind, running_mask, running, imu_list, imu_gt)
+            _measure(imu, kind, batch, rows.last(), wind, running_mask, running, imu_list, imu_gt)
         step += 1
         elapsed = _time.perf_counter() - started
         total += elapsed
@@ -454,15 +484,16 @@ def _loop(
             print(f"FPS at step {step} = {len(running) / max(elapsed, 1e-12)}")
     if print_fps and total > 0:
         print(f"Average FPS of batched simulation was {frames / total}")
-    history, running_history = np.array(rows), np.array(runnings)
+    history, running_history = rows.array(), np.array(runnings)
     stopped_history = ~running_history
-    state = batch.split(history, batch.state_columns)
+    # views of the history (no copy of the (N, B, ...) arrays); stopped vehicles masked in place
+    state = batch.split(history, batch.state_columns, copy=False)
     state["wind"] = np.array(winds)
     for value in state.values():
         value[stopped_history] = np.nan
     state["q"][stopped_history, 3] = 1.0
-    control = batch.split(history, batch.command_columns)
-    accelerations = batch.split(history, batch.accelerations)
+    control = batch.split(history, batch.command_columns, copy=False)
+    accelerations = batch.split(history, batch.accelerations, copy=False)
     for value in (*control.values(), *accelerations.values()):
         value[stopped_history] = 0.0
     if deferred:
@@ -473,13 +504,33 @@ def _loop(
         np.array(time_array, dtype=float),
         state,
         control,
-        _merge(flat_list),
+        _flat_results(flats.array(), keys, extras),
         imu_list,
         imu_gt,
         exit_status,
         exit_timesteps,
         None,
     )
+
+
+class _History:
+    """Copies of one array, one per sample, in a buffer allocated once (doubled when full)."""
+
+    def __init__(self, like, capacity):
+        self.buffer = np.empty((max(capacity, 2),) + like.shape, dtype=like.dtype)
+        self.size = 0
+
+    def append(self, row):
+        if self.size == len(self.buffer):
+            self.buffer = np.concatenate([self.buffer, np.empty_like(self.buffer)])
+        self.buffer[self.size] = row
+        self.size += 1
+
+    def last(self):
+        return self.buffer[self.size - 1]
+
+    def array(self):
+        return self.buffer[: self.size]
 
 
 def _measure(imu, kind, batch, row, wind, running_mask, running, noisy, truth):
@@ -489,6 +540,17 @@ def _measure(imu, kind, batch, row, wind, running_mask, running, noisy, truth):
     accelerations = kind.wrap_dict(batch.split(row, batch.accelerations, zero=stopped))
     noisy.append(imu.measurement(state, accelerations, running, with_noise=True))
     truth.append(imu.measurement(state, accelerations, running, with_noise=False))
+
+
+def _flat_results(history, keys, extras):
+    """RotorPy's flat dict of (N, B, ...) arrays from the history of the fleet's flat inputs."""
+    out = {}
+    for key in keys:
+        columns = FLAT_COLUMNS[key]
+        out[key] = history[..., columns.start] if columns.stop - columns.start == 1 else history[..., columns]
+    if extras:
+        out.update(_merge(extras))
+    return out
 
 
 def _merge(dicts):

@@ -20,7 +20,6 @@ returns None and the master runs :func:`python_phases`.
 import ctypes
 import hashlib
 import os
-import shutil
 import subprocess
 import tempfile
 import threading
@@ -61,13 +60,15 @@ _LOCK = threading.Lock()
 
 
 def _compile(target):
-    compiler = os.environ.get("CC", "cc")
-    if shutil.which(compiler) is None:
+    from ..parsing import c_compiler
+
+    compiler = c_compiler()
+    if compiler is None:
         return False
     target.parent.mkdir(parents=True, exist_ok=True)
     handle, partial = tempfile.mkstemp(prefix=".rf_sweep.", suffix=".so", dir=target.parent)
     os.close(handle)
-    command = [compiler, "-shared", "-fPIC", "-O2", "-ffp-contract=off", "-std=c99", "-o", partial, str(SOURCE)]
+    command = [*compiler, "-shared", "-fPIC", "-O2", "-ffp-contract=off", "-std=c99", "-o", partial, str(SOURCE)]
     try:
         done = subprocess.run(command, capture_output=True, text=True)
         if done.returncode != 0:
