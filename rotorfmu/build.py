@@ -50,6 +50,7 @@ from pathlib import Path
 from xml.etree import ElementTree
 
 from . import __version__, errors
+from .parsing import c_compiler
 
 PACKAGE = Path(__file__).resolve().parent
 MODELS = PACKAGE / "models"
@@ -245,7 +246,7 @@ def fmu_path(name, out_dir=None):
 
 
 def _gate_available():
-    return sys.platform.startswith("linux") and shutil.which(os.environ.get("CC", "cc")) is not None
+    return sys.platform.startswith("linux") and c_compiler() is not None
 
 
 def content_hash(name):
@@ -420,7 +421,7 @@ def _run_pythonfmu(staged, project_files, dest):
 
 def _compile_gate(folder):
     output = folder / "status_gate.so"
-    command = [os.environ.get("CC", "cc"), "-shared", "-fPIC", "-O2", "-o", str(output), str(GATE_SOURCE), "-ldl"]
+    command = [*(c_compiler() or ["cc"]), "-shared", "-fPIC", "-O2", "-o", str(output), str(GATE_SOURCE), "-ldl"]
     result = subprocess.run(command, capture_output=True, text=True)
     if result.returncode != 0:
         raise BuildError(f"cannot compile the status gate ({' '.join(command)}):\n{result.stderr.strip()}")

@@ -15,6 +15,7 @@ import sys
 import tempfile
 
 from ..errors import UserError
+from ..parsing import real
 
 
 def add_parser(subparsers):
@@ -34,11 +35,11 @@ def add_parser(subparsers):
         help="vehicle parameter set (default: crazyflie; aerosonde is a fixed wing)",
     )
     parser.add_argument(
-        "--speed", type=float, default=0.0, metavar="V", help="forward speed along the heading, m/s (default: 0, hover)"
+        "--speed", type=real, default=0.0, metavar="V", help="forward speed along the heading, m/s (default: 0, hover)"
     )
     parser.add_argument(
         "--wind",
-        type=float,
+        type=real,
         nargs=3,
         default=(0.0, 0.0, 0.0),
         metavar=("WX", "WY", "WZ"),
@@ -46,19 +47,19 @@ def add_parser(subparsers):
     )
     parser.add_argument(
         "--gamma",
-        type=float,
+        type=real,
         default=None,
         metavar="DEG",
         help="an aircraft's flight-path angle, deg (climb > 0)",
     )
     parser.add_argument(
         "--radius",
-        type=float,
+        type=real,
         default=None,
         metavar="R",
         help="an aircraft's turn radius, m (> 0 right)",
     )
-    parser.add_argument("--yaw", type=float, default=0.0, metavar="DEG", help="heading, deg")
+    parser.add_argument("--yaw", type=real, default=0.0, metavar="DEG", help="heading, deg")
     parser.add_argument(
         "--no-motors", action="store_true", help="12-state model (rotor speeds as inputs) instead of 12 + n states"
     )
@@ -183,6 +184,10 @@ def run(args):
         from .linearize_aircraft import run as run_aircraft
 
         return run_aircraft(args, _emit)
+    if getattr(args, "mat", None):
+        from .outputs import guard_outputs
+
+        guard_outputs({"--mat": args.mat}, {})  # before the trim: a path it cannot write is refused at once
     for name in ("gamma", "radius"):
         if getattr(args, name, None) is not None:
             raise UserError(f"--{name} applies to an aircraft ({', '.join(AIRCRAFT)}), not to {args.vehicle}")
