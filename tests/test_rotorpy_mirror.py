@@ -39,6 +39,8 @@ TREE = {
     "utils.animate": ["animate"],
     "utils.shapes": ["Quadrotor", "Cuboid", "Cylinder", "Face"],
     "utils.numpy_encoding": ["NumpyJSONEncoder", "to_ndarray"],
+    "utils.camera_plotter": ["plot_camera_view", "draw_camera_frustum", "draw_camera_triad"],
+    "utils.trajgen_utils": ["generate_random_minsnap_traj", "sample_waypoints", "sample_trajectory"],
     "wind.dryden_winds": ["DrydenGust", "DrydenGustLP"],
 }
 

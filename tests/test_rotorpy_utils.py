@@ -166,3 +166,44 @@ def test_imu_and_mocap_have_rotorpys_rate_scale_and_measurement():
     positions = np.array([ours.measurement(state, with_noise=True)["x"] for _ in range(4000)])
     np.testing.assert_allclose(positions.std(axis=0), 0.01 * np.sqrt(50), rtol=0.06)
     np.testing.assert_allclose(positions.mean(axis=0), state["x"], atol=3e-3)
+
+
+def test_random_waypoints_and_minsnap_trajectories_are_rotorpys():
+    from rotorpy.utils import trajgen_utils as theirs
+    from rotorpy.world import World as TheirWorld
+
+    from rotorfmu.errors import UserError
+    from rotorfmu.utils import trajgen_utils as ours
+    from rotorfmu.utils.occupancy_map import OccupancyMap
+    from rotorfmu.world import World
+
+    data = {"bounds": {"extents": [-5, 5, -5, 5, 0, 4]}, "blocks": [{"extents": [-1, 1, -1, 1, 0, 4]}]}
+    options = [
+        {},
+        {"check_collision": True, "min_distance": 0.5, "max_distance": 4, "world_buffer": 0.5},
+        {"end_waypoint": np.array([1.0, 2.0, 2.0]), "world_buffer": 1},
+    ]
+    for kwargs in options:
+        np.random.seed(3)
+        expected = theirs.sample_waypoints(6, TheirWorld(data), **kwargs)
+        np.random.seed(3)
+        waypoints = ours.sample_waypoints(6, World(data), **kwargs)
+        np.testing.assert_array_equal(waypoints, expected)
+    occupancy = OccupancyMap(World(data), [0.5] * 3, 0.1)
+    np.random.seed(3)
+    checked = ours.sample_waypoints(6, World(data), **options[1])
+    assert not any(occupancy.is_occupied_metric(p) for p in checked)
+    assert all(0.5 <= d <= 4 for d in np.linalg.norm(np.diff(checked, axis=0), axis=1))
+
+    times = np.linspace(0, 2, 9)
+    for seed in range(3):
+        start = np.array([0.1, 0.2, 0.3])
+        mine = ours.generate_random_minsnap_traj(World.empty([-10, 10] * 3), 3, 1.0, 1.0, 2.0, start, seed=seed)
+        rotorpys = theirs.generate_random_minsnap_traj(
+            TheirWorld.empty([-10, 10] * 3), 3, 1.0, 1.0, 2.0, start, seed=seed
+        )
+        np.testing.assert_allclose(mine.x_poly, rotorpys.x_poly, rtol=1e-8, atol=1e-8)
+        for a, b in zip(ours.sample_trajectory(mine, times), theirs.sample_trajectory(rotorpys, times)):
+            np.testing.assert_allclose(a, b, rtol=1e-8, atol=1e-8)
+    with pytest.raises(UserError, match="min_distance = 2 violates"):
+        ours.sample_waypoints(3, World(data), min_distance=2, max_distance=1)
