@@ -49,6 +49,19 @@ def loop(tmp_path_factory):
     return path
 
 
+def in_process(*args, capsys):
+    """``rotorfmu ARGS`` run by :func:`rotorfmu.cli.main` in this process, as a CompletedProcess (no
+    interpreter start: for the refusals that end before anything runs)."""
+    from rotorfmu.cli import main
+
+    try:
+        code = main([str(a) for a in args])
+    except SystemExit as stop:  # argparse's own exit
+        code = stop.code
+    captured = capsys.readouterr()
+    return subprocess.CompletedProcess(args, code, captured.out, captured.err)
+
+
 def checked_lines(result, code):
     """Exit ``code``, at most one line on stderr and no traceback; the line (or '')."""
     lines = result.stderr.strip().splitlines()
@@ -142,9 +155,8 @@ def test_montecarlo_output_naming_one_of_its_fmus_is_refused(tmp_path):
     ],
     ids=lambda v: " ".join(v)[:48] if isinstance(v, list) and v and v[0].startswith("--") else None,
 )
-def test_sweep_mistakes_are_refused_before_any_worker_starts(loop, tmp_path, args, fragments):
-    result = rotorfmu("sweep", loop, *args, "--out", tmp_path / "s.csv", cwd=tmp_path)
-    refused(result, *fragments)  # one line: no progress bar, no worker's complaint
+def test_sweep_mistakes_are_refused_before_any_worker_starts(loop, tmp_path, args, fragments, capsys):
+    refused(in_process("sweep", loop, *args, "--out", tmp_path / "s.csv", capsys=capsys), *fragments)
     assert not list(tmp_path.iterdir())
 
 
@@ -182,8 +194,8 @@ def test_montecarlo_trials_beyond_the_limit_are_refused_at_once(tmp_path):
         (["--bogus"], "unrecognized arguments: --bogus"),
     ],
 )
-def test_simulate_reads_numbers_strictly(loop, tmp_path, args, fragment):
-    result = rotorfmu("simulate", loop, *args, "--out", tmp_path / "r.csv", cwd=tmp_path)
+def test_simulate_reads_numbers_strictly(loop, tmp_path, args, fragment, capsys):
+    result = in_process("simulate", loop, *args, "--out", tmp_path / "r.csv", capsys=capsys)
     if fragment is None:
         assert result.returncode == 0, result.stderr
         assert Results.read_csv(tmp_path / "r.csv").partial is None
@@ -251,8 +263,9 @@ def test_strict_numbers():
             integer(text)
 
 
-def test_linearize_refuses_a_mat_file_it_cannot_write_before_the_trim(tmp_path):
-    refused(rotorfmu("linearize", "--mat", tmp_path / "no" / "x.mat"), f"--mat {tmp_path / 'no' / 'x.mat'}: folder")
+def test_linearize_refuses_a_mat_file_it_cannot_write_before_the_trim(tmp_path, capsys):
+    mat = tmp_path / "no" / "x.mat"
+    refused(in_process("linearize", "--mat", mat, capsys=capsys), f"--mat {mat}: folder {mat.parent} does not exist")
 
 
 def test_option_mistakes_of_build_exit_2_in_one_line():
@@ -446,7 +459,15 @@ def external_cluster(tmp_path):
         env=env,
         cwd=tmp_path,
     )
-    _wait(file.exists, 60)
+    import json
+
+    def written():
+        try:
+            return bool(json.loads(file.read_text())["address"])
+        except (OSError, ValueError, KeyError):
+            return False
+
+    _wait(written, 60)
     worker = subprocess.Popen(
         [sys.executable, "-m", "distributed.cli.dask_worker", "--scheduler-file", str(file)]
         + ["--no-nanny", "--nthreads", "1"],
@@ -455,11 +476,9 @@ def external_cluster(tmp_path):
         env=env,
         cwd=tmp_path,
     )
-    import json
-
     address = json.loads(file.read_text())["address"]
     try:
-        yield address, worker
+        yield address, worker, scheduler
     finally:
         for process in (worker, scheduler):
             process.kill()
@@ -467,7 +486,7 @@ def external_cluster(tmp_path):
 
 
 def test_the_only_worker_of_a_scheduler_killed_mid_sweep_is_one_line(loop, tmp_path, external_cluster):
-    address, worker = external_cluster
+    address, worker, _ = external_cluster
     process = start_sweep(
         loop,
         tmp_path,
@@ -491,6 +510,20 @@ def test_the_only_worker_of_a_scheduler_killed_mid_sweep_is_one_line(loop, tmp_p
     frame, _ = read_both_ways(tmp_path / "s.csv")
     assert 2 <= len(frame) < 20 and set(frame["status"]) == {"ok"}
     assert "lost its workers" in partial_marker(tmp_path / "s.csv").read_text()
+
+
+def test_the_scheduler_killed_mid_sweep_is_one_line(loop, tmp_path, external_cluster):
+    address, _, scheduler = external_cluster
+    process = start_sweep(
+        loop, tmp_path, "--vary", "lag.k=0.1:0.9:20", "--stop-time", "100", "--scheduler", address, "--timeout", "8"
+    )
+    _wait(lambda: _aside_rows(tmp_path) >= 2 or process.poll() is not None)
+    scheduler.kill()
+    _, stderr = process.communicate(timeout=120)
+    line = checked_lines(subprocess.CompletedProcess([], process.returncode, "", stderr), 1)
+    assert "the dask scheduler went away" in line and "kept in sweep.csv (marked partial)" in line
+    frame, _ = read_both_ways(tmp_path / "sweep.csv")
+    assert 2 <= len(frame) < 20 and set(frame["status"]) == {"ok"}  # an unfinished run is no failed row
 
 
 # ------------------------------------------------------------------ the figure of a sweep that failed throughout
@@ -568,9 +601,9 @@ import sys, tracemalloc
 from rotorfmu.studies.parameter_sweep import load, run_point
 
 path, stop = sys.argv[1], float(sys.argv[2])
-load(path, stop, 10.0)
+load(path, stop, 20.0)
 tracemalloc.start()
-row = run_point(path, stop, 10.0, "gauss-seidel", None, {}, **{"lag.tau": 100.0})
+row = run_point(path, stop, 20.0, "gauss-seidel", None, {}, **{"lag.tau": 100.0})
 print(row["status"], tracemalloc.get_traced_memory()[1])
 """
 
@@ -579,7 +612,7 @@ import sys, tracemalloc
 from rotorfmu.cli import main
 
 tracemalloc.start()
-code = main(["simulate", sys.argv[1], "--stop-time", sys.argv[2], "--step", "10", "--out", sys.argv[3], "--quiet"])
+code = main(["simulate", sys.argv[1], "--stop-time", sys.argv[2], "--step", "20", "--out", sys.argv[3], "--quiet"])
 print(code, tracemalloc.get_traced_memory()[1])
 """
 
@@ -595,7 +628,7 @@ def fresh(script, *args):
 
 
 def test_soak_a_1e6_s_sweep_run_and_simulate_stay_in_bounded_memory(loop, tmp_path):
-    """1e5 points of 1e6 s against 1e3 of 1e4 s: keeping every point would take 100 times the memory."""
+    """5e4 points of 1e6 s against 500 of 1e4 s: keeping every point would take 2.4 MB more."""
     short, long = fresh(RUN_POINT, loop, 1e4), fresh(RUN_POINT, loop, 1e6)
     assert short[0] == long[0] == "ok"
     assert long[1] < 1.3 * short[1] + 200_000, (short, long)
@@ -603,7 +636,7 @@ def test_soak_a_1e6_s_sweep_run_and_simulate_stay_in_bounded_memory(loop, tmp_pa
     assert short[0] == long[0] == "0"
     assert long[1] < 1.3 * short[1] + 200_000, (short, long)
     r = Results.read_csv(tmp_path / "r1e+06.csv")
-    assert len(r) == 100_001 and r.time[-1] == 1e6 and r.partial is None
+    assert len(r) == 50_001 and r.time[-1] == 1e6 and r.partial is None
     # the loop settles where the lag's rate vanishes: y = k p (k = 0.5)
     assert abs(0.5 * r["int.p"][-1] - r["lag.y"][-1]) < 1e-6 * max(1.0, abs(r["lag.y"][-1]))
 

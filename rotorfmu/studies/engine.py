@@ -337,6 +337,7 @@ def run_trials(
                 client = connect(scheduler, connect_timeout)
             else:
                 client, cluster = _local_client(workers or os.cpu_count() or 1)
+            _quiet_dask()  # once dask is imported: it sets its loggers' levels when it is
             bar = ProgressBar(len(trials), label, disable=not progress)
             signals.arm()
             # a local worker that dies is restarted by its nanny, which may take a while on a
@@ -393,12 +394,14 @@ WORKER_CHECK = 0.5  # s between looks at the cluster's workers
 
 def _gather(client, function, trials, rows, bar, writer, timeout, timing):
     """Submit the trials (one per worker thread at a time), collect their rows into ``rows``."""
+    from concurrent.futures import CancelledError
+
     from dask.distributed import as_completed
     from distributed import KilledWorker
 
     pending = iter(enumerate(trials))
     running = as_completed()
-    index, deaths = {}, {}
+    index, deaths, cancelled = {}, {}, {}
     threads = max(1, sum(client.nthreads().values()))
     alone_since, checked = None, time.monotonic()
 
@@ -420,7 +423,12 @@ def _gather(client, function, trials, rows, bar, writer, timeout, timing):
             now = time.monotonic()
             if now - checked >= WORKER_CHECK:
                 checked = now
-                threads = _threads(client)
+                if client.status in ("closing", "closed"):
+                    raise _WorkersLost(_SCHEDULER_LOST)
+                answer = _threads(client)
+                if answer is None:
+                    continue
+                threads = answer
                 if threads:
                     alone_since = None
                     while running.count() < threads and submit():
@@ -437,6 +445,15 @@ def _gather(client, function, trials, rows, bar, writer, timeout, timing):
             i = index.pop(future.key)
             try:
                 ((_, row),) = future.result()
+            except CancelledError:
+                # not the trial's doing: the scheduler forgot it (its connection was lost). It
+                # has not run: once more, and if that is cancelled too the cluster is gone.
+                cancelled[i] = cancelled.get(i, 0) + 1
+                future.release()
+                if cancelled[i] > 1 or client.status in ("closing", "closed"):
+                    raise _WorkersLost(_SCHEDULER_LOST) from None
+                submit(i)
+                continue
             except KilledWorker as error:
                 # Its worker died. Run it once more, alone on a fresh worker: a trial that was
                 # only beside the culprit then succeeds, the culprit kills that worker too.
@@ -456,18 +473,27 @@ def _gather(client, function, trials, rows, bar, writer, timeout, timing):
             submit()
 
 
+_SCHEDULER_LOST = "the dask scheduler went away (the connection to it was lost)"
+
+
 def _threads(client):
-    """The worker threads the scheduler has now (0 if it cannot say)."""
+    """The worker threads the scheduler has now, or None if it does not answer within a few seconds
+    (a busy scheduler; one that went away shows in the client's status)."""
     try:
-        return sum(client.nthreads().values())
-    except Exception:  # noqa: BLE001 - a scheduler that went away: no workers either
-        return 0
+        return sum(client.nthreads(callback_timeout=10).values())
+    except Exception:  # noqa: BLE001 - a timeout, a closed comm: it cannot say
+        return None
+
+
+def _quiet_dask():
+    """dask's own log lines (a lost connection, a restarted worker, a vanishing scheduler) off
+    stderr, from the study's start: the study says what happened in its one line."""
+    names = [n for n in logging.root.manager.loggerDict if n.split(".")[0] in ("distributed", "tornado", "asyncio")]
+    for name in ["distributed", "tornado", "asyncio", *names]:  # children with levels of their own too
+        logging.getLogger(name).setLevel(logging.CRITICAL)
 
 
 def _shutdown(client, cluster):
-    # the workers' own complaints about a vanishing scheduler are not the user's business
-    for name in ("distributed", "tornado", "asyncio"):
-        logging.getLogger(name).setLevel(logging.CRITICAL)
     try:
         client.close()
     finally:
