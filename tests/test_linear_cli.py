@@ -87,7 +87,7 @@ def test_mat_file_has_the_model_and_the_operating_point(tmp_path, capsys):
 def test_mat_to_a_missing_folder_is_one_line(capsys):
     cli = importlib.import_module("rotorfmu.cli")
     assert cli.main(["linearize", "--mat", "/nonexistent-folder/x.mat"]) == 2
-    assert "--mat /nonexistent-folder/x.mat: cannot write it" in capsys.readouterr().err
+    assert "--mat /nonexistent-folder/x.mat: folder /nonexistent-folder does not exist" in capsys.readouterr().err
 
 
 def test_a_closed_pipe_ends_quietly():

@@ -176,6 +176,10 @@ def _emit(text):
 
 def run(args):
     """Trim, linearise, print; raise UserError if there is no trim."""
+    if getattr(args, "mat", None):
+        from .outputs import guard_outputs
+
+        guard_outputs({"--mat": args.mat}, {})  # before the trim: a path it cannot write is refused at once
     from ..linear import TrimError, linearize, trim
     from ..linear.analysis import controllability, modes
     from ..parameters import AIRCRAFT
@@ -184,10 +188,6 @@ def run(args):
         from .linearize_aircraft import run as run_aircraft
 
         return run_aircraft(args, _emit)
-    if getattr(args, "mat", None):
-        from .outputs import guard_outputs
-
-        guard_outputs({"--mat": args.mat}, {})  # before the trim: a path it cannot write is refused at once
     for name in ("gamma", "radius"):
         if getattr(args, name, None) is not None:
             raise UserError(f"--{name} applies to an aircraft ({', '.join(AIRCRAFT)}), not to {args.vehicle}")
