@@ -57,3 +57,29 @@ def test_a_scheduler_without_workers_is_one_error_within_the_timeout():
             connect(cluster.scheduler_address, timeout=1)
         with pytest.raises(UserError, match="has no workers"):
             run_trials(killer, TRIALS, scheduler=cluster.scheduler_address, connect_timeout=1, progress=False)
+
+
+def _batched_killer(arguments):
+    """A share run as one batch: the batch dies with its worker if a killing seed is in it."""
+    if any(a["seed"] == 2 for a in arguments):
+        os._exit(7)
+    return [{**trial(a["seed"]), "batched": len(arguments)} for a in arguments]
+
+
+class Batched:
+    """A trial function with a ``batch`` attribute (as the sweep's), picklable at module level."""
+
+    def __call__(self, seed):
+        return {**trial(seed, kill=(2,)), "batched": 1}
+
+    batch = staticmethod(_batched_killer)
+
+
+def test_a_batched_share_whose_worker_dies_runs_again_trial_by_trial(two_workers):
+    rows = run_trials(Batched(), [{"seed": s} for s in range(16)], workers=2, progress=False, timing=False)
+    assert list(rows["status"]) == ["ok", "ok", "failed"] + ["ok"] * 13
+    assert rows["reason"][2].startswith("worker died")
+    # shares of 2 (16 trials, 2 workers, 4 shares each): seeds 2-3 were one, its worker died, run again alone
+    assert list(rows["batched"][[0, 1, 3]]) == [2, 2, 1] and set(rows["batched"][4:]) == {2}
+    for i in [0, 1] + list(range(3, 16)):
+        assert rows["draw"][i] == np.random.default_rng(i).uniform()

@@ -197,3 +197,27 @@ def test_a_scheduler_without_workers_is_one_line_and_exit_2(capsys, tmp_path, mo
     lines = capsys.readouterr().err.strip().splitlines()
     assert code == 2 and len(lines) == 1 and "has no workers (none joined within 1 s)" in lines[0], lines
     assert not list(tmp_path.iterdir())
+
+
+def test_a_share_run_as_one_batch_gives_the_one_by_one_rows():
+    """What a worker runs for a share of 3 points (one fleet, run_points): the rows run_point gives, a failure too."""
+    import functools
+
+    from rotorfmu.studies.engine import run_share
+    from rotorfmu.studies.parameter_sweep import run_point, run_points
+
+    path = str(SSD)
+    points = [{"vehicle.mass": m} for m in (0.027, 1e308, 0.033)]  # 1e308: a non-finite output at t = 0
+    trial = functools.partial(run_point, path, 0.5, None, "gauss-seidel", 3, {})
+    trial.batch = functools.partial(run_points, path, 0.5, None, "gauss-seidel", 3, {})
+    batched = [row for _, row in run_share(trial, list(enumerate(points)))]
+    alone = [trial(**p) for p in points]
+    assert [r["status"] for r in batched] == [r["status"] for r in alone] == ["ok", "failed", "ok"]
+    assert batched[1]["reason"] == alone[1]["reason"] and "non-finite" in alone[1]["reason"]
+    for a, b in zip(batched, alone):
+        assert set(a) - {"wall_time"} == set(b)
+        for key, value in b.items():
+            if isinstance(value, float):
+                assert a[key] == value or (np.isnan(a[key]) and np.isnan(value)), key
+    # and physically a run: the heavier vehicle sags further below the trajectory after 0.5 s
+    assert batched[2]["tracking_error_max"] > batched[0]["tracking_error_max"] > 0

@@ -491,8 +491,15 @@ class Fleet:
         current, columns = self._out[i]
         self.outputs[i] = current[columns]
 
-    def step(self, active):
+    def step(self, active, failures=None):
         """Advance the members ``active`` (indices, ascending) by one communication step.
+
+        Parameters
+        ----------
+        active : array-like of int
+        failures : list, optional
+            If given, every member whose component failed is appended to it as a
+            :class:`FleetError` (the step does not raise; the C sweep only).
 
         Raises
         ------
@@ -510,7 +517,7 @@ class Fleet:
                 times = self._times[:n]
                 times.fill(t)
             status, failed = self._status[:n], self._failed[:n]
-            failures = fleet_function()(
+            count = fleet_function()(
                 ctypes.addressof(self._ops),
                 self._counts.ctypes.data,
                 active.ctypes.data,
@@ -520,15 +527,19 @@ class Fleet:
                 failed.ctypes.data,
             )
             self.k += 1
-            if failures:
-                first = int(np.flatnonzero(status > WARNING)[0])
-                index, t = int(active[first]), float(times[first])
-                component, name, at_arrival, offset = self._meta[int(failed[first])]
-                instance = self.members[index].instances[component]
-                try:
-                    instance.check(int(status[first]), name, t + self.h if at_arrival else t + offset)
-                except FmuCallError as error:
-                    raise self._error(index, error) from None
+            if count:
+                errors = []
+                for position in np.flatnonzero(status > WARNING):
+                    index, t = int(active[position]), float(times[position])
+                    component, name, at_arrival, offset = self._meta[int(failed[position])]
+                    instance = self.members[index].instances[component]
+                    try:
+                        instance.check(int(status[position]), name, t + self.h if at_arrival else t + offset)
+                    except FmuCallError as error:
+                        errors.append(self._error(index, error))
+                if failures is None:
+                    raise errors[0]
+                failures.extend(errors)
             return
         for index in active:
             index = int(index)

@@ -9,8 +9,10 @@ it returned, ``status`` ("ok" or "failed") and ``reason``. The guarantees:
 - a trial whose worker process dies (a crash in an FMU, ``os._exit``, the kernel's OOM
   killer) is run once more on a fresh worker, and if that worker dies too, it is a
   failed row with reason ``worker died ...``; the study goes on;
-- at most one trial is given to each worker thread at a time, so a dying worker takes
-  down no other trial, and the table does not depend on the worker count;
+- at most one trial is given to each worker thread at a time (a function with a ``batch``
+  attribute gets a share of trials it runs as one batch; if that worker dies, each trial
+  of the share runs again alone), so a dying worker takes down no other trial, and the
+  table does not depend on the worker count;
 - a scheduler that cannot be reached, or has no worker within the timeout, is a
   :class:`~rotorfmu.errors.UserError` (one line);
 - Ctrl-C (KeyboardInterrupt) or SIGTERM raises :class:`StudyInterrupted` carrying the
@@ -22,6 +24,7 @@ it returned, ``status`` ("ok" or "failed") and ``reason``. The guarantees:
 - a tqdm progress bar on stderr.
 """
 
+import itertools
 import logging
 import os
 import signal
@@ -186,11 +189,30 @@ def _died(error):
 def run_share(function, share):
     """Run one worker's share of the study: ``[(index, arguments), ...]`` -> ``[(index, row), ...]``.
 
-    The seam between the engine and its workers: today each share is one trial (so a
-    dying worker takes down no other trial); a worker may as well run a longer share
-    as one batch.
+    The seam between the engine and its workers. A function with a ``batch`` attribute
+    (``batch(list of arguments) -> list of rows``, e.g. :func:`rotorfmu.studies.parameter_sweep.run_points`,
+    which flies a share's runs as one fleet) runs a share of several trials as one batch;
+    each row's ``wall_time`` is then the batch's time over its size. If the batch itself
+    raises, each trial runs alone, so a failure stays its own trial's.
     """
-    return [(i, _call(function, arguments)) for i, arguments in share]
+    batch = getattr(function, "batch", None)
+    if batch is None or len(share) < 2:
+        return [(i, _call(function, arguments)) for i, arguments in share]
+    start = time.perf_counter()
+    try:
+        rows = [dict(row) for row in batch([arguments for _, arguments in share])]
+    except Exception:  # noqa: BLE001 - the trials alone say which failed and why
+        return [(i, _call(function, arguments)) for i, arguments in share]
+    each = (time.perf_counter() - start) / len(share)
+    for row in rows:
+        row.setdefault("status", "ok")
+        row.setdefault("reason", "")
+        row["wall_time"] = each
+    return [(i, row) for (i, _), row in zip(share, rows)]
+
+
+MAX_SHARE = 64  # trials of a batched function a worker runs as one batch, at most
+SHARES_PER_THREAD = 4
 
 
 class StudyFailed(SimulationError):
@@ -392,7 +414,7 @@ WORKER_CHECK = 0.5  # s between looks at the cluster's workers
 
 
 def _gather(client, function, trials, rows, bar, writer, timeout, timing):
-    """Submit the trials (one per worker thread at a time), collect their rows into ``rows``."""
+    """Submit the trials (one share per worker thread at a time), collect their rows into ``rows``."""
     from dask.distributed import as_completed
     from distributed import KilledWorker
 
@@ -401,14 +423,21 @@ def _gather(client, function, trials, rows, bar, writer, timeout, timing):
     index, deaths = {}, {}
     threads = max(1, sum(client.nthreads().values()))
     alone_since, checked = None, time.monotonic()
+    # a batched function gets shares of up to MAX_SHARE trials, about SHARES_PER_THREAD per worker
+    # thread: batches, and still rows streamed (and kept on Ctrl-C) as the study goes
+    size = 1
+    if getattr(function, "batch", None) is not None:
+        size = max(1, min(MAX_SHARE, -(-len(trials) // (SHARES_PER_THREAD * threads))))
 
     def submit(i=None):
         if i is None:
-            i, _ = next(pending, (None, None))
-            if i is None:
+            share = [j for j, _ in itertools.islice(pending, size)]
+            if not share:
                 return False
-        future = client.submit(run_share, function, [(i, trials[i])], pure=False)
-        index[future.key] = i
+        else:
+            share = [i]
+        future = client.submit(run_share, function, [(j, trials[j]) for j in share], pure=False)
+        index[future.key] = share
         running.add(future)
         return True
 
@@ -434,25 +463,31 @@ def _gather(client, function, trials, rows, bar, writer, timeout, timing):
                     )
             continue
         for future in running.next_batch(block=False):
-            i = index.pop(future.key)
+            share = index.pop(future.key)
             try:
-                ((_, row),) = future.result()
+                done = future.result()
             except KilledWorker as error:
+                future.release()
+                if len(share) > 1:  # a share's worker died: each of its trials runs again alone
+                    for i in share:
+                        submit(i)
+                    continue
                 # Its worker died. Run it once more, alone on a fresh worker: a trial that was
                 # only beside the culprit then succeeds, the culprit kills that worker too.
+                (i,) = share
                 deaths[i] = deaths.get(i, 0) + 1
-                future.release()
                 if deaths[i] == 1:
                     submit(i)
                     continue
-                row = {"status": "failed", "reason": _died(error)}
+                done = [(i, {"status": "failed", "reason": _died(error)})]
             except Exception as error:  # noqa: BLE001 - e.g. a trial whose result cannot be unpickled
-                row = {"status": "failed", "reason": _reason(error)}
+                done = [(i, {"status": "failed", "reason": _reason(error)}) for i in share]
             future.release()
-            rows[i] = {**trials[i], **row}
-            bar.update(failed=row["status"] != "ok")
-            if writer is not None:
-                writer.add(i, rows[i] if timing else {k: v for k, v in rows[i].items() if k != "wall_time"})
+            for i, row in done:
+                rows[i] = {**trials[i], **row}
+                bar.update(failed=row["status"] != "ok")
+                if writer is not None:
+                    writer.add(i, rows[i] if timing else {k: v for k, v in rows[i].items() if k != "wall_time"})
             submit()
 
 

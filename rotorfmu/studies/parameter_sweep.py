@@ -154,6 +154,137 @@ def run_point(path, stop_time, step_size, algorithm, seed, fixed, **varied):
     return {**row, "status": status, "reason": reason}
 
 
+CHUNK = 256  # steps of a batch's outputs kept before they go to the runs' recorders
+_TEMPLATES = {}
+
+
+def _template(system, algorithm):
+    """An initialised master of ``system`` at its start values, once per worker process (the fleet's pattern)."""
+    from ..cosim.master import Master
+
+    key = (id(system), algorithm)
+    entry = _TEMPLATES.get(key)
+    if entry is None or entry[0] is not system:
+        master = Master(system, algorithm=algorithm, max_points=2)
+        master.initialize()
+        entry = _TEMPLATES[key] = (system, master)
+    return entry[1]
+
+
+def _values(system, fixed, varied, seed):
+    """A run's ``{component.variable: value}`` as :class:`~rotorfmu.cosim.master.Master` applies them."""
+    from ..cosim.system import coerce
+
+    values = {}
+    if seed is not None:
+        for info in system.components:
+            v = info.variables.get("seed")
+            if v is not None and v.type == "Integer" and v.causality == "parameter":
+                values[f"{info.name}.seed"] = int(seed)
+    for key, value in {**fixed, **varied}.items():
+        component, _, name = key.partition(".")
+        values[key] = coerce(system.component(component).variable(name, key), value, f"--set {key}")
+    return values
+
+
+def run_points(path, stop_time, step_size, algorithm, seed, fixed, points):
+    """Many runs of the sweep as one batch: the rows :func:`run_point` gives, one per point of ``points``.
+
+    The runs are the members of one :class:`~rotorfmu.cosim.fleet.Fleet` (replicated
+    from one master of the system), all stepped by one C call per step; each feeds its
+    own :class:`MetricsRecorder`. A run whose FMU fails, or whose outputs turn
+    non-finite, leaves the batch with the reason its master would give (the metrics up to
+    there) and the others go on. Where the fleet cannot sweep in C (a Jacobi run, no
+    compiler), each point is :func:`run_point`.
+    """
+    from ..cosim.fleet import Fleet
+    from ..cosim.system import check_grid
+
+    system = _system(path, stop_time, step_size)
+    single = [functools.partial(run_point, path, stop_time, step_size, algorithm, seed, fixed, **p) for p in points]
+    if algorithm != "gauss-seidel":
+        return [run() for run in single]
+    template = _template(system, algorithm)
+    real = [name for name, kind in zip(template.names, template.types) if kind == "Real"]
+    fleet = Fleet.replicate(template, [_values(system, fixed, p, seed) for p in points], [], real, label="run")
+    if fleet is None:
+        return [run() for run in single]
+    vehicles = _components(system, "Multirotor", "vehicle")
+    trajectories = _components(system, "Trajectory", "trajectory")
+    recorders = [MetricsRecorder(real, vehicles, trajectories) for _ in points]
+    n = len(points)
+    stop = system.stop_time if stop_time is None else float(stop_time)
+    steps = check_grid(system.start_time, stop, system.step_size, "stop time")
+    status, reason = ["ok"] * n, [""] * n
+    history = np.empty((min(CHUNK, steps + 1), n, len(real)))
+    times = np.empty(len(history))
+    owner = getattr(template, "_owner", None)  # the master's rank of a non-finite output's likely source
+    plan = template.sweep_plan()
+    column_of = [plan.columns[template.names.index(name)] for name in real]
+    filled = 0
+
+    def flush():
+        nonlocal filled
+        for i, recorder in enumerate(recorders):
+            keep = int(kept[i])
+            if keep:
+                recorder.write(times[:keep], history[:keep, i])
+        filled = 0
+        kept[:] = 0
+
+    kept = np.zeros(n, dtype=np.int64)  # rows of the chunk each run keeps
+    active = np.arange(n)
+    try:
+        for k in range(steps + 1):
+            if k:
+                failures = []
+                fleet.step(active, failures)
+                for error in failures:
+                    i = error.index
+                    status[i], reason[i] = "failed", _master_reason(error.error)
+                failed = {error.index for error in failures}
+                active = np.array([i for i in active if i not in failed], dtype=np.int64)
+            t = system.start_time + k * system.step_size
+            history[filled] = fleet.outputs
+            times[filled] = t
+            kept[active] = filled + 1
+            finite = np.isfinite(fleet.outputs[active]).all(axis=1)
+            for i in active[~finite]:
+                bad = np.flatnonzero(~np.isfinite(fleet.outputs[i]))
+                if owner is not None:
+                    bad = sorted(bad, key=lambda j: owner[column_of[j]])
+                component, _, variable = real[bad[0]].partition(".")
+                value = fleet.outputs[i, bad[0]]
+                status[i] = "failed"
+                reason[i] = f"component {component!r} output {variable} is {value} at t = {t:.10g} s (non-finite)"
+            active = active[finite]
+            filled += 1
+            if filled == len(history) or not len(active):
+                flush()
+            if not len(active):
+                break
+        if filled:
+            flush()
+    finally:
+        fleet.close()
+    out = []
+    for i, recorder in enumerate(recorders):
+        row = recorder.row()
+        if status[i] == "ok":
+            bad = [key[len("final.") :] for key, v in row.items() if key.startswith("final.") and not math.isfinite(v)]
+            if bad:
+                status[i], reason[i] = "failed", f"{bad[0]} is not finite at t = {stop:g} s"
+        out.append({**row, "status": status[i], "reason": reason[i]})
+    return out
+
+
+def _master_reason(error):
+    """A failed FMU call as the master words a run's stop (``Master._simulation_error``)."""
+    at = f" at t = {error.time:.10g} s" if error.time is not None else ""
+    log = f": {error.log}" if error.log else ""
+    return f"component {error.component!r} failed{at} ({error.reason}){log}"
+
+
 def check_names(system, names, values_of):
     """Refuse names that are not settable variables of ``system`` and values they cannot take (UserError)."""
     from ..cosim.system import check_settable, coerce
@@ -282,6 +413,8 @@ def sweep(
         except SimulationError:  # the run fails there: that is data, a failed row, not a mistake
             pass
     trial = functools.partial(run_point, path, stop_time, step_size, algorithm, seed, fixed)
+    # a worker runs its share of the points as one batch (run_share): one fleet, one C call per step
+    trial.batch = functools.partial(run_points, path, stop_time, step_size, algorithm, seed, fixed)
     return run_trials(
         trial,
         chosen,
