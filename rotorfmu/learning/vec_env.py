@@ -301,7 +301,7 @@ class VecQuadrotorEnv(_base()):
 
     def rescale_action(self, action):
         """RotorPy's action scaling: the control dict of arrays for ``action`` (num_envs, a) in [-1, 1]."""
-        n = self.p_num_rotors
+        n = self.quad_params.num_rotors
         out = {}
         if self.control_mode in ("cmd_ctbm", "cmd_ctbr", "cmd_ctatt"):
             out["cmd_thrust"] = _minmax_scale(action[:, 0:1], n * self.min_thrust, n * self.max_thrust)
@@ -332,10 +332,6 @@ class VecQuadrotorEnv(_base()):
             out["cmd_q"] = Rotation.from_euler("xyz", angles).as_quat()
         return out
 
-    @property
-    def p_num_rotors(self):
-        return self.quad_params.num_rotors
-
     def _checked_action(self, action):
         action = to_numpy(action)
         width = self.action_space.shape[0]
@@ -358,7 +354,7 @@ class VecQuadrotorEnv(_base()):
         control = self.rescale_action(action)
         command = np.hstack([np.asarray(v, dtype=float).reshape(self.num_envs, -1) for v in control.values()])
         fleet = self._fleet
-        wind = np.array(to_numpy(self.wind_profile.update(self.t.copy(), self._x())), dtype=float)
+        wind = np.array(to_numpy(self.wind_profile.update(self.t.copy(), self.vehicle_states["x"])), dtype=float)
         fleet.inputs[:, : command.shape[1]] = command
         fleet.inputs[:, -3:] = wind
         fleet.step(np.arange(self.num_envs))
@@ -381,9 +377,6 @@ class VecQuadrotorEnv(_base()):
             self._read(self.vehicle_states["wind"], only=np.flatnonzero(dones))
         self.render()
         return self._get_obs(), self.reward, dones, infos
-
-    def _x(self):
-        return self.vehicle_states["x"]
 
     def _read(self, wind, only=None):
         out = self._fleet.outputs
