@@ -137,6 +137,8 @@ class BatchedImu:
         accel = _to_body(q, vdot - self.gravity_vector)
         if self.p_BS.any():
             accel = accel + _cross(wdot, self.p_BS) + _cross(w, _cross(w, self.p_BS))
+        if np.array_equal(self.R_BS, np.eye(3)):  # mounted straight: the body frame is the sensor's
+            return accel, w.copy()
         return accel @ self.R_BS, w @ self.R_BS
 
     def measure_flight(self, q, w, vdot, wdot, running):
