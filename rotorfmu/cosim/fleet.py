@@ -247,6 +247,8 @@ class Fleet:
         (and once now, at the current point) into :attr:`outputs`.
     label : str
         What a member is called in messages (``"vehicle 3: ..."``).
+    carries : list of (list of str, list of str)
+        As for :meth:`replicate`.
     """
 
     def __init__(self, masters, inputs, outputs, label="system", carries=()):
