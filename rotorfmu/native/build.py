@@ -52,6 +52,7 @@ RUNTIME_FILES = (
     "rf_body.h",
     "rf_start.h",
     "rf_start.c",
+    "rf_values.h",
 )
 RUNTIME_SOURCES = ("rf_core.c", "rf_runtime.c", "rf_vehicle.c", "rf_start.c")
 INTERFACE = {2: "rf_fmi2.c", 3: "rf_fmi3.c"}

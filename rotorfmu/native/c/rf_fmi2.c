@@ -17,6 +17,7 @@
 #include "fmi2Functions.h"
 #include "rf_core.h"
 #include "rf_start.h"
+#include "rf_values.h"
 
 typedef struct {
     fmi2CallbackFunctions callbacks;
@@ -134,31 +135,22 @@ fmi2Status fmi2Reset(fmi2Component c) {
 
 /* --- values ---------------------------------------------------------------------- */
 
+RF_VALUES(real, fmi2Real, RF_REAL, RF_AS_DOUBLE, RF_AS_DOUBLE)
+#define RF_AS_INTEGER(x) ((fmi2Integer)(x))
+RF_VALUES(integer, fmi2Integer, RF_INTEGER, RF_AS_INTEGER, RF_AS_DOUBLE)
+#define RF_AS_BOOLEAN(x) ((fmi2Boolean)RF_AS_TRUTH(x))
+RF_VALUES(boolean, fmi2Boolean, RF_BOOLEAN, RF_AS_BOOLEAN, RF_AS_ONE_OR_ZERO)
+
 fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[]) {
-    rf_instance *inst = c;
-    size_t i;
-    if (rf_bad_reference(inst, vr, nvr, RF_REAL, 0)) return fmi2Error;
-    rf_refresh_for(inst, vr, nvr);
-    for (i = 0; i < nvr; i++) value[i] = inst->v[vr[i]];
-    return fmi2OK;
+    return (fmi2Status)rf_get_real(c, vr, nvr, value);
 }
 
 fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Integer value[]) {
-    rf_instance *inst = c;
-    size_t i;
-    if (rf_bad_reference(inst, vr, nvr, RF_INTEGER, 0)) return fmi2Error;
-    rf_refresh_for(inst, vr, nvr);
-    for (i = 0; i < nvr; i++) value[i] = (fmi2Integer)inst->v[vr[i]];
-    return fmi2OK;
+    return (fmi2Status)rf_get_integer(c, vr, nvr, value);
 }
 
 fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Boolean value[]) {
-    rf_instance *inst = c;
-    size_t i;
-    if (rf_bad_reference(inst, vr, nvr, RF_BOOLEAN, 0)) return fmi2Error;
-    rf_refresh_for(inst, vr, nvr);
-    for (i = 0; i < nvr; i++) value[i] = inst->v[vr[i]] != 0.0;
-    return fmi2OK;
+    return (fmi2Status)rf_get_boolean(c, vr, nvr, value);
 }
 
 fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2String value[]) {
@@ -169,30 +161,15 @@ fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t 
 }
 
 fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Real value[]) {
-    rf_instance *inst = c;
-    size_t i;
-    if (rf_bad_reference(inst, vr, nvr, RF_REAL, 1)) return fmi2Error;
-    for (i = 0; i < nvr; i++) inst->v[vr[i]] = value[i];
-    inst->dirty = 1;
-    return fmi2OK;
+    return (fmi2Status)rf_set_real(c, vr, nvr, value);
 }
 
 fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Integer value[]) {
-    rf_instance *inst = c;
-    size_t i;
-    if (rf_bad_reference(inst, vr, nvr, RF_INTEGER, 1)) return fmi2Error;
-    for (i = 0; i < nvr; i++) inst->v[vr[i]] = value[i];
-    inst->dirty = 1;
-    return fmi2OK;
+    return (fmi2Status)rf_set_integer(c, vr, nvr, value);
 }
 
 fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Boolean value[]) {
-    rf_instance *inst = c;
-    size_t i;
-    if (rf_bad_reference(inst, vr, nvr, RF_BOOLEAN, 1)) return fmi2Error;
-    for (i = 0; i < nvr; i++) inst->v[vr[i]] = value[i] ? 1.0 : 0.0;
-    inst->dirty = 1;
-    return fmi2OK;
+    return (fmi2Status)rf_set_boolean(c, vr, nvr, value);
 }
 
 fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2String value[]) {

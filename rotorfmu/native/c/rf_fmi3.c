@@ -14,6 +14,7 @@
 #include "fmi3Functions.h"
 #include "rf_core.h"
 #include "rf_start.h"
+#include "rf_values.h"
 
 #define M rf_M
 #define TIME_VR ((fmi3ValueReference)M->n_variables)
@@ -181,74 +182,62 @@ static unsigned int *elements(rf_instance *inst, const fmi3ValueReference vr[], 
 
 #define RF_ELEMENTS 256
 
-/* get (set = 0) or set the values of vr[] (arrays expanded) of one type, as doubles */
-static fmi3Status transfer(rf_instance *inst, const fmi3ValueReference vr[], size_t nvr, char type, int set,
-                           double *values, size_t nValues) {
-    unsigned int buffer[RF_ELEMENTS], *e;
-    size_t n, i;
-    fmi3Status status = fmi3OK;
+RF_VALUES(float64, fmi3Float64, RF_REAL, RF_AS_DOUBLE, RF_AS_DOUBLE)
+#define RF_AS_INT32(x) ((fmi3Int32)(x))
+RF_VALUES(int32, fmi3Int32, RF_INTEGER, RF_AS_INT32, RF_AS_DOUBLE)
+#define RF_AS_BOOLEAN(x) ((fmi3Boolean)RF_AS_TRUTH(x))
+RF_VALUES(boolean, fmi3Boolean, RF_BOOLEAN, RF_AS_BOOLEAN, RF_AS_ONE_OR_ZERO)
+
+/* 1 (after logging) if vr[] names the independent variable time where it cannot be (it can be got as Float64) */
+static int misuses_time(rf_instance *inst, const fmi3ValueReference vr[], size_t nvr, int gets_float64, int set) {
+    size_t i;
     for (i = 0; i < nvr; i++)
-        if (vr[i] == TIME_VR) {
-            if (set || type != RF_REAL) {
-                rf_log(inst, RF_ERROR, "cannot %s the independent variable time", set ? "set" : "get");
-                return fmi3Error;
-            }
+        if (vr[i] == TIME_VR && !gets_float64) {
+            rf_log(inst, RF_ERROR, "cannot %s the independent variable time", set ? "set" : "get");
+            return 1;
         }
-    e = elements(inst, vr, nvr, nValues, buffer, RF_ELEMENTS, &n);
-    if (!e) return fmi3Error;
-    for (i = 0; i < n && status == fmi3OK; i++)
-        if (e[i] != TIME_VR && rf_bad_reference(inst, &e[i], 1, type, set)) status = fmi3Error;
-    if (status == fmi3OK) {
-        if (set) {
-            for (i = 0; i < n; i++) inst->v[e[i]] = values[i];
-            inst->dirty = 1;
-        } else {
-            rf_refresh_for(inst, e, n);
-            for (i = 0; i < n; i++) values[i] = e[i] == TIME_VR ? inst->time : inst->v[e[i]];
-        }
-    }
-    if (e != buffer) free(e);
-    return status;
+    return 0;
 }
 
-fmi3Status fmi3GetFloat64(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, fmi3Float64 values[],
-                          size_t nValues) {
-    return transfer(instance, vr, nvr, RF_REAL, 0, values, nValues);
-}
-
-fmi3Status fmi3SetFloat64(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,
-                          const fmi3Float64 values[], size_t nValues) {
-    return transfer(instance, vr, nvr, RF_REAL, 1, (double *)values, nValues);
-}
-
-/* Int32 and Boolean through a double buffer (exact: the values are small integers) */
-#define RF_THROUGH_DOUBLES(T, C, TYPE, FROM_DOUBLE)                                                                \
-    fmi3Status fmi3Get##T(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, C values[],           \
-                          size_t nValues) {                                                                        \
-        double buffer[RF_ELEMENTS], *d = nValues <= RF_ELEMENTS ? buffer : malloc(nValues * sizeof *d);            \
-        size_t i;                                                                                                  \
-        fmi3Status status = d ? transfer(instance, vr, nvr, TYPE, 0, d, nValues) : fmi3Error;                      \
-        if (status == fmi3OK)                                                                                      \
-            for (i = 0; i < nValues; i++) values[i] = FROM_DOUBLE(d[i]);                                           \
-        if (d != buffer) free(d);                                                                                  \
-        return status;                                                                                             \
-    }                                                                                                              \
-    fmi3Status fmi3Set##T(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, const C values[],     \
-                          size_t nValues) {                                                                        \
-        double buffer[RF_ELEMENTS], *d = nValues <= RF_ELEMENTS ? buffer : malloc(nValues * sizeof *d);            \
-        size_t i;                                                                                                  \
-        fmi3Status status;                                                                                         \
-        if (!d) return fmi3Error;                                                                                  \
-        for (i = 0; i < nValues; i++) d[i] = TYPE == RF_BOOLEAN ? (values[i] ? 1.0 : 0.0) : (double)values[i];    \
-        status = transfer(instance, vr, nvr, TYPE, 1, d, nValues);                                                 \
-        if (d != buffer) free(d);                                                                                  \
-        return status;                                                                                             \
+/* fmi3Get<T> and fmi3Set<T>: the arrays of vr[] expanded to their elements (elements()), then the bodies of
+   rf_values.h; Float64 reads the independent variable time too */
+#define RF_FMI3_VALUES(T, C, NAME, IS_FLOAT64)                                                                    \
+    fmi3Status fmi3Get##T(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, C values[],          \
+                          size_t nValues) {                                                                       \
+        unsigned int buffer[RF_ELEMENTS], *e;                                                                     \
+        size_t n, i;                                                                                              \
+        int status = RF_OK;                                                                                       \
+        if (misuses_time(instance, vr, nvr, IS_FLOAT64, 0)) return fmi3Error;                                    \
+        e = elements(instance, vr, nvr, nValues, buffer, RF_ELEMENTS, &n);                                        \
+        if (!e) return fmi3Error;                                                                                 \
+        for (i = 0; i < n && status == RF_OK; i++) /* runs between time elements in one call each */            \
+            if (e[i] == TIME_VR) {                                                                                \
+                values[i] = (C)((rf_instance *)instance)->time;                                                  \
+            } else {                                                                                              \
+                size_t run = i;                                                                                   \
+                while (run < n && e[run] != TIME_VR) run++;                                                       \
+                status = rf_get_##NAME(instance, e + i, run - i, values + i);                                     \
+                i = run - 1;                                                                                      \
+            }                                                                                                     \
+        if (e != buffer) free(e);                                                                                 \
+        return (fmi3Status)status;                                                                                \
+    }                                                                                                             \
+    fmi3Status fmi3Set##T(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, const C values[],    \
+                          size_t nValues) {                                                                       \
+        unsigned int buffer[RF_ELEMENTS], *e;                                                                     \
+        size_t n;                                                                                                 \
+        int status;                                                                                               \
+        if (misuses_time(instance, vr, nvr, 0, 1)) return fmi3Error;                                             \
+        e = elements(instance, vr, nvr, nValues, buffer, RF_ELEMENTS, &n);                                        \
+        if (!e) return fmi3Error;                                                                                 \
+        status = rf_set_##NAME(instance, e, n, values);                                                           \
+        if (e != buffer) free(e);                                                                                 \
+        return (fmi3Status)status;                                                                                \
     }
 
-#define RF_TO_INT32(x) ((fmi3Int32)(x))
-#define RF_TO_BOOLEAN(x) ((x) != 0.0)
-RF_THROUGH_DOUBLES(Int32, fmi3Int32, RF_INTEGER, RF_TO_INT32)
-RF_THROUGH_DOUBLES(Boolean, fmi3Boolean, RF_BOOLEAN, RF_TO_BOOLEAN)
+RF_FMI3_VALUES(Float64, fmi3Float64, float64, 1)
+RF_FMI3_VALUES(Int32, fmi3Int32, int32, 0)
+RF_FMI3_VALUES(Boolean, fmi3Boolean, boolean, 0)
 
 static fmi3Status no_such_type(fmi3Instance instance, size_t nvr, const char *type) {
     if (nvr == 0) return fmi3OK;
