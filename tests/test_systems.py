@@ -102,7 +102,7 @@ def test_the_figure_finds_the_vehicle_by_its_component_name_not_by_its_variables
     values = np.tile([1.0, 2.0, 3.0, 0.0, 0.0, 0.0, 1.0] * 2, (5, 1))
     results = Results(np.arange(5) * 0.1, names, values)
     panels = dict(quadrotor_panels(results))
-    assert [label for label, *_ in panels["position (m)"]] == ["x[1]", "x[2]", "x[3]"]
+    assert [label for label, *_ in panels["position (m)"]] == ["x", "y", "z"]
     renamed = Results(results.time, [n.replace("vehicle.", "craft.") for n in names], values)
     assert dict(quadrotor_panels(renamed))["position (m)"] == []  # "body" and "craft" have x and q: no guess
     assert plot_results(renamed, tmp_path / "generic.png").stat().st_size > 1000

@@ -122,6 +122,7 @@ def run(args):
     from ..cosim.provision import build_on_demand
     from ..cosim.results import CsvWriter
     from ..cosim.system import check_grid, load_system
+    from ..systems.recording import recorded_outputs
     from .outputs import check_disk_space, check_plot_path, refuse_inputs, system_inputs
 
     system_path = Path(args.system) if args.system else DEFAULT_SYSTEM
@@ -148,7 +149,10 @@ def run(args):
     keep = PLOT_POINTS if plot else 2  # rows kept in memory: what the figure needs, else the last
     if animation:
         keep = None  # every point: the animation samples them at 30 frames per second
-    with Master(system, algorithm=args.algorithm, parameters=parameters, seed=seed, max_points=keep) as master:
+    record = recorded_outputs(system, parameters)  # a quadrotor's four rotors, not eight slots
+    with Master(
+        system, algorithm=args.algorithm, parameters=parameters, seed=seed, max_points=keep, record=record
+    ) as master:
         with SignalGuard() as guard:
             writer = CsvWriter(out, master.names, master.types, "--out") if out else None
             if writer and writer.aside is not None:  # a file (not a device or pipe)
