@@ -51,6 +51,7 @@ myst_heading_anchors = 3
 nb_execution_mode = "cache" if os.environ.get("ROTORFMU_DOCS_EXECUTE") else "off"
 nb_execution_timeout = 600
 nb_execution_raise_on_error = True
+nb_execution_in_temp = True  # the figures a notebook saves go to a scratch folder, not notebooks/
 
 # API reference.
 autosummary_generate = True

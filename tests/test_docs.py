@@ -64,3 +64,11 @@ def test_references_point_at_files_of_this_repository():
             if not (ROOT / reference).exists() and reference not in EXAMPLES:
                 missing.append(f"{document.relative_to(ROOT)}: {reference}")
     assert not missing, "references to files that are not in the repository:\n" + "\n".join(missing)
+
+
+def test_the_learning_guide_says_how_to_install_a_cpu_only_torch():
+    """stable-baselines3 and RotorPy's batched extra need torch; the guide names the CPU build's index."""
+    guide = (ROOT / "rotorfmu" / "learning" / "README.md").read_text()
+    commands = re.findall(r"^pip install .*$", guide, re.M)
+    assert "pip install torch --index-url https://download.pytorch.org/whl/cpu" in commands
+    assert any("stable-baselines3" in c and "rotorpy[batched]" in c for c in commands)

@@ -137,6 +137,25 @@ def test_step_in_x_matches_control_md(design):
     assert specs["peaks"]["y"] < 1e-9
 
 
+def test_root_locus_axes_carry_units_and_pass_through_the_design_poles(plant, design):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    loop = analysis.loop_at_input(plant, design, "My")
+    fig, ax = plt.subplots()
+    assert analysis.root_locus(loop, [0.5, 1.0, 2.0], ax=ax) is ax
+    assert (ax.get_xlabel(), ax.get_ylabel()) == ("Re(s) (1/s)", "Im(s) (rad/s)")
+    drawn = np.concatenate([line.get_xdata() + 1j * line.get_ydata() for line in ax.lines])
+    closed = np.linalg.eigvals(np.asarray(loop.A) - np.asarray(loop.B) @ np.asarray(loop.C))  # k = 1
+    assert all(np.min(np.abs(drawn - pole)) < 1e-6 * max(1.0, abs(pole)) for pole in closed)
+    fig, ax = plt.subplots()
+    analysis.root_locus(analysis.discretize(loop, 0.01), [1.0], ax=ax)
+    assert (ax.get_xlabel(), ax.get_ylabel()) == ("Re(z)", "Im(z)")  # the z-plane has no unit
+    plt.close("all")
+
+
 def test_pole_placement_puts_the_poles_there(hover):
     plant = linearize("crazyflie", hover, motors=False, inputs="wrench")
     poles = [-2, -2.5, -3, -3.5, -4, -4.5, -5, -6, -7, -8, -9, -10]

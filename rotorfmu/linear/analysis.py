@@ -666,6 +666,39 @@ def margins(loop, omega=None):
     )
 
 
+def root_locus(loop, gains, ax=None):
+    """python-control's root locus of ``loop`` (gain scaled by ``gains``), its axes labelled in units.
+
+    Parameters
+    ----------
+    loop : control.StateSpace
+        A loop transfer, e.g. :func:`loop_at_input`.
+    gains : array_like
+        The loop gain scalings k to draw.
+    ax : matplotlib.axes.Axes, optional
+        Where to draw (default the current axes).
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        s-plane axes ``Re(s) (1/s)`` and ``Im(s) (rad/s)``; a discrete loop's z-plane is
+        dimensionless (``Re(z)``, ``Im(z)``). The aspect ratio is left free, so limits
+        set afterwards hold.
+    """
+    import matplotlib.pyplot as plt
+
+    ax = ax if ax is not None else plt.gca()
+    control.root_locus_plot(loop, gains=gains, ax=ax)
+    ax.set_aspect("auto")  # python-control fixes it, which would override the limits
+    if control.isdtime(loop, strict=True):
+        ax.set_xlabel("Re(z)")
+        ax.set_ylabel("Im(z)")
+    else:
+        ax.set_xlabel("Re(s) (1/s)")
+        ax.set_ylabel("Im(s) (rad/s)")
+    return ax
+
+
 def _stable(matrix, discrete):
     lam = np.linalg.eigvals(matrix)
     return bool(np.max(np.abs(lam)) < 1.0) if discrete else bool(np.max(lam.real) < 0.0)
