@@ -15,7 +15,9 @@ For each FMU script the builder
 3. post-processes the zip: a guid derived from the content hash, the generation tool,
    and on Linux the status gate (``fmu_runtime/native/status_gate.c``, compiled with
    ``cc``) as ``binaries/linux64/<id>.so`` in front of pythonfmu's wrapper, so that a
-   parameter error is reported as fmi2Error;
+   parameter error is reported as fmi2Error; the gate's source goes to
+   ``documentation/status_gate.c``, and pythonfmu's wrappers for other platforms than
+   the building one are dropped (on Linux the FMUs claim linux64 only, no c-code);
 4. validates the result with ``fmpy.validation.validate_fmu`` (zero problems or a
    :class:`BuildError`) and moves it into place.
 
@@ -30,8 +32,10 @@ source checkout this package was imported from (the repository, editable install
 and in a wheel (non-editable install) a copy of the scripts shipped as package data.
 
 Built FMUs: ``out_dir`` if given, else ``$ROTORFMU_FMU_DIR``, else ``fmus/build/`` in a
-source checkout (or next to ``$ROTORFMU_FMU_SOURCES``), else the user cache
-``$XDG_CACHE_HOME/rotorfmu/fmus`` (``~/.cache/rotorfmu/fmus``) for an installed package.
+source checkout (or next to ``$ROTORFMU_FMU_SOURCES``), else ``build/`` under the cache
+root (:func:`rotorfmu.paths.cache_root`: ``$ROTORFMU_CACHE``, else
+``$XDG_CACHE_HOME/rotorfmu``, else ``~/.cache/rotorfmu``) for an installed package. An
+empty variable counts as unset.
 """
 
 import hashlib
@@ -50,6 +54,7 @@ from pathlib import Path
 from xml.etree import ElementTree
 
 from . import __version__, errors
+from .paths import cache_root, environment_path
 
 PACKAGE = Path(__file__).resolve().parent
 MODELS = PACKAGE / "models"
@@ -57,6 +62,13 @@ RUNTIME = PACKAGE / "fmu_runtime"
 GATE_SOURCE = RUNTIME / "native" / "status_gate.c"
 INNER_LIBRARY = "pythonfmu-export.so"
 PYTHON_RECORD = "resources/rotorfmu_python.txt"
+# The gate's source travels in documentation/, not sources/: a tool reads sources/*.c as
+# "builds from C on any platform" (fmpy's supported_platforms says c-code), and the gate
+# alone is no FMU: it needs pythonfmu's prebuilt wrapper next to it.
+GATE_ENTRY = "documentation/status_gate.c"
+# An FMU carries the binaries of the platform that builds it (where it is tested:
+# linux64 here), not pythonfmu's other wrappers, which would run without the gate.
+PLATFORM = {"win32": "win64", "darwin": "darwin64"}.get(sys.platform, "linux64")
 # The FMU's own start values (rotorfmu.fmu_runtime.slave.START_VALUES): none at build time,
 # a component's parameter values in an FMU that rotorfmu pack specialised
 START_VALUES_ENTRY = "resources/rotorfmu_start_values.json"
@@ -75,8 +87,8 @@ BuildError = errors.BuildError  # an FMU that could not be built, or that failed
 
 def _source_candidates():
     candidates = []
-    if os.environ.get("ROTORFMU_FMU_SOURCES"):
-        candidates.append((Path(os.environ["ROTORFMU_FMU_SOURCES"]), True))
+    if environment_path("ROTORFMU_FMU_SOURCES") is not None:
+        candidates.append((environment_path("ROTORFMU_FMU_SOURCES"), True))
     candidates.append((PACKAGE.parent / "fmus", True))
     candidates.append((PACKAGE / "fmu_scripts", False))
     return candidates
@@ -116,13 +128,13 @@ def default_out_dir():
     -------
     pathlib.Path
     """
-    if os.environ.get("ROTORFMU_FMU_DIR"):
-        return Path(os.environ["ROTORFMU_FMU_DIR"])
+    chosen = environment_path("ROTORFMU_FMU_DIR")
+    if chosen is not None:
+        return chosen
     folder, checkout = _find_sources()
     if checkout:
         return folder / "build"
-    cache = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache")
-    return cache / "rotorfmu" / "fmus"
+    return cache_root() / "build"
 
 
 def fmu_scripts():
@@ -385,16 +397,21 @@ def license_text():
         return None
 
 
+def _other_platform(entry):
+    return entry.startswith("binaries/") and not entry.startswith(f"binaries/{PLATFORM}/")
+
+
 def _patch(raw_fmu, final_fmu, digest, identifier, gate):
     """Copy ``raw_fmu`` to ``final_fmu`` with the guid, generation tool, gate and Python record set.
 
     Entries are written sorted by name with fixed time stamps and permissions, and the
     model description carries no generation date, so equal sources give equal bytes.
+    Binaries of platforms other than :data:`PLATFORM` are left out.
     """
     entries = {}
     with zipfile.ZipFile(raw_fmu) as source:
         for item in source.infolist():
-            if item.is_dir():
+            if item.is_dir() or _other_platform(item.filename):
                 continue
             data = source.read(item.filename)
             if item.filename == "modelDescription.xml":
@@ -410,7 +427,7 @@ def _patch(raw_fmu, final_fmu, digest, identifier, gate):
             entries[item.filename] = data
     entries[PYTHON_RECORD] = python_record().encode()
     entries[START_VALUES_ENTRY] = b"{}\n"
-    entries["sources/status_gate.c"] = GATE_SOURCE.read_bytes()
+    entries[GATE_ENTRY] = GATE_SOURCE.read_bytes()
     notices = license_text()
     if notices is not None:
         entries[LICENSE_ENTRY] = notices.encode()

@@ -8,8 +8,11 @@ messages, FMI's rules on step sizes and FMU states, the resident set size of the
 
 import math
 import os
+import re
+import shlex
 import shutil
 import subprocess
+import sys
 import zipfile
 from pathlib import Path
 
@@ -130,6 +133,81 @@ def test_c_host_loads_another_python_named_by_the_environment(c_importer, odd_un
     assert f"started Python 3.11 from {debian} with home /usr" in result.stderr
 
 
+# --- README's "Using the FMUs in another tool", as written -----------------------------
+
+README = (ROOT / "README.md").read_text()
+EMPTY = {"PATH": "/usr/bin:/bin"}  # env -i PATH=/usr/bin:/bin
+
+
+def test_readme_c_host_in_an_empty_environment_runs_every_fmu(c_importer, all_fmus, odd_unzipped):
+    """README: no LD_PRELOAD, no Python on PATH, nothing else in the environment."""
+    assert "under `env -i PATH=/usr/bin:/bin`" in README and f"Measured on all {len(all_fmus)}" in README
+    exe, _ = c_importer
+    for name in all_fmus:
+        result = subprocess.run(
+            [str(exe), odd_unzipped[name], name, "20", "-l"], env=EMPTY, capture_output=True, text=True, timeout=120
+        )
+        assert result.returncode == 0, f"{name}: {result.stderr}"
+        assert f"started Python 3.{sys.version_info[1]} from " in result.stderr, name
+
+
+FMPY_RUN = """
+import sys
+from fmpy import read_model_description, simulate_fmu
+
+for path in sys.argv[1:]:
+    md = read_model_description(path)
+    outputs = [v.name for v in md.modelVariables if v.causality == "output" and v.type == "Real"]
+    result = simulate_fmu(path, stop_time=0.1, output_interval=0.01, output=outputs)
+    print(md.coSimulation.modelIdentifier, len(result), *(repr(float(result[o][-1])) for o in outputs))
+"""
+
+
+def test_readme_fmpy_in_debians_python_runs_every_fmu(all_fmus):
+    """Another interpreter than the builder's (Debian's /usr/bin/python3.11, its own libpython and
+    standard library) hosts the FMUs through fmpy; fmpy and its packages are the test interpreter's,
+    on PYTHONPATH (same CPython ABI, 3.11). The outputs are the builder's own run of the same FMUs."""
+    debian = Path("/usr/bin/python3.11")
+    if not debian.is_file() or sys.version_info[:2] != (3, 11):
+        pytest.skip("needs Debian's Python 3.11 beside a CPython 3.11 test interpreter")
+    assert "fmpy in Debian's Python\n3.11.2" in README
+    site = str(Path(fmpy_file()).parents[1])
+    paths = [str(p) for p in all_fmus.values()]
+    env = {"PATH": "/usr/bin:/bin", "HOME": str(ROOT), "PYTHONPATH": site}
+    theirs = subprocess.run([str(debian), "-c", FMPY_RUN, *paths], env=env, capture_output=True, text=True, timeout=300)
+    assert theirs.returncode == 0, theirs.stderr
+    assert "3.11.2" in subprocess.run([str(debian), "--version"], capture_output=True, text=True).stdout
+    ours = subprocess.run([sys.executable, "-c", FMPY_RUN, *paths], capture_output=True, text=True, timeout=300)
+    assert ours.returncode == 0, ours.stderr
+    assert theirs.stdout.split() == ours.stdout.split()
+    assert len(theirs.stdout.splitlines()) == len(all_fmus)
+
+
+def fmpy_file():
+    import fmpy
+
+    return fmpy.__file__
+
+
+def test_readme_recipe_runs_an_fmu_built_without_the_gate(c_importer, tmp_path, monkeypatch):
+    """No C compiler at build time: no gate, so a C host fails as README says, and README's recipe runs it."""
+    monkeypatch.setenv("CC", "/nonexistent/cc")
+    with pytest.warns(UserWarning, match="built without the status gate"):
+        fmu = build.build_fmu("Motors", out_dir=tmp_path / "nogate", force=True)
+    unzipped = extract(str(fmu), unzipdir=str(tmp_path / "motors"))
+    exe, _ = c_importer
+    command = [str(exe), str(unzipped), "Motors", "20", "-p", str(first_real_output(fmu).valueReference)]
+    bare = subprocess.run(command, env=EMPTY, capture_output=True, text=True, timeout=120)
+    assert bare.returncode != 0 and "undefined symbol" in bare.stderr
+    recipe = re.search(r"```\n(VENV=.*?)\n```", README, re.S).group(1)
+    script = recipe.replace("/path/to/the/venv/that/built/it", sys.prefix).replace(
+        "your-fmi-tool Motors.fmu", " ".join(shlex.quote(c) for c in command)
+    )
+    result = subprocess.run(["bash", "-c", script], env=EMPTY, capture_output=True, text=True, timeout=120)
+    assert result.returncode == 0, result.stderr
+    assert float(result.stdout.split()[1]) == pytest.approx(1788.5505426121624, rel=1e-12)  # the hover speed
+
+
 # --- fmpy in process, logging off ------------------------------------------------------
 
 
@@ -185,22 +263,25 @@ def test_every_fmu_carries_the_gate_source_and_its_python(all_fmus):
     gate = (ROOT / "rotorfmu" / "fmu_runtime" / "native" / "status_gate.c").read_bytes()
     for name, fmu in all_fmus.items():
         with zipfile.ZipFile(fmu) as archive:
-            assert archive.read("sources/status_gate.c") == gate, name
+            assert archive.read(build.GATE_ENTRY) == gate, name
             record = archive.read("resources/rotorfmu_python.txt").decode()
         library = next(line.split("=", 1)[1] for line in record.splitlines() if line.startswith("library="))
         assert Path(library).is_file(), f"{name}: {library}"
 
 
-def test_the_gate_compiles_from_the_shipped_source_alone(all_fmus, tmp_path):
+def test_the_gate_compiles_from_the_shipped_source_alone_and_runs(c_importer, all_fmus, tmp_path):
+    """The gate's source in documentation/ (not sources/: alone it is no FMU) rebuilds the shipped binary."""
     cc = shutil.which("cc")
     assert cc
-    with zipfile.ZipFile(all_fmus["Motors"]) as archive:
-        archive.extract("sources/status_gate.c", tmp_path)
-    out = tmp_path / "Motors.so"
+    unzipped = Path(extract(str(all_fmus["Motors"]), unzipdir=str(tmp_path / "motors")))
+    binary = unzipped / "binaries" / "linux64" / "Motors.so"
+    binary.unlink()
     subprocess.run(
-        [cc, "-shared", "-fPIC", "-O2", "-o", str(out), str(tmp_path / "sources" / "status_gate.c"), "-ldl"], check=True
+        [cc, "-shared", "-fPIC", "-O2", "-o", str(binary), str(unzipped / build.GATE_ENTRY), "-ldl"], check=True
     )
-    assert out.stat().st_size > 0
+    result = run_c(c_importer, str(unzipped), "Motors", "10", "-l")
+    assert result.returncode == 0, result.stderr
+    assert "status_gate: started Python" in result.stderr
 
 
 def test_build_force_is_byte_reproducible(tmp_path):
@@ -255,8 +336,65 @@ def test_an_exported_component_carries_the_gate(exported_wind):
     gate = (ROOT / "rotorfmu" / "fmu_runtime" / "native" / "status_gate.c").read_bytes()
     with zipfile.ZipFile(exported_wind[0]) as archive:
         names = set(archive.namelist())
-        assert archive.read("sources/status_gate.c") == gate
+        assert archive.read(build.GATE_ENTRY) == gate
     assert {"binaries/linux64/GustRamp.so", "binaries/linux64/pythonfmu-export.so", build.PYTHON_RECORD} <= names
+
+
+VENV_ONLY = "def gust(t):\n    return 0.5 + 0.25 * t\n"
+USER_MODULE = """import numpy as np
+
+import gustlib
+
+
+class VenvGust:
+    def update(self, t, position):
+        return np.array([gustlib.gust(t), 0.0, 0.0])
+"""
+EXPORT = """import sys
+sys.path.insert(0, sys.argv[1])
+from user_gust import VenvGust
+from rotorfmu.frontend.export_component import export_component
+print(export_component(VenvGust(), "wind", sys.argv[2]))
+"""
+
+
+def test_an_exported_component_finds_the_packages_of_the_venv_that_exported_it(c_importer, tmp_path):
+    """A wind whose module imports ``gustlib``, a package only the exporting venv has: the C host's gate
+    starts the base interpreter, and the FMU adds the venv's site-packages it recorded."""
+    venv = tmp_path / "venv"
+    subprocess.run(
+        [sys._base_executable, "-m", "venv", "--system-site-packages", "--without-pip", str(venv)], check=True
+    )
+    site = next((venv / "lib").glob("python3.*/site-packages"))
+    (site / "rotorfmu_checkout.pth").write_text(f"{ROOT}\n")  # rotorfmu as an editable install would put it
+    (site / "gustlib").mkdir()
+    (site / "gustlib" / "__init__.py").write_text(VENV_ONLY)
+    base = subprocess.run([sys._base_executable, "-c", "import gustlib"], capture_output=True, text=True)
+    assert "No module named 'gustlib'" in base.stderr  # the base interpreter does not see it
+    (tmp_path / "user").mkdir()
+    (tmp_path / "user" / "user_gust.py").write_text(USER_MODULE)
+    exported = subprocess.run(
+        [str(venv / "bin" / "python"), "-c", EXPORT, str(tmp_path / "user"), str(tmp_path / "out")],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    assert exported.returncode == 0, exported.stderr
+    fmu = Path(exported.stdout.split()[-1])
+    with zipfile.ZipFile(fmu) as archive:
+        record = archive.read("resources/rotorfmu_site.txt").decode()
+    assert f"site={site}" in record.splitlines()
+    folder = extract(str(fmu), unzipdir=str(tmp_path / "unzipped"))
+    exe, _ = c_importer
+    result = subprocess.run(
+        [str(exe), str(folder), "VenvGust", "50", "-p", str(real_vr(fmu, "wind[1]"))],
+        env={"PATH": "/usr/bin:/bin"},
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert result.returncode == 0, result.stderr
+    assert float(result.stdout.split()[1]) == pytest.approx(0.5 + 0.25 * 0.5, abs=1e-12)
 
 
 def test_an_exported_components_fmu_state_holds_its_object(tmp_path):

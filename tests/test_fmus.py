@@ -446,12 +446,12 @@ def test_an_installed_package_builds_from_its_shipped_scripts(tmp_path, fmus):
         "print(json.dumps([str(build.sources_dir()), {k: str(v) for k, v in paths.items()}]))"
     )
     env = dict(os.environ, PYTHONPATH=str(site), XDG_CACHE_HOME=str(tmp_path / "cache"))
-    env.pop("ROTORFMU_FMU_DIR", None)
-    env.pop("ROTORFMU_FMU_SOURCES", None)
+    for variable in ("ROTORFMU_FMU_DIR", "ROTORFMU_FMU_SOURCES", "ROTORFMU_CACHE"):
+        env.pop(variable, None)
     result = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, env=env, capture_output=True, text=True)
     assert result.returncode == 0, result.stderr
     sources, paths = json.loads(result.stdout)
     assert sources == str(site / "rotorfmu" / "fmu_scripts")
     for name, path in paths.items():
-        assert Path(path).parent == tmp_path / "cache" / "rotorfmu" / "fmus"
+        assert Path(path).parent == tmp_path / "cache" / "rotorfmu" / "build"  # under the one cache root
         assert read_model_description(path).guid == read_model_description(str(fmus[name])).guid

@@ -1,4 +1,7 @@
-"""``rotorfmu cache [prune]``: show or prune the extraction cache (``$ROTORFMU_CACHE``).
+"""``rotorfmu cache [prune]``: show or prune the extraction cache (``fmu/`` and ``ssp/`` of the cache root).
+
+The cache root is :func:`rotorfmu.paths.cache_root`: ``$ROTORFMU_CACHE``, else
+``$XDG_CACHE_HOME/rotorfmu``, else ``~/.cache/rotorfmu`` (an empty variable is unset).
 
 FMUs and ``.ssp`` archives are extracted once into folders named after their content
 hash. Nothing removes them by itself: ``rotorfmu cache`` shows what is there,
@@ -20,8 +23,8 @@ def add_parser(subparsers):
     p = subparsers.add_parser(
         "cache",
         help="show or prune the cache of extracted FMUs and archives",
-        description="Show the cache of extracted FMUs and .ssp archives ($ROTORFMU_CACHE, default "
-        "~/.cache/rotorfmu), or prune it.",
+        description="Show the cache of extracted FMUs and .ssp archives (fmu/ and ssp/ under the cache root: "
+        "$ROTORFMU_CACHE, else $XDG_CACHE_HOME/rotorfmu, else ~/.cache/rotorfmu), or prune it.",
     )
     p.add_argument("action", nargs="?", choices=("show", "prune"), default="show", help="show (default) or prune")
     p.add_argument(

@@ -13,6 +13,7 @@ import zipfile
 from collections import Counter
 from pathlib import Path
 
+from .. import paths
 from ..errors import UserError
 from . import ssv, start_values
 from ._xml import write
@@ -188,8 +189,8 @@ def file_digest(path, chunk=1 << 20):
 
 
 def cache_root():
-    """Where archives and FMUs are extracted (``$ROTORFMU_CACHE`` or ``~/.cache/rotorfmu``)."""
-    return Path(os.environ.get("ROTORFMU_CACHE", Path.home() / ".cache" / "rotorfmu"))
+    """Where archives and FMUs are extracted (``fmu/``, ``ssp/`` under it): :func:`rotorfmu.paths.cache_root`."""
+    return paths.cache_root()
 
 
 # Extraction limits: an archive that would exceed them is refused before anything is written.
@@ -203,7 +204,7 @@ COMPLETE = ".complete"  # marks a finished extraction; its mtime is the entry's 
 
 def _limits():
     try:
-        return int(os.environ.get("ROTORFMU_MAX_EXTRACT_BYTES", MAX_BYTES))
+        return int(os.environ.get("ROTORFMU_MAX_EXTRACT_BYTES", "").strip() or MAX_BYTES)  # empty is unset
     except ValueError:
         raise UserError(
             f"ROTORFMU_MAX_EXTRACT_BYTES={os.environ['ROTORFMU_MAX_EXTRACT_BYTES']!r}: not a number of bytes"

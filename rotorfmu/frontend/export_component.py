@@ -12,7 +12,12 @@ system's connections hold), holds the object pickled in its resources, and calls
 the in-process adapter does: once per communication point, ``update(t)``,
 ``update(t, state, flat_output)`` or ``update(t + lead_time, x)``. The object's class must
 live in an importable module file (not in ``__main__``): that file goes into the FMU's
-resources. The host needs numpy and whatever that module imports.
+resources. The host needs numpy and whatever that module imports: the FMU records the
+exporting environment's site folders (a venv's ``site-packages``,
+``resources/rotorfmu_site.txt``) and adds them when it starts in a Python of the same
+version, so a package installed only in the venv that exported it is found in a C host
+too (whose gate starts the base interpreter). A package on ``PYTHONPATH`` alone is not
+recorded; a host Python of another version sees only its own packages.
 
 The FMU is made as rotorfmu's own FMUs are (:func:`rotorfmu.build.build_script`): a
 :class:`~rotorfmu.fmu_runtime.TableSlave` behind the status gate. So a C or C++ host
@@ -48,6 +53,21 @@ CAUSALITY = {{"input": INPUT, "output": OUTPUT, "parameter": PARAMETER}}
 INPUTS = tuple(name for name, causality, _, _, _ in PORTS if causality == "input")
 
 
+def _add_exporters_packages(resources):
+    # A C host's gate starts the base interpreter, not the venv that exported this FMU:
+    # add that environment's site folders (after the host's own, .pth files honoured),
+    # if this Python is of the exporter's version (a venv's packages fit no other).
+    import site
+
+    with open(os.path.join(resources, {site_record!r}), encoding="utf-8") as f:
+        record = [line.rstrip("\\n").partition("=") for line in f if not line.startswith("#")]
+    if any(k == "version" and v != "%d.%d" % sys.version_info[:2] for k, _, v in record):
+        return
+    for key, _, folder in record:
+        if key == "site" and folder not in sys.path and os.path.isdir(folder):
+            site.addsitedir(folder)
+
+
 class {name}(TableSlave):
     description = "User-written RotorPy {component}: {cls}"
     VARIABLES = tuple(
@@ -60,6 +80,7 @@ class {name}(TableSlave):
         super().__init__(**kwargs)
         if self.resources not in sys.path:
             sys.path.insert(0, self.resources)
+        _add_exporters_packages(self.resources)
         with open(os.path.join(self.resources, "component.pickle"), "rb") as f:
             self.obj = pickle.load(f)
         self.key, self.first = None, True
@@ -137,6 +158,34 @@ class {name}(TableSlave):
 '''
 
 
+SITE_RECORD = "rotorfmu_site.txt"
+
+
+def site_record():
+    """The text of the FMU's ``resources/rotorfmu_site.txt``: this environment's site folders.
+
+    ``site.getsitepackages()`` (a venv's own ``site-packages`` first, then those it sees)
+    and the user site if enabled, with the Python version they hold packages for. The
+    exported FMU adds them when it starts in a Python of that version (the status gate
+    starts the base interpreter, which would not see a venv's packages).
+
+    Returns
+    -------
+    str
+    """
+    import site
+    import sys
+
+    folders = list(site.getsitepackages())
+    if site.ENABLE_USER_SITE and site.getusersitepackages():
+        folders.append(site.getusersitepackages())
+    lines = [f"site={folder}" for folder in dict.fromkeys(folders)]
+    return (
+        "# The site folders of the Python that exported this FMU; added at start-up in a Python of this version.\n"
+        f"version={sys.version_info[0]}.{sys.version_info[1]}\n" + "\n".join(lines) + "\n"
+    )
+
+
 def _ports(component, num_rotors):
     """``[(name, causality, start, unit, description)]`` of rotorfmu's FMU of ``component`` (Real inputs
     and outputs; the wind's ``lead_time``), rotor ports cut to ``num_rotors``."""
@@ -208,11 +257,13 @@ def export_component(obj, component, out_dir=".", num_rotors=4, name=None):
                 name=name,
                 ports=_ports(component, int(num_rotors)),
                 num_rotors=int(num_rotors),
+                site_record=SITE_RECORD,
             )
         )
-        files = [module_file, tmp / "component.pickle"]
+        (tmp / SITE_RECORD).write_text(site_record(), encoding="utf-8")
+        files = [module_file, tmp / "component.pickle", tmp / SITE_RECORD]
         parts = [(f.name, f.read_bytes()) for f in files]
         return build.build_script(script, Path(out_dir) / f"{name}.fmu", name, files, parts)
 
 
-__all__ = ["export_component"]
+__all__ = ["export_component", "site_record"]
