@@ -1,6 +1,9 @@
 """Generated documentation does not drift, and references point at files of this repository."""
 
+import os
 import re
+import subprocess
+import sys
 from pathlib import Path
 
 from rotorfmu.systems import docs
@@ -72,3 +75,21 @@ def test_the_learning_guide_says_how_to_install_a_cpu_only_torch():
     commands = re.findall(r"^pip install .*$", guide, re.M)
     assert "pip install torch --index-url https://download.pytorch.org/whl/cpu" in commands
     assert any("stable-baselines3" in c and "rotorpy[batched]" in c for c in commands)
+
+
+def _docs_setting(*names, **environment):
+    code = f"import runpy; ns = runpy.run_path('docs/conf.py'); print(*(ns[n] for n in {names!r}))"
+    env = {k: v for k, v in os.environ.items() if k != "ROTORFMU_DOCS_EXECUTE"} | environment
+    result = subprocess.run([sys.executable, "-c", code], cwd=ROOT, env=env, capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
+    return result.stdout.split()
+
+
+def test_the_docs_build_executes_the_notebooks_so_their_pages_show_figures():
+    """myst-nb runs them (in a scratch folder); tests/test_notebooks.py checks each then shows figures."""
+    assert _docs_setting("nb_execution_mode", "nb_execution_in_temp", "nb_execution_raise_on_error") == [
+        "cache",
+        "True",
+        "True",
+    ]
+    assert _docs_setting("nb_execution_mode", ROTORFMU_DOCS_EXECUTE="0") == ["off"]

@@ -19,7 +19,7 @@ from fmpy import read_model_description, supported_platforms
 from rotorfmu import build
 from rotorfmu.native import build as native_build
 
-NATIVE = tuple(native_build.MODELS)
+NATIVE = (*native_build.MODELS, *native_build.COMBINED)  # MultirotorPlant too
 PYTHONFMU = tuple(sorted(build.fmu_scripts()))
 needs_cmake = pytest.mark.skipif(shutil.which("cmake") is None, reason="fmpy's build_platform_binary needs CMake")
 
