@@ -17,6 +17,7 @@ from rotorfmu.cli import main
 from rotorfmu.cosim.results import Results
 from rotorfmu.studies import sweep
 from rotorfmu.studies.design import latin_hypercube
+from support.cli import sigint_restored
 
 SSD = Path(__file__).resolve().parents[1] / "ssp" / "quadrotor.ssd"
 
@@ -97,8 +98,8 @@ def test_each_row_is_the_direct_simulate_run_of_its_mass(mass_sweep, tmp_path):
         (["--vary", "vehicle.mass=0.03:0.04:2", "--stop-time", "-1"], "--stop-time '-1'"),
         (["--vary", "vehicle.mass=0.03:0.04:2", "--workers", "2", "--scheduler", "tcp://x:1"], "exclude each other"),
         (["--vary", "vehicle.mass=0.03:0.04:2", "--out", "/no/such/folder/s.csv"], "does not exist"),
-        (["--vary", "vehicle.mass=0.03:0.04:2", "--out", str(SSD)], "is an input of this command"),
-        (["--vary", "vehicle.mass=0.03:0.04:2", "--out", "s.png", "--plot", "s.png"], "writes the same file"),
+        (["--vary", "vehicle.mass=0.03:0.04:2", "--out", str(SSD)], "is the system file; writing there"),
+        (["--vary", "vehicle.mass=0.03:0.04:2", "--out", "s.png", "--plot", "s.png"], "name the same file"),
         (["--vary", "vehicle.mass=0.03:0.04:2", "--plot", "s.txt"], "unknown figure format"),
         ([], "nothing to vary"),
     ],
@@ -147,6 +148,7 @@ def test_ctrl_c_or_sigterm_keeps_the_finished_runs(signum, code, tmp_path):
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         start_new_session=True,
+        preexec_fn=sigint_restored,  # SIGINT as a terminal finds it, even under a pytest run in the background
     )
     chunks = []
     reader = threading.Thread(target=lambda: chunks.extend(iter(lambda: process.stderr.read1(4096), b"")))
