@@ -72,6 +72,10 @@ def top_view(results):
 
 
 def plot_results(results, path, title=None):
-    """Save the quadrotor's figure of ``results`` to ``path`` (:func:`quadrotor_panels` and
-    :func:`top_view`); see :func:`rotorfmu.cosim.plots.plot_results`."""
+    """Save the figure of ``results`` to ``path``: :func:`quadrotor_panels` and :func:`top_view`, or for a
+    fixed wing :func:`rotorfmu.systems.aircraft.aircraft_panels`; see :func:`rotorfmu.cosim.plots.plot_results`."""
+    from .aircraft import aircraft_panels, is_aircraft_run
+
+    if is_aircraft_run(results):
+        return plots.plot_results(results, path, title=title, panels=aircraft_panels(results))
     return plots.plot_results(results, path, title=title, panels=quadrotor_panels(results), plane=top_view(results))
