@@ -89,6 +89,7 @@ class _Batch:
         for i in range(n):
             v = vehicles.fmu_parameters(i, {k: a[i] for k, a in states.items()}, t_step, seed=i)
             v.update(controller.fmu_parameters(i))
+            v["controller.sampling_rate"] = 1.0 / t_step  # RotorPy's batch runs its controller every step
             v.update({name: float(x) for name, x in zip(inputs, np.concatenate([flat0[i], states["wind"][i]]))})
             values.append(v)
         self.fleet = make_fleet(system, values, inputs, outputs, sweep)
