@@ -320,6 +320,10 @@ class Environment:
             values["abstraction"] = self.vehicle.abstraction_parameters()
         if self.estimator.fmu_component():
             values["estimator"] = self.estimator.fmu_parameters()
+        scripts = self.layout().scripts()
+        for name in ("controller", "estimator"):  # sampled at the loop's rate, whatever the communication step
+            if name in values and name not in users and ports(scripts[name]).has("sampling_rate", "parameter"):
+                values[name]["sampling_rate"] = float(self.sim_rate)
         for sensor in extra:
             values[sensor.sensor.name] = dict(sensor.fmu_parameters())
         for component, s in zip(seeded, seeds):
