@@ -150,6 +150,7 @@ def run(args):
     from ..frontend.exits import SafetyExit
     from ..provision import build_on_demand
     from ..systems.hosts import jacobi_refusal
+    from ..systems.recording import recorded_outputs
     from .outputs import check_disk_space, check_plot_path, guard_outputs, system_inputs
 
     system_path = Path(args.system) if args.system else DEFAULT_SYSTEM
@@ -180,7 +181,10 @@ def run(args):
     keep = PLOT_POINTS if plot else 2  # rows kept in memory: what the figure needs, else the last
     if animation:
         keep = None  # every point: the animation samples them at 30 frames per second
-    with Master(system, algorithm=args.algorithm, parameters=parameters, seed=seed, max_points=keep) as master:
+    record = recorded_outputs(system, parameters)  # a quadrotor's four rotors, not eight slots
+    with Master(
+        system, algorithm=args.algorithm, parameters=parameters, seed=seed, max_points=keep, record=record
+    ) as master:
         if keep is None:
             check_memory(points, len(master.names), "--animate", animation)
         with SignalGuard() as guard:
