@@ -37,7 +37,7 @@ import numpy as np
 
 from ..errors import SimulationError, UserError
 from .fmu import WARNING, FmuCallError
-from .sweep import ARRAY_CALL, MOVE_INT, MOVE_REAL, CompiledPhase, Op, _address, sweep_function
+from .sweep import ARRAY_CALL, MOVE_INT, MOVE_REAL, CompiledPhase, Op, _address, arrival, sweep_function
 from .sweep import SOURCE as SWEEP_SOURCE
 
 SOURCE = SWEEP_SOURCE.with_name("fleet.c")
@@ -133,12 +133,9 @@ def _columns(master, plan, outputs):
 
 
 def _start_phase(start):
-    """The Gauss-Seidel calls at t0 (reads, then each visit) as a :class:`CompiledPhase`, or None."""
+    """The Gauss-Seidel calls at t0 (:func:`.sweep.arrival`) as a :class:`CompiledPhase`, or None."""
     out = CompiledPhase()
-    ok = all(out.call(c, True) for c in start.reads)
-    for transfers, pushes, late in start.visits:
-        ok = ok and all(out.transfer(t) for t in transfers)
-        ok = ok and all(out.call(c, True) for c in pushes) and all(out.call(c, True) for c in late)
+    ok = all(out.add(record, at_arrival) for record, at_arrival in arrival(start, False))
     return out.finish() if ok else None
 
 
@@ -247,6 +244,8 @@ class Fleet:
         (and once now, at the current point) into :attr:`outputs`.
     label : str
         What a member is called in messages (``"vehicle 3: ..."``).
+    carries : list of (list of str, list of str)
+        As for :meth:`replicate`.
     """
 
     def __init__(self, masters, inputs, outputs, label="system", carries=()):
@@ -491,8 +490,15 @@ class Fleet:
         current, columns = self._out[i]
         self.outputs[i] = current[columns]
 
-    def step(self, active):
+    def step(self, active, failures=None):
         """Advance the members ``active`` (indices, ascending) by one communication step.
+
+        Parameters
+        ----------
+        active : array-like of int
+        failures : list, optional
+            If given, every member whose component failed is appended to it as a
+            :class:`FleetError` (the step does not raise; the C sweep only).
 
         Raises
         ------
@@ -510,7 +516,7 @@ class Fleet:
                 times = self._times[:n]
                 times.fill(t)
             status, failed = self._status[:n], self._failed[:n]
-            failures = fleet_function()(
+            count = fleet_function()(
                 ctypes.addressof(self._ops),
                 self._counts.ctypes.data,
                 active.ctypes.data,
@@ -520,15 +526,19 @@ class Fleet:
                 failed.ctypes.data,
             )
             self.k += 1
-            if failures:
-                first = int(np.flatnonzero(status > WARNING)[0])
-                index, t = int(active[first]), float(times[first])
-                component, name, at_arrival, offset = self._meta[int(failed[first])]
-                instance = self.members[index].instances[component]
-                try:
-                    instance.check(int(status[first]), name, t + self.h if at_arrival else t + offset)
-                except FmuCallError as error:
-                    raise self._error(index, error) from None
+            if count:
+                errors = []
+                for position in np.flatnonzero(status > WARNING):
+                    index, t = int(active[position]), float(times[position])
+                    component, name, at_arrival, offset = self._meta[int(failed[position])]
+                    instance = self.members[index].instances[component]
+                    try:
+                        instance.check(int(status[position]), name, t + self.h if at_arrival else t + offset)
+                    except FmuCallError as error:
+                        errors.append(self._error(index, error))
+                if failures is None:
+                    raise errors[0]
+                failures.extend(errors)
             return
         for index in active:
             index = int(index)
