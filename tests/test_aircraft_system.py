@@ -6,7 +6,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from support.cli import REPO, one_line, refused, rotorfmu
+from support.cli import REPO, refused, rotorfmu
 
 SYSTEM = REPO / "ssp" / "aerosonde.ssd"
 
@@ -41,12 +41,11 @@ def test_an_altitude_and_a_course_step_are_flown(tmp_path):
     assert np.max(np.abs(before["aircraft.altitude"] - 100.0)) < 1.0  # nothing moved before the step
 
 
-def test_a_surface_driven_beyond_its_limit_stops_the_run_naming_the_bound(tmp_path):
-    # the autopilot let past the aircraft's +-45 deg: the aircraft's step fails, the rows so far kept (exit 1)
+def test_a_surface_driven_beyond_its_limit_is_refused_naming_the_bound(tmp_path):
+    # the autopilot let past the aircraft's +-45 deg: its first command reaches the aircraft at initialisation
     limits = ("autopilot.elevator_trim=0.9", "autopilot.elevator_max=1.0")
     result = rotorfmu("simulate", SYSTEM, *(a for s in limits for a in ("--set", s)), "--out", tmp_path / "x.csv")
-    one_line(result, 1, "component 'aircraft' failed", "ParameterError: elevator = 0.", "violates -0.785398")
-    assert "partial" in result.stderr
+    refused(result, "component 'aircraft' failed to initialise", "elevator = 0.", "violates -0.785398")
 
 
 def test_a_connected_surface_cannot_be_set(tmp_path):
