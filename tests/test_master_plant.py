@@ -77,5 +77,11 @@ def test_system_state_restores_the_plant_bit_for_bit(plant):
 
 
 def test_bad_vehicle_parameter_is_refused_with_the_fmus_message(plant):
-    with pytest.raises(UserError, match=r"'vehicle'.*mass = -1.0 violates mass > 0"):
+    # Within every declared min/max, so only the FMU's own check can refuse it.
+    with pytest.raises(UserError, match=r"'vehicle'.*Ixy.*violates inertia is positive definite"):
+        simulate(plant, parameters={"vehicle.Ixy": 1.0})
+
+
+def test_parameter_beyond_its_declared_bound_is_refused_before_the_run(plant):
+    with pytest.raises(UserError, match=r"vehicle\.mass: -1.0 is below the variable's min 0"):
         simulate(plant, parameters={"vehicle.mass": -1.0})

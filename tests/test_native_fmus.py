@@ -515,7 +515,7 @@ def test_fmi3_archives_validate_and_carry_a_build_description(native3, name):
     assert f"binaries/x86_64-linux/{name}.so" in members and "sources/buildDescription.xml" in members
     md = fmpy.read_model_description(str(native3[name]))
     assert md.fmiVersion == "3.0" and md.coSimulation is not None
-    assert (md.modelExchange is not None) == bool(native_build.model_module(name).STATE_VARIABLES)
+    assert (md.modelExchange is not None) == bool(getattr(native_build.model_module(name), "STATE_VARIABLES", ()))
 
 
 def test_fmi3_co_simulation_and_model_exchange_run_in_fmpy(native, native3):
