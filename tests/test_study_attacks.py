@@ -607,6 +607,17 @@ row = run_point(path, stop, 20.0, "gauss-seidel", None, {}, **{"lag.tau": 100.0}
 print(row["status"], tracemalloc.get_traced_memory()[1])
 """
 
+RUN_POINTS = """
+import sys, tracemalloc
+from rotorfmu.studies.parameter_sweep import load, run_points
+
+path, stop = sys.argv[1], float(sys.argv[2])
+load(path, stop, 20.0)
+tracemalloc.start()
+rows = run_points(path, stop, 20.0, "gauss-seidel", None, {}, [{"lag.tau": 100.0}, {"lag.tau": 200.0}])
+print(",".join(r["status"] for r in rows), tracemalloc.get_traced_memory()[1])
+"""
+
 SIMULATE = """
 import sys, tracemalloc
 from rotorfmu.cli import main
@@ -631,6 +642,9 @@ def test_soak_a_1e6_s_sweep_run_and_simulate_stay_in_bounded_memory(loop, tmp_pa
     """5e4 points of 1e6 s against 500 of 1e4 s: keeping every point would take 2.4 MB more."""
     short, long = fresh(RUN_POINT, loop, 1e4), fresh(RUN_POINT, loop, 1e6)
     assert short[0] == long[0] == "ok"
+    assert long[1] < 1.3 * short[1] + 200_000, (short, long)
+    short, long = fresh(RUN_POINTS, loop, 1e4), fresh(RUN_POINTS, loop, 1e6)  # a worker's batch of runs
+    assert short[0] == long[0] == "ok,ok"
     assert long[1] < 1.3 * short[1] + 200_000, (short, long)
     short, long = (fresh(SIMULATE, loop, stop, tmp_path / f"r{stop:g}.csv") for stop in (1e4, 1e6))
     assert short[0] == long[0] == "0"
