@@ -284,3 +284,23 @@ def test_rotorpys_batched_names_are_mirrored(module):
     ours, theirs = importlib.import_module(f"rotorfmu.{module}"), importlib.import_module(f"rotorpy.{module}")
     for name in BATCHED[module]:
         assert hasattr(theirs, name) and hasattr(ours, name), (module, name)
+
+
+def test_random_minsnap_trajectories_are_rotorpys():
+    """``utils.trajgen_utils`` (RotorPy's batched example draws its trajectories with it): same seed, same flights."""
+    from rotorpy.utils.trajgen_utils import generate_random_minsnap_traj as theirs
+    from rotorpy.world import World as TheirWorld
+
+    from rotorfmu.utils.trajgen_utils import generate_random_minsnap_traj
+    from rotorfmu.world import World
+
+    extents = {"bounds": {"extents": [-10, 10, -10, 10, -10, 10]}, "blocks": []}
+    np.random.seed(10)
+    ours = [generate_random_minsnap_traj(World(extents), 4, 1.0, 1.0, 2.0, np.zeros(3)) for _ in range(2)]
+    np.random.seed(10)
+    reference = [theirs(TheirWorld(extents), 4, 1.0, 1.0, 2.0, np.zeros(3)) for _ in range(2)]
+    for a, b in zip(ours, reference):
+        np.testing.assert_array_equal(a.points, b.points)
+        np.testing.assert_allclose(a.t_keyframes, b.t_keyframes, rtol=1e-12)
+        for t in np.linspace(0, b.t_keyframes[-1], 5):
+            np.testing.assert_allclose(a.update(t)["x"], b.update(t)["x"], atol=1e-9)
