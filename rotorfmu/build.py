@@ -15,7 +15,9 @@ For each FMU script the builder
 3. post-processes the zip: a guid derived from the content hash, the generation tool,
    and on Linux the status gate (``fmu_runtime/native/status_gate.c``, compiled with
    ``cc``) as ``binaries/linux64/<id>.so`` in front of pythonfmu's wrapper, so that a
-   parameter error is reported as fmi2Error;
+   parameter error is reported as fmi2Error; the gate's source goes to
+   ``documentation/status_gate.c``, and pythonfmu's wrappers for other platforms than
+   the building one are dropped (on Linux the FMUs claim linux64 only, no c-code);
 4. validates the result with ``fmpy.validation.validate_fmu`` (zero problems or a
    :class:`BuildError`) and moves it into place.
 
@@ -30,8 +32,10 @@ source checkout this package was imported from (the repository, editable install
 and in a wheel (non-editable install) a copy of the scripts shipped as package data.
 
 Built FMUs: ``out_dir`` if given, else ``$ROTORFMU_FMU_DIR``, else ``fmus/build/`` in a
-source checkout (or next to ``$ROTORFMU_FMU_SOURCES``), else the user cache
-``$XDG_CACHE_HOME/rotorfmu/fmus`` (``~/.cache/rotorfmu/fmus``) for an installed package.
+source checkout (or next to ``$ROTORFMU_FMU_SOURCES``), else ``build/`` under the cache
+root (:func:`rotorfmu.paths.cache_root`: ``$ROTORFMU_CACHE``, else
+``$XDG_CACHE_HOME/rotorfmu``, else ``~/.cache/rotorfmu``) for an installed package. An
+empty variable counts as unset.
 """
 
 import hashlib
@@ -50,6 +54,8 @@ from pathlib import Path
 from xml.etree import ElementTree
 
 from . import __version__, errors
+from .parsing import c_compiler
+from .paths import cache_root, environment_path
 
 PACKAGE = Path(__file__).resolve().parent
 MODELS = PACKAGE / "models"
@@ -57,6 +63,13 @@ RUNTIME = PACKAGE / "fmu_runtime"
 GATE_SOURCE = RUNTIME / "native" / "status_gate.c"
 INNER_LIBRARY = "pythonfmu-export.so"
 PYTHON_RECORD = "resources/rotorfmu_python.txt"
+# The gate's source travels in documentation/, not sources/: a tool reads sources/*.c as
+# "builds from C on any platform" (fmpy's supported_platforms says c-code), and the gate
+# alone is no FMU: it needs pythonfmu's prebuilt wrapper next to it.
+GATE_ENTRY = "documentation/status_gate.c"
+# An FMU carries the binaries of the platform that builds it (where it is tested:
+# linux64 here), not pythonfmu's other wrappers, which would run without the gate.
+PLATFORM = {"win32": "win64", "darwin": "darwin64"}.get(sys.platform, "linux64")
 # The FMU's own start values (rotorfmu.fmu_runtime.slave.START_VALUES): none at build time,
 # a component's parameter values in an FMU that rotorfmu pack specialised
 START_VALUES_ENTRY = "resources/rotorfmu_start_values.json"
@@ -75,8 +88,8 @@ BuildError = errors.BuildError  # an FMU that could not be built, or that failed
 
 def _source_candidates():
     candidates = []
-    if os.environ.get("ROTORFMU_FMU_SOURCES"):
-        candidates.append((Path(os.environ["ROTORFMU_FMU_SOURCES"]), True))
+    if environment_path("ROTORFMU_FMU_SOURCES") is not None:
+        candidates.append((environment_path("ROTORFMU_FMU_SOURCES"), True))
     candidates.append((PACKAGE.parent / "fmus", True))
     candidates.append((PACKAGE / "fmu_scripts", False))
     return candidates
@@ -116,13 +129,13 @@ def default_out_dir():
     -------
     pathlib.Path
     """
-    if os.environ.get("ROTORFMU_FMU_DIR"):
-        return Path(os.environ["ROTORFMU_FMU_DIR"])
+    chosen = environment_path("ROTORFMU_FMU_DIR")
+    if chosen is not None:
+        return chosen
     folder, checkout = _find_sources()
     if checkout:
         return folder / "build"
-    cache = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache")
-    return cache / "rotorfmu" / "fmus"
+    return cache_root() / "build"
 
 
 def fmu_scripts():
@@ -142,7 +155,78 @@ def fmu_scripts():
     return scripts
 
 
+# A sized FMU: "range_sensor[MAX_RAYS=361]" is fmus/range_sensor_fmu.py built with the
+# module-level capacity MAX_RAYS = 361 in place of its own (see sized_name).
+_SIZED = re.compile(r"^(?P<name>[^\[\]]+)\[(?P<sizes>[A-Z][A-Z0-9_]*=\d+(?:,[A-Z][A-Z0-9_]*=\d+)*)\]$")
+
+
+def sized_name(name, **sizes):
+    """The name of FMU ``name`` built with other capacities, for :func:`build_fmu` and :func:`fmu_path`.
+
+    An FMU script declares the sizes of its vector variables as module-level constants
+    (``MAX_RAYS = 121`` in ``range_sensor_fmu.py``). A sized build stages the script with
+    those lines set to the given values, so the FMU's variables have the capacity a user's
+    object asks for; it is cached beside the others under ``sized/``.
+
+    Parameters
+    ----------
+    name : str
+        Model identifier or script name (``"range_sensor"``).
+    **sizes : int
+        Constant name -> value, each >= 1 (``MAX_RAYS=361``). None given: ``name`` itself.
+
+    Returns
+    -------
+    str
+        ``"range_sensor[MAX_RAYS=361]"`` (sizes sorted by name).
+    """
+    for key, value in sizes.items():
+        if not re.fullmatch(r"[A-Z][A-Z0-9_]*", key) or not isinstance(value, int) or value < 1:
+            raise ValueError(f"sized_name: {key}={value!r} must be an upper-case constant and an integer >= 1")
+    if not sizes:
+        return name
+    return f"{name}[{','.join(f'{k}={sizes[k]}' for k in sorted(sizes))}]"
+
+
+def split_sized(name):
+    """``(name, {constant: value})`` of a :func:`sized_name` (an empty dict for a plain name)."""
+    match = _SIZED.match(name)
+    if match is None:
+        return name, {}
+    pairs = (item.split("=") for item in match.group("sizes").split(","))
+    return match.group("name"), {key: int(value) for key, value in pairs}
+
+
+def _script_text(name):
+    """The source of FMU ``name``'s script, its capacity constants set as :func:`sized_name` asks."""
+    base, sizes = split_sized(name)
+    script = fmu_scripts()[_identifier(base)]
+    text = script.read_text(encoding="utf-8")
+    for key, value in sizes.items():
+        text, count = re.subn(rf"^{key} = \d+$", f"{key} = {value}", text, flags=re.MULTILINE)
+        if count != 1:
+            raise BuildError(f"{script.name}: a sized build needs one line '{key} = <integer>', found {count}")
+    return script, text
+
+
+def model_identifier(name):
+    """The model identifier of FMU ``name``: a model identifier, a script name (``"multirotor"``) or a sized name.
+
+    Raises
+    ------
+    rotorfmu.errors.UnknownNameError
+        If no FMU script has that name.
+    """
+    return _identifier(name)
+
+
+def script_text(name):
+    """``(script path, source)`` of FMU ``name``: what is built, a :func:`sized_name`'s capacities set."""
+    return _script_text(name)
+
+
 def _identifier(name):
+    name = split_sized(name)[0]
     scripts = fmu_scripts()
     if name in scripts:
         return name
@@ -159,17 +243,22 @@ def fmu_path(name, out_dir=None):
     ----------
     name : str
         Model identifier (``"Multirotor"``) or script name (``"multirotor"``, ``"multirotor_fmu.py"``).
+        A :func:`sized_name` is the FMU ``sized/<Id>.<CONSTANT>-<value>.../<Id>.fmu`` of the folder.
     out_dir : path-like, optional
         Build folder; default :func:`default_out_dir`.
     """
-    return Path(out_dir or default_out_dir()) / f"{_identifier(name)}.fmu"
+    identifier, sizes = _identifier(name), split_sized(name)[1]
+    folder = Path(out_dir or default_out_dir())
+    if sizes:
+        folder = folder / "sized" / ".".join([identifier, *(f"{k}-{sizes[k]}" for k in sorted(sizes))])
+    return folder / f"{identifier}.fmu"
 
 
 # --- the content hash ------------------------------------------------------------------
 
 
 def _gate_available():
-    return sys.platform.startswith("linux") and shutil.which(os.environ.get("CC", "cc")) is not None
+    return sys.platform.startswith("linux") and c_compiler() is not None
 
 
 def content_hash(name):
@@ -184,7 +273,7 @@ def content_hash(name):
     str
         64 hex digits.
     """
-    return _hash([("script", fmu_scripts()[_identifier(name)].read_bytes())])
+    return _hash([("script", _script_text(name)[1].encode("utf-8"))])
 
 
 def _hash(parts):
@@ -344,7 +433,7 @@ def _run_pythonfmu(staged, project_files, dest):
 
 def _compile_gate(folder):
     output = folder / "status_gate.so"
-    command = [os.environ.get("CC", "cc"), "-shared", "-fPIC", "-O2", "-o", str(output), str(GATE_SOURCE), "-ldl"]
+    command = [*(c_compiler() or ["cc"]), "-shared", "-fPIC", "-O2", "-o", str(output), str(GATE_SOURCE), "-ldl"]
     result = subprocess.run(command, capture_output=True, text=True)
     if result.returncode != 0:
         raise BuildError(f"cannot compile the status gate ({' '.join(command)}):\n{result.stderr.strip()}")
@@ -385,16 +474,21 @@ def license_text():
         return None
 
 
+def _other_platform(entry):
+    return entry.startswith("binaries/") and not entry.startswith(f"binaries/{PLATFORM}/")
+
+
 def _patch(raw_fmu, final_fmu, digest, identifier, gate):
     """Copy ``raw_fmu`` to ``final_fmu`` with the guid, generation tool, gate and Python record set.
 
     Entries are written sorted by name with fixed time stamps and permissions, and the
     model description carries no generation date, so equal sources give equal bytes.
+    Binaries of platforms other than :data:`PLATFORM` are left out.
     """
     entries = {}
     with zipfile.ZipFile(raw_fmu) as source:
         for item in source.infolist():
-            if item.is_dir():
+            if item.is_dir() or _other_platform(item.filename):
                 continue
             data = source.read(item.filename)
             if item.filename == "modelDescription.xml":
@@ -410,7 +504,7 @@ def _patch(raw_fmu, final_fmu, digest, identifier, gate):
             entries[item.filename] = data
     entries[PYTHON_RECORD] = python_record().encode()
     entries[START_VALUES_ENTRY] = b"{}\n"
-    entries["sources/status_gate.c"] = GATE_SOURCE.read_bytes()
+    entries[GATE_ENTRY] = GATE_SOURCE.read_bytes()
     notices = license_text()
     if notices is not None:
         entries[LICENSE_ENTRY] = notices.encode()
@@ -512,7 +606,7 @@ def build_fmu(name, out_dir=None, force=False):
     Parameters
     ----------
     name : str
-        Model identifier (``"Multirotor"``) or script name (``"multirotor"``).
+        Model identifier (``"Multirotor"``) or script name (``"multirotor"``), or a :func:`sized_name`.
     out_dir : path-like, optional
         Build folder; default :func:`default_out_dir`.
     force : bool
@@ -529,14 +623,19 @@ def build_fmu(name, out_dir=None, force=False):
         If pythonfmu fails, the gate does not compile or the FMU fails validation.
     """
     identifier = _identifier(name)
-    path = fmu_path(identifier, out_dir)
-    digest = content_hash(identifier)
+    path = fmu_path(name, out_dir)
+    digest = content_hash(name)
     if not force and _built_guid(path) == _guid(digest):
         return path
     path.parent.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(prefix=f"rotorfmu_build_{identifier}_") as temp:
         temp = Path(temp)
-        staged, project_files = _stage(fmu_scripts()[identifier], temp / "stage", digest)
+        script, text = _script_text(name)
+        if split_sized(name)[1]:
+            script = temp / "sized" / script.name
+            script.parent.mkdir()
+            script.write_text(text, encoding="utf-8")
+        staged, project_files = _stage(script, temp / "stage", digest)
         raw = temp / "raw" / f"{identifier}.fmu"
         raw.parent.mkdir()
         _run_pythonfmu(staged, project_files, raw)

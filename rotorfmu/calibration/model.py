@@ -48,7 +48,7 @@ class Parameter:
     description: str
 
 
-# Start values, the "before" of a fit: RotorPy 3.0.0's Crazyflie (rotorfmu.vehicles.crazyflie)
+# Start values, the "before" of a fit: RotorPy 3.0.0's Crazyflie (rotorfmu.parameters.crazyflie_params)
 # with Forster's PWM map (w = 0.04076521 PWM + 380.8359 rad/s, full scale 65535, no
 # voltage term).
 PARAMETERS = (
@@ -93,10 +93,10 @@ class Vehicle:
 def crazyflie():
     """The Crazyflie 2.x with its motors in Bitcraze's order M1..M4 (front right, then clockwise from above).
 
-    Mass, k_eta, Izz and arm are RotorPy's (``rotorfmu.vehicles.crazyflie``); M1 and M3
+    Mass, k_eta, Izz and arm are RotorPy's (``rotorfmu.parameters.crazyflie_params``); M1 and M3
     turn the other way from M2 and M4 (their reaction moment is -z for d = -1).
     """
-    from ..vehicles import crazyflie_params
+    from ..parameters import crazyflie_params
 
     p = crazyflie_params.quad_params
     a = 0.043 * 0.5**0.5

@@ -12,8 +12,8 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import UserError
-from ..vehicles import fmu_parameters
-from ..vehicles.ssv import parameter_set
+from ..parameters import fmu_parameters
+from ..parameters.ssv import parameter_set
 from . import model
 
 FULL_BATTERY = 4.2  # V, a full LiPo cell: the fastest the PWM map commands

@@ -53,7 +53,7 @@ def open_loop(fit, files, log, horizon, rows, system=None):
         Start rows.
     """
     from ..cosim.master import Master
-    from ..cosim.provision import build_on_demand
+    from ..provision import build_on_demand
     from ..cosim.system import load_system
     from ..paths import systems_dir
 

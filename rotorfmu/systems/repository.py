@@ -11,22 +11,24 @@ speed plus a small left/right asymmetry so the vehicle visibly rolls away.
 LinearController with the LQR hover gain of :mod:`rotorfmu.linear.export`, starting
 0.5 m off. Connections come from :data:`rotorfmu.systems.quadrotor.RULES`, connectors
 and units from the FMUs; the vehicles' parameters from
-:mod:`rotorfmu.vehicles.fmu_parameters` through the shared ``ssp/vehicles/*.ssv``.
+:mod:`rotorfmu.parameters.fmu_parameters` through the shared ``ssp/vehicles/*.ssv``.
 
 Run ``python -m rotorfmu.systems`` (formerly ``python -m rotorfmu.cosim.systems``) to
-regenerate every file; a test checks that the committed files equal what this module
-writes. libcosim applies only a component's first parameter binding and any named "",
-so the inline sets after a file are named "".
+regenerate the stale files, ``--check`` to compare without writing
+(:mod:`rotorfmu.systems.regenerate`: numbers to 1e-8 relative, as the LQR gains' last
+digits follow the CPU's BLAS); a test checks the committed files the same way.
+libcosim applies only a component's first parameter binding and any named "", so the
+inline sets after a file are named "".
 """
 
 import math
 from pathlib import Path
 
 from ..models.integrators import rk4_substeps
+from ..parameters import get
+from ..parameters.fmu_parameters import SE3_ATTITUDE_GAINS, indexed
+from ..parameters.ssv import hover_speed, ssv_paths, write_vehicle_ssvs
 from ..paths import systems_dir
-from ..vehicles import get
-from ..vehicles.fmu_parameters import SE3_ATTITUDE_GAINS, indexed
-from ..vehicles.ssv import hover_speed, ssv_paths, write_vehicle_ssvs
 from .assembly import assemble
 from .components import ComponentDescription
 from .ports import VEHICLE_OUTPUTS, ports
@@ -100,7 +102,7 @@ def quadrotor(
     Parameters
     ----------
     vehicle : str
-        A name in :data:`rotorfmu.vehicles.VEHICLES`.
+        A name in :data:`rotorfmu.parameters.VEHICLES`.
     stop_time, step_size : float
         DefaultExperiment stop time and base step (OSP annotation), s.
     fmu_dir, ssv_dir : str
@@ -152,13 +154,14 @@ def closed_loop_quadrotor(
 
     The vehicle starts on the circle at (radius, 0, 0) with its velocity (0, speed, 0)
     and hover rotor speeds; no wind (kind 0); IMU and mocap at RotorPy's Environment
-    default noise, sampled at the communication rate. The vehicle takes
+    default noise and the controller, each sampled at the communication rate (1 / step_size,
+    whatever step a host takes). The vehicle takes
     :func:`substeps_for` RK4 sub-steps.
 
     Parameters
     ----------
     vehicle : str
-        A name in :data:`rotorfmu.vehicles.VEHICLES`.
+        A name in :data:`rotorfmu.parameters.VEHICLES`.
     stop_time, step_size : float
         DefaultExperiment stop time and base step, s.
     fmu_dir, ssv_dir : str
@@ -174,7 +177,9 @@ def closed_loop_quadrotor(
     rate = 1.0 / step_size
     components = _plant(vehicle, ssv_dir, (radius, 0.0, 0.0), (0.0, speed, 0.0), substeps_for(vehicle, step_size))
     components += [
-        ComponentDescription("controller", SCRIPTS["controller"], {}, (f"{ssv_dir}/{vehicle}_controller.ssv",)),
+        ComponentDescription(
+            "controller", SCRIPTS["controller"], {"sampling_rate": rate}, (f"{ssv_dir}/{vehicle}_controller.ssv",)
+        ),
         ComponentDescription("trajectory", SCRIPTS["trajectory"], circle_parameters(radius, speed)),
         ComponentDescription("wind", SCRIPTS["wind"], {"kind": 0}),
         ComponentDescription("imu", SCRIPTS["imu"], _sensor(rate, IMU_DEFAULTS)),
@@ -208,7 +213,7 @@ def lqr_quadrotor(
     Parameters
     ----------
     vehicle : str
-        A name in :data:`rotorfmu.vehicles.VEHICLES`.
+        A name in :data:`rotorfmu.parameters.VEHICLES`.
     design : rotorfmu.linear.export.LinearControllerDesign, optional
         Its operating point and shape are used here; default
         :func:`rotorfmu.linear.export.hover_lqr` of ``vehicle``.
@@ -251,16 +256,9 @@ def write_repository_systems(ssp_dir=REPOSITORY_SSP):
         "quadrotor_plant.ssd": quadrotor(),
         "quadrotor_lqr.ssd": lqr_quadrotor("crazyflie", design),
     }
+    from .aircraft import aerosonde
+
+    systems["aerosonde.ssd"] = aerosonde()
     for name, structure in systems.items():
         write_ssd(structure, ssp_dir / name)
     return [ssp_dir / name for name in systems] + [ssp_dir / "quadrotor_lqr.ssv"] + written
-
-
-def main():
-    """Regenerate ``ssp/`` and print the paths written."""
-    for path in write_repository_systems():
-        print(path)
-
-
-if __name__ == "__main__":
-    main()
