@@ -53,9 +53,9 @@ def open_loop(fit, files, log, horizon, rows, system=None):
         Start rows.
     """
     from ..cosim.master import Master
-    from ..provision import build_on_demand
     from ..cosim.system import load_system
     from ..paths import systems_dir
+    from ..provision import build_on_demand
 
     system = system or load_system(systems_dir() / "quadrotor_plant.ssd", resolve_fmu=build_on_demand)
     h = system.step_size
