@@ -49,6 +49,7 @@ def inline_figures(monkeypatch):
         "02_lqr_design_and_margins",
         "03_controller_fmu_in_ssp",
         "05_estimation_and_lqg",
+        "08_calibration_on_real_flights",
         "07_aerosonde",
     ],
 )
