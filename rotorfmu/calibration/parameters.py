@@ -1,9 +1,10 @@
 """A fit as what the FMUs take: a ``quad_params`` dict and SSP parameter sets.
 
 :func:`write_parameter_sets` writes, from one :class:`~.fit.Fit`, the Multirotor FMU's
-set (``fitted.ssv``), the Motors FMU's (``fitted_motors.ssv``: lag, speed range and the
-PWM map) and the IMU's (``fitted_imu.ssv``: its biases), named as in
-``ssp/vehicles/``; ``fitted.json`` keeps every fitted value with its standard deviation.
+set (``fitted.ssv``), the Motors FMU's (``fitted_motors.ssv``: lag and speed range) and
+the IMU's (``fitted_imu.ssv``: its biases), named as in ``ssp/vehicles/``;
+``fitted.json`` keeps every fitted value with its standard deviation, the PWM map's
+too (no FMU takes PWM yet: :mod:`.replay` applies the map before the Motors FMU).
 """
 
 import json
