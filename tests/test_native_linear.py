@@ -17,7 +17,7 @@ from rotorfmu.native import build as native_build
 from rotorfmu.native.coverage import native_fmus, unsupported
 from rotorfmu.provision import build_on_demand, resolve_native
 from support.fmi import Instance, Pairs
-from test_ecos import compare, ecos_binaries, run_cli  # noqa: F401 - ecos_binaries is a fixture
+from test_ecos import ecos_binaries, run_cli  # noqa: F401 - ecos_binaries is a fixture
 from test_linear_flying import _designs, _environment, _flat, _random_state
 from test_native_fmus import needs_cmake, recompiled
 
@@ -212,6 +212,14 @@ def test_lqr_system_on_native_fmus_equals_pythonfmu():
     assert abs(python["vehicle.x[1]"][0] - python["vehicle.x[1]"][-1]) > 0.3  # the 0.5 m step is flown
     for name in names:
         np.testing.assert_allclose(native[name], python[name], rtol=0, atol=1e-9, err_msg=name)
+
+
+def compare(ours, times, positions):
+    """The largest position difference between our run and a host's, at the host's samples."""
+    ours_t, ours_x = ours
+    index = np.searchsorted(ours_t, times - 1e-9)
+    np.testing.assert_allclose(ours_t[index], times, atol=1e-9)
+    return float(np.max(np.abs(ours_x[index] - positions)))
 
 
 def test_lqr_system_on_native_fmus_in_ecos(ecos_binaries, tmp_path):  # noqa: F811
