@@ -1,6 +1,7 @@
 """``rotorfmu sweep``: an SSP system over a grid or Latin hypercube of parameter values, on dask."""
 
 import os
+import signal
 import sys
 import time
 from pathlib import Path
@@ -127,8 +128,11 @@ def cluster_options(args):
 def interrupted(stop, out, what):
     """Say in one line that the study ``stop`` was stopped by a signal; exit 130 (SIGINT) or 143 (SIGTERM).
 
-    Its finished rows are already in ``out`` (the study engine's writer kept them).
+    Its finished rows are already in ``out`` (the study engine's writer kept them). The stop is
+    decided: a Ctrl-C or SIGTERM that lands while the process exits is the same stop, not a kill.
     """
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, signal.SIG_IGN)
     table = stop.table
     kept = f"; the finished ones are in {out}" if out and len(table) else ""
     print(f"rotorfmu: interrupted after {len(table)} of {stop.total} {what}{kept}", file=sys.stderr)
