@@ -94,20 +94,41 @@ def test_bad_log_on_the_command_line_is_one_line_exit_2(tmp_path):
     refused(result, "column 'motor_motor_m1', row 1", "outside [0, 65535]")
 
 
-def test_fit_predicts_a_flight_it_never_saw(fitted, flights):
+@pytest.fixture(scope="module")
+def trimmed(fitted, flights):
+    """The fit trimmed on the held-out oval's takeoff (its centre of mass and accelerometer x, y bias)."""
+    return fit.trim(fitted, flights["oval"])
+
+
+def test_fit_predicts_a_flight_it_never_saw(fitted, trimmed, flights):
     oval = flights["oval"]
     before = report.accel_rmse(fitted.vehicle, model.as_dict(model.start_vector()), oval)
-    after = report.accel_rmse(fitted.vehicle, fitted.values, oval)
-    # the issue's bounds for unseen flights (x, y 0.12 and z 0.6 m/s^2), met on the held-out oval
-    assert after[0] <= 0.12 and after[1] <= 0.12 and after[2] <= 0.6, after
+    after = report.accel_rmse(fitted.vehicle, trimmed.values, oval)
+    # the issue's bounds for unseen flights (x, y 0.12 and z 0.6 m/s^2), met on the held-out oval with margin
+    assert after[0] <= 0.08 and after[1] <= 0.11 and after[2] <= 0.3, after
     # RotorPy's Crazyflie with Forster's PWM map is far off this heavier vehicle in z
     assert before[2] > 5 * after[2]
-    # the fitted motor is physical: a lag of tens of milliseconds, hover speeds near sqrt(m g / (4 k_eta))
-    assert 0.01 < fitted.values["tau_m"] < 0.1
-    _, _, speeds = model.predict(fitted.vehicle, fitted.values, oval)
+    # hover speeds near sqrt(m g / (4 k_eta))
+    _, _, speeds = model.predict(fitted.vehicle, trimmed.values, oval)
     hover = np.sqrt(fitted.vehicle.mass * logs.GRAVITY / (4 * fitted.vehicle.k_eta))
     assert 0.9 * hover < speeds[oval.flying].mean() < 1.1 * hover
     assert all(np.isfinite(fitted.std[name]) for name in model.NAMES)
+
+
+def test_fitted_moments_are_physical(fitted, trimmed, flights):
+    """The moment path: a PWM delay of tens of ms, the rotors above the centre of mass, inertia off its bounds."""
+    v = fitted.values
+    # the logged PWM leads the gyroscope's angular acceleration by 30-40 ms (cross-correlation, notebook 08)
+    assert 0.015 < v["pwm_delay"] < 0.05
+    # the controller holds off a nose-up moment in forward flight: the H-force acting above the centre of mass
+    assert -0.04 < v["com_z"] < -0.01
+    assert "Ixx" not in fitted.at_bound and "Iyy" not in fitted.at_bound
+    # the oval's trim moves only its own parameters, and its centre of mass stays within a few mm
+    assert {k for k in model.NAMES if trimmed.values[k] != v[k]} <= set(fit.PER_FLIGHT)
+    assert abs(trimmed.values["com_x"]) < 0.005 and abs(trimmed.values["com_y"]) < 0.005
+    # residuals are correlated in time: the autocorrelation-consistent deviations exceed the independent-row ones
+    for name in ("omega_0", "k_pwm", "k_pwm_volt", "pwm_delay"):
+        assert fitted.std[name] > 1.5 * fitted.std_iid[name], name
 
 
 def test_parameter_sets_round_trip(fitted, tmp_path):

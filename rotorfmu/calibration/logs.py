@@ -161,7 +161,10 @@ class FlightLog:
 
     def decimated(self, every):
         """The log keeping every ``every``-th row (for quick fits)."""
-        pick = slice(None, None, int(every))
+        return self.rows(slice(None, None, int(every)))
+
+    def rows(self, pick):
+        """The log of the rows ``pick`` selects (a slice or an index array)."""
         fields = (
             "time",
             "position",

@@ -5,10 +5,12 @@ PWM u_i, battery voltage V, attitude, body velocity and body rates:
 
     commanded speed   w_c,i = omega_0 + u_i (k_pwm + k_pwm_volt V)       (models.motors.pwm_speed_command)
     rotor speed       w_i(t_k): the exact first-order lag of time constant tau_m
-                      to the commands held between rows (models.motors.motor_step),
-                      summed over the last ``TAPS`` rows
+                      to the commands held between rows and delayed by pwm_delay
+                      (models.motors.motor_step), summed over the last ``TAPS`` rows
     body wrench       models.multirotor.body_wrench with the rotors about the centre of
-                      mass (the rotor positions minus the offset (com_x, com_y, 0))
+                      mass (the rotor positions minus the offset (com_x, com_y, com_z):
+                      with the rotors above the centre of mass, their H-force k_d
+                      pitches the nose up in forward flight)
     motion            v_dot, w_dot from models.multirotor.rigid_body_derivative
     accelerometer     models.imu.specific_force + the bias (accel_bias_x, _y, _z)
 
@@ -56,6 +58,7 @@ PARAMETERS = (
     Parameter("k_pwm", "rad/s", 0.04076521 * 65535, 0.0, 10000.0, 1000.0, "rotor speed per duty cycle at 0 V"),
     Parameter("k_pwm_volt", "rad/(s.V)", 0.0, -3000.0, 3000.0, 100.0, "rotor speed per duty cycle and volt"),
     Parameter("tau_m", "s", 0.072, 0.005, 0.1, 0.01, "motor time constant"),
+    Parameter("pwm_delay", "s", 0.0, 0.0, 0.06, 0.01, "transport delay of the logged PWM and voltage"),
     Parameter("k_d", "N.s2/(m.rad)", 10.2506e-07, 0.0, 1e-4, 1e-6, "rotor drag (H-force), horizontal"),
     Parameter("k_z", "N.s2/(m.rad)", 7.553e-07, 0.0, 1e-4, 1e-6, "rotor drag, vertical"),
     Parameter("c_Dxy", "N.s2/m2", 0.0, 0.0, 0.1, 1e-3, "parasitic drag, body x and y"),
@@ -65,6 +68,7 @@ PARAMETERS = (
     Parameter("accel_bias_z", "m/s2", 0.0, -2.0, 2.0, 0.1, "accelerometer bias, z"),
     Parameter("com_x", "m", 0.0, -0.01, 0.01, 1e-3, "centre of mass offset from the rotors' centre, x"),
     Parameter("com_y", "m", 0.0, -0.01, 0.01, 1e-3, "centre of mass offset from the rotors' centre, y"),
+    Parameter("com_z", "m", 0.0, -0.03, 0.01, 1e-3, "centre of mass height above the rotor plane (below: < 0)"),
     Parameter("Ixx", "kg.m2", 1.43e-5, 5e-6, 1e-4, 1e-5, "moment of inertia, x"),
     Parameter("Iyy", "kg.m2", 1.43e-5, 5e-6, 1e-4, 1e-5, "moment of inertia, y"),
     Parameter("k_m", "N.m.s2/rad2", 7.8e-10, 0.0, 1e-8, 1e-10, "yaw moment coefficient"),
@@ -118,7 +122,7 @@ def multirotor_params(vehicle, theta):
     p.mass = vehicle.mass
     p.inertia = ((theta["Ixx"], 0.0, 0.0), (0.0, theta["Iyy"], 0.0), (0.0, 0.0, vehicle.Izz))
     p.inertia_inverse = ((1.0 / theta["Ixx"], 0.0, 0.0), (0.0, 1.0 / theta["Iyy"], 0.0), (0.0, 0.0, 1.0 / vehicle.Izz))
-    offset = (theta["com_x"], theta["com_y"], 0.0)
+    offset = (theta["com_x"], theta["com_y"], theta["com_z"])
     p.rotor_positions = tuple(vec3.sub(r, offset) for r in vehicle.rotor_pos)
     p.rotor_directions = tuple(vehicle.rotor_directions)
     p.num_rotors = vehicle.num_rotors
@@ -182,16 +186,17 @@ def elapsed_times(time):
     return np.minimum(elapsed, 1e3)
 
 
-def rotor_speeds(commands, elapsed, tau_m):
+def rotor_speeds(commands, elapsed, tau_m, delay=0.0):
     """The lagged rotor speeds (n, N) from the commands (n, N) of each row (casadi MX or numpy).
 
-    The command of row k-j, held over [t_(k-j), t_(k-j+1)], reaches t_k with weight
-    exp(-e_(j-1)/tau) - exp(-e_j/tau); the speed before row k-TAPS is taken as
-    settled to its command (the exact first-order response of
-    ``models.motors.motor_step``, unrolled over the rows).
+    The command of row k-j, held over [t_(k-j) + d, t_(k-j+1) + d] (d the transport
+    delay ``pwm_delay``), reaches t_k with weight exp(-e'_(j-1)/tau) - exp(-e'_j/tau),
+    e'_j = max(e_j - d, 0); the speed before row k-TAPS is taken as settled to its
+    command (the exact first-order response of ``models.motors.motor_step``, unrolled
+    over the rows).
     """
     n_rows = elapsed.shape[1]
-    decay = ca.exp(-ca.DM(elapsed) / tau_m)
+    decay = ca.exp(-ca.fmax(ca.DM(elapsed) - delay, 0.0) / tau_m)
     speeds = 0
     for j in range(1, TAPS + 2):
         lag = min(j, TAPS)
@@ -215,7 +220,7 @@ def predict(vehicle, values, log):
     """Model's accelerometer (N, 3), w_dot (N, 3) and rotor speeds (N, n) on every row of ``log``."""
     theta = np.array([values[name] for name in NAMES])
     commands = command_function(vehicle).map(len(log))(theta, drive_data(log))
-    speeds = rotor_speeds(ca.DM(commands), elapsed_times(log.time), values["tau_m"])
+    speeds = rotor_speeds(ca.DM(commands), elapsed_times(log.time), values["tau_m"], values["pwm_delay"])
     accel, w_dot = dynamics_function(vehicle).map(len(log))(theta, speeds, state_data(log))
     return np.array(accel).T, np.array(w_dot).T, np.array(speeds).T
 

@@ -15,24 +15,46 @@ def accel_rmse(vehicle, values, log):
 
 
 def residual_table(fit, logs):
-    """``[(log, axis, before, after)]``: RMSE with the start values (RotorPy's Crazyflie) and with the fit."""
+    """``[(log, axis, before, after)]``: RMSE with the start values (RotorPy's Crazyflie) and with the fit.
+
+    "After" uses each fitted flight's own :data:`.fit.PER_FLIGHT` values (a log the fit
+    did not see: the fit's mean).
+    """
     before_values = model.as_dict(model.start_vector())
     rows = []
     for log in logs:
         before = accel_rmse(fit.vehicle, before_values, log)
-        after = accel_rmse(fit.vehicle, fit.values, log)
+        after = accel_rmse(fit.vehicle, {**fit.values, **fit.flights.get(log.name, {})}, log)
         rows += [(log.name, axis, float(b), float(a)) for axis, b, a in zip(AXES, before, after)]
     return rows
 
 
 def format_table(fit, rows):
-    """The parameters (value, standard deviation, unit) and the residual table as text."""
-    lines = ["parameter        value          std        unit"]
+    """The parameters (value, standard deviations, unit), each flight's own and the residual table as text.
+
+    ``std`` is autocorrelation consistent (Newey-West, :mod:`.fit`), ``iid`` the textbook
+    one that takes the rows as independent; a per-flight parameter's ``std`` is its spread
+    over the flights.
+    """
+    from .fit import PER_FLIGHT
+
+    lines = ["parameter        value          std          iid        unit"]
     for p in model.PARAMETERS:
-        flag = "  (at a bound)" if p.name in fit.at_bound else ""
+        if p.name in fit.held:
+            flag = "  (held: rest before takeoff)"
+        elif p.name in PER_FLIGHT and fit.flights:
+            flag = "  (per flight: mean, spread)"
+        else:
+            flag = "  (at a bound)" if p.name in fit.at_bound else ""
         lines.append(
-            f"{p.name:<14} {fit.values[p.name]:>12.5g} {fit.std.get(p.name, float('nan')):>12.3g}  {p.unit}{flag}"
+            f"{p.name:<14} {fit.values[p.name]:>12.5g} {fit.std.get(p.name, float('nan')):>12.3g}"
+            f" {fit.std_iid.get(p.name, float('nan')):>12.3g}  {p.unit}{flag}"
         )
+    if fit.flights:
+        names = sorted({n for own in fit.flights.values() for n in own}, key=model.NAMES.index)
+        lines += ["", f"{'flight':<24} " + " ".join(f"{n:>13}" for n in names)]
+        for log, own in fit.flights.items():
+            lines.append(f"{log:<24} " + " ".join(f"{own[n]:>13.4g}" for n in names))
     lines.append("")
     lines.append("accelerometer RMSE, m/s^2 (flying rows)")
     lines.append(f"{'log':<24} axis   before     after")
@@ -97,3 +119,36 @@ def plot_imu(log, table, path, window=(10.0, 20.0)):
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
+
+
+def moment_correlation(vehicle, values, log, lags=range(-5, 16)):
+    """Correlation of the model's roll and pitch moment with the gyroscope's angular acceleration, per lag.
+
+    The moment is the rotors' thrust about the centre of mass with no lag and no delay
+    (``tau_m`` and ``pwm_delay`` of ``values`` ignored); the angular acceleration is the
+    gyroscope's central difference. A peak at a positive lag of j rows says the PWM
+    acts j rows later; a positive peak says the rotor numbering, positions and the body
+    frame agree with the IMU's.
+
+    Returns
+    -------
+    lags : ndarray (L,)
+        In rows.
+    correlation : ndarray (L, 2)
+        Roll and pitch, over the flying rows.
+    """
+    instant = {**values, "tau_m": 1e-9, "pwm_delay": 0.0}
+    theta = np.array([instant[name] for name in model.NAMES])
+    commands = np.array(model.command_function(vehicle).map(len(log))(theta, model.drive_data(log))).T
+    thrust = vehicle.k_eta * commands**2
+    arms = np.array([model.multirotor_params(vehicle, instant).rotor_positions[i] for i in range(vehicle.num_rotors)])
+    moment = np.stack([thrust @ arms[:, 1], -thrust @ arms[:, 0]], axis=1)
+    accel = np.gradient(log.gyro[:, :2], log.time, axis=0)
+    lags = np.asarray(list(lags))
+    flying = log.flying
+    out = np.zeros((len(lags), 2))
+    for a, lag in enumerate(lags):
+        k = np.flatnonzero(flying & (np.arange(len(log)) >= max(lag, 0)) & (np.arange(len(log)) < len(log) + min(lag, 0)))
+        for i in range(2):
+            out[a, i] = np.corrcoef(moment[k - lag, i], accel[k, i])[0, 1]
+    return lags, out
