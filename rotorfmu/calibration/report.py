@@ -146,9 +146,10 @@ def moment_correlation(vehicle, values, log, lags=range(-5, 16)):
     accel = np.gradient(log.gyro[:, :2], log.time, axis=0)
     lags = np.asarray(list(lags))
     flying = log.flying
+    row = np.arange(len(log))
     out = np.zeros((len(lags), 2))
     for a, lag in enumerate(lags):
-        k = np.flatnonzero(flying & (np.arange(len(log)) >= max(lag, 0)) & (np.arange(len(log)) < len(log) + min(lag, 0)))
+        k = np.flatnonzero(flying & (row >= max(lag, 0)) & (row < len(log) + min(lag, 0)))
         for i in range(2):
             out[a, i] = np.corrcoef(moment[k - lag, i], accel[k, i])[0, 1]
     return lags, out
