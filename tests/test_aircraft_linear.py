@@ -4,6 +4,13 @@ The book's numbers are those printed by mavsim's ``design_projects/chap05/chap5_
 (github.com/randybeard/mavsim_public, commit 5a55fc6f), the companion simulator of Beard
 & McLain, "Small Unmanned Aircraft" (2nd ed.): the trim at Va = 25 m/s, straight and
 level, the A_lon / A_lat of (5.43), (5.50) and the transfer-function coefficients.
+
+The check's trim was solved with gravity 9.8 m/s^2 (mavsim's parameters until its commit
+5a2e24c of 2023-01-11 made it 9.81; the trim values date from 2023-01-27 and were not
+re-run), its f(x*, u*), A, B and transfer functions printed with 9.81 (its a_V3 is 9.81).
+Hence the dw/dt = 0.00999 = (9.81 - 9.8) cos(theta) it prints at its own trim. Trimmed
+with 9.8, our equations give its trim to its printed digits, by casadi's root and by the
+book's own SLSQP (tests/support/mavsim_trim.py).
 """
 
 import math
@@ -18,7 +25,9 @@ from rotorfmu.parameters import aerosonde
 # the book's trim (chap5_check.py): state u, w, theta and the inputs
 BOOK_TRIM = {"u": 24.968743, "w": 1.249755, "theta": 0.0500111928, "alpha": 0.05001104395214544}
 BOOK_INPUTS = {"elevator": -0.124778, "aileron": 0.001836, "rudder": -0.000303, "throttle": 0.676752}
-# f(x*, u*) the book prints at its trim (f_euler_): its optimiser left dw/dt = 0.00999 m/s^2
+BOOK_GRAVITY = 9.8  # m/s^2, what the check's trim was solved with (the module docstring)
+BOOK_QUATERNION = {"e0": 0.999687, "e2": 0.025003}  # the trim's attitude as printed (mavsim: scalar first)
+# f(x*, u*) the book prints at its trim (f_euler_, with g = 9.81): dw/dt = 0.00999 m/s^2
 BOOK_F = [25.0000003, 0, -3.72226119e-06, -5.12768098e-04, 1.58782607e-03, 9.98742522e-03, 0, 0, 0,
           -4.98388573e-05, -1.47473075e-06, 2.51707628e-04]  # fmt: skip
 BOOK_A_LON = [
@@ -48,17 +57,25 @@ def level():
     return op, ac.linearize("aerosonde", op)
 
 
+def _params(gravity=9.81):
+    return fixed_wing.FixedWingParams.from_dict(dict(aerosonde, gravity=gravity))
+
+
 def test_equations_reproduce_the_books_derivative_at_its_trim():
     # the same equations: f at the book's own (x*, u*) equals what the book prints, residual and all
-    p = fixed_wing.FixedWingParams.from_dict(aerosonde)
     state = [0, 0, -100, BOOK_TRIM["u"], 0, BOOK_TRIM["w"], 0, BOOK_TRIM["theta"], 0, 0, 0, 0]
-    f = fixed_wing.derivatives_euler(p, state, tuple(BOOK_INPUTS.values()))
+    f = fixed_wing.derivatives_euler(_params(), state, tuple(BOOK_INPUTS.values()))
     np.testing.assert_allclose(f, BOOK_F, rtol=2e-4, atol=2e-9)
+    # with the gravity it was solved with, the book's trim is steady in u, w, q (to its printed digits);
+    # v, p, r keep what its wings-level constraint (e1 = 0) leaves, as printed
+    f = fixed_wing.derivatives_euler(_params(BOOK_GRAVITY), state, tuple(BOOK_INPUTS.values()))
+    assert max(abs(f[3]), abs(f[5])) < 2e-5 and abs(f[10]) < 2e-6
+    np.testing.assert_allclose([f[4], f[9], f[11]], [BOOK_F[4], BOOK_F[9], BOOK_F[11]], rtol=1e-6)
 
 
 def test_propeller_differentiated_as_the_book_gives_its_numbers():
     # mavsim's dT/dVa and dT/d(delta_t) are forward differences of step 0.01: ours, so taken, agree to 1e-7
-    p = fixed_wing.FixedWingParams.from_dict(aerosonde)
+    p = _params()
 
     def thrust(va, dt):
         return fixed_wing.propeller(p, va, dt)[0]
@@ -68,18 +85,38 @@ def test_propeller_differentiated_as_the_book_gives_its_numbers():
     assert (thrust(va, dt + 0.01) - thrust(va, dt)) / 0.01 == pytest.approx(BOOK_DT["dT_ddelta_t"], rel=1e-7)
 
 
-def test_trim_straight_and_level_matches_the_book(level):
-    op, _ = level
+def test_trim_straight_and_level_matches_the_book():
+    # with the book's gravity the exact root is the book's trim to its printed digits (6 decimals)
+    op = ac.trim(dict(aerosonde, gravity=BOOK_GRAVITY), 25.0)
     assert op.residual < 1e-10
     assert op.Va == pytest.approx(math.hypot(op.state[3], op.state[5]), rel=1e-12)
-    assert op.throttle == pytest.approx(BOOK_INPUTS["throttle"], rel=1e-3)
-    # the book's optimiser stopped with dw/dt = 0.00999 m/s^2 (BOOK_F): its alpha and elevator
-    # are 0.19 % and 0.21 % from the exact trim, which is what an exact root must find
-    assert op.alpha == pytest.approx(BOOK_TRIM["alpha"], rel=2.5e-3)
-    assert op.elevator == pytest.approx(BOOK_INPUTS["elevator"], rel=2.5e-3)
-    assert op.aileron == pytest.approx(BOOK_INPUTS["aileron"], rel=1e-2)
-    assert op.theta == pytest.approx(op.alpha, rel=1e-6)  # level: gamma = theta - alpha = 0 (phi is 1.7e-4 rad)
+    assert op.alpha == pytest.approx(BOOK_TRIM["alpha"], rel=1e-6)
+    assert op.state[3] == pytest.approx(BOOK_TRIM["u"], abs=1e-6) and op.state[5] == pytest.approx(
+        BOOK_TRIM["w"], abs=1e-6
+    )
+    # the throttle 2e-6 off, the aileron 1e-6 rad and the rudder 1e-5 rad: ours rolls by 1.7e-4 rad to
+    # balance the side force, the book's holds the wings level and leaves dv/dt = 1.6e-3 m/s^2
+    assert op.elevator == pytest.approx(BOOK_INPUTS["elevator"], abs=1e-6)
+    assert op.throttle == pytest.approx(BOOK_INPUTS["throttle"], rel=1e-5)
+    assert op.aileron == pytest.approx(BOOK_INPUTS["aileron"], abs=2e-6)
+    assert op.rudder == pytest.approx(BOOK_INPUTS["rudder"], abs=2e-5)
+    assert op.theta == pytest.approx(op.alpha, rel=1e-6)  # level: gamma = theta - alpha = 0
     assert abs(op.beta) < 1e-12
+
+
+def test_the_books_optimiser_on_our_equations_lands_on_its_trim(level):
+    # the book's SLSQP (its cost, constraints, start and ftol) on our equations: with its gravity
+    # every printed digit of its trim, with 9.81 casadi's root; so its optimiser did not stop short
+    from support.mavsim_trim import book_trim
+
+    x, u = book_trim(_params(BOOK_GRAVITY))
+    assert x[3] == pytest.approx(BOOK_TRIM["u"], abs=1e-6) and x[5] == pytest.approx(BOOK_TRIM["w"], abs=1e-6)
+    assert (x[9], x[7]) == pytest.approx(tuple(BOOK_QUATERNION.values()), abs=1e-6)
+    np.testing.assert_allclose(u, list(BOOK_INPUTS.values()), atol=1e-6)
+    op, _ = level
+    x, u = book_trim(_params())
+    assert math.atan2(x[5], x[3]) == pytest.approx(op.alpha, rel=1e-5)
+    assert (u[0], u[3]) == pytest.approx((op.elevator, op.throttle), rel=1e-5)
 
 
 def test_eigenvalues_match_the_books_A_lon_and_A_lat(level):
@@ -170,7 +207,7 @@ def test_cli_prints_the_trim_and_the_matrices_as_json():
     out = json.loads(result.stdout)
     op = out["operating_point"]
     assert op["throttle"] == pytest.approx(BOOK_INPUTS["throttle"], rel=1e-3)
-    assert op["alpha"] == pytest.approx(BOOK_TRIM["alpha"], rel=2.5e-3)
+    assert op["alpha"] == pytest.approx(0.0501070, rel=1e-6)  # the book's trim with g = 9.81 (above)
     assert out["states"][:3] == ["pn", "pe", "pd"] and out["inputs"] == ["elevator", "aileron", "rudder", "throttle"]
     assert np.array(out["A"]).shape == (12, 12) and np.array(out["B"]).shape == (12, 4)
     lat = np.linalg.eigvals(np.array(out["lateral"]["A"]))

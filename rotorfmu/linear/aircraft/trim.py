@@ -9,8 +9,9 @@ f(x*, u*) = x_dot*, where in still air
 (R = inf for straight flight, R > 0 a right turn, R < 0 a left one). With |v| = Va and
 the sideslip held at zero (a coordinated flight, beta = 0, as mavsim's trim holds
 v = 0) these are twelve equations in the twelve unknowns u, v, w, phi, theta, p, q, r,
-delta_e, delta_a, delta_r, delta_t, which casadi's Newton solver meets exactly (the
-book's own SLSQP optimum leaves 0.01 m/s^2 in dw/dt; see tests/test_aircraft_linear.py).
+delta_e, delta_a, delta_r, delta_t, which casadi's Newton solver meets exactly (with the
+gravity 9.8 m/s^2 the book's chapter-5 trim was solved with, it is that trim to its printed
+digits; see tests/test_aircraft_linear.py).
 
 No trim is refused with an :class:`AircraftTrimError` naming the bound: an airspeed
 below the stall speed (the blended C_L's maximum carrying the weight, times the
