@@ -2,22 +2,24 @@
 
 Inputs are the control surfaces (elevator, aileron, rudder, rad) and the throttle (0..1),
 each within its declared bounds (a value beyond them fails the step, naming the bound),
-and the wind in the Wind FMU's world frame (x north, y west, z up), which enters through
-the airspeed. The state is the book's: position NED, body velocity (u, v, w), the
-attitude quaternion body -> NED and the body rates (p, q, r), integrated by ``substeps``
-RK4 steps per doStep with the inputs held. Outputs: the state, the air data (Va, alpha,
-beta), the altitude, the Euler angles, the course and the
-ground speed. The air data are the state's in the wind the last step was integrated
-with (the start value's at initialisation): no output depends directly on an input, so
-the aircraft closes a loop with its autopilot in any master. Defaults: the Aerosonde
-(rotorfmu.parameters.aerosonde), trimmed straight and level at 25 m/s and 100 m. See fmus/README.md.
+the wind in the Wind FMU's world frame (x north, y west, z up) and a gust in the body
+frame (as the book adds its Dryden gusts), which enter through the airspeed. The state
+is the book's: position NED, body velocity (u, v, w), the attitude quaternion body -> NED
+and the body rates (p, q, r), integrated by ``substeps`` RK4 steps per doStep with the
+inputs held. Outputs: the state, the air data (Va, alpha, beta), the altitude, the Euler
+angles, the course, the ground speed and the specific force (what accelerometers read).
+The air data and the specific force are the state's in the wind, gust and controls the
+last step was integrated with (the start values' at initialisation): no output depends
+directly on an input, so the aircraft closes a loop with its autopilot in any master.
+Defaults: the Aerosonde (rotorfmu.parameters.aerosonde), trimmed straight and level at
+25 m/s and 100 m. See fmus/README.md.
 """
 
 import math
 
 from rotorfmu_fmu_runtime import INPUT, OUTPUT, PARAMETER, TableSlave, integer, real, vector
 from rotorfmu_models import checks, vec3
-from rotorfmu_models.fixed_wing import PARAMETERS, FixedWingParams, air_data, derivatives
+from rotorfmu_models.fixed_wing import PARAMETERS, FixedWingParams, air_data, derivatives, specific_force
 from rotorfmu_models.integrators import rk4
 from rotorfmu_models.rotation import euler_zyx_from_matrix, normalized, rotation_matrix
 
@@ -95,6 +97,8 @@ class Aerosonde(TableSlave):
         real("chi", OUTPUT, "course over ground", "rad"),
         real("Vg", OUTPUT, "ground speed", "m/s"),
         *vector(real, "x", 3, OUTPUT, "position, world (x north, y west, z up: the Wind FMU's)", "m"),
+        *vector(real, "gust", 3, INPUT, "gust velocity, body (x forward, y right, z down)", "m/s"),
+        *vector(real, "specific_force", 3, OUTPUT, "aerodynamic and propulsive force over the mass, body", "m/s2"),
     ]
 
     def check_parameters(self):
@@ -111,7 +115,7 @@ class Aerosonde(TableSlave):
         s = self.slots
         self.s_state = slice(s["position"].start, s["rates"].stop)
         self.s_controls = slice(s["elevator"], s["throttle"] + 1)
-        self.s_wind = s["wind"]
+        self.s_wind, self.s_gust = s["wind"], s["gust"]
         variables = self.table().variables
         self.bounded_inputs = [(vr, variables[vr]) for vr in range(s["elevator"], s["throttle"] + 1)]
 
@@ -121,7 +125,7 @@ class Aerosonde(TableSlave):
         values[self.slots["velocity"]] = self.value("velocity0")
         values[self.slots["q"]] = list(normalized(self.value("q0")))
         values[self.slots["rates"]] = self.value("rates0")
-        self.air_wind = ned(values[self.s_wind])
+        self.air_wind, self.air_gust = ned(values[self.s_wind]), tuple(values[self.s_gust])
         self.update_state_outputs()
 
     def step(self, t, h):
@@ -129,13 +133,18 @@ class Aerosonde(TableSlave):
             if not variable.admits(self.values[vr]):
                 raise checks.ParameterError(variable.name, self.values[vr], variable.bound_text())
         values = self.values
-        p, controls, wind = self.params, tuple(values[self.s_controls]), ned(values[self.s_wind])
-        state = rk4(lambda _, y: derivatives(p, y, controls, wind), t, values[self.s_state], h, self.substeps)
+        p, controls, wind, gust = (
+            self.params,
+            tuple(values[self.s_controls]),
+            ned(values[self.s_wind]),
+            tuple(values[self.s_gust]),
+        )
+        state = rk4(lambda _, y: derivatives(p, y, controls, wind, gust), t, values[self.s_state], h, self.substeps)
         state[6:10] = normalized(state[6:10])
         if not all(math.isfinite(x) for x in state):
             raise FloatingPointError("the state is no longer finite")
         values[self.s_state] = state
-        self.air_wind = wind
+        self.air_wind, self.air_gust = wind, gust
         self.update_state_outputs()
 
     def update_state_outputs(self):
@@ -150,14 +159,18 @@ class Aerosonde(TableSlave):
         values[s["altitude"]] = -down
         values[s["chi"]] = math.atan2(velocity[1], velocity[0])
         values[s["Vg"]] = math.sqrt(vec3.dot(velocity, velocity))
-        Va, alpha, beta = air_data(values[s["velocity"]], R, self.air_wind)
+        body_velocity, rates = values[s["velocity"]], values[s["rates"]]
+        Va, alpha, beta = air_data(body_velocity, R, self.air_wind, self.air_gust)
         values[s["Va"]], values[s["alpha"]], values[s["beta"]] = Va, alpha, beta
+        controls = tuple(values[self.s_controls])
+        air = (self.air_wind, self.air_gust)
+        values[s["specific_force"]] = specific_force(self.params, R, body_velocity, rates, controls, *air)
 
     def internal_state(self):
-        return {"air_wind": list(self.air_wind)}
+        return {"air_wind": list(self.air_wind), "air_gust": list(self.air_gust)}
 
     def restore_internal_state(self, data):
-        self.air_wind = tuple(data["air_wind"])
+        self.air_wind, self.air_gust = tuple(data["air_wind"]), tuple(data["air_gust"])
 
 
 def ned(wind):

@@ -16,6 +16,7 @@ from rotorfmu.parameters import aerosonde
 from support.fmi import Instance
 
 MANOEUVRE = {"aileron": 0.02, "elevator": -0.145, "throttle": 0.8, "rudder": 0.0, "wind[1]": 3.0, "wind[2]": 1.0}
+MANOEUVRE.update({"gust[1]": 1.0, "gust[3]": -0.5})  # m/s, body
 POSITION = ["position[1]", "position[2]", "position[3]"]
 
 
@@ -71,6 +72,30 @@ def test_a_trimmed_turn_flies_its_circle(fmus):
     fmu.free()
     assert max(abs(r - 150.0) for r in radii) < 1e-6  # over 6 s, a third of the circle
     assert max(abs(s - 25.0) for s in speeds) < 1e-9
+
+
+def test_level_flight_reads_the_weight_and_a_body_gust_enters_the_airspeed(fmus):
+    # the trim in still air: the specific force is R^T (0, 0, -g) (lift and thrust hold the weight), an
+    # accelerometer reads (g sin(theta), -g sin(phi) cos(theta), -g cos(phi) cos(theta)); a gust along body x
+    # of 2 m/s is a 2 m/s tailwind: the airspeed drops to 23 m/s at once and the force follows the lost lift
+    from rotorfmu.models.rotation import quaternion_from_euler_zyx
+
+    op = ac.trim("aerosonde", 25.0)
+    start = {"q0": quaternion_from_euler_zyx(0.0, op.theta, op.phi), "velocity0": op.state[3:6]}
+    start.update(zip(("elevator", "aileron", "rudder", "throttle"), op.inputs))
+    st, ct, sf, cf = math.sin(op.theta), math.cos(op.theta), math.sin(op.phi), math.cos(op.phi)
+    expected = (9.81 * st, -9.81 * sf * ct, -9.81 * cf * ct)
+    for kind in ("python", "native"):
+        fmu = Instance(fmus[kind], **start).init()
+        np.testing.assert_allclose(fmu.get("specific_force", 3), expected, atol=1e-9)
+        fmu.step(0.01)
+        np.testing.assert_allclose(fmu.get("specific_force", 3), expected, atol=1e-9)
+        fmu.set(**{"gust[1]": 2.0}).step(0.01)
+        u, _, w = fmu.get("velocity", 3)
+        assert fmu.get("Va") == pytest.approx(math.hypot(u - 2.0, w), rel=1e-12)
+        assert fmu.get("Va") == pytest.approx(23.0, abs=0.02)
+        assert fmu.get("specific_force", 3)[2] > -9.81 * (23.0 / 25.0) ** 2 * 1.1  # lift ~ Va^2
+        fmu.free()
 
 
 def _run(path, **options):

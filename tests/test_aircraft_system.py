@@ -19,8 +19,13 @@ def _fly(tmp_path, *args, name="run"):
     return pd.read_csv(out)
 
 
-def test_the_autopilot_holds_airspeed_and_altitude_for_a_minute(tmp_path):
-    run = _fly(tmp_path, "--stop-time", "60")
+@pytest.fixture(scope="module")
+def minute(tmp_path_factory):
+    return _fly(tmp_path_factory.mktemp("minute"), "--stop-time", "60")
+
+
+def test_the_autopilot_holds_airspeed_and_altitude_for_a_minute(minute):
+    run = minute
     assert run["time"].iloc[-1] == pytest.approx(60.0)
     last = run[run["time"] >= 50.0]
     assert np.max(np.abs(last["aircraft.Va"] - 25.0)) < 1.0
@@ -29,6 +34,38 @@ def test_the_autopilot_holds_airspeed_and_altitude_for_a_minute(tmp_path):
     # the track: north at the commanded course 0 (the autopilot flies the course, not the heading, in the crosswind)
     assert np.max(np.abs(last["aircraft.chi"])) < math.radians(2.0)
     assert last["aircraft.position[1]"].iloc[-1] > 50 * 20.0
+
+
+def test_the_sensors_measure_the_flight(minute):
+    # the readings against the aircraft's truth over the minute in turbulence: the differences are the
+    # sensors' white noise, sigma as the book's (the pressures' through rho g and rho Va), zero mean
+    def residual(sensor, truth):
+        difference = minute[f"sensors.{sensor}"] - minute[f"aircraft.{truth}"]
+        return np.mean(difference), np.std(difference)
+
+    rho, g = 1.2682, 9.81
+    n = math.sqrt(len(minute))
+    for sensor, truth, sigma in [
+        ("pressure_altitude", "altitude", 10.0 / (rho * g)),
+        ("accel[1]", "specific_force[1]", 0.0025 * g),
+        ("accel[3]", "specific_force[3]", 0.0025 * g),
+        ("gyro[2]", "rates[2]", math.radians(0.13)),
+    ]:
+        mean, spread = residual(sensor, truth)
+        assert abs(mean) < 4 * sigma / n and spread == pytest.approx(sigma, rel=0.1), sensor
+    mean, spread = residual("airspeed", "Va")  # d(Va) = d(p) / (rho Va), Va within 1 m/s of 25
+    assert abs(mean) < 0.01 and spread == pytest.approx(2.0 / (rho * 25.0), rel=0.15)
+    # the GPS at its samples (1 Hz, held between): errors of a near random walk (k = 1/1100 s^-1) of
+    # sigma 0.21, 0.21, 0.40 m per sample, within 5 sigma sqrt(61) after the minute's 61 samples
+    samples = minute[np.isclose(minute["time"] % 1.0, 0.0, atol=1e-9)]
+    assert len(samples) == 61 and minute["sensors.gps_position[1]"].nunique() == 61
+    for i, sigma in ((1, 0.21), (2, 0.21)):
+        error = samples[f"sensors.gps_position[{i}]"] - samples[f"aircraft.position[{i}]"]
+        assert np.max(np.abs(error)) < 5 * sigma * math.sqrt(61), i
+    error = samples["sensors.gps_position[3]"] - samples["aircraft.altitude"]
+    assert np.max(np.abs(error)) < 5 * 0.4 * math.sqrt(61)
+    # the accelerometers see the weight: along body z about -g on average over the minute of level flight
+    assert np.mean(minute["sensors.accel[3]"]) == pytest.approx(-g, rel=0.01)
 
 
 def test_an_altitude_and_a_course_step_are_flown(tmp_path):

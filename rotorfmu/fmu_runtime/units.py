@@ -42,6 +42,7 @@ UNITS = {
     "1/s2": {"s": -2},  # proportional gains
     "N": {"kg": 1, "m": 1, "s": -2},
     "N.m": {"kg": 1, "m": 2, "s": -2},
+    "Pa": {"kg": 1, "m": -1, "s": -2},
     # filter variances
     "m2/s2": {"m": 2, "s": -2},
     "m2/s4": {"m": 2, "s": -4},

@@ -337,6 +337,16 @@ def forces_moments(p, R, velocity, rates, controls, wind=(0.0, 0.0, 0.0), gust=(
     return force, moment, (Va, alpha, beta)
 
 
+def specific_force(p, R, velocity, rates, controls, wind=(0.0, 0.0, 0.0), gust=(0.0, 0.0, 0.0)):
+    """What accelerometers at the centre of mass read: the force but gravity over the mass, body, m/s^2 (7.1)-(7.3).
+
+    The arguments are those of :func:`forces_moments`; in steady level flight it is
+    R^T (0, 0, -g), the lift and thrust holding the weight.
+    """
+    force, _, _ = forces_moments(p, R, velocity, rates, controls, wind, gust)
+    return vec3.sub(vec3.scale(1.0 / p.mass, force), vec3.scale(p.gravity, vec3.transpose_matvec(R, (0.0, 0.0, 1.0))))
+
+
 # --- chapter 3: kinematics and dynamics ----------------------------------------------
 
 

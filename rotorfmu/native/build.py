@@ -49,6 +49,7 @@ RUNTIME_FILES = (
     "rf_vehicle.c",
     "rf_sampling.h",
     "rf_ground.h",
+    "rf_rigid.h",
     "rf_body.h",
     "rf_start.h",
     "rf_start.c",

@@ -1,13 +1,15 @@
 """The fixed-wing aircraft's systems: the Aerosonde under the book's autopilot, in a wind.
 
 Components ``aircraft`` (``fmus/aerosonde_fmu.py``), ``autopilot``
-(``fmus/autopilot_fmu.py``) and ``wind`` (``fmus/wind_fmu.py``), wired by :data:`RULES`:
-the autopilot reads the aircraft's air data and attitude, the aircraft its surfaces and
-throttle from the autopilot and the wind from the Wind FMU (which reads the aircraft's
-position in its own frame, x north, y west, z up). The aircraft starts at the trim of
-:func:`rotorfmu.linear.aircraft.trim`, the autopilot carries the gains
-:func:`rotorfmu.linear.aircraft.design_autopilot` designs there (both computed when the
-system is written). ``python -m rotorfmu.systems`` writes ``ssp/aerosonde.ssd``.
+(``fmus/autopilot_fmu.py``), ``wind`` (``fmus/wind_fmu.py``) and ``sensors``
+(``fmus/aircraft_sensors_fmu.py``), wired by :data:`RULES`: the autopilot reads the
+aircraft's air data and attitude, the aircraft its surfaces and throttle from the
+autopilot and the wind from the Wind FMU (which reads the aircraft's position in its own
+frame, x north, y west, z up), the sensors the aircraft's state, airspeed and specific
+force (they measure it; the autopilot flies on the true state, as the book's chapter 6).
+The aircraft starts at the trim of :func:`rotorfmu.linear.aircraft.trim`, the autopilot
+carries the gains :func:`rotorfmu.linear.aircraft.design_autopilot` designs there (both
+computed when the system is written). ``python -m rotorfmu.systems`` writes ``ssp/aerosonde.ssd``.
 """
 
 import math
@@ -17,18 +19,34 @@ from .components import ComponentDescription
 from .ports import POSITION, WIND, PortGroup
 from .wiring import Rule, connect
 
-SCRIPTS = {"aircraft": "aerosonde", "autopilot": "autopilot", "wind": "wind"}
+SCRIPTS = {"aircraft": "aerosonde", "autopilot": "autopilot", "wind": "wind", "sensors": "aircraft_sensors"}
 AIR_DATA = PortGroup("air data", ("Va", "altitude", "chi", "phi", "theta", "beta", "rates"))
 CONTROLS = PortGroup("controls", ("elevator", "aileron", "rudder", "throttle"))
+SENSED = PortGroup("sensed", ("position", "velocity", "q", "rates", "Va", "specific_force"))
 RULES = (
     Rule("aircraft", "autopilot", AIR_DATA),
     Rule("autopilot", "aircraft", CONTROLS),
     Rule("wind", "aircraft", WIND),
     Rule("aircraft", "wind", POSITION),
+    Rule("aircraft", "sensors", SENSED),
 )
-#: What a run records, by component: the flight, the commands and the wind.
+#: What a run records, by component: the flight, the commands, the wind and the sensors' readings.
 RECORDED = {
-    "aircraft": ("position", "velocity", "rates", "Va", "alpha", "beta", "altitude", "phi", "theta", "psi", "chi"),
+    "aircraft": (
+        "position",
+        "velocity",
+        "rates",
+        "Va",
+        "alpha",
+        "beta",
+        "altitude",
+        "phi",
+        "theta",
+        "psi",
+        "chi",
+        "Vg",
+        "specific_force",
+    ),
     "autopilot": (
         "elevator",
         "aileron",
@@ -41,6 +59,18 @@ RECORDED = {
         "course_c",
     ),
     "wind": ("wind",),
+    "sensors": (
+        "gyro",
+        "accel",
+        "abs_pressure",
+        "diff_pressure",
+        "pressure_altitude",
+        "airspeed",
+        "mag",
+        "gps_position",
+        "gps_Vg",
+        "gps_course",
+    ),
 }
 
 
@@ -58,6 +88,7 @@ def aerosonde(
     step_size=0.01,
     fmu_dir="../fmus/build",
     commands=None,
+    sensors=None,
 ):
     """The Aerosonde under the autopilot, trimmed at ``airspeed`` and ``altitude``, in a steady wind and gusts.
 
@@ -77,6 +108,9 @@ def aerosonde(
         Where the FMUs are, relative to the ``.ssd``.
     commands : dict, optional
         Autopilot parameters to override (``altitude_step``, ``course_step``, ``step_time``, ...).
+    sensors : dict, optional
+        AircraftSensors parameters to override (``seed``, ``gps_rate``, the sigmas, ...); by
+        default the book's sensors with the air density and gravity of the aircraft.
 
     Returns
     -------
@@ -84,6 +118,7 @@ def aerosonde(
     """
     from ..linear import aircraft as ac
     from ..models.rotation import quaternion_from_euler_zyx
+    from ..parameters import aerosonde as params
 
     op = ac.trim("aerosonde", airspeed)
     gains = ac.design_autopilot("aerosonde", op)
@@ -114,6 +149,9 @@ def aerosonde(
         ComponentDescription("aircraft", SCRIPTS["aircraft"], aircraft),
         ComponentDescription("autopilot", SCRIPTS["autopilot"], autopilot),
         ComponentDescription("wind", SCRIPTS["wind"], weather),
+        ComponentDescription(
+            "sensors", SCRIPTS["sensors"], {"rho": params["rho"], "gravity": params["gravity"], **(sensors or {})}
+        ),
     ]
     from .ports import ports
 

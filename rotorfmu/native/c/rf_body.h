@@ -17,11 +17,10 @@
 #include <math.h>
 
 #include "rf_ground.h"
+#include "rf_rigid.h"
 #include "rf_vehicle.h"
 
-#define RF_BODY 13 /* x, v, q, w */
-
-typedef int (*rf_casadi)(const double **, double **, int *, double *, int);
+#define RF_BODY RF_RIGID /* x, v, q, w */
 
 static const rf_casadi rf_body_derivative[RF_MAX_ROTORS + 1] = {
     0, 0, 0, Multirotor_derivative_3, Multirotor_derivative_4, Multirotor_derivative_5, Multirotor_derivative_6,
@@ -42,25 +41,19 @@ static int rf_body_check(rf_instance *inst) {
     if (rf_check_each_finite(inst, VR_x0, N_x0, "x0") || rf_check_each_finite(inst, VR_v0, N_v0, "v0") ||
         rf_check_each_finite(inst, VR_q0, N_q0, "q0") || rf_check_each_finite(inst, VR_w0, N_w0, "w0"))
         return RF_ERROR;
-    if (q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3] == 0) {
-        rf_log(inst, RF_ERROR, "q0 = [0.0, 0.0, 0.0, 0.0] violates q0 is a nonzero quaternion");
-        return RF_ERROR;
-    }
-    return RF_OK;
+    return rf_rigid_check_q0(inst, q);
 }
 
 /* the initial state: x0, v0, w0 and q0 normalised */
 static void rf_body_start(rf_instance *inst) {
     double *v = inst->v;
-    const double *q0 = &v[VR_q0];
-    double norm = sqrt(0.0 + q0[0] * q0[0] + q0[1] * q0[1] + q0[2] * q0[2] + q0[3] * q0[3]);
     int i;
     for (i = 0; i < 3; i++) {
         v[VR_x + i] = v[VR_x0 + i];
         v[VR_v + i] = v[VR_v0 + i];
         v[VR_w + i] = v[VR_w0 + i];
     }
-    for (i = 0; i < 4; i++) v[VR_q + i] = q0[i] / norm;
+    rf_rigid_start_q(&v[VR_q0], &v[VR_q]);
 }
 
 static void rf_body_level(const double q[4], double q_level[4]) {
@@ -73,36 +66,17 @@ static void rf_body_level(const double q[4], double q_level[4]) {
 
 /* one doStep of the body by substep[num_rotors] (arguments v, y, s0, dt); RF_ERROR if the state is not finite */
 static int rf_body_step(rf_instance *inst, double t, double h, const rf_casadi substep[]) {
-    double *v = inst->v, y[RF_BODY], y1[RF_BODY], s0, w[RF_SZ_W + 1];
-    int iw[RF_SZ_IW + 1], n = (int)v[VR_num_rotors], substeps = (int)v[VR_substeps], k, i;
-    const double *arg[4];
-    double *res[1];
-    double dt = h / substeps;
+    double *v = inst->v, y[RF_BODY], y1[RF_BODY];
+    int i;
     for (i = 0; i < RF_BODY; i++) y[i] = v[VR_x + i];
-    arg[0] = v;
-    arg[1] = y;
-    arg[2] = &s0;
-    arg[3] = &dt;
-    res[0] = y1;
-    for (k = 0; k < substeps; k++) {
-        s0 = k * dt;
-        substep[n](arg, res, iw, w, 0);
-        for (i = 0; i < RF_BODY; i++) y[i] = y1[i];
-    }
-    arg[0] = y;
-    Multirotor_finish(arg, res, iw, w, 0);
+    rf_rigid_integrate(substep[(int)v[VR_num_rotors]], Multirotor_finish, v, y, y1, (int)v[VR_substeps], h);
     if (v[VR_enable_ground] != 0 && y1[2] <= RF_GROUND_HEIGHT) {
         double q_level[4];
         rf_body_level(&y1[6], q_level);
         rf_ground_put(y1, v[VR_ground_friction_beta], q_level);
     }
     for (i = 0; i < RF_BODY; i++) v[VR_x + i] = y1[i];
-    for (i = 0; i < RF_BODY; i++)
-        if (!isfinite(y1[i])) {
-            rf_log(inst, RF_ERROR, "doStep at t = %.17g: the state is no longer finite", t);
-            return RF_ERROR;
-        }
-    return RF_OK;
+    return rf_rigid_finite(inst, y1, t);
 }
 
 /* y_dot: the 13 body derivatives, then the vertical acceleration without the ground's normal force */
