@@ -5,6 +5,8 @@ import numpy as np
 from ..errors import UserError
 from ..parameters import fmu_parameters
 from .arrays import batch_of
+from .direct import controller_update
+from .equations import controller_column
 
 
 class BatchedSE3Control:
@@ -45,6 +47,54 @@ class BatchedSE3Control:
             bad = np.flatnonzero(~np.isfinite(values).all(axis=1))
             if bad.size:
                 raise UserError(f"BatchedSE3Control vehicle {bad[0]}: {name} = {values[bad[0]].tolist()} is not finite")
+
+    def update(self, t, states, flat_outputs, idxs=None):
+        """RotorPy's ``update``: the SE(3) law's commands for the vehicles ``idxs``.
+
+        The SE3Controller FMU's equations (:func:`rotorfmu.models.se3_control.se3_command`),
+        compiled, each vehicle with its gains and its parameters.
+
+        Parameters
+        ----------
+        t : float or array-like
+            Unused by the law (RotorPy's signature).
+        states : dict
+            ``x``, ``v``, ``q``, ``w``: (B, 3/4) tensors or arrays.
+        flat_outputs : dict
+            ``x``, ``x_dot``, ``x_ddot`` (B, 3), ``yaw``, ``yaw_dot`` (B,) or (B, 1): a batched
+            trajectory's ``update``.
+        idxs : sequence of int, optional
+            The vehicles to update (default all).
+
+        Returns
+        -------
+        dict
+            ``cmd_motor_speeds`` (B, n), ``cmd_motor_thrusts`` (B, n), ``cmd_thrust`` (B, 1),
+            ``cmd_moment`` (B, 3), ``cmd_q`` (B, 4), ``cmd_w`` (B, 3), ``cmd_v`` (B, 3),
+            ``cmd_acc`` (B, 3), float64 of the caller's kind; zeros outside ``idxs``.
+
+        Raises
+        ------
+        UserError
+            Mismatched batch sizes, an index outside the batch, a non-finite state or
+            reference of a vehicle in ``idxs``: one line naming the vehicle.
+        """
+        return controller_update(self, t, states, flat_outputs, idxs)
+
+    def columns(self):
+        """Every vehicle's gains and constants as one row of the compiled law (:func:`.equations.controller_column`)."""
+        key = self.params.revision
+        if self.__dict__.get("_columns_key") != key:
+            self._columns = np.array(
+                [
+                    controller_column(
+                        self.params.quad_params(i), self.kp_pos[i], self.kd_pos[i], self.kp_att[i, 0], self.kd_att[i, 0]
+                    )
+                    for i in range(self.num_drones)
+                ]
+            )
+            self._columns_key = key
+        return self._columns
 
     def fmu_parameters(self, index):
         """``{component.variable: value}`` of vehicle ``index``'s SE3Controller FMU."""

@@ -20,6 +20,8 @@ from ..models.control_abstractions import MODES
 from ..models.integrators import rk4_substeps
 from ..parameters import fmu_parameters
 from .arrays import Kind, batch_of, to_numpy
+from .direct import Stepper
+from .equations import vehicle_column
 
 INTEGRATORS = ("dopri5", "rk4")
 
@@ -95,6 +97,18 @@ class BatchedMultirotorParams:
         self.rotor_pos = [q["rotor_pos"] for q in p]
         self.weight = np.zeros((self.num_drones, 3))
         self.weight[:, 2] = -self.mass[:, 0] * self.g
+        self._columns = None
+        self.revision = getattr(self, "revision", -1) + 1
+
+    def vehicle_columns(self):
+        """Every vehicle's parameters as one row of the compiled equations (:func:`.equations.vehicle_column`)."""
+        if self._columns is None:
+            by_dict = {}
+            for p in self._params:
+                if id(p) not in by_dict:
+                    by_dict[id(p)] = vehicle_column(p)
+            self._columns = np.array([by_dict[id(p)] for p in self._params])
+        return self._columns
 
     def quad_params(self, index):
         """Vehicle ``index``'s checked ``quad_params`` dict (do not modify: use the ``update_*`` methods)."""
@@ -221,6 +235,60 @@ class BatchedMultirotor:
         self.aero = bool(aero)
         self.integrator = integrator
         initial_state_arrays(initial_states, self.num_drones, batched_params.num_rotors, "BatchedMultirotor")
+
+    def step(self, state, control, t_step, idxs=None):
+        """RotorPy's ``step``: the vehicles ``idxs`` ``t_step`` s later, each command held.
+
+        The command goes through the vehicle's control abstraction and is clipped to the
+        motors' range; the rotor speeds follow their exact first-order response; the body is
+        integrated by fixed-step RK4 in the sub-steps its FMU takes (the equations of the
+        Multirotor, Motors and ControlAbstraction FMUs, compiled: :mod:`rotorfmu.batch.direct`).
+        Each vehicle has its own parameters.
+
+        Parameters
+        ----------
+        state : dict
+            ``x`` (B, 3), ``v`` (B, 3), ``q`` (B, 4), ``w`` (B, 3), ``wind`` (B, 3, optional),
+            ``rotor_speeds`` (B, n): torch tensors or numpy arrays. Rows outside ``idxs`` are
+            not read (they may be NaN).
+        control : dict
+            The command at the vehicle's ``control_abstraction`` (e.g.
+            :meth:`BatchedSE3Control.update`'s output), (B, k) each.
+        t_step : float
+            s (> 0).
+        idxs : sequence of int, optional
+            The vehicles to step (default all).
+
+        Returns
+        -------
+        dict
+            The new ``x, v, q, w, wind, rotor_speeds``, (B, ...) float64, of the caller's
+            kind (tensors for tensors, numpy for numpy); NaN outside ``idxs`` (``q`` there is
+            (nan, nan, nan, 1)), as RotorPy's. Motor noise (``motor_noise_std``) is drawn from
+            numpy's generator.
+
+        Raises
+        ------
+        UserError
+            Mismatched batch sizes, an index outside the batch, a non-finite state or
+            command of a vehicle in ``idxs``: one line naming the vehicle.
+        """
+        return self._stepper().step(state, control, t_step, idxs)
+
+    def statedot(self, state, control, t_step=None, idxs=None):
+        """RotorPy's ``statedot``: ``{'vdot': (B, 3), 'wdot': (B, 3)}`` at ``state``, zeros outside ``idxs``.
+
+        The world acceleration and the body angular acceleration at the state's rotor speeds
+        and wind (``control`` is checked as :meth:`step` checks it; ``t_step`` is unused, as in
+        RotorPy). Same kinds, shapes and errors as :meth:`step`.
+        """
+        return self._stepper().statedot(state, control, t_step, idxs)
+
+    def _stepper(self):
+        stepper = self.__dict__.get("_direct")
+        if stepper is None:
+            stepper = self._direct = Stepper(self)
+        return stepper
 
     @property
     def num_rotors(self):

@@ -42,7 +42,7 @@ from . import vec3
 from .allocation import TM_to_f, allocate
 from .multirotor import inertia_and_rotors
 from .rotation import rotation_matrix
-from .scalar import cos, sin, sqrt
+from .scalar import cos, real, sin, sqrt
 
 MODES = ("cmd_motor_speeds", "cmd_motor_thrusts", "cmd_ctbm", "cmd_ctbr", "cmd_ctatt", "cmd_vel", "cmd_acc")
 GRAVITY = 9.81
@@ -61,16 +61,16 @@ class VehicleControlParams:
     def __init__(
         self, mass, inertia, k_eta, allocation, k_w=1.0, k_v=10.0, kp_att=3000.0, kd_att=360.0, gravity=GRAVITY
     ):
-        self.mass = float(mass)
-        self.inertia = tuple(tuple(float(v) for v in row) for row in inertia)
-        self.k_eta = float(k_eta)
-        self.allocation = tuple(tuple(float(v) for v in row) for row in allocation)
+        self.mass = real(mass)
+        self.inertia = tuple(tuple(real(v) for v in row) for row in inertia)
+        self.k_eta = real(k_eta)
+        self.allocation = tuple(tuple(real(v) for v in row) for row in allocation)
         self.num_rotors = len(self.allocation)
-        self.k_w = float(k_w)
-        self.k_v = float(k_v)
-        self.kp_att = float(kp_att)
-        self.kd_att = float(kd_att)
-        self.gravity = float(gravity)
+        self.k_w = real(k_w)
+        self.k_v = real(k_v)
+        self.kp_att = real(kp_att)
+        self.kd_att = real(kd_att)
+        self.gravity = real(gravity)
 
     @classmethod
     def from_quad_params(cls, quad_params):

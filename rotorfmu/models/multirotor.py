@@ -34,7 +34,7 @@ from . import vec3
 from .integrators import rk4
 from .motors import rotor_speed_in_step
 from .rotation import normalized, quaternion_derivative, rotation_matrix
-from .scalar import atan2, cos, norm3, sin
+from .scalar import atan2, cos, norm3, real, sin
 
 GRAVITY = 9.81
 GROUND_HEIGHT = 0.001  # m: at or below it the vehicle is on the ground
@@ -44,7 +44,8 @@ class MultirotorParams:
     """The physical constants of one multirotor, in SI units.
 
     Build it with :meth:`from_quad_params` from a RotorPy ``quad_params`` dict (or one
-    of :mod:`rotorfmu.vehicles`). The attributes are plain floats and tuples.
+    of :mod:`rotorfmu.vehicles`). The attributes are plain floats and tuples (casadi symbols for a
+    batch traced with symbolic parameters, :mod:`rotorfmu.batch.equations`).
     """
 
     def __init__(
@@ -63,21 +64,21 @@ class MultirotorParams:
         aero=True,
         gravity=GRAVITY,
     ):
-        self.mass = float(mass)
-        self.inertia = tuple(tuple(float(v) for v in row) for row in inertia)
+        self.mass = real(mass)
+        self.inertia = tuple(tuple(real(v) for v in row) for row in inertia)
         self.inertia_inverse = vec3.inverse(self.inertia)
-        self.rotor_positions = tuple(tuple(float(v) for v in r) for r in rotor_positions)
-        self.rotor_directions = tuple(float(d) for d in rotor_directions)
+        self.rotor_positions = tuple(tuple(real(v) for v in r) for r in rotor_positions)
+        self.rotor_directions = tuple(real(d) for d in rotor_directions)
         self.num_rotors = len(self.rotor_positions)
-        self.k_eta = float(k_eta)
-        self.k_m = float(k_m)
-        self.k_d = float(k_d)
-        self.k_z = float(k_z)
-        self.k_h = float(k_h)
-        self.k_flap = float(k_flap)
-        self.c_D = tuple(float(c) for c in c_D)
+        self.k_eta = real(k_eta)
+        self.k_m = real(k_m)
+        self.k_d = real(k_d)
+        self.k_z = real(k_z)
+        self.k_h = real(k_h)
+        self.k_flap = real(k_flap)
+        self.c_D = tuple(real(c) for c in c_D)
         self.aero = bool(aero)
-        self.gravity = float(gravity)
+        self.gravity = real(gravity)
         self.weight = (0.0, 0.0, -self.mass * self.gravity)
 
     @classmethod

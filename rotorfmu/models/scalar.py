@@ -81,9 +81,18 @@ def clip(x, lower, upper):
     return ca.fmin(ca.fmax(x, lower), upper)
 
 
+def real(x):
+    """A parameter as a float, or a casadi symbol as it is (a batch's per-vehicle parameters are symbols)."""
+    return x if _is_symbol(x) else float(x)
+
+
+def _is_symbol(x):
+    return type(x).__module__.startswith("casadi")
+
+
 def where(condition, a, b):
     """``a if condition else b``; on a symbolic condition (a casadi ``SX`` or ``MX``) casadi's ``if_else``."""
-    if type(condition).__module__.startswith("casadi"):
+    if _is_symbol(condition):
         return _casadi().if_else(condition, a, b)
     return a if condition else b
 

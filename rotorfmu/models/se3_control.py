@@ -45,6 +45,7 @@ from .control_abstractions import (
 )
 from .multirotor import inertia_and_rotors
 from .rotation import quaternion_from_matrix, rotation_matrix
+from .scalar import real
 
 GRAVITY = 9.81
 
@@ -74,12 +75,12 @@ class ControllerParams:
     """The vehicle constants the controller uses: m, J, g, k_eta and the allocation."""
 
     def __init__(self, mass, inertia, k_eta, allocation, gravity=GRAVITY):
-        self.mass = float(mass)
-        self.inertia = tuple(tuple(float(v) for v in row) for row in inertia)
-        self.k_eta = float(k_eta)
-        self.allocation = tuple(tuple(float(v) for v in row) for row in allocation)
+        self.mass = real(mass)
+        self.inertia = tuple(tuple(real(v) for v in row) for row in inertia)
+        self.k_eta = real(k_eta)
+        self.allocation = tuple(tuple(real(v) for v in row) for row in allocation)
         self.num_rotors = len(self.allocation)
-        self.gravity = float(gravity)
+        self.gravity = real(gravity)
 
     @classmethod
     def from_quad_params(cls, quad_params):
@@ -103,11 +104,11 @@ class SE3Gains:
     """
 
     def __init__(self, kp_pos=(6.5, 6.5, 15.0), kd_pos=(4.0, 4.0, 9.0), kp_att=310.0, kd_att=57.0, kp_vel=None):
-        self.kp_pos = tuple(float(k) for k in kp_pos)
-        self.kd_pos = tuple(float(k) for k in kd_pos)
-        self.kp_att = float(kp_att)
-        self.kd_att = float(kd_att)
-        self.kp_vel = tuple(0.1 * k for k in self.kp_pos) if kp_vel is None else tuple(float(k) for k in kp_vel)
+        self.kp_pos = tuple(real(k) for k in kp_pos)
+        self.kd_pos = tuple(real(k) for k in kd_pos)
+        self.kp_att = real(kp_att)
+        self.kd_att = real(kd_att)
+        self.kp_vel = tuple(0.1 * k for k in self.kp_pos) if kp_vel is None else tuple(real(k) for k in kp_vel)
 
     @classmethod
     def from_quad_params(cls, quad_params):
