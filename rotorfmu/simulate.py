@@ -150,4 +150,12 @@ def time_exit_batch(times, t_finals):
     return np.where(np.asarray(times) >= np.asarray(t_finals), True, False)
 
 
-__all__ = ["ExitStatus", "simulate", "merge_dicts", "time_exit", "simulate_batch", "merge_dicts_batch", "time_exit_batch"]
+__all__ = [
+    "ExitStatus",
+    "simulate",
+    "merge_dicts",
+    "time_exit",
+    "simulate_batch",
+    "merge_dicts_batch",
+    "time_exit_batch",
+]
