@@ -12,26 +12,20 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from rotorpy.controllers.quadrotor_control import SE3Control
-from rotorpy.environments import Environment
-from rotorpy.trajectories.circular_traj import ThreeDCircularTraj
-from rotorpy.vehicles.multirotor import Multirotor
-from rotorpy.wind.default_winds import NoWind, SinusoidWind
+from rotorpy.wind.default_winds import SinusoidWind
 
-from rotorfmu import build, vehicles
+from rotorfmu import build
 from rotorfmu.cosim import Results, load_system, simulate
 from rotorfmu.cosim.ssd import write_ssd
 from rotorfmu.cosim.ssv import read_ssv
 from rotorfmu.linear import analysis
 from rotorfmu.linear.export import hover_lqr, read_gain
-from rotorfmu.parameters.ssv import hover_speed
 from rotorfmu.systems.repository import closed_loop_quadrotor
+from support.flights import H, rotorpy_circle, rotorpy_flight
 
 REPO = Path(__file__).resolve().parents[1]
 SSP = REPO / "ssp"
 TOLERANCE = 1e-4  # m, at every sample
-H = 0.01
-RADIUS, SPEED = 1.5, 2.5
 
 
 @pytest.fixture(scope="module")
@@ -41,34 +35,6 @@ def fmus():
 
 def position(results, component="vehicle"):
     return np.column_stack([results[f"{component}.x[{i}]"] for i in (1, 2, 3)])
-
-
-def rotorpy_circle(vehicle, t_final, wind=None):
-    """RotorPy's Environment on the benchmark circle, its vehicle at tight tolerances; positions (N, 3)."""
-    params = vehicles.get(vehicle)
-    f = SPEED / (2 * np.pi * RADIUS)
-    trajectory = ThreeDCircularTraj(
-        center=np.zeros(3), radius=np.array([RADIUS, RADIUS, 0.0]), freq=np.array([f, f, 0.0])
-    )
-    x0 = {
-        "x": np.array([RADIUS, 0.0, 0.0]),
-        "v": np.array([0.0, SPEED, 0.0]),
-        "q": np.array([0.0, 0.0, 0.0, 1.0]),
-        "w": np.zeros(3),
-        "wind": np.zeros(3),
-        "rotor_speeds": np.full(params["num_rotors"], hover_speed(vehicle)),
-    }
-    vehicle_model = Multirotor(
-        params, initial_state=x0, integrator_kwargs={"method": "RK45", "rtol": 1e-10, "atol": 1e-12}
-    )
-    env = Environment(
-        vehicle=vehicle_model,
-        controller=SE3Control(params),
-        trajectory=trajectory,
-        wind_profile=wind or NoWind(),
-        sim_rate=round(1 / H),
-    )
-    return env.run(t_final=t_final, use_mocap=False, terminate=False, plot=False)["state"]["x"]
 
 
 def max_error(ours, theirs):
@@ -116,7 +82,7 @@ def test_default_system_has_the_contract_components_and_order(fmus):
 
 def test_benchmark_circle_matches_rotorpy_within_1e4_m_at_every_sample(fmus):
     ours = position(simulate(SSP / "quadrotor.ssd"))
-    theirs = rotorpy_circle("crazyflie", 10.0)
+    theirs = rotorpy_flight()
     error, n = max_error(ours, theirs)
     assert n == 1001 and len(ours) == 1001
     assert error <= TOLERANCE, f"max position difference {error:.3g} m"

@@ -49,19 +49,20 @@ def default_flight(ssd="quadrotor.ssd"):
     return np.asarray(results.time), np.column_stack([results[n] for n in NAMES])
 
 
-@functools.cache
-def rotorpy_flight(t_final=10.0):
-    """RotorPy 3.0.0's Environment on the benchmark circle (Crazyflie, its vehicle at rtol 1e-10): positions
-    (N, 3) at t_k = k h (RotorPy accumulates t += dt; compared by index)."""
+def rotorpy_circle(vehicle="crazyflie", t_final=10.0, wind=None):
+    """RotorPy 3.0.0's Environment on the benchmark circle (``vehicle``'s parameters, its vehicle at rtol 1e-10,
+    ``wind`` a RotorPy wind profile or none): positions (N, 3) at t_k = k h (RotorPy accumulates t += dt;
+    compared by index)."""
     from rotorpy.controllers.quadrotor_control import SE3Control
     from rotorpy.environments import Environment
     from rotorpy.trajectories.circular_traj import ThreeDCircularTraj
     from rotorpy.vehicles.multirotor import Multirotor
+    from rotorpy.wind.default_winds import NoWind
 
     from rotorfmu import vehicles
     from rotorfmu.parameters.ssv import hover_speed
 
-    params = vehicles.get("crazyflie")
+    params = vehicles.get(vehicle)
     f = SPEED / (2 * np.pi * RADIUS)
     trajectory = ThreeDCircularTraj(
         center=np.zeros(3), radius=np.array([RADIUS, RADIUS, 0.0]), freq=np.array([f, f, 0.0])
@@ -72,11 +73,26 @@ def rotorpy_flight(t_final=10.0):
         "q": np.array([0.0, 0.0, 0.0, 1.0]),
         "w": np.zeros(3),
         "wind": np.zeros(3),
-        "rotor_speeds": np.full(4, hover_speed("crazyflie")),
+        "rotor_speeds": np.full(params["num_rotors"], hover_speed(vehicle)),
     }
-    vehicle = Multirotor(params, initial_state=x0, integrator_kwargs={"method": "RK45", "rtol": 1e-10, "atol": 1e-12})
-    env = Environment(vehicle=vehicle, controller=SE3Control(params), trajectory=trajectory, sim_rate=round(1 / H))
+    vehicle_model = Multirotor(
+        params, initial_state=x0, integrator_kwargs={"method": "RK45", "rtol": 1e-10, "atol": 1e-12}
+    )
+    env = Environment(
+        vehicle=vehicle_model,
+        controller=SE3Control(params),
+        trajectory=trajectory,
+        wind_profile=wind or NoWind(),
+        sim_rate=round(1 / H),
+    )
     return env.run(t_final=t_final, use_mocap=False, terminate=False, plot=False)["state"]["x"]
+
+
+@functools.cache
+def rotorpy_flight(t_final=10.0):
+    """RotorPy's flight of the benchmark circle with the Crazyflie in still air (``rotorpy_circle``), once a
+    process."""
+    return rotorpy_circle("crazyflie", t_final)
 
 
 def at_default_samples(times, positions, t_final=None):
