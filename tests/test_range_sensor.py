@@ -40,7 +40,10 @@ def test_ranges_are_rotorpys(options):
         )
 
 
-def test_an_environment_records_rotorpys_ranges_along_the_flight():
+def ranges_along_the_circle(world, t_final, **options):
+    """The sensor (``options``, 100 Hz) on a Crazyflie flying RotorPy's circle, yawing, for ``t_final`` s in
+    ``world``: (the sensor, its recorded ranges), the ranges checked against RotorPy's sensor at every
+    recorded state."""
     from rotorpy.sensors.range_sensors import TwoDRangeSensor as TheirSensor
     from rotorpy.world import World as TheirWorld
 
@@ -50,13 +53,7 @@ def test_an_environment_records_rotorpys_ranges_along_the_flight():
     from rotorfmu.vehicles.crazyflie_params import quad_params
     from rotorfmu.vehicles.multirotor import Multirotor
 
-    world = World(
-        {
-            "bounds": {"extents": [-3, 3, -3, 3, -1, 3]},
-            "blocks": [{"extents": [1.5, 2.0, -0.5, 0.5, -1, 3]}, {"extents": [-2.5, -2.0, -2.5, 2.5, -1, 3]}],
-        }
-    )
-    sensor = TwoDRangeSensor(world, 100, angular_resolution=15, fixed_heading=False, Dmax=5.0)
+    sensor = TwoDRangeSensor(world, 100, **options)
     env = Environment(
         vehicle=Multirotor(quad_params),
         controller=SE3Control(quad_params),
@@ -65,15 +62,27 @@ def test_an_environment_records_rotorpys_ranges_along_the_flight():
         sensors=[sensor],
         safety_margin=0.05,
     )
-    results = env.run(t_final=1.5)
+    results = env.run(t_final=t_final)
     ranges = results["range_measurements"]["ranges"]
-    assert ranges.shape == (len(results["time"]), sensor.N_rays) == (151, 25)
-    theirs = TheirSensor(TheirWorld(world.world), 100, angular_resolution=15, fixed_heading=False, Dmax=5.0)
+    assert ranges.shape == (len(results["time"]), sensor.N_rays)
+    theirs = TheirSensor(TheirWorld(world.world), 100, **options)
     expected = [
         theirs.measurement({"x": x, "q": q}, with_noise=False)
         for x, q in zip(results["state"]["x"], results["state"]["q"])
     ]
     np.testing.assert_allclose(ranges, expected, rtol=1e-12, atol=1e-12)
+    return sensor, ranges
+
+
+def test_an_environment_records_rotorpys_ranges_along_the_flight():
+    world = World(
+        {
+            "bounds": {"extents": [-3, 3, -3, 3, -1, 3]},
+            "blocks": [{"extents": [1.5, 2.0, -0.5, 0.5, -1, 3]}, {"extents": [-2.5, -2.0, -2.5, 2.5, -1, 3]}],
+        }
+    )
+    _, ranges = ranges_along_the_circle(world, 1.5, angular_resolution=15, fixed_heading=False, Dmax=5.0)
+    assert ranges.shape == (151, 25)
     assert np.ptp(ranges, axis=0).max() > 0.1 and ranges.min() < 5.0
 
 
@@ -104,40 +113,16 @@ def test_noise_and_bad_input():
 def test_any_ray_and_block_count_runs_on_a_sized_fmu():
     """RotorPy's 1-degree sensor (361 rays) in a 70-block forest: beyond the stock FMU's 121 rays and
     64 blocks, it runs on a RangeSensor FMU built with that capacity and records RotorPy's ranges."""
-    from rotorpy.sensors.range_sensors import TwoDRangeSensor as TheirSensor
-    from rotorpy.world import World as TheirWorld
-
     from rotorfmu.build import fmu_path
-    from rotorfmu.controllers.quadrotor_control import SE3Control
     from rotorfmu.cosim.fmu import load_model_description
-    from rotorfmu.environments import Environment
-    from rotorfmu.trajectories.circular_traj import ThreeDCircularTraj
-    from rotorfmu.vehicles.crazyflie_params import quad_params
-    from rotorfmu.vehicles.multirotor import Multirotor
 
     posts = [(x, y) for x in range(-8, 9, 2) for y in range(-8, 9, 2) if max(abs(x), abs(y)) > 2][:70]
     blocks = [{"extents": [x - 0.15, x + 0.15, y - 0.15, y + 0.15, -1, 3]} for x, y in posts]
     world = World({"bounds": {"extents": [-9, 9, -9, 9, -1, 3]}, "blocks": blocks})
-    sensor = TwoDRangeSensor(world, 100, angular_resolution=1, fixed_heading=False, Dmax=8.0)
+    sensor, ranges = ranges_along_the_circle(world, 0.3, angular_resolution=1, fixed_heading=False, Dmax=8.0)
     assert sensor.N_rays == 361 and len(sensor.blocks) == 70
     assert sensor.sensor.fmu == "range_sensor[MAX_BLOCKS=70,MAX_RAYS=361]"
-    env = Environment(
-        vehicle=Multirotor(quad_params),
-        controller=SE3Control(quad_params),
-        world=world,
-        trajectory=ThreeDCircularTraj(yaw_bool=True),
-        sensors=[sensor],
-        safety_margin=0.05,
-    )
-    results = env.run(t_final=0.3)
-    ranges = results["range_measurements"]["ranges"]
     assert ranges.shape == (31, 361)
-    theirs = TheirSensor(TheirWorld(world.world), 100, angular_resolution=1, fixed_heading=False, Dmax=8.0)
-    expected = [
-        theirs.measurement({"x": x, "q": q}, with_noise=False)
-        for x, q in zip(results["state"]["x"], results["state"]["q"])
-    ]
-    np.testing.assert_allclose(ranges, expected, rtol=1e-12, atol=1e-12)
     assert 0.5 < ranges.min() and (ranges < 8.0).mean() > 0.2  # the forest is seen, not only Dmax
     variables = load_model_description(str(fmu_path(sensor.sensor.fmu)))[1].modelVariables
     assert sum(v.name.startswith("ranges[") for v in variables) == 361
