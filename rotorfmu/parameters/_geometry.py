@@ -17,6 +17,21 @@ def quad_x(arm):
     }
 
 
+def quad_x_frame(arm):
+    """A symmetric quad-X frame's entries of a parameter set, in RotorPy's key order: no products of inertia,
+    four rotors in the :func:`quad_x` layout at ``arm`` (m), directions [1, -1, 1, -1], the IMU at the centre
+    of mass (``rI``)."""
+    return {
+        "Ixy": 0.0,
+        "Iyz": 0.0,
+        "Ixz": 0.0,
+        "num_rotors": 4,
+        "rotor_pos": quad_x(arm),
+        "rotor_directions": np.array([1, -1, 1, -1]),
+        "rI": np.array([0, 0, 0]),
+    }
+
+
 def ring(arm, n, first_angle):
     """n rotors evenly spaced on a circle of radius ``arm``, counter-clockwise from ``first_angle`` (rad)."""
     return {

@@ -4,22 +4,14 @@ RotorPy's sources: Grafe et al. 2026 (arXiv 2603.05944) and Folk's 2026 PhD thes
 chapter 6 (drag). Its lower-level gains were picked by hand.
 """
 
-import numpy as np
-
-from ._geometry import quad_x
+from ._geometry import quad_x_frame
 
 quad_params = {
     "mass": 0.044,
     "Ixx": 3.3e-5,
     "Iyy": 3.6e-5,
     "Izz": 5.9e-5,
-    "Ixy": 0.0,
-    "Iyz": 0.0,
-    "Ixz": 0.0,
-    "num_rotors": 4,
-    "rotor_pos": quad_x(0.043),
-    "rotor_directions": np.array([1, -1, 1, -1]),
-    "rI": np.array([0, 0, 0]),
+    **quad_x_frame(0.043),  # the Crazyflie 2.x frame: 43 mm arms
     "c_Dx": 0.0,
     "c_Dy": 0.0,
     "c_Dz": 0.0,

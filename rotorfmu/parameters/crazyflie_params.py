@@ -5,22 +5,14 @@ Bitcraze's thrust measurements, and Eschmann et al. 2024 (arXiv 2404.07837) for
 tau_m = 0.072 s. Its attitude gains are RotorPy 3.0.0's (310 / 57), not GitHub main's.
 """
 
-import numpy as np
-
-from ._geometry import quad_x
+from ._geometry import quad_x_frame
 
 quad_params = {
     "mass": 0.03,
     "Ixx": 1.43e-5,
     "Iyy": 1.43e-5,
     "Izz": 2.89e-5,
-    "Ixy": 0.0,
-    "Iyz": 0.0,
-    "Ixz": 0.0,
-    "num_rotors": 4,
-    "rotor_pos": quad_x(0.043),
-    "rotor_directions": np.array([1, -1, 1, -1]),
-    "rI": np.array([0, 0, 0]),
+    **quad_x_frame(0.043),  # the Crazyflie 2.x frame: 43 mm arms
     "c_Dx": 0.0,
     "c_Dy": 0.0,
     "c_Dz": 0.0,
