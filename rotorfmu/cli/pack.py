@@ -21,9 +21,10 @@ def add_parser(subparsers):
         "(ecos simulate --path FILE.ssp, container tools) run the same system; other FMUs cannot, and "
         "the command names them. The archive declares its communication step (OSP's DefaultExperiment "
         "annotation and OMSimulator's system annotation): by default the step at which fixed-step Jacobi "
-        "hosts (libcosim, Ecos) fly the system, a fifth of its fastest sampled component's period and no "
-        "more than the system's step; the sampled components keep their rates, so a Gauss-Seidel host flies "
-        "the system's own flight at it. FMUs of rotorfmu that are missing or out of date are built first.",
+        "hosts (libcosim, Ecos) fly the system, a fifth of the period of its fastest sampled component "
+        "on a feedback loop and no more than the system's step; the sampled components keep their rates, "
+        "so a Gauss-Seidel host flies the system's own flight at it. FMUs of rotorfmu that are missing or "
+        "out of date are built first.",
     )
     p.add_argument("system", metavar="SYSTEM.ssd")
     p.add_argument("--out", metavar="FILE.ssp", help="archive to write (default: SYSTEM.ssp in the current folder)")

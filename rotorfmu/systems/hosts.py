@@ -11,6 +11,9 @@ command reaches the motors about one step late, which at 10 ms destabilises the
 attitude loop (its delay margin at 100 Hz is 6.1 ms). At a fifth of the
 sample period the delay is small against the loop's delay margin and the Jacobi flight
 stays within 0.5 mm of the Gauss-Seidel one (docs/architecture.md, "Jacobi hosts").
+Only sampled components on a feedback loop count: a sensor whose outputs never reach the
+vehicle's inputs cannot destabilise the flight, and it samples at least as often as at the
+system's own step (the Jacobi step never exceeds it).
 """
 
 import math
@@ -57,19 +60,56 @@ def sample_rates(system, parameters=None):
     return rates
 
 
+def in_loop(system):
+    """Names of the components on a feedback loop: links lead from their outputs back to their inputs.
+
+    Parameters
+    ----------
+    system : rotorfmu.cosim.system.System
+        A loaded system.
+
+    Returns
+    -------
+    set of str
+        On the quadrotor: the vehicle, the motors, the controller and whatever feeds the controller
+        from the vehicle (an estimator the controller reads); not a sensor nobody reads.
+    """
+    after = {info.name: set() for info in system.components}
+    for link in system.links:
+        after[link.source.name].add(link.target.name)
+    looped = set()
+    for name in after:
+        seen, todo = set(), list(after[name])
+        while todo:
+            here = todo.pop()
+            if here not in seen:
+                seen.add(here)
+                todo.extend(after[here])
+        if name in seen:
+            looped.add(name)
+    return looped
+
+
+def loop_rates(system, parameters=None):
+    """``{component: sampling_rate}`` of the sampled components on a feedback loop (:func:`in_loop`)."""
+    looped = in_loop(system)
+    return {name: rate for name, rate in sample_rates(system, parameters).items() if name in looped}
+
+
 def jacobi_step(system, parameters=None):
     """The largest communication step at which a Jacobi master flies ``system``.
 
     The system's step divided by the smallest whole number that makes it at most a fifth
-    of the sample period of its fastest sampled component (so it divides the system's
-    grid); the system's step if nothing in it samples by time.
+    of the sample period of its fastest sampled component on a feedback loop
+    (:func:`loop_rates`; so it divides the system's grid); the system's step if nothing on
+    a loop samples by time.
 
     Returns
     -------
     float
         The step, s.
     """
-    rates = sample_rates(system, parameters)
+    rates = loop_rates(system, parameters)
     if not rates:
         return system.step_size
     n = math.ceil(system.step_size * max(rates.values()) * JACOBI_STEPS_PER_SAMPLE - _SLACK)
@@ -81,7 +121,7 @@ def jacobi_refusal(system, step, parameters=None):
     limit = jacobi_step(system, parameters)
     if step <= limit * (1.0 + _SLACK):
         return None
-    rates = sample_rates(system, parameters)
+    rates = loop_rates(system, parameters)
     fastest = max(rates, key=rates.get)
     return (
         f"--algorithm jacobi at step {step:g} s: Jacobi delays each feedthrough connection by one step, too "
