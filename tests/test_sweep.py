@@ -102,6 +102,14 @@ def test_each_row_is_the_direct_simulate_run_of_its_mass(mass_sweep, tmp_path):
         (["--vary", "vehicle.mass=0.03:0.04:2", "--out", "s.png", "--plot", "s.png"], "name the same file"),
         (["--vary", "vehicle.mass=0.03:0.04:2", "--plot", "s.txt"], "unknown figure format"),
         ([], "nothing to vary"),
+        (
+            ["--vary", "vehicle.mass=0.03:0.04:2", "--algorithm", "jacobi"],
+            "'controller' (sampled at 100 Hz); use --step 0.002 or less",
+        ),
+        (
+            ["--vary", "controller.sampling_rate=100:500:3", "--algorithm", "jacobi", "--step", "0.002"],
+            "(sampled at 500 Hz); use --step 0.0004 or less",
+        ),
     ],
 )
 def test_bad_input_is_one_line_and_exit_2_before_anything_runs(args, message, capsys, tmp_path, monkeypatch):

@@ -31,7 +31,8 @@ def add_parser(subparsers):
         description="Run an SSP system with rotorfmu's fixed-step master. FMUs of rotorfmu that are missing "
         "or out of date are built first. A system with a 'vehicle' ends as RotorPy's flights do when it "
         "leaves the world (OVER_SPEED: |v_i| > 20 m/s, OVER_SPIN: |w_i| > 100 rad/s). --algorithm jacobi "
-        "is refused at a step too coarse for the system's sampled loop (a fifth of its sample period). "
+        "is refused at a step too coarse for the system's sampled loop (a fifth of its sample period; "
+        "'rotorfmu pack' declares that step). "
         "Exit status: 0 done, 1 the run stopped early (a safety exit, a component failed or an output was "
         "not finite; the rows so far are kept, the file marked partial), 2 a mistake in the input "
         "(nothing was run), 130 / 143 interrupted by SIGINT / SIGTERM (the rows so far are kept).",
@@ -149,8 +150,8 @@ def run(args):
     from ..cosim.system import check_grid, load_system
     from ..frontend.exits import SafetyExit
     from ..provision import build_on_demand
-    from ..systems.hosts import jacobi_refusal
     from ..systems.recording import recorded_outputs
+    from .options import check_algorithm
     from .outputs import check_disk_space, check_plot_path, guard_outputs, system_inputs
 
     system_path = Path(args.system) if args.system else DEFAULT_SYSTEM
@@ -172,10 +173,7 @@ def run(args):
     if plot:
         check_plot_path(plot)
     system = load_system(system_path, stop_time=stop_time, step_size=step, resolve_fmu=build_on_demand)
-    if args.algorithm == "jacobi":
-        refusal = jacobi_refusal(system, system.step_size, parameters)
-        if refusal:
-            raise UserError(refusal)
+    check_algorithm(args.algorithm, system, parameters)
     guard_outputs(outputs, system_inputs(system))
     points = check_grid(system.start_time, system.stop_time, system.step_size, str(system_path)) + 1
     keep = PLOT_POINTS if plot else 2  # rows kept in memory: what the figure needs, else the last

@@ -48,7 +48,8 @@ def add_parser(subparsers):
         "--algorithm",
         default="gauss-seidel",
         metavar="{gauss-seidel,jacobi}",
-        help="the master's algorithm (default gauss-seidel)",
+        help="the master's algorithm (default gauss-seidel); jacobi is refused at a step too coarse for the "
+        "system's sampled loop, as by simulate",
     )
     p.add_argument(
         "--seed",
@@ -165,6 +166,7 @@ def run(args):
     from ..studies.output import RowWriter
     from ..studies.parameter_sweep import MAX_RUNS, load
     from ..studies.plots import sweep_plot
+    from .options import check_algorithm
     from .outputs import check_plot_path, guard_outputs, save_figure, system_inputs
 
     system = Path(args.system)
@@ -197,6 +199,7 @@ def run(args):
     if args.plot:
         check_plot_path(args.plot)
     loaded = load(system, stop_time, step)
+    check_algorithm(args.algorithm, loaded, fixed, vary)
     guard_outputs(outputs, system_inputs(loaded))
     writer = RowWriter(args.out, "--out") if args.out else None
     start = time.perf_counter()
