@@ -15,10 +15,19 @@ makes both names refer to this package's :mod:`rotorfmu.models` and
 
 import importlib
 import pkgutil
+import re
 import sys
 import types
 
 from . import build
+
+# Vectors with one element per rotor slot: the FMUs have room for MAX_ROTORS rotors and an Integer
+# parameter ``num_rotors`` (ROTOR_COUNT) saying how many are used; the unused slots hold zeros.
+PER_ROTOR = frozenset(
+    {"rotor_speeds", "rotor_speeds_dot", "cmd_motor_speeds", "cmd_motor_thrusts", "motor_speeds_command"}
+)
+ROTOR_COUNT = "num_rotors"
+_ELEMENT = re.compile(r"^(\w+)\[(\d+)\]$")
 
 _ALIASES = {"rotorfmu_models": "rotorfmu.models", "rotorfmu_fmu_runtime": "rotorfmu.fmu_runtime"}
 
@@ -61,6 +70,24 @@ def fmu_class(name):
             _CACHE[text] = getattr(module, identifier)
         _CACHE[name] = _CACHE[text]
     return _CACHE[name]
+
+
+def unused_rotor_slot(name, num_rotors):
+    """Whether the variable ``name`` (``"rotor_speeds[5]"``) is a rotor slot beyond ``num_rotors`` rotors.
+
+    Parameters
+    ----------
+    name : str
+        A variable name of an FMU.
+    num_rotors : int or None
+        The rotors its FMU uses (its ``num_rotors`` parameter); None for an FMU without one.
+
+    Returns
+    -------
+    bool
+    """
+    element = _ELEMENT.match(name)
+    return num_rotors is not None and element is not None and element[1] in PER_ROTOR and int(element[2]) > num_rotors
 
 
 def script_path(name):

@@ -9,7 +9,7 @@ import re
 import numpy as np
 import pytest
 
-from rotorfmu.cosim import Results
+from rotorfmu.cosim import Results, simulate
 from rotorfmu.cosim.ssd import write_ssd
 from rotorfmu.systems.plots import quadrotor_panels, top_view
 from rotorfmu.systems.ports import PER_ROTOR
@@ -63,6 +63,10 @@ def test_a_hexarotor_records_its_six_rotors(tmp_path):
     results = Results.read_csv(tmp_path / "h.csv")
     assert all(indices == [1, 2, 3, 4, 5, 6] for indices in per_rotor(results.names).values())
     assert np.all(results["motors.rotor_speeds[6]"] > 0)
+    library = simulate(tmp_path / "hexa.ssd")  # rotorfmu.cosim.simulate records what the command line does
+    assert library.names == results.names
+    for name in ("motors.rotor_speeds[6]", "vehicle.x[1]"):
+        np.testing.assert_allclose(library[name], results[name], rtol=1e-15, atol=0)
     panels = dict(quadrotor_panels(results))
     assert [label for label, *_ in panels["rotor speed (rad/s)"]] == [f"rotor {i}" for i in range(1, 7)]
 
@@ -75,6 +79,17 @@ def test_a_set_rotor_count_is_what_is_recorded(tmp_path):
     assert result.returncode == 0, result.stderr
     columns = per_rotor(Results.read_csv(tmp_path / "r.csv").names)
     assert columns["motors.rotor_speeds"] == [1, 2, 3] and columns["controller.cmd_motor_speeds"] == [1, 2, 3, 4]
+
+
+def test_the_library_records_the_rotors_there_are():
+    """``rotorfmu.cosim.simulate``, no ``record``: four rotors of the Crazyflie, three when ``num_rotors`` says so."""
+    system = REPO / "ssp" / "quadrotor.ssd"
+    results = simulate(system, stop_time=0.05)
+    assert all(indices == [1, 2, 3, 4] for indices in per_rotor(results.names).values()), per_rotor(results.names)
+    assert len(results.names) == 98 and len(results) == 6
+    assert np.all(results["motors.rotor_speeds[4]"] > 1500)  # about the hover speed
+    three = per_rotor(simulate(system, stop_time=0.05, parameters={"motors.num_rotors": 3}).names)
+    assert three["motors.rotor_speeds"] == [1, 2, 3] and three["controller.cmd_motor_speeds"] == [1, 2, 3, 4]
 
 
 def test_the_figure_names_axes_and_leaves_out_the_calm_wind(default_run):

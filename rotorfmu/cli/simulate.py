@@ -146,11 +146,11 @@ def run(args):
     """Check, run, stream the CSV, save the figure, print a one-line summary."""
     from ..cosim.interrupts import Interrupted, SignalGuard
     from ..cosim.master import Master
+    from ..cosim.recording import recorded_outputs
     from ..cosim.results import CsvWriter
     from ..cosim.system import check_grid, load_system
     from ..frontend.exits import SafetyExit
     from ..provision import build_on_demand
-    from ..systems.recording import recorded_outputs
     from .options import check_algorithm
     from .outputs import check_disk_space, check_plot_path, guard_outputs, system_inputs
 

@@ -55,6 +55,7 @@ from .access import Accessor
 from .fmu import DTYPE, WARNING, FmuCallError, FmuInstance
 from .inprocess_instance import InProcessInstance
 from .interrupts import Interrupted, SignalGuard
+from .recording import recorded_outputs
 from .results import MemoryRecorder, Results
 from .schedule import Transfer, compile_schedule
 from .state import SystemState
@@ -798,7 +799,9 @@ def simulate(
 ):
     """Load ``system`` (path or :class:`System`), run it and return the :class:`Results`.
 
-    Parameters are those of :func:`load_system` and :class:`Master`.
+    Parameters are those of :func:`load_system` and :class:`Master`; without ``record``, every
+    output is recorded but the rotor slots a component does not use
+    (:func:`rotorfmu.cosim.recording.recorded_outputs`), as ``rotorfmu simulate`` records.
 
     Raises
     ------
@@ -812,6 +815,8 @@ def simulate(
     """
     if not hasattr(system, "components"):
         system = load_system(system, step_size=step_size, stop_time=stop_time, fmus=fmus, resolve_fmu=resolve_fmu)
+    if record is None:
+        record = recorded_outputs(system, parameters)
     with Master(
         system,
         algorithm=algorithm,

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 from functools import cache
 from pathlib import Path
 
+from .. import declarations
 from ..models.trajectories import FlatOutput
 
 
@@ -42,10 +43,8 @@ COMMANDS = PortGroup(
     ("cmd_motor_speeds", "cmd_motor_thrusts", "cmd_thrust", "cmd_moment", "cmd_q", "cmd_w", "cmd_v", "cmd_acc"),
 )
 WIND = PortGroup("wind", ("wind",))
-# Vectors with one element per rotor slot: a system of n rotors uses elements 1..n.
-PER_ROTOR = frozenset(
-    {"rotor_speeds", "rotor_speeds_dot", "cmd_motor_speeds", "cmd_motor_thrusts", "motor_speeds_command"}
-)
+# Vectors with one element per rotor slot (declared with the FMUs): a system of n rotors uses elements 1..n.
+PER_ROTOR = declarations.PER_ROTOR
 
 
 BASE_UNITS = ("kg", "m", "s", "A", "K", "mol", "cd", "rad")
@@ -162,8 +161,6 @@ def _ports_of(path):
 @cache
 def ports(script):
     """The :class:`Ports` of the FMU that ``fmus/<script>_fmu.py`` declares (no FMU is built)."""
-    from .. import declarations
-
     declared = declarations.fmu_class(script)
     return Ports.from_table(declared.__name__, declared.table())
 

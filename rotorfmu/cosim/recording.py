@@ -1,19 +1,15 @@
-"""What a run of a loaded SSP system records: every output, the per-rotor vectors cut to the rotors there are.
+"""What a run of a loaded system records by default: every output, less the rotor slots nobody uses.
 
-The FMUs that take rotors have room for eight (``MAX_ROTORS``) and an Integer
+rotorfmu's FMUs that take rotors have room for eight (``MAX_ROTORS``) and an Integer
 parameter ``num_rotors`` saying how many are used; their per-rotor outputs
-(:data:`~rotorfmu.systems.ports.PER_ROTOR`: ``rotor_speeds``, ``cmd_motor_speeds``, ...)
+(:data:`rotorfmu.declarations.PER_ROTOR`: ``rotor_speeds``, ``cmd_motor_speeds``, ...)
 hold zeros in the unused slots. A quadrotor's results carry its four rotors, not
 eight columns of zeros for rotors 5 to 8. A component without ``num_rotors`` records
 every output, so any other system records what it did before.
 """
 
-import re
-
-from ..cosim.fmu import DTYPE
-from .ports import PER_ROTOR
-
-_ELEMENT = re.compile(r"^(\w+)\[(\d+)\]$")
+from ..declarations import ROTOR_COUNT, unused_rotor_slot
+from .fmu import DTYPE
 
 
 def num_rotors(info, parameters=None):
@@ -30,12 +26,12 @@ def num_rotors(info, parameters=None):
     -------
     int or None
     """
-    variable = info.variables.get("num_rotors")
+    variable = info.variables.get(ROTOR_COUNT)
     if variable is None:
         return None
-    value = (parameters or {}).get(f"{info.name}.num_rotors")
+    value = (parameters or {}).get(f"{info.name}.{ROTOR_COUNT}")
     if value is None:
-        bound = [v for var, v, _ in info.values if var.name == "num_rotors"]
+        bound = [v for var, v, _ in info.values if var.name == ROTOR_COUNT]
         value = bound[-1] if bound else variable.start
     try:
         return int(value)
@@ -55,16 +51,13 @@ def recorded_outputs(system, parameters=None):
     Returns
     -------
     list of str
-        In the components' order and each FMU's variable order, as the master records by default.
+        In the components' order and each FMU's variable order, as :class:`~rotorfmu.cosim.master.Master`
+        records every output by default.
     """
     names = []
     for info in system.components:
         n = num_rotors(info, parameters)
         for v in info.model_description.modelVariables:
-            if v.causality != "output" or v.type not in DTYPE:
-                continue
-            element = _ELEMENT.match(v.name)
-            if n is not None and element and element[1] in PER_ROTOR and int(element[2]) > n:
-                continue
-            names.append(f"{info.name}.{v.name}")
+            if v.causality == "output" and v.type in DTYPE and not unused_rotor_slot(v.name, n):
+                names.append(f"{info.name}.{v.name}")
     return names
