@@ -8,9 +8,9 @@ Run: python benchmarks/bench_aircraft.py [--repeats 5] [--stop-time 10]
    over the state and inputs with |v| = Va, v = 0 and wings level as constraints, on the
    same equations (:func:`slsqp_trim`). Medians of alternating runs, and the largest
    derivative each leaves.
-2. ``ssp/aerosonde.ssd`` for ``--stop-time`` s (aircraft, autopilot, Dryden wind) on the
-   pythonfmu FMUs and with the aircraft and the wind on their native twins
-   (``rotorfmu.provision.resolve_native``; the autopilot has none), medians of
+2. ``ssp/aerosonde.ssd`` for ``--stop-time`` s (aircraft, autopilot, Dryden wind, sensors)
+   on the pythonfmu FMUs and with the aircraft, the autopilot and the wind on their native
+   twins (``rotorfmu.provision.resolve_native``; the sensors have none), medians of
    alternating runs through rotorfmu's master.
 """
 
@@ -74,7 +74,7 @@ def systems(repeats, stop_time):
     path = systems_dir() / "aerosonde.ssd"
     loaded = {
         "pythonfmu": load_system(path, stop_time=stop_time, resolve_fmu=build_on_demand),
-        "native aircraft and wind": load_system(path, stop_time=stop_time, resolve_fmu=resolve_native),
+        "native aircraft, autopilot and wind": load_system(path, stop_time=stop_time, resolve_fmu=resolve_native),
     }
     times = {name: [] for name in loaded}
     for system in loaded.values():

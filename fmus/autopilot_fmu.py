@@ -35,6 +35,21 @@ _UNITS.update({"altitude_ki": "rad/(m.s)", "airspeed_kp": "s/m", "airspeed_ki": 
 _UNITS.update({"altitude_zone": "m", "yaw_damper_kr": "s", "yaw_damper_p_wo": "1/s"})
 LATER = ("yaw_damper_kr", "yaw_damper_p_wo")  # gains the table gained after its first release
 _DESCRIPTIONS = {"_kp": "proportional gain", "_kd": "derivative gain", "_ki": "integral gain"}
+# the commands (name, unit, what, start, bounds), each with a step at step_time
+COMMANDS = (
+    ("airspeed", "m/s", "airspeed", 25.0, {"above": 0.0}),
+    ("altitude", "m", "altitude", 100.0, {}),
+    ("course", "rad", "course over ground", 0.0, {}),
+)
+# the measured inputs (name, unit, what, start) before the rates
+MEASURED = (
+    ("Va", "m/s", "airspeed", 25.0),
+    ("altitude", "m", "altitude", 100.0),
+    ("chi", "rad", "course over ground", 0.0),
+    ("phi", "rad", "roll angle", 0.0),
+    ("theta", "rad", "pitch angle", DESIGN["theta_trim"]),
+    ("beta", "rad", "sideslip angle", 0.0),
+)
 
 
 def _gain(name):
@@ -62,28 +77,13 @@ class Autopilot(TableSlave):
 
     VARIABLES = [
         *(_gain(name) for name in GAINS if name not in LATER),
-        real("airspeed_command", PARAMETER, "commanded airspeed", "m/s", start=25.0, above=0.0),
-        real("altitude_command", PARAMETER, "commanded altitude", "m", start=100.0),
-        real("course_command", PARAMETER, "commanded course over ground", "rad", start=0.0),
+        *(real(f"{n}_command", PARAMETER, f"commanded {what}", u, start=s, **b) for n, u, what, s, b in COMMANDS),
         real("step_time", PARAMETER, "time of the command steps", "s", start=0.0),
-        real("airspeed_step", PARAMETER, "airspeed command step at step_time", "m/s", start=0.0),
-        real("altitude_step", PARAMETER, "altitude command step at step_time", "m", start=0.0),
-        real("course_step", PARAMETER, "course command step at step_time", "rad", start=0.0),
-        real("Va", INPUT, "airspeed", "m/s", start=25.0),
-        real("altitude", INPUT, "altitude", "m", start=100.0),
-        real("chi", INPUT, "course over ground", "rad"),
-        real("phi", INPUT, "roll angle", "rad"),
-        real("theta", INPUT, "pitch angle", "rad", start=DESIGN["theta_trim"]),
-        real("beta", INPUT, "sideslip angle", "rad"),
+        *(real(f"{n}_step", PARAMETER, f"{n} command step at step_time", u, start=0.0) for n, u, *_ in COMMANDS),
+        *(real(name, INPUT, what, unit, start=start) for name, unit, what, start in MEASURED),
         *vector(real, "rates", 3, INPUT, "body rates (p, q, r)", "rad/s"),
         *(
-            real(
-                name,
-                OUTPUT,
-                f"{name} command",
-                unit,
-                depends=("Va", "altitude", "chi", "phi", "theta", "beta", "rates"),
-            )
+            real(name, OUTPUT, f"{name} command", unit, depends=(*(m[0] for m in MEASURED), "rates"))
             for name, unit in (("elevator", "rad"), ("aileron", "rad"), ("rudder", "rad"), ("throttle", "1"))
         ),
         real("phi_c", OUTPUT, "roll angle command of the course loop", "rad", depends=("chi",)),
@@ -107,7 +107,7 @@ class Autopilot(TableSlave):
     def prepare(self):
         self.gains = {name: self.value(name) for name in GAINS}
         s = self.slots
-        self.s_measured = [s[n] for n in ("Va", "altitude", "chi", "phi", "theta", "beta")]
+        self.s_measured = [s[m[0]] for m in MEASURED]
         self.s_rates = s["rates"]
         self.s_integrators = s["integrators"]
 
@@ -119,11 +119,7 @@ class Autopilot(TableSlave):
         """(Va_c, h_c, chi_c) at time t."""
         v = self.value
         stepped = t >= v("step_time")
-        return (
-            v("airspeed_command") + (v("airspeed_step") if stepped else 0.0),
-            v("altitude_command") + (v("altitude_step") if stepped else 0.0),
-            v("course_command") + (v("course_step") if stepped else 0.0),
-        )
+        return tuple(v(f"{n}_command") + (v(f"{n}_step") if stepped else 0.0) for n, *_ in COMMANDS)
 
     def update_references(self, t):
         values, s = self.values, self.slots

@@ -25,6 +25,8 @@ def fmus():
     return {
         "python": build_fmu("aerosonde"),
         "autopilot": build_fmu("autopilot"),
+        "autopilot_native": build_native_fmu("Autopilot"),
+        "sensors": build_fmu("aircraft_sensors"),
         "native": build_native_fmu("Aerosonde"),
         "native3": build_native_fmu("Aerosonde", fmi_version=3),
     }
@@ -96,6 +98,31 @@ def test_level_flight_reads_the_weight_and_a_body_gust_enters_the_airspeed(fmus)
         assert fmu.get("Va") == pytest.approx(23.0, abs=0.02)
         assert fmu.get("specific_force", 3)[2] > -9.81 * (23.0 / 25.0) ** 2 * 1.1  # lift ~ Va^2
         fmu.free()
+
+
+def test_the_native_autopilot_equals_its_twin_in_and_out_of_saturation(fmus):
+    # 200 steps of random flight states about the trim, the commands stepped at 0.5 s: every output and
+    # integrator equal, the surfaces both inside and at their limits
+    import random
+
+    rng = random.Random(23)
+    commands = {"step_time": 0.5, "altitude_step": 10.0, "course_step": 0.4, "airspeed_step": -2.0}
+    pair = [Instance(fmus[kind], **commands).init() for kind in ("autopilot", "autopilot_native")]
+    names = ("elevator", "aileron", "rudder", "throttle", "phi_c", "theta_c", "airspeed_c", "altitude_c", "course_c")
+    at_limit = []
+    for _ in range(200):
+        spread = rng.choice((0.1, 1.0))
+        inputs = {"Va": 25 + 3 * spread * rng.gauss(0, 1), "altitude": 100 + 5 * spread * rng.gauss(0, 1)}
+        inputs.update({name: spread * rng.gauss(0, 0.2) for name in ("chi", "phi", "theta", "beta")})
+        inputs.update({f"rates[{i}]": spread * rng.gauss(0, 0.3) for i in (1, 2, 3)})
+        python, native = ([f.set(**inputs).get(n) for n in names] + f.get("integrators", 5) for f in pair)
+        assert native == python
+        at_limit.append(abs(python[0]) == pytest.approx(math.radians(45.0)))  # the elevator
+        for f in pair:
+            f.step(0.01)
+    assert 10 < sum(at_limit) < 190
+    for f in pair:
+        f.free()
 
 
 def _run(path, **options):

@@ -1,6 +1,7 @@
 """``ssp/aerosonde.ssd``: the Aerosonde under the book's autopilot in a steady wind and light Dryden gusts."""
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -66,6 +67,39 @@ def test_the_sensors_measure_the_flight(minute):
     assert np.max(np.abs(error)) < 5 * 0.4 * math.sqrt(61)
     # the accelerometers see the weight: along body z about -g on average over the minute of level flight
     assert np.mean(minute["sensors.accel[3]"]) == pytest.approx(-g, rel=0.01)
+
+
+def _flown(stop_time, resolve_fmu):
+    from rotorfmu.cosim import load_system, simulate
+
+    return simulate(load_system(SYSTEM, stop_time=stop_time, resolve_fmu=resolve_fmu))
+
+
+def test_the_native_autopilot_flies_as_the_pythonfmu_one(minute):
+    # the autopilot native, the rest pythonfmu (the same gusts): the minute's first 10 s again
+    from rotorfmu.native import build_native_fmu
+    from rotorfmu.provision import build_on_demand
+
+    def autopilot_native(path):
+        return build_native_fmu("Autopilot") if Path(path).stem == "Autopilot" else build_on_demand(path)
+
+    run = _flown(10.0, autopilot_native)
+    first = minute[minute["time"] <= 10.0 + 1e-9]
+    assert len(first) == len(run) == 1001
+    for name in ("aircraft.position[1]", "aircraft.position[2]", "aircraft.altitude", "autopilot.elevator"):
+        np.testing.assert_allclose(run[name], first[name], rtol=0, atol=1e-9, err_msg=name)
+    assert np.ptp(run["autopilot.aileron"]) > 1e-3  # the loops worked in the gusts
+
+
+def test_the_native_system_holds_airspeed_and_altitude_for_a_minute():
+    # aircraft, autopilot and wind native (the native Wind's own Dryden stream), the sensors pythonfmu
+    from rotorfmu.provision import resolve_native
+
+    run = _flown(60.0, resolve_native)
+    last = run.time >= 50.0
+    assert np.max(np.abs(run["aircraft.Va"][last] - 25.0)) < 1.0
+    assert np.max(np.abs(run["aircraft.altitude"][last] - run["aircraft.altitude"][0])) < 2.0
+    assert np.std(run["wind.wind[1]"]) > 0.2
 
 
 def test_an_altitude_and_a_course_step_are_flown(tmp_path):

@@ -19,12 +19,13 @@ With the trim values (starred) as feed-forward::
 error over a step (trapezoid-free: the error at the step's start times h) unless its loop's
 output is saturated (anti-windup by conditional integration, the book's section 6.5); the
 washout's low-passed yaw rate r_f follows r exactly for r held over the step:
-r_f <- r + (r_f - r) exp(-p_wo h).
+r_f <- r + (r_f - r) exp(-p_wo h). The functions run on floats and on casadi symbols (the
+native Autopilot).
 """
 
 import math
 
-from .scalar import clip, exp, floor_mod
+from .scalar import clip, exp, floor_mod, where
 
 #: The gains and limits, as :class:`rotorfmu.linear.aircraft.AutopilotGains` names them.
 GAINS = (
@@ -124,6 +125,7 @@ def integrate(g, measured, reference, integrators, h):
     # the order of INTEGRATORS: course -> phi_c, sideslip -> rudder, altitude -> theta_c, airspeed -> throttle
     order = (outputs[0], outputs[2], outputs[1], outputs[3])
     held = tuple(
-        i + h * e if low < out < high else i for i, e, out, (low, high) in zip(integrators, errors, order, limits)
+        where(low < out, where(out < high, i + h * e, i), i)
+        for i, e, out, (low, high) in zip(integrators, errors, order, limits)
     )
     return (*held, r + (r_f - r) * exp(-g["yaw_damper_p_wo"] * h))

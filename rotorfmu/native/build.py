@@ -75,6 +75,7 @@ MODELS = {
     "LinearController": "linear_controller",
     "WindUKF": "wind_ukf",
     "Aerosonde": "aerosonde",
+    "Autopilot": "autopilot",
 }
 # native FMUs with no single pythonfmu twin: model identifier -> module (its table is its module's ``twin()``)
 COMBINED = {

@@ -65,13 +65,7 @@ static void write_outputs(rf_instance *inst, const double air[6]) {
 static void start(rf_instance *inst) {
     aerosonde_state *s = (aerosonde_state *)inst->state;
     double *v = inst->v;
-    int i;
-    for (i = 0; i < 3; i++) {
-        v[VR_position + i] = v[VR_position0 + i];
-        v[VR_velocity + i] = v[VR_velocity0 + i];
-        v[VR_rates + i] = v[VR_rates0 + i];
-    }
-    rf_rigid_start_q(&v[VR_q0], &v[VR_q]);
+    rf_rigid_start(v, VR_position0, VR_position);
     air_of(v, s->air);
     write_outputs(inst, s->air);
 }

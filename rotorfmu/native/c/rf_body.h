@@ -45,16 +45,7 @@ static int rf_body_check(rf_instance *inst) {
 }
 
 /* the initial state: x0, v0, w0 and q0 normalised */
-static void rf_body_start(rf_instance *inst) {
-    double *v = inst->v;
-    int i;
-    for (i = 0; i < 3; i++) {
-        v[VR_x + i] = v[VR_x0 + i];
-        v[VR_v + i] = v[VR_v0 + i];
-        v[VR_w + i] = v[VR_w0 + i];
-    }
-    rf_rigid_start_q(&v[VR_q0], &v[VR_q]);
-}
+static void rf_body_start(rf_instance *inst) { rf_rigid_start(inst->v, VR_x0, VR_x); }
 
 static void rf_body_level(const double q[4], double q_level[4]) {
     double w[RF_SZ_W + 1];

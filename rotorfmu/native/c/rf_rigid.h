@@ -3,8 +3,9 @@
  * and MultirotorPlant (through rf_body.h) and the Aerosonde. Include it after
  * <id>_equations.h and <id>_vars.h (RF_SZ_W, RF_SZ_IW).
  *
- * The state is 13 numbers with the attitude quaternion (qx, qy, qz, qw) at 6..9: a
- * nonzero q0 is required, normalised at the start; a doStep is `substeps` RK4 sub-steps
+ * The state is 13 contiguous values (position, velocity, the attitude quaternion
+ * (qx, qy, qz, qw) at 6..9, rates), as are their initial values: a nonzero q0 is
+ * required, normalised at the start; a doStep is `substeps` RK4 sub-steps
  * of the model's generated sub-step function (arguments v, y, s0, dt) with the inputs
  * held, then its finish function (the quaternion renormalised).
  */
@@ -26,11 +27,13 @@ static int rf_rigid_check_q0(rf_instance *inst, const double q[4]) {
     return RF_OK;
 }
 
-/* q = q0 / |q0| */
-static void rf_rigid_start_q(const double q0[4], double q[4]) {
+/* the state at vr `state` from the initial values at vr `initial` (13 contiguous values each), q0 normalised */
+static void rf_rigid_start(double *v, int initial, int state) {
+    const double *q0 = &v[initial + 6];
     double norm = sqrt(0.0 + q0[0] * q0[0] + q0[1] * q0[1] + q0[2] * q0[2] + q0[3] * q0[3]);
     int i;
-    for (i = 0; i < 4; i++) q[i] = q0[i] / norm;
+    for (i = 0; i < RF_RIGID; i++) v[state + i] = v[initial + i];
+    for (i = 0; i < 4; i++) v[state + 6 + i] /= norm;
 }
 
 /* y1: `substeps` sub-steps of length h / substeps from y (overwritten), then finish(y) */
