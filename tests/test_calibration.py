@@ -119,7 +119,7 @@ def test_parameter_sets_round_trip(fitted, tmp_path):
     assert body["tau_m"] == pytest.approx(fitted.values["tau_m"])
     assert body["rotor_pos[1,1]"] == pytest.approx(fitted.vehicle.rotor_pos[0][0] - fitted.values["com_x"])
     assert read_ssv(files["motors"]).as_dict()["rotor_speed_max"] >= parameters.rotor_speed_max(fitted.values)
-    again = parameters.read_fit(files["vehicle"])
+    again = parameters.read_fit(files["system"])
     assert again.values == pytest.approx(fitted.values)
 
 

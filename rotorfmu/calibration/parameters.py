@@ -1,10 +1,12 @@
 """A fit as what the FMUs take: a ``quad_params`` dict and SSP parameter sets.
 
-:func:`write_parameter_sets` writes, from one :class:`~.fit.Fit`, the Multirotor FMU's
-set (``fitted.ssv``), the Motors FMU's (``fitted_motors.ssv``: lag and speed range) and
-the IMU's (``fitted_imu.ssv``: its biases), named as in ``ssp/vehicles/``;
-``fitted.json`` keeps every fitted value with its standard deviation, the PWM map's
-too (no FMU takes PWM yet: :mod:`.replay` applies the map before the Motors FMU).
+:func:`write_parameter_sets` writes, from one :class:`~.fit.Fit`, the set of the
+PWM-driven plant ``ssp/crazyflie_pwm.ssd`` (``fitted.ssv``: its names, ``esc.k_pwm``,
+``motors.tau_m``, ``vehicle.mass``, ..., the PWM map's coefficients for the
+PwmMotorMap FMU ``esc``), and for the other systems the Multirotor FMU's set
+(``fitted_vehicle.ssv``), the Motors FMU's (``fitted_motors.ssv``: lag and speed
+range) and the IMU's (``fitted_imu.ssv``: its biases), named as in ``ssp/vehicles/``;
+``fitted.json`` records every fitted value with its standard deviation.
 """
 
 import json
@@ -18,7 +20,7 @@ from ..parameters.ssv import parameter_set
 from . import model
 
 FULL_BATTERY = 4.2  # V, a full LiPo cell: the fastest the PWM map commands
-PWM_MAP = ("omega_0", "k_pwm", "k_pwm_volt")
+PWM_MAP = ("omega_0", "k_pwm", "k_pwm_volt")  # the PwmMotorMap FMU's parameters of the same names
 
 
 def rotor_speed_max(values):
@@ -65,14 +67,34 @@ def imu_values(fit):
     return {**fmu_parameters.indexed("accel_bias0", accel), **fmu_parameters.indexed("gyro_bias0", fit.gyro_bias)}
 
 
+def esc_values(fit):
+    """The PwmMotorMap FMU's parameters: the rotor count and the fitted map."""
+    return {"num_rotors": fit.vehicle.num_rotors, **{name: fit.values[name] for name in PWM_MAP}}
+
+
+def system_values(fit):
+    """``{component.variable: value}`` of ``ssp/crazyflie_pwm.ssd``'s components ``esc``, ``motors``, ``vehicle``."""
+    params = quad_params(fit)
+    sets = {
+        "esc": esc_values(fit),
+        "motors": fmu_parameters.motors(params),
+        "vehicle": fmu_parameters.multirotor(params),
+    }
+    return {f"{component}.{name}": value for component, values in sets.items() for name, value in values.items()}
+
+
 def paths(out):
-    """The files :func:`write_parameter_sets` writes for ``out`` (``fitted.ssv``): vehicle, motors, IMU, report."""
+    """The files :func:`write_parameter_sets` writes for ``out`` (``fitted.ssv``).
+
+    ``system`` (``out``), ``vehicle``, ``motors``, ``imu`` and ``report`` (the JSON record).
+    """
     out = Path(out)
     if out.suffix != ".ssv":
         raise UserError(f"--out {out}: a parameter set's name ends in .ssv")
     stem = out.with_suffix("")
     return {
-        "vehicle": out,
+        "system": out,
+        "vehicle": stem.with_name(stem.name + "_vehicle.ssv"),
         "motors": stem.with_name(stem.name + "_motors.ssv"),
         "imu": stem.with_name(stem.name + "_imu.ssv"),
         "report": stem.with_suffix(".json"),
@@ -85,8 +107,9 @@ def write_parameter_sets(fit, out):
 
     files = paths(out)
     params = quad_params(fit)
-    name = files["vehicle"].stem
-    write_ssv(parameter_set(name, fmu_parameters.multirotor(params)), files["vehicle"])
+    name = files["system"].stem
+    write_ssv(parameter_set(name, system_values(fit)), files["system"])
+    write_ssv(parameter_set(f"{name}_vehicle", fmu_parameters.multirotor(params)), files["vehicle"])
     write_ssv(parameter_set(f"{name}_motors", fmu_parameters.motors(params)), files["motors"])
     write_ssv(parameter_set(f"{name}_imu", imu_values(fit)), files["imu"])
     record = {

@@ -2,44 +2,61 @@
 
 For every row the model of :mod:`.model` gives the body-frame specific force from the
 logged PWM, battery voltage and motion-capture state. For the position ahead, the
-plant system ``ssp/quadrotor_plant.ssd`` (the Multirotor and Motors FMUs) runs with the
-fitted parameter sets from the row's state (position, velocity, attitude, body rates,
-the model's rotor speeds) for ``horizon`` seconds, open loop: each step its motors are
-commanded the speed the PWM map gives for the logged PWM and voltage of the row at or
-before that time.
+PWM-driven plant ``ssp/crazyflie_pwm.ssd`` (the PwmMotorMap, Motors and Multirotor
+FMUs) runs with the fitted set (``fitted.ssv``) from the row's state (position,
+velocity, attitude, body rates, the model's rotor speeds) for ``horizon`` seconds,
+open loop: each step its inputs ``esc.pwm[i]`` and ``esc.vbat`` are the logged PWM and
+voltage of the row at or before that time.
 """
 
 import numpy as np
 
 from ..errors import UserError
-from ..models.motors import pwm_speed_command
+from ..models.motors import PWM_FULL_SCALE
 from . import model
 
 COLUMNS = ("accel", "accel_measured", "x_pred", "x_measured")
+SYSTEM = "crazyflie_pwm.ssd"
 
 
-def plant_parameters(files):
-    """``{"vehicle.name": value, "motors.name": value}`` of the fitted sets (:func:`.parameters.paths`)."""
+def system_parameters(files):
+    """``{"component.name": value}`` of the fitted system set (:func:`.parameters.paths`' ``system``)."""
     from ..cosim.ssv import read_ssv
 
-    values = {f"vehicle.{k}": v for k, v in read_ssv(files["vehicle"]).as_dict().items()}
-    values.update({f"motors.{k}": v for k, v in read_ssv(files["motors"]).as_dict().items()})
-    return values
+    return read_ssv(files["system"]).as_dict()
 
 
-def commands(fit, log):
-    """The PWM map's speed command (N, n) of every row."""
-    v = fit.values
-    return np.array(
-        [
-            [pwm_speed_command(float(u), float(V), v["omega_0"], v["k_pwm"], v["k_pwm_volt"]) for u in row]
-            for row, V in zip(log.pwm, log.battery_voltage)
-        ]
-    )
+def load_pwm_plant(resolve_fmu=None):
+    """``ssp/crazyflie_pwm.ssd`` loaded, its FMUs built on demand (or resolved by ``resolve_fmu``)."""
+    from ..cosim.system import load_system
+    from ..paths import systems_dir
+    from ..provision import build_on_demand
+
+    return load_system(systems_dir() / SYSTEM, resolve_fmu=resolve_fmu or build_on_demand)
+
+
+def start_values(log, k, speeds):
+    """The plant's initial state at row ``k``: the logged position, velocity, attitude, body rates, ``speeds``."""
+    start = {}
+    for i in range(3):
+        start[f"vehicle.x0[{i + 1}]"] = float(log.position[k, i])
+        start[f"vehicle.v0[{i + 1}]"] = float(log.velocity[k, i])
+        start[f"vehicle.w0[{i + 1}]"] = float(log.body_rates[k, i])
+    for i in range(4):
+        start[f"vehicle.q0[{i + 1}]"] = float(log.attitude[k, i])
+    for i, speed in enumerate(speeds):
+        start[f"motors.rotor_speeds0[{i + 1}]"] = float(speed)
+    return start
+
+
+def held_rows(log, k, steps, h):
+    """The log row at or before each of the ``steps`` communication points from row ``k`` on."""
+    times = log.time[k] + np.arange(steps) * h + 1e-9
+    return k + np.searchsorted(log.time[k:], times, side="right") - 1
 
 
 def open_loop(fit, files, log, horizon, rows, system=None):
-    """Position (len(rows), 3) ``horizon`` s after each start row, flying the plant FMUs open loop.
+    """Position (len(rows), 3) ``horizon`` s after each start row, flying the PWM-driven plant open loop.
 
     Parameters
     ----------
@@ -51,38 +68,32 @@ def open_loop(fit, files, log, horizon, rows, system=None):
         Seconds ahead (a whole number of the system's steps).
     rows : sequence of int
         Start rows.
+    system : rotorfmu.cosim.system.System, optional
+        Default :func:`load_pwm_plant` (``ssp/crazyflie_pwm.ssd``).
     """
     from ..cosim.master import Master
-    from ..cosim.system import load_system
-    from ..paths import systems_dir
-    from ..provision import build_on_demand
 
-    system = system or load_system(systems_dir() / "quadrotor_plant.ssd", resolve_fmu=build_on_demand)
+    system = system or load_pwm_plant()
     h = system.step_size
     steps = int(round(horizon / h))
     if steps < 1 or abs(steps * h - horizon) > 1e-9:
         raise UserError(f"--horizon {horizon:g}: not a positive whole number of steps of {h:g} s")
-    base = plant_parameters(files)
+    base = system_parameters(files)
     _, _, speeds = model.predict(fit.vehicle, fit.values, log)
-    command = commands(fit, log)
+    counts = log.pwm * PWM_FULL_SCALE
     n = fit.vehicle.num_rotors
+    inputs = [f"esc.pwm[{i + 1}]" for i in range(n)] + ["esc.vbat"]
     out = np.full((len(rows), 3), np.nan)
     for a, k in enumerate(rows):
-        start = dict(base)
-        for i in range(3):
-            start[f"vehicle.x0[{i + 1}]"] = float(log.position[k, i])
-            start[f"vehicle.v0[{i + 1}]"] = float(log.velocity[k, i])
-            start[f"vehicle.w0[{i + 1}]"] = float(log.body_rates[k, i])
-        for i in range(4):
-            start[f"vehicle.q0[{i + 1}]"] = float(log.attitude[k, i])
-        for i in range(n):
-            start[f"motors.rotor_speeds0[{i + 1}]"] = float(speeds[k, i])
-        with Master(system, parameters=start, record=["vehicle.x[1]", "vehicle.x[2]", "vehicle.x[3]"]) as master:
-            t0 = log.time[k]
-            for j in range(steps):
-                row = k + int(np.searchsorted(log.time[k:], t0 + j * h + 1e-9, side="right")) - 1
-                for i in range(n):
-                    master.set(f"motors.cmd_motor_speeds[{i + 1}]", float(command[row, i]))
+        # the master resolves the connections at each point after its doSteps, so the drive of point
+        # t_j+1 is set before the step that ends there (that of t_0 as a start value): the map's
+        # commands then reach the motors at the point they belong to, held over the step from it
+        drive = [[*counts[row], log.battery_voltage[row]] for row in held_rows(log, k, steps + 1, h)]
+        parameters = {**base, **start_values(log, k, speeds[k]), **dict(zip(inputs, drive[0]))}
+        with Master(system, parameters=parameters, record=["vehicle.x[1]", "vehicle.x[2]", "vehicle.x[3]"]) as master:
+            inputs_at = master.accessor(inputs)
+            for values in drive[1:]:
+                inputs_at.set(values)
                 master.step()
             out[a] = [master.get(f"vehicle.x[{i + 1}]") for i in range(3)]
     return out

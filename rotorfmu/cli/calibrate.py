@@ -9,14 +9,16 @@ def add_parser(subparsers):
         "calibrate",
         help="fit a vehicle to real flight logs; write its SSP parameter sets",
         description="Fit the motor map, lag, drag, centre of mass, inertia and IMU biases to real flight "
-        "logs (least squares over all of them at once) and write the Multirotor, Motors and IMU parameter "
-        "sets, a JSON record with the uncertainties and a residual figure.",
+        "logs (least squares over all of them at once) and write the parameter set of the PWM-driven plant "
+        "ssp/crazyflie_pwm.ssd (OUT: esc.*, motors.*, vehicle.*), beside it the Multirotor, Motors and IMU "
+        "sets (OUT_vehicle.ssv, OUT_motors.ssv, OUT_imu.ssv), a JSON record with the uncertainties and a "
+        "residual figure.",
     )
     parser.add_argument("flights", nargs="+", metavar="FLIGHT", help="flight logs (CSV, optionally gzipped)")
     parser.add_argument("--vehicle", default="crazyflie", help="vehicle whose layout and scale are held (crazyflie)")
     parser.add_argument("--format", default="nanobench", help="log format (default: nanobench)")
     parser.add_argument("--every", type=int, default=1, metavar="N", help="fit every N-th flying row (default: 1)")
-    parser.add_argument("--out", required=True, help="the vehicle's parameter set, e.g. fitted.ssv")
+    parser.add_argument("--out", required=True, help="the fitted system's parameter set, e.g. fitted.ssv")
     parser.add_argument("--plot", help="residual figure (default: beside --out, <name>_residuals.png)")
     parser.set_defaults(run=run)
 
@@ -41,4 +43,5 @@ def run(args):
     rows = report.residual_table(result, flights)
     report.plot_residuals(rows, plot)
     print(report.format_table(result, rows))
-    print(f"wrote {files['vehicle']}, {files['motors'].name}, {files['imu'].name}, {files['report'].name}, {plot}")
+    written = [files["system"], *(files[key].name for key in ("vehicle", "motors", "imu", "report")), plot]
+    print(f"wrote {', '.join(map(str, written))}")

@@ -9,8 +9,9 @@ def add_parser(subparsers):
         "replay",
         help="predict a real flight's accelerometer and positions ahead on a fitted vehicle",
         description="For every row of a flight log: the fitted model's body-frame specific force from the "
-        "logged PWM, voltage and state, and the position HORIZON seconds ahead from flying the plant FMUs "
-        "open loop on the logged PWM from that row's state; beside them the measured values.",
+        "logged PWM, voltage and state, and the position HORIZON seconds ahead from flying the PWM-driven "
+        "plant (ssp/crazyflie_pwm.ssd: the PwmMotorMap, Motors and Multirotor FMUs with the fitted set) "
+        "open loop on the logged PWM and voltage from that row's state; beside them the measured values.",
     )
     parser.add_argument("flight", metavar="FLIGHT", help="a flight log (CSV, optionally gzipped)")
     parser.add_argument("--parameters", required=True, help="the fitted vehicle's parameter set (rotorfmu calibrate)")
@@ -35,10 +36,9 @@ def run(args):
         raise UserError(f"--horizon {args.horizon:g}: must be > 0 s")
     out = check_output_path(args.out, "--out")
     files = parameters.paths(Path(args.parameters))
-    for key in ("vehicle", "motors"):
-        if not files[key].is_file():
-            raise UserError(f"--parameters {args.parameters}: {files[key]} not found")
-    fit = parameters.read_fit(files["vehicle"])
+    if not files["system"].is_file():
+        raise UserError(f"--parameters {args.parameters}: not found")
+    fit = parameters.read_fit(files["system"])
     log = logs.read_log(args.flight, args.format)
     table = replay.replay(fit, files, log, args.horizon, args.every)
     replay.write_csv(table, out)

@@ -31,6 +31,7 @@ UNITS = {
     "Ohm": {"kg": 1, "m": 2, "s": -3, "A": -2},
     "V.s/rad": {"kg": 1, "m": 2, "s": -2, "A": -1, "rad": -1},  # back-emf constant
     "N.m/A": {"kg": 1, "m": 2, "s": -2, "A": -1},  # torque constant
+    "rad/(s.V)": {"rad": 1, "kg": -1, "m": -2, "s": 2, "A": 1},  # a PWM map's speed per duty cycle and volt
     # the fixed-wing autopilot's gains
     "rad/m": {"rad": 1, "m": -1},
     "rad/(m.s)": {"rad": 1, "m": -1, "s": -1},

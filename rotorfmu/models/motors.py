@@ -54,6 +54,16 @@ def rotor_speed_in_step(coupling, speed, speed_dot, tau_m, s):
     return speed
 
 
+PWM_FULL_SCALE = 65535.0  # the Crazyflie's PWM count of a 100 % duty cycle (16 bits)
+# the coefficients of pwm_speed_command a motor map may have (the PwmMotorMap FMU's declared bounds)
+PWM_MAP_RANGE = {"omega_0": (-1000.0, 2000.0), "k_pwm": (0.0, 10000.0), "k_pwm_volt": (-3000.0, 3000.0)}
+
+
+def duty_cycle(pwm_counts, full_scale=PWM_FULL_SCALE):
+    """The duty cycle in [0, 1] of a PWM count (0 .. ``full_scale``)."""
+    return pwm_counts / full_scale
+
+
 def pwm_speed_command(pwm, battery_voltage, omega_0, k_pwm, k_pwm_volt):
     """The rotor speed a brushed motor driven at duty cycle ``pwm`` settles to, rad/s.
 

@@ -74,6 +74,7 @@ MODELS = {
     "LinearController": "linear_controller",
     "WindUKF": "wind_ukf",
     "Aerosonde": "aerosonde",
+    "PwmMotorMap": "pwm_motor_map",
 }
 # native FMUs with no single pythonfmu twin: model identifier -> module (its table is its module's ``twin()``)
 COMBINED = {

@@ -257,8 +257,10 @@ def write_repository_systems(ssp_dir=REPOSITORY_SSP):
         "quadrotor_lqr.ssd": lqr_quadrotor("crazyflie", design),
     }
     from .aircraft import aerosonde
+    from .pwm import pwm_plant
 
     systems["aerosonde.ssd"] = aerosonde()
+    systems["crazyflie_pwm.ssd"] = pwm_plant()
     for name, structure in systems.items():
         write_ssd(structure, ssp_dir / name)
     return [ssp_dir / name for name in systems] + [ssp_dir / "quadrotor_lqr.ssv"] + written

@@ -1,0 +1,228 @@
+"""The PwmMotorMap FMU and the PWM-driven plant ``ssp/crazyflie_pwm.ssd`` on a real Crazyflie flight.
+
+The FMU (pythonfmu and native, FMI 2.0 and 3.0) is held to fmpy's validator and to the
+map written out by hand; the system to the SSP schemas; ``replay``'s open-loop flights
+through it to the Python path it replaced (the map applied in Python, the commands set
+on the Motors FMU of ``ssp/quadrotor_plant.ssd``) and to the real flight's positions.
+"""
+
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from rotorfmu.calibration import fit, logs, model, parameters, replay
+from rotorfmu.cosim import schema
+from rotorfmu.cosim.master import Master
+from rotorfmu.cosim.system import load_system
+from rotorfmu.errors import UserError
+from rotorfmu.paths import systems_dir
+from rotorfmu.provision import build_on_demand
+from tests.support.cli import refused, rotorfmu
+
+DATA = Path(__file__).parent / "data" / "nanobench"
+PWM_SYSTEM = systems_dir() / "crazyflie_pwm.ssd"
+FORSTER = {"omega_0": 380.8359, "k_pwm": 0.04076521 * 65535, "k_pwm_volt": 0.0}
+
+
+def _fmus():
+    from rotorfmu.build import build_fmu
+    from rotorfmu.native import build_native_fmu
+
+    return {
+        "pythonfmu": build_fmu("PwmMotorMap"),
+        "native fmi2": build_native_fmu("PwmMotorMap"),
+        "native fmi3": build_native_fmu("PwmMotorMap", fmi_version=3),
+    }
+
+
+@pytest.fixture(scope="module")
+def fmus():
+    return _fmus()
+
+
+@pytest.mark.parametrize("kind", ["pythonfmu", "native fmi2", "native fmi3"])
+def test_fmu_validates_and_maps_pwm_and_voltage(fmus, kind):
+    from fmpy import simulate_fmu
+    from fmpy.validation import validate_fmu
+
+    assert validate_fmu(str(fmus[kind])) == []
+    coefficients = {"omega_0": 250.0, "k_pwm": 2000.0, "k_pwm_volt": 150.0}
+    pwm = {"pwm[1]": 65535.0, "pwm[2]": 0.0, "pwm[3]": 20000.0, "pwm[4]": 41000.0, "pwm[5]": 9000.0}
+    result = simulate_fmu(
+        str(fmus[kind]),
+        stop_time=0.02,
+        output_interval=0.01,
+        start_values={**coefficients, **pwm, "vbat": 3.6},
+        output=[f"cmd_motor_speeds[{i}]" for i in range(1, 6)],
+    )
+    expected = [250.0 + (2000.0 + 150.0 * 3.6) * u / 65535 if u > 0 else 0.0 for u in list(pwm.values())[:4]]
+    # slot 5 is past num_rotors = 4: unused, 0 whatever its PWM
+    assert [result[-1][f"cmd_motor_speeds[{i}]"] for i in range(1, 6)] == pytest.approx(expected + [0.0], rel=1e-15)
+
+
+@pytest.mark.parametrize(
+    "name, value, bound",
+    [("pwm[2]", 65536.0, "pwm[2] = 65536.0 violates 0 <= pwm[2] <= 65535"), ("vbat", -0.5, "0 <= vbat <= 60")],
+)
+def test_out_of_range_drive_fails_naming_the_bound(fmus, name, value, bound):
+    """Set before the run (exitInitializationMode) and during it (doStep), in every build: one line, the bound."""
+    from fmpy import simulate_fmu
+
+    during = np.array(
+        [(0.0, 30000.0 if name == "pwm[2]" else 3.7), (0.015, value)], dtype=[("time", float), (name, float)]
+    )
+    for kind, path in fmus.items():
+        for start_values, signal in (({name: value}, None), ({}, during)):
+            messages = []
+            with pytest.raises(Exception, match="status 3"):
+                simulate_fmu(
+                    str(path),
+                    stop_time=0.05,
+                    output_interval=0.01,
+                    start_values=start_values,
+                    input=signal,
+                    logger=lambda *a, into=messages: into.append(a),
+                )
+            errors = [m for m in messages if bound in str(m)]
+            assert len(errors) == 1, (kind, start_values, messages)
+    # our master refuses the value before the FMU sees it, naming the variable and its bound
+    system = load_system(PWM_SYSTEM, resolve_fmu=build_on_demand)
+    with Master(system) as master:
+        master.step()
+        with pytest.raises(UserError, match=rf"esc\.{re.escape(name)}: .* the variable's (min 0|max 65535)"):
+            master.set(f"esc.{name}", value)
+
+
+@pytest.mark.parametrize(
+    "assignment, bound",
+    [("esc.vbat=-1", "below the variable's min 0"), ("esc.pwm[3]=70000", "above the variable's max 65535")],
+)
+def test_out_of_range_drive_on_the_command_line_is_one_line(assignment, bound):
+    result = rotorfmu("simulate", PWM_SYSTEM, "--stop-time", "0.02", "--set", assignment, "--quiet")
+    refused(result, assignment.partition("=")[0], bound)
+
+
+def test_system_validates_and_hovers_on_the_default_map():
+    assert schema.validate(PWM_SYSTEM) == []
+    system = load_system(PWM_SYSTEM, resolve_fmu=build_on_demand)
+    assert [c.name for c in system.structure.components] == ["esc", "motors", "vehicle"]
+    with Master(system, record=["vehicle.x[3]"]) as master:
+        master.run(1.0)
+        # Förster's map at the FMU's default PWM holds RotorPy's Crazyflie: no climb, no fall
+        assert abs(master.get("vehicle.x[3]")) < 1e-9
+        hover = np.sqrt(0.03 * 9.81 / (4 * 2.3e-08))
+        assert master.get("motors.rotor_speeds[1]") == pytest.approx(hover, rel=1e-9)
+
+
+# Fitted by rotorfmu.calibration.fit on the circle and the figure-eight (every 6th flying row, 40
+# evaluations, as tests/test_calibration.py does), rounded: the oval below is a flight it never saw.
+FITTED = {
+    "omega_0": 990.058,
+    "k_pwm": 349.282,
+    "k_pwm_volt": 116.206,
+    "tau_m": 0.0243597,
+    "k_d": 1.84881e-06,
+    "k_z": 0.0,
+    "c_Dxy": 0.0,
+    "c_Dz": 0.0,
+    "accel_bias_x": 0.0312134,
+    "accel_bias_y": 0.0422797,
+    "accel_bias_z": 1.64117,
+    "com_x": -6.10308e-05,
+    "com_y": 0.000564708,
+    "Ixx": 9.99941e-05,
+    "Iyy": 1e-4,
+    "k_m": 1.51143e-12,
+}
+
+
+@pytest.fixture(scope="module")
+def fitted(tmp_path_factory):
+    values = {**model.as_dict(model.start_vector()), **FITTED}
+    result = fit.Fit(model.crazyflie(), values, {}, [], [], 0, np.zeros(3))
+    return result, parameters.write_parameter_sets(result, tmp_path_factory.mktemp("fit") / "fitted.ssv")
+
+
+@pytest.fixture(scope="module")
+def oval():
+    return logs.read_log(DATA / "B7_oval_fast_rep2.csv.gz")
+
+
+def test_fitted_set_binds_to_the_system(fitted, tmp_path):
+    """``fitted.ssv``'s names are the system's: bound by prefix in an .ssd, each lands on its component."""
+    from rotorfmu.cosim.ssd import write_ssd
+    from rotorfmu.cosim.ssv import read_ssv
+    from rotorfmu.systems.pwm import pwm_plant
+
+    result, files = fitted
+    names = read_ssv(files["system"]).as_dict()
+    assert {name.partition(".")[0] for name in names} == {"esc", "motors", "vehicle"}
+    assert names["esc.k_pwm_volt"] == result.values["k_pwm_volt"] and names["motors.tau_m"] == result.values["tau_m"]
+    path = tmp_path / "fitted.ssd"
+    (tmp_path / "vehicles").symlink_to(systems_dir() / "vehicles")
+    write_ssd(pwm_plant(fmu_dir=str(systems_dir() / "../fmus/build"), fitted=str(files["system"])), path)
+    assert schema.validate(path) == []
+    system = load_system(path, resolve_fmu=build_on_demand)
+    with Master(system) as master:
+        master.initialize()
+        for name, value in names.items():
+            assert master.get(name) == pytest.approx(value, rel=1e-15), name
+
+
+def _python_path(result, files, log, rows, steps, h=0.01):
+    """What replay did before the PwmMotorMap FMU: the map by hand, its commands set on ssp/quadrotor_plant.ssd's
+    Motors; the vehicle's rotor acceleration input set with them (the connection carries it only at the next point)."""
+    from rotorfmu.cosim.ssv import read_ssv
+
+    plant = load_system(systems_dir() / "quadrotor_plant.ssd", resolve_fmu=build_on_demand)
+    base = {f"{c}.{k}": v for c in ("vehicle", "motors") for k, v in read_ssv(files[c]).as_dict().items()}
+    v = result.values
+    _, _, speeds = model.predict(result.vehicle, v, log)
+    out = []
+    for k in rows:
+        with Master(plant, parameters={**base, **replay.start_values(log, k, speeds[k])}) as master:
+            for row in replay.held_rows(log, k, steps, h):
+                volts = log.battery_voltage[row]
+                for i, u in enumerate(log.pwm[row], start=1):
+                    command = v["omega_0"] + u * (v["k_pwm"] + v["k_pwm_volt"] * volts) if u > 0 else 0.0
+                    master.set(f"motors.cmd_motor_speeds[{i}]", command)
+                    master.set(f"vehicle.rotor_speeds_dot[{i}]", master.get(f"motors.rotor_speeds_dot[{i}]"))
+                master.step()
+            out.append([master.get(f"vehicle.x[{i}]") for i in (1, 2, 3)])
+    return np.array(out)
+
+
+def test_replay_flies_the_pwm_fmus_as_the_python_path_and_the_real_flight(fitted, oval):
+    result, files = fitted
+    flying = np.flatnonzero(oval.flying)
+    rows = flying[(flying > 1000) & (flying < 2600)][::160]  # 16 s of the held-out oval, 10 starts
+    fmus = replay.open_loop(result, files, oval, 0.5, rows)
+    python = _python_path(result, files, oval, rows, 50)
+    assert np.abs(fmus - python).max() < 1e-9
+    # physically right: 0.5 s ahead the vehicle is 0.5 m (RMS) on; the open-loop plant lands within 0.25 m
+    # (the README's 0.5 s position RMSE on this flight is 0.18 m, fitted on three flights), half that of standing still
+    ahead = np.searchsorted(oval.time, oval.time[rows] + 0.5 - 1e-6)
+    truth = oval.position[ahead]
+    rmse = np.sqrt(np.mean(np.sum((fmus - truth) ** 2, axis=1)))
+    moved = np.sqrt(np.mean(np.sum((oval.position[rows] - truth) ** 2, axis=1)))
+    assert moved > 0.4 and rmse < 0.25 and rmse < 0.5 * moved, (rmse, moved)
+
+
+def test_replay_on_the_command_line_flies_the_fitted_system(fitted, tmp_path):
+    _, files = fitted
+    out = tmp_path / "pred.csv"
+    flight = DATA / "B7_oval_fast_rep2.csv.gz"
+    result = rotorfmu(
+        "replay", flight, "--parameters", files["system"], "--horizon", "0.5", "--every", "600", "--out", out
+    )
+    assert result.returncode == 0, result.stderr
+    assert "0.5 s open-loop position RMSE" in result.stdout
+    table = np.genfromtxt(out, delimiter=",", names=True)
+    done = np.isfinite(table["x_pred3"])
+    assert 4 <= done.sum() <= 8
+    miss = np.sqrt((table["x_pred1"] - table["x_measured1"]) ** 2 + (table["x_pred3"] - table["x_measured3"]) ** 2)
+    assert np.all(miss[done] < 0.5)
+    # a set that is not the system's: one line naming it
+    refused(rotorfmu("replay", flight, "--parameters", files["vehicle"], "--out", out), "fitted_vehicle.ssv")
