@@ -6,11 +6,15 @@ pwm[i] / 65535 (``rotorfmu_models.motors.pwm_speed_command``):
     cmd_motor_speeds[i] = 0                                        if pwm[i] = 0
                           omega_0 + u_i (k_pwm + k_pwm_volt vbat)   else
 
-a feedthrough of pwm[i] and vbat; unused slots stay at 0. The inputs are checked
-against their declared bounds at every doStep (a value beyond them fails the step,
-naming the bound). The map's coefficients are what ``rotorfmu calibrate`` fits; the
-defaults are Förster's Crazyflie map (w = 0.04076521 PWM + 380.8359 rad/s, no voltage
-term). The motor's lag is the Motors FMU's, downstream. See fmus/README.md.
+a feedthrough of pwm[i] and vbat; unused slots stay at 0. With ``pwm_delay`` > 0 the
+map reads the drive (PWM and voltage) through a sampled delay line: at a communication
+point it takes the inputs latched at the doStep m = round(pwm_delay / h) steps before
+(h the FMU's step; before the first of those, the inputs of the first step: the drive
+before the start is taken as held). The inputs are checked against their declared
+bounds at every doStep (a value beyond them fails the step, naming the bound). The
+map's coefficients and the delay are what ``rotorfmu calibrate`` fits; the defaults are
+Förster's Crazyflie map (w = 0.04076521 PWM + 380.8359 rad/s, no voltage term) and no
+delay. The motor's lag is the Motors FMU's, downstream. See fmus/README.md.
 """
 
 from rotorfmu_fmu_runtime import INPUT, OUTPUT, PARAMETER, TableSlave, integer, real, vector
@@ -25,6 +29,8 @@ K_PWM = 0.04076521 * PWM_FULL_SCALE
 # the PWM that holds RotorPy's Crazyflie in hover on that map
 HOVER_PWM = (hover_speed() - OMEGA_0) / K_PWM * PWM_FULL_SCALE
 VBAT_MAX = 60.0  # V, above any pack a multirotor of up to 14 cells carries
+DELAY_MAX = 0.1  # s
+LINE = 128  # the delay line's length, steps (the native twin's buffer)
 
 
 def _coefficient(name, description, unit, start):
@@ -45,6 +51,15 @@ class PwmMotorMap(TableSlave):
         _coefficient("omega_0", "rotor speed offset of the map", "rad/s", OMEGA_0),
         _coefficient("k_pwm", "rotor speed per duty cycle at 0 V", "rad/s", K_PWM),
         _coefficient("k_pwm_volt", "rotor speed per duty cycle and volt of battery", "rad/(s.V)", 0.0),
+        real(
+            "pwm_delay",
+            PARAMETER,
+            f"transport delay of the PWM and the voltage, sampled: round(pwm_delay / h) steps, at most {LINE}",
+            "s",
+            start=0.0,
+            min=0.0,
+            max=DELAY_MAX,
+        ),
         *vector(
             real,
             "pwm",
@@ -70,6 +85,7 @@ class PwmMotorMap(TableSlave):
 
     def prepare(self):
         self.n = self.value("num_rotors")
+        self.delay = self.value("pwm_delay")
         self.coefficients = (self.value("omega_0"), self.value("k_pwm"), self.value("k_pwm_volt"))
         s = self.slots
         self.s_pwm = slice(s["pwm"].start, s["pwm"].start + self.n)
@@ -77,14 +93,35 @@ class PwmMotorMap(TableSlave):
         variables = self.table().variables
         self.bounded_inputs = [(vr, variables[vr]) for vr in range(self.s_pwm.start, self.s_pwm.stop)]
         self.bounded_inputs.append((s["vbat"], variables[s["vbat"]]))
+        self.s_vbat = s["vbat"]
+
+    def start(self):
+        self.line = []  # the drive (pwm[1..n], vbat) latched at each doStep, the latest last
+        self.lag = 0  # steps of delay, round(pwm_delay / h) of the latest doStep
+
+    def drive(self):
+        """The drive the map reads at this point: the inputs, or those ``lag`` steps before."""
+        if self.lag == 0 or not self.line:
+            return (*self.values[self.s_pwm], self.values[self.s_vbat])
+        return self.line[-self.lag] if len(self.line) >= self.lag else self.line[0]
 
     def step(self, t, h):
         for vr, variable in self.bounded_inputs:
             if not variable.admits(self.values[vr]):
                 raise checks.ParameterError(variable.name, self.values[vr], variable.bound_text())
+        lag = round(self.delay / h)
+        if lag > LINE:
+            raise checks.ParameterError("pwm_delay", self.delay, f"round(pwm_delay / h) <= {LINE} (h = {h!r} s)")
+        self.lag = lag
+        if lag:
+            self.line = [*self.line[-(LINE - 1) :], (*self.values[self.s_pwm], self.values[self.s_vbat])]
 
     def update_outputs(self):
-        vbat = self.value("vbat")
-        self.values[self.s_commands] = [
-            pwm_speed_command(duty_cycle(pwm), vbat, *self.coefficients) for pwm in self.values[self.s_pwm]
-        ]
+        *pwms, vbat = self.drive()
+        self.values[self.s_commands] = [pwm_speed_command(duty_cycle(pwm), vbat, *self.coefficients) for pwm in pwms]
+
+    def internal_state(self):
+        return {"line": [list(d) for d in self.line], "lag": self.lag}
+
+    def restore_internal_state(self, data):
+        self.line, self.lag = [tuple(d) for d in data["line"]], data["lag"]

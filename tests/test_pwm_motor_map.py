@@ -18,7 +18,7 @@ from rotorfmu.cosim.master import Master
 from rotorfmu.cosim.system import load_system
 from rotorfmu.errors import UserError
 from rotorfmu.paths import systems_dir
-from rotorfmu.provision import build_on_demand
+from rotorfmu.provision import build_on_demand, resolve_native
 from tests.support.cli import refused, rotorfmu
 
 DATA = Path(__file__).parent / "data" / "nanobench"
@@ -60,6 +60,54 @@ def test_fmu_validates_and_maps_pwm_and_voltage(fmus, kind):
     expected = [250.0 + (2000.0 + 150.0 * 3.6) * u / 65535 if u > 0 else 0.0 for u in list(pwm.values())[:4]]
     # slot 5 is past num_rotors = 4: unused, 0 whatever its PWM
     assert [result[-1][f"cmd_motor_speeds[{i}]"] for i in range(1, 6)] == pytest.approx(expected + [0.0], rel=1e-15)
+
+
+@pytest.mark.parametrize("resolve", [build_on_demand, resolve_native], ids=["pythonfmu", "native"])
+@pytest.mark.parametrize("delay, lag", [(0.0, 0), (0.03, 3), (0.024, 2)])
+def test_delay_line_holds_the_drive_round_delay_over_h_steps(resolve, delay, lag):
+    """At each point the map reads the drive set round(pwm_delay / h) points before (before the first: the first)."""
+    system = load_system(PWM_SYSTEM, resolve_fmu=resolve)
+    drive = [(1000.0 * (j + 1), 3.0 + 0.1 * j) for j in range(8)]
+    with Master(system, parameters={"esc.pwm_delay": delay, "esc.k_pwm_volt": 50.0}) as master:
+        inputs = master.accessor(["esc.pwm[1]", "esc.vbat"])
+        commands = []
+        for values in drive:
+            inputs.set(values)
+            master.resolve()
+            commands.append(master.get("esc.cmd_motor_speeds[1]"))
+            master.step()
+    read = [drive[max(j - lag, 0)] for j in range(len(drive))]
+    assert commands == pytest.approx([FORSTER["omega_0"] + u / 65535 * (FORSTER["k_pwm"] + 50.0 * v) for u, v in read])
+
+
+def test_delay_line_is_the_same_in_every_build(fmus):
+    """fmpy drives each build alone (its own input timing): the three give the same commands, point for point."""
+    from fmpy import simulate_fmu
+
+    signal = np.array(
+        [(0.0, 10000.0, 3.0), (0.045, 10000.0, 3.0), (0.045, 40000.0, 4.0), (1.0, 40000.0, 4.0)],
+        dtype=[("time", float), ("pwm[1]", float), ("vbat", float)],
+    )
+    runs = {}
+    for kind, path in fmus.items():
+        for delay in (0.0, 0.03):
+            result = simulate_fmu(
+                str(path),
+                stop_time=0.15,
+                step_size=0.01,
+                output_interval=0.01,
+                start_values={"pwm_delay": delay, "k_pwm_volt": 100.0},
+                input=signal,
+                output=["cmd_motor_speeds[1]"],
+            )
+            runs[kind, delay] = result["cmd_motor_speeds[1]"]
+    for kind in fmus:
+        for delay in (0.0, 0.03):
+            assert np.array_equal(runs[kind, delay], runs["native fmi3", delay]), (kind, delay)
+        # delayed, the step arrives later (how many points in fmpy's record depends on its input timing;
+        # the points themselves are test_delay_line_holds_the_drive_round_delay_over_h_steps')
+        arrive = [int(np.argmax(runs[kind, d] == runs[kind, d][-1])) for d in (0.0, 0.03)]
+        assert arrive[1] > arrive[0]
 
 
 @pytest.mark.parametrize(
@@ -173,17 +221,21 @@ def test_fitted_set_binds_to_the_system(fitted, tmp_path):
 
 def _python_path(result, files, log, rows, steps, h=0.01):
     """What replay did before the PwmMotorMap FMU: the map by hand, its commands set on ssp/quadrotor_plant.ssd's
-    Motors; the vehicle's rotor acceleration input set with them (the connection carries it only at the next point)."""
+    Motors; the vehicle's rotor acceleration input set with them (the connection carries it only at the next point);
+    a delay as the FMU's sampled line."""
     from rotorfmu.cosim.ssv import read_ssv
 
     plant = load_system(systems_dir() / "quadrotor_plant.ssd", resolve_fmu=build_on_demand)
     base = {f"{c}.{k}": v for c in ("vehicle", "motors") for k, v in read_ssv(files[c]).as_dict().items()}
     v = result.values
     _, _, speeds = model.predict(result.vehicle, v, log)
+    lag = round(v.get("pwm_delay", 0.0) / h)
     out = []
     for k in rows:
         with Master(plant, parameters={**base, **replay.start_values(log, k, speeds[k])}) as master:
-            for row in replay.held_rows(log, k, steps, h):
+            held = replay.held_rows(log, k, steps, h)
+            for j in range(steps):
+                row = held[max(j - lag, 0)]  # the drive lag points before, the first before there are so many
                 volts = log.battery_voltage[row]
                 for i, u in enumerate(log.pwm[row], start=1):
                     command = v["omega_0"] + u * (v["k_pwm"] + v["k_pwm_volt"] * volts) if u > 0 else 0.0
@@ -208,6 +260,17 @@ def test_replay_flies_the_pwm_fmus_as_the_python_path_and_the_real_flight(fitted
     rmse = np.sqrt(np.mean(np.sum((fmus - truth) ** 2, axis=1)))
     moved = np.sqrt(np.mean(np.sum((oval.position[rows] - truth) ** 2, axis=1)))
     assert moved > 0.4 and rmse < 0.25 and rmse < 0.5 * moved, (rmse, moved)
+
+
+def test_replay_with_a_pwm_delay_flies_the_delay_line(fitted, oval, tmp_path):
+    result, _ = fitted
+    delayed = fit.Fit(result.vehicle, {**result.values, "pwm_delay": 0.03}, {}, [], [], 0, np.zeros(3))
+    files = parameters.write_parameter_sets(delayed, tmp_path / "delayed.ssv")
+    rows = np.flatnonzero(oval.flying)[1200:2400:400]
+    fmus = replay.open_loop(delayed, files, oval, 0.3, rows)
+    assert np.abs(fmus - _python_path(delayed, files, oval, rows, 30)).max() < 1e-9
+    undelayed = replay.open_loop(result, parameters.write_parameter_sets(result, tmp_path / "u.ssv"), oval, 0.3, rows)
+    assert np.abs(fmus - undelayed).max() > 1e-4  # the delay acts
 
 
 def test_replay_on_the_command_line_flies_the_fitted_system(fitted, tmp_path):

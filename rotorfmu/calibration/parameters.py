@@ -20,7 +20,7 @@ from ..parameters.ssv import parameter_set
 from . import model
 
 FULL_BATTERY = 4.2  # V, a full LiPo cell: the fastest the PWM map commands
-PWM_MAP = ("omega_0", "k_pwm", "k_pwm_volt")  # the PwmMotorMap FMU's parameters of the same names
+PWM_MAP = ("omega_0", "k_pwm", "k_pwm_volt", "pwm_delay")  # the PwmMotorMap FMU's parameters of these names
 
 
 def rotor_speed_max(values):
@@ -31,7 +31,7 @@ def rotor_speed_max(values):
 def quad_params(fit):
     """The fitted vehicle as a RotorPy ``quad_params`` dict (rotor positions about the centre of mass)."""
     v, vehicle = fit.values, fit.vehicle
-    offset = np.array([v["com_x"], v["com_y"], 0.0])
+    offset = np.array([v["com_x"], v["com_y"], v.get("com_z", 0.0)])
     return {
         "mass": vehicle.mass,
         "Ixx": v["Ixx"],
@@ -69,7 +69,7 @@ def imu_values(fit):
 
 def esc_values(fit):
     """The PwmMotorMap FMU's parameters: the rotor count and the fitted map."""
-    return {"num_rotors": fit.vehicle.num_rotors, **{name: fit.values[name] for name in PWM_MAP}}
+    return {"num_rotors": fit.vehicle.num_rotors, **{name: fit.values.get(name, 0.0) for name in PWM_MAP}}
 
 
 def system_values(fit):

@@ -5,8 +5,9 @@ logged PWM, battery voltage and motion-capture state. For the position ahead, th
 PWM-driven plant ``ssp/crazyflie_pwm.ssd`` (the PwmMotorMap, Motors and Multirotor
 FMUs) runs with the fitted set (``fitted.ssv``) from the row's state (position,
 velocity, attitude, body rates, the model's rotor speeds) for ``horizon`` seconds,
-open loop: each step its inputs ``esc.pwm[i]`` and ``esc.vbat`` are the logged PWM and
-voltage of the row at or before that time.
+open loop: at each point its inputs ``esc.pwm[i]`` and ``esc.vbat`` are set to the logged
+PWM and voltage of the row at or before that time and carried through the system
+(:meth:`~rotorfmu.cosim.master.Master.resolve`) before the step from it.
 """
 
 import numpy as np
@@ -16,6 +17,7 @@ from ..models.motors import PWM_FULL_SCALE
 from . import model
 
 COLUMNS = ("accel", "accel_measured", "x_pred", "x_measured")
+POSITION = ("vehicle.x[1]", "vehicle.x[2]", "vehicle.x[3]")
 SYSTEM = "crazyflie_pwm.ssd"
 
 
@@ -85,17 +87,13 @@ def open_loop(fit, files, log, horizon, rows, system=None):
     inputs = [f"esc.pwm[{i + 1}]" for i in range(n)] + ["esc.vbat"]
     out = np.full((len(rows), 3), np.nan)
     for a, k in enumerate(rows):
-        # the master resolves the connections at each point after its doSteps, so the drive of point
-        # t_j+1 is set before the step that ends there (that of t_0 as a start value): the map's
-        # commands then reach the motors at the point they belong to, held over the step from it
-        drive = [[*counts[row], log.battery_voltage[row]] for row in held_rows(log, k, steps + 1, h)]
-        parameters = {**base, **start_values(log, k, speeds[k]), **dict(zip(inputs, drive[0]))}
-        with Master(system, parameters=parameters, record=["vehicle.x[1]", "vehicle.x[2]", "vehicle.x[3]"]) as master:
-            inputs_at = master.accessor(inputs)
-            for values in drive[1:]:
-                inputs_at.set(values)
+        with Master(system, parameters={**base, **start_values(log, k, speeds[k])}, record=POSITION) as master:
+            drive = master.accessor(inputs)
+            for row in held_rows(log, k, steps, h):
+                drive.set([*counts[row], log.battery_voltage[row]])
+                master.resolve()  # the map's commands reach the motors at this point, not the next
                 master.step()
-            out[a] = [master.get(f"vehicle.x[{i + 1}]") for i in range(3)]
+            out[a] = [master.get(name) for name in POSITION]
     return out
 
 

@@ -685,6 +685,34 @@ class Master:
                 b.values[b.index[v.name]] = value
         rt.instance.set(v.type, [v.valueReference], [value], self.time)
 
+    def resolve(self):
+        """Carry what was set at the current point through the connections, as the point's visits do.
+
+        An input set between steps (:meth:`set`, an accessor) reaches its component at
+        once, but the connected inputs its feedthrough outputs feed are moved only at the
+        next point's visits, a step later. After such sets, ``resolve()`` reads the current
+        point's outputs and runs its Gauss-Seidel visits again, so every connected input
+        holds what follows from the new values for the step from here (an open input of a
+        feedthrough chain then acts at the point it is set for). The row recorded at this
+        point keeps the values before. Gauss-Seidel only: a Jacobi master carries
+        connected values at the points, one step late by definition.
+        """
+        if not self.initialized:
+            self.initialize()
+        if self.algorithm == "jacobi":
+            raise UserError("Master.resolve: a Jacobi master carries connected values at its points only")
+        schedule = self._schedule
+        phase = schedule.start if self.k == 0 else schedule.phases[(self.k - 1) % schedule.period]
+        operations = PythonPhase(arrival(phase, False))
+        with self._guard:
+            try:
+                status = run_python(operations, self.time)
+                if status > WARNING:
+                    instance, name, _, _ = operations.meta[operations.failed]
+                    instance.check(status, name, self.time)
+            except FmuCallError as error:
+                raise self._simulation_error(error) from None
+
     def accessor(self, keys):
         """An :class:`~rotorfmu.cosim.access.Accessor` of the ``"component.variable"`` names ``keys``.
 
