@@ -16,15 +16,13 @@ from ..parameters import get
 from ..parameters.ssv import ssv_paths
 from .assembly import assemble
 from .components import ComponentDescription
-from .ports import MOTOR_COMMAND, VEHICLE_OUTPUTS, PortGroup, ports
+from .ports import MOTOR_COMMAND, VEHICLE_OUTPUTS, ports
 from .quadrotor import RULES as QUADROTOR_RULES
 from .quadrotor import SCRIPTS as QUADROTOR_SCRIPTS
 from .wiring import Rule, connect
 
 SCRIPTS = {"esc": "pwm_motor_map", "motors": QUADROTOR_SCRIPTS["motors"], "vehicle": QUADROTOR_SCRIPTS["vehicle"]}
 RULES = (Rule("esc", "motors", MOTOR_COMMAND), *QUADROTOR_RULES)
-#: The system's inputs: the inputs of ``esc``, which nothing drives.
-INPUTS = PortGroup("PWM drive", ("pwm", "vbat"))
 MAP = tuple(PWM_MAP_RANGE)  # the map's coefficients, parameters of ``esc``
 
 
@@ -68,7 +66,7 @@ def pwm_plant(
     components = [ComponentDescription(name, SCRIPTS[name], values[name], sources[name]) for name in SCRIPTS]
     links = connect(RULES, {c.name: ports(c.fmu) for c in components}, (), n, (), unused_slots=True)
     esc, body = ports(SCRIPTS["esc"]), ports(SCRIPTS["vehicle"])
-    recorded = [f"esc.{e}" for e in esc.elements("pwm")[:n] + esc.elements("vbat")]
+    recorded = [f"esc.{e}" for e in esc.elements("pwm")[:n] + esc.elements("vbat")]  # the system's open inputs
     recorded += [f"vehicle.{e}" for b in VEHICLE_OUTPUTS for e in body.elements(b)]
     structure = assemble(
         components,
