@@ -85,15 +85,13 @@ def fit_drag(params, velocity, attitude, body_rates, rotor_speeds, accel, wind=N
     scale = [params.k_eta if name == THRUST else 1.0 for name in names]
     zero = _with(params, k_eta=0.0 if thrust else None)
     units = [_with(params, **{"k_eta": zero.k_eta, name: s}) for name, s in zip(names, scale)]
-    rows, targets = [], []
-    for v, q, w, omega, a, u in zip(velocity, attitude, body_rates, rotor_speeds, accel, wind):
-        airspeed = vec3.transpose_matvec(rotation_matrix(q), vec3.sub(v, u))
-        f0 = np.array(body_wrench(zero, w, omega, airspeed)[0])
-        basis = [np.array(body_wrench(p, w, omega, airspeed)[0]) - f0 for p in units]
-        rows.append(np.column_stack(basis))
-        targets.append(params.mass * a - f0)
-    Phi = np.vstack(rows)
-    y = np.concatenate(targets)
+    # the equations on columns of samples: each entry is the scalar model's operations on that sample
+    airspeed = vec3.transpose_matvec(rotation_matrix(tuple(attitude.T)), vec3.sub(tuple(velocity.T), tuple(wind.T)))
+    omega, rates = tuple(rotor_speeds.T), tuple(body_rates.T)
+    f0 = np.array(np.broadcast_arrays(*body_wrench(zero, rates, omega, airspeed)[0])).T
+    basis = [np.array(np.broadcast_arrays(*body_wrench(p, rates, omega, airspeed)[0])).T - f0 for p in units]
+    Phi = np.stack(basis, axis=-1).reshape(-1, len(units))  # rows: sample 0 x, y, z, sample 1 x, ...
+    y = (params.mass * accel - f0).reshape(-1)
     theta, _ = nnls(Phi, y)
     residual = (y - Phi @ theta) / params.mass
     fitted = dict(zip(names, (float(t * s) for t, s in zip(theta, scale))))

@@ -1,7 +1,8 @@
 """Elementary functions for floats and casadi symbols alike.
 
 A float goes to :mod:`math`; anything else (a casadi ``SX`` or ``MX``) goes to casadi,
-which is imported only then, so the FMUs never need it.
+which is imported only then, so the FMUs never need it. :func:`norm3` also takes numpy
+arrays (the drag fit evaluates the body force on columns of samples at once).
 """
 
 import math
@@ -60,6 +61,8 @@ def norm3(a, b, c):
     squared = a * a + b * b + c * c
     if isinstance(squared, _NUMBER):
         return math.sqrt(squared)
+    if hasattr(squared, "__array_ufunc__"):  # numpy: the correctly rounded root, as math.sqrt per element
+        return squared**0.5
     ca = _casadi()
     return ca.if_else(squared > 0, ca.sqrt(squared), 0)
 
