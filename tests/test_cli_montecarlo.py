@@ -2,10 +2,12 @@
 
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 import pytest
 
 from rotorfmu.cli import main
+from rotorfmu.estimation import wind_ukf_trial
 from support import cli
 
 
@@ -30,6 +32,7 @@ def rotorfmu(*args, cwd=None):
         (["wind-ukf", "--filter", "ekf"], "--filter 'ekf': expected one of ours, rotorpy, both"),
         (["wind-ukf", "--mismatch", "-0.1"], "--mismatch"),
         (["wind-ukf", "--mismatch", "1"], "--mismatch 1: must be below 1"),
+        (["wind-ukf", "--fmus", "fortran"], "--fmus 'fortran': expected one of pythonfmu, native"),
     ],
 )
 def test_bad_input_is_one_line_and_exit_2(args, message, capsys):
@@ -46,14 +49,15 @@ def test_an_unreachable_scheduler_is_one_line_without_traceback_from_the_shell()
 
 
 def test_a_small_study_writes_the_table_and_the_figure(tmp_path):
+    """8 trials on one worker: shares of two (4 per worker thread), each flown as one fleet on the native FMUs."""
     result = rotorfmu(
         "wind-ukf",
         "--trials",
-        2,
+        8,
         "--seed",
         5,
         "--workers",
-        2,
+        1,
         "--vehicle",
         "crazyflie",
         "--out",
@@ -64,10 +68,19 @@ def test_a_small_study_writes_the_table_and_the_figure(tmp_path):
     )
     assert result.returncode == 0, result.stderr
     assert result.stderr == ""  # no progress bar when stderr is no terminal
-    assert result.stdout.startswith("crazyflie: 2 trials (2 ok, 0 failed): 6/6 per-axis wind RMSEs under 0.5 m/s")
+    assert result.stdout.startswith("crazyflie: 8 trials (8 ok, 0 failed): 24/24 per-axis wind RMSEs under 0.5 m/s")
     frame = pd.read_csv(tmp_path / "mc.csv")
-    assert list(frame["seed"]) == [5, 6] and set(frame["status"]) == {"ok"}
+    assert list(frame["seed"]) == list(range(5, 13)) and set(frame["status"]) == {"ok"}
     for column in ("mass", "c_Dx", "k_d", "k_z", "wind_mean_x", "sigma_u", "rmse_x", "rmse_y", "rmse_z", "reason"):
         assert column in frame
     assert (frame["c_Dx"] == 0).all()  # the Crazyflie's parasitic drag is zero whatever the factor
     assert (tmp_path / "mc.png").stat().st_size > 10_000
+    walls = frame["wall_time"].to_numpy()
+    np.testing.assert_array_equal(walls[0::2], walls[1::2])  # a share's rows share its batch's time
+    for i in (0, 7):  # each row is the trial run alone on the native FMUs
+        alone = wind_ukf_trial(5 + i, vehicle="crazyflie", fmus="native")
+        for key, value in alone.items():
+            if isinstance(value, float):
+                np.testing.assert_allclose(frame[key][i], value, rtol=1e-9, atol=1e-15, err_msg=key)
+            else:
+                assert frame[key][i] == value, key

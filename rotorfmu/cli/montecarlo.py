@@ -1,6 +1,5 @@
 """``rotorfmu montecarlo wind-ukf``: the wind-UKF Monte Carlo study on the study engine (dask)."""
 
-import functools
 import os
 import sys
 import time
@@ -63,6 +62,13 @@ def add_parser(subparsers):
         "the thrust fit; RotorPy's filter is not affected)",
     )
     p.add_argument(
+        "--fmus",
+        default="native",
+        metavar="KIND",
+        help="native (default: the C FMUs; each worker flies its share of trials as one fleet) or pythonfmu "
+        "(their Python twins, one trial at a time: slower, other noise streams, the same statistics)",
+    )
+    p.add_argument(
         "--out",
         metavar="mc.csv",
         help="CSV, one row per trial (drawn parameters, rmse_x, rmse_y, "
@@ -74,6 +80,12 @@ def add_parser(subparsers):
         metavar="N",
         help=f"refuse a study of more trials than N (default {MAX_TRIALS})",
     )
+    p.add_argument(
+        "--resume",
+        action="store_true",
+        help="keep the trials already in --out (a study stopped by Ctrl-C, a full disk or lost workers, "
+        "made with the same options) and run only the others",
+    )
     p.add_argument("--plot", metavar="mc.png", help="box plot of the per-axis RMSEs with the 0.5 m/s line")
     p.add_argument(
         "--no-progress", action="store_true", help="no progress bar on stderr (there is none when it is no terminal)"
@@ -81,10 +93,66 @@ def add_parser(subparsers):
     p.set_defaults(run=run)
 
 
+def native_fmus(vehicle):
+    """``{component: native FMU}`` of the study's hover system (the calibration's components are among
+    them), built once here rather than in every worker at the same time."""
+    from .. import parameters as vehicles
+    from ..estimation.wind_study import hover_environment
+
+    quad_params = vehicles.get(vehicle)
+    env = hover_environment(quad_params, quad_params, [0.0, 0.0, 0.0], [0.8, 0.8, 0.8], 0, fmus="native")
+    return env._native_fmus(env.layout(), env.parameter_values(0))
+
+
+def resumed(path, seed, trials, settings):
+    """``{i: row}`` of the finished trials in the table at ``path`` (none if there is no file yet).
+
+    A UserError for a file that is no table of this study: unreadable, without ``seed`` and
+    ``status``, a seed twice or outside ``seed .. seed + trials - 1``, or an ok row made with
+    other ``settings`` (``{column: value}``).
+    """
+    import math
+    from pathlib import Path
+
+    import pandas as pd
+
+    if not Path(path).is_file():
+        return {}
+    try:
+        frame = pd.read_csv(path)
+    except Exception as error:  # noqa: BLE001 - pandas' parser errors, an empty file, ...
+        raise UserError(f"--resume: cannot read {path} as a table ({type(error).__name__}: {error})") from None
+    missing = [c for c in ("seed", "status") if c not in frame]
+    if missing:
+        raise UserError(f"--resume: {path} is not a table of this study (no {missing[0]} column)")
+    rows = {}
+    for row in frame.to_dict("records"):
+        s = row["seed"]
+        if not (isinstance(s, (int, float)) and float(s).is_integer() and seed <= s < seed + trials):
+            raise UserError(f"--resume: {path} holds seed {s}, outside --seed {seed} --trials {trials}")
+        i = int(s) - seed
+        if i in rows:
+            raise UserError(f"--resume: {path} holds seed {int(s)} twice")
+        row = {k: v for k, v in row.items() if not (isinstance(v, float) and math.isnan(v))}
+        row.update(seed=int(s), reason=row.get("reason", ""))
+        if row["status"] == "ok":
+            for column, value in settings.items():
+                if column not in row:
+                    raise UserError(f"--resume: {path} does not say its {column} (no {column} column)")
+                same = math.isclose(row[column], value) if isinstance(value, float) else row[column] == value
+                if not same:
+                    raise UserError(
+                        f"--resume: {path} was made with {column} {row[column]!r}, this study's is {value!r}"
+                    )
+        rows[i] = row
+    return rows
+
+
 def run(args):
     """Check the arguments, run the study, write the CSV and the figure, print a summary."""
     from .. import parameters as vehicles
-    from ..estimation import run_study, wind_ukf_trial
+    from ..environment import FMU_KINDS
+    from ..estimation import WindUkfTrial, run_study
     from ..estimation.report import box_plot, by_filter, describe
     from ..estimation.wind_study import FILTERS, GUSTS
     from ..frontend.arguments import number
@@ -109,6 +177,8 @@ def run(args):
         raise UserError(f"--gusts {args.gusts!r}: expected one of {', '.join(GUSTS)}")
     if args.filter not in FILTERS:
         raise UserError(f"--filter {args.filter!r}: expected one of {', '.join(FILTERS)}")
+    if args.fmus not in FMU_KINDS:
+        raise UserError(f"--fmus {args.fmus!r}: expected one of {', '.join(FMU_KINDS)}")
     mismatch = number(args.mismatch, "--mismatch", nonnegative=True)
     if mismatch >= 1:
         raise UserError(f"--mismatch {args.mismatch}: must be below 1 (a factor within 1 +- F must stay positive)")
@@ -116,24 +186,34 @@ def run(args):
         from ..estimation.wind_study import rotorpy_filter
 
         rotorpy_filter(vehicles.get(args.vehicle), [0, 0, 0])  # a UserError if RotorPy or filterpy is missing
+    if args.resume and args.filter == "both":
+        raise UserError("--resume: not with --filter both (its table has two rows per trial)")
     if not args.out and not args.plot:
         args.out, args.plot = DEFAULT_OUT, DEFAULT_PLOT
+    if args.resume and not args.out:
+        raise UserError("--resume needs --out, the table to resume")
     outputs = {"--out": args.out or None, "--plot": args.plot or None}
     guard_outputs(outputs, {})
     if args.plot:
         check_plot_path(args.plot)
-    fmus = fmu_paths()  # build missing FMUs once here, not in every worker at the same time
-    guard_outputs(outputs, {f"the FMU of {name}": path for name, path in fmus.items()})
+    # build missing FMUs once here, not in every worker at the same time
+    fmus = {f"the FMU of {name}": path for name, path in fmu_paths().items()}
+    if args.fmus == "native":
+        fmus.update({f"the native FMU of {name}": path for name, path in native_fmus(args.vehicle).items()})
+    guard_outputs(outputs, fmus)
+    settings = {"vehicle": args.vehicle, "gusts": args.gusts, "filter": args.filter, "mismatch": float(mismatch)}
+    settings.update(fit_thrust=not args.given_thrust, fmus=args.fmus)
+    finished = resumed(args.out, seed, trials, settings) if args.resume else None
     writer = RowWriter(args.out, "--out", transform=lambda rows: by_filter(rows, args.filter)) if args.out else None
     start = time.perf_counter()
     try:
-        trial = functools.partial(
-            wind_ukf_trial,
+        trial = WindUkfTrial(
             vehicle=args.vehicle,
             gusts=args.gusts,
             filter=args.filter,
             mismatch=mismatch,
             fit_thrust=not args.given_thrust,
+            fmus=args.fmus,
         )
         frame = run_study(
             trial,
@@ -144,6 +224,7 @@ def run(args):
             progress=not args.no_progress and sys.stderr.isatty(),  # a bar in a log is noise
             connect_timeout=timeout,
             writer=writer,
+            finished=finished,
         )
     except StudyInterrupted as stop:
         interrupted(stop, args.out, "trials")

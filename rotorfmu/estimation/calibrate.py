@@ -56,33 +56,44 @@ def hover_state(quad_params, x=(0.0, 0.0, 0.0)):
     }
 
 
-def fly_calibration(quad_params, distance=5.0, v_avg=2.0, seed=0, sim_rate=100):
-    """Fly the calibration trajectory in still air; RotorPy's results dict.
+_TRAJECTORIES = {}
 
-    The flight lasts the trajectory's duration (6 d / v_avg) rounded up to a step.
 
-    Raises
-    ------
-    CalibrationError
-        If the flight ends in anything but a timeout (over-speed, NaN, ...), or the
-        vehicle strays more than 20 m from the path (:func:`fly_away`).
-    """
-    from .. import Environment, Multirotor, SE3Control
-    from ..frontend.exits import ExitStatus
+def calibration_trajectory(distance=5.0, v_avg=2.0):
+    """The calibration's :class:`~rotorfmu.trajectories.MinSnap` (made once per process and flight; it is
+    the same for every vehicle)."""
     from ..trajectories import MinSnap
 
-    trajectory = MinSnap(calibration_waypoints(distance), v_avg=v_avg)
+    key = (float(distance), float(v_avg))
+    if key not in _TRAJECTORIES:
+        _TRAJECTORIES[key] = MinSnap(calibration_waypoints(distance), v_avg=v_avg)
+    return _TRAJECTORIES[key]
+
+
+def calibration_environment(quad_params, distance=5.0, v_avg=2.0, sim_rate=100, fmus="pythonfmu"):
+    """The calibration flight's :class:`~rotorfmu.Environment` and its length, s.
+
+    The flight lasts the trajectory's duration (6 d / v_avg) rounded up to a step;
+    ``fmus`` as for the Environment.
+    """
+    from .. import Environment, Multirotor, SE3Control
+
+    trajectory = calibration_trajectory(distance, v_avg)
     t_final = np.ceil(trajectory.t_keyframes[-1] * sim_rate - 1e-9) / sim_rate
     env = Environment(
         vehicle=Multirotor(quad_params, initial_state=hover_state(quad_params)),
         controller=SE3Control(quad_params),
         trajectory=trajectory,
         sim_rate=sim_rate,
+        fmus=fmus,
     )
-    try:
-        results = env.run(t_final=t_final, seed=seed)
-    except SimulationError as error:
-        raise CalibrationError(f"calibration flight failed: {error}", error.results) from None
+    return env, t_final
+
+
+def checked_calibration(results):
+    """``results`` of a calibration flight, or CalibrationError if it ended early or flew away."""
+    from ..frontend.exits import ExitStatus
+
     if results["exit"] is not ExitStatus.TIMEOUT:
         raise CalibrationError(
             f"calibration flight ended at t = {results['time'][-1]:.2f} s: {results['exit'].name}", results
@@ -91,6 +102,26 @@ def fly_calibration(quad_params, distance=5.0, v_avg=2.0, seed=0, sim_rate=100):
     if away:
         raise CalibrationError(f"calibration flight: {away}", results)
     return results
+
+
+def fly_calibration(quad_params, distance=5.0, v_avg=2.0, seed=0, sim_rate=100, fmus="pythonfmu"):
+    """Fly the calibration trajectory in still air; RotorPy's results dict.
+
+    The flight lasts the trajectory's duration (6 d / v_avg) rounded up to a step;
+    ``fmus`` (``"pythonfmu"`` or ``"native"``) as for :class:`~rotorfmu.Environment`.
+
+    Raises
+    ------
+    CalibrationError
+        If the flight ends in anything but a timeout (over-speed, NaN, ...), or the
+        vehicle strays more than 20 m from the path (:func:`fly_away`).
+    """
+    env, t_final = calibration_environment(quad_params, distance, v_avg, sim_rate, fmus)
+    try:
+        results = env.run(t_final=t_final, seed=seed)
+    except SimulationError as error:
+        raise CalibrationError(f"calibration flight failed: {error}", error.results) from None
+    return checked_calibration(results)
 
 
 def fit_flight(quad_params, results, skip=1, thrust=False):

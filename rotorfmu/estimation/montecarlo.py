@@ -18,14 +18,41 @@ def _seeded(trial, seed):
     return trial(seed)
 
 
-def run_study(trial, trials, seed=0, *, workers=None, scheduler=None, progress=True, connect_timeout=10.0, writer=None):
+class _SeededBatch:
+    """``trial(seed)`` for the engine's ``function(seed=...)``, and the trial's batch of seeds as its ``batch``."""
+
+    def __init__(self, trial):
+        self.trial = trial
+
+    def __call__(self, seed):
+        return self.trial(seed)
+
+    def batch(self, arguments):
+        return self.trial.batch([a["seed"] for a in arguments])
+
+
+def run_study(
+    trial,
+    trials,
+    seed=0,
+    *,
+    workers=None,
+    scheduler=None,
+    progress=True,
+    connect_timeout=10.0,
+    writer=None,
+    finished=None,
+):
     """Run ``trial(seed + i)`` for i = 0 .. trials - 1 on dask; one row per trial.
 
     Parameters
     ----------
     trial : callable
         ``trial(seed) -> dict`` of the trial's drawn parameters and results. Must be
-        picklable (a module-level function or a ``functools.partial`` of one).
+        picklable (a module-level function or a ``functools.partial`` of one). With a
+        ``batch`` attribute (``batch(seeds) -> [row or None]``, e.g.
+        :class:`~rotorfmu.estimation.wind_batch.WindUkfTrial`), each worker runs its share
+        of trials as one batch (see :func:`rotorfmu.studies.run_share`).
     trials : int
         Number of trials (>= 1).
     seed : int
@@ -42,6 +69,9 @@ def run_study(trial, trials, seed=0, *, workers=None, scheduler=None, progress=T
     writer : object, optional
         Takes the rows as they finish (:class:`rotorfmu.studies.output.RowWriter`), so
         that whatever ends the study keeps them; see :func:`rotorfmu.studies.run_trials`.
+    finished : dict, optional
+        ``{i: row}``: trials already done (a stopped study's rows, to resume it), kept and
+        not run again.
 
     Returns
     -------
@@ -61,12 +91,14 @@ def run_study(trial, trials, seed=0, *, workers=None, scheduler=None, progress=T
     """
     import functools
 
+    function = functools.partial(_seeded, trial) if getattr(trial, "batch", None) is None else _SeededBatch(trial)
     return run_trials(
-        functools.partial(_seeded, trial),
+        function,
         [{"seed": seed + i} for i in range(trials)],
         workers=workers,
         scheduler=scheduler,
         progress=progress,
         connect_timeout=connect_timeout,
         writer=writer,
+        finished=finished,
     )

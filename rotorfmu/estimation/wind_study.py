@@ -211,33 +211,27 @@ def randomised(quad_params, draws):
     return params
 
 
-def hover_in_gusts(
+def hover_environment(
     truth,
     believed,
     mean,
     sigma,
     seed,
     tuning=None,
-    hover_time=HOVER_TIME,
     gusts="mil-f-8785c",
     estimator=None,
     imu=None,
+    fmus="pythonfmu",
 ):
-    """Hover ``truth`` in Dryden gusts with a WindUKF believing ``believed``; the results dict.
+    """The hover's :class:`~rotorfmu.Environment`: ``truth`` in Dryden gusts, a WindUKF believing ``believed``.
 
     ``gusts="rotorpy"`` generates them with RotorPy's model (numpy's global generator
-    seeded with ``seed``, as RotorPy's example seeds it); ``estimator`` replaces our
-    WindUKF (e.g. RotorPy's own, an object with ``step``); ``imu`` the default IMU.
-
-    Raises
-    ------
-    TrialFailed
-        If the flight ends before ``hover_time`` (over-speed, NaN, ...) or the vehicle
-        strays more than 20 m from the hover point.
+    seeded with ``seed`` here, as RotorPy's example seeds it: run the environment next);
+    ``estimator`` replaces our WindUKF (e.g. RotorPy's own, an object with ``step``);
+    ``imu`` the default IMU; ``fmus`` as for the Environment.
     """
     from .. import Environment, Multirotor, SE3Control
     from ..estimators import WindUKF
-    from ..frontend.exits import ExitStatus
     from ..trajectories import HoverTraj
     from ..wind import DrydenGust
     from ..wind.dryden_winds import DrydenGust as RotorPyDrydenGust
@@ -249,7 +243,7 @@ def hover_in_gusts(
         wind = DrydenGust(dt=1 / SIM_RATE, avg_wind=mean, sig_wind=sigma)
     if estimator is None:
         estimator = WindUKF(believed, **(TUNING if tuning is None else tuning))
-    env = Environment(
+    return Environment(
         vehicle=Multirotor(truth, initial_state=hover_state(truth)),
         controller=SE3Control(truth),
         trajectory=HoverTraj(),
@@ -257,17 +251,57 @@ def hover_in_gusts(
         wind_profile=wind,
         estimator=estimator,
         imu=imu,
+        fmus=fmus,
     )
-    try:
-        results = env.run(t_final=hover_time, seed=seed)
-    except SimulationError as error:
-        raise TrialFailed(f"hover: {error}") from None
+
+
+def checked_hover(results):
+    """``results`` of a hover, or TrialFailed if it ended early or the vehicle strayed more than 20 m."""
+    from ..frontend.exits import ExitStatus
+
     if results["exit"] is not ExitStatus.TIMEOUT:
         raise TrialFailed(f"hover: vehicle diverged, {results['exit'].name} at t = {results['time'][-1]:.2f} s")
     away = fly_away(results)
     if away:
         raise TrialFailed(f"hover: vehicle diverged, {away}")
     return results
+
+
+def hover_in_gusts(
+    truth,
+    believed,
+    mean,
+    sigma,
+    seed,
+    tuning=None,
+    hover_time=HOVER_TIME,
+    gusts="mil-f-8785c",
+    estimator=None,
+    imu=None,
+    fmus="pythonfmu",
+):
+    """Hover ``truth`` in Dryden gusts with a WindUKF believing ``believed``; the results dict.
+
+    The arguments as for :func:`hover_environment`; ``hover_time`` in s.
+
+    Raises
+    ------
+    TrialFailed
+        If the flight ends before ``hover_time`` (over-speed, NaN, ...) or the vehicle
+        strays more than 20 m from the hover point.
+    """
+    return fly_hover(
+        hover_environment(truth, believed, mean, sigma, seed, tuning, gusts, estimator, imu, fmus), hover_time, seed
+    )
+
+
+def fly_hover(env, hover_time, seed):
+    """Run the hover ``env`` for ``hover_time`` s with ``seed``; its checked results (or TrialFailed)."""
+    try:
+        results = env.run(t_final=hover_time, seed=seed)
+    except SimulationError as error:
+        raise TrialFailed(f"hover: {error}") from None
+    return checked_hover(results)
 
 
 def wind_rmse(results):
@@ -289,6 +323,7 @@ def wind_ukf_trial(
     filter="ours",
     mismatch=0.0,
     fit_thrust=FIT_THRUST,
+    fmus="pythonfmu",
 ):
     """One trial of the protocol (see the module docstring); a row of the study's table.
 
@@ -318,11 +353,15 @@ def wind_ukf_trial(
         Our calibration also fits k_eta (:func:`.fit.fit_drag` ``thrust``), so our filter's
         thrust-to-mass ratio comes from the calibration flight (default :data:`FIT_THRUST`).
         RotorPy's filter keeps its own calibration either way.
+    fmus : {"pythonfmu", "native"}
+        The FMUs both flights run on (:class:`~rotorfmu.Environment`'s ``fmus``): the
+        native ones draw their noise from another generator, so a trial's numbers differ
+        (not its statistics).
 
     Returns
     -------
     dict
-        ``vehicle``, ``gusts``, ``filter``, ``mismatch``; the drawn factors and the true
+        ``vehicle``, ``gusts``, ``filter``, ``mismatch``, ``fit_thrust``, ``fmus``; the drawn factors and the true
         coefficients (``mass``, ``c_Dx`` ..); the drawn filter errors (``mass_error`` ..);
         the fitted coefficients (``c_Dx_fit`` ..; RotorPy's calibration ``rotorpy_c_Dx_fit`` ..
         when its filter runs); ``wind_mean_x`` .. and ``sigma_u`` ..;
@@ -335,64 +374,119 @@ def wind_ukf_trial(
     TrialFailed, CalibrationError
         If the vehicle diverges in either flight.
     """
-    from ..estimators import StepEstimator
+    trial = Trial(seed, vehicle, tuning, overrides, hover_time, calibration, gusts, filter, mismatch, fit_thrust, fmus)
+    trial.calibrated(fly_calibration(trial.truth, seed=trial.calibration_seed, **trial.calibration_options()))
+    return trial.row(fly_hover(trial.hover_environment(), hover_time, trial.hover_seed))
 
-    if gusts not in GUSTS:
-        raise ValueError(f"gusts={gusts!r}: expected one of {', '.join(GUSTS)}")
-    if filter not in FILTERS:
-        raise ValueError(f"filter={filter!r}: expected one of {', '.join(FILTERS)}")
-    if not 0.0 <= mismatch < 1.0:
-        raise ValueError(f"mismatch={mismatch!r}: expected 0 <= F < 1")
-    draws = {**draw(seed, gusts, mismatch), **(overrides or {})}
-    nominal = vehicles.get(vehicle)
-    truth = randomised(nominal, draws)
-    if mismatch > 0:
-        truth = with_unmodelled(truth, nominal, ROTOR_RADIUS.get(vehicle))
-    belief = believed_params(truth, draws)
-    flight = fly_calibration(truth, seed=10 * seed, sim_rate=SIM_RATE, **(calibration or {}))
-    fitted = fit_flight(belief, flight, thrust=fit_thrust)
-    believed = {**belief, **{name: fitted[name] for name in COEFFICIENTS + ((THRUST,) if fit_thrust else ())}}
-    mean, sigma = np.asarray(draws["wind_mean"], float), np.asarray(draws["wind_sigma"], float)
-    theirs, their_fit = None, {}
-    if filter != "ours":
-        their_fit = rotorpy_drag_fit(flight, belief["mass"])
-        theirs = rotorpy_filter({**belief, **their_fit}, mean)
-    results = hover_in_gusts(
-        truth,
-        believed,
-        mean,
-        sigma,
-        10 * seed + 5,
-        tuning,
-        hover_time,
-        gusts,
-        estimator=theirs if filter == "rotorpy" else None,
-        imu=walking_imu() if mismatch > 0 else None,
-    )
-    if filter == "rotorpy":
-        rmse = rotorpy_rmse(results["state_estimate"]["filter_state"], results)
-    else:
-        rmse = wind_rmse(results)
-    row = {"vehicle": vehicle, "gusts": gusts, "filter": filter, "mismatch": float(mismatch), "fit_thrust": fit_thrust}
-    row.update({f"{name}_factor": draws[f"{name}_factor"] for name in DRAWN})
-    row.update({name: truth[name] for name in DRAWN})
-    row.update({f"{name}_error": draws[f"{name}_error"] for name in MISMATCHED})
-    row.update(
-        {
-            "k_flap": float(truth["k_flap"]),
-            "motor_noise_std": float(truth["motor_noise_std"]),
-            "accel_random_walk": UNMODELLED["accel_random_walk"] if mismatch > 0 else 0.0,
-            "gyro_random_walk": UNMODELLED["gyro_random_walk"] if mismatch > 0 else 0.0,
+
+class Trial:
+    """One trial between its stages: drawn (at construction), calibrated, scored (:meth:`row`).
+
+    :func:`wind_ukf_trial` runs the stages one after the other; a batch of trials
+    (:mod:`.wind_batch`) flies each stage's flights of many trials as one fleet. The
+    arguments are :func:`wind_ukf_trial`'s.
+    """
+
+    def __init__(
+        self,
+        seed,
+        vehicle="hummingbird",
+        tuning=None,
+        overrides=None,
+        hover_time=HOVER_TIME,
+        calibration=None,
+        gusts="mil-f-8785c",
+        filter="ours",
+        mismatch=0.0,
+        fit_thrust=FIT_THRUST,
+        fmus="pythonfmu",
+    ):
+        if gusts not in GUSTS:
+            raise ValueError(f"gusts={gusts!r}: expected one of {', '.join(GUSTS)}")
+        if filter not in FILTERS:
+            raise ValueError(f"filter={filter!r}: expected one of {', '.join(FILTERS)}")
+        if not 0.0 <= mismatch < 1.0:
+            raise ValueError(f"mismatch={mismatch!r}: expected 0 <= F < 1")
+        self.seed, self.vehicle, self.tuning, self.hover_time = seed, vehicle, tuning, hover_time
+        self.calibration, self.gusts, self.filter, self.mismatch = calibration, gusts, filter, mismatch
+        self.fit_thrust, self.fmus = fit_thrust, fmus
+        self.calibration_seed, self.hover_seed = 10 * seed, 10 * seed + 5
+        self.draws = {**draw(seed, gusts, mismatch), **(overrides or {})}
+        nominal = vehicles.get(vehicle)
+        truth = randomised(nominal, self.draws)
+        if mismatch > 0:
+            truth = with_unmodelled(truth, nominal, ROTOR_RADIUS.get(vehicle))
+        self.truth = truth
+        self.belief = believed_params(truth, self.draws)
+        self.mean = np.asarray(self.draws["wind_mean"], float)
+        self.sigma = np.asarray(self.draws["wind_sigma"], float)
+
+    def calibration_options(self):
+        """The keyword arguments of :func:`.calibrate.fly_calibration` (and ``calibration_environment``) but seed."""
+        return {"sim_rate": SIM_RATE, "fmus": self.fmus, **(self.calibration or {})}
+
+    def calibrated(self, flight):
+        """Fit the filters' drag to the calibration ``flight`` (checked results)."""
+        self.fitted = fit_flight(self.belief, flight, thrust=self.fit_thrust)
+        fitted = COEFFICIENTS + ((THRUST,) if self.fit_thrust else ())
+        self.believed = {**self.belief, **{name: self.fitted[name] for name in fitted}}
+        self.theirs, self.their_fit = None, {}
+        if self.filter != "ours":
+            self.their_fit = rotorpy_drag_fit(flight, self.belief["mass"])
+            self.theirs = rotorpy_filter({**self.belief, **self.their_fit}, self.mean)
+
+    def hover_environment(self):
+        """The hover's Environment (after :meth:`calibrated`); run it to ``hover_time`` with :attr:`hover_seed`."""
+        return hover_environment(
+            self.truth,
+            self.believed,
+            self.mean,
+            self.sigma,
+            self.hover_seed,
+            self.tuning,
+            self.gusts,
+            estimator=self.theirs if self.filter == "rotorpy" else None,
+            imu=walking_imu() if self.mismatch > 0 else None,
+            fmus=self.fmus,
+        )
+
+    def row(self, results):
+        """The trial's row from the hover's checked ``results``."""
+        from ..estimators import StepEstimator
+
+        truth, draws = self.truth, self.draws
+        if self.filter == "rotorpy":
+            rmse = rotorpy_rmse(results["state_estimate"]["filter_state"], results)
+        else:
+            rmse = wind_rmse(results)
+        row = {
+            "vehicle": self.vehicle,
+            "gusts": self.gusts,
+            "filter": self.filter,
+            "mismatch": float(self.mismatch),
+            "fit_thrust": self.fit_thrust,
+            "fmus": self.fmus,
         }
-    )
-    row.update({f"{name}_fit": fitted[name] for name in COEFFICIENTS})
-    row.update({"k_eta": float(truth["k_eta"]), "k_eta_believed": float(believed["k_eta"])})
-    row.update({f"rotorpy_{name}_fit": value for name, value in their_fit.items()})
-    row.update({f"wind_mean_{a}": float(m) for a, m in zip("xyz", mean)})
-    row.update({f"sigma_{a}": float(s) for a, s in zip("uvw", sigma)})
-    row.update({f"gust_std_{a}": float(s) for a, s in zip("xyz", np.std(results["state"]["wind"], axis=0))})
-    row.update({f"rmse_{a}": float(r) for a, r in zip("xyz", rmse)})
-    if filter == "both":
-        replayed = StepEstimator(theirs).replay(results)["filter_state"]
-        row.update({f"rotorpy_rmse_{a}": float(r) for a, r in zip("xyz", rotorpy_rmse(replayed, results))})
-    return row
+        row.update({f"{name}_factor": draws[f"{name}_factor"] for name in DRAWN})
+        row.update({name: truth[name] for name in DRAWN})
+        row.update({f"{name}_error": draws[f"{name}_error"] for name in MISMATCHED})
+        unmodelled = self.mismatch > 0
+        row.update(
+            {
+                "k_flap": float(truth["k_flap"]),
+                "motor_noise_std": float(truth["motor_noise_std"]),
+                "accel_random_walk": UNMODELLED["accel_random_walk"] if unmodelled else 0.0,
+                "gyro_random_walk": UNMODELLED["gyro_random_walk"] if unmodelled else 0.0,
+            }
+        )
+        row.update({f"{name}_fit": self.fitted[name] for name in COEFFICIENTS})
+        row.update({"k_eta": float(truth["k_eta"]), "k_eta_believed": float(self.believed["k_eta"])})
+        row.update({f"rotorpy_{name}_fit": value for name, value in self.their_fit.items()})
+        row.update({f"wind_mean_{a}": float(m) for a, m in zip("xyz", self.mean)})
+        row.update({f"sigma_{a}": float(s) for a, s in zip("uvw", self.sigma)})
+        row.update({f"gust_std_{a}": float(s) for a, s in zip("xyz", np.std(results["state"]["wind"], axis=0))})
+        row.update({f"rmse_{a}": float(r) for a, r in zip("xyz", rmse)})
+        if self.filter == "both":
+            replayed = StepEstimator(self.theirs).replay(results)["filter_state"]
+            row.update({f"rotorpy_rmse_{a}": float(r) for a, r in zip("xyz", rotorpy_rmse(replayed, results))})
+        return row

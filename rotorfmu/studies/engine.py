@@ -192,23 +192,29 @@ def run_share(function, share):
     The seam between the engine and its workers. A function with a ``batch`` attribute
     (``batch(list of arguments) -> list of rows``, e.g. :func:`rotorfmu.studies.parameter_sweep.run_points`,
     which flies a share's runs as one fleet) runs a share of several trials as one batch;
-    each row's ``wall_time`` is then the batch's time over its size. If the batch itself
-    raises, each trial runs alone, so a failure stays its own trial's.
+    each row's ``wall_time`` is then the batch's time over its size. A trial whose row the
+    batch gives as None runs alone after it; if the batch itself raises, each trial runs
+    alone, so a failure stays its own trial's.
     """
     batch = getattr(function, "batch", None)
     if batch is None or len(share) < 2:
         return [(i, _call(function, arguments)) for i, arguments in share]
     start = time.perf_counter()
     try:
-        rows = [dict(row) for row in batch([arguments for _, arguments in share])]
+        rows = [None if row is None else dict(row) for row in batch([arguments for _, arguments in share])]
     except Exception:  # noqa: BLE001 - the trials alone say which failed and why
         return [(i, _call(function, arguments)) for i, arguments in share]
     each = (time.perf_counter() - start) / len(share)
-    for row in rows:
+    done = []
+    for (i, arguments), row in zip(share, rows):
+        if row is None:
+            done.append((i, _call(function, arguments)))
+            continue
         row.setdefault("status", "ok")
         row.setdefault("reason", "")
         row["wall_time"] = each
-    return [(i, row) for (i, _), row in zip(share, rows)]
+        done.append((i, row))
+    return done
 
 
 MAX_SHARE = 64  # trials of a batched function a worker runs as one batch, at most
@@ -299,6 +305,7 @@ def run_trials(
     connect_timeout=10.0,
     timing=True,
     writer=None,
+    finished=None,
 ):
     """Run ``function(**arguments)`` for every ``arguments`` in ``trials`` on dask; one row per trial.
 
@@ -328,6 +335,10 @@ def run_trials(
         the end (``writer.finish(table, partial)``, ``partial`` the reason a study stopped
         early, else None), e.g. :class:`rotorfmu.studies.output.RowWriter`: the finished
         rows are on the disk whatever ends the study.
+    finished : dict, optional
+        ``{index: row}``: trials already done (e.g. the rows of a study that was stopped,
+        read back to resume it); they are kept as they are (and given to ``writer`` first)
+        and not run again. With every trial finished no cluster starts.
 
     Returns
     -------
@@ -350,17 +361,24 @@ def run_trials(
 
     trials = [dict(t) for t in trials]
     keys = list(dict.fromkeys(k for t in trials for k in t))
-    rows = {}
+    rows = {int(i): dict(row) for i, row in (finished or {}).items()}
     client = cluster = bar = None
     stop, failure, unexpected = 0, None, None
     with _StudySignals() as signals:
         try:
+            if writer is not None:
+                for i in sorted(rows):
+                    writer.add(i, rows[i] if timing else {k: v for k, v in rows[i].items() if k != "wall_time"})
+            if len(rows) == len(trials):
+                return _finish(writer, table(rows, keys, timing))
             if scheduler is not None:
                 client = connect(scheduler, connect_timeout)
             else:
                 client, cluster = _local_client(workers or os.cpu_count() or 1)
             _quiet_dask()  # once dask is imported: it sets its loggers' levels when it is
             bar = ProgressBar(len(trials), label, disable=not progress)
+            for i in sorted(rows):
+                bar.update(failed=rows[i].get("status") != "ok")
             signals.arm()
             # a local worker that dies is restarted by its nanny, which may take a while on a
             # loaded machine; an external cluster's lost workers may never come back
@@ -409,6 +427,13 @@ def run_trials(
     return done
 
 
+def _finish(writer, done):
+    """A study with nothing left to run: its table, written."""
+    if writer is not None:
+        writer.finish(done, None)
+    return done
+
+
 POLL = 0.05  # s between looks at finished trials
 LOCAL_RESTART = 120.0  # s a local cluster may go without workers (its nannies restart them)
 WORKER_CHECK = 0.5  # s between looks at the cluster's workers
@@ -421,7 +446,7 @@ def _gather(client, function, trials, rows, bar, writer, timeout, timing):
     from dask.distributed import as_completed
     from distributed import KilledWorker
 
-    pending = iter(enumerate(trials))
+    pending = iter([(i, t) for i, t in enumerate(trials) if i not in rows])
     running = as_completed()
     index, deaths, cancelled = {}, {}, {}
     threads = max(1, sum(client.nthreads().values()))
@@ -430,7 +455,7 @@ def _gather(client, function, trials, rows, bar, writer, timeout, timing):
     # thread: batches, and still rows streamed (and kept on Ctrl-C) as the study goes
     size = 1
     if getattr(function, "batch", None) is not None:
-        size = max(1, min(MAX_SHARE, -(-len(trials) // (SHARES_PER_THREAD * threads))))
+        size = max(1, min(MAX_SHARE, -(-(len(trials) - len(rows)) // (SHARES_PER_THREAD * threads))))
 
     def submit(i=None):
         if i is None:
