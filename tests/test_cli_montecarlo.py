@@ -33,12 +33,36 @@ def rotorfmu(*args, cwd=None):
         (["wind-ukf", "--mismatch", "-0.1"], "--mismatch"),
         (["wind-ukf", "--mismatch", "1"], "--mismatch 1: must be below 1"),
         (["wind-ukf", "--fmus", "fortran"], "--fmus 'fortran': expected one of pythonfmu, native"),
+        (["wind-ukf", "--resume", "--filter", "both"], "--resume: not with --filter both"),
+        (["wind-ukf", "--resume", "--plot", "mc.png"], "--resume needs --out"),
     ],
 )
 def test_bad_input_is_one_line_and_exit_2(args, message, capsys):
     assert main(["montecarlo", *args]) == 2
     lines = capsys.readouterr().err.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("rotorfmu: error: ") and message in lines[0], lines
+
+
+@pytest.mark.parametrize(
+    "table, message",
+    [
+        ("seed,status,vehicle\n0,ok,hummingbird\n", "does not say its gusts (no gusts column)"),
+        ("seed,status,reason\n3,failed,x\n0,failed,y\n3,failed,z\n", "holds seed 3 twice"),
+        ("seed,status\n0,failed\n9,failed\n", "holds seed 9, outside --seed 0 --trials 4"),
+        ("trial,status\n0,ok\n", "is not a table of this study (no seed column)"),
+        (
+            "seed,status,vehicle,gusts,filter,mismatch,fit_thrust,fmus\n1,ok,crazyflie,mil-f-8785c,ours,0,True,native\n",
+            "was made with vehicle 'crazyflie', this study's is 'hummingbird'",
+        ),
+    ],
+)
+def test_a_table_of_another_study_is_not_resumed(tmp_path, table, message, capsys):
+    (tmp_path / "mc.csv").write_text(table)
+    out = str(tmp_path / "mc.csv")
+    assert main(["montecarlo", "wind-ukf", "--trials", "4", "--resume", "--out", out]) == 2
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("rotorfmu: error: --resume: ") and message in lines[0], lines
+    assert (tmp_path / "mc.csv").read_text() == table  # left as it was
 
 
 def test_an_unreachable_scheduler_is_one_line_without_traceback_from_the_shell():
