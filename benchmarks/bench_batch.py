@@ -6,10 +6,7 @@ The script (:func:`flight`) is a RotorPy batched script: ``BatchedMultirotorPara
 ``update``), ``BatchedNoWind``, ``BatchedImu`` and ``simulate_batch`` for 2 s at 100 Hz
 on the Crazyflie (motor noise off). It runs once importing ``rotorpy`` and once importing
 ``rotorfmu``: nothing else differs. Timed from the parameters to the returned tuple
-(set-up included), one torch thread, N = 1, 16, 256, 1024, 4096 vehicles, the two
-interleaved per N; figures are vehicle-steps per second (N x 200 / wall time), medians
-over the repeats. Also: the largest position difference between the two over every
-vehicle and sample.
+(set-up included), one torch thread, N = 1, 16, 256, 1024, 4096 vehicles.
 
 Then the vectorised environment, ``QuadrotorEnv(num_envs=N, ...)`` from
 ``{package}.learning.quadrotor_environments`` (RotorPy's a stable-baselines3 ``VecEnv`` on
@@ -17,15 +14,23 @@ its torch batch, ours on the fleet): the Crazyflie in ``cmd_ctbr``, seeded rando
 near hover, 200 steps after a reset, set-up included, at N = 16 and 256 (env-steps per
 second).
 
+On a shared machine the load changes while a case runs, so each repeat runs both sides
+back to back in this process (which goes first alternates) and gives one ratio; a case
+reports the median and the range of its ratios, the median rates of each side, and the
+load average (1 min) before and after it. Figures are vehicle-steps (env-steps) per second.
+The output is a markdown table.
+
 Usage::
 
-    python benchmarks/bench_batch.py [--sizes 1 16 256 1024 4096] [--envs 16 256] [--repeats R]
+    python benchmarks/bench_batch.py [--quick] [--sizes 1 16 256 1024 4096] [--envs 16 256] [--repeats R]
 
-Needs torch, torchdiffeq, roma and opt-einsum (the ``test`` extra).
+``--quick``: N = 16 and 1024, 256 envs, 3 repeats (unless given). Needs torch, torchdiffeq,
+roma and opt-einsum (the ``test`` extra).
 """
 
 import argparse
 import importlib
+import os
 import statistics
 import time
 
@@ -119,38 +124,77 @@ def vec_env(package, n, steps=STEPS):
     return np.array(observations), elapsed
 
 
+def side_by_side(run, n, repeats):
+    """``repeats`` runs of ``run(package, n)`` for both packages: (ours, theirs, ratios, worst difference).
+
+    ``run`` returns (result, seconds); rates are ``n * STEPS / seconds``, a ratio ours / theirs
+    within one repeat.
+    """
+    ours, theirs, ratios, worst = [], [], [], 0.0
+    for repeat in range(repeats):
+        order = ("rotorfmu", "rotorpy") if repeat % 2 == 0 else ("rotorpy", "rotorfmu")
+        results = {package: run(package, n) for package in order}
+        (x_ours, t_ours), (x_theirs, t_theirs) = results["rotorfmu"], results["rotorpy"]
+        ours.append(n * STEPS / t_ours)
+        theirs.append(n * STEPS / t_theirs)
+        ratios.append(t_theirs / t_ours)
+        if x_ours is not None:
+            worst = max(worst, float(np.max(np.abs(np.asarray(x_ours) - np.asarray(x_theirs)))))
+    return ours, theirs, ratios, worst
+
+
+def _load():
+    return os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+
+
+def row(name, n, ours, theirs, ratios, load, extra=""):
+    """One markdown row: the case, both medians, the median ratio and its range, the loads."""
+    return (
+        f"| {name} | {n} | {statistics.median(theirs):.0f} | {statistics.median(ours):.0f} | "
+        f"{statistics.median(ratios):.1f}x | {min(ratios):.1f}-{max(ratios):.1f}x | {len(ratios)} | "
+        f"{load[0]:.1f}-{load[1]:.1f} |{extra}"
+    )
+
+
+def _flight_positions(package, n):
+    x, seconds = flight(package, n)
+    return np.asarray(x), seconds
+
+
+def _env_only(package, n):
+    return None, vec_env(package, n)[1]
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--sizes", type=int, nargs="+", default=[1, 16, 256, 1024, 4096])
-    parser.add_argument("--envs", type=int, nargs="+", default=[16, 256])
-    parser.add_argument("--repeats", type=int, default=1)
+    parser.add_argument("--quick", action="store_true", help="N = 16 and 1024, 256 envs, 3 repeats")
+    parser.add_argument("--sizes", type=int, nargs="*", default=None)
+    parser.add_argument("--envs", type=int, nargs="*", default=None)
+    parser.add_argument("--repeats", type=int, default=None)
     args = parser.parse_args()
+    sizes = args.sizes if args.sizes is not None else [16, 1024] if args.quick else [1, 16, 256, 1024, 4096]
+    envs = args.envs if args.envs is not None else [256] if args.quick else [16, 256]
+    repeats = args.repeats or (3 if args.quick else 5)
     import torch
 
     torch.set_num_threads(1)
     flight("rotorpy", 1)  # first-use costs (imports, FMU builds, the sweep's compilation) left out
     flight("rotorfmu", 1)
-    print(f"{'N':>6} {'RotorPy batched rk4':>20} {'rotorfmu':>12} {'ratio':>8} {'max |dx| m':>12}")
-    for n in args.sizes:
-        ours, theirs, worst = [], [], 0.0
-        for _ in range(args.repeats):
-            x_ours, t_ours = flight("rotorfmu", n)
-            x_theirs, t_theirs = flight("rotorpy", n)
-            ours.append(n * STEPS / t_ours)
-            theirs.append(n * STEPS / t_theirs)
-            worst = max(worst, float(np.max(np.abs(x_ours - x_theirs))))
-        a, b = statistics.median(theirs), statistics.median(ours)
-        print(f"{n:>6} {a:>20.0f} {b:>12.0f} {b / a:>7.1f}x {worst:>12.1e}", flush=True)
-    vec_env("rotorpy", 1, 5)
-    vec_env("rotorfmu", 1, 5)
-    print(f"{'envs':>6} {'RotorPy VecEnv':>20} {'rotorfmu':>12} {'ratio':>8}")
-    for n in args.envs:
-        ours, theirs = [], []
-        for _ in range(args.repeats):
-            ours.append(n * STEPS / vec_env("rotorfmu", n)[1])
-            theirs.append(n * STEPS / vec_env("rotorpy", n)[1])
-        a, b = statistics.median(theirs), statistics.median(ours)
-        print(f"{n:>6} {a:>20.0f} {b:>12.0f} {b / a:>7.1f}x", flush=True)
+    print(f"rotorfmu vs RotorPy 3.0.0 batch (rk4, 1 torch thread), {T_FINAL:g} s at {T_STEP:g} s, set-up included")
+    print()
+    print("| case | N | RotorPy /s | rotorfmu /s | ratio (median) | range | repeats | load (1 min) | max dx m |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    for n in sizes:
+        before = _load()
+        ours, theirs, ratios, worst = side_by_side(_flight_positions, n, repeats)
+        print(row("simulate_batch", n, ours, theirs, ratios, (before, _load()), f" {worst:.1e} |"), flush=True)
+    if envs:
+        vec_env("rotorpy", 1, 5)
+        vec_env("rotorfmu", 1, 5)
+    for n in envs:
+        before = _load()
+        ours, theirs, ratios, _ = side_by_side(_env_only, n, repeats)
+        print(row("VecEnv cmd_ctbr", n, ours, theirs, ratios, (before, _load()), " |"), flush=True)
 
 
 if __name__ == "__main__":

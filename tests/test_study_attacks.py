@@ -284,7 +284,7 @@ def test_cc_with_flags_is_a_compiler(monkeypatch, tmp_path):
     gcc = "gcc" if subprocess.run(["which", "gcc"], capture_output=True).returncode == 0 else "cc"
     monkeypatch.setenv("CC", f"{gcc} -O0")
     assert c_compiler() == [gcc, "-O0"]
-    assert sweep._compile(tmp_path / "rf_sweep.so") and (tmp_path / "rf_sweep.so").stat().st_size > 1000
+    assert sweep.LIBRARY.compile(tmp_path / "rf_sweep.so") and (tmp_path / "rf_sweep.so").stat().st_size > 1000
     monkeypatch.setenv("CC", f"'{subprocess.check_output(['which', gcc], text=True).strip()}' -O1 -g0")
     assert c_compiler()[1:] == ["-O1", "-g0"]
     for missing in ("no-such-cc -O2", "'unbalanced", "  "):

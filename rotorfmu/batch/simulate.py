@@ -181,6 +181,9 @@ def make_fleet(system, values, inputs, outputs, sweep="auto", label="vehicle", c
         raise
 
 
+REQUIRED_FLAT = ("x", "x_dot", "x_ddot", "yaw", "yaw_dot")
+
+
 def _flat_into(target, flat, n, what="trajectories.update(t)"):
     """Write the flat outputs ``flat`` (RotorPy's dict) into ``target`` (n, 16); keys it lacks are 0.
 
@@ -192,15 +195,21 @@ def _flat_into(target, flat, n, what="trajectories.update(t)"):
         if columns is None:
             extra[key] = np.array(to_numpy(value))
             continue
-        width = columns.stop - columns.start
-        target[:, columns] = _rows(value, n, width, what, key).reshape(n, width)
+        array = to_numpy(value)
+        shape = array.shape
+        if shape == (n, columns.stop - columns.start) or (shape == (n,) and columns.stop == columns.start + 1):
+            target[:, columns] = array.reshape(n, -1)  # the usual shapes, without _rows' checks
+        else:
+            width = columns.stop - columns.start
+            target[:, columns] = _rows(array, n, width, what, key).reshape(n, width)
         keys.append(key)
-    for key in ("x", "x_dot", "x_ddot", "yaw", "yaw_dot"):
-        if key not in flat:
-            raise UserError(f"{what} lacks {key!r}")
-    for key in FLAT_COLUMNS:
-        if key not in flat:
-            target[:, FLAT_COLUMNS[key]] = 0.0
+    if len(keys) != len(FLAT_COLUMNS):
+        for key in REQUIRED_FLAT:
+            if key not in flat:
+                raise UserError(f"{what} lacks {key!r}")
+        for key in FLAT_COLUMNS:
+            if key not in flat:
+                target[:, FLAT_COLUMNS[key]] = 0.0
     return keys, extra
 
 
@@ -428,6 +437,8 @@ def _loop(
     vehicles = np.arange(n)
     own_wind = type(wind_profile) in BUILT_IN_WINDS  # they take numpy positions (and ignore them)
     stopped = np.zeros(n, dtype=bool)
+    never = np.zeros(n, dtype=bool)
+    running = vehicles
     while True:
         started = _time.perf_counter()
         previous = done.copy()
@@ -435,9 +446,9 @@ def _loop(
         x = batch.masked(row, "x", stopped)
         rates = np.abs(row[:, 3:13])  # v, q, w; NaN compares False, silently
         safety = ((rates[:, :3] > SAFETY_SPEED).any(axis=1) | (rates[:, 7:] > SAFETY_SPIN).any(axis=1)) & ~stopped
-        collision = _collisions(x, worlds, margin) if worlds is not None else np.zeros(n, dtype=bool)
+        collision = _collisions(x, worlds, margin) if worlds is not None else never
         if normal_exit is None:
-            normal = np.zeros(n, dtype=bool)
+            normal = never
         else:
             verdict = normal_exit(time_array[-1], kind.wrap_dict(batch.state(row, winds[-1], stopped)))
             normal = np.zeros(n, dtype=bool) if verdict is None else np.asarray(to_numpy(verdict, bool), dtype=bool)
@@ -454,11 +465,11 @@ def _loop(
             statuses[normal[idx]] = ExitStatus.COMPLETE
             statuses[timeout[idx]] = ExitStatus.TIMEOUT
             exit_status[idx] = statuses
-        exit_timesteps[ended] = step + 1
-        if done.all():
-            break
-        running_mask, stopped = ~done, done.copy()
-        running = vehicles[running_mask]
+            exit_timesteps[ended] = step + 1
+            if done.all():
+                break
+            running_mask, stopped = ~done, done.copy()
+            running = vehicles[running_mask]
 
         time_array.append(time_array[-1] + t_step)
         wind = wind_profile.update(time_array[-1].copy(), x if own_wind else kind.wrap(x))

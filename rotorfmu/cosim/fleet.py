@@ -11,12 +11,16 @@ communication point the fleet
    :attr:`Fleet.outputs`.
 
 :meth:`Fleet.replicate` makes the members from one initialised master (Gauss-Seidel):
-each member gets new FMU instances of the same FMUs, its own copies of the master's
-value buffers, and the master's compiled step and start-up calls with every instance and
-buffer address moved to the member's (the FMU libraries and the value-reference and
-index arrays are shared). So a member costs its FMUs' instantiation and initialisation,
-not a master's set-up; all of it for all active members is one call of ``fleet.c``
-(compiled with ``sweep.c``). Members that finished leave the active set.
+each member gets new FMU instances of the same FMUs, its own row of copies of the
+master's value buffers, and the master's compiled step and start-up calls with every
+instance and buffer address moved to the member's (the FMU libraries and the
+value-reference and index arrays are shared). So a member costs its FMUs' instantiation
+and initialisation, not a master's set-up: ``fleet.c`` instantiates every member's FMUs
+in one call and initialises them all in another (the start values as one array write per
+component and type), and each step of all active members is one call (``fleet.c`` is
+compiled with ``sweep.c``, :mod:`.host_code`). A member's
+:class:`~rotorfmu.cosim.fmu.FmuInstance` objects are made only to report its failure.
+Members that finished leave the active set.
 
 ``Fleet(masters, ...)`` runs members that are masters of their own, each step through
 the master's own loop (``sweep="python"``, and wherever no C compiler is found): the
@@ -25,25 +29,33 @@ index (:class:`FleetError`); the others keep their state.
 """
 
 import ctypes
-import hashlib
-import os
-import shutil
-import subprocess
-import tempfile
-import threading
-from ctypes import c_size_t, c_void_p
+import functools
+import operator
+from ctypes import c_char_p, c_double, c_int, c_size_t, c_void_p
 
 import numpy as np
 
 from ..errors import SimulationError, UserError
-from .fmu import WARNING, FmuCallError
-from .sweep import ARRAY_CALL, MOVE_INT, MOVE_REAL, CompiledPhase, Op, _address, arrival, sweep_function
-from .sweep import SOURCE as SWEEP_SOURCE
+from .fmu import ERROR, WARNING, CallbackBlock, FmuCallError
+from .host_code import HostLibrary
+from .sweep import ARRAY_CALL, MOVE_INT, MOVE_REAL, CompiledPhase, Op, _address, arrival
 
-SOURCE = SWEEP_SOURCE.with_name("fleet.c")
-_FUNCTION = None  # rf_fleet once loaded, False if it cannot be
-_LOCK = threading.Lock()
+_SIZES = [c_size_t, c_size_t, c_void_p]
+LIBRARY = HostLibrary(
+    "fleet",
+    ["sweep.c", "fleet.c"],
+    {
+        "rf_fleet": (c_size_t, [c_void_p, c_void_p, c_void_p, c_size_t, c_void_p, c_void_p, c_void_p]),
+        "rf_fleet_instantiate": (c_size_t, [*_SIZES, c_void_p, c_size_t, c_void_p]),
+        "rf_fleet_initialize": (
+            c_size_t,
+            [*_SIZES, c_void_p, c_void_p, c_size_t, c_void_p, c_size_t, c_double, c_void_p, c_void_p, c_void_p],
+        ),
+        "rf_fleet_free": (None, [*_SIZES, c_void_p, c_void_p]),
+    },
+)
 _TYPES = {"Real": np.float64, "Integer": np.int32, "Boolean": np.int32}
+STAGES = ("fmi2Set", "fmi2SetupExperiment", "fmi2EnterInitializationMode", None, "fmi2ExitInitializationMode", None)
 
 
 class FleetError(SimulationError):
@@ -54,49 +66,73 @@ class FleetError(SimulationError):
         self.index, self.error = index, error
 
 
-def _compile(target):
-    compiler = os.environ.get("CC", "cc")
-    if shutil.which(compiler) is None:
-        return False
-    target.parent.mkdir(parents=True, exist_ok=True)
-    handle, partial = tempfile.mkstemp(prefix=".rf_fleet.", suffix=".so", dir=target.parent)
-    os.close(handle)
-    command = [compiler, "-shared", "-fPIC", "-O2", "-ffp-contract=off", "-std=c99", "-o", partial]
-    try:
-        done = subprocess.run(command + [str(SWEEP_SOURCE), str(SOURCE)], capture_output=True, text=True)
-        if done.returncode != 0:
-            return False
-        os.replace(partial, target)
-    finally:
-        if os.path.exists(partial):
-            os.unlink(partial)
-    return True
-
-
 def fleet_function():
     """``rf_fleet`` (a ctypes function), compiled and loaded on first use; None if it cannot be."""
-    global _FUNCTION
-    if _FUNCTION is None:
-        with _LOCK:
-            if _FUNCTION is None:
-                _FUNCTION = _load() or False
-    return _FUNCTION or None
+    return LIBRARY.function("rf_fleet")
 
 
-def _load():
-    from .archive import cache_root
+class _Kind(ctypes.Structure):
+    """``rf_kind`` of ``fleet.c``: one component's FMU functions and instantiation arguments."""
 
-    digest = hashlib.sha256(SWEEP_SOURCE.read_bytes() + SOURCE.read_bytes()).hexdigest()[:20]
-    target = cache_root() / "fleet" / digest / "rf_fleet.so"
-    try:
-        if not target.is_file() and not _compile(target):
-            return None
-        function = ctypes.CDLL(str(target)).rf_fleet
-    except (OSError, AttributeError):
-        return None
-    function.restype = c_size_t
-    function.argtypes = [c_void_p, c_void_p, c_void_p, c_size_t, c_void_p, c_void_p, c_void_p]
-    return function
+    _fields_ = [
+        *[
+            (name, c_void_p)
+            for name in (
+                "instantiate",
+                "setup_experiment",
+                "enter_initialization",
+                "exit_initialization",
+                "terminate",
+                "free_instance",
+            )
+        ],
+        ("name", c_char_p),
+        ("guid", c_char_p),
+        ("resources", c_char_p),
+        ("logging_on", c_int),
+    ]
+
+
+class _Values(ctypes.Structure):
+    """``rf_values`` of ``fleet.c``: one matrix of start values, a row per member."""
+
+    _fields_ = [
+        ("component", c_size_t),
+        ("inputs", c_int),
+        ("function", c_void_p),
+        ("vr", c_void_p),
+        ("n", c_size_t),
+        ("values", c_void_p),
+        ("stride", c_size_t),
+    ]
+
+
+def _row_addresses(array, rows=None):
+    """The addresses of ``array``'s rows ``rows`` (default all), a uintp array."""
+    rows = np.arange(len(array)) if rows is None else np.asarray(rows)
+    return np.uintp(array.ctypes.data) + rows.astype(np.uintp) * np.uintp(array.strides[0])
+
+
+def _kinds(runtimes):
+    """The ``rf_kind`` array of the template's components, in system order."""
+    kinds = (_Kind * len(runtimes))()
+    functions = (
+        "fmi2Instantiate",
+        "fmi2SetupExperiment",
+        "fmi2EnterInitializationMode",
+        "fmi2ExitInitializationMode",
+        "fmi2Terminate",
+        "fmi2FreeInstance",
+    )
+    for kind, rt in zip(kinds, runtimes):
+        instance = rt.instance
+        for (field, _), name in zip(_Kind._fields_, functions):
+            setattr(kind, field, _address(instance.f[name]))
+        kind.name = instance.name.encode("utf-8")
+        kind.guid = instance.model_description.guid.encode("utf-8")
+        kind.resources = instance._resources_uri()
+        kind.logging_on = int(bool(instance.logging_on))
+    return kinds
 
 
 def _grouped(runtimes, names, what):
@@ -162,68 +198,53 @@ def op_records(ops):
     return np.frombuffer(bytes(array), dtype=OP_DTYPE).copy() if ops else np.zeros(0, dtype=OP_DTYPE)
 
 
-class _Relocation:
-    """Template addresses -> a member's: instance pointers and addresses inside the template's buffers."""
-
-    def __init__(self):
-        self.pointers = {}
-        self.spans = []  # (start, end, member base)
-
-    def add_buffer(self, template, copy):
-        start = template.ctypes.data
-        self.spans.append((start, start + template.nbytes, copy.ctypes.data))
-
-
 class _Moves:
     """Where a template's records hold addresses to move: the same entries for every member.
 
-    Per field, the record positions, which template pointer or buffer each holds and its
-    offset into that buffer; a member's copy is then three indexed assignments.
+    Per field, the record positions, which template instance or buffer each holds and its
+    offset into that buffer; the members' copies are then a few indexed assignments for
+    all of them at once (:meth:`apply`).
+
+    Parameters
+    ----------
+    records : numpy.ndarray
+        The template's records (:data:`OP_DTYPE`).
+    pointers : list of int
+        The template's component pointers, in component order.
+    buffers : list of numpy.ndarray
+        The template's value buffers the records address.
     """
 
-    def __init__(self, records, relocation):
+    def __init__(self, records, pointers, buffers):
         self.records = records
-        self.pointers = list(relocation.pointers)
         component = records["component"]
-        self.component = [(np.flatnonzero(component == p), i) for i, p in enumerate(self.pointers)]
-        self.starts = np.array([start for start, _, _ in relocation.spans], dtype=np.uintp)
+        self.component = [(np.flatnonzero(component == p), i) for i, p in enumerate(pointers)]
+        spans = [(b.ctypes.data, b.ctypes.data + b.nbytes) for b in buffers]
+        starts = np.array([start for start, _ in spans], dtype=np.uintp)
         kind = records["kind"]
         transfer = (kind == MOVE_REAL) | (kind == MOVE_INT)
         self.fields = []
         for field, which in (("a", transfer), ("b", transfer | (kind == ARRAY_CALL))):
             values = records[field]
             where, span = [], []
-            for i, (start, end, _) in enumerate(relocation.spans):
+            for i, (start, end) in enumerate(spans):
                 inside = np.flatnonzero(which & (values >= start) & (values < end))
                 where.append(inside)
                 span.append(np.full(len(inside), i, dtype=np.intp))
             where, span = np.concatenate(where), np.concatenate(span)
-            self.fields.append((field, where, span, values[where] - self.starts[span]))
+            self.fields.append((field, where, span, values[where] - starts[span]))
 
-    def apply(self, relocation):
-        """A copy of the records with ``relocation``'s member addresses (functions, value references and
-        index arrays stay the template's)."""
-        out = self.records.copy()
+    def apply(self, components, bases):
+        """The records of k members, (k, len(records)): ``components`` (k, m) their component
+        pointers, ``bases`` (k, buffers) their buffers' addresses (functions, value references
+        and index arrays stay the template's)."""
+        out = np.repeat(self.records[None, :], len(components), axis=0)
         component = out["component"]
-        pointers = [relocation.pointers[p] for p in self.pointers]
         for where, i in self.component:
-            component[where] = pointers[i]
-        bases = np.array([base for _, _, base in relocation.spans], dtype=np.uintp)
+            component[:, where] = components[:, i : i + 1]
         for field, where, span, offset in self.fields:
-            out[field][where] = bases[span] + offset
+            out[field][:, where] = bases[:, span] + offset
         return out
-
-
-class _Member:
-    """One replicated system: its instances, buffers and relocated calls."""
-
-    def __init__(self, name, plan, relocation, instances, buffers, current):
-        self.name, self.plan = name, plan
-        self.relocation, self.instances, self.buffers, self.current = relocation, instances, buffers, current
-
-    def close(self):
-        for instance in self.instances.values():
-            instance.close()
 
 
 class Fleet:
@@ -250,7 +271,6 @@ class Fleet:
 
     def __init__(self, masters, inputs, outputs, label="system", carries=()):
         self.masters = list(masters)
-        self.members = []
         self.label = label
         n = len(self.masters)
         self.inputs = np.zeros((n, len(inputs)))
@@ -319,24 +339,31 @@ class Fleet:
         groups, columns = _grouped(plan.runtimes, inputs, "input"), _columns(template, plan, outputs)
         self._template(plan, groups, columns, start, carried)
         self._plan, self._layout = plan, _ParameterLayout(plan, parameters[0] if parameters else {})
-        self._layout.prepare(parameters, label)
-        self._step_arrays = []
-        try:
-            for i in range(n):
-                member, step = self._member(i)
-                self.members.append(member)
-                self._step_arrays.append(step)
-                self._out.append((member.current, self._columns))
-                self._copy_out(i)
-        except BaseException:
-            self.close()
-            raise
-        self._ops = (c_void_p * max(n, 1))(*[a.ctypes.data for a in self._step_arrays])
+        self._kinds = _kinds(plan.runtimes)
+        m = len(plan.runtimes)
+        self._components = np.zeros((n, m), dtype=np.uintp)  # member i's component c, 0 once freed
+        self._callbacks = [None] * n  # member i's (CallbackBlock, first slot)
+        self._blocks = []
+        self._adopted = {}  # (member, component) -> the FmuInstance that reports its failures
+        self._buffers = [np.repeat(buffer[None], n, axis=0) for buffer in self._buffer_templates]
+        self._renewed_buffers = {}  # a renewed member's own buffers
+        self._steps = np.zeros((n, len(self._records)), dtype=OP_DTYPE)
+        self._ops = _row_addresses(self._steps)
         self._since = np.zeros(n, dtype=np.int64)  # the fleet step each member started at
         self._renewed = False
         self._times, self._status, self._failed = np.zeros(n), np.zeros(n, dtype=np.int32), np.zeros(n, dtype=np.uintp)
         self._counts = np.full(n, len(self._records), dtype=np.uintp)
+        self._active = np.zeros(n, dtype=np.int64)
+        self._step_call = functools.partial(
+            fleet_function(), self._ops.ctypes.data, self._counts.ctypes.data, self._active.ctypes.data
+        )
+        self._addresses = self._times.ctypes.data, self._status.ctypes.data, self._failed.ctypes.data
         self.compiled = True
+        try:
+            self._start_members(np.arange(n), self._layout.prepare(parameters, label), self._buffers)
+        except BaseException:
+            self.close()
+            raise
         return self
 
     def _template(self, plan, groups, columns, start, carried=()):
@@ -394,68 +421,123 @@ class Fleet:
         meta.append((None, "copy", True, 0.0))
         self._records, self._meta = op_records(ops), meta
         self._columns = columns
-        self._start = op_records(start.ops)
         self._start_phase = start  # owns the index arrays the start's records point at (Fleet.renew runs them)
-        self._moves = None  # made with the first member (its relocation has the template's keys)
         self._start_meta = [(None if i is None else _name_of(plan, i), name) for i, name, _, _ in start.meta]
-
-    def _member(self, index, values=None):
-        """Member ``index`` with the prepared row ``index`` of the parameters, or with ``values``."""
-        plan, layout = self._plan, self._layout
-        relocation = _Relocation()
-        instances = {}
-        buffers = [plan.current.copy()]
-        relocation.add_buffer(plan.current, buffers[0])
-        for buffer in self._carry_buffers:
-            copy = buffer.copy()
-            buffers.append(copy)
-            relocation.add_buffer(buffer, copy)
+        buffers = [plan.current, *self._carry_buffers]
         inside = plan.current.ctypes.data, plan.current.ctypes.data + plan.current.nbytes
         for rt in plan.runtimes:
             for batch in rt.batches():
-                address = batch.values.ctypes.data
-                if inside[0] <= address < inside[1]:
-                    continue  # a view into current
-                copy = batch.values.copy()
-                buffers.append(copy)
-                relocation.add_buffer(batch.values, copy)
+                if not inside[0] <= batch.values.ctypes.data < inside[1]:  # not a view into current
+                    buffers.append(batch.values)
+        self._buffer_templates = buffers
+        pointers = [rt.instance.c for rt in plan.runtimes]
+        self._moves = _Moves(self._records, pointers, buffers), _Moves(op_records(start.ops), pointers, buffers)
+
+    def _start_members(self, indices, matrices, buffers):
+        """New members ``indices``: their FMUs instantiated and initialised from t0, in two foreign calls.
+
+        ``matrices`` are their start values (:meth:`_ParameterLayout.prepare`, a row per
+        member in ``indices`` order), ``buffers`` their value buffers (the template's, a row
+        per member likewise). On success they replace whatever members ``indices`` were;
+        on failure every FMU made here is freed and the :class:`UserError` names the member.
+        """
+        library, plan = LIBRARY, self._plan
+        k, m = len(indices), len(plan.runtimes)
+        callbacks = CallbackBlock(k * m)
+        components = np.zeros((k, m), dtype=np.uintp)
         try:
-            for rt in plan.runtimes:
-                instance = rt.instance.sibling()
-                instances[rt.name] = instance
-                instance.instantiate()
-                relocation.pointers[rt.instance.c] = instance.c
-            t0 = self.t0
-            for rt in plan.runtimes:
-                instance = instances[rt.name]
-                for inputs in (False, True):
-                    if values is None:
-                        layout.apply_row(instance, rt.name, index, inputs, t0)
-                    else:
-                        layout.apply(instance, rt.name, values, inputs, t0)
-                    if not inputs:
-                        instance.setup_experiment(t0, None)
-            member = _Member(index, plan, relocation, instances, buffers, buffers[0])
-            if self._moves is None:
-                self._moves = _Moves(self._records, relocation), _Moves(self._start, relocation)
-            start = self._moves[1].apply(relocation)
-            self._run_start(member, start, t0)
-            for rt in plan.runtimes:
-                instances[rt.name].exit_initialization_mode(t0)
-            self._run_start(member, start, t0)
-        except FmuCallError as error:
-            for instance in instances.values():
-                instance.close()
-            at = f" ({error.reason})" + (f": {error.log}" if error.log else "")
-            raise UserError(f"{self.label} {index}: component {error.component!r} failed to initialise{at}") from None
+            failed = library.function("rf_fleet_instantiate")(
+                k, m, ctypes.addressof(self._kinds), callbacks.address, callbacks.size, components.ctypes.data
+            )
+            for library_ in {id(rt.instance.library): rt.instance.library for rt in plan.runtimes}.values():
+                library_.release_wrapper_state()  # a bare pythonfmu wrapper: see rotorfmu._wrapper_state
+            if failed:
+                slot = failed - 1
+                rt = plan.runtimes[slot % m]
+                log = callbacks.logs[slot][-1][2] if callbacks.logs[slot] else ""
+                error = FmuCallError(rt.name, "fmi2Instantiate", ERROR, None, log)
+                raise self._init_error(int(indices[slot // m]), error)
+            bases = np.stack([_row_addresses(b) for b in buffers], 1)
+            steps = self._moves[0].apply(components, bases)
+            steps["b"][:, : self._input_ops] += _row_addresses(self.inputs, indices)[:, None]
+            steps["a"][:, -1] = _row_addresses(self.outputs, indices)
+            start = self._moves[1].apply(components, bases)
+            values = self._layout.values(matrices)
+            starts = _row_addresses(start)
+            status, stage, where = np.zeros(1, dtype=np.int32), np.zeros(1, dtype=np.int32), np.zeros(1, np.uintp)
+            failed = library.function("rf_fleet_initialize")(
+                k,
+                m,
+                ctypes.addressof(self._kinds),
+                components.ctypes.data,
+                ctypes.addressof(values),
+                values.count,
+                starts.ctypes.data,
+                start.shape[1],
+                self.t0,
+                status.ctypes.data,
+                stage.ctypes.data,
+                where.ctypes.data,
+            )
+            if failed:
+                position, c, name = failed - 1, int(where[0]), STAGES[stage[0]]
+                if name is None:  # a start operation
+                    component, name = self._start_meta[c]
+                    c = [rt.name for rt in plan.runtimes].index(component)
+                elif name == "fmi2Set":
+                    c, name = values.names[c]
+                instance = plan.runtimes[c].instance.adopt(int(components[position, c]), callbacks, position * m + c)
+                try:
+                    instance.check(int(status[0]), name, self.t0)
+                except FmuCallError as error:
+                    instance.close()
+                    components[position, c] = 0
+                    raise self._init_error(int(indices[position]), error) from None
         except BaseException:
-            for instance in instances.values():
-                instance.close()
+            library.function("rf_fleet_free")(
+                k, m, ctypes.addressof(self._kinds), components.ctypes.data, np.ones(k * m, np.int8).ctypes.data
+            )
+            callbacks.release()
             raise
-        step = self._moves[0].apply(relocation)
-        step["b"][: self._input_ops] += np.uintp(self.inputs.ctypes.data + index * self.inputs.strides[0])
-        step["a"][-1] = self.outputs.ctypes.data + index * self.outputs.strides[0]
-        return member, step
+        for index in indices[self._components[indices].any(axis=1)]:
+            self._close_member(index)  # a member renewed
+        for position, index in enumerate(indices):
+            self._callbacks[index] = (callbacks, position * m)
+        self._components[indices] = components
+        self._steps[indices] = steps
+        self._blocks.append(callbacks)
+        self.outputs[indices] = buffers[0][:, self._columns]
+
+    def _init_error(self, index, error):
+        at = f" ({error.reason})" + (f": {error.log}" if error.log else "")
+        return UserError(f"{self.label} {index}: component {error.component!r} failed to initialise{at}")
+
+    def _instance(self, index, component):
+        """Member ``index``'s instance of ``component`` (a name), adopted to report its failure."""
+        names = [rt.name for rt in self._plan.runtimes]
+        c = names.index(component)
+        instance = self._adopted.get((index, c))
+        if instance is None:
+            callbacks, first = self._callbacks[index]
+            template = self._plan.runtimes[c].instance
+            instance = template.adopt(int(self._components[index, c]), callbacks, first + c)
+            self._adopted[(index, c)] = instance
+        return instance
+
+    def _close_member(self, index):
+        """Free member ``index``'s FMU instances, if it has any."""
+        for c in range(self._components.shape[1]):
+            instance = self._adopted.pop((index, c), None)
+            if instance is not None:
+                instance.close()
+                self._components[index, c] = 0
+        row = np.ascontiguousarray(self._components[index])
+        LIBRARY.function("rf_fleet_free")(
+            1, len(row), ctypes.addressof(self._kinds), row.ctypes.data, np.ones(len(row), np.int8).ctypes.data
+        )
+        self._components[index] = 0
+        callbacks, first = self._callbacks[index]
+        callbacks.release(range(first, first + len(row)))
 
     def renew(self, index, values):
         """Replace member ``index`` by a new one with parameters ``values`` (new FMU instances, from t0).
@@ -466,23 +548,11 @@ class Fleet:
         """
         if not self.compiled:
             raise UserError("Fleet.renew: only a replicated fleet renews its members")
-        member, step = self._member(index, values)
-        self.members[index].close()
-        self.members[index], self._step_arrays[index] = member, step
-        self._ops[index] = step.ctypes.data
+        buffers = [buffer[None].copy() for buffer in self._buffer_templates]
+        self._start_members(np.array([index]), self._layout.prepare([values], self.label, [index]), buffers)
+        self._renewed_buffers[index] = buffers
         self._since[index] = self.k
         self._renewed = True
-        self._out[index] = (member.current, self._columns)
-        self._copy_out(index)
-
-    def _run_start(self, member, records, t0):
-        if not len(records):
-            return
-        failed = ctypes.c_size_t()
-        status = sweep_function()(records.ctypes.data, len(records), t0, ctypes.addressof(failed))
-        if status > WARNING:
-            component, name = self._start_meta[failed.value]
-            member.instances[component].check(status, name, t0)
 
     # ------------------------------------------------------------ stepping
 
@@ -510,28 +580,21 @@ class Fleet:
         t = self.t0 + self.k * self.h
         if self.compiled:
             n = len(active)
+            self._active[:n] = active
+            times = self._times[:n]
             if self._renewed:  # a renewed member's clock restarted
-                times = self.t0 + (self.k - self._since[active]) * self.h
+                times[:] = self.t0 + (self.k - self._since[active]) * self.h
             else:
-                times = self._times[:n]
                 times.fill(t)
-            status, failed = self._status[:n], self._failed[:n]
-            count = fleet_function()(
-                ctypes.addressof(self._ops),
-                self._counts.ctypes.data,
-                active.ctypes.data,
-                len(active),
-                times.ctypes.data,
-                status.ctypes.data,
-                failed.ctypes.data,
-            )
+            count = self._step_call(n, *self._addresses)
             self.k += 1
             if count:
+                status, failed = self._status[:n], self._failed[:n]
                 errors = []
                 for position in np.flatnonzero(status > WARNING):
                     index, t = int(active[position]), float(times[position])
                     component, name, at_arrival, offset = self._meta[int(failed[position])]
-                    instance = self.members[index].instances[component]
+                    instance = self._instance(index, component)
                     try:
                         instance.check(int(status[position]), name, t + self.h if at_arrival else t + offset)
                     except FmuCallError as error:
@@ -572,9 +635,18 @@ class Fleet:
         """Free every member's FMU instances (and close the members that are masters)."""
         for m in self.masters:
             m.close()
-        for member in self.members:
-            member.close()
-        self._step_arrays = []
+        if self.compiled:
+            for index, c in list(self._adopted):
+                self._adopted.pop((index, c)).close()
+                self._components[index, c] = 0
+            n, m = self._components.shape
+            terminate = np.ones(n * m, dtype=np.int8)
+            LIBRARY.function("rf_fleet_free")(
+                n, m, ctypes.addressof(self._kinds), self._components.ctypes.data, terminate.ctypes.data
+            )
+            for block in self._blocks:
+                block.release()
+            self._blocks = []
 
     def __enter__(self):
         return self
@@ -634,52 +706,52 @@ class _ParameterLayout:
             ]
         return plan
 
-    def prepare(self, parameters, label):
-        """Every member's values at once: per component, causality and type an (N, k) array, checked."""
-        self.matrices = {}
+    def prepare(self, parameters, label, indices=None):
+        """Every member's values at once, checked: ``{(component, inputs, type): (N, k) array}``.
+
+        A bad value names its member ``indices[i]`` (default ``i``).
+        """
+        matrices = {}
         for component in self.runtimes:
             for inputs in (False, True):
-                for type_, vrs, rows in self._plan(component, inputs):
-                    try:
-                        matrix = np.array(
-                            [[value if name is None else v[name] for _, _, name, value in rows] for v in parameters],
-                            dtype=_TYPES[type_],
-                        ).reshape(len(parameters), len(rows))
-                    except KeyError as missing:
-                        raise UserError(f"fleet parameter {missing.args[0]}: missing for a {label}") from None
+                for type_, _, rows in self._plan(component, inputs):
+                    matrix = np.zeros((len(parameters), len(rows)), dtype=_TYPES[type_])
+                    keys = [(j, name) for j, (_, _, name, _) in enumerate(rows) if name is not None]
+                    for j, (_, _, name, value) in enumerate(rows):
+                        if name is None:
+                            matrix[:, j] = value  # the system's own binding
+                    if keys and len(parameters):
+                        getter = operator.itemgetter(*[name for _, name in keys])
+                        try:
+                            matrix[:, [j for j, _ in keys]] = np.array(
+                                [getter(v) for v in parameters], dtype=_TYPES[type_]
+                            ).reshape(len(parameters), len(keys))
+                        except KeyError as missing:
+                            raise UserError(f"fleet parameter {missing.args[0]}: missing for a {label}") from None
                     if type_ == "Real":
                         bad = np.argwhere(~np.isfinite(matrix))
                         if bad.size:
                             i, j = bad[0]
+                            who = i if indices is None else indices[i]
                             raise UserError(
-                                f"{label} {i}: {component}.{rows[j][1].name} = {matrix[i, j]} is not a finite number"
+                                f"{label} {who}: {component}.{rows[j][1].name} = {matrix[i, j]} is not a finite number"
                             )
-                    self.matrices[(component, inputs, type_)] = (
-                        matrix,
-                        matrix.ctypes.data,
-                        matrix.strides[0],
-                        vrs.ctypes.data,
-                        len(vrs),
-                    )
+                    matrices[(component, inputs, type_)] = matrix
+        return matrices
 
-    def apply_row(self, instance, component, index, inputs, time):
-        """Set member ``index``'s row of the values :meth:`prepare` made of ``component`` on ``instance``."""
-        for type_, _, _ in self._plan(component, inputs):
-            _, base, stride, vrs, n = self.matrices[(component, inputs, type_)]
-            status = instance.f["fmi2Set" + type_](instance.c, vrs, n, base + index * stride)
-            instance.check(status, "fmi2Set" + type_, time)
-
-    def apply(self, instance, component, values, inputs, time):
-        """Set the bindings, then ``values``, of ``component``'s parameters (or inputs) on ``instance``."""
-        for type_, vrs, rows in self._plan(component, inputs):
-            try:
-                vals = [value if name is None else values[name] for _, _, name, value in rows]
-            except KeyError as missing:
-                raise UserError(f"fleet parameter {missing.args[0]}: missing for {instance.name}") from None
-            array = np.array(vals, dtype=_TYPES[type_])
-            if type_ == "Real":
-                bad = np.flatnonzero(~np.isfinite(array))
-                if bad.size:
-                    raise UserError(f"{instance.name}.{rows[bad[0]][1].name} = {array[bad[0]]} is not a finite number")
-            status = instance.f["fmi2Set" + type_](instance.c, vrs.ctypes.data, len(vrs), array.ctypes.data)
-            instance.check(status, "fmi2Set" + type_, time)
+    def values(self, matrices):
+        """The ``rf_values`` array of :meth:`prepare`'s ``matrices``, and each entry's (component, FMI function)."""
+        order = list(self.runtimes)
+        entries, names = [], []
+        for (component, inputs, type_), matrix in matrices.items():
+            if not matrix.shape[1]:
+                continue
+            vrs = next(vrs for t, vrs, _ in self._plan(component, inputs) if t == type_)
+            rt = self.runtimes[component]
+            function = _address(rt.instance.f["fmi2Set" + type_])
+            entries.append((order.index(component), int(inputs), function, vrs.ctypes.data, len(vrs)))
+            entries[-1] += (matrix.ctypes.data, matrix.strides[0])
+            names.append((order.index(component), "fmi2Set" + type_))
+        array = (_Values * max(len(entries), 1))(*[_Values(*e) for e in entries])
+        array.count, array.names, array.matrices = len(entries), names, matrices  # the matrices stay alive with it
+        return array

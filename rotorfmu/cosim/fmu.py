@@ -100,6 +100,13 @@ class Library:
                 raise OSError(f"{os.path.basename(path)} exports no {name}") from None
             function.restype, function.argtypes = restype, argtypes
             self.functions[name] = function
+        self._wrapper_state = None  # whether it is a bare pythonfmu wrapper, looked up once
+
+    def release_wrapper_state(self):
+        """Let go of a bare pythonfmu wrapper's global state (see :mod:`rotorfmu._wrapper_state`); else nothing."""
+        if self._wrapper_state is False:
+            return
+        self._wrapper_state = release_wrapper_state(self.dll)
 
 
 _LIBRARIES = {}
@@ -160,6 +167,55 @@ def _logger_proxy():
 
 
 _PROXY = _logger_proxy()
+
+
+def _callbacks(environment):
+    """An instance's ``fmi2CallbackFunctions``: the module's logger (behind fmpy's proxy), calloc and free."""
+    callbacks = fmi2CallbackFunctions()
+    callbacks.logger = _LOGGER
+    callbacks.componentEnvironment = environment
+    callbacks.allocateMemory = _ALLOCATE
+    callbacks.freeMemory = _FREE
+    if _PROXY is not None:
+        _PROXY(byref(callbacks))
+    return callbacks
+
+
+class CallbackBlock:
+    """The callbacks of ``count`` instances instantiated together (a fleet's C start), in one array.
+
+    Entry ``k`` is what :class:`FmuInstance` gives an instance of its own: the same
+    functions, with its own componentEnvironment, so the FMU's messages go to ``logs[k]``
+    (the latest 200). :meth:`release` stops the routing (:meth:`FmuInstance.close` of an
+    adopted instance stops its own).
+
+    Attributes
+    ----------
+    address : int
+        Where the array starts; entry ``k`` is at ``address + k * size``.
+    size : int
+        The bytes of one entry.
+    ids, logs : list
+        Each entry's componentEnvironment and log.
+    """
+
+    def __init__(self, count):
+        self.size = ctypes.sizeof(fmi2CallbackFunctions)
+        self.array = (fmi2CallbackFunctions * max(count, 1))()
+        self.address = ctypes.addressof(self.array)
+        raw = np.frombuffer(self.array, dtype=np.uint8).reshape(-1, self.size)
+        raw[:] = np.frombuffer(bytes(_callbacks(0)), dtype=np.uint8)
+        self.ids = [next(_next_id) for _ in range(count)]
+        offset = fmi2CallbackFunctions.componentEnvironment.offset
+        environment = np.ndarray(len(raw), dtype=np.uintp, buffer=self.array, offset=offset, strides=(self.size,))
+        environment[:count] = self.ids
+        self.logs = [collections.deque(maxlen=200) for _ in self.ids]
+        _MESSAGES.update(zip(self.ids, self.logs))
+
+    def release(self, slots=None):
+        """Stop routing the messages of the entries ``slots`` (default all)."""
+        for slot in range(len(self.ids)) if slots is None else slots:
+            _MESSAGES.pop(self.ids[slot], None)
 
 
 class FmuCallError(Exception):
@@ -315,16 +371,27 @@ class FmuInstance:
         twin._bind()
         return twin
 
+    def adopt(self, component, callbacks, slot):
+        """Another instance of this FMU around ``component``, instantiated elsewhere (a fleet's C start).
+
+        ``component`` was made by fmi2Instantiate with the callbacks ``slot`` of the
+        :class:`CallbackBlock` ``callbacks``; the twin's log is that slot's, and it checks,
+        reports and closes as an instance of its own.
+        """
+        twin = object.__new__(type(self))
+        twin.name, twin.folder, twin.model_description = self.name, self.folder, self.model_description
+        twin.logging_on, twin.library = self.logging_on, self.library
+        twin.fatal, twin.errored = False, False
+        twin._resources = getattr(self, "_resources", None)
+        twin.f = dict(self.library.functions)
+        twin._id, twin._callbacks, twin.messages = callbacks.ids[slot], callbacks, callbacks.logs[slot]
+        twin.component = twin.c = component
+        return twin
+
     def _bind(self):
         self.f = dict(self.library.functions)
         self._id = next(_next_id)
-        self._callbacks = fmi2CallbackFunctions()
-        self._callbacks.logger = _LOGGER
-        self._callbacks.componentEnvironment = self._id
-        self._callbacks.allocateMemory = _ALLOCATE
-        self._callbacks.freeMemory = _FREE
-        if _PROXY is not None:
-            _PROXY(byref(self._callbacks))
+        self._callbacks = _callbacks(self._id)
 
     @staticmethod
     def vr_argument(vrs):
@@ -401,7 +468,7 @@ class FmuInstance:
             _MESSAGES.pop(self._id, None)
             raise FmuCallError(self.name, "fmi2Instantiate", ERROR, None, self.last_message(OK))
         self.component = self.c = component
-        release_wrapper_state(self.library.dll)  # a bare pythonfmu wrapper: see rotorfmu._wrapper_state
+        self.library.release_wrapper_state()
 
     def _resources_uri(self):
         if getattr(self, "_resources", None) is None:

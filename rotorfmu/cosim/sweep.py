@@ -12,26 +12,20 @@ then raises from the operation's ``meta``. Recording, ``until``, the signal flag
 non-finite check stay in the master.
 
 ``sweep.c`` is compiled once per machine with ``cc`` (``CC``) into the cache
-(``<cache>/sweep/<hash of the source>/``). Without a compiler, or for a schedule with a
+(``<cache>/sweep/<hash of the source>/``, :mod:`.host_code`). Without a compiler, or for a schedule with a
 component that is not an FMU bound by ctypes (an in-process one), :func:`compile_phases`
 returns None and the master runs :func:`python_phases`.
 """
 
 import ctypes
-import hashlib
-import os
-import subprocess
-import tempfile
-import threading
 from ctypes import c_double, c_int, c_size_t, c_void_p
-from pathlib import Path
 
 import numpy as np
 
 from .fmu import WARNING
+from .host_code import HostLibrary
 from .schedule import Call, Step, Transfer
 
-SOURCE = Path(__file__).with_name("sweep.c")
 DO_STEP, ARRAY_CALL, MOVE_REAL, MOVE_INT = range(4)
 MOVE = MOVE_REAL  # a transfer in Python, either type
 
@@ -55,55 +49,12 @@ class Op(ctypes.Structure):
     ]
 
 
-_FUNCTION = None  # rf_sweep once loaded, False if it cannot be
-_LOCK = threading.Lock()
-
-
-def _compile(target):
-    from ..parsing import c_compiler
-
-    compiler = c_compiler()
-    if compiler is None:
-        return False
-    target.parent.mkdir(parents=True, exist_ok=True)
-    handle, partial = tempfile.mkstemp(prefix=".rf_sweep.", suffix=".so", dir=target.parent)
-    os.close(handle)
-    command = [*compiler, "-shared", "-fPIC", "-O2", "-ffp-contract=off", "-std=c99", "-o", partial, str(SOURCE)]
-    try:
-        done = subprocess.run(command, capture_output=True, text=True)
-        if done.returncode != 0:
-            return False
-        os.replace(partial, target)
-    finally:
-        if os.path.exists(partial):
-            os.unlink(partial)
-    return True
+LIBRARY = HostLibrary("sweep", ["sweep.c"], {"rf_sweep": (c_int, [c_void_p, c_size_t, c_double, c_void_p])})
 
 
 def sweep_function():
     """``rf_sweep`` (a ctypes function), compiled and loaded on first use; None if it cannot be."""
-    global _FUNCTION
-    if _FUNCTION is None:
-        with _LOCK:
-            if _FUNCTION is None:
-                _FUNCTION = _load() or False
-    return _FUNCTION or None
-
-
-def _load():
-    from .archive import cache_root
-
-    digest = hashlib.sha256(SOURCE.read_bytes()).hexdigest()[:20]
-    target = cache_root() / "sweep" / digest / "rf_sweep.so"
-    try:
-        if not target.is_file() and not _compile(target):
-            return None
-        function = ctypes.CDLL(str(target)).rf_sweep
-    except (OSError, AttributeError):
-        return None
-    function.restype = c_int
-    function.argtypes = [c_void_p, c_size_t, c_double, c_void_p]
-    return function
+    return LIBRARY.function("rf_sweep")
 
 
 def _address(function):
