@@ -16,9 +16,10 @@ second).
 
 On a shared machine the load changes while a case runs, so each repeat runs both sides
 back to back in this process (which goes first alternates) and gives one ratio; a case
-reports the median and the range of its ratios, the median rates of each side, and the
-load average (1 min) before and after it. Figures are vehicle-steps (env-steps) per second.
-The output is a markdown table.
+reports the median and the range of its ratios, the median rates of each side, the
+median ratio of CPU times (the process's; less sensitive to the load, which takes wall
+time from both sides unevenly) and the load average (1 min) before and after it. Figures
+are vehicle-steps (env-steps) per second; the output is a markdown table.
 
 Usage::
 
@@ -125,34 +126,38 @@ def vec_env(package, n, steps=STEPS):
 
 
 def side_by_side(run, n, repeats):
-    """``repeats`` runs of ``run(package, n)`` for both packages: (ours, theirs, ratios, worst difference).
+    """``repeats`` runs of ``run(package, n)`` for both packages: (ours, theirs, ratios, CPU ratios, worst difference).
 
     ``run`` returns (result, seconds); rates are ``n * STEPS / seconds``, a ratio ours / theirs
-    within one repeat.
+    within one repeat (wall time; the CPU ratio the same with the process's CPU time).
     """
-    ours, theirs, ratios, worst = [], [], [], 0.0
+    ours, theirs, ratios, cpu, worst = [], [], [], [], 0.0
     for repeat in range(repeats):
         order = ("rotorfmu", "rotorpy") if repeat % 2 == 0 else ("rotorpy", "rotorfmu")
-        results = {package: run(package, n) for package in order}
-        (x_ours, t_ours), (x_theirs, t_theirs) = results["rotorfmu"], results["rotorpy"]
+        results = {}
+        for package in order:
+            started = time.process_time()
+            results[package] = (*run(package, n), time.process_time() - started)
+        (x_ours, t_ours, c_ours), (x_theirs, t_theirs, c_theirs) = results["rotorfmu"], results["rotorpy"]
         ours.append(n * STEPS / t_ours)
         theirs.append(n * STEPS / t_theirs)
         ratios.append(t_theirs / t_ours)
+        cpu.append(c_theirs / c_ours)
         if x_ours is not None:
             worst = max(worst, float(np.max(np.abs(np.asarray(x_ours) - np.asarray(x_theirs)))))
-    return ours, theirs, ratios, worst
+    return ours, theirs, ratios, cpu, worst
 
 
 def _load():
     return os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
 
 
-def row(name, n, ours, theirs, ratios, load, extra=""):
-    """One markdown row: the case, both medians, the median ratio and its range, the loads."""
+def row(name, n, ours, theirs, ratios, cpu, load, extra=""):
+    """One markdown row: the case, both medians, the median ratio and its range, the CPU ratio, the loads."""
     return (
         f"| {name} | {n} | {statistics.median(theirs):.0f} | {statistics.median(ours):.0f} | "
-        f"{statistics.median(ratios):.1f}x | {min(ratios):.1f}-{max(ratios):.1f}x | {len(ratios)} | "
-        f"{load[0]:.1f}-{load[1]:.1f} |{extra}"
+        f"{statistics.median(ratios):.1f}x | {min(ratios):.1f}-{max(ratios):.1f}x | {statistics.median(cpu):.1f}x | "
+        f"{len(ratios)} | {load[0]:.1f}-{load[1]:.1f} |{extra}"
     )
 
 
@@ -182,19 +187,22 @@ def main():
     flight("rotorfmu", 1)
     print(f"rotorfmu vs RotorPy 3.0.0 batch (rk4, 1 torch thread), {T_FINAL:g} s at {T_STEP:g} s, set-up included")
     print()
-    print("| case | N | RotorPy /s | rotorfmu /s | ratio (median) | range | repeats | load (1 min) | max dx m |")
-    print("|---|---|---|---|---|---|---|---|---|")
+    print(
+        "| case | N | RotorPy /s | rotorfmu /s | ratio (median) | range | CPU-time ratio | repeats | load (1 min) "
+        "| max dx m |"
+    )
+    print("|---|---|---|---|---|---|---|---|---|---|")
     for n in sizes:
         before = _load()
-        ours, theirs, ratios, worst = side_by_side(_flight_positions, n, repeats)
-        print(row("simulate_batch", n, ours, theirs, ratios, (before, _load()), f" {worst:.1e} |"), flush=True)
+        ours, theirs, ratios, cpu, worst = side_by_side(_flight_positions, n, repeats)
+        print(row("simulate_batch", n, ours, theirs, ratios, cpu, (before, _load()), f" {worst:.1e} |"), flush=True)
     if envs:
         vec_env("rotorpy", 1, 5)
         vec_env("rotorfmu", 1, 5)
     for n in envs:
         before = _load()
-        ours, theirs, ratios, _ = side_by_side(_env_only, n, repeats)
-        print(row("VecEnv cmd_ctbr", n, ours, theirs, ratios, (before, _load()), " |"), flush=True)
+        ours, theirs, ratios, cpu, _ = side_by_side(_env_only, n, repeats)
+        print(row("VecEnv cmd_ctbr", n, ours, theirs, ratios, cpu, (before, _load()), " - |"), flush=True)
 
 
 if __name__ == "__main__":
