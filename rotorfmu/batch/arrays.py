@@ -10,17 +10,27 @@ import numpy as np
 
 from ..errors import UserError
 
+_TENSOR_TYPES = set()  # the tensor types met so far (a type check per call after the first)
+
 
 def is_tensor(value):
     """True for a torch tensor (without importing torch)."""
     kind = type(value)
-    return kind is not np.ndarray and kind.__module__.startswith("torch") and hasattr(value, "detach")
+    if kind in _TENSOR_TYPES:
+        return True
+    if kind is not np.ndarray and kind.__module__.startswith("torch") and hasattr(value, "detach"):
+        _TENSOR_TYPES.add(kind)
+        return True
+    return False
 
 
 def to_numpy(value, dtype=np.float64):
     """``value`` (tensor, array, sequence or number) as a numpy array of ``dtype`` (a tensor: off its device)."""
     if type(value) is not np.ndarray and is_tensor(value):
-        value = value.detach().cpu().numpy()
+        try:
+            value = value.numpy(force=True)  # detached, on the CPU, in one call
+        except TypeError:  # pragma: no cover - torch before 1.13
+            value = value.detach().cpu().numpy()
     return np.asarray(value, dtype=dtype)
 
 

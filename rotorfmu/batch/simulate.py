@@ -47,6 +47,7 @@ from .vehicle import initial_state_arrays
 from .wind import BatchedConstantWind, BatchedLadderWind, BatchedNoWind, BatchedSinusoidWind
 
 SAFETY_SPEED, SAFETY_SPIN = 20.0, 100.0
+SAFETY_LIMITS = np.array([SAFETY_SPEED] * 3 + [np.inf] * 4 + [SAFETY_SPIN] * 3)  # |v|, |q| (never), |w|
 FMUS = ("native", "python")
 SWEEPS = ("auto", "c", "python")
 BUILT_IN_WINDS = (BatchedNoWind, BatchedConstantWind, BatchedSinusoidWind, BatchedLadderWind)
@@ -113,13 +114,6 @@ class _Batch:
             for value in out.values():
                 value[zero] = 0.0
         return out
-
-    def masked(self, row, name, stopped):
-        """One state entry of ``row``, NaN for the vehicles ``stopped``."""
-        value = row[:, self.state_columns[name]].copy()
-        if stopped.any():
-            value[stopped] = np.nan
-        return value
 
     def state(self, row, wind, stopped):
         """RotorPy's state dict of ``row``: NaN for vehicles stopped (q = (nan, nan, nan, 1), as RotorPy)."""
@@ -214,10 +208,14 @@ def _flat_into(target, flat, n, what="trajectories.update(t)"):
 
 
 def _world_arrays(w):
+    """A world's bounds as (lower (3,), upper (3,)) or None, and its blocks (m, 6)."""
     data = getattr(w, "world", None) or {}
     bounds = data.get("bounds", {}).get("extents")
     blocks = np.array([b["extents"] for b in data.get("blocks", [])], dtype=float).reshape(-1, 6)
-    return None if bounds is None else np.asarray(bounds, dtype=float), blocks
+    if bounds is not None:
+        bounds = np.asarray(bounds, dtype=float)
+        bounds = bounds[0::2].copy(), bounds[1::2].copy()
+    return bounds, blocks
 
 
 def _worlds(world, n):
@@ -240,9 +238,18 @@ def _collisions(x, worlds, margin):
             distance = np.linalg.norm(p[:, None, :] - clipped, axis=-1).min(axis=1)
             hits[idx] |= distance < margin
         if bounds is not None:
-            inside = np.minimum(p - bounds[0::2], bounds[1::2] - p).min(axis=1)
-            hits[idx] |= inside < 0
+            inside = np.minimum(p - bounds[0], bounds[1] - p)
+            if np.count_nonzero(inside < 0):  # else no vehicle is outside (most steps): no row minimum needed
+                hits[idx] |= inside.min(axis=1) < 0
     return hits
+
+
+def _over_limits(row, running_mask, never):
+    """True per running vehicle whose speed or body rate in ``row`` exceeds the safety limits (NaN never does)."""
+    over = np.abs(row[:, 3:13]) > SAFETY_LIMITS
+    if not np.count_nonzero(over):
+        return never
+    return over.any(axis=1) & running_mask
 
 
 def _hover_exit(initial_x, trajectories):
@@ -437,15 +444,15 @@ def _loop(
     vehicles = np.arange(n)
     own_wind = type(wind_profile) in BUILT_IN_WINDS  # they take numpy positions (and ignore them)
     stopped = np.zeros(n, dtype=bool)
-    never = np.zeros(n, dtype=bool)
-    running = vehicles
+    never = np.zeros(n, dtype=bool)  # a verdict no vehicle has (never written)
+    running, finished = vehicles, 0
     while True:
         started = _time.perf_counter()
-        previous = done.copy()
         row = rows.last()
-        x = batch.masked(row, "x", stopped)
-        rates = np.abs(row[:, 3:13])  # v, q, w; NaN compares False, silently
-        safety = ((rates[:, :3] > SAFETY_SPEED).any(axis=1) | (rates[:, 7:] > SAFETY_SPIN).any(axis=1)) & ~stopped
+        x = row[:, batch.state_columns["x"]].copy()
+        if finished:
+            x[stopped] = np.nan
+        safety = _over_limits(row, running_mask, never)  # v, q, w; NaN compares False, silently
         collision = _collisions(x, worlds, margin) if worlds is not None else never
         if normal_exit is None:
             normal = never
@@ -455,9 +462,13 @@ def _loop(
             if normal.shape != (n,):
                 raise UserError(f"simulate_batch terminate: returned shape {normal.shape}, expected ({n},)")
         timeout = time_array[-1] >= t_final
-        done = done | collision | safety | normal | timeout
-        ended = previous ^ done
-        if ended.any():
+        previous = done
+        done = done | timeout
+        for verdict in (collision, safety, normal):
+            if verdict is not never:
+                done |= verdict
+        if np.count_nonzero(done) != finished:
+            ended = previous ^ done
             idx = np.flatnonzero(ended)
             statuses = np.full(idx.size, None, dtype=object)
             statuses[collision[idx]] = ExitStatus.COLLISION
@@ -466,7 +477,8 @@ def _loop(
             statuses[timeout[idx]] = ExitStatus.TIMEOUT
             exit_status[idx] = statuses
             exit_timesteps[ended] = step + 1
-            if done.all():
+            finished = len(idx) + finished
+            if finished == n:
                 break
             running_mask, stopped = ~done, done.copy()
             running = vehicles[running_mask]
