@@ -1,5 +1,7 @@
 /* rf_core.c: see rf_core.h. The bookkeeping of TableSlave (rotorfmu/fmu_runtime/slave.py). */
 #include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -9,6 +11,18 @@
 #define RF_TIME_TOLERANCE 1e-9      /* relative, as fmu_runtime/slave.py's TIME_TOLERANCE */
 
 const rf_model *const rf_M = &rf_the_model;
+
+void rf_log(rf_instance *inst, int status, const char *format, ...) {
+    static const char *categories[] = {"logAll", "logStatusWarning", "logStatusDiscard", "logStatusError",
+                                       "logStatusFatal"};
+    char message[1024];
+    va_list args;
+    if (inst->quiet || !rf_log_wanted(inst, status)) return;
+    va_start(args, format);
+    vsnprintf(message, sizeof message, format, args);
+    va_end(args);
+    rf_log_send(inst, status, categories[status < 0 ? 0 : status > 4 ? 4 : status], message);
+}
 
 typedef struct {
     uint32_t magic;

@@ -1,7 +1,8 @@
 /*
  * rf_core.h: what the FMI 2.0 and FMI 3.0 interfaces (rf_fmi2.c, rf_fmi3.c) share:
  * the values, the parameter checks at initialisation, the lazy outputs and the FMU
- * state, over the model of rf_model.h. rf_log is the interface's.
+ * state and the body of rf_log, over the model of rf_model.h. Each interface delivers the
+ * messages (rf_log_wanted, rf_log_send).
  */
 #ifndef RF_CORE_H
 #define RF_CORE_H
@@ -46,5 +47,11 @@ int rf_get_derivatives(rf_instance *inst, double dx[], size_t n, const char *cal
    event mode's discrete update (*states_changed: the model moved continuous states) */
 int rf_event_indicators(rf_instance *inst, double z[], size_t n, const char *call);
 int rf_update_discrete_states(rf_instance *inst, int *states_changed);
+
+/* The interface's logger, under rf_log (which formats the message and picks the category by status):
+   whether a message of `status` is delivered now (a logger given, and logging on or an error), and its
+   delivery */
+int rf_log_wanted(const rf_instance *inst, int status);
+void rf_log_send(rf_instance *inst, int status, const char *category, const char *message);
 
 #endif

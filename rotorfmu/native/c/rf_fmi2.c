@@ -9,8 +9,6 @@
  * The equations are in the model file (<id>_model.c), see rf_model.h.
  */
 #include <math.h>
-#include <stdarg.h>
-#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -30,25 +28,22 @@ typedef struct {
 
 #define ENV(inst) ((rf_env *)(inst)->env)
 
-void rf_log(rf_instance *inst, int status, const char *format, ...) {
-    static const char *categories[] = {"logAll", "logStatusWarning", "logStatusDiscard", "logStatusError",
-                                       "logStatusFatal"};
+int rf_log_wanted(const rf_instance *inst, int status) {
+    const rf_env *env = ENV(inst);
+    return env->callbacks.logger && (env->logging_on || status >= RF_ERROR);
+}
+
+void rf_log_send(rf_instance *inst, int status, const char *category, const char *message) {
     rf_env *env = ENV(inst);
-    char message[1024], escaped[2048];
+    char escaped[2048];
     size_t i, j;
-    va_list args;
-    if (inst->quiet || !env->callbacks.logger || (!env->logging_on && status < RF_ERROR)) return;
-    va_start(args, format);
-    vsnprintf(message, sizeof message, format, args);
-    va_end(args);
     /* the message is the logger's format string (FMI 2.0, 2.1.5): a literal % is doubled */
     for (i = j = 0; message[i] && j + 2 < sizeof escaped; i++) {
         if (message[i] == '%') escaped[j++] = '%';
         escaped[j++] = message[i];
     }
     escaped[j] = '\0';
-    env->callbacks.logger(env->callbacks.componentEnvironment, inst->name, (fmi2Status)status,
-                          categories[status < 0 ? 0 : status > 4 ? 4 : status], escaped);
+    env->callbacks.logger(env->callbacks.componentEnvironment, inst->name, (fmi2Status)status, category, escaped);
 }
 
 /* --- inquiry, instantiation ------------------------------------------------------ */

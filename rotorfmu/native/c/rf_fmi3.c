@@ -6,8 +6,6 @@
  * Types the FMUs do not have, clocks and dependencies are refused with fmi3Error.
  */
 #include <math.h>
-#include <stdarg.h>
-#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -27,17 +25,14 @@ typedef struct {
 
 #define ENV(inst) ((rf_env *)(inst)->env)
 
-void rf_log(rf_instance *inst, int status, const char *format, ...) {
-    static const char *categories[] = {"logAll", "logStatusWarning", "logStatusDiscard", "logStatusError",
-                                       "logStatusFatal"};
+int rf_log_wanted(const rf_instance *inst, int status) {
+    const rf_env *env = ENV(inst);
+    return env->log && (env->logging_on || status >= RF_ERROR);
+}
+
+void rf_log_send(rf_instance *inst, int status, const char *category, const char *message) {
     rf_env *env = ENV(inst);
-    char message[1024];
-    va_list args;
-    if (inst->quiet || !env->log || (!env->logging_on && status < RF_ERROR)) return;
-    va_start(args, format);
-    vsnprintf(message, sizeof message, format, args);
-    va_end(args);
-    env->log(env->environment, (fmi3Status)status, categories[status < 0 ? 0 : status > 4 ? 4 : status], message);
+    env->log(env->environment, (fmi3Status)status, category, message);
 }
 
 const char *fmi3GetVersion(void) { return fmi3Version; }
