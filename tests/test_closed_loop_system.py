@@ -6,8 +6,6 @@ t += dt), and for the LQR system the linear closed loop of rotorfmu.linear sampl
 at the control rate.
 """
 
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -21,6 +19,7 @@ from rotorfmu.cosim.ssv import read_ssv
 from rotorfmu.linear import analysis
 from rotorfmu.linear.export import hover_lqr, read_gain
 from rotorfmu.systems.repository import closed_loop_quadrotor
+from support.cli import rotorfmu
 from support.flights import H, rotorpy_circle, rotorpy_flight
 
 REPO = Path(__file__).resolve().parents[1]
@@ -114,12 +113,6 @@ def test_other_vehicle_in_a_sinusoid_wind_matches_rotorpy(fmus, tmp_path):
 
 
 # --- the command line --------------------------------------------------------------------
-
-
-def rotorfmu(*args, cwd):
-    return subprocess.run(
-        [sys.executable, "-m", "rotorfmu", *map(str, args)], cwd=cwd, capture_output=True, text=True, timeout=600
-    )
 
 
 def test_simulate_without_arguments_writes_the_benchmark_and_a_figure(fmus, tmp_path):
