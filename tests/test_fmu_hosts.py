@@ -38,8 +38,10 @@ FMI2_ERROR = 3
 
 
 @pytest.fixture(scope="module")
-def all_fmus(tmp_path_factory):
-    return build.build_all(out_dir=tmp_path_factory.mktemp("fmus"))
+def all_fmus():
+    # the shared build folder: builds are reproducible to the byte (test_build_force_is_byte_reproducible), so a private
+    # folder would only build every FMU once more
+    return build.build_all()
 
 
 @pytest.fixture(scope="module")

@@ -15,9 +15,8 @@ from rotorfmu.models import kinds
 
 
 @pytest.fixture(scope="module")
-def tables(tmp_path_factory):
-    out = tmp_path_factory.mktemp("fmus")
-    return {name: read_model_description(str(build.build_fmu(name, out_dir=out))) for name in ("Trajectory", "Wind")}
+def tables():
+    return {name: read_model_description(str(build.build_fmu(name))) for name in ("Trajectory", "Wind")}
 
 
 def reader(md, read):

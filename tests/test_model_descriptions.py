@@ -21,8 +21,8 @@ FMI2_ERROR = 3
 
 
 @pytest.fixture(scope="module")
-def fmus(tmp_path_factory):
-    return build.build_all(out_dir=tmp_path_factory.mktemp("fmus"))
+def fmus():
+    return build.build_all()  # the shared build folder, brought up to date (builds are reproducible to the byte)
 
 
 def bounded(fmu):
