@@ -1,6 +1,7 @@
 """``rotorfmu sweep``: an SSP system over a grid or Latin hypercube of parameter values, on dask."""
 
 import os
+import signal
 import sys
 import time
 from pathlib import Path
@@ -47,7 +48,8 @@ def add_parser(subparsers):
         "--algorithm",
         default="gauss-seidel",
         metavar="{gauss-seidel,jacobi}",
-        help="the master's algorithm (default gauss-seidel)",
+        help="the master's algorithm (default gauss-seidel); jacobi is refused at a step too coarse for the "
+        "system's sampled loop, as by simulate",
     )
     p.add_argument(
         "--seed",
@@ -127,8 +129,11 @@ def cluster_options(args):
 def interrupted(stop, out, what):
     """Say in one line that the study ``stop`` was stopped by a signal; exit 130 (SIGINT) or 143 (SIGTERM).
 
-    Its finished rows are already in ``out`` (the study engine's writer kept them).
+    Its finished rows are already in ``out`` (the study engine's writer kept them). The stop is
+    decided: a Ctrl-C or SIGTERM that lands while the process exits is the same stop, not a kill.
     """
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, signal.SIG_IGN)
     table = stop.table
     kept = f"; the finished ones are in {out}" if out and len(table) else ""
     print(f"rotorfmu: interrupted after {len(table)} of {stop.total} {what}{kept}", file=sys.stderr)
@@ -161,6 +166,7 @@ def run(args):
     from ..studies.output import RowWriter
     from ..studies.parameter_sweep import MAX_RUNS, load
     from ..studies.plots import sweep_plot
+    from .options import check_algorithm
     from .outputs import check_plot_path, guard_outputs, save_figure, system_inputs
 
     system = Path(args.system)
@@ -193,6 +199,7 @@ def run(args):
     if args.plot:
         check_plot_path(args.plot)
     loaded = load(system, stop_time, step)
+    check_algorithm(args.algorithm, loaded, fixed, vary)
     guard_outputs(outputs, system_inputs(loaded))
     writer = RowWriter(args.out, "--out") if args.out else None
     start = time.perf_counter()
