@@ -47,6 +47,7 @@ from .vehicle import initial_state_arrays
 from .wind import BatchedConstantWind, BatchedLadderWind, BatchedNoWind, BatchedSinusoidWind
 
 SAFETY_SPEED, SAFETY_SPIN = 20.0, 100.0
+SAFETY_LIMITS = np.array([SAFETY_SPEED] * 3 + [np.inf] * 4 + [SAFETY_SPIN] * 3)  # |v|, |q| (never), |w|
 FMUS = ("native", "python")
 SWEEPS = ("auto", "c", "python")
 BUILT_IN_WINDS = (BatchedNoWind, BatchedConstantWind, BatchedSinusoidWind, BatchedLadderWind)
@@ -114,13 +115,6 @@ class _Batch:
                 value[zero] = 0.0
         return out
 
-    def masked(self, row, name, stopped):
-        """One state entry of ``row``, NaN for the vehicles ``stopped``."""
-        value = row[:, self.state_columns[name]].copy()
-        if stopped.any():
-            value[stopped] = np.nan
-        return value
-
     def state(self, row, wind, stopped):
         """RotorPy's state dict of ``row``: NaN for vehicles stopped (q = (nan, nan, nan, 1), as RotorPy)."""
         out = self.split(row, self.state_columns)
@@ -181,6 +175,9 @@ def make_fleet(system, values, inputs, outputs, sweep="auto", label="vehicle", c
         raise
 
 
+REQUIRED_FLAT = ("x", "x_dot", "x_ddot", "yaw", "yaw_dot")
+
+
 def _flat_into(target, flat, n, what="trajectories.update(t)"):
     """Write the flat outputs ``flat`` (RotorPy's dict) into ``target`` (n, 16); keys it lacks are 0.
 
@@ -192,23 +189,33 @@ def _flat_into(target, flat, n, what="trajectories.update(t)"):
         if columns is None:
             extra[key] = np.array(to_numpy(value))
             continue
-        width = columns.stop - columns.start
-        target[:, columns] = _rows(value, n, width, what, key).reshape(n, width)
+        array = to_numpy(value)
+        shape = array.shape
+        if shape == (n, columns.stop - columns.start) or (shape == (n,) and columns.stop == columns.start + 1):
+            target[:, columns] = array.reshape(n, -1)  # the usual shapes, without _rows' checks
+        else:
+            width = columns.stop - columns.start
+            target[:, columns] = _rows(array, n, width, what, key).reshape(n, width)
         keys.append(key)
-    for key in ("x", "x_dot", "x_ddot", "yaw", "yaw_dot"):
-        if key not in flat:
-            raise UserError(f"{what} lacks {key!r}")
-    for key in FLAT_COLUMNS:
-        if key not in flat:
-            target[:, FLAT_COLUMNS[key]] = 0.0
+    if len(keys) != len(FLAT_COLUMNS):
+        for key in REQUIRED_FLAT:
+            if key not in flat:
+                raise UserError(f"{what} lacks {key!r}")
+        for key in FLAT_COLUMNS:
+            if key not in flat:
+                target[:, FLAT_COLUMNS[key]] = 0.0
     return keys, extra
 
 
 def _world_arrays(w):
+    """A world's bounds as (lower (3,), upper (3,)) or None, and its blocks (m, 6)."""
     data = getattr(w, "world", None) or {}
     bounds = data.get("bounds", {}).get("extents")
     blocks = np.array([b["extents"] for b in data.get("blocks", [])], dtype=float).reshape(-1, 6)
-    return None if bounds is None else np.asarray(bounds, dtype=float), blocks
+    if bounds is not None:
+        bounds = np.asarray(bounds, dtype=float)
+        bounds = bounds[0::2].copy(), bounds[1::2].copy()
+    return bounds, blocks
 
 
 def _worlds(world, n):
@@ -231,9 +238,18 @@ def _collisions(x, worlds, margin):
             distance = np.linalg.norm(p[:, None, :] - clipped, axis=-1).min(axis=1)
             hits[idx] |= distance < margin
         if bounds is not None:
-            inside = np.minimum(p - bounds[0::2], bounds[1::2] - p).min(axis=1)
-            hits[idx] |= inside < 0
+            inside = np.minimum(p - bounds[0], bounds[1] - p)
+            if np.count_nonzero(inside < 0):  # else no vehicle is outside (most steps): no row minimum needed
+                hits[idx] |= inside.min(axis=1) < 0
     return hits
+
+
+def _over_limits(row, running_mask, never):
+    """True per running vehicle whose speed or body rate in ``row`` exceeds the safety limits (NaN never does)."""
+    over = np.abs(row[:, 3:13]) > SAFETY_LIMITS
+    if not np.count_nonzero(over):
+        return never
+    return over.any(axis=1) & running_mask
 
 
 def _hover_exit(initial_x, trajectories):
@@ -428,25 +444,31 @@ def _loop(
     vehicles = np.arange(n)
     own_wind = type(wind_profile) in BUILT_IN_WINDS  # they take numpy positions (and ignore them)
     stopped = np.zeros(n, dtype=bool)
+    never = np.zeros(n, dtype=bool)  # a verdict no vehicle has (never written)
+    running, finished = vehicles, 0
     while True:
         started = _time.perf_counter()
-        previous = done.copy()
         row = rows.last()
-        x = batch.masked(row, "x", stopped)
-        rates = np.abs(row[:, 3:13])  # v, q, w; NaN compares False, silently
-        safety = ((rates[:, :3] > SAFETY_SPEED).any(axis=1) | (rates[:, 7:] > SAFETY_SPIN).any(axis=1)) & ~stopped
-        collision = _collisions(x, worlds, margin) if worlds is not None else np.zeros(n, dtype=bool)
+        x = row[:, batch.state_columns["x"]].copy()
+        if finished:
+            x[stopped] = np.nan
+        safety = _over_limits(row, running_mask, never)  # v, q, w; NaN compares False, silently
+        collision = _collisions(x, worlds, margin) if worlds is not None else never
         if normal_exit is None:
-            normal = np.zeros(n, dtype=bool)
+            normal = never
         else:
             verdict = normal_exit(time_array[-1], kind.wrap_dict(batch.state(row, winds[-1], stopped)))
             normal = np.zeros(n, dtype=bool) if verdict is None else np.asarray(to_numpy(verdict, bool), dtype=bool)
             if normal.shape != (n,):
                 raise UserError(f"simulate_batch terminate: returned shape {normal.shape}, expected ({n},)")
         timeout = time_array[-1] >= t_final
-        done = done | collision | safety | normal | timeout
-        ended = previous ^ done
-        if ended.any():
+        previous = done
+        done = done | timeout
+        for verdict in (collision, safety, normal):
+            if verdict is not never:
+                done |= verdict
+        if np.count_nonzero(done) != finished:
+            ended = previous ^ done
             idx = np.flatnonzero(ended)
             statuses = np.full(idx.size, None, dtype=object)
             statuses[collision[idx]] = ExitStatus.COLLISION
@@ -454,11 +476,12 @@ def _loop(
             statuses[normal[idx]] = ExitStatus.COMPLETE
             statuses[timeout[idx]] = ExitStatus.TIMEOUT
             exit_status[idx] = statuses
-        exit_timesteps[ended] = step + 1
-        if done.all():
-            break
-        running_mask, stopped = ~done, done.copy()
-        running = vehicles[running_mask]
+            exit_timesteps[ended] = step + 1
+            finished = len(idx) + finished
+            if finished == n:
+                break
+            running_mask, stopped = ~done, done.copy()
+            running = vehicles[running_mask]
 
         time_array.append(time_array[-1] + t_step)
         wind = wind_profile.update(time_array[-1].copy(), x if own_wind else kind.wrap(x))
