@@ -49,6 +49,7 @@ RUNTIME_FILES = (
     "rf_vehicle.c",
     "rf_sampling.h",
     "rf_ground.h",
+    "rf_rigid.h",
     "rf_body.h",
     "rf_start.h",
     "rf_start.c",
@@ -74,6 +75,8 @@ MODELS = {
     "LinearController": "linear_controller",
     "WindUKF": "wind_ukf",
     "Aerosonde": "aerosonde",
+    "Autopilot": "autopilot",
+    "PwmMotorMap": "pwm_motor_map",
 }
 # native FMUs with no single pythonfmu twin: model identifier -> module (its table is its module's ``twin()``)
 COMBINED = {
