@@ -142,20 +142,25 @@ def test_parameter_sets_round_trip(fitted, tmp_path):
     assert read_ssv(files["motors"]).as_dict()["rotor_speed_max"] >= parameters.rotor_speed_max(fitted.values)
     again = parameters.read_fit(files["system"])
     assert again.values == pytest.approx(fitted.values)
+    assert again.flights == fitted.flights and again.held == fitted.held
 
 
-def test_replay_flies_the_plant_fmus_open_loop(fitted, flights, tmp_path):
-    files = parameters.write_parameter_sets(fitted, tmp_path / "fitted.ssv")
+def test_replay_flies_the_plant_fmus_open_loop(trimmed, flights, tmp_path):
+    """The held-out oval, trimmed on its takeoff, flown 0.5 s open loop by the PWM-driven plant FMUs."""
+    files = parameters.write_parameter_sets(trimmed, tmp_path / "fitted.ssv")
     oval = flights["oval"]
-    table = replay.replay(fitted, files, oval, horizon=0.2, every=400)
+    table = replay.replay(trimmed, files, oval, horizon=0.5, every=150)
     accel, position = replay.errors(table, oval)
     assert accel[2] <= 0.6
     done = np.all(np.isfinite(table["x_pred"]), axis=1)
-    assert 5 <= done.sum() <= 12
-    # 0.2 s ahead open loop: the vehicle has moved (up to ~0.3 m at 1.3 m/s) and the plant follows it
+    assert 15 <= done.sum() <= 30
+    # 0.5 s ahead the vehicle has moved ~0.5 m; the issue's bound is 0.15 m, met with margin, and the plant
+    # beats extrapolating the measured velocity (x + 0.5 v) by a third
     moved = np.linalg.norm(table["x_measured"][done] - oval.position[done], axis=1)
-    miss = np.linalg.norm(table["x_pred"][done] - table["x_measured"][done], axis=1)
-    assert moved.mean() > 0.1 and miss.mean() < 0.5 * moved.mean(), (moved, miss)
+    guess = oval.position[done] + 0.5 * oval.velocity[done]
+    constant_velocity = np.sqrt(np.mean(np.sum((guess - table["x_measured"][done]) ** 2, axis=1)))
+    assert moved.mean() > 0.3
+    assert position <= 0.11 and position < 0.67 * constant_velocity, (position, constant_velocity)
     replay.write_csv(table, tmp_path / "pred.csv")
     header = (tmp_path / "pred.csv").read_text().splitlines()[0].split(",")
     assert header[:4] == ["time", "accel[1]", "accel[2]", "accel[3]"] and "x_pred[3]" in header

@@ -123,6 +123,9 @@ def write_parameter_sets(fit, out):
         "logs": fit.logs,
         "rows": fit.rows,
         "gyro_bias": [float(b) for b in fit.gyro_bias],
+        "held": fit.held,
+        "std_iid": fit.std_iid,
+        "flights": fit.flights,
     }
     files["report"].write_text(json.dumps(record, indent=2) + "\n")
     return files
@@ -155,4 +158,7 @@ def read_fit(path):
         logs=record.get("logs", []),
         rows=record.get("rows", 0),
         gyro_bias=np.array(record.get("gyro_bias", [0.0, 0.0, 0.0])),
+        held=record.get("held", {}),
+        std_iid=record.get("std_iid", {}),
+        flights=record.get("flights", {}),
     )

@@ -14,7 +14,7 @@ import numpy as np
 
 from ..errors import UserError
 from ..models.motors import PWM_FULL_SCALE
-from . import model
+from . import model, parameters
 
 COLUMNS = ("accel", "accel_measured", "x_pred", "x_measured")
 POSITION = ("vehicle.x[1]", "vehicle.x[2]", "vehicle.x[3]")
@@ -81,6 +81,8 @@ def open_loop(fit, files, log, horizon, rows, system=None):
     if steps < 1 or abs(steps * h - horizon) > 1e-9:
         raise UserError(f"--horizon {horizon:g}: not a positive whole number of steps of {h:g} s")
     base = system_parameters(files)
+    # the rotors about the Fit's own centre of mass: a flight trimmed by fit.trim flies its own, the set the fits' mean
+    base.update({k: v for k, v in parameters.system_values(fit).items() if k.startswith("vehicle.rotor_pos")})
     _, _, speeds = model.predict(fit.vehicle, fit.values, log)
     counts = log.pwm * PWM_FULL_SCALE
     n = fit.vehicle.num_rotors

@@ -11,7 +11,9 @@ def add_parser(subparsers):
         description="For every row of a flight log: the fitted model's body-frame specific force from the "
         "logged PWM, voltage and state, and the position HORIZON seconds ahead from flying the PWM-driven "
         "plant (ssp/crazyflie_pwm.ssd: the PwmMotorMap, Motors and Multirotor FMUs with the fitted set) "
-        "open loop on the logged PWM and voltage from that row's state; beside them the measured values.",
+        "open loop on the logged PWM and voltage from that row's state; beside them the measured values. "
+        "The flight is first trimmed on its takeoff (its first 2 s airborne give its centre of mass and "
+        "accelerometer x, y bias, which move from flight to flight).",
     )
     parser.add_argument("flight", metavar="FLIGHT", help="a flight log (CSV, optionally gzipped)")
     parser.add_argument("--parameters", required=True, help="the fitted vehicle's parameter set (rotorfmu calibrate)")
@@ -27,6 +29,7 @@ def run(args):
     """Read, replay, write, summarise."""
     from pathlib import Path
 
+    from ..calibration import fit as fitting
     from ..calibration import logs, parameters, replay, report
     from ..cosim.files import check_output_path
 
@@ -40,6 +43,7 @@ def run(args):
         raise UserError(f"--parameters {args.parameters}: not found")
     fit = parameters.read_fit(files["system"])
     log = logs.read_log(args.flight, args.format)
+    fit = fitting.trim(fit, log)  # its own centre of mass and accelerometer x, y bias, from its takeoff
     table = replay.replay(fit, files, log, args.horizon, args.every)
     replay.write_csv(table, out)
     if args.plot:
