@@ -108,3 +108,21 @@ def test_a_small_study_writes_the_table_and_the_figure(tmp_path):
                 np.testing.assert_allclose(frame[key][i], value, rtol=1e-9, atol=1e-15, err_msg=key)
             else:
                 assert frame[key][i] == value, key
+
+
+def test_resume_keeps_ok_and_failed_trials_but_runs_one_whose_worker_died_again(tmp_path):
+    from rotorfmu.cli.montecarlo import resumed
+
+    settings = {"vehicle": "hummingbird", "gusts": "mil-f-8785c", "filter": "ours", "mismatch": 0.0}
+    settings.update(fit_thrust=True, fmus="native")
+    header = "seed,status,reason," + ",".join(settings) + ",rmse_x"
+    lines = [
+        "10,ok,,hummingbird,mil-f-8785c,ours,0.0,True,native,0.0125",
+        "11,failed,worker died (KilledWorker): the process running the trial exited,,,,,,,",
+        "12,failed,TrialFailed: hover: vehicle diverged,,,,,,,",
+    ]
+    (tmp_path / "mc.csv").write_text("\n".join([header, *lines]) + "\n")
+    rows = resumed(tmp_path / "mc.csv", 10, 4, settings)
+    assert sorted(rows) == [0, 2] and rows[0]["rmse_x"] == 0.0125 and rows[0]["reason"] == ""
+    assert rows[2]["status"] == "failed" and rows[2]["reason"].startswith("TrialFailed")
+    assert resumed(tmp_path / "none.csv", 10, 4, settings) == {}  # no table yet: nothing to keep

@@ -107,6 +107,8 @@ def native_fmus(vehicle):
 def resumed(path, seed, trials, settings):
     """``{i: row}`` of the finished trials in the table at ``path`` (none if there is no file yet).
 
+    A trial whose worker died is not finished: it runs again.
+
     A UserError for a file that is no table of this study: unreadable, without ``seed`` and
     ``status``, a seed twice or outside ``seed .. seed + trials - 1``, or an ok row made with
     other ``settings`` (``{column: value}``).
@@ -135,6 +137,8 @@ def resumed(path, seed, trials, settings):
             raise UserError(f"--resume: {path} holds seed {int(s)} twice")
         row = {k: v for k, v in row.items() if not (isinstance(v, float) and math.isnan(v))}
         row.update(seed=int(s), reason=row.get("reason", ""))
+        if str(row["reason"]).startswith("worker died"):  # not the trial's doing: it runs again
+            continue
         if row["status"] == "ok":
             for column, value in settings.items():
                 if column not in row:
