@@ -12,7 +12,6 @@ import random
 import numpy as np
 import pytest
 from fmpy.fmi1 import FMICallException
-from fmpy.validation import validate_fmu
 from rotorpy.controllers.quadrotor_control import SE3Control
 from rotorpy.sensors.imu import Imu as RotorPyImu
 from rotorpy.trajectories.circular_traj import ThreeDCircularTraj
@@ -33,7 +32,7 @@ from rotorfmu.models.mocap import perturb_attitude
 from rotorfmu.models.se3_control import ControllerParams, SE3Gains, se3_command
 from rotorfmu.models.wind import DrydenTurbulence
 from rotorfmu.parameters.ssv import controller_parameter_set
-from support.fmi import Instance
+from support.fmi import Instance, problems
 
 NEW = ("SE3Controller", "ControlAbstraction", "Trajectory", "Wind", "IMU", "Mocap", "LinearController")
 H = 0.01
@@ -89,7 +88,7 @@ def by_name(inst, values):
 
 @pytest.mark.parametrize("name", NEW)
 def test_fmu_passes_fmpy_validation_with_zero_problems(fmus, name):
-    assert validate_fmu(str(fmus[name])) == []
+    assert problems(fmus[name]) == []
 
 
 def test_feedthrough_dependencies_order_the_loop(fmus):

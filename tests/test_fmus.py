@@ -19,11 +19,11 @@ import numpy as np
 import pytest
 from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException
-from fmpy.validation import validate_fmu
 from rotorpy.vehicles.multirotor import Multirotor as RotorPyMultirotor
 
 from rotorfmu import build, vehicles
 from rotorfmu.models.multirotor import MultirotorParams, rigid_body_derivative
+from support.fmi import problems
 
 HERE = Path(__file__).resolve().parent
 NAMES = ("Multirotor", "Motors")
@@ -55,7 +55,7 @@ def unzipped(fmus, tmp_path_factory):
 
 @pytest.mark.parametrize("name", NAMES)
 def test_fmu_passes_fmpy_validation_with_zero_problems(fmus, name):
-    assert validate_fmu(str(fmus[name])) == []
+    assert problems(fmus[name]) == []
 
 
 @pytest.mark.parametrize("name", NAMES)

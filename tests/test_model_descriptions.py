@@ -10,11 +10,10 @@ from pathlib import Path
 import pytest
 from fmpy import read_model_description
 from fmpy.fmi1 import FMICallException
-from fmpy.validation import validate_fmu
 
 from rotorfmu import build
 from rotorfmu.cosim.ssd import read_ssd
-from support.fmi import Instance
+from support.fmi import Instance, problems
 
 ROOT = Path(__file__).resolve().parents[1]
 FMI2_ERROR = 3
@@ -33,7 +32,7 @@ def bounded(fmu):
 def test_every_fmu_validates_and_has_the_systems_default_experiment(fmus):
     system = read_ssd(ROOT / "ssp" / "quadrotor.ssd").default_experiment
     for name, fmu in fmus.items():
-        assert validate_fmu(str(fmu)) == [], name
+        assert problems(fmu) == [], name
         experiment = read_model_description(str(fmu)).defaultExperiment
         assert float(experiment.startTime) == system.start_time, name
         assert float(experiment.stopTime) == system.stop_time, name

@@ -1,6 +1,9 @@
 """One FMU instance driven through fmpy's FMU2Slave, variables by name, log captured."""
 
+import functools
+import hashlib
 import itertools
+from pathlib import Path
 
 from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException
@@ -25,6 +28,22 @@ def unzipped(path):
     if key not in _UNZIPPED:
         _UNZIPPED[key] = extract(key)
     return _UNZIPPED[key]
+
+
+def problems(path):
+    """fmpy's ``validate_fmu`` of the FMU at ``path``: its problems, checked once per content in this process.
+
+    The validator parses every variable name (40 ms each here: 25 s for the Camera's 2204), and the
+    same bytes (one build, or two byte-identical builds) get the same verdict.
+    """
+    return list(_problems(hashlib.sha256(Path(path).read_bytes()).hexdigest(), str(path)))
+
+
+@functools.cache
+def _problems(digest, path):
+    from fmpy.validation import validate_fmu
+
+    return tuple(validate_fmu(path))
 
 
 class Instance:
