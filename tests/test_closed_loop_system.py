@@ -20,7 +20,7 @@ from rotorfmu.linear import analysis
 from rotorfmu.linear.export import hover_lqr, read_gain
 from rotorfmu.systems.repository import closed_loop_quadrotor
 from support.cli import rotorfmu
-from support.flights import H, rotorpy_circle, rotorpy_flight
+from support.flights import H, default_flight, rotorpy_circle, rotorpy_flight
 
 REPO = Path(__file__).resolve().parents[1]
 SSP = REPO / "ssp"
@@ -80,7 +80,8 @@ def test_default_system_has_the_contract_components_and_order(fmus):
 
 
 def test_benchmark_circle_matches_rotorpy_within_1e4_m_at_every_sample(fmus):
-    ours = position(simulate(SSP / "quadrotor.ssd"))
+    times, ours = default_flight()  # simulate's flight of ssp/quadrotor.ssd, shared with the hosts' tests
+    assert times[-1] == 10.0
     theirs = rotorpy_flight()
     error, n = max_error(ours, theirs)
     assert n == 1001 and len(ours) == 1001
