@@ -31,6 +31,7 @@ index (:class:`FleetError`); the others keep their state.
 import ctypes
 import functools
 import operator
+import weakref
 from ctypes import c_char_p, c_double, c_int, c_size_t, c_void_p
 
 import numpy as np
@@ -55,6 +56,24 @@ LIBRARY = HostLibrary(
     },
 )
 _TYPES = {"Real": np.float64, "Integer": np.int32, "Boolean": np.int32}
+# What Fleet.replicate derives from a template alone (its records, relocations, parameter layout), made
+# once per template, fleet inputs, outputs, carries and parameter names and shared by every such fleet.
+_SHARES = weakref.WeakKeyDictionary()
+_SHARED = (
+    "_keep",
+    "_input_ops",
+    "_carry_buffers",
+    "_records",
+    "_meta",
+    "_columns",
+    "_start_phase",
+    "_start_meta",
+    "_buffer_templates",
+    "_moves",
+    "_plan",
+    "_layout",
+    "_kinds",
+)
 STAGES = ("fmi2Set", "fmi2SetupExperiment", "fmi2EnterInitializationMode", None, "fmi2ExitInitializationMode", None)
 
 
@@ -327,23 +346,33 @@ class Fleet:
             return None
         if fleet_function() is None:
             return None
-        start = _start_phase(plan.start)
-        if start is None:
-            return None
         self = cls([], [], [], label)
         n = len(parameters)
         self.inputs = np.zeros((n, len(inputs)))
         self.outputs = np.zeros((n, len(outputs)))
         self.k, self.t0, self.h = 0, template.t0, template.h
-        carried = [(_grouped(plan.runtimes, a, "carry"), _grouped(plan.runtimes, b, "carry")) for a, b in carries]
-        groups, columns = _grouped(plan.runtimes, inputs, "input"), _columns(template, plan, outputs)
-        self._template(plan, groups, columns, start, carried)
-        self._plan, self._layout = plan, _ParameterLayout(plan, parameters[0] if parameters else {})
-        self._kinds = _kinds(plan.runtimes)
+        shares = _SHARES.setdefault(template, {})
+        key = (tuple(inputs), tuple(outputs), tuple((tuple(a), tuple(b)) for a, b in carries))
+        key += (tuple(parameters[0]) if parameters else (),)
+        if key not in shares:
+            start = _start_phase(plan.start)
+            if start is None:
+                shares[key] = None
+            else:
+                carried = [
+                    (_grouped(plan.runtimes, a, "carry"), _grouped(plan.runtimes, b, "carry")) for a, b in carries
+                ]
+                groups, columns = _grouped(plan.runtimes, inputs, "input"), _columns(template, plan, outputs)
+                self._template(plan, groups, columns, start, carried)
+                self._plan, self._layout = plan, _ParameterLayout(plan, parameters[0] if parameters else {})
+                self._kinds = _kinds(plan.runtimes)
+                shares[key] = {name: vars(self)[name] for name in _SHARED}
+        if shares[key] is None:
+            return None
+        vars(self).update(shares[key])
         m = len(plan.runtimes)
         self._components = np.zeros((n, m), dtype=np.uintp)  # member i's component c, 0 once freed
-        self._callbacks = [None] * n  # member i's (CallbackBlock, first slot)
-        self._blocks = []
+        self._callbacks = [None] * n  # member i's (CallbackBlock, first slot); a block lives while a member uses it
         self._adopted = {}  # (member, component) -> the FmuInstance that reports its failures
         self._buffers = [np.repeat(buffer[None], n, axis=0) for buffer in self._buffer_templates]
         self._renewed_buffers = {}  # a renewed member's own buffers
@@ -505,7 +534,6 @@ class Fleet:
             self._callbacks[index] = (callbacks, position * m)
         self._components[indices] = components
         self._steps[indices] = steps
-        self._blocks.append(callbacks)
         self.outputs[indices] = buffers[0][:, self._columns]
 
     def _init_error(self, index, error):
@@ -644,9 +672,10 @@ class Fleet:
             LIBRARY.function("rf_fleet_free")(
                 n, m, ctypes.addressof(self._kinds), self._components.ctypes.data, terminate.ctypes.data
             )
-            for block in self._blocks:
+            blocks = {id(entry[0]): entry[0] for entry in self._callbacks if entry is not None}
+            for block in blocks.values():
                 block.release()
-            self._blocks = []
+            self._callbacks = [None] * n
 
     def __enter__(self):
         return self

@@ -360,17 +360,6 @@ class FmuInstance:
             raise UserError(f"component {name!r}: cannot load the FMU's binary: {error}") from None
         self._bind()
 
-    def sibling(self):
-        """Another instance of the same FMU (its library, description and name), made without finding them again."""
-        twin = object.__new__(type(self))
-        twin.name, twin.folder, twin.model_description = self.name, self.folder, self.model_description
-        twin.logging_on, twin.library = self.logging_on, self.library
-        twin.messages = collections.deque(maxlen=200)
-        twin.component, twin.fatal, twin.errored = None, False, False
-        twin._resources = getattr(self, "_resources", None)
-        twin._bind()
-        return twin
-
     def adopt(self, component, callbacks, slot):
         """Another instance of this FMU around ``component``, instantiated elsewhere (a fleet's C start).
 
