@@ -10,16 +10,16 @@ import numpy as np
 
 from ..errors import UserError
 
-_TENSOR_TYPES = set()  # the tensor types met so far (a type check per call after the first)
+TENSOR_TYPES = set()  # the tensor types met so far (a type check per call after the first)
 
 
 def is_tensor(value):
     """True for a torch tensor (without importing torch)."""
     kind = type(value)
-    if kind in _TENSOR_TYPES:
+    if kind in TENSOR_TYPES:
         return True
     if kind is not np.ndarray and kind.__module__.startswith("torch") and hasattr(value, "detach"):
-        _TENSOR_TYPES.add(kind)
+        TENSOR_TYPES.add(kind)
         return True
     return False
 

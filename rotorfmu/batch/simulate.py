@@ -30,7 +30,7 @@ from ..cosim.fleet import Fleet
 from ..cosim.master import Master
 from ..errors import UserError
 from ..frontend.exits import ExitStatus
-from .arrays import Kind, times_of, to_numpy
+from .arrays import TENSOR_TYPES, Kind, times_of, to_numpy
 from .imu import BatchedImu, rotation_matrices
 from .system import (
     COMMANDS,
@@ -189,7 +189,7 @@ def _flat_into(target, flat, n, what="trajectories.update(t)"):
         if columns is None:
             extra[key] = np.array(to_numpy(value))
             continue
-        array = to_numpy(value)
+        array = value.numpy(force=True) if type(value) in TENSOR_TYPES else to_numpy(value)
         shape = array.shape
         if shape == (n, columns.stop - columns.start) or (shape == (n,) and columns.stop == columns.start + 1):
             target[:, columns] = array.reshape(n, -1)  # the usual shapes, without _rows' checks
