@@ -274,8 +274,9 @@ BATCHED = {
     "trajectories.minsnap": ["BatchedMinSnap"],
     "wind.default_winds": ["BatchedNoWind", "BatchedConstantWind", "BatchedSinusoidWind", "BatchedLadderWind"],
     "wind.batched_wind": ["BatchedWind"],
+    "wind.dryden_winds": ["BatchedDrydenGust", "DrydenGustLP"],
     "sensors.imu": ["BatchedImu"],
-    "simulate": ["simulate_batch", "merge_dicts_batch", "time_exit_batch"],
+    "simulate": ["simulate", "simulate_batch", "merge_dicts_batch", "time_exit_batch"],
 }
 
 

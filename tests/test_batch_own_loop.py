@@ -200,7 +200,10 @@ vehicle = BatchedMultirotor(params, n, state, "cpu")
 controller = BatchedSE3Control(params, n, "cpu")
 flat = {"x": np.tile([0, 0, 0.5], (n, 1)), "x_dot": np.zeros((n, 3)), "x_ddot": np.zeros((n, 3)),
         "yaw": np.zeros(n), "yaw_dot": np.zeros(n)}
+from rotorfmu.wind.dryden_winds import BatchedDrydenGust
+gust = BatchedDrydenGust(0.01, np.zeros((n, 3)), np.full((n, 3), 10.0), seed=1)
 for _ in range(100):
+    state["wind"] = gust.update(0, state["x"])
     state = vehicle.step(state, controller.update(0, state, flat), 0.01)
 assert isinstance(state["x"], np.ndarray) and "torch" not in sys.modules
 print(state["x"][:, 2].min())

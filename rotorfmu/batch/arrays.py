@@ -35,11 +35,15 @@ class Kind:
                 self.device = s.device
                 break
 
+    def torch_module(self):
+        """torch (imported: the caller passed tensors)."""
+        return sys.modules.get("torch") or __import__("torch")
+
     def wrap(self, array):
         """``array`` as the caller's kind: a float64 tensor on the device, else the array itself."""
         if not self.torch:
             return array
-        torch = sys.modules.get("torch") or __import__("torch")
+        torch = self.torch_module()
         tensor = torch.from_numpy(np.ascontiguousarray(array))
         return tensor if self.device is None or str(self.device) == "cpu" else tensor.to(self.device)
 

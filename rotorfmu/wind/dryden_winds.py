@@ -26,6 +26,8 @@ import math
 
 import numpy as np
 
+from ..batch.arrays import Kind, batch_of, to_numpy
+from ..errors import UserError
 from ..frontend.arguments import number, vector
 
 MAX_SUBSTEP = 0.05  # s: RotorPy's longest filter step
@@ -34,7 +36,7 @@ FEET = 3.281  # ft per m, RotorPy's
 
 def length_scales(altitude):
     """RotorPy's (L_x, L_y, L_z) in m for ``altitude`` m (MIL-F-8785C's low-altitude scales)."""
-    lz_ft = FEET * altitude
+    lz_ft = FEET * altitude  # altitude may be an array (one per vehicle)
     lx = lz_ft / (0.177 + 0.000823 * lz_ft) ** 1.2 / FEET
     return lx, lx, altitude
 
@@ -44,16 +46,17 @@ class TustinGust:
 
     Parameters
     ----------
-    sigma : float
-        The gain RotorPy calls the turbulence intensity, m/s.
-    length : float
+    sigma : float or ndarray
+        The gain RotorPy calls the turbulence intensity, m/s (an array: one filter per
+        element, a batch's; the draws are then arrays of the same shape).
+    length : float or ndarray
         Scale length L, m.
     airspeed : float
         V, m/s (RotorPy: 1).
     """
 
     def __init__(self, sigma, length, airspeed=1.0):
-        self.alpha = sigma * math.sqrt(2.0 * length / (math.pi * airspeed))
+        self.alpha = sigma * np.sqrt(2.0 * length / (math.pi * airspeed))
         self.b = 2.0 * math.sqrt(3.0) * length / airspeed
         self.c = 2.0 * length / airspeed
         self.inputs = [0.0, 0.0]  # u_k-1, u_k-2
@@ -116,8 +119,8 @@ class DrydenGustLP(DrydenGust):
     """RotorPy's ``DrydenGustLP``: :class:`DrydenGust` through a first-order low pass of time constant ``tau``.
 
     w_k = (1 - dt/tau) w_k-1 + (dt/tau) dryden_k, from w_0 = one Dryden sample. (RotorPy
-    3.0.0 redefines this name later in its file as a torch class that fails to build;
-    this is the documented model.)
+    3.0.0 redefines this name later in its file as a batched torch class; given (B, 3)
+    winds this builds that one, :class:`BatchedDrydenGustLP`.)
 
     Parameters
     ----------
@@ -126,6 +129,12 @@ class DrydenGustLP(DrydenGust):
     tau : float
         s (> 0).
     """
+
+    def __new__(cls, *args, **kwargs):
+        winds = kwargs.get("avg_wind", args[1] if len(args) > 1 else None)
+        if cls is DrydenGustLP and winds is not None and np.ndim(to_numpy(winds)) == 2:
+            return BatchedDrydenGustLP(*args, **kwargs)  # RotorPy 3.0.0's DrydenGustLP is its batched one
+        return super().__new__(cls)
 
     def __init__(self, dt=1 / 500, avg_wind=np.array([0, 0, 0]), sig_wind=np.array([1, 1, 1]), altitude=2.0, tau=0.1):
         super().__init__(dt, avg_wind, sig_wind, altitude)
@@ -139,4 +148,102 @@ class DrydenGustLP(DrydenGust):
         return self.prev_wind.copy()
 
 
-__all__ = ["DrydenGust", "DrydenGustLP", "TustinGust", "length_scales"]
+class BatchedDrydenGust:
+    """RotorPy's ``BatchedDrydenGust``: one :class:`DrydenGust` per vehicle, advanced together.
+
+    The same filters as :class:`DrydenGust` (vectorised over the vehicles), each vehicle with
+    its own mean, gains and altitude. The draws: with ``seed`` given, numpy's generator of that
+    seed; else, if any argument is a torch tensor, torch's global generator exactly as RotorPy
+    3.0.0 draws it (float32 ``rand`` for all vehicles, axis x, y, z in turn), so after
+    ``torch.manual_seed(s)`` the gusts are RotorPy's to float32 rounding; else numpy's
+    generator from fresh entropy.
+
+    Parameters
+    ----------
+    dt : float
+        s: how far each :meth:`update` advances the filters (set it to the simulation step).
+    avg_wind : array_like, shape (B, 3)
+        Each vehicle's mean wind, world frame, m/s.
+    sig_wind : array_like, shape (B, 3)
+        RotorPy's turbulence gains per vehicle and axis, m/s (>= 0; not the RMS gust speed).
+    altitude : float or array_like, shape (B,)
+        m (> 0); sets the scale lengths.
+    device : str or torch.device
+        Where tensors are returned.
+    seed : int, optional
+        rotorfmu's own (see above).
+
+    Raises
+    ------
+    UserError
+        Mismatched shapes, a negative gain or a non-positive altitude: one line naming the
+        vehicle and the bound.
+    """
+
+    def __init__(self, dt=1 / 500, avg_wind=None, sig_wind=None, altitude=2.0, device="cpu", seed=None):
+        what = type(self).__name__
+        if avg_wind is None:
+            raise UserError(f"{what} avg_wind: give each vehicle's mean wind, (num_drones, 3)")
+        self.kind = Kind(avg_wind, sig_wind, altitude, device=device)
+        self.dt = number(dt, f"{what} dt", positive=True)
+        first = to_numpy(avg_wind)
+        n = first.shape[0] if first.ndim == 2 else 0
+        self.avg_wind = batch_of(avg_wind, n, 3, f"{what} avg_wind")
+        self.sig_wind = batch_of(np.ones(3) if sig_wind is None else sig_wind, n, 3, f"{what} sig_wind")
+        self.altitude = batch_of(altitude, n, 1, f"{what} altitude")[:, 0]
+        _per_vehicle(what, "avg_wind", self.avg_wind, np.isfinite(self.avg_wind).all(axis=1), "finite")
+        _per_vehicle(what, "sig_wind", self.sig_wind, (self.sig_wind >= 0).all(axis=1), ">= 0")
+        _per_vehicle(what, "altitude", self.altitude, self.altitude > 0, "> 0")
+        self.num_drones = n
+        self.gusts = [TustinGust(self.sig_wind[:, k], L) for k, L in enumerate(length_scales(self.altitude))]
+        if seed is not None or not self.kind.torch:
+            rng = np.random.default_rng(seed)
+            self._draw = lambda: rng.uniform(-1.0, 1.0, n)
+        else:
+            torch = self.kind.torch_module()
+            self._draw = lambda: torch.rand(n, dtype=torch.float32).double().numpy() * 2.0 - 1.0
+
+    def _next(self):
+        return self.avg_wind + np.stack([g.advance(self.dt, self._draw) for g in self.gusts], axis=1)
+
+    def update(self, t, position):
+        """Advance by ``dt``: every vehicle's world-frame wind, (B, 3) (``t`` and ``position`` unused)."""
+        return self.kind.wrap(self._next())
+
+
+def _per_vehicle(what, name, values, ok, bound):
+    bad = np.flatnonzero(~ok)
+    if bad.size:
+        i = bad[0]
+        shown = values[i].tolist()
+        raise UserError(f"{what} vehicle {i}: {name} = {shown} violates {bound}")
+
+
+class BatchedDrydenGustLP(BatchedDrydenGust):
+    """RotorPy 3.0.0's batched ``DrydenGustLP``: :class:`BatchedDrydenGust` through a first-order low pass.
+
+    w_k = (1 - dt/tau) w_k-1 + (dt/tau) dryden_k, from w_0 = one Dryden sample, per vehicle.
+    RotorPy 3.0.0 names this class ``DrydenGustLP`` (shadowing its single-vehicle one);
+    :class:`DrydenGustLP` given (B, 3) winds builds one of these.
+
+    Parameters
+    ----------
+    dt, avg_wind, sig_wind, altitude, device, seed
+        As :class:`BatchedDrydenGust`.
+    tau : float
+        s (> 0).
+    """
+
+    def __init__(self, dt=1 / 500, avg_wind=None, sig_wind=None, altitude=2.0, tau=0.1, device="cpu", seed=None):
+        super().__init__(dt, avg_wind, sig_wind, altitude, device, seed)
+        self.tau = number(tau, f"{type(self).__name__} tau", positive=True)
+        self.prev_wind = self._next()
+
+    def update(self, t, position):
+        """Advance by ``dt``: every vehicle's low-passed world-frame wind, (B, 3)."""
+        a = self.dt / self.tau
+        self.prev_wind = (1.0 - a) * self.prev_wind + a * self._next()
+        return self.kind.wrap(self.prev_wind.copy())
+
+
+__all__ = ["DrydenGust", "DrydenGustLP", "BatchedDrydenGust", "BatchedDrydenGustLP", "TustinGust", "length_scales"]
