@@ -13,37 +13,19 @@ from rotorfmu_fmu_runtime import INPUT, OUTPUT, PARAMETER, TableSlave, real, vec
 from rotorfmu_fmu_runtime.sampling import SampleClock
 from rotorfmu_fmu_runtime.slots import MAX_ROTORS
 from rotorfmu_fmu_runtime.vehicle import allocation, check_vehicle, inertia, vehicle_variables
-from rotorfmu_models.se3_control import ControllerParams, SE3Gains, se3_command
+from rotorfmu_models.se3_control import FLAT_USED, ControllerParams, SE3Gains, se3_command
+from rotorfmu_models.trajectories import FLAT_LAYOUT
 
 STATE = ("x", "v", "q", "w")
 POSITION_LOOP = ("x", "v", "flat_x", "flat_x_dot", "flat_x_ddot")
-ALL = STATE + ("flat_x", "flat_x_dot", "flat_x_ddot", "flat_yaw", "flat_yaw_dot")
-FLAT = (
-    ("x", 3),
-    ("x_dot", 3),
-    ("x_ddot", 3),
-    ("x_dddot", 3),
-    ("x_ddddot", 3),
-    ("yaw", 1),
-    ("yaw_dot", 1),
-    ("yaw_ddot", 1),
-)
+ALL = STATE + tuple(f"flat_{name}" for name in FLAT_USED)
+FLAT = tuple((name, n) for name, n, _ in FLAT_LAYOUT)
 GAINS = ("kp_pos", "kd_pos", "kp_att", "kd_att")
 
 
 def _flat_inputs():
     out = []
-    for name, n in FLAT:
-        unit = {
-            "x": "m",
-            "x_dot": "m/s",
-            "x_ddot": "m/s2",
-            "x_dddot": "m/s3",
-            "x_ddddot": "m/s4",
-            "yaw": "rad",
-            "yaw_dot": "rad/s",
-            "yaw_ddot": "rad/s2",
-        }[name]
+    for name, n, unit in FLAT_LAYOUT:
         what = f"reference {name} (flat output)"
         if n == 1:
             out.append(real(f"flat_{name}", INPUT, what, unit))

@@ -26,7 +26,8 @@ import numpy as np
 from ..models import motors, multirotor
 from ..models.allocation import TM_to_f
 from ..models.control_abstractions import VehicleControlParams, cmd_motor_speeds
-from ..models.se3_control import ControllerParams, SE3Command, SE3Gains, se3_command
+from ..models.se3_control import FLAT_USED, ControllerParams, SE3Command, SE3Gains, se3_command
+from ..models.trajectories import FLAT_LAYOUT
 
 STATE_SIZE = 13  # x, v, q, w; then the rotor speeds
 COMMAND_SIZES = {"cmd_thrust": 1, "cmd_moment": 3, "cmd_q": 4, "cmd_w": 3, "cmd_v": 3, "cmd_acc": 3}
@@ -41,7 +42,7 @@ MODE_INPUTS = {
     "cmd_acc": ("cmd_acc",),
 }
 SE3_OUTPUTS = SE3Command._fields  # the SE(3) law's commands, in its order
-FLAT_INPUTS = (("x", 3), ("x_dot", 3), ("x_ddot", 3), ("yaw", 1), ("yaw_dot", 1))  # what the SE(3) law reads
+FLAT_INPUTS = tuple((name, n) for name, n, _ in FLAT_LAYOUT if name in FLAT_USED)  # what the SE(3) law reads
 
 
 def command_size(name, num_rotors):
@@ -202,12 +203,13 @@ def controller_column(quad_params, kp_pos, kd_pos, kp_att, kd_att):
 def se3_commands(num_rotors):
     """``se3(s, flat, K) -> (cmd_motor_speeds, ..., cmd_acc)``: :data:`SE3_OUTPUTS`, one column each.
 
-    ``s`` is x, v, q, w (13); ``flat`` x, x_dot, x_ddot, yaw, yaw_dot (11); ``K``
+    ``s`` is x, v, q, w (13); ``flat`` :data:`FLAT_INPUTS` (x, x_dot, x_ddot, yaw, yaw_dot); ``K``
     :func:`controller_column`.
     """
     ca = _ca()
     n = num_rotors
-    s, F, K = ca.SX.sym("s", STATE_SIZE), ca.SX.sym("flat", 11), ca.SX.sym("K", controller_size(n))
+    width = sum(size for _, size in FLAT_INPUTS)
+    s, F, K = ca.SX.sym("s", STATE_SIZE), ca.SX.sym("flat", width), ca.SX.sym("K", controller_size(n))
     r = _Reader(K)
     kp_pos, kd_pos, kp_att, kd_att, kp_vel = r.take(3), r.take(3), r.one(), r.one(), r.take(3)
     mass, inertia, k_eta = r.one(), r.take(9), r.one()
@@ -217,7 +219,7 @@ def se3_commands(num_rotors):
     r = _Reader(s)
     x, v, q, w = r.take(3), r.take(3), r.take(4), r.take(3)
     f = _Reader(F)
-    flat = {"x": f.take(3), "x_dot": f.take(3), "x_ddot": f.take(3), "yaw": f.one(), "yaw_dot": f.one()}
+    flat = {name: f.one() if size == 1 else f.take(size) for name, size in FLAT_INPUTS}
     command = se3_command(params, gains, x, v, q, w, flat)
     outputs = [ca.vertcat(*np.atleast_1d(np.array(value, dtype=object)).tolist()) for value in command]
     return ca.Function("se3_commands", [s, F, K], outputs)

@@ -23,32 +23,23 @@ from lxml import etree
 from ..cosim.archive import cache_root
 from ..cosim.ssd import to_element
 from ..cosim.system import load_system
+from ..models.trajectories import FLAT_LAYOUT
 from ..systems.assembly import assemble
 from ..systems.components import ComponentDescription
 from ..systems.quadrotor import SCRIPTS, fmu_paths, system_connections
 
-FLAT = (
-    ("x", 3),
-    ("x_dot", 3),
-    ("x_ddot", 3),
-    ("x_dddot", 3),
-    ("x_ddddot", 3),
-    ("yaw", 1),
-    ("yaw_dot", 1),
-    ("yaw_ddot", 1),
-)
+FLAT = tuple((name, n) for name, n, _ in FLAT_LAYOUT)  # the controller's flat-output inputs, in order
 STATE = (("x", 3), ("v", 3), ("q", 4), ("w", 3))
 COMMANDS = ("cmd_motor_speeds", "cmd_motor_thrusts", "cmd_thrust", "cmd_moment", "cmd_q", "cmd_w", "cmd_v", "cmd_acc")
 COMMAND_SIZES = {"cmd_thrust": 1, "cmd_moment": 3, "cmd_q": 4, "cmd_w": 3, "cmd_v": 3, "cmd_acc": 3}
 
 
+SCALARS = {name for name, n in FLAT if n == 1} | {"cmd_thrust"}
+
+
 def elements(name, n):
     """``[name[1], ..., name[n]]``, or ``[name]`` for a scalar (n = 1 and not a vector by nature)."""
-    return (
-        [name]
-        if n == 1 and name in ("yaw", "yaw_dot", "yaw_ddot", "cmd_thrust")
-        else [f"{name}[{i}]" for i in range(1, n + 1)]
-    )
+    return [name] if n == 1 and name in SCALARS else [f"{name}[{i}]" for i in range(1, n + 1)]
 
 
 def command_size(name, num_rotors):
@@ -93,6 +84,55 @@ def _components(controller, abstraction):
     return names + ["motors", "vehicle"]
 
 
+def cached_system(kind, components, num_rotors, flags, recorded, description, native):
+    """The loaded :class:`~rotorfmu.cosim.system.System` of quadrotor ``components`` (SSD written once, cached).
+
+    The components (:data:`rotorfmu.systems.quadrotor.SCRIPTS` names) are wired by the
+    quadrotor's rules (:func:`rotorfmu.systems.quadrotor.system_connections` with ``flags``);
+    the SSD goes to ``<cache>/<kind>/<hash>/system.ssd``. Shared by the batch and the learning
+    environment (:mod:`rotorfmu.learning.system`).
+
+    Parameters
+    ----------
+    kind : str
+        The system's name (``"batch"``, ``"learning"``) and cache folder.
+    components : sequence of str
+    num_rotors : int
+    flags : set of str
+        Wiring flags (e.g. ``carried_command``: the abstraction's command is carried to the
+        motors by the caller).
+    recorded : list of str
+        ``component.variable`` outputs the master records.
+    description : str
+    native : bool
+        The native C FMUs (:mod:`rotorfmu.native`, built on demand), else the pythonfmu ones.
+    """
+    scripts = {c: SCRIPTS[c] for c in components}
+    fmus = fmu_paths(list(components))
+    if native:
+        from ..native.coverage import native_fmus
+
+        fmus.update(native_fmus(scripts, {}))
+    structure = assemble(
+        [ComponentDescription(c, s) for c, s in scripts.items()],
+        system_connections(scripts, set(flags), num_rotors),
+        recorded=recorded,
+        name=f"rotorfmu_{kind}",
+        system_name=kind,
+        description=description,
+        experiment=(0.0, 10.0, 0.01),
+        fmu_source=lambda d, _: str(fmus[d.name].resolve()),
+    )
+    text = etree.tostring(to_element(structure), xml_declaration=True, encoding="UTF-8", pretty_print=True)
+    path = cache_root() / kind / hashlib.sha256(text).hexdigest()[:20] / "system.ssd"
+    if not path.is_file():
+        path.parent.mkdir(parents=True, exist_ok=True)
+        partial = path.with_name(f".system.{os.getpid()}.partial")
+        partial.write_bytes(text)
+        partial.replace(path)
+    return load_system(path, step_size=0.01, stop_time=10.0)
+
+
 _SYSTEMS = {}
 
 
@@ -108,40 +148,19 @@ def batch_system(num_rotors, abstraction, t_step, controller=True, native=True):
         The communication step, s.
     controller : bool
         With the SE3Controller (``simulate_batch``); without, the command is an input
-        (``BatchedMultirotor.step``, the vectorised environment).
+        (the vectorised environment).
     native : bool
         The native C FMUs (:mod:`rotorfmu.native`, built on demand), else the pythonfmu ones.
     """
     key = (num_rotors, bool(abstraction), bool(controller), bool(native))
     system = _SYSTEMS.get(key)
     if system is None:
-        components = _components(controller, abstraction)
-        scripts = {c: SCRIPTS[c] for c in components}
-        fmus = fmu_paths(components)
-        if native:
-            from ..native.coverage import native_fmus
-
-            fmus.update(native_fmus(scripts, {}))
         exposed = state_outputs() + rotor_outputs(num_rotors)
         if controller:
             exposed += command_outputs(num_rotors)
-        structure = assemble(
-            [ComponentDescription(c, s) for c, s in scripts.items()],
-            # without a controller the command is set from outside, the abstraction's carried to the motors
-            system_connections(scripts, set() if controller else {"carried_command"}, num_rotors),
-            recorded=exposed,
-            name="rotorfmu_batch",
-            system_name="batch",
-            description="rotorfmu.simulate.simulate_batch: one vehicle of a batch",
-            experiment=(0.0, 10.0, 0.01),
-            fmu_source=lambda d, _: str(fmus[d.name].resolve()),
-        )
-        text = etree.tostring(to_element(structure), xml_declaration=True, encoding="UTF-8", pretty_print=True)
-        path = cache_root() / "batch" / hashlib.sha256(text).hexdigest()[:20] / "system.ssd"
-        if not path.is_file():
-            path.parent.mkdir(parents=True, exist_ok=True)
-            partial = path.with_name(f".system.{os.getpid()}.partial")
-            partial.write_bytes(text)
-            partial.replace(path)
-        system = _SYSTEMS[key] = load_system(path, step_size=0.01, stop_time=10.0)
+        # without a controller the command is set from outside, the abstraction's carried to the motors
+        flags = set() if controller else {"carried_command"}
+        description = "rotorfmu.simulate.simulate_batch: one vehicle of a batch"
+        components = _components(controller, abstraction)
+        system = _SYSTEMS[key] = cached_system("batch", components, num_rotors, flags, exposed, description, native)
     return replace(system, step_size=float(t_step), stop_time=1e9)

@@ -11,18 +11,10 @@ carries it across after setting the action (dotted), so that an action taken at 
 acts over [t_k, t_k+1], as in RotorPy, rather than one step later.
 """
 
-import hashlib
-import os
+from dataclasses import replace
 
-from lxml import etree
-
-from ..cosim.archive import cache_root
-from ..cosim.ssd import to_element
-from ..cosim.system import load_system
-from ..frontend.system import fmu_paths
+from ..batch.system import cached_system
 from ..models.checks import MAX_ROTORS
-from ..systems.assembly import assemble
-from ..systems.components import ComponentDescription
 from ..systems.quadrotor import SCRIPTS, system_connections
 
 COMPONENTS = ("abstraction", "motors", "vehicle", "wind")
@@ -81,34 +73,13 @@ def learning_system(num_rotors, sim_rate, max_time, native=False):
         raise ValueError(f"num_rotors = {num_rotors} outside 1 .. {MAX_ROTORS}")
     system = _SYSTEMS.get((num_rotors, native))
     if system is None:
-        fmus = fmu_paths(COMPONENTS)
-        if native:
-            from ..native.coverage import native_fmus
-
-            fmus.update(native_fmus(_scripts(), {}))
         exposed = recorded(num_rotors) + [
             f"abstraction.{v}" for name in COMMANDS for v in command_inputs(name, num_rotors)
         ]
         exposed += [f"abstraction.{v}" for v in _vec("motor_speeds_command", num_rotors)]
         exposed += [f"motors.{v}" for v in _vec("cmd_motor_speeds", num_rotors)]
-        structure = assemble(
-            [ComponentDescription(c, s) for c, s in _scripts().items()],
-            connections(num_rotors),
-            recorded=exposed,
-            name="rotorfmu_learning",
-            system_name="learning",
-            description="rotorfmu.learning.QuadrotorEnv: control abstraction, motors, vehicle, wind",
-            experiment=(0.0, 10.0, 0.01),
-            fmu_source=lambda d, _: str(fmus[d.name].resolve()),
-        )
-        text = etree.tostring(to_element(structure), xml_declaration=True, encoding="UTF-8", pretty_print=True)
-        path = cache_root() / "learning" / hashlib.sha256(text).hexdigest()[:20] / "system.ssd"
-        if not path.is_file():
-            path.parent.mkdir(parents=True, exist_ok=True)
-            partial = path.with_name(f".system.{os.getpid()}.partial")
-            partial.write_bytes(text)
-            partial.replace(path)
-        system = _SYSTEMS[(num_rotors, native)] = load_system(path, step_size=0.01, stop_time=10.0)
-    from dataclasses import replace
-
+        description = "rotorfmu.learning.QuadrotorEnv: control abstraction, motors, vehicle, wind"
+        flags = {"carried_command"}
+        system = cached_system("learning", COMPONENTS, num_rotors, flags, exposed, description, native)
+        _SYSTEMS[(num_rotors, native)] = system
     return replace(system, step_size=1.0 / float(sim_rate), stop_time=float(max_time))

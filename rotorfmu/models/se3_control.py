@@ -116,6 +116,10 @@ class SE3Gains:
         return cls(kp_att=quad_params.get("kp_att", 310.0), kd_att=quad_params.get("kd_att", 57.0))
 
 
+FLAT_USED = ("x", "x_dot", "x_ddot", "yaw", "yaw_dot")
+"""The flat outputs the law reads (of :data:`rotorfmu.models.trajectories.FLAT_LAYOUT`)."""
+
+
 def _flat(flat, name):
     return flat[name] if isinstance(flat, dict) else getattr(flat, name)
 

@@ -48,8 +48,20 @@ from .scalar import atan2, cos, sin, where
 
 PI = 3.141592653589793
 
-FlatOutput = namedtuple("FlatOutput", ["x", "x_dot", "x_ddot", "x_dddot", "x_ddddot", "yaw", "yaw_dot", "yaw_ddot"])
-FlatOutput.__doc__ = """Flat outputs at one time: 3-tuples x .. x_ddddot (m, m/s, ...), yaw (rad), yaw_dot, yaw_ddot.
+FLAT_LAYOUT = (
+    ("x", 3, "m"),
+    ("x_dot", 3, "m/s"),
+    ("x_ddot", 3, "m/s2"),
+    ("x_dddot", 3, "m/s3"),
+    ("x_ddddot", 3, "m/s4"),
+    ("yaw", 1, "rad"),
+    ("yaw_dot", 1, "rad/s"),
+    ("yaw_ddot", 1, "rad/s2"),
+)
+"""The flat outputs: (name, size, unit) in order; size 1 is a scalar. Every other layout derives from it."""
+
+FlatOutput = namedtuple("FlatOutput", [name for name, _, _ in FLAT_LAYOUT])
+FlatOutput.__doc__ = """Flat outputs at one time (:data:`FLAT_LAYOUT`): 3-tuples x .. x_ddddot, yaw, yaw_dot, yaw_ddot.
 
 ``as_dict()`` gives RotorPy's ``flat_output`` keys.
 """
