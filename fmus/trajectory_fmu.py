@@ -10,21 +10,12 @@ derivatives are the true ones (RotorPy's yaw_ddot is wrong). See fmus/README.md.
 
 from rotorfmu_fmu_runtime import OUTPUT, PARAMETER, TableSlave, boolean, integer, matrix, real, vector
 from rotorfmu_models.kinds import TRAJECTORIES, numbered
-from rotorfmu_models.trajectories import ForwardYaw
+from rotorfmu_models.trajectories import FLAT_LAYOUT, ForwardYaw
 
 MAX_WAYPOINTS = 32
 TWO_PI = 6.283185307179586
 
-OUTPUTS = (
-    ("x", 3, "m"),
-    ("x_dot", 3, "m/s"),
-    ("x_ddot", 3, "m/s2"),
-    ("x_dddot", 3, "m/s3"),
-    ("x_ddddot", 3, "m/s4"),
-    ("yaw", 1, "rad"),
-    ("yaw_dot", 1, "rad/s"),
-    ("yaw_ddot", 1, "rad/s2"),
-)
+OUTPUTS = FLAT_LAYOUT  # name, size, unit of each flat output
 
 
 def _outputs():

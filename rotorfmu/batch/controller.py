@@ -83,7 +83,8 @@ class BatchedSE3Control:
 
     def columns(self):
         """Every vehicle's gains and constants as one row of the compiled law (:func:`.equations.controller_column`)."""
-        key = self.params.revision
+        gains = (self.kp_pos, self.kd_pos, self.kp_att, self.kd_att)
+        key = (self.params.revision, *(np.asarray(g).tobytes() for g in gains))  # a script may set the gains
         if self.__dict__.get("_columns_key") != key:
             self._columns = np.array(
                 [

@@ -69,15 +69,12 @@ def wind_rows(state, num_drones, rows, what):
 
 
 def command_rows(vehicle, control, rows, what):
-    """The commanded (unclipped) rotor speeds of vehicles ``rows`` for ``control`` at the abstraction."""
-    mode, n, B = vehicle.control_abstraction, vehicle.num_rotors, vehicle.num_drones
+    """The command of vehicles ``rows`` at the vehicle's abstraction: one array per key it reads."""
+    n, B = vehicle.num_rotors, vehicle.num_drones
     if not isinstance(control, dict):
         raise UserError(f"{what}: the control must be a dict of (num_drones, n) arrays or tensors")
-    names = equations.MODE_INPUTS[mode]
-    parts = [checked(control, k, B, equations.command_size(k, n), rows, what, "control") for k in names]
-    if mode == "cmd_motor_speeds":
-        return parts[0]
-    return parts, mode
+    names = equations.MODE_INPUTS[vehicle.control_abstraction]
+    return [checked(control, k, B, equations.command_size(k, n), rows, what, "control") for k in names]
 
 
 def _full(rows, values, num_drones, fill):
@@ -94,15 +91,14 @@ class Stepper:
         self.rng = np.random.default_rng()
 
     def _columns(self, rows):
-        params = self.vehicle.params
-        return params.vehicle_columns()[rows]
+        return self.vehicle.params.vehicle_columns()[rows]
 
     def commanded_speeds(self, state_13, control, rows, what):
         """The abstraction's commanded rotor speeds (unclipped), (len(rows), n)."""
-        command = command_rows(self.vehicle, control, rows, what)
-        if isinstance(command, np.ndarray):
-            return command
-        parts, mode = command
+        parts = command_rows(self.vehicle, control, rows, what)
+        mode = self.vehicle.control_abstraction
+        if mode == "cmd_motor_speeds":
+            return parts[0]
         function = equations.compiled("abstraction", mode, self.vehicle.num_rotors)
         return function(len(rows), state_13, np.hstack(parts), self._columns(rows))[0]
 
