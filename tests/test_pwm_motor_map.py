@@ -273,6 +273,17 @@ def test_replay_with_a_pwm_delay_flies_the_delay_line(fitted, oval, tmp_path):
     assert np.abs(fmus - undelayed).max() > 1e-4  # the delay acts
 
 
+def test_replay_flies_the_centre_of_mass_of_the_fit_it_is_given(fitted, oval, tmp_path):
+    """A fit trimmed on the flight (another centre of mass) flies its own rotor positions over the set's."""
+    result, files = fitted
+    trimmed = fit.Fit(result.vehicle, {**result.values, "com_x": 0.004}, {}, [], [], 0, np.zeros(3))
+    rows = np.flatnonzero(oval.flying)[1200:2400:600]
+    over_the_set = replay.open_loop(trimmed, files, oval, 0.3, rows)
+    own_set = replay.open_loop(trimmed, parameters.write_parameter_sets(trimmed, tmp_path / "t.ssv"), oval, 0.3, rows)
+    assert np.array_equal(over_the_set, own_set)
+    assert np.abs(over_the_set - replay.open_loop(result, files, oval, 0.3, rows)).max() > 1e-3
+
+
 def test_replay_on_the_command_line_flies_the_fitted_system(fitted, tmp_path):
     _, files = fitted
     out = tmp_path / "pred.csv"

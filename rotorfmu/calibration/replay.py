@@ -14,7 +14,7 @@ import numpy as np
 
 from ..errors import UserError
 from ..models.motors import PWM_FULL_SCALE
-from . import model
+from . import model, parameters
 
 COLUMNS = ("accel", "accel_measured", "x_pred", "x_measured")
 POSITION = ("vehicle.x[1]", "vehicle.x[2]", "vehicle.x[3]")
@@ -63,6 +63,8 @@ def open_loop(fit, files, log, horizon, rows, system=None):
     Parameters
     ----------
     fit : Fit
+        Its rotor positions (about its centre of mass) override the set's: a fit
+        trimmed on the flight flies its own centre of mass.
     files : dict
         :func:`.parameters.paths` of the fitted sets.
     log : FlightLog
@@ -80,7 +82,9 @@ def open_loop(fit, files, log, horizon, rows, system=None):
     steps = int(round(horizon / h))
     if steps < 1 or abs(steps * h - horizon) > 1e-9:
         raise UserError(f"--horizon {horizon:g}: not a positive whole number of steps of {h:g} s")
+    # the set's values, with the rotor positions about the Fit's own centre of mass (a flight's, after fit.trim)
     base = system_parameters(files)
+    base.update({k: v for k, v in parameters.system_values(fit).items() if k.startswith("vehicle.rotor_pos[")})
     _, _, speeds = model.predict(fit.vehicle, fit.values, log)
     counts = log.pwm * PWM_FULL_SCALE
     n = fit.vehicle.num_rotors
