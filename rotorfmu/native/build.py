@@ -75,6 +75,8 @@ MODELS = {
     "LinearController": "linear_controller",
     "WindUKF": "wind_ukf",
     "Aerosonde": "aerosonde",
+    "Autopilot": "autopilot",
+    "PwmMotorMap": "pwm_motor_map",
 }
 # native FMUs with no single pythonfmu twin: model identifier -> module (its table is its module's ``twin()``)
 COMBINED = {
