@@ -10,16 +10,16 @@ import numpy as np
 
 from ..errors import UserError
 
-_TENSOR_TYPES = set()  # the tensor types met so far (a type check per call after the first)
+TENSOR_TYPES = set()  # the tensor types met so far (a type check per call after the first)
 
 
 def is_tensor(value):
     """True for a torch tensor (without importing torch)."""
     kind = type(value)
-    if kind in _TENSOR_TYPES:
+    if kind in TENSOR_TYPES:
         return True
     if kind is not np.ndarray and kind.__module__.startswith("torch") and hasattr(value, "detach"):
-        _TENSOR_TYPES.add(kind)
+        TENSOR_TYPES.add(kind)
         return True
     return False
 
@@ -45,11 +45,15 @@ class Kind:
                 self.device = s.device
                 break
 
+    def torch_module(self):
+        """torch (imported: the caller passed tensors)."""
+        return sys.modules.get("torch") or __import__("torch")
+
     def wrap(self, array):
         """``array`` as the caller's kind: a float64 tensor on the device, else the array itself."""
         if not self.torch:
             return array
-        torch = sys.modules.get("torch") or __import__("torch")
+        torch = self.torch_module()
         tensor = torch.from_numpy(np.ascontiguousarray(array))
         return tensor if self.device is None or str(self.device) == "cpu" else tensor.to(self.device)
 
