@@ -2,7 +2,7 @@
 
 Frames as :mod:`.fixed_wing`: position north-east-down (NED), velocity, rates and the
 specific force in the body frame (x forward, y right, z down). Each reading is its true
-value plus a bias b and white noise sigma n, n ~ N(0, 1) drawn per sample:
+value plus a bias b and white noise sigma n, n ~ N(0, 1) drawn per sample::
 
     rate gyros              y_gyro = (p, q, r) + b_gyro + sigma_gyro n                     (7.4)-(7.6)
     accelerometers          y_accel = f / m + sigma_accel n                                (7.1)-(7.3)
