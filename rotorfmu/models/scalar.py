@@ -61,7 +61,7 @@ def norm3(a, b, c):
     squared = a * a + b * b + c * c
     if isinstance(squared, _NUMBER):
         return math.sqrt(squared)
-    if hasattr(squared, "__array_ufunc__"):  # numpy: the correctly rounded root, as math.sqrt per element
+    if not _is_symbol(squared):  # numpy (casadi's SX has __array_ufunc__ too): the correctly rounded root per element
         return squared**0.5
     ca = _casadi()
     return ca.if_else(squared > 0, ca.sqrt(squared), 0)
