@@ -178,22 +178,29 @@ def make_fleet(system, values, inputs, outputs, sweep="auto", label="vehicle", c
 REQUIRED_FLAT = ("x", "x_dot", "x_ddot", "yaw", "yaw_dot")
 
 
-def _flat_into(target, flat, n, what="trajectories.update(t)"):
+def flat_views(target):
+    """``{key: view}`` of ``target`` (n, 16) per flat output: (n, 3) for a vector, (n,) for a scalar."""
+    return {key: target[:, c] if c.stop - c.start > 1 else target[:, c.start] for key, c in FLAT_COLUMNS.items()}
+
+
+def _flat_into(target, flat, n, what="trajectories.update(t)", views=None):
     """Write the flat outputs ``flat`` (RotorPy's dict) into ``target`` (n, 16); keys it lacks are 0.
 
-    Returns the dict's keys that are flat outputs, in its order, and the other entries as arrays.
+    ``views`` are :func:`flat_views` of ``target`` (made if not given). Returns the dict's
+    keys that are flat outputs, in its order, and the other entries as arrays.
     """
+    views = flat_views(target) if views is None else views
     keys, extra = [], {}
     for key, value in flat.items():
-        columns = FLAT_COLUMNS.get(key)
-        if columns is None:
+        view = views.get(key)
+        if view is None:
             extra[key] = np.array(to_numpy(value))
             continue
         array = value.numpy(force=True) if type(value) in TENSOR_TYPES else to_numpy(value)
-        shape = array.shape
-        if shape == (n, columns.stop - columns.start) or (shape == (n,) and columns.stop == columns.start + 1):
-            target[:, columns] = array.reshape(n, -1)  # the usual shapes, without _rows' checks
+        if array.shape == view.shape:
+            view[...] = array  # the usual shapes, without _rows' checks
         else:
+            columns = FLAT_COLUMNS[key]
             width = columns.stop - columns.start
             target[:, columns] = _rows(array, n, width, what, key).reshape(n, width)
         keys.append(key)
@@ -445,6 +452,7 @@ def _loop(
     own_wind = type(wind_profile) in BUILT_IN_WINDS  # they take numpy positions (and ignore them)
     stopped = np.zeros(n, dtype=bool)
     never = np.zeros(n, dtype=bool)  # a verdict no vehicle has (never written)
+    views = flat_views(batch.flat)
     running, finished = vehicles, 0
     while True:
         started = _time.perf_counter()
@@ -489,7 +497,7 @@ def _loop(
         if wind.shape != (n, 3):
             raise UserError(f"simulate_batch wind_profile.update: shape {wind.shape}, expected ({n}, 3)")
         winds[-1] = wind  # RotorPy's state[k]['wind']: the wind over [t_k, t_k+1]
-        _, extra = _flat_into(batch.flat, trajectories.update(time_array[-1].copy()), n)
+        _, extra = _flat_into(batch.flat, trajectories.update(time_array[-1].copy()), n, views=views)
         batch.wind[:] = wind
         batch.fleet.step(running)
         rows.append(outputs)
