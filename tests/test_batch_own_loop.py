@@ -223,6 +223,8 @@ def test_bad_input_names_the_vehicle_and_the_bound():
     with pytest.raises(UserError, match=r"BatchedMultirotor.step vehicle 2: control\['cmd_motor_speeds'\]"):
         vehicle.step(state, {**control, "cmd_motor_speeds": bad}, T_STEP)
     vehicle.step(state, {**control, "cmd_motor_speeds": bad}, T_STEP, idxs=[0, 1, 3])  # vehicle 2 not stepped
+    masked = vehicle.step(state, control, T_STEP, idxs=torch.tensor([True, False, True, True]))
+    assert torch.isnan(masked["x"][1]).all() and not torch.isnan(masked["x"][0]).any()
     with pytest.raises(UserError, match=r"idxs\[1\] = 4: a vehicle index in 0 .. 3"):
         vehicle.step(state, control, T_STEP, idxs=[0, 4])
     with pytest.raises(UserError, match=r"t_step = -0.01: must be a positive"):

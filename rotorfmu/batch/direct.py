@@ -19,10 +19,15 @@ STATE = (("x", 3), ("v", 3), ("q", 4), ("w", 3))
 
 
 def vehicle_rows(idxs, num_drones, what):
-    """``idxs`` (None: every vehicle; a list, array or tensor of indices) as a checked index array."""
+    """``idxs`` (None: every vehicle; indices or a boolean mask, list, array or tensor) as a checked index array."""
     if idxs is None:
         return np.arange(num_drones)
-    rows = to_numpy(idxs, dtype=np.float64).reshape(-1)
+    raw = to_numpy(idxs, dtype=None).reshape(-1)
+    if raw.dtype == bool:  # a mask, as torch indexes with one
+        if raw.shape[0] != num_drones:
+            raise UserError(f"{what} idxs: a mask of {raw.shape[0]} values for {num_drones} vehicles")
+        return np.flatnonzero(raw)
+    rows = raw.astype(np.float64)
     whole = rows.astype(np.intp)
     bad = np.flatnonzero((whole != rows) | (whole < 0) | (whole >= num_drones))
     if bad.size:

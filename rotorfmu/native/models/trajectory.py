@@ -26,7 +26,16 @@ import casadi as ca
 
 from ...models import minsnap
 from ...models.kinds import TRAJECTORIES
-from ...models.trajectories import PI, Circle3D, ConstantSpeed, FlatOutput, Hover, Lissajous2D, travel_heading
+from ...models.trajectories import (
+    FLAT_LAYOUT,
+    PI,
+    Circle3D,
+    ConstantSpeed,
+    FlatOutput,
+    Hover,
+    Lissajous2D,
+    travel_heading,
+)
 from ..symbolic import block, function
 
 IDENTIFIER = "Trajectory"
@@ -111,16 +120,7 @@ def segment_flat(knots, T, tau):
 def _outputs(V, t):
     values = flat(V, t)
     assignments, k = {}, 0
-    for name, n in (
-        ("x", 3),
-        ("x_dot", 3),
-        ("x_ddot", 3),
-        ("x_dddot", 3),
-        ("x_ddddot", 3),
-        ("yaw", 1),
-        ("yaw_dot", 1),
-        ("yaw_ddot", 1),
-    ):
+    for name, n, _ in FLAT_LAYOUT:
         assignments[name] = values[k : k + n]
         k += n
     return block(V, assignments)
