@@ -82,16 +82,16 @@ def _batch(package, mode="cmd_motor_speeds", n=N):
     return m, vehicle, controller, x0
 
 
-def _flight(package, mode="cmd_motor_speeds", steps=80, command=None):
+def _flight(package, mode="cmd_motor_speeds", steps=80, command=None, n=N):
     """The user's loop; ``command(state)`` replaces the SE(3) controller (e.g. a body-rate command)."""
-    m, vehicle, controller, state = _batch(package, mode)
-    trajectory = _circle(m["batched_traj"], N)
-    t = np.zeros(N)
+    m, vehicle, controller, state = _batch(package, mode, n)
+    trajectory = _circle(m["batched_traj"], n)
+    t = np.zeros(n)
     flat = trajectory.update(t)
     control = command(state) if command else controller.update(t, state, flat)
     positions, derivatives = [state["x"].clone()], []
     for k in range(steps):
-        idxs = np.arange(N) if k < steps // 2 else np.arange(N - 1)  # the last vehicle stops half-way
+        idxs = np.arange(n) if k < steps // 2 else np.arange(n - 1)  # the last vehicle stops half-way
         state = vehicle.step(state, control, T_STEP, idxs=idxs)
         t = t + T_STEP
         flat = trajectory.update(t)
@@ -163,6 +163,13 @@ def test_controller_update_is_rotorpys():
         # RotorPy's g is a float32 tensor (9.8100004): 4e-8 relative
         assert np.allclose(mine, reference, rtol=1e-6, atol=1e-9), key
     assert (b["cmd_thrust"][1] == 0).all()
+
+
+def test_a_vehicle_does_not_depend_on_its_batch(flights):
+    alone, _, _ = _flight("rotorfmu", steps=40, n=2)  # vehicles 0 and 1 of the batch of 4, in a batch of 2
+    ours = flights[1][0]
+    assert np.abs(alone[:21] - ours[:21, :2]).max() <= 1e-12
+    assert np.abs(alone[:41, 0] - ours[:41, 0]).max() <= 1e-12
 
 
 def test_own_loop_is_the_fleet_flight():
