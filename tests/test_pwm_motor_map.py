@@ -62,6 +62,18 @@ def test_fmu_validates_and_maps_pwm_and_voltage(fmus, kind):
     assert [result[-1][f"cmd_motor_speeds[{i}]"] for i in range(1, 6)] == pytest.approx(expected + [0.0], rel=1e-15)
 
 
+def test_every_value_the_fit_may_return_is_one_the_fmu_takes():
+    """The fit's bounds on the map (and its delay) lie within the bounds the FMU declares."""
+    from rotorfmu.declarations import fmu_class
+
+    table = fmu_class("PwmMotorMap").table()
+    bounded = [p for p in model.PARAMETERS if p.name in parameters.PWM_MAP]
+    assert {p.name for p in bounded} >= {"omega_0", "k_pwm", "k_pwm_volt"}
+    for p in bounded:
+        variable = table.variables[table.slots[p.name]]
+        assert variable.unit == p.unit and variable.admits(p.lower) and variable.admits(p.upper), p.name
+
+
 @pytest.mark.parametrize("resolve", [build_on_demand, resolve_native], ids=["pythonfmu", "native"])
 @pytest.mark.parametrize("delay, lag", [(0.0, 0), (0.03, 3), (0.024, 2)])
 def test_delay_line_holds_the_drive_round_delay_over_h_steps(resolve, delay, lag):
@@ -152,16 +164,51 @@ def test_out_of_range_drive_on_the_command_line_is_one_line(assignment, bound):
     refused(result, assignment.partition("=")[0], bound)
 
 
-def test_system_validates_and_hovers_on_the_default_map():
+POSITION = ["vehicle.x[1]", "vehicle.x[2]", "vehicle.x[3]"]
+
+
+def test_system_validates_and_flies_as_the_speed_driven_plant():
+    """Its PWM held at the speeds ssp/quadrotor_plant.ssd commands: the same flight (it rolls away to -y)."""
     assert schema.validate(PWM_SYSTEM) == []
     system = load_system(PWM_SYSTEM, resolve_fmu=build_on_demand)
     assert [c.name for c in system.structure.components] == ["esc", "motors", "vehicle"]
-    with Master(system, record=["vehicle.x[3]"]) as master:
-        master.run(1.0)
-        # Förster's map at the FMU's default PWM holds RotorPy's Crazyflie: no climb, no fall
-        assert abs(master.get("vehicle.x[3]")) < 1e-9
-        hover = np.sqrt(0.03 * 9.81 / (4 * 2.3e-08))
-        assert master.get("motors.rotor_speeds[1]") == pytest.approx(hover, rel=1e-9)
+    plant = load_system(systems_dir() / "quadrotor_plant.ssd", resolve_fmu=build_on_demand)
+    with Master(system, record=POSITION) as master:
+        ours = master.run(2.0)
+    with Master(plant, record=POSITION) as master:
+        theirs = master.run(2.0)
+    flown = np.column_stack([ours[n] for n in POSITION])
+    assert np.abs(flown - np.column_stack([theirs[n] for n in POSITION])).max() < 1e-9
+    assert flown[-1, 1] < -0.05  # it moved
+
+
+def test_libcosim_flies_the_packed_system_as_our_jacobi_master(tmp_path):
+    """An engine we did not write: the packed system in libcosim, our Jacobi master's vehicle within 1e-6 m."""
+    import json
+    import subprocess
+    import sys
+
+    from rotorfmu.cosim import archive
+    from rotorfmu.cosim.ssd import read_ssd
+
+    structure = read_ssd(PWM_SYSTEM)
+    fmus = {c.name: build_on_demand(structure.resolve(c.source)) for c in structure.components}
+    ssp = archive.pack(structure, tmp_path / "crazyflie_pwm.ssp", fmus)
+    done = subprocess.run(
+        [sys.executable, "-m", "support.libcosim_run", str(ssp), "200", *POSITION],
+        cwd=Path(__file__).parent,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert done.returncode == 0, done.stderr
+    theirs = json.loads(done.stdout)
+    with Master(ssp, algorithm="jacobi", record=POSITION, instance_prefix="rotorfmu_") as master:
+        ours = master.run(2.0)
+    for name in POSITION:
+        assert len(theirs[name][2]) == 201
+        assert np.max(np.abs(np.array(theirs[name][2]) - ours[name])) < 1e-6, name
+    assert abs(ours["vehicle.x[2]"][-1]) > 0.05
 
 
 # Fitted by rotorfmu.calibration.fit on the circle and the figure-eight (every 6th flying row, 40

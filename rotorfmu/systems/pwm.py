@@ -6,32 +6,48 @@ Components: ``esc`` (``fmus/pwm_motor_map_fmu.py``, the PWM motor map) ->
 system's inputs are the map's: ``esc.pwm[1..n]`` (counts of 65535) and ``esc.vbat``
 (V), connected to nothing, set by whoever flies it (``rotorfmu replay`` sets the logged
 PWM and voltage each step). ``ssp/crazyflie_pwm.ssd`` (:func:`pwm_plant`) is RotorPy's
-Crazyflie with Förster's map, its PWM held at the hover; ``rotorfmu calibrate --out
+Crazyflie with Förster's map, its PWM held at the hover speeds of ``ssp/quadrotor_plant.ssd``
+(a small left/right asymmetry: it rolls away as that plant does); ``rotorfmu calibrate --out
 fitted.ssv`` writes a parameter set of this system's names (``esc.k_pwm``,
 ``motors.tau_m``, ``vehicle.mass``, ...) that :func:`pwm_plant` binds with ``fitted``.
 """
 
-from ..models.motors import PWM_MAP_RANGE
+from ..models.motors import PWM_FULL_SCALE, PWM_MAP_RANGE
 from ..parameters import get
-from ..parameters.ssv import ssv_paths
+from ..parameters.ssv import hover_speed, ssv_paths
 from .assembly import assemble
 from .components import ComponentDescription
 from .ports import MOTOR_COMMAND, VEHICLE_OUTPUTS, ports
 from .quadrotor import RULES as QUADROTOR_RULES
 from .quadrotor import SCRIPTS as QUADROTOR_SCRIPTS
+from .repository import OPEN_LOOP_ASYMMETRY
 from .wiring import Rule, connect
 
 SCRIPTS = {"esc": "pwm_motor_map", "motors": QUADROTOR_SCRIPTS["motors"], "vehicle": QUADROTOR_SCRIPTS["vehicle"]}
 RULES = (Rule("esc", "motors", MOTOR_COMMAND), *QUADROTOR_RULES)
 MAP = tuple(PWM_MAP_RANGE)  # the map's coefficients, parameters of ``esc``
+FULL_BATTERY = 4.2  # V: the held vbat of the default system (Förster's map has no voltage term)
 
 
-def _hover_map():
-    """Förster's map, the PwmMotorMap FMU's defaults."""
+def _forster_map():
+    """Förster's map, the PwmMotorMap FMU's defaults (no delay)."""
     from ..declarations import fmu_class
 
     table = fmu_class(SCRIPTS["esc"]).table()
     return {name: table.variables[table.slots[name]].start for name in MAP}
+
+
+def open_loop_pwm(vehicle, coefficients, asymmetry=OPEN_LOOP_ASYMMETRY, vbat=FULL_BATTERY):
+    """``esc.pwm[i]``, ``esc.vbat`` that command ``ssp/quadrotor_plant.ssd``'s held speeds on the map.
+
+    The hover speed with each rotor's relative offset ``asymmetry`` (:func:`~.repository.quadrotor`'s),
+    inverted through :func:`rotorfmu.models.motors.pwm_speed_command` at ``vbat``.
+    """
+    n = int(get(vehicle)["num_rotors"])
+    offsets = list(asymmetry) + [0.0] * (n - len(asymmetry))
+    slope = coefficients["k_pwm"] + coefficients["k_pwm_volt"] * vbat
+    duty = [(hover_speed(vehicle) * (1.0 + a) - coefficients["omega_0"]) / slope for a in offsets]
+    return {**{f"pwm[{i}]": d * PWM_FULL_SCALE for i, d in enumerate(duty, start=1)}, "vbat": vbat}
 
 
 def pwm_plant(
@@ -62,7 +78,9 @@ def pwm_plant(
     n = int(get(vehicle)["num_rotors"])
     body_ssv, motors_ssv = (f"{ssv_dir}/{p.name}" for p in ssv_paths(".", vehicle))
     sources = {"esc": (), "motors": (motors_ssv,), "vehicle": (body_ssv,)}
-    values = {"esc": {"num_rotors": n, **_hover_map()}, "motors": {}, "vehicle": {}}
+    coefficients = _forster_map()
+    drive = open_loop_pwm(vehicle, coefficients)
+    values = {"esc": {"num_rotors": n, **coefficients, **drive}, "motors": {}, "vehicle": {}}
     components = [ComponentDescription(name, SCRIPTS[name], values[name], sources[name]) for name in SCRIPTS]
     links = connect(RULES, {c.name: ports(c.fmu) for c in components}, (), n, (), unused_slots=True)
     esc, body = ports(SCRIPTS["esc"]), ports(SCRIPTS["vehicle"])
@@ -76,7 +94,7 @@ def pwm_plant(
         system_name="crazyflie_pwm",
         description=(
             f"{vehicle}: PWM motor map, Motors and Multirotor, open loop; inputs esc.pwm[1..{n}] (of 65535) "
-            "and esc.vbat (V), held at the hover"
+            "and esc.vbat (V), held at the hover with quadrotor_plant.ssd's asymmetry"
         ),
         experiment=(0.0, stop_time, step_size),
         fmu_source=lambda d, p: f"{fmu_dir}/{p.identifier}.fmu",
