@@ -37,7 +37,7 @@ HAC_SECONDS = 2.0  # Newey-West window: the residuals' autocorrelation has decay
 # Fitted per flight: the centre of mass moves with the battery's seat, and the accelerometer's bias in x and y
 # with each power-up (a MEMS sensor's turn-on bias; the rest before takeoff cannot tell it from a tilt).
 PER_FLIGHT = ("com_x", "com_y", "accel_bias_x", "accel_bias_y")
-TRIM_SECONDS = 2.0  # airborne seconds of a new flight its centre of mass is trimmed on (the takeoff climb)
+TRIM_SECONDS = 2.0  # airborne seconds of a new flight its PER_FLIGHT values are trimmed on (the takeoff climb)
 
 
 @dataclass
@@ -60,6 +60,13 @@ class Fit:
         The residual rows used.
     gyro_bias : ndarray (3,)
         The gyroscope bias, the mean rate at rest before takeoff over the logs.
+    held : dict
+        The parameters held, not fitted, and their values.
+    std_iid : dict
+        The fitted shared parameters' standard deviations for independent rows (the
+        textbook sigma^2 (J^T J)^-1; too small where the residuals are correlated).
+    flights : dict
+        ``{log name: {name: value}}`` of the :data:`PER_FLIGHT` parameters.
     """
 
     vehicle: model.Vehicle
@@ -186,8 +193,9 @@ def fit(logs, vehicle=None, every=1, start=None, held=None, per_flight=PER_FLIGH
         Parameters held at the given values, not fitted (default: ``accel_bias_z`` at
         :func:`rest_accel_bias_z`).
     per_flight : tuple of str
-        Parameters fitted once per log (default :data:`PER_FLIGHT`, the centre of mass
-        in the rotor plane); ``Fit.values`` has their mean, ``Fit.flights`` each log's.
+        Parameters fitted once per log (default :data:`PER_FLIGHT`: the centre of mass in
+        the rotor plane and the accelerometer's x and y bias); ``Fit.values`` has their
+        mean, ``Fit.flights`` each log's.
     max_evaluations : int
         Most residual evaluations of the trust-region solver.
 
