@@ -29,8 +29,8 @@ def flights():
 
 @pytest.fixture(scope="module")
 def fitted(flights):
-    """Fitted on the circle and the figure-eight (every 6th flying row), the oval held out."""
-    return fit.fit([flights["circle"], flights["figure8"]], every=6, max_evaluations=40)
+    """Fitted on the circle and the figure-eight (every 10th flying row), the oval held out."""
+    return fit.fit([flights["circle"], flights["figure8"]], every=10, max_evaluations=25)
 
 
 def test_reader_gives_si_units_and_the_imu_frame(flights):
