@@ -37,6 +37,8 @@ def vehicle_rows(idxs, num_drones, what):
 
 def _finite(array, rows, what, key):
     sub = array[rows]
+    if np.isfinite(sub).all():
+        return sub
     bad = np.flatnonzero(~np.isfinite(sub).all(axis=1))
     if bad.size:
         i = rows[bad[0]]
@@ -133,7 +135,9 @@ class Stepper:
             rotor += self.rng.normal(size=rotor.shape) * noise
         np.clip(rotor, params.rotor_speed_min[rows], params.rotor_speed_max[rows], out=rotor)
         result = {key: _full(rows, out[:, a : a + m], B, np.nan) for key, a, m in _slices(n)}
-        result["q"][np.setdiff1d(np.arange(B), rows), 3] = 1.0  # RotorPy's: a valid quaternion elsewhere
+        outside = np.ones(B, dtype=bool)
+        outside[rows] = False
+        result["q"][outside, 3] = 1.0  # RotorPy's: a valid quaternion elsewhere
         result["wind"] = _full(rows, wind, B, np.nan)
         return _kind(state, control, v).wrap_dict(result)
 
