@@ -275,6 +275,7 @@ BATCHED = {
     "wind.default_winds": ["BatchedNoWind", "BatchedConstantWind", "BatchedSinusoidWind", "BatchedLadderWind"],
     "wind.batched_wind": ["BatchedWind"],
     "wind.dryden_winds": ["BatchedDrydenGust", "DrydenGustLP"],
+    "wind.dryden_utils": ["GustModelBase", "DrydenWind", "BatchedGustModel", "BatchedDrydenWind"],
     "sensors.imu": ["BatchedImu"],
     "simulate": ["simulate", "simulate_batch", "merge_dicts_batch", "time_exit_batch"],
 }

@@ -125,3 +125,32 @@ def test_gusts_blow_in_simulate_batch():
     np.testing.assert_allclose(wind[1], expected.update(0, None), rtol=0, atol=1e-12)
     assert wind[:, 0, 0].mean() > 1.5 and np.ptp(wind[:, 1, 2]) > 0  # vehicle 0 in its 2 m/s mean, both gusty
     assert np.ptp(result[1]["x"][:, 0, 0]) > np.ptp(result[1]["x"][:, 1, 0])  # the mean wind pushes vehicle 0
+
+
+def test_rotorpys_dryden_utilities_port():
+    from rotorpy.wind import dryden_utils as theirs
+
+    from rotorfmu.wind import dryden_utils as mine
+
+    np.random.seed(11)  # one vehicle: numpy's global generator, as RotorPy's
+    a = theirs.DrydenWind(1.0, 0.0, 0.5, 30.0, 20.0, 10.0, altitude=3.0)
+    a = np.array([a.getWind(0.12) for _ in range(50)])  # 0.12 s: three filter steps each
+    np.random.seed(11)
+    b = mine.DrydenWind(1.0, 0.0, 0.5, 30.0, 20.0, 10.0, altitude=3.0)
+    b = np.array([b.getWind(0.12) for _ in range(50)])
+    assert np.abs(a - b).max() < 1e-9 * np.abs(a).max()
+    length = torch.tensor([5.0, 15.0], dtype=torch.double)
+    sigma = torch.tensor([30.0, 1.0], dtype=torch.double)
+    series = []
+    for module in (theirs, mine):
+        torch.manual_seed(2)
+        model = module.BatchedGustModel(1.0, length, sigma, dt=0.02, batch_size=2)
+        series.append(torch.stack([model.integrate(0.05) for _ in range(40)]).double().numpy())
+    assert np.abs(series[0] - series[1]).max() < 1e-6 * np.abs(series[0]).max()
+    torch.manual_seed(4)
+    avg, sig = torch.tensor(AVG, dtype=torch.double), torch.tensor(SIG, dtype=torch.double)
+    altitude = torch.tensor(ALTITUDE, dtype=torch.double)
+    a = torch.stack([theirs.BatchedDrydenWind(avg, sig, altitude).get_wind(0.01) for _ in range(1)])
+    torch.manual_seed(4)
+    b = torch.stack([mine.BatchedDrydenWind(avg, sig, altitude).get_wind(0.01) for _ in range(1)])
+    assert np.abs(a.numpy() - b.numpy()).max() < 1e-7 * np.abs(a.numpy()).max()  # RotorPy's sqrt(3) is float32

@@ -22,67 +22,11 @@ These objects have RotorPy's ``update(t, position)`` and run in an
 calls them (:mod:`rotorfmu.frontend.user_components`).
 """
 
-import math
-
 import numpy as np
 
-from ..batch.arrays import Kind, batch_of, to_numpy
-from ..errors import UserError
+from ..batch.arrays import to_numpy
 from ..frontend.arguments import number, vector
-
-MAX_SUBSTEP = 0.05  # s: RotorPy's longest filter step
-FEET = 3.281  # ft per m, RotorPy's
-
-
-def length_scales(altitude):
-    """RotorPy's (L_x, L_y, L_z) in m for ``altitude`` m (MIL-F-8785C's low-altitude scales)."""
-    lz_ft = FEET * altitude  # altitude may be an array (one per vehicle)
-    lx = lz_ft / (0.177 + 0.000823 * lz_ft) ** 1.2 / FEET
-    return lx, lx, altitude
-
-
-class TustinGust:
-    """One axis: H(s) = alpha (1 + b s) / (1 + c s)^2 by the bilinear transform, white U(-1, 1) input.
-
-    Parameters
-    ----------
-    sigma : float or ndarray
-        The gain RotorPy calls the turbulence intensity, m/s (an array: one filter per
-        element, a batch's; the draws are then arrays of the same shape).
-    length : float or ndarray
-        Scale length L, m.
-    airspeed : float
-        V, m/s (RotorPy: 1).
-    """
-
-    def __init__(self, sigma, length, airspeed=1.0):
-        self.alpha = sigma * np.sqrt(2.0 * length / (math.pi * airspeed))
-        self.b = 2.0 * math.sqrt(3.0) * length / airspeed
-        self.c = 2.0 * length / airspeed
-        self.inputs = [0.0, 0.0]  # u_k-1, u_k-2
-        self.outputs = [0.0, 0.0]  # y_k-1, y_k-2
-
-    def _step(self, dt, u):
-        k = 2.0 / dt
-        # numerator alpha ((1 + bk) + 2 z^-1 + (1 - bk) z^-2), denominator ((1 + ck) + (1 - ck) z^-1)^2
-        n0, n1, n2 = self.alpha * (1.0 + self.b * k), 2.0 * self.alpha, self.alpha * (1.0 - self.b * k)
-        p, m = 1.0 + self.c * k, 1.0 - self.c * k
-        d0, d1, d2 = p * p, 2.0 * p * m, m * m
-        y = (n0 * u + n1 * self.inputs[0] + n2 * self.inputs[1] - d1 * self.outputs[0] - d2 * self.outputs[1]) / d0
-        self.inputs = [u, self.inputs[0]]
-        self.outputs = [y, self.outputs[0]]
-        return y
-
-    def advance(self, dt, draw=lambda: np.random.uniform(-1, 1)):
-        """The gust after ``dt`` s (split into steps of at most 0.05 s), one input draw per step."""
-        if dt <= MAX_SUBSTEP:
-            return self._step(dt, draw())
-        t, y = 0.0, 0.0
-        while t < dt:
-            h = min(MAX_SUBSTEP, dt - t)
-            y = self._step(h, draw())
-            t += h
-        return y
+from .dryden_utils import MAX_SUBSTEP, BatchedDrydenWind, TustinGust, length_scales
 
 
 class DrydenGust:
@@ -182,41 +126,16 @@ class BatchedDrydenGust:
 
     def __init__(self, dt=1 / 500, avg_wind=None, sig_wind=None, altitude=2.0, device="cpu", seed=None):
         what = type(self).__name__
-        if avg_wind is None:
-            raise UserError(f"{what} avg_wind: give each vehicle's mean wind, (num_drones, 3)")
-        self.kind = Kind(avg_wind, sig_wind, altitude, device=device)
         self.dt = number(dt, f"{what} dt", positive=True)
-        first = to_numpy(avg_wind)
-        n = first.shape[0] if first.ndim == 2 else 0
-        self.avg_wind = batch_of(avg_wind, n, 3, f"{what} avg_wind")
-        self.sig_wind = batch_of(np.ones(3) if sig_wind is None else sig_wind, n, 3, f"{what} sig_wind")
-        self.altitude = batch_of(altitude, n, 1, f"{what} altitude")[:, 0]
-        _per_vehicle(what, "avg_wind", self.avg_wind, np.isfinite(self.avg_wind).all(axis=1), "finite")
-        _per_vehicle(what, "sig_wind", self.sig_wind, (self.sig_wind >= 0).all(axis=1), ">= 0")
-        _per_vehicle(what, "altitude", self.altitude, self.altitude > 0, "> 0")
-        self.num_drones = n
-        self.gusts = [TustinGust(self.sig_wind[:, k], L) for k, L in enumerate(length_scales(self.altitude))]
-        if seed is not None or not self.kind.torch:
-            rng = np.random.default_rng(seed)
-            self._draw = lambda: rng.uniform(-1.0, 1.0, n)
-        else:
-            torch = self.kind.torch_module()
-            self._draw = lambda: torch.rand(n, dtype=torch.float32).double().numpy() * 2.0 - 1.0
+        self.wind = BatchedDrydenWind(avg_wind, sig_wind, altitude, device, seed, what)
+        self.num_drones = self.wind.batch_size
 
     def _next(self):
-        return self.avg_wind + np.stack([g.advance(self.dt, self._draw) for g in self.gusts], axis=1)
+        return self.wind.next(self.dt)
 
     def update(self, t, position):
         """Advance by ``dt``: every vehicle's world-frame wind, (B, 3) (``t`` and ``position`` unused)."""
-        return self.kind.wrap(self._next())
-
-
-def _per_vehicle(what, name, values, ok, bound):
-    bad = np.flatnonzero(~ok)
-    if bad.size:
-        i = bad[0]
-        shown = values[i].tolist()
-        raise UserError(f"{what} vehicle {i}: {name} = {shown} violates {bound}")
+        return self.wind.kind.wrap(self._next())
 
 
 class BatchedDrydenGustLP(BatchedDrydenGust):
@@ -243,7 +162,15 @@ class BatchedDrydenGustLP(BatchedDrydenGust):
         """Advance by ``dt``: every vehicle's low-passed world-frame wind, (B, 3)."""
         a = self.dt / self.tau
         self.prev_wind = (1.0 - a) * self.prev_wind + a * self._next()
-        return self.kind.wrap(self.prev_wind.copy())
+        return self.wind.kind.wrap(self.prev_wind.copy())
 
 
-__all__ = ["DrydenGust", "DrydenGustLP", "BatchedDrydenGust", "BatchedDrydenGustLP", "TustinGust", "length_scales"]
+__all__ = [
+    "DrydenGust",
+    "DrydenGustLP",
+    "BatchedDrydenGust",
+    "BatchedDrydenGustLP",
+    "MAX_SUBSTEP",
+    "TustinGust",
+    "length_scales",
+]
