@@ -6,9 +6,11 @@ checks one, the vehicle's index in every message) and RotorPy's per-vehicle arra
 (``mass`` (B, 1), ``inertia`` (B, 3, 3), ...; numpy); its ``update_*`` methods change one
 vehicle (domain randomisation). ``BatchedMultirotor`` describes the batch's vehicles for
 :func:`rotorfmu.simulate.simulate_batch`: each vehicle runs the Multirotor and Motors
-FMUs (and the ControlAbstraction for anything but motor speeds) with its own parameters.
-``integrator`` is accepted and ignored: the body is integrated by fixed-step RK4 with the
-exact first-order motor response, as for one vehicle.
+FMUs (and the ControlAbstraction for anything but motor speeds) with its own parameters;
+its ``step`` and ``statedot`` serve scripts that step the batch themselves, on the same
+equations compiled (:mod:`rotorfmu.batch.direct`). ``integrator`` is accepted and ignored:
+the body is integrated by fixed-step RK4 with the exact first-order motor response, as for
+one vehicle.
 """
 
 import numpy as np
