@@ -1,8 +1,11 @@
 """RotorPy 3.0.0 as the oracle: one scenario, written once against a module namespace,
 run with rotorpy's classes and with rotorfmu's (a script ported by its imports).
 
-RotorPy integrates with RK45 at rtol 1e-10, atol 1e-12; positions must agree within
+RotorPy integrates with RK45 at rtol 1e-8, atol 1e-10; positions must agree within
 1e-4 m at every common sample (rotorpy's time is accumulated, ours exactly k/rate).
+At rtol 1e-10, atol 1e-12 RotorPy's flights move by at most 4e-9 m on every case here
+(7e-7 m on the brushless hover, whose sampled attitude loop chatters), far below the
+tolerance, and take 1.7 to 3 times as long.
 """
 
 import types
@@ -106,7 +109,7 @@ def scenario(
         control_abstraction=control_abstraction,
         aero=True,
         enable_ground=enable_ground,
-        integrator_kwargs={"method": "RK45", "rtol": 1e-10, "atol": 1e-12},
+        integrator_kwargs={"method": "RK45", "rtol": 1e-8, "atol": 1e-10},  # rotorfmu's RK4 ignores it
     )
     quiet = {
         "pos_noise_density": np.zeros(3),
