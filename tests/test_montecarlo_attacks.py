@@ -15,9 +15,10 @@ import time
 import numpy as np
 import pandas as pd
 
+from rotorfmu.cli import main
 from rotorfmu.cosim.files import partial_marker
 from rotorfmu.estimation import wind_ukf_trial
-from support.cli import rotorfmu, sigint_restored
+from support.cli import sigint_restored
 from test_study_attacks import (  # noqa: F401 - small_disk and external_cluster are fixtures
     _aside_rows,
     _wait,
@@ -58,12 +59,16 @@ def kept(out, reason):
     return frame
 
 
-def resumes(folder, out, before, *args):
-    """``--resume`` runs the trials ``before`` lacks: the complete table, the kept rows as they were, not marked."""
-    result = rotorfmu("montecarlo", "wind-ukf", "--trials", TRIALS, "--out", out, "--resume", *args, *QUIET, cwd=folder)
-    assert result.returncode == 0 and result.stderr == "", result.stderr
-    assert f"hummingbird: {TRIALS} trials ({TRIALS} ok, 0 failed)" in result.stdout
+def resumes(folder, out, before, capsys, *args):
+    """``--resume`` runs the trials ``before`` lacks: the complete table, the kept rows as they were, not marked.
+
+    In this process (:func:`rotorfmu.cli.main`, its dask workers processes of their own): no second interpreter start.
+    """
     out = folder / out
+    code = main(["montecarlo", "wind-ukf", "--trials", str(TRIALS), "--out", str(out), "--resume", *args, *QUIET])
+    captured = capsys.readouterr()
+    assert code == 0 and captured.err == "", captured.err
+    assert f"hummingbird: {TRIALS} trials ({TRIALS} ok, 0 failed)" in captured.out
     frame = pd.read_csv(out)
     assert list(frame["seed"]) == list(range(TRIALS)) and set(frame["status"]) == {"ok"}
     again = frame.set_index("seed").loc[before["seed"]].reset_index()
@@ -71,12 +76,11 @@ def resumes(folder, out, before, *args):
     assert not partial_marker(out).exists()
     new = sorted(set(range(TRIALS)) - set(before["seed"]))[-1]
     alone = wind_ukf_trial(new, fmus="native")  # a trial the resumed study ran is the trial's own
-    np.testing.assert_allclose(
-        frame.loc[new, [f"rmse_{a}" for a in "xyz"]].astype(float), [alone[f"rmse_{a}"] for a in "xyz"], rtol=1e-9
-    )
+    rmse = frame.loc[new, [f"rmse_{a}" for a in "xyz"]].astype(float)
+    np.testing.assert_allclose(rmse, [alone[f"rmse_{a}"] for a in "xyz"], rtol=1e-9)
 
 
-def test_ctrl_c_three_times_keeps_the_finished_trials_and_resume_runs_the_rest(tmp_path):
+def test_ctrl_c_three_times_keeps_the_finished_trials_and_resume_runs_the_rest(tmp_path, capsys):
     """Ctrl-C (the terminal's SIGINT to the whole process group), twice more while the study shuts down."""
     process = start_study(
         tmp_path, "--workers", 1, "--out", "mc.csv", start_new_session=True, preexec_fn=sigint_restored
@@ -89,10 +93,10 @@ def test_ctrl_c_three_times_keeps_the_finished_trials_and_resume_runs_the_rest(t
     before = kept(tmp_path / "mc.csv", "interrupted after")
     assert line == f"rotorfmu: interrupted after {len(before)} of {TRIALS} trials; the finished ones are in mc.csv"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["mc.csv", "mc.csv.partial"]
-    resumes(tmp_path, "mc.csv", before, "--workers", 1)
+    resumes(tmp_path, "mc.csv", before, capsys, "--workers", "1")
 
 
-def test_a_disk_that_fills_up_keeps_the_finished_trials_and_resume_runs_the_rest(small_disk):  # noqa: F811
+def test_a_disk_that_fills_up_keeps_the_finished_trials_and_resume_runs_the_rest(small_disk, capsys):  # noqa: F811
     out = small_disk / "mc.csv"
     process = start_study(small_disk, "--workers", 1, "--out", out)
     _wait(lambda: _aside_rows(small_disk) >= 1 or process.poll() is not None)
@@ -102,12 +106,13 @@ def test_a_disk_that_fills_up_keeps_the_finished_trials_and_resume_runs_the_rest
     before = kept(out, "No space left on device")
     assert f"{len(before)} of them kept in {out} (marked partial)" in line
     (small_disk / "filler").unlink()  # the user makes room, then resumes
-    resumes(small_disk, out, before, "--workers", 1)
+    resumes(small_disk, "mc.csv", before, capsys, "--workers", "1")
 
 
 def test_the_only_worker_of_a_cluster_killed_keeps_the_finished_trials_and_resume_runs_the_rest(
     tmp_path,
     external_cluster,  # noqa: F811
+    capsys,
 ):
     address, worker, _ = external_cluster
     process = start_study(tmp_path, "--scheduler", address, "--timeout", 8, "--out", "mc.csv")
@@ -116,4 +121,4 @@ def test_the_only_worker_of_a_cluster_killed_keeps_the_finished_trials_and_resum
     line = ended(process, 1)
     assert "the dask cluster lost its workers: none for 8 s" in line and "kept in mc.csv (marked partial)" in line
     before = kept(tmp_path / "mc.csv", "lost its workers")
-    resumes(tmp_path, "mc.csv", before, "--workers", 1)  # on this machine's own cluster
+    resumes(tmp_path, "mc.csv", before, capsys, "--workers", "1")  # on this machine's own cluster
