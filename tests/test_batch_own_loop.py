@@ -82,16 +82,16 @@ def _batch(package, mode="cmd_motor_speeds", n=N):
     return m, vehicle, controller, x0
 
 
-def _flight(package, mode="cmd_motor_speeds", steps=80, command=None):
+def _flight(package, mode="cmd_motor_speeds", steps=80, command=None, n=N):
     """The user's loop; ``command(state)`` replaces the SE(3) controller (e.g. a body-rate command)."""
-    m, vehicle, controller, state = _batch(package, mode)
-    trajectory = _circle(m["batched_traj"], N)
-    t = np.zeros(N)
+    m, vehicle, controller, state = _batch(package, mode, n)
+    trajectory = _circle(m["batched_traj"], n)
+    t = np.zeros(n)
     flat = trajectory.update(t)
     control = command(state) if command else controller.update(t, state, flat)
     positions, derivatives = [state["x"].clone()], []
     for k in range(steps):
-        idxs = np.arange(N) if k < steps // 2 else np.arange(N - 1)  # the last vehicle stops half-way
+        idxs = np.arange(n) if k < steps // 2 else np.arange(n - 1)  # the last vehicle stops half-way
         state = vehicle.step(state, control, T_STEP, idxs=idxs)
         t = t + T_STEP
         flat = trajectory.update(t)
@@ -165,6 +165,13 @@ def test_controller_update_is_rotorpys():
     assert (b["cmd_thrust"][1] == 0).all()
 
 
+def test_a_vehicle_does_not_depend_on_its_batch(flights):
+    alone, _, _ = _flight("rotorfmu", steps=40, n=2)  # vehicles 0 and 1 of the batch of 4, in a batch of 2
+    ours = flights[1][0]
+    assert np.abs(alone[:21] - ours[:21, :2]).max() <= 1e-12
+    assert np.abs(alone[:41, 0] - ours[:41, 0]).max() <= 1e-12
+
+
 def test_own_loop_is_the_fleet_flight():
     """The compiled equations and the fleet of native FMUs (simulate_batch) fly the same vehicles."""
     from rotorfmu.simulate import simulate_batch
@@ -223,6 +230,8 @@ def test_bad_input_names_the_vehicle_and_the_bound():
     with pytest.raises(UserError, match=r"BatchedMultirotor.step vehicle 2: control\['cmd_motor_speeds'\]"):
         vehicle.step(state, {**control, "cmd_motor_speeds": bad}, T_STEP)
     vehicle.step(state, {**control, "cmd_motor_speeds": bad}, T_STEP, idxs=[0, 1, 3])  # vehicle 2 not stepped
+    masked = vehicle.step(state, control, T_STEP, idxs=torch.tensor([True, False, True, True]))
+    assert torch.isnan(masked["x"][1]).all() and not torch.isnan(masked["x"][0]).any()
     with pytest.raises(UserError, match=r"idxs\[1\] = 4: a vehicle index in 0 .. 3"):
         vehicle.step(state, control, T_STEP, idxs=[0, 4])
     with pytest.raises(UserError, match=r"t_step = -0.01: must be a positive"):
