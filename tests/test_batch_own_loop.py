@@ -192,6 +192,46 @@ def test_own_loop_is_the_fleet_flight():
     assert np.abs(fleet_state["x"][:41, :3] - ours[:41, :3]).max() < 1e-9
 
 
+FALLBACK = """
+import json, sys
+import numpy as np
+from rotorfmu.batch import equations
+from rotorfmu.vehicles.multirotor import BatchedMultirotor, BatchedMultirotorParams
+from rotorfmu.controllers.quadrotor_control import BatchedSE3Control
+from rotorfmu.vehicles.crazyflie_params import quad_params
+n = 2
+params = BatchedMultirotorParams([quad_params, dict(quad_params, mass=0.031)], n, "cpu")
+state = {"x": np.zeros((n, 3)), "v": np.zeros((n, 3)), "q": np.tile([0, 0, 0, 1.0], (n, 1)),
+         "w": np.zeros((n, 3)), "wind": np.zeros((n, 3)), "rotor_speeds": np.full((n, 4), 1788.53)}
+vehicle = BatchedMultirotor(params, n, state, "cpu", control_abstraction="cmd_ctatt")
+controller = BatchedSE3Control(params, n, "cpu")
+flat = {"x": np.array([[0.3, 0, 0.5], [0, -0.2, 0.4]]), "x_dot": np.zeros((n, 3)), "x_ddot": np.zeros((n, 3)),
+        "yaw": np.array([0.0, 0.5]), "yaw_dot": np.zeros(n)}
+for _ in range(20):
+    state = vehicle.step(state, controller.update(0, state, flat), 0.01)
+native = equations.compiled("plant_step", 4, True, 1).native
+print(json.dumps({"native": native, "x": state["x"].tolist(), "q": state["q"].tolist()}))
+"""
+
+
+def test_without_a_c_compiler_the_same_equations_run_in_casadi(tmp_path):
+    import json
+    import os
+
+    runs = []
+    for env in ({}, {"CC": "false", "ROTORFMU_CACHE": str(tmp_path)}):  # a fresh cache: nothing compiled
+        done = subprocess.run(
+            [sys.executable, "-c", FALLBACK], capture_output=True, text=True, env={**os.environ, **env}
+        )
+        assert done.returncode == 0, done.stderr
+        runs.append(json.loads(done.stdout))
+    compiled, interpreted = runs
+    assert compiled["native"] and not interpreted["native"]
+    for key in ("x", "q"):
+        assert np.abs(np.array(compiled[key]) - np.array(interpreted[key])).max() < 1e-12
+    assert np.array(compiled["x"])[0, 2] > 0.05  # climbing towards its reference
+
+
 def test_numpy_in_numpy_out_without_torch():
     code = """
 import sys
