@@ -211,6 +211,20 @@ def test_libcosim_flies_the_packed_system_as_our_jacobi_master(tmp_path):
     assert abs(ours["vehicle.x[2]"][-1]) > 0.05
 
 
+def test_resolve_carries_an_input_set_at_a_point_through_the_connections():
+    system = load_system(PWM_SYSTEM, resolve_fmu=build_on_demand)
+    with Master(system) as master:
+        master.step()
+        before = master.get("motors.cmd_motor_speeds[1]")
+        master.set("esc.pwm[1]", 50000.0)
+        assert master.get("motors.cmd_motor_speeds[1]") == before  # carried at the next point's visits only
+        master.resolve()
+        assert master.get("motors.cmd_motor_speeds[1]") == master.get("esc.cmd_motor_speeds[1]") != before
+        assert master.get("vehicle.rotor_speeds_dot[1]") == master.get("motors.rotor_speeds_dot[1]")
+    with Master(system, algorithm="jacobi") as master, pytest.raises(UserError, match="Jacobi"):
+        master.resolve()
+
+
 # Fitted by rotorfmu.calibration.fit on the circle and the figure-eight (every 6th flying row, 40
 # evaluations, as tests/test_calibration.py does), rounded: the oval below is a flight it never saw.
 FITTED = {
