@@ -10,13 +10,12 @@ own virtual machine: the same equations, the same numbers to rounding, slower.
 import ctypes
 import hashlib
 import os
-import shutil
-import subprocess
 import tempfile
 import threading
 
 import numpy as np
 
+from ..cosim.host_code import compile_shared
 from ..paths import cache_root
 
 _DRIVER = r"""
@@ -50,20 +49,11 @@ def _source(function):
 
 
 def _compile(code, target):
-    compiler = os.environ.get("CC", "cc")
-    if shutil.which(compiler) is None:
-        return False
-    target.parent.mkdir(parents=True, exist_ok=True)
-    with tempfile.TemporaryDirectory(dir=target.parent) as folder:
+    with tempfile.TemporaryDirectory() as folder:
         source = os.path.join(folder, "equations.c")
-        partial = os.path.join(folder, "equations.so")
         with open(source, "w") as handle:
             handle.write(code)
-        command = [compiler, "-shared", "-fPIC", "-O2", "-ffp-contract=off", "-o", partial, source, "-lm"]
-        if subprocess.run(command, capture_output=True).returncode != 0:
-            return False
-        os.replace(partial, target)
-    return True
+        return compile_shared([source], target, libraries=("-lm",))
 
 
 class Compiled:

@@ -6,6 +6,7 @@ compiled with ``cc`` (``CC``, split as make splits it) into a temporary file bes
 moved into place (another process may be compiling the same one); it is loaded, and its
 functions bound, on first use under a lock. Without a compiler, or if compiling or
 loading fails, every function is None and the callers run their Python paths.
+:func:`compile_shared` also builds generated C (:mod:`rotorfmu.batch.compiled`).
 """
 
 import ctypes
@@ -18,6 +19,48 @@ from pathlib import Path
 
 FLAGS = ("-shared", "-fPIC", "-O2", "-ffp-contract=off", "-std=c99")
 HERE = Path(__file__).parent
+
+
+def compile_shared(sources, target, flags=FLAGS, libraries=()):
+    """Compile C ``sources`` into the shared library ``target``, atomically replaced.
+
+    The library is built in a temporary file beside ``target`` and moved into place, so a
+    process loading ``target`` never sees a partial file (another may be compiling it too).
+
+    Parameters
+    ----------
+    sources : list of path-like
+        The C files, compiled together.
+    target : path-like
+        The shared library to write (its folder is made).
+    flags : sequence of str
+        The compiler's flags (default :data:`FLAGS`).
+    libraries : sequence of str
+        Linker arguments after the sources, e.g. ``("-lm",)``.
+
+    Returns
+    -------
+    bool
+        False without a C compiler (``CC``, :func:`rotorfmu.parsing.c_compiler`) or if it fails.
+    """
+    from ..parsing import c_compiler
+
+    compiler = c_compiler()
+    if compiler is None:
+        return False
+    target = Path(target)
+    target.parent.mkdir(parents=True, exist_ok=True)
+    handle, partial = tempfile.mkstemp(prefix=f".{target.stem}.", suffix=".so", dir=target.parent)
+    os.close(handle)
+    command = [*compiler, *flags, "-o", partial, *map(str, sources), *libraries]
+    try:
+        if subprocess.run(command, capture_output=True, text=True).returncode != 0:
+            return False
+        os.replace(partial, target)
+    finally:
+        if os.path.exists(partial):
+            os.unlink(partial)
+    return True
 
 
 class HostLibrary:
@@ -59,25 +102,7 @@ class HostLibrary:
 
     def compile(self, target):
         """Compile the sources into ``target`` (atomically replaced); False without a compiler or on failure."""
-        from ..parsing import c_compiler
-
-        compiler = c_compiler()
-        if compiler is None:
-            return False
-        target = Path(target)
-        target.parent.mkdir(parents=True, exist_ok=True)
-        handle, partial = tempfile.mkstemp(prefix=f".rf_{self.name}.", suffix=".so", dir=target.parent)
-        os.close(handle)
-        command = [*compiler, *FLAGS, "-o", partial, *map(str, self.sources)]
-        try:
-            done = subprocess.run(command, capture_output=True, text=True)
-            if done.returncode != 0:
-                return False
-            os.replace(partial, target)
-        finally:
-            if os.path.exists(partial):
-                os.unlink(partial)
-        return True
+        return compile_shared(self.sources, target)
 
     def _load(self):
         target = self.target()
