@@ -5,8 +5,9 @@ held-out flight on its takeoff (``fit.trim``: its centre of mass and acceleromet
 bias from its first 2 s airborne), then replay it as ``rotorfmu replay`` does: the
 accelerometer RMSE per axis on its flying rows and the RMS position error ``--horizon``
 seconds ahead, flown open loop by the PWM-driven plant FMUs from every ``--starts``-th
-row. Beside it the constant-velocity guess x + H v from the same rows, and RotorPy's
-default Crazyflie's accelerometer ("before").
+row. Beside it the constant-velocity guess x + H v from the same rows, RotorPy's
+default Crazyflie's accelerometer ("before"), and the same errors on the rows after the
+takeoff window the trim saw (so no row of the held-out flight scores a fit made on it).
 
     python benchmarks/calibration_leave_one_out.py [--only circle,oval] [--every 8] [--starts 50]
 
@@ -47,6 +48,11 @@ def held_out(name, flights, every, starts, horizon):
     guess = log.position[done] + horizon * log.velocity[done]
     constant_velocity = float(np.sqrt(np.mean(np.sum((guess - table["x_measured"][done]) ** 2, axis=1))))
     before = report.accel_rmse(fitted.vehicle, model.as_dict(model.start_vector()), log)
+    later = np.arange(len(log)) >= trim_window_end(log)
+    flying = log.flying & later
+    accel_later = np.sqrt(np.mean((table["accel"][flying] - table["accel_measured"][flying]) ** 2, axis=0))
+    done_later = done & later
+    miss_later = np.sum((table["x_pred"][done_later] - table["x_measured"][done_later]) ** 2, axis=1)
     return {
         "accel": accel,
         "before_z": float(before[2]),
@@ -56,7 +62,15 @@ def held_out(name, flights, every, starts, horizon):
         "fit_seconds": seconds,
         "fitted": fitted,
         "trim": trimmed.flights[log.name],
+        "accel_later": accel_later,
+        "position_later": float(np.sqrt(np.mean(miss_later))),
     }
+
+
+def trim_window_end(log):
+    """The first row after the rows :func:`rotorfmu.calibration.fit.trim` fits on."""
+    first = log.time[np.flatnonzero(log.flying)[0]]
+    return int(np.searchsorted(log.time, first + fit.TRIM_SECONDS)) + model.WINDOW + 1
 
 
 def main():
@@ -67,14 +81,18 @@ def main():
     parser.add_argument("--horizon", type=float, default=0.5)
     args = parser.parse_args()
     flights = {key: logs.read_log(DATA / f"{stem}.csv.gz") for key, stem in FLIGHTS.items()}
-    print("| held out | accel x | accel y | accel z (before) | 0.5 s position | constant-velocity guess |")
-    print("|---|---|---|---|---|---|")
+    print(
+        "| held out | accel x | accel y | accel z (before) | 0.5 s position | constant-velocity guess "
+        "| after the takeoff window: accel x, y, z; position |"
+    )
+    print("|---|---|---|---|---|---|---|")
     for name in args.only.split(","):
         row = held_out(name, flights, args.every, args.starts, args.horizon)
         x, y, z = row["accel"]
         print(
             f"| {name} | {x:.3f} | {y:.3f} | {z:.3f} ({row['before_z']:.1f}) | {row['position']:.3f} m "
-            f"| {row['constant_velocity']:.3f} m |",
+            f"| {row['constant_velocity']:.3f} m "
+            f"| {', '.join(f'{a:.3f}' for a in row['accel_later'])}; {row['position_later']:.3f} m |",
             flush=True,
         )
         v, s = row["fitted"].values, row["fitted"].std
