@@ -5,9 +5,10 @@ The script (:func:`loop`) steps a batch itself: ``BatchedSE3Control.update``,
 user-written ``BatchedTrajectory`` subclass (a 1.5 m circle at 2.5 m/s, torch tensors), the
 Crazyflie, 2 s at 100 Hz, motor noise off. It runs once importing ``rotorpy`` and once
 importing ``rotorfmu``; timed from the parameters to the last step (set-up included), one
-torch thread. Each repeat runs both back to back (which goes first alternates); a case
-reports the median rates (vehicle-steps per second), the median ratio and its range, and
-the worst position difference. Output: a markdown table.
+torch thread, by ``bench_batch.side_by_side``: each repeat runs both back to back (which goes
+first alternates); a case reports the median rates (vehicle-steps per second), the median
+ratio and its range, the CPU-time ratio and the worst position difference. Output: a
+markdown table.
 
 Usage::
 
@@ -17,13 +18,10 @@ Usage::
 import argparse
 import importlib
 import os
-import statistics
 import time
 
 import numpy as np
-
-T_FINAL, T_STEP = 2.0, 0.01
-STEPS = round(T_FINAL / T_STEP)
+from bench_batch import STEPS, T_FINAL, T_STEP, row, side_by_side  # the same harness as the fleet's benchmark
 
 
 def loop(package, n):
@@ -92,26 +90,15 @@ def main():
     loop("rotorfmu", 1)
     print(f"The user's own loop (step + update + statedot), {T_FINAL:g} s at {T_STEP:g} s, set-up included")
     print()
-    print("| N | RotorPy /s | rotorfmu /s | ratio (median) | range | repeats | load (1 min) | max dx m |")
-    print("|---|---|---|---|---|---|---|---|")
+    print(
+        "| case | N | RotorPy /s | rotorfmu /s | ratio (median) | range | CPU-time ratio | repeats | load (1 min) "
+        "| max dx m |"
+    )
+    print("|---|---|---|---|---|---|---|---|---|---|")
     for n in args.sizes:
         load = os.getloadavg()[0]
-        ours, theirs, ratios, worst = [], [], [], 0.0
-        for repeat in range(args.repeats):
-            runs = {}
-            for package in ("rotorfmu", "rotorpy") if repeat % 2 == 0 else ("rotorpy", "rotorfmu"):
-                runs[package] = loop(package, n)
-            (x_ours, t_ours), (x_theirs, t_theirs) = runs["rotorfmu"], runs["rotorpy"]
-            ours.append(n * STEPS / t_ours)
-            theirs.append(n * STEPS / t_theirs)
-            ratios.append(t_theirs / t_ours)
-            worst = max(worst, float(np.abs(x_ours - x_theirs).max()))
-        print(
-            f"| {n} | {statistics.median(theirs):.0f} | {statistics.median(ours):.0f} | "
-            f"{statistics.median(ratios):.1f}x | {min(ratios):.1f}-{max(ratios):.1f}x | {args.repeats} | "
-            f"{load:.1f}-{os.getloadavg()[0]:.1f} | {worst:.1e} |",
-            flush=True,
-        )
+        ours, theirs, ratios, cpu, worst = side_by_side(loop, n, args.repeats)
+        print(row("own loop", n, ours, theirs, ratios, cpu, (load, os.getloadavg()[0]), f" {worst:.1e} |"), flush=True)
 
 
 if __name__ == "__main__":
